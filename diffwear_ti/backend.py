@@ -1,0 +1,57 @@
+"""The one place where Taichi is initialised.
+
+Taichi's ``ti.init`` destroys every field made before it, and a kernel called on
+such a field crashes the process rather than raising. So the engine initialises
+Taichi once per process, here, and engine objects create their fields after it.
+"""
+
+from __future__ import annotations
+
+import os
+
+_state: dict = {}
+
+ARCHS = ("cpu", "cuda", "auto")
+
+
+def init_taichi(arch: str = "cpu", threads: int | None = None, debug: bool = False):
+    """Initialise Taichi once for this process (float64, ``fast_math=False``).
+
+    arch: ``"cpu"``, ``"cuda"`` or ``"auto"`` (CUDA when present, else CPU).
+    threads: CPU worker threads (``None``: Taichi's default, all cores).
+    A second call with the same settings returns the running backend; one with
+    other settings raises, because re-initialising would invalidate every field.
+    Returns the name of the backend in use ("cpu" or "cuda").
+    """
+    if arch not in ARCHS:
+        raise ValueError(f"arch: must be one of {ARCHS}, got {arch!r}")
+    if threads is not None and (not isinstance(threads, int) or isinstance(threads, bool) or threads < 1):
+        raise ValueError(f"threads: must be a positive integer, got {threads!r}")
+    settings = (arch, threads, bool(debug))
+    if _state:
+        if _state["settings"] != settings:
+            raise RuntimeError(
+                f"Taichi is already initialised with arch/threads/debug={_state['settings']}; "
+                f"cannot re-initialise with {settings} in the same process"
+            )
+        return _state["backend"]
+    os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+    import taichi as ti
+
+    kwargs = dict(default_fp=ti.f64, default_ip=ti.i32, fast_math=False, debug=debug, log_level=ti.WARN)
+    if threads is not None:
+        kwargs["cpu_max_num_threads"] = threads
+    if arch == "cpu":
+        ti.init(arch=ti.cpu, **kwargs)
+    elif arch == "cuda":
+        ti.init(arch=ti.cuda, enable_fallback=False, **kwargs)
+    else:
+        ti.init(arch=ti.gpu, **kwargs)
+    backend = str(ti.lang.impl.current_cfg().arch).split(".")[-1]
+    _state.update(settings=settings, backend=backend)
+    return backend
+
+
+def taichi_settings():
+    """(arch, threads, debug) of the running Taichi, or None before ``init_taichi``."""
+    return _state.get("settings")

@@ -1,0 +1,106 @@
+"""Surface-quality metrics of a longitudinal rail profile (MODEL.md section 10).
+
+Profiles are sampled on a uniform grid (spacing dx_m, heights in m); results are
+in mm and mrad, the units of the acceptance rules they are compared with.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+DUTCH_SAMPLE_M = 0.005
+DUTCH_AVERAGE_POINTS = 5
+# ProRail limits on the maximum absolute gradient, mrad, by line speed, km/h
+DUTCH_LIMIT_SPEED_KM_H = np.array([40.0, 140.0, 300.0])
+DUTCH_LIMIT_MRAD = np.array([3.2, 1.8, 1.0])
+
+EN14730_FLATNESS_LIMITS_MM = (0.2, 0.15, 0.1)
+ARTC_RAMP_CHANGE_LIMIT_MRAD = 7.0
+
+
+def _window(profile_m, dx_m, x0_m, start_m, length_m):
+    z = np.asarray(profile_m, dtype=np.float64)
+    x = x0_m + dx_m * np.arange(z.size)
+    if start_m is None:
+        return x, z
+    keep = (x >= start_m - 1e-12) & (x <= start_m + length_m + 1e-12)
+    if np.count_nonzero(keep) < 3:
+        raise ValueError("assessment window: fewer than three grid points inside it")
+    return x[keep], z[keep]
+
+
+def vertical_deviation_mm(profile_m, dx_m, x0_m=0.0, window_start_m=None, window_length_m=1.0):
+    """Peak-to-valley (mm) after removing the least-squares straight line through the window.
+
+    Window: [window_start_m, window_start_m + window_length_m], or the whole profile when
+    window_start_m is None.
+    """
+    x, z = _window(profile_m, dx_m, x0_m, window_start_m, window_length_m)
+    coeffs = np.polyfit(x - x.mean(), z, 1)
+    residual = z - np.polyval(coeffs, x - x.mean())
+    return 1.0e3 * float(residual.max() - residual.min())
+
+
+def versine_mm(profile_m, dx_m, base_m=1.0):
+    """Largest |mid-chord offset| (mm) under a straightedge of ``base_m`` slid along the profile."""
+    z = np.asarray(profile_m, dtype=np.float64)
+    half = int(round(0.5 * base_m / dx_m))
+    if 2 * half >= z.size:
+        raise ValueError(f"base_m: a {base_m} m straightedge does not fit on the {dx_m * (z.size - 1)} m profile")
+    offset = z[half:z.size - half] - 0.5 * (z[:z.size - 2 * half] + z[2 * half:])
+    return 1.0e3 * float(np.max(np.abs(offset)))
+
+
+def resample(profile_m, dx_m, step_m):
+    """Linear resampling of a grid profile at ``step_m`` from its first point."""
+    z = np.asarray(profile_m, dtype=np.float64)
+    length = dx_m * (z.size - 1)
+    x_new = np.arange(0.0, length + 1e-12, step_m)
+    return np.interp(x_new, dx_m * np.arange(z.size), z)
+
+
+def dutch_gradient_mrad(profile_m, dx_m):
+    """Maximum absolute gradient (mrad) by the Dutch method.
+
+    Resample at 5 mm, 5-point moving average (25 mm), first difference over 5 mm, max |.|.
+    """
+    z5 = resample(profile_m, dx_m, DUTCH_SAMPLE_M)
+    if z5.size < DUTCH_AVERAGE_POINTS + 1:
+        raise ValueError("profile_m: too short for the Dutch gradient (needs 30 mm)")
+    smooth = np.convolve(z5, np.full(DUTCH_AVERAGE_POINTS, 1.0 / DUTCH_AVERAGE_POINTS), mode="valid")
+    return 1.0e3 * float(np.max(np.abs(np.diff(smooth)) / DUTCH_SAMPLE_M))
+
+
+def dutch_gradient_limit_mrad(speed_km_h):
+    """ProRail's gradient limit for a line speed (linear between 40, 140 and 300 km/h, held outside)."""
+    speed = np.asarray(speed_km_h, dtype=np.float64)
+    if np.any(~np.isfinite(speed)) or np.any(speed <= 0):
+        raise ValueError("speed_km_h: must be finite and > 0")
+    return np.interp(speed, DUTCH_LIMIT_SPEED_KM_H, DUTCH_LIMIT_MRAD)
+
+
+def dutch_quality_index(profile_m, dx_m, speed_km_h):
+    """QI = maximum absolute gradient / the speed's limit; accepted if QI <= 1."""
+    return dutch_gradient_mrad(profile_m, dx_m) / float(dutch_gradient_limit_mrad(speed_km_h))
+
+
+def ramp_angle_change_mrad(profile_m, dx_m, base_m=0.05):
+    """Largest change of ramp angle (mrad) between adjacent chords of ``base_m`` (ARTC: 7 mrad over 50 mm)."""
+    z = np.asarray(profile_m, dtype=np.float64)
+    steps = int(round(base_m / dx_m))
+    if 2 * steps >= z.size:
+        raise ValueError(f"base_m: two {base_m} m chords do not fit on the profile")
+    behind = (z[steps:z.size - steps] - z[:z.size - 2 * steps]) / (steps * dx_m)
+    ahead = (z[2 * steps:] - z[steps:z.size - steps]) / (steps * dx_m)
+    return 1.0e3 * float(np.max(np.abs(ahead - behind)))
+
+
+def surface_quality(profile_m, dx_m, speed_km_h=None):
+    """All metrics of one profile as a dict (mm, mrad; QI when a line speed is given)."""
+    out = dict(vertical_deviation_mm=vertical_deviation_mm(profile_m, dx_m),
+               versine_mm=versine_mm(profile_m, dx_m),
+               max_gradient_mrad=dutch_gradient_mrad(profile_m, dx_m),
+               ramp_angle_change_mrad=ramp_angle_change_mrad(profile_m, dx_m))
+    if speed_km_h is not None:
+        out["quality_index"] = out["max_gradient_mrad"] / float(dutch_gradient_limit_mrad(speed_km_h))
+    return out

@@ -1,0 +1,61 @@
+"""Slip and traction along the contact centre line (MODEL.md section 5; the paper's Eqs. 2-4).
+
+Local x in (-a0, a0), leading edge +a0. p(x) = p0 sqrt(1 - x^2/a0^2).
+K = 2 (1 - nu) mu p0 / (c_x G a0), d0 = |xi| / K (half-length of the slip zone):
+- partial slip, d0 < a0: s = K sqrt((x - d0)^2 - (a0 - d0)^2) on [-a0, 2 d0 - a0], 0 elsewhere;
+- full slip, d0 >= a0: s = |xi| - K x.
+s is the slip velocity over V, dimensionless and >= 0 (its direction is sign(xi)).
+With c_x = 1 this is Carter's exact 2D solution.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def slip_gradient(p0_pa, a0_m, friction_coefficient, shear_modulus_pa, poisson_ratio, cx):
+    """K = 2 (1 - nu) mu p0 / (c_x G a0), 1/m."""
+    return 2.0 * (1.0 - poisson_ratio) * friction_coefficient * np.asarray(p0_pa, dtype=np.float64) / (
+        np.asarray(cx, dtype=np.float64) * shear_modulus_pa * np.asarray(a0_m, dtype=np.float64))
+
+
+def slip_half_length(creepage, slip_gradient_1_m):
+    """d0 = |xi| / K, m."""
+    return np.abs(np.asarray(creepage, dtype=np.float64)) / np.asarray(slip_gradient_1_m, dtype=np.float64)
+
+
+def pressure(x_m, p0_pa, a0_m):
+    """Hertz pressure on the centre line, Pa (zero outside the patch)."""
+    x = np.asarray(x_m, dtype=np.float64)
+    r = 1.0 - (x / a0_m) ** 2
+    return np.asarray(p0_pa) * np.sqrt(np.clip(r, 0.0, None))
+
+
+def slip(x_m, creepage, a0_m, slip_gradient_1_m):
+    """Dimensionless slip s(x) >= 0 along the centre line; zero in stick and outside the patch."""
+    x = np.asarray(x_m, dtype=np.float64)
+    k = np.asarray(slip_gradient_1_m, dtype=np.float64)
+    xi = np.abs(np.asarray(creepage, dtype=np.float64))
+    d0 = xi / k
+    inside = np.abs(x) <= a0_m
+    partial = d0 < a0_m
+    arg = (x - d0) ** 2 - (a0_m - d0) ** 2
+    s_partial = np.where((x <= 2.0 * d0 - a0_m) & (arg > 0), k * np.sqrt(np.clip(arg, 0.0, None)), 0.0)
+    s_full = np.clip(xi - k * x, 0.0, None)
+    return np.where(inside, np.where(partial, s_partial, s_full), 0.0)
+
+
+def traction(x_m, p0_pa, a0_m, d0_m, friction_coefficient):
+    """Tangential traction q(x), Pa, implied by the slip solution (Carter's distribution).
+
+    mu p in the slip zone; in the stick zone [2 d0 - a0, a0] (centre d0, half-length
+    c = a0 - d0) the Hertz-shaped correction mu p0 (c/a0) sqrt(1 - ((x - d0)/c)^2) is
+    taken off. Integrates to mu N (1 - (1 - d0/a0)^2) per unit width.
+    """
+    x = np.asarray(x_m, dtype=np.float64)
+    d0 = np.minimum(np.asarray(d0_m, dtype=np.float64), a0_m)
+    c = a0_m - d0
+    full = friction_coefficient * pressure(x, p0_pa, a0_m)
+    safe_c = np.where(c > 0, c, 1.0)
+    corr = friction_coefficient * p0_pa * (c / a0_m) * np.sqrt(np.clip(1.0 - ((x - d0) / safe_c) ** 2, 0.0, None))
+    return full - np.where(c > 0, corr, 0.0)
