@@ -110,7 +110,7 @@ def max_von_mises(friction_coefficient, traction_ratio=1.0, poisson_ratio=0.3):
 
 
 @functools.lru_cache(maxsize=4)
-def elastic_limit_table(poisson_ratio=0.3, n_mu=31, n_ratio=11, mu_max=0.6):
+def elastic_limit_table(poisson_ratio=0.3, n_mu=31, n_ratio=41, mu_max=0.6):
     """Table of p0/kappa (von Mises) over mu in [0, mu_max] and Q/(mu N) in [0, 1], with the depth z/a of first yield.
 
     Returns (mu, ratio, limit[mu, ratio], depth[mu, ratio]). Computed once per process and cached.

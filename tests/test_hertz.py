@@ -1,0 +1,81 @@
+import numpy as np
+import pytest
+from scipy.special import ellipe, ellipk
+
+from diffwear_ti.constants import contact_modulus_pa
+from diffwear_ti.physics.hertz import (elliptic_ke, hertz_ellipse, kalker_c11, strip_slip_coefficient,
+                                       wheel_rail_curvatures)
+
+E, NU = 210e9, 0.3
+
+
+def test_elliptic_integrals_match_scipy():
+    m = np.array([0.0, 1e-9, 1e-4, 0.3, 0.7, 0.99, 1 - 1e-10])
+    k, e = elliptic_ke(m)
+    assert np.allclose(k, ellipk(m), rtol=1e-13, atol=0)
+    assert np.allclose(e, ellipe(m), rtol=1e-13, atol=0)
+
+
+def test_circular_contact_matches_closed_form():
+    # two spheres of radius R: A = B = 1/(2R)... here A = B = 1/R_eff / 2
+    r_eff = 0.5
+    n = np.array([1e3, 5e4, 1.2e5])
+    out = hertz_ellipse(n, 1 / (2 * r_eff), 1 / (2 * r_eff), E, NU)
+    e_star = contact_modulus_pa(E, NU)
+    a = np.cbrt(3 * n * r_eff / (4 * e_star))
+    assert np.allclose(out["a_m"], a, rtol=1e-12)
+    assert np.allclose(out["b_m"], a, rtol=1e-12)
+    assert np.allclose(out["p0_pa"], 3 * n / (2 * np.pi * a * a), rtol=1e-12)
+    assert np.allclose(out["approach_m"], a * a / r_eff, rtol=1e-12)
+    assert np.allclose(out["hertz_constant_n_m15"], 4 / 3 * e_star * np.sqrt(r_eff), rtol=1e-12)
+
+
+def test_paper_passenger_loco():
+    A, B = wheel_rail_curvatures(0.46, 0.0, 0.3)
+    out = hertz_ellipse(98.1e3, A, B, E, NU)
+    assert out["a_m"] == pytest.approx(7.1e-3, rel=0.01)
+    assert out["b_m"] == pytest.approx(5.35e-3, rel=0.01)
+    assert out["p0_pa"] == pytest.approx(1.23e9, rel=0.01)
+
+
+def test_ellipse_satisfies_hertz_relations():
+    """Load, curvature ratio and approach are consistent with N = C_H delta^1.5 for elongated ellipses both ways."""
+    A = np.array([0.2, 1.0, 5.0, 40.0])
+    B = np.array([3.0, 1.7, 1.0, 1.1])
+    out = hertz_ellipse(8e4, A, B, E, NU)
+    assert np.allclose(2 / 3 * np.pi * out["a_m"] * out["b_m"] * out["p0_pa"], 8e4, rtol=1e-12)
+    assert np.allclose(out["hertz_constant_n_m15"] * out["approach_m"] ** 1.5, 8e4, rtol=1e-10)
+    # the smaller curvature gives the longer semi-axis
+    assert np.all((out["a_m"] > out["b_m"]) == (A < B))
+
+
+def test_crest_shortens_and_dip_lengthens_the_patch():
+    out = hertz_ellipse(98.1e3, *wheel_rail_curvatures(0.46, np.array([-1.0, 0.0, 1.0]), 0.3), E, NU)
+    assert out["a_m"][0] < out["a_m"][1] < out["a_m"][2]
+
+
+def test_too_concave_rail_refused():
+    with pytest.raises(ValueError, match="curvature_a_1_m"):
+        hertz_ellipse(1e5, *wheel_rail_curvatures(0.46, 2.5, 0.3), E, NU)
+
+
+def test_c11_limits_and_table_point():
+    assert kalker_c11(1e-9, 0.3) == pytest.approx(np.pi**2 / (4 * 0.7), rel=1e-6)
+    assert kalker_c11(0.0, 0.3) == pytest.approx(3.525, abs=5e-4)
+    assert kalker_c11(1.0, 0.3) == pytest.approx(4.30, rel=0.01)
+    # tabulated nodes are reproduced
+    assert kalker_c11(0.5, 0.25) == pytest.approx(3.62, abs=1e-12)
+    assert kalker_c11(2.0, 0.5) == pytest.approx(6.12, abs=1e-12)  # b/a = 0.5
+
+
+def test_c11_grows_with_a_over_b_and_nu():
+    g = np.linspace(0.05, 12.0, 200)
+    c = kalker_c11(g, 0.3)
+    assert np.all(np.diff(c) > 0)
+    assert np.all(kalker_c11(g, 0.35) > c)
+
+
+def test_strip_coefficient_is_one_for_a_narrow_strip():
+    assert strip_slip_coefficient(0.0, 0.3) == pytest.approx(1.0, abs=1e-12)
+    assert strip_slip_coefficient(1.33, 0.3, "carter") == 1.0
+    assert strip_slip_coefficient(1.33, 0.3) > 1.0
