@@ -1,0 +1,291 @@
+"""The discretely supported track (MODEL.md section 2): finite elements, analytic references, modes.
+
+Euler-Bernoulli rail of Hermite cubic elements (deflection w and rotation per
+node, downward positive), a support at every sleeper: pad (k_p, c_p) from the
+rail node to a rigid rail-seat mass m_s, ballast (k_b, c_b) from it to ground.
+Sleepers sit at X = j * spacing, j = 0 .. bays; the beam ends (free) lie on
+the first and last sleeper.
+
+Degrees of freedom are numbered node by node (w, theta, then the sleeper mass
+where the node carries one), which keeps the matrices banded.
+
+Analytic references beside the numerics: the Winkler deflection of a beam on
+a continuous foundation and the pinned-pinned frequency of a rail bay.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .parameters import Numerics, Rail, Track
+
+
+# ---------------------------------------------------------------- analytic references
+
+def winkler_beta_1_m(bending_stiffness_n_m2, foundation_modulus_n_m2):
+    """beta = (k / (4 EI))^(1/4), 1/m, k the foundation modulus (N/m per m)."""
+    return (foundation_modulus_n_m2 / (4.0 * bending_stiffness_n_m2)) ** 0.25
+
+
+def winkler_deflection_m(load_n, bending_stiffness_n_m2, foundation_modulus_n_m2):
+    """Static deflection under a point load on an infinite Winkler beam, P beta / (2 k), m."""
+    beta = winkler_beta_1_m(bending_stiffness_n_m2, foundation_modulus_n_m2)
+    return load_n * beta / (2.0 * foundation_modulus_n_m2)
+
+
+def pinned_pinned_frequency_hz(bending_stiffness_n_m2, mass_per_length_kg_m, span_m):
+    """First bending frequency of a simply supported span (the rail's pinned-pinned mode), Hz."""
+    return math.pi / (2.0 * span_m**2) * math.sqrt(bending_stiffness_n_m2 / mass_per_length_kg_m)
+
+
+def hermite_shape(s, element_length_m):
+    """Hermite cubic shape functions (w_i, theta_i, w_j, theta_j) at local s in [0, 1]."""
+    s2, s3 = s * s, s * s * s
+    return np.array([1.0 - 3.0 * s2 + 2.0 * s3, element_length_m * (s - 2.0 * s2 + s3),
+                     3.0 * s2 - 2.0 * s3, element_length_m * (s3 - s2)])
+
+
+# ---------------------------------------------------------------- the finite-element track
+
+@dataclass
+class ModalBasis:
+    """Complex modes of the damped track, truncated at a cut-off.
+
+    Each retained mode j has eigenvalue ``lam[j]``, the rail's nodal deflection and
+    rotation in ``phi_w[:, j]``, ``phi_theta[:, j]`` (complex), the normalisation
+    ``norm[j]`` = phi^T (2 lam M + C) phi, and ``weight[j]`` = 2 for one of a conjugate
+    pair (its twin is dropped and accounted for by taking 2 Re) or 1 for a real mode.
+    The physical response is u = sum_j weight_j Re(phi_j eta_j), eta_j' = lam_j eta_j + phi_j^T f / norm_j.
+    """
+
+    lam: np.ndarray
+    phi_w: np.ndarray
+    phi_theta: np.ndarray
+    norm: np.ndarray
+    weight: np.ndarray
+    element_length_m: float
+    cutoff_hz: float
+
+    @property
+    def n_modes(self) -> int:
+        return self.lam.size
+
+    def shape_at(self, x_m):
+        """Complex mode deflections at the rail position x_m (one per mode)."""
+        n_el = self.phi_w.shape[0] - 1
+        e = min(max(int(x_m // self.element_length_m), 0), n_el - 1)
+        s = x_m / self.element_length_m - e
+        n = hermite_shape(s, self.element_length_m)
+        return (n[0] * self.phi_w[e] + n[1] * self.phi_theta[e] + n[2] * self.phi_w[e + 1]
+                + n[3] * self.phi_theta[e + 1])
+
+    def step_coefficients(self, dt_s):
+        """Exact per-step coefficients for a force linear over the step (first-order hold).
+
+        Returns (e, c1, c2): eta_{n+1} = zeta_n + c1 * phi(x_{n+1}) F_{n+1} ... see dynamics.
+        e = exp(lam h); gamma0 = (e - 1)/lam; gamma1 = (e - 1 - lam h)/(lam^2 h);
+        c1 = gamma1 / norm; c2 = (e gamma1 + gamma0 - gamma1) / norm.
+        """
+        lam = self.lam
+        h = dt_s
+        e = np.exp(lam * h)
+        z = lam * h
+        small = np.abs(z) < 1e-4
+        gamma0 = np.where(small, h * (1 + z / 2 + z * z / 6), (e - 1.0) / np.where(small, 1.0, lam))
+        gamma1 = np.where(small, h * (0.5 + z / 6 + z * z / 24),
+                          (e - 1.0 - z) / np.where(small, 1.0, lam * lam * h))
+        c1 = gamma1 / self.norm
+        c2 = (e * gamma1 + gamma0 - gamma1) / self.norm
+        return e, c1, c2
+
+    def receptance(self, x_m, frequency_hz, residual_m_n=0.0):
+        """Point receptance (m/N) at x_m of the truncated modal model (plus a residual compliance)."""
+        phi = self.shape_at(x_m)
+        iw = 2j * np.pi * np.atleast_1d(frequency_hz)[:, None]
+        pair = self.weight == 2.0
+        terms = phi**2 / (self.norm * (iw - self.lam))
+        conj_terms = np.conj(phi) ** 2 / (np.conj(self.norm) * (iw - np.conj(self.lam)))
+        return np.sum(np.where(pair, terms + conj_terms, terms), axis=1) + residual_m_n
+
+    def static_state(self, x_m, force_n):
+        """Modal coordinates of the static equilibrium of the truncated model under force_n at x_m."""
+        return -self.shape_at(x_m) * force_n / (self.norm * self.lam)
+
+    def deflection(self, x_m, eta):
+        """Rail deflection (m, down positive) at x_m for modal state eta."""
+        return float(np.sum(self.weight * np.real(self.shape_at(x_m) * eta)))
+
+
+class TrackModel:
+    """The finite-element track built from the parameter objects.
+
+    length: ``numerics.model_bays`` bays; ``numerics.elements_per_bay`` rail elements per bay.
+    ``max_wheel_load_n`` bounds the loads the linear track is used for (member checks).
+    """
+
+    def __init__(self, rail: Rail, track: Track, numerics: Numerics, max_wheel_load_n: float = 300e3):
+        self.rail, self.track, self.numerics = rail, track, numerics
+        self.bays = numerics.model_bays
+        self.elements_per_bay = numerics.elements_per_bay
+        if self.bays < 4:
+            raise ValueError(f"numerics.model_bays: at least 4 bays are needed, got {self.bays}")
+        self.spacing_m = track.sleeper_spacing_m
+        self.n_elements = self.bays * self.elements_per_bay
+        self.n_nodes = self.n_elements + 1
+        self.element_length_m = self.spacing_m / self.elements_per_bay
+        self.length_m = self.bays * self.spacing_m
+        self.max_wheel_load_n = max_wheel_load_n
+        self._number_dofs()
+        self._assemble()
+        self._modes = {}
+
+    # ---- numbering and assembly
+    def _number_dofs(self):
+        w, th, sl = [], [], []
+        dof = 0
+        for node in range(self.n_nodes):
+            w.append(dof)
+            th.append(dof + 1)
+            dof += 2
+            if node % self.elements_per_bay == 0:
+                sl.append(dof)
+                dof += 1
+        self.dof_w = np.array(w)
+        self.dof_theta = np.array(th)
+        self.dof_sleeper = np.array(sl)
+        self.sleeper_nodes = np.arange(0, self.n_nodes, self.elements_per_bay)
+        self.n_dofs = dof
+
+    def _assemble(self):
+        n = self.n_dofs
+        le = self.element_length_m
+        ei = self.rail.bending_stiffness_n_m2
+        rho_a = self.rail.mass_per_length_kg_m
+        ke = ei / le**3 * np.array([[12, 6 * le, -12, 6 * le], [6 * le, 4 * le**2, -6 * le, 2 * le**2],
+                                    [-12, -6 * le, 12, -6 * le], [6 * le, 2 * le**2, -6 * le, 4 * le**2]])
+        me = rho_a * le / 420.0 * np.array([[156, 22 * le, 54, -13 * le], [22 * le, 4 * le**2, 13 * le, -3 * le**2],
+                                            [54, 13 * le, 156, -22 * le], [-13 * le, -3 * le**2, -22 * le, 4 * le**2]])
+        K = np.zeros((n, n))
+        M = np.zeros((n, n))
+        C = np.zeros((n, n))
+        for e in range(self.n_elements):
+            idx = [self.dof_w[e], self.dof_theta[e], self.dof_w[e + 1], self.dof_theta[e + 1]]
+            K[np.ix_(idx, idx)] += ke
+            M[np.ix_(idx, idx)] += me
+        t = self.track
+        kp, cp = t.pad_stiffness_n_m, t.pad_damping_n_s_m
+        kb, cb = t.ballast_stiffness_n_m, t.ballast_damping_n_s_m
+        for node, s in zip(self.sleeper_nodes, self.dof_sleeper):
+            r = self.dof_w[node]
+            for mat, val in ((K, kp), (C, cp)):
+                mat[r, r] += val
+                mat[s, s] += val
+                mat[r, s] -= val
+                mat[s, r] -= val
+            K[s, s] += kb
+            C[s, s] += cb
+            M[s, s] += t.rail_seat_mass_kg
+        self.K, self.M, self.C = K, M, C
+
+    # ---- loads and shapes
+    def load_vector(self, x_m, force_n=1.0):
+        """Consistent nodal load of a point force at rail position x_m (down positive)."""
+        f = np.zeros(self.n_dofs)
+        e, s = self.element_at(x_m)
+        n = hermite_shape(s, self.element_length_m)
+        idx = [self.dof_w[e], self.dof_theta[e], self.dof_w[e + 1], self.dof_theta[e + 1]]
+        f[idx] = n * force_n
+        return f
+
+    def element_at(self, x_m):
+        if not (0.0 <= x_m <= self.length_m):
+            raise ValueError(f"x_m: {x_m} m lies outside the {self.length_m} m track model")
+        e = min(int(x_m // self.element_length_m), self.n_elements - 1)
+        return e, x_m / self.element_length_m - e
+
+    def rail_deflection(self, u, x_m):
+        """Rail deflection at x_m from the nodal displacement vector u."""
+        return float(self.load_vector(x_m) @ u)
+
+    def static_deflection(self, x_m, force_n):
+        """Full FE static displacement vector under a point force at x_m."""
+        return np.linalg.solve(self.K, self.load_vector(x_m, force_n))
+
+    def receptance(self, x_m, frequency_hz):
+        """Point receptance (m/N, complex) at x_m, by direct solution of (K + i w C - w^2 M) u = f."""
+        f = self.load_vector(x_m)
+        out = []
+        for freq in np.atleast_1d(frequency_hz):
+            w = 2 * np.pi * freq
+            out.append(f @ np.linalg.solve(self.K + 1j * w * self.C - w * w * self.M, f))
+        return np.array(out)
+
+    def mid_span_m(self):
+        """A mid-span position near the model's middle."""
+        return (self.bays // 2 + 0.5) * self.spacing_m
+
+    def above_sleeper_m(self):
+        return (self.bays // 2) * self.spacing_m
+
+    def foundation_modulus_n_m2(self):
+        """Support stiffness smeared over the bay (pad and ballast in series), N/m per m."""
+        return self.track.support_stiffness_n_m / self.spacing_m
+
+    def static_compliance_blocks(self):
+        """Per element, the 4x4 block of K^-1 over the element's (w, theta, w, theta): the static
+        point compliance at x in element e is N(x)^T B_e N(x)."""
+        kinv = np.linalg.inv(self.K)
+        blocks = np.empty((self.n_elements, 4, 4))
+        for e in range(self.n_elements):
+            idx = [self.dof_w[e], self.dof_theta[e], self.dof_w[e + 1], self.dof_theta[e + 1]]
+            blocks[e] = kinv[np.ix_(idx, idx)]
+        return blocks
+
+    def residual_compliance_blocks(self, basis: "ModalBasis"):
+        """Per element, the 4x4 block of the static compliance that the truncated modes miss
+        (full K^-1 minus the modes' static part): the residual-flexibility (static) correction."""
+        full = self.static_compliance_blocks()
+        n_el = self.n_elements
+        pw, pt = basis.phi_w, basis.phi_theta
+        nodal = np.stack([pw[:n_el], pt[:n_el], pw[1:n_el + 1], pt[1:n_el + 1]], axis=1)  # (el, 4, modes)
+        coeff = basis.weight / (-basis.norm * basis.lam)
+        modal = np.real(np.einsum("eim,ejm,m->eij", nodal, nodal, coeff))
+        return full - modal
+
+    # ---- modes
+    def modes(self, cutoff_hz=None) -> ModalBasis:
+        """Complex modes below ``cutoff_hz`` (default ``numerics.modal_cutoff_hz``), cached.
+
+        Undamped real modes up to three times the cut-off form a reduced basis in which
+        the damped (non-proportional) system is solved exactly as a first-order eigenproblem.
+        """
+        cutoff_hz = float(cutoff_hz or self.numerics.modal_cutoff_hz)
+        if cutoff_hz in self._modes:
+            return self._modes[cutoff_hz]
+        L = np.linalg.cholesky(self.M)
+        Linv = np.linalg.inv(L)
+        omega2, vec = np.linalg.eigh(Linv @ self.K @ Linv.T)
+        keep = np.sqrt(np.clip(omega2, 0, None)) / (2 * np.pi) < 3.0 * cutoff_hz
+        phi = Linv.T @ vec[:, keep]  # mass-normalised real modes
+        om2 = omega2[keep]
+        cr = phi.T @ self.C @ phi
+        nr = om2.size
+        A = np.block([[np.zeros((nr, nr)), np.eye(nr)], [-np.diag(om2), -cr]])
+        lam, vecs = np.linalg.eig(A)
+        # keep one of each conjugate pair (Im > 0) and the real modes, below the cut-off
+        is_real = np.abs(lam.imag) <= 1e-9 * np.abs(lam)
+        chosen = ((lam.imag > 0) | is_real) & (np.abs(lam) / (2 * np.pi) < cutoff_hz)
+        lam = lam[chosen]
+        q = vecs[:nr, chosen]  # displacement part in the reduced coordinates
+        u = phi @ q
+        norm = np.einsum("ij,ij->j", u, (2 * lam[None, :] * (self.M @ u) + self.C @ u))
+        weight = np.where(is_real[chosen], 1.0, 2.0)
+        order = np.argsort(np.abs(lam))
+        basis = ModalBasis(lam=lam[order], phi_w=u[self.dof_w][:, order], phi_theta=u[self.dof_theta][:, order],
+                           norm=norm[order], weight=weight[order], element_length_m=self.element_length_m,
+                           cutoff_hz=cutoff_hz)
+        self._modes[cutoff_hz] = basis
+        return basis
