@@ -316,7 +316,7 @@ class Numerics(ParameterGroup):
     time_step_s: float = _param("time step of the dynamics, s", "positive", default=2.0e-5)
     grid_spacing_m: float = _param("spacing of the rail grid that carries profile, hardness and wear, m", "positive", default=2.0e-4)
     elements_per_bay: int = _param("rail beam elements per sleeper bay", "positive", default=8)
-    model_bays: int = _param("sleeper bays in the track model", "positive", default=60)
+    model_bays: int = _param("sleeper bays in the track model", "positive", default=40)
     modal_cutoff_hz: float = _param("highest track mode kept, Hz", "positive", default=5000.0)
     run_in_length_m: float = _param("run-in distance before the wear section, m", "nonnegative", default=3.0)
     wear_step_mgt: float = _param("traffic per wear step, MGT", "positive", default=1.0)

@@ -127,8 +127,10 @@ def contact_row(profile_m, config: Config, vehicle: Vehicle, section: SectionGeo
     # wheel, the Hertz data are those of a rail just flatter than the wheel (two-point flagged)
     k_contact = geometry.interpolate_on_grid(curvature, 0.0, dx, dx * np.arange(padded.size) + shift)
     k_contact = np.minimum(k_contact, 0.999 / radius)
-    A, B = hertz.wheel_rail_curvatures(radius, k_contact, rail.crown_radius_m, vehicle.wheel_transverse_radius_m)
-    unit = hertz.hertz_ellipse(np.ones_like(A), A, B, rail.youngs_modulus_pa, rail.poisson_ratio)
+    k_unique, inverse = np.unique(k_contact, return_inverse=True)
+    A, B = hertz.wheel_rail_curvatures(radius, k_unique, rail.crown_radius_m, vehicle.wheel_transverse_radius_m)
+    unit = {k: v[inverse] for k, v in
+            hertz.hertz_ellipse(np.ones_like(A), A, B, rail.youngs_modulus_pa, rail.poisson_ratio).items()}
     c11 = hertz.kalker_c11(unit["a_m"] / unit["b_m"], rail.poisson_ratio)
     xs1 = 2.0 / (rail.shear_modulus_pa * unit["a_m"] * unit["b_m"] * c11)
     row = np.empty((ROW_CHANNELS, padded.size))

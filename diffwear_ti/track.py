@@ -215,13 +215,32 @@ class TrackModel:
         return np.linalg.solve(self.K, self.load_vector(x_m, force_n))
 
     def receptance(self, x_m, frequency_hz):
-        """Point receptance (m/N, complex) at x_m, by direct solution of (K + i w C - w^2 M) u = f."""
-        f = self.load_vector(x_m)
+        """Point receptance (m/N, complex) at x_m, by direct solution of (K + i w C - w^2 M) u = f.
+
+        Uses SciPy's sparse LU where SciPy is installed (the reference side), dense NumPy otherwise.
+        """
+        f = self.load_vector(x_m).astype(complex)
+        try:
+            from scipy.sparse import csc_matrix
+            from scipy.sparse.linalg import spsolve
+        except ImportError:  # pragma: no cover - the engine itself runs without SciPy
+            K, C, M, solve = self.K, self.C, self.M, np.linalg.solve
+        else:
+            K, C, M = csc_matrix(self.K), csc_matrix(self.C), csc_matrix(self.M)
+
+            def solve(a, b):
+                return spsolve(csc_matrix(a), b)
         out = []
         for freq in np.atleast_1d(frequency_hz):
             w = 2 * np.pi * freq
-            out.append(f @ np.linalg.solve(self.K + 1j * w * self.C - w * w * self.M, f))
+            out.append(f @ solve(K + 1j * w * C - w * w * M, f))
         return np.array(out)
+
+    def residual_compliance_at(self, basis: "ModalBasis", x_m):
+        """Static compliance (m/N) at x_m that the truncated modes miss."""
+        e, s = self.element_at(x_m)
+        n = hermite_shape(s, self.element_length_m)
+        return float(n @ self.residual_compliance_blocks(basis)[e] @ n)
 
     def mid_span_m(self):
         """A mid-span position near the model's middle."""

@@ -52,13 +52,18 @@ def wheel_envelope(profile_m, dx_m, wheel_radius_m, search_half_width_m=0.05):
     """Wheel-centre envelope z_c (m) and contact shift S (m) for a wheel centre above every grid point.
 
     The maximum over grid offsets |s| <= search_half_width_m is refined to sub-grid
-    accuracy by the parabola through the best offset and its two neighbours.
+    accuracy by the parabola through the best offset and its two neighbours. The search
+    is narrowed to what can hold the contact: at a contact point the circle's slope s/sqrt(R^2 - s^2)
+    equals the rail's (one-sided) slope, so |S| <= R max|Z'|, with max|Z'| that of the grid's
+    piecewise-linear profile.
     Returns (z_c, S, offset_index), offset_index the best grid offset (for two-point checks).
     """
     z = np.asarray(profile_m, dtype=np.float64)
     if search_half_width_m >= wheel_radius_m:
         raise ValueError("search_half_width_m: must be smaller than the wheel radius")
-    half = max(2, int(np.ceil(search_half_width_m / dx_m)))
+    max_slope = float(np.max(np.abs(np.diff(z)))) / dx_m if z.size > 1 else 0.0
+    reach = wheel_radius_m * max_slope / np.sqrt(1.0 + max_slope**2)
+    half = max(2, int(np.ceil(min(search_half_width_m, 1.05 * reach + 2.0 * dx_m) / dx_m)))
     s = dx_m * np.arange(-half, half + 1, dtype=np.float64)
     # sqrt(R^2 - s^2) - R without cancellation
     circle = -s * s / (wheel_radius_m + np.sqrt(wheel_radius_m**2 - s * s))

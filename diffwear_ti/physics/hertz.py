@@ -64,7 +64,7 @@ def _solve_eccentricity(ratio):
     ratio = np.asarray(ratio, dtype=np.float64)
     lo = np.full(ratio.shape, -60.0)  # log(1 - m): m = 1 - e^-60 (b/a ~ 1e-13)
     hi = np.zeros(ratio.shape)  # m = 0
-    for _ in range(80):
+    for _ in range(56):  # 60 / 2^56 < 1e-15 in log(1 - m)
         mid = 0.5 * (lo + hi)
         m = -np.expm1(mid)
         too_round = _ratio_b_over_a(m) < ratio

@@ -1,0 +1,252 @@
+"""The Taichi ensemble engine against the float64 Newmark reference and known dynamics."""
+
+import dataclasses
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from diffwear_ti import passage as ps
+from diffwear_ti.physics import profiles
+from diffwear_ti.reference import run_reference_passage
+
+HERE = Path(__file__).parent
+
+
+@pytest.fixture(scope="module")
+def engine(taichi_cpu, paper):
+    from diffwear_ti.dynamics import DynamicsEngine
+
+    return DynamicsEngine(paper)
+
+
+def vehicle(paper, name="passenger_loco", **changes):
+    return dataclasses.replace(paper.vehicle(name), **changes)
+
+
+def dip(engine, angle_rad, length_m=0.5):
+    return profiles.dipped_weld(engine.section.section_x(), engine.section.weld_m, angle_rad, length_m)
+
+
+def run_one(engine, veh, profile=None, record_every=1):
+    members, rows = engine.build([(veh, profile, None)])
+    return members, rows, engine.run(members, rows, record_every=record_every)
+
+
+def reference(engine, members, rows, record_every=1):
+    return run_reference_passage(engine.track, members[0], rows[0], engine.section.row_x0_m,
+                                 engine.section.grid_spacing_m, engine.dt_s, record_every)
+
+
+def rms_difference(a, b, base):
+    """RMS of a - b over the RMS of b's dynamic part (b - base): 1 % means 1 % of the force variation."""
+    return np.sqrt(np.mean((a - b) ** 2)) / np.sqrt(np.mean((b - base) ** 2))
+
+
+def test_start_in_static_equilibrium(engine, paper):
+    veh = paper.vehicle("passenger_loco")
+    members, rows, result = run_one(engine, veh, record_every=100)
+    x_c = result.records["x_contact_m"][0, 0]
+    full = engine.track.rail_deflection(engine.track.static_deflection(x_c, veh.static_wheel_load_n), x_c)
+    assert result.records["rail_deflection_m"][0, 0] == pytest.approx(full, rel=1e-9)
+    assert result.records["normal_force_n"][0, 0] == veh.static_wheel_load_n
+    assert result.records["creepage"][0, 0] == pytest.approx(ps.steady_creepage(paper, veh), rel=1e-12)
+
+
+def test_smooth_rail_sleeper_passing_and_reference(engine, paper):
+    veh = paper.vehicle("passenger_loco")
+    members, rows, result = run_one(engine, veh)
+    n = result.records["normal_force_n"][0]
+    x = result.records["x_wheel_m"][0]
+    p0 = veh.static_wheel_load_n
+    settled = x > engine.section.path_start_m + 1.0
+    assert np.mean(n[settled]) == pytest.approx(p0, rel=2e-3)
+    # force maxima one sleeper bay apart: the sleeper-passing frequency V / 0.65 m
+    i = np.flatnonzero(settled)
+    peaks = [k for k in i[1:-1] if n[k] > n[k - 1] and n[k] >= n[k + 1]]
+    spacing = np.diff(x[peaks])
+    assert np.allclose(spacing, paper.track.sleeper_spacing_m, rtol=0.02)
+    ref = reference(engine, members, rows)
+    section = x >= engine.section.start_m
+    assert rms_difference(n[section], ref["normal_force_n"][section], p0) < 0.01
+
+
+def test_dipped_weld_matches_reference(engine, paper):
+    veh = paper.vehicle("passenger_loco")
+    members, rows, result = run_one(engine, veh, dip(engine, 0.01))
+    ref = reference(engine, members, rows)
+    x = result.records["x_wheel_m"][0]
+    section = x >= engine.section.start_m
+    for name in ("normal_force_n", "creepage"):
+        eng_v, ref_v = result.records[name][0][section], ref[name][section]
+        base = veh.static_wheel_load_n if name == "normal_force_n" else ref[name][0]
+        assert rms_difference(eng_v, ref_v, base) < 0.01, name
+    assert result.summary["max_normal_force_n"][0] > 1.5 * veh.static_wheel_load_n
+
+
+def test_peak_force_rises_with_speed_and_dip_angle(engine, paper):
+    cases = [(vehicle(paper, speed_km_h=s), dip(engine, 0.01), None) for s in (60.0, 100.0, 140.0)]
+    cases += [(vehicle(paper), dip(engine, a), None) for a in (0.004, 0.008, 0.016)]
+    members, rows = engine.build(cases)
+    peak = engine.run(members, rows, record=False).summary["max_normal_force_n"]
+    assert peak[0] < peak[1] < peak[2]
+    assert peak[3] < peak[4] < peak[5]
+
+
+def test_deep_dip_loses_contact_and_reports_it(engine, paper):
+    veh = paper.vehicle("passenger_loco")
+    members, rows, result = run_one(engine, veh, dip(engine, 0.04))
+    assert result.summary["loss_of_contact_steps"][0] > 0
+    flags = result.records["flags"][0].astype(int)
+    lost = (flags & ps.FLAG_LOSS_OF_CONTACT) > 0
+    assert np.all(result.records["normal_force_n"][0][lost] == 0.0)
+    # the reference loses contact at the same places
+    ref = reference(engine, members, rows)
+    ref_lost = (ref["flags"].astype(int) & ps.FLAG_LOSS_OF_CONTACT) > 0
+    assert abs(int(lost.sum()) - int(ref_lost.sum())) <= 0.05 * lost.sum() + 2
+    gentle = run_one(engine, veh, dip(engine, 0.005), record_every=50)[2]
+    assert gentle.summary["loss_of_contact_steps"][0] == 0
+
+
+def test_constant_torque_creepage_rises_where_load_falls(engine, paper):
+    veh = paper.vehicle("passenger_loco")
+    result = run_one(engine, veh, dip(engine, 0.01))[2]
+    x = result.records["x_wheel_m"][0]
+    section = x >= engine.section.start_m
+    n = result.records["normal_force_n"][0][section]
+    xi = result.records["creepage"][0][section]
+    assert np.corrcoef(n, xi)[0, 1] < -0.8  # the paper's Figure 6
+    assert xi[np.argmin(n)] > xi[np.argmax(n)]
+
+
+def test_constant_creepage_and_free_wheel_keep_creepage(engine, paper):
+    for mode in ("constant_creepage", "free_wheel"):
+        veh = vehicle(paper, traction_mode=mode, creepage=1.2e-3)
+        result = run_one(engine, veh, dip(engine, 0.01), record_every=10)[2]
+        assert np.all(result.records["creepage"][0] == 1.2e-3)
+        fx = result.records["creep_force_n"][0]
+        assert np.std(fx) > 0  # the creep force follows the load
+
+
+def test_constant_creepage_needs_its_creepage(engine, paper):
+    from diffwear_ti import ParameterError
+
+    with pytest.raises(ParameterError, match="vehicle.creepage"):
+        vehicle(paper, traction_mode="constant_creepage", creepage=0.0)
+    veh = vehicle(paper, traction_mode="constant_creepage", creepage=7.6e-4)
+    result = run_one(engine, veh, record_every=100)[2]
+    assert np.all(result.records["creepage"][0] == 7.6e-4)
+
+
+def test_constant_power_keeps_torque_times_speed(engine, paper):
+    veh = vehicle(paper, traction_mode="constant_power")
+    members, rows, result = run_one(engine, veh, dip(engine, 0.01))
+    omega = result.records["omega_rad_s"][0]
+    fx = result.records["creep_force_n"][0]
+    h = engine.dt_s
+    # the explicit step: J (omega_{n+1} - omega_n) / h + R F_x,n = T_n
+    torque = veh.wheel_inertia_kg_m2 * np.diff(omega) / h + veh.wheel_radius_m * fx[:-1]
+    power = torque * omega[:-1]
+    assert np.allclose(power, members[0, ps.P_POWER], rtol=1e-6)
+    assert np.ptp(torque) / veh.tractive_torque_n_m > 1e-4  # and the torque does vary
+
+
+def test_rotation_step_is_stable_and_converged(engine, paper):
+    veh = paper.vehicle("passenger_loco")
+    bound = ps.rotation_stable_step_s(paper, veh)
+    assert engine.dt_s < bound / 10
+    slow = dataclasses.replace(veh, wheel_inertia_kg_m2=0.05)
+    with pytest.raises(ValueError, match="numerics.time_step_s"):
+        engine.build([(slow, None, None)])
+
+
+def test_run_in_long_enough(engine, paper):
+    veh = paper.vehicle("passenger_loco")
+    members, rows = engine.build([(veh, dip(engine, 0.01), None)])
+    longer_section = dataclasses.replace(engine.section, run_in_m=2 * engine.section.run_in_m)
+    long_member = ps.member_parameters(paper, veh, longer_section, engine.dt_s, 0)
+    both = engine.run(np.array([members[0], long_member]), rows)
+    x0, x1 = both.records["x_wheel_m"]
+    n0, n1 = both.records["normal_force_n"]
+    grid = engine.section.section_x()[:-10]
+    f0 = np.interp(grid, x0[np.isfinite(x0)], n0[np.isfinite(n0)])
+    f1 = np.interp(grid, x1[np.isfinite(x1)], n1[np.isfinite(n1)])
+    assert np.max(np.abs(f0 - f1)) < 1e-3 * veh.static_wheel_load_n
+
+
+@pytest.mark.parametrize("change", ["time_step", "model_length", "cutoff"])
+def test_peak_force_converged(engine, paper, change):
+    from diffwear_ti.dynamics import DynamicsEngine
+
+    veh = paper.vehicle("passenger_loco")
+    members, rows = engine.build([(veh, dip(engine, 0.01), None)])
+    base = engine.run(members, rows, record=False).summary["max_normal_force_n"][0]
+    if change == "time_step":
+        cfg = paper.replace(numerics=dataclasses.replace(paper.numerics, time_step_s=paper.numerics.time_step_s / 2))
+        other = DynamicsEngine(cfg, track=engine.track)
+    elif change == "model_length":
+        cfg = paper.replace(numerics=dataclasses.replace(paper.numerics, model_bays=60))
+        other = DynamicsEngine(cfg)
+    else:
+        other = DynamicsEngine(paper, track=engine.track, cutoff_hz=1.6 * paper.numerics.modal_cutoff_hz)
+    m2, r2 = other.build([(veh, dip(other, 0.01), None)])
+    refined = other.run(m2, r2, record=False).summary["max_normal_force_n"][0]
+    assert abs(refined - base) / base < 0.005
+
+
+def test_ensemble_equals_members_alone(engine):
+    from ensemble_case import make_ensemble
+
+    members, rows = make_ensemble(engine)
+    together = engine.run(members, rows, record_every=25)
+    for k in range(members.shape[0]):
+        member = members[k:k + 1].copy()
+        member[0, ps.P_ROW] = 0
+        row = int(members[k, ps.P_ROW])
+        alone = engine.run(member, rows[row:row + 1], record_every=25)
+        for name in ("normal_force_n", "creepage", "rail_deflection_m"):
+            a, b = alone.records[name][0], together.records[name][k]
+            ok = np.isfinite(b)
+            assert np.array_equal(a[:ok.sum()], b[ok]), (k, name)
+
+
+def test_same_results_with_one_and_two_threads(engine, tmp_path):
+    from ensemble_case import make_ensemble
+
+    members, rows = make_ensemble(engine)
+    two = engine.run(members, rows, record_every=25)
+    out = tmp_path / "one_thread.npz"
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]))
+    subprocess.run([sys.executable, str(HERE / "ensemble_case.py"), "1", str(out)], check=True, env=env,
+                   cwd=str(HERE))
+    one = np.load(out)
+    for name in ("normal_force_n", "creepage", "rail_deflection_m", "creep_force_n"):
+        assert np.array_equal(one[name], two.records[name], equal_nan=True), name
+
+
+def test_bad_input_refused_before_the_kernel(engine, paper):
+    veh = paper.vehicle("passenger_loco")
+    members, rows = engine.build([(veh, None, None)])
+    with pytest.raises(ValueError, match="rows"):
+        engine.run(members, rows[:, :, :-3])
+    with pytest.raises(ValueError, match="profile_m"):
+        ps.contact_row(np.zeros(10), paper, veh, engine.section)
+    fast = members.copy()
+    fast[0, ps.P_SPEED] = 200.0  # 720 km/h
+    with pytest.raises(ValueError, match="speed"):
+        engine.run(fast, rows)
+    heavy = members.copy()
+    heavy[0, ps.P_LOAD] = 1e6
+    with pytest.raises(ValueError, match="wheel load"):
+        engine.run(heavy, rows)
+    bad_row = members.copy()
+    bad_row[0, ps.P_ROW] = 3
+    with pytest.raises(ValueError, match="row index"):
+        engine.run(bad_row, rows)
+    nan = members.copy()
+    nan[0, ps.P_MU] = np.nan
+    with pytest.raises(ValueError, match="finite"):
+        engine.run(nan, rows)
