@@ -30,7 +30,7 @@ import taichi as ti
 from . import passage as ps
 from .backend import taichi_settings
 from .parameters import Config
-from .track import TrackModel
+from .track import CoRunningTrack, TrackModel
 
 # coefficient columns per mode
 C_E_RE, C_E_IM, C_C1_RE, C_C1_IM, C_C2_RE, C_C2_IM, C_S_RE, C_S_IM, C_WEIGHT = range(9)
@@ -122,6 +122,7 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
     n_modes = coef.shape[0]
     n_elements = residual.shape[0]
     n_grid = rows.shape[2]
+    ti.loop_config(block_dim=1)  # one member per task: members are long, even a few should spread over threads
     for m in range(n_members):
         v_speed = members[m, ps.P_SPEED]
         m_w = members[m, ps.P_WHEEL_MASS]
@@ -317,12 +318,16 @@ class DynamicsEngine:
     whatever the ensemble size, and changing only values never recompiles.
     """
 
-    def __init__(self, config: Config, track: TrackModel | None = None, cutoff_hz: float | None = None):
+    def __init__(self, config: Config, track=None, cutoff_hz=None):
         if taichi_settings() is None:
             raise RuntimeError("Taichi is not initialised: call diffwear_ti.backend.init_taichi() first")
         self.config = config
         self.dt_s = config.numerics.time_step_s
-        self.track = track or TrackModel(config.rail, config.track, config.numerics)
+        if track is None:
+            track = TrackModel(config.rail, config.track, config.numerics)
+            if config.numerics.track_model == "co_running":
+                track = CoRunningTrack(track)
+        self.track = track
         self.section = ps.SectionGeometry.from_config(config, self.track.length_m)
         self.basis = self.track.modes(cutoff_hz)
         e, c1, c2 = self.basis.step_coefficients(self.dt_s)

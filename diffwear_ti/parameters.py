@@ -308,6 +308,9 @@ class WearLaw(ParameterGroup):
                                  f"got {self.slip_velocity_severe_limit_m_s}")
 
 
+TRACK_MODELS = ("beam", "co_running")
+
+
 @dataclass(frozen=True)
 class Numerics(ParameterGroup):
     """Discretisation choices; defaults are the converged ones shown by the tests."""
@@ -320,6 +323,9 @@ class Numerics(ParameterGroup):
     modal_cutoff_hz: float = _param("highest track mode kept, Hz", "positive", default=5000.0)
     run_in_length_m: float = _param("run-in distance before the wear section, m", "nonnegative", default=3.0)
     wear_step_mgt: float = _param("traffic per wear step, MGT", "positive", default=1.0)
+    track_model: str = _param("track model: 'beam' (discretely supported rail, modal) or 'co_running' "
+                              "(two masses tuned to the beam's receptance, faster, no sleeper passing)",
+                              "choice", default="beam", choices=TRACK_MODELS)
 
 
 # ---------------------------------------------------------------- the whole config

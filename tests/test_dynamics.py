@@ -250,3 +250,28 @@ def test_bad_input_refused_before_the_kernel(engine, paper):
     nan[0, ps.P_MU] = np.nan
     with pytest.raises(ValueError, match="finite"):
         engine.run(nan, rows)
+
+
+def test_co_running_track_tuned_to_the_beam(engine, paper):
+    from diffwear_ti.dynamics import DynamicsEngine
+
+    cfg = paper.replace(numerics=dataclasses.replace(paper.numerics, track_model="co_running"))
+    simple = DynamicsEngine(cfg)
+    assert simple.basis.n_modes == 2
+    # the fit: within 3 dB RMS over 20-2000 Hz, static stiffness within 5 % of the beam's at mid-span
+    assert simple.track.fit_error_db < 3.0
+    beam_static = engine.track.rail_deflection(engine.track.static_deflection(engine.track.mid_span_m(), 1.0),
+                                               engine.track.mid_span_m())
+    assert simple.track.static_compliance_m_n() == pytest.approx(beam_static, rel=0.05)
+    veh = paper.vehicle("passenger_loco")
+    members, rows = simple.build([(veh, dip(simple, 0.01), None)])
+    result = simple.run(members, rows)
+    ref = reference(simple, members, rows)
+    section = result.records["x_wheel_m"][0] >= simple.section.start_m
+    assert rms_difference(result.records["normal_force_n"][0][section], ref["normal_force_n"][section],
+                          veh.static_wheel_load_n) < 0.01
+    # against the beam model: the dipped-weld peak force within 10 %, no sleeper-passing variation on a smooth rail
+    beam_peak = engine.run(*engine.build([(veh, dip(engine, 0.01), None)]), record=False).summary["max_normal_force_n"]
+    assert result.summary["max_normal_force_n"][0] == pytest.approx(beam_peak[0], rel=0.10)
+    smooth = simple.run(*simple.build([(veh, None, None)]), record=False).summary
+    assert smooth["max_normal_force_n"][0] - smooth["min_normal_force_n"][0] < 1e-6 * veh.static_wheel_load_n
