@@ -30,16 +30,19 @@ import taichi as ti
 from . import passage as ps
 from .backend import taichi_settings
 from .parameters import Config
+from .physics.wear import WEAR_SUBINTERVALS
 from .track import CoRunningTrack, TrackModel
 
 # coefficient columns per mode
 C_E_RE, C_E_IM, C_C1_RE, C_C1_IM, C_C2_RE, C_C2_IM, C_S_RE, C_S_IM, C_WEIGHT = range(9)
 COEF_COLUMNS = 9
 # summary columns per member (over the wear section)
-(S_MAX_N, S_MIN_N, S_LOSS_STEPS, S_TWO_POINT_STEPS, S_MAX_XI, S_MIN_XI, S_MAX_P0, S_STEPS) = range(8)
-SUMMARY_COLUMNS = 8
+(S_MAX_N, S_MIN_N, S_LOSS_STEPS, S_TWO_POINT_STEPS, S_MAX_XI, S_MIN_XI, S_MAX_P0, S_STEPS, S_MAX_PLASTIC,
+ S_PLASTIC_X, S_PLASTIC_STEPS) = range(11)
+SUMMARY_COLUMNS = 11
 SUMMARY_NAMES = ("max_normal_force_n", "min_normal_force_n", "loss_of_contact_steps", "two_point_steps",
-                 "max_creepage", "min_creepage", "max_p0_pa", "steps")
+                 "max_creepage", "min_creepage", "max_p0_pa", "steps", "max_p0_over_elastic_limit",
+                 "x_max_p0_over_elastic_limit_m", "plastic_steps")
 
 
 @dataclass
@@ -49,6 +52,8 @@ class EnsembleResult:
     records: dict
     summary: dict
     kernel_s: float
+    wear: np.ndarray = None
+    wear_buffer: object = None
 
     def channel(self, name):
         return self.records[name]
@@ -111,17 +116,76 @@ def _solve_contact(delta_free: ti.f64, compliance: ti.f64, hertz_constant: ti.f6
     return result
 
 
+# shared wear/plasticity parameters (one row)
+(W_K1, W_K2, W_K3, W_K4, W_V1, W_V2, W_PRATIO, W_KFW, W_NU, W_G, W_LIMIT_MU_MAX, W_SEC_X0, W_SEC_DX) = range(13)
+WEAR_PARAM_COLUMNS = 13
+HV_TO_PA = 9.80665e6
+
+
+@ti.func
+def _pressure_slip_g(x: ti.f64, p0: ti.f64, a0: ti.f64, d0: ti.f64, xi: ti.f64, k: ti.f64) -> ti.f64:
+    """Twin of physics.slip.pressure_slip_antiderivative."""
+    result = 0.0
+    half_pi = 1.5707963267948966
+    if d0 < a0:
+        sin_t = ti.min(ti.max((x + a0 - d0) / d0, -1.0), 1.0)
+        theta = ti.asin(sin_t)
+        cos_t = ti.sqrt(1.0 - sin_t * sin_t)
+        f = (2 * a0 - d0) * d0 * d0 * (theta / 2 + ti.sin(2 * theta) / 4) + d0 * d0 * d0 * cos_t * cos_t * cos_t / 3.0
+        f_lo = (2 * a0 - d0) * d0 * d0 * (-half_pi / 2 + ti.sin(-2 * half_pi) / 4)
+        result = p0 * k / a0 * (f - f_lo)
+    else:
+        sin_t = ti.min(ti.max(x / a0, -1.0), 1.0)
+        theta = ti.asin(sin_t)
+        cos_t = ti.sqrt(1.0 - sin_t * sin_t)
+        g = xi * (theta / 2 + ti.sin(2 * theta) / 4) + k * a0 * cos_t * cos_t * cos_t / 3.0
+        g_lo = xi * (-half_pi / 2 + ti.sin(-2 * half_pi) / 4)
+        result = p0 * a0 * (g - g_lo)
+    return result
+
+
+@ti.func
+def _grid_value(values: ti.template(), r: ti.i32, x0: ti.f64, dx: ti.f64, n: ti.i32, x: ti.f64) -> ti.f64:
+    t = ti.min(ti.max((x - x0) / dx, 0.0), n - 1.0)
+    i = ti.min(ti.cast(ti.floor(t), ti.i32), n - 2)
+    w = t - i
+    return values[r, i] * (1.0 - w) + values[r, i + 1] * w
+
+
+@ti.func
+def _elastic_limit(table: ti.template(), mu: ti.f64, q_over_n: ti.f64, mu_max: ti.f64) -> ti.f64:
+    """Twin of physics.plasticity.elastic_limit (bilinear in mu and Q/(mu N))."""
+    n_mu = table.shape[0]
+    n_ratio = table.shape[1]
+    frac = 0.0
+    if mu > 0.0:
+        frac = ti.min(ti.abs(q_over_n) / mu, 1.0)
+    fi = ti.min(ti.max(mu / (mu_max / (n_mu - 1)), 0.0), n_mu - 1 - 1e-12)
+    fj = ti.min(ti.max(frac * (n_ratio - 1), 0.0), n_ratio - 1 - 1e-12)
+    i = ti.cast(fi, ti.i32)
+    j = ti.cast(fj, ti.i32)
+    wi = fi - i
+    wj = fj - j
+    return ((1 - wi) * (1 - wj) * table[i, j] + wi * (1 - wj) * table[i + 1, j]
+            + (1 - wi) * wj * table[i, j + 1] + wi * wj * table[i + 1, j + 1])
+
+
 @ti.kernel
 def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.ndarray(dtype=ti.f64, ndim=3),
                phi: ti.types.ndarray(dtype=ti.f64, ndim=3), coef: ti.types.ndarray(dtype=ti.f64, ndim=2),
                residual: ti.types.ndarray(dtype=ti.f64, ndim=2), zeta: ti.types.ndarray(dtype=ti.f64, ndim=3),
                records: ti.types.ndarray(dtype=ti.f64, ndim=3), summary: ti.types.ndarray(dtype=ti.f64, ndim=2),
+               hardness: ti.types.ndarray(dtype=ti.f64, ndim=2), wear: ti.types.ndarray(dtype=ti.f64, ndim=2),
+               wear_params: ti.types.ndarray(dtype=ti.f64, ndim=1),
+               limit_table: ti.types.ndarray(dtype=ti.f64, ndim=2),
                dt: ti.f64, row_x0: ti.f64, row_dx: ti.f64, element_length: ti.f64, section_start: ti.f64,
-               record_every: ti.i32, n_record: ti.i32):
+               record_every: ti.i32, n_record: ti.i32, wear_on: ti.template(), frictional_work: ti.template(),
+               at_contact_point: ti.template(), shift_on: ti.template()):
     n_members = members.shape[0]
     n_modes = coef.shape[0]
     n_elements = residual.shape[0]
     n_grid = rows.shape[2]
+    n_sec = wear.shape[1]
     ti.loop_config(block_dim=1)  # one member per task: members are long, even a few should spread over threads
     for m in range(n_members):
         v_speed = members[m, ps.P_SPEED]
@@ -134,7 +198,15 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
         n_steps = ti.cast(members[m, ps.P_N_STEPS], ti.i32)
         x_start = members[m, ps.P_X_START]
         row = ti.cast(members[m, ps.P_ROW], ti.i32)
+        variant = ti.cast(members[m, ps.P_VARIANT], ti.i32)
         h = dt
+        nu = wear_params[W_NU]
+        shear = wear_params[W_G]
+        sec_x0 = wear_params[W_SEC_X0]
+        sec_dx = wear_params[W_SEC_DX]
+        if ti.static(wear_on):
+            for j in range(n_sec):
+                wear[m, j] = 0.0
 
         # --- contact row at the start
         t = ti.min(ti.max((x_start - row_x0) / row_dx, 0.0), n_grid - 1.0)
@@ -171,7 +243,6 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
         w_rail += res * p0
         z = w_rail - zc + (p0 / ch) ** (2.0 / 3.0)
         vz = 0.0
-        az = 0.0
         force = p0
         omega = members[m, ps.P_OMEGA0]
         xi = members[m, ps.P_CREEPAGE]
@@ -185,6 +256,9 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
         min_xi = 1.0e300
         max_p0 = 0.0
         steps_in = 0.0
+        max_plastic = 0.0
+        plastic_x = 0.0
+        plastic_steps = 0.0
         if n_record > 0:
             cube = force ** (1.0 / 3.0)
             aa = a1 * cube
@@ -219,6 +293,7 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
             xs1 = rows[row, ps.ROW_XS1, i] * (1.0 - w) + rows[row, ps.ROW_XS1, i + 1] * w
             a1 = rows[row, ps.ROW_A1, i] * (1.0 - w) + rows[row, ps.ROW_A1, i + 1] * w
             b1 = rows[row, ps.ROW_B1, i] * (1.0 - w) + rows[row, ps.ROW_B1, i + 1] * w
+            cx = rows[row, ps.ROW_CX, i] * (1.0 - w) + rows[row, ps.ROW_CX, i + 1] * w
             nearest = ti.cast(ti.round(t), ti.i32)  # as passage.row_two_point
             two_point = rows[row, ps.ROW_TWO_POINT, nearest] > 0.5
             x_c = x_wheel + shift
@@ -274,6 +349,9 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
                 flags += ps.FLAG_LOSS_OF_CONTACT
             if two_point:
                 flags += ps.FLAG_TWO_POINT
+            x_place = x_c
+            if ti.static(not shift_on):
+                x_place = x_wheel
             if x_wheel >= section_start:
                 max_n = ti.max(max_n, force)
                 min_n = ti.min(min_n, force)
@@ -285,6 +363,65 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
                     loss_steps += 1.0
                 if two_point:
                     two_steps += 1.0
+                if ti.static(wear_on):
+                    # onset of plasticity: p0 against the elastic limit for the local hardness (MODEL.md 8)
+                    if force > 0.0:
+                        h_here = _grid_value(hardness, variant, sec_x0, sec_dx, n_sec, x_c)
+                        kappa = (-90.7 + 2.876 * h_here) * 1.0e6 / ti.sqrt(3.0)
+                        q_over_n = _carter_force(xi, force, saturation, mu) / force
+                        ratio = p_peak / (_elastic_limit(limit_table, mu, q_over_n, wear_params[W_LIMIT_MU_MAX])
+                                          * kappa)
+                        if ratio > max_plastic:
+                            max_plastic = ratio
+                            plastic_x = x_c
+                        if ratio > 1.0:
+                            plastic_steps += 1.0
+                    # local Archard wear over the slip zone (MODEL.md 6), twin of physics.wear.step_wear_volumes
+                    axi = ti.abs(xi)
+                    if force > 0.0 and axi > 0.0:
+                        k_slip = 2.0 * (1.0 - nu) * mu * p_peak / (cx * shear * aa)
+                        d0 = axi / k_slip
+                        lo = -aa
+                        hi = ti.min(2.0 * d0 - aa, aa)
+                        g_prev = _pressure_slip_g(lo, p_peak, aa, d0, axi, k_slip)
+                        for q in ti.static(range(WEAR_SUBINTERVALS)):
+                            x_hi = lo + (hi - lo) * (q + 1) / WEAR_SUBINTERVALS
+                            x_lo = lo + (hi - lo) * q / WEAR_SUBINTERVALS
+                            g_next = _pressure_slip_g(x_hi, p_peak, aa, d0, axi, k_slip)
+                            mass = g_next - g_prev
+                            g_prev = g_next
+                            mid = 0.5 * (x_hi + x_lo)
+                            pos = x_place + mid
+                            if ti.static(at_contact_point):
+                                pos = x_place
+                            vol = 0.0
+                            if ti.static(frictional_work):
+                                vol = wear_params[W_KFW] * mu * mass * v_speed * h
+                            else:
+                                h_q = _grid_value(hardness, variant, sec_x0, sec_dx, n_sec, pos)
+                                s_mid = 0.0
+                                if d0 < aa:
+                                    arg = (mid - d0) * (mid - d0) - (aa - d0) * (aa - d0)
+                                    if arg > 0.0 and mid <= 2.0 * d0 - aa:
+                                        s_mid = k_slip * ti.sqrt(arg)
+                                else:
+                                    s_mid = ti.max(axi - k_slip * mid, 0.0)
+                                p_mid = p_peak * ti.sqrt(ti.max(1.0 - (mid / aa) * (mid / aa), 0.0))
+                                v_mid = s_mid * v_speed
+                                kw = wear_params[W_K3]
+                                if v_mid < wear_params[W_V1]:
+                                    kw = wear_params[W_K1]
+                                elif v_mid <= wear_params[W_V2]:
+                                    kw = wear_params[W_K2]
+                                if p_mid >= wear_params[W_PRATIO] * h_q * HV_TO_PA:
+                                    kw = wear_params[W_K4]
+                                vol = kw * mass * v_speed * h / (h_q * HV_TO_PA)
+                            tq = (pos - sec_x0) / sec_dx
+                            jq = ti.cast(ti.floor(tq), ti.i32)
+                            wq = tq - jq
+                            if jq >= 0 and jq < n_sec - 1:
+                                wear[m, jq] += vol * (1.0 - wq) / sec_dx
+                                wear[m, jq + 1] += vol * wq / sec_dx
             if n_record > 0 and (n + 1) % record_every == 0:
                 k = (n + 1) // record_every
                 if k < n_record:
@@ -308,6 +445,26 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
         summary[m, S_MIN_XI] = min_xi
         summary[m, S_MAX_P0] = max_p0
         summary[m, S_STEPS] = steps_in
+        summary[m, S_MAX_PLASTIC] = max_plastic
+        summary[m, S_PLASTIC_X] = plastic_x
+        summary[m, S_PLASTIC_STEPS] = plastic_steps
+
+
+@ti.kernel
+def _sum_wear(wear: ti.types.ndarray(dtype=ti.f64, ndim=2), member_index: ti.types.ndarray(dtype=ti.i32, ndim=2),
+              weight: ti.types.ndarray(dtype=ti.f64, ndim=2), total: ti.types.ndarray(dtype=ti.f64, ndim=2)):
+    """total[v, i] = sum over k of weight[v, k] wear[member_index[v, k], i], k in order (owner computes:
+    no atomics, so the sum is bit-identical on any thread count)."""
+    n_variants = total.shape[0]
+    n_sec = total.shape[1]
+    n_k = member_index.shape[1]
+    for v, i in ti.ndrange(n_variants, n_sec):
+        acc = 0.0
+        for k in range(n_k):
+            mi = member_index[v, k]
+            if mi >= 0:
+                acc += weight[v, k] * wear[mi, i]
+        total[v, i] = acc
 
 
 class DynamicsEngine:
@@ -339,8 +496,23 @@ class DynamicsEngine:
         self._coef = self._to_device(coef)
         self._phi = self._to_device(phi)
         self._residual = self._to_device(residual)
+        self._limit_table, self._wear_params = self._wear_tables()
         self._buffers = {}
         self.compile_s = None
+
+    def _wear_tables(self):
+        from .physics.plasticity import elastic_limit_table
+
+        rail, law = self.config.rail, self.config.wear
+        mu_axis, _, limit, _ = elastic_limit_table(float(rail.poisson_ratio))
+        params = np.zeros(WEAR_PARAM_COLUMNS)
+        params[[W_K1, W_K2, W_K3, W_K4]] = law.k_mild, law.k_severe, law.k_fast, law.k_catastrophic
+        params[W_V1], params[W_V2] = law.slip_velocity_mild_limit_m_s, law.slip_velocity_severe_limit_m_s
+        params[W_PRATIO], params[W_KFW] = law.pressure_hardness_limit, law.frictional_work_rate_m2_n
+        params[W_NU], params[W_G] = rail.poisson_ratio, rail.shear_modulus_pa
+        params[W_LIMIT_MU_MAX] = mu_axis[-1]
+        params[W_SEC_X0], params[W_SEC_DX] = self.section.start_m, self.section.grid_spacing_m
+        return self._to_device(limit), self._to_device(params)
 
     @staticmethod
     def _to_device(array):
@@ -395,11 +567,30 @@ class DynamicsEngine:
                                      f"the explicit rotational equation for {v.name}")
 
     # ---- the run
-    def run(self, members, rows, record_every: int = 1, record: bool = True) -> EnsembleResult:
-        """Integrate every member; returns histories (if ``record``) and per-member summaries."""
+    def run(self, members, rows, record_every: int = 1, record: bool = True, hardness_hv=None) -> EnsembleResult:
+        """Integrate every member; returns histories (if ``record``) and per-member summaries.
+
+        hardness_hv: (n_variants, section points) hardness rows, HV. When given, every member also
+        wears its own row of the section grid (``result.wear``, m per passage), with the hardness of
+        its variant (``passage.P_VARIANT``) and the options of ``config.wear``.
+        """
         members, rows = self.check_members(members, rows)
         if not isinstance(record_every, int) or record_every < 1:
             raise ValueError(f"record_every: must be a positive integer, got {record_every!r}")
+        wear_on = hardness_hv is not None
+        n_sec = self.section.n_points
+        if wear_on:
+            hardness_hv = np.asarray(hardness_hv, dtype=np.float64)
+            if hardness_hv.ndim != 2 or hardness_hv.shape[1] != n_sec:
+                raise ValueError(f"hardness_hv: needs shape (n_variants, {n_sec}) on the section grid, "
+                                 f"got {hardness_hv.shape}")
+            if not np.all(np.isfinite(hardness_hv)) or np.any(hardness_hv <= 0):
+                raise ValueError("hardness_hv: must be finite and > 0 everywhere")
+            variant = members[:, ps.P_VARIANT]
+            if np.any(variant < 0) or np.any(variant >= hardness_hv.shape[0]):
+                raise ValueError(f"members: variant index must lie in [0, {hardness_hv.shape[0]})")
+        else:
+            hardness_hv = np.full((1, 2), 1.0)
         n = members.shape[0]
         max_steps = int(members[:, ps.P_N_STEPS].max())
         n_record = max_steps // record_every + 1 if record else 0
@@ -407,13 +598,19 @@ class DynamicsEngine:
         d_members.from_numpy(members)
         d_rows = self._buffer("rows", rows.shape)
         d_rows.from_numpy(rows)
+        d_hard = self._buffer("hardness", hardness_hv.shape)
+        d_hard.from_numpy(hardness_hv)
         zeta = self._buffer("zeta", (n, self.basis.n_modes, 2))
         records = self._buffer("records", (n, max(n_record, 1), ps.RECORD_CHANNELS))
         summary = self._buffer("summary", (n, SUMMARY_COLUMNS))
+        wear = self._buffer("wear", (n, n_sec) if wear_on else (1, 2))
+        law = self.config.wear
         start = time.perf_counter()
-        _integrate(d_members, d_rows, self._phi, self._coef, self._residual, zeta, records, summary, self.dt_s,
-                   self.section.row_x0_m, self.section.grid_spacing_m, self.track.element_length_m,
-                   self.section.start_m, record_every, n_record)
+        _integrate(d_members, d_rows, self._phi, self._coef, self._residual, zeta, records, summary, d_hard, wear,
+                   self._wear_params, self._limit_table, self.dt_s, self.section.row_x0_m,
+                   self.section.grid_spacing_m, self.track.element_length_m, self.section.start_m, record_every,
+                   n_record, wear_on, law.law == "frictional_work", law.placement == "contact_point",
+                   law.geometric_shift)
         ti.sync()
         elapsed = time.perf_counter() - start
         if self.compile_s is None:
@@ -430,18 +627,38 @@ class DynamicsEngine:
             for name in result_records:
                 result_records[name] = np.where(valid, result_records[name], np.nan)
         return EnsembleResult(records=result_records,
-                              summary={name: summ[:, k] for k, name in enumerate(SUMMARY_NAMES)}, kernel_s=elapsed)
+                              summary={name: summ[:, k] for k, name in enumerate(SUMMARY_NAMES)}, kernel_s=elapsed,
+                              wear=wear.to_numpy() if wear_on else None, wear_buffer=wear if wear_on else None)
+
+    def sum_wear(self, result: "EnsembleResult", member_index, weight):
+        """Per variant, the weighted sum of its members' wear rows (fixed order, bit-reproducible).
+
+        member_index: (n_variants, k) int, -1 for none; weight: (n_variants, k) passages each member stands for.
+        """
+        member_index = np.ascontiguousarray(member_index, dtype=np.int32)
+        weight = np.ascontiguousarray(weight, dtype=np.float64)
+        if member_index.shape != weight.shape or member_index.ndim != 2:
+            raise ValueError("member_index, weight: need the same 2D shape")
+        d_index = ti.ndarray(dtype=ti.i32, shape=member_index.shape)
+        d_index.from_numpy(member_index)
+        d_weight = self._buffer("sum_weight", weight.shape)
+        d_weight.from_numpy(weight)
+        total = self._buffer("sum_total", (member_index.shape[0], self.section.n_points))
+        _sum_wear(result.wear_buffer, d_index, d_weight, total)
+        return total.to_numpy()
 
     # ---- convenience: members and rows from vehicles and profiles
     def flat_profile(self):
         return np.zeros(self.section.n_points)
 
     def build(self, cases):
-        """members, rows for a list of (vehicle, profile_m or None, friction or None) cases, one row each."""
+        """members, rows for a list of (vehicle, profile_m or None, friction or None[, variant]) cases, one row each."""
         members, rows = [], []
-        for k, (vehicle, profile, mu) in enumerate(cases):
+        for k, case in enumerate(cases):
+            vehicle, profile, mu = case[:3]
+            variant = case[3] if len(case) > 3 else 0
             prof = self.flat_profile() if profile is None else profile
             rows.append(ps.contact_row(prof, self.config, vehicle, self.section))
-            members.append(ps.member_parameters(self.config, vehicle, self.section, self.dt_s, k, mu))
+            members.append(ps.member_parameters(self.config, vehicle, self.section, self.dt_s, k, mu, variant))
         self.check_time_step([c[0] for c in cases])
         return np.array(members), np.array(rows)

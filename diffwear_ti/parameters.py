@@ -50,6 +50,10 @@ def _param(doc: str, check: str = "finite", default=dataclasses.MISSING, **limit
 
 def _check_value(key: str, value, ftype: type, meta: dict):
     check = meta["check"]
+    if ftype is bool:
+        if not isinstance(value, bool):
+            raise ParameterError(key, f"must be true or false, got {type(value).__name__} {value!r}")
+        return value
     if ftype is str:
         if not isinstance(value, str):
             raise ParameterError(key, f"must be a string, got {type(value).__name__} {value!r}")
@@ -92,7 +96,7 @@ class ParameterGroup:
     def __post_init__(self):
         for f in dataclasses.fields(self):
             key = f"{self.SECTION}.{f.name}"
-            ftype = {"float": float, "int": int, "str": str}[f.type if isinstance(f.type, str) else f.type.__name__]
+            ftype = {"float": float, "int": int, "str": str, "bool": bool}[f.type if isinstance(f.type, str) else f.type.__name__]
             object.__setattr__(self, f.name, _check_value(key, getattr(self, f.name), ftype, f.metadata))
         self._check_consistency()
 
@@ -282,6 +286,7 @@ class Contact(ParameterGroup):
 
 
 WEAR_LAWS = ("archard", "frictional_work")
+WEAR_PLACEMENTS = ("distributed", "contact_point")
 
 
 @dataclass(frozen=True)
@@ -300,6 +305,15 @@ class WearLaw(ParameterGroup):
     frictional_work_rate_m2_n: float = _param(
         "frictional-work law: worn depth per frictional energy per area, m^3/J (= m^2/N); "
         "default K1 / (0.3 * 274 HV), the Archard mild rate at mu = 0.3 on R260", "positive", default=1.24e-13)
+    placement: str = _param("where a step's wear lands: 'distributed' over the slip zone, or 'contact_point' "
+                            "(the paper's Figure 11d)", "choice", default="distributed", choices=WEAR_PLACEMENTS)
+    geometric_shift: bool = _param("place wear at the shifted contact point X + S (false: under the wheel "
+                                   "centre, the paper's Figure 11c)", "bool", default=True)
+    contact_filter: bool = _param("low-pass each wear increment below the nominal contact length", "bool",
+                                  default=True)
+    filter_cutoff_m: float = _param("wavelength below which the contact filter removes everything, m "
+                                    "(0: the nominal contact length 2 a0 of the traffic's smallest static patch)",
+                                    "nonnegative", default=0.0)
 
     def _check_consistency(self):
         if not self.slip_velocity_mild_limit_m_s < self.slip_velocity_severe_limit_m_s:

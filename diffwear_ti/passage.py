@@ -26,13 +26,13 @@ from .physics import creep, geometry, hertz
 TRACTION_CODES = {"constant_torque": 0, "constant_power": 1, "constant_creepage": 2, "free_wheel": 3}
 
 # contact-row channels
-ROW_ZC, ROW_SHIFT, ROW_CH, ROW_A1, ROW_B1, ROW_XS1, ROW_TWO_POINT = range(7)
-ROW_CHANNELS = 7
+ROW_ZC, ROW_SHIFT, ROW_CH, ROW_A1, ROW_B1, ROW_XS1, ROW_TWO_POINT, ROW_CX = range(8)
+ROW_CHANNELS = 8
 
 # per-member parameter columns
 (P_SPEED, P_WHEEL_MASS, P_LOAD, P_RADIUS, P_INERTIA, P_TORQUE, P_MODE, P_CREEPAGE, P_MU, P_X_START,
- P_N_STEPS, P_ROW, P_OMEGA0, P_POWER) = range(14)
-MEMBER_COLUMNS = 14
+ P_N_STEPS, P_ROW, P_OMEGA0, P_POWER, P_VARIANT) = range(15)
+MEMBER_COLUMNS = 15
 
 # record channels
 (R_X_WHEEL, R_X_CONTACT, R_NORMAL, R_CREEPAGE, R_CREEP_FORCE, R_A, R_B, R_P0, R_RAIL, R_WHEEL, R_OMEGA,
@@ -141,6 +141,7 @@ def contact_row(profile_m, config: Config, vehicle: Vehicle, section: SectionGeo
     row[ROW_B1] = unit["b_m"]
     row[ROW_XS1] = xs1
     row[ROW_TWO_POINT] = two_point.astype(np.float64)
+    row[ROW_CX] = hertz.strip_slip_coefficient(unit["a_m"] / unit["b_m"], rail.poisson_ratio, config.contact.cx_mode)
     return row
 
 
@@ -167,7 +168,7 @@ def steady_creepage(config: Config, vehicle: Vehicle) -> float:
 
 
 def member_parameters(config: Config, vehicle: Vehicle, section: SectionGeometry, dt_s: float, row_index: int,
-                      friction_coefficient=None):
+                      friction_coefficient=None, variant_index: int = 0):
     """One row of the member parameter table (MEMBER_COLUMNS floats)."""
     mu = config.contact.friction_coefficient if friction_coefficient is None else friction_coefficient
     v = vehicle.speed_m_s
@@ -195,6 +196,7 @@ def member_parameters(config: Config, vehicle: Vehicle, section: SectionGeometry
     p[P_ROW] = row_index
     p[P_OMEGA0] = omega0
     p[P_POWER] = vehicle.tractive_torque_n_m * omega0
+    p[P_VARIANT] = variant_index
     return p
 
 

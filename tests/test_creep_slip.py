@@ -87,3 +87,19 @@ def test_carter_inverse_round_trip_and_saturation():
     with pytest.raises(ValueError, match="force_n"):
         creep.carter_creepage(1.01 * MU * n, n, xs, MU)
     assert np.isnan(creep.carter_creepage(1.01 * MU * n, n, xs, MU, on_saturation="nan"))
+
+
+@pytest.mark.parametrize("xi_over_ka", [0.1, 0.6, 0.999, 1.0, 1.7])
+def test_pressure_slip_antiderivative_is_exact(xi_over_ka):
+    p0, a0, k = 1.2e9, 7e-3, 0.6
+    xi = xi_over_ka * k * a0
+    d0 = xi / k
+    lo, hi = slip.slip_zone(a0, d0)
+    for x1 in np.linspace(lo, hi, 7):
+        exact = quad(lambda x: slip.pressure(x, p0, a0) * slip.slip(x, xi, a0, k), lo, x1, limit=200,
+                     epsabs=0, epsrel=1e-13)[0]
+        g = slip.pressure_slip_antiderivative(x1, p0, a0, d0, xi, k)
+        assert g == pytest.approx(exact, rel=1e-10, abs=1e-12 * p0 * a0 * xi)
+    # constant beyond the slip zone
+    assert slip.pressure_slip_antiderivative(a0, p0, a0, d0, xi, k) == pytest.approx(
+        slip.pressure_slip_antiderivative(hi, p0, a0, d0, xi, k), rel=1e-14)

@@ -59,3 +59,42 @@ def traction(x_m, p0_pa, a0_m, d0_m, friction_coefficient):
     safe_c = np.where(c > 0, c, 1.0)
     corr = friction_coefficient * p0_pa * (c / a0_m) * np.sqrt(np.clip(1.0 - ((x - d0) / safe_c) ** 2, 0.0, None))
     return full - np.where(c > 0, corr, 0.0)
+
+
+def pressure_slip_antiderivative(x_m, p0_pa, a0_m, d0_m, creepage, slip_gradient_1_m):
+    """G(x) with dG/dx = p(x) s(x) (Pa m per m of x... i.e. Pa), zero at the trailing edge -a0.
+
+    Closed form (elementary), so the wear of any stretch of the patch is exact:
+    - partial slip (d0 < a0), with u = x + a0 = d0 (1 + sin theta) on the slip zone:
+      p s = (p0 K / a0) (a0 - x) sqrt((x + a0)(2 d0 - a0 - x)),
+      G = (p0 K / a0) [(2 a0 - d0) d0^2 (theta/2 + sin 2theta / 4) + d0^3 cos^3 theta / 3] - G(-a0);
+    - full slip, with x = a0 sin theta:
+      G = p0 a0 [|xi| (theta/2 + sin 2theta / 4) + K a0 cos^3 theta / 3] - G(-a0).
+    x is clipped to the slip zone (G is constant beyond it).
+    """
+    x = np.asarray(x_m, dtype=np.float64)
+    k = slip_gradient_1_m
+    xi = np.abs(creepage)
+    if d0_m < a0_m:
+        d = d0_m
+        sin_t = np.clip((x + a0_m - d) / d, -1.0, 1.0)
+        theta = np.arcsin(sin_t)
+        cos_t = np.sqrt(1.0 - sin_t * sin_t)
+
+        def f(th, c):
+            return (2 * a0_m - d) * d * d * (th / 2 + np.sin(2 * th) / 4) + d**3 * c**3 / 3.0
+
+        return p0_pa * k / a0_m * (f(theta, cos_t) - f(-np.pi / 2, 0.0))
+    sin_t = np.clip(x / a0_m, -1.0, 1.0)
+    theta = np.arcsin(sin_t)
+    cos_t = np.sqrt(1.0 - sin_t * sin_t)
+
+    def g(th, c):
+        return xi * (th / 2 + np.sin(2 * th) / 4) + k * a0_m * c**3 / 3.0
+
+    return p0_pa * a0_m * (g(theta, cos_t) - g(-np.pi / 2, 0.0))
+
+
+def slip_zone(a0_m, d0_m):
+    """(start, end) of the slip zone in local x: [-a0, 2 d0 - a0] in partial slip, the patch in full slip."""
+    return -a0_m, min(2.0 * d0_m - a0_m, a0_m)

@@ -46,3 +46,52 @@ def wear_depth_rate(pressure_pa, traction_pa, slip, speed_m_s, hardness_hv, wear
     if wear_law.law == "archard":
         return archard_depth_rate(pressure_pa, slip, speed_m_s, hardness_hv, wear_law)
     return frictional_work_depth_rate(traction_pa, slip, speed_m_s, wear_law)
+
+
+WEAR_SUBINTERVALS = 16
+"""Sub-intervals of the slip zone per time step: each carries its exact share of the integral of
+p s (closed form), its wear coefficient and hardness at its midpoint, and is deposited on the rail
+grid at its midpoint with linear (cloud-in-cell) weights, which conserves the worn volume."""
+
+
+def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed_m_s, dt_s, mu,
+                      hardness_at, wear_law, at_contact_point=False):
+    """Worn volume per unit width (m^2) of one time step's slip zone, per sub-interval, and where it lands.
+
+    hardness_at: a function of the global position (m) returning HV. Returns (positions_m, volumes_m2);
+    volumes are zero where there is no slip. The scalar twin of the kernel's deposit.
+    """
+    from . import slip as sl
+
+    q = WEAR_SUBINTERVALS
+    xi = abs(creepage)
+    if p0_pa <= 0.0 or xi <= 0.0:
+        return np.full(q, place_x_m), np.zeros(q)
+    d0 = xi / slip_gradient_1_m
+    lo, hi = sl.slip_zone(a0_m, d0)
+    edges = lo + (hi - lo) * np.arange(q + 1) / q
+    g = sl.pressure_slip_antiderivative(edges, p0_pa, a0_m, d0, xi, slip_gradient_1_m)
+    mass = g[1:] - g[:-1]
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    positions = np.full(q, place_x_m) if at_contact_point else place_x_m + mid
+    h = np.array([hardness_at(x) for x in positions])
+    if wear_law.law == "archard":
+        v = sl.slip(mid, xi, a0_m, slip_gradient_1_m) * speed_m_s
+        k = archard_coefficient(v, sl.pressure(mid, p0_pa, a0_m), h, wear_law)
+        volumes = k * mass * speed_m_s * dt_s / (h * HV_TO_PA)
+    else:
+        volumes = wear_law.frictional_work_rate_m2_n * mu * mass * speed_m_s * dt_s
+    return positions, volumes
+
+
+def deposit(wear_row_m, x0_m, dx_m, positions_m, volumes_m2):
+    """Add volumes (m^2) to a grid row as depth (m) with linear weights, in order; outside the row: dropped."""
+    n = wear_row_m.size
+    for x, vol in zip(positions_m, volumes_m2):
+        t = (x - x0_m) / dx_m
+        j = int(np.floor(t))
+        w = t - j
+        if 0 <= j < n - 1:
+            wear_row_m[j] += vol * (1.0 - w) / dx_m
+            wear_row_m[j + 1] += vol * w / dx_m
+    return wear_row_m
