@@ -342,10 +342,64 @@ class Numerics(ParameterGroup):
                               "choice", default="beam", choices=TRACK_MODELS)
 
 
+HARDNESS_MODELS = ("homogeneous", "weld_repair", "csv")
+GEOMETRY_MODELS = ("flat", "cosine", "dipped_weld", "csv")
+
+
+@dataclass(frozen=True)
+class Variant(ParameterGroup):
+    """One rail case of a study: its hardness and initial geometry over the wear section.
+
+    Positions are measured in the section (weld at ``section.weld_position_m``); CSV files hold
+    (position mm from the section start, value).
+    """
+
+    SECTION = "variant"
+    name: str = _param("variant name", "text", default="base")
+    hardness_model: str = _param("hardness along the section", "choice", default="homogeneous",
+                                 choices=HARDNESS_MODELS)
+    variation_length_m: float = _param("weld repair: variation length lambda of the HAZ hardness, m",
+                                       "positive", default=0.07)
+    magnitude_hv: float = _param("weld repair: peak-to-peak hardness variation Delta, HV", "nonnegative",
+                                 default=0.0)
+    repair_length_m: float = _param("weld repair: length of the repair (weld metal), m", "positive", default=0.03)
+    hardness_csv: str = _param("hardness_model 'csv': file of (position mm, HV)", "text", default="")
+    geometry_model: str = _param("initial rail geometry", "choice", default="flat", choices=GEOMETRY_MODELS)
+    irregularity_length_m: float = _param("geometry 'cosine' or 'dipped_weld': length, m", "positive", default=0.2)
+    irregularity_height_m: float = _param("geometry 'cosine': height (negative: a dip), m", "finite", default=1e-4)
+    dip_angle_rad: float = _param("geometry 'dipped_weld': total dip angle, rad", "nonnegative", default=0.0)
+    geometry_csv: str = _param("geometry_model 'csv': file of (position mm, height mm)", "text", default="")
+
+    def _check_consistency(self):
+        if self.hardness_model == "csv" and not self.hardness_csv:
+            raise ParameterError("variant.hardness_csv", "needs a file for hardness_model 'csv'")
+        if self.geometry_model == "csv" and not self.geometry_csv:
+            raise ParameterError("variant.geometry_csv", "needs a file for geometry_model 'csv'")
+        if self.geometry_model == "dipped_weld" and self.dip_angle_rad <= 0:
+            raise ParameterError("variant.dip_angle_rad", "must be > 0 for geometry_model 'dipped_weld'")
+
+
+STEP_MODES = ("fixed_mgt", "max_depth")
+
+
+@dataclass(frozen=True)
+class Study(ParameterGroup):
+    """How far a study runs and how it steps."""
+
+    SECTION = "study"
+    total_mgt: float = _param("traffic to run, MGT", "positive", default=50.0)
+    step_mode: str = _param("wear step: 'fixed_mgt' (numerics.wear_step_mgt) or 'max_depth' (the step whose "
+                            "largest wear depth is max_step_depth_m, at most numerics.wear_step_mgt)", "choice",
+                            default="fixed_mgt", choices=STEP_MODES)
+    max_step_depth_m: float = _param("step_mode 'max_depth': largest wear depth per step, m", "positive",
+                                     default=1e-4)
+
+
 # ---------------------------------------------------------------- the whole config
 
-_GROUPS = {"rail": Rail, "track": Track, "section": Section, "contact": Contact, "wear": WearLaw, "numerics": Numerics}
-_OPTIONAL_GROUPS = ("section", "wear", "numerics")
+_GROUPS = {"rail": Rail, "track": Track, "section": Section, "contact": Contact, "wear": WearLaw, "numerics": Numerics,
+           "study": Study}
+_OPTIONAL_GROUPS = ("section", "wear", "numerics", "study")
 
 
 @dataclass(frozen=True)
@@ -359,10 +413,19 @@ class Config:
     section: Section = field(default_factory=Section)
     wear: WearLaw = field(default_factory=WearLaw)
     numerics: Numerics = field(default_factory=Numerics)
+    study: Study = field(default_factory=Study)
+    variants: tuple = (Variant(),)
 
     def __post_init__(self):
         vehicles = tuple(self.vehicles)
         object.__setattr__(self, "vehicles", vehicles)
+        variants = tuple(self.variants)
+        object.__setattr__(self, "variants", variants)
+        if not variants:
+            raise ParameterError("variant", "at least one [[variant]] is needed")
+        vnames = [v.name for v in variants]
+        if len(set(vnames)) != len(vnames):
+            raise ParameterError("variant.name", f"variant names must be unique, got {vnames}")
         if not vehicles:
             raise ParameterError("vehicle", "at least one [[vehicle]] is needed")
         names = [v.name for v in vehicles]
@@ -385,7 +448,7 @@ class Config:
     def from_dict(cls, data: dict, source: str | None = None) -> "Config":
         if not isinstance(data, dict):
             raise ParameterError("<config>", "must be a table", source)
-        known = set(_GROUPS) | {"vehicle"}
+        known = set(_GROUPS) | {"vehicle", "variant"}
         for key in data:
             if key not in known:
                 raise ParameterError(key, f"unknown section (known: {', '.join(sorted(known))})", source)
@@ -402,14 +465,20 @@ class Config:
             raise ParameterError("vehicle", "must be an array of tables ([[vehicle]])", source)
         vehicles = tuple(
             Vehicle.from_dict(v, section=f"vehicle[{i}]", source=source) for i, v in enumerate(raw_vehicles))
+        raw_variants = data.get("variant", [{}])
+        if not isinstance(raw_variants, list):
+            raise ParameterError("variant", "must be an array of tables ([[variant]])", source)
+        variants = tuple(
+            Variant.from_dict(v, section=f"variant[{i}]", source=source) for i, v in enumerate(raw_variants))
         try:
-            return cls(vehicles=vehicles, **groups)
+            return cls(vehicles=vehicles, variants=variants, **groups)
         except ParameterError as err:
             raise ParameterError(err.key, err.reason, source) from None
 
     def to_dict(self) -> dict:
         out = {name: getattr(self, name).to_dict() for name in _GROUPS}
         out["vehicle"] = [v.to_dict() for v in self.vehicles]
+        out["variant"] = [v.to_dict() for v in self.variants]
         return out
 
     @property
@@ -467,10 +536,11 @@ def config_to_toml(config: Config) -> str:
         lines.append(f"[{name}]")
         lines += [f"{k} = {_toml_value(v)}" for k, v in data[name].items()]
         lines.append("")
-    for v in data["vehicle"]:
-        lines.append("[[vehicle]]")
-        lines += [f"{k} = {_toml_value(x)}" for k, x in v.items()]
-        lines.append("")
+    for table in ("vehicle", "variant"):
+        for v in data[table]:
+            lines.append(f"[[{table}]]")
+            lines += [f"{k} = {_toml_value(x)}" for k, x in v.items()]
+            lines.append("")
     return "\n".join(lines)
 
 

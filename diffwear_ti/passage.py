@@ -16,6 +16,7 @@ the section's ends, so the dynamics never sees a step).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -44,6 +45,7 @@ FLAG_LOSS_OF_CONTACT = 1
 FLAG_TWO_POINT = 2
 
 SEARCH_HALF_WIDTH_M = 0.05
+RUN_OUT_M = 0.05
 
 
 @dataclass(frozen=True)
@@ -65,7 +67,7 @@ class SectionGeometry:
         geometry_ = cls(start_m=start, length_m=sec.length_m, weld_m=weld, run_in_m=num.run_in_length_m,
                         grid_spacing_m=num.grid_spacing_m)
         margin = 3.0 * config.track.sleeper_spacing_m
-        if start - num.run_in_length_m < margin or start + sec.length_m > track_length_m - margin:
+        if start - num.run_in_length_m < margin or start + sec.length_m + RUN_OUT_M > track_length_m - margin:
             raise ValueError(
                 f"numerics.model_bays: the {track_length_m:.2f} m track model is too short for a "
                 f"{num.run_in_length_m} m run-in and a {sec.length_m} m section with {margin:.2f} m clear at both ends")
@@ -97,7 +99,8 @@ class SectionGeometry:
 
     @property
     def path_end_m(self) -> float:
-        return self.start_m + self.length_m
+        """The wheel runs on past the section's end, so its last points are swept by the whole patch."""
+        return self.start_m + self.length_m + RUN_OUT_M
 
 
 def contact_row(profile_m, config: Config, vehicle: Vehicle, section: SectionGeometry, contact_half_length_m=None):
@@ -127,10 +130,8 @@ def contact_row(profile_m, config: Config, vehicle: Vehicle, section: SectionGeo
     # wheel, the Hertz data are those of a rail just flatter than the wheel (two-point flagged)
     k_contact = geometry.interpolate_on_grid(curvature, 0.0, dx, dx * np.arange(padded.size) + shift)
     k_contact = np.minimum(k_contact, 0.999 / radius)
-    k_unique, inverse = np.unique(k_contact, return_inverse=True)
-    A, B = hertz.wheel_rail_curvatures(radius, k_unique, rail.crown_radius_m, vehicle.wheel_transverse_radius_m)
-    unit = {k: v[inverse] for k, v in
-            hertz.hertz_ellipse(np.ones_like(A), A, B, rail.youngs_modulus_pa, rail.poisson_ratio).items()}
+    A, B = hertz.wheel_rail_curvatures(radius, k_contact, rail.crown_radius_m, vehicle.wheel_transverse_radius_m)
+    unit = hertz.hertz_ellipse_tabulated(np.ones_like(A), A, B, rail.youngs_modulus_pa, rail.poisson_ratio)
     c11 = hertz.kalker_c11(unit["a_m"] / unit["b_m"], rail.poisson_ratio)
     xs1 = 2.0 / (rail.shear_modulus_pa * unit["a_m"] * unit["b_m"] * c11)
     row = np.empty((ROW_CHANNELS, padded.size))
@@ -145,8 +146,9 @@ def contact_row(profile_m, config: Config, vehicle: Vehicle, section: SectionGeo
     return row
 
 
+@functools.lru_cache(maxsize=256)
 def static_patch(config: Config, vehicle: Vehicle):
-    """Hertz patch of the static wheel load on a flat rail (dict of floats)."""
+    """Hertz patch of the static wheel load on a flat rail (dict of floats; cached, do not modify)."""
     rail = config.rail
     A, B = hertz.wheel_rail_curvatures(vehicle.wheel_radius_m, 0.0, rail.crown_radius_m,
                                        vehicle.wheel_transverse_radius_m)

@@ -79,3 +79,15 @@ def test_strip_coefficient_is_one_for_a_narrow_strip():
     assert strip_slip_coefficient(0.0, 0.3) == pytest.approx(1.0, abs=1e-12)
     assert strip_slip_coefficient(1.33, 0.3, "carter") == 1.0
     assert strip_slip_coefficient(1.33, 0.3) > 1.0
+
+
+def test_tabulated_hertz_within_1e7():
+    from diffwear_ti.physics.hertz import hertz_ellipse_tabulated
+
+    rng = np.random.default_rng(3)
+    A = np.exp(rng.uniform(np.log(0.05), np.log(50), 500))
+    B = np.exp(rng.uniform(np.log(0.05), np.log(50), 500))
+    exact = hertz_ellipse(1e5, A, B, E, NU)
+    table = hertz_ellipse_tabulated(1e5, A, B, E, NU)
+    for key in exact:
+        assert np.allclose(table[key], exact[key], rtol=1e-7, atol=0), key

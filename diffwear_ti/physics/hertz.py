@@ -18,6 +18,8 @@ so N = C_H delta^(3/2) with C_H = N / delta^(3/2), independent of N.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ..constants import contact_modulus_pa
@@ -201,3 +203,48 @@ def strip_slip_coefficient(a_over_b, poisson_ratio, cx_mode="kalker"):
     if cx_mode != "kalker":
         raise ValueError(f"cx_mode: must be 'kalker' or 'carter', got {cx_mode!r}")
     return kalker_c11(a_over_b, poisson_ratio) * 4.0 * (1.0 - np.asarray(poisson_ratio)) / np.pi**2
+
+
+_TABLE_LOG_RATIO_MAX = np.log(1.0e4)
+_TABLE_POINTS = 20001
+
+
+@functools.lru_cache(maxsize=1)
+def _unit_table():
+    """Exact Hertz shape factors on a fine grid of log(curvature ratio): ((K - E)/m)^(1/3), sqrt(1 - m), K."""
+    log_ratio = np.linspace(0.0, _TABLE_LOG_RATIO_MAX, _TABLE_POINTS)
+    m = _solve_eccentricity(np.exp(log_ratio))
+    k, e = elliptic_ke(m)
+    return log_ratio, np.cbrt(_k_minus_e_over_m(m, k, e)), np.sqrt(1.0 - m), k
+
+
+def hertz_ellipse_tabulated(normal_force_n, curvature_a_1_m, curvature_b_1_m, youngs_modulus_pa, poisson_ratio):
+    """:func:`hertz_ellipse` with the eccentricity taken from a table (linear in log of the curvature
+    ratio, 20001 points up to 1e4): within 1e-7 of the exact solution, a hundred times faster.
+    Used for the contact rows that are rebuilt every wear step."""
+    n = np.asarray(normal_force_n, dtype=np.float64)
+    A = np.asarray(curvature_a_1_m, dtype=np.float64)
+    B = np.asarray(curvature_b_1_m, dtype=np.float64)
+    if np.any(~np.isfinite(A)) or np.any(A <= 0):
+        raise ValueError("curvature_a_1_m: must be finite and > 0")
+    n, A, B = np.broadcast_arrays(n, A, B)
+    along_is_long = A <= B
+    small_c = np.where(along_is_long, A, B)
+    large_c = np.where(along_is_long, B, A)
+    log_ratio = np.log(large_c / small_c)
+    if np.any(log_ratio > _TABLE_LOG_RATIO_MAX):
+        raise ValueError("curvature ratio beyond 1e4: use hertz_ellipse")
+    grid, f_long, f_short, f_k = _unit_table()
+    fl, fs, fk = (np.interp(log_ratio, grid, f) for f in (f_long, f_short, f_k))
+    e_star = contact_modulus_pa(youngs_modulus_pa, poisson_ratio)
+    scale = np.cbrt(3.0 / (2.0 * np.pi * small_c * e_star))
+    unit_long = scale * fl
+    long_axis = unit_long * np.cbrt(n)
+    short_axis = long_axis * fs
+    a = np.where(along_is_long, long_axis, short_axis)
+    b = np.where(along_is_long, short_axis, long_axis)
+    positive = long_axis > 0
+    p0 = np.where(positive, 3.0 * n / (2.0 * np.pi * np.where(positive, a * b, 1.0)), 0.0)
+    unit_approach = 3.0 * fk / (2.0 * np.pi * unit_long * e_star)
+    approach = unit_approach * np.cbrt(n) ** 2
+    return dict(a_m=a, b_m=b, p0_pa=p0, approach_m=approach, hertz_constant_n_m15=1.0 / unit_approach**1.5)

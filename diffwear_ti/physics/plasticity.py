@@ -14,6 +14,8 @@ maximising sqrt(J2) over the half plane, once, and cached as a table in
 from __future__ import annotations
 
 import functools
+import os
+from pathlib import Path
 
 import numpy as np
 
@@ -109,12 +111,39 @@ def max_von_mises(friction_coefficient, traction_ratio=1.0, poisson_ratio=0.3):
     return best, bx, bz
 
 
+TABLE_FORMAT = 1
+
+
+def _cache_file(poisson_ratio, n_mu, n_ratio, mu_max):
+    root = Path(os.environ.get("DIFFWEAR_CACHE_DIR", Path.home() / ".cache" / "diffwear_ti"))
+    return root / f"elastic_limit_v{TABLE_FORMAT}_nu{poisson_ratio:.6f}_{n_mu}x{n_ratio}_mu{mu_max:.3f}.npz"
+
+
 @functools.lru_cache(maxsize=4)
 def elastic_limit_table(poisson_ratio=0.3, n_mu=31, n_ratio=41, mu_max=0.6):
     """Table of p0/kappa (von Mises) over mu in [0, mu_max] and Q/(mu N) in [0, 1], with the depth z/a of first yield.
 
-    Returns (mu, ratio, limit[mu, ratio], depth[mu, ratio]). Computed once per process and cached.
+    Returns (mu, ratio, limit[mu, ratio], depth[mu, ratio]). Computed once and cached, in the process
+    and on disk (``$DIFFWEAR_CACHE_DIR`` or ~/.cache/diffwear_ti; a cache that cannot be written is skipped).
     """
+    path = _cache_file(poisson_ratio, n_mu, n_ratio, mu_max)
+    try:
+        with np.load(path) as data:
+            return data["mu"], data["ratio"], data["limit"], data["depth"]
+    except (OSError, KeyError, ValueError):
+        pass
+    table = _compute_elastic_limit_table(poisson_ratio, n_mu, n_ratio, mu_max)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + f".{os.getpid()}.tmp.npz")
+        np.savez(tmp, mu=table[0], ratio=table[1], limit=table[2], depth=table[3])
+        os.replace(tmp, path)
+    except OSError:
+        pass
+    return table
+
+
+def _compute_elastic_limit_table(poisson_ratio, n_mu, n_ratio, mu_max):
     mu = np.linspace(0.0, mu_max, n_mu)
     ratio = np.linspace(0.0, 1.0, n_ratio)
     limit = np.empty((n_mu, n_ratio))

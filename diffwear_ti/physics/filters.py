@@ -1,0 +1,45 @@
+"""The contact filter applied to each wear increment (MODEL.md section 6).
+
+Zero phase and volume preserving; it removes every wavelength shorter than the
+cut-off (the nominal contact length 2 a0) completely and passes every wavelength
+longer than twice the cut-off unchanged, with a raised-cosine transition between.
+A moving average over 2 a0 would not do: its side lobes pass about a fifth of the
+amplitude at wavelengths below 2 a0.
+
+The increment is extended by its mirror image before the FFT, so the section's
+ends are treated as continuing smoothly (no wrap-around jump); the extended signal
+stays symmetric under filtering, so its half keeps exactly the original volume.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def contact_filter_response(wavenumber_1_m, cutoff_wavelength_m):
+    """Amplitude response (real, 0..1) at wavenumbers 1/lambda (1/m)."""
+    k = np.abs(np.asarray(wavenumber_1_m, dtype=np.float64))
+    kc = 1.0 / cutoff_wavelength_m
+    ramp = 0.5 * (1.0 + np.cos(np.pi * (k - 0.5 * kc) / (0.5 * kc)))
+    return np.where(k <= 0.5 * kc, 1.0, np.where(k >= kc, 0.0, ramp))
+
+
+def contact_filter(increment_m, dx_m, cutoff_wavelength_m):
+    """Low-pass one grid row (or the last axis of an array) of wear depth."""
+    if not np.isfinite(cutoff_wavelength_m) or cutoff_wavelength_m <= 0:
+        raise ValueError(f"cutoff_wavelength_m: must be finite and > 0, got {cutoff_wavelength_m!r}")
+    w = np.asarray(increment_m, dtype=np.float64)
+    n = w.shape[-1]
+    extended = np.concatenate([w, w[..., ::-1]], axis=-1)
+    spectrum = np.fft.rfft(extended, axis=-1)
+    k = np.fft.rfftfreq(2 * n, d=dx_m)
+    filtered = np.fft.irfft(spectrum * contact_filter_response(k, cutoff_wavelength_m), n=2 * n, axis=-1)
+    return filtered[..., :n]
+
+
+def moving_average(increment_m, dx_m, length_m):
+    """A plain centred moving average (for comparison only: it leaks short wavelengths)."""
+    points = max(1, int(round(length_m / dx_m)))
+    kernel = np.full(points, 1.0 / points)
+    w = np.asarray(increment_m, dtype=np.float64)
+    return np.convolve(np.pad(w, points, mode="reflect"), kernel, mode="same")[points:-points]

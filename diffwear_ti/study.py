@@ -1,0 +1,338 @@
+"""The wear loop (MODEL.md sections 6-8): many rail variants advanced together, one wear step at a time.
+
+Per step, for every variant and every vehicle of the traffic, one passage runs
+in a single kernel launch (dynamics and wear together); each passage's wear is
+weighted by its vehicle's axles per MGT times the step's MGT, summed per
+variant in a fixed order, passed through the contact filter and taken off the
+profile. Python touches only whole arrays between steps. After every step its
+results are written to the checkpoint folder (write, then rename), so a run
+stopped at any point resumes from its last completed step with the same
+result, bit for bit on the CPU.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import passage as ps
+from .backend import init_taichi, taichi_settings
+from .parameters import Config, Variant, load_config
+from .physics import metrics, profiles
+from .physics.filters import contact_filter
+
+FORMAT_VERSION = 1
+METRIC_NAMES = ("vertical_deviation_mm", "versine_mm", "max_gradient_mrad", "ramp_angle_change_mrad",
+                "quality_index", "mean_wear_mm")
+DIAGNOSTIC_NAMES = ("plastic_onset", "max_p0_over_elastic_limit", "x_plastic_m", "two_point_contact",
+                    "loss_of_contact", "peak_p0_mpa", "min_creepage", "max_creepage")
+
+
+# ---------------------------------------------------------------- variants on the grid
+
+def variant_hardness(variant: Variant, config: Config, x_section_m):
+    """Hardness (HV) of one variant at section positions x_section_m (m from the section start)."""
+    h0 = config.rail.hardness_hv
+    if variant.hardness_model == "homogeneous":
+        return np.full(x_section_m.shape, h0)
+    if variant.hardness_model == "weld_repair":
+        return profiles.weld_repair_hardness(x_section_m, h0, variant.variation_length_m, variant.magnitude_hv,
+                                             config.section.weld_position_m, variant.repair_length_m)
+    return profiles.read_hardness_csv(variant.hardness_csv, x_section_m)
+
+
+def variant_geometry(variant: Variant, config: Config, x_section_m):
+    """Initial rail height (m) of one variant at section positions x_section_m."""
+    weld = config.section.weld_position_m
+    if variant.geometry_model == "flat":
+        return np.zeros(x_section_m.shape)
+    if variant.geometry_model == "cosine":
+        return profiles.cosine_irregularity(x_section_m, weld, variant.irregularity_length_m,
+                                            variant.irregularity_height_m)
+    if variant.geometry_model == "dipped_weld":
+        return profiles.dipped_weld(x_section_m, weld, variant.dip_angle_rad, variant.irregularity_length_m)
+    return profiles.read_geometry_csv(variant.geometry_csv, x_section_m)
+
+
+def filter_cutoff_m(config: Config) -> float:
+    """The contact filter's cut-off: ``wear.filter_cutoff_m`` or 2 a0 of the traffic's smallest static patch."""
+    if config.wear.filter_cutoff_m > 0:
+        return config.wear.filter_cutoff_m
+    return 2.0 * min(ps.static_patch(config, v)["a_m"] for v in config.vehicles)
+
+
+# ---------------------------------------------------------------- the result
+
+@dataclass
+class StudyResult:
+    """Everything a study produced. Arrays are indexed [step, variant, ...]; step 0 is the initial state."""
+
+    config: Config
+    x_m: np.ndarray
+    hardness_hv: np.ndarray
+    initial_profile_m: np.ndarray
+    mgt: np.ndarray
+    profiles_m: np.ndarray
+    wear_m: np.ndarray
+    metrics: dict
+    diagnostics: dict
+    timings: dict = field(default_factory=dict)
+
+    @property
+    def variant_names(self):
+        return [v.name for v in self.config.variants]
+
+    def save(self, path):
+        """One .npz file with the config embedded as JSON and a format version."""
+        path = Path(path)
+        arrays = dict(x_m=self.x_m, hardness_hv=self.hardness_hv, initial_profile_m=self.initial_profile_m,
+                      mgt=self.mgt, profiles_m=self.profiles_m, wear_m=self.wear_m)
+        arrays.update({f"metric__{k}": v for k, v in self.metrics.items()})
+        arrays.update({f"diagnostic__{k}": v for k, v in self.diagnostics.items()})
+        meta = dict(format_version=FORMAT_VERSION, config=self.config.to_dict(), timings=self.timings)
+        tmp = path.with_name(path.name + ".tmp.npz")
+        np.savez(tmp, meta_json=np.array(json.dumps(meta, default=_json_default)), **arrays)
+        os.replace(tmp, path)
+
+    @classmethod
+    def load(cls, path):
+        with np.load(path, allow_pickle=False) as data:
+            meta = json.loads(str(data["meta_json"]))
+            version = meta.get("format_version")
+            if version is None or version > FORMAT_VERSION:
+                raise ValueError(f"{path}: result format version {version} is not readable by this release "
+                                 f"(reads up to {FORMAT_VERSION})")
+            config = Config.from_dict(_json_to_config(meta["config"]), source=str(path))
+            get = {k: data[k] for k in data.files}
+        return cls(config=config, x_m=get["x_m"], hardness_hv=get["hardness_hv"],
+                   initial_profile_m=get["initial_profile_m"], mgt=get["mgt"], profiles_m=get["profiles_m"],
+                   wear_m=get["wear_m"],
+                   metrics={k[8:]: v for k, v in get.items() if k.startswith("metric__")},
+                   diagnostics={k[12:]: v for k, v in get.items() if k.startswith("diagnostic__")},
+                   timings=meta.get("timings", {}))
+
+
+def _json_default(value):
+    if isinstance(value, float) and not np.isfinite(value):
+        return str(value)
+    raise TypeError(type(value))
+
+
+def _json_to_config(data):
+    """JSON cannot hold inf: it was written as the string 'inf'."""
+    def fix(v):
+        if isinstance(v, dict):
+            return {k: fix(x) for k, x in v.items()}
+        if isinstance(v, list):
+            return [fix(x) for x in v]
+        if v in ("inf", "Infinity"):
+            return float("inf")
+        return v
+    return fix(data)
+
+
+def _config_json(config: Config) -> str:
+    return json.dumps(config.to_dict(), sort_keys=True, default=lambda v: str(v), allow_nan=True)
+
+
+# ---------------------------------------------------------------- the loop
+
+class WearStudy:
+    """A study being run: the engine, the variants on the grid, the state and the records so far."""
+
+    def __init__(self, config: Config, engine=None):
+        from .dynamics import DynamicsEngine
+
+        self.config = config
+        self.engine = engine or DynamicsEngine(config)
+        self.section = self.engine.section
+        self.x_section_m = self.section.section_x() - self.section.start_m
+        self.dx_m = self.section.grid_spacing_m
+        self.hardness_hv = np.array([variant_hardness(v, config, self.x_section_m) for v in config.variants])
+        if np.any(self.hardness_hv <= 0) or not np.all(np.isfinite(self.hardness_hv)):
+            raise ValueError("variant: hardness must be finite and > 0 everywhere on the section")
+        self.initial_profile_m = np.array([variant_geometry(v, config, self.x_section_m) for v in config.variants])
+        self.cutoff_m = filter_cutoff_m(config)
+        for vehicle in config.vehicles:
+            ps.steady_creepage(config, vehicle)  # refuses a torque beyond adhesion
+        self.engine.check_time_step(config.vehicles)
+        self.line_speed_km_h = max(v.speed_km_h for v in config.vehicles)
+        self.timings = dict(kernel_s=0.0, rows_s=0.0, python_s=0.0, compile_s=0.0)
+
+    # ---- one step
+    def step_members(self, profile_m):
+        """members, rows, member_index, axles_per_mgt for every variant x vehicle on the current profiles."""
+        config, nv, nf = self.config, len(self.config.variants), len(self.config.vehicles)
+        members, rows = [], []
+        member_index = np.zeros((nv, nf), dtype=np.int32)
+        axles = np.zeros((nv, nf))
+        for v in range(nv):
+            for f, vehicle in enumerate(config.vehicles):
+                k = len(members)
+                rows.append(ps.contact_row(profile_m[v], config, vehicle, self.section))
+                members.append(ps.member_parameters(config, vehicle, self.section, self.engine.dt_s, k,
+                                                    variant_index=v))
+                member_index[v, f] = k
+                axles[v, f] = vehicle.axles_per_mgt()
+        return np.array(members), np.array(rows), member_index, axles
+
+    def wear_per_mgt(self, profile_m):
+        """Filtered wear (m per MGT) of every variant on its current profile, and the diagnostics."""
+        t0 = time.perf_counter()
+        members, rows, member_index, axles = self.step_members(profile_m)
+        t1 = time.perf_counter()
+        result = self.engine.run(members, rows, record=False, hardness_hv=self.hardness_hv)
+        per_mgt = self.engine.sum_wear(result, member_index, axles)
+        if self.timings["compile_s"] == 0.0:
+            self.timings["compile_s"] = self.engine.compile_s or 0.0
+        else:
+            self.timings["kernel_s"] += result.kernel_s
+        self.timings["rows_s"] += t1 - t0
+        if self.config.wear.contact_filter:
+            per_mgt = contact_filter(per_mgt, self.dx_m, self.cutoff_m)
+        return per_mgt, self.diagnostics(result.summary, member_index)
+
+    def diagnostics(self, summary, member_index):
+        out = {}
+        for name in DIAGNOSTIC_NAMES:
+            out[name] = np.zeros(member_index.shape[0])
+        for v, idx in enumerate(member_index):
+            ratio = summary["max_p0_over_elastic_limit"][idx]
+            k = int(np.argmax(ratio))
+            out["plastic_onset"][v] = float(np.any(summary["plastic_steps"][idx] > 0))
+            out["max_p0_over_elastic_limit"][v] = ratio[k]
+            out["x_plastic_m"][v] = summary["x_max_p0_over_elastic_limit_m"][idx][k] - self.section.start_m
+            out["two_point_contact"][v] = float(np.any(summary["two_point_steps"][idx] > 0))
+            out["loss_of_contact"][v] = float(np.any(summary["loss_of_contact_steps"][idx] > 0))
+            out["peak_p0_mpa"][v] = np.max(summary["max_p0_pa"][idx]) / 1e6
+            out["min_creepage"][v] = np.min(summary["min_creepage"][idx])
+            out["max_creepage"][v] = np.max(summary["max_creepage"][idx])
+        return out
+
+    def profile_metrics(self, profile_m, initial_m):
+        out = {name: np.zeros(profile_m.shape[0]) for name in METRIC_NAMES}
+        base = min(1.0, self.section.length_m)
+        for v, z in enumerate(profile_m):
+            q = metrics.surface_quality(z, self.dx_m, speed_km_h=self.line_speed_km_h) if base >= 1.0 else None
+            out["vertical_deviation_mm"][v] = metrics.vertical_deviation_mm(z, self.dx_m)
+            out["versine_mm"][v] = metrics.versine_mm(z, self.dx_m, base_m=base) if q is None else q["versine_mm"]
+            out["max_gradient_mrad"][v] = metrics.dutch_gradient_mrad(z, self.dx_m)
+            out["ramp_angle_change_mrad"][v] = metrics.ramp_angle_change_mrad(z, self.dx_m)
+            out["quality_index"][v] = out["max_gradient_mrad"][v] / float(
+                metrics.dutch_gradient_limit_mrad(self.line_speed_km_h))
+            out["mean_wear_mm"][v] = 1e3 * float(np.mean(initial_m[v] - z))
+        return out
+
+    def next_step_mgt(self, per_mgt, done_mgt):
+        total, step = self.config.study.total_mgt, self.config.numerics.wear_step_mgt
+        remaining = total - done_mgt
+        if self.config.study.step_mode == "max_depth":
+            peak = float(np.max(np.abs(per_mgt)))
+            if peak > 0:
+                step = min(step, self.config.study.max_step_depth_m / peak)
+        return min(step, remaining)
+
+
+def _progress_line(step, mgt, total, elapsed_s):
+    frac = mgt / total if total else 1.0
+    eta = elapsed_s / frac * (1 - frac) if frac > 0 else float("nan")
+    bar = "#" * int(30 * frac)
+    return f"\r[{bar:<30}] {mgt:7.2f}/{total:g} MGT  step {step}  elapsed {elapsed_s:6.1f} s  ETA {eta:6.1f} s"
+
+
+def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cpu", threads=None,
+              stop_after_steps=None) -> StudyResult:
+    """Run a study from a :class:`Config` or a TOML path; returns a :class:`StudyResult`.
+
+    checkpoint_dir: where every completed step is saved (write then rename); with ``resume``
+    the steps found there are loaded and the run continues after the last one (the saved config
+    must equal this one). progress: a callable(step, mgt, total_mgt, elapsed_s), or True for a
+    progress bar on stderr. stop_after_steps: stop (as an interrupt would) after that many new steps.
+    Taichi is initialised here if it is not yet (``arch``, ``threads``).
+    """
+    if not isinstance(config, Config):
+        config = load_config(config)
+    if taichi_settings() is None:
+        init_taichi(arch, threads=threads)
+    start = time.perf_counter()
+    study = WearStudy(config)
+    nv, n = len(config.variants), study.section.n_points
+    profile = study.initial_profile_m.copy()
+    mgt = [0.0]
+    profiles_m = [profile.copy()]
+    wear_m = []
+    metric_rows = [study.profile_metrics(profile, study.initial_profile_m)]
+    diag_rows = []
+    ckpt = Path(checkpoint_dir) if checkpoint_dir else None
+    if ckpt is not None:
+        ckpt.mkdir(parents=True, exist_ok=True)
+        cfg_file = ckpt / "config.json"
+        text = _config_json(config)
+        if resume and cfg_file.exists():
+            if cfg_file.read_text() != text:
+                raise ValueError(f"resume: the checkpoint in {ckpt} was made with another config")
+            for step_file in sorted(ckpt.glob("step_*.npz")):
+                with np.load(step_file) as d:
+                    mgt.append(float(d["mgt"]))
+                    profile = d["profile_m"].copy()
+                    profiles_m.append(profile.copy())
+                    wear_m.append(d["wear_m"].copy())
+                    metric_rows.append({k: d[f"metric__{k}"] for k in METRIC_NAMES})
+                    diag_rows.append({k: d[f"diagnostic__{k}"] for k in DIAGNOSTIC_NAMES})
+        else:
+            for old in ckpt.glob("step_*.npz"):
+                old.unlink()
+        tmp = cfg_file.with_suffix(".tmp")
+        tmp.write_text(text)
+        os.replace(tmp, cfg_file)
+    if progress is True:
+        import sys
+
+        def progress(step, done, total, elapsed):
+            sys.stderr.write(_progress_line(step, done, total, elapsed))
+            sys.stderr.flush()
+    total = config.study.total_mgt
+    new_steps = 0
+    while mgt[-1] < total - 1e-9 * total:
+        if stop_after_steps is not None and new_steps >= stop_after_steps:
+            break
+        per_mgt, diag = study.wear_per_mgt(profile)
+        t_py = time.perf_counter()
+        step_mgt = study.next_step_mgt(per_mgt, mgt[-1])
+        increment = per_mgt * step_mgt
+        profile = profile - increment
+        mgt.append(mgt[-1] + step_mgt)
+        profiles_m.append(profile.copy())
+        wear_m.append(increment)
+        metric_rows.append(study.profile_metrics(profile, study.initial_profile_m))
+        diag_rows.append(diag)
+        if ckpt is not None:
+            step_file = ckpt / f"step_{len(wear_m):05d}.npz"
+            tmp = step_file.with_name(step_file.name + ".tmp.npz")
+            np.savez(tmp, mgt=np.array(mgt[-1]), profile_m=profile, wear_m=increment,
+                     **{f"metric__{k}": v for k, v in metric_rows[-1].items()},
+                     **{f"diagnostic__{k}": v for k, v in diag.items()})
+            os.replace(tmp, step_file)
+        new_steps += 1
+        study.timings["python_s"] += time.perf_counter() - t_py
+        if progress:
+            progress(len(wear_m), mgt[-1], total, time.perf_counter() - start)
+    if progress:
+        import sys
+        sys.stderr.write("\n")
+    study.timings["wall_s"] = time.perf_counter() - start
+    study.timings["python_s"] = (study.timings["wall_s"] - study.timings["kernel_s"] - study.timings["compile_s"])
+    n_steps = len(wear_m)
+    return StudyResult(
+        config=config, x_m=study.x_section_m, hardness_hv=study.hardness_hv,
+        initial_profile_m=study.initial_profile_m, mgt=np.array(mgt), profiles_m=np.array(profiles_m),
+        wear_m=np.array(wear_m) if n_steps else np.zeros((0, nv, n)),
+        metrics={k: np.array([row[k] for row in metric_rows]) for k in METRIC_NAMES},
+        diagnostics={k: np.array([row[k] for row in diag_rows]) if diag_rows else np.zeros((0, nv))
+                     for k in DIAGNOSTIC_NAMES},
+        timings=dict(study.timings))
