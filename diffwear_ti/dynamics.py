@@ -145,6 +145,19 @@ def _pressure_slip_g(x: ti.f64, p0: ti.f64, a0: ti.f64, d0: ti.f64, xi: ti.f64, 
 
 
 @ti.func
+def _hat_antiderivative(u: ti.f64) -> ti.f64:
+    """Twin of physics.wear.hat_antiderivative."""
+    result = 1.0
+    if u <= -1.0:
+        result = 0.0
+    elif u <= 0.0:
+        result = 0.5 * (u + 1.0) * (u + 1.0)
+    elif u <= 1.0:
+        result = 1.0 - 0.5 * (1.0 - u) * (1.0 - u)
+    return result
+
+
+@ti.func
 def _grid_value(values: ti.template(), r: ti.i32, x0: ti.f64, dx: ti.f64, n: ti.i32, x: ti.f64) -> ti.f64:
     t = ti.min(ti.max((x - x0) / dx, 0.0), n - 1.0)
     i = ti.min(ti.cast(ti.floor(t), ti.i32), n - 2)
@@ -376,6 +389,9 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
                             plastic_x = x_c
                         if ratio > 1.0:
                             plastic_steps += 1.0
+            if ti.static(wear_on):
+                # the wheel starts wearing before the section so that its first points see the whole patch
+                if x_wheel >= section_start - ps.RUN_OUT_M:
                     # local Archard wear over the slip zone (MODEL.md 6), twin of physics.wear.step_wear_volumes
                     axi = ti.abs(xi)
                     if force > 0.0 and axi > 0.0:
@@ -416,12 +432,16 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
                                 if p_mid >= wear_params[W_PRATIO] * h_q * HV_TO_PA:
                                     kw = wear_params[W_K4]
                                 vol = kw * mass * v_speed * h / (h_q * HV_TO_PA)
-                            tq = (pos - sec_x0) / sec_dx
-                            jq = ti.cast(ti.floor(tq), ti.i32)
-                            wq = tq - jq
-                            if jq >= 0 and jq < n_sec - 1:
-                                wear[m, jq] += vol * (1.0 - wq) / sec_dx
-                                wear[m, jq + 1] += vol * wq / sec_dx
+                            # spread over the stretch swept in the step, on the grid's hat functions
+                            travel = v_speed * h
+                            seg_lo = pos - travel
+                            j_lo = ti.max(ti.cast(ti.floor((seg_lo - sec_x0) / sec_dx), ti.i32), 0)
+                            j_hi = ti.min(ti.cast(ti.floor((pos - sec_x0) / sec_dx), ti.i32) + 1, n_sec - 1)
+                            for jj in range(j_lo, j_hi + 1):
+                                xj = sec_x0 + jj * sec_dx
+                                share = (_hat_antiderivative((pos - xj) / sec_dx)
+                                         - _hat_antiderivative((seg_lo - xj) / sec_dx))
+                                wear[m, jj] += vol * share / travel
             if n_record > 0 and (n + 1) % record_every == 0:
                 k = (n + 1) // record_every
                 if k < n_record:

@@ -1,6 +1,11 @@
 import os
 
+import tempfile
+
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+# the elastic-limit table is computed by this session (and shared with its worker processes), never read
+# from a cache an earlier version left behind
+os.environ["DIFFWEAR_CACHE_DIR"] = tempfile.mkdtemp(prefix="diffwear_test_cache_")
 
 import pytest
 

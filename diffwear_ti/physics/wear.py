@@ -84,14 +84,32 @@ def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed
     return positions, volumes
 
 
-def deposit(wear_row_m, x0_m, dx_m, positions_m, volumes_m2):
-    """Add volumes (m^2) to a grid row as depth (m) with linear weights, in order; outside the row: dropped."""
+def hat_antiderivative(u):
+    """Integral of the unit hat max(0, 1 - |u|) from -inf to u."""
+    if u <= -1.0:
+        return 0.0
+    if u <= 0.0:
+        return 0.5 * (u + 1.0) * (u + 1.0)
+    if u <= 1.0:
+        return 1.0 - 0.5 * (1.0 - u) * (1.0 - u)
+    return 1.0
+
+
+def deposit(wear_row_m, x0_m, dx_m, positions_m, volumes_m2, travel_m):
+    """Add volumes (m^2) to a grid row as depth (m), in order; outside the row: dropped.
+
+    Each volume is spread evenly over [position - travel, position], the stretch its point of the
+    patch swept during the step, and projected on the grid's linear hat functions. For a steady
+    contact the stretches of successive steps tile the rail, so the deposit is exactly uniform
+    whatever the time step and grid (no step-to-step ripple); the volume is kept exactly.
+    """
     n = wear_row_m.size
     for x, vol in zip(positions_m, volumes_m2):
-        t = (x - x0_m) / dx_m
-        j = int(np.floor(t))
-        w = t - j
-        if 0 <= j < n - 1:
-            wear_row_m[j] += vol * (1.0 - w) / dx_m
-            wear_row_m[j + 1] += vol * w / dx_m
+        lo, hi = x - travel_m, x
+        j_lo = max(int(np.floor((lo - x0_m) / dx_m)), 0)
+        j_hi = min(int(np.floor((hi - x0_m) / dx_m)) + 1, n - 1)
+        for j in range(j_lo, j_hi + 1):
+            xj = x0_m + j * dx_m
+            share = hat_antiderivative((hi - xj) / dx_m) - hat_antiderivative((lo - xj) / dx_m)
+            wear_row_m[j] += vol * share / travel_m
     return wear_row_m

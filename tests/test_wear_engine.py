@@ -1,0 +1,243 @@
+"""The wear engine: wear in the kernel against closed forms and its NumPy twin, the wear loop's
+conservation, stability, convergence and resume, and the paper's central finding."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from diffwear_ti import ParameterError, Study, Variant
+from diffwear_ti import passage as ps
+from diffwear_ti.constants import HV_TO_PA
+from diffwear_ti.physics import hertz, slip
+from diffwear_ti.physics import wear as pw
+from diffwear_ti.study import StudyResult, run_study
+
+
+def with_numerics(config, **changes):
+    return config.replace(numerics=dataclasses.replace(config.numerics, **changes))
+
+
+@pytest.fixture(scope="module")
+def steady(taichi_cpu, paper):
+    """Constant load (co-running track on a flat rail) and constant creepage: a closed-form case."""
+    from diffwear_ti.dynamics import DynamicsEngine
+
+    cfg = with_numerics(paper, track_model="co_running")
+    return DynamicsEngine(cfg)
+
+
+def steady_vehicle(paper, name="passenger_loco"):
+    return dataclasses.replace(paper.vehicle(name), traction_mode="constant_creepage", creepage=1e-3)
+
+
+def closed_form_wear(config, vehicle, hardness_hv, xi=1e-3):
+    """k/H * integral of p s over the patch, per passage (m), at the static load."""
+    patch = ps.static_patch(config, vehicle)
+    a, b, p0 = patch["a_m"], patch["b_m"], patch["p0_pa"]
+    cx = float(hertz.strip_slip_coefficient(a / b, config.rail.poisson_ratio))
+    k_slip = slip.slip_gradient(p0, a, config.contact.friction_coefficient, config.rail.shear_modulus_pa,
+                                config.rail.poisson_ratio, cx)
+    integral = slip.pressure_slip_antiderivative(a, p0, a, xi / k_slip, xi, k_slip)
+    return config.wear.k_mild * integral / (hardness_hv * HV_TO_PA)
+
+
+def test_flat_homogeneous_wear_is_uniform_and_exact(steady, paper):
+    from diffwear_ti.physics.filters import contact_filter
+    from diffwear_ti.study import filter_cutoff_m
+
+    cases = [(steady_vehicle(paper, name), None, None, 0) for name in ("passenger_loco", "freight_loco")]
+    members, rows = steady.build(cases)
+    n = steady.section.n_points
+    result = steady.run(members, rows, record=False, hardness_hv=np.full((1, n), 274.0))
+    axles = np.array([[v.axles_per_mgt() for v, *_ in cases]])
+    total = steady.sum_wear(result, np.array([[0, 1]]), axles)[0]
+    expected = sum(closed_form_wear(steady.config, v, 274.0) * a for (v, *_), a in zip(cases, axles[0]))
+    assert np.allclose(total, expected, rtol=1e-6, atol=0)
+    filtered = contact_filter(total, steady.section.grid_spacing_m, filter_cutoff_m(steady.config))
+    assert np.allclose(filtered, expected, rtol=1e-6, atol=0)
+
+
+def test_kernel_wear_equals_numpy_twin(steady, paper):
+    from diffwear_ti.physics.profiles import weld_repair_hardness
+
+    veh = steady_vehicle(paper)
+    members, rows = steady.build([(veh, None, None, 0)])
+    x_sec = steady.section.section_x()
+    hardness = weld_repair_hardness(x_sec, 274.0, 0.05, 120.0, steady.section.weld_m, 0.03)[None, :]
+    result = steady.run(members, rows, record_every=1, hardness_hv=hardness)
+    rec = result.records
+    twin = np.zeros(steady.section.n_points)
+    cfg = steady.config
+    start = steady.section.start_m - ps.RUN_OUT_M
+    for k in range(1, rec["x_wheel_m"].shape[1]):
+        xw = rec["x_wheel_m"][0, k]
+        if not np.isfinite(xw) or xw < start:
+            continue
+        vals = ps.row_values(rows[0], steady.section.row_x0_m, steady.section.grid_spacing_m, xw)
+        a, p0, xi = rec["a_m"][0, k], rec["p0_pa"][0, k], rec["creepage"][0, k]
+        k_slip = 2 * (1 - cfg.rail.poisson_ratio) * cfg.contact.friction_coefficient * p0 / (
+            vals[ps.ROW_CX] * cfg.rail.shear_modulus_pa * a)
+        pos, vol = pw.step_wear_volumes(rec["x_contact_m"][0, k], p0, a, xi, k_slip, veh.speed_m_s, steady.dt_s,
+                                        cfg.contact.friction_coefficient,
+                                        lambda x: np.interp(x, x_sec, hardness[0]), cfg.wear)
+        pw.deposit(twin, steady.section.start_m, steady.section.grid_spacing_m, pos, vol, veh.speed_m_s * steady.dt_s)
+    assert np.max(np.abs(result.wear[0] - twin)) < 1e-9 * np.max(twin)
+
+
+def test_doubled_hardness_halves_wear(steady, paper):
+    veh = steady_vehicle(paper)
+    members, rows = steady.build([(veh, None, None, 0)])
+    x = steady.section.section_x() - steady.section.start_m
+    hardness = np.where(x < 0.5, 274.0, 548.0)[None, :]
+    w = steady.run(members, rows, record=False, hardness_hv=hardness).wear[0]
+    soft = w[(x > 0.1) & (x < 0.4)].mean()
+    hard = w[(x > 0.6) & (x < 0.9)].mean()
+    assert hard / soft == pytest.approx(0.5, rel=1e-4)
+
+
+def test_placement_options_keep_volume(steady, paper):
+    from diffwear_ti.dynamics import DynamicsEngine
+
+    veh = steady_vehicle(paper)
+    n = steady.section.n_points
+    hardness = np.full((1, n), 274.0)
+    base = steady.run(*steady.build([(veh, None, None, 0)]), record=False, hardness_hv=hardness).wear[0]
+    for change in (dict(placement="contact_point"), dict(geometric_shift=False)):
+        cfg = steady.config.replace(wear=dataclasses.replace(steady.config.wear, **change))
+        other = DynamicsEngine(cfg, track=steady.track)
+        w = other.run(*other.build([(veh, None, None, 0)]), record=False, hardness_hv=hardness).wear[0]
+        inner = slice(200, -200)
+        assert w[inner].sum() == pytest.approx(base[inner].sum(), rel=1e-3)
+
+
+def short_study(paper, variants, total_mgt, **numerics):
+    cfg = paper.replace(variants=tuple(variants), study=Study(total_mgt=total_mgt))
+    return with_numerics(cfg, **numerics) if numerics else cfg
+
+
+WELD70 = Variant(name="l70", hardness_model="weld_repair", variation_length_m=0.07, magnitude_hv=140.0)
+WELD10 = Variant(name="l10", hardness_model="weld_repair", variation_length_m=0.01, magnitude_hv=140.0)
+FLAT = Variant(name="flat")
+
+
+@pytest.fixture(scope="module")
+def weld_50(taichi_cpu, paper):
+    return run_study(short_study(paper, [WELD70, WELD10, FLAT], 50.0))
+
+
+def test_lambda_10_wears_far_less_differentially_than_70(weld_50):
+    dev = weld_50.metrics["vertical_deviation_mm"][-1]
+    assert dev[1] < 0.2 * dev[0]
+    assert dev[0] > 0.05  # the 70 mm case forms a real pattern
+
+
+def test_no_step_at_the_section_ends(weld_50, paper):
+    """The dynamics sees the rail beyond the section at the level of the nearest section end."""
+    from diffwear_ti.dynamics import DynamicsEngine
+
+    z = weld_50.profiles_m[-1, 0]
+    eng = DynamicsEngine(paper)
+    row = ps.contact_row(z, paper, paper.vehicles[0], eng.section)
+    zc = row[ps.ROW_ZC]
+    m = eng.section.row_margin_points
+    assert np.allclose(zc[:m - 5], z[0], rtol=0, atol=1e-12)
+    assert np.allclose(zc[-m + 5:], z[-1], rtol=0, atol=1e-12)
+    assert np.max(np.abs(np.diff(zc))) <= 1.05 * np.max(np.abs(np.diff(z))) + 1e-12
+
+
+def test_worn_volume_is_the_traffic_s(weld_50):
+    """Each step's mean wear is what the traffic's passages remove, whatever the filter does."""
+    mean_step = weld_50.wear_m.mean(axis=2)
+    assert np.all(mean_step > 0)
+    assert np.allclose(mean_step[:, 2], mean_step[0, 2], rtol=2e-3)  # flat rail: steady
+
+
+def short_wave_amplitude_m(profile, dx, cutoff):
+    z = profile - np.polyval(np.polyfit(np.arange(profile.size), profile, 1), np.arange(profile.size))
+    spec = np.abs(np.fft.rfft(z * np.hanning(z.size))) * 2 / (0.5 * z.size)
+    k = np.fft.rfftfreq(z.size, d=dx)
+    return spec[k > 1.0 / cutoff].max()
+
+
+def test_flat_rail_stable_for_150_mgt(taichi_cpu, paper):
+    from diffwear_ti.study import filter_cutoff_m
+
+    result = run_study(short_study(paper, [FLAT, WELD70], 150.0, wear_step_mgt=2.0))
+    dx = paper.numerics.grid_spacing_m
+    cutoff = filter_cutoff_m(paper)
+    for v in range(2):
+        assert short_wave_amplitude_m(result.profiles_m[-1, v], dx, cutoff) < 1e-6
+    # the flat rail's pattern repeats with the sleepers (the section's ends, held level, bend it a little)
+    x = result.x_m
+    z = result.profiles_m[-1, 0]
+    z = z - np.polyval(np.polyfit(x, z, 1), x)
+    shift = int(round(paper.track.sleeper_spacing_m / dx))
+    assert np.corrcoef(z[:-shift][500:], z[shift:][500:])[0, 1] > 0.9
+    assert result.diagnostics["two_point_contact"][:, 0].max() == 0
+
+
+@pytest.mark.parametrize("change", [dict(grid_spacing_m=1e-4), dict(time_step_s=1e-5)])
+def test_resolution_converged_at_50_mgt(taichi_cpu, paper, weld_50, change):
+    fine = run_study(short_study(paper, [WELD70], 50.0, **change))
+    base = weld_50.profiles_m[-1, 0]
+    x_base = weld_50.x_m
+    other = np.interp(x_base, fine.x_m, fine.profiles_m[-1, 0])
+    shape_diff = (other - other.mean()) - (base - base.mean())
+    max_dev = weld_50.metrics["vertical_deviation_mm"][-1, 0] * 1e-3
+    assert np.max(np.abs(shape_diff)) < 0.01 * max_dev
+    assert other.mean() == pytest.approx(base.mean(), rel=5e-3)
+
+
+def test_half_mgt_steps_agree(taichi_cpu, paper, weld_50):
+    half = run_study(short_study(paper, [WELD70], 50.0, wear_step_mgt=0.5))
+    a = half.metrics["vertical_deviation_mm"][-1, 0]
+    b = weld_50.metrics["vertical_deviation_mm"][-1, 0]
+    assert abs(a - b) / b < 0.02
+
+
+def test_resume_equals_uninterrupted(taichi_cpu, paper, tmp_path):
+    cfg = short_study(paper, [WELD70, FLAT], 6.0)
+    full = run_study(cfg)
+    stop = int(np.random.default_rng().integers(1, 6))
+    partial = run_study(cfg, checkpoint_dir=tmp_path, stop_after_steps=stop)
+    assert partial.wear_m.shape[0] == stop
+    resumed = run_study(cfg, checkpoint_dir=tmp_path, resume=True)
+    assert np.array_equal(resumed.profiles_m, full.profiles_m)
+    assert np.array_equal(resumed.mgt, full.mgt)
+    for name in full.metrics:
+        assert np.array_equal(resumed.metrics[name], full.metrics[name])
+    with pytest.raises(ValueError, match="another config"):
+        run_study(short_study(paper, [WELD70], 6.0), checkpoint_dir=tmp_path, resume=True)
+
+
+def test_result_file_round_trip(weld_50, tmp_path):
+    path = tmp_path / "result.npz"
+    weld_50.save(path)
+    back = StudyResult.load(path)
+    assert back.config == weld_50.config
+    assert np.array_equal(back.profiles_m, weld_50.profiles_m)
+    assert set(back.metrics) == set(weld_50.metrics) and set(back.diagnostics) == set(weld_50.diagnostics)
+
+
+def test_max_depth_steps(taichi_cpu, paper):
+    cfg = short_study(paper, [WELD70], 3.0).replace(study=Study(total_mgt=3.0, step_mode="max_depth",
+                                                                max_step_depth_m=2e-6))
+    result = run_study(cfg)
+    assert np.max(result.wear_m) == pytest.approx(2e-6, rel=1e-9)
+    assert result.mgt[-1] == pytest.approx(3.0)
+
+
+def test_bad_study_input_refused(taichi_cpu, paper, tmp_path):
+    bad = tmp_path / "h.csv"
+    bad.write_text("0,274\n500,-3\n1000,274\n")
+    with pytest.raises(ValueError, match="hardness_hv"):
+        run_study(short_study(paper, [Variant(hardness_model="csv", hardness_csv=str(bad))], 1.0))
+    with pytest.raises(ValueError, match="magnitude_hv"):
+        run_study(short_study(paper, [Variant(hardness_model="weld_repair", magnitude_hv=600.0)], 1.0))
+    with pytest.raises(ParameterError, match="numerics.wear_step_mgt"):
+        with_numerics(paper, wear_step_mgt=0.0)
+    data = paper.to_dict()
+    data["vehicle"][0]["tonnage_share"] = 0.9
+    with pytest.raises(ParameterError, match="tonnage_share"):
+        type(paper).from_dict(data)
