@@ -112,14 +112,26 @@ def test_deep_dip_loses_contact_and_reports_it(engine, paper):
 
 
 def test_constant_torque_creepage_rises_where_load_falls(engine, paper):
+    from diffwear_ti.physics import creep
+
     veh = paper.vehicle("passenger_loco")
-    result = run_one(engine, veh, dip(engine, 0.01))[2]
-    x = result.records["x_wheel_m"][0]
-    section = x >= engine.section.start_m
-    n = result.records["normal_force_n"][0][section]
-    xi = result.records["creepage"][0][section]
+    result = run_one(engine, veh, dip(engine, 0.005))[2]
+    rec = result.records
+    section = rec["x_wheel_m"][0] >= engine.section.start_m
+    n, xi = rec["normal_force_n"][0][section], rec["creepage"][0][section]
     assert np.corrcoef(n, xi)[0, 1] < -0.8  # the paper's Figure 6
     assert xi[np.argmin(n)] > xi[np.argmax(n)]
+    # and it follows the quasi-static creepage the torque needs at the instantaneous load (with the
+    # lag of the wheel's inertia)
+    saturation = creep.saturation_creepage(n, rec["a_m"][0][section], rec["b_m"][0][section],
+                                           paper.contact.friction_coefficient, paper.rail.shear_modulus_pa,
+                                           paper.rail.poisson_ratio)
+    quasi_static = creep.carter_creepage(veh.tractive_force_n, n, saturation, paper.contact.friction_coefficient)
+    assert np.corrcoef(quasi_static, xi)[0, 1] > 0.85
+    # at 10 mrad the load falls below T / (mu R): no steady creepage exists there, the creepage rises further
+    deep = run_one(engine, veh, dip(engine, 0.01))[2]
+    assert deep.summary["min_normal_force_n"][0] * paper.contact.friction_coefficient < veh.tractive_force_n
+    assert deep.summary["max_creepage"][0] > 1.3 * result.summary["max_creepage"][0]
 
 
 def test_constant_creepage_and_free_wheel_keep_creepage(engine, paper):
