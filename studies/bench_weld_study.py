@@ -1,0 +1,57 @@
+"""Benchmark of the wear engine: the paper's 20-case weld study (lambda 10-70 mm x Delta 60-140 HV,
+mixed passenger and freight loco traffic, 50 MGT) at the default resolution.
+
+    python studies/bench_weld_study.py [--arch cpu|cuda|auto] [--threads N] [--mgt 50]
+
+Prints the wall time split into compile (the first kernel launch), kernels, and the Python loop
+(contact rows, filter, metrics, bookkeeping), and passages per second; the last line reads
+``wall_s=<x> compile_s=<y> kernel_s=<z> python_s=<w> passages_per_s=<v>``.
+"""
+
+import argparse
+import os
+import time
+
+os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+
+LAMBDAS_M = (0.010, 0.030, 0.050, 0.070)
+DELTAS_HV = (60.0, 80.0, 100.0, 120.0, 140.0)
+
+
+def weld_variants():
+    from diffwear_ti import Variant
+
+    return tuple(Variant(name=f"lambda{lam * 1e3:.0f}_delta{d:.0f}", hardness_model="weld_repair",
+                         variation_length_m=lam, magnitude_hv=d) for lam in LAMBDAS_M for d in DELTAS_HV)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "auto"))
+    parser.add_argument("--threads", type=int, default=None)
+    parser.add_argument("--mgt", type=float, default=50.0)
+    args = parser.parse_args()
+    start = time.perf_counter()
+    from diffwear_ti import Study, preset
+    from diffwear_ti.backend import init_taichi
+    from diffwear_ti.study import run_study
+
+    backend = init_taichi(args.arch, threads=args.threads)
+    config = preset().replace(variants=weld_variants(), study=Study(total_mgt=args.mgt))
+    result = run_study(config)
+    wall = time.perf_counter() - start
+    t = result.timings
+    passages = result.wear_m.shape[0] * len(config.variants) * len(config.vehicles)
+    python_s = wall - t["compile_s"] - t["kernel_s"]
+    dev = result.metrics["vertical_deviation_mm"][-1]
+    grad = result.metrics["max_gradient_mrad"][-1]
+    print(f"backend={backend} variants={len(config.variants)} steps={result.wear_m.shape[0]} passages={passages}")
+    print(f"contact rows (Python/NumPy) {t['rows_s']:.2f} s of the Python loop's {python_s:.2f} s")
+    for name, d, g in zip(result.variant_names, dev, grad):
+        print(f"  {name:22s} max vertical deviation {d:.4f} mm  max gradient {g:.3f} mrad")
+    print(f"wall_s={wall:.2f} compile_s={t['compile_s']:.2f} kernel_s={t['kernel_s']:.2f} "
+          f"python_s={python_s:.2f} passages_per_s={passages / wall:.1f}")
+
+
+if __name__ == "__main__":
+    main()
