@@ -379,6 +379,25 @@ class Variant(ParameterGroup):
             raise ParameterError("variant.dip_angle_rad", "must be > 0 for geometry_model 'dipped_weld'")
 
 
+@dataclass(frozen=True)
+class Traffic(ParameterGroup):
+    """Monte Carlo over the traffic: per wear step, each vehicle type runs ``samples_per_vehicle`` passages
+    with speed, axle load, torque and friction drawn from normal distributions around the nominal
+    values (coefficients of variation below; truncated at +-3 standard deviations). One sample and zero
+    variation is the deterministic load collective. Draws depend only on (seed, step), so a resumed run
+    draws the same traffic."""
+
+    SECTION = "traffic"
+    samples_per_vehicle: int = _param("passages per vehicle type per wear step", "positive", default=1)
+    speed_cv: float = _param("coefficient of variation of the speed, -", "range", default=0.0, lo=0.0, hi=0.3)
+    axle_load_cv: float = _param("coefficient of variation of the axle load, -", "range", default=0.0, lo=0.0, hi=0.3)
+    torque_cv: float = _param("coefficient of variation of the tractive torque, -", "range", default=0.0,
+                              lo=0.0, hi=0.5)
+    friction_cv: float = _param("coefficient of variation of the friction coefficient, -", "range", default=0.0,
+                                lo=0.0, hi=0.3)
+    seed: int = _param("random seed of the traffic draws", "nonnegative", default=0)
+
+
 STEP_MODES = ("fixed_mgt", "max_depth")
 
 
@@ -398,8 +417,8 @@ class Study(ParameterGroup):
 # ---------------------------------------------------------------- the whole config
 
 _GROUPS = {"rail": Rail, "track": Track, "section": Section, "contact": Contact, "wear": WearLaw, "numerics": Numerics,
-           "study": Study}
-_OPTIONAL_GROUPS = ("section", "wear", "numerics", "study")
+           "study": Study, "traffic": Traffic}
+_OPTIONAL_GROUPS = ("section", "wear", "numerics", "study", "traffic")
 
 
 @dataclass(frozen=True)
@@ -414,6 +433,7 @@ class Config:
     wear: WearLaw = field(default_factory=WearLaw)
     numerics: Numerics = field(default_factory=Numerics)
     study: Study = field(default_factory=Study)
+    traffic: Traffic = field(default_factory=Traffic)
     variants: tuple = (Variant(),)
 
     def __post_init__(self):

@@ -12,6 +12,7 @@ result, bit for bit on the CPU.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import time
@@ -165,26 +166,49 @@ class WearStudy:
         self.timings = dict(kernel_s=0.0, rows_s=0.0, python_s=0.0, compile_s=0.0)
 
     # ---- one step
-    def step_members(self, profile_m):
-        """members, rows, member_index, axles_per_mgt for every variant x vehicle on the current profiles."""
-        config, nv, nf = self.config, len(self.config.variants), len(self.config.vehicles)
+    def step_traffic(self, step):
+        """The passages of one wear step: (vehicle, friction, passages per MGT it stands for) per sample."""
+        config, traffic = self.config, self.config.traffic
+        n = traffic.samples_per_vehicle
+        rng = np.random.default_rng([traffic.seed, step])
+        out = []
+        for vehicle in config.vehicles:
+            for _ in range(n):
+                draw = np.clip(rng.standard_normal(4), -3.0, 3.0)
+                sample = vehicle
+                mu = config.contact.friction_coefficient
+                if n > 1 or traffic.speed_cv or traffic.axle_load_cv or traffic.torque_cv or traffic.friction_cv:
+                    sample = dataclasses.replace(
+                        vehicle, speed_km_h=vehicle.speed_km_h * (1 + traffic.speed_cv * draw[0]),
+                        axle_load_t=vehicle.axle_load_t * (1 + traffic.axle_load_cv * draw[1]),
+                        tractive_torque_n_m=vehicle.tractive_torque_n_m * (1 + traffic.torque_cv * draw[2]))
+                    mu = mu * (1 + traffic.friction_cv * draw[3])
+                out.append((sample, mu, sample.axles_per_mgt() / n))
+        return out
+
+    def step_members(self, profile_m, step=0):
+        """members, rows, member_index, passages per MGT for every variant x sampled passage."""
+        config, nv = self.config, len(self.config.variants)
+        traffic = self.step_traffic(step)
         members, rows = [], []
-        member_index = np.zeros((nv, nf), dtype=np.int32)
-        axles = np.zeros((nv, nf))
+        member_index = np.zeros((nv, len(traffic)), dtype=np.int32)
+        axles = np.zeros((nv, len(traffic)))
         for v in range(nv):
-            for f, vehicle in enumerate(config.vehicles):
+            for f, (vehicle, mu, passages) in enumerate(traffic):
                 k = len(members)
                 rows.append(ps.contact_row(profile_m[v], config, vehicle, self.section))
-                members.append(ps.member_parameters(config, vehicle, self.section, self.engine.dt_s, k,
+                members.append(ps.member_parameters(config, vehicle, self.section, self.engine.dt_s, k, mu,
                                                     variant_index=v))
                 member_index[v, f] = k
-                axles[v, f] = vehicle.axles_per_mgt()
+                axles[v, f] = passages
+        if len(traffic) > len(config.vehicles):
+            self.engine.check_time_step([t[0] for t in traffic])
         return np.array(members), np.array(rows), member_index, axles
 
-    def wear_per_mgt(self, profile_m):
+    def wear_per_mgt(self, profile_m, step=0):
         """Filtered wear (m per MGT) of every variant on its current profile, and the diagnostics."""
         t0 = time.perf_counter()
-        members, rows, member_index, axles = self.step_members(profile_m)
+        members, rows, member_index, axles = self.step_members(profile_m, step)
         t1 = time.perf_counter()
         result = self.engine.run(members, rows, record=False, hardness_hv=self.hardness_hv)
         per_mgt = self.engine.sum_wear(result, member_index, axles)
@@ -301,7 +325,7 @@ def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cp
     while mgt[-1] < total - 1e-9 * total:
         if stop_after_steps is not None and new_steps >= stop_after_steps:
             break
-        per_mgt, diag = study.wear_per_mgt(profile)
+        per_mgt, diag = study.wear_per_mgt(profile, len(wear_m))
         t_py = time.perf_counter()
         step_mgt = study.next_step_mgt(per_mgt, mgt[-1])
         increment = per_mgt * step_mgt

@@ -241,3 +241,21 @@ def test_bad_study_input_refused(taichi_cpu, paper, tmp_path):
     data["vehicle"][0]["tonnage_share"] = 0.9
     with pytest.raises(ParameterError, match="tonnage_share"):
         type(paper).from_dict(data)
+
+
+def test_monte_carlo_traffic_reproducible(taichi_cpu, paper, tmp_path):
+    from diffwear_ti import Traffic
+
+    cfg = short_study(paper, [WELD70], 4.0).replace(
+        traffic=Traffic(samples_per_vehicle=3, speed_cv=0.1, axle_load_cv=0.05, torque_cv=0.2, friction_cv=0.1,
+                        seed=11))
+    a = run_study(cfg)
+    partial = run_study(cfg, checkpoint_dir=tmp_path, stop_after_steps=2)
+    b = run_study(cfg, checkpoint_dir=tmp_path, resume=True)
+    assert partial.wear_m.shape[0] == 2
+    assert np.array_equal(a.profiles_m, b.profiles_m)
+    other_seed = run_study(cfg.replace(traffic=dataclasses.replace(cfg.traffic, seed=12)))
+    assert not np.array_equal(a.profiles_m, other_seed.profiles_m)
+    # the mean wear is the traffic's to within the sampling spread of 1/axle load
+    nominal = run_study(short_study(paper, [WELD70], 4.0))
+    assert a.metrics["mean_wear_mm"][-1, 0] == pytest.approx(nominal.metrics["mean_wear_mm"][-1, 0], rel=0.15)
