@@ -47,7 +47,8 @@ def init_taichi(arch: str = "cpu", threads: int | None = None, debug: bool = Fal
         ti.init(arch=ti.cuda, enable_fallback=False, **kwargs)
     else:
         ti.init(arch=ti.gpu, **kwargs)
-    backend = str(ti.lang.impl.current_cfg().arch).split(".")[-1]
+    arch_name = str(ti.lang.impl.current_cfg().arch).split(".")[-1]
+    backend = "cuda" if arch_name == "cuda" else ("cpu" if arch_name in ("x64", "arm64") else arch_name)
     _state.update(settings=settings, backend=backend)
     return backend
 

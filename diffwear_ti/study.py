@@ -60,6 +60,23 @@ def variant_geometry(variant: Variant, config: Config, x_section_m):
     return profiles.read_geometry_csv(variant.geometry_csv, x_section_m)
 
 
+ENGINE_GROUPS = ("track", "section", "wear", "numerics", "study")
+RAIL_KEYS_PER_VARIANT = ("hardness_hv", "crown_radius_m")
+
+
+def check_same_engine(config: Config, other: Config):
+    """Variants run in one kernel launch share the track, section, wear law, numerics and the rail's
+    elastic data; this refuses a per-variant config that differs there, naming the key."""
+    a, b = config.to_dict(), other.to_dict()
+    for group in ENGINE_GROUPS + ("rail",):
+        for key, value in a[group].items():
+            if group == "rail" and key in RAIL_KEYS_PER_VARIANT:
+                continue
+            if b[group][key] != value:
+                raise ValueError(f"{group}.{key}: differs between variants run together "
+                                 f"({value!r} and {b[group][key]!r}); these keys are shared by one run")
+
+
 def filter_cutoff_m(config: Config) -> float:
     """The contact filter's cut-off: ``wear.filter_cutoff_m`` or 2 a0 of the traffic's smallest static patch."""
     if config.wear.filter_cutoff_m > 0:
@@ -83,6 +100,12 @@ class StudyResult:
     metrics: dict
     diagnostics: dict
     timings: dict = field(default_factory=dict)
+    variant_configs: list = None
+    swept: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.variant_configs is None:
+            self.variant_configs = [self.config] * len(self.config.variants)
 
     @property
     def variant_names(self):
@@ -95,7 +118,8 @@ class StudyResult:
                       mgt=self.mgt, profiles_m=self.profiles_m, wear_m=self.wear_m)
         arrays.update({f"metric__{k}": v for k, v in self.metrics.items()})
         arrays.update({f"diagnostic__{k}": v for k, v in self.diagnostics.items()})
-        meta = dict(format_version=FORMAT_VERSION, config=self.config.to_dict(), timings=self.timings)
+        meta = dict(format_version=FORMAT_VERSION, config=self.config.to_dict(), timings=self.timings,
+                    variant_configs=[c.to_dict() for c in self.variant_configs], swept=self.swept)
         tmp = path.with_name(path.name + ".tmp.npz")
         np.savez(tmp, meta_json=np.array(json.dumps(meta, default=_json_default)), **arrays)
         os.replace(tmp, path)
@@ -109,13 +133,15 @@ class StudyResult:
                 raise ValueError(f"{path}: result format version {version} is not readable by this release "
                                  f"(reads up to {FORMAT_VERSION})")
             config = Config.from_dict(_json_to_config(meta["config"]), source=str(path))
+            variant_configs = [Config.from_dict(_json_to_config(c), source=str(path))
+                               for c in meta.get("variant_configs", [])] or None
             get = {k: data[k] for k in data.files}
         return cls(config=config, x_m=get["x_m"], hardness_hv=get["hardness_hv"],
                    initial_profile_m=get["initial_profile_m"], mgt=get["mgt"], profiles_m=get["profiles_m"],
                    wear_m=get["wear_m"],
                    metrics={k[8:]: v for k, v in get.items() if k.startswith("metric__")},
                    diagnostics={k[12:]: v for k, v in get.items() if k.startswith("diagnostic__")},
-                   timings=meta.get("timings", {}))
+                   timings=meta.get("timings", {}), variant_configs=variant_configs, swept=meta.get("swept", {}))
 
 
 def _json_default(value):
@@ -146,29 +172,37 @@ def _config_json(config: Config) -> str:
 class WearStudy:
     """A study being run: the engine, the variants on the grid, the state and the records so far."""
 
-    def __init__(self, config: Config, engine=None):
+    def __init__(self, config: Config, engine=None, variant_configs=None):
         from .dynamics import DynamicsEngine
 
         self.config = config
+        self.variant_configs = list(variant_configs) if variant_configs else [config] * len(config.variants)
+        if len(self.variant_configs) != len(config.variants):
+            raise ValueError("variant_configs: one config per variant is needed")
+        for cfg in self.variant_configs:
+            check_same_engine(config, cfg)
         self.engine = engine or DynamicsEngine(config)
         self.section = self.engine.section
         self.x_section_m = self.section.section_x() - self.section.start_m
         self.dx_m = self.section.grid_spacing_m
-        self.hardness_hv = np.array([variant_hardness(v, config, self.x_section_m) for v in config.variants])
+        pairs = list(zip(config.variants, self.variant_configs))
+        self.hardness_hv = np.array([variant_hardness(v, cfg, self.x_section_m) for v, cfg in pairs])
         if np.any(self.hardness_hv <= 0) or not np.all(np.isfinite(self.hardness_hv)):
             raise ValueError("variant: hardness must be finite and > 0 everywhere on the section")
-        self.initial_profile_m = np.array([variant_geometry(v, config, self.x_section_m) for v in config.variants])
+        self.initial_profile_m = np.array([variant_geometry(v, cfg, self.x_section_m) for v, cfg in pairs])
         self.cutoff_m = filter_cutoff_m(config)
-        for vehicle in config.vehicles:
-            ps.steady_creepage(config, vehicle)  # refuses a torque beyond adhesion
-        self.engine.check_time_step(config.vehicles)
-        self.line_speed_km_h = max(v.speed_km_h for v in config.vehicles)
+        for cfg in self.variant_configs:
+            for vehicle in cfg.vehicles:
+                ps.steady_creepage(cfg, vehicle)  # refuses a torque beyond adhesion
+            self.engine.check_time_step(cfg.vehicles)
+        self.line_speed_km_h = max(v.speed_km_h for cfg in self.variant_configs for v in cfg.vehicles)
         self.timings = dict(kernel_s=0.0, rows_s=0.0, python_s=0.0, compile_s=0.0)
 
     # ---- one step
-    def step_traffic(self, step):
+    def step_traffic(self, step, config=None):
         """The passages of one wear step: (vehicle, friction, passages per MGT it stands for) per sample."""
-        config, traffic = self.config, self.config.traffic
+        config = config or self.config
+        traffic = config.traffic
         n = traffic.samples_per_vehicle
         rng = np.random.default_rng([traffic.seed, step])
         out = []
@@ -188,12 +222,14 @@ class WearStudy:
 
     def step_members(self, profile_m, step=0):
         """members, rows, member_index, passages per MGT for every variant x sampled passage."""
-        config, nv = self.config, len(self.config.variants)
-        traffic = self.step_traffic(step)
+        nv = len(self.config.variants)
+        traffics = [self.step_traffic(step, cfg) for cfg in self.variant_configs]
+        width = max(len(t) for t in traffics)
         members, rows = [], []
-        member_index = np.zeros((nv, len(traffic)), dtype=np.int32)
-        axles = np.zeros((nv, len(traffic)))
+        member_index = np.full((nv, width), -1, dtype=np.int32)
+        axles = np.zeros((nv, width))
         for v in range(nv):
+            config, traffic = self.variant_configs[v], traffics[v]
             for f, (vehicle, mu, passages) in enumerate(traffic):
                 k = len(members)
                 rows.append(ps.contact_row(profile_m[v], config, vehicle, self.section))
@@ -201,8 +237,8 @@ class WearStudy:
                                                     variant_index=v))
                 member_index[v, f] = k
                 axles[v, f] = passages
-        if len(traffic) > len(config.vehicles):
-            self.engine.check_time_step([t[0] for t in traffic])
+            if len(traffic) > len(config.vehicles):
+                self.engine.check_time_step([t[0] for t in traffic])
         return np.array(members), np.array(rows), member_index, axles
 
     def wear_per_mgt(self, profile_m, step=0):
@@ -226,6 +262,7 @@ class WearStudy:
         for name in DIAGNOSTIC_NAMES:
             out[name] = np.zeros(member_index.shape[0])
         for v, idx in enumerate(member_index):
+            idx = idx[idx >= 0]
             ratio = summary["max_p0_over_elastic_limit"][idx]
             k = int(np.argmax(ratio))
             out["plastic_onset"][v] = float(np.any(summary["plastic_steps"][idx] > 0))
@@ -270,7 +307,7 @@ def _progress_line(step, mgt, total, elapsed_s):
 
 
 def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cpu", threads=None,
-              stop_after_steps=None) -> StudyResult:
+              stop_after_steps=None, variant_configs=None) -> StudyResult:
     """Run a study from a :class:`Config` or a TOML path; returns a :class:`StudyResult`.
 
     checkpoint_dir: where every completed step is saved (write then rename); with ``resume``
@@ -284,7 +321,7 @@ def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cp
     if taichi_settings() is None:
         init_taichi(arch, threads=threads)
     start = time.perf_counter()
-    study = WearStudy(config)
+    study = WearStudy(config, variant_configs=variant_configs)
     nv, n = len(config.variants), study.section.n_points
     profile = study.initial_profile_m.copy()
     mgt = [0.0]
@@ -296,7 +333,7 @@ def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cp
     if ckpt is not None:
         ckpt.mkdir(parents=True, exist_ok=True)
         cfg_file = ckpt / "config.json"
-        text = _config_json(config)
+        text = json.dumps([json.loads(_config_json(c)) for c in study.variant_configs], sort_keys=True)
         if resume and cfg_file.exists():
             if cfg_file.read_text() != text:
                 raise ValueError(f"resume: the checkpoint in {ckpt} was made with another config")
@@ -359,4 +396,4 @@ def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cp
         metrics={k: np.array([row[k] for row in metric_rows]) for k in METRIC_NAMES},
         diagnostics={k: np.array([row[k] for row in diag_rows]) if diag_rows else np.zeros((0, nv))
                      for k in DIAGNOSTIC_NAMES},
-        timings=dict(study.timings))
+        timings=dict(study.timings), variant_configs=study.variant_configs)

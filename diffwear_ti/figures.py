@@ -1,0 +1,206 @@
+"""Figures and tables of a study result (matplotlib, PNG and PDF).
+
+- ``profiles``: every variant's rail profile after every wear step, coloured by MGT, with its hardness;
+- ``metrics``: max vertical deviation and max absolute gradient against MGT, with the EN 14730-2
+  flatness limits and the Dutch gradient limit of the line speed;
+- ``contours``: for a sweep over two numeric keys (the paper's lambda x Delta), contour maps of the
+  final deviation and gradient, the flatness limits drawn as lines (and the percentiles of a Monte
+  Carlo, when ``traffic.seed`` is swept too);
+- ``metrics.csv``: one row per variant and wear step.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from .physics.metrics import EN14730_FLATNESS_LIMITS_MM, dutch_gradient_limit_mrad
+
+CSV_COLUMNS = ("mgt", "max_vertical_deviation_mm", "versine_1m_mm", "max_abs_gradient_mrad",
+               "ramp_angle_change_50mm_mrad", "peak_p0_mpa", "plastic_onset", "loss_of_contact")
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, out_dir, name):
+    paths = []
+    for ext in ("png", "pdf"):
+        path = Path(out_dir) / f"{name}.{ext}"
+        fig.savefig(path, dpi=150, bbox_inches="tight")
+        paths.append(path)
+    _pyplot().close(fig)
+    return paths
+
+
+def write_metrics_csv(result, path):
+    """metrics.csv: variant id and name, every swept parameter, then the metrics per wear step."""
+    swept = list(result.swept)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["variant_id", "variant"] + swept + list(CSV_COLUMNS))
+        n_steps = result.mgt.size
+        for v, name in enumerate(result.variant_names):
+            for s in range(n_steps):
+                d = s - 1  # diagnostics exist for steps 1..n
+                diag = (lambda k: result.diagnostics[k][d, v]) if d >= 0 else (lambda k: np.nan)
+                row = [v, name] + [result.swept[k][v] for k in swept] + [
+                    f"{result.mgt[s]:.6g}",
+                    f"{result.metrics['vertical_deviation_mm'][s, v]:.6g}",
+                    f"{result.metrics['versine_mm'][s, v]:.6g}",
+                    f"{result.metrics['max_gradient_mrad'][s, v]:.6g}",
+                    f"{result.metrics['ramp_angle_change_mrad'][s, v]:.6g}",
+                    "" if d < 0 else f"{diag('peak_p0_mpa'):.6g}",
+                    "" if d < 0 else ("yes" if diag("plastic_onset") > 0 else "no"),
+                    "" if d < 0 else ("yes" if diag("loss_of_contact") > 0 else "no")]
+                w.writerow(row)
+    return Path(path)
+
+
+def plot_profiles(result, out_dir, max_panels=12):
+    plt = _pyplot()
+    from matplotlib import cm, colors
+
+    n = min(len(result.variant_names), max_panels)
+    cols = min(n, 3)
+    rows = int(np.ceil(n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 3.4 * rows), squeeze=False, sharex=True)
+    norm = colors.Normalize(vmin=0.0, vmax=max(result.mgt[-1], 1e-9))
+    cmap = cm.viridis
+    x_mm = 1e3 * result.x_m
+    for v in range(n):
+        ax = axes[v // cols][v % cols]
+        mean_wear = result.profiles_m[:, v].mean(axis=1, keepdims=True) - result.initial_profile_m[v].mean()
+        shape = 1e3 * (result.profiles_m[:, v] - mean_wear)
+        step = max(1, result.mgt.size // 60)
+        for s in range(0, result.mgt.size, step):
+            ax.plot(x_mm, shape[s], color=cmap(norm(result.mgt[s])), lw=0.8)
+        ax.plot(x_mm, shape[-1], color=cmap(norm(result.mgt[-1])), lw=0.8)
+        ax.set_title(result.variant_names[v], fontsize=8)
+        ax.set_ylabel("height, mean wear removed (mm)")
+        ax.grid(alpha=0.3)
+        twin = ax.twinx()
+        twin.plot(x_mm, result.hardness_hv[v], color="0.5", lw=0.8, ls="--")
+        twin.set_ylabel("hardness (HV)", color="0.4")
+    for v in range(n, rows * cols):
+        axes[v // cols][v % cols].axis("off")
+    for ax in axes[-1]:
+        ax.set_xlabel("position along the wear section (mm)")
+    sm = cm.ScalarMappable(norm=norm, cmap=cmap)
+    fig.colorbar(sm, ax=axes, label="traffic (MGT)", shrink=0.8)
+    return _save(fig, out_dir, "profiles")
+
+
+def plot_metrics(result, out_dir):
+    plt = _pyplot()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    for v, name in enumerate(result.variant_names):
+        a1.plot(result.mgt, result.metrics["vertical_deviation_mm"][:, v], label=name, lw=1)
+        a2.plot(result.mgt, result.metrics["max_gradient_mrad"][:, v], label=name, lw=1)
+    for limit in EN14730_FLATNESS_LIMITS_MM:
+        a1.axhline(limit, color="k", ls=":", lw=0.8)
+        a1.text(result.mgt[-1], limit, f" EN 14730-2 {limit} mm", va="center", fontsize=7)
+    speed = max(v.speed_km_h for v in result.config.vehicles)
+    g_lim = float(dutch_gradient_limit_mrad(speed))
+    a2.axhline(g_lim, color="k", ls=":", lw=0.8)
+    a2.text(result.mgt[-1], g_lim, f" QI = 1 at {speed:g} km/h", va="center", fontsize=7)
+    a1.set_xlabel("traffic (MGT)")
+    a1.set_ylabel("max vertical deviation (mm)")
+    a2.set_xlabel("traffic (MGT)")
+    a2.set_ylabel("max absolute gradient (mrad)")
+    for ax in (a1, a2):
+        ax.grid(alpha=0.3)
+    if len(result.variant_names) <= 10:
+        a1.legend(fontsize=7)
+    return _save(fig, out_dir, "metrics")
+
+
+def numeric_sweep_axes(result):
+    """The two numeric swept keys other than the Monte Carlo seed, or None."""
+    keys = [k for k, vals in result.swept.items()
+            if k != "traffic.seed" and all(isinstance(x, (int, float)) for x in vals) and len(set(vals)) > 1]
+    return keys[:2] if len(keys) >= 2 else None
+
+
+def grid_of(result, values, xkey, ykey, reduce=np.mean):
+    xs = sorted(set(result.swept[xkey]))
+    ys = sorted(set(result.swept[ykey]))
+    grid = np.full((len(ys), len(xs)), np.nan)
+    for i, y in enumerate(ys):
+        for j, x in enumerate(xs):
+            sel = [v for v in range(len(values)) if result.swept[xkey][v] == x and result.swept[ykey][v] == y]
+            if sel:
+                grid[i, j] = reduce(np.asarray(values)[sel])
+    return np.array(xs), np.array(ys), grid
+
+
+def _label(key):
+    return {"variant.variation_length_m": "variation length lambda (mm)",
+            "variant.magnitude_hv": "hardness variation Delta (HV)"}.get(key, key)
+
+
+def _scale(key):
+    return 1e3 if key.endswith("_m") else 1.0
+
+
+def plot_contours(result, out_dir, name="contours"):
+    axes_keys = numeric_sweep_axes(result)
+    if axes_keys is None:
+        return []
+    plt = _pyplot()
+    xkey, ykey = axes_keys
+    monte_carlo = "traffic.seed" in result.swept and len(set(result.swept["traffic.seed"])) > 1
+    stats = [("mean", np.mean)] + ([("p95", lambda a: np.percentile(a, 95)),
+                                    ("p05", lambda a: np.percentile(a, 5))] if monte_carlo else [])
+    fig, axes = plt.subplots(len(stats), 2, figsize=(11, 4.2 * len(stats)), squeeze=False)
+    for r, (stat, fn) in enumerate(stats):
+        for c, (metric, unit, limits) in enumerate((("vertical_deviation_mm", "mm", EN14730_FLATNESS_LIMITS_MM),
+                                                    ("max_gradient_mrad", "mrad", ()))):
+            xs, ys, grid = grid_of(result, result.metrics[metric][-1], xkey, ykey, fn)
+            ax = axes[r][c]
+            X, Y = np.meshgrid(xs * _scale(xkey), ys * _scale(ykey))
+            if grid.shape[0] > 1 and grid.shape[1] > 1:
+                filled = ax.contourf(X, Y, grid, levels=12, cmap="magma_r")
+                fig.colorbar(filled, ax=ax, label=f"{metric.replace('_', ' ')} ({unit})")
+                lines = ax.contour(X, Y, grid, levels=6, colors="k", linewidths=0.5)
+                ax.clabel(lines, fontsize=7, fmt="%.3g")
+                inside = [lim for lim in limits if np.nanmin(grid) < lim < np.nanmax(grid)]
+                if inside:
+                    lim_lines = ax.contour(X, Y, grid, levels=sorted(inside), colors="tab:blue", linewidths=1.5,
+                                           linestyles="--")
+                    ax.clabel(lim_lines, fontsize=7, fmt="EN %.2g mm")
+            ax.scatter(X, Y, s=6, color="k")
+            ax.set_xlabel(_label(xkey))
+            ax.set_ylabel(_label(ykey))
+            ax.set_title(f"{stat} after {result.mgt[-1]:g} MGT", fontsize=9)
+    return _save(fig, out_dir, name)
+
+
+def first_exceedance_mgt(result, metric="vertical_deviation_mm", limit=0.2):
+    """Per variant, the first MGT at which the metric exceeds the limit (inf if never)."""
+    values = result.metrics[metric]
+    out = np.full(values.shape[1], np.inf)
+    for v in range(values.shape[1]):
+        over = np.flatnonzero(values[:, v] > limit)
+        if over.size:
+            out[v] = result.mgt[over[0]]
+    return out
+
+
+def plot_all(result, out_dir):
+    """Every figure that applies to this result, and metrics.csv; returns the paths written."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = [write_metrics_csv(result, out_dir / "metrics.csv")]
+    paths += plot_profiles(result, out_dir)
+    paths += plot_metrics(result, out_dir)
+    paths += plot_contours(result, out_dir)
+    return paths

@@ -1,0 +1,144 @@
+"""Sweeps: a ``[sweep]`` table of a config names parameters and their values; every combination
+becomes one variant, and variants that share the track, section, wear law and numerics run
+together in the same kernel launches.
+
+Keys are ``group.key`` (``contact.friction_coefficient``, ``rail.hardness_hv``, ``traffic.seed``,
+``wear.placement``, ...), ``variant.key`` (the config's single ``[[variant]]``), ``vehicle.key``
+(every vehicle) or ``vehicle[i].key`` (one of them). Combinations whose engine-level keys differ
+(``wear``, ``numerics``, ``track``, ``section``, ``study``, the rail's elastic data) run one after
+another and are merged into one result.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import re
+
+import numpy as np
+
+from .parameters import Config, ParameterError
+from .study import ENGINE_GROUPS, RAIL_KEYS_PER_VARIANT, StudyResult, run_study
+
+_KEY = re.compile(r"^(?P<group>[a-z_]+)(\[(?P<index>\d+)\])?\.(?P<key>[a-z0-9_]+)$")
+
+
+def _assign(data, dotted, value, source):
+    m = _KEY.match(dotted)
+    if not m:
+        raise ParameterError(f"sweep.{dotted}", "keys look like 'group.key' or 'vehicle[i].key'", source)
+    group, index, key = m["group"], m["index"], m["key"]
+    if group in ("vehicle", "variant"):
+        tables = data.setdefault(group, [{}])
+        if group == "variant" and len(tables) != 1:
+            raise ParameterError(f"sweep.{dotted}", "a sweep over variant keys needs exactly one [[variant]]", source)
+        targets = tables if index is None else [tables[int(index)]] if int(index) < len(tables) else None
+        if targets is None:
+            raise ParameterError(f"sweep.{dotted}", f"there is no {group}[{index}]", source)
+        for t in targets:
+            t[key] = value
+    else:
+        data.setdefault(group, {})[key] = value
+
+
+def expand(data: dict, source=None):
+    """(configs, labels, swept) for every combination of the config's ``[sweep]`` (one config if none).
+
+    configs[i] is a full config whose single variant is combination i; swept maps each swept key to
+    its value per combination.
+    """
+    data = copy.deepcopy(data)
+    sweep = data.pop("sweep", None) or {}
+    if not isinstance(sweep, dict):
+        raise ParameterError("sweep", "must be a table of key = [values]", source)
+    for key, values in sweep.items():
+        if not isinstance(values, list) or not values:
+            raise ParameterError(f"sweep.{key}", "must be a non-empty list of values", source)
+    keys = list(sweep)
+    combos = list(itertools.product(*(sweep[k] for k in keys))) if keys else [()]
+    configs, labels = [], []
+    base_name = None
+    for combo in combos:
+        d = copy.deepcopy(data)
+        for key, value in zip(keys, combo):
+            _assign(d, key, value, source)
+        cfg = Config.from_dict(d, source=source)
+        if keys and len(cfg.variants) != 1:
+            raise ParameterError("variant", "a sweep builds the variants itself: give one [[variant]] at most",
+                                 source)
+        base_name = base_name or cfg.variants[0].name
+        label = "__".join(f"{k.split('.')[-1]}={v}" for k, v in zip(keys, combo)) or None
+        if label:
+            variant = cfg.variants[0].__class__(**{**cfg.variants[0].to_dict(), "name": f"{base_name}__{label}"})
+            cfg = cfg.replace(variants=(variant,))
+        configs.append(cfg)
+        labels.append(label)
+    swept = {k: [c[i] for c in combos] for i, k in enumerate(keys)}
+    return configs, labels, swept
+
+
+def _engine_signature(cfg: Config):
+    d = cfg.to_dict()
+    rail = {k: v for k, v in d["rail"].items() if k not in RAIL_KEYS_PER_VARIANT}
+    return repr([d[g] for g in ENGINE_GROUPS] + [rail])
+
+
+def run_configs(data: dict, source=None, **run_kwargs) -> StudyResult:
+    """Expand the sweep, run every group of combinations that can share kernel launches, merge."""
+    configs, _, swept = expand(data, source)
+    if len(configs) == 1 and not swept:
+        return run_study(configs[0], **run_kwargs)
+    groups = {}
+    for i, cfg in enumerate(configs):
+        groups.setdefault(_engine_signature(cfg), []).append(i)
+    results, order = [], []
+    checkpoint = run_kwargs.pop("checkpoint_dir", None)
+    for g, indices in enumerate(groups.values()):
+        members = [configs[i] for i in indices]
+        base = members[0].replace(variants=tuple(c.variants[0] for c in members))
+        kwargs = dict(run_kwargs)
+        if checkpoint is not None:
+            kwargs["checkpoint_dir"] = f"{checkpoint}/group_{g:03d}" if len(groups) > 1 else checkpoint
+        results.append(run_study(base, variant_configs=members, **kwargs))
+        order += indices
+    if len(results) > 1:
+        if base.study.step_mode != "fixed_mgt":
+            raise ParameterError("study.step_mode", "a sweep over engine-level keys needs 'fixed_mgt' steps", source)
+    merged = merge(results)
+    # back into the order of the combinations
+    inverse = np.argsort(order)
+    merged = select(merged, inverse)
+    merged.swept = swept
+    return merged
+
+
+def merge(results):
+    first = results[0]
+    for r in results[1:]:
+        if r.mgt.shape != first.mgt.shape or not np.allclose(r.mgt, first.mgt):
+            raise ValueError("sweep: the groups did not run the same wear steps")
+    cat = lambda name: np.concatenate([getattr(r, name) for r in results], axis=0)  # noqa: E731
+    cat1 = lambda arrs: np.concatenate(arrs, axis=1)  # noqa: E731
+    variants = tuple(v for r in results for v in r.config.variants)
+    timings = {}
+    for r in results:
+        for k, v in r.timings.items():
+            timings[k] = timings.get(k, 0.0) + v
+    return StudyResult(
+        config=first.config.replace(variants=variants), x_m=first.x_m, hardness_hv=cat("hardness_hv"),
+        initial_profile_m=cat("initial_profile_m"), mgt=first.mgt,
+        profiles_m=cat1([r.profiles_m for r in results]), wear_m=cat1([r.wear_m for r in results]),
+        metrics={k: cat1([r.metrics[k] for r in results]) for k in first.metrics},
+        diagnostics={k: cat1([r.diagnostics[k] for r in results]) for k in first.diagnostics},
+        timings=timings, variant_configs=[c for r in results for c in r.variant_configs])
+
+
+def select(result: StudyResult, index):
+    index = np.asarray(index)
+    variants = tuple(result.config.variants[i] for i in index)
+    return StudyResult(
+        config=result.config.replace(variants=variants), x_m=result.x_m, hardness_hv=result.hardness_hv[index],
+        initial_profile_m=result.initial_profile_m[index], mgt=result.mgt, profiles_m=result.profiles_m[:, index],
+        wear_m=result.wear_m[:, index], metrics={k: v[:, index] for k, v in result.metrics.items()},
+        diagnostics={k: v[:, index] for k, v in result.diagnostics.items()}, timings=result.timings,
+        variant_configs=[result.variant_configs[i] for i in index], swept=result.swept)
