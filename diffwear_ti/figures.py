@@ -95,7 +95,7 @@ def plot_profiles(result, out_dir, max_panels=12):
     for ax in axes[-1]:
         ax.set_xlabel("position along the wear section (mm)")
     sm = cm.ScalarMappable(norm=norm, cmap=cmap)
-    fig.colorbar(sm, ax=axes, label="traffic (MGT)", shrink=0.8)
+    fig.colorbar(sm, ax=axes, label="traffic (MGT)", location="bottom", shrink=0.6, pad=0.12 / rows)
     return _save(fig, out_dir, "profiles")
 
 
@@ -160,7 +160,8 @@ def plot_contours(result, out_dir, name="contours"):
     monte_carlo = "traffic.seed" in result.swept and len(set(result.swept["traffic.seed"])) > 1
     stats = [("mean", np.mean)] + ([("p95", lambda a: np.percentile(a, 95)),
                                     ("p05", lambda a: np.percentile(a, 5))] if monte_carlo else [])
-    fig, axes = plt.subplots(len(stats), 2, figsize=(11, 4.2 * len(stats)), squeeze=False)
+    fig, axes = plt.subplots(len(stats), 2, figsize=(12.5, 4.4 * len(stats)), squeeze=False)
+    fig.subplots_adjust(wspace=0.45, hspace=0.4)
     for r, (stat, fn) in enumerate(stats):
         for c, (metric, unit, limits) in enumerate((("vertical_deviation_mm", "mm", EN14730_FLATNESS_LIMITS_MM),
                                                     ("max_gradient_mrad", "mrad", ()))):
@@ -195,11 +196,71 @@ def first_exceedance_mgt(result, metric="vertical_deviation_mm", limit=0.2):
     return out
 
 
+def gradient_limit_mrad(result):
+    limit = result.config.study.gradient_limit_mrad
+    if limit > 0:
+        return limit
+    return float(dutch_gradient_limit_mrad(max(v.speed_km_h for v in result.config.vehicles)))
+
+
+def write_exceedance_csv(result, path):
+    """exceedance.csv: per variant, the final metrics and the first MGT beyond the flatness and gradient limits."""
+    flat = result.config.study.flatness_limit_mm
+    grad = gradient_limit_mrad(result)
+    first_flat = first_exceedance_mgt(result, "vertical_deviation_mm", flat)
+    first_grad = first_exceedance_mgt(result, "max_gradient_mrad", grad)
+    swept = list(result.swept)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["variant_id", "variant"] + swept + [
+            "final_mgt", "final_max_vertical_deviation_mm", "final_max_abs_gradient_mrad",
+            f"first_mgt_deviation_over_{flat:g}mm", f"first_mgt_gradient_over_{grad:.3g}mrad"])
+        for v, name in enumerate(result.variant_names):
+            w.writerow([v, name] + [result.swept[k][v] for k in swept] + [
+                f"{result.mgt[-1]:.6g}", f"{result.metrics['vertical_deviation_mm'][-1, v]:.6g}",
+                f"{result.metrics['max_gradient_mrad'][-1, v]:.6g}",
+                "never" if np.isinf(first_flat[v]) else f"{first_flat[v]:.6g}",
+                "never" if np.isinf(first_grad[v]) else f"{first_grad[v]:.6g}"])
+    return Path(path)
+
+
+def write_monte_carlo_csv(result, path):
+    """monte_carlo.csv: per point of the other swept keys, statistics over the Monte Carlo realisations
+    (the swept ``traffic.seed``): mean, 5th and 95th percentile of the final metrics, and the share of
+    realisations that exceed the flatness limit with the median MGT at which they do."""
+    keys = [k for k in result.swept if k != "traffic.seed"]
+    points = sorted(set(tuple(result.swept[k][v] for k in keys) for v in range(len(result.variant_names))),
+                    key=lambda t: tuple(map(str, t)))
+    flat = result.config.study.flatness_limit_mm
+    first_flat = first_exceedance_mgt(result, "vertical_deviation_mm", flat)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(keys + ["realisations"] + [f"{m}_{s}" for m in ("max_vertical_deviation_mm",
+                                                                  "max_abs_gradient_mrad")
+                                               for s in ("mean", "p05", "p95")]
+                   + [f"share_over_{flat:g}mm", f"median_first_mgt_over_{flat:g}mm"])
+        for point in points:
+            sel = [v for v in range(len(result.variant_names))
+                   if tuple(result.swept[k][v] for k in keys) == point]
+            row = list(point) + [len(sel)]
+            for metric in ("vertical_deviation_mm", "max_gradient_mrad"):
+                vals = result.metrics[metric][-1, sel]
+                row += [f"{np.mean(vals):.6g}", f"{np.percentile(vals, 5):.6g}", f"{np.percentile(vals, 95):.6g}"]
+            exceed = first_flat[sel]
+            finite = exceed[np.isfinite(exceed)]
+            row += [f"{finite.size / len(sel):.3g}", f"{np.median(finite):.6g}" if finite.size else "never"]
+            w.writerow(row)
+    return Path(path)
+
+
 def plot_all(result, out_dir):
-    """Every figure that applies to this result, and metrics.csv; returns the paths written."""
+    """Every figure that applies to this result, and its CSV tables; returns the paths written."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    paths = [write_metrics_csv(result, out_dir / "metrics.csv")]
+    paths = [write_metrics_csv(result, out_dir / "metrics.csv"),
+             write_exceedance_csv(result, out_dir / "exceedance.csv")]
+    if "traffic.seed" in result.swept:
+        paths.append(write_monte_carlo_csv(result, out_dir / "monte_carlo.csv"))
     paths += plot_profiles(result, out_dir)
     paths += plot_metrics(result, out_dir)
     paths += plot_contours(result, out_dir)

@@ -231,7 +231,9 @@ class Vehicle(ParameterGroup):
         "transverse radius of the wheel tread, m (inf: flat/conical tread)", "positive_or_inf", default=math.inf)
     traction_mode: str = _param("traction mode", "choice", default="constant_torque", choices=TRACTION_MODES)
     creepage: float = _param(
-        "longitudinal creepage for constant_creepage and free_wheel modes (positive: driving), -", "finite", default=0.0)
+        "longitudinal creepage for constant_creepage and free_wheel modes (positive: driving), -; for "
+        "constant_creepage, 0 means the steady creepage of the tractive torque at the static load (the paper's "
+        "'constant equivalent creepage', Figure 11b)", "finite", default=0.0)
     tonnage_share: float = _param("share of the traffic tonnage carried by this vehicle type, -", "range",
                                   default=1.0, lo=0.0, hi=1.0)
     profile: str = _param("wheel profile name (informative)", "text", default="")
@@ -242,8 +244,6 @@ class Vehicle(ParameterGroup):
                 "vehicle.unsprung_mass_kg",
                 f"must be less than the axle load ({self.axle_load_t} t = {self.axle_load_t * TONNE_KG} kg), "
                 f"got {self.unsprung_mass_kg} kg")
-        if self.traction_mode == "constant_creepage" and self.creepage == 0.0:
-            raise ParameterError("vehicle.creepage", "must be non-zero for traction_mode 'constant_creepage'")
         if abs(self.creepage) >= 1.0:
             raise ParameterError("vehicle.creepage", f"must satisfy |creepage| < 1, got {self.creepage}")
 
@@ -407,6 +407,10 @@ class Study(ParameterGroup):
 
     SECTION = "study"
     total_mgt: float = _param("traffic to run, MGT", "positive", default=50.0)
+    flatness_limit_mm: float = _param("flatness limit for the first-exceedance report, mm (EN 14730-2: 0.2)",
+                                      "positive", default=0.2)
+    gradient_limit_mrad: float = _param("gradient limit for the first-exceedance report, mrad (0: the Dutch "
+                                        "limit at the traffic's highest speed)", "nonnegative", default=0.0)
     step_mode: str = _param("wear step: 'fixed_mgt' (numerics.wear_step_mgt) or 'max_depth' (the step whose "
                             "largest wear depth is max_step_depth_m, at most numerics.wear_step_mgt)", "choice",
                             default="fixed_mgt", choices=STEP_MODES)

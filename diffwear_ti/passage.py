@@ -174,9 +174,9 @@ def member_parameters(config: Config, vehicle: Vehicle, section: SectionGeometry
     """One row of the member parameter table (MEMBER_COLUMNS floats)."""
     mu = config.contact.friction_coefficient if friction_coefficient is None else friction_coefficient
     v = vehicle.speed_m_s
-    xi0 = steady_creepage(config, vehicle) if vehicle.traction_mode in ("constant_torque", "constant_power") else 0.0
+    xi0 = steady_creepage(config, vehicle) if vehicle.traction_mode != "free_wheel" else 0.0
     if vehicle.traction_mode == "constant_creepage":
-        xi_fixed = vehicle.creepage
+        xi_fixed = vehicle.creepage if vehicle.creepage != 0.0 else xi0
     elif vehicle.traction_mode == "free_wheel":
         xi_fixed = vehicle.creepage
     else:

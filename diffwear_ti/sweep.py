@@ -42,32 +42,51 @@ def _assign(data, dotted, value, source):
 
 
 def expand(data: dict, source=None):
-    """(configs, labels, swept) for every combination of the config's ``[sweep]`` (one config if none).
+    """(configs, labels, swept) for every combination of the config's ``[[case]]`` list and ``[sweep]``.
 
-    configs[i] is a full config whose single variant is combination i; swept maps each swept key to
-    its value per combination.
+    ``[[case]]`` tables are explicit alternatives (a ``name`` and dotted keys, e.g. the paper's four
+    modelling features); ``[sweep]`` gives the product of its value lists; both together give every
+    case times every sweep point. configs[i] is a full config whose single variant is combination i;
+    swept maps each swept key (and ``case``) to its value per combination.
     """
     data = copy.deepcopy(data)
     sweep = data.pop("sweep", None) or {}
+    cases = data.pop("case", None) or []
     if not isinstance(sweep, dict):
         raise ParameterError("sweep", "must be a table of key = [values]", source)
+    if not isinstance(cases, list) or not all(isinstance(c, dict) for c in cases):
+        raise ParameterError("case", "must be an array of tables ([[case]])", source)
     for key, values in sweep.items():
         if not isinstance(values, list) or not values:
             raise ParameterError(f"sweep.{key}", "must be a non-empty list of values", source)
+    for i, case in enumerate(cases):
+        if not isinstance(case.get("name"), str):
+            raise ParameterError(f"case[{i}].name", "every [[case]] needs a name", source)
     keys = list(sweep)
     combos = list(itertools.product(*(sweep[k] for k in keys))) if keys else [()]
+    case_list = cases or [None]
+    if cases:
+        keys = ["case"] + keys
+        combos = [(c["name"],) + combo for c in cases for combo in combos]
     configs, labels = [], []
     base_name = None
     for combo in combos:
         d = copy.deepcopy(data)
-        for key, value in zip(keys, combo):
+        values = combo
+        if cases:
+            case = next(c for c in case_list if c["name"] == combo[0])
+            for key, value in case.items():
+                if key != "name":
+                    _assign(d, key, value, source)
+            values = combo[1:]
+        for key, value in zip(keys[1:] if cases else keys, values):
             _assign(d, key, value, source)
         cfg = Config.from_dict(d, source=source)
         if keys and len(cfg.variants) != 1:
             raise ParameterError("variant", "a sweep builds the variants itself: give one [[variant]] at most",
                                  source)
         base_name = base_name or cfg.variants[0].name
-        label = "__".join(f"{k.split('.')[-1]}={v}" for k, v in zip(keys, combo)) or None
+        label = "__".join(f"{k.split('.')[-1]}={v}" if k != "case" else str(v) for k, v in zip(keys, combo)) or None
         if label:
             variant = cfg.variants[0].__class__(**{**cfg.variants[0].to_dict(), "name": f"{base_name}__{label}"})
             cfg = cfg.replace(variants=(variant,))
@@ -101,9 +120,6 @@ def run_configs(data: dict, source=None, **run_kwargs) -> StudyResult:
             kwargs["checkpoint_dir"] = f"{checkpoint}/group_{g:03d}" if len(groups) > 1 else checkpoint
         results.append(run_study(base, variant_configs=members, **kwargs))
         order += indices
-    if len(results) > 1:
-        if base.study.step_mode != "fixed_mgt":
-            raise ParameterError("study.step_mode", "a sweep over engine-level keys needs 'fixed_mgt' steps", source)
     merged = merge(results)
     # back into the order of the combinations
     inverse = np.argsort(order)
@@ -112,11 +128,32 @@ def run_configs(data: dict, source=None, **run_kwargs) -> StudyResult:
     return merged
 
 
-def merge(results):
-    first = results[0]
+def on_common_mgt(results):
+    """Sample every result at the MGT values all of them passed (e.g. 0, 5, 10, ... for steps of
+    5, 2, 1 and 0.5 MGT): profiles and metrics there, wear and the worst diagnostics between them."""
+    common = set(np.round(results[0].mgt, 9))
     for r in results[1:]:
-        if r.mgt.shape != first.mgt.shape or not np.allclose(r.mgt, first.mgt):
-            raise ValueError("sweep: the groups did not run the same wear steps")
+        common &= set(np.round(r.mgt, 9))
+    common = np.array(sorted(common))
+    out = []
+    for r in results:
+        idx = np.searchsorted(np.round(r.mgt, 9), common)
+        profiles = r.profiles_m[idx]
+        diagnostics = {k: np.array([v[a:b].max(axis=0) if b > a else v[a] for a, b in zip(idx[:-1], idx[1:])])
+                       for k, v in r.diagnostics.items()}
+        for k in ("min_creepage",):
+            diagnostics[k] = np.array([r.diagnostics[k][a:b].min(axis=0) for a, b in zip(idx[:-1], idx[1:])])
+        out.append(StudyResult(config=r.config, x_m=r.x_m, hardness_hv=r.hardness_hv,
+                               initial_profile_m=r.initial_profile_m, mgt=common, profiles_m=profiles,
+                               wear_m=profiles[:-1] - profiles[1:], metrics={k: v[idx] for k, v in r.metrics.items()},
+                               diagnostics=diagnostics, timings=r.timings, variant_configs=r.variant_configs))
+    return out
+
+
+def merge(results):
+    if any(r.mgt.shape != results[0].mgt.shape or not np.allclose(r.mgt, results[0].mgt) for r in results):
+        results = on_common_mgt(results)
+    first = results[0]
     cat = lambda name: np.concatenate([getattr(r, name) for r in results], axis=0)  # noqa: E731
     cat1 = lambda arrs: np.concatenate(arrs, axis=1)  # noqa: E731
     variants = tuple(v for r in results for v in r.config.variants)

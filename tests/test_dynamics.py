@@ -143,14 +143,11 @@ def test_constant_creepage_and_free_wheel_keep_creepage(engine, paper):
         assert np.std(fx) > 0  # the creep force follows the load
 
 
-def test_constant_creepage_needs_its_creepage(engine, paper):
-    from diffwear_ti import ParameterError
-
-    with pytest.raises(ParameterError, match="vehicle.creepage"):
-        vehicle(paper, traction_mode="constant_creepage", creepage=0.0)
-    veh = vehicle(paper, traction_mode="constant_creepage", creepage=7.6e-4)
+def test_constant_creepage_default_is_the_steady_one(engine, paper):
+    veh = vehicle(paper, traction_mode="constant_creepage", creepage=0.0)
     result = run_one(engine, veh, record_every=100)[2]
-    assert np.all(result.records["creepage"][0] == 7.6e-4)
+    steady = ps.steady_creepage(paper, paper.vehicle("passenger_loco"))
+    assert np.all(result.records["creepage"][0] == steady)
 
 
 def test_constant_power_keeps_torque_times_speed(engine, paper):

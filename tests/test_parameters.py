@@ -141,7 +141,7 @@ def test_direct_construction_validates():
               ballast_stiffness_n_m=1e8, ballast_damping_ratio=0.5)
     with pytest.raises(ParameterError, match=r"vehicle\.creepage"):
         Vehicle(name="x", speed_km_h=100, axle_load_t=20, unsprung_mass_kg=1000, tractive_torque_n_m=0,
-                wheel_inertia_kg_m2=100, wheel_radius_m=0.46, traction_mode="constant_creepage")
+                wheel_inertia_kg_m2=100, wheel_radius_m=0.46, traction_mode="constant_creepage", creepage=1.5)
 
 
 def test_unknown_preset():

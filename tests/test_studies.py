@@ -1,0 +1,132 @@
+"""Every study config runs (at reduced size) through the command line and writes its tables and figures;
+bad configs exit with status 2 naming the key; plot redraws from a saved result."""
+
+import copy
+import csv
+from pathlib import Path
+
+import pytest
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
+
+from diffwear_ti import config_to_toml
+from diffwear_ti.cli import main
+from diffwear_ti.parameters import _toml_value
+
+STUDIES = sorted((Path(__file__).parent.parent / "studies").glob("*.toml"))
+
+
+def reduced(path, tmp_path, mgt=2.0, keep=2):
+    """The study with a few MGT and at most ``keep`` values per swept key."""
+    data = tomllib.loads(path.read_text())
+    data.setdefault("study", {})["total_mgt"] = mgt
+    sweep = data.pop("sweep", {})
+    cases = data.pop("case", [])
+    from diffwear_ti import Config
+
+    text = config_to_toml(Config.from_dict(copy.deepcopy(data)))
+    for case in cases:
+        text += "\n[[case]]\n" + "\n".join(
+            f'"{k}" = {_toml_value(v)}' if "." in k else f"{k} = {_toml_value(v)}" for k, v in case.items()) + "\n"
+    if sweep:
+        text += "\n[sweep]\n" + "\n".join(
+            f'"{k}" = [{", ".join(_toml_value(x) for x in v[:keep])}]' for k, v in sweep.items()) + "\n"
+    out = tmp_path / path.name
+    out.write_text(text)
+    return out, sweep, cases
+
+
+def run_cli(*args):
+    return main(["run", *map(str, args), "--threads", "2"])
+
+
+def rows(path):
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_every_study_has_a_config():
+    names = {p.stem for p in STUDIES}
+    assert {"fig11", "fig13", "fig13_fine", "fig14", "fig14_long", "mgt_convergence", "monte_carlo"} <= names
+
+
+@pytest.mark.parametrize("study", STUDIES, ids=lambda p: p.stem)
+def test_study_runs_reduced(taichi_cpu, study, tmp_path):
+    path, sweep, cases = reduced(study, tmp_path)
+    out = tmp_path / "out"
+    assert run_cli(path, "--out", out) == 0
+    for name in ("result.npz", "metrics.csv", "exceedance.csv", "config.toml", "profiles.png", "profiles.pdf",
+                 "metrics.png", "metrics.pdf"):
+        assert (out / name).is_file(), name
+    n_variants = max(1, len(cases)) * (1 if not sweep else
+                                       __import__("math").prod(min(2, len(v)) for v in sweep.values()))
+    table = rows(out / "metrics.csv")
+    steps = {r["mgt"] for r in table}
+    assert len(table) == n_variants * len(steps)
+    assert len({r["variant_id"] for r in table}) == n_variants
+    for key in sweep:
+        assert key in table[0]
+    numeric = [k for k, v in sweep.items() if k != "traffic.seed" and len(v) > 1]
+    if len(numeric) >= 2:
+        assert (out / "contours.png").is_file() and (out / "contours.pdf").is_file()
+    if "traffic.seed" in sweep:
+        assert (out / "monte_carlo.csv").is_file()
+
+
+def test_bad_config_exits_2_naming_the_key(taichi_cpu, tmp_path, capsys):
+    path, _, _ = reduced(STUDIES[0], tmp_path)
+    text = path.read_text().replace("friction_coefficient = 0.3", "friction_coefficient = -1.0")
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text)
+    assert run_cli(bad, "--out", tmp_path / "o") == 2
+    err = capsys.readouterr().err
+    assert "contact.friction_coefficient" in err and str(bad) in err
+    unknown = tmp_path / "unknown.toml"
+    unknown.write_text(path.read_text().replace("[contact]", "[contact]\nfriction = 0.3"))
+    assert run_cli(unknown, "--out", tmp_path / "o") == 2
+    assert "contact.friction: unknown key" in capsys.readouterr().err
+    wrong_type = tmp_path / "type.toml"
+    wrong_type.write_text(path.read_text().replace("total_mgt = 2.0", 'total_mgt = "two"'))
+    assert run_cli(wrong_type, "--out", tmp_path / "o") == 2
+    assert "study.total_mgt" in capsys.readouterr().err
+
+
+def test_plot_redraws_from_a_saved_result(taichi_cpu, tmp_path):
+    path, _, _ = reduced(Path(__file__).parent.parent / "studies" / "fig14.toml", tmp_path, mgt=1.0)
+    out = tmp_path / "out"
+    assert run_cli(path, "--out", out) == 0
+    redraw = tmp_path / "again"
+    assert main(["plot", str(out / "result.npz"), "--out", str(redraw)]) == 0
+    for name in ("profiles.png", "metrics.png", "metrics.csv"):
+        assert (redraw / name).is_file()
+    assert (redraw / "metrics.csv").read_text() == (out / "metrics.csv").read_text()
+
+
+def test_default_study_resumes(taichi_cpu, tmp_path, monkeypatch):
+    """The built-in default study, shortened: interrupted, it resumes from its checkpoint."""
+    import diffwear_ti.cli as cli
+    import diffwear_ti.sweep as sweep
+
+    base = cli.default_study_data()
+    base["study"]["total_mgt"] = 3.0
+    monkeypatch.setattr(cli, "default_study_data", lambda: copy.deepcopy(base))
+    real = sweep.run_study
+    calls = {"n": 0}
+
+    def interrupted(*args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] == 1:
+            real(*args, **{**kwargs, "stop_after_steps": 1})
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(sweep, "run_study", interrupted)
+    out = tmp_path / "out"
+    assert main(["run", "--out", str(out), "--threads", "2"]) == 130
+    assert len(list((out / "checkpoint").glob("step_*.npz"))) == 1
+    assert main(["run", "--out", str(out), "--threads", "2", "--resume"]) == 0
+    table = rows(out / "metrics.csv")
+    assert [r["mgt"] for r in table] == ["0", "1", "2", "3"]
