@@ -147,3 +147,15 @@ def test_direct_construction_validates():
 def test_unknown_preset():
     with pytest.raises(ParameterError, match="unknown parameter set"):
         preset("nope")
+
+
+def test_readme_documents_every_key():
+    from pathlib import Path
+
+    from diffwear_ti.parameters import (Contact, Numerics, Rail, Section, Study, Track, Traffic, Variant, Vehicle,
+                                        WearLaw)
+
+    readme = (Path(__file__).parent.parent / "README.md").read_text()
+    for group in (Rail, Track, Section, Vehicle, Contact, WearLaw, Numerics, Study, Traffic, Variant):
+        for key, _, _ in group.describe():
+            assert f"| `{key.split('.', 1)[1]}` |" in readme, key
