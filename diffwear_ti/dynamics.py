@@ -145,6 +145,25 @@ def _pressure_slip_g(x: ti.f64, p0: ti.f64, a0: ti.f64, d0: ti.f64, xi: ti.f64, 
 
 
 @ti.func
+def _row_at(rows: ti.template(), row: ti.i32, row_x0: ti.f64, row_dx: ti.f64, n_grid: ti.i32, x: ti.f64):
+    """The contact row's channels at wheel position x: linear between grid points, end values held
+    outside (twin of passage.row_values), and the nearest point's two-point flag (passage.row_two_point)."""
+    t = ti.min(ti.max((x - row_x0) / row_dx, 0.0), n_grid - 1.0)
+    i = ti.min(ti.cast(ti.floor(t), ti.i32), n_grid - 2)
+    w = t - i
+    zc = rows[row, ps.ROW_ZC, i] * (1.0 - w) + rows[row, ps.ROW_ZC, i + 1] * w
+    shift = rows[row, ps.ROW_SHIFT, i] * (1.0 - w) + rows[row, ps.ROW_SHIFT, i + 1] * w
+    ch = rows[row, ps.ROW_CH, i] * (1.0 - w) + rows[row, ps.ROW_CH, i + 1] * w
+    xs1 = rows[row, ps.ROW_XS1, i] * (1.0 - w) + rows[row, ps.ROW_XS1, i + 1] * w
+    a1 = rows[row, ps.ROW_A1, i] * (1.0 - w) + rows[row, ps.ROW_A1, i + 1] * w
+    b1 = rows[row, ps.ROW_B1, i] * (1.0 - w) + rows[row, ps.ROW_B1, i + 1] * w
+    cx = rows[row, ps.ROW_CX, i] * (1.0 - w) + rows[row, ps.ROW_CX, i + 1] * w
+    nearest = ti.cast(ti.round(t), ti.i32)
+    two_point = rows[row, ps.ROW_TWO_POINT, nearest] > 0.5
+    return zc, shift, ch, xs1, a1, b1, cx, two_point
+
+
+@ti.func
 def _hat_antiderivative(u: ti.f64) -> ti.f64:
     """Twin of physics.wear.hat_antiderivative."""
     result = 1.0
@@ -222,15 +241,7 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
                 wear[m, j] = 0.0
 
         # --- contact row at the start
-        t = ti.min(ti.max((x_start - row_x0) / row_dx, 0.0), n_grid - 1.0)
-        i = ti.min(ti.cast(ti.floor(t), ti.i32), n_grid - 2)
-        w = t - i
-        zc = rows[row, ps.ROW_ZC, i] * (1.0 - w) + rows[row, ps.ROW_ZC, i + 1] * w
-        shift = rows[row, ps.ROW_SHIFT, i] * (1.0 - w) + rows[row, ps.ROW_SHIFT, i + 1] * w
-        ch = rows[row, ps.ROW_CH, i] * (1.0 - w) + rows[row, ps.ROW_CH, i + 1] * w
-        xs1 = rows[row, ps.ROW_XS1, i] * (1.0 - w) + rows[row, ps.ROW_XS1, i + 1] * w
-        a1 = rows[row, ps.ROW_A1, i] * (1.0 - w) + rows[row, ps.ROW_A1, i + 1] * w
-        b1 = rows[row, ps.ROW_B1, i] * (1.0 - w) + rows[row, ps.ROW_B1, i + 1] * w
+        zc, shift, ch, xs1, a1, b1, cx, two_point = _row_at(rows, row, row_x0, row_dx, n_grid, x_start)
         x_c = x_start + shift
 
         # --- static equilibrium of the truncated model (plus residual) under P0
@@ -297,18 +308,7 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
                     torque = members[m, ps.P_POWER] / omega
                 omega = omega + h * (torque - radius * fx) / inertia
             x_wheel = x_start + (n + 1) * h * v_speed
-            t = ti.min(ti.max((x_wheel - row_x0) / row_dx, 0.0), n_grid - 1.0)
-            i = ti.min(ti.cast(ti.floor(t), ti.i32), n_grid - 2)
-            w = t - i
-            zc = rows[row, ps.ROW_ZC, i] * (1.0 - w) + rows[row, ps.ROW_ZC, i + 1] * w
-            shift = rows[row, ps.ROW_SHIFT, i] * (1.0 - w) + rows[row, ps.ROW_SHIFT, i + 1] * w
-            ch = rows[row, ps.ROW_CH, i] * (1.0 - w) + rows[row, ps.ROW_CH, i + 1] * w
-            xs1 = rows[row, ps.ROW_XS1, i] * (1.0 - w) + rows[row, ps.ROW_XS1, i + 1] * w
-            a1 = rows[row, ps.ROW_A1, i] * (1.0 - w) + rows[row, ps.ROW_A1, i + 1] * w
-            b1 = rows[row, ps.ROW_B1, i] * (1.0 - w) + rows[row, ps.ROW_B1, i + 1] * w
-            cx = rows[row, ps.ROW_CX, i] * (1.0 - w) + rows[row, ps.ROW_CX, i + 1] * w
-            nearest = ti.cast(ti.round(t), ti.i32)  # as passage.row_two_point
-            two_point = rows[row, ps.ROW_TWO_POINT, nearest] > 0.5
+            zc, shift, ch, xs1, a1, b1, cx, two_point = _row_at(rows, row, row_x0, row_dx, n_grid, x_wheel)
             x_c = x_wheel + shift
 
             e, n0, n1, n2, n3 = _hermite(x_c, element_length, n_elements)
