@@ -70,9 +70,10 @@ def plot_profiles(result, out_dir, max_panels=12):
     from matplotlib import cm, colors
 
     n = min(len(result.variant_names), max_panels)
-    cols = min(n, 3)
+    cols = 2 if n == 4 else min(n, 3)
     rows = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 3.4 * rows), squeeze=False, sharex=True)
+    fig, axes = plt.subplots(rows, cols, figsize=(6.0 * cols, 3.6 * rows + 0.8), squeeze=False,
+                             layout="constrained")
     norm = colors.Normalize(vmin=0.0, vmax=max(result.mgt[-1], 1e-9))
     cmap = cm.viridis
     x_mm = 1e3 * result.x_m
@@ -92,16 +93,16 @@ def plot_profiles(result, out_dir, max_panels=12):
         twin.set_ylabel("hardness (HV)", color="0.4")
     for v in range(n, rows * cols):
         axes[v // cols][v % cols].axis("off")
-    for ax in axes[-1]:
-        ax.set_xlabel("position along the wear section (mm)")
+    for v in range(n):
+        axes[v // cols][v % cols].set_xlabel("position along the wear section (mm)")
     sm = cm.ScalarMappable(norm=norm, cmap=cmap)
-    fig.colorbar(sm, ax=axes, label="traffic (MGT)", location="bottom", shrink=0.6, pad=0.12 / rows)
+    fig.colorbar(sm, ax=axes, label="traffic (MGT)", location="bottom", shrink=0.5)
     return _save(fig, out_dir, "profiles")
 
 
 def plot_metrics(result, out_dir):
     plt = _pyplot()
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.2), layout="constrained")
     for v, name in enumerate(result.variant_names):
         a1.plot(result.mgt, result.metrics["vertical_deviation_mm"][:, v], label=name, lw=1)
         a2.plot(result.mgt, result.metrics["max_gradient_mrad"][:, v], label=name, lw=1)
@@ -160,8 +161,8 @@ def plot_contours(result, out_dir, name="contours"):
     monte_carlo = "traffic.seed" in result.swept and len(set(result.swept["traffic.seed"])) > 1
     stats = [("mean", np.mean)] + ([("p95", lambda a: np.percentile(a, 95)),
                                     ("p05", lambda a: np.percentile(a, 5))] if monte_carlo else [])
-    fig, axes = plt.subplots(len(stats), 2, figsize=(12.5, 4.4 * len(stats)), squeeze=False)
-    fig.subplots_adjust(wspace=0.45, hspace=0.4)
+    fig, axes = plt.subplots(len(stats), 2, figsize=(12.5, 4.4 * len(stats)), squeeze=False,
+                             layout="constrained")
     for r, (stat, fn) in enumerate(stats):
         for c, (metric, unit, limits) in enumerate((("vertical_deviation_mm", "mm", EN14730_FLATNESS_LIMITS_MM),
                                                     ("max_gradient_mrad", "mrad", ()))):

@@ -36,6 +36,23 @@ def make_ensemble(engine, n_members=200, seed=7):
     return np.array(members), np.array(rows)
 
 
+def ensemble_hardness(engine):
+    x = engine.section.section_x()
+    return np.stack([profiles.weld_repair_hardness(x, 274.0, lam, 120.0, engine.section.weld_m, 0.03)
+                     for lam in (0.02, 0.05, 0.07)])
+
+
+def ensemble_groups(members):
+    """Members as variants 0..2 by their index (the same as their P_VARIANT), with unequal weights."""
+    members[:, ps.P_VARIANT] = np.arange(members.shape[0]) % 3
+    index = np.full((3, (members.shape[0] + 2) // 3), -1, dtype=np.int32)
+    weight = np.zeros(index.shape)
+    for k in range(members.shape[0]):
+        index[k % 3, k // 3] = k
+        weight[k % 3, k // 3] = 1000.0 + k
+    return index, weight
+
+
 if __name__ == "__main__":  # worker: python ensemble_case.py THREADS OUT.npz
     from diffwear_ti import preset
     from diffwear_ti.backend import init_taichi
@@ -46,4 +63,7 @@ if __name__ == "__main__":  # worker: python ensemble_case.py THREADS OUT.npz
     eng = DynamicsEngine(preset())
     members, rows = make_ensemble(eng)
     result = eng.run(members, rows, record_every=25)
-    np.savez(sys.argv[2], **result.records)
+    groups = ensemble_groups(members)
+    worn = eng.run(members, rows, record=False, hardness_hv=ensemble_hardness(eng))
+    total = eng.sum_wear(worn, *groups)
+    np.savez(sys.argv[2], wear=worn.wear, total=total, **result.records)

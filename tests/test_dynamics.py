@@ -234,6 +234,13 @@ def test_same_results_with_one_and_two_threads(engine, tmp_path):
     one = np.load(out)
     for name in ("normal_force_n", "creepage", "rail_deflection_m", "creep_force_n"):
         assert np.array_equal(one[name], two.records[name], equal_nan=True), name
+    # the wear of every member and the per-variant sums are bit-identical too
+    from ensemble_case import ensemble_groups, ensemble_hardness
+
+    groups = ensemble_groups(members)
+    worn = engine.run(members, rows, record=False, hardness_hv=ensemble_hardness(engine))
+    assert np.array_equal(one["wear"], worn.wear)
+    assert np.array_equal(one["total"], engine.sum_wear(worn, *groups))
 
 
 def test_bad_input_refused_before_the_kernel(engine, paper):

@@ -96,6 +96,21 @@ def test_doubled_hardness_halves_wear(steady, paper):
     assert hard / soft == pytest.approx(0.5, rel=1e-4)
 
 
+def test_frictional_work_law_in_the_kernel(steady, paper):
+    from diffwear_ti.dynamics import DynamicsEngine
+
+    cfg = steady.config.replace(wear=dataclasses.replace(steady.config.wear, law="frictional_work"))
+    eng = DynamicsEngine(cfg, track=steady.track)
+    veh = steady_vehicle(paper)
+    w = eng.run(*eng.build([(veh, None, None, 0)]), record=False,
+                hardness_hv=np.full((1, eng.section.n_points), 274.0)).wear[0]
+    # k_fw mu integral of p s: the same closed form, with the frictional-work rate for k/H
+    archard = closed_form_wear(cfg, veh, 274.0)
+    expected = archard / cfg.wear.k_mild * (274.0 * HV_TO_PA) * cfg.wear.frictional_work_rate_m2_n \
+        * cfg.contact.friction_coefficient
+    assert np.allclose(w, expected, rtol=1e-6, atol=0)
+
+
 def test_placement_options_keep_volume(steady, paper):
     from diffwear_ti.dynamics import DynamicsEngine
 
