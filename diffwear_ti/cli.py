@@ -47,19 +47,11 @@ def _read_config(path):
         raise ParameterError("<toml>", f"not valid TOML: {err}", str(path)) from None
 
 
-def _progress(step, mgt, total, elapsed):
-    frac = mgt / total if total else 1.0
-    eta = elapsed / frac * (1 - frac) if frac > 0 else float("nan")
-    bar = "#" * int(30 * frac)
-    sys.stderr.write(f"\r[{bar:<30}] {mgt:7.2f}/{total:g} MGT  step {step:4d}  "
-                     f"elapsed {elapsed:6.1f} s  ETA {eta:6.1f} s")
-    sys.stderr.flush()
-
-
 def cmd_run(args):
     from .backend import init_taichi
     from .figures import plot_all
     from .parameters import config_to_toml
+    from .study import progress_bar
     from .sweep import expand, run_configs
 
     source = str(args.config) if args.config else "built-in default study"
@@ -78,7 +70,7 @@ def cmd_run(args):
           file=sys.stderr)
     try:
         result = run_configs(data, source, checkpoint_dir=out / "checkpoint", resume=args.resume,
-                             progress=_progress)
+                             progress=progress_bar)
     except KeyboardInterrupt:
         print(f"\ndiffwear: interrupted; the completed wear steps are in {out / 'checkpoint'}: "
               f"run again with --resume to continue", file=sys.stderr)

@@ -299,11 +299,16 @@ class WearStudy:
         return min(step, remaining)
 
 
-def _progress_line(step, mgt, total, elapsed_s):
+def progress_bar(step, mgt, total, elapsed_s):
+    """Print a one-line progress bar with the ETA on stderr (a ``progress`` callback for run_study)."""
+    import sys
+
     frac = mgt / total if total else 1.0
     eta = elapsed_s / frac * (1 - frac) if frac > 0 else float("nan")
     bar = "#" * int(30 * frac)
-    return f"\r[{bar:<30}] {mgt:7.2f}/{total:g} MGT  step {step}  elapsed {elapsed_s:6.1f} s  ETA {eta:6.1f} s"
+    sys.stderr.write(f"\r[{bar:<30}] {mgt:7.2f}/{total:g} MGT  step {step:4d}  "
+                     f"elapsed {elapsed_s:6.1f} s  ETA {eta:6.1f} s")
+    sys.stderr.flush()
 
 
 def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cpu", threads=None,
@@ -352,18 +357,13 @@ def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cp
         tmp.write_text(text)
         os.replace(tmp, cfg_file)
     if progress is True:
-        import sys
-
-        def progress(step, done, total, elapsed):
-            sys.stderr.write(_progress_line(step, done, total, elapsed))
-            sys.stderr.flush()
+        progress = progress_bar
     total = config.study.total_mgt
     new_steps = 0
     while mgt[-1] < total - 1e-9 * total:
         if stop_after_steps is not None and new_steps >= stop_after_steps:
             break
         per_mgt, diag = study.wear_per_mgt(profile, len(wear_m))
-        t_py = time.perf_counter()
         step_mgt = study.next_step_mgt(per_mgt, mgt[-1])
         increment = per_mgt * step_mgt
         profile = profile - increment
@@ -380,14 +380,14 @@ def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cp
                      **{f"diagnostic__{k}": v for k, v in diag.items()})
             os.replace(tmp, step_file)
         new_steps += 1
-        study.timings["python_s"] += time.perf_counter() - t_py
         if progress:
             progress(len(wear_m), mgt[-1], total, time.perf_counter() - start)
     if progress:
         import sys
         sys.stderr.write("\n")
     study.timings["wall_s"] = time.perf_counter() - start
-    study.timings["python_s"] = (study.timings["wall_s"] - study.timings["kernel_s"] - study.timings["compile_s"])
+    # everything that is not a kernel: contact rows, filter, metrics, checkpoints, bookkeeping
+    study.timings["python_s"] = study.timings["wall_s"] - study.timings["kernel_s"] - study.timings["compile_s"]
     n_steps = len(wear_m)
     return StudyResult(
         config=config, x_m=study.x_section_m, hardness_hv=study.hardness_hv,
