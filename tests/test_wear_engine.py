@@ -178,7 +178,7 @@ def short_wave_amplitude_m(profile, dx, cutoff):
 def test_flat_rail_stable_for_150_mgt(taichi_cpu, paper):
     from diffwear_ti.study import filter_cutoff_m
 
-    result = run_study(short_study(paper, [FLAT, WELD70], 150.0, wear_step_mgt=2.0))
+    result = run_study(short_study(paper, [FLAT, WELD70], 150.0))
     dx = paper.numerics.grid_spacing_m
     cutoff = filter_cutoff_m(paper)
     for v in range(2):
