@@ -14,6 +14,7 @@ import numpy as np
 
 from .constants import HV_TO_PA
 from .parameters import load_config, preset
+from .passage import static_patch, steady_creepage
 from .physics import creep, geometry, hertz, metrics, plasticity, profiles, slip
 from .physics.wear import archard_coefficient
 
@@ -22,13 +23,11 @@ def steady_contact(config, vehicle):
     """The static contact of one vehicle's wheel on a flat rail, as a dict of scalars (SI units)."""
     rail, mu = config.rail, config.contact.friction_coefficient
     n = vehicle.static_wheel_load_n
-    A, B = hertz.wheel_rail_curvatures(vehicle.wheel_radius_m, 0.0, rail.crown_radius_m,
-                                       vehicle.wheel_transverse_radius_m)
-    patch = {k: float(v) for k, v in hertz.hertz_ellipse(n, A, B, rail.youngs_modulus_pa, rail.poisson_ratio).items()}
+    patch = static_patch(config, vehicle)
     a, b, p0 = patch["a_m"], patch["b_m"], patch["p0_pa"]
     g = rail.shear_modulus_pa
     xi_s = float(creep.saturation_creepage(n, a, b, mu, g, rail.poisson_ratio))
-    xi = float(creep.carter_creepage(vehicle.tractive_force_n, n, xi_s, mu))
+    xi = steady_creepage(config, vehicle)
     cx = float(hertz.strip_slip_coefficient(a / b, rail.poisson_ratio, config.contact.cx_mode))
     k_slip = float(slip.slip_gradient(p0, a, mu, g, rail.poisson_ratio, cx))
     x = np.linspace(-a, a, 4001)

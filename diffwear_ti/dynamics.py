@@ -55,9 +55,6 @@ class EnsembleResult:
     wear: np.ndarray = None
     wear_buffer: object = None
 
-    def channel(self, name):
-        return self.records[name]
-
 
 @ti.func
 def _hermite(x: ti.f64, element_length: ti.f64, n_elements: ti.i32):

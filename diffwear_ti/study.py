@@ -121,7 +121,8 @@ class StudyResult:
         meta = dict(format_version=FORMAT_VERSION, config=self.config.to_dict(), timings=self.timings,
                     variant_configs=[c.to_dict() for c in self.variant_configs], swept=self.swept)
         tmp = path.with_name(path.name + ".tmp.npz")
-        np.savez(tmp, meta_json=np.array(json.dumps(meta, default=_json_default)), **arrays)
+        # inf (a flat tread) is written as Infinity, which json reads back as inf
+        np.savez(tmp, meta_json=np.array(json.dumps(meta)), **arrays)
         os.replace(tmp, path)
 
     @classmethod
@@ -132,8 +133,8 @@ class StudyResult:
             if version is None or version > FORMAT_VERSION:
                 raise ValueError(f"{path}: result format version {version} is not readable by this release "
                                  f"(reads up to {FORMAT_VERSION})")
-            config = Config.from_dict(_json_to_config(meta["config"]), source=str(path))
-            variant_configs = [Config.from_dict(_json_to_config(c), source=str(path))
+            config = Config.from_dict(meta["config"], source=str(path))
+            variant_configs = [Config.from_dict(c, source=str(path))
                                for c in meta.get("variant_configs", [])] or None
             get = {k: data[k] for k in data.files}
         return cls(config=config, x_m=get["x_m"], hardness_hv=get["hardness_hv"],
@@ -144,27 +145,8 @@ class StudyResult:
                    timings=meta.get("timings", {}), variant_configs=variant_configs, swept=meta.get("swept", {}))
 
 
-def _json_default(value):
-    if isinstance(value, float) and not np.isfinite(value):
-        return str(value)
-    raise TypeError(type(value))
-
-
-def _json_to_config(data):
-    """JSON cannot hold inf: it was written as the string 'inf'."""
-    def fix(v):
-        if isinstance(v, dict):
-            return {k: fix(x) for k, x in v.items()}
-        if isinstance(v, list):
-            return [fix(x) for x in v]
-        if v in ("inf", "Infinity"):
-            return float("inf")
-        return v
-    return fix(data)
-
-
 def _config_json(config: Config) -> str:
-    return json.dumps(config.to_dict(), sort_keys=True, default=lambda v: str(v), allow_nan=True)
+    return json.dumps(config.to_dict(), sort_keys=True)
 
 
 # ---------------------------------------------------------------- the loop

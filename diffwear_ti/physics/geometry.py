@@ -20,11 +20,6 @@ from __future__ import annotations
 import numpy as np
 
 
-def grid_positions(x0_m, dx_m, n):
-    """X of the n grid points, m."""
-    return x0_m + dx_m * np.arange(n, dtype=np.float64)
-
-
 def _padded(profile, pad):
     return np.pad(np.asarray(profile, dtype=np.float64), pad, mode="edge")
 
