@@ -182,7 +182,8 @@ class WearStudy:
 
     # ---- one step
     def step_traffic(self, step, config=None):
-        """The passages of one wear step: (vehicle, friction, passages per MGT it stands for) per sample."""
+        """The passages of one wear step, per sample: (sampled vehicle, friction, passages per MGT it stands
+        for, the nominal vehicle)."""
         config = config or self.config
         traffic = config.traffic
         n = traffic.samples_per_vehicle
@@ -199,7 +200,7 @@ class WearStudy:
                         axle_load_t=vehicle.axle_load_t * (1 + traffic.axle_load_cv * draw[1]),
                         tractive_torque_n_m=vehicle.tractive_torque_n_m * (1 + traffic.torque_cv * draw[2]))
                     mu = mu * (1 + traffic.friction_cv * draw[3])
-                out.append((sample, mu, sample.axles_per_mgt() / n))
+                out.append((sample, mu, sample.axles_per_mgt() / n, vehicle))
         return out
 
     def step_members(self, profile_m, step=0):
@@ -212,11 +213,14 @@ class WearStudy:
         axles = np.zeros((nv, width))
         for v in range(nv):
             config, traffic = self.variant_configs[v], traffics[v]
-            for f, (vehicle, mu, passages) in enumerate(traffic):
+            row_of = {}  # a contact row depends on the profile and the nominal wheel, not on the sample
+            for f, (vehicle, mu, passages, nominal) in enumerate(traffic):
                 k = len(members)
-                rows.append(ps.contact_row(profile_m[v], config, vehicle, self.section))
-                members.append(ps.member_parameters(config, vehicle, self.section, self.engine.dt_s, k, mu,
-                                                    variant_index=v))
+                if nominal.name not in row_of:
+                    row_of[nominal.name] = len(rows)
+                    rows.append(ps.contact_row(profile_m[v], config, nominal, self.section))
+                members.append(ps.member_parameters(config, vehicle, self.section, self.engine.dt_s,
+                                                    row_of[nominal.name], mu, variant_index=v))
                 member_index[v, f] = k
                 axles[v, f] = passages
             if len(traffic) > len(config.vehicles):
