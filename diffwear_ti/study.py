@@ -263,15 +263,14 @@ class WearStudy:
 
     def profile_metrics(self, profile_m, initial_m):
         out = {name: np.zeros(profile_m.shape[0]) for name in METRIC_NAMES}
-        base = min(1.0, self.section.length_m)
+        versine_base_m = min(1.0, self.section.length_m)
+        gradient_limit = float(metrics.dutch_gradient_limit_mrad(self.line_speed_km_h))
         for v, z in enumerate(profile_m):
-            q = metrics.surface_quality(z, self.dx_m, speed_km_h=self.line_speed_km_h) if base >= 1.0 else None
             out["vertical_deviation_mm"][v] = metrics.vertical_deviation_mm(z, self.dx_m)
-            out["versine_mm"][v] = metrics.versine_mm(z, self.dx_m, base_m=base) if q is None else q["versine_mm"]
+            out["versine_mm"][v] = metrics.versine_mm(z, self.dx_m, base_m=versine_base_m)
             out["max_gradient_mrad"][v] = metrics.dutch_gradient_mrad(z, self.dx_m)
             out["ramp_angle_change_mrad"][v] = metrics.ramp_angle_change_mrad(z, self.dx_m)
-            out["quality_index"][v] = out["max_gradient_mrad"][v] / float(
-                metrics.dutch_gradient_limit_mrad(self.line_speed_km_h))
+            out["quality_index"][v] = out["max_gradient_mrad"][v] / gradient_limit
             out["mean_wear_mm"][v] = 1e3 * float(np.mean(initial_m[v] - z))
         return out
 
