@@ -15,15 +15,9 @@ import os
 import sys
 from pathlib import Path
 
-from .parameters import ParameterError
+from .parameters import ParameterError, read_toml
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
-
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover
-    import tomli as tomllib
-
 
 def default_study_data():
     """The built-in default study: the paper's Figure 14 case, lambda = 70 mm, Delta = 140 HV, mixed
@@ -37,16 +31,6 @@ def default_study_data():
     return data
 
 
-def _read_config(path):
-    try:
-        with open(path, "rb") as fh:
-            return tomllib.load(fh)
-    except FileNotFoundError:
-        raise ParameterError("<file>", "no such file", str(path)) from None
-    except tomllib.TOMLDecodeError as err:
-        raise ParameterError("<toml>", f"not valid TOML: {err}", str(path)) from None
-
-
 def cmd_run(args):
     from .backend import init_taichi
     from .figures import plot_all
@@ -56,7 +40,7 @@ def cmd_run(args):
 
     source = str(args.config) if args.config else "built-in default study"
     try:
-        data = _read_config(args.config) if args.config else default_study_data()
+        data = read_toml(args.config) if args.config else default_study_data()
         configs, _, _ = expand(data, source)  # validates every combination before anything runs
     except ParameterError as err:
         print(f"diffwear: error: {err}", file=sys.stderr)

@@ -510,17 +510,20 @@ class Config:
         return self.rail.shear_modulus_pa
 
 
-def load_config(path) -> Config:
-    """Read a Config from a TOML file; errors name the file and the key."""
-    path = Path(path)
+def read_toml(path) -> dict:
+    """The tables of a TOML file; a missing or malformed file raises ParameterError naming it."""
     try:
         with open(path, "rb") as fh:
-            data = tomllib.load(fh)
+            return tomllib.load(fh)
     except FileNotFoundError:
         raise ParameterError("<file>", "no such file", str(path)) from None
     except tomllib.TOMLDecodeError as err:
         raise ParameterError("<toml>", f"not valid TOML: {err}", str(path)) from None
-    return Config.from_dict(data, source=str(path))
+
+
+def load_config(path) -> Config:
+    """Read a Config from a TOML file; errors name the file and the key."""
+    return Config.from_dict(read_toml(path), source=str(path))
 
 
 def preset(name: str = "sichani_bezin_2019") -> Config:
