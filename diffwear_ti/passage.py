@@ -249,15 +249,6 @@ def solve_contact_force(delta_free_m, compliance_m_n, hertz_constant, guess_n):
     return f
 
 
-def carter_force_scalar(creepage, normal_n, saturation, mu):
-    """Carter's creep force (scalar twin of :func:`diffwear_ti.physics.creep.carter_force`)."""
-    if normal_n <= 0.0 or saturation <= 0.0:
-        return 0.0
-    u = abs(creepage) / saturation
-    ratio = 2.0 * u - u * u if u < 1.0 else 1.0
-    return mu * normal_n * ratio * (1.0 if creepage > 0 else (-1.0 if creepage < 0 else 0.0))
-
-
 def row_two_point(row, x0_m, dx_m, x_m):
     """The two-point flag of the grid point nearest to wheel position x_m."""
     i = int(round(min(max((x_m - x0_m) / dx_m, 0.0), row.shape[1] - 1.0)))

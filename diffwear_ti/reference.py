@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import passage as ps
+from .physics.creep import carter_force
 from .track import TrackModel
 
 
@@ -76,14 +77,14 @@ def run_reference_passage(track: TrackModel, member, row, row_x0_m, row_dx_m, dt
     def record(k, x_wheel, x_contact, flags, vals):
         cube = np.cbrt(force)
         a, b = vals[ps.ROW_A1] * cube, vals[ps.ROW_B1] * cube
-        rec[:, k] = (x_wheel, x_contact, force, xi, ps.carter_force_scalar(xi, force, saturation, mu), a, b,
+        rec[:, k] = (x_wheel, x_contact, force, xi, float(carter_force(xi, force, saturation, mu)), a, b,
                      1.5 * force / (np.pi * a * b) if force > 0 else 0.0, w_rail, z, omega, flags)
 
     record(0, x_start, x_c, 0.0, vals)
     for n in range(n_steps):
         # explicit rotational step with the creep force at the step's start (the paper's scheme)
         if mode <= 1:
-            fx = ps.carter_force_scalar(xi, force, saturation, mu)
+            fx = float(carter_force(xi, force, saturation, mu))
             torque = member[ps.P_TORQUE] if mode == 0 else member[ps.P_POWER] / omega
             omega = omega + h * (torque - radius * fx) / inertia
         x_wheel = x_start + (n + 1) * h * v_speed
