@@ -68,8 +68,48 @@ def _hermite(x: ti.f64, element_length: ti.f64, n_elements: ti.i32):
 
 
 @ti.func
+def _mode_shape(phi: ti.template(), e: ti.i32, j: ti.i32, n0: ti.f64, n1: ti.f64, n2: ti.f64, n3: ti.f64):
+    """Mode j's complex deflection (re, im) in element e from its nodal deflections and rotations
+    (twin of track.ModalBasis.shape_at)."""
+    re = n0 * phi[e, j, 0] + n1 * phi[e, j, 2] + n2 * phi[e + 1, j, 0] + n3 * phi[e + 1, j, 2]
+    im = n0 * phi[e, j, 1] + n1 * phi[e, j, 3] + n2 * phi[e + 1, j, 1] + n3 * phi[e + 1, j, 3]
+    return re, im
+
+
+@ti.func
+def _residual_compliance(residual: ti.template(), e: ti.i32, n0: ti.f64, n1: ti.f64, n2: ti.f64,
+                         n3: ti.f64) -> ti.f64:
+    """N^T B_e N: the static compliance the truncated modes miss (track.residual_compliance_at)."""
+    nvec = ti.Vector([n0, n1, n2, n3])
+    res = 0.0
+    for k in ti.static(range(4)):
+        for l in ti.static(range(4)):
+            res += nvec[k] * residual[e, 4 * k + l] * nvec[l]
+    return res
+
+
+@ti.func
+def _write_record(records: ti.template(), m: ti.i32, k: ti.i32, x_wheel: ti.f64, x_contact: ti.f64,
+                  normal: ti.f64, creepage: ti.f64, creep_force: ti.f64, a: ti.f64, b: ti.f64, p0: ti.f64,
+                  rail: ti.f64, wheel: ti.f64, omega: ti.f64, flags: ti.f64):
+    """One record of member m, in the channel order of passage.RECORD_NAMES."""
+    records[m, k, ps.R_X_WHEEL] = x_wheel
+    records[m, k, ps.R_X_CONTACT] = x_contact
+    records[m, k, ps.R_NORMAL] = normal
+    records[m, k, ps.R_CREEPAGE] = creepage
+    records[m, k, ps.R_CREEP_FORCE] = creep_force
+    records[m, k, ps.R_A] = a
+    records[m, k, ps.R_B] = b
+    records[m, k, ps.R_P0] = p0
+    records[m, k, ps.R_RAIL] = rail
+    records[m, k, ps.R_WHEEL] = wheel
+    records[m, k, ps.R_OMEGA] = omega
+    records[m, k, ps.R_FLAGS] = flags
+
+
+@ti.func
 def _carter_force(creepage: ti.f64, normal: ti.f64, saturation: ti.f64, mu: ti.f64) -> ti.f64:
-    """Twin of passage.carter_force_scalar."""
+    """Twin of physics.creep.carter_force."""
     result = 0.0
     if normal > 0.0 and saturation > 0.0:
         u = ti.abs(creepage) / saturation
@@ -245,8 +285,7 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
         e, n0, n1, n2, n3 = _hermite(x_c, element_length, n_elements)
         w_rail = 0.0
         for j in range(n_modes):
-            pr = n0 * phi[e, j, 0] + n1 * phi[e, j, 2] + n2 * phi[e + 1, j, 0] + n3 * phi[e + 1, j, 2]
-            pi_ = n0 * phi[e, j, 1] + n1 * phi[e, j, 3] + n2 * phi[e + 1, j, 1] + n3 * phi[e + 1, j, 3]
+            pr, pi_ = _mode_shape(phi, e, j, n0, n1, n2, n3)
             eta_r = (pr * coef[j, C_S_RE] - pi_ * coef[j, C_S_IM]) * p0
             eta_i = (pr * coef[j, C_S_IM] + pi_ * coef[j, C_S_RE]) * p0
             w_rail += coef[j, C_WEIGHT] * (pr * eta_r - pi_ * eta_i)
@@ -256,12 +295,7 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
             di = coef[j, C_C2_IM] - (er * coef[j, C_C1_IM] + ei * coef[j, C_C1_RE])
             zeta[m, j, 0] = er * eta_r - ei * eta_i + (dr * pr - di * pi_) * p0
             zeta[m, j, 1] = er * eta_i + ei * eta_r + (dr * pi_ + di * pr) * p0
-        nvec = ti.Vector([n0, n1, n2, n3])
-        res = 0.0
-        for k in ti.static(range(4)):
-            for l in ti.static(range(4)):
-                res += nvec[k] * residual[e, 4 * k + l] * nvec[l]
-        w_rail += res * p0
+        w_rail += _residual_compliance(residual, e, n0, n1, n2, n3) * p0
         z = w_rail - zc + (p0 / ch) ** (2.0 / 3.0)
         vz = 0.0
         force = p0
@@ -284,18 +318,8 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
             cube = force ** (1.0 / 3.0)
             aa = a1 * cube
             bb = b1 * cube
-            records[m, 0, ps.R_X_WHEEL] = x_start
-            records[m, 0, ps.R_X_CONTACT] = x_c
-            records[m, 0, ps.R_NORMAL] = force
-            records[m, 0, ps.R_CREEPAGE] = xi
-            records[m, 0, ps.R_CREEP_FORCE] = _carter_force(xi, force, saturation, mu)
-            records[m, 0, ps.R_A] = aa
-            records[m, 0, ps.R_B] = bb
-            records[m, 0, ps.R_P0] = 1.5 * force / (3.141592653589793 * aa * bb)
-            records[m, 0, ps.R_RAIL] = w_rail
-            records[m, 0, ps.R_WHEEL] = z
-            records[m, 0, ps.R_OMEGA] = omega
-            records[m, 0, ps.R_FLAGS] = 0.0
+            _write_record(records, m, 0, x_start, x_c, force, xi, _carter_force(xi, force, saturation, mu), aa, bb,
+                          1.5 * force / (3.141592653589793 * aa * bb), w_rail, z, omega, 0.0)
 
         for n in range(n_steps):
             if mode <= 1:
@@ -312,19 +336,13 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
             w_free = 0.0
             g = 0.0
             for j in range(n_modes):
-                pr = n0 * phi[e, j, 0] + n1 * phi[e, j, 2] + n2 * phi[e + 1, j, 0] + n3 * phi[e + 1, j, 2]
-                pi_ = n0 * phi[e, j, 1] + n1 * phi[e, j, 3] + n2 * phi[e + 1, j, 1] + n3 * phi[e + 1, j, 3]
+                pr, pi_ = _mode_shape(phi, e, j, n0, n1, n2, n3)
                 wt = coef[j, C_WEIGHT]
                 w_free += wt * (pr * zeta[m, j, 0] - pi_ * zeta[m, j, 1])
                 sq_r = pr * pr - pi_ * pi_
                 sq_i = 2.0 * pr * pi_
                 g += wt * (sq_r * coef[j, C_C1_RE] - sq_i * coef[j, C_C1_IM])
-            nvec = ti.Vector([n0, n1, n2, n3])
-            res = 0.0
-            for k in ti.static(range(4)):
-                for l in ti.static(range(4)):
-                    res += nvec[k] * residual[e, 4 * k + l] * nvec[l]
-            g += res
+            g += _residual_compliance(residual, e, n0, n1, n2, n3)
 
             a_w = (p0 - force) / m_w
             z_free = z + h * vz + (h * h / 3.0) * a_w + (h * h / 6.0) * p0 / m_w
@@ -332,8 +350,7 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
             force = _solve_contact(z_free - w_free + zc, compliance, ch, force)
 
             for j in range(n_modes):
-                pr = n0 * phi[e, j, 0] + n1 * phi[e, j, 2] + n2 * phi[e + 1, j, 0] + n3 * phi[e + 1, j, 2]
-                pi_ = n0 * phi[e, j, 1] + n1 * phi[e, j, 3] + n2 * phi[e + 1, j, 1] + n3 * phi[e + 1, j, 3]
+                pr, pi_ = _mode_shape(phi, e, j, n0, n1, n2, n3)
                 zr = zeta[m, j, 0]
                 zi = zeta[m, j, 1]
                 er, ei = coef[j, C_E_RE], coef[j, C_E_IM]
@@ -442,18 +459,8 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.n
             if n_record > 0 and (n + 1) % record_every == 0:
                 k = (n + 1) // record_every
                 if k < n_record:
-                    records[m, k, ps.R_X_WHEEL] = x_wheel
-                    records[m, k, ps.R_X_CONTACT] = x_c
-                    records[m, k, ps.R_NORMAL] = force
-                    records[m, k, ps.R_CREEPAGE] = xi
-                    records[m, k, ps.R_CREEP_FORCE] = _carter_force(xi, force, saturation, mu)
-                    records[m, k, ps.R_A] = aa
-                    records[m, k, ps.R_B] = bb
-                    records[m, k, ps.R_P0] = p_peak
-                    records[m, k, ps.R_RAIL] = w_rail
-                    records[m, k, ps.R_WHEEL] = z
-                    records[m, k, ps.R_OMEGA] = omega
-                    records[m, k, ps.R_FLAGS] = flags
+                    _write_record(records, m, k, x_wheel, x_c, force, xi, _carter_force(xi, force, saturation, mu),
+                                  aa, bb, p_peak, w_rail, z, omega, flags)
         summary[m, S_MAX_N] = max_n
         summary[m, S_MIN_N] = min_n
         summary[m, S_LOSS_STEPS] = loss_steps
