@@ -13,13 +13,13 @@ Analytic references beside the numerics: the Winkler deflection of a beam on
 a continuous foundation and the pinned-pinned frequency of a rail bay.
 """
 
-from __future__ import annotations
-
 import math
 from dataclasses import dataclass
 
 import numpy as np
+import taichi as ti
 
+from .layout import Layout
 from .parameters import Numerics, Rail, Track
 
 
@@ -46,6 +46,64 @@ def hermite_shape(s, element_length_m):
     s2, s3 = s * s, s * s * s
     return np.array([1.0 - 3.0 * s2 + 2.0 * s3, element_length_m * (s - 2.0 * s2 + s3),
                      3.0 * s2 - 2.0 * s3, element_length_m * (s3 - s2)])
+
+
+@ti.func
+def hermite_ti(x: ti.f64, element_length: ti.f64, n_elements: ti.i32):
+    """Twin of :meth:`TrackModel.element_at` and :func:`hermite_shape`: the element of x and its four
+    shape-function values, as (e, N)."""
+    e = ti.min(ti.max(ti.cast(ti.floor(x / element_length), ti.i32), 0), n_elements - 1)
+    s = x / element_length - e
+    s2 = s * s
+    s3 = s2 * s
+    return e, ti.Vector([1.0 - 3.0 * s2 + 2.0 * s3, element_length * (s - 2.0 * s2 + s3), 3.0 * s2 - 2.0 * s3,
+                         element_length * (s3 - s2)])
+
+
+@ti.func
+def quadratic_form_ti(blocks: ti.template(), e: ti.i32, shape) -> ti.f64:
+    """N^T B_e N for the 4x4 block of element e stored row by row (twin of ``shape @ block @ shape``)."""
+    result = 0.0
+    for k in ti.static(range(4)):
+        for l in ti.static(range(4)):
+            result += shape[k] * blocks[e, 4 * k + l] * shape[l]
+    return result
+
+
+# per-mode coefficients of the exact step for a force linear over the step
+MODE_COEF = Layout("mode coefficients", [
+    ("e_re", "-", "Re exp(lam h)"), ("e_im", "-", "Im exp(lam h)"),
+    ("c2_re", "m/N", "Re c2: the step's force into the modal state"), ("c2_im", "m/N", "Im c2"),
+    ("static_re", "s/kg", "Re -1/(a lam): static modal response per unit force"), ("static_im", "s/kg", "Im"),
+    ("start_re", "s/kg", "Re (c2 - e c1): completes the static start state"), ("start_im", "s/kg", "Im"),
+    ("weight", "-", "2 for one of a conjugate pair, 1 for a real mode"),
+])
+
+
+# per node and mode: the complex deflection and rotation of the mode (kernel data, flat: node, mode, column)
+NODAL_SHAPE = Layout("nodal mode shape", [
+    ("w_re", "m/m", "Re of the mode's deflection at the node"), ("w_im", "m/m", "Im"),
+    ("theta_re", "rad/m", "Re of the mode's rotation at the node"), ("theta_im", "rad/m", "Im"),
+])
+
+
+def nodal_shape_table(basis):
+    """The flat (node, mode, ``NODAL_SHAPE``) table of a :class:`ModalBasis`."""
+    return np.stack([basis.phi_w.real, basis.phi_w.imag, basis.phi_theta.real, basis.phi_theta.imag],
+                    axis=2).ravel()
+
+
+@ti.func
+def mode_shape_ti(phi: ti.template(), node: ti.i32, n_modes: ti.i32, j: ti.i32, shape):
+    """Mode j's complex deflection (re, im) in the element starting at ``node``, from the flat
+    ``NODAL_SHAPE`` table: the twin of :meth:`ModalBasis.shape_at`."""
+    a = (node * n_modes + j) * NODAL_SHAPE.count
+    b = a + n_modes * NODAL_SHAPE.count
+    re = (shape[0] * phi[a + NODAL_SHAPE.w_re] + shape[1] * phi[a + NODAL_SHAPE.theta_re]
+          + shape[2] * phi[b + NODAL_SHAPE.w_re] + shape[3] * phi[b + NODAL_SHAPE.theta_re])
+    im = (shape[0] * phi[a + NODAL_SHAPE.w_im] + shape[1] * phi[a + NODAL_SHAPE.theta_im]
+          + shape[2] * phi[b + NODAL_SHAPE.w_im] + shape[3] * phi[b + NODAL_SHAPE.theta_im])
+    return re, im
 
 
 # ---------------------------------------------------------------- the finite-element track
@@ -109,6 +167,46 @@ class ModalBasis:
         terms = phi**2 / (self.norm * (iw - self.lam))
         conj_terms = np.conj(phi) ** 2 / (np.conj(self.norm) * (iw - np.conj(self.lam)))
         return np.sum(np.where(pair, terms + conj_terms, terms), axis=1) + residual_m_n
+
+    def kernel_coefficients(self, dt_s):
+        """The ``MODE_COEF`` table (modes x columns) of the exact step of length dt_s (the kernel takes it flat)."""
+        e, c1, c2 = self.step_coefficients(dt_s)
+        static = -1.0 / (self.norm * self.lam)
+        start = c2 - e * c1
+        return np.stack([e.real, e.imag, c2.real, c2.imag, static.real, static.imag, start.real, start.imag,
+                         self.weight], axis=1)
+
+    def step_compliance_blocks(self, dt_s):
+        """Per element, the 4x4 block G_e = Re sum_j weight_j c1_j Phi_j Phi_j^T over its nodal (w, theta)
+        values: the deflection per unit force of the step's end force at x in element e is N^T G_e N
+        (the modal part of the step compliance g)."""
+        _, c1, _ = self.step_coefficients(dt_s)
+        n_el = self.phi_w.shape[0] - 1
+        nodal = np.stack([self.phi_w[:n_el], self.phi_theta[:n_el], self.phi_w[1:], self.phi_theta[1:]], axis=1)
+        return np.real(np.einsum("eim,ejm,m->eij", nodal, nodal, self.weight * c1))
+
+    # ---- one member's modal state, in the kernel's recursion (twins of the kernel's stages)
+    def start_state(self, x_m, force_n, dt_s):
+        """(zeta_0, rail deflection of the modes) of the static equilibrium under force_n at x_m."""
+        e, c1, c2 = self.step_coefficients(dt_s)
+        phi = self.shape_at(x_m)
+        eta = phi * (-1.0 / (self.norm * self.lam)) * force_n
+        deflection = float(np.sum(self.weight * np.real(phi * eta)))
+        return e * eta + (c2 - e * c1) * phi * force_n, deflection
+
+    def free_deflection(self, zeta, x_m):
+        """Rail deflection at x_m at the step's end if the step's end force were zero: sum weight Re(phi zeta)."""
+        return float(np.sum(self.weight * np.real(self.shape_at(x_m) * zeta)))
+
+    def step_compliance(self, x_m, dt_s):
+        """The deflection at x_m per unit force at the step's end, from the modes: sum weight Re(c1 phi^2)."""
+        _, c1, _ = self.step_coefficients(dt_s)
+        return float(np.sum(self.weight * np.real(c1 * self.shape_at(x_m) ** 2)))
+
+    def advance(self, zeta, x_m, force_n, dt_s):
+        """The modal state after the step whose end force at x_m is force_n: e zeta + c2 phi F."""
+        e, _, c2 = self.step_coefficients(dt_s)
+        return e * zeta + c2 * self.shape_at(x_m) * force_n
 
     def static_state(self, x_m, force_n):
         """Modal coordinates of the static equilibrium of the truncated model under force_n at x_m."""

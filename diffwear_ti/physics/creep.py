@@ -6,9 +6,9 @@ In 3D, xi_s is chosen so that the slope at xi = 0 equals Kalker's linear theory,
 xi_s = K a0 = 2 (1 - nu) mu p0 / G, K the slip gradient of :mod:`.slip` with c_x = 1.
 """
 
-from __future__ import annotations
 
 import numpy as np
+import taichi as ti
 
 from .hertz import kalker_c11
 
@@ -40,6 +40,19 @@ def carter_force_ratio(creepage, saturation):
 def carter_force(creepage, normal_force_n, saturation, friction_coefficient):
     """Creep force F_x, N (same sign as the creepage)."""
     return friction_coefficient * np.asarray(normal_force_n, dtype=np.float64) * carter_force_ratio(creepage, saturation)
+
+
+@ti.func
+def carter_force_ti(creepage: ti.f64, normal_force: ti.f64, saturation: ti.f64, mu: ti.f64) -> ti.f64:
+    """Twin of :func:`carter_force` (zero without contact)."""
+    result = 0.0
+    if normal_force > 0.0 and saturation > 0.0:
+        u = ti.abs(creepage) / saturation
+        ratio = 1.0
+        if u < 1.0:
+            ratio = 2.0 * u - u * u
+        result = mu * normal_force * ratio * ti.math.sign(creepage)
+    return result
 
 
 def carter_creepage(force_n, normal_force_n, saturation, friction_coefficient, on_saturation="raise"):

@@ -15,9 +15,9 @@ Grid convention: samples Z[i] at X = x0 + i dx; outside the grid the profile
 continues at the level of its nearest end (the rail outside the section does not wear).
 """
 
-from __future__ import annotations
 
 import numpy as np
+import taichi as ti
 
 
 def _padded(profile, pad):
@@ -36,11 +36,18 @@ def lsq_parabola_weights(half_points):
 def lsq_slope_curvature(profile_m, dx_m, half_window_m):
     """Slope Z' (-) and curvature Z'' (1/m) at every grid point from the least-squares parabola
     through the points within +-half_window_m (at least one neighbour each side)."""
-    half_points = max(1, int(round(half_window_m / dx_m)))
+    half_points = lsq_half_points(half_window_m, dx_m)
     slope_w, curv_w = lsq_parabola_weights(half_points)
     z = _padded(profile_m, half_points)
     windows = np.lib.stride_tricks.sliding_window_view(z, 2 * half_points + 1)
+    # heights relative to the window's centre: a level window gives exactly zero slope and curvature
+    windows = windows - windows[:, half_points:half_points + 1]
     return windows @ slope_w / dx_m, windows @ curv_w / dx_m**2
+
+
+def lsq_half_points(half_window_m, dx_m) -> int:
+    """Grid points each side of the least-squares window (at least one)."""
+    return max(1, int(round(half_window_m / dx_m)))
 
 
 def wheel_envelope(profile_m, dx_m, wheel_radius_m, search_half_width_m=0.05):
@@ -57,11 +64,8 @@ def wheel_envelope(profile_m, dx_m, wheel_radius_m, search_half_width_m=0.05):
     if search_half_width_m >= wheel_radius_m:
         raise ValueError("search_half_width_m: must be smaller than the wheel radius")
     max_slope = float(np.max(np.abs(np.diff(z)))) / dx_m if z.size > 1 else 0.0
-    reach = wheel_radius_m * max_slope / np.sqrt(1.0 + max_slope**2)
-    half = max(2, int(np.ceil(min(search_half_width_m, 1.05 * reach + 2.0 * dx_m) / dx_m)))
-    s = dx_m * np.arange(-half, half + 1, dtype=np.float64)
-    # sqrt(R^2 - s^2) - R without cancellation
-    circle = -s * s / (wheel_radius_m + np.sqrt(wheel_radius_m**2 - s * s))
+    half = envelope_half_points(max_slope, wheel_radius_m, dx_m, search_half_width_m)
+    circle = circle_drop(dx_m * np.arange(-half, half + 1, dtype=np.float64), wheel_radius_m)
     windows = np.lib.stride_tricks.sliding_window_view(_padded(z, half), 2 * half + 1)
     n = z.size
     best = np.empty(n, dtype=np.int64)
@@ -80,6 +84,19 @@ def wheel_envelope(profile_m, dx_m, wheel_radius_m, search_half_width_m=0.05):
     z_c = f_zero - 0.25 * (f_minus - f_plus) * delta
     shift = (best - half + delta) * dx_m
     return z_c, shift, best - half
+
+
+def envelope_half_points(max_slope, wheel_radius_m, dx_m, search_half_width_m):
+    """Grid offsets each side that can hold the contact: |S| <= R max|Z'| (with a 5 % and two-point margin),
+    at most ``search_half_width_m``, at least two."""
+    reach = wheel_radius_m * max_slope / np.sqrt(1.0 + max_slope**2)
+    return max(2, int(np.ceil(min(search_half_width_m, 1.05 * reach + 2.0 * dx_m) / dx_m)))
+
+
+def circle_drop(s_m, wheel_radius_m):
+    """sqrt(R^2 - s^2) - R, the wheel's height at offset s below its lowest point, without cancellation."""
+    s = np.asarray(s_m, dtype=np.float64)
+    return -s * s / (wheel_radius_m + np.sqrt(wheel_radius_m**2 - s * s))
 
 
 def concave_beyond_wheel(curvature_1_m, wheel_radius_m):
@@ -123,3 +140,12 @@ def interpolate_on_grid(values, x0_m, dx_m, x_m):
     i = np.minimum(np.floor(t).astype(np.int64), values.size - 2)
     w = t - i
     return values[i] * (1.0 - w) + values[i + 1] * w
+
+
+@ti.func
+def grid_value_ti(values: ti.template(), start: ti.i32, n: ti.i32, x0: ti.f64, dx: ti.f64, x: ti.f64) -> ti.f64:
+    """Twin of :func:`interpolate_on_grid` for the n grid values of a flat table from ``start``, at one position."""
+    t = ti.min(ti.max((x - x0) / dx, 0.0), n - 1.0)
+    i = ti.min(ti.cast(ti.floor(t), ti.i32), n - 2)
+    w = t - i
+    return values[start + i] * (1.0 - w) + values[start + i + 1] * w

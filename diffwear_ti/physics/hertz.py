@@ -16,11 +16,10 @@ Mechanics, section 4.2), with K, E the complete elliptic integrals of modulus e:
 so N = C_H delta^(3/2) with C_H = N / delta^(3/2), independent of N.
 """
 
-from __future__ import annotations
-
 import functools
 
 import numpy as np
+import taichi as ti
 
 from ..constants import contact_modulus_pa
 
@@ -149,47 +148,42 @@ _KALKER_C11_B_OVER_A = np.array([
 ])
 
 
-def _kalker_table_at(a_over_b):
-    """C11 at the three tabulated nu for each a/b: piecewise linear in a/b (a/b <= 1) or in b/a (a/b > 1).
+def kalker_tables(poisson_ratio):
+    """Kalker's table at one nu: (a/b nodes and C11 for a/b <= 1; b/a nodes, increasing, and C11 for a/b > 1),
+    each as a (2, nodes) array. Across nu the table is interpolated linearly in 1/(1 - nu), the variable in
+    which the a/b -> 0 limit pi^2/(4(1 - nu)) is exact."""
+    nu = float(poisson_ratio)
+    if not 0.0 <= nu <= 0.5:
+        raise ValueError("poisson_ratio: Kalker's table covers 0 <= nu <= 0.5")
+    x_nodes = 1.0 / (1.0 - _KALKER_NU)
+    x = 1.0 / (1.0 - nu)
+    j = 1 if x > x_nodes[1] else 0
+    w = (x - x_nodes[j]) / (x_nodes[j + 1] - x_nodes[j])
 
-    Beyond the table (a/b > 10) the last segment is extended linearly in b/a towards b/a = 0.
-    """
-    g = np.asarray(a_over_b, dtype=np.float64)
-    out = np.empty(g.shape + (3,))
-    short = g <= 1.0
-    inv = 1.0 / np.where(short, 1.0, g)
-    for j in range(3):
-        low = np.interp(np.minimum(g, 1.0), _KALKER_A_OVER_B, _KALKER_C11_A_OVER_B[j])
-        # b/a table is decreasing: interpolate on the reversed arrays
-        x, y = _KALKER_B_OVER_A[::-1], _KALKER_C11_B_OVER_A[j][::-1]
-        high = np.interp(inv, x, y)
-        beyond = inv < x[0]
-        slope = (y[1] - y[0]) / (x[1] - x[0])
-        high = np.where(beyond, y[0] + slope * (inv - x[0]), high)
-        out[..., j] = np.where(short, low, high)
-    return out
+    def at_nu(table):
+        return table[j] + w * (table[j + 1] - table[j])
+
+    short = np.vstack([_KALKER_A_OVER_B, at_nu(_KALKER_C11_A_OVER_B)])
+    long_ = np.vstack([_KALKER_B_OVER_A[::-1], at_nu(_KALKER_C11_B_OVER_A)[::-1]])
+    return short, long_
 
 
 def kalker_c11(a_over_b, poisson_ratio):
     """Kalker's longitudinal creepage coefficient C11(a/b, nu), a along the rolling direction.
 
-    Interpolation: linear in a/b (or b/a) along the table; across nu, linear in
-    1/(1 - nu), the variable in which the a/b -> 0 limit pi^2/(4(1 - nu)) is exact.
+    Linear in a/b along the table for a/b <= 1, linear in b/a for a/b > 1 (beyond a/b = 10 the last
+    segment is extended linearly in b/a towards b/a = 0); across nu see :func:`kalker_tables`.
     """
-    nu = np.asarray(poisson_ratio, dtype=np.float64)
-    if np.any((nu < 0) | (nu > 0.5)):
-        raise ValueError("poisson_ratio: Kalker's table covers 0 <= nu <= 0.5")
     g = np.asarray(a_over_b, dtype=np.float64)
     if np.any(~np.isfinite(g)) or np.any(g < 0):
         raise ValueError("a_over_b: must be finite and >= 0")
-    table = _kalker_table_at(g)
-    x_nodes = 1.0 / (1.0 - _KALKER_NU)
-    x = 1.0 / (1.0 - nu)
-    upper = x > x_nodes[1]
-    w = np.where(upper, (x - x_nodes[1]) / (x_nodes[2] - x_nodes[1]), (x - x_nodes[0]) / (x_nodes[1] - x_nodes[0]))
-    lo = np.where(upper, table[..., 1], table[..., 0])
-    hi = np.where(upper, table[..., 2], table[..., 1])
-    return lo + w * (hi - lo)
+    short, long_ = kalker_tables(poisson_ratio)
+    low = np.interp(np.minimum(g, 1.0), short[0], short[1])
+    inv = 1.0 / np.where(g <= 1.0, 1.0, g)
+    high = np.interp(inv, long_[0], long_[1])
+    slope = (long_[1, 1] - long_[1, 0]) / (long_[0, 1] - long_[0, 0])
+    high = np.where(inv < long_[0, 0], long_[1, 0] + slope * (inv - long_[0, 0]), high)
+    return np.where(g <= 1.0, low, high)
 
 
 def strip_slip_coefficient(a_over_b, poisson_ratio, cx_mode="kalker"):
@@ -248,3 +242,111 @@ def hertz_ellipse_tabulated(normal_force_n, curvature_a_1_m, curvature_b_1_m, yo
     unit_approach = 3.0 * fk / (2.0 * np.pi * unit_long * e_star)
     approach = unit_approach * np.cbrt(n) ** 2
     return dict(a_m=a, b_m=b, p0_pa=p0, approach_m=approach, hertz_constant_n_m15=1.0 / unit_approach**1.5)
+
+
+# ---------------------------------------------------------------- Taichi twins (the contact-row kernel)
+
+@ti.func
+def interp_at_ti(table: ti.template(), x_row: ti.i32, y_row: ti.i32, n: ti.i32, x: ti.f64, lo: ti.i32) -> ti.f64:
+    """np.interp's value at x in interval lo of the nodes ``table[x_row, :n]`` (lo from a search, -1 below the
+    first node, n - 1 at or beyond the last): end values held outside, the node value on a node."""
+    result = table[y_row, 0]
+    if lo >= n - 1:
+        result = table[y_row, n - 1]
+    elif lo >= 0:
+        if x == table[x_row, lo]:
+            result = table[y_row, lo]
+        else:
+            slope = (table[y_row, lo + 1] - table[y_row, lo]) / (table[x_row, lo + 1] - table[x_row, lo])
+            result = slope * (x - table[x_row, lo]) + table[y_row, lo]
+    return result
+
+
+@ti.func
+def search_ti(table: ti.template(), x_row: ti.i32, n: ti.i32, x: ti.f64) -> ti.i32:
+    """The interval of x among the increasing nodes ``table[x_row, :n]``: the last node <= x (-1 below the
+    first, n - 1 at or beyond the last), by bisection."""
+    lo = -1
+    if x >= table[x_row, n - 1]:
+        lo = n - 1
+    elif x >= table[x_row, 0]:
+        lo = 0
+        hi = n - 1
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if table[x_row, mid] <= x:
+                lo = mid
+            else:
+                hi = mid
+    return lo
+
+
+@ti.func
+def search_uniform_ti(table: ti.template(), x_row: ti.i32, n: ti.i32, x: ti.f64) -> ti.i32:
+    """:func:`search_ti` for nearly uniform nodes (a linspace): the guess from the spacing, then corrected
+    against the nodes themselves, so the interval is exactly the bisection's."""
+    lo = -1
+    if x >= table[x_row, n - 1]:
+        lo = n - 1
+    elif x >= table[x_row, 0]:
+        step = (table[x_row, n - 1] - table[x_row, 0]) / (n - 1)
+        lo = ti.min(ti.max(ti.cast((x - table[x_row, 0]) / step, ti.i32), 0), n - 2)
+        while lo > 0 and table[x_row, lo] > x:
+            lo -= 1
+        while lo < n - 2 and table[x_row, lo + 1] <= x:
+            lo += 1
+    return lo
+
+
+@ti.func
+def interp_ti(table: ti.template(), x_row: ti.i32, y_row: ti.i32, n: ti.i32, x: ti.f64) -> ti.f64:
+    """Twin of ``np.interp(x, table[x_row, :n], table[y_row, :n])`` (the same interval search and arithmetic)."""
+    return interp_at_ti(table, x_row, y_row, n, x, search_ti(table, x_row, n, x))
+
+
+def unit_hertz_table():
+    """The table behind :func:`hertz_ellipse_tabulated` as rows (log ratio, ((K - E)/m)^(1/3), sqrt(1 - m), K),
+    for :func:`unit_hertz_ti`."""
+    return np.stack(_unit_table())
+
+
+@ti.func
+def unit_hertz_ti(curvature_a: ti.f64, curvature_b: ti.f64, table: ti.template(), contact_modulus: ti.f64):
+    """Twin of :func:`hertz_ellipse_tabulated` at N = 1: (a, b, C_H) per N^(1/3), N^(1/3) and N/m^1.5."""
+    along_is_long = curvature_a <= curvature_b
+    small = curvature_b
+    large = curvature_a
+    if along_is_long:
+        small = curvature_a
+        large = curvature_b
+    log_ratio = ti.log(large / small)
+    n = table.shape[1]
+    lo = search_uniform_ti(table, 0, n, log_ratio)
+    fl = interp_at_ti(table, 0, 1, n, log_ratio, lo)
+    fs = interp_at_ti(table, 0, 2, n, log_ratio, lo)
+    fk = interp_at_ti(table, 0, 3, n, log_ratio, lo)
+    unit_long = (3.0 / (2.0 * PI_TI * small * contact_modulus)) ** (1.0 / 3.0) * fl
+    short = unit_long * fs
+    a, b = short, unit_long
+    if along_is_long:
+        a, b = unit_long, short
+    approach = 3.0 * fk / (2.0 * PI_TI * unit_long * contact_modulus)
+    return a, b, 1.0 / approach ** 1.5
+
+
+PI_TI = 3.141592653589793
+
+
+@ti.func
+def kalker_c11_ti(a_over_b: ti.f64, short: ti.template(), long_: ti.template()) -> ti.f64:
+    """Twin of :func:`kalker_c11` (the tables of :func:`kalker_tables` at the rail's nu)."""
+    result = 0.0
+    if a_over_b <= 1.0:
+        result = interp_ti(short, 0, 1, short.shape[1], a_over_b)
+    else:
+        inv = 1.0 / a_over_b
+        result = interp_ti(long_, 0, 1, long_.shape[1], inv)
+        if inv < long_[0, 0]:
+            slope = (long_[1, 1] - long_[1, 0]) / (long_[0, 1] - long_[0, 0])
+            result = long_[1, 0] + slope * (inv - long_[0, 0])
+    return result

@@ -11,23 +11,35 @@ maximising sqrt(J2) over the half plane, once, and cached as a table in
 (mu, Q/(mu N)) that is interpolated.
 """
 
-from __future__ import annotations
-
 import functools
 import os
 from pathlib import Path
 
 import numpy as np
+import taichi as ti
 
 
-def yield_stress_pa(hardness_hv):
-    """Tensile yield stress Y = (-90.7 + 2.876 H) MPa, H in HV."""
-    return (-90.7 + 2.876 * np.asarray(hardness_hv, dtype=np.float64)) * 1.0e6
+YIELD_INTERCEPT_PA = -90.7e6
+"""Intercept of the rail steels' yield law Y(HV) used by the paper (Pa)."""
+YIELD_SLOPE_PA_PER_HV = 2.876e6
+"""Slope of that yield law (Pa per HV)."""
+SQRT3 = 1.7320508075688772
 
 
-def shear_yield_pa(hardness_hv):
+def yield_stress_pa(hardness_hv, intercept_pa=YIELD_INTERCEPT_PA, slope_pa_per_hv=YIELD_SLOPE_PA_PER_HV):
+    """Tensile yield stress Y = intercept + slope H (default -90.7 MPa + 2.876 MPa/HV H), Pa."""
+    return intercept_pa + slope_pa_per_hv * np.asarray(hardness_hv, dtype=np.float64)
+
+
+def shear_yield_pa(hardness_hv, intercept_pa=YIELD_INTERCEPT_PA, slope_pa_per_hv=YIELD_SLOPE_PA_PER_HV):
     """Shear yield kappa = Y / sqrt(3), Pa."""
-    return yield_stress_pa(hardness_hv) / np.sqrt(3.0)
+    return yield_stress_pa(hardness_hv, intercept_pa, slope_pa_per_hv) / SQRT3
+
+
+@ti.func
+def shear_yield_ti(hardness_hv: ti.f64, intercept_pa: ti.f64, slope_pa_per_hv: ti.f64) -> ti.f64:
+    """Twin of :func:`shear_yield_pa`."""
+    return (intercept_pa + slope_pa_per_hv * hardness_hv) / SQRT3
 
 
 def hertz_line_stresses(x, z, a=1.0, p0=1.0, q0=0.0):
@@ -159,7 +171,9 @@ def _compute_elastic_limit_table(poisson_ratio, n_mu, n_ratio, mu_max):
 def elastic_limit(friction_coefficient, traction_ratio, poisson_ratio=0.3):
     """p0/kappa at first yield (von Mises) for friction mu and Q/N = traction_ratio (|Q|/N <= mu).
 
-    Bilinear interpolation in the cached table; Q/N is taken as a fraction of mu.
+    Bilinear interpolation in the cached table; Q/N is taken as a fraction of mu. Refuses mu beyond
+    the table (the engine checks every member's mu against it before a kernel runs, so its twin
+    :func:`elastic_limit_ti` only ever sees mu inside it).
     """
     mu_t, ratio_t, limit_t, _ = elastic_limit_table(float(poisson_ratio))
     mu = np.asarray(friction_coefficient, dtype=np.float64)
@@ -168,13 +182,31 @@ def elastic_limit(friction_coefficient, traction_ratio, poisson_ratio=0.3):
         raise ValueError(f"friction_coefficient: the elastic-limit table covers 0 <= mu <= {mu_t[-1]}")
     if np.any(q_over_n > mu * (1 + 1e-12)):
         raise ValueError("traction_ratio: |Q|/N cannot exceed the friction coefficient")
-    frac = np.where(mu > 0, q_over_n / np.where(mu > 0, mu, 1.0), 0.0)
-    fi = np.clip(mu / (mu_t[1] - mu_t[0]), 0, mu_t.size - 1 - 1e-12)
-    fj = np.clip(frac / (ratio_t[1] - ratio_t[0]), 0, ratio_t.size - 1 - 1e-12)
+    frac = np.minimum(np.where(mu > 0, q_over_n / np.where(mu > 0, mu, 1.0), 0.0), 1.0)
+    fi = np.clip(mu / (mu_t[-1] / (mu_t.size - 1)), 0, mu_t.size - 1 - 1e-12)
+    fj = np.clip(frac * (ratio_t.size - 1), 0, ratio_t.size - 1 - 1e-12)
     i, j = fi.astype(int), fj.astype(int)
     wi, wj = fi - i, fj - j
     return ((1 - wi) * (1 - wj) * limit_t[i, j] + wi * (1 - wj) * limit_t[i + 1, j]
             + (1 - wi) * wj * limit_t[i, j + 1] + wi * wj * limit_t[i + 1, j + 1])
+
+
+@ti.func
+def elastic_limit_ti(table: ti.template(), mu: ti.f64, q_over_n: ti.f64, mu_max: ti.f64) -> ti.f64:
+    """Twin of :func:`elastic_limit` (``table`` the limit table over mu in [0, mu_max] x Q/(mu N) in [0, 1])."""
+    n_mu = table.shape[0]
+    n_ratio = table.shape[1]
+    frac = 0.0
+    if mu > 0.0:
+        frac = ti.min(ti.abs(q_over_n) / mu, 1.0)
+    fi = ti.min(ti.max(mu / (mu_max / (n_mu - 1)), 0.0), n_mu - 1 - 1e-12)
+    fj = ti.min(ti.max(frac * (n_ratio - 1), 0.0), n_ratio - 1 - 1e-12)
+    i = ti.cast(fi, ti.i32)
+    j = ti.cast(fj, ti.i32)
+    wi = fi - i
+    wj = fj - j
+    return ((1 - wi) * (1 - wj) * table[i, j] + wi * (1 - wj) * table[i + 1, j]
+            + (1 - wi) * wj * table[i, j + 1] + wi * wj * table[i + 1, j + 1])
 
 
 def plastic_onset(p0_pa, hardness_hv, friction_coefficient, traction_ratio, poisson_ratio=0.3):

@@ -8,9 +8,9 @@ s is the slip velocity over V, dimensionless and >= 0 (its direction is sign(xi)
 With c_x = 1 this is Carter's exact 2D solution.
 """
 
-from __future__ import annotations
 
 import numpy as np
+import taichi as ti
 
 
 def slip_gradient(p0_pa, a0_m, friction_coefficient, shear_modulus_pa, poisson_ratio, cx):
@@ -62,15 +62,16 @@ def traction(x_m, p0_pa, a0_m, d0_m, friction_coefficient):
 
 
 def pressure_slip_antiderivative(x_m, p0_pa, a0_m, d0_m, creepage, slip_gradient_1_m):
-    """G(x) with dG/dx = p(x) s(x) (Pa m per m of x... i.e. Pa), zero at the trailing edge -a0.
+    """G(x) with dG/dx = p(x) s(x) (Pa), zero at the trailing edge -a0.
 
     Closed form (elementary), so the wear of any stretch of the patch is exact:
     - partial slip (d0 < a0), with u = x + a0 = d0 (1 + sin theta) on the slip zone:
       p s = (p0 K / a0) (a0 - x) sqrt((x + a0)(2 d0 - a0 - x)),
-      G = (p0 K / a0) [(2 a0 - d0) d0^2 (theta/2 + sin 2theta / 4) + d0^3 cos^3 theta / 3] - G(-a0);
+      G = (p0 K / a0) [(2 a0 - d0) d0^2 (theta + sin theta cos theta) / 2 + d0^3 cos^3 theta / 3] - G(-a0);
     - full slip, with x = a0 sin theta:
-      G = p0 a0 [|xi| (theta/2 + sin 2theta / 4) + K a0 cos^3 theta / 3] - G(-a0).
-    x is clipped to the slip zone (G is constant beyond it).
+      G = p0 a0 [|xi| (theta + sin theta cos theta) / 2 + K a0 cos^3 theta / 3] - G(-a0).
+    x is clipped to the slip zone (G is constant beyond it). The kernel's twin is
+    :func:`pressure_slip_antiderivative_ti` (same arithmetic).
     """
     x = np.asarray(x_m, dtype=np.float64)
     k = slip_gradient_1_m
@@ -78,21 +79,61 @@ def pressure_slip_antiderivative(x_m, p0_pa, a0_m, d0_m, creepage, slip_gradient
     if d0_m < a0_m:
         d = d0_m
         sin_t = np.clip((x + a0_m - d) / d, -1.0, 1.0)
-        theta = np.arcsin(sin_t)
         cos_t = np.sqrt(1.0 - sin_t * sin_t)
-
-        def f(th, c):
-            return (2 * a0_m - d) * d * d * (th / 2 + np.sin(2 * th) / 4) + d**3 * c**3 / 3.0
-
-        return p0_pa * k / a0_m * (f(theta, cos_t) - f(-np.pi / 2, 0.0))
+        arc = 0.5 * (np.arcsin(sin_t) + sin_t * cos_t) + QUARTER_PI
+        return p0_pa * k / a0_m * ((2 * a0_m - d) * d * d * arc + d * d * d * cos_t * cos_t * cos_t / 3.0)
     sin_t = np.clip(x / a0_m, -1.0, 1.0)
-    theta = np.arcsin(sin_t)
     cos_t = np.sqrt(1.0 - sin_t * sin_t)
+    arc = 0.5 * (np.arcsin(sin_t) + sin_t * cos_t) + QUARTER_PI
+    return p0_pa * a0_m * (xi * arc + k * a0_m * cos_t * cos_t * cos_t / 3.0)
 
-    def g(th, c):
-        return xi * (th / 2 + np.sin(2 * th) / 4) + k * a0_m * c**3 / 3.0
 
-    return p0_pa * a0_m * (g(theta, cos_t) - g(-np.pi / 2, 0.0))
+QUARTER_PI = 0.7853981633974483
+"""pi/4: minus the value of (theta + sin theta cos theta)/2 at the trailing edge, theta = -pi/2."""
+
+
+@ti.func
+def pressure_slip_antiderivative_ti(x: ti.f64, p0: ti.f64, a0: ti.f64, d0: ti.f64, xi: ti.f64, k: ti.f64) -> ti.f64:
+    """Twin of :func:`pressure_slip_antiderivative` for one position (xi >= 0)."""
+    result = 0.0
+    if d0 < a0:
+        sin_t = ti.min(ti.max((x + a0 - d0) / d0, -1.0), 1.0)
+        cos_t = ti.sqrt(1.0 - sin_t * sin_t)
+        arc = 0.5 * (ti.asin(sin_t) + sin_t * cos_t) + QUARTER_PI
+        result = p0 * k / a0 * ((2 * a0 - d0) * d0 * d0 * arc + d0 * d0 * d0 * cos_t * cos_t * cos_t / 3.0)
+    else:
+        sin_t = ti.min(ti.max(x / a0, -1.0), 1.0)
+        cos_t = ti.sqrt(1.0 - sin_t * sin_t)
+        arc = 0.5 * (ti.asin(sin_t) + sin_t * cos_t) + QUARTER_PI
+        result = p0 * a0 * (xi * arc + k * a0 * cos_t * cos_t * cos_t / 3.0)
+    return result
+
+
+@ti.func
+def slip_ti(x: ti.f64, xi: ti.f64, a0: ti.f64, k: ti.f64) -> ti.f64:
+    """Twin of :func:`slip` for one position (xi = |creepage|)."""
+    d0 = xi / k
+    result = 0.0
+    if ti.abs(x) <= a0:
+        if d0 < a0:
+            arg = (x - d0) * (x - d0) - (a0 - d0) * (a0 - d0)
+            if x <= 2.0 * d0 - a0 and arg > 0.0:
+                result = k * ti.sqrt(arg)
+        else:
+            result = ti.max(xi - k * x, 0.0)
+    return result
+
+
+@ti.func
+def pressure_ti(x: ti.f64, p0: ti.f64, a0: ti.f64) -> ti.f64:
+    """Twin of :func:`pressure` for one position."""
+    return p0 * ti.sqrt(ti.max(1.0 - (x / a0) * (x / a0), 0.0))
+
+
+@ti.func
+def slip_gradient_ti(p0: ti.f64, a0: ti.f64, mu: ti.f64, shear_modulus: ti.f64, nu: ti.f64, cx: ti.f64) -> ti.f64:
+    """Twin of :func:`slip_gradient`."""
+    return 2.0 * (1.0 - nu) * mu * p0 / (cx * shear_modulus * a0)
 
 
 def slip_zone(a0_m, d0_m):

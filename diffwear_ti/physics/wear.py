@@ -10,11 +10,35 @@ velocity. Jendel's map gives k by regime:
 Frictional work (T-gamma), the alternative: dw = k_fw q(x) s(x) V dt, q the traction.
 """
 
-from __future__ import annotations
 
 import numpy as np
+import taichi as ti
 
 from ..constants import HV_TO_PA
+from ..layout import Layout
+from .geometry import grid_value_ti
+from .slip import pressure_slip_antiderivative_ti, pressure_ti, slip_ti
+
+WEAR_LAW = Layout("wear law", [
+    ("k_mild", "-", "K1, slip velocity below the mild limit"),
+    ("k_severe", "-", "K2, slip velocity between the limits"),
+    ("k_fast", "-", "K3, slip velocity above the severe limit"),
+    ("k_catastrophic", "-", "K4, pressure above the pressure limit"),
+    ("mild_limit_m_s", "m/s", "slip velocity where K1 gives way to K2"),
+    ("severe_limit_m_s", "m/s", "slip velocity where K2 gives way to K3"),
+    ("pressure_hardness_limit", "-", "p / H from which K4 applies"),
+    ("frictional_work_rate_m2_n", "m^2/N", "frictional-work law: depth per frictional energy per area"),
+])
+
+
+def wear_law_row(wear_law):
+    """The ``WEAR_LAW`` row of a :class:`~diffwear_ti.parameters.WearLaw`."""
+    return WEAR_LAW.pack(
+        k_mild=wear_law.k_mild, k_severe=wear_law.k_severe, k_fast=wear_law.k_fast,
+        k_catastrophic=wear_law.k_catastrophic, mild_limit_m_s=wear_law.slip_velocity_mild_limit_m_s,
+        severe_limit_m_s=wear_law.slip_velocity_severe_limit_m_s,
+        pressure_hardness_limit=wear_law.pressure_hardness_limit,
+        frictional_work_rate_m2_n=wear_law.frictional_work_rate_m2_n)
 
 
 def archard_coefficient(slip_velocity_m_s, pressure_pa, hardness_hv, wear_law):
@@ -25,6 +49,21 @@ def archard_coefficient(slip_velocity_m_s, pressure_pa, hardness_hv, wear_law):
     k = np.where(v < wear_law.slip_velocity_mild_limit_m_s, wear_law.k_mild,
                  np.where(v <= wear_law.slip_velocity_severe_limit_m_s, wear_law.k_severe, wear_law.k_fast))
     return np.where(p >= wear_law.pressure_hardness_limit * h_pa, wear_law.k_catastrophic, k)
+
+
+@ti.func
+def archard_coefficient_ti(slip_velocity: ti.f64, pressure: ti.f64, hardness_hv: ti.f64,
+                           law: ti.template()) -> ti.f64:
+    """Twin of :func:`archard_coefficient` for one point; ``law`` a ``WEAR_LAW`` row."""
+    v = ti.abs(slip_velocity)
+    k = law[WEAR_LAW.k_fast]
+    if v < law[WEAR_LAW.mild_limit_m_s]:
+        k = law[WEAR_LAW.k_mild]
+    elif v <= law[WEAR_LAW.severe_limit_m_s]:
+        k = law[WEAR_LAW.k_severe]
+    if pressure >= law[WEAR_LAW.pressure_hardness_limit] * hardness_hv * HV_TO_PA:
+        k = law[WEAR_LAW.k_catastrophic]
+    return k
 
 
 def archard_depth_rate(pressure_pa, slip, speed_m_s, hardness_hv, wear_law):
@@ -59,7 +98,8 @@ def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed
     """Worn volume per unit width (m^2) of one time step's slip zone, per sub-interval, and where it lands.
 
     hardness_at: a function of the global position (m) returning HV. Returns (positions_m, volumes_m2);
-    volumes are zero where there is no slip. The scalar twin of the kernel's deposit.
+    volumes are zero where there is no slip. The kernel's twins: :func:`slip_zone_edge_ti` and
+    :func:`subinterval_wear_ti`.
     """
     from . import slip as sl
 
@@ -84,6 +124,51 @@ def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed
     return positions, volumes
 
 
+@ti.dataclass
+class SlipPatch:
+    """One time step's contact patch as the wear sees it: the rail position of local x = 0 (m), the peak
+    pressure (Pa), the semi-axis along the rail (m), |creepage| (-) and the slip gradient K (1/m)."""
+
+    place_x_m: ti.f64
+    p0_pa: ti.f64
+    a_m: ti.f64
+    creepage: ti.f64
+    slip_gradient_1_m: ti.f64
+
+
+@ti.func
+def slip_zone_edge_ti(patch: SlipPatch, q: ti.i32):
+    """(x, G(x)) at edge q of the slip zone's sub-intervals (the ``edges`` and ``g`` of
+    :func:`step_wear_volumes`); the caller makes sure there is slip (p0 > 0, creepage > 0)."""
+    a0, xi, k = patch.a_m, patch.creepage, patch.slip_gradient_1_m
+    d0 = xi / k
+    lo = -a0
+    hi = ti.min(2.0 * d0 - a0, a0)
+    x = lo + (hi - lo) * q / WEAR_SUBINTERVALS
+    return x, pressure_slip_antiderivative_ti(x, patch.p0_pa, a0, d0, xi, k)
+
+
+@ti.func
+def subinterval_wear_ti(patch: SlipPatch, mass: ti.f64, mid: ti.f64, speed: ti.f64, dt: ti.f64, mu: ti.f64,
+                        hardness: ti.template(), hardness_start: ti.i32, n_grid: ti.i32, grid_x0: ti.f64,
+                        grid_dx: ti.f64, law: ti.template(), frictional_work: ti.template(),
+                        at_contact_point: ti.template()):
+    """(position, volume) of the sub-interval centred at local x = mid that carries ``mass`` = its integral
+    of p s: the twin of one entry of :func:`step_wear_volumes`."""
+    position = patch.place_x_m + mid
+    if ti.static(at_contact_point):
+        position = patch.place_x_m
+    volume = 0.0
+    if ti.static(frictional_work):
+        volume = law[WEAR_LAW.frictional_work_rate_m2_n] * mu * mass * speed * dt
+    else:
+        h = grid_value_ti(hardness, hardness_start, n_grid, grid_x0, grid_dx, position)
+        v = slip_ti(mid, patch.creepage, patch.a_m, patch.slip_gradient_1_m) * speed
+        volume = archard_coefficient_ti(v, pressure_ti(mid, patch.p0_pa, patch.a_m), h, law) * mass * speed * dt / (
+            h * HV_TO_PA)
+    return position, volume
+
+
 def hat_antiderivative(u):
     """Integral of the unit hat max(0, 1 - |u|) from -inf to u."""
     if u <= -1.0:
@@ -95,6 +180,19 @@ def hat_antiderivative(u):
     return 1.0
 
 
+@ti.func
+def hat_antiderivative_ti(u: ti.f64) -> ti.f64:
+    """Twin of :func:`hat_antiderivative`."""
+    result = 1.0
+    if u <= -1.0:
+        result = 0.0
+    elif u <= 0.0:
+        result = 0.5 * (u + 1.0) * (u + 1.0)
+    elif u <= 1.0:
+        result = 1.0 - 0.5 * (1.0 - u) * (1.0 - u)
+    return result
+
+
 def deposit(wear_row_m, x0_m, dx_m, positions_m, volumes_m2, travel_m):
     """Add volumes (m^2) to a grid row as depth (m), in order; outside the row: dropped.
 
@@ -102,6 +200,7 @@ def deposit(wear_row_m, x0_m, dx_m, positions_m, volumes_m2, travel_m):
     patch swept during the step, and projected on the grid's linear hat functions. For a steady
     contact the stretches of successive steps tile the rail, so the deposit is exactly uniform
     whatever the time step and grid (no step-to-step ripple); the volume is kept exactly.
+    The kernel's twin deposits one volume: :func:`deposit_ti`.
     """
     n = wear_row_m.size
     for x, vol in zip(positions_m, volumes_m2):
@@ -113,3 +212,17 @@ def deposit(wear_row_m, x0_m, dx_m, positions_m, volumes_m2, travel_m):
             share = hat_antiderivative((hi - xj) / dx_m) - hat_antiderivative((lo - xj) / dx_m)
             wear_row_m[j] += vol * share / travel_m
     return wear_row_m
+
+
+@ti.func
+def deposit_ti(wear: ti.template(), row_start: ti.i32, n: ti.i32, x0: ti.f64, dx: ti.f64, position: ti.f64,
+               volume: ti.f64, travel: ti.f64):
+    """Twin of :func:`deposit` for one volume, into the n points of ``wear`` from ``row_start`` (a flat table
+    of rows)."""
+    lo = position - travel
+    j_lo = ti.max(ti.cast(ti.floor((lo - x0) / dx), ti.i32), 0)
+    j_hi = ti.min(ti.cast(ti.floor((position - x0) / dx), ti.i32) + 1, n - 1)
+    for j in range(j_lo, j_hi + 1):
+        xj = x0 + j * dx
+        share = hat_antiderivative_ti((position - xj) / dx) - hat_antiderivative_ti((lo - xj) / dx)
+        wear[row_start + j] += volume * share / travel
