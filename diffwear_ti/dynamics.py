@@ -1,25 +1,43 @@
-"""The Taichi ensemble engine of the vertical and traction dynamics (MODEL.md sections 2 and 4).
+"""The Taichi ensemble engine of the vertical and traction dynamics and the wear (MODEL.md sections 2, 4-6).
 
 One ensemble member per wheel passage, each with its own speed, load, wheel,
-torque, traction mode, friction and contact row; the outermost (parallel) loop
+torque, traction mode, friction and contact row. The outermost (parallel) loop
 runs over members and each member's whole time loop runs inside one kernel
-launch. The track is the finite-element model of :mod:`diffwear_ti.track`
-reduced to its complex modes below the cut-off, each advanced exactly over a
-step for a contact force that is linear over the step, plus the static
-compliance of the dropped modes (residual flexibility). The wheel-rail force
-is found implicitly at the end of every step (a scalar Newton solve of the
-Hertz spring in series with the linear response), so the contact spring sets
-no stability limit. The rotational equation is explicit (the paper's scheme),
-with its bound checked before any kernel runs.
+launch, as a sequence of named stages, each a ``ti.func`` beside its NumPy
+twin:
 
-Modal recursion (force at the moving contact point, F linear over the step):
-    eta_{n+1} = zeta_n + c1 phi(x_{n+1}) F_{n+1},
-    zeta_{n+1} = e zeta_n + c2 phi(x_{n+1}) F_{n+1},
-with e = exp(lam h), c1 = gamma1/norm, c2 = (e gamma1 + gamma0 - gamma1)/norm
-(``track.ModalBasis.step_coefficients``). Members never share memory, so the
-results do not depend on the thread count or on the other members.
+    start           static equilibrium, or the state carried from a shared run-in
+    rotate          the explicit rotational step of a driven wheel (passage.rotate_wheel)
+    contact_at      the contact row at the wheel position (passage.row_values)
+    free_response   the rail deflection the modes give without the step's force (ModalBasis.free_deflection)
+    solve_contact   the implicit wheel-rail step (passage.wheel_rail_step)
+    advance_modes   the modal state after the step (ModalBasis.advance)
+    summarise       the section's extremes and flags, the plasticity margin (passage.summarise_records)
+    wear            the slip zone's worn volumes (physics.wear.step_wear_volumes)
+    deposit         spread over the stretch each swept (physics.wear.deposit)
+
+The track is the finite-element model of :mod:`diffwear_ti.track` reduced to
+its complex modes below the cut-off, each advanced exactly over a step for a
+contact force linear over the step, plus the static compliance of the dropped
+modes (residual flexibility). The wheel-rail force is found implicitly at the
+end of every step, so the contact spring sets no stability limit. The
+rotational equation is explicit (the paper's scheme), its bound checked before
+any kernel runs.
+
+Parallel layout. Taichi 1.7 cuts a CPU range-for into tasks of up to 512
+iterations, so a loop over 40 members would run on one thread: on the CPU each
+member owns a block of ``CPU_MEMBER_STRIDE`` iterations (one task), and members
+start longest first. On CUDA the stride is 1: one member per GPU thread.
+
+Shared run-in. Every passage of a vehicle type with the same parameters sees
+the same flat rail, up to a constant height, until the contact row's first
+point. That stretch is integrated once per distinct parameter set (and kept
+for later calls), and each member starts from the stored state; the result
+equals the full run to rounding (tested to 1e-9).
+
+Members never share memory, and the wear sums run in a fixed order, so results
+do not depend on the thread count or on the other members.
 """
-
 
 import time
 from dataclasses import dataclass
@@ -29,478 +47,421 @@ import taichi as ti
 
 from . import passage as ps
 from .backend import taichi_settings
+from .contact_rows import ContactRows
+from .layout import Layout
 from .parameters import Config
-from .physics.wear import WEAR_SUBINTERVALS
-from .track import CoRunningTrack, TrackModel
+from .passage import CONTACT_ROW, MEMBER, RECORD, WHEEL_STATE
+from .physics.creep import carter_force_ti
+from .physics.geometry import grid_value_ti
+from .physics.plasticity import (YIELD_INTERCEPT_PA, YIELD_SLOPE_PA_PER_HV, elastic_limit_table, elastic_limit_ti,
+                                 shear_yield_ti)
+from .physics.slip import slip_gradient_ti
+from .physics.wear import (WEAR_SUBINTERVALS, SlipPatch, deposit_ti, slip_zone_edge_ti, subinterval_wear_ti,
+                           wear_law_row)
+from .track import (MODE_COEF, CoRunningTrack, TrackModel, hermite_ti, mode_shape_ti, nodal_shape_table,
+                    quadratic_form_ti)
 
-# coefficient columns per mode
-C_E_RE, C_E_IM, C_C1_RE, C_C1_IM, C_C2_RE, C_C2_IM, C_S_RE, C_S_IM, C_WEIGHT = range(9)
-COEF_COLUMNS = 9
-# summary columns per member (over the wear section)
-(S_MAX_N, S_MIN_N, S_LOSS_STEPS, S_TWO_POINT_STEPS, S_MAX_XI, S_MIN_XI, S_MAX_P0, S_STEPS, S_MAX_PLASTIC,
- S_PLASTIC_X, S_PLASTIC_STEPS) = range(11)
-SUMMARY_COLUMNS = 11
-SUMMARY_NAMES = ("max_normal_force_n", "min_normal_force_n", "loss_of_contact_steps", "two_point_steps",
-                 "max_creepage", "min_creepage", "max_p0_pa", "steps", "max_p0_over_elastic_limit",
-                 "x_max_p0_over_elastic_limit_m", "plastic_steps")
+CPU_MEMBER_STRIDE = 512
+"""Iterations of the parallel loop per member on the CPU: one Taichi CPU task each (see the module text)."""
+
+PI = 3.141592653589793
+
+SUMMARY = Layout("member summary over the wear section", [
+    ("max_normal_force_n", "N", "largest contact force"),
+    ("min_normal_force_n", "N", "smallest contact force"),
+    ("loss_of_contact_steps", "-", "steps without contact"),
+    ("two_point_steps", "-", "steps flagged two-point"),
+    ("max_creepage", "-", "largest creepage"),
+    ("min_creepage", "-", "smallest creepage"),
+    ("max_p0_pa", "Pa", "largest peak pressure"),
+    ("steps", "-", "steps over the section"),
+    ("max_p0_over_elastic_limit", "-", "largest p0 over the elastic limit for the local hardness"),
+    ("x_max_p0_over_elastic_limit_m", "m", "where it was (model coordinates)"),
+    ("plastic_steps", "-", "steps with p0 over the elastic limit"),
+])
+
+MODAL_STATE = Layout("modal state of a member, per mode", [
+    ("zeta_re", "m s", "Re of the mode's state zeta"), ("zeta_im", "m s", "Im"),
+    ("shape_re", "-", "Re of the mode's deflection at this step's contact point (kept for advance_modes)"),
+    ("shape_im", "-", "Im"),
+])
+
+ENGINE = Layout("engine scalars", [
+    ("dt_s", "s", "time step"),
+    ("row_x0_m", "m", "model position of the contact rows' first point"),
+    ("row_dx_m", "m", "spacing of the contact rows and of the section grid"),
+    ("element_length_m", "m", "rail element length"),
+    ("section_start_m", "m", "model position of the wear section's first point"),
+    ("wear_start_m", "m", "wheel position from which the wear is deposited"),
+    ("poisson_ratio", "-", "nu"),
+    ("shear_modulus_pa", "Pa", "G"),
+    ("limit_mu_max", "-", "friction coefficient at the last row of the elastic-limit table"),
+    ("yield_intercept_pa", "Pa", "yield law Y = intercept + slope HV"),
+    ("yield_slope_pa_per_hv", "Pa/HV", "yield law slope"),
+])
 
 
 @dataclass
 class EnsembleResult:
-    """Histories (members x records) per channel when recorded, and per-member summaries over the section."""
+    """Histories (members x records) per channel when recorded, per-member summaries over the section, and
+    (with hardness) every member's wear row, m per passage: ``wear`` copies it to the host on first use,
+    ``wear_buffer`` is the device array :meth:`DynamicsEngine.sum_wear` reads."""
 
     records: dict
     summary: dict
     kernel_s: float
-    wear: np.ndarray = None
     wear_buffer: object = None
+    _wear: np.ndarray = None
+
+    @property
+    def wear(self):
+        """members x section points (valid until the engine's next run, which reuses the buffer)."""
+        if self._wear is None and self.wear_buffer is not None:
+            self._wear = self.wear_buffer.to_numpy().reshape(len(self.summary["steps"]), -1)
+        return self._wear
 
 
-@ti.func
-def _hermite(x: ti.f64, element_length: ti.f64, n_elements: ti.i32):
-    e = ti.cast(ti.floor(x / element_length), ti.i32)
-    e = ti.min(ti.max(e, 0), n_elements - 1)
-    s = x / element_length - e
-    s2 = s * s
-    s3 = s2 * s
-    return (e, 1.0 - 3.0 * s2 + 2.0 * s3, element_length * (s - 2.0 * s2 + s3), 3.0 * s2 - 2.0 * s3,
-            element_length * (s3 - s2))
+@ti.dataclass
+class Wheel:
+    """A member's state carried from step to step (the twin of one ``WHEEL_STATE`` row)."""
+
+    z: ti.f64
+    vz: ti.f64
+    force: ti.f64
+    omega: ti.f64
+    creepage: ti.f64
+    rail: ti.f64
 
 
-@ti.func
-def _mode_shape(phi: ti.template(), e: ti.i32, j: ti.i32, n0: ti.f64, n1: ti.f64, n2: ti.f64, n3: ti.f64):
-    """Mode j's complex deflection (re, im) in element e from its nodal deflections and rotations
-    (twin of track.ModalBasis.shape_at)."""
-    re = n0 * phi[e, j, 0] + n1 * phi[e, j, 2] + n2 * phi[e + 1, j, 0] + n3 * phi[e + 1, j, 2]
-    im = n0 * phi[e, j, 1] + n1 * phi[e, j, 3] + n2 * phi[e + 1, j, 1] + n3 * phi[e + 1, j, 3]
-    return re, im
+@ti.dataclass
+class Extremes:
+    """What ``summarise`` keeps over the section (the ``SUMMARY`` columns)."""
+
+    max_n: ti.f64
+    min_n: ti.f64
+    loss_steps: ti.f64
+    two_point_steps: ti.f64
+    max_xi: ti.f64
+    min_xi: ti.f64
+    max_p0: ti.f64
+    steps: ti.f64
+    max_plastic: ti.f64
+    plastic_x: ti.f64
+    plastic_steps: ti.f64
 
 
-@ti.func
-def _residual_compliance(residual: ti.template(), e: ti.i32, n0: ti.f64, n1: ti.f64, n2: ti.f64,
-                         n3: ti.f64) -> ti.f64:
-    """N^T B_e N: the static compliance the truncated modes miss (track.residual_compliance_at)."""
-    nvec = ti.Vector([n0, n1, n2, n3])
-    res = 0.0
-    for k in ti.static(range(4)):
-        for l in ti.static(range(4)):
-            res += nvec[k] * residual[e, 4 * k + l] * nvec[l]
-    return res
-
-
-@ti.func
-def _write_record(records: ti.template(), m: ti.i32, k: ti.i32, x_wheel: ti.f64, x_contact: ti.f64,
-                  normal: ti.f64, creepage: ti.f64, creep_force: ti.f64, a: ti.f64, b: ti.f64, p0: ti.f64,
-                  rail: ti.f64, wheel: ti.f64, omega: ti.f64, flags: ti.f64):
-    """One record of member m, in the channel order of passage.RECORD_NAMES."""
-    records[m, k, ps.R_X_WHEEL] = x_wheel
-    records[m, k, ps.R_X_CONTACT] = x_contact
-    records[m, k, ps.R_NORMAL] = normal
-    records[m, k, ps.R_CREEPAGE] = creepage
-    records[m, k, ps.R_CREEP_FORCE] = creep_force
-    records[m, k, ps.R_A] = a
-    records[m, k, ps.R_B] = b
-    records[m, k, ps.R_P0] = p0
-    records[m, k, ps.R_RAIL] = rail
-    records[m, k, ps.R_WHEEL] = wheel
-    records[m, k, ps.R_OMEGA] = omega
-    records[m, k, ps.R_FLAGS] = flags
-
+# ---------------------------------------------------------------- stages
 
 @ti.func
-def _carter_force(creepage: ti.f64, normal: ti.f64, saturation: ti.f64, mu: ti.f64) -> ti.f64:
-    """Twin of physics.creep.carter_force."""
-    result = 0.0
-    if normal > 0.0 and saturation > 0.0:
-        u = ti.abs(creepage) / saturation
-        ratio = 1.0
-        if u < 1.0:
-            ratio = 2.0 * u - u * u
-        sign = 0.0
-        if creepage > 0.0:
-            sign = 1.0
-        elif creepage < 0.0:
-            sign = -1.0
-        result = mu * normal * ratio * sign
-    return result
-
-
-@ti.func
-def _solve_contact(delta_free: ti.f64, compliance: ti.f64, hertz_constant: ti.f64, guess: ti.f64) -> ti.f64:
-    """Twin of passage.solve_contact_force (same safeguarded Newton, same tolerance)."""
-    result = 0.0
-    if delta_free > 0.0:
-        lo = 0.0
-        hi = delta_free / compliance
-        f = ti.min(ti.max(guess, lo), hi)
-        result = f
-        for _ in range(ps.CONTACT_NEWTON_ITERATIONS):
-            d = ti.max(delta_free - compliance * f, 0.0)
-            r = f - hertz_constant * d * ti.sqrt(d)
-            if r > 0.0:
-                hi = f
-            else:
-                lo = f
-            slope = 1.0 + 1.5 * hertz_constant * compliance * ti.sqrt(d)
-            f_new = f - r / slope
-            if f_new <= lo or f_new >= hi:
-                f_new = 0.5 * (lo + hi)
-            if ti.abs(f_new - f) <= ps.CONTACT_TOLERANCE * (ti.abs(f) + 1.0):
-                result = f_new
-                break
-            f = f_new
-            result = f
-    return result
-
-
-# shared wear/plasticity parameters (one row)
-(W_K1, W_K2, W_K3, W_K4, W_V1, W_V2, W_PRATIO, W_KFW, W_NU, W_G, W_LIMIT_MU_MAX, W_SEC_X0, W_SEC_DX) = range(13)
-WEAR_PARAM_COLUMNS = 13
-HV_TO_PA = 9.80665e6
-
-
-@ti.func
-def _pressure_slip_g(x: ti.f64, p0: ti.f64, a0: ti.f64, d0: ti.f64, xi: ti.f64, k: ti.f64) -> ti.f64:
-    """Twin of physics.slip.pressure_slip_antiderivative."""
-    result = 0.0
-    half_pi = 1.5707963267948966
-    if d0 < a0:
-        sin_t = ti.min(ti.max((x + a0 - d0) / d0, -1.0), 1.0)
-        theta = ti.asin(sin_t)
-        cos_t = ti.sqrt(1.0 - sin_t * sin_t)
-        f = (2 * a0 - d0) * d0 * d0 * (theta / 2 + ti.sin(2 * theta) / 4) + d0 * d0 * d0 * cos_t * cos_t * cos_t / 3.0
-        f_lo = (2 * a0 - d0) * d0 * d0 * (-half_pi / 2 + ti.sin(-2 * half_pi) / 4)
-        result = p0 * k / a0 * (f - f_lo)
-    else:
-        sin_t = ti.min(ti.max(x / a0, -1.0), 1.0)
-        theta = ti.asin(sin_t)
-        cos_t = ti.sqrt(1.0 - sin_t * sin_t)
-        g = xi * (theta / 2 + ti.sin(2 * theta) / 4) + k * a0 * cos_t * cos_t * cos_t / 3.0
-        g_lo = xi * (-half_pi / 2 + ti.sin(-2 * half_pi) / 4)
-        result = p0 * a0 * (g - g_lo)
-    return result
-
-
-@ti.func
-def _row_at(rows: ti.template(), row: ti.i32, row_x0: ti.f64, row_dx: ti.f64, n_grid: ti.i32, x: ti.f64):
-    """The contact row's channels at wheel position x: linear between grid points, end values held
-    outside (twin of passage.row_values), and the nearest point's two-point flag (passage.row_two_point)."""
-    t = ti.min(ti.max((x - row_x0) / row_dx, 0.0), n_grid - 1.0)
-    i = ti.min(ti.cast(ti.floor(t), ti.i32), n_grid - 2)
-    w = t - i
-    zc = rows[row, ps.ROW_ZC, i] * (1.0 - w) + rows[row, ps.ROW_ZC, i + 1] * w
-    shift = rows[row, ps.ROW_SHIFT, i] * (1.0 - w) + rows[row, ps.ROW_SHIFT, i + 1] * w
-    ch = rows[row, ps.ROW_CH, i] * (1.0 - w) + rows[row, ps.ROW_CH, i + 1] * w
-    xs1 = rows[row, ps.ROW_XS1, i] * (1.0 - w) + rows[row, ps.ROW_XS1, i + 1] * w
-    a1 = rows[row, ps.ROW_A1, i] * (1.0 - w) + rows[row, ps.ROW_A1, i + 1] * w
-    b1 = rows[row, ps.ROW_B1, i] * (1.0 - w) + rows[row, ps.ROW_B1, i + 1] * w
-    cx = rows[row, ps.ROW_CX, i] * (1.0 - w) + rows[row, ps.ROW_CX, i + 1] * w
-    nearest = ti.cast(ti.round(t), ti.i32)
-    two_point = rows[row, ps.ROW_TWO_POINT, nearest] > 0.5
-    return zc, shift, ch, xs1, a1, b1, cx, two_point
-
-
-@ti.func
-def _hat_antiderivative(u: ti.f64) -> ti.f64:
-    """Twin of physics.wear.hat_antiderivative."""
-    result = 1.0
-    if u <= -1.0:
-        result = 0.0
-    elif u <= 0.0:
-        result = 0.5 * (u + 1.0) * (u + 1.0)
-    elif u <= 1.0:
-        result = 1.0 - 0.5 * (1.0 - u) * (1.0 - u)
-    return result
-
-
-@ti.func
-def _grid_value(values: ti.template(), r: ti.i32, x0: ti.f64, dx: ti.f64, n: ti.i32, x: ti.f64) -> ti.f64:
-    t = ti.min(ti.max((x - x0) / dx, 0.0), n - 1.0)
-    i = ti.min(ti.cast(ti.floor(t), ti.i32), n - 2)
-    w = t - i
-    return values[r, i] * (1.0 - w) + values[r, i + 1] * w
-
-
-@ti.func
-def _elastic_limit(table: ti.template(), mu: ti.f64, q_over_n: ti.f64, mu_max: ti.f64) -> ti.f64:
-    """Twin of physics.plasticity.elastic_limit (bilinear in mu and Q/(mu N))."""
-    n_mu = table.shape[0]
-    n_ratio = table.shape[1]
-    frac = 0.0
-    if mu > 0.0:
-        frac = ti.min(ti.abs(q_over_n) / mu, 1.0)
-    fi = ti.min(ti.max(mu / (mu_max / (n_mu - 1)), 0.0), n_mu - 1 - 1e-12)
-    fj = ti.min(ti.max(frac * (n_ratio - 1), 0.0), n_ratio - 1 - 1e-12)
-    i = ti.cast(fi, ti.i32)
-    j = ti.cast(fj, ti.i32)
-    wi = fi - i
-    wj = fj - j
-    return ((1 - wi) * (1 - wj) * table[i, j] + wi * (1 - wj) * table[i + 1, j]
-            + (1 - wi) * wj * table[i, j + 1] + wi * wj * table[i + 1, j + 1])
-
-
-@ti.kernel
-def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.ndarray(dtype=ti.f64, ndim=3),
-               phi: ti.types.ndarray(dtype=ti.f64, ndim=3), coef: ti.types.ndarray(dtype=ti.f64, ndim=2),
-               residual: ti.types.ndarray(dtype=ti.f64, ndim=2), zeta: ti.types.ndarray(dtype=ti.f64, ndim=3),
-               records: ti.types.ndarray(dtype=ti.f64, ndim=3), summary: ti.types.ndarray(dtype=ti.f64, ndim=2),
-               hardness: ti.types.ndarray(dtype=ti.f64, ndim=2), wear: ti.types.ndarray(dtype=ti.f64, ndim=2),
-               wear_params: ti.types.ndarray(dtype=ti.f64, ndim=1),
-               limit_table: ti.types.ndarray(dtype=ti.f64, ndim=2),
-               dt: ti.f64, row_x0: ti.f64, row_dx: ti.f64, element_length: ti.f64, section_start: ti.f64,
-               record_every: ti.i32, n_record: ti.i32, wear_on: ti.template(), frictional_work: ti.template(),
-               at_contact_point: ti.template(), shift_on: ti.template()):
-    n_members = members.shape[0]
-    n_modes = coef.shape[0]
-    n_elements = residual.shape[0]
-    n_grid = rows.shape[2]
-    n_sec = wear.shape[1]
-    ti.loop_config(block_dim=1)  # one member per task: members are long, even a few should spread over threads
-    for m in range(n_members):
-        v_speed = members[m, ps.P_SPEED]
-        m_w = members[m, ps.P_WHEEL_MASS]
-        p0 = members[m, ps.P_LOAD]
-        radius = members[m, ps.P_RADIUS]
-        inertia = members[m, ps.P_INERTIA]
-        mu = members[m, ps.P_MU]
-        mode = ti.cast(members[m, ps.P_MODE], ti.i32)
-        n_steps = ti.cast(members[m, ps.P_N_STEPS], ti.i32)
-        x_start = members[m, ps.P_X_START]
-        row = ti.cast(members[m, ps.P_ROW], ti.i32)
-        variant = ti.cast(members[m, ps.P_VARIANT], ti.i32)
-        h = dt
-        nu = wear_params[W_NU]
-        shear = wear_params[W_G]
-        sec_x0 = wear_params[W_SEC_X0]
-        sec_dx = wear_params[W_SEC_DX]
-        if ti.static(wear_on):
-            for j in range(n_sec):
-                wear[m, j] = 0.0
-
-        # --- contact row at the start
-        zc, shift, ch, xs1, a1, b1, cx, two_point = _row_at(rows, row, row_x0, row_dx, n_grid, x_start)
-        x_c = x_start + shift
-
-        # --- static equilibrium of the truncated model (plus residual) under P0
-        e, n0, n1, n2, n3 = _hermite(x_c, element_length, n_elements)
+def start(members: ti.template(), m: ti.i32, rows: ti.template(), phi: ti.template(), coef: ti.template(),
+          residual: ti.template(), modal: ti.template(), state: ti.template(), engine: ti.template(),
+          from_state: ti.template()) -> Wheel:
+    """The member's state at its first step: static equilibrium of the truncated modes plus the residual
+    under P0 at the contact point, at the starting creepage (twin: ModalBasis.start_state), or the state
+    carried in ``state``/``modal`` (a shared run-in)."""
+    wheel = Wheel(z=state[m, WHEEL_STATE.wheel_displacement_m], vz=state[m, WHEEL_STATE.wheel_velocity_m_s],
+                  force=state[m, WHEEL_STATE.normal_force_n], omega=state[m, WHEEL_STATE.omega_rad_s],
+                  creepage=state[m, WHEEL_STATE.creepage], rail=state[m, WHEEL_STATE.rail_deflection_m])
+    if ti.static(not from_state):
+        p0 = members[m, MEMBER.static_load_n]
+        x0 = members[m, MEMBER.start_x_m]
+        row = ps.row_values_ti(rows, ti.cast(members[m, MEMBER.row], ti.i32), engine[ENGINE.row_x0_m],
+                               engine[ENGINE.row_dx_m], x0)
+        e, shape = hermite_ti(x0 + row[CONTACT_ROW.shift_m], engine[ENGINE.element_length_m], residual.shape[0])
+        n_modes = coef.shape[0] // MODE_COEF.count
         w_rail = 0.0
         for j in range(n_modes):
-            pr, pi_ = _mode_shape(phi, e, j, n0, n1, n2, n3)
-            eta_r = (pr * coef[j, C_S_RE] - pi_ * coef[j, C_S_IM]) * p0
-            eta_i = (pr * coef[j, C_S_IM] + pi_ * coef[j, C_S_RE]) * p0
-            w_rail += coef[j, C_WEIGHT] * (pr * eta_r - pi_ * eta_i)
-            # zeta_0 = e eta_0 + (c2 - e c1) phi P0
-            er, ei = coef[j, C_E_RE], coef[j, C_E_IM]
-            dr = coef[j, C_C2_RE] - (er * coef[j, C_C1_RE] - ei * coef[j, C_C1_IM])
-            di = coef[j, C_C2_IM] - (er * coef[j, C_C1_IM] + ei * coef[j, C_C1_RE])
-            zeta[m, j, 0] = er * eta_r - ei * eta_i + (dr * pr - di * pi_) * p0
-            zeta[m, j, 1] = er * eta_i + ei * eta_r + (dr * pi_ + di * pr) * p0
-        w_rail += _residual_compliance(residual, e, n0, n1, n2, n3) * p0
-        z = w_rail - zc + (p0 / ch) ** (2.0 / 3.0)
-        vz = 0.0
-        force = p0
-        omega = members[m, ps.P_OMEGA0]
-        xi = members[m, ps.P_CREEPAGE]
-        saturation = mu * xs1 * force ** (1.0 / 3.0)
+            pr, pi_ = mode_shape_ti(phi, e, n_modes, j, shape)
+            c = j * MODE_COEF.count
+            z = (m * n_modes + j) * MODAL_STATE.count
+            eta_r = (pr * coef[c + MODE_COEF.static_re] - pi_ * coef[c + MODE_COEF.static_im]) * p0
+            eta_i = (pr * coef[c + MODE_COEF.static_im] + pi_ * coef[c + MODE_COEF.static_re]) * p0
+            w_rail += coef[c + MODE_COEF.weight] * (pr * eta_r - pi_ * eta_i)
+            er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
+            dr, di = coef[c + MODE_COEF.start_re], coef[c + MODE_COEF.start_im]
+            modal[z + MODAL_STATE.zeta_re] = er * eta_r - ei * eta_i + (dr * pr - di * pi_) * p0
+            modal[z + MODAL_STATE.zeta_im] = er * eta_i + ei * eta_r + (dr * pi_ + di * pr) * p0
+        w_rail += quadratic_form_ti(residual, e, shape) * p0
+        wheel = Wheel(z=w_rail - row[CONTACT_ROW.zc_m] + (p0 / row[CONTACT_ROW.hertz_constant]) ** (2.0 / 3.0),
+                      vz=0.0, force=p0, omega=members[m, MEMBER.omega0_rad_s],
+                      creepage=members[m, MEMBER.creepage], rail=w_rail)
+    return wheel
 
-        max_n = -1.0e300
-        min_n = 1.0e300
-        loss_steps = 0.0
-        two_steps = 0.0
-        max_xi = -1.0e300
-        min_xi = 1.0e300
-        max_p0 = 0.0
-        steps_in = 0.0
-        max_plastic = 0.0
-        plastic_x = 0.0
-        plastic_steps = 0.0
-        if n_record > 0:
-            cube = force ** (1.0 / 3.0)
-            aa = a1 * cube
-            bb = b1 * cube
-            _write_record(records, m, 0, x_start, x_c, force, xi, _carter_force(xi, force, saturation, mu), aa, bb,
-                          1.5 * force / (3.141592653589793 * aa * bb), w_rail, z, omega, 0.0)
 
-        for n in range(n_steps):
-            if mode <= 1:
-                fx = _carter_force(xi, force, saturation, mu)
-                torque = members[m, ps.P_TORQUE]
-                if mode == 1:
-                    torque = members[m, ps.P_POWER] / omega
-                omega = omega + h * (torque - radius * fx) / inertia
-            x_wheel = x_start + (n + 1) * h * v_speed
-            zc, shift, ch, xs1, a1, b1, cx, two_point = _row_at(rows, row, row_x0, row_dx, n_grid, x_wheel)
-            x_c = x_wheel + shift
+@ti.func
+def rotate(wheel: Wheel, members: ti.template(), m: ti.i32, saturation: ti.f64, dt: ti.f64) -> ti.f64:
+    """The wheel's angular velocity after the explicit rotational step (passage.rotate_wheel)."""
+    fx = carter_force_ti(wheel.creepage, wheel.force, saturation, members[m, MEMBER.friction_coefficient])
+    return ps.rotate_wheel_ti(wheel.omega, members[m, MEMBER.tractive_torque_n_m], members[m, MEMBER.power_w],
+                              ti.cast(members[m, MEMBER.traction_mode], ti.i32), fx,
+                              members[m, MEMBER.wheel_radius_m], members[m, MEMBER.wheel_inertia_kg_m2], dt)
 
-            e, n0, n1, n2, n3 = _hermite(x_c, element_length, n_elements)
-            w_free = 0.0
-            g = 0.0
-            for j in range(n_modes):
-                pr, pi_ = _mode_shape(phi, e, j, n0, n1, n2, n3)
-                wt = coef[j, C_WEIGHT]
-                w_free += wt * (pr * zeta[m, j, 0] - pi_ * zeta[m, j, 1])
-                sq_r = pr * pr - pi_ * pi_
-                sq_i = 2.0 * pr * pi_
-                g += wt * (sq_r * coef[j, C_C1_RE] - sq_i * coef[j, C_C1_IM])
-            g += _residual_compliance(residual, e, n0, n1, n2, n3)
 
-            a_w = (p0 - force) / m_w
-            z_free = z + h * vz + (h * h / 3.0) * a_w + (h * h / 6.0) * p0 / m_w
-            compliance = h * h / (6.0 * m_w) + g
-            force = _solve_contact(z_free - w_free + zc, compliance, ch, force)
+@ti.func
+def free_response(modal: ti.template(), m: ti.i32, phi: ti.template(), coef: ti.template(), e: ti.i32,
+                  shape) -> ti.f64:
+    """sum_j weight_j Re(phi_j(x) zeta_j) (ModalBasis.free_deflection); keeps phi_j(x) for advance_modes."""
+    n_modes = coef.shape[0] // MODE_COEF.count
+    w_free = 0.0
+    for j in range(n_modes):
+        pr, pi_ = mode_shape_ti(phi, e, n_modes, j, shape)
+        z = (m * n_modes + j) * MODAL_STATE.count
+        modal[z + MODAL_STATE.shape_re] = pr
+        modal[z + MODAL_STATE.shape_im] = pi_
+        w_free += coef[j * MODE_COEF.count + MODE_COEF.weight] * (
+            pr * modal[z + MODAL_STATE.zeta_re] - pi_ * modal[z + MODAL_STATE.zeta_im])
+    return w_free
 
-            for j in range(n_modes):
-                pr, pi_ = _mode_shape(phi, e, j, n0, n1, n2, n3)
-                zr = zeta[m, j, 0]
-                zi = zeta[m, j, 1]
-                er, ei = coef[j, C_E_RE], coef[j, C_E_IM]
-                cr, cim = coef[j, C_C2_RE], coef[j, C_C2_IM]
-                zeta[m, j, 0] = er * zr - ei * zi + (cr * pr - cim * pi_) * force
-                zeta[m, j, 1] = er * zi + ei * zr + (cr * pi_ + cim * pr) * force
 
-            a_new = (p0 - force) / m_w
-            z = z_free - h * h * force / (6.0 * m_w)
-            vz = vz + 0.5 * h * (a_w + a_new)
-            w_rail = w_free + g * force
-            cube = force ** (1.0 / 3.0)
-            saturation = mu * xs1 * cube
-            if mode <= 1:
-                xi = (radius * omega - v_speed) / v_speed
-            aa = a1 * cube
-            bb = b1 * cube
-            p_peak = 0.0
-            if force > 0.0:
-                p_peak = 1.5 * force / (3.141592653589793 * aa * bb)
-            flags = 0.0
-            if force <= 0.0:
-                flags += ps.FLAG_LOSS_OF_CONTACT
-            if two_point:
-                flags += ps.FLAG_TWO_POINT
-            x_place = x_c
-            if ti.static(not shift_on):
-                x_place = x_wheel
-            if x_wheel >= section_start:
-                max_n = ti.max(max_n, force)
-                min_n = ti.min(min_n, force)
-                max_xi = ti.max(max_xi, xi)
-                min_xi = ti.min(min_xi, xi)
-                max_p0 = ti.max(max_p0, p_peak)
-                steps_in += 1.0
-                if force <= 0.0:
-                    loss_steps += 1.0
-                if two_point:
-                    two_steps += 1.0
-                if ti.static(wear_on):
-                    # onset of plasticity: p0 against the elastic limit for the local hardness (MODEL.md 8)
-                    if force > 0.0:
-                        h_here = _grid_value(hardness, variant, sec_x0, sec_dx, n_sec, x_c)
-                        kappa = (-90.7 + 2.876 * h_here) * 1.0e6 / ti.sqrt(3.0)
-                        q_over_n = _carter_force(xi, force, saturation, mu) / force
-                        ratio = p_peak / (_elastic_limit(limit_table, mu, q_over_n, wear_params[W_LIMIT_MU_MAX])
-                                          * kappa)
-                        if ratio > max_plastic:
-                            max_plastic = ratio
-                            plastic_x = x_c
-                        if ratio > 1.0:
-                            plastic_steps += 1.0
+@ti.func
+def solve_contact(wheel: Wheel, p0: ti.f64, m_w: ti.f64, w_free: ti.f64, compliance: ti.f64, zc: ti.f64,
+                  hertz_constant: ti.f64, dt: ti.f64) -> Wheel:
+    """The implicit wheel-rail step (passage.wheel_rail_step): the wheel advanced exactly for a force linear
+    over the step, the rail affine in the step's end force, and that force from the Hertz spring."""
+    out = wheel
+    a_w = (p0 - wheel.force) / m_w
+    z_free = wheel.z + dt * wheel.vz + (dt * dt / 3.0) * a_w + (dt * dt / 6.0) * p0 / m_w
+    total = dt * dt / (6.0 * m_w) + compliance
+    out.force = ps.solve_contact_force_ti(z_free - w_free + zc, total, hertz_constant, wheel.force)
+    out.z = z_free - dt * dt * out.force / (6.0 * m_w)
+    out.vz = wheel.vz + 0.5 * dt * (a_w + (p0 - out.force) / m_w)
+    out.rail = w_free + compliance * out.force
+    return out
+
+
+@ti.func
+def advance_modes(modal: ti.template(), m: ti.i32, coef: ti.template(), force: ti.f64):
+    """zeta_j <- e_j zeta_j + c2_j phi_j(x) F (ModalBasis.advance), phi_j(x) from free_response."""
+    n_modes = coef.shape[0] // MODE_COEF.count
+    for j in range(n_modes):
+        z = (m * n_modes + j) * MODAL_STATE.count
+        c = j * MODE_COEF.count
+        pr, pi_ = modal[z + MODAL_STATE.shape_re], modal[z + MODAL_STATE.shape_im]
+        zr, zi = modal[z + MODAL_STATE.zeta_re], modal[z + MODAL_STATE.zeta_im]
+        er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
+        cr, ci = coef[c + MODE_COEF.c2_re], coef[c + MODE_COEF.c2_im]
+        modal[z + MODAL_STATE.zeta_re] = er * zr - ei * zi + (cr * pr - ci * pi_) * force
+        modal[z + MODAL_STATE.zeta_im] = er * zi + ei * zr + (cr * pi_ + ci * pr) * force
+
+
+@ti.func
+def summarise(ext: Extremes, wheel: Wheel, p_peak: ti.f64, two_point: ti.f64, plastic_ratio: ti.f64,
+              x_contact: ti.f64) -> Extremes:
+    """Extremes and counts over the section (twin: passage.summarise_records)."""
+    out = ext
+    out.max_n = ti.max(ext.max_n, wheel.force)
+    out.min_n = ti.min(ext.min_n, wheel.force)
+    out.max_xi = ti.max(ext.max_xi, wheel.creepage)
+    out.min_xi = ti.min(ext.min_xi, wheel.creepage)
+    out.max_p0 = ti.max(ext.max_p0, p_peak)
+    out.steps = ext.steps + 1.0
+    if wheel.force <= 0.0:
+        out.loss_steps = ext.loss_steps + 1.0
+    if two_point > 0.5:
+        out.two_point_steps = ext.two_point_steps + 1.0
+    if plastic_ratio > ext.max_plastic:
+        out.max_plastic = plastic_ratio
+        out.plastic_x = x_contact
+    if plastic_ratio > 1.0:
+        out.plastic_steps = ext.plastic_steps + 1.0
+    return out
+
+
+@ti.func
+def plastic_ratio(p_peak: ti.f64, q_over_n: ti.f64, hardness_hv: ti.f64, mu: ti.f64, limit_table: ti.template(),
+                  engine: ti.template()) -> ti.f64:
+    """p0 over the elastic limit for the local hardness (passage.plastic_ratio)."""
+    kappa = shear_yield_ti(hardness_hv, engine[ENGINE.yield_intercept_pa], engine[ENGINE.yield_slope_pa_per_hv])
+    return p_peak / (elastic_limit_ti(limit_table, mu, q_over_n, engine[ENGINE.limit_mu_max]) * kappa)
+
+
+@ti.func
+def wear(wear_rows: ti.template(), m: ti.i32, patch: SlipPatch, speed: ti.f64, mu: ti.f64, hardness: ti.template(),
+         variant: ti.i32, n_sec: ti.i32, law: ti.template(), engine: ti.template(), frictional_work: ti.template(),
+         at_contact_point: ti.template()):
+    """The slip zone's worn volume, sub-interval by sub-interval (wear.step_wear_volumes), each deposited over
+    the stretch it swept (wear.deposit), into member m's row of the flat wear table."""
+    dt = engine[ENGINE.dt_s]
+    x0 = engine[ENGINE.section_start_m]
+    dx = engine[ENGINE.row_dx_m]
+    x_lo, g_lo = slip_zone_edge_ti(patch, 0)
+    for q in range(WEAR_SUBINTERVALS):
+        x_hi, g_hi = slip_zone_edge_ti(patch, q + 1)
+        position, volume = subinterval_wear_ti(patch, g_hi - g_lo, 0.5 * (x_hi + x_lo), speed, dt, mu, hardness,
+                                               variant * n_sec, n_sec, x0, dx, law, frictional_work,
+                                               at_contact_point)
+        deposit_ti(wear_rows, m * n_sec, n_sec, x0, dx, position, volume, speed * dt)
+        x_lo, g_lo = x_hi, g_hi
+
+
+@ti.func
+def write_record(records: ti.template(), m: ti.i32, k: ti.i32, x_wheel: ti.f64, x_contact: ti.f64, wheel: Wheel,
+                 creep_force: ti.f64, a: ti.f64, b: ti.f64, p_peak: ti.f64, flags: ti.f64):
+    if k < records.shape[1]:
+        records[m, k, RECORD.x_wheel_m] = x_wheel
+        records[m, k, RECORD.x_contact_m] = x_contact
+        records[m, k, RECORD.normal_force_n] = wheel.force
+        records[m, k, RECORD.creepage] = wheel.creepage
+        records[m, k, RECORD.creep_force_n] = creep_force
+        records[m, k, RECORD.a_m] = a
+        records[m, k, RECORD.b_m] = b
+        records[m, k, RECORD.p0_pa] = p_peak
+        records[m, k, RECORD.rail_deflection_m] = wheel.rail
+        records[m, k, RECORD.wheel_displacement_m] = wheel.z
+        records[m, k, RECORD.omega_rad_s] = wheel.omega
+        records[m, k, RECORD.flags] = flags
+
+
+@ti.func
+def store(state: ti.template(), m: ti.i32, wheel: Wheel):
+    state[m, WHEEL_STATE.wheel_displacement_m] = wheel.z
+    state[m, WHEEL_STATE.wheel_velocity_m_s] = wheel.vz
+    state[m, WHEEL_STATE.normal_force_n] = wheel.force
+    state[m, WHEEL_STATE.omega_rad_s] = wheel.omega
+    state[m, WHEEL_STATE.creepage] = wheel.creepage
+    state[m, WHEEL_STATE.rail_deflection_m] = wheel.rail
+
+
+@ti.func
+def store_summary(summary: ti.template(), m: ti.i32, ext: Extremes):
+    summary[m, SUMMARY.max_normal_force_n] = ext.max_n
+    summary[m, SUMMARY.min_normal_force_n] = ext.min_n
+    summary[m, SUMMARY.loss_of_contact_steps] = ext.loss_steps
+    summary[m, SUMMARY.two_point_steps] = ext.two_point_steps
+    summary[m, SUMMARY.max_creepage] = ext.max_xi
+    summary[m, SUMMARY.min_creepage] = ext.min_xi
+    summary[m, SUMMARY.max_p0_pa] = ext.max_p0
+    summary[m, SUMMARY.steps] = ext.steps
+    summary[m, SUMMARY.max_p0_over_elastic_limit] = ext.max_plastic
+    summary[m, SUMMARY.x_max_p0_over_elastic_limit_m] = ext.plastic_x
+    summary[m, SUMMARY.plastic_steps] = ext.plastic_steps
+
+
+# ---------------------------------------------------------------- the kernel
+
+@ti.kernel
+def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.ndarray(dtype=ti.i32, ndim=1),
+               rows: ti.types.ndarray(dtype=ti.f64, ndim=3), phi: ti.types.ndarray(dtype=ti.f64, ndim=1),
+               coef: ti.types.ndarray(dtype=ti.f64, ndim=1), residual: ti.types.ndarray(dtype=ti.f64, ndim=2),
+               compliance: ti.types.ndarray(dtype=ti.f64, ndim=2), modal: ti.types.ndarray(dtype=ti.f64, ndim=1),
+               state: ti.types.ndarray(dtype=ti.f64, ndim=2),
+               records: ti.types.ndarray(dtype=ti.f64, ndim=3), summary: ti.types.ndarray(dtype=ti.f64, ndim=2),
+               hardness: ti.types.ndarray(dtype=ti.f64, ndim=1), wear_rows: ti.types.ndarray(dtype=ti.f64, ndim=1),
+               law: ti.types.ndarray(dtype=ti.f64, ndim=1), engine: ti.types.ndarray(dtype=ti.f64, ndim=1),
+               limit_table: ti.types.ndarray(dtype=ti.f64, ndim=2), n_sec: ti.i32, stride: ti.i32, record_every: ti.i32,
+               from_state: ti.template(), recording: ti.template(), wear_on: ti.template(),
+               frictional_work: ti.template(), at_contact_point: ti.template(), shift_on: ti.template()):
+    dt = engine[ENGINE.dt_s]
+    n_elements = residual.shape[0]
+    for slot in range(order.shape[0] * stride):
+        if slot % stride == 0:
+            m = order[slot // stride]
+            speed = members[m, MEMBER.speed_m_s]
+            p0 = members[m, MEMBER.static_load_n]
+            m_w = members[m, MEMBER.wheel_mass_kg]
+            mu = members[m, MEMBER.friction_coefficient]
+            row_index = ti.cast(members[m, MEMBER.row], ti.i32)
+            variant = ti.cast(members[m, MEMBER.variant], ti.i32)
+            driven = ps.is_driven_ti(ti.cast(members[m, MEMBER.traction_mode], ti.i32))
+            first = ti.cast(members[m, MEMBER.first_step], ti.i32)
+            x_start = members[m, MEMBER.start_x_m]
             if ti.static(wear_on):
-                # the wheel starts wearing before the section so that its first points see the whole patch
-                if x_wheel >= section_start - ps.RUN_OUT_M:
-                    # local Archard wear over the slip zone (MODEL.md 6), twin of physics.wear.step_wear_volumes
-                    axi = ti.abs(xi)
-                    if force > 0.0 and axi > 0.0:
-                        k_slip = 2.0 * (1.0 - nu) * mu * p_peak / (cx * shear * aa)
-                        d0 = axi / k_slip
-                        lo = -aa
-                        hi = ti.min(2.0 * d0 - aa, aa)
-                        g_prev = _pressure_slip_g(lo, p_peak, aa, d0, axi, k_slip)
-                        for q in ti.static(range(WEAR_SUBINTERVALS)):
-                            x_hi = lo + (hi - lo) * (q + 1) / WEAR_SUBINTERVALS
-                            x_lo = lo + (hi - lo) * q / WEAR_SUBINTERVALS
-                            g_next = _pressure_slip_g(x_hi, p_peak, aa, d0, axi, k_slip)
-                            mass = g_next - g_prev
-                            g_prev = g_next
-                            mid = 0.5 * (x_hi + x_lo)
-                            pos = x_place + mid
-                            if ti.static(at_contact_point):
-                                pos = x_place
-                            vol = 0.0
-                            if ti.static(frictional_work):
-                                vol = wear_params[W_KFW] * mu * mass * v_speed * h
-                            else:
-                                h_q = _grid_value(hardness, variant, sec_x0, sec_dx, n_sec, pos)
-                                s_mid = 0.0
-                                if d0 < aa:
-                                    arg = (mid - d0) * (mid - d0) - (aa - d0) * (aa - d0)
-                                    if arg > 0.0 and mid <= 2.0 * d0 - aa:
-                                        s_mid = k_slip * ti.sqrt(arg)
-                                else:
-                                    s_mid = ti.max(axi - k_slip * mid, 0.0)
-                                p_mid = p_peak * ti.sqrt(ti.max(1.0 - (mid / aa) * (mid / aa), 0.0))
-                                v_mid = s_mid * v_speed
-                                kw = wear_params[W_K3]
-                                if v_mid < wear_params[W_V1]:
-                                    kw = wear_params[W_K1]
-                                elif v_mid <= wear_params[W_V2]:
-                                    kw = wear_params[W_K2]
-                                if p_mid >= wear_params[W_PRATIO] * h_q * HV_TO_PA:
-                                    kw = wear_params[W_K4]
-                                vol = kw * mass * v_speed * h / (h_q * HV_TO_PA)
-                            # spread over the stretch swept in the step, on the grid's hat functions
-                            travel = v_speed * h
-                            seg_lo = pos - travel
-                            j_lo = ti.max(ti.cast(ti.floor((seg_lo - sec_x0) / sec_dx), ti.i32), 0)
-                            j_hi = ti.min(ti.cast(ti.floor((pos - sec_x0) / sec_dx), ti.i32) + 1, n_sec - 1)
-                            for jj in range(j_lo, j_hi + 1):
-                                xj = sec_x0 + jj * sec_dx
-                                share = (_hat_antiderivative((pos - xj) / sec_dx)
-                                         - _hat_antiderivative((seg_lo - xj) / sec_dx))
-                                wear[m, jj] += vol * share / travel
-            if n_record > 0 and (n + 1) % record_every == 0:
-                k = (n + 1) // record_every
-                if k < n_record:
-                    _write_record(records, m, k, x_wheel, x_c, force, xi, _carter_force(xi, force, saturation, mu),
-                                  aa, bb, p_peak, w_rail, z, omega, flags)
-        summary[m, S_MAX_N] = max_n
-        summary[m, S_MIN_N] = min_n
-        summary[m, S_LOSS_STEPS] = loss_steps
-        summary[m, S_TWO_POINT_STEPS] = two_steps
-        summary[m, S_MAX_XI] = max_xi
-        summary[m, S_MIN_XI] = min_xi
-        summary[m, S_MAX_P0] = max_p0
-        summary[m, S_STEPS] = steps_in
-        summary[m, S_MAX_PLASTIC] = max_plastic
-        summary[m, S_PLASTIC_X] = plastic_x
-        summary[m, S_PLASTIC_STEPS] = plastic_steps
+                for j in range(n_sec):
+                    wear_rows[m * n_sec + j] = 0.0
+            wheel = start(members, m, rows, phi, coef, residual, modal, state, engine, from_state)
+            row = ps.row_values_ti(rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m],
+                                   x_start + first * dt * speed)
+            saturation = mu * row[CONTACT_ROW.saturation_unit] * wheel.force ** (1.0 / 3.0)
+            ext = Extremes(max_n=-1.0e300, min_n=1.0e300, max_xi=-1.0e300, min_xi=1.0e300)
+            if ti.static(recording):
+                if first % record_every == 0:
+                    cube = wheel.force ** (1.0 / 3.0)
+                    a, b = row[CONTACT_ROW.a_unit_m] * cube, row[CONTACT_ROW.b_unit_m] * cube
+                    write_record(records, m, first // record_every, x_start + first * dt * speed,
+                                 x_start + first * dt * speed + row[CONTACT_ROW.shift_m], wheel,
+                                 carter_force_ti(wheel.creepage, wheel.force, saturation, mu), a, b,
+                                 1.5 * wheel.force / (PI * a * b), 0.0)
+            for n in range(first, ti.cast(members[m, MEMBER.n_steps], ti.i32)):
+                if driven:
+                    wheel.omega = rotate(wheel, members, m, saturation, dt)
+                x_wheel = x_start + (n + 1) * dt * speed
+                row = ps.row_values_ti(rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m], x_wheel)
+                x_contact = x_wheel + row[CONTACT_ROW.shift_m]
+                e, shape = hermite_ti(x_contact, engine[ENGINE.element_length_m], n_elements)
+                w_free = free_response(modal, m, phi, coef, e, shape)
+                g = quadratic_form_ti(compliance, e, shape)
+                wheel = solve_contact(wheel, p0, m_w, w_free, g, row[CONTACT_ROW.zc_m],
+                                      row[CONTACT_ROW.hertz_constant], dt)
+                advance_modes(modal, m, coef, wheel.force)
+                cube = wheel.force ** (1.0 / 3.0)
+                saturation = mu * row[CONTACT_ROW.saturation_unit] * cube
+                if driven:
+                    wheel.creepage = (members[m, MEMBER.wheel_radius_m] * wheel.omega - speed) / speed
+                a, b = row[CONTACT_ROW.a_unit_m] * cube, row[CONTACT_ROW.b_unit_m] * cube
+                p_peak = 0.0
+                if wheel.force > 0.0:
+                    p_peak = 1.5 * wheel.force / (PI * a * b)
+                x_place = x_contact
+                if ti.static(not shift_on):
+                    x_place = x_wheel
+                if x_wheel >= engine[ENGINE.section_start_m]:
+                    ratio = 0.0
+                    if ti.static(wear_on):
+                        if wheel.force > 0.0:
+                            q_over_n = carter_force_ti(wheel.creepage, wheel.force, saturation, mu) / wheel.force
+                            h_here = grid_value_ti(hardness, variant * n_sec, n_sec, engine[ENGINE.section_start_m],
+                                                   engine[ENGINE.row_dx_m], x_contact)
+                            ratio = plastic_ratio(p_peak, q_over_n, h_here, mu, limit_table, engine)
+                    ext = summarise(ext, wheel, p_peak, row[CONTACT_ROW.two_point], ratio, x_contact)
+                if ti.static(wear_on):
+                    xi = ti.abs(wheel.creepage)
+                    if x_wheel >= engine[ENGINE.wear_start_m] and wheel.force > 0.0 and xi > 0.0:
+                        k_slip = slip_gradient_ti(p_peak, a, mu, engine[ENGINE.shear_modulus_pa],
+                                                  engine[ENGINE.poisson_ratio], row[CONTACT_ROW.cx])
+                        patch = SlipPatch(place_x_m=x_place, p0_pa=p_peak, a_m=a, creepage=xi,
+                                          slip_gradient_1_m=k_slip)
+                        wear(wear_rows, m, patch, speed, mu, hardness, variant, n_sec, law, engine,
+                             frictional_work, at_contact_point)
+                if ti.static(recording):
+                    if (n + 1) % record_every == 0:
+                        flags = 0.0
+                        if wheel.force <= 0.0:
+                            flags += ps.FLAG_LOSS_OF_CONTACT
+                        if row[CONTACT_ROW.two_point] > 0.5:
+                            flags += ps.FLAG_TWO_POINT
+                        write_record(records, m, (n + 1) // record_every, x_wheel, x_contact, wheel,
+                                     carter_force_ti(wheel.creepage, wheel.force, saturation, mu), a, b, p_peak,
+                                     flags)
+            store(state, m, wheel)
+            store_summary(summary, m, ext)
 
 
 @ti.kernel
-def _sum_wear(wear: ti.types.ndarray(dtype=ti.f64, ndim=2), member_index: ti.types.ndarray(dtype=ti.i32, ndim=2),
+def _sum_wear(wear: ti.types.ndarray(dtype=ti.f64, ndim=1), member_index: ti.types.ndarray(dtype=ti.i32, ndim=2),
               weight: ti.types.ndarray(dtype=ti.f64, ndim=2), total: ti.types.ndarray(dtype=ti.f64, ndim=2)):
-    """total[v, i] = sum over k of weight[v, k] wear[member_index[v, k], i], k in order (owner computes:
-    no atomics, so the sum is bit-identical on any thread count)."""
-    n_variants = total.shape[0]
-    n_sec = total.shape[1]
-    n_k = member_index.shape[1]
-    for v, i in ti.ndrange(n_variants, n_sec):
+    """total[g, i] = sum over k of weight[g, k] wear[member_index[g, k], i], k in order (owner computes:
+    no atomics, so the sum is bit-identical on any thread count); ``wear`` is the flat members x points table."""
+    n = total.shape[1]
+    for g, i in ti.ndrange(total.shape[0], n):
         acc = 0.0
-        for k in range(n_k):
-            mi = member_index[v, k]
+        for k in range(member_index.shape[1]):
+            mi = member_index[g, k]
             if mi >= 0:
-                acc += weight[v, k] * wear[mi, i]
-        total[v, i] = acc
+                acc += weight[g, k] * wear[mi * n + i]
+        total[g, i] = acc
 
 
 class DynamicsEngine:
     """Builds the track once and integrates ensembles of passages on it.
 
-    Taichi must be initialised first (:func:`diffwear_ti.backend.init_taichi`). The mode
-    data live in Taichi ndarrays made once; the kernel takes ndarrays, so it compiles once
+    Taichi must be initialised first (:func:`diffwear_ti.backend.init_taichi`). The mode data live in
+    Taichi ndarrays made once; the kernel takes ndarrays, so it compiles once per set of model options
     whatever the ensemble size, and changing only values never recompiles.
     """
 
     def __init__(self, config: Config, track=None, cutoff_hz=None):
-        if taichi_settings() is None:
+        settings = taichi_settings()
+        if settings is None:
             raise RuntimeError("Taichi is not initialised: call diffwear_ti.backend.init_taichi() first")
         self.config = config
         self.dt_s = config.numerics.time_step_s
@@ -511,32 +472,27 @@ class DynamicsEngine:
         self.track = track
         self.section = ps.SectionGeometry.from_config(config, self.track.length_m)
         self.basis = self.track.modes(cutoff_hz)
-        e, c1, c2 = self.basis.step_coefficients(self.dt_s)
-        s = -1.0 / (self.basis.norm * self.basis.lam)
-        coef = np.stack([e.real, e.imag, c1.real, c1.imag, c2.real, c2.imag, s.real, s.imag, self.basis.weight], axis=1)
-        phi = np.stack([self.basis.phi_w.real, self.basis.phi_w.imag, self.basis.phi_theta.real,
-                        self.basis.phi_theta.imag], axis=2)
-        residual = self.track.residual_compliance_blocks(self.basis).reshape(self.track.n_elements, 16)
-        self._coef = self._to_device(coef)
-        self._phi = self._to_device(phi)
-        self._residual = self._to_device(residual)
-        self._limit_table, self._wear_params = self._wear_tables()
+        residual = self.track.residual_compliance_blocks(self.basis)
+        compliance = self.basis.step_compliance_blocks(self.dt_s) + residual
+        self._coef = self._to_device(self.basis.kernel_coefficients(self.dt_s).ravel())
+        self._phi = self._to_device(nodal_shape_table(self.basis))
+        self._residual = self._to_device(residual.reshape(self.track.n_elements, 16))
+        self._compliance = self._to_device(compliance.reshape(self.track.n_elements, 16))
+        mu_axis, _, limit, _ = elastic_limit_table(float(config.rail.poisson_ratio))
+        self.limit_mu_max = float(mu_axis[-1])
+        self._limit_table = self._to_device(limit)
+        self._law = self._to_device(wear_law_row(config.wear))
+        self._engine = self._to_device(ENGINE.pack(
+            dt_s=self.dt_s, row_x0_m=self.section.row_x0_m, row_dx_m=self.section.grid_spacing_m,
+            element_length_m=self.track.element_length_m, section_start_m=self.section.start_m,
+            wear_start_m=self.section.start_m - ps.RUN_OUT_M, poisson_ratio=config.rail.poisson_ratio,
+            shear_modulus_pa=config.rail.shear_modulus_pa, limit_mu_max=self.limit_mu_max,
+            yield_intercept_pa=YIELD_INTERCEPT_PA, yield_slope_pa_per_hv=YIELD_SLOPE_PA_PER_HV))
+        self.member_stride = CPU_MEMBER_STRIDE if _backend_is_cpu() else 1
         self._buffers = {}
+        self._run_in_cache = {}
         self.compile_s = None
-
-    def _wear_tables(self):
-        from .physics.plasticity import elastic_limit_table
-
-        rail, law = self.config.rail, self.config.wear
-        mu_axis, _, limit, _ = elastic_limit_table(float(rail.poisson_ratio))
-        params = np.zeros(WEAR_PARAM_COLUMNS)
-        params[[W_K1, W_K2, W_K3, W_K4]] = law.k_mild, law.k_severe, law.k_fast, law.k_catastrophic
-        params[W_V1], params[W_V2] = law.slip_velocity_mild_limit_m_s, law.slip_velocity_severe_limit_m_s
-        params[W_PRATIO], params[W_KFW] = law.pressure_hardness_limit, law.frictional_work_rate_m2_n
-        params[W_NU], params[W_G] = rail.poisson_ratio, rail.shear_modulus_pa
-        params[W_LIMIT_MU_MAX] = mu_axis[-1]
-        params[W_SEC_X0], params[W_SEC_DX] = self.section.start_m, self.section.grid_spacing_m
-        return self._to_device(limit), self._to_device(params)
+        self.run_in_s = 0.0
 
     @staticmethod
     def _to_device(array):
@@ -544,42 +500,74 @@ class DynamicsEngine:
         arr.from_numpy(np.ascontiguousarray(array, dtype=np.float64))
         return arr
 
-    def _buffer(self, name, shape):
+    def _buffer(self, name, shape, dtype=ti.f64):
         buf = self._buffers.get(name)
         if buf is None or tuple(buf.shape) != tuple(shape):
-            buf = ti.ndarray(dtype=ti.f64, shape=shape)
+            buf = ti.ndarray(dtype=dtype, shape=shape)
             self._buffers[name] = buf
         return buf
 
+    def _upload(self, name, array, dtype=ti.f64):
+        buf = self._buffer(name, array.shape, dtype)
+        buf.from_numpy(np.ascontiguousarray(array))
+        return buf
+
+    def _upload_unchanged(self, name, array):
+        """Like _upload, but skips the copy when the same values are already on the device (a study's
+        hardness rows, which every wear step uses)."""
+        held = self._buffers.get(name + "__host")
+        if held is not None and held.shape == array.shape and np.array_equal(held, array):
+            return self._buffers[name]
+        self._buffers[name + "__host"] = np.array(array, copy=True)
+        return self._upload(name, array)
+
     # ---- checks before any kernel runs
     def check_members(self, members, rows):
+        """members (float64) and rows (a NumPy array, or the :class:`ContactRows` of the row kernel, whose
+        inputs it checked), refused with the reason before any kernel runs."""
         members = np.asarray(members, dtype=np.float64)
-        rows = np.asarray(rows, dtype=np.float64)
-        if members.ndim != 2 or members.shape[1] != ps.MEMBER_COLUMNS:
-            raise ValueError(f"members: needs shape (n, {ps.MEMBER_COLUMNS}), got {members.shape}")
-        if rows.ndim != 3 or rows.shape[1] != ps.ROW_CHANNELS or rows.shape[2] != self.section.row_points:
-            raise ValueError(f"rows: needs shape (n_rows, {ps.ROW_CHANNELS}, {self.section.row_points}) "
-                             f"(the section grid plus its margins), got {rows.shape}")
+        if not isinstance(rows, ContactRows):
+            rows = np.asarray(rows, dtype=np.float64)
+        if members.ndim != 2 or members.shape[1] != MEMBER.count:
+            raise ValueError(f"members: needs shape (n, {MEMBER.count}), got {members.shape}")
+        shape = tuple(rows.shape)
+        if len(shape) != 3 or shape[1] != CONTACT_ROW.count or shape[2] != self.section.row_points:
+            raise ValueError(f"rows: needs shape (n_rows, {CONTACT_ROW.count}, {self.section.row_points}) "
+                             f"(the section grid plus its margins), got {shape}")
         if not np.all(np.isfinite(members)):
             raise ValueError("members: every parameter must be finite")
-        if not np.all(np.isfinite(rows)):
-            raise ValueError("rows: every value must be finite")
-        idx = members[:, ps.P_ROW]
-        if np.any(idx < 0) or np.any(idx >= rows.shape[0]) or np.any(idx != np.round(idx)):
+        if isinstance(rows, np.ndarray):
+            if not np.all(np.isfinite(rows)):
+                raise ValueError("rows: every value must be finite")
+            if np.any(rows[:, CONTACT_ROW.hertz_constant] <= 0):
+                raise ValueError("rows: the Hertz constant must be > 0")
+        col = MEMBER.unpack(members)
+        idx = col["row"]
+        if np.any(idx < 0) or np.any(idx >= shape[0]) or np.any(idx != np.round(idx)):
             raise ValueError(f"members: row index must be an integer in [0, {rows.shape[0]})")
-        speed = members[:, ps.P_SPEED]
-        load = members[:, ps.P_LOAD]
-        if np.any(speed <= 0):
+        if np.any(col["speed_m_s"] <= 0):
             raise ValueError("members: speed_m_s must be > 0")
+        load = col["static_load_n"]
         if np.any(load <= 0) or np.any(load > self.track.max_wheel_load_n):
             raise ValueError(f"members: static wheel load must lie in (0, {self.track.max_wheel_load_n}] N, "
                              f"the range the linear track model was built for")
-        passing_hz = speed / self.track.spacing_m
+        passing_hz = col["speed_m_s"] / self.track.spacing_m
         if np.any(20.0 * passing_hz > self.basis.cutoff_hz):
-            raise ValueError(f"members: speed_m_s up to {speed.max():.1f} m/s puts the sleeper-passing frequency "
-                             f"above 1/20 of the {self.basis.cutoff_hz} Hz modal cut-off the track was built for")
-        if np.any(rows[:, ps.ROW_CH] <= 0):
-            raise ValueError("rows: the Hertz constant must be > 0")
+            raise ValueError(f"members: speed_m_s up to {col['speed_m_s'].max():.1f} m/s puts the sleeper-passing "
+                             f"frequency above 1/20 of the {self.basis.cutoff_hz} Hz modal cut-off the track was "
+                             f"built for")
+        mu = col["friction_coefficient"]
+        if np.any(mu <= 0) or np.any(mu > self.limit_mu_max):
+            raise ValueError(f"members: friction_coefficient must lie in (0, {self.limit_mu_max:g}], the range of "
+                             f"the elastic-limit table")
+        start, end = col["start_x_m"], col["start_x_m"] + col["n_steps"] * col["speed_m_s"] * self.dt_s
+        margin = 3.0 * self.track.spacing_m
+        if np.any(start < margin) or np.any(end > self.track.length_m - margin):
+            raise ValueError(f"members: every passage must stay {margin:.2f} m clear of the {self.track.length_m:.2f} "
+                             f"m track model's ends")
+        first = col["first_step"]
+        if np.any(first < 0) or np.any(first >= col["n_steps"]) or np.any(first != np.round(first)):
+            raise ValueError("members: first_step must be an integer in [0, n_steps)")
         return members, rows
 
     def check_time_step(self, vehicles):
@@ -591,15 +579,18 @@ class DynamicsEngine:
                                      f"the explicit rotational equation for {v.name}")
 
     # ---- the run
-    def run(self, members, rows, record_every: int = 1, record: bool = True, hardness_hv=None) -> EnsembleResult:
+    def run(self, members, rows, record_every: int = 1, record: bool = True, hardness_hv=None,
+            share_run_in=None) -> EnsembleResult:
         """Integrate every member; returns histories (if ``record``) and per-member summaries.
 
         hardness_hv: (n_variants, section points) hardness rows, HV. When given, every member also
         wears its own row of the section grid (``result.wear``, m per passage), with the hardness of
-        its variant (``passage.P_VARIANT``) and the options of ``config.wear``.
+        its variant (``MEMBER.variant``) and the options of ``config.wear``.
+        share_run_in: start members from the shared run-in state (default: when not recording); the
+        records of a shared member begin where its run-in ends.
         """
         members, rows = self.check_members(members, rows)
-        if not isinstance(record_every, int) or record_every < 1:
+        if not isinstance(record_every, int) or isinstance(record_every, bool) or record_every < 1:
             raise ValueError(f"record_every: must be a positive integer, got {record_every!r}")
         wear_on = hardness_hv is not None
         n_sec = self.section.n_points
@@ -610,31 +601,33 @@ class DynamicsEngine:
                                  f"got {hardness_hv.shape}")
             if not np.all(np.isfinite(hardness_hv)) or np.any(hardness_hv <= 0):
                 raise ValueError("hardness_hv: must be finite and > 0 everywhere")
-            variant = members[:, ps.P_VARIANT]
+            variant = members[:, MEMBER.variant]
             if np.any(variant < 0) or np.any(variant >= hardness_hv.shape[0]):
                 raise ValueError(f"members: variant index must lie in [0, {hardness_hv.shape[0]})")
         else:
-            hardness_hv = np.full((1, 2), 1.0)
+            hardness_hv = np.full((1, n_sec), 1.0)
+        share = (not record) if share_run_in is None else bool(share_run_in)
+        stops = np.array([ps.run_in_store_step(mem, self.section.row_x0_m, self.dt_s) for mem in members])
+        share = share and bool(np.all(stops > 0))  # every member starts before the rows' first point
+        state = np.zeros((members.shape[0], WHEEL_STATE.count))
+        zeta = None
+        if share:
+            members, state, zeta = self._from_run_in(members, rows, stops)
         n = members.shape[0]
-        max_steps = int(members[:, ps.P_N_STEPS].max())
+        max_steps = int(members[:, MEMBER.n_steps].max())
         n_record = max_steps // record_every + 1 if record else 0
-        d_members = self._buffer("members", members.shape)
-        d_members.from_numpy(members)
-        d_rows = self._buffer("rows", rows.shape)
-        d_rows.from_numpy(rows)
-        d_hard = self._buffer("hardness", hardness_hv.shape)
-        d_hard.from_numpy(hardness_hv)
-        zeta = self._buffer("zeta", (n, self.basis.n_modes, 2))
-        records = self._buffer("records", (n, max(n_record, 1), ps.RECORD_CHANNELS))
-        summary = self._buffer("summary", (n, SUMMARY_COLUMNS))
-        wear = self._buffer("wear", (n, n_sec) if wear_on else (1, 2))
-        law = self.config.wear
+        records = self._buffer("records", (n, max(n_record, 1), RECORD.count))
+        if record:
+            records.fill(np.nan)
+        summary = self._buffer("summary", (n, SUMMARY.count))
+        wear = self._buffer("wear", (n * n_sec,) if wear_on else (2,))
+        modal = self._buffer("modal", (n * self.basis.n_modes * MODAL_STATE.count,))
+        if zeta is not None:
+            modal.from_numpy(self._modal_from_zeta(zeta))
         start = time.perf_counter()
-        _integrate(d_members, d_rows, self._phi, self._coef, self._residual, zeta, records, summary, d_hard, wear,
-                   self._wear_params, self._limit_table, self.dt_s, self.section.row_x0_m,
-                   self.section.grid_spacing_m, self.track.element_length_m, self.section.start_m, record_every,
-                   n_record, wear_on, law.law == "frictional_work", law.placement == "contact_point",
-                   law.geometric_shift)
+        self._launch(members, rows, modal, self._upload("state", state), records, summary, wear,
+                     self._upload_unchanged("hardness", hardness_hv.ravel()), record_every, from_state=share, recording=record,
+                     wear_on=wear_on)
         ti.sync()
         elapsed = time.perf_counter() - start
         if self.compile_s is None:
@@ -642,33 +635,98 @@ class DynamicsEngine:
         summ = summary.to_numpy()
         result_records = {}
         if record:
-            rec = records.to_numpy()
-            for k, name in enumerate(ps.RECORD_NAMES):
-                result_records[name] = rec[:, :, k]
-            # steps beyond a member's own end stay unset: mark them
-            steps = members[:, ps.P_N_STEPS].astype(int) // record_every + 1
-            valid = np.arange(n_record)[None, :] < steps[:, None]
-            for name in result_records:
-                result_records[name] = np.where(valid, result_records[name], np.nan)
-        return EnsembleResult(records=result_records,
-                              summary={name: summ[:, k] for k, name in enumerate(SUMMARY_NAMES)}, kernel_s=elapsed,
-                              wear=wear.to_numpy() if wear_on else None, wear_buffer=wear if wear_on else None)
+            result_records = RECORD.unpack(records.to_numpy())
+        return EnsembleResult(records=result_records, summary=SUMMARY.unpack(summ), kernel_s=elapsed,
+                              wear_buffer=wear if wear_on else None)
+
+    def _modal_from_zeta(self, zeta):
+        """The flat ``MODAL_STATE`` table of members x modes from their zeta (members x modes x (re, im))."""
+        modal = np.zeros(zeta.shape[:2] + (MODAL_STATE.count,))
+        modal[..., MODAL_STATE.zeta_re] = zeta[..., 0]
+        modal[..., MODAL_STATE.zeta_im] = zeta[..., 1]
+        return modal.ravel()
+
+    def _zeta_from_modal(self, modal, n):
+        table = modal.reshape(n, self.basis.n_modes, MODAL_STATE.count)
+        return np.stack([table[..., MODAL_STATE.zeta_re], table[..., MODAL_STATE.zeta_im]], axis=-1)
+
+    def _launch(self, members, rows, modal, state, records, summary, wear, hardness, record_every, from_state,
+                recording, wear_on):
+        work = members[:, MEMBER.n_steps] - members[:, MEMBER.first_step]
+        order = np.argsort(-work, kind="stable").astype(np.int32)  # longest first: balanced threads
+        law = self.config.wear
+        device_rows = rows.device if isinstance(rows, ContactRows) else self._upload("rows", rows)
+        _integrate(self._upload("members", members), self._upload("order", order, ti.i32), device_rows, self._phi,
+                   self._coef, self._residual, self._compliance, modal, state, records, summary, hardness, wear,
+                   self._law, self._engine, self._limit_table, self.section.n_points, self.member_stride,
+                   record_every, from_state,
+                   recording, wear_on, law.law == "frictional_work", law.placement == "contact_point",
+                   law.geometric_shift)
+
+    # ---- the shared run-in
+    def _from_run_in(self, members, rows, stops):
+        """Members that start from the shared run-in state: (members with first_step set, their wheel state,
+        their modal state). Run-ins not yet in the cache are integrated first, in one launch."""
+        all_first = rows.first_points if isinstance(rows, ContactRows) else rows[:, :, 0]
+        first_points = all_first[members[:, MEMBER.row].astype(int)]
+        keys = []
+        for mem, stop, point in zip(members, stops, first_points):
+            approach = mem.copy()
+            approach[[MEMBER.row, MEMBER.variant, MEMBER.first_step]] = 0.0
+            approach[MEMBER.n_steps] = stop
+            level = point.copy()
+            level[CONTACT_ROW.zc_m] = 0.0
+            keys.append((approach.tobytes(), level.tobytes()))
+        missing = sorted(set(keys) - set(self._run_in_cache))
+        if missing:
+            start = time.perf_counter()
+            self._integrate_run_ins(missing)
+            self.run_in_s += time.perf_counter() - start
+        used = set(keys)
+        for k in list(self._run_in_cache):  # keep what this call used (a deterministic study reuses all)
+            if k not in used:
+                del self._run_in_cache[k]
+        state = np.empty((members.shape[0], WHEEL_STATE.count))
+        zeta = np.empty((members.shape[0], self.basis.n_modes, 2))
+        for i, key in enumerate(keys):
+            state[i], zeta[i] = self._run_in_cache[key]
+        # the run-in saw the rail at height 0, the member sees the section's first point's level
+        state[:, WHEEL_STATE.wheel_displacement_m] -= first_points[:, CONTACT_ROW.zc_m]
+        members = members.copy()
+        members[:, MEMBER.first_step] = stops
+        return members, state, zeta
+
+    def _integrate_run_ins(self, keys):
+        approaches = np.array([np.frombuffer(a, dtype=np.float64) for a, _ in keys])
+        levels = np.array([np.frombuffer(lv, dtype=np.float64) for _, lv in keys])
+        approaches[:, MEMBER.row] = np.arange(len(keys))
+        flat_rows = np.repeat(levels[:, :, None], 2, axis=2)  # the rail beyond the section: one level
+        n = len(keys)
+        state = self._buffer("run_in_state", (n, WHEEL_STATE.count))
+        modal = self._buffer("run_in_modal", (n * self.basis.n_modes * MODAL_STATE.count,))
+        _integrate(self._upload("run_in_members", approaches), self._upload("run_in_order", np.argsort(
+            -approaches[:, MEMBER.n_steps], kind="stable").astype(np.int32), ti.i32),
+            self._upload("run_in_rows", flat_rows), self._phi, self._coef, self._residual, self._compliance, modal,
+            state,
+            self._buffer("run_in_records", (1, 1, RECORD.count)), self._buffer("run_in_summary", (n, SUMMARY.count)),
+            self._buffer("hardness_none", (2,)), self._buffer("wear_none", (2,)), self._law, self._engine,
+            self._limit_table, 2, self.member_stride, 1, False, False, False, False, False, True)
+        states, zetas = state.to_numpy(), self._zeta_from_modal(modal.to_numpy(), n)
+        for i, key in enumerate(keys):
+            self._run_in_cache[key] = (states[i], zetas[i])
 
     def sum_wear(self, result: "EnsembleResult", member_index, weight):
-        """Per variant, the weighted sum of its members' wear rows (fixed order, bit-reproducible).
+        """Per group, the weighted sum of its members' wear rows (fixed order, bit-reproducible).
 
-        member_index: (n_variants, k) int, -1 for none; weight: (n_variants, k) passages each member stands for.
+        member_index: (n_groups, k) int, -1 for none; weight: (n_groups, k) passages each member stands for.
         """
         member_index = np.ascontiguousarray(member_index, dtype=np.int32)
         weight = np.ascontiguousarray(weight, dtype=np.float64)
         if member_index.shape != weight.shape or member_index.ndim != 2:
             raise ValueError("member_index, weight: need the same 2D shape")
-        d_index = ti.ndarray(dtype=ti.i32, shape=member_index.shape)
-        d_index.from_numpy(member_index)
-        d_weight = self._buffer("sum_weight", weight.shape)
-        d_weight.from_numpy(weight)
         total = self._buffer("sum_total", (member_index.shape[0], self.section.n_points))
-        _sum_wear(result.wear_buffer, d_index, d_weight, total)
+        _sum_wear(result.wear_buffer, self._upload("sum_index", member_index, ti.i32),
+                  self._upload("sum_weight", weight), total)
         return total.to_numpy()
 
     # ---- convenience: members and rows from vehicles and profiles
@@ -686,3 +744,8 @@ class DynamicsEngine:
             members.append(ps.member_parameters(self.config, vehicle, self.section, self.dt_s, k, mu, variant))
         self.check_time_step([c[0] for c in cases])
         return np.array(members), np.array(rows)
+
+
+def _backend_is_cpu():
+    arch = str(ti.lang.impl.current_cfg().arch).split(".")[-1]
+    return arch in ("x64", "arm64")

@@ -14,33 +14,75 @@ the row the values of its end points hold (the rail continues at the level of
 the section's ends, so the dynamics never sees a step).
 """
 
-from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
 
 import numpy as np
+import taichi as ti
 
+from .layout import Layout
 from .parameters import Config, Vehicle
 from .physics import creep, geometry, hertz
 
-TRACTION_CODES = {"constant_torque": 0, "constant_power": 1, "constant_creepage": 2, "free_wheel": 3}
+# traction modes: the code stored in MEMBER.traction_mode
+CONSTANT_TORQUE, CONSTANT_POWER, CONSTANT_CREEPAGE, FREE_WHEEL = range(4)
+TRACTION_CODES = {"constant_torque": CONSTANT_TORQUE, "constant_power": CONSTANT_POWER,
+                  "constant_creepage": CONSTANT_CREEPAGE, "free_wheel": FREE_WHEEL}
 
-# contact-row channels
-ROW_ZC, ROW_SHIFT, ROW_CH, ROW_A1, ROW_B1, ROW_XS1, ROW_TWO_POINT, ROW_CX = range(8)
-ROW_CHANNELS = 8
+CONTACT_ROW = Layout("contact row", [
+    ("zc_m", "m", "wheel-centre envelope z_c: the irregularity the dynamics sees"),
+    ("shift_m", "m", "contact shift S: the contact point lies at X + S"),
+    ("hertz_constant", "N/m^1.5", "C_H in N = C_H delta^1.5"),
+    ("a_unit_m", "m/N^(1/3)", "semi-axis along the rail per N^(1/3)"),
+    ("b_unit_m", "m/N^(1/3)", "semi-axis across the rail per N^(1/3)"),
+    ("saturation_unit", "1/N^(1/3)", "Carter saturation creepage per mu N^(1/3) (Kalker-matched)"),
+    ("two_point", "-", "1 where the contact point sits on or jumps over rail concave beyond the wheel"),
+    ("cx", "-", "slip-zone coefficient c_x of the strip theory"),
+])
 
-# per-member parameter columns
-(P_SPEED, P_WHEEL_MASS, P_LOAD, P_RADIUS, P_INERTIA, P_TORQUE, P_MODE, P_CREEPAGE, P_MU, P_X_START,
- P_N_STEPS, P_ROW, P_OMEGA0, P_POWER, P_VARIANT) = range(15)
-MEMBER_COLUMNS = 15
+MEMBER = Layout("member parameters", [
+    ("speed_m_s", "m/s", "running speed V"),
+    ("wheel_mass_kg", "kg", "unsprung mass of one wheel"),
+    ("static_load_n", "N", "static wheel load P0 (a constant force)"),
+    ("wheel_radius_m", "m", "rolling radius R"),
+    ("wheel_inertia_kg_m2", "kg m^2", "rotational inertia J"),
+    ("tractive_torque_n_m", "N m", "tractive torque T (negative: braking)"),
+    ("traction_mode", "-", "one of the traction codes"),
+    ("creepage", "-", "starting creepage (fixed in the constant-creepage and free-wheel modes)"),
+    ("friction_coefficient", "-", "mu"),
+    ("start_x_m", "m", "wheel-centre position at step 0 (model coordinates)"),
+    ("n_steps", "-", "the last step of the passage"),
+    ("row", "-", "index of the member's contact row"),
+    ("omega0_rad_s", "rad/s", "angular velocity at step 0"),
+    ("power_w", "W", "traction power of the constant-power mode"),
+    ("variant", "-", "index of the member's hardness row"),
+    ("first_step", "-", "the first step integrated (0: from static equilibrium; else from the carried state)"),
+])
 
-# record channels
-(R_X_WHEEL, R_X_CONTACT, R_NORMAL, R_CREEPAGE, R_CREEP_FORCE, R_A, R_B, R_P0, R_RAIL, R_WHEEL, R_OMEGA,
- R_FLAGS) = range(12)
-RECORD_CHANNELS = 12
-RECORD_NAMES = ("x_wheel_m", "x_contact_m", "normal_force_n", "creepage", "creep_force_n", "a_m", "b_m", "p0_pa",
-                "rail_deflection_m", "wheel_displacement_m", "omega_rad_s", "flags")
+WHEEL_STATE = Layout("wheel state", [
+    ("wheel_displacement_m", "m", "wheel displacement z_w (down positive)"),
+    ("wheel_velocity_m_s", "m/s", "wheel velocity"),
+    ("normal_force_n", "N", "contact force N"),
+    ("omega_rad_s", "rad/s", "angular velocity of the wheel"),
+    ("creepage", "-", "longitudinal creepage"),
+    ("rail_deflection_m", "m", "rail deflection at the contact point"),
+])
+
+RECORD = Layout("record", [
+    ("x_wheel_m", "m", "wheel-centre position"),
+    ("x_contact_m", "m", "contact-point position X + S"),
+    ("normal_force_n", "N", "contact force"),
+    ("creepage", "-", "longitudinal creepage"),
+    ("creep_force_n", "N", "Carter creep force"),
+    ("a_m", "m", "Hertz semi-axis along the rail"),
+    ("b_m", "m", "Hertz semi-axis across the rail"),
+    ("p0_pa", "Pa", "peak Hertz pressure"),
+    ("rail_deflection_m", "m", "rail deflection at the contact point"),
+    ("wheel_displacement_m", "m", "wheel displacement"),
+    ("omega_rad_s", "rad/s", "angular velocity of the wheel"),
+    ("flags", "-", "FLAG_LOSS_OF_CONTACT + FLAG_TWO_POINT"),
+])
 FLAG_LOSS_OF_CONTACT = 1
 FLAG_TWO_POINT = 2
 
@@ -104,11 +146,12 @@ class SectionGeometry:
 
 
 def contact_row(profile_m, config: Config, vehicle: Vehicle, section: SectionGeometry, contact_half_length_m=None):
-    """Contact rows (ROW_CHANNELS x row_points) for one section profile and one wheel.
+    """The contact row (CONTACT_ROW.count channels x section.row_points) of one section profile and one wheel.
 
     profile_m: rail height on the section grid (``section.n_points`` values, m).
     contact_half_length_m: the window of the least-squares curvature (default: the static
-    Hertz semi-axis a of this wheel on a flat rail).
+    Hertz semi-axis a of this wheel on a flat rail). The float64 reference of
+    :class:`diffwear_ti.contact_rows.ContactRowBuilder`.
     """
     z = np.asarray(profile_m, dtype=np.float64)
     if z.shape != (section.n_points,):
@@ -129,27 +172,35 @@ def contact_row(profile_m, config: Config, vehicle: Vehicle, section: SectionGeo
     # curvature at the contact point of each wheel position; where it is concave beyond the
     # wheel, the Hertz data are those of a rail just flatter than the wheel (two-point flagged)
     k_contact = geometry.interpolate_on_grid(curvature, 0.0, dx, dx * np.arange(padded.size) + shift)
-    k_contact = np.minimum(k_contact, 0.999 / radius)
+    k_contact = np.minimum(k_contact, MAX_CONCAVITY_OF_WHEEL / radius)
     A, B = hertz.wheel_rail_curvatures(radius, k_contact, rail.crown_radius_m, vehicle.wheel_transverse_radius_m)
     unit = hertz.hertz_ellipse_tabulated(np.ones_like(A), A, B, rail.youngs_modulus_pa, rail.poisson_ratio)
     c11 = hertz.kalker_c11(unit["a_m"] / unit["b_m"], rail.poisson_ratio)
-    xs1 = 2.0 / (rail.shear_modulus_pa * unit["a_m"] * unit["b_m"] * c11)
-    row = np.empty((ROW_CHANNELS, padded.size))
-    row[ROW_ZC] = z_c
-    row[ROW_SHIFT] = shift
-    row[ROW_CH] = unit["hertz_constant_n_m15"]
-    row[ROW_A1] = unit["a_m"]
-    row[ROW_B1] = unit["b_m"]
-    row[ROW_XS1] = xs1
-    row[ROW_TWO_POINT] = two_point.astype(np.float64)
-    row[ROW_CX] = hertz.strip_slip_coefficient(unit["a_m"] / unit["b_m"], rail.poisson_ratio, config.contact.cx_mode)
+    row = np.empty((CONTACT_ROW.count, padded.size))
+    row[CONTACT_ROW.zc_m] = z_c
+    row[CONTACT_ROW.shift_m] = shift
+    row[CONTACT_ROW.hertz_constant] = unit["hertz_constant_n_m15"]
+    row[CONTACT_ROW.a_unit_m] = unit["a_m"]
+    row[CONTACT_ROW.b_unit_m] = unit["b_m"]
+    row[CONTACT_ROW.saturation_unit] = 2.0 / (rail.shear_modulus_pa * unit["a_m"] * unit["b_m"] * c11)
+    row[CONTACT_ROW.two_point] = two_point.astype(np.float64)
+    row[CONTACT_ROW.cx] = hertz.strip_slip_coefficient(unit["a_m"] / unit["b_m"], rail.poisson_ratio,
+                                                       config.contact.cx_mode)
     return row
 
 
-@functools.lru_cache(maxsize=256)
+MAX_CONCAVITY_OF_WHEEL = 0.999
+"""Where the rail is concave beyond the wheel (Z'' >= 1/R, two-point contact), the Hertz data are
+those of a rail with Z'' = 0.999/R (the contact is flagged)."""
+
+
 def static_patch(config: Config, vehicle: Vehicle):
     """Hertz patch of the static wheel load on a flat rail (dict of floats; cached, do not modify)."""
-    rail = config.rail
+    return _static_patch(config.rail, vehicle)
+
+
+@functools.lru_cache(maxsize=4096)
+def _static_patch(rail, vehicle: Vehicle):
     A, B = hertz.wheel_rail_curvatures(vehicle.wheel_radius_m, 0.0, rail.crown_radius_m,
                                        vehicle.wheel_transverse_radius_m)
     out = hertz.hertz_ellipse(vehicle.static_wheel_load_n, A, B, rail.youngs_modulus_pa, rail.poisson_ratio)
@@ -158,10 +209,14 @@ def static_patch(config: Config, vehicle: Vehicle):
 
 def steady_creepage(config: Config, vehicle: Vehicle) -> float:
     """Creepage transmitting the tractive torque at the static load on a flat rail (Carter inverse)."""
-    patch = static_patch(config, vehicle)
-    mu = config.contact.friction_coefficient
+    return _steady_creepage(config.rail, config.contact.friction_coefficient, vehicle)
+
+
+@functools.lru_cache(maxsize=4096)
+def _steady_creepage(rail, mu: float, vehicle: Vehicle) -> float:
+    patch = _static_patch(rail, vehicle)
     xs = creep.saturation_creepage(vehicle.static_wheel_load_n, patch["a_m"], patch["b_m"], mu,
-                                   config.rail.shear_modulus_pa, config.rail.poisson_ratio)
+                                   rail.shear_modulus_pa, rail.poisson_ratio)
     try:
         return float(creep.carter_creepage(vehicle.tractive_force_n, vehicle.static_wheel_load_n, xs, mu))
     except ValueError:
@@ -169,10 +224,17 @@ def steady_creepage(config: Config, vehicle: Vehicle) -> float:
                          f"exceeds the adhesion mu N R at the static load") from None
 
 
+def passage_steps(section: SectionGeometry, speed_m_s: float, dt_s: float, run_in_m: float) -> int:
+    """Time steps from ``run_in_m`` before the section to the end of its run-out."""
+    return int(np.ceil((section.path_end_m - (section.start_m - run_in_m)) / (speed_m_s * dt_s)))
+
+
 def member_parameters(config: Config, vehicle: Vehicle, section: SectionGeometry, dt_s: float, row_index: int,
-                      friction_coefficient=None, variant_index: int = 0):
-    """One row of the member parameter table (MEMBER_COLUMNS floats)."""
+                      friction_coefficient=None, variant_index: int = 0, run_in_m=None):
+    """One row of the member table (``MEMBER``), starting ``run_in_m`` (default the section's run-in)
+    before the wear section in static equilibrium at the vehicle's steady creepage."""
     mu = config.contact.friction_coefficient if friction_coefficient is None else friction_coefficient
+    run_in_m = section.run_in_m if run_in_m is None else run_in_m
     v = vehicle.speed_m_s
     xi0 = steady_creepage(config, vehicle) if vehicle.traction_mode != "free_wheel" else 0.0
     if vehicle.traction_mode == "constant_creepage":
@@ -182,24 +244,13 @@ def member_parameters(config: Config, vehicle: Vehicle, section: SectionGeometry
     else:
         xi_fixed = xi0
     omega0 = v * (1.0 + xi_fixed) / vehicle.wheel_radius_m
-    n_steps = int(np.ceil((section.path_end_m - section.path_start_m) / (v * dt_s)))
-    p = np.zeros(MEMBER_COLUMNS)
-    p[P_SPEED] = v
-    p[P_WHEEL_MASS] = vehicle.wheel_mass_kg
-    p[P_LOAD] = vehicle.static_wheel_load_n
-    p[P_RADIUS] = vehicle.wheel_radius_m
-    p[P_INERTIA] = vehicle.wheel_inertia_kg_m2
-    p[P_TORQUE] = vehicle.tractive_torque_n_m
-    p[P_MODE] = TRACTION_CODES[vehicle.traction_mode]
-    p[P_CREEPAGE] = xi_fixed
-    p[P_MU] = mu
-    p[P_X_START] = section.path_start_m
-    p[P_N_STEPS] = n_steps
-    p[P_ROW] = row_index
-    p[P_OMEGA0] = omega0
-    p[P_POWER] = vehicle.tractive_torque_n_m * omega0
-    p[P_VARIANT] = variant_index
-    return p
+    return MEMBER.pack(
+        speed_m_s=v, wheel_mass_kg=vehicle.wheel_mass_kg, static_load_n=vehicle.static_wheel_load_n,
+        wheel_radius_m=vehicle.wheel_radius_m, wheel_inertia_kg_m2=vehicle.wheel_inertia_kg_m2,
+        tractive_torque_n_m=vehicle.tractive_torque_n_m, traction_mode=TRACTION_CODES[vehicle.traction_mode],
+        creepage=xi_fixed, friction_coefficient=mu, start_x_m=section.start_m - run_in_m,
+        n_steps=passage_steps(section, v, dt_s, run_in_m), row=row_index, omega0_rad_s=omega0,
+        power_w=vehicle.tractive_torque_n_m * omega0, variant=variant_index, first_step=0)
 
 
 def rotation_stable_step_s(config: Config, vehicle: Vehicle, load_factor=3.0) -> float:
@@ -216,17 +267,38 @@ def rotation_stable_step_s(config: Config, vehicle: Vehicle, load_factor=3.0) ->
     return 2.0 * vehicle.wheel_inertia_kg_m2 * vehicle.speed_m_s / (vehicle.wheel_radius_m**2 * k_xi)
 
 
-# ---------------------------------------------------------------- per-step physics (scalar twins of the kernel's)
+def run_in_store_step(member, row_x0_m: float, dt_s: float) -> int:
+    """The last step whose wheel position lies at or before the contact row's first point.
+
+    Up to it the wheel sees the rail beyond the section (flat, at the level of the section's first
+    point), so every passage of the same wheel, speed, load and traction has the same state there
+    but for that level: the shared run-in stops here, and the section's passage starts here.
+    """
+    travel = member[MEMBER.speed_m_s] * dt_s
+    return max(0, int(np.floor((row_x0_m - member[MEMBER.start_x_m]) / travel * (1.0 - 1e-12))))
+
+
+# ---------------------------------------------------------------- per-step physics: NumPy twins beside ti.func
 
 CONTACT_NEWTON_ITERATIONS = 60
 CONTACT_TOLERANCE = 1e-14
+
+
+def is_driven(traction_mode) -> bool:
+    """Whether the wheel's rotation is integrated (constant torque or power) rather than its creepage fixed."""
+    return traction_mode == CONSTANT_TORQUE or traction_mode == CONSTANT_POWER
+
+
+@ti.func
+def is_driven_ti(traction_mode: ti.i32) -> ti.i32:
+    return traction_mode == CONSTANT_TORQUE or traction_mode == CONSTANT_POWER
 
 
 def solve_contact_force(delta_free_m, compliance_m_n, hertz_constant, guess_n):
     """F >= 0 with F = C_H (delta_free - c F)^1.5 (Hertz spring in series with the linear response).
 
     Safeguarded Newton in the bracket [0, delta_free/c]; F = 0 where delta_free <= 0 (loss of contact).
-    The same iteration runs in the Taichi kernel.
+    The same iteration runs in the Taichi kernel (:func:`solve_contact_force_ti`).
     """
     if delta_free_m <= 0.0:
         return 0.0
@@ -249,16 +321,83 @@ def solve_contact_force(delta_free_m, compliance_m_n, hertz_constant, guess_n):
     return f
 
 
-def row_two_point(row, x0_m, dx_m, x_m):
-    """The two-point flag of the grid point nearest to wheel position x_m."""
-    i = int(round(min(max((x_m - x0_m) / dx_m, 0.0), row.shape[1] - 1.0)))
-    return row[ROW_TWO_POINT, i] > 0.5
+@ti.func
+def solve_contact_force_ti(delta_free: ti.f64, compliance: ti.f64, hertz_constant: ti.f64, guess: ti.f64) -> ti.f64:
+    """Twin of :func:`solve_contact_force` (the same safeguarded Newton, the same tolerance)."""
+    result = 0.0
+    if delta_free > 0.0:
+        lo = 0.0
+        hi = delta_free / compliance
+        f = ti.min(ti.max(guess, lo), hi)
+        result = f
+        for _ in range(CONTACT_NEWTON_ITERATIONS):
+            d = ti.max(delta_free - compliance * f, 0.0)
+            r = f - hertz_constant * d * ti.sqrt(d)
+            if r > 0.0:
+                hi = f
+            else:
+                lo = f
+            slope = 1.0 + 1.5 * hertz_constant * compliance * ti.sqrt(d)
+            f_new = f - r / slope
+            if f_new <= lo or f_new >= hi:
+                f_new = 0.5 * (lo + hi)
+            if ti.abs(f_new - f) <= CONTACT_TOLERANCE * (ti.abs(f) + 1.0):
+                result = f_new
+                break
+            f = f_new
+            result = f
+    return result
+
+
+def rotate_wheel(omega_rad_s, torque_n_m, power_w, traction_mode, creep_force_n, radius_m, inertia_kg_m2, dt_s):
+    """One explicit step of J dw/dt = T - R F_x (T = P/w in the constant-power mode); other modes keep w."""
+    if not is_driven(traction_mode):
+        return omega_rad_s
+    torque = power_w / omega_rad_s if traction_mode == CONSTANT_POWER else torque_n_m
+    return omega_rad_s + dt_s * (torque - radius_m * creep_force_n) / inertia_kg_m2
+
+
+@ti.func
+def rotate_wheel_ti(omega: ti.f64, torque: ti.f64, power: ti.f64, traction_mode: ti.i32, creep_force: ti.f64,
+                    radius: ti.f64, inertia: ti.f64, dt: ti.f64) -> ti.f64:
+    """Twin of :func:`rotate_wheel`."""
+    result = omega
+    if is_driven_ti(traction_mode):
+        t = torque
+        if traction_mode == CONSTANT_POWER:
+            t = power / omega
+        result = omega + dt * (t - radius * creep_force) / inertia
+    return result
+
+
+def row_position(x0_m, dx_m, n_points, x_m):
+    """(i, w): the grid interval of position x_m (linear weight w; end values held outside)."""
+    t = min(max((x_m - x0_m) / dx_m, 0.0), n_points - 1.0)
+    i = min(int(np.floor(t)), n_points - 2)
+    return i, t - i
 
 
 def row_values(row, x0_m, dx_m, x_m):
-    """Linear interpolation of every row channel at wheel position x_m (end values held outside)."""
-    n = row.shape[1]
-    t = min(max((x_m - x0_m) / dx_m, 0.0), n - 1.0)
-    i = min(int(t), n - 2)
+    """Every channel of a contact row at wheel position x_m: linear between grid points, end values held
+    outside; the two-point channel is that of the nearest grid point."""
+    i, w = row_position(x0_m, dx_m, row.shape[1], x_m)
+    out = row[:, i] * (1.0 - w) + row[:, i + 1] * w
+    out[CONTACT_ROW.two_point] = row[CONTACT_ROW.two_point, i + int(w >= 0.5)]
+    return out
+
+
+@ti.func
+def row_values_ti(rows: ti.template(), r: ti.i32, x0: ti.f64, dx: ti.f64, x: ti.f64):
+    """Twin of :func:`row_values`: the channels of row r at wheel position x, as a vector."""
+    n = rows.shape[2]
+    t = ti.min(ti.max((x - x0) / dx, 0.0), n - 1.0)
+    i = ti.min(ti.cast(ti.floor(t), ti.i32), n - 2)
     w = t - i
-    return row[:, i] * (1.0 - w) + row[:, i + 1] * w
+    out = ti.Vector([0.0] * CONTACT_ROW.count)
+    for c in ti.static(range(CONTACT_ROW.count)):
+        out[c] = rows[r, c, i] * (1.0 - w) + rows[r, c, i + 1] * w
+    nearest = i
+    if w >= 0.5:
+        nearest = i + 1
+    out[CONTACT_ROW.two_point] = rows[r, CONTACT_ROW.two_point, nearest]
+    return out

@@ -38,7 +38,7 @@ def main():
     engine = DynamicsEngine(config)
     setup_s = time.perf_counter() - t0
     members, rows = engine.build([(veh, None, None)])
-    print(f"backend={backend} modes={engine.basis.n_modes} steps_per_passage={int(members[0, ps.P_N_STEPS])} "
+    print(f"backend={backend} modes={engine.basis.n_modes} steps_per_passage={int(members[0, ps.MEMBER.n_steps])} "
           f"track_setup_s={setup_s:.2f}")
     t0 = time.perf_counter()
     engine.run(members, rows, record=False)  # first launch: compiles

@@ -44,7 +44,7 @@ def ensemble_hardness(engine):
 
 def ensemble_groups(members):
     """Members as variants 0..2 by their index (the same as their P_VARIANT), with unequal weights."""
-    members[:, ps.P_VARIANT] = np.arange(members.shape[0]) % 3
+    members[:, ps.MEMBER.variant] = np.arange(members.shape[0]) % 3
     index = np.full((3, (members.shape[0] + 2) // 3), -1, dtype=np.int32)
     weight = np.zeros(index.shape)
     for k in range(members.shape[0]):

@@ -159,7 +159,7 @@ def test_constant_power_keeps_torque_times_speed(engine, paper):
     # the explicit step: J (omega_{n+1} - omega_n) / h + R F_x,n = T_n
     torque = veh.wheel_inertia_kg_m2 * np.diff(omega) / h + veh.wheel_radius_m * fx[:-1]
     power = torque * omega[:-1]
-    assert np.allclose(power, members[0, ps.P_POWER], rtol=1e-6)
+    assert np.allclose(power, members[0, ps.MEMBER.power_w], rtol=1e-6)
     assert np.ptp(torque) / veh.tractive_torque_n_m > 1e-4  # and the torque does vary
 
 
@@ -213,8 +213,8 @@ def test_ensemble_equals_members_alone(engine):
     together = engine.run(members, rows, record_every=25)
     for k in range(members.shape[0]):
         member = members[k:k + 1].copy()
-        member[0, ps.P_ROW] = 0
-        row = int(members[k, ps.P_ROW])
+        member[0, ps.MEMBER.row] = 0
+        row = int(members[k, ps.MEMBER.row])
         alone = engine.run(member, rows[row:row + 1], record_every=25)
         for name in ("normal_force_n", "creepage", "rail_deflection_m"):
             a, b = alone.records[name][0], together.records[name][k]
@@ -251,19 +251,19 @@ def test_bad_input_refused_before_the_kernel(engine, paper):
     with pytest.raises(ValueError, match="profile_m"):
         ps.contact_row(np.zeros(10), paper, veh, engine.section)
     fast = members.copy()
-    fast[0, ps.P_SPEED] = 200.0  # 720 km/h
+    fast[0, ps.MEMBER.speed_m_s] = 200.0  # 720 km/h
     with pytest.raises(ValueError, match="speed"):
         engine.run(fast, rows)
     heavy = members.copy()
-    heavy[0, ps.P_LOAD] = 1e6
+    heavy[0, ps.MEMBER.static_load_n] = 1e6
     with pytest.raises(ValueError, match="wheel load"):
         engine.run(heavy, rows)
     bad_row = members.copy()
-    bad_row[0, ps.P_ROW] = 3
+    bad_row[0, ps.MEMBER.row] = 3
     with pytest.raises(ValueError, match="row index"):
         engine.run(bad_row, rows)
     nan = members.copy()
-    nan[0, ps.P_MU] = np.nan
+    nan[0, ps.MEMBER.friction_coefficient] = np.nan
     with pytest.raises(ValueError, match="finite"):
         engine.run(nan, rows)
 

@@ -13,7 +13,8 @@ def test_volume_kept_and_zero_phase():
     rng = np.random.default_rng(1)
     w = 1e-6 * (1 + 0.3 * np.sin(2 * np.pi * X / 0.07) + 0.2 * rng.standard_normal(X.size))
     f = contact_filter(w, DX, CUT)
-    assert f.sum() == pytest.approx(w.sum(), rel=1e-9)
+    # the volume of the piecewise-linear row (the trapezoidal integral), to round-off
+    assert np.trapezoid(f, dx=DX) == pytest.approx(np.trapezoid(w, dx=DX), rel=1e-12)
     long_wave = np.sin(2 * np.pi * (X - 0.5) / 0.1) * np.exp(-((X - 0.5) / 0.1) ** 2)
     g = contact_filter(long_wave, DX, CUT)
     assert np.argmax(g) == np.argmax(long_wave)  # nothing shifts

@@ -54,7 +54,7 @@ def test_flat_homogeneous_wear_is_uniform_and_exact(steady, paper):
     total = steady.sum_wear(result, np.array([[0, 1]]), axles)[0]
     expected = sum(closed_form_wear(steady.config, v, 274.0) * a for (v, *_), a in zip(cases, axles[0]))
     assert np.allclose(total, expected, rtol=1e-6, atol=0)
-    filtered = contact_filter(total, steady.section.grid_spacing_m, filter_cutoff_m(steady.config))
+    filtered = contact_filter(total, steady.section.grid_spacing_m, filter_cutoff_m(steady.config, steady.config.vehicles[0]))
     assert np.allclose(filtered, expected, rtol=1e-6, atol=0)
 
 
@@ -77,7 +77,7 @@ def test_kernel_wear_equals_numpy_twin(steady, paper):
         vals = ps.row_values(rows[0], steady.section.row_x0_m, steady.section.grid_spacing_m, xw)
         a, p0, xi = rec["a_m"][0, k], rec["p0_pa"][0, k], rec["creepage"][0, k]
         k_slip = 2 * (1 - cfg.rail.poisson_ratio) * cfg.contact.friction_coefficient * p0 / (
-            vals[ps.ROW_CX] * cfg.rail.shear_modulus_pa * a)
+            vals[ps.CONTACT_ROW.cx] * cfg.rail.shear_modulus_pa * a)
         pos, vol = pw.step_wear_volumes(rec["x_contact_m"][0, k], p0, a, xi, k_slip, veh.speed_m_s, steady.dt_s,
                                         cfg.contact.friction_coefficient,
                                         lambda x: np.interp(x, x_sec, hardness[0]), cfg.wear)
@@ -154,7 +154,7 @@ def test_no_step_at_the_section_ends(weld_50, paper):
     z = weld_50.profiles_m[-1, 0]
     eng = DynamicsEngine(paper)
     row = ps.contact_row(z, paper, paper.vehicles[0], eng.section)
-    zc = row[ps.ROW_ZC]
+    zc = row[ps.CONTACT_ROW.zc_m]
     m = eng.section.row_margin_points
     assert np.allclose(zc[:m - 5], z[0], rtol=0, atol=1e-12)
     assert np.allclose(zc[-m + 5:], z[-1], rtol=0, atol=1e-12)
@@ -180,7 +180,7 @@ def test_flat_rail_stable_for_150_mgt(taichi_cpu, paper):
 
     result = run_study(short_study(paper, [FLAT, WELD70], 150.0))
     dx = paper.numerics.grid_spacing_m
-    cutoff = filter_cutoff_m(paper)
+    cutoff = min(filter_cutoff_m(paper, v) for v in paper.vehicles)
     for v in range(2):
         assert short_wave_amplitude_m(result.profiles_m[-1, v], dx, cutoff) < 1e-6
     # the flat rail's pattern repeats with the sleepers (the section's ends, held level, bend it a little)
