@@ -6,9 +6,13 @@ longer than twice the cut-off unchanged, with a raised-cosine transition between
 A moving average over 2 a0 would not do: its side lobes pass about a fifth of the
 amplitude at wavelengths below 2 a0.
 
-The increment is extended by its mirror image before the FFT, so the section's
-ends are treated as continuing smoothly (no wrap-around jump); the extended signal
-stays symmetric under filtering, so its half keeps exactly the original volume.
+The increment is extended by its mirror image about its end points before the FFT
+(w_0 .. w_{n-1}, w_{n-2} .. w_1: the whole-sample symmetric extension of the DCT-I),
+so the section's ends are treated as continuing smoothly (no wrap-around jump). The
+extended signal stays symmetric under filtering, and the mean of one period of it is
+the trapezoidal integral of the row: the filter keeps exactly the volume of the
+piecewise-linear profile that the wear deposits build on the grid's hat functions.
+(The extension's length 2n - 2, 10000 for the default grid, is also a fast FFT size.)
 """
 
 from __future__ import annotations
@@ -30,10 +34,13 @@ def contact_filter(increment_m, dx_m, cutoff_wavelength_m):
         raise ValueError(f"cutoff_wavelength_m: must be finite and > 0, got {cutoff_wavelength_m!r}")
     w = np.asarray(increment_m, dtype=np.float64)
     n = w.shape[-1]
-    extended = np.concatenate([w, w[..., ::-1]], axis=-1)
+    if n < 3:
+        raise ValueError(f"increment_m: needs at least 3 grid points, got {n}")
+    extended = np.concatenate([w, w[..., -2:0:-1]], axis=-1)
+    period = 2 * n - 2
     spectrum = np.fft.rfft(extended, axis=-1)
-    k = np.fft.rfftfreq(2 * n, d=dx_m)
-    filtered = np.fft.irfft(spectrum * contact_filter_response(k, cutoff_wavelength_m), n=2 * n, axis=-1)
+    k = np.fft.rfftfreq(period, d=dx_m)
+    filtered = np.fft.irfft(spectrum * contact_filter_response(k, cutoff_wavelength_m), n=period, axis=-1)
     return filtered[..., :n]
 
 

@@ -18,45 +18,54 @@ EN14730_FLATNESS_LIMITS_MM = (0.2, 0.15, 0.1)
 ARTC_RAMP_CHANGE_LIMIT_MRAD = 7.0
 
 
+def _scalar_or_array(values):
+    """A float for one profile, an array for a stack of them (the metrics work along the last axis)."""
+    return float(values) if np.ndim(values) == 0 else values
+
+
 def _window(profile_m, dx_m, x0_m, start_m, length_m):
     z = np.asarray(profile_m, dtype=np.float64)
-    x = x0_m + dx_m * np.arange(z.size)
+    x = x0_m + dx_m * np.arange(z.shape[-1])
     if start_m is None:
         return x, z
     keep = (x >= start_m - 1e-12) & (x <= start_m + length_m + 1e-12)
     if np.count_nonzero(keep) < 3:
         raise ValueError("assessment window: fewer than three grid points inside it")
-    return x[keep], z[keep]
+    return x[keep], z[..., keep]
 
 
 def vertical_deviation_mm(profile_m, dx_m, x0_m=0.0, window_start_m=None, window_length_m=1.0):
     """Peak-to-valley (mm) after removing the least-squares straight line through the window.
 
     Window: [window_start_m, window_start_m + window_length_m], or the whole profile when
-    window_start_m is None.
+    window_start_m is None. Profiles along the last axis (one value per profile).
     """
     x, z = _window(profile_m, dx_m, x0_m, window_start_m, window_length_m)
-    coeffs = np.polyfit(x - x.mean(), z, 1)
-    residual = z - np.polyval(coeffs, x - x.mean())
-    return 1.0e3 * float(residual.max() - residual.min())
+    xc = x - x.mean()
+    slope = (z @ xc) / (xc @ xc)
+    residual = z - z.mean(axis=-1, keepdims=True) - np.multiply.outer(slope, xc)
+    return _scalar_or_array(1.0e3 * (residual.max(axis=-1) - residual.min(axis=-1)))
 
 
 def versine_mm(profile_m, dx_m, base_m=1.0):
     """Largest |mid-chord offset| (mm) under a straightedge of ``base_m`` slid along the profile."""
     z = np.asarray(profile_m, dtype=np.float64)
+    n = z.shape[-1]
     half = int(round(0.5 * base_m / dx_m))
-    if 2 * half >= z.size:
-        raise ValueError(f"base_m: a {base_m} m straightedge does not fit on the {dx_m * (z.size - 1)} m profile")
-    offset = z[half:z.size - half] - 0.5 * (z[:z.size - 2 * half] + z[2 * half:])
-    return 1.0e3 * float(np.max(np.abs(offset)))
+    if 2 * half >= n:
+        raise ValueError(f"base_m: a {base_m} m straightedge does not fit on the {dx_m * (n - 1)} m profile")
+    offset = z[..., half:n - half] - 0.5 * (z[..., :n - 2 * half] + z[..., 2 * half:])
+    return _scalar_or_array(1.0e3 * np.max(np.abs(offset), axis=-1))
 
 
 def resample(profile_m, dx_m, step_m):
-    """Linear resampling of a grid profile at ``step_m`` from its first point."""
+    """Linear resampling of grid profiles (last axis) at ``step_m`` from their first point."""
     z = np.asarray(profile_m, dtype=np.float64)
-    length = dx_m * (z.size - 1)
-    x_new = np.arange(0.0, length + 1e-12, step_m)
-    return np.interp(x_new, dx_m * np.arange(z.size), z)
+    n = z.shape[-1]
+    t = np.arange(0.0, dx_m * (n - 1) + 1e-12, step_m) / dx_m
+    i = np.minimum(np.floor(t).astype(np.int64), n - 2)
+    w = t - i
+    return z[..., i] * (1.0 - w) + z[..., i + 1] * w
 
 
 def dutch_gradient_mrad(profile_m, dx_m):
@@ -65,10 +74,11 @@ def dutch_gradient_mrad(profile_m, dx_m):
     Resample at 5 mm, 5-point moving average (25 mm), first difference over 5 mm, max |.|.
     """
     z5 = resample(profile_m, dx_m, DUTCH_SAMPLE_M)
-    if z5.size < DUTCH_AVERAGE_POINTS + 1:
+    m = z5.shape[-1]
+    if m < DUTCH_AVERAGE_POINTS + 1:
         raise ValueError("profile_m: too short for the Dutch gradient (needs 30 mm)")
-    smooth = np.convolve(z5, np.full(DUTCH_AVERAGE_POINTS, 1.0 / DUTCH_AVERAGE_POINTS), mode="valid")
-    return 1.0e3 * float(np.max(np.abs(np.diff(smooth)) / DUTCH_SAMPLE_M))
+    smooth = sum(z5[..., k:m - DUTCH_AVERAGE_POINTS + 1 + k] for k in range(DUTCH_AVERAGE_POINTS)) / DUTCH_AVERAGE_POINTS
+    return _scalar_or_array(1.0e3 * np.max(np.abs(np.diff(smooth, axis=-1)), axis=-1) / DUTCH_SAMPLE_M)
 
 
 def dutch_gradient_limit_mrad(speed_km_h):
@@ -87,12 +97,13 @@ def dutch_quality_index(profile_m, dx_m, speed_km_h):
 def ramp_angle_change_mrad(profile_m, dx_m, base_m=0.05):
     """Largest change of ramp angle (mrad) between adjacent chords of ``base_m`` (ARTC: 7 mrad over 50 mm)."""
     z = np.asarray(profile_m, dtype=np.float64)
+    n = z.shape[-1]
     steps = int(round(base_m / dx_m))
-    if 2 * steps >= z.size:
+    if 2 * steps >= n:
         raise ValueError(f"base_m: two {base_m} m chords do not fit on the profile")
-    behind = (z[steps:z.size - steps] - z[:z.size - 2 * steps]) / (steps * dx_m)
-    ahead = (z[2 * steps:] - z[steps:z.size - steps]) / (steps * dx_m)
-    return 1.0e3 * float(np.max(np.abs(ahead - behind)))
+    behind = (z[..., steps:n - steps] - z[..., :n - 2 * steps]) / (steps * dx_m)
+    ahead = (z[..., 2 * steps:] - z[..., steps:n - steps]) / (steps * dx_m)
+    return _scalar_or_array(1.0e3 * np.max(np.abs(ahead - behind), axis=-1))
 
 
 def surface_quality(profile_m, dx_m, speed_km_h=None):
