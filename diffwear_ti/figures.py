@@ -109,7 +109,7 @@ def plot_metrics(result, out_dir):
     for limit in EN14730_FLATNESS_LIMITS_MM:
         a1.axhline(limit, color="k", ls=":", lw=0.8)
         a1.text(result.mgt[-1], limit, f" EN 14730-2 {limit} mm", va="center", fontsize=7)
-    speed = max(v.speed_km_h for v in result.config.vehicles)
+    speed = result.config.line_speed_km_h
     g_lim = float(dutch_gradient_limit_mrad(speed))
     a2.axhline(g_lim, color="k", ls=":", lw=0.8)
     a2.text(result.mgt[-1], g_lim, f" QI = 1 at {speed:g} km/h", va="center", fontsize=7)
@@ -201,7 +201,7 @@ def gradient_limit_mrad(result):
     limit = result.config.study.gradient_limit_mrad
     if limit > 0:
         return limit
-    return float(dutch_gradient_limit_mrad(max(v.speed_km_h for v in result.config.vehicles)))
+    return float(dutch_gradient_limit_mrad(result.config.line_speed_km_h))
 
 
 def write_exceedance_csv(result, path):

@@ -309,10 +309,10 @@ class WearLaw(ParameterGroup):
                             "(the paper's Figure 11d)", "choice", default="distributed", choices=WEAR_PLACEMENTS)
     geometric_shift: bool = _param("place wear at the shifted contact point X + S (false: under the wheel "
                                    "centre, the paper's Figure 11c)", "bool", default=True)
-    contact_filter: bool = _param("low-pass each wear increment below the nominal contact length", "bool",
-                                  default=True)
-    filter_cutoff_m: float = _param("wavelength below which the contact filter removes everything, m "
-                                    "(0: the nominal contact length 2 a0 of the traffic's smallest static patch)",
+    contact_filter: bool = _param("low-pass each vehicle type's wear increment below its nominal contact length",
+                                  "bool", default=True)
+    filter_cutoff_m: float = _param("wavelength below which the contact filter removes everything, m, for every "
+                                    "vehicle type (0: each type's own nominal contact length 2 a0)",
                                     "nonnegative", default=0.0)
 
     def _check_consistency(self):
@@ -335,7 +335,9 @@ class Numerics(ParameterGroup):
     elements_per_bay: int = _param("rail beam elements per sleeper bay", "positive", default=8)
     model_bays: int = _param("sleeper bays in the track model", "positive", default=40)
     modal_cutoff_hz: float = _param("highest track mode kept, Hz", "positive", default=5000.0)
-    run_in_length_m: float = _param("run-in distance before the wear section, m", "nonnegative", default=3.0)
+    run_in_length_m: float = _param("run-in distance before the wear section, m (4.5 m: the contact force over "
+                                    "the section within 1e-4 P0 of a 6 m run-in across the Monte Carlo range)",
+                                    "nonnegative", default=4.5)
     wear_step_mgt: float = _param("traffic per wear step, MGT", "positive", default=1.0)
     track_model: str = _param("track model: 'beam' (discretely supported rail, modal) or 'co_running' "
                               "(two masses tuned to the beam's receptance, faster, no sleeper passing)",
@@ -458,6 +460,16 @@ class Config:
         total = sum(v.tonnage_share for v in vehicles)
         if abs(total - 1.0) > 1e-9:
             raise ParameterError("vehicle.tonnage_share", f"shares must sum to 1, got {total!r}")
+
+    @property
+    def traffic_vehicles(self) -> tuple:
+        """The vehicle types that carry traffic (tonnage share > 0)."""
+        return tuple(v for v in self.vehicles if v.tonnage_share > 0)
+
+    @property
+    def line_speed_km_h(self) -> float:
+        """The highest speed of the vehicles that carry traffic, km/h (the Dutch gradient limit's speed)."""
+        return max(v.speed_km_h for v in self.traffic_vehicles)
 
     def vehicle(self, name: str) -> Vehicle:
         for v in self.vehicles:

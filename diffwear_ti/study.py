@@ -25,6 +25,7 @@ from . import passage as ps
 from .backend import init_taichi, taichi_settings
 from .parameters import Config, Variant, load_config
 from .physics import metrics, profiles
+from .contact_rows import ContactRowBuilder
 from .physics.filters import contact_filter
 
 FORMAT_VERSION = 1
@@ -77,11 +78,31 @@ def check_same_engine(config: Config, other: Config):
                                  f"({value!r} and {b[group][key]!r}); these keys are shared by one run")
 
 
-def filter_cutoff_m(config: Config) -> float:
-    """The contact filter's cut-off: ``wear.filter_cutoff_m`` or 2 a0 of the traffic's smallest static patch."""
+def filter_cutoff_m(config: Config, vehicle) -> float:
+    """The contact filter's cut-off for one vehicle type's wear: ``wear.filter_cutoff_m`` where given, else
+    the nominal contact length 2 a0 of that vehicle's static patch (the patch that wore the rail is the one
+    that smooths it, so no other vehicle of the traffic can move it)."""
     if config.wear.filter_cutoff_m > 0:
         return config.wear.filter_cutoff_m
-    return 2.0 * min(ps.static_patch(config, v)["a_m"] for v in config.vehicles)
+    return 2.0 * ps.static_patch(config, vehicle)["a_m"]
+
+
+def sampled_traffic(traffic) -> bool:
+    """Whether a ``[traffic]`` table draws its passages (Monte Carlo) rather than running the nominal vehicles."""
+    return bool(traffic.samples_per_vehicle > 1 or traffic.speed_cv or traffic.axle_load_cv or traffic.torque_cv
+                or traffic.friction_cv)
+
+
+@dataclass(frozen=True)
+class Passage:
+    """One simulated passage of a wear step: the vehicle as it runs (a Monte Carlo sample or the nominal
+    vehicle), its friction, the axle passages per MGT it stands for, and its vehicle type (the index of its
+    nominal vehicle in ``config.vehicles``)."""
+
+    vehicle: object
+    friction: float
+    passages_per_mgt: float
+    vehicle_type: int
 
 
 # ---------------------------------------------------------------- the result
@@ -172,83 +193,114 @@ class WearStudy:
         if np.any(self.hardness_hv <= 0) or not np.all(np.isfinite(self.hardness_hv)):
             raise ValueError("variant: hardness must be finite and > 0 everywhere on the section")
         self.initial_profile_m = np.array([variant_geometry(v, cfg, self.x_section_m) for v, cfg in pairs])
-        self.cutoff_m = filter_cutoff_m(config)
         for cfg in self.variant_configs:
             for vehicle in cfg.vehicles:
                 ps.steady_creepage(cfg, vehicle)  # refuses a torque beyond adhesion
             self.engine.check_time_step(cfg.vehicles)
-        self.line_speed_km_h = max(v.speed_km_h for cfg in self.variant_configs for v in cfg.vehicles)
+        self.line_speed_km_h = max(cfg.line_speed_km_h for cfg in self.variant_configs)
+        self.rows = ContactRowBuilder(config, self.section)
+        self._fixed_traffic = None
         self.timings = dict(kernel_s=0.0, rows_s=0.0, python_s=0.0, compile_s=0.0)
 
     # ---- one step
-    def step_traffic(self, step, config=None):
-        """The passages of one wear step, per sample: (sampled vehicle, friction, passages per MGT it stands
-        for, the nominal vehicle)."""
-        config = config or self.config
+    @staticmethod
+    def step_traffic(step, config):
+        """The passages of one wear step (:class:`Passage`). Vehicle types of zero tonnage share carry no
+        traffic and run nothing (they draw no random numbers either), so they change no result."""
         traffic = config.traffic
         n = traffic.samples_per_vehicle
+        sampled = sampled_traffic(traffic)
         rng = np.random.default_rng([traffic.seed, step])
         out = []
-        for vehicle in config.vehicles:
+        for f, vehicle in enumerate(config.vehicles):
+            if vehicle.tonnage_share == 0.0:
+                continue
             for _ in range(n):
                 draw = np.clip(rng.standard_normal(4), -3.0, 3.0)
                 sample = vehicle
                 mu = config.contact.friction_coefficient
-                if n > 1 or traffic.speed_cv or traffic.axle_load_cv or traffic.torque_cv or traffic.friction_cv:
+                if sampled:
                     sample = dataclasses.replace(
                         vehicle, speed_km_h=vehicle.speed_km_h * (1 + traffic.speed_cv * draw[0]),
                         axle_load_t=vehicle.axle_load_t * (1 + traffic.axle_load_cv * draw[1]),
                         tractive_torque_n_m=vehicle.tractive_torque_n_m * (1 + traffic.torque_cv * draw[2]))
                     mu = mu * (1 + traffic.friction_cv * draw[3])
-                out.append((sample, mu, sample.axles_per_mgt() / n, vehicle))
+                out.append(Passage(sample, mu, sample.axles_per_mgt() / n, f))
         return out
 
     def step_members(self, profile_m, step=0):
-        """members, rows, member_index, passages per MGT for every variant x sampled passage."""
-        nv = len(self.config.variants)
-        traffics = [self.step_traffic(step, cfg) for cfg in self.variant_configs]
-        width = max(len(t) for t in traffics)
-        members, rows = [], []
-        member_index = np.full((nv, width), -1, dtype=np.int32)
-        axles = np.zeros((nv, width))
-        for v in range(nv):
-            config, traffic = self.variant_configs[v], traffics[v]
-            row_of = {}  # a contact row depends on the profile and the nominal wheel, not on the sample
-            for f, (vehicle, mu, passages, nominal) in enumerate(traffic):
-                k = len(members)
-                if nominal.name not in row_of:
-                    row_of[nominal.name] = len(rows)
-                    rows.append(ps.contact_row(profile_m[v], config, nominal, self.section))
-                members.append(ps.member_parameters(config, vehicle, self.section, self.engine.dt_s,
-                                                    row_of[nominal.name], mu, variant_index=v))
-                member_index[v, f] = k
-                axles[v, f] = passages
-            if len(traffic) > len(config.vehicles):
-                self.engine.check_time_step([t[0] for t in traffic])
-        return np.array(members), np.array(rows), member_index, axles
+        """The members of one wear step and their wear groups.
+
+        Returns (members, contact rows, groups): one group per (variant, vehicle type), in that order,
+        each a dict with ``variant``, ``cutoff_m`` (its contact filter) and ``members``, a list of
+        (member index, axle passages per MGT). A contact row depends on the profile and the nominal wheel,
+        not on the sample, so a group's members share its row.
+        """
+        if self._fixed_traffic is not None:  # the same passages every step: only the rows change
+            members, pairs, groups = self._fixed_traffic
+            return members, self.rows.build(profile_m, pairs), groups
+        members, pairs, groups = [], [], []
+        for v, config in enumerate(self.variant_configs):
+            traffic = self.step_traffic(step, config)
+            group_of = {}
+            for passage in traffic:
+                f = passage.vehicle_type
+                if f not in group_of:
+                    group_of[f] = len(groups)
+                    nominal = config.vehicles[f]
+                    pairs.append(self.rows.pair_row(config, nominal, v))
+                    groups.append(dict(variant=v, cutoff_m=filter_cutoff_m(config, nominal), members=[]))
+                g = group_of[f]
+                groups[g]["members"].append((len(members), passage.passages_per_mgt))
+                members.append(ps.member_parameters(config, passage.vehicle, self.section, self.engine.dt_s, g,
+                                                    passage.friction, variant_index=v))
+            if len(traffic) > len(group_of):
+                self.engine.check_time_step([p.vehicle for p in traffic])
+        members, pairs = np.array(members), np.array(pairs)
+        if not any(sampled_traffic(cfg.traffic) for cfg in self.variant_configs):
+            self._fixed_traffic = (members, pairs, groups)
+        return members, self.rows.build(profile_m, pairs), groups
 
     def wear_per_mgt(self, profile_m, step=0):
-        """Filtered wear (m per MGT) of every variant on its current profile, and the diagnostics."""
+        """Filtered wear (m per MGT) of every variant on its current profile, and the diagnostics.
+
+        Each vehicle type's wear is filtered with its own cut-off, then the types are summed in order."""
         t0 = time.perf_counter()
-        members, rows, member_index, axles = self.step_members(profile_m, step)
+        members, rows, groups = self.step_members(profile_m, step)
         t1 = time.perf_counter()
         result = self.engine.run(members, rows, record=False, hardness_hv=self.hardness_hv)
-        per_mgt = self.engine.sum_wear(result, member_index, axles)
+        width = max(len(g["members"]) for g in groups)
+        index = np.full((len(groups), width), -1, dtype=np.int32)
+        weight = np.zeros((len(groups), width))
+        for g, group in enumerate(groups):
+            for k, (member, passages) in enumerate(group["members"]):
+                index[g, k], weight[g, k] = member, passages
+        totals = self.engine.sum_wear(result, index, weight)
         if self.timings["compile_s"] == 0.0:
             self.timings["compile_s"] = self.engine.compile_s or 0.0
         else:
             self.timings["kernel_s"] += result.kernel_s
+        self.timings["run_in_s"] = self.engine.run_in_s
         self.timings["rows_s"] += t1 - t0
         if self.config.wear.contact_filter:
-            per_mgt = contact_filter(per_mgt, self.dx_m, self.cutoff_m)
-        return per_mgt, self.diagnostics(result.summary, member_index)
+            cutoffs = np.array([g["cutoff_m"] for g in groups])
+            for cutoff in np.unique(cutoffs):
+                same = cutoffs == cutoff
+                totals[same] = contact_filter(totals[same], self.dx_m, cutoff)
+        per_mgt = np.zeros((len(self.variant_configs), self.section.n_points))
+        for g, group in enumerate(groups):
+            per_mgt[group["variant"]] += totals[g]
+        members_of = [[m for g in groups if g["variant"] == v for m, _ in g["members"]]
+                      for v in range(len(self.variant_configs))]
+        return per_mgt, self.diagnostics(result.summary, members_of)
 
-    def diagnostics(self, summary, member_index):
+    def diagnostics(self, summary, members_of):
+        """Per variant, over its members (``members_of[v]``, member indices), the worst of each diagnostic."""
         out = {}
         for name in DIAGNOSTIC_NAMES:
-            out[name] = np.zeros(member_index.shape[0])
-        for v, idx in enumerate(member_index):
-            idx = idx[idx >= 0]
+            out[name] = np.zeros(len(members_of))
+        for v, idx in enumerate(members_of):
+            idx = np.asarray(idx, dtype=int)
             ratio = summary["max_p0_over_elastic_limit"][idx]
             k = int(np.argmax(ratio))
             out["plastic_onset"][v] = float(np.any(summary["plastic_steps"][idx] > 0))
@@ -262,17 +314,14 @@ class WearStudy:
         return out
 
     def profile_metrics(self, profile_m, initial_m):
-        out = {name: np.zeros(profile_m.shape[0]) for name in METRIC_NAMES}
-        versine_base_m = min(1.0, self.section.length_m)
+        """Every metric of every variant's profile (variants x points), one value per variant."""
+        z = np.atleast_2d(profile_m)
+        gradient = metrics.dutch_gradient_mrad(z, self.dx_m)
         gradient_limit = float(metrics.dutch_gradient_limit_mrad(self.line_speed_km_h))
-        for v, z in enumerate(profile_m):
-            out["vertical_deviation_mm"][v] = metrics.vertical_deviation_mm(z, self.dx_m)
-            out["versine_mm"][v] = metrics.versine_mm(z, self.dx_m, base_m=versine_base_m)
-            out["max_gradient_mrad"][v] = metrics.dutch_gradient_mrad(z, self.dx_m)
-            out["ramp_angle_change_mrad"][v] = metrics.ramp_angle_change_mrad(z, self.dx_m)
-            out["quality_index"][v] = out["max_gradient_mrad"][v] / gradient_limit
-            out["mean_wear_mm"][v] = 1e3 * float(np.mean(initial_m[v] - z))
-        return out
+        return dict(vertical_deviation_mm=metrics.vertical_deviation_mm(z, self.dx_m),
+                    versine_mm=metrics.versine_mm(z, self.dx_m, base_m=min(1.0, self.section.length_m)),
+                    max_gradient_mrad=gradient, ramp_angle_change_mrad=metrics.ramp_angle_change_mrad(z, self.dx_m),
+                    quality_index=gradient / gradient_limit, mean_wear_mm=1e3 * np.mean(initial_m - z, axis=1))
 
     def next_step_mgt(self, per_mgt, done_mgt):
         total, step = self.config.study.total_mgt, self.config.numerics.wear_step_mgt
