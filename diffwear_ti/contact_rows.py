@@ -12,6 +12,7 @@ twin, the same steps with the same arithmetic, and a test holds them together:
   Kalker's C11, Carter's saturation creepage and the slip-zone coefficient c_x.
 """
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -159,6 +160,8 @@ class ContactRowBuilder:
         self._hertz = _device(hertz.unit_hertz_table())
         self._kalker_short, self._kalker_long = _device(short), _device(long_)
         self._buffers = {}
+        self.compile_s = None
+        self.kernel_s = 0.0
 
     def pair_row(self, config, vehicle, profile_index: int):
         """The PAIR row of one profile and one (nominal) wheel under one variant's config."""
@@ -195,6 +198,7 @@ class ContactRowBuilder:
         n_pad = sec.row_points
         rows = self._buffer("rows", (pairs.shape[0], CONTACT_ROW.count, n_pad))
         padded = np.pad(profiles, ((0, 0), (sec.row_margin_points, sec.row_margin_points)), mode="edge")
+        start = time.perf_counter()
         _contact_rows(self._upload("padded", padded), self._upload("pairs", pairs), self._upload("circle", circle),
                       self._upload("weights", weights), self._hertz, self._kalker_short, self._kalker_long,
                       self._buffer("curvature", (pairs.shape[0], n_pad)),
@@ -203,7 +207,13 @@ class ContactRowBuilder:
                       ps.MAX_CONCAVITY_OF_WHEEL)
         first = self._buffer("first", (pairs.shape[0], CONTACT_ROW.count))
         _first_points(rows, first)
-        return ContactRows(device=rows, first_points=first.to_numpy())
+        first_points = first.to_numpy()
+        elapsed = time.perf_counter() - start
+        if self.compile_s is None:
+            self.compile_s = elapsed
+        else:
+            self.kernel_s += elapsed
+        return ContactRows(device=rows, first_points=first_points)
 
     def _buffer(self, name, shape, dtype=ti.f64):
         buf = self._buffers.get(name)

@@ -349,6 +349,41 @@ def solve_contact_force_ti(delta_free: ti.f64, compliance: ti.f64, hertz_constan
     return result
 
 
+def wheel_rail_step(wheel, static_load_n, wheel_mass_kg, free_deflection_m, step_compliance_m_n, zc_m,
+                    hertz_constant, dt_s):
+    """One implicit wheel-rail step (the twin of the kernel's solve_contact stage).
+
+    wheel: dict of ``WHEEL_STATE`` names at the step's start. The wheel is advanced exactly for a force
+    linear over the step; the rail at the contact point is affine in the step's end force F
+    (free deflection + compliance F); F solves the Hertz spring in series with both. Returns the dict at
+    the step's end.
+    """
+    p0, m_w, h = static_load_n, wheel_mass_kg, dt_s
+    a_w = (p0 - wheel["normal_force_n"]) / m_w
+    z_free = (wheel["wheel_displacement_m"] + h * wheel["wheel_velocity_m_s"] + (h * h / 3.0) * a_w
+              + (h * h / 6.0) * p0 / m_w)
+    total = h * h / (6.0 * m_w) + step_compliance_m_n
+    force = solve_contact_force(z_free - free_deflection_m + zc_m, total, hertz_constant, wheel["normal_force_n"])
+    out = dict(wheel)
+    out["normal_force_n"] = force
+    out["wheel_displacement_m"] = z_free - h * h * force / (6.0 * m_w)
+    out["wheel_velocity_m_s"] = wheel["wheel_velocity_m_s"] + 0.5 * h * (a_w + (p0 - force) / m_w)
+    out["rail_deflection_m"] = free_deflection_m + step_compliance_m_n * force
+    return out
+
+
+def summarise_records(records, section_start_m):
+    """The section's extremes and counts from a member's records (twin of the kernel's summarise stage,
+    which sees every step; records sampled at every step give the same values)."""
+    inside = records["x_wheel_m"] >= section_start_m
+    force, creepage, p0 = records["normal_force_n"][inside], records["creepage"][inside], records["p0_pa"][inside]
+    flags = records["flags"][inside].astype(int)
+    return dict(max_normal_force_n=force.max(), min_normal_force_n=force.min(),
+                loss_of_contact_steps=float(np.count_nonzero(force <= 0.0)),
+                two_point_steps=float(np.count_nonzero(flags & FLAG_TWO_POINT)), max_creepage=creepage.max(),
+                min_creepage=creepage.min(), max_p0_pa=p0.max(), steps=float(inside.sum()))
+
+
 def rotate_wheel(omega_rad_s, torque_n_m, power_w, traction_mode, creep_force_n, radius_m, inertia_kg_m2, dt_s):
     """One explicit step of J dw/dt = T - R F_x (T = P/w in the constant-power mode); other modes keep w."""
     if not is_driven(traction_mode):

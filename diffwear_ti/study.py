@@ -277,10 +277,11 @@ class WearStudy:
                 index[g, k], weight[g, k] = member, passages
         totals = self.engine.sum_wear(result, index, weight)
         if self.timings["compile_s"] == 0.0:
-            self.timings["compile_s"] = self.engine.compile_s or 0.0
+            self.timings["compile_s"] = (self.engine.compile_s or 0.0) + (self.rows.compile_s or 0.0)
         else:
             self.timings["kernel_s"] += result.kernel_s
         self.timings["run_in_s"] = self.engine.run_in_s
+        self.timings["rows_kernel_s"] = self.rows.kernel_s
         self.timings["rows_s"] += t1 - t0
         if self.config.wear.contact_filter:
             cutoffs = np.array([g["cutoff_m"] for g in groups])
@@ -420,7 +421,9 @@ def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cp
         import sys
         sys.stderr.write("\n")
     study.timings["wall_s"] = time.perf_counter() - start
-    # everything that is not a kernel: contact rows, filter, metrics, checkpoints, bookkeeping
+    # the kernels: the dynamics and wear launches and the contact-row launches after the first of each
+    study.timings["kernel_s"] += study.timings.get("rows_kernel_s", 0.0)
+    # everything that is not a kernel: members, filter, metrics, checkpoints, bookkeeping
     study.timings["python_s"] = study.timings["wall_s"] - study.timings["kernel_s"] - study.timings["compile_s"]
     n_steps = len(wear_m)
     return StudyResult(

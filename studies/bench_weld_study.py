@@ -3,8 +3,9 @@ mixed passenger and freight loco traffic, 50 MGT) at the default resolution.
 
     python studies/bench_weld_study.py [--arch cpu|cuda|auto] [--threads N] [--mgt 50]
 
-Prints the wall time split into compile (the first kernel launch), kernels, and the Python loop
-(contact rows, filter, metrics, bookkeeping), and passages per second; the last line reads
+Prints the backend and thread count, the wall time split into compile (the first launch of each kernel),
+kernels (dynamics and wear, contact rows) and the Python part (imports, track modes, members, filter,
+metrics, bookkeeping), and passages per second; the last line reads
 ``wall_s=<x> compile_s=<y> kernel_s=<z> python_s=<w> passages_per_s=<v>``.
 """
 
@@ -45,8 +46,12 @@ def main():
     python_s = wall - t["compile_s"] - t["kernel_s"]
     dev = result.metrics["vertical_deviation_mm"][-1]
     grad = result.metrics["max_gradient_mrad"][-1]
-    print(f"backend={backend} variants={len(config.variants)} steps={result.wear_m.shape[0]} passages={passages}")
-    print(f"contact rows (Python/NumPy) {t['rows_s']:.2f} s of the Python loop's {python_s:.2f} s")
+    threads = args.threads or os.cpu_count()
+    print(f"backend={backend} threads={threads} variants={len(config.variants)} steps={result.wear_m.shape[0]} "
+          f"passages={passages}")
+    print(f"kernels {t['kernel_s']:.2f} s (of which contact rows {t.get('rows_kernel_s', 0.0):.2f} s, shared run-ins "
+          f"{t.get('run_in_s', 0.0):.2f} s); members and rows outside the kernels "
+          f"{t['rows_s'] - t.get('rows_kernel_s', 0.0):.2f} s of the Python part's {python_s:.2f} s")
     for name, d, g in zip(result.variant_names, dev, grad):
         print(f"  {name:22s} max vertical deviation {d:.4f} mm  max gradient {g:.3f} mrad")
     print(f"wall_s={wall:.2f} compile_s={t['compile_s']:.2f} kernel_s={t['kernel_s']:.2f} "

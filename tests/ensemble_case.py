@@ -42,6 +42,15 @@ def ensemble_hardness(engine):
                      for lam in (0.02, 0.05, 0.07)])
 
 
+def short_weld_study():
+    """Two weld repairs for 2 MGT: the study path (contact-row kernel, shared run-in, per-vehicle filter)."""
+    from diffwear_ti import Study, Variant, preset
+
+    variants = (Variant(name="l30", hardness_model="weld_repair", variation_length_m=0.03, magnitude_hv=140.0),
+                Variant(name="l70", hardness_model="weld_repair", variation_length_m=0.07, magnitude_hv=140.0))
+    return preset().replace(variants=variants, study=Study(total_mgt=2.0))
+
+
 def ensemble_groups(members):
     """Members as variants 0..2 by their index (the same as their P_VARIANT), with unequal weights."""
     members[:, ps.MEMBER.variant] = np.arange(members.shape[0]) % 3
@@ -53,11 +62,11 @@ def ensemble_groups(members):
     return index, weight
 
 
-if __name__ == "__main__":  # worker: python ensemble_case.py THREADS OUT.npz
+if __name__ == "__main__":  # worker: python ensemble_case.py THREADS OUT.npz [ARCH]
     from diffwear_ti import preset
     from diffwear_ti.backend import init_taichi
 
-    init_taichi("cpu", threads=int(sys.argv[1]))
+    init_taichi(sys.argv[3] if len(sys.argv) > 3 else "cpu", threads=int(sys.argv[1]))
     from diffwear_ti.dynamics import DynamicsEngine
 
     eng = DynamicsEngine(preset())
@@ -66,4 +75,7 @@ if __name__ == "__main__":  # worker: python ensemble_case.py THREADS OUT.npz
     groups = ensemble_groups(members)
     worn = eng.run(members, rows, record=False, hardness_hv=ensemble_hardness(eng))
     total = eng.sum_wear(worn, *groups)
-    np.savez(sys.argv[2], wear=worn.wear, total=total, **result.records)
+    from diffwear_ti.study import run_study
+
+    study = run_study(short_weld_study())
+    np.savez(sys.argv[2], wear=worn.wear, total=total, study_profiles=study.profiles_m, **result.records)

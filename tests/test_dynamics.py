@@ -241,6 +241,11 @@ def test_same_results_with_one_and_two_threads(engine, tmp_path):
     worn = engine.run(members, rows, record=False, hardness_hv=ensemble_hardness(engine))
     assert np.array_equal(one["wear"], worn.wear)
     assert np.array_equal(one["total"], engine.sum_wear(worn, *groups))
+    # and a whole study: contact-row kernel, shared run-in, per-vehicle filter, wear sums
+    from ensemble_case import short_weld_study
+    from diffwear_ti.study import run_study
+
+    assert np.array_equal(one["study_profiles"], run_study(short_weld_study()).profiles_m)
 
 
 def test_bad_input_refused_before_the_kernel(engine, paper):
@@ -291,3 +296,57 @@ def test_co_running_track_tuned_to_the_beam(engine, paper):
     assert result.summary["max_normal_force_n"][0] == pytest.approx(beam_peak[0], rel=0.10)
     smooth = simple.run(*simple.build([(veh, None, None)]), record=False).summary
     assert smooth["max_normal_force_n"][0] - smooth["min_normal_force_n"][0] < 1e-6 * veh.static_wheel_load_n
+
+
+def test_shared_run_in_equals_the_full_run_in(engine, paper):
+    """Members started from the shared run-in state give the full passage's wear and summaries to 1e-9,
+    on worn rails whose level at the section's start is not zero (the run-in ran at level 0)."""
+    x = engine.section.section_x()
+    hardness = np.stack([profiles.weld_repair_hardness(x, 274.0, lam, 140.0, engine.section.weld_m, 0.03)
+                         for lam in (0.03, 0.07)])
+    cases = []
+    for v, level in enumerate((-4e-5, 2e-5)):
+        worn = level + profiles.cosine_irregularity(x, engine.section.weld_m, 0.07, -3e-5)
+        for vehicle in paper.vehicles:
+            cases.append((vehicle, worn, None, v))
+    members, rows = engine.build(cases)
+    full = engine.run(members, rows, record=False, hardness_hv=hardness, share_run_in=False)
+    full_wear = full.wear.copy()
+    shared = engine.run(members, rows, record=False, hardness_hv=hardness, share_run_in=True)
+    assert np.max(np.abs(shared.wear - full_wear)) <= 1e-9 * np.max(np.abs(full_wear))
+    for name in ("max_normal_force_n", "min_normal_force_n", "max_creepage", "min_creepage", "max_p0_pa",
+                 "max_p0_over_elastic_limit"):
+        assert shared.summary[name] == pytest.approx(full.summary[name], rel=1e-9), name
+    for name in ("steps", "loss_of_contact_steps", "two_point_steps", "plastic_steps"):
+        assert np.array_equal(shared.summary[name], full.summary[name]), name
+    # the run-ins were integrated once per approach (two vehicles) and kept for the next call
+    assert len(engine._run_in_cache) == 2
+
+
+def test_default_run_in_converged_over_the_monte_carlo_range(engine, paper):
+    """The default run-in keeps the section's contact force within 1e-4 P0 of a 6 m run-in at every corner
+    of the sampled traffic (+-3 standard deviations of speed, axle load, torque and friction)."""
+    import itertools
+
+    cases, members, rows = [], [], []
+    for vehicle in paper.vehicles:
+        for s, load, torque, mu in itertools.product((0.7, 1.3), (0.85, 1.15), (0.4, 1.6), (0.7, 1.3)):
+            cases.append((dataclasses.replace(vehicle, speed_km_h=vehicle.speed_km_h * s,
+                                              axle_load_t=vehicle.axle_load_t * load,
+                                              tractive_torque_n_m=vehicle.tractive_torque_n_m * torque),
+                          paper.contact.friction_coefficient * mu))
+    flat = np.zeros(engine.section.n_points)
+    for k, (veh, mu) in enumerate(cases):
+        rows.append(ps.contact_row(flat, paper, veh, engine.section))
+        for run_in in (paper.numerics.run_in_length_m, 6.0):
+            members.append(ps.member_parameters(paper, veh, engine.section, engine.dt_s, k, mu, 0, run_in_m=run_in))
+    result = engine.run(np.array(members), np.array(rows), record_every=5, share_run_in=False)
+    grid = engine.section.section_x()
+    worst = 0.0
+    for k, (veh, _) in enumerate(cases):
+        forces = []
+        for i in (2 * k, 2 * k + 1):
+            ok = np.isfinite(result.records["x_wheel_m"][i])
+            forces.append(np.interp(grid, result.records["x_wheel_m"][i][ok], result.records["normal_force_n"][i][ok]))
+        worst = max(worst, np.max(np.abs(forces[0] - forces[1])) / veh.static_wheel_load_n)
+    assert worst < 1e-4

@@ -274,3 +274,46 @@ def test_monte_carlo_traffic_reproducible(taichi_cpu, paper, tmp_path):
     # the mean wear is the traffic's to within the sampling spread of 1/axle load
     nominal = run_study(short_study(paper, [WELD70], 4.0))
     assert a.metrics["mean_wear_mm"][-1, 0] == pytest.approx(nominal.metrics["mean_wear_mm"][-1, 0], rel=0.15)
+
+
+COACH = dict(name="coach", speed_km_h=120.0, axle_load_t=10.0, unsprung_mass_kg=1200.0, tractive_torque_n_m=0.0,
+             wheel_inertia_kg_m2=60.0, wheel_radius_m=0.40, traction_mode="free_wheel", creepage=0.0,
+             tonnage_share=0.0)
+
+
+def test_a_vehicle_of_zero_tonnage_changes_nothing(taichi_cpu, paper):
+    """Issue 8: a free-rolling coach of zero share used to move the traffic's filter cut-off (its patch is the
+    smallest) and with it every result; now the run is bit-identical to the run without it."""
+    from diffwear_ti import Vehicle
+
+    base = short_study(paper, [WELD10, WELD70], 3.0)
+    with_coach = base.replace(vehicles=base.vehicles + (Vehicle(**COACH),))
+    a, b = run_study(base), run_study(with_coach)
+    assert np.array_equal(a.profiles_m, b.profiles_m)
+    assert np.array_equal(a.wear_m, b.wear_m)
+    for name in a.metrics:
+        assert np.array_equal(a.metrics[name], b.metrics[name]), name
+    for name in a.diagnostics:
+        assert np.array_equal(a.diagnostics[name], b.diagnostics[name]), name
+
+
+def test_each_vehicle_type_filtered_with_its_own_patch(taichi_cpu, paper):
+    """The wear of mixed traffic is the share-weighted sum of each vehicle type's wear alone (to round-off):
+    no vehicle's filter depends on who else is in the traffic. Each type's cut-off is its own 2 a0, unless
+    wear.filter_cutoff_m overrides it."""
+    from diffwear_ti.study import WearStudy, filter_cutoff_m
+
+    cfg = short_study(paper, [WELD10, WELD70], 1.0)
+    shares = [v.tonnage_share for v in cfg.vehicles]
+    alone = []
+    for k in range(2):
+        vehicles = tuple(dataclasses.replace(v, tonnage_share=float(i == k)) for i, v in enumerate(cfg.vehicles))
+        study = WearStudy(cfg.replace(vehicles=vehicles))
+        alone.append(study.wear_per_mgt(study.initial_profile_m)[0])
+    study = WearStudy(cfg)
+    mixed = study.wear_per_mgt(study.initial_profile_m)[0]
+    assert np.allclose(mixed, shares[0] * alone[0] + shares[1] * alone[1], rtol=1e-12, atol=0)
+    patches = [2.0 * ps.static_patch(cfg, v)["a_m"] for v in cfg.vehicles]
+    assert [filter_cutoff_m(cfg, v) for v in cfg.vehicles] == patches and patches[0] != patches[1]
+    fixed = cfg.replace(wear=dataclasses.replace(cfg.wear, filter_cutoff_m=0.02))
+    assert [filter_cutoff_m(fixed, v) for v in fixed.vehicles] == [0.02, 0.02]
