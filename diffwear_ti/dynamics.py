@@ -12,7 +12,8 @@ twin:
     free_response   the rail deflection the modes give without the step's force (ModalBasis.free_deflection)
     solve_contact   the implicit wheel-rail step (passage.wheel_rail_step)
     advance_modes   the modal state after the step (ModalBasis.advance)
-    summarise       the section's extremes and flags, the plasticity margin (passage.summarise_records)
+    summarise       the section's extremes and flags (passage.summarise_records)
+    plasticity      p0 over the surface, first-yield and shakedown limits (physics.plasticity.plastic_margins)
     wear            the slip zone's worn volumes (physics.wear.step_wear_volumes)
     deposit         spread over the stretch each swept (physics.wear.deposit)
 
@@ -53,8 +54,8 @@ from .parameters import Config
 from .passage import CONTACT_ROW, MEMBER, RECORD, WHEEL_STATE
 from .physics.creep import carter_force_ti
 from .physics.geometry import grid_value_ti
-from .physics.plasticity import (YIELD_INTERCEPT_PA, YIELD_SLOPE_PA_PER_HV, elastic_limit_table, elastic_limit_ti,
-                                 shear_yield_ti)
+from .physics.hertz import interp_ti
+from .physics.plasticity import PLASTIC_MARGINS, SQRT3, limit_table_arrays, limit_tables, rolling_limit_ti
 from .physics.slip import slip_gradient_ti
 from .physics.wear import (WEAR_SUBINTERVALS, SlipPatch, deposit_ti, slip_zone_edge_ti, subinterval_wear_ti,
                            wear_law_row)
@@ -75,10 +76,12 @@ SUMMARY = Layout("member summary over the wear section", [
     ("min_creepage", "-", "smallest creepage"),
     ("max_p0_pa", "Pa", "largest peak pressure"),
     ("steps", "-", "steps over the section"),
-    ("max_p0_over_elastic_limit", "-", "largest p0 over the elastic limit for the local hardness"),
-    ("x_max_p0_over_elastic_limit_m", "m", "where it was (model coordinates)"),
-    ("plastic_steps", "-", "steps with p0 over the elastic limit"),
-])
+] + [column for margin in PLASTIC_MARGINS for column in (
+    (f"{margin}_max_ratio", "-", f"largest p0 over the {margin} limit for the local hardness"),
+    (f"{margin}_x_m", "m", "where it was (model coordinates)"),
+    (f"{margin}_steps", "-", f"steps with p0 over the {margin} limit"))])
+N_MARGINS = len(PLASTIC_MARGINS)
+MARGINS_START = SUMMARY.count - 3 * N_MARGINS
 
 MODAL_STATE = Layout("modal state of a member, per mode", [
     ("zeta_re", "m s", "Re of the mode's state zeta"), ("zeta_im", "m s", "Im"),
@@ -98,6 +101,7 @@ ENGINE = Layout("engine scalars", [
     ("limit_mu_max", "-", "friction coefficient at the last row of the elastic-limit table"),
     ("yield_intercept_pa", "Pa", "yield law Y = intercept + slope HV"),
     ("yield_slope_pa_per_hv", "Pa/HV", "yield law slope"),
+    ("yield_standard_error_pa", "Pa", "the yield law's standard error"),
 ])
 
 
@@ -145,9 +149,9 @@ class Extremes:
     min_xi: ti.f64
     max_p0: ti.f64
     steps: ti.f64
-    max_plastic: ti.f64
-    plastic_x: ti.f64
-    plastic_steps: ti.f64
+    margin_max: ti.types.vector(N_MARGINS, ti.f64)
+    margin_x: ti.types.vector(N_MARGINS, ti.f64)
+    margin_steps: ti.types.vector(N_MARGINS, ti.f64)
 
 
 # ---------------------------------------------------------------- stages
@@ -245,9 +249,9 @@ def advance_modes(modal: ti.template(), m: ti.i32, coef: ti.template(), force: t
 
 
 @ti.func
-def summarise(ext: Extremes, wheel: Wheel, p_peak: ti.f64, two_point: ti.f64, plastic_ratio: ti.f64,
-              x_contact: ti.f64) -> Extremes:
-    """Extremes and counts over the section (twin: passage.summarise_records)."""
+def summarise(ext: Extremes, wheel: Wheel, p_peak: ti.f64, two_point: ti.f64, margins, x_contact: ti.f64) -> Extremes:
+    """Extremes and counts over the section (twin: passage.summarise_records), and each plasticity margin's
+    largest value, where, and its steps over 1."""
     out = ext
     out.max_n = ti.max(ext.max_n, wheel.force)
     out.min_n = ti.min(ext.min_n, wheel.force)
@@ -259,26 +263,40 @@ def summarise(ext: Extremes, wheel: Wheel, p_peak: ti.f64, two_point: ti.f64, pl
         out.loss_steps = ext.loss_steps + 1.0
     if two_point > 0.5:
         out.two_point_steps = ext.two_point_steps + 1.0
-    if plastic_ratio > ext.max_plastic:
-        out.max_plastic = plastic_ratio
-        out.plastic_x = x_contact
-    if plastic_ratio > 1.0:
-        out.plastic_steps = ext.plastic_steps + 1.0
+    for k in ti.static(range(N_MARGINS)):
+        if margins[k] > ext.margin_max[k]:
+            out.margin_max[k] = margins[k]
+            out.margin_x[k] = x_contact
+        if margins[k] > 1.0:
+            out.margin_steps[k] = ext.margin_steps[k] + 1.0
     return out
 
 
 @ti.func
-def plastic_ratio(p_peak: ti.f64, q_over_n: ti.f64, hardness_hv: ti.f64, mu: ti.f64, limit_table: ti.template(),
-                  engine: ti.template()) -> ti.f64:
-    """p0 over the elastic limit for the local hardness (passage.plastic_ratio)."""
-    kappa = shear_yield_ti(hardness_hv, engine[ENGINE.yield_intercept_pa], engine[ENGINE.yield_slope_pa_per_hv])
-    return p_peak / (elastic_limit_ti(limit_table, mu, q_over_n, engine[ENGINE.limit_mu_max]) * kappa)
+def plasticity(p_peak: ti.f64, q_over_n: ti.f64, a_over_b: ti.f64, hardness_hv: ti.f64, mu: ti.f64,
+               first_table: ti.template(), surface_table: ti.template(), shakedown_table: ti.template(),
+               aspect_table: ti.template(), engine: ti.template()):
+    """p0 over the surface, first-yield and shakedown limits at the mean law and at mean - 1 standard error
+    (twin: physics.plasticity.plastic_margins), in PLASTIC_MARGINS order."""
+    mu_max = engine[ENGINE.limit_mu_max]
+    n_aspect = aspect_table.shape[1]
+    n_traction = shakedown_table.shape[1]
+    surface = rolling_limit_ti(surface_table, mu, q_over_n, mu_max) * interp_ti(aspect_table, 0, 3, n_aspect, a_over_b)
+    first = rolling_limit_ti(first_table, mu, q_over_n, mu_max) * interp_ti(aspect_table, 0, 1, n_aspect, a_over_b)
+    traction = ti.abs(q_over_n)
+    shakedown = ti.min(interp_ti(shakedown_table, 0, 1, n_traction, traction),
+                       interp_ti(shakedown_table, 0, 2, n_traction, traction))
+    shakedown = shakedown * interp_ti(aspect_table, 0, 2, n_aspect, a_over_b)
+    y = engine[ENGINE.yield_intercept_pa] + engine[ENGINE.yield_slope_pa_per_hv] * hardness_hv
+    mean, low = y / SQRT3, (y - engine[ENGINE.yield_standard_error_pa]) / SQRT3
+    return ti.Vector([p_peak / (surface * mean), p_peak / (surface * low), p_peak / (first * mean),
+                      p_peak / (first * low), p_peak / (shakedown * mean), p_peak / (shakedown * low)])
 
 
 @ti.func
 def wear(wear_rows: ti.template(), m: ti.i32, patch: SlipPatch, speed: ti.f64, mu: ti.f64, hardness: ti.template(),
-         variant: ti.i32, n_sec: ti.i32, law: ti.template(), engine: ti.template(), frictional_work: ti.template(),
-         at_contact_point: ti.template()):
+         scale: ti.template(), variant: ti.i32, n_sec: ti.i32, law: ti.template(), engine: ti.template(),
+         frictional_work: ti.template(), at_contact_point: ti.template(), scaled: ti.template()):
     """The slip zone's worn volume, sub-interval by sub-interval (wear.step_wear_volumes), each deposited over
     the stretch it swept (wear.deposit), into member m's row of the flat wear table."""
     dt = engine[ENGINE.dt_s]
@@ -288,8 +306,8 @@ def wear(wear_rows: ti.template(), m: ti.i32, patch: SlipPatch, speed: ti.f64, m
     for q in range(WEAR_SUBINTERVALS):
         x_hi, g_hi = slip_zone_edge_ti(patch, q + 1)
         position, volume = subinterval_wear_ti(patch, g_hi - g_lo, 0.5 * (x_hi + x_lo), speed, dt, mu, hardness,
-                                               variant * n_sec, n_sec, x0, dx, law, frictional_work,
-                                               at_contact_point)
+                                               scale, variant * n_sec, n_sec, x0, dx, law, frictional_work,
+                                               at_contact_point, scaled)
         deposit_ti(wear_rows, m * n_sec, n_sec, x0, dx, position, volume, speed * dt)
         x_lo, g_lo = x_hi, g_hi
 
@@ -332,9 +350,10 @@ def store_summary(summary: ti.template(), m: ti.i32, ext: Extremes):
     summary[m, SUMMARY.min_creepage] = ext.min_xi
     summary[m, SUMMARY.max_p0_pa] = ext.max_p0
     summary[m, SUMMARY.steps] = ext.steps
-    summary[m, SUMMARY.max_p0_over_elastic_limit] = ext.max_plastic
-    summary[m, SUMMARY.x_max_p0_over_elastic_limit_m] = ext.plastic_x
-    summary[m, SUMMARY.plastic_steps] = ext.plastic_steps
+    for k in ti.static(range(N_MARGINS)):
+        summary[m, MARGINS_START + 3 * k] = ext.margin_max[k]
+        summary[m, MARGINS_START + 3 * k + 1] = ext.margin_x[k]
+        summary[m, MARGINS_START + 3 * k + 2] = ext.margin_steps[k]
 
 
 # ---------------------------------------------------------------- the kernel
@@ -346,11 +365,15 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                compliance: ti.types.ndarray(dtype=ti.f64, ndim=2), modal: ti.types.ndarray(dtype=ti.f64, ndim=1),
                state: ti.types.ndarray(dtype=ti.f64, ndim=2),
                records: ti.types.ndarray(dtype=ti.f64, ndim=3), summary: ti.types.ndarray(dtype=ti.f64, ndim=2),
-               hardness: ti.types.ndarray(dtype=ti.f64, ndim=1), wear_rows: ti.types.ndarray(dtype=ti.f64, ndim=1),
+               hardness: ti.types.ndarray(dtype=ti.f64, ndim=1), wear_scale: ti.types.ndarray(dtype=ti.f64, ndim=1),
+               wear_rows: ti.types.ndarray(dtype=ti.f64, ndim=1),
                law: ti.types.ndarray(dtype=ti.f64, ndim=1), engine: ti.types.ndarray(dtype=ti.f64, ndim=1),
-               limit_table: ti.types.ndarray(dtype=ti.f64, ndim=2), n_sec: ti.i32, stride: ti.i32, record_every: ti.i32,
+               first_table: ti.types.ndarray(dtype=ti.f64, ndim=2), surface_table: ti.types.ndarray(dtype=ti.f64, ndim=2),
+               shakedown_table: ti.types.ndarray(dtype=ti.f64, ndim=2),
+               aspect_table: ti.types.ndarray(dtype=ti.f64, ndim=2), n_sec: ti.i32, stride: ti.i32, record_every: ti.i32,
                from_state: ti.template(), recording: ti.template(), wear_on: ti.template(),
-               frictional_work: ti.template(), at_contact_point: ti.template(), shift_on: ti.template()):
+               frictional_work: ti.template(), at_contact_point: ti.template(), shift_on: ti.template(),
+               scaled: ti.template()):
     dt = engine[ENGINE.dt_s]
     n_elements = residual.shape[0]
     for slot in range(order.shape[0] * stride):
@@ -405,14 +428,15 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                 if ti.static(not shift_on):
                     x_place = x_wheel
                 if x_wheel >= engine[ENGINE.section_start_m]:
-                    ratio = 0.0
+                    margins = ti.Vector([0.0] * N_MARGINS)
                     if ti.static(wear_on):
                         if wheel.force > 0.0:
                             q_over_n = carter_force_ti(wheel.creepage, wheel.force, saturation, mu) / wheel.force
                             h_here = grid_value_ti(hardness, variant * n_sec, n_sec, engine[ENGINE.section_start_m],
                                                    engine[ENGINE.row_dx_m], x_contact)
-                            ratio = plastic_ratio(p_peak, q_over_n, h_here, mu, limit_table, engine)
-                    ext = summarise(ext, wheel, p_peak, row[CONTACT_ROW.two_point], ratio, x_contact)
+                            margins = plasticity(p_peak, q_over_n, a / b, h_here, mu, first_table, surface_table,
+                                                 shakedown_table, aspect_table, engine)
+                    ext = summarise(ext, wheel, p_peak, row[CONTACT_ROW.two_point], margins, x_contact)
                 if ti.static(wear_on):
                     xi = ti.abs(wheel.creepage)
                     if x_wheel >= engine[ENGINE.wear_start_m] and wheel.force > 0.0 and xi > 0.0:
@@ -420,8 +444,8 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                                                   engine[ENGINE.poisson_ratio], row[CONTACT_ROW.cx])
                         patch = SlipPatch(place_x_m=x_place, p0_pa=p_peak, a_m=a, creepage=xi,
                                           slip_gradient_1_m=k_slip)
-                        wear(wear_rows, m, patch, speed, mu, hardness, variant, n_sec, law, engine,
-                             frictional_work, at_contact_point)
+                        wear(wear_rows, m, patch, speed, mu, hardness, wear_scale, variant, n_sec, law, engine,
+                             frictional_work, at_contact_point, scaled)
                 if ti.static(recording):
                     if (n + 1) % record_every == 0:
                         flags = 0.0
@@ -478,16 +502,18 @@ class DynamicsEngine:
         self._phi = self._to_device(nodal_shape_table(self.basis))
         self._residual = self._to_device(residual.reshape(self.track.n_elements, 16))
         self._compliance = self._to_device(compliance.reshape(self.track.n_elements, 16))
-        mu_axis, _, limit, _ = elastic_limit_table(float(config.rail.poisson_ratio))
-        self.limit_mu_max = float(mu_axis[-1])
-        self._limit_table = self._to_device(limit)
+        tables = limit_tables(float(config.rail.poisson_ratio))
+        self.limit_mu_max = float(tables.mu[-1])
+        self._limit_tables = tuple(self._to_device(t) for t in limit_table_arrays(float(config.rail.poisson_ratio)))
         self._law = self._to_device(wear_law_row(config.wear))
         self._engine = self._to_device(ENGINE.pack(
             dt_s=self.dt_s, row_x0_m=self.section.row_x0_m, row_dx_m=self.section.grid_spacing_m,
             element_length_m=self.track.element_length_m, section_start_m=self.section.start_m,
             wear_start_m=self.section.start_m - ps.RUN_OUT_M, poisson_ratio=config.rail.poisson_ratio,
             shear_modulus_pa=config.rail.shear_modulus_pa, limit_mu_max=self.limit_mu_max,
-            yield_intercept_pa=YIELD_INTERCEPT_PA, yield_slope_pa_per_hv=YIELD_SLOPE_PA_PER_HV))
+            yield_intercept_pa=1e6 * config.plasticity.yield_intercept_mpa,
+            yield_slope_pa_per_hv=1e6 * config.plasticity.yield_slope_mpa_per_hv,
+            yield_standard_error_pa=1e6 * config.plasticity.yield_standard_error_mpa))
         self.member_stride = CPU_MEMBER_STRIDE if _backend_is_cpu() else 1
         self._buffers = {}
         self._run_in_cache = {}
@@ -580,7 +606,7 @@ class DynamicsEngine:
 
     # ---- the run
     def run(self, members, rows, record_every: int = 1, record: bool = True, hardness_hv=None,
-            share_run_in=None) -> EnsembleResult:
+            share_run_in=None, wear_scale=None) -> EnsembleResult:
         """Integrate every member; returns histories (if ``record``) and per-member summaries.
 
         hardness_hv: (n_variants, section points) hardness rows, HV. When given, every member also
@@ -588,6 +614,8 @@ class DynamicsEngine:
         its variant (``MEMBER.variant``) and the options of ``config.wear``.
         share_run_in: start members from the shared run-in state (default: when not recording); the
         records of a shared member begin where its run-in ends.
+        wear_scale: (n_variants, section points) factor on the wear coefficient (weld metal, k(H) law); None
+        or all ones leaves the wear law as it is, bit for bit.
         """
         members, rows = self.check_members(members, rows)
         if not isinstance(record_every, int) or isinstance(record_every, bool) or record_every < 1:
@@ -606,6 +634,13 @@ class DynamicsEngine:
                 raise ValueError(f"members: variant index must lie in [0, {hardness_hv.shape[0]})")
         else:
             hardness_hv = np.full((1, n_sec), 1.0)
+        scaled = wear_scale is not None and not np.all(np.asarray(wear_scale) == 1.0)
+        if scaled:
+            wear_scale = np.asarray(wear_scale, dtype=np.float64)
+            if wear_scale.shape != hardness_hv.shape or not np.all(np.isfinite(wear_scale)) or np.any(wear_scale < 0):
+                raise ValueError(f"wear_scale: needs the hardness rows' shape {hardness_hv.shape}, finite and >= 0")
+        else:
+            wear_scale = np.ones((1, 2))
         share = (not record) if share_run_in is None else bool(share_run_in)
         stops = np.array([ps.run_in_store_step(mem, self.section.row_x0_m, self.dt_s) for mem in members])
         share = share and bool(np.all(stops > 0))  # every member starts before the rows' first point
@@ -626,8 +661,9 @@ class DynamicsEngine:
             modal.from_numpy(self._modal_from_zeta(zeta))
         start = time.perf_counter()
         self._launch(members, rows, modal, self._upload("state", state), records, summary, wear,
-                     self._upload_unchanged("hardness", hardness_hv.ravel()), record_every, from_state=share, recording=record,
-                     wear_on=wear_on)
+                     self._upload_unchanged("hardness", hardness_hv.ravel()),
+                     self._upload_unchanged("wear_scale", wear_scale.ravel()), record_every, from_state=share,
+                     recording=record, wear_on=wear_on, scaled=scaled)
         ti.sync()
         elapsed = time.perf_counter() - start
         if self.compile_s is None:
@@ -650,18 +686,19 @@ class DynamicsEngine:
         table = modal.reshape(n, self.basis.n_modes, MODAL_STATE.count)
         return np.stack([table[..., MODAL_STATE.zeta_re], table[..., MODAL_STATE.zeta_im]], axis=-1)
 
-    def _launch(self, members, rows, modal, state, records, summary, wear, hardness, record_every, from_state,
-                recording, wear_on):
+    def _launch(self, members, rows, modal, state, records, summary, wear, hardness, wear_scale, record_every,
+                from_state, recording, wear_on, scaled):
         work = members[:, MEMBER.n_steps] - members[:, MEMBER.first_step]
         order = np.argsort(-work, kind="stable").astype(np.int32)  # longest first: balanced threads
         law = self.config.wear
         device_rows = rows.device if isinstance(rows, ContactRows) else self._upload("rows", rows)
         _integrate(self._upload("members", members), self._upload("order", order, ti.i32), device_rows, self._phi,
-                   self._coef, self._residual, self._compliance, modal, state, records, summary, hardness, wear,
-                   self._law, self._engine, self._limit_table, self.section.n_points, self.member_stride,
+                   self._coef, self._residual, self._compliance, modal, state, records, summary, hardness, wear_scale,
+                   wear,
+                   self._law, self._engine, *self._limit_tables, self.section.n_points, self.member_stride,
                    record_every, from_state,
                    recording, wear_on, law.law == "frictional_work", law.placement == "contact_point",
-                   law.geometric_shift)
+                   law.geometric_shift, scaled)
 
     # ---- the shared run-in
     def _from_run_in(self, members, rows, stops):
@@ -709,8 +746,9 @@ class DynamicsEngine:
             self._upload("run_in_rows", flat_rows), self._phi, self._coef, self._residual, self._compliance, modal,
             state,
             self._buffer("run_in_records", (1, 1, RECORD.count)), self._buffer("run_in_summary", (n, SUMMARY.count)),
-            self._buffer("hardness_none", (2,)), self._buffer("wear_none", (2,)), self._law, self._engine,
-            self._limit_table, 2, self.member_stride, 1, False, False, False, False, False, True)
+            self._buffer("hardness_none", (2,)), self._buffer("scale_none", (2,)), self._buffer("wear_none", (2,)),
+            self._law, self._engine, *self._limit_tables, 2, self.member_stride, 1, False, False, False, False, False,
+            True, False)
         states, zetas = state.to_numpy(), self._zeta_from_modal(modal.to_numpy(), n)
         for i, key in enumerate(keys):
             self._run_in_cache[key] = (states[i], zetas[i])

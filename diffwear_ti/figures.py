@@ -19,7 +19,15 @@ import numpy as np
 from .physics.metrics import EN14730_FLATNESS_LIMITS_MM, dutch_gradient_limit_mrad
 
 CSV_COLUMNS = ("mgt", "max_vertical_deviation_mm", "versine_1m_mm", "max_abs_gradient_mrad",
-               "ramp_angle_change_50mm_mrad", "peak_p0_mpa", "plastic_onset", "loss_of_contact")
+               "ramp_angle_change_50mm_mrad", "peak_p0_mpa", "loss_of_contact")
+
+
+def plastic_columns():
+    """metrics.csv's plasticity columns: per verdict (and its mean - 1 standard error twin) yes/no, the largest
+    p0 over the limit, and where (mm from the section start)."""
+    from .study import PLASTIC_DIAGNOSTICS
+
+    return [c for _, name in PLASTIC_DIAGNOSTICS for c in (name, f"{name}_ratio", f"{name}_x_mm")]
 
 
 def _pyplot():
@@ -46,7 +54,9 @@ def write_metrics_csv(result, path):
     swept = list(result.swept)
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["variant_id", "variant"] + swept + list(CSV_COLUMNS))
+        w.writerow(["variant_id", "variant"] + swept + list(CSV_COLUMNS) + plastic_columns())
+        from .study import PLASTIC_DIAGNOSTICS
+
         n_steps = result.mgt.size
         for v, name in enumerate(result.variant_names):
             for s in range(n_steps):
@@ -59,8 +69,11 @@ def write_metrics_csv(result, path):
                     f"{result.metrics['max_gradient_mrad'][s, v]:.6g}",
                     f"{result.metrics['ramp_angle_change_mrad'][s, v]:.6g}",
                     "" if d < 0 else f"{diag('peak_p0_mpa'):.6g}",
-                    "" if d < 0 else ("yes" if diag("plastic_onset") > 0 else "no"),
                     "" if d < 0 else ("yes" if diag("loss_of_contact") > 0 else "no")]
+                for _, name in PLASTIC_DIAGNOSTICS:
+                    row += ["", "", ""] if d < 0 else [
+                        "yes" if diag(name) > 0 else "no", f"{diag(name + '_ratio'):.6g}",
+                        f"{1e3 * diag(name + '_x_m'):.6g}"]
                 w.writerow(row)
     return Path(path)
 

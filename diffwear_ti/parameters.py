@@ -71,10 +71,12 @@ def _check_value(key: str, value, ftype: type, meta: dict):
         value = float(value)
     if math.isnan(value):
         raise ParameterError(key, "must be a number, got NaN")
-    if math.isinf(value) and check != "positive_or_inf":
+    if math.isinf(value) and check not in ("positive_or_inf", "radius_or_inf"):
         raise ParameterError(key, f"must be finite, got {value!r}")
     if check in ("positive", "positive_or_inf") and not value > 0:
         raise ParameterError(key, f"must be > 0, got {value!r}")
+    if check == "radius_or_inf" and (value == 0 or value == -math.inf):
+        raise ParameterError(key, f"must be a radius (negative: concave) or inf (flat), got {value!r}")
     if check == "nonnegative" and not value >= 0:
         raise ParameterError(key, f"must be >= 0, got {value!r}")
     if check == "range":
@@ -228,7 +230,8 @@ class Vehicle(ParameterGroup):
     wheel_inertia_kg_m2: float = _param("rotational inertia per wheel, kg m^2", "positive")
     wheel_radius_m: float = _param("wheel rolling radius R, m", "positive")
     wheel_transverse_radius_m: float = _param(
-        "transverse radius of the wheel tread, m (inf: flat/conical tread)", "positive_or_inf", default=math.inf)
+        "transverse radius of the wheel tread, m (inf: flat/conical tread; negative: a hollow, worn tread, concave "
+        "across, which must be flatter than the rail crown)", "radius_or_inf", default=math.inf)
     traction_mode: str = _param("traction mode", "choice", default="constant_torque", choices=TRACTION_MODES)
     creepage: float = _param(
         "longitudinal creepage for constant_creepage and free_wheel modes (positive: driving), -; for "
@@ -305,6 +308,9 @@ class WearLaw(ParameterGroup):
     frictional_work_rate_m2_n: float = _param(
         "frictional-work law: worn depth per frictional energy per area, m^3/J (= m^2/N); "
         "default K1 / (0.3 * 274 HV), the Archard mild rate at mu = 0.3 on R260", "positive", default=1.24e-13)
+    hardness_exponent: float = _param(
+        "n of the hardness-dependent wear coefficient k(H) = k (H / H0)^-n, H0 the parent rail's hardness, on top of "
+        "Archard's 1/H (0: k independent of H, the paper's law)", "range", default=0.0, lo=0.0, hi=10.0)
     placement: str = _param("where a step's wear lands: 'distributed' over the slip zone, or 'contact_point' "
                             "(the paper's Figure 11d)", "choice", default="distributed", choices=WEAR_PLACEMENTS)
     geometric_shift: bool = _param("place wear at the shifted contact point X + S (false: under the wheel "
@@ -365,6 +371,10 @@ class Variant(ParameterGroup):
     magnitude_hv: float = _param("weld repair: peak-to-peak hardness variation Delta, HV", "nonnegative",
                                  default=0.0)
     repair_length_m: float = _param("weld repair: length of the repair (weld metal), m", "positive", default=0.03)
+    weld_hardness_hv: float = _param("weld repair: hardness of the weld metal, HV (0: the parent rail's)",
+                                     "nonnegative", default=0.0)
+    weld_wear_factor: float = _param("weld repair: factor on the wear coefficient in the weld metal, -", "positive",
+                                     default=1.0)
     hardness_csv: str = _param("hardness_model 'csv': file of (position mm, HV)", "text", default="")
     geometry_model: str = _param("initial rail geometry", "choice", default="flat", choices=GEOMETRY_MODELS)
     irregularity_length_m: float = _param("geometry 'cosine' or 'dipped_weld': length, m", "positive", default=0.2)
@@ -400,6 +410,17 @@ class Traffic(ParameterGroup):
     seed: int = _param("random seed of the traffic draws", "nonnegative", default=0)
 
 
+@dataclass(frozen=True)
+class Plasticity(ParameterGroup):
+    """The yield law of the plasticity checks, Y = intercept + slope HV, and its scatter (the paper's law for
+    rail steels; the margins are reported at the mean law and at mean - 1 standard error)."""
+
+    SECTION = "plasticity"
+    yield_intercept_mpa: float = _param("intercept of the yield law Y(HV), MPa", "finite", default=-90.7)
+    yield_slope_mpa_per_hv: float = _param("slope of the yield law, MPa per HV", "positive", default=2.876)
+    yield_standard_error_mpa: float = _param("standard error of the yield law, MPa", "nonnegative", default=102.0)
+
+
 STEP_MODES = ("fixed_mgt", "max_depth")
 
 
@@ -423,8 +444,8 @@ class Study(ParameterGroup):
 # ---------------------------------------------------------------- the whole config
 
 _GROUPS = {"rail": Rail, "track": Track, "section": Section, "contact": Contact, "wear": WearLaw, "numerics": Numerics,
-           "study": Study, "traffic": Traffic}
-_OPTIONAL_GROUPS = ("section", "wear", "numerics", "study", "traffic")
+           "study": Study, "traffic": Traffic, "plasticity": Plasticity}
+_OPTIONAL_GROUPS = ("section", "wear", "numerics", "study", "traffic", "plasticity")
 
 
 @dataclass(frozen=True)
@@ -440,6 +461,7 @@ class Config:
     numerics: Numerics = field(default_factory=Numerics)
     study: Study = field(default_factory=Study)
     traffic: Traffic = field(default_factory=Traffic)
+    plasticity: Plasticity = field(default_factory=Plasticity)
     variants: tuple = (Variant(),)
 
     def __post_init__(self):
@@ -457,6 +479,14 @@ class Config:
         names = [v.name for v in vehicles]
         if len(set(names)) != len(names):
             raise ParameterError("vehicle.name", f"vehicle names must be unique, got {names}")
+        for i, v in enumerate(vehicles):
+            radius = v.wheel_transverse_radius_m
+            if radius < 0 and -radius <= self.rail.crown_radius_m:
+                raise ParameterError(
+                    f"vehicle[{i}].wheel_transverse_radius_m",
+                    f"a hollow tread must be flatter across than the rail crown (|R| > rail.crown_radius_m = "
+                    f"{self.rail.crown_radius_m} m), else the relative transverse curvature is not positive and "
+                    f"there is no single Hertz contact; got {radius} m")
         total = sum(v.tonnage_share for v in vehicles)
         if abs(total - 1.0) > 1e-9:
             raise ParameterError("vehicle.tonnage_share", f"shares must sum to 1, got {total!r}")
@@ -585,3 +615,22 @@ def config_to_toml(config: Config) -> str:
 
 def save_config(config: Config, path) -> None:
     Path(path).write_text(config_to_toml(config), encoding="utf-8")
+
+
+# ---------------------------------------------------------------- the key tables of the README
+
+def key_tables_markdown() -> str:
+    """Markdown tables of every key of every group, with its meaning and unit and its default (the README's
+    block between the ``keys`` markers is this text; a test keeps them equal)."""
+    out = []
+    groups = [("rail", Rail), ("track", Track), ("section", Section), ("[vehicle]", Vehicle), ("contact", Contact),
+              ("wear", WearLaw), ("numerics", Numerics), ("study", Study), ("traffic", Traffic),
+              ("plasticity", Plasticity), ("[variant]", Variant)]
+    for title, group in groups:
+        doc = " ".join((group.__doc__ or "").split())
+        out += [f"**`[{title}]`** — {doc}", "", "| key | meaning and unit | default |", "|---|---|---|"]
+        for key, meaning, default in group.describe():
+            shown = "required" if default is None else _toml_value(default)
+            out.append(f"| `{key.split('.', 1)[1]}` | {meaning} | {shown} |")
+        out.append("")
+    return "\n".join(out)

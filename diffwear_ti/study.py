@@ -27,12 +27,21 @@ from .parameters import Config, Variant, load_config
 from .physics import metrics, profiles
 from .contact_rows import ContactRowBuilder
 from .physics.filters import contact_filter
+from .physics.plasticity import PLASTIC_MARGINS, PLASTIC_VERDICTS, YIELD_LAWS
 
 FORMAT_VERSION = 1
 METRIC_NAMES = ("vertical_deviation_mm", "versine_mm", "max_gradient_mrad", "ramp_angle_change_mrad",
                 "quality_index", "mean_wear_mm")
-DIAGNOSTIC_NAMES = ("plastic_onset", "max_p0_over_elastic_limit", "x_plastic_m", "two_point_contact",
-                    "loss_of_contact", "peak_p0_mpa", "min_creepage", "max_creepage")
+def _verdict_name(verdict, law):
+    return verdict if law == "mean" else f"{verdict}_low_yield"
+
+
+PLASTIC_DIAGNOSTICS = tuple((margin, _verdict_name(verdict, law)) for margin, (verdict, law) in zip(
+    PLASTIC_MARGINS, [(v, law) for v in PLASTIC_VERDICTS for law in YIELD_LAWS]))
+"""(kernel margin, diagnostic name): the verdict at the mean yield law keeps the plain name (surface_plastic_flow,
+subsurface_yield, above_shakedown); at mean - 1 standard error it is suffixed _low_yield."""
+DIAGNOSTIC_NAMES = tuple(n for _, name in PLASTIC_DIAGNOSTICS for n in (name, f"{name}_ratio", f"{name}_x_m")) + (
+    "two_point_contact", "loss_of_contact", "peak_p0_mpa", "min_creepage", "max_creepage")
 
 
 # ---------------------------------------------------------------- variants on the grid
@@ -44,8 +53,22 @@ def variant_hardness(variant: Variant, config: Config, x_section_m):
         return np.full(x_section_m.shape, h0)
     if variant.hardness_model == "weld_repair":
         return profiles.weld_repair_hardness(x_section_m, h0, variant.variation_length_m, variant.magnitude_hv,
-                                             config.section.weld_position_m, variant.repair_length_m)
+                                             config.section.weld_position_m, variant.repair_length_m,
+                                             weld_hv=variant.weld_hardness_hv or None)
     return profiles.read_hardness_csv(variant.hardness_csv, x_section_m)
+
+
+def variant_wear_scale(variant: Variant, config: Config, x_section_m, hardness_hv):
+    """The factor on the wear coefficient along the section: the weld metal's ``weld_wear_factor`` inside a
+    weld repair, times (H / H0)^-n of the hardness-dependent law (``wear.hardness_exponent``), H0 the parent's."""
+    scale = np.ones(x_section_m.shape)
+    if variant.hardness_model == "weld_repair":
+        inside = np.abs(x_section_m - config.section.weld_position_m) < 0.5 * variant.repair_length_m
+        scale = np.where(inside, variant.weld_wear_factor, 1.0)
+    n = config.wear.hardness_exponent
+    if n != 0.0:
+        scale = scale * (np.asarray(hardness_hv) / config.rail.hardness_hv) ** (-n)
+    return scale
 
 
 def variant_geometry(variant: Variant, config: Config, x_section_m):
@@ -61,7 +84,7 @@ def variant_geometry(variant: Variant, config: Config, x_section_m):
     return profiles.read_geometry_csv(variant.geometry_csv, x_section_m)
 
 
-ENGINE_GROUPS = ("track", "section", "wear", "numerics", "study")
+ENGINE_GROUPS = ("track", "section", "wear", "numerics", "study", "plasticity")
 RAIL_KEYS_PER_VARIANT = ("hardness_hv", "crown_radius_m")
 
 
@@ -192,6 +215,8 @@ class WearStudy:
         self.hardness_hv = np.array([variant_hardness(v, cfg, self.x_section_m) for v, cfg in pairs])
         if np.any(self.hardness_hv <= 0) or not np.all(np.isfinite(self.hardness_hv)):
             raise ValueError("variant: hardness must be finite and > 0 everywhere on the section")
+        self.wear_scale = np.array([variant_wear_scale(v, cfg, self.x_section_m, h)
+                                    for (v, cfg), h in zip(pairs, self.hardness_hv)])
         self.initial_profile_m = np.array([variant_geometry(v, cfg, self.x_section_m) for v, cfg in pairs])
         for cfg in self.variant_configs:
             for vehicle in cfg.vehicles:
@@ -268,7 +293,7 @@ class WearStudy:
         t0 = time.perf_counter()
         members, rows, groups = self.step_members(profile_m, step)
         t1 = time.perf_counter()
-        result = self.engine.run(members, rows, record=False, hardness_hv=self.hardness_hv)
+        result = self.engine.run(members, rows, record=False, hardness_hv=self.hardness_hv, wear_scale=self.wear_scale)
         width = max(len(g["members"]) for g in groups)
         index = np.full((len(groups), width), -1, dtype=np.int32)
         weight = np.zeros((len(groups), width))
@@ -302,11 +327,12 @@ class WearStudy:
             out[name] = np.zeros(len(members_of))
         for v, idx in enumerate(members_of):
             idx = np.asarray(idx, dtype=int)
-            ratio = summary["max_p0_over_elastic_limit"][idx]
-            k = int(np.argmax(ratio))
-            out["plastic_onset"][v] = float(np.any(summary["plastic_steps"][idx] > 0))
-            out["max_p0_over_elastic_limit"][v] = ratio[k]
-            out["x_plastic_m"][v] = summary["x_max_p0_over_elastic_limit_m"][idx][k] - self.section.start_m
+            for margin, name in PLASTIC_DIAGNOSTICS:
+                ratio = summary[f"{margin}_max_ratio"][idx]
+                k = int(np.argmax(ratio))
+                out[name][v] = float(np.any(summary[f"{margin}_steps"][idx] > 0))
+                out[f"{name}_ratio"][v] = ratio[k]
+                out[f"{name}_x_m"][v] = summary[f"{margin}_x_m"][idx][k] - self.section.start_m
             out["two_point_contact"][v] = float(np.any(summary["two_point_steps"][idx] > 0))
             out["loss_of_contact"][v] = float(np.any(summary["loss_of_contact_steps"][idx] > 0))
             out["peak_p0_mpa"][v] = np.max(summary["max_p0_pa"][idx]) / 1e6

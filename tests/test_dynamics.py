@@ -315,9 +315,9 @@ def test_shared_run_in_equals_the_full_run_in(engine, paper):
     shared = engine.run(members, rows, record=False, hardness_hv=hardness, share_run_in=True)
     assert np.max(np.abs(shared.wear - full_wear)) <= 1e-9 * np.max(np.abs(full_wear))
     for name in ("max_normal_force_n", "min_normal_force_n", "max_creepage", "min_creepage", "max_p0_pa",
-                 "max_p0_over_elastic_limit"):
+                 "subsurface_yield_mean_max_ratio", "above_shakedown_low_max_ratio"):
         assert shared.summary[name] == pytest.approx(full.summary[name], rel=1e-9), name
-    for name in ("steps", "loss_of_contact_steps", "two_point_steps", "plastic_steps"):
+    for name in ("steps", "loss_of_contact_steps", "two_point_steps", "subsurface_yield_mean_steps"):
         assert np.array_equal(shared.summary[name], full.summary[name]), name
     # the run-ins were integrated once per approach (two vehicles) and kept for the next call
     assert len(engine._run_in_cache) == 2

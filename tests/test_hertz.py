@@ -91,3 +91,45 @@ def test_tabulated_hertz_within_1e7():
     table = hertz_ellipse_tabulated(1e5, A, B, E, NU)
     for key in exact:
         assert np.allclose(table[key], exact[key], rtol=1e-7, atol=0), key
+
+
+def test_hollow_tread_is_a_conformal_pair(paper):
+    """A hollow (concave) tread whose transverse curvature leaves B equal to A gives a circular patch: the
+    closed form a = (3 N R / (4 E*))^(1/3), p0 = 3 N / (2 pi a^2), R the wheel radius."""
+    from diffwear_ti.constants import contact_modulus_pa
+
+    rail, r_wheel, n = paper.rail, 0.46, 98.1e3
+    a_curv = 0.5 / r_wheel
+    r_tread = 1.0 / (2 * a_curv - 1.0 / rail.crown_radius_m)  # B = A: negative, a hollow tread
+    A, B = wheel_rail_curvatures(r_wheel, 0.0, rail.crown_radius_m, r_tread)
+    assert B == pytest.approx(A, rel=1e-12) and r_tread < -rail.crown_radius_m
+    out = hertz_ellipse(n, A, B, rail.youngs_modulus_pa, rail.poisson_ratio)
+    e_star = contact_modulus_pa(rail.youngs_modulus_pa, rail.poisson_ratio)
+    a = (3 * n * r_wheel / (4 * e_star)) ** (1 / 3)
+    assert out["a_m"] == pytest.approx(a, rel=1e-9) and out["b_m"] == pytest.approx(a, rel=1e-9)
+    assert out["p0_pa"] == pytest.approx(3 * n / (2 * np.pi * a * a), rel=1e-9)
+
+
+def test_worn_treads_lower_the_peak_pressure(paper):
+    """Hollow treads of -1 to -0.45 m lower p0 by about 12 to 30 % against a flat tread (MODEL.md 8)."""
+    rail, n = paper.rail, paper.vehicles[0].static_wheel_load_n
+
+    def p0(r_tread):
+        A, B = wheel_rail_curvatures(0.46, 0.0, rail.crown_radius_m, r_tread)
+        return float(hertz_ellipse(n, A, B, rail.youngs_modulus_pa, rail.poisson_ratio)["p0_pa"])
+
+    flat = p0(np.inf)
+    assert 0.08 < 1 - p0(-1.0) / flat < 0.16
+    assert 0.25 < 1 - p0(-0.45) / flat < 0.35
+
+
+def test_a_hollow_tread_sharper_than_the_rail_is_refused(paper):
+    from diffwear_ti import ParameterError
+
+    data = paper.to_dict()
+    data["vehicle"][0]["wheel_transverse_radius_m"] = -0.25  # the crown is 0.3 m: no positive curvature across
+    with pytest.raises(ParameterError, match=r"vehicle\[0\].wheel_transverse_radius_m: a hollow tread"):
+        type(paper).from_dict(data)
+    data["vehicle"][0]["wheel_transverse_radius_m"] = 0.0
+    with pytest.raises(ParameterError, match="wheel_transverse_radius_m"):
+        type(paper).from_dict(data)

@@ -150,12 +150,11 @@ def test_unknown_preset():
 
 
 def test_readme_documents_every_key():
+    """The README's key tables are the declarations rendered (every key, its unit and default), exactly."""
     from pathlib import Path
 
-    from diffwear_ti.parameters import (Contact, Numerics, Rail, Section, Study, Track, Traffic, Variant, Vehicle,
-                                        WearLaw)
+    from diffwear_ti.parameters import key_tables_markdown
 
     readme = (Path(__file__).parent.parent / "README.md").read_text()
-    for group in (Rail, Track, Section, Vehicle, Contact, WearLaw, Numerics, Study, Traffic, Variant):
-        for key, _, _ in group.describe():
-            assert f"| `{key.split('.', 1)[1]}` |" in readme, key
+    block = readme.split("<!-- keys:start -->\n", 1)[1].split("<!-- keys:end -->", 1)[0]
+    assert block == key_tables_markdown()

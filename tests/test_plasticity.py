@@ -49,9 +49,11 @@ def test_full_sliding_values_and_surface_transition():
 
 def test_limit_falls_monotonically_with_mu():
     mu, ratio, limit, depth = pl.elastic_limit_table(0.3)
+    none = int(np.argmin(np.abs(ratio)))  # the axis is signed: braking below zero
+    assert ratio[none] == 0.0
     assert np.all(np.diff(limit[:, -1]) < 0)  # full sliding (Johnson's Figure 10 case)
     assert np.allclose(limit[0, :], limit[0, 0])  # mu = 0: traction plays no part
-    assert np.allclose(limit[:, 0], limit[0, 0])  # no traction: mu plays no part
+    assert np.allclose(limit[:, none], limit[0, 0])  # no traction: mu plays no part
     # the locos' regime, Q/N ~ 0.1 at mu = 0.3: partial slip barely moves the limit
     assert pl.elastic_limit(0.3, 0.1) == pytest.approx(3.107, rel=0.005)
 
@@ -69,3 +71,75 @@ def test_interpolated_limit_and_onset():
     assert pl.plastic_onset(1.02 * 3.107 * kappa, 274.0, 0.0, 0.0)
     with pytest.raises(ValueError, match="traction_ratio"):
         pl.elastic_limit(0.2, 0.3)
+
+
+def test_surface_limit_closed_form_and_traction():
+    """Frictionless, the surface's largest sqrt(J2) is at the patch's centre, where sx = sz = -p0 and
+    sy = -2 nu p0 (plane strain): the surface limit is sqrt(3) / (1 - 2 nu). Traction lowers it."""
+    nu = 0.3
+    assert pl.elastic_limit(0.0, 0.0, nu, surface=True) == pytest.approx(np.sqrt(3) / (1 - 2 * nu), rel=1e-6)
+    assert 1 / pl.max_surface_von_mises(0.3, 0.5)[0] < np.sqrt(3) / (1 - 2 * nu)
+    # the locos' regime: first yield is below the surface (3.1), the surface limit far above it
+    assert pl.elastic_limit(0.3, 0.1, surface=True) > 1.1 * pl.elastic_limit(0.3, 0.1)
+
+
+def test_braking_uses_the_traction_sign():
+    """Full sliding: driving and braking are mirror images in x, the same limits. Partial slip: the stick zone
+    stays at the leading edge while the traction reverses, so they differ; the tables hold both signs."""
+    drive = pl.max_von_mises(0.3, 1.0, driving=True)
+    brake = pl.max_von_mises(0.3, 1.0, driving=False)
+    assert brake[0] == pytest.approx(drive[0], rel=1e-9) and brake[1] == pytest.approx(-drive[1], abs=2e-4)
+    assert pl.elastic_limit(0.3, 0.25) != pytest.approx(pl.elastic_limit(0.3, -0.25), rel=1e-3)
+    assert pl.elastic_limit(0.3, -0.25) == pytest.approx(1 / pl.max_von_mises(0.3, 0.25 / 0.3, driving=False)[0],
+                                                         rel=0.01)
+
+
+def test_shakedown_map_of_line_contact():
+    """Johnson's shakedown map, computed: 4k at zero traction for both idealisations (Johnson & Jefferis);
+    perfectly plastic 2.90k at Q/P = 0.3; beyond the subsurface regime the surface governs, p0 = k/mu exactly
+    (the residual stress cannot reduce the surface's orthogonal shear mu p)."""
+    pp0, kh0 = pl.shakedown_line_contact(0.0)
+    assert pp0 == pytest.approx(4.0, rel=5e-3) and kh0 == pytest.approx(4.0, rel=5e-3)
+    assert pl.shakedown_line_contact(0.3)[0] == pytest.approx(2.90, rel=0.01)
+    for mu in (0.4, 0.5):
+        pp, kh = pl.shakedown_line_contact(mu)
+        assert pp == pytest.approx(1 / mu, rel=1e-3) and kh == pytest.approx(1 / mu, rel=1e-3)
+    t = pl.limit_tables(0.3)
+    assert np.all(np.diff(t.perfectly_plastic) <= 1e-9) and np.all(np.diff(t.kinematic) <= 1e-9)
+    assert np.all(t.kinematic >= t.perfectly_plastic - 1e-9)  # a back stress may translate txz, a residual may not
+    assert pl.shakedown_limit(0.1, kinematic=False) < pl.shakedown_limit(0.1)
+
+
+def test_ellipse_stresses_against_the_circular_closed_form():
+    from diffwear_ti.physics import ellipse_stress as es
+
+    for r in (0.3, 0.7, 0.95):  # on the surface (Johnson eq. 3.41)
+        s = es.surface_stresses(r, 0.0, 1.0, 1.0, 0.3)
+        assert np.allclose(s[:3], es.circular_surface_stresses(r, 1.0, 0.3), atol=5e-4)
+
+    z = np.linspace(0.05, 2.0, 30)
+    s = es.ellipse_stresses(np.zeros_like(z), np.zeros_like(z), z, 1.0, 1.0, 0.3)
+    s_r, s_z = es.circular_axis_stresses(z, 1.0, 0.3)
+    assert np.allclose(s[0], s_r, atol=1e-10) and np.allclose(s[1], s_r, atol=1e-10)
+    assert np.allclose(s[2], s_z, atol=1e-10)
+    assert np.allclose(s[3:], 0.0, atol=1e-12)  # no shear on the axis
+
+
+def test_three_dimensional_first_yield_and_shakedown():
+    """Circular patch, von Mises, nu = 0.3: first yield at p0 = 1.60 Y, depth 0.48a (Johnson, Contact Mechanics
+    section 6.2). The first-yield factor depends on the aspect only through max/min (a frictionless patch's axis);
+    the line contact's kinematic limit by the same von Mises ball is 4k."""
+    from diffwear_ti.physics import ellipse_stress as es
+
+    limit, depth = es.first_yield_on_axis(1.0, 0.3)
+    assert limit / np.sqrt(3) == pytest.approx(1.60, rel=0.01) and depth == pytest.approx(0.48, abs=0.01)
+    assert es.first_yield_on_axis(0.5, 0.3)[0] == pytest.approx(es.first_yield_on_axis(2.0, 0.3)[0], rel=1e-6)
+    assert pl._line_kinematic_von_mises(0.3) == pytest.approx(4.0, rel=5e-3)
+    t = pl.limit_tables(0.3)
+    assert np.all(t.first_yield_3d < 1.0)  # an ellipse yields before a line contact
+    assert pl.ellipse_factor(1.0) == pytest.approx(1.60 * np.sqrt(3) / t.first_yield[0, 0], rel=0.01)
+    # the circular patch's surface: largest sqrt(J2) = (1 - 2 nu) p0 / 3 at the edge (Johnson eq. 3.41), a limit
+    # of 3 / (1 - 2 nu) kappa, sqrt(3) above plane strain's
+    assert es.surface_yield(1.0, 0.3) == pytest.approx(3 / 0.4, rel=3e-3)
+    assert pl.ellipse_factor(1.0, limit="surface") == pytest.approx(np.sqrt(3), rel=3e-3)
+    assert np.all(np.diff(t.shakedown_3d) > 0)  # longer along the rolling direction: a higher shakedown limit

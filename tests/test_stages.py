@@ -49,7 +49,7 @@ def kernels(taichi_cpu):
                 x0: ti.f64, dx: ti.f64, mu_max: ti.f64):
         for i in range(x.shape[0]):
             out[i, 0] = geometry.grid_value_ti(grid, 0, grid.shape[0], x0, dx, x[i])
-            out[i, 1] = plasticity.elastic_limit_ti(limit, mu[i], q[i], mu_max)
+            out[i, 1] = plasticity.rolling_limit_ti(limit, mu[i], q[i], mu_max)
 
     @ti.kernel
     def hertz_lookups(a: ti.types.ndarray(dtype=ti.f64, ndim=1), b: ti.types.ndarray(dtype=ti.f64, ndim=1),
@@ -79,8 +79,8 @@ def kernels(taichi_cpu):
             for q in range(WEAR_SUBINTERVALS):
                 x_hi, g_hi = wear.slip_zone_edge_ti(patch, q + 1)
                 out[i, q, 0], out[i, q, 1] = wear.subinterval_wear_ti(
-                    patch, g_hi - g_lo, 0.5 * (x_hi + x_lo), speed, dt, mu, hardness, 0, hardness.shape[0], x0, dx,
-                    law, False, False)
+                    patch, g_hi - g_lo, 0.5 * (x_hi + x_lo), speed, dt, mu, hardness, hardness, 0, hardness.shape[0],
+                    x0, dx, law, False, False, True)
                 x_lo, g_lo = x_hi, g_hi
 
     @ti.kernel
@@ -147,7 +147,7 @@ def test_lookup_twins(kernels):
     x = RNG.uniform(-0.1, 1.1, n)
     mu_t, _, limit, _ = plasticity.elastic_limit_table(0.3)
     mu = RNG.uniform(0.0, mu_t[-1], n)
-    q = mu * RNG.uniform(0.0, 1.0, n)
+    q = mu * RNG.uniform(-1.0, 1.0, n)  # braking below zero
     out = np.zeros((n, 2))
     kernels["lookups"](x, grid, limit, q, mu, out, 0.0, 0.01, float(mu_t[-1]))
     assert close(out[:, 0], geometry.interpolate_on_grid(grid, 0.0, 0.01, x))
@@ -191,9 +191,9 @@ def test_slip_zone_wear_twin(kernels, paper):
     out = np.zeros((n, WEAR_SUBINTERVALS, 2))
     kernels["slip_zone"](patches, hardness, wear.wear_law_row(paper.wear), out, 0.0, 2e-4, 33.3, 2e-5, 0.3)
     for i in range(n):
+        at = lambda x: np.interp(x, 2e-4 * np.arange(301), hardness)  # noqa: E731 (also the wear scale here)
         pos, vol = wear.step_wear_volumes(patches[i, 0], patches[i, 1], patches[i, 2], patches[i, 3], patches[i, 4],
-                                          33.3, 2e-5, 0.3, lambda x: np.interp(x, 2e-4 * np.arange(301), hardness),
-                                          paper.wear)
+                                          33.3, 2e-5, 0.3, at, paper.wear, scale_at=at)
         assert close(out[i, :, 0], pos) and close(out[i, :, 1], vol)
 
 
@@ -334,3 +334,33 @@ def test_summarise_stage_twin(engine, paper):
         for name, value in twin.items():
             assert result.summary[name][m] == value, name
     assert result.summary["loss_of_contact_steps"][0] > 0  # the deep dip really exercises the flags
+
+
+def test_plasticity_stage_twin(engine, paper):
+    """The kernel's six plasticity margins (surface, first yield, shakedown; mean law and mean - 1 standard
+    error), their largest values and counts over the section, from its own records through
+    physics.plasticity.plastic_margins, for a driving and a braking wheel on a weld repair."""
+    import dataclasses
+
+    from diffwear_ti.dynamics import PLASTIC_MARGINS
+    from diffwear_ti.physics import profiles
+
+    x = engine.section.section_x()
+    hardness = profiles.weld_repair_hardness(x, 274.0, 0.07, 140.0, engine.section.weld_m, 0.03)[None, :]
+    braking = dataclasses.replace(paper.vehicles[1], tractive_torque_n_m=-6000.0)
+    members, rows = engine.build([(paper.vehicles[0], None, None, 0), (braking, None, None, 0)])
+    result = engine.run(members, rows, record_every=1, hardness_hv=hardness)
+    law = paper.plasticity
+    for m in range(2):
+        rec = {k: v[m] for k, v in result.records.items()}
+        inside = np.isfinite(rec["x_wheel_m"]) & (rec["x_wheel_m"] >= engine.section.start_m)
+        margins = np.array([plasticity.plastic_margins(
+            rec["p0_pa"][k], rec["creep_force_n"][k] / rec["normal_force_n"][k], rec["a_m"][k] / rec["b_m"][k],
+            np.interp(rec["x_contact_m"][k], x, hardness[0]), members[m, ps.MEMBER.friction_coefficient],
+            paper.rail.poisson_ratio, 1e6 * law.yield_intercept_mpa, 1e6 * law.yield_slope_mpa_per_hv,
+            1e6 * law.yield_standard_error_mpa) for k in np.flatnonzero(inside)])
+        for j, margin in enumerate(PLASTIC_MARGINS):
+            assert result.summary[f"{margin}_max_ratio"][m] == pytest.approx(margins[:, j].max(), rel=1e-10), margin
+            assert result.summary[f"{margin}_steps"][m] == np.count_nonzero(margins[:, j] > 1.0), margin
+    # the braking wheel pulls the rail forwards: its traction ratio is negative and its limits differ
+    assert result.records["creep_force_n"][1][5] < 0 < result.records["creep_force_n"][0][5]

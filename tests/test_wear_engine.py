@@ -317,3 +317,45 @@ def test_each_vehicle_type_filtered_with_its_own_patch(taichi_cpu, paper):
     assert [filter_cutoff_m(cfg, v) for v in cfg.vehicles] == patches and patches[0] != patches[1]
     fixed = cfg.replace(wear=dataclasses.replace(cfg.wear, filter_cutoff_m=0.02))
     assert [filter_cutoff_m(fixed, v) for v in fixed.vehicles] == [0.02, 0.02]
+
+
+def test_weld_metal_wear_factor(steady, paper):
+    """variant.weld_wear_factor scales the wear coefficient in the weld metal only: a factor 2 doubles the
+    steady wear well inside the repair (more than a patch from its fusion lines) and leaves the parent rail."""
+    from diffwear_ti.study import variant_wear_scale
+
+    veh = steady_vehicle(paper)
+    members, rows = steady.build([(veh, None, None, 0)])
+    x = steady.section.section_x() - steady.section.start_m
+    hardness = np.full((1, x.size), 274.0)
+    repair = Variant(hardness_model="weld_repair", magnitude_hv=0.0, repair_length_m=0.06, weld_wear_factor=2.0)
+    scale = variant_wear_scale(repair, paper, x, hardness[0])[None, :]
+    assert set(np.unique(scale)) == {1.0, 2.0}
+    base = steady.run(members, rows, record=False, hardness_hv=hardness).wear[0].copy()
+    weld = steady.run(members, rows, record=False, hardness_hv=hardness, wear_scale=scale).wear[0]
+    a0 = ps.static_patch(paper, veh)["a_m"]
+    deep = np.abs(x - 0.5) < 0.03 - 1.5 * a0
+    parent = np.abs(x - 0.5) > 0.03 + 1.5 * a0
+    assert np.allclose(weld[deep], 2.0 * base[deep], rtol=1e-12, atol=0)
+    assert np.array_equal(weld[parent], base[parent])
+    # an all-ones scale is no scale at all, bit for bit (the kernel does not even read it)
+    ones = steady.run(members, rows, record=False, hardness_hv=hardness, wear_scale=np.ones_like(scale)).wear[0]
+    assert np.array_equal(ones, base)
+
+
+def test_hardness_dependent_wear_coefficient(steady, paper):
+    """k(H) = k (H/H0)^-n on top of Archard's 1/H: on a rail twice as hard as the parent, the wear is 2^-n times
+    the n = 0 wear (n = 0 is the paper's law and runs the unscaled kernel)."""
+    from diffwear_ti.study import variant_wear_scale
+
+    veh = steady_vehicle(paper)
+    members, rows = steady.build([(veh, None, None, 0)])
+    x = steady.section.section_x() - steady.section.start_m
+    hardness = np.full((1, x.size), 548.0)
+    base = steady.run(members, rows, record=False, hardness_hv=hardness).wear[0].copy()
+    for n in (0.5, 2.0):
+        cfg = paper.replace(wear=dataclasses.replace(paper.wear, hardness_exponent=n))
+        scale = variant_wear_scale(Variant(), cfg, x, hardness[0])[None, :]
+        worn = steady.run(members, rows, record=False, hardness_hv=hardness, wear_scale=scale).wear[0]
+        assert np.allclose(worn, 2.0 ** -n * base, rtol=1e-12, atol=0)
+    assert np.all(variant_wear_scale(Variant(), paper, x, hardness[0]) == 1.0)

@@ -120,7 +120,9 @@ def hertz_ellipse(normal_force_n, curvature_a_1_m, curvature_b_1_m, youngs_modul
 def wheel_rail_curvatures(wheel_radius_m, rail_curvature_1_m, rail_crown_radius_m, wheel_transverse_radius_m=np.inf):
     """Hertz curvatures (A along the rail, B across it), 1/m, from the radii and the rail's Z''.
 
-    rail_curvature_1_m is Z''(X+S) (positive where the rail is concave, a dip).
+    rail_curvature_1_m is Z''(X+S) (positive where the rail is concave, a dip). A negative
+    wheel_transverse_radius_m is a hollow (concave) tread: a conformal pair, B = (1/R_rail - 1/|R_wheel|) / 2,
+    which needs |R_wheel| > R_rail.
     """
     A = 0.5 * (1.0 / np.asarray(wheel_radius_m, dtype=np.float64) - np.asarray(rail_curvature_1_m, dtype=np.float64))
     B = 0.5 * (1.0 / rail_crown_radius_m + 1.0 / np.asarray(wheel_transverse_radius_m, dtype=np.float64))

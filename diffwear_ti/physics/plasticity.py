@@ -13,6 +13,7 @@ maximising sqrt(J2) over the half plane, once, and cached as a table in
 
 import functools
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -103,13 +104,14 @@ def _max_on_grid(fn, x, z):
     return val[i, j], x[i], z[j]
 
 
-def max_von_mises(friction_coefficient, traction_ratio=1.0, poisson_ratio=0.3):
+def max_von_mises(friction_coefficient, traction_ratio=1.0, poisson_ratio=0.3, driving=True):
     """Largest sqrt(J2)/p0 in the half plane and where it is: (value, x/a, z/a).
 
-    Coarse grid over |x| <= 2a, 0 <= z <= 2a, then three zooms of 8x each (cell a/1e4 at the end).
+    Coarse grid over |x| <= 2a, 0 <= z <= 2a, then four zooms of 8x each (cell a/1e4 at the end).
     """
     def fn(x, z):
-        return von_mises_shear(*carter_traction_stresses(x, z, friction_coefficient, traction_ratio, poisson_ratio))
+        return von_mises_shear(*carter_traction_stresses(x, z, friction_coefficient, traction_ratio, poisson_ratio,
+                                                         driving))
 
     x = np.linspace(-2.0, 2.0, 161)
     z = np.linspace(0.0, 2.0, 81)
@@ -123,84 +125,226 @@ def max_von_mises(friction_coefficient, traction_ratio=1.0, poisson_ratio=0.3):
     return best, bx, bz
 
 
-TABLE_FORMAT = 1
+def max_surface_von_mises(friction_coefficient, traction_ratio=1.0, poisson_ratio=0.3, driving=True):
+    """Largest sqrt(J2)/p0 on the surface (z = 0) under Carter's traction, and where: (value, x/a)."""
+    def at(x):
+        return von_mises_shear(*carter_traction_stresses(x, np.zeros_like(x), friction_coefficient, traction_ratio,
+                                                         poisson_ratio, driving))
+
+    x = np.linspace(-1.5, 1.5, 3001)
+    k = int(np.argmax(at(x)))
+    fine = np.linspace(x[max(k - 1, 0)], x[min(k + 1, x.size - 1)], 401)
+    values = at(fine)
+    return float(values.max()), float(fine[np.argmax(values)])
 
 
-def _cache_file(poisson_ratio, n_mu, n_ratio, mu_max):
-    root = Path(os.environ.get("DIFFWEAR_CACHE_DIR", Path.home() / ".cache" / "diffwear_ti"))
-    return root / f"elastic_limit_v{TABLE_FORMAT}_nu{poisson_ratio:.6f}_{n_mu}x{n_ratio}_mu{mu_max:.3f}.npz"
+# ---------------------------------------------------------------- shakedown of 2D rolling (Johnson's map)
+
+def plane_strain_shear(sx, sz, txz):
+    """The plane-strain yield function's two parts, ((sx - sz)/2, txz): yield at (.)^2 + (.)^2 = k^2."""
+    return 0.5 * (np.asarray(sx) - np.asarray(sz)), np.asarray(txz)
 
 
-@functools.lru_cache(maxsize=4)
-def elastic_limit_table(poisson_ratio=0.3, n_mu=31, n_ratio=41, mu_max=0.6):
-    """Table of p0/kappa (von Mises) over mu in [0, mu_max] and Q/(mu N) in [0, 1], with the depth z/a of first yield.
+def _smallest_circle_radius(px, py):
+    from .ellipse_stress import smallest_ball_radius
 
-    Returns (mu, ratio, limit[mu, ratio], depth[mu, ratio]). Computed once and cached, in the process
-    and on disk (``$DIFFWEAR_CACHE_DIR`` or ~/.cache/diffwear_ti; a cache that cannot be written is skipped).
+    return smallest_ball_radius(np.column_stack([px, py]))
+
+
+def shakedown_line_contact(traction_coefficient, poisson_ratio=0.3, depths=61, path_points=201):
+    """(perfectly plastic, kinematic hardening) shakedown limits p0/k of a sliding line contact with
+    traction coefficient Q/P (Johnson's shakedown map), k the shear yield stress.
+
+    Plane strain, yield when ((sx - sz)/2)^2 + txz^2 = k^2. Perfectly plastic (Melan): at each depth a residual
+    rho_x(z) may shift (sx - sz)/2 by rho/2 but not txz, so the largest p0 at that depth is where the intervals
+    of admissible rho over the passage stop overlapping (bisection); the limit is the smallest over the depths,
+    the surface included. Kinematic hardening: the cycle of ((sx - sz)/2, txz) a depth sees (the unloaded state
+    included) must fit in a circle of radius k that may translate: p0/k = 1 / the largest smallest-circle radius.
     """
-    path = _cache_file(poisson_ratio, n_mu, n_ratio, mu_max)
+    mu = float(traction_coefficient)
+    z = np.linspace(0.0, 1.5, depths)
+    x = np.linspace(-4.0, 4.0, path_points)
+    X, Z = np.meshgrid(x, z, indexing="ij")
+    sx, _, sz, txz = carter_traction_stresses(X, Z, mu, 1.0, poisson_ratio)
+    a, t = plane_strain_shear(sx, sz, txz)
+    lo = np.zeros(depths)
+    hi = np.full(depths, 1.0 / max(np.max(np.abs(t)), 1e-12))  # beyond it |txz| alone exceeds k
+    for _ in range(60):
+        p = 0.5 * (lo + hi)
+        room = np.sqrt(np.clip(1.0 - (p * t) ** 2, 0.0, None))
+        ok = (np.max(-p * a - room, axis=0) <= np.min(-p * a + room, axis=0)) & (p * np.max(np.abs(t), axis=0) < 1)
+        lo, hi = np.where(ok, p, lo), np.where(ok, hi, p)
+    perfectly_plastic = float(np.min(lo))
+    radii = [_smallest_circle_radius(np.append(a[:, k], 0.0), np.append(t[:, k], 0.0)) for k in range(depths)]
+    return perfectly_plastic, 1.0 / max(radii)
+
+
+# ---------------------------------------------------------------- the limit tables the engine reads
+
+TABLE_FORMAT = 3
+
+
+@dataclass(frozen=True)
+class LimitTables:
+    """The plasticity limits over their axes, in units of the shear yield kappa (p0/kappa).
+
+    mu, ratio: the axes of the 2D tables (ratio = Q/(mu N), signed: negative is braking; even in the stick
+    variable :func:`stick_variable`);
+    first_yield, first_yield_depth (z/a), surface: von Mises first yield anywhere, and on the surface;
+    traction: the traction coefficient |Q|/N axis of the shakedown map, perfectly_plastic and kinematic;
+    aspect: the patch's a/b (a along the rolling direction); first_yield_3d, shakedown_3d and surface_3d: the
+    factors that take the line contact's first-yield, shakedown and surface limits to that elliptical patch
+    (frictionless ratios; the traction's effect is taken from the line contact).
+    """
+
+    mu: np.ndarray
+    ratio: np.ndarray
+    first_yield: np.ndarray
+    first_yield_depth: np.ndarray
+    surface: np.ndarray
+    traction: np.ndarray
+    perfectly_plastic: np.ndarray
+    kinematic: np.ndarray
+    aspect: np.ndarray
+    first_yield_3d: np.ndarray
+    shakedown_3d: np.ndarray
+    surface_3d: np.ndarray
+
+
+TABLE_MU_POINTS, TABLE_RATIO_POINTS, TABLE_MU_MAX = 25, 41, 0.6
+SHAKEDOWN_TRACTION = np.linspace(0.0, 0.6, 13)
+ASPECT_POINTS = np.array([0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 3.0])
+
+
+def _cache_file(name, poisson_ratio):
+    root = Path(os.environ.get("DIFFWEAR_CACHE_DIR", Path.home() / ".cache" / "diffwear_ti"))
+    return root / f"{name}_v{TABLE_FORMAT}_nu{poisson_ratio:.6f}.npz"
+
+
+def _cached(name, poisson_ratio, compute):
+    """A dict of arrays computed once and cached on disk (a cache that cannot be written is skipped)."""
+    path = _cache_file(name, poisson_ratio)
     try:
         with np.load(path) as data:
-            return data["mu"], data["ratio"], data["limit"], data["depth"]
+            return {k: data[k] for k in data.files}
     except (OSError, KeyError, ValueError):
         pass
-    table = _compute_elastic_limit_table(poisson_ratio, n_mu, n_ratio, mu_max)
+    table = compute()
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(path.name + f".{os.getpid()}.tmp.npz")
-        np.savez(tmp, mu=table[0], ratio=table[1], limit=table[2], depth=table[3])
+        np.savez(tmp, **table)
         os.replace(tmp, path)
     except OSError:
         pass
     return table
 
 
-def _compute_elastic_limit_table(poisson_ratio, n_mu, n_ratio, mu_max):
-    mu = np.linspace(0.0, mu_max, n_mu)
-    ratio = np.linspace(0.0, 1.0, n_ratio)
-    limit = np.empty((n_mu, n_ratio))
-    depth = np.empty((n_mu, n_ratio))
+@functools.lru_cache(maxsize=4)
+def limit_tables(poisson_ratio=0.3) -> LimitTables:
+    """Every limit table for one Poisson's ratio, computed once (seconds) and cached on disk
+    (``$DIFFWEAR_CACHE_DIR`` or ~/.cache/diffwear_ti)."""
+    nu = float(poisson_ratio)
+    two_d = _cached("rolling_limits", nu, lambda: _line_contact_tables(nu))
+    three_d = _cached("ellipse_corrections", nu, lambda: _ellipse_corrections(nu, float(two_d["first_yield"][0, 0])))
+    return LimitTables(**two_d, **three_d)
+
+
+def stick_variable(fraction):
+    """u = sign(f) (1 - sqrt(1 - |f|)) of the traction fraction f = Q/(mu N): 1 - c/a, c/a the stick zone's
+    half-length. The limits are smooth in u (in f they turn like a square root at full slip), so the tables are
+    spaced evenly in it."""
+    f = np.asarray(fraction, dtype=np.float64)
+    return np.sign(f) * (1.0 - np.sqrt(np.clip(1.0 - np.abs(f), 0.0, None)))
+
+
+def _line_contact_tables(nu):
+    mu = np.linspace(0.0, TABLE_MU_MAX, TABLE_MU_POINTS)
+    u = np.linspace(-1.0, 1.0, TABLE_RATIO_POINTS)
+    ratio = np.sign(u) * (1.0 - (1.0 - np.abs(u)) ** 2)  # the fractions Q/(mu N) at the even u
+    first, depth, surface = (np.empty((mu.size, ratio.size)) for _ in range(3))
     for i, m in enumerate(mu):
         for j, r in enumerate(ratio):
-            value, _, z = max_von_mises(m, r, poisson_ratio)
-            limit[i, j] = 1.0 / value
-            depth[i, j] = z
-    return mu, ratio, limit, depth
+            value, _, z = max_von_mises(m, abs(r), nu, driving=r >= 0)
+            first[i, j], depth[i, j] = 1.0 / value, z
+            surface[i, j] = 1.0 / max_surface_von_mises(m, abs(r), nu, driving=r >= 0)[0]
+    limits = np.array([shakedown_line_contact(t, nu) for t in SHAKEDOWN_TRACTION])
+    return dict(mu=mu, ratio=ratio, first_yield=first, first_yield_depth=depth, surface=surface,
+                traction=SHAKEDOWN_TRACTION, perfectly_plastic=limits[:, 0], kinematic=limits[:, 1])
 
 
-def elastic_limit(friction_coefficient, traction_ratio, poisson_ratio=0.3):
-    """p0/kappa at first yield (von Mises) for friction mu and Q/N = traction_ratio (|Q|/N <= mu).
+def _ellipse_corrections(nu, line_first_yield):
+    from . import ellipse_stress as es
 
-    Bilinear interpolation in the cached table; Q/N is taken as a fraction of mu. Refuses mu beyond
-    the table (the engine checks every member's mu against it before a kernel runs, so its twin
-    :func:`elastic_limit_ti` only ever sees mu inside it).
-    """
-    mu_t, ratio_t, limit_t, _ = elastic_limit_table(float(poisson_ratio))
-    mu = np.asarray(friction_coefficient, dtype=np.float64)
-    q_over_n = np.abs(np.asarray(traction_ratio, dtype=np.float64))
-    if np.any(mu < 0) or np.any(mu > mu_t[-1]):
-        raise ValueError(f"friction_coefficient: the elastic-limit table covers 0 <= mu <= {mu_t[-1]}")
-    if np.any(q_over_n > mu * (1 + 1e-12)):
-        raise ValueError("traction_ratio: |Q|/N cannot exceed the friction coefficient")
-    frac = np.minimum(np.where(mu > 0, q_over_n / np.where(mu > 0, mu, 1.0), 0.0), 1.0)
-    fi = np.clip(mu / (mu_t[-1] / (mu_t.size - 1)), 0, mu_t.size - 1 - 1e-12)
-    fj = np.clip(frac * (ratio_t.size - 1), 0, ratio_t.size - 1 - 1e-12)
+    line_kinematic = _line_kinematic_von_mises(nu)
+    first = np.array([es.first_yield_on_axis(g, nu)[0] for g in ASPECT_POINTS]) / line_first_yield
+    kinematic = np.array([es.kinematic_shakedown(g, nu) for g in ASPECT_POINTS]) / line_kinematic
+    line_surface = SQRT3 / (1.0 - 2.0 * nu)  # frictionless plane strain: sx = sz = -p0, sy = -2 nu p0
+    surface = np.array([es.surface_yield(g, nu) for g in ASPECT_POINTS]) / line_surface
+    return dict(aspect=ASPECT_POINTS.copy(), first_yield_3d=first, shakedown_3d=kinematic, surface_3d=surface)
+
+
+def _line_kinematic_von_mises(nu, depths=16, path_points=61):
+    """The line contact's kinematic shakedown limit by the same von Mises ball as the ellipses' (so the 3D
+    factor compares like with like)."""
+    from .ellipse_stress import deviatoric_coordinates, smallest_ball_radius
+
+    z = np.linspace(0.2, 1.2, depths)
+    x = np.linspace(-3.0, 3.0, path_points)
+    X, Z = np.meshgrid(x, z, indexing="ij")
+    sx, sy, sz, txz = carter_traction_stresses(X, Z, 0.0, 1.0, nu)
+    zero = np.zeros_like(sx)
+    dev = deviatoric_coordinates(sx, sy, sz, zero, txz, zero)
+    return 1.0 / max(smallest_ball_radius(np.vstack([dev[:, k], np.zeros((1, 5))])) for k in range(depths))
+
+
+def elastic_limit_table(poisson_ratio=0.3):
+    """(mu, Q/(mu N), first-yield p0/kappa, depth z/a): the first-yield table of :func:`limit_tables`."""
+    t = limit_tables(poisson_ratio)
+    return t.mu, t.ratio, t.first_yield, t.first_yield_depth
+
+
+def _bilinear(table, mu_axis, ratio_axis, mu, frac):
+    fi = np.clip(mu / (mu_axis[-1] / (mu_axis.size - 1)), 0, mu_axis.size - 1 - 1e-12)
+    fj = np.clip((stick_variable(frac) + 1.0) * 0.5 * (ratio_axis.size - 1), 0, ratio_axis.size - 1 - 1e-12)
     i, j = fi.astype(int), fj.astype(int)
     wi, wj = fi - i, fj - j
-    return ((1 - wi) * (1 - wj) * limit_t[i, j] + wi * (1 - wj) * limit_t[i + 1, j]
-            + (1 - wi) * wj * limit_t[i, j + 1] + wi * wj * limit_t[i + 1, j + 1])
+    return ((1 - wi) * (1 - wj) * table[i, j] + wi * (1 - wj) * table[i + 1, j]
+            + (1 - wi) * wj * table[i, j + 1] + wi * wj * table[i + 1, j + 1])
+
+
+def _check_traction(mu, q_over_n, mu_max):
+    if np.any(mu < 0) or np.any(mu > mu_max):
+        raise ValueError(f"friction_coefficient: the limit tables cover 0 <= mu <= {mu_max}")
+    if np.any(np.abs(q_over_n) > mu * (1 + 1e-12)):
+        raise ValueError("traction_ratio: |Q|/N cannot exceed the friction coefficient")
+    return np.clip(np.where(mu > 0, q_over_n / np.where(mu > 0, mu, 1.0), 0.0), -1.0, 1.0)
+
+
+def elastic_limit(friction_coefficient, traction_ratio, poisson_ratio=0.3, surface=False):
+    """p0/kappa at first yield (von Mises; on the surface with ``surface``) for friction mu and
+    Q/N = traction_ratio (signed: positive under a driving wheel, negative braking; |Q|/N <= mu).
+
+    Bilinear interpolation in the cached table. Refuses mu beyond the table (the engine checks every member's
+    mu against it before a kernel runs, so its twin :func:`rolling_limit_ti` only ever sees mu inside it).
+    """
+    t = limit_tables(float(poisson_ratio))
+    mu = np.asarray(friction_coefficient, dtype=np.float64)
+    frac = _check_traction(mu, np.asarray(traction_ratio, dtype=np.float64), t.mu[-1])
+    return _bilinear(t.surface if surface else t.first_yield, t.mu, t.ratio, mu, frac)
 
 
 @ti.func
-def elastic_limit_ti(table: ti.template(), mu: ti.f64, q_over_n: ti.f64, mu_max: ti.f64) -> ti.f64:
-    """Twin of :func:`elastic_limit` (``table`` the limit table over mu in [0, mu_max] x Q/(mu N) in [0, 1])."""
+def rolling_limit_ti(table: ti.template(), mu: ti.f64, q_over_n: ti.f64, mu_max: ti.f64) -> ti.f64:
+    """Twin of :func:`elastic_limit` (``table`` over mu in [0, mu_max] x signed Q/(mu N) in [-1, 1])."""
     n_mu = table.shape[0]
     n_ratio = table.shape[1]
     frac = 0.0
     if mu > 0.0:
-        frac = ti.min(ti.abs(q_over_n) / mu, 1.0)
+        frac = ti.min(ti.max(q_over_n / mu, -1.0), 1.0)
+    u = ti.math.sign(frac) * (1.0 - ti.sqrt(ti.max(1.0 - ti.abs(frac), 0.0)))  # stick_variable
     fi = ti.min(ti.max(mu / (mu_max / (n_mu - 1)), 0.0), n_mu - 1 - 1e-12)
-    fj = ti.min(ti.max(frac * (n_ratio - 1), 0.0), n_ratio - 1 - 1e-12)
+    fj = ti.min(ti.max((u + 1.0) * 0.5 * (n_ratio - 1), 0.0), n_ratio - 1 - 1e-12)
     i = ti.cast(fi, ti.i32)
     j = ti.cast(fj, ti.i32)
     wi = fi - i
@@ -209,8 +353,60 @@ def elastic_limit_ti(table: ti.template(), mu: ti.f64, q_over_n: ti.f64, mu_max:
             + (1 - wi) * wj * table[i, j + 1] + wi * wj * table[i + 1, j + 1])
 
 
+def shakedown_limit(traction_coefficient, poisson_ratio=0.3, kinematic=True):
+    """p0/kappa at the line contact's shakedown limit for the traction coefficient |Q|/N (linear in the
+    table; beyond it the last value): kinematic hardening, or perfectly plastic."""
+    t = limit_tables(float(poisson_ratio))
+    return np.interp(np.abs(traction_coefficient), t.traction, t.kinematic if kinematic else t.perfectly_plastic)
+
+
+def ellipse_factor(a_over_b, poisson_ratio=0.3, limit="first_yield"):
+    """The 3D factor on a line-contact limit ("first_yield", "shakedown" or "surface") for a patch with this
+    a/b (linear in the table, held beyond it)."""
+    t = limit_tables(float(poisson_ratio))
+    return np.interp(a_over_b, t.aspect, getattr(t, f"{limit}_3d"))
+
+
+PLASTIC_VERDICTS = ("surface_plastic_flow", "subsurface_yield", "above_shakedown")
+"""What each margin answers: plastic flow at the surface (the paper's question), first yield anywhere (below
+the surface here), and the shakedown limit (ratchetting; the lower of the perfectly plastic and kinematic-
+hardening limits)."""
+YIELD_LAWS = ("mean", "low")
+"""The yield law at its mean and at its mean less one standard error."""
+PLASTIC_MARGINS = tuple(f"{verdict}_{law}" for verdict in PLASTIC_VERDICTS for law in YIELD_LAWS)
+
+
+def plastic_margins(p0_pa, q_over_n, a_over_b, hardness_hv, friction_coefficient, poisson_ratio=0.3,
+                    intercept_pa=YIELD_INTERCEPT_PA, slope_pa_per_hv=YIELD_SLOPE_PA_PER_HV, standard_error_pa=0.0):
+    """p0 over each limit (``PLASTIC_MARGINS`` order: surface, subsurface first yield, shakedown, each at the
+    mean law and at mean - 1 standard error), for one contact: Q/N signed (braking negative), the patch's a/b.
+
+    Each line-contact limit carries the 3D factor of the patch's a/b. The twin of the kernel's plasticity
+    stage.
+    """
+    t = limit_tables(float(poisson_ratio))
+    surface = elastic_limit(friction_coefficient, q_over_n, poisson_ratio, surface=True) * np.interp(
+        a_over_b, t.aspect, t.surface_3d)
+    first = elastic_limit(friction_coefficient, q_over_n, poisson_ratio) * np.interp(a_over_b, t.aspect,
+                                                                                       t.first_yield_3d)
+    traction = abs(q_over_n)
+    shakedown = min(np.interp(traction, t.traction, t.perfectly_plastic), np.interp(traction, t.traction,
+                                                                                    t.kinematic))
+    shakedown = shakedown * np.interp(a_over_b, t.aspect, t.shakedown_3d)
+    y = intercept_pa + slope_pa_per_hv * hardness_hv
+    kappas = (y / SQRT3, (y - standard_error_pa) / SQRT3)
+    return np.array([p0_pa / (limit * kappa) for limit in (surface, first, shakedown) for kappa in kappas])
+
+
+def limit_table_arrays(poisson_ratio=0.3):
+    """The tables as the kernel takes them: (first yield, surface, shakedown rows (traction, perfectly plastic,
+    kinematic), aspect rows (a/b, first-yield factor, shakedown factor, surface factor))."""
+    t = limit_tables(float(poisson_ratio))
+    return (t.first_yield, t.surface, np.vstack([t.traction, t.perfectly_plastic, t.kinematic]),
+            np.vstack([t.aspect, t.first_yield_3d, t.shakedown_3d, t.surface_3d]))
+
+
 def plastic_onset(p0_pa, hardness_hv, friction_coefficient, traction_ratio, poisson_ratio=0.3):
-    """True where the peak pressure exceeds the elastic limit for the local hardness."""
+    """True where the peak pressure exceeds the first-yield limit for the local hardness (line contact)."""
     kappa = shear_yield_pa(hardness_hv)
     return np.asarray(p0_pa) > elastic_limit(friction_coefficient, traction_ratio, poisson_ratio) * kappa
-

@@ -94,10 +94,11 @@ grid at its midpoint with linear (cloud-in-cell) weights, which conserves the wo
 
 
 def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed_m_s, dt_s, mu,
-                      hardness_at, wear_law, at_contact_point=False):
+                      hardness_at, wear_law, at_contact_point=False, scale_at=None):
     """Worn volume per unit width (m^2) of one time step's slip zone, per sub-interval, and where it lands.
 
-    hardness_at: a function of the global position (m) returning HV. Returns (positions_m, volumes_m2);
+    hardness_at: a function of the global position (m) returning HV; scale_at (optional): the factor on the
+    wear coefficient there (weld metal, k(H) law). Returns (positions_m, volumes_m2);
     volumes are zero where there is no slip. The kernel's twins: :func:`slip_zone_edge_ti` and
     :func:`subinterval_wear_ti`.
     """
@@ -121,6 +122,8 @@ def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed
         volumes = k * mass * speed_m_s * dt_s / (h * HV_TO_PA)
     else:
         volumes = wear_law.frictional_work_rate_m2_n * mu * mass * speed_m_s * dt_s
+    if scale_at is not None:
+        volumes = volumes * np.array([scale_at(x) for x in positions])
     return positions, volumes
 
 
@@ -150,9 +153,9 @@ def slip_zone_edge_ti(patch: SlipPatch, q: ti.i32):
 
 @ti.func
 def subinterval_wear_ti(patch: SlipPatch, mass: ti.f64, mid: ti.f64, speed: ti.f64, dt: ti.f64, mu: ti.f64,
-                        hardness: ti.template(), hardness_start: ti.i32, n_grid: ti.i32, grid_x0: ti.f64,
-                        grid_dx: ti.f64, law: ti.template(), frictional_work: ti.template(),
-                        at_contact_point: ti.template()):
+                        hardness: ti.template(), scale: ti.template(), hardness_start: ti.i32, n_grid: ti.i32,
+                        grid_x0: ti.f64, grid_dx: ti.f64, law: ti.template(), frictional_work: ti.template(),
+                        at_contact_point: ti.template(), scaled: ti.template()):
     """(position, volume) of the sub-interval centred at local x = mid that carries ``mass`` = its integral
     of p s: the twin of one entry of :func:`step_wear_volumes`."""
     position = patch.place_x_m + mid
@@ -166,6 +169,8 @@ def subinterval_wear_ti(patch: SlipPatch, mass: ti.f64, mid: ti.f64, speed: ti.f
         v = slip_ti(mid, patch.creepage, patch.a_m, patch.slip_gradient_1_m) * speed
         volume = archard_coefficient_ti(v, pressure_ti(mid, patch.p0_pa, patch.a_m), h, law) * mass * speed * dt / (
             h * HV_TO_PA)
+    if ti.static(scaled):
+        volume *= grid_value_ti(scale, hardness_start, n_grid, grid_x0, grid_dx, position)
     return position, volume
 
 
