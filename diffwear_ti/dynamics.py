@@ -59,8 +59,8 @@ from .physics.plasticity import PLASTIC_MARGINS, SQRT3, limit_table_arrays, limi
 from .physics.slip import slip_gradient_ti
 from .physics.wear import (WEAR_SUBINTERVALS, SlipPatch, deposit_ti, slip_zone_edge_ti, subinterval_wear_ti,
                            wear_law_row)
-from .track import (MODE_COEF, CoRunningTrack, TrackModel, hermite_ti, mode_shape_ti, nodal_shape_table,
-                    quadratic_form_ti)
+from .beam import deflection_shape_ti
+from .track import MODE_COEF, CoRunningTrack, TrackModel, mode_shape_ti, nodal_shape_table, quadratic_form_ti
 
 CPU_MEMBER_STRIDE = 512
 """Iterations of the parallel loop per member on the CPU: one Taichi CPU task each (see the module text)."""
@@ -94,6 +94,7 @@ ENGINE = Layout("engine scalars", [
     ("row_x0_m", "m", "model position of the contact rows' first point"),
     ("row_dx_m", "m", "spacing of the contact rows and of the section grid"),
     ("element_length_m", "m", "rail element length"),
+    ("shear_parameter", "-", "the rail elements' Phi = 12 EI / (kappa G A L^2), 0 for Euler-Bernoulli"),
     ("section_start_m", "m", "model position of the wear section's first point"),
     ("wear_start_m", "m", "wheel position from which the wear is deposited"),
     ("poisson_ratio", "-", "nu"),
@@ -171,7 +172,8 @@ def start(members: ti.template(), m: ti.i32, rows: ti.template(), phi: ti.templa
         x0 = members[m, MEMBER.start_x_m]
         row = ps.row_values_ti(rows, ti.cast(members[m, MEMBER.row], ti.i32), engine[ENGINE.row_x0_m],
                                engine[ENGINE.row_dx_m], x0)
-        e, shape = hermite_ti(x0 + row[CONTACT_ROW.shift_m], engine[ENGINE.element_length_m], residual.shape[0])
+        e, shape = deflection_shape_ti(x0 + row[CONTACT_ROW.shift_m], engine[ENGINE.element_length_m],
+                                       residual.shape[0], engine[ENGINE.shear_parameter])
         n_modes = coef.shape[0] // MODE_COEF.count
         w_rail = 0.0
         for j in range(n_modes):
@@ -410,7 +412,8 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                 x_wheel = x_start + (n + 1) * dt * speed
                 row = ps.row_values_ti(rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m], x_wheel)
                 x_contact = x_wheel + row[CONTACT_ROW.shift_m]
-                e, shape = hermite_ti(x_contact, engine[ENGINE.element_length_m], n_elements)
+                e, shape = deflection_shape_ti(x_contact, engine[ENGINE.element_length_m], n_elements,
+                                               engine[ENGINE.shear_parameter])
                 w_free = free_response(modal, m, phi, coef, e, shape)
                 g = quadratic_form_ti(compliance, e, shape)
                 wheel = solve_contact(wheel, p0, m_w, w_free, g, row[CONTACT_ROW.zc_m],
@@ -508,7 +511,8 @@ class DynamicsEngine:
         self._law = self._to_device(wear_law_row(config.wear))
         self._engine = self._to_device(ENGINE.pack(
             dt_s=self.dt_s, row_x0_m=self.section.row_x0_m, row_dx_m=self.section.grid_spacing_m,
-            element_length_m=self.track.element_length_m, section_start_m=self.section.start_m,
+            element_length_m=self.track.element_length_m, shear_parameter=self.basis.shear_parameter,
+            section_start_m=self.section.start_m,
             wear_start_m=self.section.start_m - ps.RUN_OUT_M, poisson_ratio=config.rail.poisson_ratio,
             shear_modulus_pa=config.rail.shear_modulus_pa, limit_mu_max=self.limit_mu_max,
             yield_intercept_pa=1e6 * config.plasticity.yield_intercept_mpa,

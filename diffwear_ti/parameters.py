@@ -151,6 +151,8 @@ class Rail(ParameterGroup):
     second_moment_m4: float = _param("second moment of area I about the horizontal axis, m^4", "positive")
     hardness_hv: float = _param("parent rail Vickers hardness, HV", "positive")
     crown_radius_m: float = _param("transverse radius of the rail head crown, m", "positive")
+    shear_coefficient: float = _param("Timoshenko shear coefficient kappa of the rail section, - (track.rail_beam "
+                                      "'timoshenko')", "range", default=0.4, lo=0.0, hi=1.0, lo_open=True)
 
     @property
     def shear_modulus_pa(self) -> float:
@@ -163,6 +165,16 @@ class Rail(ParameterGroup):
     @property
     def mass_per_length_kg_m(self) -> float:
         return self.density_kg_m3 * self.area_m2
+
+    @property
+    def shear_stiffness_n(self) -> float:
+        """kappa G A, N."""
+        return self.shear_coefficient * self.shear_modulus_pa * self.area_m2
+
+    @property
+    def rotary_inertia_kg_m(self) -> float:
+        """rho I, kg m."""
+        return self.density_kg_m3 * self.second_moment_m4
 
 
 @dataclass(frozen=True)
@@ -179,6 +191,9 @@ class Track(ParameterGroup):
     rail_seat_sleeper_fraction: float = _param(
         "fraction of the sleeper mass carried by one rail seat (2D model: one rail, half the sleeper)",
         "range", default=0.5, lo=0.0, hi=1.0, lo_open=True)
+    rail_beam: str = _param("beam theory of the rail: 'euler_bernoulli' (the paper's) or 'timoshenko' (shear and "
+                            "rotary inertia, rail.shear_coefficient)", "choice", default="euler_bernoulli",
+                            choices=("euler_bernoulli", "timoshenko"))
 
     @property
     def rail_seat_mass_kg(self) -> float:

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import taichi as ti
 
+from . import beam
 from .layout import Layout
 from .parameters import Numerics, Rail, Track
 
@@ -36,28 +37,12 @@ def winkler_deflection_m(load_n, bending_stiffness_n_m2, foundation_modulus_n_m2
     return load_n * beta / (2.0 * foundation_modulus_n_m2)
 
 
-def pinned_pinned_frequency_hz(bending_stiffness_n_m2, mass_per_length_kg_m, span_m):
-    """First bending frequency of a simply supported span (the rail's pinned-pinned mode), Hz."""
-    return math.pi / (2.0 * span_m**2) * math.sqrt(bending_stiffness_n_m2 / mass_per_length_kg_m)
-
-
-def hermite_shape(s, element_length_m):
-    """Hermite cubic shape functions (w_i, theta_i, w_j, theta_j) at local s in [0, 1]."""
-    s2, s3 = s * s, s * s * s
-    return np.array([1.0 - 3.0 * s2 + 2.0 * s3, element_length_m * (s - 2.0 * s2 + s3),
-                     3.0 * s2 - 2.0 * s3, element_length_m * (s3 - s2)])
-
-
-@ti.func
-def hermite_ti(x: ti.f64, element_length: ti.f64, n_elements: ti.i32):
-    """Twin of :meth:`TrackModel.element_at` and :func:`hermite_shape`: the element of x and its four
-    shape-function values, as (e, N)."""
-    e = ti.min(ti.max(ti.cast(ti.floor(x / element_length), ti.i32), 0), n_elements - 1)
-    s = x / element_length - e
-    s2 = s * s
-    s3 = s2 * s
-    return e, ti.Vector([1.0 - 3.0 * s2 + 2.0 * s3, element_length * (s - 2.0 * s2 + s3), 3.0 * s2 - 2.0 * s3,
-                         element_length * (s3 - s2)])
+def pinned_pinned_frequency_hz(bending_stiffness_n_m2, mass_per_length_kg_m, span_m, shear_stiffness_n=math.inf,
+                               rotary_inertia_kg_m=0.0):
+    """First bending frequency of a simply supported span (the rail's pinned-pinned mode), Hz: Euler-Bernoulli,
+    or Timoshenko with a finite shear stiffness kappa G A and rotary inertia rho I."""
+    return float(beam.simply_supported_frequencies_hz(span_m, bending_stiffness_n_m2, mass_per_length_kg_m,
+                                                      shear_stiffness_n, rotary_inertia_kg_m, modes=1)[0])
 
 
 @ti.func
@@ -126,6 +111,7 @@ class ModalBasis:
     weight: np.ndarray
     element_length_m: float
     cutoff_hz: float
+    shear_parameter: float = 0.0
 
     @property
     def n_modes(self) -> int:
@@ -136,7 +122,7 @@ class ModalBasis:
         n_el = self.phi_w.shape[0] - 1
         e = min(max(int(x_m // self.element_length_m), 0), n_el - 1)
         s = x_m / self.element_length_m - e
-        n = hermite_shape(s, self.element_length_m)
+        n = beam.deflection_shape(s, self.element_length_m, self.shear_parameter)
         return (n[0] * self.phi_w[e] + n[1] * self.phi_theta[e] + n[2] * self.phi_w[e + 1]
                 + n[3] * self.phi_theta[e + 1])
 
@@ -235,6 +221,11 @@ class TrackModel:
         self.n_nodes = self.n_elements + 1
         self.element_length_m = self.spacing_m / self.elements_per_bay
         self.length_m = self.bays * self.spacing_m
+        self.timoshenko = track.rail_beam == "timoshenko"
+        self.shear_stiffness_n = rail.shear_stiffness_n if self.timoshenko else math.inf
+        self.rotary_inertia_kg_m = rail.rotary_inertia_kg_m if self.timoshenko else 0.0
+        self.shear_parameter = beam.shear_parameter(rail.bending_stiffness_n_m2, self.shear_stiffness_n,
+                                                    self.element_length_m)
         self.max_wheel_load_n = max_wheel_load_n
         self._number_dofs()
         self._assemble()
@@ -259,13 +250,8 @@ class TrackModel:
 
     def _assemble(self):
         n = self.n_dofs
-        le = self.element_length_m
-        ei = self.rail.bending_stiffness_n_m2
-        rho_a = self.rail.mass_per_length_kg_m
-        ke = ei / le**3 * np.array([[12, 6 * le, -12, 6 * le], [6 * le, 4 * le**2, -6 * le, 2 * le**2],
-                                    [-12, -6 * le, 12, -6 * le], [6 * le, 2 * le**2, -6 * le, 4 * le**2]])
-        me = rho_a * le / 420.0 * np.array([[156, 22 * le, 54, -13 * le], [22 * le, 4 * le**2, 13 * le, -3 * le**2],
-                                            [54, 13 * le, 156, -22 * le], [-13 * le, -3 * le**2, -22 * le, 4 * le**2]])
+        ke, me = beam.element_matrices(self.rail.bending_stiffness_n_m2, self.rail.mass_per_length_kg_m,
+                                       self.element_length_m, self.shear_stiffness_n, self.rotary_inertia_kg_m)
         K = np.zeros((n, n))
         M = np.zeros((n, n))
         C = np.zeros((n, n))
@@ -293,7 +279,7 @@ class TrackModel:
         """Consistent nodal load of a point force at rail position x_m (down positive)."""
         f = np.zeros(self.n_dofs)
         e, s = self.element_at(x_m)
-        n = hermite_shape(s, self.element_length_m)
+        n = beam.deflection_shape(s, self.element_length_m, self.shear_parameter)
         idx = [self.dof_w[e], self.dof_theta[e], self.dof_w[e + 1], self.dof_theta[e + 1]]
         f[idx] = n * force_n
         return f
@@ -337,7 +323,7 @@ class TrackModel:
     def residual_compliance_at(self, basis: "ModalBasis", x_m):
         """Static compliance (m/N) at x_m that the truncated modes miss."""
         e, s = self.element_at(x_m)
-        n = hermite_shape(s, self.element_length_m)
+        n = beam.deflection_shape(s, self.element_length_m, self.shear_parameter)
         return float(n @ self.residual_compliance_blocks(basis)[e] @ n)
 
     def mid_span_m(self):
@@ -403,7 +389,7 @@ class TrackModel:
         order = np.argsort(np.abs(lam))
         basis = ModalBasis(lam=lam[order], phi_w=u[self.dof_w][:, order], phi_theta=u[self.dof_theta][:, order],
                            norm=norm[order], weight=weight[order], element_length_m=self.element_length_m,
-                           cutoff_hz=cutoff_hz)
+                           cutoff_hz=cutoff_hz, shear_parameter=self.shear_parameter)
         self._modes[cutoff_hz] = basis
         return basis
 

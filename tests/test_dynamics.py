@@ -350,3 +350,20 @@ def test_default_run_in_converged_over_the_monte_carlo_range(engine, paper):
             forces.append(np.interp(grid, result.records["x_wheel_m"][i][ok], result.records["normal_force_n"][i][ok]))
         worst = max(worst, np.max(np.abs(forces[0] - forces[1])) / veh.static_wheel_load_n)
     assert worst < 1e-4
+
+
+def test_timoshenko_rail_matches_the_reference(taichi_cpu, paper):
+    """On a Timoshenko rail the engine's dipped-weld passage matches the float64 Newmark passage on the same
+    finite-element track (both use the element's interdependent shape functions at the contact point)."""
+    from diffwear_ti.dynamics import DynamicsEngine
+
+    cfg = paper.replace(track=dataclasses.replace(paper.track, rail_beam="timoshenko"))
+    eng = DynamicsEngine(cfg)
+    assert eng.basis.shear_parameter > 1.0
+    veh = paper.vehicle("passenger_loco")
+    members, rows, result = run_one(eng, veh, dip(eng, 0.01))
+    ref = reference(eng, members, rows)
+    x = result.records["x_wheel_m"][0]
+    section = x >= eng.section.start_m
+    n = result.records["normal_force_n"][0][section]
+    assert rms_difference(n, ref["normal_force_n"][section], veh.static_wheel_load_n) < 0.01

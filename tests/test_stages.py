@@ -238,7 +238,8 @@ def stage_kernels(taichi_cpu):
             wheel = dyn.start(members, m, rows, phi, coef, residual, modal, state, engine, False)
             out[m, 0] = wheel.rail
             out[m, 1] = wheel.z
-            e, shape = dyn.hermite_ti(probe[m, 0], engine[dyn.ENGINE.element_length_m], residual.shape[0])
+            e, shape = dyn.deflection_shape_ti(probe[m, 0], engine[dyn.ENGINE.element_length_m], residual.shape[0],
+                                               engine[dyn.ENGINE.shear_parameter])
             out[m, 2] = dyn.free_response(modal, m, phi, coef, e, shape)
             dyn.advance_modes(modal, m, coef, probe[m, 1])
             for k in range(modal.shape[0] // members.shape[0]):
@@ -255,9 +256,9 @@ def stage_kernels(taichi_cpu):
 
     @ti.kernel
     def compliance(blocks: ti.types.ndarray(dtype=ti.f64, ndim=2), x: ti.types.ndarray(dtype=ti.f64, ndim=1),
-                   out: ti.types.ndarray(dtype=ti.f64, ndim=1), element_length: ti.f64):
+                   out: ti.types.ndarray(dtype=ti.f64, ndim=1), element_length: ti.f64, phi: ti.f64):
         for i in range(x.shape[0]):
-            e, shape = dyn.hermite_ti(x[i], element_length, blocks.shape[0])
+            e, shape = dyn.deflection_shape_ti(x[i], element_length, blocks.shape[0], phi)
             out[i] = dyn.quadratic_form_ti(blocks, e, shape)
 
     return dict(modal_stages=modal_stages, contact_step=contact_step, compliance=compliance)
@@ -298,7 +299,8 @@ def test_step_compliance_form_equals_the_modal_sum(engine, stage_kernels):
     """The per-element 4x4 form of the step compliance equals the sum over the modes plus the residual."""
     x = RNG.uniform(1.0, engine.track.length_m - 1.0, 200)
     out = np.zeros(x.size)
-    stage_kernels["compliance"](engine._compliance, x, out, engine.track.element_length_m)
+    stage_kernels["compliance"](engine._compliance, x, out, engine.track.element_length_m,
+                                engine.basis.shear_parameter)
     twin = [engine.basis.step_compliance(xi, engine.dt_s) + engine.track.residual_compliance_at(engine.basis, xi)
             for xi in x]
     assert close(out, twin, rel=1e-10)

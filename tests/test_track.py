@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from diffwear_ti.track import (TrackModel, hermite_shape, pinned_pinned_frequency_hz, winkler_deflection_m)
+from diffwear_ti.beam import deflection_shape
+from diffwear_ti.track import TrackModel, pinned_pinned_frequency_hz, winkler_deflection_m
 
 P = 98.1e3
 
@@ -33,7 +34,7 @@ def test_modal_static_with_residual_equals_full_model(track):
     for x in (track.mid_span_m(), track.above_sleeper_m(), track.mid_span_m() + 0.1):
         full = track.rail_deflection(track.static_deflection(x, P), x)
         e, s = track.element_at(x)
-        n = hermite_shape(s, track.element_length_m)
+        n = deflection_shape(s, track.element_length_m)
         modal = basis.deflection(x, basis.static_state(x, P))
         assert abs(modal - full) / full < 0.01  # the truncated modes alone miss < 1 %
         assert modal + n @ residual[e] @ n * P == pytest.approx(full, rel=1e-9)
