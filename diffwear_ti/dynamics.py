@@ -54,8 +54,9 @@ from .parameters import Config
 from .passage import CONTACT_ROW, MEMBER, RECORD, WHEEL_STATE
 from .physics.creep import carter_force_ti
 from .physics.geometry import grid_value_ti
-from .physics.hertz import interp_ti
-from .physics.plasticity import PLASTIC_MARGINS, SQRT3, limit_table_arrays, limit_tables, rolling_limit_ti
+from .physics.hertz import interp_at_ti, search_ti
+from .physics.plasticity import (PLASTIC_MARGINS, SQRT3, bilinear_ti, limit_table_arrays, limit_tables,
+                                 rolling_cell_ti)
 from .physics.slip import slip_gradient_ti
 from .physics.wear import (WEAR_SUBINTERVALS, SlipPatch, deposit_ti, slip_zone_edge_ti, subinterval_wear_ti,
                            wear_law_row)
@@ -279,16 +280,20 @@ def plasticity(p_peak: ti.f64, q_over_n: ti.f64, a_over_b: ti.f64, hardness_hv: 
                first_table: ti.template(), surface_table: ti.template(), shakedown_table: ti.template(),
                aspect_table: ti.template(), engine: ti.template()):
     """p0 over the surface, first-yield and shakedown limits at the mean law and at mean - 1 standard error
-    (twin: physics.plasticity.plastic_margins), in PLASTIC_MARGINS order."""
-    mu_max = engine[ENGINE.limit_mu_max]
+    (twin: physics.plasticity.plastic_margins), in PLASTIC_MARGINS order. The tables that share an abscissa
+    share its search."""
+    i, j, wi, wj = rolling_cell_ti(first_table.shape[0], first_table.shape[1], mu, q_over_n,
+                                   engine[ENGINE.limit_mu_max])
     n_aspect = aspect_table.shape[1]
-    n_traction = shakedown_table.shape[1]
-    surface = rolling_limit_ti(surface_table, mu, q_over_n, mu_max) * interp_ti(aspect_table, 0, 3, n_aspect, a_over_b)
-    first = rolling_limit_ti(first_table, mu, q_over_n, mu_max) * interp_ti(aspect_table, 0, 1, n_aspect, a_over_b)
+    k = search_ti(aspect_table, 0, n_aspect, a_over_b)
+    surface = bilinear_ti(surface_table, i, j, wi, wj) * interp_at_ti(aspect_table, 0, 3, n_aspect, a_over_b, k)
+    first = bilinear_ti(first_table, i, j, wi, wj) * interp_at_ti(aspect_table, 0, 1, n_aspect, a_over_b, k)
     traction = ti.abs(q_over_n)
-    shakedown = ti.min(interp_ti(shakedown_table, 0, 1, n_traction, traction),
-                       interp_ti(shakedown_table, 0, 2, n_traction, traction))
-    shakedown = shakedown * interp_ti(aspect_table, 0, 2, n_aspect, a_over_b)
+    n_traction = shakedown_table.shape[1]
+    t = search_ti(shakedown_table, 0, n_traction, traction)
+    shakedown = ti.min(interp_at_ti(shakedown_table, 0, 1, n_traction, traction, t),
+                       interp_at_ti(shakedown_table, 0, 2, n_traction, traction, t))
+    shakedown = shakedown * interp_at_ti(aspect_table, 0, 2, n_aspect, a_over_b, k)
     y = engine[ENGINE.yield_intercept_pa] + engine[ENGINE.yield_slope_pa_per_hv] * hardness_hv
     mean, low = y / SQRT3, (y - engine[ENGINE.yield_standard_error_pa]) / SQRT3
     return ti.Vector([p_peak / (surface * mean), p_peak / (surface * low), p_peak / (first * mean),

@@ -335,10 +335,8 @@ def elastic_limit(friction_coefficient, traction_ratio, poisson_ratio=0.3, surfa
 
 
 @ti.func
-def rolling_limit_ti(table: ti.template(), mu: ti.f64, q_over_n: ti.f64, mu_max: ti.f64) -> ti.f64:
-    """Twin of :func:`elastic_limit` (``table`` over mu in [0, mu_max] x signed Q/(mu N) in [-1, 1])."""
-    n_mu = table.shape[0]
-    n_ratio = table.shape[1]
+def rolling_cell_ti(n_mu: ti.i32, n_ratio: ti.i32, mu: ti.f64, q_over_n: ti.f64, mu_max: ti.f64):
+    """The cell (i, j) and weights (wi, wj) of mu and signed Q/N in the 2D tables (twin of :func:`_bilinear`'s)."""
     frac = 0.0
     if mu > 0.0:
         frac = ti.min(ti.max(q_over_n / mu, -1.0), 1.0)
@@ -347,10 +345,20 @@ def rolling_limit_ti(table: ti.template(), mu: ti.f64, q_over_n: ti.f64, mu_max:
     fj = ti.min(ti.max((u + 1.0) * 0.5 * (n_ratio - 1), 0.0), n_ratio - 1 - 1e-12)
     i = ti.cast(fi, ti.i32)
     j = ti.cast(fj, ti.i32)
-    wi = fi - i
-    wj = fj - j
+    return i, j, fi - i, fj - j
+
+
+@ti.func
+def bilinear_ti(table: ti.template(), i: ti.i32, j: ti.i32, wi: ti.f64, wj: ti.f64) -> ti.f64:
     return ((1 - wi) * (1 - wj) * table[i, j] + wi * (1 - wj) * table[i + 1, j]
             + (1 - wi) * wj * table[i, j + 1] + wi * wj * table[i + 1, j + 1])
+
+
+@ti.func
+def rolling_limit_ti(table: ti.template(), mu: ti.f64, q_over_n: ti.f64, mu_max: ti.f64) -> ti.f64:
+    """Twin of :func:`elastic_limit` (``table`` over mu in [0, mu_max] x signed Q/(mu N) in [-1, 1])."""
+    i, j, wi, wj = rolling_cell_ti(table.shape[0], table.shape[1], mu, q_over_n, mu_max)
+    return bilinear_ti(table, i, j, wi, wj)
 
 
 def shakedown_limit(traction_coefficient, poisson_ratio=0.3, kinematic=True):
