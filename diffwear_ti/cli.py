@@ -1,16 +1,19 @@
 """The ``diffwear`` command line.
 
-    diffwear run [CONFIG.toml] [--out DIR] [--arch cpu|cuda|auto] [--threads N] [--resume]
+    diffwear run [CONFIG.toml] [--out DIR] [--resume | --overwrite] [--strict] [--arch cpu|cuda|auto]
+                 [--threads N] [--memory-limit-gb G]
     diffwear plot RESULT.npz [--out DIR]
     diffwear info
 
-Exit status: 0 done, 2 a bad config (the message names the file and the key), 130 interrupted
-(the completed wear steps are checkpointed: ``--resume`` continues).
+Order of a run: the config is read and every combination of every sweep group checked, the flags and the
+output folder are checked, then Taichi starts, and only then is anything written. Exit status: 0 done,
+2 a bad config, file or flag (the message names the file and the key), 3 with --strict when a variant ran
+away (loss of contact, two-point contact, surface plastic flow, growth faster than the bound), 130
+interrupted (the completed wear steps are checkpointed: ``--resume`` continues).
 """
 
-from __future__ import annotations
-
 import argparse
+import copy
 import os
 import sys
 from pathlib import Path
@@ -18,6 +21,9 @@ from pathlib import Path
 from .parameters import ParameterError, read_toml
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+
+EXIT_BAD_INPUT, EXIT_RUNAWAY, EXIT_INTERRUPTED = 2, 3, 130
+
 
 def default_study_data():
     """The built-in default study: the paper's Figure 14 case, lambda = 70 mm, Delta = 140 HV, mixed
@@ -31,62 +37,100 @@ def default_study_data():
     return data
 
 
-def cmd_run(args):
-    from .backend import init_taichi
-    from .figures import plot_all
-    from .parameters import config_to_toml
-    from .study import progress_bar
-    from .sweep import expand, run_configs
+def read_study(path):
+    """(data, source) of a config file (CSV paths made relative to its folder), or of the default study."""
+    from .validate import resolve_paths
 
-    source = str(args.config) if args.config else "built-in default study"
+    if not path:
+        return default_study_data(), "built-in default study"
+    data = read_toml(path)
+    return resolve_paths(data, Path(path).resolve().parent), str(path)
+
+
+def run_text(data):
+    """The config.toml of a run: every key of the base config with its defaults filled in, then the sweep."""
+    from .parameters import Config, toml_text
+
+    base = {k: v for k, v in copy.deepcopy(data).items() if k not in ("sweep", "case")}
+    text = Config.from_dict(base).to_dict()
+    for table in ("case", "sweep"):
+        if data.get(table):
+            text[table] = data[table]
+    return toml_text(text)
+
+
+def start_taichi(arch, threads):
+    from .backend import init_taichi
+
     try:
-        data = read_toml(args.config) if args.config else default_study_data()
-        configs, _, _ = expand(data, source)  # validates every combination before anything runs
-    except ParameterError as err:
-        print(f"diffwear: error: {err}", file=sys.stderr)
-        return 2
+        return init_taichi(arch, threads=threads)
+    except (RuntimeError, ValueError) as err:
+        raise ParameterError("--arch", f"{arch}: Taichi could not start on it ({str(err).splitlines()[0]})") from None
+
+
+def cmd_run(args):
+    from .checkpoint import atomic_write_text
+    from .figures import plot_all
+    from .outputs import check_out_folder, clear_run_outputs
+    from .report import runaway, summary_lines
+    from .sweep import plan, run_configs
+    from .validate import preflight
+
+    data, source = read_study(args.config)
+    run_plan = plan(data, source)
+    limit = None if args.memory_limit_gb is None else 1e9 * args.memory_limit_gb
+    estimate = preflight(run_plan.checks(), source, memory_limit_bytes=limit)
     out = Path(args.out)
+    check_out_folder(out, resume=args.resume, overwrite=args.overwrite)
+    checkpoint = out / "checkpoint"
+    if args.resume:
+        check_resumable(run_plan, checkpoint)
+    backend = start_taichi(args.arch, args.threads)
+    if args.overwrite and not args.resume:
+        clear_run_outputs(out)
     out.mkdir(parents=True, exist_ok=True)
-    text = config_to_toml(configs[0]) if not data.get("sweep") else _config_with_sweep(configs[0], data)
-    (out / "config.toml").write_text(text)
-    backend = init_taichi(args.arch, threads=args.threads)
-    print(f"diffwear: {source}: {len(configs)} variant(s), {configs[0].study.total_mgt:g} MGT, backend {backend}",
+    atomic_write_text(out / "config.toml", run_text(data))
+    print(f"diffwear: {source}: {run_plan.n_variants} variant(s) in {len(run_plan.groups)} group(s), "
+          f"{run_plan.configs[0].study.total_mgt:g} MGT, {estimate.passages} passages, about "
+          f"{estimate.memory_bytes / 1e9:.2g} GB; backend {backend}, {args.threads or os.cpu_count()} thread(s)",
           file=sys.stderr)
     try:
-        result = run_configs(data, source, checkpoint_dir=out / "checkpoint", resume=args.resume,
-                             progress=progress_bar)
+        result = run_configs(data, source, run_plan=run_plan, checkpoint_dir=checkpoint, resume=args.resume,
+                             progress=True, checked=True)
     except KeyboardInterrupt:
-        print(f"\ndiffwear: interrupted; the completed wear steps are in {out / 'checkpoint'}: "
-              f"run again with --resume to continue", file=sys.stderr)
-        return 130
-    except (ParameterError, ValueError) as err:
-        print(f"\ndiffwear: error: {err}", file=sys.stderr)
-        return 2
-    sys.stderr.write("\n")
+        print(f"\ndiffwear: interrupted; the completed wear steps are in {checkpoint}: run again with --resume "
+              f"to continue", file=sys.stderr)
+        return EXIT_INTERRUPTED
     result.save(out / "result.npz")
     paths = plot_all(result, out)
     t = result.timings
     print(f"diffwear: done in {t.get('wall_s', 0):.1f} s (kernels {t.get('kernel_s', 0):.1f} s); wrote "
           f"{out / 'result.npz'}, " + ", ".join(p.name for p in paths), file=sys.stderr)
+    for line in summary_lines(result):
+        print(line, file=sys.stderr)
+    if args.strict and runaway(result):
+        print("diffwear: --strict: a variant ran away (above)", file=sys.stderr)
+        return EXIT_RUNAWAY
     return 0
 
 
-def _config_with_sweep(config, data):
-    from .parameters import config_to_toml, _toml_value
+def check_resumable(run_plan, checkpoint):
+    """Refuse a --resume whose checkpoint was made with other configs, before anything is written."""
+    from .checkpoint import Checkpoint
 
-    text = config_to_toml(config)
-    lines = ["", "[sweep]"]
-    for key, values in data["sweep"].items():
-        lines.append(f'"{key}" = [{", ".join(_toml_value(v) for v in values)}]')
-    return text + "\n".join(lines) + "\n"
+    for g, (_, members, _) in enumerate(run_plan.groups):
+        folder = checkpoint / f"group_{g:03d}" if len(run_plan.groups) > 1 else checkpoint
+        Checkpoint(folder, [c.to_dict() for c in members]).check_configs()
 
 
 def cmd_plot(args):
     from .figures import plot_all
+    from .outputs import check_out_folder
     from .study import StudyResult
 
     result = StudyResult.load(args.result)
     out = Path(args.out) if args.out else Path(args.result).parent
+    check_out_folder(out, overwrite=True)
     paths = plot_all(result, out)
     print("diffwear: wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
     return 0
@@ -100,9 +144,8 @@ def cmd_info(args):
     import taichi as ti
 
     from . import __version__
-    from .backend import init_taichi
 
-    backend = init_taichi(args.arch, threads=args.threads)
+    backend = start_taichi(args.arch, args.threads)
     driver = os.path.exists("/proc/driver/nvidia/version") or shutil.which("nvidia-smi") is not None
     try:
         built_with_cuda = bool(ti._lib.core.with_cuda())
@@ -116,22 +159,61 @@ def cmd_info(args):
     return 0
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(prog="diffwear", description="Differential rail wear along the running surface.")
-    sub = parser.add_subparsers(dest="command", required=True)
+def positive_int(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
+    return value
+
+
+def positive_float(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return value
+
+
+def parser():
+    top = argparse.ArgumentParser(prog="diffwear", description="Differential rail wear along the running surface.")
+    sub = top.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run a study (default: the built-in Figure 14 case) and write its outputs")
     run.add_argument("config", nargs="?", help="study config (TOML); omitted: the built-in default study")
     run.add_argument("--out", default="diffwear_out", help="output folder (default: ./diffwear_out)")
-    run.add_argument("--resume", action="store_true", help="continue from the checkpoint in --out")
-    plot = sub.add_parser("plot", help="the figures and metrics.csv again from a saved result")
+    again = run.add_mutually_exclusive_group()
+    again.add_argument("--resume", action="store_true", help="continue (or extend) the run whose checkpoint is in --out")
+    again.add_argument("--overwrite", action="store_true", help="replace the run already in --out")
+    run.add_argument("--strict", action="store_true", help="exit 3 when a variant runs away (see the summary)")
+    run.add_argument("--memory-limit-gb", type=positive_float, default=None,
+                     help="refuse a run that needs more memory (default: the memory available)")
+    plot = sub.add_parser("plot", help="the figures and tables again from a saved result")
     plot.add_argument("result", help="result.npz written by 'diffwear run'")
     plot.add_argument("--out", default=None, help="output folder (default: the result's folder)")
     info = sub.add_parser("info", help="backend, threads, versions, whether a GPU is used")
     for p in (run, info):
         p.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "auto"))
-        p.add_argument("--threads", type=int, default=None)
-    args = parser.parse_args(argv)
-    return {"run": cmd_run, "plot": cmd_plot, "info": cmd_info}[args.command](args)
+        p.add_argument("--threads", type=positive_int, default=None)
+    return top
+
+
+def main(argv=None):
+    """The command line; every bad input ends here with exit 2 and one message, Ctrl-C with exit 130."""
+    try:
+        args = parser().parse_args(argv)
+        return {"run": cmd_run, "plot": cmd_plot, "info": cmd_info}[args.command](args)
+    except ParameterError as err:
+        print(f"diffwear: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("\ndiffwear: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except SystemExit as stop:  # argparse: a bad flag (its message is printed) or --help
+        return stop.code if isinstance(stop.code, int) else EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

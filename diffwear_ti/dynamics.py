@@ -63,8 +63,7 @@ from .physics.wear import (WEAR_SUBINTERVALS, SlipPatch, deposit_ti, slip_zone_e
 from .beam import deflection_shape_ti
 from .track import MODE_COEF, CoRunningTrack, TrackModel, mode_shape_ti, nodal_shape_table, quadratic_form_ti
 
-CPU_MEMBER_STRIDE = 512
-"""Iterations of the parallel loop per member on the CPU: one Taichi CPU task each (see the module text)."""
+CPU_MEMBER_STRIDE = ps.CPU_MEMBER_STRIDE
 
 PI = 3.141592653589793
 

@@ -7,6 +7,10 @@
   final deviation and gradient, the flatness limits drawn as lines (and the percentiles of a Monte
   Carlo, when ``traffic.seed`` is swept too);
 - ``metrics.csv``: one row per variant and wear step.
+
+Every limit comes from :mod:`diffwear_ti.limits` (one rule for the tables and the figures), every variant is
+drawn (the profiles on as many pages as needed: profiles.png, profiles_p2.png, ...), and every file is
+written atomically (a partial file, then a rename).
 """
 
 from __future__ import annotations
@@ -16,7 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .physics.metrics import EN14730_FLATNESS_LIMITS_MM, dutch_gradient_limit_mrad
+from .limits import result_limits
+from .outputs import atomic_path
+from .physics.metrics import EN14730_FLATNESS_LIMITS_MM
 
 CSV_COLUMNS = ("mgt", "max_vertical_deviation_mm", "versine_1m_mm", "max_abs_gradient_mrad",
                "ramp_angle_change_50mm_mrad", "peak_p0_mpa", "loss_of_contact")
@@ -43,17 +49,29 @@ def _save(fig, out_dir, name):
     paths = []
     for ext in ("png", "pdf"):
         path = Path(out_dir) / f"{name}.{ext}"
-        fig.savefig(path, dpi=150, bbox_inches="tight")
+        with atomic_path(path) as partial:
+            fig.savefig(partial, dpi=150, bbox_inches="tight", format=ext)
         paths.append(path)
     _pyplot().close(fig)
     return paths
 
 
+def _csv_writer(path):
+    """An atomic CSV file: use as ``with _csv_writer(path) as w: w.writerow(...)``."""
+    from contextlib import contextmanager
+
+    @contextmanager
+    def writer():
+        with atomic_path(path) as partial:
+            with open(partial, "w", newline="") as fh:
+                yield csv.writer(fh)
+    return writer()
+
+
 def write_metrics_csv(result, path):
     """metrics.csv: variant id and name, every swept parameter, then the metrics per wear step."""
     swept = list(result.swept)
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
+    with _csv_writer(path) as w:
         w.writerow(["variant_id", "variant"] + swept + list(CSV_COLUMNS) + plastic_columns())
         from .study import PLASTIC_DIAGNOSTICS
 
@@ -78,11 +96,22 @@ def write_metrics_csv(result, path):
     return Path(path)
 
 
-def plot_profiles(result, out_dir, max_panels=12):
+def plot_profiles(result, out_dir, panels_per_page=12):
+    """Every variant's profile after every step (mean wear removed), coloured by MGT, with its hardness: pages
+    of ``panels_per_page`` variants (profiles.png, then profiles_p2.png, ...)."""
+    n = len(result.variant_names)
+    paths = []
+    for page, first in enumerate(range(0, n, panels_per_page)):
+        name = "profiles" if page == 0 else f"profiles_p{page + 1}"
+        paths += _profiles_page(result, out_dir, range(first, min(first + panels_per_page, n)), name)
+    return paths
+
+
+def _profiles_page(result, out_dir, variants, name):
     plt = _pyplot()
     from matplotlib import cm, colors
 
-    n = min(len(result.variant_names), max_panels)
+    n = len(variants)
     cols = 2 if n == 4 else min(n, 3)
     rows = int(np.ceil(n / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(6.0 * cols, 3.6 * rows + 0.8), squeeze=False,
@@ -90,8 +119,8 @@ def plot_profiles(result, out_dir, max_panels=12):
     norm = colors.Normalize(vmin=0.0, vmax=max(result.mgt[-1], 1e-9))
     cmap = cm.viridis
     x_mm = 1e3 * result.x_m
-    for v in range(n):
-        ax = axes[v // cols][v % cols]
+    for panel, v in enumerate(variants):
+        ax = axes[panel // cols][panel % cols]
         mean_wear = result.profiles_m[:, v].mean(axis=1, keepdims=True) - result.initial_profile_m[v].mean()
         shape = 1e3 * (result.profiles_m[:, v] - mean_wear)
         step = max(1, result.mgt.size // 60)
@@ -100,32 +129,35 @@ def plot_profiles(result, out_dir, max_panels=12):
         ax.plot(x_mm, shape[-1], color=cmap(norm(result.mgt[-1])), lw=0.8)
         ax.set_title(result.variant_names[v], fontsize=8)
         ax.set_ylabel("height, mean wear removed (mm)")
+        ax.set_xlabel("position along the wear section (mm)")
         ax.grid(alpha=0.3)
         twin = ax.twinx()
         twin.plot(x_mm, result.hardness_hv[v], color="0.5", lw=0.8, ls="--")
         twin.set_ylabel("hardness (HV)", color="0.4")
-    for v in range(n, rows * cols):
-        axes[v // cols][v % cols].axis("off")
-    for v in range(n):
-        axes[v // cols][v % cols].set_xlabel("position along the wear section (mm)")
+    for panel in range(n, rows * cols):
+        axes[panel // cols][panel % cols].axis("off")
     sm = cm.ScalarMappable(norm=norm, cmap=cmap)
     fig.colorbar(sm, ax=axes, label="traffic (MGT)", location="bottom", shrink=0.5)
-    return _save(fig, out_dir, "profiles")
+    return _save(fig, out_dir, name)
 
 
 def plot_metrics(result, out_dir):
+    """Deviation and gradient against MGT for every variant, with the EN 14730-2 classes, the study's flatness
+    limit and each gradient limit (QI = 1) the variants are judged against."""
     plt = _pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.2), layout="constrained")
     for v, name in enumerate(result.variant_names):
         a1.plot(result.mgt, result.metrics["vertical_deviation_mm"][:, v], label=name, lw=1)
         a2.plot(result.mgt, result.metrics["max_gradient_mrad"][:, v], label=name, lw=1)
-    for limit in EN14730_FLATNESS_LIMITS_MM:
-        a1.axhline(limit, color="k", ls=":", lw=0.8)
-        a1.text(result.mgt[-1], limit, f" EN 14730-2 {limit} mm", va="center", fontsize=7)
-    speed = result.config.line_speed_km_h
-    g_lim = float(dutch_gradient_limit_mrad(speed))
-    a2.axhline(g_lim, color="k", ls=":", lw=0.8)
-    a2.text(result.mgt[-1], g_lim, f" QI = 1 at {speed:g} km/h", va="center", fontsize=7)
+    limits = result_limits(result)
+    for limit in sorted(set(EN14730_FLATNESS_LIMITS_MM) | {lim.flatness_mm for lim in limits}):
+        study = any(lim.flatness_mm == limit for lim in limits)
+        a1.axhline(limit, color="k", ls="--" if study else ":", lw=1.0 if study else 0.8)
+        a1.text(result.mgt[-1], limit, f" {'study limit' if study else 'EN 14730-2'} {limit:g} mm", va="center",
+                fontsize=7)
+    for lim in {(lim.gradient_mrad, lim.gradient_label): lim for lim in limits}.values():
+        a2.axhline(lim.gradient_mrad, color="k", ls="--", lw=1.0)
+        a2.text(result.mgt[-1], lim.gradient_mrad, " " + lim.gradient_label, va="center", fontsize=7)
     a1.set_xlabel("traffic (MGT)")
     a1.set_ylabel("max vertical deviation (mm)")
     a2.set_xlabel("traffic (MGT)")
@@ -166,19 +198,24 @@ def _scale(key):
 
 
 def plot_contours(result, out_dir, name="contours"):
+    """For a sweep over two numeric keys: the final deviation and gradient over them, the flatness limits and
+    the quality index QI = 1 (gradient at each variant's limit) drawn as lines; the Monte Carlo percentiles
+    beside the mean when traffic.seed is swept."""
     axes_keys = numeric_sweep_axes(result)
     if axes_keys is None:
         return []
     plt = _pyplot()
     xkey, ykey = axes_keys
+    limits = result_limits(result)
+    qi = result.metrics["max_gradient_mrad"][-1] / np.array([lim.gradient_mrad for lim in limits])
+    flatness = sorted(set(EN14730_FLATNESS_LIMITS_MM) | {lim.flatness_mm for lim in limits})
     monte_carlo = "traffic.seed" in result.swept and len(set(result.swept["traffic.seed"])) > 1
     stats = [("mean", np.mean)] + ([("p95", lambda a: np.percentile(a, 95)),
                                     ("p05", lambda a: np.percentile(a, 5))] if monte_carlo else [])
     fig, axes = plt.subplots(len(stats), 2, figsize=(12.5, 4.4 * len(stats)), squeeze=False,
                              layout="constrained")
     for r, (stat, fn) in enumerate(stats):
-        for c, (metric, unit, limits) in enumerate((("vertical_deviation_mm", "mm", EN14730_FLATNESS_LIMITS_MM),
-                                                    ("max_gradient_mrad", "mrad", ()))):
+        for c, (metric, unit) in enumerate((("vertical_deviation_mm", "mm"), ("max_gradient_mrad", "mrad"))):
             xs, ys, grid = grid_of(result, result.metrics[metric][-1], xkey, ykey, fn)
             ax = axes[r][c]
             X, Y = np.meshgrid(xs * _scale(xkey), ys * _scale(ykey))
@@ -187,11 +224,18 @@ def plot_contours(result, out_dir, name="contours"):
                 fig.colorbar(filled, ax=ax, label=f"{metric.replace('_', ' ')} ({unit})")
                 lines = ax.contour(X, Y, grid, levels=6, colors="k", linewidths=0.5)
                 ax.clabel(lines, fontsize=7, fmt="%.3g")
-                inside = [lim for lim in limits if np.nanmin(grid) < lim < np.nanmax(grid)]
-                if inside:
-                    lim_lines = ax.contour(X, Y, grid, levels=sorted(inside), colors="tab:blue", linewidths=1.5,
-                                           linestyles="--")
-                    ax.clabel(lim_lines, fontsize=7, fmt="EN %.2g mm")
+                if c == 0:
+                    inside = [lim for lim in flatness if np.nanmin(grid) < lim < np.nanmax(grid)]
+                    if inside:
+                        lim_lines = ax.contour(X, Y, grid, levels=inside, colors="tab:blue", linewidths=1.5,
+                                               linestyles="--")
+                        ax.clabel(lim_lines, fontsize=7, fmt="%.3g mm")
+                else:
+                    _, _, qi_grid = grid_of(result, qi, xkey, ykey, fn)
+                    if np.nanmin(qi_grid) < 1.0 < np.nanmax(qi_grid):
+                        qi_line = ax.contour(X, Y, qi_grid, levels=[1.0], colors="tab:blue", linewidths=1.5,
+                                             linestyles="--")
+                        ax.clabel(qi_line, fontsize=7, fmt="QI = 1")
             ax.scatter(X, Y, s=6, color="k")
             ax.set_xlabel(_label(xkey))
             ax.set_ylabel(_label(ykey))
@@ -199,40 +243,36 @@ def plot_contours(result, out_dir, name="contours"):
     return _save(fig, out_dir, name)
 
 
-def first_exceedance_mgt(result, metric="vertical_deviation_mm", limit=0.2):
-    """Per variant, the first MGT at which the metric exceeds the limit (inf if never)."""
-    values = result.metrics[metric]
-    out = np.full(values.shape[1], np.inf)
-    for v in range(values.shape[1]):
-        over = np.flatnonzero(values[:, v] > limit)
-        if over.size:
-            out[v] = result.mgt[over[0]]
-    return out
+def exceedance_mgt(result):
+    """Per variant, the first MGT beyond its flatness limit and beyond its gradient limit (inf if never)."""
+    limits = result_limits(result)
+    flat = np.array([lim.flatness_mm for lim in limits])
+    grad = np.array([lim.gradient_mrad for lim in limits])
 
-
-def gradient_limit_mrad(result):
-    limit = result.config.study.gradient_limit_mrad
-    if limit > 0:
-        return limit
-    return float(dutch_gradient_limit_mrad(result.config.line_speed_km_h))
+    def first(values, limit):
+        out = np.full(values.shape[1], np.inf)
+        for v in range(values.shape[1]):
+            over = np.flatnonzero(values[:, v] > limit[v])
+            if over.size:
+                out[v] = result.mgt[over[0]]
+        return out
+    return (first(result.metrics["vertical_deviation_mm"], flat), first(result.metrics["max_gradient_mrad"], grad),
+            limits)
 
 
 def write_exceedance_csv(result, path):
-    """exceedance.csv: per variant, the final metrics and the first MGT beyond the flatness and gradient limits."""
-    flat = result.config.study.flatness_limit_mm
-    grad = gradient_limit_mrad(result)
-    first_flat = first_exceedance_mgt(result, "vertical_deviation_mm", flat)
-    first_grad = first_exceedance_mgt(result, "max_gradient_mrad", grad)
+    """exceedance.csv: per variant, the final metrics, its limits and the first MGT beyond each."""
+    first_flat, first_grad, limits = exceedance_mgt(result)
     swept = list(result.swept)
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
+    with _csv_writer(path) as w:
         w.writerow(["variant_id", "variant"] + swept + [
-            "final_mgt", "final_max_vertical_deviation_mm", "final_max_abs_gradient_mrad",
-            f"first_mgt_deviation_over_{flat:g}mm", f"first_mgt_gradient_over_{grad:.3g}mrad"])
+            "final_mgt", "final_max_vertical_deviation_mm", "final_max_abs_gradient_mrad", "flatness_limit_mm",
+            "gradient_limit_mrad", "first_mgt_over_flatness_limit", "first_mgt_over_gradient_limit"])
         for v, name in enumerate(result.variant_names):
             w.writerow([v, name] + [result.swept[k][v] for k in swept] + [
                 f"{result.mgt[-1]:.6g}", f"{result.metrics['vertical_deviation_mm'][-1, v]:.6g}",
-                f"{result.metrics['max_gradient_mrad'][-1, v]:.6g}",
+                f"{result.metrics['max_gradient_mrad'][-1, v]:.6g}", f"{limits[v].flatness_mm:g}",
+                f"{limits[v].gradient_mrad:.6g}",
                 "never" if np.isinf(first_flat[v]) else f"{first_flat[v]:.6g}",
                 "never" if np.isinf(first_grad[v]) else f"{first_grad[v]:.6g}"])
     return Path(path)
@@ -241,18 +281,17 @@ def write_exceedance_csv(result, path):
 def write_monte_carlo_csv(result, path):
     """monte_carlo.csv: per point of the other swept keys, statistics over the Monte Carlo realisations
     (the swept ``traffic.seed``): mean, 5th and 95th percentile of the final metrics, and the share of
-    realisations that exceed the flatness limit with the median MGT at which they do."""
+    realisations over each one's flatness and gradient limits with the median MGT at which they go over."""
     keys = [k for k in result.swept if k != "traffic.seed"]
     points = sorted(set(tuple(result.swept[k][v] for k in keys) for v in range(len(result.variant_names))),
                     key=lambda t: tuple(map(str, t)))
-    flat = result.config.study.flatness_limit_mm
-    first_flat = first_exceedance_mgt(result, "vertical_deviation_mm", flat)
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
+    first_flat, first_grad, _ = exceedance_mgt(result)
+    with _csv_writer(path) as w:
         w.writerow(keys + ["realisations"] + [f"{m}_{s}" for m in ("max_vertical_deviation_mm",
                                                                   "max_abs_gradient_mrad")
                                                for s in ("mean", "p05", "p95")]
-                   + [f"share_over_{flat:g}mm", f"median_first_mgt_over_{flat:g}mm"])
+                   + ["share_over_flatness_limit", "median_first_mgt_over_flatness_limit",
+                      "share_over_gradient_limit", "median_first_mgt_over_gradient_limit"])
         for point in points:
             sel = [v for v in range(len(result.variant_names))
                    if tuple(result.swept[k][v] for k in keys) == point]
@@ -260,9 +299,10 @@ def write_monte_carlo_csv(result, path):
             for metric in ("vertical_deviation_mm", "max_gradient_mrad"):
                 vals = result.metrics[metric][-1, sel]
                 row += [f"{np.mean(vals):.6g}", f"{np.percentile(vals, 5):.6g}", f"{np.percentile(vals, 95):.6g}"]
-            exceed = first_flat[sel]
-            finite = exceed[np.isfinite(exceed)]
-            row += [f"{finite.size / len(sel):.3g}", f"{np.median(finite):.6g}" if finite.size else "never"]
+            for first in (first_flat, first_grad):
+                exceed = first[sel]
+                finite = exceed[np.isfinite(exceed)]
+                row += [f"{finite.size / len(sel):.3g}", f"{np.median(finite):.6g}" if finite.size else "never"]
             w.writerow(row)
     return Path(path)
 

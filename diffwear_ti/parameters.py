@@ -454,6 +454,9 @@ class Study(ParameterGroup):
                             default="fixed_mgt", choices=STEP_MODES)
     max_step_depth_m: float = _param("step_mode 'max_depth': largest wear depth per step, m", "positive",
                                      default=1e-4)
+    max_growth_mm_per_mgt: float = _param(
+        "growth of the vertical deviation beyond which a variant is reported as running away (and --strict "
+        "exits 3), mm per MGT (10 times the paper's fastest weld repair)", "positive", default=0.05)
 
 
 # ---------------------------------------------------------------- the whole config
@@ -568,12 +571,25 @@ class Config:
 
 
 def read_toml(path) -> dict:
-    """The tables of a TOML file; a missing or malformed file raises ParameterError naming it."""
+    """The tables of a TOML file; a missing, unreadable, non-UTF-8 or malformed file raises ParameterError
+    naming it (and the line, for a TOML error)."""
+    path = Path(path)
     try:
-        with open(path, "rb") as fh:
-            return tomllib.load(fh)
+        raw = path.read_bytes()
     except FileNotFoundError:
         raise ParameterError("<file>", "no such file", str(path)) from None
+    except IsADirectoryError:
+        raise ParameterError("<file>", "is a folder, not a config file", str(path)) from None
+    except OSError as err:
+        raise ParameterError("<file>", f"cannot be read ({err.strerror})", str(path)) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        line = raw[:err.start].count(b"\n") + 1
+        raise ParameterError("<file>", f"is not UTF-8 text (line {line}); a config is a TOML text file",
+                             str(path)) from None
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ParameterError("<toml>", f"not valid TOML: {err}", str(path)) from None
 
@@ -594,38 +610,23 @@ def preset(name: str = "sichani_bezin_2019") -> Config:
     return Config.from_dict(data, source=f"parameter set {name}")
 
 
-# ---------------------------------------------------------------- TOML writing
+# ---------------------------------------------------------------- TOML writing (tomli-w)
+
+def toml_text(data: dict) -> str:
+    """TOML text of a dict of tables (tomli-w; inf written as inf)."""
+    import tomli_w
+
+    return tomli_w.dumps(data)
+
 
 def _toml_value(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        text = repr(value)
-        return text if any(c in text for c in ".eE") else text + ".0"
-    if isinstance(value, str):
-        escaped = value.replace("\\", "\\\\").replace('"', '\\"')
-        return f'"{escaped}"'
-    raise TypeError(f"cannot write {type(value).__name__} to TOML")
+    """One TOML value, as it stands in a table (for the README's key tables)."""
+    return toml_text({"v": value}).split("=", 1)[1].strip()
 
 
 def config_to_toml(config: Config) -> str:
     """The TOML text of a config (every key written, defaults included)."""
-    lines = []
-    data = config.to_dict()
-    for name in _GROUPS:
-        lines.append(f"[{name}]")
-        lines += [f"{k} = {_toml_value(v)}" for k, v in data[name].items()]
-        lines.append("")
-    for table in ("vehicle", "variant"):
-        for v in data[table]:
-            lines.append(f"[[{table}]]")
-            lines += [f"{k} = {_toml_value(x)}" for k, x in v.items()]
-            lines.append("")
-    return "\n".join(lines)
+    return toml_text(config.to_dict())
 
 
 def save_config(config: Config, path) -> None:

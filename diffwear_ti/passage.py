@@ -86,6 +86,10 @@ RECORD = Layout("record", [
 FLAG_LOSS_OF_CONTACT = 1
 FLAG_TWO_POINT = 2
 
+CPU_MEMBER_STRIDE = 512
+"""Iterations of the kernel's parallel loop per member on the CPU: Taichi 1.7 cuts a CPU range-for into tasks
+of up to 512 iterations, so each member owns one task (dynamics)."""
+
 SEARCH_HALF_WIDTH_M = 0.05
 RUN_OUT_M = 0.05
 

@@ -23,9 +23,10 @@ import numpy as np
 
 from . import passage as ps
 from .backend import init_taichi, taichi_settings
-from .parameters import Config, Variant, load_config
+from .parameters import Config, ParameterError, Variant, load_config
 from .physics import metrics, profiles
 from .contact_rows import ContactRowBuilder
+from .limits import acceptance_limits
 from .physics.filters import contact_filter
 from .physics.plasticity import PLASTIC_MARGINS, PLASTIC_VERDICTS, YIELD_LAWS
 
@@ -171,26 +172,34 @@ class StudyResult:
 
     @classmethod
     def load(cls, path):
-        with np.load(path, allow_pickle=False) as data:
-            meta = json.loads(str(data["meta_json"]))
-            version = meta.get("format_version")
-            if version is None or version > FORMAT_VERSION:
-                raise ValueError(f"{path}: result format version {version} is not readable by this release "
-                                 f"(reads up to {FORMAT_VERSION})")
+        """Read a result.npz; a missing, damaged, truncated or foreign file raises ParameterError naming it."""
+        import zipfile
+
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                if "meta_json" not in data.files:
+                    raise ValueError("it holds no diffwear result (no meta_json)")
+                meta = json.loads(str(data["meta_json"]))
+                get = {k: data[k] for k in data.files}
+        except FileNotFoundError:
+            raise ParameterError("<file>", "no such result file", str(path)) from None
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
+            raise ParameterError("<file>", f"is not a readable diffwear result ({err})", str(path)) from None
+        version = meta.get("format_version")
+        if not isinstance(version, int) or version > FORMAT_VERSION:
+            raise ParameterError("<file>", f"result format version {version!r} is not readable by this release "
+                                 f"(reads up to {FORMAT_VERSION})", str(path))
+        try:
             config = Config.from_dict(meta["config"], source=str(path))
-            variant_configs = [Config.from_dict(c, source=str(path))
-                               for c in meta.get("variant_configs", [])] or None
-            get = {k: data[k] for k in data.files}
-        return cls(config=config, x_m=get["x_m"], hardness_hv=get["hardness_hv"],
-                   initial_profile_m=get["initial_profile_m"], mgt=get["mgt"], profiles_m=get["profiles_m"],
-                   wear_m=get["wear_m"],
-                   metrics={k[8:]: v for k, v in get.items() if k.startswith("metric__")},
-                   diagnostics={k[12:]: v for k, v in get.items() if k.startswith("diagnostic__")},
-                   timings=meta.get("timings", {}), variant_configs=variant_configs, swept=meta.get("swept", {}))
-
-
-def _config_json(config: Config) -> str:
-    return json.dumps(config.to_dict(), sort_keys=True)
+            variant_configs = [Config.from_dict(c, source=str(path)) for c in meta.get("variant_configs", [])] or None
+            return cls(config=config, x_m=get["x_m"], hardness_hv=get["hardness_hv"],
+                       initial_profile_m=get["initial_profile_m"], mgt=get["mgt"], profiles_m=get["profiles_m"],
+                       wear_m=get["wear_m"],
+                       metrics={k[8:]: v for k, v in get.items() if k.startswith("metric__")},
+                       diagnostics={k[12:]: v for k, v in get.items() if k.startswith("diagnostic__")},
+                       timings=meta.get("timings", {}), variant_configs=variant_configs, swept=meta.get("swept", {}))
+        except KeyError as err:
+            raise ParameterError("<file>", f"is an incomplete diffwear result (no {err})", str(path)) from None
 
 
 # ---------------------------------------------------------------- the loop
@@ -222,7 +231,7 @@ class WearStudy:
             for vehicle in cfg.vehicles:
                 ps.steady_creepage(cfg, vehicle)  # refuses a torque beyond adhesion
             self.engine.check_time_step(cfg.vehicles)
-        self.line_speed_km_h = max(cfg.line_speed_km_h for cfg in self.variant_configs)
+        self.gradient_limits_mrad = np.array([acceptance_limits(cfg).gradient_mrad for cfg in self.variant_configs])
         self.rows = ContactRowBuilder(config, self.section)
         self._fixed_traffic = None
         self.timings = dict(kernel_s=0.0, rows_s=0.0, python_s=0.0, compile_s=0.0)
@@ -344,7 +353,7 @@ class WearStudy:
         """Every metric of every variant's profile (variants x points), one value per variant."""
         z = np.atleast_2d(profile_m)
         gradient = metrics.dutch_gradient_mrad(z, self.dx_m)
-        gradient_limit = float(metrics.dutch_gradient_limit_mrad(self.line_speed_km_h))
+        gradient_limit = self.gradient_limits_mrad
         return dict(vertical_deviation_mm=metrics.vertical_deviation_mm(z, self.dx_m),
                     versine_mm=metrics.versine_mm(z, self.dx_m, base_m=min(1.0, self.section.length_m)),
                     max_gradient_mrad=gradient, ramp_angle_change_mrad=metrics.ramp_angle_change_mrad(z, self.dx_m),
@@ -360,103 +369,143 @@ class WearStudy:
         return min(step, remaining)
 
 
-def progress_bar(step, mgt, total, elapsed_s):
-    """Print a one-line progress bar with the ETA on stderr (a ``progress`` callback for run_study)."""
+class ProgressBar:
+    """One progress bar (tqdm: a terminal line, a notebook widget, or plain lines into a log) over the MGT of
+    every part of a run; ``part(offset)`` is the ``progress`` callback of a part that starts at that offset."""
+
+    def __init__(self, total_mgt, desc="diffwear"):
+        import sys
+
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=total_mgt, unit="MGT", desc=desc, file=sys.stderr, dynamic_ncols=True,
+                        bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:g} MGT [{elapsed}<{remaining}]")
+
+    def part(self, offset=0.0):
+        def update(step, mgt, total, elapsed_s):
+            self.bar.update(offset + mgt - self.bar.n)
+        return update
+
+    def __call__(self, step, mgt, total, elapsed_s):
+        self.part()(step, mgt, total, elapsed_s)
+
+    def close(self):
+        self.bar.close()
+
+
+@dataclass
+class History:
+    """The run so far: step 0 is the initial state; per completed step its MGT, profile, wear increment,
+    metrics and diagnostics."""
+
+    mgt: list
+    profiles: list
+    wear: list
+    metric_rows: list
+    diag_rows: list
+
+    @classmethod
+    def initial(cls, study):
+        profile = study.initial_profile_m.copy()
+        return cls([0.0], [profile], [], [study.profile_metrics(profile, study.initial_profile_m)], [])
+
+    @property
+    def steps(self) -> int:
+        return len(self.wear)
+
+    def append(self, mgt, profile, increment, metrics_row, diag):
+        self.mgt.append(mgt)
+        self.profiles.append(profile)
+        self.wear.append(increment)
+        self.metric_rows.append(metrics_row)
+        self.diag_rows.append(diag)
+
+    def step_arrays(self, k):
+        """Step k's arrays, as a checkpoint stores them (k from 1)."""
+        return dict(mgt=np.array(self.mgt[k]), profile_m=self.profiles[k], wear_m=self.wear[k - 1],
+                    **{f"metric__{n}": v for n, v in self.metric_rows[k].items()},
+                    **{f"diagnostic__{n}": v for n, v in self.diag_rows[k - 1].items()})
+
+    def append_arrays(self, d):
+        self.append(float(d["mgt"]), d["profile_m"].copy(), d["wear_m"].copy(),
+                    {n: d[f"metric__{n}"] for n in METRIC_NAMES}, {n: d[f"diagnostic__{n}"] for n in DIAGNOSTIC_NAMES})
+
+    def result(self, study, config) -> "StudyResult":
+        nv, n = len(config.variants), study.section.n_points
+        return StudyResult(
+            config=config, x_m=study.x_section_m, hardness_hv=study.hardness_hv,
+            initial_profile_m=study.initial_profile_m, mgt=np.array(self.mgt), profiles_m=np.array(self.profiles),
+            wear_m=np.array(self.wear) if self.wear else np.zeros((0, nv, n)),
+            metrics={k: np.array([row[k] for row in self.metric_rows]) for k in METRIC_NAMES},
+            diagnostics={k: np.array([row[k] for row in self.diag_rows]) if self.diag_rows else np.zeros((0, nv))
+                         for k in DIAGNOSTIC_NAMES},
+            timings=dict(study.timings), variant_configs=study.variant_configs)
+
+
+def _say(message):
     import sys
 
-    frac = mgt / total if total else 1.0
-    eta = elapsed_s / frac * (1 - frac) if frac > 0 else float("nan")
-    bar = "#" * int(30 * frac)
-    sys.stderr.write(f"\r[{bar:<30}] {mgt:7.2f}/{total:g} MGT  step {step:4d}  "
-                     f"elapsed {elapsed_s:6.1f} s  ETA {eta:6.1f} s")
-    sys.stderr.flush()
+    sys.stderr.write(f"diffwear: {message}\n")
 
 
 def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cpu", threads=None,
-              stop_after_steps=None, variant_configs=None) -> StudyResult:
+              stop_after_steps=None, variant_configs=None, memory_limit_bytes=None, checked=False,
+              log=_say) -> StudyResult:
     """Run a study from a :class:`Config` or a TOML path; returns a :class:`StudyResult`.
 
-    checkpoint_dir: where every completed step is saved (write then rename); with ``resume``
-    the steps found there are loaded and the run continues after the last one (the saved config
-    must equal this one). progress: a callable(step, mgt, total_mgt, elapsed_s), or True for a
-    progress bar on stderr. stop_after_steps: stop (as an interrupt would) after that many new steps.
-    Taichi is initialised here if it is not yet (``arch``, ``threads``).
+    Every input is checked first (:func:`diffwear_ti.validate.preflight`, skipped with ``checked`` when the
+    caller did it), before Taichi starts. checkpoint_dir: every completed step is saved there
+    (:mod:`diffwear_ti.checkpoint`); with ``resume`` the verified steps found there are loaded and the run goes
+    on after the last good one (the configs must agree, but for a larger total_mgt). progress: a
+    callable(step, mgt, total_mgt, elapsed_s), or True for a progress bar on stderr. stop_after_steps: stop
+    (as an interrupt would) after that many new steps. Taichi is initialised here if it is not yet (``arch``,
+    ``threads``). log: where messages go (a callable of one string).
     """
+    from .checkpoint import Checkpoint
+    from .validate import preflight
+
     if not isinstance(config, Config):
         config = load_config(config)
+    variant_configs = list(variant_configs) if variant_configs else [config] * len(config.variants)
+    if not checked:
+        preflight([(config, variant_configs)], memory_limit_bytes=memory_limit_bytes)
     if taichi_settings() is None:
         init_taichi(arch, threads=threads)
     start = time.perf_counter()
     study = WearStudy(config, variant_configs=variant_configs)
-    nv, n = len(config.variants), study.section.n_points
-    profile = study.initial_profile_m.copy()
-    mgt = [0.0]
-    profiles_m = [profile.copy()]
-    wear_m = []
-    metric_rows = [study.profile_metrics(profile, study.initial_profile_m)]
-    diag_rows = []
-    ckpt = Path(checkpoint_dir) if checkpoint_dir else None
+    history = History.initial(study)
+    ckpt = Checkpoint(checkpoint_dir, [c.to_dict() for c in study.variant_configs]) if checkpoint_dir else None
     if ckpt is not None:
-        ckpt.mkdir(parents=True, exist_ok=True)
-        cfg_file = ckpt / "config.json"
-        text = json.dumps([json.loads(_config_json(c)) for c in study.variant_configs], sort_keys=True)
-        if resume and cfg_file.exists():
-            if cfg_file.read_text() != text:
-                raise ValueError(f"resume: the checkpoint in {ckpt} was made with another config")
-            for step_file in sorted(ckpt.glob("step_*.npz")):
-                with np.load(step_file) as d:
-                    mgt.append(float(d["mgt"]))
-                    profile = d["profile_m"].copy()
-                    profiles_m.append(profile.copy())
-                    wear_m.append(d["wear_m"].copy())
-                    metric_rows.append({k: d[f"metric__{k}"] for k in METRIC_NAMES})
-                    diag_rows.append({k: d[f"diagnostic__{k}"] for k in DIAGNOSTIC_NAMES})
-        else:
-            for old in ckpt.glob("step_*.npz"):
-                old.unlink()
-        tmp = cfg_file.with_suffix(".tmp")
-        tmp.write_text(text)
-        os.replace(tmp, cfg_file)
-    if progress is True:
-        progress = progress_bar
+        for step in ckpt.load() if resume else []:
+            history.append_arrays(step)
+        for message in ckpt.messages:
+            log(message)
+        ckpt.start(resume)
     total = config.study.total_mgt
+    own_bar = progress is True
+    if own_bar:
+        progress = ProgressBar(total)
     new_steps = 0
-    while mgt[-1] < total - 1e-9 * total:
+    while history.mgt[-1] < total - 1e-9 * total:
         if stop_after_steps is not None and new_steps >= stop_after_steps:
             break
-        per_mgt, diag = study.wear_per_mgt(profile, len(wear_m))
-        step_mgt = study.next_step_mgt(per_mgt, mgt[-1])
+        profile = history.profiles[-1]
+        per_mgt, diag = study.wear_per_mgt(profile, history.steps)
+        step_mgt = study.next_step_mgt(per_mgt, history.mgt[-1])
         increment = per_mgt * step_mgt
         profile = profile - increment
-        mgt.append(mgt[-1] + step_mgt)
-        profiles_m.append(profile.copy())
-        wear_m.append(increment)
-        metric_rows.append(study.profile_metrics(profile, study.initial_profile_m))
-        diag_rows.append(diag)
+        history.append(history.mgt[-1] + step_mgt, profile, increment,
+                       study.profile_metrics(profile, study.initial_profile_m), diag)
         if ckpt is not None:
-            step_file = ckpt / f"step_{len(wear_m):05d}.npz"
-            tmp = step_file.with_name(step_file.name + ".tmp.npz")
-            np.savez(tmp, mgt=np.array(mgt[-1]), profile_m=profile, wear_m=increment,
-                     **{f"metric__{k}": v for k, v in metric_rows[-1].items()},
-                     **{f"diagnostic__{k}": v for k, v in diag.items()})
-            os.replace(tmp, step_file)
+            ckpt.write_step(history.steps, history.step_arrays(history.steps))
         new_steps += 1
         if progress:
-            progress(len(wear_m), mgt[-1], total, time.perf_counter() - start)
-    if progress:
-        import sys
-        sys.stderr.write("\n")
+            progress(history.steps, history.mgt[-1], total, time.perf_counter() - start)
+    if own_bar:
+        progress.close()
     study.timings["wall_s"] = time.perf_counter() - start
     # the kernels: the dynamics and wear launches and the contact-row launches after the first of each
     study.timings["kernel_s"] += study.timings.get("rows_kernel_s", 0.0)
     # everything that is not a kernel: members, filter, metrics, checkpoints, bookkeeping
     study.timings["python_s"] = study.timings["wall_s"] - study.timings["kernel_s"] - study.timings["compile_s"]
-    n_steps = len(wear_m)
-    return StudyResult(
-        config=config, x_m=study.x_section_m, hardness_hv=study.hardness_hv,
-        initial_profile_m=study.initial_profile_m, mgt=np.array(mgt), profiles_m=np.array(profiles_m),
-        wear_m=np.array(wear_m) if n_steps else np.zeros((0, nv, n)),
-        metrics={k: np.array([row[k] for row in metric_rows]) for k in METRIC_NAMES},
-        diagnostics={k: np.array([row[k] for row in diag_rows]) if diag_rows else np.zeros((0, nv))
-                     for k in DIAGNOSTIC_NAMES},
-        timings=dict(study.timings), variant_configs=study.variant_configs)
+    return history.result(study, config)

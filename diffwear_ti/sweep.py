@@ -14,6 +14,7 @@ from __future__ import annotations
 import copy
 import itertools
 import re
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -102,29 +103,78 @@ def _engine_signature(cfg: Config):
     return repr([d[g] for g in ENGINE_GROUPS] + [rail])
 
 
-def run_configs(data: dict, source=None, **run_kwargs) -> StudyResult:
-    """Expand the sweep, run every group of combinations that can share kernel launches, merge."""
+@dataclass
+class Plan:
+    """What a config runs: every combination's config, in order, and the groups of them that share kernel
+    launches (base config, member configs, their indices among the combinations)."""
+
+    configs: list
+    swept: dict
+    groups: list
+
+    @property
+    def n_variants(self) -> int:
+        return sum(len(base.variants) for base, _, _ in self.groups)
+
+    @property
+    def total_mgt(self) -> float:
+        return sum(members[0].study.total_mgt for _, members, _ in self.groups)
+
+    def checks(self):
+        """(base config, one config per variant) of every group, for validate.preflight."""
+        return [(base, members) for base, members, _ in self.groups]
+
+
+def plan(data: dict, source=None) -> Plan:
+    """Expand the sweep and group the combinations that can share kernel launches."""
     configs, _, swept = expand(data, source)
     if len(configs) == 1 and not swept:
-        return run_study(configs[0], **run_kwargs)
-    groups = {}
+        config = configs[0]
+        return Plan(configs=configs, swept={}, groups=[(config, [config] * len(config.variants), [0])])
+    by_signature = {}
     for i, cfg in enumerate(configs):
-        groups.setdefault(_engine_signature(cfg), []).append(i)
-    results, order = [], []
-    checkpoint = run_kwargs.pop("checkpoint_dir", None)
-    for g, indices in enumerate(groups.values()):
+        by_signature.setdefault(_engine_signature(cfg), []).append(i)
+    groups = []
+    for indices in by_signature.values():
         members = [configs[i] for i in indices]
-        base = members[0].replace(variants=tuple(c.variants[0] for c in members))
-        kwargs = dict(run_kwargs)
-        if checkpoint is not None:
-            kwargs["checkpoint_dir"] = f"{checkpoint}/group_{g:03d}" if len(groups) > 1 else checkpoint
-        results.append(run_study(base, variant_configs=members, **kwargs))
-        order += indices
+        groups.append((members[0].replace(variants=tuple(c.variants[0] for c in members)), members, indices))
+    return Plan(configs=configs, swept=swept, groups=groups)
+
+
+def run_configs(data: dict, source=None, run_plan=None, checkpoint_dir=None, progress=None, **run_kwargs) -> StudyResult:
+    """Run every group of combinations that can share kernel launches, one after another, and merge.
+
+    Every group is checked before the first runs. progress: True for one progress bar over all groups, or a
+    callable(step, mgt, total_mgt, elapsed_s) per group.
+    """
+    from .study import ProgressBar
+    from .validate import preflight
+
+    run_plan = run_plan or plan(data, source)
+    if not run_kwargs.pop("checked", False):
+        preflight(run_plan.checks(), source, memory_limit_bytes=run_kwargs.pop("memory_limit_bytes", None))
+    run_kwargs.pop("memory_limit_bytes", None)
+    bar = ProgressBar(run_plan.total_mgt) if progress is True else None
+    results, order, offset = [], [], 0.0
+    try:
+        for g, (base, members, indices) in enumerate(run_plan.groups):
+            kwargs = dict(run_kwargs, checked=True)
+            if checkpoint_dir is not None:
+                kwargs["checkpoint_dir"] = (f"{checkpoint_dir}/group_{g:03d}" if len(run_plan.groups) > 1
+                                            else checkpoint_dir)
+            part = bar.part(offset) if bar is not None else progress
+            results.append(run_study(base, variant_configs=members, progress=part, **kwargs))
+            offset += members[0].study.total_mgt
+            order += indices
+    finally:
+        if bar is not None:
+            bar.close()
+    if len(results) == 1 and not run_plan.swept:
+        return results[0]
     merged = merge(results)
     # back into the order of the combinations
-    inverse = np.argsort(order)
-    merged = select(merged, inverse)
-    merged.swept = swept
+    merged = select(merged, np.argsort(order))
+    merged.swept = run_plan.swept
     return merged
 
 

@@ -5,6 +5,7 @@ import copy
 import csv
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 try:
@@ -130,3 +131,26 @@ def test_default_study_resumes(taichi_cpu, tmp_path, monkeypatch):
     assert main(["run", "--out", str(out), "--threads", "2", "--resume"]) == 0
     table = rows(out / "metrics.csv")
     assert [r["mgt"] for r in table] == ["0", "1", "2", "3"]
+
+
+def test_one_rule_for_the_limits_and_every_variant_drawn(taichi_cpu, tmp_path):
+    """study.gradient_limit_mrad means the same in the quality index, exceedance.csv and monte_carlo.csv (the
+    figures read the same limits module); the Fig. 13 study's 20 variants are all drawn, on two pages."""
+    from diffwear_ti.limits import acceptance_limits
+    from diffwear_ti.study import StudyResult
+
+    path, _, _ = reduced(Path(__file__).parent.parent / "studies" / "fig13.toml", tmp_path, mgt=1.0, keep=5)
+    text = path.read_text()
+    assert "gradient_limit_mrad = 0.0\n" in text
+    path.write_text(text.replace("gradient_limit_mrad = 0.0\n", "gradient_limit_mrad = 0.05\n"))
+    out = tmp_path / "out"
+    assert run_cli(path, "--out", out) == 0
+    result = StudyResult.load(out / "result.npz")
+    assert len(result.variant_names) == 20
+    assert acceptance_limits(result.variant_configs[0]).gradient_mrad == 0.05
+    assert np.allclose(result.metrics["quality_index"], result.metrics["max_gradient_mrad"] / 0.05)
+    table = rows(out / "exceedance.csv")
+    assert {r["gradient_limit_mrad"] for r in table} == {"0.05"}
+    for r, g in zip(table, result.metrics["max_gradient_mrad"][-1]):
+        assert (r["first_mgt_over_gradient_limit"] == "never") == (g <= 0.05)
+    assert (out / "profiles.png").is_file() and (out / "profiles_p2.png").is_file()

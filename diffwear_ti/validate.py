@@ -1,0 +1,273 @@
+"""Everything a run is checked against before Taichi starts or the output folder is touched.
+
+``preflight`` takes every group of configs a run will integrate (each sweep group: its base config and one
+config per variant) and refuses, with a :class:`ParameterError` naming the file and the key, anything that
+would otherwise fail later, silently give a wrong answer, or exhaust the machine:
+
+- the configs of a group must share the engine's keys; the section must fit in the track model;
+- hardness and geometry of every variant (CSV files read and checked, paths relative to the config's folder);
+  the rail's irregularity must be one a wheel can follow (its contact point within the contact search);
+- the yield law at mean - 1 standard error must stay positive over the hardness;
+- every vehicle, at the corners of its Monte Carlo range (+-3 standard deviations): a torque within the
+  adhesion, the explicit rotation's stable step, a speed the modal cut-off resolves, a load the linear track
+  was built for, a friction coefficient the limit tables cover;
+- the contact filter's cut-off must leave the section some wavelengths;
+- counts that the kernels hold in 32-bit integers, and the number of wear steps;
+- the memory the run needs, estimated from its numbers, against a limit (default: the memory available).
+"""
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import passage as ps
+from .parameters import Config, ParameterError
+
+INT32_MAX = 2**31 - 1
+MAX_WEAR_STEPS = 100_000
+"""Most wear steps a run may take (each is a launch and a checkpoint): 500 MGT at 0.005 MGT per step."""
+BYTES_PER_FLOAT = 8
+
+
+@dataclass
+class Estimate:
+    """What a run needs: bytes of memory (and the (key, description) of the term that dominates), wear steps,
+    passages."""
+
+    memory_bytes: float
+    dominant: tuple
+    wear_steps: int
+    passages: int
+
+
+def available_memory_bytes() -> float:
+    """MemAvailable of /proc/meminfo (Linux), else physical memory, else 8 GB."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return float(line.split()[1]) * 1024.0
+    except OSError:
+        pass
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return 8e9
+
+
+def _corners(config: Config, vehicle):
+    """The vehicle at the corners of its Monte Carlo range (itself alone without one): (vehicle, mu) pairs."""
+    import dataclasses
+    import itertools
+
+    from .study import sampled_traffic
+
+    t = config.traffic
+    mu = config.contact.friction_coefficient
+    if not sampled_traffic(t):
+        return [(vehicle, mu)]
+    out = []
+    for s, l, q, f in itertools.product(*[(1 - 3 * cv, 1 + 3 * cv) for cv in
+                                          (t.speed_cv, t.axle_load_cv, t.torque_cv, t.friction_cv)]):
+        out.append((dataclasses.replace(vehicle, speed_km_h=vehicle.speed_km_h * s, axle_load_t=vehicle.axle_load_t * l,
+                                        tractive_torque_n_m=vehicle.tractive_torque_n_m * q), mu * f))
+    return out
+
+
+def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel_load_n=300e3, mu_max=0.6):
+    from .study import filter_cutoff_m
+
+    numerics = config.numerics
+    section = ps.SectionGeometry.from_config(config, track_length_m)
+    for f, nominal in enumerate(config.vehicles):
+        key = f"vehicle[{f}]"
+        if nominal.tonnage_share == 0.0:
+            continue
+        cutoff = filter_cutoff_m(config, nominal)
+        if config.wear.contact_filter and cutoff >= 0.5 * config.section.length_m:
+            what = "wear.filter_cutoff_m" if config.wear.filter_cutoff_m > 0 else "section.length_m"
+            raise ParameterError(what, f"the contact filter's cut-off {cutoff:g} m is not shorter than half the "
+                                 f"{config.section.length_m:g} m section: it would remove every differential wear "
+                                 f"the section can show", source)
+        for vehicle, mu in _corners(config, nominal):
+            sampled = vehicle is not nominal
+            where = f"{key} ({nominal.name}{', at the corner of its Monte Carlo range' if sampled else ''})"
+            if not mu <= mu_max:
+                raise ParameterError("contact.friction_coefficient", f"{mu:.3g} for {where} exceeds {mu_max}, the "
+                                     f"range of the plasticity limit tables", source)
+            load = vehicle.static_wheel_load_n
+            if load > max_wheel_load_n:
+                raise ParameterError(f"{key}.axle_load_t", f"a wheel load of {load / 1e3:.0f} kN for {where} is "
+                                     f"beyond the {max_wheel_load_n / 1e3:.0f} kN the linear track model is for",
+                                     source)
+            if 20.0 * vehicle.speed_m_s / config.track.sleeper_spacing_m > numerics.modal_cutoff_hz:
+                raise ParameterError(f"{key}.speed_km_h", f"{vehicle.speed_km_h:.0f} km/h for {where} puts the "
+                                     f"sleeper-passing frequency above 1/20 of numerics.modal_cutoff_hz "
+                                     f"({numerics.modal_cutoff_hz:g} Hz)", source)
+            try:
+                ps.steady_creepage(config.replace(contact=_with_mu(config.contact, mu)), vehicle)
+            except ValueError:
+                raise ParameterError(f"{key}.tractive_torque_n_m", f"{vehicle.tractive_torque_n_m:g} N m for {where} "
+                                     f"exceeds the adhesion mu N R ({mu:.3g} x {load / 1e3:.1f} kN x "
+                                     f"{vehicle.wheel_radius_m} m): the wheel would spin", source) from None
+            if vehicle.traction_mode in ("constant_torque", "constant_power"):
+                bound = ps.rotation_stable_step_s(config, vehicle)
+                if numerics.time_step_s > bound:
+                    raise ParameterError("numerics.time_step_s", f"{numerics.time_step_s:g} s exceeds the stable "
+                                         f"bound {bound:.3g} s of the explicit rotational equation for {where}",
+                                         source)
+            steps = (section.path_end_m - (section.start_m - numerics.run_in_length_m)) / (
+                vehicle.speed_m_s * numerics.time_step_s)
+            if steps > INT32_MAX:
+                raise ParameterError("numerics.time_step_s", f"{numerics.time_step_s:g} s gives {steps:.3g} time "
+                                     f"steps per passage for {where}, beyond what the kernels count in 32 bits",
+                                     source)
+
+
+def _with_mu(contact, mu):
+    import dataclasses
+
+    return dataclasses.replace(contact, friction_coefficient=mu) if mu <= 2.0 else contact
+
+
+def check_variant(config: Config, index: int, source):
+    """The variant's hardness and geometry on the section grid: readable, finite, plausible."""
+    from .study import variant_geometry, variant_hardness
+
+    variant = config.variants[0] if len(config.variants) == 1 else config.variants[index]
+    key = f"variant[{index}]"
+    dx = config.numerics.grid_spacing_m
+    x = dx * np.arange(int(round(config.section.length_m / dx)) + 1)
+    try:
+        hardness = variant_hardness(variant, config, x)
+    except (OSError, ValueError, UnicodeDecodeError) as err:
+        field = "hardness_csv" if variant.hardness_model == "csv" else "magnitude_hv"
+        raise ParameterError(f"{key}.{field}", f"{variant.name}: {err}", source) from None
+    if not np.all(np.isfinite(hardness)) or np.any(hardness <= 0):
+        raise ParameterError(f"{key}.hardness_model", f"{variant.name}: the hardness must be finite and > 0 along "
+                             f"the section", source)
+    law = config.plasticity
+    low = law.yield_intercept_mpa + law.yield_slope_mpa_per_hv * hardness.min() - law.yield_standard_error_mpa
+    if low <= 0:
+        raise ParameterError("plasticity.yield_standard_error_mpa", f"the yield law less one standard error is "
+                             f"{low:.0f} MPa at {hardness.min():.0f} HV ({variant.name}): it must stay positive",
+                             source)
+    try:
+        geometry = variant_geometry(variant, config, x)
+    except (OSError, ValueError, UnicodeDecodeError) as err:
+        field = "geometry_csv" if variant.geometry_model == "csv" else "geometry_model"
+        raise ParameterError(f"{key}.{field}", f"{variant.name}: {err}", source) from None
+    if not np.all(np.isfinite(geometry)):
+        raise ParameterError(f"{key}.geometry_model", f"{variant.name}: the geometry must be finite", source)
+    steepest = float(np.max(np.abs(np.diff(geometry)))) / dx if geometry.size > 1 else 0.0
+    radius = max(v.wheel_radius_m for v in config.vehicles)
+    reach = radius * steepest / math.sqrt(1.0 + steepest**2)
+    if reach >= ps.SEARCH_HALF_WIDTH_M:
+        field = {"cosine": "irregularity_height_m", "dipped_weld": "dip_angle_rad"}.get(variant.geometry_model,
+                                                                                     "geometry_csv")
+        raise ParameterError(f"{key}.{field}", f"{variant.name}: slopes up to {1e3 * steepest:.0f} mrad put the "
+                             f"contact point up to {1e3 * reach:.0f} mm from the wheel centre, beyond the "
+                             f"{1e3 * ps.SEARCH_HALF_WIDTH_M:.0f} mm the contact search covers: not a rail "
+                             f"irregularity a wheel can follow", source)
+
+
+def estimate(groups, track_length_m) -> Estimate:
+    """Memory, wear steps and passages of a run (the largest group's launches at once, all results kept)."""
+    base = groups[0][0]
+    n = base.numerics
+    n_dofs = 2 * (n.model_bays * n.elements_per_bay + 1) + n.model_bays + 1
+    track = 260.0 * n_dofs**2  # dense K, M, C, the Cholesky factor and eigenvectors, the reduced complex eigenproblem
+    n_sec = int(round(base.section.length_m / n.grid_spacing_m)) + 1
+    margin = int(math.ceil(ps.SEARCH_HALF_WIDTH_M / n.grid_spacing_m)) + 2
+    steps = max(int(math.ceil(cfgs[0].study.total_mgt / cfgs[0].numerics.wear_step_mgt)) for _, cfgs in groups)
+    launch, result, passages = 0.0, 0.0, 0
+    for _, cfgs in groups:
+        members = sum(len(c.traffic_vehicles) * c.traffic.samples_per_vehicle for c in cfgs)
+        pairs = sum(len(c.traffic_vehicles) for c in cfgs)
+        n_modes = min(n_dofs, 2000)
+        launch = max(launch, BYTES_PER_FLOAT * (members * (n_sec + 4 * n_modes) + pairs * 10 * (n_sec + 2 * margin)
+                                                + 4 * len(cfgs) * n_sec))
+        result += BYTES_PER_FLOAT * (steps + 1) * len(cfgs) * n_sec * 2
+        passages += steps * members
+    fine_grid = n_sec > 1_000_000
+    terms = {("numerics.model_bays", "the track model (numerics.model_bays x numerics.elements_per_bay)"): track,
+             ("numerics.grid_spacing_m" if fine_grid else "traffic.samples_per_vehicle",
+              "one wear step's passages (variants x vehicles x traffic.samples_per_vehicle, on the section grid)"):
+                 launch,
+             ("numerics.grid_spacing_m" if fine_grid else "study.total_mgt",
+              "the result (study.total_mgt / numerics.wear_step_mgt steps x variants x the section grid)"): result}
+    dominant = max(terms, key=terms.get)
+    return Estimate(memory_bytes=sum(terms.values()), dominant=dominant, wear_steps=steps, passages=passages)
+
+
+def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_WEAR_STEPS) -> Estimate:
+    """Check every group (base config, variant configs) of a run; returns its :class:`Estimate`.
+
+    The counts and the memory come first, so that nothing is allocated on a grid the run could not hold.
+    """
+    from .study import check_same_engine
+
+    for base, cfgs in groups:
+        track_length = base.numerics.model_bays * base.track.sleeper_spacing_m
+        try:
+            ps.SectionGeometry.from_config(base, track_length)
+        except ValueError as err:
+            raise ParameterError("numerics.model_bays", str(err).split(": ", 1)[-1], source) from None
+        for cfg in cfgs:
+            try:
+                check_same_engine(base, cfg)
+            except ValueError as err:
+                key, reason = str(err).split(": ", 1)
+                raise ParameterError(key, reason, source) from None
+        members = sum(len(c.traffic_vehicles) * c.traffic.samples_per_vehicle for c in cfgs)
+        if members * ps.CPU_MEMBER_STRIDE > INT32_MAX:
+            raise ParameterError("traffic.samples_per_vehicle", f"{members} passages per wear step is more than "
+                                 f"the kernels count in 32 bits ({INT32_MAX // ps.CPU_MEMBER_STRIDE})", source)
+        steps = cfgs[0].study.total_mgt / cfgs[0].numerics.wear_step_mgt
+        if steps > max_wear_steps:
+            raise ParameterError("study.total_mgt", f"{cfgs[0].study.total_mgt:g} MGT in steps of "
+                                 f"{cfgs[0].numerics.wear_step_mgt:g} MGT is {steps:.3g} wear steps, more than "
+                                 f"{max_wear_steps} (raise numerics.wear_step_mgt)", source)
+    est = estimate(groups, groups[0][0].numerics.model_bays * groups[0][0].track.sleeper_spacing_m)
+    limit = available_memory_bytes() if memory_limit_bytes is None else memory_limit_bytes
+    if est.memory_bytes > limit:
+        key, what = est.dominant
+        raise ParameterError(key, f"the run needs about {est.memory_bytes / 1e9:.3g} GB, more than the "
+                             f"{limit / 1e9:.3g} GB limit (--memory-limit-gb; default the memory available); most "
+                             f"of it is {what}", source)
+    for base, cfgs in groups:
+        track_length = base.numerics.model_bays * base.track.sleeper_spacing_m
+        for i, cfg in enumerate(cfgs):
+            check_variant(cfg, i, source)
+            check_vehicles(cfg, i, source, track_length)
+    return est
+
+
+def resolve_paths(data: dict, base_dir):
+    """CSV paths of the variants (and cases and sweeps) relative to the config file's folder, made absolute."""
+    base_dir = Path(base_dir)
+
+    def fix(value):
+        if isinstance(value, str) and value and not Path(value).is_absolute():
+            return str((base_dir / value).resolve())
+        return value
+
+    for table in data.get("variant", []) if isinstance(data.get("variant"), list) else []:
+        if isinstance(table, dict):
+            for key in ("hardness_csv", "geometry_csv"):
+                if key in table:
+                    table[key] = fix(table[key])
+    for case in data.get("case", []) if isinstance(data.get("case"), list) else []:
+        if isinstance(case, dict):
+            for key in ("variant.hardness_csv", "variant.geometry_csv"):
+                if key in case:
+                    case[key] = fix(case[key])
+    sweep = data.get("sweep")
+    if isinstance(sweep, dict):
+        for key in ("variant.hardness_csv", "variant.geometry_csv"):
+            if isinstance(sweep.get(key), list):
+                sweep[key] = [fix(v) for v in sweep[key]]
+    return data

@@ -1,0 +1,158 @@
+"""Checkpoints that a kill, a damaged file or a gap cannot turn into a wrong result; resume and extension."""
+
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from diffwear_ti.checkpoint import FAULT_KILL_ENV, Checkpoint
+from diffwear_ti.cli import default_study_data, main
+from diffwear_ti.parameters import Config, toml_text
+
+
+def study_data(mgt):
+    data = default_study_data()
+    data["study"] = dict(total_mgt=mgt)
+    data["variant"][0]["variation_length_m"] = 0.05
+    return data
+
+
+@pytest.fixture(scope="module")
+def straight(taichi_cpu):
+    """The uninterrupted 5 MGT run, the reference every resumed run must equal bit for bit."""
+    from diffwear_ti.study import run_study
+
+    return run_study(Config.from_dict(study_data(5.0)))
+
+
+def cli_run(config, out, *extra, env=None):
+    return subprocess.run([sys.executable, "-m", "diffwear_ti.cli", "run", str(config), "--out", str(out),
+                           "--threads", "2", *extra], capture_output=True, text=True, env=env)
+
+
+def test_kill_while_writing_a_step_then_resume(tmp_path, straight):
+    """The process kills itself (SIGKILL) in the middle of writing step 3: the partial file matches no step,
+    and --resume continues from step 2 to the same result as the run that was never interrupted."""
+    from diffwear_ti.study import StudyResult
+
+    config = tmp_path / "cfg.toml"
+    config.write_text(toml_text(study_data(5.0)))
+    out = tmp_path / "out"
+    killed = cli_run(config, out, env=dict(os.environ, **{FAULT_KILL_ENV: "3"}))
+    assert killed.returncode == -signal.SIGKILL
+    ckpt = out / "checkpoint"
+    assert sorted(p.name for p in ckpt.glob("step_*.npz")) == ["step_00001.npz", "step_00002.npz"]
+    assert list(ckpt.glob(".step_00003.partial"))  # the torn write, outside the pattern
+    resumed = cli_run(config, out, "--resume")
+    assert resumed.returncode == 0, resumed.stderr
+    result = StudyResult.load(out / "result.npz")
+    assert np.array_equal(result.profiles_m, straight.profiles_m)
+    assert np.array_equal(result.metrics["vertical_deviation_mm"], straight.metrics["vertical_deviation_mm"])
+
+
+def test_random_kills_then_resume(taichi_cpu, tmp_path):
+    """SIGKILL three times at a random moment a few steps into the run (mid-run, wherever it is: computing,
+    writing, between steps), resuming each time, then once more to the end: the same result, bit for bit."""
+    import time
+
+    from diffwear_ti.study import StudyResult, run_study
+
+    straight30 = run_study(Config.from_dict(study_data(30.0)))  # (also fills the limit tables' cache)
+    config = tmp_path / "cfg.toml"
+    config.write_text(toml_text(study_data(30.0)))
+    out = tmp_path / "out"
+    rng = np.random.default_rng(5)
+    kills = 0
+    for attempt in range(3):
+        before = len(list((out / "checkpoint").glob("step_*.npz"))) if out.exists() else 0
+        proc = subprocess.Popen([sys.executable, "-m", "diffwear_ti.cli", "run", str(config), "--out", str(out),
+                                 "--threads", "2"] + (["--resume"] if attempt else []),
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        target = before + int(rng.integers(1, 6))
+        deadline = time.monotonic() + 60
+        while proc.poll() is None and time.monotonic() < deadline:
+            if len(list((out / "checkpoint").glob("step_*.npz"))) >= target:
+                time.sleep(float(rng.uniform(0.0, 0.03)))
+                break
+            time.sleep(0.002)
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGKILL)
+            kills += 1
+        proc.wait()
+    assert kills == 3
+    assert cli_run(config, out, "--resume").returncode == 0
+    assert np.array_equal(StudyResult.load(out / "result.npz").profiles_m, straight30.profiles_m)
+
+
+def checkpointed(tmp_path, steps):
+    from diffwear_ti.study import run_study
+
+    folder = tmp_path / "ckpt"
+    run_study(Config.from_dict(study_data(5.0)), checkpoint_dir=folder, stop_after_steps=steps, log=lambda m: None)
+    return folder
+
+
+@pytest.mark.parametrize("damage", ["truncated", "deleted", "foreign"])
+def test_a_damaged_or_missing_middle_step_is_not_spliced(tmp_path, straight, damage):
+    """Step 2 of 4 truncated, deleted or replaced by a foreign file: resume says so, sets the later steps aside
+    and recomputes from step 1, never joining step 1 to step 3."""
+    from diffwear_ti.study import run_study
+
+    folder = checkpointed(tmp_path, 4)
+    step2 = folder / "step_00002.npz"
+    if damage == "truncated":
+        step2.write_bytes(step2.read_bytes()[:300])
+    elif damage == "deleted":
+        step2.unlink()
+    else:
+        np.savez(step2, mgt=np.array(2.0))
+    messages = []
+    resumed = run_study(Config.from_dict(study_data(5.0)), checkpoint_dir=folder, resume=True, log=messages.append)
+    if damage != "deleted":
+        assert any("step_00002.npz" in m and "continuing from step 1" in m for m in messages), messages
+    assert np.array_equal(resumed.profiles_m, straight.profiles_m)
+    assert [p.name for p in sorted(folder.glob("step_*.npz"))] == [f"step_0000{k}.npz" for k in range(1, 6)]
+
+
+def test_resume_names_the_keys_that_differ_and_leaves_the_folder(tmp_path, capsys):
+    """A refused --resume names what differs and writes nothing: config.toml is the original run's."""
+    config = tmp_path / "cfg.toml"
+    config.write_text(toml_text(study_data(2.0)))
+    out = tmp_path / "out"
+    assert main(["run", str(config), "--out", str(out), "--threads", "2"]) == 0
+    original = (out / "config.toml").read_text()
+    other = study_data(2.0)
+    other["variant"][0]["magnitude_hv"] = 120.0
+    config.write_text(toml_text(other))
+    capsys.readouterr()
+    assert main(["run", str(config), "--out", str(out), "--threads", "2", "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert "magnitude_hv (140.0 in the checkpoint, 120.0 now" in err
+    assert (out / "config.toml").read_text() == original
+
+
+def test_a_run_is_extended_to_more_mgt(tmp_path, straight, capsys):
+    """--resume with a larger study.total_mgt continues the run: 3 MGT, then extended to 5, equals 5 straight."""
+    from diffwear_ti.study import StudyResult
+
+    config = tmp_path / "cfg.toml"
+    config.write_text(toml_text(study_data(3.0)))
+    out = tmp_path / "out"
+    assert main(["run", str(config), "--out", str(out), "--threads", "2"]) == 0
+    config.write_text(toml_text(study_data(5.0)))
+    capsys.readouterr()
+    assert main(["run", str(config), "--out", str(out), "--threads", "2", "--resume"]) == 0
+    assert "the run is extended" in capsys.readouterr().err
+    assert np.array_equal(StudyResult.load(out / "result.npz").profiles_m, straight.profiles_m)
+
+
+def test_step_files_carry_their_number_and_checksum(tmp_path):
+    folder = checkpointed(tmp_path, 2)
+    with np.load(folder / "step_00002.npz") as d:
+        assert int(d["step"]) == 2 and len(str(d["checksum"])) == 64
+    loaded = Checkpoint(folder, [Config.from_dict(study_data(5.0)).to_dict()]).load()
+    assert len(loaded) == 2 and "checksum" not in loaded[0]

@@ -1,0 +1,299 @@
+"""Every bad input is refused before anything runs: exit 2, one message naming the file and the key, no
+traceback, the output folder untouched. A property-based fuzz over the preset's keys, then the cases a user
+met, then the output folder's rules."""
+
+import copy
+import dataclasses
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from diffwear_ti import parameters as prm
+from diffwear_ti.cli import default_study_data, main
+from diffwear_ti.parameters import toml_text
+
+
+def short_study():
+    data = default_study_data()
+    data["study"] = dict(total_mgt=1.0)
+    return data
+
+
+def run(tmp_path, data=None, text=None, extra=(), name="cfg.toml"):
+    """main() on a config written from ``data`` (or raw ``text``/bytes); returns (status, stderr, out)."""
+    path = tmp_path / name
+    if text is not None:
+        (path.write_bytes if isinstance(text, bytes) else path.write_text)(text)
+    elif data is not None:
+        path.write_text(toml_text(data))
+    out = tmp_path / "out"
+    return path, out
+
+
+def refused(capsys, args, out, key=None):
+    """main(args) exits 2 with one message (naming ``key``), no traceback, and ``out`` not created."""
+    status = main(args)
+    err = capsys.readouterr().err
+    assert status == 2, err
+    assert "Traceback" not in err
+    assert "diffwear: error:" in err or "usage:" in err
+    if key:
+        assert key in err, err
+    assert not out.exists()
+    return err
+
+
+# ---------------------------------------------------------------- the fuzz
+
+GROUPS = {"rail": prm.Rail, "track": prm.Track, "section": prm.Section, "contact": prm.Contact, "wear": prm.WearLaw,
+          "numerics": prm.Numerics, "study": prm.Study, "traffic": prm.Traffic, "plasticity": prm.Plasticity,
+          "vehicle": prm.Vehicle, "variant": prm.Variant}
+
+
+def invalid_values(field):
+    """Values the field's declared check must refuse."""
+    meta, kind = field.metadata, field.type if isinstance(field.type, str) else field.type.__name__
+    if kind == "bool":
+        return [1, "yes", 0.5]
+    if kind == "str":
+        return [1.0, True] + (["bogus-choice"] if meta["check"] == "choice" else [])
+    wrong_type = ["x", True, [1.0]]
+    check = meta["check"]
+    values = {"positive": [0.0, -1.0], "nonnegative": [-1.0, -1e-12], "finite": [],
+              "positive_or_inf": [0.0, -1.0, -math.inf], "radius_or_inf": [0.0, -math.inf, -0.1]}.get(check, [])
+    if check == "range":
+        lo, hi = meta.get("lo", -math.inf), meta.get("hi", math.inf)
+        if math.isfinite(lo):
+            values += [lo - 1.0] + ([lo] if meta.get("lo_open") else [])
+        if math.isfinite(hi):
+            values += [hi + 1.0] + ([hi] if meta.get("hi_open") else [])
+    if kind == "int":
+        values += [2.5]
+    non_finite = [math.nan] + ([] if check in ("positive_or_inf", "radius_or_inf") else [math.inf, -math.inf])
+    return wrong_type + values + non_finite
+
+
+def mutations():
+    """(description, function of the config dict) of every invalid change the declarations allow."""
+    out = []
+    for group, cls in GROUPS.items():
+        for f in dataclasses.fields(cls):
+            for value in invalid_values(f):
+                out.append((f"{group}.{f.name} = {value!r}", group, f.name, value))
+            if f.default is dataclasses.MISSING:
+                out.append((f"{group}.{f.name} missing", group, f.name, KeyError))
+        out.append((f"{group}.bogus_key", group, "bogus_key", 1.0))
+    for section in ("rail", "track", "contact", "vehicle"):
+        out.append((f"[{section}] missing", section, None, KeyError))
+    return out
+
+
+MUTATIONS = mutations()
+
+
+def apply(data, group, key, value):
+    data = copy.deepcopy(data)
+    if key is None:
+        del data[group]
+        return data
+    table = data[group][0] if group in ("vehicle", "variant") else data.setdefault(group, {})
+    if value is KeyError:
+        table.pop(key, None)
+    else:
+        table[key] = value
+    return data
+
+
+def test_the_fuzz_covers_every_key():
+    described = {m[0].split(" ")[0] for m in MUTATIONS}
+    assert len(MUTATIONS) >= 200
+    assert {"numerics.time_step_s", "vehicle.wheel_transverse_radius_m", "variant.hardness_model"} <= described
+
+
+@settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.sampled_from(MUTATIONS), st.sampled_from(["toml", "non_utf8", "broken_toml", "folder", "missing"]),
+       st.integers(0, 9))
+def test_fuzzed_bad_configs_are_refused_cleanly(tmp_path_factory, capsys, mutation, damage, seed):
+    """At least 200 bad configs from the valid preset: a declared check broken (wrong type, out of range,
+    non-finite, missing, unknown), and on some draws the file itself broken. Each exits 2, no traceback, --out
+    untouched."""
+    tmp = tmp_path_factory.mktemp("fuzz")
+    text, group, key, value = mutation
+    data = apply(short_study(), group, key, value)
+    path, out = tmp / "bad.toml", tmp / "out"
+    body = toml_text(data)
+    if damage == "toml" or seed > 4:
+        path.write_text(body)
+    elif damage == "non_utf8":
+        path.write_bytes(body.encode() + b"\n# \xff\xfe\n")
+    elif damage == "broken_toml":
+        path.write_text(body + "\n[rail\n")
+    elif damage == "folder":
+        path.mkdir()
+    refused(capsys, ["run", str(path), "--out", str(out), "--threads", "2"], out)
+
+
+# ---------------------------------------------------------------- what a user met
+
+@pytest.mark.parametrize("group,key,value,named", [
+    ("numerics", "time_step_s", 1e-12, "numerics.time_step_s"),             # int32 overflow of the step count
+    ("wear", "filter_cutoff_m", 10.0, "wear.filter_cutoff_m"),              # erases every differential wear
+    ("numerics", "grid_spacing_m", 1e-9, "numerics.grid_spacing_m"),        # memory
+    ("numerics", "elements_per_bay", 100000, "numerics.model_bays"),        # memory: the track model
+    ("numerics", "model_bays", 10000000, "numerics.model_bays"),
+    ("traffic", "samples_per_vehicle", 1000000000, "traffic.samples_per_vehicle"),
+    ("study", "total_mgt", 1e12, "study.total_mgt"),                         # unbounded wear steps
+    ("contact", "friction_coefficient", 0.9, "contact.friction_coefficient"),  # beyond the limit tables
+])
+def test_runs_that_cannot_work_are_refused_with_the_key(tmp_path, capsys, group, key, value, named):
+    data = apply(short_study(), group, key, value)
+    path, out = run(tmp_path, data)
+    refused(capsys, ["run", str(path), "--out", str(out), "--threads", "2"], out, named)
+
+
+def test_an_irregularity_no_wheel_can_follow_is_refused(tmp_path, capsys):
+    data = short_study()
+    data["variant"][0].update(geometry_model="cosine", irregularity_height_m=-0.1)
+    path, out = run(tmp_path, data)
+    err = refused(capsys, ["run", str(path), "--out", str(out)], out, "variant[0].irregularity_height_m")
+    assert "contact search" in err
+
+
+def test_monte_carlo_corners_are_checked_up_front(tmp_path, capsys):
+    """A torque within adhesion at the nominal traffic but not at the corner of its Monte Carlo range."""
+    data = short_study()
+    data["traffic"] = dict(samples_per_vehicle=2, torque_cv=0.5, friction_cv=0.3, axle_load_cv=0.3)
+    path, out = run(tmp_path, data)
+    err = refused(capsys, ["run", str(path), "--out", str(out)], out, "tractive_torque_n_m")
+    assert "Monte Carlo" in err
+
+
+def test_csv_files_are_checked_and_read_relative_to_the_config(tmp_path, capsys):
+    data = short_study()
+    data["variant"][0] = dict(name="measured", hardness_model="csv", hardness_csv="missing.csv")
+    path, out = run(tmp_path, data)
+    refused(capsys, ["run", str(path), "--out", str(out)], out, "variant[0].hardness_csv")
+    (tmp_path / "binary.csv").write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00")
+    data["variant"][0]["hardness_csv"] = "binary.csv"
+    path, out = run(tmp_path, data)
+    refused(capsys, ["run", str(path), "--out", str(out)], out, "variant[0].hardness_csv")
+    (tmp_path / "folder.csv").mkdir()
+    data["variant"][0]["hardness_csv"] = "folder.csv"
+    path, out = run(tmp_path, data)
+    refused(capsys, ["run", str(path), "--out", str(out)], out, "variant[0].hardness_csv")
+    # a good file next to the config is found from another working directory
+    (tmp_path / "sub").mkdir()
+    x = np.arange(0.0, 1000.1, 50.0)
+    (tmp_path / "sub" / "h.csv").write_text("position_mm,hv\n" + "\n".join(f"{a},{274 - 20 * (a == 500)}" for a in x))
+    data["variant"][0]["hardness_csv"] = "h.csv"
+    config = tmp_path / "sub" / "cfg.toml"
+    config.write_text(toml_text(data))
+    from diffwear_ti.cli import read_study
+    from diffwear_ti.sweep import plan
+    from diffwear_ti.validate import preflight
+
+    cwd = os.getcwd()
+    try:
+        os.chdir("/")
+        loaded, source = read_study(str(config))
+        preflight(plan(loaded, source).checks(), source)
+    finally:
+        os.chdir(cwd)
+    assert loaded["variant"][0]["hardness_csv"] == str(tmp_path / "sub" / "h.csv")
+
+
+def test_bad_files_and_flags(tmp_path, capsys):
+    out = tmp_path / "out"
+    refused(capsys, ["run", str(tmp_path / "nope.toml"), "--out", str(out)], out, "no such file")
+    refused(capsys, ["run", str(tmp_path), "--out", str(out)], out, "is a folder")
+    bad = tmp_path / "latin1.toml"
+    bad.write_bytes(toml_text(short_study()).encode() + "# \u00e9t\u00e9".encode("latin-1"))
+    refused(capsys, ["run", str(bad), "--out", str(out)], out, "not UTF-8")
+    good = tmp_path / "good.toml"
+    good.write_text(toml_text(short_study()))
+    refused(capsys, ["run", str(good), "--out", str(out), "--threads", "0"], out, "--threads")
+    refused(capsys, ["run", str(good), "--out", str(out), "--memory-limit-gb", "-1"], out, "--memory-limit-gb")
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    refused(capsys, ["run", str(good), "--out", str(blocker / "out")], blocker / "out", "--out")
+    refused(capsys, ["run", str(good), "--out", str(blocker)], tmp_path / "never", "is a file")
+    refused(capsys, ["run", str(good), "--out", str(out), "--memory-limit-gb", "0.001"], out, "GB")
+
+
+def test_cuda_without_a_gpu_is_a_clean_refusal(tmp_path):
+    from test_cuda import cuda_present
+
+    if cuda_present():
+        pytest.skip("a CUDA device is present")
+    good = tmp_path / "good.toml"
+    good.write_text(toml_text(short_study()))
+    out = tmp_path / "out"
+    done = subprocess.run([sys.executable, "-m", "diffwear_ti.cli", "run", str(good), "--out", str(out), "--arch",
+                           "cuda"], capture_output=True, text=True)
+    assert done.returncode == 2 and "Traceback" not in done.stderr and "--arch" in done.stderr
+    assert not out.exists()
+
+
+def test_damaged_results_are_refused_by_plot(tmp_path, capsys):
+    out = tmp_path / "again"
+    for name, content in (("truncated.npz", b"PK\x03\x04 not a zip"), ("foreign.npz", None), ("empty.npz", b"")):
+        path = tmp_path / name
+        if content is None:
+            np.savez(path, a=np.arange(3))
+        else:
+            path.write_bytes(content)
+        refused(capsys, ["plot", str(path), "--out", str(out)], out, str(path))
+
+
+def test_a_late_group_is_refused_before_the_first_runs(tmp_path, capsys):
+    """A sweep whose second engine group is invalid is refused before the first group computes anything."""
+    data = short_study()
+    data["sweep"] = {"numerics.wear_step_mgt": [1.0, 1e-9]}
+    path, out = run(tmp_path, data)
+    refused(capsys, ["run", str(path), "--out", str(out)], out, "study.total_mgt")
+
+
+# ---------------------------------------------------------------- the output folder
+
+def test_out_folder_is_guarded_and_overwrite_clears_it(taichi_cpu, tmp_path, capsys):
+    data = short_study()
+    data["variant"] = [dict(name="a"), dict(name="b", hardness_model="weld_repair", magnitude_hv=100.0)]
+    path, out = run(tmp_path, data)
+    assert main(["run", str(path), "--out", str(out), "--threads", "2"]) == 0
+    err = capsys.readouterr().err
+    assert "2 variant(s)" in err  # several [[variant]] tables without a sweep all run
+    assert {p.name for p in (out / "checkpoint").glob("step_*.npz")} == {"step_00001.npz"}
+    before = (out / "metrics.csv").read_text()
+    # a second run into the same folder is refused, nothing touched
+    stale = out / "contours.png"
+    stale.write_bytes(b"stale figure")
+    assert main(["run", str(path), "--out", str(out), "--threads", "2"]) == 2
+    assert "holds another run's outputs" in capsys.readouterr().err
+    assert stale.exists() and (out / "metrics.csv").read_text() == before
+    # --overwrite replaces the run and removes what it no longer writes
+    assert main(["run", str(path), "--out", str(out), "--threads", "2", "--overwrite"]) == 0
+    capsys.readouterr()
+    assert not stale.exists() and (out / "metrics.csv").read_text() == before
+    assert not list(out.glob(".*partial*"))
+
+
+def test_strict_exits_3_when_a_variant_runs_away(taichi_cpu, tmp_path, capsys):
+    """A deep dipped weld loses contact: the summary says so for that variant, --strict exits 3."""
+    data = short_study()
+    data["variant"] = [dict(name="deep_dip", geometry_model="dipped_weld", dip_angle_rad=0.04,
+                            irregularity_length_m=0.3), dict(name="flat")]
+    path, out = run(tmp_path, data)
+    assert main(["run", str(path), "--out", str(out), "--threads", "2", "--strict"]) == 3
+    err = capsys.readouterr().err
+    lines = err.splitlines()
+    deep = lines.index(next(line for line in lines if line.strip().startswith("deep_dip:")))
+    assert "runaway: loss of contact from 1 MGT" in lines[deep + 1]
+    flat = next(i for i, line in enumerate(lines) if line.strip().startswith("flat:"))
+    assert flat + 1 == len(lines) - 1 or not lines[flat + 1].startswith("    runaway")
