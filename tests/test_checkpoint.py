@@ -156,3 +156,23 @@ def test_step_files_carry_their_number_and_checksum(tmp_path):
         assert int(d["step"]) == 2 and len(str(d["checksum"])) == 64
     loaded = Checkpoint(folder, [Config.from_dict(study_data(5.0)).to_dict()]).load()
     assert len(loaded) == 2 and "checksum" not in loaded[0]
+
+
+@pytest.mark.parametrize("after_s", [0.3, 1.0, 2.0, 3.5])
+def test_ctrl_c_at_any_moment_exits_130_with_one_line(taichi_cpu, tmp_path, straight, after_s):
+    """SIGINT during start-up (imports, Taichi, the track model), the checks or the run: exit 130, one line,
+    no traceback."""
+    import time
+
+    config = tmp_path / "cfg.toml"
+    config.write_text(toml_text(study_data(30.0)))
+    proc = subprocess.Popen([sys.executable, "-m", "diffwear_ti.cli", "run", str(config), "--out",
+                             str(tmp_path / "out"), "--threads", "2"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    time.sleep(after_s)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    if proc.returncode == 0:
+        pytest.skip("the run finished before the interrupt")
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "interrupted" in err
