@@ -3,6 +3,12 @@
 Taichi's ``ti.init`` destroys every field made before it, and a kernel called on
 such a field crashes the process rather than raising. So the engine initialises
 Taichi once per process, here, and engine objects create their fields after it.
+
+The same call pins NumPy's BLAS/LAPACK to one thread for the process. The track's
+modes come from an eigensolution whose last bits depend on how many threads the
+BLAS splits it over, and a Dask worker runs with one BLAS thread: pinned, a
+result is the same bits in a worker as in a single process (the engine's linear
+algebra is a few small matrices set up once; it gains nothing from threads).
 """
 
 from __future__ import annotations
@@ -37,6 +43,9 @@ def init_taichi(arch: str = "cpu", threads: int | None = None, debug: bool = Fal
         return _state["backend"]
     os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
     import taichi as ti
+    from threadpoolctl import threadpool_limits
+
+    blas_limit = threadpool_limits(limits=1, user_api="blas")
 
     kwargs = dict(default_fp=ti.f64, default_ip=ti.i32, fast_math=False, debug=debug, log_level=ti.WARN)
     if threads is not None:
@@ -49,7 +58,7 @@ def init_taichi(arch: str = "cpu", threads: int | None = None, debug: bool = Fal
         ti.init(arch=ti.gpu, **kwargs)
     arch_name = str(ti.lang.impl.current_cfg().arch).split(".")[-1]
     backend = "cuda" if arch_name == "cuda" else ("cpu" if arch_name in ("x64", "arm64") else arch_name)
-    _state.update(settings=settings, backend=backend)
+    _state.update(settings=settings, backend=backend, blas_limit=blas_limit)
     return backend
 
 

@@ -42,7 +42,8 @@ def vertical_deviation_mm(profile_m, dx_m, x0_m=0.0, window_start_m=None, window
     """
     x, z = _window(profile_m, dx_m, x0_m, window_start_m, window_length_m)
     xc = x - x.mean()
-    slope = (z @ xc) / (xc @ xc)
+    # a sum along each row (not a BLAS product), so a profile's value does not depend on the stack it is in
+    slope = np.sum(z * xc, axis=-1) / np.sum(xc * xc)
     residual = z - z.mean(axis=-1, keepdims=True) - np.multiply.outer(slope, xc)
     return _scalar_or_array(1.0e3 * (residual.max(axis=-1) - residual.min(axis=-1)))
 
