@@ -1,7 +1,7 @@
 """The ``diffwear`` command line.
 
     diffwear run [CONFIG.toml] [--out DIR] [--resume | --overwrite] [--strict] [--arch cpu|cuda|auto]
-                 [--threads N] [--memory-limit-gb G]
+                 [--threads N] [--memory-limit-gb G] [--workers N | --scheduler ADDRESS] [--unit-variants K]
     diffwear plot RESULT.npz [--out DIR]
     diffwear info
 
@@ -78,29 +78,41 @@ def cmd_run(args):
 
     data, source = read_study(args.config)
     run_plan = plan(data, source)
+    on_cluster = check_cluster_flags(args)
     limit = None if args.memory_limit_gb is None else 1e9 * args.memory_limit_gb
     estimate = preflight(run_plan.checks(), source, memory_limit_bytes=limit)
     out = Path(args.out)
     check_out_folder(out, resume=args.resume, overwrite=args.overwrite)
     checkpoint = out / "checkpoint"
     if args.resume:
-        check_resumable(run_plan, checkpoint)
-    backend = start_taichi(args.arch, args.threads)
-    if args.overwrite and not args.resume:
-        clear_run_outputs(out)
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "config.toml", run_text(data))
-    print(f"diffwear: {source}: {run_plan.n_variants} variant(s) in {len(run_plan.groups)} group(s), "
-          f"{run_plan.configs[0].study.total_mgt:g} MGT, {estimate.passages} passages, about "
-          f"{estimate.memory_bytes / 1e9:.2g} GB; backend {backend}, {args.threads or os.cpu_count()} thread(s)",
-          file=sys.stderr)
+        check_resumable(run_plan, checkpoint, on_cluster=on_cluster)
+    client = open_cluster(args) if on_cluster else None
     try:
-        result = run_configs(data, source, run_plan=run_plan, checkpoint_dir=checkpoint, resume=args.resume,
-                             progress=True, checked=True)
-    except KeyboardInterrupt:
-        print(f"\ndiffwear: interrupted; the completed wear steps are in {checkpoint}: run again with --resume "
-              f"to continue", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        if client is None:
+            backend = start_taichi(args.arch, args.threads)
+            where = f"backend {backend}, {args.threads or os.cpu_count()} thread(s)"
+        else:
+            where = f"{len(client.nthreads())} worker(s) on {args.arch}, dashboard {client.dashboard_link}"
+        if args.overwrite and not args.resume:
+            clear_run_outputs(out)
+        out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(out / "config.toml", run_text(data))
+        print(f"diffwear: {source}: {run_plan.n_variants} variant(s) in {len(run_plan.groups)} group(s), "
+              f"{run_plan.configs[0].study.total_mgt:g} MGT, {estimate.passages} passages, about "
+              f"{estimate.memory_bytes / 1e9:.2g} GB; {where}", file=sys.stderr)
+        try:
+            result = run_configs(data, source, run_plan=run_plan, checkpoint_dir=checkpoint, resume=args.resume,
+                                 progress=True, checked=True, client=client, unit_variants=args.unit_variants,
+                                 arch=args.arch, log=lambda message: print(f"diffwear: {message}", file=sys.stderr))
+        except KeyboardInterrupt:
+            print(f"\ndiffwear: interrupted; the completed wear steps are in {checkpoint}: run again with "
+                  f"--resume to continue", file=sys.stderr)
+            return EXIT_INTERRUPTED
+    finally:
+        if client is not None:
+            from .distributed import close
+
+            close(client)
     result.save(out / "result.npz")
     paths = plot_all(result, out)
     t = result.timings
@@ -114,10 +126,42 @@ def cmd_run(args):
     return 0
 
 
-def check_resumable(run_plan, checkpoint):
-    """Refuse a --resume whose checkpoint was made with other configs, before anything is written."""
-    from .checkpoint import Checkpoint
+def check_cluster_flags(args) -> bool:
+    """Whether the run goes to a Dask cluster (--workers, --scheduler); refuses flags that need one without it,
+    and a cluster without the optional extra installed."""
+    from .distributed import require_dask
 
+    if args.workers is None and args.scheduler is None:
+        if args.unit_variants is not None:
+            raise ParameterError("--unit-variants", "splits a run into units for a cluster: give --workers or "
+                                 "--scheduler with it")
+        return False
+    if args.scheduler is not None and args.threads is not None:
+        raise ParameterError("--threads", "a scheduler's workers have the threads they were started with "
+                             "(dask worker --nthreads)")
+    require_dask("--workers" if args.workers is not None else "--scheduler")
+    return True
+
+
+def open_cluster(args):
+    from .distributed import local_cluster, scheduler_client
+
+    if args.workers is not None:
+        return local_cluster(args.workers, threads_per_worker=args.threads)
+    return scheduler_client(args.scheduler)
+
+
+def check_resumable(run_plan, checkpoint, on_cluster=False):
+    """Refuse a --resume whose checkpoint was made with other configs or by the other kind of run (in one
+    process, on a cluster), before anything is written."""
+    from .checkpoint import Checkpoint
+    from .distributed import check_resumable_on_cluster, recorded_unit_sizes
+
+    if on_cluster:
+        return check_resumable_on_cluster(run_plan, checkpoint)
+    if recorded_unit_sizes(checkpoint) is not None:
+        raise ParameterError("--resume", "the checkpoint was written by a run on a cluster: resume it with "
+                             "--workers or --scheduler", str(checkpoint))
     for g, (_, members, _) in enumerate(run_plan.groups):
         folder = checkpoint / f"group_{g:03d}" if len(run_plan.groups) > 1 else checkpoint
         Checkpoint(folder, [c.to_dict() for c in members]).check_configs()
@@ -191,6 +235,15 @@ def parser():
     run.add_argument("--strict", action="store_true", help="exit 3 when a variant runs away (see the summary)")
     run.add_argument("--memory-limit-gb", type=positive_float, default=None,
                      help="refuse a run that needs more memory (default: the memory available)")
+    cluster = run.add_mutually_exclusive_group()
+    cluster.add_argument("--workers", type=positive_int, default=None,
+                         help="run the variants as work units on a local Dask cluster of N worker processes "
+                              "(--threads: threads per worker, default cores / N)")
+    cluster.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                         help="run the variants as work units on the Dask cluster of this scheduler "
+                              "(e.g. tcp://10.0.0.5:8786)")
+    run.add_argument("--unit-variants", type=positive_int, default=None,
+                     help="variants per work unit on a cluster (default: enough passages to keep a worker busy)")
     plot = sub.add_parser("plot", help="the figures and tables again from a saved result")
     plot.add_argument("result", help="result.npz written by 'diffwear run'")
     plot.add_argument("--out", default=None, help="output folder (default: the result's folder)")

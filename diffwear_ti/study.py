@@ -450,7 +450,7 @@ def _say(message):
 
 def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cpu", threads=None,
               stop_after_steps=None, variant_configs=None, memory_limit_bytes=None, checked=False,
-              log=_say) -> StudyResult:
+              log=_say, client=None, unit_variants=None) -> StudyResult:
     """Run a study from a :class:`Config` or a TOML path; returns a :class:`StudyResult`.
 
     Every input is checked first (:func:`diffwear_ti.validate.preflight`, skipped with ``checked`` when the
@@ -459,7 +459,8 @@ def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cp
     on after the last good one (the configs must agree, but for a larger total_mgt). progress: a
     callable(step, mgt, total_mgt, elapsed_s), or True for a progress bar on stderr. stop_after_steps: stop
     (as an interrupt would) after that many new steps. Taichi is initialised here if it is not yet (``arch``,
-    ``threads``). log: where messages go (a callable of one string).
+    ``threads``). log: where messages go (a callable of one string). client: a Dask client: the variants run
+    as work units on its cluster (:mod:`diffwear_ti.distributed`), with the same result.
     """
     from .checkpoint import Checkpoint
     from .validate import preflight
@@ -469,6 +470,14 @@ def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cp
     variant_configs = list(variant_configs) if variant_configs else [config] * len(config.variants)
     if not checked:
         preflight([(config, variant_configs)], memory_limit_bytes=memory_limit_bytes)
+    if client is not None:
+        from .distributed import run_on_cluster
+        from .sweep import Plan
+
+        n = len(config.variants)
+        return run_on_cluster(Plan(configs=[config], swept={}, groups=[(config, variant_configs, list(range(n)))]),
+                              client, checkpoint_dir=checkpoint_dir, resume=resume, unit_variants=unit_variants,
+                              progress=progress is True, log=log, arch=arch)
     if taichi_settings() is None:
         init_taichi(arch, threads=threads)
     start = time.perf_counter()

@@ -106,7 +106,7 @@ def _engine_signature(cfg: Config):
 @dataclass
 class Plan:
     """What a config runs: every combination's config, in order, and the groups of them that share kernel
-    launches (base config, member configs, their indices among the combinations)."""
+    launches (base config, one config per variant, each variant's position in the merged result)."""
 
     configs: list
     swept: dict
@@ -130,7 +130,8 @@ def plan(data: dict, source=None) -> Plan:
     configs, _, swept = expand(data, source)
     if len(configs) == 1 and not swept:
         config = configs[0]
-        return Plan(configs=configs, swept={}, groups=[(config, [config] * len(config.variants), [0])])
+        n = len(config.variants)
+        return Plan(configs=configs, swept={}, groups=[(config, [config] * n, list(range(n)))])
     by_signature = {}
     for i, cfg in enumerate(configs):
         by_signature.setdefault(_engine_signature(cfg), []).append(i)
@@ -141,11 +142,13 @@ def plan(data: dict, source=None) -> Plan:
     return Plan(configs=configs, swept=swept, groups=groups)
 
 
-def run_configs(data: dict, source=None, run_plan=None, checkpoint_dir=None, progress=None, **run_kwargs) -> StudyResult:
+def run_configs(data: dict, source=None, run_plan=None, checkpoint_dir=None, progress=None, client=None,
+                unit_variants=None, **run_kwargs) -> StudyResult:
     """Run every group of combinations that can share kernel launches, one after another, and merge.
 
     Every group is checked before the first runs. progress: True for one progress bar over all groups, or a
-    callable(step, mgt, total_mgt, elapsed_s) per group.
+    callable(step, mgt, total_mgt, elapsed_s) per group. client: a Dask client: the groups run as work units
+    on its cluster (:mod:`diffwear_ti.distributed`; ``unit_variants`` variants a unit), with the same result.
     """
     from .study import ProgressBar
     from .validate import preflight
@@ -154,6 +157,12 @@ def run_configs(data: dict, source=None, run_plan=None, checkpoint_dir=None, pro
     if not run_kwargs.pop("checked", False):
         preflight(run_plan.checks(), source, memory_limit_bytes=run_kwargs.pop("memory_limit_bytes", None))
     run_kwargs.pop("memory_limit_bytes", None)
+    if client is not None:
+        from .distributed import run_on_cluster
+
+        return run_on_cluster(run_plan, client, checkpoint_dir=checkpoint_dir, resume=run_kwargs.get("resume", False),
+                              unit_variants=unit_variants, progress=progress is True, log=run_kwargs.get("log"),
+                              arch=run_kwargs.get("arch", "cpu"))
     bar = ProgressBar(run_plan.total_mgt) if progress is True else None
     results, order, offset = [], [], 0.0
     try:

@@ -16,6 +16,27 @@ import time
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 
 
+def monte_carlo_data(mgt, seeds):
+    """The benchmark's config: every (weld variant, traffic seed) one combination, all in one engine group."""
+    from bench_weld_study import weld_variants
+    from diffwear_ti import Study, Traffic, preset
+
+    data = preset().replace(variants=weld_variants(), study=Study(total_mgt=mgt),
+                            traffic=Traffic(samples_per_vehicle=3, speed_cv=0.1, axle_load_cv=0.05, torque_cv=0.2,
+                                            friction_cv=0.1)).to_dict()
+    data["sweep"] = {"traffic.seed": list(range(1, seeds + 1))}
+    # one config per (variant, seed): the sweep runs them together in one launch per wear step
+    variants = data.pop("variant")
+    data["case"] = [dict(name=v["name"], **{f"variant.{k}": x for k, x in v.items() if k != "name"})
+                    for v in variants]
+    data["variant"] = [dict(name="weld_repair")]
+    return data
+
+
+def passages_of(result):
+    return result.wear_m.shape[0] * len(result.variant_names) * 3 * len(result.config.traffic_vehicles)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "auto"))
@@ -24,26 +45,15 @@ def main():
     parser.add_argument("--seeds", type=int, default=2)
     args = parser.parse_args()
     start = time.perf_counter()
-    from bench_weld_study import weld_variants
-    from diffwear_ti import Study, Traffic, preset
     from diffwear_ti.backend import init_taichi
     from diffwear_ti.sweep import run_configs
 
     backend = init_taichi(args.arch, threads=args.threads)
-    data = preset().replace(variants=weld_variants(), study=Study(total_mgt=args.mgt),
-                            traffic=Traffic(samples_per_vehicle=3, speed_cv=0.1, axle_load_cv=0.05, torque_cv=0.2,
-                                            friction_cv=0.1)).to_dict()
-    data["sweep"] = {"traffic.seed": list(range(1, args.seeds + 1))}
-    # one config per (variant, seed): the sweep runs them together in one launch per wear step
-    variants = data.pop("variant")
-    data["case"] = [dict(name=v["name"], **{f"variant.{k}": x for k, x in v.items() if k != "name"})
-                    for v in variants]
-    data["variant"] = [dict(name="weld_repair")]
-    result = run_configs(data, "Monte Carlo benchmark")
+    result = run_configs(monte_carlo_data(args.mgt, args.seeds), "Monte Carlo benchmark")
     wall = time.perf_counter() - start
     t = result.timings
     steps = result.wear_m.shape[0]
-    passages = steps * len(result.variant_names) * 3 * len(result.config.traffic_vehicles)
+    passages = passages_of(result)
     print(f"backend={backend} threads={args.threads or os.cpu_count()} variants={len(result.variant_names)} "
           f"steps={steps} samples_per_vehicle=3")
     print(f"compile {t['compile_s']:.2f} s, kernels {t['kernel_s']:.2f} s, contact rows and members "

@@ -1,0 +1,167 @@
+"""Work units on a Dask cluster: the same bits as one process, through lost workers and restarted drivers."""
+
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from diffwear_ti.cli import default_study_data, main
+from diffwear_ti.parameters import ParameterError, toml_text
+
+pytest.importorskip("distributed")
+
+
+def sweep_data(mgt):
+    """Four weld repairs (a sweep over lambda): four variants of one engine group."""
+    data = default_study_data()
+    data["study"] = dict(total_mgt=mgt)
+    data["sweep"] = {"variant.variation_length_m": [0.03, 0.05, 0.07, 0.09]}
+    return data
+
+
+def assert_same(a, b):
+    assert a.variant_names == b.variant_names
+    assert np.array_equal(a.mgt, b.mgt)
+    assert np.array_equal(a.profiles_m, b.profiles_m)
+    assert np.array_equal(a.wear_m, b.wear_m)
+    for k in b.metrics:
+        assert np.array_equal(a.metrics[k], b.metrics[k]), k
+    for k in b.diagnostics:
+        assert np.array_equal(a.diagnostics[k], b.diagnostics[k]), k
+
+
+@pytest.fixture(scope="module")
+def one_process(taichi_cpu):
+    """The sweep run in this process, 3 MGT and 4 MGT: the results every cluster run must equal bit for bit."""
+    from diffwear_ti.sweep import run_configs
+
+    return {mgt: run_configs(sweep_data(mgt)) for mgt in (3.0, 4.0)}
+
+
+@pytest.fixture()
+def client():
+    from diffwear_ti.distributed import close, local_cluster
+
+    c = local_cluster(2, threads_per_worker=1)
+    yield c
+    close(c)
+
+
+def test_units_on_two_workers_equal_one_process(client, one_process, tmp_path):
+    """One variant a unit, four units on two one-thread workers (the test process runs two Taichi threads):
+    profiles, wear, metrics and diagnostics equal the single-process run bit for bit, in the sweep's order."""
+    from diffwear_ti.sweep import run_configs
+
+    result = run_configs(sweep_data(3.0), client=client, unit_variants=1, checkpoint_dir=tmp_path / "ckpt")
+    assert_same(result, one_process[3.0])
+    assert result.swept == one_process[3.0].swept
+    assert sorted(p.name for p in (tmp_path / "ckpt" / "units").iterdir()) == [
+        "split.json", "unit_0000", "unit_0001", "unit_0002", "unit_0003"]
+
+
+def test_workers_killed_mid_run_same_result(client, one_process, tmp_path):
+    """Both workers are SIGKILLed once a unit has checkpointed its second step: Dask starts new workers, the
+    units run again from their checkpoints, and the result is still the one of a run never interrupted."""
+    from diffwear_ti.sweep import run_configs
+
+    checkpoint = tmp_path / "ckpt"
+    pids = list(client.run(os.getpid).values())
+    killed = []
+
+    def kill_when_a_unit_is_under_way():
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not list(checkpoint.glob("units/unit_*/step_00002.npz")):
+            time.sleep(0.02)
+        for pid in pids:
+            os.kill(pid, signal.SIGKILL)
+        killed.append(time.monotonic() < deadline)
+
+    killer = threading.Thread(target=kill_when_a_unit_is_under_way, daemon=True)
+    killer.start()
+    result = run_configs(sweep_data(3.0), client=client, unit_variants=2, checkpoint_dir=checkpoint)
+    killer.join()
+    assert killed == [True]
+    assert set(client.run(os.getpid).values()).isdisjoint(pids)  # new worker processes did the rest
+    assert_same(result, one_process[3.0])
+
+
+def test_driver_resume_skips_finished_units_and_extends(client, one_process, tmp_path):
+    """A cluster run of 3 MGT with one unit's kept result then removed (as if the driver died before it came
+    back). Resumed: the three finished units are read back, not run, and the fourth reads its checkpointed
+    steps back. Resumed again with total_mgt 4: every unit extends its steps by one MGT. Both results equal the
+    one-process runs bit for bit, and the split recorded first is kept though another one is asked for."""
+    from diffwear_ti.sweep import run_configs
+
+    checkpoint = tmp_path / "ckpt"
+    run_configs(sweep_data(3.0), client=client, unit_variants=1, checkpoint_dir=checkpoint)
+    (checkpoint / "units" / "unit_0002" / "result.npz").unlink()
+    said = []
+    again = run_configs(sweep_data(3.0), client=client, unit_variants=3, checkpoint_dir=checkpoint, resume=True,
+                        log=said.append)
+    assert_same(again, one_process[3.0])
+    assert any("4 unit(s)" in line and "3 finished before" in line for line in said), said
+    longer = run_configs(sweep_data(4.0), client=client, unit_variants=3, checkpoint_dir=checkpoint, resume=True)
+    assert_same(longer, one_process[4.0])
+    assert len(list(checkpoint.glob("units/unit_*/step_00004.npz"))) == 4
+
+
+def monte_carlo_plan(seeds, cases):
+    from diffwear_ti.sweep import plan
+
+    data = default_study_data()
+    data["traffic"] = dict(samples_per_vehicle=2, speed_cv=0.1)
+    data["sweep"] = {"traffic.seed": list(range(1, seeds + 1))}
+    data["case"] = [dict(name=f"l{k}", **{"variant.variation_length_m": 0.03 + 0.01 * k}) for k in range(cases)]
+    return plan(data)
+
+
+@pytest.mark.parametrize("workers, expected", [(1, [3, 3]), (2, [3, 3]), (4, [2, 1, 2, 1])])
+def test_units_keep_the_variants_of_a_traffic_draw_together(workers, expected):
+    """Three weld variants x two traffic seeds: the variants of one seed draw the same passages (and share
+    their run-ins in a launch), so a unit holds whole seeds while there are enough to go round; with more
+    workers than seeds each seed is cut in pieces. Every combination lands in exactly one unit."""
+    from diffwear_ti.distributed import split_units, unit_sizes
+
+    run_plan = monte_carlo_plan(seeds=2, cases=3)
+    units = split_units(run_plan, unit_sizes(run_plan, threads_per_worker=1, workers=workers))
+    assert [len(u.members) for u in units] == expected
+    for unit in units:
+        assert len({m.traffic.seed for m in unit.members}) == 1
+        assert [v.name for v in unit.base.variants] == [m.variants[0].name for m in unit.members]
+    assert sorted(i for u in units for i in u.indices) == list(range(6))
+
+
+def test_cli_flags_refused_before_anything_runs(tmp_path, capsys):
+    """--unit-variants without a cluster, a cluster resume of a one-process checkpoint and the reverse: exit 2,
+    one line naming the flag."""
+    config = tmp_path / "cfg.toml"
+    config.write_text(toml_text(sweep_data(1.0)))
+    assert main(["run", str(config), "--out", str(tmp_path / "a"), "--unit-variants", "2"]) == 2
+    assert "--unit-variants" in capsys.readouterr().err
+    one = tmp_path / "one" / "checkpoint"
+    one.mkdir(parents=True)
+    (one / "step_00001.npz").write_bytes(b"")
+    (one.parent / "config.toml").write_text("")
+    assert main(["run", str(config), "--out", str(one.parent), "--resume", "--workers", "2"]) == 2
+    assert "without --workers" in capsys.readouterr().err
+    cluster = tmp_path / "cl" / "checkpoint" / "units"
+    cluster.mkdir(parents=True)
+    (cluster / "split.json").write_text('{"unit_variants": [1]}')
+    (cluster.parent.parent / "config.toml").write_text("")
+    assert main(["run", str(config), "--out", str(cluster.parent.parent), "--resume"]) == 2
+    assert "with --workers or --scheduler" in capsys.readouterr().err
+
+
+def test_missing_extra_named(monkeypatch):
+    """Without Dask installed, --workers is refused with the extra to install."""
+    import sys
+
+    from diffwear_ti.distributed import EXTRA, require_dask
+
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    with pytest.raises(ParameterError, match="--workers") as err:
+        require_dask("--workers")
+    assert EXTRA in str(err.value)
