@@ -62,6 +62,18 @@ def test_units_on_two_workers_equal_one_process(client, one_process, tmp_path):
         "split.json", "unit_0000", "unit_0001", "unit_0002", "unit_0003"]
 
 
+def test_cli_workers_writes_the_one_process_result(one_process, tmp_path):
+    """diffwear run --workers 2 --threads 1: exit 0, and its result.npz is the one-process result."""
+    from diffwear_ti.study import StudyResult
+
+    config = tmp_path / "cfg.toml"
+    config.write_text(toml_text(sweep_data(3.0)))
+    out = tmp_path / "out"
+    assert main(["run", str(config), "--out", str(out), "--workers", "2", "--threads", "1"]) == 0
+    assert_same(StudyResult.load(out / "result.npz"), one_process[3.0])
+    assert (out / "metrics.csv").is_file() and (out / "checkpoint" / "units" / "split.json").is_file()
+
+
 def test_workers_killed_mid_run_same_result(client, one_process, tmp_path):
     """Both workers are SIGKILLed once a unit has checkpointed its second step: Dask starts new workers, the
     units run again from their checkpoints, and the result is still the one of a run never interrupted."""
