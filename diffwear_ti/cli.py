@@ -254,10 +254,26 @@ def parser():
     return top
 
 
+def import_engine():
+    """Import Taichi with Ctrl-C held back: an interrupt inside its extension module's initialisation turns
+    into an ImportError ("initialization failed"); held back, it arrives just after, as a KeyboardInterrupt."""
+    import signal
+
+    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not POSIX
+        import taichi  # noqa: F401
+        return
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        import taichi  # noqa: F401
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 def main(argv=None):
     """The command line; every bad input ends here with exit 2 and one message, Ctrl-C with exit 130."""
     try:
         args = parser().parse_args(argv)
+        import_engine()
         return {"run": cmd_run, "plot": cmd_plot, "info": cmd_info}[args.command](args)
     except ParameterError as err:
         print(f"diffwear: error: {err}", file=sys.stderr)
