@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .limits import result_limits
+from .limits import exceedance_mgt, result_limits
 from .outputs import atomic_path
 from .physics.metrics import EN14730_FLATNESS_LIMITS_MM
 
@@ -243,38 +243,29 @@ def plot_contours(result, out_dir, name="contours"):
     return _save(fig, out_dir, name)
 
 
-def exceedance_mgt(result):
-    """Per variant, the first MGT beyond its flatness limit and beyond its gradient limit (inf if never)."""
-    limits = result_limits(result)
-    flat = np.array([lim.flatness_mm for lim in limits])
-    grad = np.array([lim.gradient_mrad for lim in limits])
-
-    def first(values, limit):
-        out = np.full(values.shape[1], np.inf)
-        for v in range(values.shape[1]):
-            over = np.flatnonzero(values[:, v] > limit[v])
-            if over.size:
-                out[v] = result.mgt[over[0]]
-        return out
-    return (first(result.metrics["vertical_deviation_mm"], flat), first(result.metrics["max_gradient_mrad"], grad),
-            limits)
+def _mgt_text(mgt):
+    return "never" if np.isinf(mgt) else f"{mgt:.6g}"
 
 
 def write_exceedance_csv(result, path):
     """exceedance.csv: per variant, the final metrics, its limits and the first MGT beyond each."""
-    first_flat, first_grad, limits = exceedance_mgt(result)
+    over, limits = exceedance_mgt(result), result_limits(result)
+    first_flat, first_grad = over["flatness"], over["gradient"]
+    ramp = "ramp" in over
     swept = list(result.swept)
     with _csv_writer(path) as w:
         w.writerow(["variant_id", "variant"] + swept + [
             "final_mgt", "final_max_vertical_deviation_mm", "final_max_abs_gradient_mrad", "flatness_limit_mm",
-            "gradient_limit_mrad", "first_mgt_over_flatness_limit", "first_mgt_over_gradient_limit"])
+            "gradient_limit_mrad", "first_mgt_over_flatness_limit", "first_mgt_over_gradient_limit"]
+            + (["final_ramp_angle_change_mrad", "ramp_limit_mrad", "first_mgt_over_ramp_limit"] if ramp else []))
         for v, name in enumerate(result.variant_names):
             w.writerow([v, name] + [result.swept[k][v] for k in swept] + [
                 f"{result.mgt[-1]:.6g}", f"{result.metrics['vertical_deviation_mm'][-1, v]:.6g}",
                 f"{result.metrics['max_gradient_mrad'][-1, v]:.6g}", f"{limits[v].flatness_mm:g}",
                 f"{limits[v].gradient_mrad:.6g}",
-                "never" if np.isinf(first_flat[v]) else f"{first_flat[v]:.6g}",
-                "never" if np.isinf(first_grad[v]) else f"{first_grad[v]:.6g}"])
+                _mgt_text(first_flat[v]), _mgt_text(first_grad[v])]
+                + ([f"{result.metrics['ramp_angle_change_mrad'][-1, v]:.6g}", f"{limits[v].ramp_change_mrad:g}",
+                    _mgt_text(over["ramp"][v])] if ramp else []))
     return Path(path)
 
 
@@ -285,7 +276,8 @@ def write_monte_carlo_csv(result, path):
     keys = [k for k in result.swept if k != "traffic.seed"]
     points = sorted(set(tuple(result.swept[k][v] for k in keys) for v in range(len(result.variant_names))),
                     key=lambda t: tuple(map(str, t)))
-    first_flat, first_grad, _ = exceedance_mgt(result)
+    over = exceedance_mgt(result)
+    first_flat, first_grad = over["flatness"], over["gradient"]
     with _csv_writer(path) as w:
         w.writerow(keys + ["realisations"] + [f"{m}_{s}" for m in ("max_vertical_deviation_mm",
                                                                   "max_abs_gradient_mrad")

@@ -5,10 +5,15 @@ takes its limits from :func:`acceptance_limits`, so a limit set in a config mean
 
 - flatness: ``study.flatness_limit_mm`` (EN 14730-2: 0.2 mm; 0.15 and 0.1 for higher track categories);
 - gradient: ``study.gradient_limit_mrad``, or where that is 0 the Dutch (ProRail) limit at the line speed, the
-  highest speed of the vehicles that carry traffic; the quality index QI is the gradient over it.
+  highest speed of the vehicles that carry traffic; the quality index QI is the gradient over it;
+- ramp: ``study.ramp_limit_mrad`` on the ramp-angle change over 50 mm (ARTC: 7 mrad), where it is > 0.
+
+A variant's *life* is the MGT at the end of the first wear step after which a metric is beyond its limit.
 """
 
 from dataclasses import dataclass
+
+import numpy as np
 
 from .physics.metrics import ARTC_RAMP_CHANGE_LIMIT_MRAD, EN14730_FLATNESS_LIMITS_MM, dutch_gradient_limit_mrad
 
@@ -19,8 +24,17 @@ class AcceptanceLimits:
     gradient_mrad: float
     line_speed_km_h: float
     gradient_from_speed: bool
-    ramp_change_mrad: float = ARTC_RAMP_CHANGE_LIMIT_MRAD
+    ramp_change_mrad: float = 0.0
     flatness_classes_mm: tuple = EN14730_FLATNESS_LIMITS_MM
+    artc_ramp_change_mrad: float = ARTC_RAMP_CHANGE_LIMIT_MRAD
+
+    def checked(self):
+        """(limit name, metric, limit value) of every limit that applies."""
+        out = [("flatness", "vertical_deviation_mm", self.flatness_mm),
+               ("gradient", "max_gradient_mrad", self.gradient_mrad)]
+        if self.ramp_change_mrad > 0:
+            out.append(("ramp", "ramp_angle_change_mrad", self.ramp_change_mrad))
+        return out
 
     @property
     def gradient_label(self) -> str:
@@ -35,9 +49,44 @@ def acceptance_limits(config) -> AcceptanceLimits:
     given = config.study.gradient_limit_mrad
     gradient = given if given > 0 else float(dutch_gradient_limit_mrad(speed))
     return AcceptanceLimits(flatness_mm=config.study.flatness_limit_mm, gradient_mrad=gradient,
-                            line_speed_km_h=speed, gradient_from_speed=given <= 0)
+                            line_speed_km_h=speed, gradient_from_speed=given <= 0,
+                            ramp_change_mrad=config.study.ramp_limit_mrad)
 
 
 def result_limits(result):
     """One :class:`AcceptanceLimits` per variant of a study result (its own traffic's line speed)."""
     return [acceptance_limits(c) for c in result.variant_configs]
+
+
+LIMIT_NAMES = ("flatness", "gradient", "ramp")
+
+
+def first_mgt_over(mgt, values, limit):
+    """Per variant (columns of ``values``, one row per entry of ``mgt``), the first MGT at which the value is
+    beyond ``limit`` (one per variant), inf where it never is."""
+    over = np.asarray(values) > np.asarray(limit)[None, :]
+    first = np.argmax(over, axis=0)
+    return np.where(over.any(axis=0), np.asarray(mgt)[first], np.inf)
+
+
+def exceedance_mgt(result):
+    """Per limit name (flatness, gradient, and ramp where any variant applies it), every variant's first MGT
+    beyond its limit (inf: never, or the limit not applied to that variant)."""
+    limits = result_limits(result)
+    out = {}
+    for name, metric, _ in [c for lim in limits for c in lim.checked()]:
+        if name in out:
+            continue
+        values = np.array([dict((n, v) for n, _, v in lim.checked()).get(name, np.inf) for lim in limits])
+        out[name] = first_mgt_over(result.mgt, result.metrics[metric], values)
+    return out
+
+
+def life_mgt(result):
+    """(first MGT beyond any limit, the limit broken first) per variant; inf and "" where none is broken."""
+    over = exceedance_mgt(result)
+    names = list(over)
+    stack = np.array([over[n] for n in names])
+    first = stack.min(axis=0)
+    limiting = [names[int(np.argmin(stack[:, v]))] if np.isfinite(first[v]) else "" for v in range(stack.shape[1])]
+    return first, limiting

@@ -449,6 +449,8 @@ class Study(ParameterGroup):
                                       "positive", default=0.2)
     gradient_limit_mrad: float = _param("gradient limit for the first-exceedance report, mrad (0: the Dutch "
                                         "limit at the traffic's highest speed)", "nonnegative", default=0.0)
+    ramp_limit_mrad: float = _param("limit on the ramp-angle change over 50 mm for the first-exceedance report, "
+                                    "mrad (0: not applied; ARTC: 7)", "nonnegative", default=0.0)
     step_mode: str = _param("wear step: 'fixed_mgt' (numerics.wear_step_mgt) or 'max_depth' (the step whose "
                             "largest wear depth is max_step_depth_m, at most numerics.wear_step_mgt)", "choice",
                             default="fixed_mgt", choices=STEP_MODES)
