@@ -2,6 +2,7 @@
 
     diffwear run [CONFIG.toml] [--out DIR] [--resume | --overwrite] [--strict] [--arch cpu|cuda|auto]
                  [--threads N] [--memory-limit-gb G] [--workers N | --scheduler ADDRESS] [--unit-variants K]
+    diffwear envelope [CONFIG.toml] [--out DIR] [--resume | --overwrite] [--arch ...] [--threads N]
     diffwear plot RESULT.npz [--out DIR]
     diffwear info
 
@@ -48,12 +49,14 @@ def read_study(path):
 
 
 def run_text(data):
-    """The config.toml of a run: every key of the base config with its defaults filled in, then the sweep."""
+    """The config.toml of a run: every key of the base config with its defaults filled in, then the sweep (or
+    the envelope's table)."""
     from .parameters import Config, toml_text
 
-    base = {k: v for k, v in copy.deepcopy(data).items() if k not in ("sweep", "case")}
+    extra = ("case", "sweep", "envelope")
+    base = {k: v for k, v in copy.deepcopy(data).items() if k not in extra}
     text = Config.from_dict(base).to_dict()
-    for table in ("case", "sweep"):
+    for table in extra:
         if data.get(table):
             text[table] = data[table]
     return toml_text(text)
@@ -124,6 +127,63 @@ def cmd_run(args):
         print("diffwear: --strict: a variant ran away (above)", file=sys.stderr)
         return EXIT_RUNAWAY
     return 0
+
+
+def cmd_envelope(args):
+    from .checkpoint import atomic_write_text
+    from .envelope import member_configs, read_envelope, search, summary_lines, write_envelope_csv
+    from .figures import plot_envelope
+    from .outputs import check_out_folder, clear_run_outputs
+    from .parameters import Config
+    from .study import run_study
+    from .validate import preflight
+
+    data, source = read_study(args.config)
+    data, env = read_envelope(data, source)
+    config = Config.from_dict(data, source=source)
+    scan = [(d, float(l)) for d in env.magnitudes_hv for l in env.scan_lengths_m]
+    base, members, _ = member_configs(config, env, scan)
+    limit = None if args.memory_limit_gb is None else 1e9 * args.memory_limit_gb
+    estimate = preflight([(base, members)], source, memory_limit_bytes=limit)
+    out = Path(args.out)
+    check_out_folder(out, resume=args.resume, overwrite=args.overwrite)
+    if args.resume:
+        check_resumable_rounds(out / "checkpoint", base, members)
+    backend = start_taichi(args.arch, args.threads)
+    if args.overwrite and not args.resume:
+        clear_run_outputs(out)
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / "config.toml", run_text({**data, "envelope": env.to_dict()}))
+    print(f"diffwear: {source}: envelope over {len(env.magnitudes_hv)} Delta, lambda "
+          f"{1e3 * env.min_variation_length_m:g}-{1e3 * env.max_variation_length_m:g} mm to "
+          f"{1e3 * env.length_tolerance_m:g} mm, {env.service_life_mgt:g} MGT; scan of {estimate.passages} passages; "
+          f"backend {backend}", file=sys.stderr)
+
+    def run_round(k, round_base, round_members, freeze):
+        return run_study(round_base, variant_configs=round_members, checkpoint_dir=out / "checkpoint" / f"round_{k:03d}",
+                         resume=args.resume, freeze=freeze, progress=True, checked=k == 0,
+                         memory_limit_bytes=limit)
+
+    try:
+        lines, scan_result, _, stats = search(config, env, run_round,
+                                              log=lambda message: print(f"diffwear: {message}", file=sys.stderr))
+    except KeyboardInterrupt:
+        print(f"\ndiffwear: interrupted; the completed wear steps are in {out / 'checkpoint'}: run again with "
+              f"--resume to continue", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    scan_result.save(out / "scan_result.npz")
+    paths = [write_envelope_csv(lines, env, out / "envelope.csv")] + plot_envelope(lines, env, stats, out)
+    print("diffwear: wrote " + ", ".join(p.name for p in paths) + ", scan_result.npz", file=sys.stderr)
+    for line in summary_lines(lines, env):
+        print(line, file=sys.stderr)
+    return 0
+
+
+def check_resumable_rounds(checkpoint, base, members):
+    """Refuse a --resume of an envelope whose scan was run with other configs, before anything is written."""
+    from .checkpoint import Checkpoint
+
+    Checkpoint(checkpoint / "round_000", [c.to_dict() for c in members]).check_configs()
 
 
 def check_cluster_flags(args) -> bool:
@@ -247,8 +307,18 @@ def parser():
     plot = sub.add_parser("plot", help="the figures and tables again from a saved result")
     plot.add_argument("result", help="result.npz written by 'diffwear run'")
     plot.add_argument("--out", default=None, help="output folder (default: the result's folder)")
+    envelope = sub.add_parser("envelope", help="the acceptance envelope: per Delta, the longest lambda within every "
+                                                "limit through the service life ([envelope] table)")
+    envelope.add_argument("config", nargs="?", help="config (TOML) with one weld-repair [[variant]] and an "
+                                                    "[envelope] table; omitted: the built-in default study")
+    envelope.add_argument("--out", default="diffwear_envelope", help="output folder (default: ./diffwear_envelope)")
+    again = envelope.add_mutually_exclusive_group()
+    again.add_argument("--resume", action="store_true", help="continue the envelope whose checkpoint is in --out")
+    again.add_argument("--overwrite", action="store_true", help="replace the envelope already in --out")
+    envelope.add_argument("--memory-limit-gb", type=positive_float, default=None,
+                          help="refuse a search whose scan needs more memory (default: the memory available)")
     info = sub.add_parser("info", help="backend, threads, versions, whether a GPU is used")
-    for p in (run, info):
+    for p in (run, envelope, info):
         p.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "auto"))
         p.add_argument("--threads", type=positive_int, default=None)
     return top
@@ -274,7 +344,7 @@ def main(argv=None):
     try:
         args = parser().parse_args(argv)
         import_engine()
-        return {"run": cmd_run, "plot": cmd_plot, "info": cmd_info}[args.command](args)
+        return {"run": cmd_run, "envelope": cmd_envelope, "plot": cmd_plot, "info": cmd_info}[args.command](args)
     except ParameterError as err:
         print(f"diffwear: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -9,7 +9,7 @@ from pathlib import Path
 from .parameters import ParameterError
 
 RUN_FILES = ("result.npz", "metrics.csv", "exceedance.csv", "monte_carlo.csv", "config.toml", "assessment.csv",
-             "envelope.csv")
+             "envelope.csv", "scan_result.npz")
 RUN_FIGURES = ("profiles", "metrics", "contours", "life", "envelope", "weld")
 RUN_FOLDERS = ("checkpoint",)
 

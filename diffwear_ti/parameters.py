@@ -40,7 +40,8 @@ def _param(doc: str, check: str = "finite", default=dataclasses.MISSING, **limit
 
     check: ``positive`` (> 0), ``nonnegative`` (>= 0), ``finite``, ``range``
     (``lo``/``hi``, inclusive unless ``lo_open``/``hi_open``), ``choice``
-    (``choices``), ``positive_or_inf`` (> 0, inf allowed), ``text``.
+    (``choices``), ``positive_or_inf`` (> 0, inf allowed), ``text``; a ``tuple`` field is a non-empty list of
+    numbers, each under the check.
     """
     meta = dict(doc=doc, check=check, **limits)
     if default is dataclasses.MISSING:
@@ -50,6 +51,10 @@ def _param(doc: str, check: str = "finite", default=dataclasses.MISSING, **limit
 
 def _check_value(key: str, value, ftype: type, meta: dict):
     check = meta["check"]
+    if ftype is tuple:
+        if not isinstance(value, (list, tuple)) or not value:
+            raise ParameterError(key, f"must be a non-empty list of numbers, got {value!r}")
+        return tuple(_check_value(f"{key}[{i}]", v, float, meta) for i, v in enumerate(value))
     if ftype is bool:
         if not isinstance(value, bool):
             raise ParameterError(key, f"must be true or false, got {type(value).__name__} {value!r}")
@@ -98,7 +103,7 @@ class ParameterGroup:
     def __post_init__(self):
         for f in dataclasses.fields(self):
             key = f"{self.SECTION}.{f.name}"
-            ftype = {"float": float, "int": int, "str": str, "bool": bool}[f.type if isinstance(f.type, str) else f.type.__name__]
+            ftype = {"float": float, "int": int, "str": str, "bool": bool, "tuple": tuple}[f.type if isinstance(f.type, str) else f.type.__name__]
             object.__setattr__(self, f.name, _check_value(key, getattr(self, f.name), ftype, f.metadata))
         self._check_consistency()
 
@@ -125,7 +130,8 @@ class ParameterGroup:
         return obj
 
     def to_dict(self) -> dict:
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        return {f.name: list(v) if isinstance(v := getattr(self, f.name), tuple) else v
+                for f in dataclasses.fields(self)}
 
     @classmethod
     def describe(cls) -> list[tuple[str, str, object]]:

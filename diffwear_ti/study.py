@@ -233,7 +233,7 @@ class WearStudy:
             self.engine.check_time_step(cfg.vehicles)
         self.gradient_limits_mrad = np.array([acceptance_limits(cfg).gradient_mrad for cfg in self.variant_configs])
         self.rows = ContactRowBuilder(config, self.section)
-        self._fixed_traffic = None
+        self._fixed_traffic = {}  # the members of a step, by the variants still running, where no draw changes them
         self.timings = dict(kernel_s=0.0, rows_s=0.0, python_s=0.0, compile_s=0.0)
 
     # ---- one step
@@ -262,7 +262,7 @@ class WearStudy:
                 out.append(Passage(sample, mu, sample.axles_per_mgt() / n, f))
         return out
 
-    def step_members(self, profile_m, step=0):
+    def step_members(self, profile_m, step=0, active=None):
         """The members of one wear step and their wear groups.
 
         Returns (members, contact rows, groups): one group per (variant, vehicle type), in that order,
@@ -270,11 +270,14 @@ class WearStudy:
         (member index, axle passages per MGT). A contact row depends on the profile and the nominal wheel,
         not on the sample, so a group's members share its row.
         """
-        if self._fixed_traffic is not None:  # the same passages every step: only the rows change
-            members, pairs, groups = self._fixed_traffic
+        active = tuple(np.ones(len(self.variant_configs), bool) if active is None else np.asarray(active, bool))
+        if active in self._fixed_traffic:  # the same passages every step: only the rows change
+            members, pairs, groups = self._fixed_traffic[active]
             return members, self.rows.build(profile_m, pairs), groups
         members, pairs, groups = [], [], []
         for v, config in enumerate(self.variant_configs):
+            if not active[v]:
+                continue
             traffic = self.step_traffic(step, config)
             group_of = {}
             for passage in traffic:
@@ -292,15 +295,16 @@ class WearStudy:
                 self.engine.check_time_step([p.vehicle for p in traffic])
         members, pairs = np.array(members), np.array(pairs)
         if not any(sampled_traffic(cfg.traffic) for cfg in self.variant_configs):
-            self._fixed_traffic = (members, pairs, groups)
+            self._fixed_traffic[active] = (members, pairs, groups)
         return members, self.rows.build(profile_m, pairs), groups
 
-    def wear_per_mgt(self, profile_m, step=0):
+    def wear_per_mgt(self, profile_m, step=0, active=None):
         """Filtered wear (m per MGT) of every variant on its current profile, and the diagnostics.
 
-        Each vehicle type's wear is filtered with its own cut-off, then the types are summed in order."""
+        Each vehicle type's wear is filtered with its own cut-off, then the types are summed in order. active:
+        the variants that run (default all); the others get no wear and zero diagnostics."""
         t0 = time.perf_counter()
-        members, rows, groups = self.step_members(profile_m, step)
+        members, rows, groups = self.step_members(profile_m, step, active)
         t1 = time.perf_counter()
         result = self.engine.run(members, rows, record=False, hardness_hv=self.hardness_hv, wear_scale=self.wear_scale)
         width = max(len(g["members"]) for g in groups)
@@ -336,6 +340,8 @@ class WearStudy:
             out[name] = np.zeros(len(members_of))
         for v, idx in enumerate(members_of):
             idx = np.asarray(idx, dtype=int)
+            if idx.size == 0:  # a variant that no longer runs
+                continue
             for margin, name in PLASTIC_DIAGNOSTICS:
                 ratio = summary[f"{margin}_max_ratio"][idx]
                 k = int(np.argmax(ratio))
@@ -420,6 +426,10 @@ class History:
         self.metric_rows.append(metrics_row)
         self.diag_rows.append(diag)
 
+    def metric_arrays(self):
+        """Metric name -> [step, variant], step 0 the initial state."""
+        return {k: np.array([row[k] for row in self.metric_rows]) for k in METRIC_NAMES}
+
     def step_arrays(self, k):
         """Step k's arrays, as a checkpoint stores them (k from 1)."""
         return dict(mgt=np.array(self.mgt[k]), profile_m=self.profiles[k], wear_m=self.wear[k - 1],
@@ -436,7 +446,7 @@ class History:
             config=config, x_m=study.x_section_m, hardness_hv=study.hardness_hv,
             initial_profile_m=study.initial_profile_m, mgt=np.array(self.mgt), profiles_m=np.array(self.profiles),
             wear_m=np.array(self.wear) if self.wear else np.zeros((0, nv, n)),
-            metrics={k: np.array([row[k] for row in self.metric_rows]) for k in METRIC_NAMES},
+            metrics=self.metric_arrays(),
             diagnostics={k: np.array([row[k] for row in self.diag_rows]) if self.diag_rows else np.zeros((0, nv))
                          for k in DIAGNOSTIC_NAMES},
             timings=dict(study.timings), variant_configs=study.variant_configs)
@@ -450,7 +460,7 @@ def _say(message):
 
 def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cpu", threads=None,
               stop_after_steps=None, variant_configs=None, memory_limit_bytes=None, checked=False,
-              log=_say, client=None, unit_variants=None) -> StudyResult:
+              log=_say, client=None, unit_variants=None, freeze=None) -> StudyResult:
     """Run a study from a :class:`Config` or a TOML path; returns a :class:`StudyResult`.
 
     Every input is checked first (:func:`diffwear_ti.validate.preflight`, skipped with ``checked`` when the
@@ -460,7 +470,10 @@ def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cp
     callable(step, mgt, total_mgt, elapsed_s), or True for a progress bar on stderr. stop_after_steps: stop
     (as an interrupt would) after that many new steps. Taichi is initialised here if it is not yet (``arch``,
     ``threads``). log: where messages go (a callable of one string). client: a Dask client: the variants run
-    as work units on its cluster (:mod:`diffwear_ti.distributed`), with the same result.
+    as work units on its cluster (:mod:`diffwear_ti.distributed`), with the same result. freeze: a
+    callable(mgt, metrics) of the run so far (MGT per step from 0; metric name -> [step, variant]) returning the
+    variants to stop: from then on they carry no traffic and their profiles stay as they are (the others' bits
+    do not change); the run ends early when every variant is stopped. Only with ``study.step_mode`` 'fixed_mgt'.
     """
     from .checkpoint import Checkpoint
     from .validate import preflight
@@ -470,6 +483,9 @@ def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cp
     variant_configs = list(variant_configs) if variant_configs else [config] * len(config.variants)
     if not checked:
         preflight([(config, variant_configs)], memory_limit_bytes=memory_limit_bytes)
+    if freeze is not None and config.study.step_mode != "fixed_mgt":
+        raise ParameterError("study.step_mode", "stopping variants early needs 'fixed_mgt' steps (a 'max_depth' "
+                             "step is taken from all variants together)")
     if client is not None:
         from .distributed import run_on_cluster
         from .sweep import Plan
@@ -499,7 +515,12 @@ def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cp
         if stop_after_steps is not None and new_steps >= stop_after_steps:
             break
         profile = history.profiles[-1]
-        per_mgt, diag = study.wear_per_mgt(profile, history.steps)
+        active = None
+        if freeze is not None:
+            active = ~np.asarray(freeze(np.array(history.mgt), history.metric_arrays()), dtype=bool)
+            if not active.any():
+                break
+        per_mgt, diag = study.wear_per_mgt(profile, history.steps, active)
         step_mgt = study.next_step_mgt(per_mgt, history.mgt[-1])
         increment = per_mgt * step_mgt
         profile = profile - increment

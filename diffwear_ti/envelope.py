@@ -1,0 +1,344 @@
+"""The acceptance envelope: per hardness magnitude Delta, the longest variation length lambda over which a
+weld repair's hardness may vary and the rail stay within every limit through its service life.
+
+The search, per Delta (and, with Monte Carlo traffic, per statistic: the mean and the 95th percentile over
+the realisations):
+
+1. a scan: ``scan_points`` lambda values evenly over the range, every (Delta, lambda) one variant of one
+   study, run through the whole service life (it gives the contour map, and the pass/fail pattern);
+2. the pattern is read: *monotone* when the lambdas that pass are all shorter than those that fail (the
+   paper's conclusion, "limit the length over which the hardness varies"); every change between pass and
+   fail is a bracket;
+3. bisection: each round puts the midpoint of every bracket wider than ``length_tolerance_m``, of every
+   Delta and statistic, into one study (one kernel launch per wear step), and stops a candidate's wear as
+   soon as it has broken a limit for every statistic it serves (its verdict is then known).
+
+Where the pattern is not monotone the envelope has no single lambda: the passing intervals are reported
+(each end bisected to the tolerance). The monotonicity is checked on the scan's grid: a failing interval
+narrower than the scan's spacing can go unseen.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .limits import acceptance_limits, first_mgt_over
+from .parameters import Config, ParameterError, ParameterGroup, _param
+
+STATISTICS_DETERMINISTIC = ("value",)
+STATISTICS_MONTE_CARLO = ("mean", "p95")
+
+
+@dataclass(frozen=True)
+class Envelope(ParameterGroup):
+    """The acceptance envelope (`diffwear envelope`): the Delta values, the lambda range searched, the service
+    life and the limits; the variant of the config is the weld repair whose lambda and Delta are varied."""
+
+    SECTION = "envelope"
+    magnitudes_hv: tuple = _param("hardness magnitudes Delta searched (peak to peak), HV", "positive",
+                                  default=(60.0, 100.0, 140.0, 180.0))
+    min_variation_length_m: float = _param("shortest variation length lambda searched, m", "positive",
+                                           default=0.005)
+    max_variation_length_m: float = _param("longest variation length lambda searched, m", "positive", default=0.2)
+    scan_points: int = _param("lambda values of the first round, evenly over the range (they check the "
+                              "monotonicity and give the contour map)", "range", default=9, lo=3, hi=200)
+    length_tolerance_m: float = _param("the bisection stops when a bracket is this narrow, m", "positive",
+                                       default=0.001)
+    service_life_mgt: float = _param("traffic the weld must carry within every limit, MGT", "positive",
+                                     default=50.0)
+    flatness_limit_mm: float = _param("flatness limit, mm (EN 14730-2 classes: 0.2, 0.15, 0.1)", "positive",
+                                      default=0.2)
+    gradient_limit_mrad: float = _param("gradient limit, mrad (0: QI = 1, the Dutch limit at the line speed)",
+                                        "nonnegative", default=0.0)
+    ramp_limit_mrad: float = _param("limit on the ramp-angle change over 50 mm, mrad (0: not applied; ARTC: 7)",
+                                    "nonnegative", default=0.0)
+    realisations: int = _param("Monte Carlo traffic: realisations per point (traffic.seed, seed + 1, ...); the "
+                               "envelope is found for their mean and their 95th percentile", "range", default=1,
+                               lo=1, hi=10000)
+
+    def _check_consistency(self):
+        if not self.min_variation_length_m < self.max_variation_length_m:
+            raise ParameterError("envelope.max_variation_length_m", "must be longer than min_variation_length_m")
+        spacing = (self.max_variation_length_m - self.min_variation_length_m) / (self.scan_points - 1)
+        if self.length_tolerance_m >= spacing:
+            raise ParameterError("envelope.length_tolerance_m", f"must be finer than the scan's spacing "
+                                 f"({spacing:.4g} m)")
+        if len(set(self.magnitudes_hv)) != len(self.magnitudes_hv):
+            raise ParameterError("envelope.magnitudes_hv", "lists a value twice")
+
+    @property
+    def scan_lengths_m(self):
+        return np.linspace(self.min_variation_length_m, self.max_variation_length_m, self.scan_points)
+
+
+def read_envelope(data: dict, source=None):
+    """(config data without the ``[envelope]`` table, its Envelope); refuses a sweep (the envelope builds its own
+    variants) and a variant that is not a weld repair."""
+    data = dict(data)
+    env = Envelope.from_dict(data.pop("envelope", {}), source=source)
+    for table in ("sweep", "case"):
+        if data.get(table):
+            raise ParameterError(table, "the envelope builds its own (lambda, Delta) variants: no sweep or case", source)
+    variants = data.get("variant", [{}])
+    if len(variants) != 1 or variants[0].get("hardness_model") != "weld_repair":
+        raise ParameterError("variant", "the envelope varies a weld repair's lambda and Delta: give one [[variant]] "
+                             "with hardness_model = 'weld_repair'", source)
+    return data, env
+
+
+# ---------------------------------------------------------------- the candidates of a round
+
+@dataclass
+class Verdict:
+    """One candidate (Delta, lambda) for one statistic: whether it passed, and if not which limit it broke
+    first and after how many MGT; its utilisation (the largest metric over its limit) at the end."""
+
+    passes: bool
+    limiting: str
+    first_mgt: float
+    utilisation: float
+
+
+def statistics_of(config: Config, env: Envelope):
+    from .study import sampled_traffic
+
+    if env.realisations > 1:
+        if not sampled_traffic(config.traffic):
+            raise ParameterError("envelope.realisations", "Monte Carlo realisations need drawn traffic ([traffic] "
+                                 "samples_per_vehicle > 1 or a coefficient of variation)")
+        return STATISTICS_MONTE_CARLO
+    return STATISTICS_DETERMINISTIC
+
+
+def statistic(values, name):
+    """The statistic over the realisations (columns), per step (rows)."""
+    if name == "p95":
+        return np.percentile(values, 95, axis=1)
+    return np.mean(values, axis=1)
+
+
+def member_configs(config: Config, env: Envelope, candidates):
+    """(base config, one config per variant, the candidate of each variant): every candidate's realisations."""
+    template = config.variants[0]
+    study = dataclasses.replace(config.study, total_mgt=env.service_life_mgt, flatness_limit_mm=env.flatness_limit_mm,
+                                gradient_limit_mrad=env.gradient_limit_mrad, ramp_limit_mrad=env.ramp_limit_mrad)
+    members, owner = [], []
+    for c, (magnitude, length) in enumerate(candidates):
+        for r in range(env.realisations):
+            name = f"delta{magnitude:g}hv_lambda{1e3 * length:.6g}mm" + (f"_seed{config.traffic.seed + r}"
+                                                                      if env.realisations > 1 else "")
+            variant = dataclasses.replace(template, name=name, variation_length_m=float(length),
+                                          magnitude_hv=float(magnitude))
+            traffic = dataclasses.replace(config.traffic, seed=config.traffic.seed + r)
+            members.append(config.replace(variants=(variant,), traffic=traffic, study=study))
+            owner.append(c)
+    base = members[0].replace(variants=tuple(m.variants[0] for m in members))
+    return base, members, np.array(owner)
+
+
+def verdicts(result, owner, n_candidates, stats):
+    """verdicts[c][stat] for every candidate of a round's result."""
+    limits = acceptance_limits(result.variant_configs[0]).checked()
+    reached_life = result.mgt[-1] >= result.config.study.total_mgt * (1 - 1e-9)
+    out = []
+    for c in range(n_candidates):
+        cols = np.flatnonzero(owner == c)
+        per_stat = {}
+        for stat in stats:
+            firsts, util = [], 0.0
+            for name, metric, limit in limits:
+                series = statistic(result.metrics[metric][:, cols], stat)
+                firsts.append((first_mgt_over(result.mgt, series[:, None], [limit])[0], name))
+                util = max(util, float(series[-1] / limit))
+            first, limiting = min(firsts)
+            passes = bool(np.isinf(first)) and reached_life
+            per_stat[stat] = Verdict(passes, "" if passes else limiting, float(first), util)
+        out.append(per_stat)
+    return out
+
+
+def freeze_when_decided(owner, stats, limits):
+    """The ``freeze`` of run_study for a bisection round: a candidate's variants stop once its statistics have
+    all broken a limit (each one's verdict is then "fails")."""
+    def freeze(mgt, metrics):
+        frozen = np.zeros(owner.size, dtype=bool)
+        for c in np.unique(owner):
+            cols = np.flatnonzero(owner == c)
+            broken = [any(np.any(statistic(metrics[metric][:, cols], stat) > limit) for _, metric, limit in limits)
+                      for stat in stats]
+            frozen[cols] = all(broken)
+        return frozen
+    return freeze
+
+
+# ---------------------------------------------------------------- the search
+
+@dataclass
+class Bracket:
+    """A change between pass and fail between two lambdas; ``low_passes``: which side passes."""
+
+    low_m: float
+    high_m: float
+    low_passes: bool
+    fail_verdict: Verdict
+    scan_index: int
+
+    @property
+    def pass_side_m(self):
+        return self.low_m if self.low_passes else self.high_m
+
+    def narrow(self, mid_m, verdict: Verdict):
+        if verdict.passes == self.low_passes:
+            self.low_m = mid_m
+        else:
+            self.high_m = mid_m
+        if not verdict.passes:
+            self.fail_verdict = verdict
+
+
+@dataclass
+class EnvelopeLine:
+    """The envelope at one Delta for one statistic."""
+
+    magnitude_hv: float
+    statistic: str
+    scan_passes: list
+    brackets: list
+    scan_verdicts: list
+    lengths_m: np.ndarray = field(repr=False, default=None)
+
+    @property
+    def monotone(self) -> bool:
+        passes = self.scan_passes
+        return all(not (b and not a) for a, b in zip(passes, passes[1:]))
+
+    def passing_intervals_m(self, env: Envelope):
+        """The lambda intervals that pass, each end bisected to the tolerance."""
+        intervals, start = [], None
+        for i, ok in enumerate(self.scan_passes):
+            if ok and start is None:
+                start = env.min_variation_length_m if i == 0 else self._bracket_at(i - 1).pass_side_m
+            if start is not None and (not ok or i == len(self.scan_passes) - 1):
+                end = env.max_variation_length_m if ok else self._bracket_at(i - 1).pass_side_m
+                intervals.append((start, end))
+                start = None
+        return intervals
+
+    def _bracket_at(self, i):
+        return next(b for b in self.brackets if b.scan_index == i)
+
+    @property
+    def max_length_m(self):
+        """The longest lambda that passes where the pattern is monotone (nan: none, or not monotone)."""
+        if not self.monotone or not self.scan_passes[0]:
+            return math.nan
+        return self.brackets[0].pass_side_m if self.brackets else float(self.lengths_m[-1])
+
+    @property
+    def just_beyond(self) -> Verdict | None:
+        """The verdict of the shortest failing lambda found beyond the envelope (monotone lines)."""
+        if not self.monotone:
+            return None
+        if self.brackets:
+            return self.brackets[0].fail_verdict
+        return None if self.scan_passes[0] else self.scan_verdicts[0]
+
+
+def search(config: Config, env: Envelope, run, log=lambda message: None):
+    """Find the envelope. run(round_index, base, members, freeze) runs one round's study and returns its
+    StudyResult. Returns (lines, scan_result, scan_owner, stats): lines[(Delta, statistic)]."""
+    stats = statistics_of(config, env)
+    lengths = env.scan_lengths_m
+    scan = [(d, float(l)) for d in env.magnitudes_hv for l in lengths]
+    base, members, owner = member_configs(config, env, scan)
+    log(f"envelope: scan of {len(env.magnitudes_hv)} Delta x {len(lengths)} lambda, {len(members)} variant(s)")
+    scan_result = run(0, base, members, None)
+    found = verdicts(scan_result, owner, len(scan), stats)
+    lines = {}
+    for d_index, magnitude in enumerate(env.magnitudes_hv):
+        for stat in stats:
+            row = [found[d_index * len(lengths) + i][stat] for i in range(len(lengths))]
+            passes = [v.passes for v in row]
+            brackets = []
+            for i in range(len(lengths) - 1):
+                if passes[i] != passes[i + 1]:
+                    brackets.append(Bracket(float(lengths[i]), float(lengths[i + 1]), passes[i],
+                                            row[i + 1] if passes[i] else row[i], i))
+            lines[(magnitude, stat)] = EnvelopeLine(magnitude, stat, passes, brackets, row, lengths)
+    limits = acceptance_limits(members[0]).checked()
+    round_index = 0
+    while True:
+        open_brackets = [(key, b) for key, line in lines.items() for b in line.brackets
+                         if b.high_m - b.low_m > env.length_tolerance_m]
+        if not open_brackets:
+            break
+        round_index += 1
+        candidates = sorted({(key[0], 0.5 * (b.low_m + b.high_m)) for key, b in open_brackets})
+        base, members, owner = member_configs(config, env, candidates)
+        log(f"envelope: bisection round {round_index}, {len(candidates)} candidate(s)")
+        result = run(round_index, base, members, freeze_when_decided(owner, stats, limits))
+        found = verdicts(result, owner, len(candidates), stats)
+        for key, bracket in open_brackets:
+            mid = 0.5 * (bracket.low_m + bracket.high_m)
+            bracket.narrow(mid, found[candidates.index((key[0], mid))][key[1]])
+    return lines, scan_result, owner_of_scan(config, env), stats
+
+
+def owner_of_scan(config, env):
+    return np.repeat(np.arange(len(env.magnitudes_hv) * env.scan_points), env.realisations)
+
+
+# ---------------------------------------------------------------- outputs
+
+ENVELOPE_COLUMNS = ("magnitude_hv", "max_variation_length_m", "limiting_metric", "mgt_at_limit_just_beyond",
+                    "statistic", "monotone", "passing_intervals_m", "service_life_mgt", "length_tolerance_m")
+
+
+def envelope_rows(lines, env: Envelope):
+    """The rows of envelope.csv (dicts of ENVELOPE_COLUMNS), by statistic then Delta."""
+    rows = []
+    for (magnitude, stat), line in sorted(lines.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+        beyond = line.just_beyond
+        longest = line.max_length_m
+        intervals = line.passing_intervals_m(env)
+        rows.append(dict(
+            magnitude_hv=f"{magnitude:g}",
+            max_variation_length_m="" if math.isnan(longest) else f"{longest:.6g}",
+            limiting_metric=(beyond.limiting if beyond else ("none in the range" if line.monotone and all(
+                line.scan_passes) else "")),
+            mgt_at_limit_just_beyond=f"{beyond.first_mgt:.6g}" if beyond else "",
+            statistic=stat, monotone="yes" if line.monotone else "no",
+            passing_intervals_m="; ".join(f"{a:.6g}-{b:.6g}" for a, b in intervals) or "none",
+            service_life_mgt=f"{env.service_life_mgt:g}", length_tolerance_m=f"{env.length_tolerance_m:g}"))
+    return rows
+
+
+def write_envelope_csv(lines, env, path):
+    from .figures import _csv_writer
+
+    with _csv_writer(path) as w:
+        w.writerow(ENVELOPE_COLUMNS)
+        for row in envelope_rows(lines, env):
+            w.writerow([row[c] for c in ENVELOPE_COLUMNS])
+    return path
+
+
+def summary_lines(lines, env):
+    out = []
+    for row in envelope_rows(lines, env):
+        if row["max_variation_length_m"]:
+            what = f"lambda <= {1e3 * float(row['max_variation_length_m']):.4g} mm"
+            if row["mgt_at_limit_just_beyond"]:
+                what += f" (beyond: {row['limiting_metric']} after {row['mgt_at_limit_just_beyond']} MGT)"
+            else:
+                what += " (the whole range passes)"
+        elif row["monotone"] == "yes":
+            what = f"no lambda in the range passes ({row['limiting_metric']} after {row['mgt_at_limit_just_beyond']} MGT)"
+        else:
+            what = f"not monotone in lambda: passing intervals {row['passing_intervals_m']} m"
+        out.append(f"  Delta = {row['magnitude_hv']} HV, {row['statistic']}: {what}")
+    return out
