@@ -2,6 +2,7 @@
 
     diffwear run [CONFIG.toml] [--out DIR] [--resume | --overwrite] [--strict] [--arch cpu|cuda|auto]
                  [--threads N] [--memory-limit-gb G] [--workers N | --scheduler ADDRESS] [--unit-variants K]
+    diffwear assess CONFIG.toml WELDS... [--out DIR] [the flags of run]
     diffwear envelope [CONFIG.toml] [--out DIR] [--resume | --overwrite] [--arch ...] [--threads N]
     diffwear plot RESULT.npz [--out DIR]
     diffwear info
@@ -72,6 +73,22 @@ def start_taichi(arch, threads):
 
 
 def cmd_run(args):
+    data, source = read_study(args.config)
+    return run_and_write(args, data, source)
+
+
+def cmd_assess(args):
+    from .assess import assessment_data, weld_files, write_assessment
+
+    data, source = read_study(args.config)
+    welds = weld_files(args.welds)
+    data = assessment_data(data, welds, source)
+    return run_and_write(args, data, source, after=lambda result, out: write_assessment(result, welds, out))
+
+
+def run_and_write(args, data, source, after=None):
+    """A study from its config data through the checks, the run and every output; ``after(result, out)`` writes
+    a command's own outputs and returns their paths."""
     from .checkpoint import atomic_write_text
     from .figures import plot_all
     from .outputs import check_out_folder, clear_run_outputs
@@ -79,7 +96,6 @@ def cmd_run(args):
     from .sweep import plan, run_configs
     from .validate import preflight
 
-    data, source = read_study(args.config)
     run_plan = plan(data, source)
     on_cluster = check_cluster_flags(args)
     limit = None if args.memory_limit_gb is None else 1e9 * args.memory_limit_gb
@@ -117,7 +133,7 @@ def cmd_run(args):
 
             close(client)
     result.save(out / "result.npz")
-    paths = plot_all(result, out)
+    paths = plot_all(result, out) + (after(result, out) if after else [])
     t = result.timings
     print(f"diffwear: done in {t.get('wall_s', 0):.1f} s (kernels {t.get('kernel_s', 0):.1f} s); wrote "
           f"{out / 'result.npz'}, " + ", ".join(p.name for p in paths), file=sys.stderr)
@@ -283,30 +299,41 @@ def positive_float(text):
     return value
 
 
-def parser():
-    top = argparse.ArgumentParser(prog="diffwear", description="Differential rail wear along the running surface.")
-    sub = top.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", help="run a study (default: the built-in Figure 14 case) and write its outputs")
-    run.add_argument("config", nargs="?", help="study config (TOML); omitted: the built-in default study")
-    run.add_argument("--out", default="diffwear_out", help="output folder (default: ./diffwear_out)")
-    again = run.add_mutually_exclusive_group()
+def add_run_flags(command, default_out="diffwear_out"):
+    """The flags of a command that runs a study and writes its outputs (run, assess)."""
+    command.add_argument("--out", default=default_out, help=f"output folder (default: ./{default_out})")
+    again = command.add_mutually_exclusive_group()
     again.add_argument("--resume", action="store_true", help="continue (or extend) the run whose checkpoint is in --out")
     again.add_argument("--overwrite", action="store_true", help="replace the run already in --out")
-    run.add_argument("--strict", action="store_true", help="exit 3 when a variant runs away (see the summary)")
-    run.add_argument("--memory-limit-gb", type=positive_float, default=None,
-                     help="refuse a run that needs more memory (default: the memory available)")
-    cluster = run.add_mutually_exclusive_group()
+    command.add_argument("--strict", action="store_true", help="exit 3 when a variant runs away (see the summary)")
+    command.add_argument("--memory-limit-gb", type=positive_float, default=None,
+                         help="refuse a run that needs more memory (default: the memory available)")
+    cluster = command.add_mutually_exclusive_group()
     cluster.add_argument("--workers", type=positive_int, default=None,
                          help="run the variants as work units on a local Dask cluster of N worker processes "
                               "(--threads: threads per worker, default cores / N)")
     cluster.add_argument("--scheduler", default=None, metavar="ADDRESS",
                          help="run the variants as work units on the Dask cluster of this scheduler "
                               "(e.g. tcp://10.0.0.5:8786)")
-    run.add_argument("--unit-variants", type=positive_int, default=None,
-                     help="variants per work unit on a cluster (default: enough passages to keep a worker busy)")
+    command.add_argument("--unit-variants", type=positive_int, default=None,
+                         help="variants per work unit on a cluster (default: enough passages to keep a worker busy)")
+
+
+def parser():
+    top = argparse.ArgumentParser(prog="diffwear", description="Differential rail wear along the running surface.")
+    sub = top.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a study (default: the built-in Figure 14 case) and write its outputs")
+    run.add_argument("config", nargs="?", help="study config (TOML); omitted: the built-in default study")
+    add_run_flags(run)
     plot = sub.add_parser("plot", help="the figures and tables again from a saved result")
     plot.add_argument("result", help="result.npz written by 'diffwear run'")
     plot.add_argument("--out", default=None, help="output folder (default: the result's folder)")
+    assess = sub.add_parser("assess", help="weld life from measured hardness traverses: every weld one variant")
+    assess.add_argument("config", help="config (TOML): track, traffic, service life (study.total_mgt), limits")
+    assess.add_argument("welds", nargs="+", metavar="WELDS",
+                        help="hardness CSVs (position mm from the weld centre, HV), or folders of them; a "
+                             "NAME_geometry.csv beside NAME.csv is that weld's measured profile")
+    add_run_flags(assess, default_out="diffwear_assess")
     envelope = sub.add_parser("envelope", help="the acceptance envelope: per Delta, the longest lambda within every "
                                                 "limit through the service life ([envelope] table)")
     envelope.add_argument("config", nargs="?", help="config (TOML) with one weld-repair [[variant]] and an "
@@ -318,7 +345,7 @@ def parser():
     envelope.add_argument("--memory-limit-gb", type=positive_float, default=None,
                           help="refuse a search whose scan needs more memory (default: the memory available)")
     info = sub.add_parser("info", help="backend, threads, versions, whether a GPU is used")
-    for p in (run, envelope, info):
+    for p in (run, assess, envelope, info):
         p.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "auto"))
         p.add_argument("--threads", type=positive_int, default=None)
     return top
@@ -344,7 +371,8 @@ def main(argv=None):
     try:
         args = parser().parse_args(argv)
         import_engine()
-        return {"run": cmd_run, "envelope": cmd_envelope, "plot": cmd_plot, "info": cmd_info}[args.command](args)
+        commands = {"run": cmd_run, "assess": cmd_assess, "envelope": cmd_envelope, "plot": cmd_plot, "info": cmd_info}
+        return commands[args.command](args)
     except ParameterError as err:
         print(f"diffwear: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -355,3 +355,39 @@ def plot_envelope(lines, env, stats, out_dir):
         ax.set_title(f"{stat}: within the limits for {env.service_life_mgt:g} MGT (shaded)", fontsize=9)
         ax.grid(alpha=0.3)
     return _save(fig, out_dir, "envelope")
+
+
+def plot_weld(result, v, row, out_dir):
+    """weld__NAME.png/.pdf for one assessed weld: its hardness, its profile after every step (mean wear removed)
+    and its metrics against the limits, with the first MGT beyond each."""
+    plt = _pyplot()
+    from matplotlib import cm, colors
+
+    name = result.variant_names[v]
+    x_mm = 1e3 * (result.x_m - result.config.section.weld_position_m)
+    fig, (ah, ap, am) = plt.subplots(1, 3, figsize=(16, 4.2), layout="constrained")
+    ah.plot(x_mm, result.hardness_hv[v], "k", lw=1)
+    lo, hi = float(row["traverse_from_mm"]), float(row["traverse_to_mm"])
+    ah.axvspan(lo, hi, color="tab:blue", alpha=0.08, label="measured traverse")
+    ah.set(xlabel="position from the weld centre (mm)", ylabel="hardness (HV)", title=f"{name}: hardness")
+    ah.legend(fontsize=7)
+    norm = colors.Normalize(vmin=0.0, vmax=max(result.mgt[-1], 1e-9))
+    mean_wear = result.profiles_m[:, v].mean(axis=1, keepdims=True) - result.initial_profile_m[v].mean()
+    shape = 1e3 * (result.profiles_m[:, v] - mean_wear)
+    for s in range(0, result.mgt.size, max(1, result.mgt.size // 40)):
+        ap.plot(x_mm, shape[s], color=cm.viridis(norm(result.mgt[s])), lw=0.8)
+    fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cm.viridis), ax=ap, label="traffic (MGT)")
+    ap.set(xlabel="position from the weld centre (mm)", ylabel="height, mean wear removed (mm)",
+           title=f"profile; limiting: {row['limiting_metric']}" + (f" at {row['limiting_x_mm']} mm"
+                                                                    if row["limiting_x_mm"] else ""))
+    lim = result_limits(result)[v]
+    for (label, metric, limit), colour in zip(lim.checked(), ("tab:blue", "tab:red", "tab:green")):
+        first = row[f"first_mgt_over_{label}_limit"]
+        am.plot(result.mgt, result.metrics[metric][:, v] / limit, color=colour,
+                label=f"{label}: {metric.replace('_', ' ')} / {limit:.3g} (first over: {first})")
+    am.axhline(1.0, color="k", ls="--", lw=1)
+    am.set(xlabel="traffic (MGT)", ylabel="metric / its limit", title="against the limits")
+    am.legend(fontsize=7)
+    for ax in (ah, ap, am):
+        ax.grid(alpha=0.3)
+    return _save(fig, out_dir, f"weld__{name}")

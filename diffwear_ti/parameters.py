@@ -380,7 +380,7 @@ class Variant(ParameterGroup):
     """One rail case of a study: its hardness and initial geometry over the wear section.
 
     Positions are measured in the section (weld at ``section.weld_position_m``); CSV files hold
-    (position mm from the section start, value).
+    (position mm from the section start, or from the weld with ``csv_positions = 'weld'``, value).
     """
 
     SECTION = "variant"
@@ -402,6 +402,9 @@ class Variant(ParameterGroup):
     irregularity_height_m: float = _param("geometry 'cosine': height (negative: a dip), m", "finite", default=1e-4)
     dip_angle_rad: float = _param("geometry 'dipped_weld': total dip angle, rad", "nonnegative", default=0.0)
     geometry_csv: str = _param("geometry_model 'csv': file of (position mm, height mm)", "text", default="")
+    csv_positions: str = _param("what the positions of hardness_csv and geometry_csv are measured from: "
+                                "'section_start', or 'weld' (the weld centre, section.weld_position_m; negative "
+                                "before it)", "choice", default="section_start", choices=("section_start", "weld"))
 
     def _check_consistency(self):
         if self.hardness_model == "csv" and not self.hardness_csv:

@@ -56,7 +56,12 @@ def variant_hardness(variant: Variant, config: Config, x_section_m):
         return profiles.weld_repair_hardness(x_section_m, h0, variant.variation_length_m, variant.magnitude_hv,
                                              config.section.weld_position_m, variant.repair_length_m,
                                              weld_hv=variant.weld_hardness_hv or None)
-    return profiles.read_hardness_csv(variant.hardness_csv, x_section_m)
+    return profiles.read_hardness_csv(variant.hardness_csv, csv_positions_m(variant, config, x_section_m))
+
+
+def csv_positions_m(variant: Variant, config: Config, x_section_m):
+    """The section's positions in the frame of the variant's CSV files (from the section start or the weld)."""
+    return x_section_m - config.section.weld_position_m if variant.csv_positions == "weld" else x_section_m
 
 
 def variant_wear_scale(variant: Variant, config: Config, x_section_m, hardness_hv):
@@ -82,7 +87,7 @@ def variant_geometry(variant: Variant, config: Config, x_section_m):
                                             variant.irregularity_height_m)
     if variant.geometry_model == "dipped_weld":
         return profiles.dipped_weld(x_section_m, weld, variant.dip_angle_rad, variant.irregularity_length_m)
-    return profiles.read_geometry_csv(variant.geometry_csv, x_section_m)
+    return profiles.read_geometry_csv(variant.geometry_csv, csv_positions_m(variant, config, x_section_m))
 
 
 ENGINE_GROUPS = ("track", "section", "wear", "numerics", "study", "plasticity")

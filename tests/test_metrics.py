@@ -49,3 +49,18 @@ def test_quality_index():
     out = metrics.surface_quality(z, DX, 140.0)
     assert set(out) == {"vertical_deviation_mm", "versine_mm", "max_gradient_mrad", "ramp_angle_change_mrad",
                         "quality_index"}
+
+
+def test_worst_positions_where_the_profile_says():
+    """A V-shaped dip (two straight flanks meeting at x = 0.40 m) on a flat 1 m profile: the deviation is set at
+    the V's bottom, the ramp change at the bottom too (the flanks' kink, exact on the grid); a half-cosine step
+    whose slope peaks at x = 0.70 m sets the Dutch gradient there (within the 5 mm sampling)."""
+    from diffwear_ti.physics.metrics import worst_position_m
+
+    dx = 0.001
+    x = dx * np.arange(1001)
+    v = -1e-4 * np.clip(1 - np.abs(x - 0.40) / 0.05, 0, None)
+    assert worst_position_m("vertical_deviation_mm", v, dx) == pytest.approx(0.40, abs=dx)
+    assert worst_position_m("ramp_angle_change_mrad", v, dx) == pytest.approx(0.40, abs=dx)
+    step = -5e-5 * (1 - np.cos(np.pi * np.clip((x - 0.65) / 0.10, 0, 1)))
+    assert worst_position_m("max_gradient_mrad", step, dx) == pytest.approx(0.70, abs=0.005)

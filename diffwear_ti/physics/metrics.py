@@ -40,12 +40,18 @@ def vertical_deviation_mm(profile_m, dx_m, x0_m=0.0, window_start_m=None, window
     Window: [window_start_m, window_start_m + window_length_m], or the whole profile when
     window_start_m is None. Profiles along the last axis (one value per profile).
     """
+    _, residual = detrended_residual_m(profile_m, dx_m, x0_m, window_start_m, window_length_m)
+    return _scalar_or_array(1.0e3 * (residual.max(axis=-1) - residual.min(axis=-1)))
+
+
+def detrended_residual_m(profile_m, dx_m, x0_m=0.0, window_start_m=None, window_length_m=1.0):
+    """(x, heights less their least-squares straight line and mean) in the window: what the vertical deviation
+    is the peak-to-valley of."""
     x, z = _window(profile_m, dx_m, x0_m, window_start_m, window_length_m)
     xc = x - x.mean()
     # a sum along each row (not a BLAS product), so a profile's value does not depend on the stack it is in
     slope = np.sum(z * xc, axis=-1) / np.sum(xc * xc)
-    residual = z - z.mean(axis=-1, keepdims=True) - np.multiply.outer(slope, xc)
-    return _scalar_or_array(1.0e3 * (residual.max(axis=-1) - residual.min(axis=-1)))
+    return x, z - z.mean(axis=-1, keepdims=True) - np.multiply.outer(slope, xc)
 
 
 def versine_mm(profile_m, dx_m, base_m=1.0):
@@ -74,12 +80,19 @@ def dutch_gradient_mrad(profile_m, dx_m):
 
     Resample at 5 mm, 5-point moving average (25 mm), first difference over 5 mm, max |.|.
     """
+    _, gradient = dutch_gradient_along_mrad(profile_m, dx_m)
+    return _scalar_or_array(np.max(np.abs(gradient), axis=-1))
+
+
+def dutch_gradient_along_mrad(profile_m, dx_m):
+    """(x, gradient in mrad) of the Dutch method along the profile (x: the middle of each 5 mm difference)."""
     z5 = resample(profile_m, dx_m, DUTCH_SAMPLE_M)
     m = z5.shape[-1]
     if m < DUTCH_AVERAGE_POINTS + 1:
         raise ValueError("profile_m: too short for the Dutch gradient (needs 30 mm)")
     smooth = sum(z5[..., k:m - DUTCH_AVERAGE_POINTS + 1 + k] for k in range(DUTCH_AVERAGE_POINTS)) / DUTCH_AVERAGE_POINTS
-    return _scalar_or_array(1.0e3 * np.max(np.abs(np.diff(smooth, axis=-1)), axis=-1) / DUTCH_SAMPLE_M)
+    x = DUTCH_SAMPLE_M * (0.5 * DUTCH_AVERAGE_POINTS + np.arange(smooth.shape[-1] - 1))
+    return x, 1.0e3 * np.diff(smooth, axis=-1) / DUTCH_SAMPLE_M
 
 
 def dutch_gradient_limit_mrad(speed_km_h):
@@ -97,6 +110,12 @@ def dutch_quality_index(profile_m, dx_m, speed_km_h):
 
 def ramp_angle_change_mrad(profile_m, dx_m, base_m=0.05):
     """Largest change of ramp angle (mrad) between adjacent chords of ``base_m`` (ARTC: 7 mrad over 50 mm)."""
+    _, change = ramp_angle_change_along_mrad(profile_m, dx_m, base_m)
+    return _scalar_or_array(np.max(np.abs(change), axis=-1))
+
+
+def ramp_angle_change_along_mrad(profile_m, dx_m, base_m=0.05):
+    """(x, ramp-angle change in mrad) at every grid point with a whole chord of ``base_m`` on each side."""
     z = np.asarray(profile_m, dtype=np.float64)
     n = z.shape[-1]
     steps = int(round(base_m / dx_m))
@@ -104,7 +123,17 @@ def ramp_angle_change_mrad(profile_m, dx_m, base_m=0.05):
         raise ValueError(f"base_m: two {base_m} m chords do not fit on the profile")
     behind = (z[..., steps:n - steps] - z[..., :n - 2 * steps]) / (steps * dx_m)
     ahead = (z[..., 2 * steps:] - z[..., steps:n - steps]) / (steps * dx_m)
-    return _scalar_or_array(1.0e3 * np.max(np.abs(ahead - behind), axis=-1))
+    return dx_m * np.arange(steps, n - steps), 1.0e3 * (ahead - behind)
+
+
+def worst_position_m(metric, profile_m, dx_m):
+    """Where along one profile (m from its first point) a metric is set: the point farthest from the least-
+    squares line (``vertical_deviation_mm``), the steepest gradient (``max_gradient_mrad``), the sharpest
+    ramp change (``ramp_angle_change_mrad``)."""
+    along = {"vertical_deviation_mm": detrended_residual_m, "max_gradient_mrad": dutch_gradient_along_mrad,
+             "ramp_angle_change_mrad": ramp_angle_change_along_mrad}[metric]
+    x, values = along(np.asarray(profile_m, dtype=np.float64), dx_m)
+    return float(x[int(np.argmax(np.abs(values)))])
 
 
 def surface_quality(profile_m, dx_m, speed_km_h=None):

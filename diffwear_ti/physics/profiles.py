@@ -70,6 +70,12 @@ def read_profile_csv(path, x_m, column_scale=1.0e-3, value_name="value"):
     Outside the measured range the end values are held. ``column_scale`` converts the
     second column (1e-3 for a height in mm to m, 1 for a hardness in HV).
     """
+    positions, values = read_profile_points(path, column_scale, value_name)
+    return np.interp(np.asarray(x_m, dtype=np.float64), positions, values)
+
+
+def read_profile_points(path, column_scale=1.0e-3, value_name="value"):
+    """The measured points of a profile CSV: (positions in m, values times ``column_scale``)."""
     path = Path(path)
     positions, values = [], []
     with open(path, newline="", encoding="utf-8") as fh:
@@ -91,7 +97,7 @@ def read_profile_csv(path, x_m, column_scale=1.0e-3, value_name="value"):
     positions = np.asarray(positions)
     if np.any(np.diff(positions) <= 0):
         raise ValueError(f"{path}: positions must increase strictly")
-    return np.interp(np.asarray(x_m, dtype=np.float64), positions, np.asarray(values))
+    return positions, np.asarray(values)
 
 
 def read_hardness_csv(path, x_m):

@@ -1,0 +1,88 @@
+"""diffwear assess: measured traverses as variants; a traverse equal to a weld-repair variant gives that
+variant's life; the weld files a folder holds, and the refusals."""
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from diffwear_ti.assess import weld_files
+from diffwear_ti.cli import default_study_data, main
+from diffwear_ti.parameters import Config, ParameterError, toml_text
+
+
+def short_life_data():
+    """The default weld repair (lambda 50 mm, Delta 140 HV) for 5 MGT, against a 0.3 mrad gradient limit it
+    passes after about 3 MGT."""
+    data = default_study_data()
+    data["variant"][0]["variation_length_m"] = 0.05
+    data["study"] = dict(total_mgt=5.0, gradient_limit_mrad=0.3)
+    return data
+
+
+def test_traverse_equal_to_a_variant_gives_its_exceedance(taichi_cpu, tmp_path):
+    """The weld-repair variant's hardness, written as a traverse (mm from the weld centre, HV, at every grid
+    point), assessed: the first MGT over each limit is the variant's own, and so is its profile (to the last
+    bits the positions' mm-to-m round trip leaves)."""
+    from diffwear_ti.figures import exceedance_mgt
+    from diffwear_ti.study import StudyResult, WearStudy, run_study
+
+    data = short_life_data()
+    config = Config.from_dict(data)
+    variant = run_study(config)
+    over = exceedance_mgt(variant)
+    assert np.isfinite(over["gradient"][0])  # the case breaks a limit within its life
+    study = WearStudy(config)
+    traverse = tmp_path / "weld_same.csv"
+    rows = [f"{float(1e3 * (x - config.section.weld_position_m))!r},{float(h)!r}"
+            for x, h in zip(study.x_section_m, study.hardness_hv[0])]
+    traverse.write_text("position_mm,hardness_hv\n" + "\n".join(rows) + "\n")
+    cfg = tmp_path / "traffic.toml"
+    cfg.write_text(toml_text({k: v for k, v in data.items() if k != "variant"}))
+    out = tmp_path / "out"
+    assert main(["assess", str(cfg), str(traverse), "--out", str(out), "--threads", "2"]) == 0
+    with open(out / "assessment.csv", newline="") as fh:
+        row = next(csv.DictReader(fh))
+    assert row["weld"] == "weld_same" and row["limiting_metric"] == "gradient"
+    assert float(row["first_mgt_over_gradient_limit"]) == over["gradient"][0]
+    assert row["first_mgt_over_flatness_limit"] == "beyond 5"
+    assessed = StudyResult.load(out / "result.npz")
+    np.testing.assert_allclose(assessed.profiles_m[:, 0], variant.profiles_m[:, 0], rtol=0, atol=1e-15)
+    assert (out / "weld__weld_same.png").is_file()
+
+
+def test_weld_files_of_a_folder(tmp_path):
+    """A folder: every *.csv a weld, a NAME_geometry.csv beside NAME.csv its geometry (not a weld itself)."""
+    for name in ("a.csv", "b.csv", "b_geometry.csv", "notes.txt"):
+        (tmp_path / name).write_text("0,1\n1,1\n")
+    welds = weld_files([tmp_path])
+    assert [(w.name, w.geometry_csv.name if w.geometry_csv else None) for w in welds] == [("a", None),
+                                                                                          ("b", "b_geometry.csv")]
+
+
+@pytest.mark.parametrize("case, expected", [("empty", "holds no hardness CSV"), ("missing", "no such file"),
+                                            ("twice", "same name")])
+def test_weld_files_refused(tmp_path, case, expected):
+    (tmp_path / "empty").mkdir()
+    (tmp_path / "x").mkdir()
+    (tmp_path / "x" / "w.csv").write_text("0,1\n1,1\n")
+    (tmp_path / "w.csv").write_text("0,1\n1,1\n")
+    paths = {"empty": [tmp_path / "empty"], "missing": [tmp_path / "nope.csv"],
+             "twice": [tmp_path / "w.csv", tmp_path / "x"]}[case]
+    with pytest.raises(ParameterError, match=expected):
+        weld_files(paths)
+
+
+def test_the_example_traverses_read(tmp_path):
+    """The three synthetic traverses under studies/welds/ are what the README says: 2 mm spacing over +-100 mm,
+    weld_C with its geometry."""
+    from diffwear_ti.physics.profiles import read_profile_points
+
+    folder = Path(__file__).resolve().parents[1] / "studies" / "welds"
+    welds = weld_files([folder])
+    assert [w.name for w in welds] == ["weld_A", "weld_B", "weld_C"]
+    assert [w.geometry_csv is not None for w in welds] == [False, False, True]
+    x, hv = read_profile_points(welds[1].hardness_csv, column_scale=1.0)
+    assert x[0] == pytest.approx(-0.1) and x[-1] == pytest.approx(0.1) and np.allclose(np.diff(x), 0.002)
+    assert 150 < hv.min() < hv.max() < 400
