@@ -5,6 +5,7 @@
     diffwear assess CONFIG.toml WELDS... [--out DIR] [the flags of run]
     diffwear envelope [CONFIG.toml] [--out DIR] [--resume | --overwrite] [--arch ...] [--threads N]
     diffwear plot RESULT.npz [--out DIR]
+    diffwear export RESULT.npz --netcdf FILE
     diffwear info
 
 Order of a run: the config is read and every combination of every sweep group checked, the flags and the
@@ -256,6 +257,20 @@ def cmd_plot(args):
     return 0
 
 
+def cmd_export(args):
+    from .labelled import write_netcdf
+    from .outputs import check_out_folder
+    from .study import StudyResult
+
+    result = StudyResult.load(args.result)
+    target = Path(args.netcdf)
+    check_out_folder(target.parent if str(target.parent) else Path("."), overwrite=True)
+    write_netcdf(result, target)
+    print(f"diffwear: wrote {target} ({len(result.variant_names)} variant(s), {result.mgt.size} step(s))",
+          file=sys.stderr)
+    return 0
+
+
 def cmd_info(args):
     import platform
     import shutil
@@ -344,6 +359,9 @@ def parser():
     again.add_argument("--overwrite", action="store_true", help="replace the envelope already in --out")
     envelope.add_argument("--memory-limit-gb", type=positive_float, default=None,
                           help="refuse a search whose scan needs more memory (default: the memory available)")
+    export = sub.add_parser("export", help="a saved result as NetCDF (labelled: step, variant, x; units; config)")
+    export.add_argument("result", help="result.npz written by 'diffwear run'")
+    export.add_argument("--netcdf", required=True, metavar="FILE", help="the NetCDF file to write")
     info = sub.add_parser("info", help="backend, threads, versions, whether a GPU is used")
     for p in (run, assess, envelope, info):
         p.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "auto"))
@@ -371,7 +389,8 @@ def main(argv=None):
     try:
         args = parser().parse_args(argv)
         import_engine()
-        commands = {"run": cmd_run, "assess": cmd_assess, "envelope": cmd_envelope, "plot": cmd_plot, "info": cmd_info}
+        commands = {"run": cmd_run, "assess": cmd_assess, "envelope": cmd_envelope, "plot": cmd_plot,
+                    "export": cmd_export, "info": cmd_info}
         return commands[args.command](args)
     except ParameterError as err:
         print(f"diffwear: error: {err}", file=sys.stderr)

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .limits import exceedance_mgt, result_limits
+from .limits import exceedance_mgt, life_mgt, result_limits
 from .outputs import atomic_path
 from .physics.metrics import EN14730_FLATNESS_LIMITS_MM
 
@@ -243,6 +243,41 @@ def plot_contours(result, out_dir, name="contours"):
     return _save(fig, out_dir, name)
 
 
+def plot_life(result, out_dir):
+    """life.png/.pdf, for a sweep over two numeric keys: contours of the MGT to the first limit broken (any of
+    the study's limits), the points that last the whole study marked as beyond it; with Monte Carlo traffic the
+    median life over the realisations and its 5th percentile (95 % of realisations last longer)."""
+    axes_keys = numeric_sweep_axes(result)
+    if axes_keys is None:
+        return []
+    plt = _pyplot()
+    xkey, ykey = axes_keys
+    first, _ = life_mgt(result)
+    end = float(result.mgt[-1])
+    life = np.minimum(first, end)
+    monte_carlo = "traffic.seed" in result.swept and len(set(result.swept["traffic.seed"])) > 1
+    stats = [("median", np.median)] + ([("p05", lambda a: np.percentile(a, 5))] if monte_carlo else [])
+    fig, axes = plt.subplots(1, len(stats), figsize=(6.4 * len(stats), 4.6), squeeze=False, layout="constrained")
+    for ax, (stat, fn) in zip(axes[0], stats):
+        xs, ys, grid = grid_of(result, life, xkey, ykey, fn)
+        X, Y = np.meshgrid(xs * _scale(xkey), ys * _scale(ykey))
+        if grid.shape[0] > 1 and grid.shape[1] > 1 and np.nanmax(grid) > np.nanmin(grid):
+            filled = ax.contourf(X, Y, grid, levels=12, cmap="viridis")
+            fig.colorbar(filled, ax=ax, label="MGT to the first limit")
+            lines = ax.contour(X, Y, grid, levels=6, colors="k", linewidths=0.5)
+            ax.clabel(lines, fontsize=7, fmt="%.3g")
+        beyond = grid >= end
+        ax.scatter(X[~beyond], Y[~beyond], s=6, color="k")
+        if beyond.any():
+            ax.scatter(X[beyond], Y[beyond], s=40, marker="+", color="tab:red",
+                       label=f"within every limit for the whole {end:g} MGT")
+            ax.legend(fontsize=7, loc="upper right")
+        ax.set_xlabel(_label(xkey))
+        ax.set_ylabel(_label(ykey))
+        ax.set_title(f"life: {stat} MGT to the first limit broken", fontsize=9)
+    return _save(fig, out_dir, "life")
+
+
 def _mgt_text(mgt):
     return "never" if np.isinf(mgt) else f"{mgt:.6g}"
 
@@ -310,6 +345,7 @@ def plot_all(result, out_dir):
     paths += plot_profiles(result, out_dir)
     paths += plot_metrics(result, out_dir)
     paths += plot_contours(result, out_dir)
+    paths += plot_life(result, out_dir)
     return paths
 
 

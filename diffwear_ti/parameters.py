@@ -649,10 +649,12 @@ def save_config(config: Config, path) -> None:
 def key_tables_markdown() -> str:
     """Markdown tables of every key of every group, with its meaning and unit and its default (the README's
     block between the ``keys`` markers is this text; a test keeps them equal)."""
+    from .envelope import Envelope
+
     out = []
     groups = [("rail", Rail), ("track", Track), ("section", Section), ("[vehicle]", Vehicle), ("contact", Contact),
               ("wear", WearLaw), ("numerics", Numerics), ("study", Study), ("traffic", Traffic),
-              ("plasticity", Plasticity), ("[variant]", Variant)]
+              ("plasticity", Plasticity), ("[variant]", Variant), ("envelope", Envelope)]
     for title, group in groups:
         doc = " ".join((group.__doc__ or "").split())
         out += [f"**`[{title}]`** — {doc}", "", "| key | meaning and unit | default |", "|---|---|---|"]

@@ -161,6 +161,19 @@ class StudyResult:
     def variant_names(self):
         return [v.name for v in self.config.variants]
 
+    def to_xarray(self):
+        """The result as a labelled ``xarray.Dataset`` (:mod:`diffwear_ti.labelled`: dimensions step, increment,
+        variant, x; the swept keys as coordinates; units and the config as attributes)."""
+        from .labelled import to_dataset
+
+        return to_dataset(self)
+
+    @classmethod
+    def from_xarray(cls, dataset) -> "StudyResult":
+        from .labelled import from_dataset
+
+        return from_dataset(dataset)
+
     def save(self, path):
         """One .npz file with the config embedded as JSON and a format version."""
         path = Path(path)
