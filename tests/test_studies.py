@@ -18,6 +18,8 @@ from diffwear_ti.cli import main
 from diffwear_ti.parameters import _toml_value
 
 STUDIES = sorted((Path(__file__).parent.parent / "studies").glob("*.toml"))
+ENVELOPE_STUDIES = [p for p in STUDIES if "envelope" in tomllib.loads(p.read_text())]
+RUN_STUDIES = [p for p in STUDIES if p not in ENVELOPE_STUDIES]
 
 
 def reduced(path, tmp_path, mgt=2.0, keep=2):
@@ -54,7 +56,23 @@ def test_every_study_has_a_config():
     assert {"fig11", "fig13", "fig13_fine", "fig14", "fig14_long", "mgt_convergence", "monte_carlo"} <= names
 
 
-@pytest.mark.parametrize("study", STUDIES, ids=lambda p: p.stem)
+@pytest.mark.parametrize("study", ENVELOPE_STUDIES, ids=lambda p: p.stem)
+def test_envelope_study_runs_reduced(taichi_cpu, study, tmp_path):
+    """An envelope study at reduced size (its first two Delta, a 3-point scan, 2 MGT) through diffwear envelope."""
+    from diffwear_ti.parameters import toml_text
+
+    data = tomllib.loads(study.read_text())
+    env = data["envelope"]
+    env.update(magnitudes_hv=env["magnitudes_hv"][:2], scan_points=3, service_life_mgt=2.0,
+               length_tolerance_m=0.4 * (env["max_variation_length_m"] - env["min_variation_length_m"]))
+    path = tmp_path / study.name
+    path.write_text(toml_text(data))
+    out = tmp_path / "out"
+    assert main(["envelope", str(path), "--out", str(out), "--threads", "2"]) == 0
+    assert len(rows(out / "envelope.csv")) == 2 and (out / "envelope.png").is_file()
+
+
+@pytest.mark.parametrize("study", RUN_STUDIES, ids=lambda p: p.stem)
 def test_study_runs_reduced(taichi_cpu, study, tmp_path):
     path, sweep, cases = reduced(study, tmp_path)
     out = tmp_path / "out"
@@ -78,7 +96,7 @@ def test_study_runs_reduced(taichi_cpu, study, tmp_path):
 
 
 def test_bad_config_exits_2_naming_the_key(taichi_cpu, tmp_path, capsys):
-    path, _, _ = reduced(STUDIES[0], tmp_path)
+    path, _, _ = reduced(RUN_STUDIES[0], tmp_path)
     text = path.read_text().replace("friction_coefficient = 0.3", "friction_coefficient = -1.0")
     bad = tmp_path / "bad.toml"
     bad.write_text(text)
