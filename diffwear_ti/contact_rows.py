@@ -139,6 +139,15 @@ def _contact_rows(padded: ti.types.ndarray(dtype=ti.f64, ndim=2), pairs: ti.type
         if pairs[p, PAIR.cx_kalker] > 0.5:
             cx = c11 * 4.0 * (1.0 - nu) / (hertz.PI_TI * hertz.PI_TI)
         rows[p, CONTACT_ROW.cx, i] = cx
+        rows[p, CONTACT_ROW.height_m, i] = padded[ti.cast(pairs[p, PAIR.profile], ti.i32), i]
+        rows[p, CONTACT_ROW.curvature_b_1_m, i] = pairs[p, PAIR.curvature_b_1_m]
+    for p in range(rows.shape[0]):  # the running integral of Z (in order: equivalent_ellipse.cumulative_integral)
+        v = ti.cast(pairs[p, PAIR.profile], ti.i32)
+        acc = 0.0
+        rows[p, CONTACT_ROW.height_integral_m2, 0] = 0.0
+        for i in range(1, n_pad):
+            acc += 0.5 * dx * (padded[v, i] + padded[v, i - 1])
+            rows[p, CONTACT_ROW.height_integral_m2, i] = acc
 
 
 @ti.kernel

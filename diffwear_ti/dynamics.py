@@ -10,7 +10,8 @@ twin:
     rotate          the explicit rotational step of a driven wheel (passage.rotate_wheel)
     contact_at      the contact row at the wheel position (passage.row_values)
     free_response   the rail deflection the modes give without the step's force (ModalBasis.free_deflection)
-    solve_contact   the implicit wheel-rail step (passage.wheel_rail_step)
+    solve_contact   the implicit wheel-rail step (passage.wheel_rail_step); with contact.model
+                    'non_hertzian', solve_contact_ellipse (physics.equivalent_ellipse.contact_force)
     advance_modes   the modal state after the step (ModalBasis.advance)
     summarise       the section's extremes and flags (passage.summarise_records)
     plasticity      p0 over the surface, first-yield and shakedown limits (physics.plasticity.plastic_margins)
@@ -54,7 +55,8 @@ from .parameters import Config
 from .passage import CONTACT_ROW, MEMBER, RECORD, WHEEL_STATE
 from .physics.creep import carter_force_ti
 from .physics.geometry import grid_value_ti
-from .physics.hertz import interp_at_ti, search_ti
+from .physics.equivalent_ellipse import Patch, ProfileRow, contact_force_ti, optimal_patch_ti, transverse_table
+from .physics.hertz import contact_modulus_pa, interp_at_ti, kalker_c11_ti, kalker_tables, search_ti
 from .physics.plasticity import (PLASTIC_MARGINS, SQRT3, bilinear_ti, limit_table_arrays, limit_tables,
                                  rolling_cell_ti)
 from .physics.slip import slip_gradient_ti
@@ -103,6 +105,8 @@ ENGINE = Layout("engine scalars", [
     ("yield_intercept_pa", "Pa", "yield law Y = intercept + slope HV"),
     ("yield_slope_pa_per_hv", "Pa/HV", "yield law slope"),
     ("yield_standard_error_pa", "Pa", "the yield law's standard error"),
+    ("contact_modulus_pa", "Pa", "E* = E / (2 (1 - nu^2)) of the wheel-rail pair"),
+    ("cx_kalker", "-", "1: c_x matched to Kalker's C11; 0: c_x = 1 (Carter)"),
 ])
 
 
@@ -160,10 +164,11 @@ class Extremes:
 @ti.func
 def start(members: ti.template(), m: ti.i32, rows: ti.template(), phi: ti.template(), coef: ti.template(),
           residual: ti.template(), modal: ti.template(), state: ti.template(), engine: ti.template(),
-          from_state: ti.template()) -> Wheel:
+          transverse: ti.template(), from_state: ti.template(), non_hertzian: ti.template()) -> Wheel:
     """The member's state at its first step: static equilibrium of the truncated modes plus the residual
     under P0 at the contact point, at the starting creepage (twin: ModalBasis.start_state), or the state
-    carried in ``state``/``modal`` (a shared run-in)."""
+    carried in ``state``/``modal`` (a shared run-in). Non-Hertzian: the approach at which the equivalent
+    ellipse carries P0 (Newton from Hertz's)."""
     wheel = Wheel(z=state[m, WHEEL_STATE.wheel_displacement_m], vz=state[m, WHEEL_STATE.wheel_velocity_m_s],
                   force=state[m, WHEEL_STATE.normal_force_n], omega=state[m, WHEEL_STATE.omega_rad_s],
                   creepage=state[m, WHEEL_STATE.creepage], rail=state[m, WHEEL_STATE.rail_deflection_m])
@@ -188,8 +193,19 @@ def start(members: ti.template(), m: ti.i32, rows: ti.template(), phi: ti.templa
             modal[z + MODAL_STATE.zeta_re] = er * eta_r - ei * eta_i + (dr * pr - di * pi_) * p0
             modal[z + MODAL_STATE.zeta_im] = er * eta_i + ei * eta_r + (dr * pi_ + di * pr) * p0
         w_rail += quadratic_form_ti(residual, e, shape) * p0
-        wheel = Wheel(z=w_rail - row[CONTACT_ROW.zc_m] + (p0 / row[CONTACT_ROW.hertz_constant]) ** (2.0 / 3.0),
-                      vz=0.0, force=p0, omega=members[m, MEMBER.omega0_rad_s],
+        approach = (p0 / row[CONTACT_ROW.hertz_constant]) ** (2.0 / 3.0) - row[CONTACT_ROW.zc_m]
+        if ti.static(non_hertzian):
+            profile = profile_row(members, m, engine)
+            a_guess = row[CONTACT_ROW.a_unit_m] * p0 ** (1.0 / 3.0)
+            for iteration in range(4):
+                patch = optimal_patch_ti(transverse, rows, profile, approach, x0, members[m, MEMBER.wheel_radius_m],
+                                         rows[profile.r, CONTACT_ROW.curvature_b_1_m, 0],
+                                         engine[ENGINE.contact_modulus_pa],
+                                         a_guess, x0 + row[CONTACT_ROW.shift_m])
+                if patch.stiffness > 0.0:
+                    approach += (p0 - patch.force) / patch.stiffness
+                a_guess = patch.a
+        wheel = Wheel(z=w_rail + approach, vz=0.0, force=p0, omega=members[m, MEMBER.omega0_rad_s],
                       creepage=members[m, MEMBER.creepage], rail=w_rail)
     return wheel
 
@@ -233,6 +249,47 @@ def solve_contact(wheel: Wheel, p0: ti.f64, m_w: ti.f64, w_free: ti.f64, complia
     out.vz = wheel.vz + 0.5 * dt * (a_w + (p0 - out.force) / m_w)
     out.rail = w_free + compliance * out.force
     return out
+
+
+@ti.func
+def solve_contact_ellipse(wheel: Wheel, p0: ti.f64, m_w: ti.f64, w_free: ti.f64, compliance: ti.f64, dt: ti.f64,
+                          transverse: ti.template(), rows: ti.template(), profile: ProfileRow, x_wheel: ti.f64,
+                          radius: ti.f64, curvature_b: ti.f64, contact_modulus: ti.f64, a_guess: ti.f64,
+                          xc_guess: ti.f64):
+    """solve_contact with the equivalent ellipse's force (physics.equivalent_ellipse.contact_force): the same
+    wheel and rail updates; returns the wheel and the patch."""
+    out = wheel
+    a_w = (p0 - wheel.force) / m_w
+    z_free = wheel.z + dt * wheel.vz + (dt * dt / 3.0) * a_w + (dt * dt / 6.0) * p0 / m_w
+    total = dt * dt / (6.0 * m_w) + compliance
+    patch = contact_force_ti(transverse, rows, profile, z_free - w_free, total, x_wheel, radius, curvature_b,
+                             contact_modulus, a_guess, xc_guess, wheel.force)
+    out.force = patch.force
+    out.z = z_free - dt * dt * out.force / (6.0 * m_w)
+    out.vz = wheel.vz + 0.5 * dt * (a_w + (p0 - out.force) / m_w)
+    out.rail = w_free + compliance * out.force
+    return out, patch
+
+
+@ti.func
+def profile_row(members: ti.template(), m: ti.i32, engine: ti.template()) -> ProfileRow:
+    """Where member m's rail profile is in the contact rows."""
+    return ProfileRow(r=ti.cast(members[m, MEMBER.row], ti.i32), height=CONTACT_ROW.height_m,
+                      integral=CONTACT_ROW.height_integral_m2, x0=engine[ENGINE.row_x0_m], dx=engine[ENGINE.row_dx_m])
+
+
+@ti.func
+def ellipse_slip_data(patch: Patch, shear_modulus: ti.f64, nu: ti.f64, cx_kalker: ti.f64, kalker_short: ti.template(),
+                      kalker_long: ti.template()):
+    """(saturation creepage per mu, c_x) of the equivalent ellipse (creep.saturation_creepage and
+    hertz.strip_slip_coefficient of its a/b); zeros without contact."""
+    saturation, cx = 0.0, 1.0
+    if patch.force > 0.0:
+        c11 = kalker_c11_ti(patch.a / patch.b, kalker_short, kalker_long)
+        saturation = 2.0 * patch.force / (shear_modulus * patch.a * patch.b * c11)
+        if cx_kalker > 0.5:
+            cx = c11 * 4.0 * (1.0 - nu) / (PI * PI)
+    return saturation, cx
 
 
 @ti.func
@@ -376,10 +433,12 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                law: ti.types.ndarray(dtype=ti.f64, ndim=1), engine: ti.types.ndarray(dtype=ti.f64, ndim=1),
                first_table: ti.types.ndarray(dtype=ti.f64, ndim=2), surface_table: ti.types.ndarray(dtype=ti.f64, ndim=2),
                shakedown_table: ti.types.ndarray(dtype=ti.f64, ndim=2),
-               aspect_table: ti.types.ndarray(dtype=ti.f64, ndim=2), n_sec: ti.i32, stride: ti.i32, record_every: ti.i32,
+               aspect_table: ti.types.ndarray(dtype=ti.f64, ndim=2),
+               transverse: ti.types.ndarray(dtype=ti.f64, ndim=2), kalker_short: ti.types.ndarray(dtype=ti.f64, ndim=2),
+               kalker_long: ti.types.ndarray(dtype=ti.f64, ndim=2), n_sec: ti.i32, stride: ti.i32, record_every: ti.i32,
                from_state: ti.template(), recording: ti.template(), wear_on: ti.template(),
                frictional_work: ti.template(), at_contact_point: ti.template(), shift_on: ti.template(),
-               scaled: ti.template()):
+               scaled: ti.template(), non_hertzian: ti.template()):
     dt = engine[ENGINE.dt_s]
     n_elements = residual.shape[0]
     for slot in range(order.shape[0] * stride):
@@ -397,7 +456,9 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
             if ti.static(wear_on):
                 for j in range(n_sec):
                     wear_rows[m * n_sec + j] = 0.0
-            wheel = start(members, m, rows, phi, coef, residual, modal, state, engine, from_state)
+            wheel = start(members, m, rows, phi, coef, residual, modal, state, engine, transverse, from_state,
+                          non_hertzian)
+            profile = profile_row(members, m, engine)
             row = ps.row_values_ti(rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m],
                                    x_start + first * dt * speed)
             saturation = mu * row[CONTACT_ROW.saturation_unit] * wheel.force ** (1.0 / 3.0)
@@ -420,14 +481,30 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                                                engine[ENGINE.shear_parameter])
                 w_free = free_response(modal, m, phi, coef, e, shape)
                 g = quadratic_form_ti(compliance, e, shape)
-                wheel = solve_contact(wheel, p0, m_w, w_free, g, row[CONTACT_ROW.zc_m],
-                                      row[CONTACT_ROW.hertz_constant], dt)
-                advance_modes(modal, m, coef, wheel.force)
-                cube = wheel.force ** (1.0 / 3.0)
-                saturation = mu * row[CONTACT_ROW.saturation_unit] * cube
+                a, b, cx = 0.0, 0.0, row[CONTACT_ROW.cx]
+                if ti.static(non_hertzian):
+                    a_guess = row[CONTACT_ROW.a_unit_m] * ti.max(wheel.force, 1e-3 * p0) ** (1.0 / 3.0)
+                    wheel, patch = solve_contact_ellipse(wheel, p0, m_w, w_free, g, dt, transverse, rows, profile,
+                                                         x_wheel, members[m, MEMBER.wheel_radius_m],
+                                                         rows[row_index, CONTACT_ROW.curvature_b_1_m, 0],
+                                                         engine[ENGINE.contact_modulus_pa], a_guess, x_contact)
+                    advance_modes(modal, m, coef, wheel.force)
+                    unit_saturation, cx = ellipse_slip_data(patch, engine[ENGINE.shear_modulus_pa],
+                                                            engine[ENGINE.poisson_ratio], engine[ENGINE.cx_kalker],
+                                                            kalker_short, kalker_long)
+                    saturation = mu * unit_saturation
+                    a, b = patch.a, patch.b
+                    if patch.force > 0.0:  # the track took the load at the envelope's point, a fraction of a mm away
+                        x_contact = patch.xc
+                else:
+                    wheel = solve_contact(wheel, p0, m_w, w_free, g, row[CONTACT_ROW.zc_m],
+                                          row[CONTACT_ROW.hertz_constant], dt)
+                    advance_modes(modal, m, coef, wheel.force)
+                    cube = wheel.force ** (1.0 / 3.0)
+                    saturation = mu * row[CONTACT_ROW.saturation_unit] * cube
+                    a, b = row[CONTACT_ROW.a_unit_m] * cube, row[CONTACT_ROW.b_unit_m] * cube
                 if driven:
                     wheel.creepage = (members[m, MEMBER.wheel_radius_m] * wheel.omega - speed) / speed
-                a, b = row[CONTACT_ROW.a_unit_m] * cube, row[CONTACT_ROW.b_unit_m] * cube
                 p_peak = 0.0
                 if wheel.force > 0.0:
                     p_peak = 1.5 * wheel.force / (PI * a * b)
@@ -448,7 +525,7 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                     xi = ti.abs(wheel.creepage)
                     if x_wheel >= engine[ENGINE.wear_start_m] and wheel.force > 0.0 and xi > 0.0:
                         k_slip = slip_gradient_ti(p_peak, a, mu, engine[ENGINE.shear_modulus_pa],
-                                                  engine[ENGINE.poisson_ratio], row[CONTACT_ROW.cx])
+                                                  engine[ENGINE.poisson_ratio], cx)
                         patch = SlipPatch(place_x_m=x_place, p0_pa=p_peak, a_m=a, creepage=xi,
                                           slip_gradient_1_m=k_slip)
                         wear(wear_rows, m, patch, speed, mu, hardness, wear_scale, variant, n_sec, law, engine,
@@ -513,6 +590,9 @@ class DynamicsEngine:
         self.limit_mu_max = float(tables.mu[-1])
         self._limit_tables = tuple(self._to_device(t) for t in limit_table_arrays(float(config.rail.poisson_ratio)))
         self._law = self._to_device(wear_law_row(config.wear))
+        self.non_hertzian = config.contact.model == "non_hertzian"
+        short, long_ = kalker_tables(config.rail.poisson_ratio)
+        self._contact_tables = (self._to_device(transverse_table()), self._to_device(short), self._to_device(long_))
         self._engine = self._to_device(ENGINE.pack(
             dt_s=self.dt_s, row_x0_m=self.section.row_x0_m, row_dx_m=self.section.grid_spacing_m,
             element_length_m=self.track.element_length_m, shear_parameter=self.basis.shear_parameter,
@@ -521,7 +601,9 @@ class DynamicsEngine:
             shear_modulus_pa=config.rail.shear_modulus_pa, limit_mu_max=self.limit_mu_max,
             yield_intercept_pa=1e6 * config.plasticity.yield_intercept_mpa,
             yield_slope_pa_per_hv=1e6 * config.plasticity.yield_slope_mpa_per_hv,
-            yield_standard_error_pa=1e6 * config.plasticity.yield_standard_error_mpa))
+            yield_standard_error_pa=1e6 * config.plasticity.yield_standard_error_mpa,
+            contact_modulus_pa=contact_modulus_pa(config.rail.youngs_modulus_pa, config.rail.poisson_ratio),
+            cx_kalker=float(config.contact.cx_mode == "kalker")))
         self.member_stride = CPU_MEMBER_STRIDE if _backend_is_cpu() else 1
         self._buffers = {}
         self._run_in_cache = {}
@@ -703,10 +785,10 @@ class DynamicsEngine:
         _integrate(self._upload("members", members), self._upload("order", order, ti.i32), device_rows, self._phi,
                    self._coef, self._residual, self._compliance, modal, state, records, summary, hardness, wear_scale,
                    wear,
-                   self._law, self._engine, *self._limit_tables, self.section.n_points, self.member_stride,
-                   record_every, from_state,
+                   self._law, self._engine, *self._limit_tables, *self._contact_tables, self.section.n_points,
+                   self.member_stride, record_every, from_state,
                    recording, wear_on, law.law == "frictional_work", law.placement == "contact_point",
-                   law.geometric_shift, scaled)
+                   law.geometric_shift, scaled, self.non_hertzian)
 
     # ---- the shared run-in
     def _from_run_in(self, members, rows, stops):
@@ -720,7 +802,7 @@ class DynamicsEngine:
             approach[[MEMBER.row, MEMBER.variant, MEMBER.first_step]] = 0.0
             approach[MEMBER.n_steps] = stop
             level = point.copy()
-            level[CONTACT_ROW.zc_m] = 0.0
+            level[[CONTACT_ROW.zc_m, CONTACT_ROW.height_m, CONTACT_ROW.height_integral_m2]] = 0.0
             keys.append((approach.tobytes(), level.tobytes()))
         missing = sorted(set(keys) - set(self._run_in_cache))
         if missing:
@@ -755,8 +837,8 @@ class DynamicsEngine:
             state,
             self._buffer("run_in_records", (1, 1, RECORD.count)), self._buffer("run_in_summary", (n, SUMMARY.count)),
             self._buffer("hardness_none", (2,)), self._buffer("scale_none", (2,)), self._buffer("wear_none", (2,)),
-            self._law, self._engine, *self._limit_tables, 2, self.member_stride, 1, False, False, False, False, False,
-            True, False)
+            self._law, self._engine, *self._limit_tables, *self._contact_tables, 2, self.member_stride, 1, False, False,
+            False, False, False, True, False, self.non_hertzian)
         states, zetas = state.to_numpy(), self._zeta_from_modal(modal.to_numpy(), n)
         for i, key in enumerate(keys):
             self._run_in_cache[key] = (states[i], zetas[i])

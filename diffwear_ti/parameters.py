@@ -303,6 +303,11 @@ class Contact(ParameterGroup):
     friction_coefficient: float = _param("coefficient of friction mu, -", "positive")
     cx_mode: str = _param("slip-zone coefficient c_x: 'kalker' (strip theory matched to C11) or 'carter' (c_x = 1)",
                           "choice", default="kalker", choices=CX_MODES)
+    model: str = _param("normal contact: 'hertz' (the paper's: a Hertz spring at the rigid wheel's envelope, the "
+                        "rail's curvature over the contact length) or 'non_hertzian' (the equivalent ellipse of "
+                        "Barber's maximum-load theorem on the actual profile at every step: roughness averaged "
+                        "over the patch as the elastic half-space does)", "choice", default="hertz",
+                        choices=("hertz", "non_hertzian"))
 
     def _check_consistency(self):
         if self.friction_coefficient > 2.0:
@@ -341,6 +346,8 @@ class WearLaw(ParameterGroup):
     filter_cutoff_m: float = _param("wavelength below which the contact filter removes everything, m, for every "
                                     "vehicle type (0: each type's own nominal contact length 2 a0)",
                                     "nonnegative", default=0.0)
+    filter_cutoff_scale: float = _param("where filter_cutoff_m is 0, the cut-off as a multiple of each type's 2 a0, "
+                                        "-", "range", default=1.0, lo=0.1, hi=10.0)
 
     def _check_consistency(self):
         if not self.slip_velocity_mild_limit_m_s < self.slip_velocity_severe_limit_m_s:

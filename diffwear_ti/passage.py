@@ -23,7 +23,7 @@ import taichi as ti
 
 from .layout import Layout
 from .parameters import Config, Vehicle
-from .physics import creep, geometry, hertz
+from .physics import equivalent_ellipse, creep, geometry, hertz
 
 # traction modes: the code stored in MEMBER.traction_mode
 CONSTANT_TORQUE, CONSTANT_POWER, CONSTANT_CREEPAGE, FREE_WHEEL = range(4)
@@ -39,6 +39,10 @@ CONTACT_ROW = Layout("contact row", [
     ("saturation_unit", "1/N^(1/3)", "Carter saturation creepage per mu N^(1/3) (Kalker-matched)"),
     ("two_point", "-", "1 where the contact point sits on or jumps over rail concave beyond the wheel"),
     ("cx", "-", "slip-zone coefficient c_x of the strip theory"),
+    # the channels from here on are read where needed (physics.equivalent_ellipse), not interpolated per step
+    ("height_m", "m", "rail height Z at the grid point (contact.model 'non_hertzian')"),
+    ("height_integral_m2", "m^2", "integral of Z from the row's first point (exact for the piecewise-linear Z)"),
+    ("curvature_b_1_m", "1/m", "B = (1/R_rail,t + 1/R_wheel,t) / 2, half the transverse relative curvature"),
 ])
 
 MEMBER = Layout("member parameters", [
@@ -190,6 +194,9 @@ def contact_row(profile_m, config: Config, vehicle: Vehicle, section: SectionGeo
     row[CONTACT_ROW.two_point] = two_point.astype(np.float64)
     row[CONTACT_ROW.cx] = hertz.strip_slip_coefficient(unit["a_m"] / unit["b_m"], rail.poisson_ratio,
                                                        config.contact.cx_mode)
+    row[CONTACT_ROW.height_m] = padded
+    row[CONTACT_ROW.height_integral_m2] = equivalent_ellipse.cumulative_integral(padded, dx)
+    row[CONTACT_ROW.curvature_b_1_m] = B
     return row
 
 
@@ -416,24 +423,29 @@ def row_position(x0_m, dx_m, n_points, x_m):
     return i, t - i
 
 
+STEPPED_CHANNELS = CONTACT_ROW.height_m
+"""The contact-row channels looked up at every step (the first ones; the profile channels after them are
+read where they are needed)."""
+
+
 def row_values(row, x0_m, dx_m, x_m):
-    """Every channel of a contact row at wheel position x_m: linear between grid points, end values held
-    outside; the two-point channel is that of the nearest grid point."""
+    """The stepped channels of a contact row at wheel position x_m: linear between grid points, end values
+    held outside; the two-point channel is that of the nearest grid point."""
     i, w = row_position(x0_m, dx_m, row.shape[1], x_m)
-    out = row[:, i] * (1.0 - w) + row[:, i + 1] * w
+    out = row[:STEPPED_CHANNELS, i] * (1.0 - w) + row[:STEPPED_CHANNELS, i + 1] * w
     out[CONTACT_ROW.two_point] = row[CONTACT_ROW.two_point, i + int(w >= 0.5)]
     return out
 
 
 @ti.func
 def row_values_ti(rows: ti.template(), r: ti.i32, x0: ti.f64, dx: ti.f64, x: ti.f64):
-    """Twin of :func:`row_values`: the channels of row r at wheel position x, as a vector."""
+    """Twin of :func:`row_values`: the stepped channels of row r at wheel position x, as a vector."""
     n = rows.shape[2]
     t = ti.min(ti.max((x - x0) / dx, 0.0), n - 1.0)
     i = ti.min(ti.cast(ti.floor(t), ti.i32), n - 2)
     w = t - i
-    out = ti.Vector([0.0] * CONTACT_ROW.count)
-    for c in ti.static(range(CONTACT_ROW.count)):
+    out = ti.Vector([0.0] * STEPPED_CHANNELS)
+    for c in ti.static(range(STEPPED_CHANNELS)):
         out[c] = rows[r, c, i] * (1.0 - w) + rows[r, c, i + 1] * w
     nearest = i
     if w >= 0.5:

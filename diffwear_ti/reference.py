@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import passage as ps
+from .physics import creep
+from .physics import equivalent_ellipse as ee
 from .passage import CONTACT_ROW, MEMBER, RECORD
 from .physics.creep import carter_force
 from .track import TrackModel
@@ -31,11 +33,13 @@ def _bandwidth(matrix):
     return int(np.max(np.abs(rows - cols)))
 
 
-def run_reference_passage(track: TrackModel, member, row, row_x0_m, row_dx_m, dt_s, record_every=1):
+def run_reference_passage(track: TrackModel, member, row, row_x0_m, row_dx_m, dt_s, record_every=1,
+                          contact_model="hertz", contact_modulus_pa=None):
     """Integrate one passage; ``member`` is a row of :func:`passage.member_parameters`.
 
-    Returns a dict of arrays, one per record channel (``passage.RECORD``), sampled every
-    ``record_every`` steps from step 0.
+    contact_model: "hertz" (the Hertz spring of the row) or "non_hertzian" (the equivalent ellipse on the
+    row's profile, :mod:`physics.equivalent_ellipse`, with ``contact_modulus_pa`` E*). Returns a dict of
+    arrays, one per record channel (``passage.RECORD``), sampled every ``record_every`` steps from step 0.
     """
     from scipy.linalg import cho_solve_banded, cholesky_banded
     from scipy.sparse import csr_matrix
@@ -64,13 +68,18 @@ def run_reference_passage(track: TrackModel, member, row, row_x0_m, row_dx_m, dt
     acc = np.zeros_like(u)
     f_unit = track.load_vector(x_c)
     w_rail = f_unit @ u
-    delta0 = (p0 / vals[CONTACT_ROW.hertz_constant]) ** (2.0 / 3.0)
-    z = w_rail - vals[CONTACT_ROW.zc_m] + delta0
+    approach = (p0 / vals[CONTACT_ROW.hertz_constant]) ** (2.0 / 3.0) - vals[CONTACT_ROW.zc_m]
+    ellipse = None
+    if contact_model == "non_hertzian":
+        ellipse = _Ellipse(row, row_x0_m, row_dx_m, radius, contact_modulus_pa)
+        approach = ellipse.static_approach(approach, p0, x_start, x_c, vals[CONTACT_ROW.a_unit_m] * np.cbrt(p0))
+    z = w_rail + approach
     vz, az = 0.0, 0.0
     force = p0
     omega = member[MEMBER.omega0_rad_s]
     xi = member[MEMBER.creepage]
     saturation = mu * vals[CONTACT_ROW.saturation_unit] * np.cbrt(force)
+    patch = None
 
     n_rec = n_steps // record_every + 1
     rec = np.zeros((RECORD.count, n_rec))
@@ -78,6 +87,8 @@ def run_reference_passage(track: TrackModel, member, row, row_x0_m, row_dx_m, dt
     def record(k, x_wheel, x_contact, flags, vals):
         cube = np.cbrt(force)
         a, b = vals[CONTACT_ROW.a_unit_m] * cube, vals[CONTACT_ROW.b_unit_m] * cube
+        if patch is not None:
+            a, b = patch["a"], patch["b"]
         rec[:, k] = (x_wheel, x_contact, force, xi, float(carter_force(xi, force, saturation, mu)), a, b,
                      1.5 * force / (np.pi * a * b) if force > 0 else 0.0, w_rail, z, omega, flags)
 
@@ -96,8 +107,13 @@ def run_reference_passage(track: TrackModel, member, row, row_x0_m, row_dx_m, dt
         w_free, g = f_unit @ u_free, f_unit @ g_vec
         z_pred = z + h * vz + 0.25 * h * h * (az + p0 / m_w)
         compliance = 0.25 * h * h / m_w + g
-        force = ps.solve_contact_force(z_pred - w_free + vals[CONTACT_ROW.zc_m], compliance,
-                                       vals[CONTACT_ROW.hertz_constant], force)
+        if ellipse is None:
+            force = ps.solve_contact_force(z_pred - w_free + vals[CONTACT_ROW.zc_m], compliance,
+                                           vals[CONTACT_ROW.hertz_constant], force)
+        else:
+            a_guess = vals[CONTACT_ROW.a_unit_m] * np.cbrt(max(force, 1e-3 * p0))
+            patch = ellipse.force(z_pred - w_free, compliance, x_wheel, a_guess, x_c, force)
+            force = patch["force"]
         u_new = u_free + force * g_vec
         acc_new = (4.0 / h**2) * (u_new - u) - (4.0 / h) * vel - acc
         vel = vel + 0.5 * h * (acc + acc_new)
@@ -108,6 +124,10 @@ def run_reference_passage(track: TrackModel, member, row, row_x0_m, row_dx_m, dt
         az = az_new
         w_rail = w_free + g * force
         saturation = mu * vals[CONTACT_ROW.saturation_unit] * np.cbrt(force)
+        if patch is not None:
+            saturation = float(creep.saturation_creepage(force, patch["a"], patch["b"], mu, track.rail.shear_modulus_pa,
+                                                         track.rail.poisson_ratio))
+            x_c = patch["xc"] if force > 0 else x_c
         if ps.is_driven(mode):
             xi = (radius * omega - v_speed) / v_speed
         flags = (ps.FLAG_LOSS_OF_CONTACT if force <= 0.0 else 0) + (
@@ -116,3 +136,27 @@ def run_reference_passage(track: TrackModel, member, row, row_x0_m, row_dx_m, dt
             record((n + 1) // record_every, x_wheel, x_c, flags, vals)
     return RECORD.unpack(rec.T)
 
+
+
+class _Ellipse:
+    """The equivalent-ellipse contact of one row (physics.equivalent_ellipse), for the reference passage."""
+
+    def __init__(self, row, row_x0_m, row_dx_m, radius_m, contact_modulus_pa):
+        self.table = ee.transverse_table()
+        self.height, self.integral = row[CONTACT_ROW.height_m], row[CONTACT_ROW.height_integral_m2]
+        self.x0, self.dx, self.radius, self.modulus = row_x0_m, row_dx_m, radius_m, contact_modulus_pa
+        self.curvature_b = row[CONTACT_ROW.curvature_b_1_m, 0]
+
+    def static_approach(self, approach, load_n, x_wheel, x_contact, a_guess):
+        """The approach at which the ellipse carries ``load_n`` (Newton from the Hertz approach)."""
+        for _ in range(4):
+            p = ee.optimal_patch(self.table, self.height, self.integral, self.x0, self.dx, approach, x_wheel,
+                                 self.radius, self.curvature_b, self.modulus, a_guess, x_contact)
+            if p["stiffness"] > 0:
+                approach += (load_n - p["force"]) / p["stiffness"]
+            a_guess = p["a"]
+        return approach
+
+    def force(self, free_approach, compliance, x_wheel, a_guess, x_contact, force):
+        return ee.contact_force(self.table, self.height, self.integral, self.x0, self.dx, free_approach, compliance,
+                                x_wheel, self.radius, self.curvature_b, self.modulus, a_guess, x_contact, force)

@@ -109,11 +109,11 @@ def check_same_engine(config: Config, other: Config):
 
 def filter_cutoff_m(config: Config, vehicle) -> float:
     """The contact filter's cut-off for one vehicle type's wear: ``wear.filter_cutoff_m`` where given, else
-    the nominal contact length 2 a0 of that vehicle's static patch (the patch that wore the rail is the one
-    that smooths it, so no other vehicle of the traffic can move it)."""
+    ``wear.filter_cutoff_scale`` times the nominal contact length 2 a0 of that vehicle's static patch (the
+    patch that wore the rail is the one that smooths it, so no other vehicle of the traffic can move it)."""
     if config.wear.filter_cutoff_m > 0:
         return config.wear.filter_cutoff_m
-    return 2.0 * ps.static_patch(config, vehicle)["a_m"]
+    return config.wear.filter_cutoff_scale * 2.0 * ps.static_patch(config, vehicle)["a_m"]
 
 
 def sampled_traffic(traffic) -> bool:

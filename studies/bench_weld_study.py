@@ -1,12 +1,13 @@
 """Benchmark of the wear engine: the paper's 20-case weld study (lambda 10-70 mm x Delta 60-140 HV,
 mixed passenger and freight loco traffic, 50 MGT) at the default resolution.
 
-    python studies/bench_weld_study.py [--arch cpu|cuda|auto] [--threads N] [--mgt 50]
+    python studies/bench_weld_study.py [--arch cpu|cuda|auto] [--threads N] [--mgt 50] [--no-contact-models]
 
 Prints the backend and thread count, the wall time split into compile (the first launch of each kernel),
 kernels (dynamics and wear, contact rows) and the Python part (imports, track modes, members, filter,
-metrics, bookkeeping), and passages per second; the last line reads
-``wall_s=<x> compile_s=<y> kernel_s=<z> python_s=<w> passages_per_s=<v>``.
+metrics, bookkeeping), and passages per second; then the same study with ``contact.model =
+"non_hertzian"`` and its cost relative to the paper's Hertz contact (kernels, and wall time less compile).
+The last line reads ``wall_s=<x> compile_s=<y> kernel_s=<z> python_s=<w> passages_per_s=<v>`` (Hertz).
 """
 
 import argparse
@@ -31,6 +32,7 @@ def main():
     parser.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "auto"))
     parser.add_argument("--threads", type=int, default=None)
     parser.add_argument("--mgt", type=float, default=50.0)
+    parser.add_argument("--no-contact-models", action="store_true", help="skip the non-Hertzian run")
     args = parser.parse_args()
     start = time.perf_counter()
     from diffwear_ti import Study, preset
@@ -54,6 +56,16 @@ def main():
           f"{t['rows_s'] - t.get('rows_kernel_s', 0.0):.2f} s of the Python part's {python_s:.2f} s")
     for name, d, g in zip(result.variant_names, dev, grad):
         print(f"  {name:22s} max vertical deviation {d:.4f} mm  max gradient {g:.3f} mrad")
+    if not args.no_contact_models:
+        import dataclasses
+
+        begin = time.perf_counter()
+        other = run_study(config.replace(contact=dataclasses.replace(config.contact, model="non_hertzian")))
+        other_wall = time.perf_counter() - begin - other.timings["compile_s"]
+        o = other.timings
+        print(f"non_hertzian: kernel_s={o['kernel_s']:.2f} wall_s={other_wall:.2f} (less its compile "
+              f"{o['compile_s']:.2f} s): {o['kernel_s'] / t['kernel_s']:.2f} x the Hertz kernels, "
+              f"{other_wall / (wall - t['compile_s']):.2f} x its wall time")
     print(f"wall_s={wall:.2f} compile_s={t['compile_s']:.2f} kernel_s={t['kernel_s']:.2f} "
           f"python_s={python_s:.2f} passages_per_s={passages / wall:.1f}")
 

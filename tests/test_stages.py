@@ -88,7 +88,7 @@ def kernels(taichi_cpu):
                 out: ti.types.ndarray(dtype=ti.f64, ndim=2), x0: ti.f64, dx: ti.f64):
         for i in range(x.shape[0]):
             v = ps.row_values_ti(rows, 0, x0, dx, x[i])
-            for c in ti.static(range(ps.CONTACT_ROW.count)):
+            for c in ti.static(range(ps.STEPPED_CHANNELS)):
                 out[i, c] = v[c]
 
     return dict(scalar_physics=scalar_physics, lookups=lookups, hertz_lookups=hertz_lookups, deposit=deposit,
@@ -201,7 +201,7 @@ def test_row_lookup_twin(kernels):
     rows = RNG.uniform(0.0, 1.0, (1, ps.CONTACT_ROW.count, 40))
     rows[0, ps.CONTACT_ROW.two_point] = RNG.integers(0, 2, 40)
     x = RNG.uniform(-0.002, 0.01, 300)
-    out = np.zeros((300, ps.CONTACT_ROW.count))
+    out = np.zeros((300, ps.STEPPED_CHANNELS))
     kernels["rows_at"](rows, x, out, 0.0, 2e-4)
     twin = np.array([ps.row_values(rows[0], 0.0, 2e-4, xi) for xi in x])
     assert close(out, twin)
@@ -235,7 +235,7 @@ def stage_kernels(taichi_cpu):
                      probe: ti.types.ndarray(dtype=ti.f64, ndim=2), out: ti.types.ndarray(dtype=ti.f64, ndim=2),
                      after: ti.types.ndarray(dtype=ti.f64, ndim=1)):
         for m in range(members.shape[0]):
-            wheel = dyn.start(members, m, rows, phi, coef, residual, modal, state, engine, False)
+            wheel = dyn.start(members, m, rows, phi, coef, residual, modal, state, engine, rows, False, False)
             out[m, 0] = wheel.rail
             out[m, 1] = wheel.z
             e, shape = dyn.deflection_shape_ti(probe[m, 0], engine[dyn.ENGINE.element_length_m], residual.shape[0],
