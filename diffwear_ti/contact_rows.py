@@ -141,6 +141,7 @@ def _contact_rows(padded: ti.types.ndarray(dtype=ti.f64, ndim=2), pairs: ti.type
         rows[p, CONTACT_ROW.cx, i] = cx
         rows[p, CONTACT_ROW.height_m, i] = padded[ti.cast(pairs[p, PAIR.profile], ti.i32), i]
         rows[p, CONTACT_ROW.curvature_b_1_m, i] = pairs[p, PAIR.curvature_b_1_m]
+        rows[p, CONTACT_ROW.cx_kalker, i] = pairs[p, PAIR.cx_kalker]
     for p in range(rows.shape[0]):  # the running integral of Z (in order: equivalent_ellipse.cumulative_integral)
         v = ti.cast(pairs[p, PAIR.profile], ti.i32)
         acc = 0.0

@@ -106,7 +106,6 @@ ENGINE = Layout("engine scalars", [
     ("yield_slope_pa_per_hv", "Pa/HV", "yield law slope"),
     ("yield_standard_error_pa", "Pa", "the yield law's standard error"),
     ("contact_modulus_pa", "Pa", "E* = E / (2 (1 - nu^2)) of the wheel-rail pair"),
-    ("cx_kalker", "-", "1: c_x matched to Kalker's C11; 0: c_x = 1 (Carter)"),
 ])
 
 
@@ -490,7 +489,8 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                                                          engine[ENGINE.contact_modulus_pa], a_guess, x_contact)
                     advance_modes(modal, m, coef, wheel.force)
                     unit_saturation, cx = ellipse_slip_data(patch, engine[ENGINE.shear_modulus_pa],
-                                                            engine[ENGINE.poisson_ratio], engine[ENGINE.cx_kalker],
+                                                            engine[ENGINE.poisson_ratio],
+                                                            rows[row_index, CONTACT_ROW.cx_kalker, 0],
                                                             kalker_short, kalker_long)
                     saturation = mu * unit_saturation
                     a, b = patch.a, patch.b
@@ -602,8 +602,7 @@ class DynamicsEngine:
             yield_intercept_pa=1e6 * config.plasticity.yield_intercept_mpa,
             yield_slope_pa_per_hv=1e6 * config.plasticity.yield_slope_mpa_per_hv,
             yield_standard_error_pa=1e6 * config.plasticity.yield_standard_error_mpa,
-            contact_modulus_pa=contact_modulus_pa(config.rail.youngs_modulus_pa, config.rail.poisson_ratio),
-            cx_kalker=float(config.contact.cx_mode == "kalker")))
+            contact_modulus_pa=contact_modulus_pa(config.rail.youngs_modulus_pa, config.rail.poisson_ratio)))
         self.member_stride = CPU_MEMBER_STRIDE if _backend_is_cpu() else 1
         self._buffers = {}
         self._run_in_cache = {}

@@ -43,6 +43,7 @@ CONTACT_ROW = Layout("contact row", [
     ("height_m", "m", "rail height Z at the grid point (contact.model 'non_hertzian')"),
     ("height_integral_m2", "m^2", "integral of Z from the row's first point (exact for the piecewise-linear Z)"),
     ("curvature_b_1_m", "1/m", "B = (1/R_rail,t + 1/R_wheel,t) / 2, half the transverse relative curvature"),
+    ("cx_kalker", "-", "1: c_x matched to Kalker's C11; 0: c_x = 1 (Carter)"),
 ])
 
 MEMBER = Layout("member parameters", [
@@ -197,6 +198,7 @@ def contact_row(profile_m, config: Config, vehicle: Vehicle, section: SectionGeo
     row[CONTACT_ROW.height_m] = padded
     row[CONTACT_ROW.height_integral_m2] = equivalent_ellipse.cumulative_integral(padded, dx)
     row[CONTACT_ROW.curvature_b_1_m] = B
+    row[CONTACT_ROW.cx_kalker] = float(config.contact.cx_mode == "kalker")
     return row
 
 

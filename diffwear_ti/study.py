@@ -92,19 +92,27 @@ def variant_geometry(variant: Variant, config: Config, x_section_m):
 
 ENGINE_GROUPS = ("track", "section", "wear", "numerics", "study", "plasticity")
 RAIL_KEYS_PER_VARIANT = ("hardness_hv", "crown_radius_m")
+CONTACT_KEYS_PER_ENGINE = ("model",)
+"""The contact key the kernel is compiled for (friction and c_x travel per passage and per contact row)."""
+
+
+def engine_keys(config: Config):
+    """{(group, key): value} of everything the variants of one kernel launch must share."""
+    d = config.to_dict()
+    out = {(g, k): v for g in ENGINE_GROUPS for k, v in d[g].items()}
+    out.update({("rail", k): v for k, v in d["rail"].items() if k not in RAIL_KEYS_PER_VARIANT})
+    out.update({("contact", k): d["contact"][k] for k in CONTACT_KEYS_PER_ENGINE})
+    return out
 
 
 def check_same_engine(config: Config, other: Config):
-    """Variants run in one kernel launch share the track, section, wear law, numerics and the rail's
-    elastic data; this refuses a per-variant config that differs there, naming the key."""
-    a, b = config.to_dict(), other.to_dict()
-    for group in ENGINE_GROUPS + ("rail",):
-        for key, value in a[group].items():
-            if group == "rail" and key in RAIL_KEYS_PER_VARIANT:
-                continue
-            if b[group][key] != value:
-                raise ValueError(f"{group}.{key}: differs between variants run together "
-                                 f"({value!r} and {b[group][key]!r}); these keys are shared by one run")
+    """Variants run in one kernel launch share the track, section, wear law, numerics, the rail's elastic data
+    and the contact model; this refuses a per-variant config that differs there, naming the key."""
+    a, b = engine_keys(config), engine_keys(other)
+    for (group, key), value in a.items():
+        if b[(group, key)] != value:
+            raise ValueError(f"{group}.{key}: differs between variants run together "
+                             f"({value!r} and {b[(group, key)]!r}); these keys are shared by one run")
 
 
 def filter_cutoff_m(config: Config, vehicle) -> float:

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .parameters import Config, ParameterError
-from .study import ENGINE_GROUPS, RAIL_KEYS_PER_VARIANT, StudyResult, run_study
+from .study import StudyResult, engine_keys, run_study
 
 _KEY = re.compile(r"^(?P<group>[a-z_]+)(\[(?P<index>\d+)\])?\.(?P<key>[a-z0-9_]+)$")
 
@@ -98,9 +98,7 @@ def expand(data: dict, source=None):
 
 
 def _engine_signature(cfg: Config):
-    d = cfg.to_dict()
-    rail = {k: v for k, v in d["rail"].items() if k not in RAIL_KEYS_PER_VARIANT}
-    return repr([d[g] for g in ENGINE_GROUPS] + [rail])
+    return repr(sorted(engine_keys(cfg).items()))
 
 
 @dataclass

@@ -79,40 +79,6 @@ def test_smooth_rail_is_hertz(table, rail_curvature, wheel_radius, crown_radius)
         assert p["stiffness"] == pytest.approx(1.5 * load / float(h["approach_m"]), rel=1e-4)
 
 
-def roughness_response(table, wavelengths_m, amplitude_m=1e-8):
-    """H(L) under the paper's passenger loco at its static load: of the equivalent ellipse (the force change at
-    fixed approach over k_H and the amplitude, a crest under the wheel), and of the paper's Hertz spring on the
-    rigid wheel's envelope (its contact row at the weld); and the patch's a."""
-    from diffwear_ti import preset
-
-    config = preset()
-    vehicle = config.vehicle("passenger_loco")
-    load, radius = vehicle.static_wheel_load_n, vehicle.wheel_radius_m
-    A, B = wheel_rail_curvatures(radius, 0.0, config.rail.crown_radius_m)
-    h = hertz_ellipse(load, A, B, E, NU)
-    delta, a = float(h["approach_m"]), float(h["a_m"])
-    x, x0, dx = grid()
-    flat = np.zeros_like(x)
-    base = ee.optimal_patch(table, flat, ee.cumulative_integral(flat, dx), x0, dx, delta, 0.0, radius, float(B),
-                            E_STAR, a, 0.0)
-    section = ps.SectionGeometry.from_config(config, 30.0)
-    xs = section.section_x() - section.weld_m
-    at_weld = int(np.argmin(np.abs(xs))) + section.row_margin_points
-    flat_row = ps.contact_row(np.zeros(section.n_points), config, vehicle, section)
-    d0 = (load / flat_row[CONTACT_ROW.hertz_constant, at_weld]) ** (2 / 3)
-    ellipse, envelope = [], []
-    for wavelength in wavelengths_m:
-        k = 2 * np.pi / wavelength
-        z = amplitude_m * np.cos(k * x)
-        p = ee.optimal_patch(table, z, ee.cumulative_integral(z, dx), x0, dx, delta, 0.0, radius, float(B), E_STAR,
-                             a, 0.0)
-        ellipse.append((p["force"] - base["force"]) / (base["stiffness"] * amplitude_m))
-        row = ps.contact_row(amplitude_m * np.cos(k * xs), config, vehicle, section)
-        force = row[CONTACT_ROW.hertz_constant, at_weld] * (d0 + row[CONTACT_ROW.zc_m, at_weld]) ** 1.5
-        envelope.append((force - load) / (1.5 * load / d0 * amplitude_m))
-    return np.array(ellipse), np.array(envelope), a
-
-
 CONTACT_ROW = ps.CONTACT_ROW
 
 
@@ -122,9 +88,13 @@ def test_roughness_response_is_the_elastic_half_space(table, capsys):
     wheel: inverted, not removed). The paper's Hertz spring on the rigid wheel's envelope (printed beside it)
     follows it at long waves (the least-squares curvature over the contact length), but has no inverted lobe
     and passes more than all of the 5-8 mm waves."""
+    from diffwear_ti import preset
+    from diffwear_ti.contact_response import roughness_response
+
+    config = preset()
     wavelengths = np.geomspace(0.005, 0.2, 30)
-    ellipse, envelope, a = roughness_response(table, wavelengths)
-    exact = np.sinc(2 * a / wavelengths)  # sin(ka)/(ka), k = 2 pi / L: np.sinc(u) = sin(pi u)/(pi u)
+    exact, ellipse, envelope, a = roughness_response(config, config.vehicle("passenger_loco"), wavelengths,
+                                                     table=table)
     with capsys.disabled():
         print("\n   L (mm)  sin(ka)/ka  equivalent ellipse  Hertz + envelope")
         for row in zip(1e3 * wavelengths, exact, ellipse, envelope):
