@@ -8,6 +8,8 @@ import time
 import numpy as np
 import pytest
 
+from same_result import assert_same_result
+
 from diffwear_ti.cli import default_study_data, main
 from diffwear_ti.parameters import ParameterError, toml_text
 
@@ -20,17 +22,6 @@ def sweep_data(mgt):
     data["study"] = dict(total_mgt=mgt)
     data["sweep"] = {"variant.variation_length_m": [0.03, 0.05, 0.07, 0.09]}
     return data
-
-
-def assert_same(a, b):
-    assert a.variant_names == b.variant_names
-    assert np.array_equal(a.mgt, b.mgt)
-    assert np.array_equal(a.profiles_m, b.profiles_m)
-    assert np.array_equal(a.wear_m, b.wear_m)
-    for k in b.metrics:
-        assert np.array_equal(a.metrics[k], b.metrics[k]), k
-    for k in b.diagnostics:
-        assert np.array_equal(a.diagnostics[k], b.diagnostics[k]), k
 
 
 @pytest.fixture(scope="module")
@@ -56,7 +47,7 @@ def test_units_on_two_workers_equal_one_process(client, one_process, tmp_path):
     from diffwear_ti.sweep import run_configs
 
     result = run_configs(sweep_data(3.0), client=client, unit_variants=1, checkpoint_dir=tmp_path / "ckpt")
-    assert_same(result, one_process[3.0])
+    assert_same_result(result, one_process[3.0])
     assert result.swept == one_process[3.0].swept
     assert sorted(p.name for p in (tmp_path / "ckpt" / "units").iterdir()) == [
         "split.json", "unit_0000", "unit_0001", "unit_0002", "unit_0003"]
@@ -70,7 +61,7 @@ def test_cli_workers_writes_the_one_process_result(one_process, tmp_path):
     config.write_text(toml_text(sweep_data(3.0)))
     out = tmp_path / "out"
     assert main(["run", str(config), "--out", str(out), "--workers", "2", "--threads", "1"]) == 0
-    assert_same(StudyResult.load(out / "result.npz"), one_process[3.0])
+    assert_same_result(StudyResult.load(out / "result.npz"), one_process[3.0])
     assert (out / "metrics.csv").is_file() and (out / "checkpoint" / "units" / "split.json").is_file()
 
 
@@ -97,7 +88,7 @@ def test_workers_killed_mid_run_same_result(client, one_process, tmp_path):
     killer.join()
     assert killed == [True]
     assert set(client.run(os.getpid).values()).isdisjoint(pids)  # new worker processes did the rest
-    assert_same(result, one_process[3.0])
+    assert_same_result(result, one_process[3.0])
 
 
 def test_driver_resume_skips_finished_units_and_extends(client, one_process, tmp_path):
@@ -113,10 +104,10 @@ def test_driver_resume_skips_finished_units_and_extends(client, one_process, tmp
     said = []
     again = run_configs(sweep_data(3.0), client=client, unit_variants=3, checkpoint_dir=checkpoint, resume=True,
                         log=said.append)
-    assert_same(again, one_process[3.0])
+    assert_same_result(again, one_process[3.0])
     assert any("4 unit(s)" in line and "3 finished before" in line for line in said), said
     longer = run_configs(sweep_data(4.0), client=client, unit_variants=3, checkpoint_dir=checkpoint, resume=True)
-    assert_same(longer, one_process[4.0])
+    assert_same_result(longer, one_process[4.0])
     assert len(list(checkpoint.glob("units/unit_*/step_00004.npz"))) == 4
 
 

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from same_result import assert_same_result
 
 pytest.importorskip("xarray")
 
@@ -18,15 +19,11 @@ def swept_result(taichi_cpu):
     return run_configs(data)
 
 
-def assert_same_result(a, b):
-    for name in ("x_m", "hardness_hv", "initial_profile_m", "mgt", "profiles_m", "wear_m"):
+def assert_round_trip(a, b):
+    assert_same_result(a, b)
+    for name in ("x_m", "hardness_hv", "initial_profile_m"):
         assert np.array_equal(getattr(a, name), getattr(b, name)), name
-    assert set(a.metrics) == set(b.metrics) and set(a.diagnostics) == set(b.diagnostics)
-    for k in b.metrics:
-        assert np.array_equal(a.metrics[k], b.metrics[k]), k
-    for k in b.diagnostics:
-        assert np.array_equal(a.diagnostics[k], b.diagnostics[k]), k
-    assert a.variant_names == b.variant_names and a.swept == b.swept and a.timings == b.timings
+    assert a.swept == b.swept and a.timings == b.timings
     assert a.config.to_dict() == b.config.to_dict()
     assert [c.to_dict() for c in a.variant_configs] == [c.to_dict() for c in b.variant_configs]
 
@@ -49,10 +46,10 @@ def test_xarray_and_netcdf_round_trips_keep_every_array(swept_result, tmp_path):
     from diffwear_ti.labelled import read_netcdf
     from diffwear_ti.study import StudyResult
 
-    assert_same_result(StudyResult.from_xarray(swept_result.to_xarray()), swept_result)
+    assert_round_trip(StudyResult.from_xarray(swept_result.to_xarray()), swept_result)
     swept_result.save(tmp_path / "result.npz")
     assert main(["export", str(tmp_path / "result.npz"), "--netcdf", str(tmp_path / "result.nc")]) == 0
-    assert_same_result(read_netcdf(tmp_path / "result.nc"), swept_result)
+    assert_round_trip(read_netcdf(tmp_path / "result.nc"), swept_result)
 
 
 def test_missing_extra_named(monkeypatch, swept_result):

@@ -288,13 +288,9 @@ def test_a_vehicle_of_zero_tonnage_changes_nothing(taichi_cpu, paper):
 
     base = short_study(paper, [WELD10, WELD70], 3.0)
     with_coach = base.replace(vehicles=base.vehicles + (Vehicle(**COACH),))
-    a, b = run_study(base), run_study(with_coach)
-    assert np.array_equal(a.profiles_m, b.profiles_m)
-    assert np.array_equal(a.wear_m, b.wear_m)
-    for name in a.metrics:
-        assert np.array_equal(a.metrics[name], b.metrics[name]), name
-    for name in a.diagnostics:
-        assert np.array_equal(a.diagnostics[name], b.diagnostics[name]), name
+    from same_result import assert_same_result
+
+    assert_same_result(run_study(base), run_study(with_coach))
 
 
 def test_each_vehicle_type_filtered_with_its_own_patch(taichi_cpu, paper):
