@@ -26,10 +26,15 @@ end of every step, so the contact spring sets no stability limit. The
 rotational equation is explicit (the paper's scheme), its bound checked before
 any kernel runs.
 
-Parallel layout. Taichi 1.7 cuts a CPU range-for into tasks of up to 512
-iterations, so a loop over 40 members would run on one thread: on the CPU each
-member owns a block of ``CPU_MEMBER_STRIDE`` iterations (one task), and members
-start longest first. On CUDA the stride is 1: one member per GPU thread.
+Parallel layout. The parallel loop runs over bins of members, each bin's
+members in turn (passage.thread_bins). On the CPU there is one bin per thread,
+dealt longest first to equal work, and each bin owns a block of
+``CPU_MEMBER_STRIDE`` iterations: Taichi 1.7 cuts a CPU range-for into tasks of
+up to 512 iterations, so a loop over 40 members would run on one thread. With
+one member a task, longest first, the weld study's dynamics ran 1.6x faster on 2
+threads than on 1; with one bin of equal work per thread, 1.75-1.9x, and the
+time no longer depends on how the thread pool hands out tasks. On CUDA each
+member is its own bin: one member per GPU thread.
 
 Shared run-in. Every passage of a vehicle type with the same parameters sees
 the same flat rail, up to a constant height, until the contact row's first
@@ -422,6 +427,7 @@ def store_summary(summary: ti.template(), m: ti.i32, ext: Extremes):
 
 @ti.kernel
 def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.ndarray(dtype=ti.i32, ndim=1),
+               bins: ti.types.ndarray(dtype=ti.i32, ndim=1),
                rows: ti.types.ndarray(dtype=ti.f64, ndim=3), phi: ti.types.ndarray(dtype=ti.f64, ndim=1),
                coef: ti.types.ndarray(dtype=ti.f64, ndim=1), residual: ti.types.ndarray(dtype=ti.f64, ndim=2),
                compliance: ti.types.ndarray(dtype=ti.f64, ndim=2), modal: ti.types.ndarray(dtype=ti.f64, ndim=1),
@@ -440,108 +446,112 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                scaled: ti.template(), non_hertzian: ti.template()):
     dt = engine[ENGINE.dt_s]
     n_elements = residual.shape[0]
-    for slot in range(order.shape[0] * stride):
+    for slot in range((bins.shape[0] - 1) * stride):
         if slot % stride == 0:
-            m = order[slot // stride]
-            speed = members[m, MEMBER.speed_m_s]
-            p0 = members[m, MEMBER.static_load_n]
-            m_w = members[m, MEMBER.wheel_mass_kg]
-            mu = members[m, MEMBER.friction_coefficient]
-            row_index = ti.cast(members[m, MEMBER.row], ti.i32)
-            variant = ti.cast(members[m, MEMBER.variant], ti.i32)
-            driven = ps.is_driven_ti(ti.cast(members[m, MEMBER.traction_mode], ti.i32))
-            first = ti.cast(members[m, MEMBER.first_step], ti.i32)
-            x_start = members[m, MEMBER.start_x_m]
-            if ti.static(wear_on):
-                for j in range(n_sec):
-                    wear_rows[m * n_sec + j] = 0.0
-            wheel = start(members, m, rows, phi, coef, residual, modal, state, engine, transverse, from_state,
-                          non_hertzian)
-            profile = profile_row(members, m, engine)
-            row = ps.row_values_ti(rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m],
-                                   x_start + first * dt * speed)
-            saturation = mu * row[CONTACT_ROW.saturation_unit] * wheel.force ** (1.0 / 3.0)
-            ext = Extremes(max_n=-1.0e300, min_n=1.0e300, max_xi=-1.0e300, min_xi=1.0e300)
-            if ti.static(recording):
-                if first % record_every == 0:
-                    cube = wheel.force ** (1.0 / 3.0)
-                    a, b = row[CONTACT_ROW.a_unit_m] * cube, row[CONTACT_ROW.b_unit_m] * cube
-                    write_record(records, m, first // record_every, x_start + first * dt * speed,
-                                 x_start + first * dt * speed + row[CONTACT_ROW.shift_m], wheel,
-                                 carter_force_ti(wheel.creepage, wheel.force, saturation, mu), a, b,
-                                 1.5 * wheel.force / (PI * a * b), 0.0)
-            for n in range(first, ti.cast(members[m, MEMBER.n_steps], ti.i32)):
-                if driven:
-                    wheel.omega = rotate(wheel, members, m, saturation, dt)
-                x_wheel = x_start + (n + 1) * dt * speed
-                row = ps.row_values_ti(rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m], x_wheel)
-                x_contact = x_wheel + row[CONTACT_ROW.shift_m]
-                e, shape = deflection_shape_ti(x_contact, engine[ENGINE.element_length_m], n_elements,
-                                               engine[ENGINE.shear_parameter])
-                w_free = free_response(modal, m, phi, coef, e, shape)
-                g = quadratic_form_ti(compliance, e, shape)
-                a, b, cx = 0.0, 0.0, row[CONTACT_ROW.cx]
-                if ti.static(non_hertzian):
-                    a_guess = row[CONTACT_ROW.a_unit_m] * ti.max(wheel.force, 1e-3 * p0) ** (1.0 / 3.0)
-                    wheel, patch = solve_contact_ellipse(wheel, p0, m_w, w_free, g, dt, transverse, rows, profile,
-                                                         x_wheel, members[m, MEMBER.wheel_radius_m],
-                                                         rows[row_index, CONTACT_ROW.curvature_b_1_m, 0],
-                                                         engine[ENGINE.contact_modulus_pa], a_guess, x_contact)
-                    advance_modes(modal, m, coef, wheel.force)
-                    unit_saturation, cx = ellipse_slip_data(patch, engine[ENGINE.shear_modulus_pa],
-                                                            engine[ENGINE.poisson_ratio],
-                                                            rows[row_index, CONTACT_ROW.cx_kalker, 0],
-                                                            kalker_short, kalker_long)
-                    saturation = mu * unit_saturation
-                    a, b = patch.a, patch.b
-                    if patch.force > 0.0:  # the track took the load at the envelope's point, a fraction of a mm away
-                        x_contact = patch.xc
-                else:
-                    wheel = solve_contact(wheel, p0, m_w, w_free, g, row[CONTACT_ROW.zc_m],
-                                          row[CONTACT_ROW.hertz_constant], dt)
-                    advance_modes(modal, m, coef, wheel.force)
-                    cube = wheel.force ** (1.0 / 3.0)
-                    saturation = mu * row[CONTACT_ROW.saturation_unit] * cube
-                    a, b = row[CONTACT_ROW.a_unit_m] * cube, row[CONTACT_ROW.b_unit_m] * cube
-                if driven:
-                    wheel.creepage = (members[m, MEMBER.wheel_radius_m] * wheel.omega - speed) / speed
-                p_peak = 0.0
-                if wheel.force > 0.0:
-                    p_peak = 1.5 * wheel.force / (PI * a * b)
-                x_place = x_contact
-                if ti.static(not shift_on):
-                    x_place = x_wheel
-                if x_wheel >= engine[ENGINE.section_start_m]:
-                    margins = ti.Vector([0.0] * N_MARGINS)
-                    if ti.static(wear_on):
-                        if wheel.force > 0.0:
-                            q_over_n = carter_force_ti(wheel.creepage, wheel.force, saturation, mu) / wheel.force
-                            h_here = grid_value_ti(hardness, variant * n_sec, n_sec, engine[ENGINE.section_start_m],
-                                                   engine[ENGINE.row_dx_m], x_contact)
-                            margins = plasticity(p_peak, q_over_n, a / b, h_here, mu, first_table, surface_table,
-                                                 shakedown_table, aspect_table, engine)
-                    ext = summarise(ext, wheel, p_peak, row[CONTACT_ROW.two_point], margins, x_contact)
+            thread_bin = slot // stride
+            for q in range(bins[thread_bin], bins[thread_bin + 1]):
+                m = order[q]
+                speed = members[m, MEMBER.speed_m_s]
+                p0 = members[m, MEMBER.static_load_n]
+                m_w = members[m, MEMBER.wheel_mass_kg]
+                mu = members[m, MEMBER.friction_coefficient]
+                row_index = ti.cast(members[m, MEMBER.row], ti.i32)
+                variant = ti.cast(members[m, MEMBER.variant], ti.i32)
+                driven = ps.is_driven_ti(ti.cast(members[m, MEMBER.traction_mode], ti.i32))
+                first = ti.cast(members[m, MEMBER.first_step], ti.i32)
+                x_start = members[m, MEMBER.start_x_m]
                 if ti.static(wear_on):
-                    xi = ti.abs(wheel.creepage)
-                    if x_wheel >= engine[ENGINE.wear_start_m] and wheel.force > 0.0 and xi > 0.0:
-                        k_slip = slip_gradient_ti(p_peak, a, mu, engine[ENGINE.shear_modulus_pa],
-                                                  engine[ENGINE.poisson_ratio], cx)
-                        patch = SlipPatch(place_x_m=x_place, p0_pa=p_peak, a_m=a, creepage=xi,
-                                          slip_gradient_1_m=k_slip)
-                        wear(wear_rows, m, patch, speed, mu, hardness, wear_scale, variant, n_sec, law, engine,
-                             frictional_work, at_contact_point, scaled)
+                    for j in range(n_sec):
+                        wear_rows[m * n_sec + j] = 0.0
+                wheel = start(members, m, rows, phi, coef, residual, modal, state, engine, transverse, from_state,
+                              non_hertzian)
+                profile = profile_row(members, m, engine)
+                row = ps.row_values_ti(rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m],
+                                       x_start + first * dt * speed)
+                saturation = mu * row[CONTACT_ROW.saturation_unit] * wheel.force ** (1.0 / 3.0)
+                ext = Extremes(max_n=-1.0e300, min_n=1.0e300, max_xi=-1.0e300, min_xi=1.0e300)
                 if ti.static(recording):
-                    if (n + 1) % record_every == 0:
-                        flags = 0.0
-                        if wheel.force <= 0.0:
-                            flags += ps.FLAG_LOSS_OF_CONTACT
-                        if row[CONTACT_ROW.two_point] > 0.5:
-                            flags += ps.FLAG_TWO_POINT
-                        write_record(records, m, (n + 1) // record_every, x_wheel, x_contact, wheel,
-                                     carter_force_ti(wheel.creepage, wheel.force, saturation, mu), a, b, p_peak,
-                                     flags)
-            store(state, m, wheel)
-            store_summary(summary, m, ext)
+                    if first % record_every == 0:
+                        cube = wheel.force ** (1.0 / 3.0)
+                        a, b = row[CONTACT_ROW.a_unit_m] * cube, row[CONTACT_ROW.b_unit_m] * cube
+                        write_record(records, m, first // record_every, x_start + first * dt * speed,
+                                     x_start + first * dt * speed + row[CONTACT_ROW.shift_m], wheel,
+                                     carter_force_ti(wheel.creepage, wheel.force, saturation, mu), a, b,
+                                     1.5 * wheel.force / (PI * a * b), 0.0)
+                for n in range(first, ti.cast(members[m, MEMBER.n_steps], ti.i32)):
+                    if driven:
+                        wheel.omega = rotate(wheel, members, m, saturation, dt)
+                    x_wheel = x_start + (n + 1) * dt * speed
+                    row = ps.row_values_ti(rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m], x_wheel)
+                    x_contact = x_wheel + row[CONTACT_ROW.shift_m]
+                    e, shape = deflection_shape_ti(x_contact, engine[ENGINE.element_length_m], n_elements,
+                                                   engine[ENGINE.shear_parameter])
+                    w_free = free_response(modal, m, phi, coef, e, shape)
+                    g = quadratic_form_ti(compliance, e, shape)
+                    a, b, cx = 0.0, 0.0, row[CONTACT_ROW.cx]
+                    if ti.static(non_hertzian):
+                        a_guess = row[CONTACT_ROW.a_unit_m] * ti.max(wheel.force, 1e-3 * p0) ** (1.0 / 3.0)
+                        wheel, patch = solve_contact_ellipse(wheel, p0, m_w, w_free, g, dt, transverse, rows, profile,
+                                                             x_wheel, members[m, MEMBER.wheel_radius_m],
+                                                             rows[row_index, CONTACT_ROW.curvature_b_1_m, 0],
+                                                             engine[ENGINE.contact_modulus_pa], a_guess, x_contact)
+                        advance_modes(modal, m, coef, wheel.force)
+                        unit_saturation, cx = ellipse_slip_data(patch, engine[ENGINE.shear_modulus_pa],
+                                                                engine[ENGINE.poisson_ratio],
+                                                                rows[row_index, CONTACT_ROW.cx_kalker, 0],
+                                                                kalker_short, kalker_long)
+                        saturation = mu * unit_saturation
+                        a, b = patch.a, patch.b
+                        # the track took the load at the envelope's point, a fraction of a mm away
+                        if patch.force > 0.0:
+                            x_contact = patch.xc
+                    else:
+                        wheel = solve_contact(wheel, p0, m_w, w_free, g, row[CONTACT_ROW.zc_m],
+                                              row[CONTACT_ROW.hertz_constant], dt)
+                        advance_modes(modal, m, coef, wheel.force)
+                        cube = wheel.force ** (1.0 / 3.0)
+                        saturation = mu * row[CONTACT_ROW.saturation_unit] * cube
+                        a, b = row[CONTACT_ROW.a_unit_m] * cube, row[CONTACT_ROW.b_unit_m] * cube
+                    if driven:
+                        wheel.creepage = (members[m, MEMBER.wheel_radius_m] * wheel.omega - speed) / speed
+                    p_peak = 0.0
+                    if wheel.force > 0.0:
+                        p_peak = 1.5 * wheel.force / (PI * a * b)
+                    x_place = x_contact
+                    if ti.static(not shift_on):
+                        x_place = x_wheel
+                    if x_wheel >= engine[ENGINE.section_start_m]:
+                        margins = ti.Vector([0.0] * N_MARGINS)
+                        if ti.static(wear_on):
+                            if wheel.force > 0.0:
+                                q_over_n = carter_force_ti(wheel.creepage, wheel.force, saturation, mu) / wheel.force
+                                h_here = grid_value_ti(hardness, variant * n_sec, n_sec,
+                                                       engine[ENGINE.section_start_m], engine[ENGINE.row_dx_m],
+                                                       x_contact)
+                                margins = plasticity(p_peak, q_over_n, a / b, h_here, mu, first_table, surface_table,
+                                                     shakedown_table, aspect_table, engine)
+                        ext = summarise(ext, wheel, p_peak, row[CONTACT_ROW.two_point], margins, x_contact)
+                    if ti.static(wear_on):
+                        xi = ti.abs(wheel.creepage)
+                        if x_wheel >= engine[ENGINE.wear_start_m] and wheel.force > 0.0 and xi > 0.0:
+                            k_slip = slip_gradient_ti(p_peak, a, mu, engine[ENGINE.shear_modulus_pa],
+                                                      engine[ENGINE.poisson_ratio], cx)
+                            patch = SlipPatch(place_x_m=x_place, p0_pa=p_peak, a_m=a, creepage=xi,
+                                              slip_gradient_1_m=k_slip)
+                            wear(wear_rows, m, patch, speed, mu, hardness, wear_scale, variant, n_sec, law, engine,
+                                 frictional_work, at_contact_point, scaled)
+                    if ti.static(recording):
+                        if (n + 1) % record_every == 0:
+                            flags = 0.0
+                            if wheel.force <= 0.0:
+                                flags += ps.FLAG_LOSS_OF_CONTACT
+                            if row[CONTACT_ROW.two_point] > 0.5:
+                                flags += ps.FLAG_TWO_POINT
+                            write_record(records, m, (n + 1) // record_every, x_wheel, x_contact, wheel,
+                                         carter_force_ti(wheel.creepage, wheel.force, saturation, mu), a, b, p_peak,
+                                         flags)
+                store(state, m, wheel)
+                store_summary(summary, m, ext)
 
 
 @ti.kernel
@@ -603,7 +613,9 @@ class DynamicsEngine:
             yield_slope_pa_per_hv=1e6 * config.plasticity.yield_slope_mpa_per_hv,
             yield_standard_error_pa=1e6 * config.plasticity.yield_standard_error_mpa,
             contact_modulus_pa=contact_modulus_pa(config.rail.youngs_modulus_pa, config.rail.poisson_ratio)))
-        self.member_stride = CPU_MEMBER_STRIDE if _backend_is_cpu() else 1
+        on_cpu = _backend_is_cpu()
+        self.member_stride = CPU_MEMBER_STRIDE if on_cpu else 1
+        self.cpu_threads = ti.lang.impl.current_cfg().cpu_max_num_threads if on_cpu else None
         self._buffers = {}
         self._run_in_cache = {}
         self.compile_s = None
@@ -777,17 +789,22 @@ class DynamicsEngine:
 
     def _launch(self, members, rows, modal, state, records, summary, wear, hardness, wear_scale, record_every,
                 from_state, recording, wear_on, scaled):
-        work = members[:, MEMBER.n_steps] - members[:, MEMBER.first_step]
-        order = np.argsort(-work, kind="stable").astype(np.int32)  # longest first: balanced threads
         law = self.config.wear
         device_rows = rows.device if isinstance(rows, ContactRows) else self._upload("rows", rows)
-        _integrate(self._upload("members", members), self._upload("order", order, ti.i32), device_rows, self._phi,
+        order, bins = self._schedule(members[:, MEMBER.n_steps] - members[:, MEMBER.first_step], "")
+        _integrate(self._upload("members", members), order, bins, device_rows, self._phi,
                    self._coef, self._residual, self._compliance, modal, state, records, summary, hardness, wear_scale,
                    wear,
                    self._law, self._engine, *self._limit_tables, *self._contact_tables, self.section.n_points,
                    self.member_stride, record_every, from_state,
                    recording, wear_on, law.law == "frictional_work", law.placement == "contact_point",
                    law.geometric_shift, scaled, self.non_hertzian)
+
+    def _schedule(self, work, prefix):
+        """The kernel's (order, bins) on the device (passage.thread_bins): one bin of equal work per CPU thread,
+        one member per bin on a GPU."""
+        order, bins = ps.thread_bins(work, self.cpu_threads or len(work))
+        return self._upload(prefix + "order", order, ti.i32), self._upload(prefix + "bins", bins, ti.i32)
 
     # ---- the shared run-in
     def _from_run_in(self, members, rows, stops):
@@ -830,8 +847,8 @@ class DynamicsEngine:
         n = len(keys)
         state = self._buffer("run_in_state", (n, WHEEL_STATE.count))
         modal = self._buffer("run_in_modal", (n * self.basis.n_modes * MODAL_STATE.count,))
-        _integrate(self._upload("run_in_members", approaches), self._upload("run_in_order", np.argsort(
-            -approaches[:, MEMBER.n_steps], kind="stable").astype(np.int32), ti.i32),
+        order, bins = self._schedule(approaches[:, MEMBER.n_steps], "run_in_")
+        _integrate(self._upload("run_in_members", approaches), order, bins,
             self._upload("run_in_rows", flat_rows), self._phi, self._coef, self._residual, self._compliance, modal,
             state,
             self._buffer("run_in_records", (1, 1, RECORD.count)), self._buffer("run_in_summary", (n, SUMMARY.count)),

@@ -92,8 +92,35 @@ FLAG_LOSS_OF_CONTACT = 1
 FLAG_TWO_POINT = 2
 
 CPU_MEMBER_STRIDE = 512
-"""Iterations of the kernel's parallel loop per member on the CPU: Taichi 1.7 cuts a CPU range-for into tasks
-of up to 512 iterations, so each member owns one task (dynamics)."""
+"""Iterations of the kernel's parallel loop per bin of members on the CPU: Taichi 1.7 cuts a CPU range-for into
+tasks of up to 512 iterations, so each bin owns one task (dynamics)."""
+
+
+def thread_bins(work, n_bins: int):
+    """Members dealt to ``n_bins`` bins of nearly equal work, for a kernel whose parallel loop runs over bins and
+    each bin's members in turn (dynamics: one bin per CPU thread, one member per bin on a GPU).
+
+    work: per member, e.g. its time steps. Longest first, each member goes to the least loaded bin (the lowest
+    bin on a tie), so the largest bin exceeds the mean by less than the longest member. Returns (order, bins):
+    bin b holds ``order[bins[b]:bins[b + 1]]``, in ascending member index. Deterministic in ``work``; the
+    member's result does not depend on its bin."""
+    work = np.asarray(work, dtype=np.float64)
+    if work.ndim != 1 or not np.all(np.isfinite(work)) or np.any(work < 0):
+        raise ValueError("work: needs one finite value >= 0 per member")
+    if not isinstance(n_bins, (int, np.integer)) or n_bins < 1:
+        raise ValueError(f"n_bins: must be a positive integer, got {n_bins!r}")
+    n_bins = int(min(n_bins, max(len(work), 1)))
+    if n_bins == len(work):  # one member a bin (GPU threads): longest first, so a warp's members end together
+        return np.argsort(-work, kind="stable").astype(np.int32), np.arange(n_bins + 1, dtype=np.int32)
+    load = np.zeros(n_bins)
+    owner = np.empty(len(work), dtype=np.int64)
+    for m in np.argsort(-work, kind="stable"):
+        b = int(np.argmin(load))
+        owner[m] = b
+        load[b] += work[m]
+    order = np.lexsort((np.arange(len(work)), owner)).astype(np.int32)
+    bins = np.searchsorted(owner[order], np.arange(n_bins + 1)).astype(np.int32)
+    return order, bins
 
 SEARCH_HALF_WIDTH_M = 0.05
 RUN_OUT_M = 0.05

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from diffwear_ti import passage as ps
 from diffwear_ti.physics import profiles
@@ -220,6 +222,35 @@ def test_ensemble_equals_members_alone(engine):
             a, b = alone.records[name][0], together.records[name][k]
             ok = np.isfinite(b)
             assert np.array_equal(a[:ok.sum()], b[ok]), (k, name)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.integers(0, 20000), min_size=0, max_size=60), st.integers(1, 8))
+def test_thread_bins_deal_every_member_once_to_equal_work(steps, n_bins):
+    """Longest first to the least loaded bin (Graham's LPT rule): every member in exactly one bin, in ascending
+    index there, and the largest bin above the mean by less than the longest member (the rule's bound)."""
+    work = np.array(steps, dtype=float)
+    order, bins = ps.thread_bins(work, n_bins)
+    assert sorted(order.tolist()) == list(range(len(work)))
+    assert bins[0] == 0 and bins[-1] == len(work) and np.all(np.diff(bins) >= 0)
+    assert len(bins) - 1 == min(n_bins, max(len(work), 1))
+    loads = [work[order[bins[b]:bins[b + 1]]].sum() for b in range(len(bins) - 1)]
+    if len(work) > len(bins) - 1:
+        for b in range(len(bins) - 1):
+            assert np.all(np.diff(order[bins[b]:bins[b + 1]]) > 0)
+    if len(work):
+        assert max(loads) - work.sum() / len(loads) <= work.max() + 1e-9
+    again = ps.thread_bins(work, n_bins)
+    assert np.array_equal(again[0], order) and np.array_equal(again[1], bins)
+
+
+def test_thread_bins_one_member_a_bin_longest_first():
+    order, bins = ps.thread_bins([3.0, 9.0, 5.0], 3)
+    assert order.tolist() == [1, 2, 0] and bins.tolist() == [0, 1, 2, 3]
+    with pytest.raises(ValueError, match="n_bins"):
+        ps.thread_bins([1.0], 0)
+    with pytest.raises(ValueError, match="work"):
+        ps.thread_bins([1.0, np.nan], 2)
 
 
 def test_same_results_with_one_and_two_threads(engine, tmp_path):
