@@ -602,7 +602,8 @@ class DynamicsEngine:
         self._law = self._to_device(wear_law_row(config.wear))
         self.non_hertzian = config.contact.model == "non_hertzian"
         short, long_ = kalker_tables(config.rail.poisson_ratio)
-        self._contact_tables = (self._to_device(transverse_table()), self._to_device(short), self._to_device(long_))
+        transverse = transverse_table() if self.non_hertzian else np.zeros((1, 2))  # read only by non_hertzian
+        self._contact_tables = (self._to_device(transverse), self._to_device(short), self._to_device(long_))
         self._engine = self._to_device(ENGINE.pack(
             dt_s=self.dt_s, row_x0_m=self.section.row_x0_m, row_dx_m=self.section.grid_spacing_m,
             element_length_m=self.track.element_length_m, shear_parameter=self.basis.shear_parameter,

@@ -108,6 +108,8 @@ def engine_keys(config: Config):
 def check_same_engine(config: Config, other: Config):
     """Variants run in one kernel launch share the track, section, wear law, numerics, the rail's elastic data
     and the contact model; this refuses a per-variant config that differs there, naming the key."""
+    if other is config:
+        return
     a, b = engine_keys(config), engine_keys(other)
     for (group, key), value in a.items():
         if b[(group, key)] != value:

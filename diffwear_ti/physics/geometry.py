@@ -15,6 +15,7 @@ Grid convention: samples Z[i] at X = x0 + i dx; outside the grid the profile
 continues at the level of its nearest end (the rail outside the section does not wear).
 """
 
+import functools
 
 import numpy as np
 import taichi as ti
@@ -24,12 +25,16 @@ def _padded(profile, pad):
     return np.pad(np.asarray(profile, dtype=np.float64), pad, mode="edge")
 
 
+@functools.lru_cache(maxsize=256)
 def lsq_parabola_weights(half_points):
-    """Correlation weights giving slope*dx and curvature*dx^2 of the least-squares parabola through 2M+1 points."""
+    """Correlation weights giving slope*dx and curvature*dx^2 of the least-squares parabola through 2M+1 points
+    (read-only arrays, kept for the next call: the contact rows ask for the same few every wear step)."""
     j = np.arange(-half_points, half_points + 1, dtype=np.float64)
     slope_w = j / np.sum(j * j)
     centred = j * j - np.mean(j * j)
     curv_w = 2.0 * centred / np.sum(centred * centred)
+    slope_w.flags.writeable = False
+    curv_w.flags.writeable = False
     return slope_w, curv_w
 
 
