@@ -30,11 +30,11 @@ Parallel layout. The parallel loop runs over bins of members, each bin's
 members in turn (passage.thread_bins). On the CPU there is one bin per thread,
 dealt longest first to equal work, and each bin owns a block of
 ``CPU_MEMBER_STRIDE`` iterations: Taichi 1.7 cuts a CPU range-for into tasks of
-up to 512 iterations, so a loop over 40 members would run on one thread. On a step
-of the weld study (40 members, the best of 6 launches), 2 threads ran 1.67x
-faster than 1 with one member a task, longest first, and 1.92x with one bin of
-equal work per thread; the time no longer depends on how the pool hands out tasks. On CUDA each
-member is its own bin: one member per GPU thread.
+up to 512 iterations, so a loop over 40 members would run on one thread. On a
+step of the weld study (studies/bench_thread_scaling.py), 2 threads ran about
+1.6x faster than 1 with one member a task, longest first, and 1.75-1.96x with
+one bin of equal work per thread. On CUDA each member is its own bin: one
+member per GPU thread.
 
 Shared run-in. Every passage of a vehicle type with the same parameters sees
 the same flat rail, up to a constant height, until the contact row's first
