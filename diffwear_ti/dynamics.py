@@ -804,7 +804,7 @@ class DynamicsEngine:
     def _schedule(self, work, prefix):
         """The kernel's (order, bins) on the device (passage.thread_bins): one bin of equal work per CPU thread,
         one member per bin on a GPU."""
-        order, bins = ps.thread_bins(work, self.cpu_threads or len(work))
+        order, bins = ps.thread_bins(work, self.cpu_threads or max(len(work), 1))
         return self._upload(prefix + "order", order, ti.i32), self._upload(prefix + "bins", bins, ti.i32)
 
     # ---- the shared run-in

@@ -253,6 +253,31 @@ def test_thread_bins_one_member_a_bin_longest_first():
         ps.thread_bins([1.0, np.nan], 2)
 
 
+def test_one_member_a_bin_gives_the_same_bits(engine):
+    """The GPU's layout (each member its own bin, longest first), run here on the CPU, against the CPU's one bin
+    a thread: records, wear and summaries are the same bits, so the layout is free to choose per device."""
+    from ensemble_case import ensemble_hardness, make_ensemble
+
+    members, rows = make_ensemble(engine, n_members=60)
+    hardness = ensemble_hardness(engine)
+    members[:, ps.MEMBER.variant] = np.arange(members.shape[0]) % hardness.shape[0]
+    bins_per_thread = engine.run(members, rows, record_every=25)
+    worn = engine.run(members, rows, record=False, hardness_hv=hardness)
+    wear, summary = worn.wear.copy(), worn.summary
+    threads = engine.cpu_threads
+    engine.cpu_threads = None
+    try:
+        one_a_bin = engine.run(members, rows, record_every=25)
+        worn_alone = engine.run(members, rows, record=False, hardness_hv=hardness)
+    finally:
+        engine.cpu_threads = threads
+    for name, value in bins_per_thread.records.items():
+        assert np.array_equal(value, one_a_bin.records[name], equal_nan=True), name
+    assert np.array_equal(wear, worn_alone.wear)
+    for name, value in summary.items():
+        assert np.array_equal(value, worn_alone.summary[name], equal_nan=True), name
+
+
 def test_same_results_with_one_and_two_threads(engine, tmp_path):
     from ensemble_case import make_ensemble
 
