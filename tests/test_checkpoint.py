@@ -165,7 +165,7 @@ def test_ctrl_c_at_any_moment_exits_130_with_one_line(taichi_cpu, tmp_path, stra
     import time
 
     config = tmp_path / "cfg.toml"
-    config.write_text(toml_text(study_data(30.0)))
+    config.write_text(toml_text(study_data(300.0)))  # long enough that no machine finishes before the signal
     proc = subprocess.Popen([sys.executable, "-m", "diffwear_ti.cli", "run", str(config), "--out",
                              str(tmp_path / "out"), "--threads", "2"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
