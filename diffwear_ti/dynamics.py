@@ -696,6 +696,11 @@ class DynamicsEngine:
         first = col["first_step"]
         if np.any(first < 0) or np.any(first >= col["n_steps"]) or np.any(first != np.round(first)):
             raise ValueError("members: first_step must be an integer in [0, n_steps)")
+        per_member = max(self.section.n_points, self.basis.n_modes * MODAL_STATE.count)
+        if members.shape[0] * per_member > ps.INT32_MAX:
+            raise ValueError(f"members: {members.shape[0]} in one launch is more than the "
+                             f"{ps.INT32_MAX // per_member} whose wear rows and modal states the kernel indexes "
+                             f"in 32 bits")
         return members, rows
 
     def check_time_step(self, vehicles):
@@ -753,6 +758,9 @@ class DynamicsEngine:
         n = members.shape[0]
         max_steps = int(members[:, MEMBER.n_steps].max())
         n_record = max_steps // record_every + 1 if record else 0
+        if n * n_record * RECORD.count > ps.INT32_MAX:
+            raise ValueError(f"record_every: {n} members x {n_record} records each is more than the kernel "
+                             f"indexes in 32 bits (record less often, or fewer members a launch)")
         records = self._buffer("records", (n, max(n_record, 1), RECORD.count))
         if record:
             records.fill(np.nan)

@@ -91,6 +91,10 @@ RECORD = Layout("record", [
 FLAG_LOSS_OF_CONTACT = 1
 FLAG_TWO_POINT = 2
 
+INT32_MAX = 2**31 - 1
+"""The largest index the kernels count (Taichi's default 32-bit integers): flat per-member tables and step
+counts must stay below it."""
+
 CPU_MEMBER_STRIDE = 512
 """Iterations of the kernel's parallel loop per bin of members on the CPU: Taichi 1.7 cuts a CPU range-for into
 tasks of up to 512 iterations, so each bin owns one task (dynamics)."""

@@ -25,8 +25,7 @@ import numpy as np
 
 from . import passage as ps
 from .parameters import Config, ParameterError
-
-INT32_MAX = 2**31 - 1
+from .passage import INT32_MAX
 MAX_WEAR_STEPS = 100_000
 """Most wear steps a run may take (each is a launch and a checkpoint): 500 MGT at 0.005 MGT per step."""
 BYTES_PER_FLOAT = 8
@@ -213,7 +212,7 @@ def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_W
     for base, cfgs in groups:
         track_length = base.numerics.model_bays * base.track.sleeper_spacing_m
         try:
-            ps.SectionGeometry.from_config(base, track_length)
+            section = ps.SectionGeometry.from_config(base, track_length)
         except ValueError as err:
             raise ParameterError("numerics.model_bays", str(err).split(": ", 1)[-1], source) from None
         for cfg in cfgs:
@@ -223,9 +222,11 @@ def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_W
                 key, reason = str(err).split(": ", 1)
                 raise ParameterError(key, reason, source) from None
         members = sum(len(c.traffic_vehicles) * c.traffic.samples_per_vehicle for c in cfgs)
-        if members * ps.CPU_MEMBER_STRIDE > INT32_MAX:
+        most = INT32_MAX // section.n_points  # every passage's wear row is a stretch of one flat table
+        if members > most:
             raise ParameterError("traffic.samples_per_vehicle", f"{members} passages per wear step is more than "
-                                 f"the kernels count in 32 bits ({INT32_MAX // ps.CPU_MEMBER_STRIDE})", source)
+                                 f"the {most} whose wear rows of {section.n_points} section points the kernels "
+                                 f"index in 32 bits", source)
         steps = cfgs[0].study.total_mgt / cfgs[0].numerics.wear_step_mgt
         if steps > max_wear_steps:
             raise ParameterError("study.total_mgt", f"{cfgs[0].study.total_mgt:g} MGT in steps of "

@@ -278,6 +278,24 @@ def test_one_member_a_bin_gives_the_same_bits(engine):
         assert np.array_equal(value, worn_alone.summary[name], equal_nan=True), name
 
 
+def test_launches_beyond_32_bit_tables_are_refused_before_the_kernel(engine):
+    """Members x their wear row (or modal state) and members x records must stay inside the kernel's 32-bit
+    indices: one member more is refused with the reason, before anything is allocated or launched."""
+    from diffwear_ti.dynamics import MODAL_STATE
+    from ensemble_case import make_ensemble
+
+    members, rows = make_ensemble(engine, n_members=1)
+    per_member = max(engine.section.n_points, engine.basis.n_modes * MODAL_STATE.count)
+    fits = ps.INT32_MAX // per_member
+    with pytest.raises(ValueError, match="32 bits"):
+        engine.check_members(np.repeat(members, fits + 1, axis=0), rows)
+    engine.check_members(np.repeat(members, fits, axis=0), rows)
+    n_record = int(members[0, ps.MEMBER.n_steps]) + 1
+    too_many = ps.INT32_MAX // (n_record * ps.RECORD.count) + 1
+    with pytest.raises(ValueError, match="record_every"):
+        engine.run(np.repeat(members, too_many, axis=0), rows, record_every=1)
+
+
 def test_same_results_with_one_and_two_threads(engine, tmp_path):
     from ensemble_case import make_ensemble
 

@@ -158,6 +158,27 @@ def test_runs_that_cannot_work_are_refused_with_the_key(tmp_path, capsys, group,
     refused(capsys, ["run", str(path), "--out", str(out), "--threads", "2"], out, named)
 
 
+def test_passages_beyond_the_kernels_32_bit_tables_are_counted_out_exactly():
+    """The wear rows of one launch are one flat table counted in 32 bits: one passage more than fits is refused
+    by the count (whatever the memory), the largest number that fits is not."""
+    from diffwear_ti import passage as ps
+    from diffwear_ti.sweep import plan
+    from diffwear_ti.validate import preflight
+
+    data = short_study()
+    base = plan(data).checks()[0][0]
+    n_points = ps.SectionGeometry.from_config(base, base.numerics.model_bays * base.track.sleeper_spacing_m).n_points
+    n_vehicles = len(base.traffic_vehicles)
+    fits = (ps.INT32_MAX // n_points) // n_vehicles
+    for samples, ok in ((fits, True), (fits + 1, False)):
+        data["traffic"] = dict(samples_per_vehicle=samples)
+        if ok:
+            preflight(plan(data).checks(), memory_limit_bytes=math.inf)
+            continue
+        with pytest.raises(prm.ParameterError, match="traffic.samples_per_vehicle.*32 bits"):
+            preflight(plan(data).checks(), memory_limit_bytes=math.inf)
+
+
 def test_an_irregularity_no_wheel_can_follow_is_refused(tmp_path, capsys):
     data = short_study()
     data["variant"][0].update(geometry_model="cosine", irregularity_height_m=-0.1)
