@@ -14,6 +14,8 @@ algebra is a few small matrices set up once; it gains nothing from threads).
 from __future__ import annotations
 
 import os
+import time
+from contextlib import contextmanager
 
 _state: dict = {}
 
@@ -65,3 +67,31 @@ def init_taichi(arch: str = "cpu", threads: int | None = None, debug: bool = Fal
 def taichi_settings():
     """(arch, threads, debug) of the running Taichi, or None before ``init_taichi``."""
     return _state.get("settings")
+
+
+class LaunchClock:
+    """Seconds spent in an engine object's kernel launches, by kind (``"dynamics"``, ``"rows"``, ...).
+
+    Taichi compiles a kernel at its first call, so the first launch of each kind counts as compile
+    (``compile_s``) and the later ones as kernel time (``kernel_s[kind]``). A timed block ends with its
+    results read back (or ``ti.sync()``), so a GPU's asynchronous launch is timed whole.
+    """
+
+    def __init__(self):
+        self.compile_s = 0.0
+        self.kernel_s: dict = {}
+
+    @contextmanager
+    def launch(self, kind: str):
+        start = time.perf_counter()
+        yield
+        elapsed = time.perf_counter() - start
+        if kind in self.kernel_s:
+            self.kernel_s[kind] += elapsed
+        else:
+            self.compile_s += elapsed
+            self.kernel_s[kind] = 0.0
+
+    @property
+    def total_kernel_s(self) -> float:
+        return sum(self.kernel_s.values())

@@ -12,13 +12,13 @@ twin, the same steps with the same arithmetic, and a test holds them together:
   Kalker's C11, Carter's saturation creepage and the slip-zone coefficient c_x.
 """
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
 import taichi as ti
 
 from . import passage as ps
+from .backend import LaunchClock
 from .constants import contact_modulus_pa
 from .layout import Layout
 from .passage import CONTACT_ROW
@@ -170,8 +170,7 @@ class ContactRowBuilder:
         self._hertz = _device(hertz.unit_hertz_table())
         self._kalker_short, self._kalker_long = _device(short), _device(long_)
         self._buffers = {}
-        self.compile_s = None
-        self.kernel_s = 0.0
+        self.clock = LaunchClock()
 
     def pair_row(self, config, vehicle, profile_index: int):
         """The PAIR row of one profile and one (nominal) wheel under one variant's config."""
@@ -208,21 +207,16 @@ class ContactRowBuilder:
         n_pad = sec.row_points
         rows = self._buffer("rows", (pairs.shape[0], CONTACT_ROW.count, n_pad))
         padded = np.pad(profiles, ((0, 0), (sec.row_margin_points, sec.row_margin_points)), mode="edge")
-        start = time.perf_counter()
-        _contact_rows(self._upload("padded", padded), self._upload("pairs", pairs), self._upload("circle", circle),
-                      self._upload("weights", weights), self._hertz, self._kalker_short, self._kalker_long,
-                      self._buffer("curvature", (pairs.shape[0], n_pad)),
-                      self._buffer("offset", (pairs.shape[0], n_pad), ti.i32), rows, dx,
-                      self.contact_modulus_pa, self.shear_modulus_pa, self.poisson_ratio,
-                      ps.MAX_CONCAVITY_OF_WHEEL)
-        first = self._buffer("first", (pairs.shape[0], CONTACT_ROW.count))
-        _first_points(rows, first)
-        first_points = first.to_numpy()
-        elapsed = time.perf_counter() - start
-        if self.compile_s is None:
-            self.compile_s = elapsed
-        else:
-            self.kernel_s += elapsed
+        with self.clock.launch("rows"):
+            _contact_rows(self._upload("padded", padded), self._upload("pairs", pairs),
+                          self._upload("circle", circle), self._upload("weights", weights), self._hertz,
+                          self._kalker_short, self._kalker_long, self._buffer("curvature", (pairs.shape[0], n_pad)),
+                          self._buffer("offset", (pairs.shape[0], n_pad), ti.i32), rows, dx,
+                          self.contact_modulus_pa, self.shear_modulus_pa, self.poisson_ratio,
+                          ps.MAX_CONCAVITY_OF_WHEEL)
+            first = self._buffer("first", (pairs.shape[0], CONTACT_ROW.count))
+            _first_points(rows, first)
+            first_points = first.to_numpy()
         return ContactRows(device=rows, first_points=first_points)
 
     def _buffer(self, name, shape, dtype=ti.f64):

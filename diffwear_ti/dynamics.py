@@ -53,7 +53,7 @@ import numpy as np
 import taichi as ti
 
 from . import passage as ps
-from .backend import taichi_settings
+from .backend import LaunchClock, taichi_settings
 from .contact_rows import ContactRows
 from .layout import Layout
 from .parameters import Config
@@ -221,6 +221,17 @@ def rotate(wheel: Wheel, members: ti.template(), m: ti.i32, saturation: ti.f64, 
     return ps.rotate_wheel_ti(wheel.omega, members[m, MEMBER.tractive_torque_n_m], members[m, MEMBER.power_w],
                               ti.cast(members[m, MEMBER.traction_mode], ti.i32), fx,
                               members[m, MEMBER.wheel_radius_m], members[m, MEMBER.wheel_inertia_kg_m2], dt)
+
+
+@ti.func
+def contact_at(rows: ti.template(), row_index: ti.i32, engine: ti.template(), x_wheel: ti.f64, n_elements: ti.i32):
+    """The contact row at the wheel position (passage.row_values), the contact point x_wheel + S, and the
+    track element under it with its shape functions (beam.deflection_shape)."""
+    row = ps.row_values_ti(rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m], x_wheel)
+    x_contact = x_wheel + row[CONTACT_ROW.shift_m]
+    e, shape = deflection_shape_ti(x_contact, engine[ENGINE.element_length_m], n_elements,
+                                   engine[ENGINE.shear_parameter])
+    return row, x_contact, e, shape
 
 
 @ti.func
@@ -482,10 +493,7 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                     if driven:
                         wheel.omega = rotate(wheel, members, m, saturation, dt)
                     x_wheel = x_start + (n + 1) * dt * speed
-                    row = ps.row_values_ti(rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m], x_wheel)
-                    x_contact = x_wheel + row[CONTACT_ROW.shift_m]
-                    e, shape = deflection_shape_ti(x_contact, engine[ENGINE.element_length_m], n_elements,
-                                                   engine[ENGINE.shear_parameter])
+                    row, x_contact, e, shape = contact_at(rows, row_index, engine, x_wheel, n_elements)
                     w_free = free_response(modal, m, phi, coef, e, shape)
                     g = quadratic_form_ti(compliance, e, shape)
                     a, b, cx = 0.0, 0.0, row[CONTACT_ROW.cx]
@@ -619,8 +627,7 @@ class DynamicsEngine:
         self.cpu_threads = ti.lang.impl.current_cfg().cpu_max_num_threads if on_cpu else None
         self._buffers = {}
         self._run_in_cache = {}
-        self.compile_s = None
-        self.run_in_s = 0.0
+        self.clock = LaunchClock()
 
     @staticmethod
     def _to_device(array):
@@ -770,14 +777,13 @@ class DynamicsEngine:
         if zeta is not None:
             modal.from_numpy(self._modal_from_zeta(zeta))
         start = time.perf_counter()
-        self._launch(members, rows, modal, self._upload("state", state), records, summary, wear,
-                     self._upload_unchanged("hardness", hardness_hv.ravel()),
-                     self._upload_unchanged("wear_scale", wear_scale.ravel()), record_every, from_state=share,
-                     recording=record, wear_on=wear_on, scaled=scaled)
-        ti.sync()
+        with self.clock.launch("dynamics"):
+            self._launch(members, rows, modal, self._upload("state", state), records, summary, wear,
+                         self._upload_unchanged("hardness", hardness_hv.ravel()),
+                         self._upload_unchanged("wear_scale", wear_scale.ravel()), record_every, from_state=share,
+                         recording=record, wear_on=wear_on, scaled=scaled)
+            ti.sync()
         elapsed = time.perf_counter() - start
-        if self.compile_s is None:
-            self.compile_s = elapsed
         summ = summary.to_numpy()
         result_records = {}
         if record:
@@ -831,9 +837,8 @@ class DynamicsEngine:
             keys.append((approach.tobytes(), level.tobytes()))
         missing = sorted(set(keys) - set(self._run_in_cache))
         if missing:
-            start = time.perf_counter()
-            self._integrate_run_ins(missing)
-            self.run_in_s += time.perf_counter() - start
+            with self.clock.launch("run_in"):
+                self._integrate_run_ins(missing)
         used = set(keys)
         for k in list(self._run_in_cache):  # keep what this call used (a deterministic study reuses all)
             if k not in used:
@@ -878,9 +883,10 @@ class DynamicsEngine:
         if member_index.shape != weight.shape or member_index.ndim != 2:
             raise ValueError("member_index, weight: need the same 2D shape")
         total = self._buffer("sum_total", (member_index.shape[0], self.section.n_points))
-        _sum_wear(result.wear_buffer, self._upload("sum_index", member_index, ti.i32),
-                  self._upload("sum_weight", weight), total)
-        return total.to_numpy()
+        with self.clock.launch("sum_wear"):
+            _sum_wear(result.wear_buffer, self._upload("sum_index", member_index, ti.i32),
+                      self._upload("sum_weight", weight), total)
+            return total.to_numpy()
 
     # ---- convenience: members and rows from vehicles and profiles
     def flat_profile(self):

@@ -262,7 +262,16 @@ class WearStudy:
         self.gradient_limits_mrad = np.array([acceptance_limits(cfg).gradient_mrad for cfg in self.variant_configs])
         self.rows = ContactRowBuilder(config, self.section)
         self._fixed_traffic = {}  # the members of a step, by the variants still running, where no draw changes them
-        self.timings = dict(kernel_s=0.0, rows_s=0.0, python_s=0.0, compile_s=0.0)
+        self.timings = dict(rows_s=0.0)
+
+    def launch_timings(self):
+        """Seconds in the kernel launches so far (backend.LaunchClock: the first launch of each kernel is its
+        compile): compile_s, kernel_s (all later launches) and the kernel time of the contact rows
+        (rows_kernel_s) and of the shared run-ins (run_in_s)."""
+        engine, rows = self.engine.clock, self.rows.clock
+        return dict(compile_s=engine.compile_s + rows.compile_s,
+                    kernel_s=engine.total_kernel_s + rows.total_kernel_s,
+                    rows_kernel_s=rows.kernel_s.get("rows", 0.0), run_in_s=engine.kernel_s.get("run_in", 0.0))
 
     # ---- one step
     @staticmethod
@@ -342,12 +351,6 @@ class WearStudy:
             for k, (member, passages) in enumerate(group["members"]):
                 index[g, k], weight[g, k] = member, passages
         totals = self.engine.sum_wear(result, index, weight)
-        if self.timings["compile_s"] == 0.0:
-            self.timings["compile_s"] = (self.engine.compile_s or 0.0) + (self.rows.compile_s or 0.0)
-        else:
-            self.timings["kernel_s"] += result.kernel_s
-        self.timings["run_in_s"] = self.engine.run_in_s
-        self.timings["rows_kernel_s"] = self.rows.kernel_s
         self.timings["rows_s"] += t1 - t0
         if self.config.wear.contact_filter:
             cutoffs = np.array([g["cutoff_m"] for g in groups])
@@ -562,8 +565,7 @@ def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cp
     if own_bar:
         progress.close()
     study.timings["wall_s"] = time.perf_counter() - start
-    # the kernels: the dynamics and wear launches and the contact-row launches after the first of each
-    study.timings["kernel_s"] += study.timings.get("rows_kernel_s", 0.0)
+    study.timings.update(study.launch_timings())
     # everything that is not a kernel: members, filter, metrics, checkpoints, bookkeeping
     study.timings["python_s"] = study.timings["wall_s"] - study.timings["kernel_s"] - study.timings["compile_s"]
     return history.result(study, config)
