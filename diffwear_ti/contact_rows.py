@@ -63,11 +63,18 @@ def envelope_at(padded: ti.template(), v: ti.i32, i: ti.i32, half: ti.i32, circl
     """(z_c, S, best offset) for the wheel centre above padded point i (twin of geometry.wheel_envelope)."""
     best = 0
     best_value = -1.0e300
-    for o in range(2 * half + 1):
-        value = _at(padded, v, i + o - half) + circle[p, o]
-        if value > best_value:
-            best_value = value
-            best = o
+    if i - half >= 0 and i + half < padded.shape[1]:  # inside: no clamping, the same values
+        for o in range(2 * half + 1):
+            value = padded[v, i + o - half] + circle[p, o]
+            if value > best_value:
+                best_value = value
+                best = o
+    else:
+        for o in range(2 * half + 1):
+            value = _at(padded, v, i + o - half) + circle[p, o]
+            if value > best_value:
+                best_value = value
+                best = o
     best = ti.min(ti.max(best, 1), 2 * half - 1)
     f_minus = _at(padded, v, i + best - 1 - half) + circle[p, best - 1]
     f_zero = _at(padded, v, i + best - half) + circle[p, best]
@@ -87,8 +94,12 @@ def lsq_curvature_at(padded: ti.template(), v: ti.i32, i: ti.i32, half_points: t
     the points at +-j share theirs."""
     centre = _at(padded, v, i)
     acc = 0.0
-    for j in range(1, half_points + 1):
-        acc += (_at(padded, v, i + j) + _at(padded, v, i - j) - 2.0 * centre) * weights[p, half_points + j]
+    if i - half_points >= 0 and i + half_points < padded.shape[1]:  # inside: no clamping, the same sums
+        for j in range(1, half_points + 1):
+            acc += (padded[v, i + j] + padded[v, i - j] - 2.0 * centre) * weights[p, half_points + j]
+    else:
+        for j in range(1, half_points + 1):
+            acc += (_at(padded, v, i + j) + _at(padded, v, i - j) - 2.0 * centre) * weights[p, half_points + j]
     return acc / (dx * dx)
 
 
