@@ -168,7 +168,7 @@ class Extremes:
 @ti.func
 def start(members: ti.template(), m: ti.i32, rows: ti.template(), phi: ti.template(), coef: ti.template(),
           residual: ti.template(), modal: ti.template(), state: ti.template(), engine: ti.template(),
-          transverse: ti.template(), from_state: ti.template(), non_hertzian: ti.template()) -> Wheel:
+          transverse: ti.template(), from_state: ti.i32, non_hertzian: ti.template()) -> Wheel:
     """The member's state at its first step: static equilibrium of the truncated modes plus the residual
     under P0 at the contact point, at the starting creepage (twin: ModalBasis.start_state), or the state
     carried in ``state``/``modal`` (a shared run-in). Non-Hertzian: the approach at which the equivalent
@@ -176,7 +176,7 @@ def start(members: ti.template(), m: ti.i32, rows: ti.template(), phi: ti.templa
     wheel = Wheel(z=state[m, WHEEL_STATE.wheel_displacement_m], vz=state[m, WHEEL_STATE.wheel_velocity_m_s],
                   force=state[m, WHEEL_STATE.normal_force_n], omega=state[m, WHEEL_STATE.omega_rad_s],
                   creepage=state[m, WHEEL_STATE.creepage], rail=state[m, WHEEL_STATE.rail_deflection_m])
-    if ti.static(not from_state):
+    if from_state == 0:
         p0 = members[m, MEMBER.static_load_n]
         x0 = members[m, MEMBER.start_x_m]
         row = ps.row_values_ti(rows, ti.cast(members[m, MEMBER.row], ti.i32), engine[ENGINE.row_x0_m],
@@ -452,7 +452,7 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                aspect_table: ti.types.ndarray(dtype=ti.f64, ndim=2),
                transverse: ti.types.ndarray(dtype=ti.f64, ndim=2), kalker_short: ti.types.ndarray(dtype=ti.f64, ndim=2),
                kalker_long: ti.types.ndarray(dtype=ti.f64, ndim=2), n_sec: ti.i32, stride: ti.i32, record_every: ti.i32,
-               from_state: ti.template(), recording: ti.template(), wear_on: ti.template(),
+               from_state: ti.i32, recording: ti.template(), wear_on: ti.template(),
                frictional_work: ti.template(), at_contact_point: ti.template(), shift_on: ti.template(),
                scaled: ti.template(), non_hertzian: ti.template()):
     dt = engine[ENGINE.dt_s]
@@ -760,8 +760,11 @@ class DynamicsEngine:
         share = share and bool(np.all(stops > 0))  # every member starts before the rows' first point
         state = np.zeros((members.shape[0], WHEEL_STATE.count))
         zeta = None
+        hardness = self._upload_unchanged("hardness", hardness_hv.ravel())
+        wear_scale = self._upload_unchanged("wear_scale", wear_scale.ravel())
+        static = self._static_flags(record, wear_on, scaled)
         if share:
-            members, state, zeta = self._from_run_in(members, rows, stops)
+            members, state, zeta = self._from_run_in(members, rows, stops, hardness, wear_scale, static)
         n = members.shape[0]
         max_steps = int(members[:, MEMBER.n_steps].max())
         n_record = max_steps // record_every + 1 if record else 0
@@ -778,10 +781,8 @@ class DynamicsEngine:
             modal.from_numpy(self._modal_from_zeta(zeta))
         start = time.perf_counter()
         with self.clock.launch("dynamics"):
-            self._launch(members, rows, modal, self._upload("state", state), records, summary, wear,
-                         self._upload_unchanged("hardness", hardness_hv.ravel()),
-                         self._upload_unchanged("wear_scale", wear_scale.ravel()), record_every, from_state=share,
-                         recording=record, wear_on=wear_on, scaled=scaled)
+            self._launch(members, rows, modal, self._upload("state", state), records, summary, wear, hardness,
+                         wear_scale, record_every, share, static)
             ti.sync()
         elapsed = time.perf_counter() - start
         summ = summary.to_numpy()
@@ -802,18 +803,22 @@ class DynamicsEngine:
         table = modal.reshape(n, self.basis.n_modes, MODAL_STATE.count)
         return np.stack([table[..., MODAL_STATE.zeta_re], table[..., MODAL_STATE.zeta_im]], axis=-1)
 
-    def _launch(self, members, rows, modal, state, records, summary, wear, hardness, wear_scale, record_every,
-                from_state, recording, wear_on, scaled):
+    def _static_flags(self, recording, wear_on, scaled):
+        """The kernel's compile-time options of a launch. A run-in takes its members' launch's, less recording,
+        so that a study's run-ins and steps share one compiled kernel: a run-in ends before the section, where
+        wear and plasticity begin, and its wear rows stay empty."""
         law = self.config.wear
+        return (recording, wear_on, law.law == "frictional_work", law.placement == "contact_point",
+                law.geometric_shift, scaled, self.non_hertzian)
+
+    def _launch(self, members, rows, modal, state, records, summary, wear, hardness, wear_scale, record_every,
+                from_state, static):
         device_rows = rows.device if isinstance(rows, ContactRows) else self._upload("rows", rows)
         order, bins = self._schedule(members[:, MEMBER.n_steps] - members[:, MEMBER.first_step], "")
         _integrate(self._upload("members", members), order, bins, device_rows, self._phi,
                    self._coef, self._residual, self._compliance, modal, state, records, summary, hardness, wear_scale,
-                   wear,
-                   self._law, self._engine, *self._limit_tables, *self._contact_tables, self.section.n_points,
-                   self.member_stride, record_every, from_state,
-                   recording, wear_on, law.law == "frictional_work", law.placement == "contact_point",
-                   law.geometric_shift, scaled, self.non_hertzian)
+                   wear, self._law, self._engine, *self._limit_tables, *self._contact_tables, self.section.n_points,
+                   self.member_stride, record_every, int(from_state), *static)
 
     def _schedule(self, work, prefix):
         """The kernel's (order, bins) on the device (passage.thread_bins): one bin of equal work per CPU thread,
@@ -822,9 +827,10 @@ class DynamicsEngine:
         return self._upload(prefix + "order", order, ti.i32), self._upload(prefix + "bins", bins, ti.i32)
 
     # ---- the shared run-in
-    def _from_run_in(self, members, rows, stops):
+    def _from_run_in(self, members, rows, stops, hardness, wear_scale, static):
         """Members that start from the shared run-in state: (members with first_step set, their wheel state,
-        their modal state). Run-ins not yet in the cache are integrated first, in one launch."""
+        their modal state). Run-ins not yet in the cache are integrated first, in one launch of the members'
+        kernel (hardness, wear_scale and static: that launch's)."""
         all_first = rows.first_points if isinstance(rows, ContactRows) else rows[:, :, 0]
         first_points = all_first[members[:, MEMBER.row].astype(int)]
         keys = []
@@ -838,7 +844,7 @@ class DynamicsEngine:
         missing = sorted(set(keys) - set(self._run_in_cache))
         if missing:
             with self.clock.launch("run_in"):
-                self._integrate_run_ins(missing)
+                self._integrate_run_ins(missing, hardness, wear_scale, static)
         used = set(keys)
         for k in list(self._run_in_cache):  # keep what this call used (a deterministic study reuses all)
             if k not in used:
@@ -853,7 +859,7 @@ class DynamicsEngine:
         members[:, MEMBER.first_step] = stops
         return members, state, zeta
 
-    def _integrate_run_ins(self, keys):
+    def _integrate_run_ins(self, keys, hardness, wear_scale, static):
         approaches = np.array([np.frombuffer(a, dtype=np.float64) for a, _ in keys])
         levels = np.array([np.frombuffer(lv, dtype=np.float64) for _, lv in keys])
         approaches[:, MEMBER.row] = np.arange(len(keys))
@@ -862,13 +868,12 @@ class DynamicsEngine:
         state = self._buffer("run_in_state", (n, WHEEL_STATE.count))
         modal = self._buffer("run_in_modal", (n * self.basis.n_modes * MODAL_STATE.count,))
         order, bins = self._schedule(approaches[:, MEMBER.n_steps], "run_in_")
-        _integrate(self._upload("run_in_members", approaches), order, bins,
-            self._upload("run_in_rows", flat_rows), self._phi, self._coef, self._residual, self._compliance, modal,
-            state,
-            self._buffer("run_in_records", (1, 1, RECORD.count)), self._buffer("run_in_summary", (n, SUMMARY.count)),
-            self._buffer("hardness_none", (2,)), self._buffer("scale_none", (2,)), self._buffer("wear_none", (2,)),
-            self._law, self._engine, *self._limit_tables, *self._contact_tables, 2, self.member_stride, 1, False, False,
-            False, False, False, True, False, self.non_hertzian)
+        _integrate(self._upload("run_in_members", approaches), order, bins, self._upload("run_in_rows", flat_rows),
+                   self._phi, self._coef, self._residual, self._compliance, modal, state,
+                   self._buffer("run_in_records", (1, 1, RECORD.count)),
+                   self._buffer("run_in_summary", (n, SUMMARY.count)), hardness, wear_scale,
+                   self._buffer("run_in_wear", (2 * n,)), self._law, self._engine, *self._limit_tables,
+                   *self._contact_tables, 2, self.member_stride, 1, 0, False, *static[1:])
         states, zetas = state.to_numpy(), self._zeta_from_modal(modal.to_numpy(), n)
         for i, key in enumerate(keys):
             self._run_in_cache[key] = (states[i], zetas[i])
