@@ -34,7 +34,8 @@ up to 512 iterations, so a loop over 40 members would run on one thread. On a
 step of the weld study (studies/bench_thread_scaling.py), 2 threads ran about
 1.6x faster than 1 with one member a task, longest first, and 1.75-1.96x with
 one bin of equal work per thread. On CUDA each member is its own bin: one
-member per GPU thread.
+member per GPU thread, and the modal table holds members side by side
+(modal_strides) so that a warp's loads coalesce. Neither choice changes a bit.
 
 Shared run-in. Every passage of a vehicle type with the same parameters sees
 the same flat rail, up to a constant height, until the contact row's first
@@ -95,6 +96,24 @@ MODAL_STATE = Layout("modal state of a member, per mode", [
     ("shape_re", "-", "Re of the mode's deflection at this step's contact point (kept for advance_modes)"),
     ("shape_im", "-", "Im"),
 ])
+
+
+def modal_strides(n_members: int, n_modes: int, member_fastest: bool):
+    """(member, mode, column) strides of the flat ``MODAL_STATE`` table of n_members x n_modes.
+
+    Members outermost on a CPU: a member's state is contiguous, in its thread's cache. Members innermost
+    on a GPU (``member_fastest``): the threads of a warp run neighbouring members, so their loads of a
+    mode's column fall side by side (coalesced). The kernel's twin is :func:`modal_strides_ti`."""
+    if member_fastest:
+        return 1, MODAL_STATE.count * n_members, n_members
+    return n_modes * MODAL_STATE.count, MODAL_STATE.count, 1
+
+
+def modal_index(n_members: int, n_modes: int, member_fastest: bool):
+    """The flat index of every (member, mode, column) of the ``MODAL_STATE`` table."""
+    member, mode, column = modal_strides(n_members, n_modes, member_fastest)
+    return (np.arange(n_members)[:, None, None] * member + np.arange(n_modes)[None, :, None] * mode
+            + np.arange(MODAL_STATE.count)[None, None, :] * column)
 
 ENGINE = Layout("engine scalars", [
     ("dt_s", "s", "time step"),
@@ -163,12 +182,32 @@ class Extremes:
     margin_steps: ti.types.vector(N_MARGINS, ti.f64)
 
 
+@ti.dataclass
+class ModalStrides:
+    """The strides of the flat ``MODAL_STATE`` table (modal_strides)."""
+
+    member: ti.i32
+    mode: ti.i32
+    column: ti.i32
+
+
+@ti.func
+def modal_strides_ti(modal: ti.template(), n_modes: ti.i32, member_fastest: ti.template()) -> ModalStrides:
+    """Twin of :func:`modal_strides` for the members the table ``modal`` holds. The layout is a compile-time
+    choice: the CPU's strides are then constants in the mode loops."""
+    n_members = modal.shape[0] // (n_modes * MODAL_STATE.count)
+    out = ModalStrides(member=n_modes * MODAL_STATE.count, mode=MODAL_STATE.count, column=1)
+    if ti.static(member_fastest):
+        out = ModalStrides(member=1, mode=MODAL_STATE.count * n_members, column=n_members)
+    return out
+
+
 # ---------------------------------------------------------------- stages
 
 @ti.func
 def start(members: ti.template(), m: ti.i32, rows: ti.template(), phi: ti.template(), coef: ti.template(),
-          residual: ti.template(), modal: ti.template(), state: ti.template(), engine: ti.template(),
-          transverse: ti.template(), from_state: ti.i32, non_hertzian: ti.template()) -> Wheel:
+          residual: ti.template(), modal: ti.template(), strides: ModalStrides, state: ti.template(),
+          engine: ti.template(), transverse: ti.template(), from_state: ti.i32, non_hertzian: ti.template()) -> Wheel:
     """The member's state at its first step: static equilibrium of the truncated modes plus the residual
     under P0 at the contact point, at the starting creepage (twin: ModalBasis.start_state), or the state
     carried in ``state``/``modal`` (a shared run-in). Non-Hertzian: the approach at which the equivalent
@@ -188,14 +227,14 @@ def start(members: ti.template(), m: ti.i32, rows: ti.template(), phi: ti.templa
         for j in range(n_modes):
             pr, pi_ = mode_shape_ti(phi, e, n_modes, j, shape)
             c = j * MODE_COEF.count
-            z = (m * n_modes + j) * MODAL_STATE.count
+            z = m * strides.member + j * strides.mode
             eta_r = (pr * coef[c + MODE_COEF.static_re] - pi_ * coef[c + MODE_COEF.static_im]) * p0
             eta_i = (pr * coef[c + MODE_COEF.static_im] + pi_ * coef[c + MODE_COEF.static_re]) * p0
             w_rail += coef[c + MODE_COEF.weight] * (pr * eta_r - pi_ * eta_i)
             er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
             dr, di = coef[c + MODE_COEF.start_re], coef[c + MODE_COEF.start_im]
-            modal[z + MODAL_STATE.zeta_re] = er * eta_r - ei * eta_i + (dr * pr - di * pi_) * p0
-            modal[z + MODAL_STATE.zeta_im] = er * eta_i + ei * eta_r + (dr * pi_ + di * pr) * p0
+            modal[z + MODAL_STATE.zeta_re * strides.column] = er * eta_r - ei * eta_i + (dr * pr - di * pi_) * p0
+            modal[z + MODAL_STATE.zeta_im * strides.column] = er * eta_i + ei * eta_r + (dr * pi_ + di * pr) * p0
         w_rail += quadratic_form_ti(residual, e, shape) * p0
         approach = (p0 / row[CONTACT_ROW.hertz_constant]) ** (2.0 / 3.0) - row[CONTACT_ROW.zc_m]
         if ti.static(non_hertzian):
@@ -235,18 +274,19 @@ def contact_at(rows: ti.template(), row_index: ti.i32, engine: ti.template(), x_
 
 
 @ti.func
-def free_response(modal: ti.template(), m: ti.i32, phi: ti.template(), coef: ti.template(), e: ti.i32,
-                  shape) -> ti.f64:
+def free_response(modal: ti.template(), strides: ModalStrides, m: ti.i32, phi: ti.template(), coef: ti.template(),
+                  e: ti.i32, shape) -> ti.f64:
     """sum_j weight_j Re(phi_j(x) zeta_j) (ModalBasis.free_deflection); keeps phi_j(x) for advance_modes."""
     n_modes = coef.shape[0] // MODE_COEF.count
+    col = strides.column
     w_free = 0.0
     for j in range(n_modes):
         pr, pi_ = mode_shape_ti(phi, e, n_modes, j, shape)
-        z = (m * n_modes + j) * MODAL_STATE.count
-        modal[z + MODAL_STATE.shape_re] = pr
-        modal[z + MODAL_STATE.shape_im] = pi_
+        z = m * strides.member + j * strides.mode
+        modal[z + MODAL_STATE.shape_re * col] = pr
+        modal[z + MODAL_STATE.shape_im * col] = pi_
         w_free += coef[j * MODE_COEF.count + MODE_COEF.weight] * (
-            pr * modal[z + MODAL_STATE.zeta_re] - pi_ * modal[z + MODAL_STATE.zeta_im])
+            pr * modal[z + MODAL_STATE.zeta_re * col] - pi_ * modal[z + MODAL_STATE.zeta_im * col])
     return w_free
 
 
@@ -308,18 +348,19 @@ def ellipse_slip_data(patch: Patch, shear_modulus: ti.f64, nu: ti.f64, cx_kalker
 
 
 @ti.func
-def advance_modes(modal: ti.template(), m: ti.i32, coef: ti.template(), force: ti.f64):
+def advance_modes(modal: ti.template(), strides: ModalStrides, m: ti.i32, coef: ti.template(), force: ti.f64):
     """zeta_j <- e_j zeta_j + c2_j phi_j(x) F (ModalBasis.advance), phi_j(x) from free_response."""
     n_modes = coef.shape[0] // MODE_COEF.count
+    col = strides.column
     for j in range(n_modes):
-        z = (m * n_modes + j) * MODAL_STATE.count
+        z = m * strides.member + j * strides.mode
         c = j * MODE_COEF.count
-        pr, pi_ = modal[z + MODAL_STATE.shape_re], modal[z + MODAL_STATE.shape_im]
-        zr, zi = modal[z + MODAL_STATE.zeta_re], modal[z + MODAL_STATE.zeta_im]
+        pr, pi_ = modal[z + MODAL_STATE.shape_re * col], modal[z + MODAL_STATE.shape_im * col]
+        zr, zi = modal[z + MODAL_STATE.zeta_re * col], modal[z + MODAL_STATE.zeta_im * col]
         er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
         cr, ci = coef[c + MODE_COEF.c2_re], coef[c + MODE_COEF.c2_im]
-        modal[z + MODAL_STATE.zeta_re] = er * zr - ei * zi + (cr * pr - ci * pi_) * force
-        modal[z + MODAL_STATE.zeta_im] = er * zi + ei * zr + (cr * pi_ + ci * pr) * force
+        modal[z + MODAL_STATE.zeta_re * col] = er * zr - ei * zi + (cr * pr - ci * pi_) * force
+        modal[z + MODAL_STATE.zeta_im * col] = er * zi + ei * zr + (cr * pi_ + ci * pr) * force
 
 
 @ti.func
@@ -452,11 +493,12 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                aspect_table: ti.types.ndarray(dtype=ti.f64, ndim=2),
                transverse: ti.types.ndarray(dtype=ti.f64, ndim=2), kalker_short: ti.types.ndarray(dtype=ti.f64, ndim=2),
                kalker_long: ti.types.ndarray(dtype=ti.f64, ndim=2), n_sec: ti.i32, stride: ti.i32, record_every: ti.i32,
-               from_state: ti.i32, recording: ti.template(), wear_on: ti.template(),
+               from_state: ti.i32, member_fastest: ti.template(), recording: ti.template(), wear_on: ti.template(),
                frictional_work: ti.template(), at_contact_point: ti.template(), shift_on: ti.template(),
                scaled: ti.template(), non_hertzian: ti.template()):
     dt = engine[ENGINE.dt_s]
     n_elements = residual.shape[0]
+    strides = modal_strides_ti(modal, coef.shape[0] // MODE_COEF.count, member_fastest)
     for slot in range((bins.shape[0] - 1) * stride):
         if slot % stride == 0:
             thread_bin = slot // stride
@@ -474,8 +516,8 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                 if ti.static(wear_on):
                     for j in range(n_sec):
                         wear_rows[m * n_sec + j] = 0.0
-                wheel = start(members, m, rows, phi, coef, residual, modal, state, engine, transverse, from_state,
-                              non_hertzian)
+                wheel = start(members, m, rows, phi, coef, residual, modal, strides, state, engine, transverse,
+                              from_state, non_hertzian)
                 profile = profile_row(members, m, engine)
                 row = ps.row_values_ti(rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m],
                                        x_start + first * dt * speed)
@@ -494,7 +536,7 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                         wheel.omega = rotate(wheel, members, m, saturation, dt)
                     x_wheel = x_start + (n + 1) * dt * speed
                     row, x_contact, e, shape = contact_at(rows, row_index, engine, x_wheel, n_elements)
-                    w_free = free_response(modal, m, phi, coef, e, shape)
+                    w_free = free_response(modal, strides, m, phi, coef, e, shape)
                     g = quadratic_form_ti(compliance, e, shape)
                     a, b, cx = 0.0, 0.0, row[CONTACT_ROW.cx]
                     if ti.static(non_hertzian):
@@ -503,7 +545,7 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                                                              x_wheel, members[m, MEMBER.wheel_radius_m],
                                                              rows[row_index, CONTACT_ROW.curvature_b_1_m, 0],
                                                              engine[ENGINE.contact_modulus_pa], a_guess, x_contact)
-                        advance_modes(modal, m, coef, wheel.force)
+                        advance_modes(modal, strides, m, coef, wheel.force)
                         unit_saturation, cx = ellipse_slip_data(patch, engine[ENGINE.shear_modulus_pa],
                                                                 engine[ENGINE.poisson_ratio],
                                                                 rows[row_index, CONTACT_ROW.cx_kalker, 0],
@@ -516,7 +558,7 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                     else:
                         wheel = solve_contact(wheel, p0, m_w, w_free, g, row[CONTACT_ROW.zc_m],
                                               row[CONTACT_ROW.hertz_constant], dt)
-                        advance_modes(modal, m, coef, wheel.force)
+                        advance_modes(modal, strides, m, coef, wheel.force)
                         cube = wheel.force ** (1.0 / 3.0)
                         saturation = mu * row[CONTACT_ROW.saturation_unit] * cube
                         a, b = row[CONTACT_ROW.a_unit_m] * cube, row[CONTACT_ROW.b_unit_m] * cube
@@ -625,6 +667,7 @@ class DynamicsEngine:
         on_cpu = _backend_is_cpu()
         self.member_stride = CPU_MEMBER_STRIDE if on_cpu else 1
         self.cpu_threads = ti.lang.impl.current_cfg().cpu_max_num_threads if on_cpu else None
+        self.member_fastest = not on_cpu  # the modal table's layout (modal_strides)
         self._buffers = {}
         self._run_in_cache = {}
         self.clock = LaunchClock()
@@ -794,13 +837,14 @@ class DynamicsEngine:
 
     def _modal_from_zeta(self, zeta):
         """The flat ``MODAL_STATE`` table of members x modes from their zeta (members x modes x (re, im))."""
-        modal = np.zeros(zeta.shape[:2] + (MODAL_STATE.count,))
-        modal[..., MODAL_STATE.zeta_re] = zeta[..., 0]
-        modal[..., MODAL_STATE.zeta_im] = zeta[..., 1]
-        return modal.ravel()
+        modal = np.zeros(zeta.shape[0] * zeta.shape[1] * MODAL_STATE.count)
+        index = modal_index(zeta.shape[0], zeta.shape[1], self.member_fastest)
+        modal[index[..., MODAL_STATE.zeta_re]] = zeta[..., 0]
+        modal[index[..., MODAL_STATE.zeta_im]] = zeta[..., 1]
+        return modal
 
     def _zeta_from_modal(self, modal, n):
-        table = modal.reshape(n, self.basis.n_modes, MODAL_STATE.count)
+        table = modal[modal_index(n, self.basis.n_modes, self.member_fastest)]
         return np.stack([table[..., MODAL_STATE.zeta_re], table[..., MODAL_STATE.zeta_im]], axis=-1)
 
     def _static_flags(self, recording, wear_on, scaled):
@@ -818,7 +862,7 @@ class DynamicsEngine:
         _integrate(self._upload("members", members), order, bins, device_rows, self._phi,
                    self._coef, self._residual, self._compliance, modal, state, records, summary, hardness, wear_scale,
                    wear, self._law, self._engine, *self._limit_tables, *self._contact_tables, self.section.n_points,
-                   self.member_stride, record_every, int(from_state), *static)
+                   self.member_stride, record_every, int(from_state), self.member_fastest, *static)
 
     def _schedule(self, work, prefix):
         """The kernel's (order, bins) on the device (passage.thread_bins): one bin of equal work per CPU thread,
@@ -873,7 +917,7 @@ class DynamicsEngine:
                    self._buffer("run_in_records", (1, 1, RECORD.count)),
                    self._buffer("run_in_summary", (n, SUMMARY.count)), hardness, wear_scale,
                    self._buffer("run_in_wear", (2 * n,)), self._law, self._engine, *self._limit_tables,
-                   *self._contact_tables, 2, self.member_stride, 1, 0, False, *static[1:])
+                   *self._contact_tables, 2, self.member_stride, 1, 0, self.member_fastest, False, *static[1:])
         states, zetas = state.to_numpy(), self._zeta_from_modal(modal.to_numpy(), n)
         for i, key in enumerate(keys):
             self._run_in_cache[key] = (states[i], zetas[i])

@@ -244,6 +244,21 @@ def test_thread_bins_deal_every_member_once_to_equal_work(steps, n_bins):
     assert np.array_equal(again[0], order) and np.array_equal(again[1], bins)
 
 
+@settings(max_examples=60, deadline=None)
+@given(n_members=st.integers(1, 50), n_modes=st.integers(1, 40), member_fastest=st.booleans())
+def test_modal_layouts_are_permutations(n_members, n_modes, member_fastest):
+    """Either layout of the modal table gives every (member, mode, column) its own slot, and the GPU's puts
+    neighbouring members side by side."""
+    from diffwear_ti.dynamics import MODAL_STATE, modal_index
+
+    index = modal_index(n_members, n_modes, member_fastest)
+    assert np.array_equal(np.sort(index.ravel()), np.arange(n_members * n_modes * MODAL_STATE.count))
+    if member_fastest:
+        assert np.all(np.diff(index, axis=0) == 1)
+    else:
+        assert np.array_equal(index[0].ravel(), np.arange(n_modes * MODAL_STATE.count))
+
+
 def test_thread_bins_one_member_a_bin_longest_first():
     order, bins = ps.thread_bins([3.0, 9.0, 5.0], 3)
     assert order.tolist() == [1, 2, 0] and bins.tolist() == [0, 1, 2, 3]
@@ -253,9 +268,10 @@ def test_thread_bins_one_member_a_bin_longest_first():
         ps.thread_bins([1.0, np.nan], 2)
 
 
-def test_one_member_a_bin_gives_the_same_bits(engine):
-    """The GPU's layout (each member its own bin, longest first), run here on the CPU, against the CPU's one bin
-    a thread: records, wear and summaries are the same bits, so the layout is free to choose per device."""
+def test_gpu_layout_gives_the_same_bits(engine):
+    """The GPU's layout (each member its own bin, longest first; the modal table with members side by side),
+    run here on the CPU, shared run-ins included, against the CPU's (one bin a thread, a member's modes
+    together): records, wear and summaries are the same bits, so the layout is free to choose per device."""
     from ensemble_case import ensemble_hardness, make_ensemble
 
     members, rows = make_ensemble(engine, n_members=60)
@@ -265,12 +281,13 @@ def test_one_member_a_bin_gives_the_same_bits(engine):
     worn = engine.run(members, rows, record=False, hardness_hv=hardness)
     wear, summary = worn.wear.copy(), worn.summary
     threads = engine.cpu_threads
-    engine.cpu_threads = None
+    engine.cpu_threads, engine.member_fastest = None, True
+    engine._run_in_cache.clear()  # the run-ins too integrate in the GPU's layout
     try:
         one_a_bin = engine.run(members, rows, record_every=25)
         worn_alone = engine.run(members, rows, record=False, hardness_hv=hardness)
     finally:
-        engine.cpu_threads = threads
+        engine.cpu_threads, engine.member_fastest = threads, False
     for name, value in bins_per_thread.records.items():
         assert np.array_equal(value, one_a_bin.records[name], equal_nan=True), name
     assert np.array_equal(wear, worn_alone.wear)

@@ -233,17 +233,16 @@ def stage_kernels(taichi_cpu):
                      residual: ti.types.ndarray(dtype=ti.f64, ndim=2), modal: ti.types.ndarray(dtype=ti.f64, ndim=1),
                      state: ti.types.ndarray(dtype=ti.f64, ndim=2), engine: ti.types.ndarray(dtype=ti.f64, ndim=1),
                      probe: ti.types.ndarray(dtype=ti.f64, ndim=2), out: ti.types.ndarray(dtype=ti.f64, ndim=2),
-                     after: ti.types.ndarray(dtype=ti.f64, ndim=1)):
+                     member_fastest: ti.template()):
+        strides = dyn.modal_strides_ti(modal, coef.shape[0] // dyn.MODE_COEF.count, member_fastest)
         for m in range(members.shape[0]):
-            wheel = dyn.start(members, m, rows, phi, coef, residual, modal, state, engine, rows, False, False)
+            wheel = dyn.start(members, m, rows, phi, coef, residual, modal, strides, state, engine, rows, 0, False)
             out[m, 0] = wheel.rail
             out[m, 1] = wheel.z
             e, shape = dyn.deflection_shape_ti(probe[m, 0], engine[dyn.ENGINE.element_length_m], residual.shape[0],
                                                engine[dyn.ENGINE.shear_parameter])
-            out[m, 2] = dyn.free_response(modal, m, phi, coef, e, shape)
-            dyn.advance_modes(modal, m, coef, probe[m, 1])
-            for k in range(modal.shape[0] // members.shape[0]):
-                after[m * (modal.shape[0] // members.shape[0]) + k] = modal[m * (modal.shape[0] // members.shape[0]) + k]
+            out[m, 2] = dyn.free_response(modal, strides, m, phi, coef, e, shape)
+            dyn.advance_modes(modal, strides, m, coef, probe[m, 1])
 
     @ti.kernel
     def contact_step(wheels: ti.types.ndarray(dtype=ti.f64, ndim=2), inputs: ti.types.ndarray(dtype=ti.f64, ndim=2),
@@ -264,9 +263,11 @@ def stage_kernels(taichi_cpu):
     return dict(modal_stages=modal_stages, contact_step=contact_step, compliance=compliance)
 
 
-def test_modal_stages_twins(engine, paper, stage_kernels):
-    """start (static equilibrium), free_response and advance_modes against ModalBasis's NumPy twins."""
-    from diffwear_ti.dynamics import MODAL_STATE
+@pytest.mark.parametrize("member_fastest", [False, True], ids=["cpu_layout", "gpu_layout"])
+def test_modal_stages_twins(engine, paper, stage_kernels, member_fastest):
+    """start (static equilibrium), free_response and advance_modes against ModalBasis's NumPy twins, with the
+    modal table in either layout (dynamics.modal_strides: a member's modes together, or members side by side)."""
+    from diffwear_ti.dynamics import MODAL_STATE, modal_index
 
     n = 6
     sec = engine.section
@@ -277,10 +278,10 @@ def test_modal_stages_twins(engine, paper, stage_kernels):
     probe = np.column_stack([RNG.uniform(2.0, engine.track.length_m - 2.0, n), RNG.uniform(5e4, 1.5e5, n)])
     n_modes = engine.basis.n_modes
     modal = np.zeros(n * n_modes * MODAL_STATE.count)
-    out, after = np.zeros((n, 3)), np.zeros(modal.size)
+    out = np.zeros((n, 3))
     stage_kernels["modal_stages"](members, rows, engine._phi, engine._coef, engine._residual, modal,
-                                  np.zeros((n, ps.WHEEL_STATE.count)), engine._engine, probe, out, after)
-    after = after.reshape(n, n_modes, MODAL_STATE.count)
+                                  np.zeros((n, ps.WHEEL_STATE.count)), engine._engine, probe, out, member_fastest)
+    after = modal[modal_index(n, n_modes, member_fastest)]
     basis, track, dt = engine.basis, engine.track, engine.dt_s
     for m in range(n):
         x0, p0 = members[m, ps.MEMBER.start_x_m], members[m, ps.MEMBER.static_load_n]
