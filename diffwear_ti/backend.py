@@ -14,8 +14,10 @@ algebra is a few small matrices set up once; it gains nothing from threads).
 from __future__ import annotations
 
 import os
+import signal
+import threading
 import time
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 
 _state: dict = {}
 
@@ -69,12 +71,36 @@ def taichi_settings():
     return _state.get("settings")
 
 
+@contextmanager
+def held_interrupts():
+    """Hold Ctrl-C back until the block ends, then raise it (KeyboardInterrupt).
+
+    Taichi's decorators and compiler swallow an exception raised in some of their steps (bare
+    ``except:`` in ``taichi.lang.kernel_impl._inside_class``, which every ``ti.func`` and ``ti.kernel``
+    runs as it is defined, and in ``taichi.lang.util``, which the compiler runs); a KeyboardInterrupt
+    raised there is lost and the run goes on. So imports of kernel modules and compiles run with SIGINT
+    only noted, and the interrupt is raised when they end. Outside the main thread (a Dask worker's
+    task), where Python delivers no signal, this does nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    received = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: received.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if received:
+        raise KeyboardInterrupt
+
+
 class LaunchClock:
     """Seconds spent in an engine object's kernel launches, by kind (``"dynamics"``, ``"rows"``, ...).
 
     Taichi compiles a kernel at its first call, so the first launch of each kind counts as compile
-    (``compile_s``) and the later ones as kernel time (``kernel_s[kind]``). A timed block ends with its
-    results read back (or ``ti.sync()``), so a GPU's asynchronous launch is timed whole.
+    (``compile_s``) and runs with Ctrl-C held back (:func:`held_interrupts`), and the later ones count as
+    kernel time (``kernel_s[kind]``). A timed block ends with its results read back (or ``ti.sync()``),
+    so a GPU's asynchronous launch is timed whole.
     """
 
     def __init__(self):
@@ -83,10 +109,12 @@ class LaunchClock:
 
     @contextmanager
     def launch(self, kind: str):
+        first = kind not in self.kernel_s
         start = time.perf_counter()
-        yield
+        with held_interrupts() if first else nullcontext():
+            yield
         elapsed = time.perf_counter() - start
-        if kind in self.kernel_s:
+        if not first:
             self.kernel_s[kind] += elapsed
         else:
             self.compile_s += elapsed

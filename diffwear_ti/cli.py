@@ -205,9 +205,7 @@ def check_resumable_rounds(checkpoint, base, members):
 
 def check_cluster_flags(args) -> bool:
     """Whether the run goes to a Dask cluster (--workers, --scheduler); refuses flags that need one without it,
-    and a cluster without the optional extra installed."""
-    from .distributed import require_dask
-
+    and a cluster without the optional extra installed. Dask is imported only for a cluster run."""
     if args.workers is None and args.scheduler is None:
         if args.unit_variants is not None:
             raise ParameterError("--unit-variants", "splits a run into units for a cluster: give --workers or "
@@ -216,6 +214,8 @@ def check_cluster_flags(args) -> bool:
     if args.scheduler is not None and args.threads is not None:
         raise ParameterError("--threads", "a scheduler's workers have the threads they were started with "
                              "(dask worker --nthreads)")
+    from .distributed import require_dask
+
     require_dask("--workers" if args.workers is not None else "--scheduler")
     return True
 
@@ -370,18 +370,18 @@ def parser():
 
 
 def import_engine():
-    """Import Taichi with Ctrl-C held back: an interrupt inside its extension module's initialisation turns
-    into an ImportError ("initialization failed"); held back, it arrives just after, as a KeyboardInterrupt."""
-    import signal
+    """Import Taichi and the engine's kernel modules with Ctrl-C held back (backend.held_interrupts): an
+    interrupt inside Taichi's extension module's initialisation turns into an ImportError ("initialization
+    failed"), and one while a ``ti.func`` is being defined is swallowed by Taichi; held back, it arrives just
+    after, as a KeyboardInterrupt. ``taichi.lang.matrix_ops`` is a module of Taichi's own functions that
+    Taichi would otherwise import in the middle of the first compile."""
+    from .backend import held_interrupts
 
-    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not POSIX
+    with held_interrupts():
         import taichi  # noqa: F401
-        return
-    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        import taichi  # noqa: F401
-    finally:
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+        import taichi.lang.matrix_ops  # noqa: F401
+
+        from . import dynamics, study  # noqa: F401
 
 
 def main(argv=None):

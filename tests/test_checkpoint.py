@@ -170,9 +170,32 @@ def test_ctrl_c_at_any_moment_exits_130_with_one_line(taichi_cpu, tmp_path, stra
                              str(tmp_path / "out"), "--threads", "2"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     time.sleep(after_s)
+    if proc.poll() is not None:
+        pytest.skip("the run finished before the interrupt")
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
-    if proc.returncode == 0:
-        pytest.skip("the run finished before the interrupt")
-    assert proc.returncode == 130, err
+    # 0: the interrupt was lost and the run went on. -SIGINT: CPython ends a process by SIGINT (a shell's 130
+    # too) when a KeyboardInterrupt passed through code it ran from a string (a dataclass's generated
+    # methods, while a module imports), even one caught later
+    assert proc.returncode in (130, -signal.SIGINT), err
     assert "Traceback" not in err and "interrupted" in err
+
+
+def test_held_interrupts_raise_after_the_block():
+    """Ctrl-C inside a held block (imports of kernel modules, compiles, where Taichi's bare excepts would
+    swallow it) is raised as the block ends, not inside it and not lost; outside the block SIGINT is back
+    to Python's handler."""
+    import time
+
+    from diffwear_ti.backend import held_interrupts
+
+    reached_end = False
+    with pytest.raises(KeyboardInterrupt):
+        with held_interrupts():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.01)  # the handler has run by now
+            reached_end = True
+    assert reached_end
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    with held_interrupts():  # no interrupt: nothing raised
+        pass
