@@ -209,13 +209,11 @@ def deposit(wear_row_m, x0_m, dx_m, positions_m, volumes_m2, travel_m):
     """
     n = wear_row_m.size
     for x, vol in zip(positions_m, volumes_m2):
-        lo, hi = x - travel_m, x
-        j_lo = max(int(np.floor((lo - x0_m) / dx_m)), 0)
-        j_hi = min(int(np.floor((hi - x0_m) / dx_m)) + 1, n - 1)
+        t_lo, t_hi = (x - travel_m - x0_m) / dx_m, (x - x0_m) / dx_m  # the stretch in grid units
+        depth = vol / travel_m
+        j_lo, j_hi = max(int(np.floor(t_lo)), 0), min(int(np.floor(t_hi)) + 1, n - 1)
         for j in range(j_lo, j_hi + 1):
-            xj = x0_m + j * dx_m
-            share = hat_antiderivative((hi - xj) / dx_m) - hat_antiderivative((lo - xj) / dx_m)
-            wear_row_m[j] += vol * share / travel_m
+            wear_row_m[j] += depth * (hat_antiderivative(t_hi - j) - hat_antiderivative(t_lo - j))
     return wear_row_m
 
 
@@ -224,10 +222,9 @@ def deposit_ti(wear: ti.template(), row_start: ti.i32, n: ti.i32, x0: ti.f64, dx
                volume: ti.f64, travel: ti.f64):
     """Twin of :func:`deposit` for one volume, into the n points of ``wear`` from ``row_start`` (a flat table
     of rows)."""
-    lo = position - travel
-    j_lo = ti.max(ti.cast(ti.floor((lo - x0) / dx), ti.i32), 0)
-    j_hi = ti.min(ti.cast(ti.floor((position - x0) / dx), ti.i32) + 1, n - 1)
+    t_lo, t_hi = (position - travel - x0) / dx, (position - x0) / dx
+    depth = volume / travel
+    j_lo = ti.max(ti.cast(ti.floor(t_lo), ti.i32), 0)
+    j_hi = ti.min(ti.cast(ti.floor(t_hi), ti.i32) + 1, n - 1)
     for j in range(j_lo, j_hi + 1):
-        xj = x0 + j * dx
-        share = hat_antiderivative_ti((position - xj) / dx) - hat_antiderivative_ti((lo - xj) / dx)
-        wear[row_start + j] += volume * share / travel
+        wear[row_start + j] += depth * (hat_antiderivative_ti(t_hi - j) - hat_antiderivative_ti(t_lo - j))
