@@ -79,19 +79,24 @@ def held_interrupts():
     ``except:`` in ``taichi.lang.kernel_impl._inside_class``, which every ``ti.func`` and ``ti.kernel``
     runs as it is defined, and in ``taichi.lang.util``, which the compiler runs); a KeyboardInterrupt
     raised there is lost and the run goes on. So imports of kernel modules and compiles run with SIGINT
-    only noted, and the interrupt is raised when they end. Outside the main thread (a Dask worker's
-    task), where Python delivers no signal, this does nothing."""
-    if threading.current_thread() is not threading.main_thread():
+    only noted, and the handler that was in place gets it when they end (Python's raises KeyboardInterrupt).
+    Outside the main thread (a Dask worker's task), where Python delivers no signal, and where SIGINT is
+    ignored, this does nothing."""
+    previous = signal.getsignal(signal.SIGINT)
+    if threading.current_thread() is not threading.main_thread() or previous in (signal.SIG_IGN, None):
         yield
         return
     received = []
-    previous = signal.signal(signal.SIGINT, lambda signum, frame: received.append(signum))
+    signal.signal(signal.SIGINT, lambda signum, frame: received.append(signum))
     try:
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
     if received:
-        raise KeyboardInterrupt
+        if callable(previous):
+            previous(signal.SIGINT, None)
+        else:  # SIG_DFL, back in place: the default action
+            os.kill(os.getpid(), signal.SIGINT)
 
 
 class LaunchClock:

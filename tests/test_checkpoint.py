@@ -199,3 +199,11 @@ def test_held_interrupts_raise_after_the_block():
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     with held_interrupts():  # no interrupt: nothing raised
         pass
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a process that ignores SIGINT goes on ignoring it
+    try:
+        with held_interrupts():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.01)
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
