@@ -47,7 +47,6 @@ Members never share memory, and the wear sums run in a fixed order, so results
 do not depend on the thread count or on the other members.
 """
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -141,7 +140,6 @@ class EnsembleResult:
 
     records: dict
     summary: dict
-    kernel_s: float
     wear_buffer: object = None
     _wear: np.ndarray = None
 
@@ -218,10 +216,8 @@ def start(members: ti.template(), m: ti.i32, rows: ti.template(), phi: ti.templa
     if from_state == 0:
         p0 = members[m, MEMBER.static_load_n]
         x0 = members[m, MEMBER.start_x_m]
-        row = ps.row_values_ti(rows, ti.cast(members[m, MEMBER.row], ti.i32), engine[ENGINE.row_x0_m],
-                               engine[ENGINE.row_dx_m], x0)
-        e, shape = deflection_shape_ti(x0 + row[CONTACT_ROW.shift_m], engine[ENGINE.element_length_m],
-                                       residual.shape[0], engine[ENGINE.shear_parameter])
+        row, x_contact, e, shape = contact_at(rows, ti.cast(members[m, MEMBER.row], ti.i32), engine, x0,
+                                              residual.shape[0])
         n_modes = coef.shape[0] // MODE_COEF.count
         w_rail = 0.0
         for j in range(n_modes):
@@ -244,7 +240,7 @@ def start(members: ti.template(), m: ti.i32, rows: ti.template(), phi: ti.templa
                 patch = optimal_patch_ti(transverse, rows, profile, approach, x0, members[m, MEMBER.wheel_radius_m],
                                          rows[profile.r, CONTACT_ROW.curvature_b_1_m, 0],
                                          engine[ENGINE.contact_modulus_pa],
-                                         a_guess, x0 + row[CONTACT_ROW.shift_m])
+                                         a_guess, x_contact)
                 if patch.stiffness > 0.0:
                     approach += (p0 - patch.force) / patch.stiffness
                 a_guess = patch.a
@@ -822,17 +818,15 @@ class DynamicsEngine:
         modal = self._buffer("modal", (n * self.basis.n_modes * MODAL_STATE.count,))
         if zeta is not None:
             modal.from_numpy(self._modal_from_zeta(zeta))
-        start = time.perf_counter()
         with self.clock.launch("dynamics"):
             self._launch(members, rows, modal, self._upload("state", state), records, summary, wear, hardness,
                          wear_scale, record_every, share, static)
             ti.sync()
-        elapsed = time.perf_counter() - start
         summ = summary.to_numpy()
         result_records = {}
         if record:
             result_records = RECORD.unpack(records.to_numpy())
-        return EnsembleResult(records=result_records, summary=SUMMARY.unpack(summ), kernel_s=elapsed,
+        return EnsembleResult(records=result_records, summary=SUMMARY.unpack(summ),
                               wear_buffer=wear if wear_on else None)
 
     def _modal_from_zeta(self, zeta):
@@ -856,13 +850,15 @@ class DynamicsEngine:
                 law.geometric_shift, scaled, self.non_hertzian)
 
     def _launch(self, members, rows, modal, state, records, summary, wear, hardness, wear_scale, record_every,
-                from_state, static):
-        device_rows = rows.device if isinstance(rows, ContactRows) else self._upload("rows", rows)
-        order, bins = self._schedule(members[:, MEMBER.n_steps] - members[:, MEMBER.first_step], "")
-        _integrate(self._upload("members", members), order, bins, device_rows, self._phi,
+                from_state, static, n_sec=None, prefix=""):
+        """The one launch of the kernel (``prefix`` names the host-side buffers: the run-ins keep their own)."""
+        device_rows = rows.device if isinstance(rows, ContactRows) else self._upload(prefix + "rows", rows)
+        order, bins = self._schedule(members[:, MEMBER.n_steps] - members[:, MEMBER.first_step], prefix)
+        _integrate(self._upload(prefix + "members", members), order, bins, device_rows, self._phi,
                    self._coef, self._residual, self._compliance, modal, state, records, summary, hardness, wear_scale,
-                   wear, self._law, self._engine, *self._limit_tables, *self._contact_tables, self.section.n_points,
-                   self.member_stride, record_every, int(from_state), self.member_fastest, *static)
+                   wear, self._law, self._engine, *self._limit_tables, *self._contact_tables,
+                   self.section.n_points if n_sec is None else n_sec, self.member_stride, record_every,
+                   int(from_state), self.member_fastest, *static)
 
     def _schedule(self, work, prefix):
         """The kernel's (order, bins) on the device (passage.thread_bins): one bin of equal work per CPU thread,
@@ -911,13 +907,11 @@ class DynamicsEngine:
         n = len(keys)
         state = self._buffer("run_in_state", (n, WHEEL_STATE.count))
         modal = self._buffer("run_in_modal", (n * self.basis.n_modes * MODAL_STATE.count,))
-        order, bins = self._schedule(approaches[:, MEMBER.n_steps], "run_in_")
-        _integrate(self._upload("run_in_members", approaches), order, bins, self._upload("run_in_rows", flat_rows),
-                   self._phi, self._coef, self._residual, self._compliance, modal, state,
-                   self._buffer("run_in_records", (1, 1, RECORD.count)),
-                   self._buffer("run_in_summary", (n, SUMMARY.count)), hardness, wear_scale,
-                   self._buffer("run_in_wear", (2 * n,)), self._law, self._engine, *self._limit_tables,
-                   *self._contact_tables, 2, self.member_stride, 1, 0, self.member_fastest, False, *static[1:])
+        # the rows beyond the section hold two points, and so do the (empty) wear rows
+        self._launch(approaches, flat_rows, modal, state, self._buffer("run_in_records", (1, 1, RECORD.count)),
+                     self._buffer("run_in_summary", (n, SUMMARY.count)), self._buffer("run_in_wear", (2 * n,)),
+                     hardness, wear_scale, record_every=1, from_state=False, static=(False,) + static[1:], n_sec=2,
+                     prefix="run_in_")
         states, zetas = state.to_numpy(), self._zeta_from_modal(modal.to_numpy(), n)
         for i, key in enumerate(keys):
             self._run_in_cache[key] = (states[i], zetas[i])
