@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .limits import exceedance_mgt, result_limits
+from .limits import LIMIT_METRICS, exceedance_mgt, result_limits
 from .parameters import ParameterError
 from .physics import metrics, profiles
 from .study import PLASTIC_DIAGNOSTICS
@@ -74,9 +74,6 @@ ASSESSMENT_COLUMNS = (
     "ramp_limit_mrad") + tuple(name for _, name in PLASTIC_DIAGNOSTICS) + tuple(
     f"{name}_x_mm" for _, name in PLASTIC_DIAGNOSTICS)
 
-METRIC_OF_LIMIT = {"flatness": "vertical_deviation_mm", "gradient": "max_gradient_mrad",
-                   "ramp": "ramp_angle_change_mrad"}
-
 
 def assessment_rows(result, welds):
     """One dict of ASSESSMENT_COLUMNS per weld."""
@@ -92,14 +89,14 @@ def assessment_rows(result, welds):
         row.update(traverse_from_mm=f"{1e3 * points[0]:g}", traverse_to_mm=f"{1e3 * points[-1]:g}",
                    min_hardness_hv=f"{hardness.min():g}", max_hardness_hv=f"{hardness.max():g}",
                    service_mgt=f"{life:g}")
-        for name in ("flatness", "gradient", "ramp"):
+        for name in LIMIT_METRICS:
             applied = name in over and not (name == "ramp" and limits[v].ramp_change_mrad <= 0)
             row[f"first_mgt_over_{name}_limit"] = ("not applied" if not applied else
                                                   f"{over[name][v]:g}" if name in firsts else f"beyond {life:g}")
         if firsts:
             limiting = min(firsts, key=lambda n: (firsts[n], n))
             step = int(np.searchsorted(result.mgt, firsts[limiting]))
-            x = metrics.worst_position_m(METRIC_OF_LIMIT[limiting], result.profiles_m[step, v],
+            x = metrics.worst_position_m(LIMIT_METRICS[limiting], result.profiles_m[step, v],
                                          result.x_m[1] - result.x_m[0]) + result.x_m[0]
             row.update(limiting_metric=limiting, limiting_x_mm=f"{1e3 * (x - weld_x):.1f}")
         else:

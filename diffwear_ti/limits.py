@@ -17,6 +17,10 @@ import numpy as np
 
 from .physics.metrics import ARTC_RAMP_CHANGE_LIMIT_MRAD, EN14730_FLATNESS_LIMITS_MM, dutch_gradient_limit_mrad
 
+LIMIT_METRICS = {"flatness": "vertical_deviation_mm", "gradient": "max_gradient_mrad",
+                 "ramp": "ramp_angle_change_mrad"}
+"""Each limit and the metric it bounds (the ramp limit applies only where it is set)."""
+
 
 @dataclass(frozen=True)
 class AcceptanceLimits:
@@ -30,11 +34,9 @@ class AcceptanceLimits:
 
     def checked(self):
         """(limit name, metric, limit value) of every limit that applies."""
-        out = [("flatness", "vertical_deviation_mm", self.flatness_mm),
-               ("gradient", "max_gradient_mrad", self.gradient_mrad)]
-        if self.ramp_change_mrad > 0:
-            out.append(("ramp", "ramp_angle_change_mrad", self.ramp_change_mrad))
-        return out
+        values = dict(flatness=self.flatness_mm, gradient=self.gradient_mrad, ramp=self.ramp_change_mrad)
+        return [(name, metric, values[name]) for name, metric in LIMIT_METRICS.items()
+                if name != "ramp" or self.ramp_change_mrad > 0]
 
     @property
     def gradient_label(self) -> str:
@@ -56,9 +58,6 @@ def acceptance_limits(config) -> AcceptanceLimits:
 def result_limits(result):
     """One :class:`AcceptanceLimits` per variant of a study result (its own traffic's line speed)."""
     return [acceptance_limits(c) for c in result.variant_configs]
-
-
-LIMIT_NAMES = ("flatness", "gradient", "ramp")
 
 
 def first_mgt_over(mgt, values, limit):
