@@ -140,6 +140,12 @@ def member_configs(config: Config, env: Envelope, candidates):
     return base, members, np.array(owner)
 
 
+def scan_configs(config: Config, env: Envelope):
+    """The scan's candidates (every Delta with every scanned lambda) and :func:`member_configs` of them."""
+    scan = [(d, float(length)) for d in env.magnitudes_hv for length in env.scan_lengths_m]
+    return (scan,) + member_configs(config, env, scan)
+
+
 def verdicts(result, owner, n_candidates, stats):
     """verdicts[c][stat] for every candidate of a round's result."""
     limits = acceptance_limits(result.variant_configs[0]).checked()
@@ -253,11 +259,10 @@ def search(config: Config, env: Envelope, run, log=lambda message: None):
     StudyResult. Returns (lines, scan_result, scan_owner, stats): lines[(Delta, statistic)]."""
     stats = statistics_of(config, env)
     lengths = env.scan_lengths_m
-    scan = [(d, float(l)) for d in env.magnitudes_hv for l in lengths]
-    base, members, owner = member_configs(config, env, scan)
+    scan, base, members, scan_owner = scan_configs(config, env)
     log(f"envelope: scan of {len(env.magnitudes_hv)} Delta x {len(lengths)} lambda, {len(members)} variant(s)")
     scan_result = run(0, base, members, None)
-    found = verdicts(scan_result, owner, len(scan), stats)
+    found = verdicts(scan_result, scan_owner, len(scan), stats)
     lines = {}
     for d_index, magnitude in enumerate(env.magnitudes_hv):
         for stat in stats:
@@ -285,11 +290,7 @@ def search(config: Config, env: Envelope, run, log=lambda message: None):
         for key, bracket in open_brackets:
             mid = 0.5 * (bracket.low_m + bracket.high_m)
             bracket.narrow(mid, found[candidates.index((key[0], mid))][key[1]])
-    return lines, scan_result, owner_of_scan(config, env), stats
-
-
-def owner_of_scan(config, env):
-    return np.repeat(np.arange(len(env.magnitudes_hv) * env.scan_points), env.realisations)
+    return lines, scan_result, scan_owner, stats
 
 
 # ---------------------------------------------------------------- outputs
