@@ -125,9 +125,7 @@ def run_and_write(args, data, source, after=None):
                                  progress=True, checked=True, client=client, unit_variants=args.unit_variants,
                                  arch=args.arch, log=lambda message: print(f"diffwear: {message}", file=sys.stderr))
         except KeyboardInterrupt:
-            print(f"\ndiffwear: interrupted; the completed wear steps are in {checkpoint}: run again with "
-                  f"--resume to continue", file=sys.stderr)
-            return EXIT_INTERRUPTED
+            return interrupted(checkpoint)
     finally:
         if client is not None:
             from .distributed import close
@@ -148,7 +146,7 @@ def run_and_write(args, data, source, after=None):
 
 def cmd_envelope(args):
     from .checkpoint import atomic_write_text
-    from .envelope import member_configs, read_envelope, search, summary_lines, write_envelope_csv
+    from .envelope import read_envelope, scan_configs, search, summary_lines, write_envelope_csv
     from .figures import plot_envelope
     from .outputs import check_out_folder, clear_run_outputs
     from .parameters import Config
@@ -158,8 +156,7 @@ def cmd_envelope(args):
     data, source = read_study(args.config)
     data, env = read_envelope(data, source)
     config = Config.from_dict(data, source=source)
-    scan = [(d, float(l)) for d in env.magnitudes_hv for l in env.scan_lengths_m]
-    base, members, _ = member_configs(config, env, scan)
+    _, base, members, _ = scan_configs(config, env)
     limit = None if args.memory_limit_gb is None else 1e9 * args.memory_limit_gb
     estimate = preflight([(base, members)], source, memory_limit_bytes=limit)
     out = Path(args.out)
@@ -185,15 +182,20 @@ def cmd_envelope(args):
         lines, scan_result, _, stats = search(config, env, run_round,
                                               log=lambda message: print(f"diffwear: {message}", file=sys.stderr))
     except KeyboardInterrupt:
-        print(f"\ndiffwear: interrupted; the completed wear steps are in {out / 'checkpoint'}: run again with "
-              f"--resume to continue", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return interrupted(out / "checkpoint")
     scan_result.save(out / "scan_result.npz")
     paths = [write_envelope_csv(lines, env, out / "envelope.csv")] + plot_envelope(lines, env, stats, out)
     print("diffwear: wrote " + ", ".join(p.name for p in paths) + ", scan_result.npz", file=sys.stderr)
     for line in summary_lines(lines, env):
         print(line, file=sys.stderr)
     return 0
+
+
+def interrupted(checkpoint):
+    """Ctrl-C during a run: one line that says where the completed steps are; exit 130."""
+    print(f"\ndiffwear: interrupted; the completed wear steps are in {checkpoint}: run again with --resume to "
+          f"continue", file=sys.stderr)
+    return EXIT_INTERRUPTED
 
 
 def check_resumable_rounds(checkpoint, base, members):
@@ -314,15 +316,21 @@ def positive_float(text):
     return value
 
 
-def add_run_flags(command, default_out="diffwear_out"):
-    """The flags of a command that runs a study and writes its outputs (run, assess)."""
+def add_output_flags(command, default_out, what="run", resume_help="continue (or extend) the run",
+                     too_big="a run that needs"):
+    """--out, --resume/--overwrite and --memory-limit-gb: the flags of every command that runs studies."""
     command.add_argument("--out", default=default_out, help=f"output folder (default: ./{default_out})")
     again = command.add_mutually_exclusive_group()
-    again.add_argument("--resume", action="store_true", help="continue (or extend) the run whose checkpoint is in --out")
-    again.add_argument("--overwrite", action="store_true", help="replace the run already in --out")
-    command.add_argument("--strict", action="store_true", help="exit 3 when a variant runs away (see the summary)")
+    again.add_argument("--resume", action="store_true", help=f"{resume_help} whose checkpoint is in --out")
+    again.add_argument("--overwrite", action="store_true", help=f"replace the {what} already in --out")
     command.add_argument("--memory-limit-gb", type=positive_float, default=None,
-                         help="refuse a run that needs more memory (default: the memory available)")
+                         help=f"refuse {too_big} more memory (default: the memory available)")
+
+
+def add_run_flags(command, default_out="diffwear_out"):
+    """The flags of a command that runs a study and writes its outputs (run, assess)."""
+    add_output_flags(command, default_out)
+    command.add_argument("--strict", action="store_true", help="exit 3 when a variant runs away (see the summary)")
     cluster = command.add_mutually_exclusive_group()
     cluster.add_argument("--workers", type=positive_int, default=None,
                          help="run the variants as work units on a local Dask cluster of N worker processes "
@@ -353,12 +361,8 @@ def parser():
                                                 "limit through the service life ([envelope] table)")
     envelope.add_argument("config", nargs="?", help="config (TOML) with one weld-repair [[variant]] and an "
                                                     "[envelope] table; omitted: the built-in default study")
-    envelope.add_argument("--out", default="diffwear_envelope", help="output folder (default: ./diffwear_envelope)")
-    again = envelope.add_mutually_exclusive_group()
-    again.add_argument("--resume", action="store_true", help="continue the envelope whose checkpoint is in --out")
-    again.add_argument("--overwrite", action="store_true", help="replace the envelope already in --out")
-    envelope.add_argument("--memory-limit-gb", type=positive_float, default=None,
-                          help="refuse a search whose scan needs more memory (default: the memory available)")
+    add_output_flags(envelope, "diffwear_envelope", what="envelope", resume_help="continue the envelope",
+                     too_big="a search whose scan needs")
     export = sub.add_parser("export", help="a saved result as NetCDF (labelled: step, variant, x; units; config)")
     export.add_argument("result", help="result.npz written by 'diffwear run'")
     export.add_argument("--netcdf", required=True, metavar="FILE", help="the NetCDF file to write")
