@@ -23,7 +23,7 @@ import taichi as ti
 
 from .layout import Layout
 from .parameters import Config, Vehicle
-from .physics import equivalent_ellipse, creep, geometry, hertz
+from .physics import creep, equivalent_ellipse, geometry, hertz
 
 # traction modes: the code stored in MEMBER.traction_mode
 CONSTANT_TORQUE, CONSTANT_POWER, CONSTANT_CREEPAGE, FREE_WHEEL = range(4)

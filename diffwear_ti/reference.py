@@ -137,7 +137,6 @@ def run_reference_passage(track: TrackModel, member, row, row_x0_m, row_dx_m, dt
     return RECORD.unpack(rec.T)
 
 
-
 class _Ellipse:
     """The equivalent-ellipse contact of one row (physics.equivalent_ellipse), for the reference passage."""
 

@@ -26,6 +26,7 @@ import numpy as np
 from . import passage as ps
 from .parameters import Config, ParameterError
 from .passage import INT32_MAX
+
 MAX_WEAR_STEPS = 100_000
 """Most wear steps a run may take (each is a launch and a checkpoint): 500 MGT at 0.005 MGT per step."""
 BYTES_PER_FLOAT = 8
