@@ -18,6 +18,12 @@ twin:
     wear            the slip zone's worn volumes (physics.wear.step_wear_volumes)
     deposit         spread over the stretch each swept (physics.wear.deposit)
 
+The kernel's time loop reads as three steps that compose them: wheel_rail_step
+(contact_at, free_response, solve_contact, advance_modes and the patch the
+force gives), section_stage (plasticity, summarise) and wear_stage (wear,
+deposit); the NumPy reference of a whole passage's dynamics is
+reference.run_reference_passage.
+
 The track is the finite-element model of :mod:`diffwear_ti.track` reduced to
 its complex modes below the cut-off, each advanced exactly over a step for a
 contact force linear over the step, plus the static compliance of the dropped
@@ -189,6 +195,37 @@ class ModalStrides:
     column: ti.i32
 
 
+@ti.dataclass
+class Member:
+    """The columns of a ``MEMBER`` row that the time loop reads at every step."""
+
+    speed: ti.f64
+    static_load: ti.f64
+    wheel_mass: ti.f64
+    mu: ti.f64
+    wheel_radius: ti.f64
+    x_start: ti.f64
+    row: ti.i32
+    variant: ti.i32
+    driven: ti.i32
+    first_step: ti.i32
+    n_steps: ti.i32
+
+
+@ti.dataclass
+class StepContact:
+    """The step's contact as the later stages read it: the patch's semi-axes (m), slip-zone coefficient c_x,
+    saturation creepage, peak pressure (Pa), contact point (m) and two-point flag (1.0 or 0.0)."""
+
+    a: ti.f64
+    b: ti.f64
+    cx: ti.f64
+    saturation: ti.f64
+    p_peak: ti.f64
+    x_contact: ti.f64
+    two_point: ti.f64
+
+
 @ti.func
 def modal_strides_ti(modal: ti.template(), n_modes: ti.i32, member_fastest: ti.template()) -> ModalStrides:
     """Twin of :func:`modal_strides` for the members the table ``modal`` holds. The layout is a compile-time
@@ -234,7 +271,7 @@ def start(members: ti.template(), m: ti.i32, rows: ti.template(), phi: ti.templa
         w_rail += quadratic_form_ti(residual, e, shape) * p0
         approach = (p0 / row[CONTACT_ROW.hertz_constant]) ** (2.0 / 3.0) - row[CONTACT_ROW.zc_m]
         if ti.static(non_hertzian):
-            profile = profile_row(members, m, engine)
+            profile = profile_row(ti.cast(members[m, MEMBER.row], ti.i32), engine)
             a_guess = row[CONTACT_ROW.a_unit_m] * p0 ** (1.0 / 3.0)
             for iteration in range(4):
                 patch = optimal_patch_ti(transverse, rows, profile, approach, x0, members[m, MEMBER.wheel_radius_m],
@@ -323,9 +360,9 @@ def solve_contact_ellipse(wheel: Wheel, p0: ti.f64, m_w: ti.f64, w_free: ti.f64,
 
 
 @ti.func
-def profile_row(members: ti.template(), m: ti.i32, engine: ti.template()) -> ProfileRow:
-    """Where member m's rail profile is in the contact rows."""
-    return ProfileRow(r=ti.cast(members[m, MEMBER.row], ti.i32), height=CONTACT_ROW.height_m,
+def profile_row(row_index: ti.i32, engine: ti.template()) -> ProfileRow:
+    """Where a member's rail profile is in the contact rows (its contact row's height channels)."""
+    return ProfileRow(r=row_index, height=CONTACT_ROW.height_m,
                       integral=CONTACT_ROW.height_integral_m2, x0=engine[ENGINE.row_x0_m], dx=engine[ENGINE.row_dx_m])
 
 
@@ -428,17 +465,28 @@ def wear(wear_rows: ti.template(), m: ti.i32, patch: SlipPatch, speed: ti.f64, m
 
 
 @ti.func
-def write_record(records: ti.template(), m: ti.i32, k: ti.i32, x_wheel: ti.f64, x_contact: ti.f64, wheel: Wheel,
-                 creep_force: ti.f64, a: ti.f64, b: ti.f64, p_peak: ti.f64, flags: ti.f64):
+def step_flags(wheel: Wheel, contact: StepContact) -> ti.f64:
+    """A record's flags (passage.FLAG_*): loss of contact, two-point contact."""
+    flags = 0.0
+    if wheel.force <= 0.0:
+        flags += ps.FLAG_LOSS_OF_CONTACT
+    if contact.two_point > 0.5:
+        flags += ps.FLAG_TWO_POINT
+    return flags
+
+
+@ti.func
+def write_record(records: ti.template(), m: ti.i32, k: ti.i32, x_wheel: ti.f64, wheel: Wheel,
+                 contact: StepContact, mu: ti.f64, flags: ti.f64):
     if k < records.shape[1]:
         records[m, k, RECORD.x_wheel_m] = x_wheel
-        records[m, k, RECORD.x_contact_m] = x_contact
+        records[m, k, RECORD.x_contact_m] = contact.x_contact
         records[m, k, RECORD.normal_force_n] = wheel.force
         records[m, k, RECORD.creepage] = wheel.creepage
-        records[m, k, RECORD.creep_force_n] = creep_force
-        records[m, k, RECORD.a_m] = a
-        records[m, k, RECORD.b_m] = b
-        records[m, k, RECORD.p0_pa] = p_peak
+        records[m, k, RECORD.creep_force_n] = carter_force_ti(wheel.creepage, wheel.force, contact.saturation, mu)
+        records[m, k, RECORD.a_m] = contact.a
+        records[m, k, RECORD.b_m] = contact.b
+        records[m, k, RECORD.p0_pa] = contact.p_peak
         records[m, k, RECORD.rail_deflection_m] = wheel.rail
         records[m, k, RECORD.wheel_displacement_m] = wheel.z
         records[m, k, RECORD.omega_rad_s] = wheel.omega
@@ -473,6 +521,128 @@ def store_summary(summary: ti.template(), m: ti.i32, ext: Extremes):
 
 # ---------------------------------------------------------------- the kernel
 
+@ti.func
+def member_of(members: ti.template(), m: ti.i32) -> Member:
+    return Member(speed=members[m, MEMBER.speed_m_s], static_load=members[m, MEMBER.static_load_n],
+                  wheel_mass=members[m, MEMBER.wheel_mass_kg], mu=members[m, MEMBER.friction_coefficient],
+                  wheel_radius=members[m, MEMBER.wheel_radius_m], x_start=members[m, MEMBER.start_x_m],
+                  row=ti.cast(members[m, MEMBER.row], ti.i32), variant=ti.cast(members[m, MEMBER.variant], ti.i32),
+                  driven=ps.is_driven_ti(ti.cast(members[m, MEMBER.traction_mode], ti.i32)),
+                  first_step=ti.cast(members[m, MEMBER.first_step], ti.i32),
+                  n_steps=ti.cast(members[m, MEMBER.n_steps], ti.i32))
+
+
+@ti.func
+def peak_pressure(force: ti.f64, a: ti.f64, b: ti.f64) -> ti.f64:
+    """Hertz's p0 = 3 N / (2 pi a b); 0 without contact."""
+    p_peak = 0.0
+    if force > 0.0:
+        p_peak = 1.5 * force / (PI * a * b)
+    return p_peak
+
+
+@ti.func
+def hertz_patch(row, force: ti.f64, mu: ti.f64, x_contact: ti.f64) -> StepContact:
+    """The Hertz patch of the contact row's unit data under ``force`` (hertz.hertz_ellipse_tabulated)."""
+    cube = force ** (1.0 / 3.0)
+    a, b = row[CONTACT_ROW.a_unit_m] * cube, row[CONTACT_ROW.b_unit_m] * cube
+    return StepContact(a=a, b=b, cx=row[CONTACT_ROW.cx], saturation=mu * row[CONTACT_ROW.saturation_unit] * cube,
+                       p_peak=peak_pressure(force, a, b), x_contact=x_contact,
+                       two_point=row[CONTACT_ROW.two_point])
+
+
+@ti.func
+def ellipse_patch(patch: Patch, row, p: Member, x_contact: ti.f64, rows: ti.template(), engine: ti.template(),
+                  kalker_short: ti.template(), kalker_long: ti.template()) -> StepContact:
+    """The equivalent ellipse's patch (contact.model 'non_hertzian'), its slip data at its own a/b."""
+    unit_saturation, cx = ellipse_slip_data(patch, engine[ENGINE.shear_modulus_pa], engine[ENGINE.poisson_ratio],
+                                            rows[p.row, CONTACT_ROW.cx_kalker, 0], kalker_short, kalker_long)
+    x_load = x_contact
+    if patch.force > 0.0:  # the track took the load at the envelope's point, a fraction of a mm away
+        x_load = patch.xc
+    return StepContact(a=patch.a, b=patch.b, cx=cx, saturation=p.mu * unit_saturation,
+                       p_peak=peak_pressure(patch.force, patch.a, patch.b), x_contact=x_load,
+                       two_point=row[CONTACT_ROW.two_point])
+
+
+@ti.func
+def start_contact(p: Member, wheel: Wheel, rows: ti.template(), engine: ti.template(),
+                  x_wheel: ti.f64) -> StepContact:
+    """The contact the first step starts from: the Hertz patch of the row at the wheel position under the
+    starting force (its saturation creepage drives the first rotational step)."""
+    row = ps.row_values_ti(rows, p.row, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m], x_wheel)
+    return hertz_patch(row, wheel.force, p.mu, x_wheel + row[CONTACT_ROW.shift_m])
+
+
+@ti.func
+def wheel_rail_step(wheel: Wheel, p: Member, m: ti.i32, x_wheel: ti.f64, rows: ti.template(), phi: ti.template(),
+                    coef: ti.template(), residual: ti.template(), compliance: ti.template(), modal: ti.template(),
+                    strides: ModalStrides, engine: ti.template(), transverse: ti.template(),
+                    kalker_short: ti.template(), kalker_long: ti.template(), non_hertzian: ti.template()):
+    """One time step of the wheel on the track: the contact row and track element at the wheel position,
+    the modes' free response, the implicit contact solve, the modes advanced under its force, and the patch
+    that carries it; then a driven wheel's creepage from its rotation."""
+    dt = engine[ENGINE.dt_s]
+    row, x_contact, e, shape = contact_at(rows, p.row, engine, x_wheel, residual.shape[0])
+    w_free = free_response(modal, strides, m, phi, coef, e, shape)
+    g = quadratic_form_ti(compliance, e, shape)
+    out = wheel
+    contact = StepContact()
+    if ti.static(non_hertzian):
+        a_guess = row[CONTACT_ROW.a_unit_m] * ti.max(wheel.force, 1e-3 * p.static_load) ** (1.0 / 3.0)
+        out, patch = solve_contact_ellipse(wheel, p.static_load, p.wheel_mass, w_free, g, dt, transverse, rows,
+                                           profile_row(p.row, engine), x_wheel, p.wheel_radius,
+                                           rows[p.row, CONTACT_ROW.curvature_b_1_m, 0],
+                                           engine[ENGINE.contact_modulus_pa], a_guess, x_contact)
+        contact = ellipse_patch(patch, row, p, x_contact, rows, engine, kalker_short, kalker_long)
+    else:
+        out = solve_contact(wheel, p.static_load, p.wheel_mass, w_free, g, row[CONTACT_ROW.zc_m],
+                            row[CONTACT_ROW.hertz_constant], dt)
+        contact = hertz_patch(row, out.force, p.mu, x_contact)
+    advance_modes(modal, strides, m, coef, out.force)
+    if p.driven:
+        out.creepage = (p.wheel_radius * out.omega - p.speed) / p.speed
+    return out, contact
+
+
+@ti.func
+def section_stage(ext: Extremes, wheel: Wheel, contact: StepContact, p: Member, hardness: ti.template(),
+                  n_sec: ti.i32, first_table: ti.template(), surface_table: ti.template(),
+                  shakedown_table: ti.template(), aspect_table: ti.template(), engine: ti.template(),
+                  wear_on: ti.template()) -> Extremes:
+    """A step over the wear section: the plasticity margins at the local hardness (with the wear on), then
+    the section's extremes."""
+    margins = ti.Vector([0.0] * N_MARGINS)
+    if ti.static(wear_on):
+        if wheel.force > 0.0:
+            q_over_n = carter_force_ti(wheel.creepage, wheel.force, contact.saturation, p.mu) / wheel.force
+            h_here = grid_value_ti(hardness, p.variant * n_sec, n_sec, engine[ENGINE.section_start_m],
+                                   engine[ENGINE.row_dx_m], contact.x_contact)
+            margins = plasticity(contact.p_peak, q_over_n, contact.a / contact.b, h_here, p.mu, first_table,
+                                 surface_table, shakedown_table, aspect_table, engine)
+    return summarise(ext, wheel, contact.p_peak, contact.two_point, margins, contact.x_contact)
+
+
+@ti.func
+def wear_stage(wear_rows: ti.template(), m: ti.i32, wheel: Wheel, contact: StepContact, p: Member,
+               x_wheel: ti.f64, hardness: ti.template(), scale: ti.template(), n_sec: ti.i32, law: ti.template(),
+               engine: ti.template(), frictional_work: ti.template(), at_contact_point: ti.template(),
+               shift_on: ti.template(), scaled: ti.template()):
+    """Wear from the wear start on, where the patch slips: at the shifted contact point (or under the wheel
+    centre without the geometric shift)."""
+    xi = ti.abs(wheel.creepage)
+    if x_wheel >= engine[ENGINE.wear_start_m] and wheel.force > 0.0 and xi > 0.0:
+        x_place = contact.x_contact
+        if ti.static(not shift_on):
+            x_place = x_wheel
+        k_slip = slip_gradient_ti(contact.p_peak, contact.a, p.mu, engine[ENGINE.shear_modulus_pa],
+                                  engine[ENGINE.poisson_ratio], contact.cx)
+        patch = SlipPatch(place_x_m=x_place, p0_pa=contact.p_peak, a_m=contact.a, creepage=xi,
+                          slip_gradient_1_m=k_slip)
+        wear(wear_rows, m, patch, p.speed, p.mu, hardness, scale, p.variant, n_sec, law, engine, frictional_work,
+             at_contact_point, scaled)
+
+
 @ti.kernel
 def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.ndarray(dtype=ti.i32, ndim=1),
                bins: ti.types.ndarray(dtype=ti.i32, ndim=1),
@@ -493,109 +663,41 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                frictional_work: ti.template(), at_contact_point: ti.template(), shift_on: ti.template(),
                scaled: ti.template(), non_hertzian: ti.template()):
     dt = engine[ENGINE.dt_s]
-    n_elements = residual.shape[0]
     strides = modal_strides_ti(modal, coef.shape[0] // MODE_COEF.count, member_fastest)
     for slot in range((bins.shape[0] - 1) * stride):
         if slot % stride == 0:
             thread_bin = slot // stride
             for q in range(bins[thread_bin], bins[thread_bin + 1]):
                 m = order[q]
-                speed = members[m, MEMBER.speed_m_s]
-                p0 = members[m, MEMBER.static_load_n]
-                m_w = members[m, MEMBER.wheel_mass_kg]
-                mu = members[m, MEMBER.friction_coefficient]
-                row_index = ti.cast(members[m, MEMBER.row], ti.i32)
-                variant = ti.cast(members[m, MEMBER.variant], ti.i32)
-                driven = ps.is_driven_ti(ti.cast(members[m, MEMBER.traction_mode], ti.i32))
-                first = ti.cast(members[m, MEMBER.first_step], ti.i32)
-                x_start = members[m, MEMBER.start_x_m]
+                p = member_of(members, m)
                 if ti.static(wear_on):
                     for j in range(n_sec):
                         wear_rows[m * n_sec + j] = 0.0
                 wheel = start(members, m, rows, phi, coef, residual, modal, strides, state, engine, transverse,
                               from_state, non_hertzian)
-                profile = profile_row(members, m, engine)
-                row = ps.row_values_ti(rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m],
-                                       x_start + first * dt * speed)
-                saturation = mu * row[CONTACT_ROW.saturation_unit] * wheel.force ** (1.0 / 3.0)
-                ext = Extremes(max_n=-1.0e300, min_n=1.0e300, max_xi=-1.0e300, min_xi=1.0e300)
+                x_first = p.x_start + p.first_step * dt * p.speed
+                contact = start_contact(p, wheel, rows, engine, x_first)
                 if ti.static(recording):
-                    if first % record_every == 0:
-                        cube = wheel.force ** (1.0 / 3.0)
-                        a, b = row[CONTACT_ROW.a_unit_m] * cube, row[CONTACT_ROW.b_unit_m] * cube
-                        write_record(records, m, first // record_every, x_start + first * dt * speed,
-                                     x_start + first * dt * speed + row[CONTACT_ROW.shift_m], wheel,
-                                     carter_force_ti(wheel.creepage, wheel.force, saturation, mu), a, b,
-                                     1.5 * wheel.force / (PI * a * b), 0.0)
-                for n in range(first, ti.cast(members[m, MEMBER.n_steps], ti.i32)):
-                    if driven:
-                        wheel.omega = rotate(wheel, members, m, saturation, dt)
-                    x_wheel = x_start + (n + 1) * dt * speed
-                    row, x_contact, e, shape = contact_at(rows, row_index, engine, x_wheel, n_elements)
-                    w_free = free_response(modal, strides, m, phi, coef, e, shape)
-                    g = quadratic_form_ti(compliance, e, shape)
-                    a, b, cx = 0.0, 0.0, row[CONTACT_ROW.cx]
-                    if ti.static(non_hertzian):
-                        a_guess = row[CONTACT_ROW.a_unit_m] * ti.max(wheel.force, 1e-3 * p0) ** (1.0 / 3.0)
-                        wheel, patch = solve_contact_ellipse(wheel, p0, m_w, w_free, g, dt, transverse, rows, profile,
-                                                             x_wheel, members[m, MEMBER.wheel_radius_m],
-                                                             rows[row_index, CONTACT_ROW.curvature_b_1_m, 0],
-                                                             engine[ENGINE.contact_modulus_pa], a_guess, x_contact)
-                        advance_modes(modal, strides, m, coef, wheel.force)
-                        unit_saturation, cx = ellipse_slip_data(patch, engine[ENGINE.shear_modulus_pa],
-                                                                engine[ENGINE.poisson_ratio],
-                                                                rows[row_index, CONTACT_ROW.cx_kalker, 0],
-                                                                kalker_short, kalker_long)
-                        saturation = mu * unit_saturation
-                        a, b = patch.a, patch.b
-                        # the track took the load at the envelope's point, a fraction of a mm away
-                        if patch.force > 0.0:
-                            x_contact = patch.xc
-                    else:
-                        wheel = solve_contact(wheel, p0, m_w, w_free, g, row[CONTACT_ROW.zc_m],
-                                              row[CONTACT_ROW.hertz_constant], dt)
-                        advance_modes(modal, strides, m, coef, wheel.force)
-                        cube = wheel.force ** (1.0 / 3.0)
-                        saturation = mu * row[CONTACT_ROW.saturation_unit] * cube
-                        a, b = row[CONTACT_ROW.a_unit_m] * cube, row[CONTACT_ROW.b_unit_m] * cube
-                    if driven:
-                        wheel.creepage = (members[m, MEMBER.wheel_radius_m] * wheel.omega - speed) / speed
-                    p_peak = 0.0
-                    if wheel.force > 0.0:
-                        p_peak = 1.5 * wheel.force / (PI * a * b)
-                    x_place = x_contact
-                    if ti.static(not shift_on):
-                        x_place = x_wheel
+                    if p.first_step % record_every == 0:
+                        write_record(records, m, p.first_step // record_every, x_first, wheel, contact, p.mu, 0.0)
+                ext = Extremes(max_n=-1.0e300, min_n=1.0e300, max_xi=-1.0e300, min_xi=1.0e300)
+                for n in range(p.first_step, p.n_steps):
+                    if p.driven:
+                        wheel.omega = rotate(wheel, members, m, contact.saturation, dt)
+                    x_wheel = p.x_start + (n + 1) * dt * p.speed
+                    wheel, contact = wheel_rail_step(wheel, p, m, x_wheel, rows, phi, coef, residual, compliance,
+                                                     modal, strides, engine, transverse, kalker_short, kalker_long,
+                                                     non_hertzian)
                     if x_wheel >= engine[ENGINE.section_start_m]:
-                        margins = ti.Vector([0.0] * N_MARGINS)
-                        if ti.static(wear_on):
-                            if wheel.force > 0.0:
-                                q_over_n = carter_force_ti(wheel.creepage, wheel.force, saturation, mu) / wheel.force
-                                h_here = grid_value_ti(hardness, variant * n_sec, n_sec,
-                                                       engine[ENGINE.section_start_m], engine[ENGINE.row_dx_m],
-                                                       x_contact)
-                                margins = plasticity(p_peak, q_over_n, a / b, h_here, mu, first_table, surface_table,
-                                                     shakedown_table, aspect_table, engine)
-                        ext = summarise(ext, wheel, p_peak, row[CONTACT_ROW.two_point], margins, x_contact)
+                        ext = section_stage(ext, wheel, contact, p, hardness, n_sec, first_table, surface_table,
+                                            shakedown_table, aspect_table, engine, wear_on)
                     if ti.static(wear_on):
-                        xi = ti.abs(wheel.creepage)
-                        if x_wheel >= engine[ENGINE.wear_start_m] and wheel.force > 0.0 and xi > 0.0:
-                            k_slip = slip_gradient_ti(p_peak, a, mu, engine[ENGINE.shear_modulus_pa],
-                                                      engine[ENGINE.poisson_ratio], cx)
-                            patch = SlipPatch(place_x_m=x_place, p0_pa=p_peak, a_m=a, creepage=xi,
-                                              slip_gradient_1_m=k_slip)
-                            wear(wear_rows, m, patch, speed, mu, hardness, wear_scale, variant, n_sec, law, engine,
-                                 frictional_work, at_contact_point, scaled)
+                        wear_stage(wear_rows, m, wheel, contact, p, x_wheel, hardness, wear_scale, n_sec, law,
+                                   engine, frictional_work, at_contact_point, shift_on, scaled)
                     if ti.static(recording):
                         if (n + 1) % record_every == 0:
-                            flags = 0.0
-                            if wheel.force <= 0.0:
-                                flags += ps.FLAG_LOSS_OF_CONTACT
-                            if row[CONTACT_ROW.two_point] > 0.5:
-                                flags += ps.FLAG_TWO_POINT
-                            write_record(records, m, (n + 1) // record_every, x_wheel, x_contact, wheel,
-                                         carter_force_ti(wheel.creepage, wheel.force, saturation, mu), a, b, p_peak,
-                                         flags)
+                            write_record(records, m, (n + 1) // record_every, x_wheel, wheel, contact, p.mu,
+                                         step_flags(wheel, contact))
                 store(state, m, wheel)
                 store_summary(summary, m, ext)
 
