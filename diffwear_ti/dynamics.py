@@ -71,8 +71,8 @@ from .physics.hertz import contact_modulus_pa, interp_at_ti, kalker_c11_ti, kalk
 from .physics.plasticity import (PLASTIC_MARGINS, SQRT3, bilinear_ti, limit_table_arrays, limit_tables,
                                  rolling_cell_ti)
 from .physics.slip import slip_gradient_ti
-from .physics.wear import (WEAR_SUBINTERVALS, SlipPatch, deposit_ti, slip_zone_edge_ti, subinterval_wear_ti,
-                           wear_law_row)
+from .physics.wear import (WEAR_SUBINTERVALS, SlipPatch, deposit_ti, slip_zone_edge_ti, slip_zone_steps_ti,
+                           subinterval_mass_ti, subinterval_wear_ti, wear_law_row)
 from .beam import deflection_shape_ti
 from .track import MODE_COEF, CoRunningTrack, TrackModel, mode_shape_ti, nodal_shape_table, quadratic_form_ti
 
@@ -454,14 +454,15 @@ def wear(wear_rows: ti.template(), m: ti.i32, patch: SlipPatch, speed: ti.f64, m
     dt = engine[ENGINE.dt_s]
     x0 = engine[ENGINE.section_start_m]
     dx = engine[ENGINE.row_dx_m]
-    x_lo, g_lo = slip_zone_edge_ti(patch, 0)
+    d_arc, d_cube = slip_zone_steps_ti()
+    x_lo = slip_zone_edge_ti(patch, 0)
     for q in range(WEAR_SUBINTERVALS):
-        x_hi, g_hi = slip_zone_edge_ti(patch, q + 1)
-        position, volume = subinterval_wear_ti(patch, g_hi - g_lo, 0.5 * (x_hi + x_lo), speed, dt, mu, hardness,
-                                               scale, variant * n_sec, n_sec, x0, dx, law, frictional_work,
-                                               at_contact_point, scaled)
+        x_hi = slip_zone_edge_ti(patch, q + 1)
+        position, volume = subinterval_wear_ti(patch, subinterval_mass_ti(patch, d_arc[q], d_cube[q]),
+                                               0.5 * (x_hi + x_lo), speed, dt, mu, hardness, scale, variant * n_sec,
+                                               n_sec, x0, dx, law, frictional_work, at_contact_point, scaled)
         deposit_ti(wear_rows, m * n_sec, n_sec, x0, dx, position, volume, speed * dt)
-        x_lo, g_lo = x_hi, g_hi
+        x_lo = x_hi
 
 
 @ti.func

@@ -103,3 +103,26 @@ def test_pressure_slip_antiderivative_is_exact(xi_over_ka):
     # constant beyond the slip zone
     assert slip.pressure_slip_antiderivative(a0, p0, a0, d0, xi, k) == pytest.approx(
         slip.pressure_slip_antiderivative(hi, p0, a0, d0, xi, k), rel=1e-14)
+
+
+@pytest.mark.parametrize("xi_over_ka", [0.1, 0.6, 0.999, 1.0, 1.7])
+def test_slip_zone_masses_are_the_antiderivative_over_equal_sub_intervals(xi_over_ka):
+    """The angle steps hold for any patch: the masses equal G's differences at the equal sub-intervals'
+    edges (to G's own rounding), each the quadrature of p s, and add up to G over the whole zone."""
+    n = 16
+    d_arc, d_cube = slip.slip_zone_angle_steps(n)
+    for p0, a0, k in ((1.2e9, 7e-3, 0.6), (0.7e9, 4.1e-3, 1.9)):
+        xi = xi_over_ka * k * a0
+        d0 = xi / k
+        lo, hi = slip.slip_zone(a0, d0)
+        edges = lo + (hi - lo) * np.arange(n + 1) / n
+        masses = slip.slip_zone_masses(p0, a0, d0, xi, k, d_arc, d_cube)
+        g = slip.pressure_slip_antiderivative(edges, p0, a0, d0, xi, k)
+        total = g[-1]
+        assert np.all(masses >= 0.0)
+        assert np.max(np.abs(masses - np.diff(g))) <= 1e-14 * total
+        assert masses.sum() == pytest.approx(total, rel=1e-14)
+        for q in (0, 5, n - 1):
+            exact = quad(lambda x: slip.pressure(x, p0, a0) * slip.slip(x, xi, a0, k), edges[q], edges[q + 1],
+                         limit=200, epsabs=0, epsrel=1e-13)[0]
+            assert masses[q] == pytest.approx(exact, rel=1e-10, abs=1e-12 * total)

@@ -30,7 +30,7 @@ def kernels(taichi_cpu):
                        law: ti.types.ndarray(dtype=ti.f64, ndim=1)):
         for i in range(x.shape[0]):
             out[i, 0] = creep.carter_force_ti(x[i, 0], x[i, 1], x[i, 2], x[i, 3])
-            out[i, 1] = slip.pressure_slip_antiderivative_ti(x[i, 4], x[i, 5], x[i, 6], x[i, 7], x[i, 8], x[i, 9])
+            out[i, 1] = slip.slip_zone_mass_ti(x[i, 5], x[i, 6], x[i, 7], x[i, 8], x[i, 9], x[i, 26], x[i, 27])
             out[i, 2] = slip.slip_ti(x[i, 4], x[i, 8], x[i, 6], x[i, 9])
             out[i, 3] = slip.pressure_ti(x[i, 4], x[i, 5], x[i, 6])
             out[i, 4] = wear.archard_coefficient_ti(x[i, 10], x[i, 11], x[i, 12], law)
@@ -75,13 +75,14 @@ def kernels(taichi_cpu):
         for i in range(patches.shape[0]):
             patch = wear.SlipPatch(place_x_m=patches[i, 0], p0_pa=patches[i, 1], a_m=patches[i, 2],
                                    creepage=patches[i, 3], slip_gradient_1_m=patches[i, 4])
-            x_lo, g_lo = wear.slip_zone_edge_ti(patch, 0)
+            d_arc, d_cube = wear.slip_zone_steps_ti()
+            x_lo = wear.slip_zone_edge_ti(patch, 0)
             for q in range(WEAR_SUBINTERVALS):
-                x_hi, g_hi = wear.slip_zone_edge_ti(patch, q + 1)
+                x_hi = wear.slip_zone_edge_ti(patch, q + 1)
                 out[i, q, 0], out[i, q, 1] = wear.subinterval_wear_ti(
-                    patch, g_hi - g_lo, 0.5 * (x_hi + x_lo), speed, dt, mu, hardness, hardness, 0, hardness.shape[0],
-                    x0, dx, law, False, False, True)
-                x_lo, g_lo = x_hi, g_hi
+                    patch, wear.subinterval_mass_ti(patch, d_arc[q], d_cube[q]), 0.5 * (x_hi + x_lo), speed, dt, mu,
+                    hardness, hardness, 0, hardness.shape[0], x0, dx, law, False, False, True)
+                x_lo = x_hi
 
     @ti.kernel
     def rows_at(rows: ti.types.ndarray(dtype=ti.f64, ndim=3), x: ti.types.ndarray(dtype=ti.f64, ndim=1),
@@ -98,7 +99,7 @@ def kernels(taichi_cpu):
 def test_scalar_physics_twins(kernels, paper):
     n = 400
     law = paper.wear
-    x = np.empty((n, 26))
+    x = np.empty((n, 28))
     x[:, 0] = RNG.uniform(-3e-3, 3e-3, n)              # creepage
     x[:, 1] = RNG.uniform(0.0, 2e5, n)                 # normal force
     x[:, 2] = RNG.uniform(5e-4, 4e-3, n)               # saturation creepage
@@ -125,11 +126,13 @@ def test_scalar_physics_twins(kernels, paper):
     x[:, 23] = RNG.uniform(100.0, 300.0, n)            # inertia
     x[:, 24] = 2e-5
     x[:, 25] = RNG.uniform(0.8, 1.3, n)                # c_x
+    x[:, 26] = wear.SLIP_ARC_STEPS[np.arange(n) % WEAR_SUBINTERVALS]   # a sub-interval's angle steps
+    x[:, 27] = wear.SLIP_CUBE_STEPS[np.arange(n) % WEAR_SUBINTERVALS]
     out = np.zeros((n, 10))
     kernels["scalar_physics"](x, out, wear.wear_law_row(law))
     assert close(out[:, 0], creep.carter_force(x[:, 0], x[:, 1], x[:, 2], x[:, 3]))
-    g = [slip.pressure_slip_antiderivative(x[i, 4], x[i, 5], x[i, 6], x[i, 7], x[i, 8], x[i, 9]) for i in range(n)]
-    assert close(out[:, 1], g)
+    masses = [slip.slip_zone_masses(*x[i, 5:10], x[i, 26], x[i, 27]) for i in range(n)]
+    assert close(out[:, 1], masses)
     assert close(out[:, 2], [slip.slip(x[i, 4], x[i, 8], x[i, 6], x[i, 9]) for i in range(n)])
     assert close(out[:, 3], slip.pressure(x[:, 4], x[:, 5], x[:, 6]))
     assert np.array_equal(out[:, 4], wear.archard_coefficient(x[:, 10], x[:, 11], x[:, 12], law))

@@ -70,8 +70,8 @@ def pressure_slip_antiderivative(x_m, p0_pa, a0_m, d0_m, creepage, slip_gradient
       G = (p0 K / a0) [(2 a0 - d0) d0^2 (theta + sin theta cos theta) / 2 + d0^3 cos^3 theta / 3] - G(-a0);
     - full slip, with x = a0 sin theta:
       G = p0 a0 [|xi| (theta + sin theta cos theta) / 2 + K a0 cos^3 theta / 3] - G(-a0).
-    x is clipped to the slip zone (G is constant beyond it). The kernel's twin is
-    :func:`pressure_slip_antiderivative_ti` (same arithmetic).
+    x is clipped to the slip zone (G is constant beyond it). The wear takes its differences over the
+    slip zone's sub-intervals term by term (:func:`slip_zone_masses`).
     """
     x = np.asarray(x_m, dtype=np.float64)
     k = slip_gradient_1_m
@@ -92,20 +92,41 @@ QUARTER_PI = 0.7853981633974483
 """pi/4: minus the value of (theta + sin theta cos theta)/2 at the trailing edge, theta = -pi/2."""
 
 
+def slip_zone_angle_steps(n):
+    """(d_arc, d_cube): the increments of (theta + sin theta cos theta)/2 and of cos^3 theta / 3, the two terms
+    of G (:func:`pressure_slip_antiderivative`), over each of n equal sub-intervals of the slip zone.
+
+    In both regimes the slip zone is theta in [-pi/2, pi/2] with x linear in sin theta (x + a0 = d0 (1 + sin)
+    in partial slip, x = a0 sin in full slip), so equal sub-intervals in x have the same edge angles,
+    sin theta = -1 + 2 q / n, whatever the patch: the arcsines are the same for every step and every patch."""
+    sin_t = -1.0 + 2.0 * np.arange(n + 1, dtype=np.float64) / n
+    cos_t = np.sqrt(1.0 - sin_t * sin_t)
+    arc = 0.5 * (np.arcsin(sin_t) + sin_t * cos_t)
+    return np.diff(arc), np.diff(cos_t * cos_t * cos_t / 3.0)
+
+
+def slip_zone_masses(p0_pa, a0_m, d0_m, creepage, slip_gradient_1_m, d_arc, d_cube):
+    """The integral of p s (Pa m) over each equal sub-interval of the slip zone, from its angle steps
+    (:func:`slip_zone_angle_steps`): the differences of :func:`pressure_slip_antiderivative` at the
+    sub-intervals' edges, taken term by term, so without their cancellation. The kernel's twin is
+    :func:`slip_zone_mass_ti` (same arithmetic)."""
+    k, xi = slip_gradient_1_m, abs(creepage)
+    d_arc, d_cube = np.asarray(d_arc, dtype=np.float64), np.asarray(d_cube, dtype=np.float64)
+    if d0_m < a0_m:
+        d = d0_m
+        return p0_pa * k / a0_m * ((2 * a0_m - d) * d * d * d_arc + d * d * d * d_cube)
+    return p0_pa * a0_m * (xi * d_arc + k * a0_m * d_cube)
+
+
 @ti.func
-def pressure_slip_antiderivative_ti(x: ti.f64, p0: ti.f64, a0: ti.f64, d0: ti.f64, xi: ti.f64, k: ti.f64) -> ti.f64:
-    """Twin of :func:`pressure_slip_antiderivative` for one position (xi >= 0)."""
+def slip_zone_mass_ti(p0: ti.f64, a0: ti.f64, d0: ti.f64, xi: ti.f64, k: ti.f64, d_arc: ti.f64,
+                      d_cube: ti.f64) -> ti.f64:
+    """Twin of one entry of :func:`slip_zone_masses` (xi >= 0)."""
     result = 0.0
     if d0 < a0:
-        sin_t = ti.min(ti.max((x + a0 - d0) / d0, -1.0), 1.0)
-        cos_t = ti.sqrt(1.0 - sin_t * sin_t)
-        arc = 0.5 * (ti.asin(sin_t) + sin_t * cos_t) + QUARTER_PI
-        result = p0 * k / a0 * ((2 * a0 - d0) * d0 * d0 * arc + d0 * d0 * d0 * cos_t * cos_t * cos_t / 3.0)
+        result = p0 * k / a0 * ((2 * a0 - d0) * d0 * d0 * d_arc + d0 * d0 * d0 * d_cube)
     else:
-        sin_t = ti.min(ti.max(x / a0, -1.0), 1.0)
-        cos_t = ti.sqrt(1.0 - sin_t * sin_t)
-        arc = 0.5 * (ti.asin(sin_t) + sin_t * cos_t) + QUARTER_PI
-        result = p0 * a0 * (xi * arc + k * a0 * cos_t * cos_t * cos_t / 3.0)
+        result = p0 * a0 * (xi * d_arc + k * a0 * d_cube)
     return result
 
 

@@ -17,7 +17,7 @@ import taichi as ti
 from ..constants import HV_TO_PA
 from ..layout import Layout
 from .geometry import grid_value_ti
-from .slip import pressure_slip_antiderivative_ti, pressure_ti, slip_ti
+from .slip import pressure_ti, slip_ti, slip_zone_angle_steps, slip_zone_mass_ti, slip_zone_masses
 
 WEAR_LAW = Layout("wear law", [
     ("k_mild", "-", "K1, slip velocity below the mild limit"),
@@ -92,6 +92,9 @@ WEAR_SUBINTERVALS = 16
 p s (closed form), its wear coefficient and hardness at its midpoint, and is deposited on the rail
 grid at its midpoint with linear (cloud-in-cell) weights, which conserves the worn volume."""
 
+SLIP_ARC_STEPS, SLIP_CUBE_STEPS = slip_zone_angle_steps(WEAR_SUBINTERVALS)
+"""The sub-intervals' angle steps (slip.slip_zone_angle_steps), the same for every patch."""
+
 
 def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed_m_s, dt_s, mu,
                       hardness_at, wear_law, at_contact_point=False, scale_at=None):
@@ -99,8 +102,8 @@ def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed
 
     hardness_at: a function of the global position (m) returning HV; scale_at (optional): the factor on the
     wear coefficient there (weld metal, k(H) law). Returns (positions_m, volumes_m2);
-    volumes are zero where there is no slip. The kernel's twins: :func:`slip_zone_edge_ti` and
-    :func:`subinterval_wear_ti`.
+    volumes are zero where there is no slip. The kernel's twins: :func:`slip_zone_edge_ti`,
+    :func:`slip_zone_steps_ti` and :func:`subinterval_wear_ti`.
     """
     from . import slip as sl
 
@@ -111,8 +114,7 @@ def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed
     d0 = xi / slip_gradient_1_m
     lo, hi = sl.slip_zone(a0_m, d0)
     edges = lo + (hi - lo) * np.arange(q + 1) / q
-    g = sl.pressure_slip_antiderivative(edges, p0_pa, a0_m, d0, xi, slip_gradient_1_m)
-    mass = g[1:] - g[:-1]
+    mass = slip_zone_masses(p0_pa, a0_m, d0, xi, slip_gradient_1_m, SLIP_ARC_STEPS, SLIP_CUBE_STEPS)
     mid = 0.5 * (edges[1:] + edges[:-1])
     positions = np.full(q, place_x_m) if at_contact_point else place_x_m + mid
     h = np.array([hardness_at(x) for x in positions])
@@ -140,15 +142,29 @@ class SlipPatch:
 
 
 @ti.func
-def slip_zone_edge_ti(patch: SlipPatch, q: ti.i32):
-    """(x, G(x)) at edge q of the slip zone's sub-intervals (the ``edges`` and ``g`` of
-    :func:`step_wear_volumes`); the caller makes sure there is slip (p0 > 0, creepage > 0)."""
-    a0, xi, k = patch.a_m, patch.creepage, patch.slip_gradient_1_m
-    d0 = xi / k
+def slip_zone_edge_ti(patch: SlipPatch, q: ti.i32) -> ti.f64:
+    """Local x at edge q of the slip zone's sub-intervals (the ``edges`` of :func:`step_wear_volumes`); the
+    caller makes sure there is slip (p0 > 0, creepage > 0)."""
+    a0 = patch.a_m
     lo = -a0
-    hi = ti.min(2.0 * d0 - a0, a0)
-    x = lo + (hi - lo) * q / WEAR_SUBINTERVALS
-    return x, pressure_slip_antiderivative_ti(x, patch.p0_pa, a0, d0, xi, k)
+    hi = ti.min(2.0 * (patch.creepage / patch.slip_gradient_1_m) - a0, a0)
+    return lo + (hi - lo) * q / WEAR_SUBINTERVALS
+
+
+@ti.func
+def slip_zone_steps_ti():
+    """SLIP_ARC_STEPS and SLIP_CUBE_STEPS as the kernel's constant vectors."""
+    return ti.Vector(_ARC_STEPS), ti.Vector(_CUBE_STEPS)
+
+
+_ARC_STEPS, _CUBE_STEPS = SLIP_ARC_STEPS.tolist(), SLIP_CUBE_STEPS.tolist()
+
+
+@ti.func
+def subinterval_mass_ti(patch: SlipPatch, d_arc: ti.f64, d_cube: ti.f64) -> ti.f64:
+    """The integral of p s over one sub-interval of the slip zone (the ``mass`` of :func:`step_wear_volumes`)."""
+    xi, k = patch.creepage, patch.slip_gradient_1_m
+    return slip_zone_mass_ti(patch.p0_pa, patch.a_m, xi / k, xi, k, d_arc, d_cube)
 
 
 @ti.func
