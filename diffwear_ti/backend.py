@@ -19,6 +19,8 @@ import threading
 import time
 from contextlib import contextmanager, nullcontext
 
+import numpy as np
+
 _state: dict = {}
 
 ARCHS = ("cpu", "cuda", "auto")
@@ -128,3 +130,81 @@ class LaunchClock:
     @property
     def total_kernel_s(self) -> float:
         return sum(self.kernel_s.values())
+
+
+def on_cpu() -> bool:
+    """Whether the running Taichi backend is the CPU."""
+    import taichi as ti
+
+    return str(ti.lang.impl.current_cfg().arch).split(".")[-1] in ("x64", "arm64")
+
+
+class KernelArrays:
+    """The arrays an engine object hands its kernels, by name, each kept while its shape holds.
+
+    On the CPU they are NumPy arrays, which a Taichi kernel reads and writes in place: no copy, and no
+    launch of Taichi's own copy kernel, which costs about a millisecond a call, a dozen times a wear step.
+    On a GPU they are device ndarrays, uploaded and read back explicitly, and they stay on the device
+    between the launches that share them (a wear step's contact rows).
+    """
+
+    def __init__(self):
+        self.on_cpu = on_cpu()
+        self._arrays: dict = {}
+        self._held: dict = {}
+
+    def constant(self, array, dtype=np.float64):
+        """A table the kernels only read (not kept by name)."""
+        array = np.ascontiguousarray(array, dtype=dtype)
+        if self.on_cpu:
+            return array.copy()
+        out = self._make(array.shape, dtype)
+        out.from_numpy(array)
+        return out
+
+    def buffer(self, name, shape, dtype=np.float64):
+        """The named array of this shape (its values are whatever the last use left)."""
+        shape = tuple(int(n) for n in shape)
+        held = self._arrays.get(name)
+        if held is None or tuple(held.shape) != shape or held.dtype != self._dtype(dtype):
+            held = self._make(shape, dtype)
+            self._arrays[name] = held
+        return held
+
+    def upload(self, name, array, dtype=np.float64):
+        """The named array holding ``array``'s values."""
+        array = np.ascontiguousarray(array, dtype=dtype)
+        out = self.buffer(name, array.shape, dtype)
+        if self.on_cpu:
+            np.copyto(out, array)
+        else:
+            out.from_numpy(array)
+        return out
+
+    def upload_unchanged(self, name, array, dtype=np.float64):
+        """Like upload, but skips the copy when the same values are already there (a study's hardness
+        rows, which every wear step uses)."""
+        held = self._held.get(name)
+        if held is not None and held.shape == array.shape and np.array_equal(held, array):
+            return self._arrays[name]
+        self._held[name] = np.array(array, copy=True)
+        return self.upload(name, array, dtype)
+
+    @staticmethod
+    def to_host(array) -> np.ndarray:
+        """A NumPy copy of a kernel array's values."""
+        return np.array(array, copy=True) if isinstance(array, np.ndarray) else array.to_numpy()
+
+    def _make(self, shape, dtype):
+        if self.on_cpu:
+            return np.empty(shape, dtype=dtype)
+        import taichi as ti
+
+        return ti.ndarray(dtype=ti.i32 if np.dtype(dtype) == np.int32 else ti.f64, shape=shape)
+
+    def _dtype(self, dtype):
+        import taichi as ti
+
+        if self.on_cpu:
+            return np.dtype(dtype)
+        return ti.i32 if np.dtype(dtype) == np.int32 else ti.f64

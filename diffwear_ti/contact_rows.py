@@ -18,7 +18,7 @@ import numpy as np
 import taichi as ti
 
 from . import passage as ps
-from .backend import LaunchClock
+from .backend import KernelArrays, LaunchClock
 from .constants import contact_modulus_pa
 from .layout import Layout
 from .passage import CONTACT_ROW
@@ -48,7 +48,7 @@ class ContactRows:
         return tuple(self.device.shape)
 
     def to_numpy(self):
-        return self.device.to_numpy()
+        return KernelArrays.to_host(self.device)
 
 
 @ti.func
@@ -178,9 +178,9 @@ class ContactRowBuilder:
         self.shear_modulus_pa = rail.shear_modulus_pa
         self.poisson_ratio = rail.poisson_ratio
         short, long_ = hertz.kalker_tables(rail.poisson_ratio)
-        self._hertz = _device(hertz.unit_hertz_table())
-        self._kalker_short, self._kalker_long = _device(short), _device(long_)
-        self._buffers = {}
+        self._arrays = KernelArrays()
+        self._hertz = self._arrays.constant(hertz.unit_hertz_table())
+        self._kalker_short, self._kalker_long = self._arrays.constant(short), self._arrays.constant(long_)
         self.clock = LaunchClock()
 
     def pair_row(self, config, vehicle, profile_index: int):
@@ -216,34 +216,17 @@ class ContactRowBuilder:
         for p, hp in enumerate(lsq):
             weights[p, :2 * hp + 1] = geometry.lsq_parabola_weights(hp)[1]
         n_pad = sec.row_points
-        rows = self._buffer("rows", (pairs.shape[0], CONTACT_ROW.count, n_pad))
+        arrays = self._arrays
+        rows = arrays.buffer("rows", (pairs.shape[0], CONTACT_ROW.count, n_pad))
         padded = np.pad(profiles, ((0, 0), (sec.row_margin_points, sec.row_margin_points)), mode="edge")
         with self.clock.launch("rows"):
-            _contact_rows(self._upload("padded", padded), self._upload("pairs", pairs),
-                          self._upload("circle", circle), self._upload("weights", weights), self._hertz,
-                          self._kalker_short, self._kalker_long, self._buffer("curvature", (pairs.shape[0], n_pad)),
-                          self._buffer("offset", (pairs.shape[0], n_pad), ti.i32), rows, dx,
+            _contact_rows(arrays.upload("padded", padded), arrays.upload("pairs", pairs),
+                          arrays.upload("circle", circle), arrays.upload("weights", weights), self._hertz,
+                          self._kalker_short, self._kalker_long, arrays.buffer("curvature", (pairs.shape[0], n_pad)),
+                          arrays.buffer("offset", (pairs.shape[0], n_pad), np.int32), rows, dx,
                           self.contact_modulus_pa, self.shear_modulus_pa, self.poisson_ratio,
                           ps.MAX_CONCAVITY_OF_WHEEL)
-            first = self._buffer("first", (pairs.shape[0], CONTACT_ROW.count))
+            first = arrays.buffer("first", (pairs.shape[0], CONTACT_ROW.count))
             _first_points(rows, first)
-            first_points = first.to_numpy()
+            first_points = arrays.to_host(first)
         return ContactRows(device=rows, first_points=first_points)
-
-    def _buffer(self, name, shape, dtype=ti.f64):
-        buf = self._buffers.get(name)
-        if buf is None or tuple(buf.shape) != tuple(shape):
-            buf = ti.ndarray(dtype=dtype, shape=shape)
-            self._buffers[name] = buf
-        return buf
-
-    def _upload(self, name, array):
-        buf = self._buffer(name, array.shape)
-        buf.from_numpy(array)
-        return buf
-
-
-def _device(array):
-    arr = ti.ndarray(dtype=ti.f64, shape=array.shape)
-    arr.from_numpy(np.ascontiguousarray(array, dtype=np.float64))
-    return arr

@@ -59,7 +59,7 @@ import numpy as np
 import taichi as ti
 
 from . import passage as ps
-from .backend import LaunchClock, taichi_settings
+from .backend import KernelArrays, LaunchClock, on_cpu, taichi_settings
 from .contact_rows import ContactRows
 from .layout import Layout
 from .parameters import Config
@@ -153,7 +153,7 @@ class EnsembleResult:
     def wear(self):
         """members x section points (valid until the engine's next run, which reuses the buffer)."""
         if self._wear is None and self.wear_buffer is not None:
-            self._wear = self.wear_buffer.to_numpy().reshape(len(self.summary["steps"]), -1)
+            self._wear = KernelArrays.to_host(self.wear_buffer).reshape(len(self.summary["steps"]), -1)
         return self._wear
 
 
@@ -731,6 +731,7 @@ class DynamicsEngine:
         if settings is None:
             raise RuntimeError("Taichi is not initialised: call diffwear_ti.backend.init_taichi() first")
         self.config = config
+        self._arrays = KernelArrays()
         self.dt_s = config.numerics.time_step_s
         if track is None:
             track = TrackModel(config.rail, config.track, config.numerics)
@@ -741,19 +742,20 @@ class DynamicsEngine:
         self.basis = self.track.modes(cutoff_hz)
         residual = self.track.residual_compliance_blocks(self.basis)
         compliance = self.basis.step_compliance_blocks(self.dt_s) + residual
-        self._coef = self._to_device(self.basis.kernel_coefficients(self.dt_s).ravel())
-        self._phi = self._to_device(nodal_shape_table(self.basis))
-        self._residual = self._to_device(residual.reshape(self.track.n_elements, 16))
-        self._compliance = self._to_device(compliance.reshape(self.track.n_elements, 16))
+        self._coef = self._arrays.constant(self.basis.kernel_coefficients(self.dt_s).ravel())
+        self._phi = self._arrays.constant(nodal_shape_table(self.basis))
+        self._residual = self._arrays.constant(residual.reshape(self.track.n_elements, 16))
+        self._compliance = self._arrays.constant(compliance.reshape(self.track.n_elements, 16))
         tables = limit_tables(float(config.rail.poisson_ratio))
         self.limit_mu_max = float(tables.mu[-1])
-        self._limit_tables = tuple(self._to_device(t) for t in limit_table_arrays(float(config.rail.poisson_ratio)))
-        self._law = self._to_device(wear_law_row(config.wear))
+        self._limit_tables = tuple(self._arrays.constant(t)
+                                   for t in limit_table_arrays(float(config.rail.poisson_ratio)))
+        self._law = self._arrays.constant(wear_law_row(config.wear))
         self.non_hertzian = config.contact.model == "non_hertzian"
         short, long_ = kalker_tables(config.rail.poisson_ratio)
         transverse = transverse_table() if self.non_hertzian else np.zeros((1, 2))  # read only by non_hertzian
-        self._contact_tables = (self._to_device(transverse), self._to_device(short), self._to_device(long_))
-        self._engine = self._to_device(ENGINE.pack(
+        self._contact_tables = tuple(self._arrays.constant(t) for t in (transverse, short, long_))
+        self._engine = self._arrays.constant(ENGINE.pack(
             dt_s=self.dt_s, row_x0_m=self.section.row_x0_m, row_dx_m=self.section.grid_spacing_m,
             element_length_m=self.track.element_length_m, shear_parameter=self.basis.shear_parameter,
             section_start_m=self.section.start_m,
@@ -763,42 +765,13 @@ class DynamicsEngine:
             yield_slope_pa_per_hv=1e6 * config.plasticity.yield_slope_mpa_per_hv,
             yield_standard_error_pa=1e6 * config.plasticity.yield_standard_error_mpa,
             contact_modulus_pa=contact_modulus_pa(config.rail.youngs_modulus_pa, config.rail.poisson_ratio)))
-        on_cpu = _backend_is_cpu()
-        self.member_stride = CPU_MEMBER_STRIDE if on_cpu else 1
-        self.cpu_threads = ti.lang.impl.current_cfg().cpu_max_num_threads if on_cpu else None
-        self.member_fastest = not on_cpu  # the modal table's layout (modal_strides)
-        self._buffers = {}
+        cpu = on_cpu()
+        self.member_stride = CPU_MEMBER_STRIDE if cpu else 1
+        self.cpu_threads = ti.lang.impl.current_cfg().cpu_max_num_threads if cpu else None
+        self.member_fastest = not cpu  # the modal table's layout (modal_strides)
         self._run_in_cache = {}
         self.clock = LaunchClock()
 
-    @staticmethod
-    def _to_device(array):
-        arr = ti.ndarray(dtype=ti.f64, shape=array.shape)
-        arr.from_numpy(np.ascontiguousarray(array, dtype=np.float64))
-        return arr
-
-    def _buffer(self, name, shape, dtype=ti.f64):
-        buf = self._buffers.get(name)
-        if buf is None or tuple(buf.shape) != tuple(shape):
-            buf = ti.ndarray(dtype=dtype, shape=shape)
-            self._buffers[name] = buf
-        return buf
-
-    def _upload(self, name, array, dtype=ti.f64):
-        buf = self._buffer(name, array.shape, dtype)
-        buf.from_numpy(np.ascontiguousarray(array))
-        return buf
-
-    def _upload_unchanged(self, name, array):
-        """Like _upload, but skips the copy when the same values are already on the device (a study's
-        hardness rows, which every wear step uses)."""
-        held = self._buffers.get(name + "__host")
-        if held is not None and held.shape == array.shape and np.array_equal(held, array):
-            return self._buffers[name]
-        self._buffers[name + "__host"] = np.array(array, copy=True)
-        return self._upload(name, array)
-
-    # ---- checks before any kernel runs
     def check_members(self, members, rows):
         """members (float64) and rows (a NumPy array, or the :class:`ContactRows` of the row kernel, whose
         inputs it checked), refused with the reason before any kernel runs."""
@@ -902,8 +875,8 @@ class DynamicsEngine:
         share = share and bool(np.all(stops > 0))  # every member starts before the rows' first point
         state = np.zeros((members.shape[0], WHEEL_STATE.count))
         zeta = None
-        hardness = self._upload_unchanged("hardness", hardness_hv.ravel())
-        wear_scale = self._upload_unchanged("wear_scale", wear_scale.ravel())
+        hardness = self._arrays.upload_unchanged("hardness", hardness_hv.ravel())
+        wear_scale = self._arrays.upload_unchanged("wear_scale", wear_scale.ravel())
         static = self._static_flags(record, wear_on, scaled)
         if share:
             members, state, zeta = self._from_run_in(members, rows, stops, hardness, wear_scale, static)
@@ -913,22 +886,23 @@ class DynamicsEngine:
         if n * n_record * RECORD.count > ps.INT32_MAX:
             raise ValueError(f"record_every: {n} members x {n_record} records each is more than the kernel "
                              f"indexes in 32 bits (record less often, or fewer members a launch)")
-        records = self._buffer("records", (n, max(n_record, 1), RECORD.count))
+        records = self._arrays.buffer("records", (n, max(n_record, 1), RECORD.count))
         if record:
             records.fill(np.nan)
-        summary = self._buffer("summary", (n, SUMMARY.count))
-        wear = self._buffer("wear", (n * n_sec,) if wear_on else (2,))
-        modal = self._buffer("modal", (n * self.basis.n_modes * MODAL_STATE.count,))
-        if zeta is not None:
-            modal.from_numpy(self._modal_from_zeta(zeta))
+        summary = self._arrays.buffer("summary", (n, SUMMARY.count))
+        wear = self._arrays.buffer("wear", (n * n_sec,) if wear_on else (2,))
+        if zeta is None:
+            modal = self._arrays.buffer("modal", (n * self.basis.n_modes * MODAL_STATE.count,))
+        else:
+            modal = self._arrays.upload("modal", self._modal_from_zeta(zeta))
         with self.clock.launch("dynamics"):
-            self._launch(members, rows, modal, self._upload("state", state), records, summary, wear, hardness,
-                         wear_scale, record_every, share, static)
+            self._launch(members, rows, modal, self._arrays.upload("state", state), records, summary, wear,
+                         hardness, wear_scale, record_every, share, static)
             ti.sync()
-        summ = summary.to_numpy()
+        summ = self._arrays.to_host(summary)
         result_records = {}
         if record:
-            result_records = RECORD.unpack(records.to_numpy())
+            result_records = RECORD.unpack(self._arrays.to_host(records))
         return EnsembleResult(records=result_records, summary=SUMMARY.unpack(summ),
                               wear_buffer=wear if wear_on else None)
 
@@ -955,9 +929,9 @@ class DynamicsEngine:
     def _launch(self, members, rows, modal, state, records, summary, wear, hardness, wear_scale, record_every,
                 from_state, static, n_sec=None, prefix=""):
         """The one launch of the kernel (``prefix`` names the host-side buffers: the run-ins keep their own)."""
-        device_rows = rows.device if isinstance(rows, ContactRows) else self._upload(prefix + "rows", rows)
+        device_rows = rows.device if isinstance(rows, ContactRows) else self._arrays.upload(prefix + "rows", rows)
         order, bins = self._schedule(members[:, MEMBER.n_steps] - members[:, MEMBER.first_step], prefix)
-        _integrate(self._upload(prefix + "members", members), order, bins, device_rows, self._phi,
+        _integrate(self._arrays.upload(prefix + "members", members), order, bins, device_rows, self._phi,
                    self._coef, self._residual, self._compliance, modal, state, records, summary, hardness, wear_scale,
                    wear, self._law, self._engine, *self._limit_tables, *self._contact_tables,
                    self.section.n_points if n_sec is None else n_sec, self.member_stride, record_every,
@@ -967,7 +941,8 @@ class DynamicsEngine:
         """The kernel's (order, bins) on the device (passage.thread_bins): one bin of equal work per CPU thread,
         one member per bin on a GPU."""
         order, bins = ps.thread_bins(work, self.cpu_threads or max(len(work), 1))
-        return self._upload(prefix + "order", order, ti.i32), self._upload(prefix + "bins", bins, ti.i32)
+        return (self._arrays.upload(prefix + "order", order, np.int32),
+                self._arrays.upload(prefix + "bins", bins, np.int32))
 
     # ---- the shared run-in
     def _from_run_in(self, members, rows, stops, hardness, wear_scale, static):
@@ -1008,14 +983,15 @@ class DynamicsEngine:
         approaches[:, MEMBER.row] = np.arange(len(keys))
         flat_rows = np.repeat(levels[:, :, None], 2, axis=2)  # the rail beyond the section: one level
         n = len(keys)
-        state = self._buffer("run_in_state", (n, WHEEL_STATE.count))
-        modal = self._buffer("run_in_modal", (n * self.basis.n_modes * MODAL_STATE.count,))
+        state = self._arrays.buffer("run_in_state", (n, WHEEL_STATE.count))
+        modal = self._arrays.buffer("run_in_modal", (n * self.basis.n_modes * MODAL_STATE.count,))
         # the rows beyond the section hold two points, and so do the (empty) wear rows
-        self._launch(approaches, flat_rows, modal, state, self._buffer("run_in_records", (1, 1, RECORD.count)),
-                     self._buffer("run_in_summary", (n, SUMMARY.count)), self._buffer("run_in_wear", (2 * n,)),
+        buffer = self._arrays.buffer
+        self._launch(approaches, flat_rows, modal, state, buffer("run_in_records", (1, 1, RECORD.count)),
+                     buffer("run_in_summary", (n, SUMMARY.count)), buffer("run_in_wear", (2 * n,)),
                      hardness, wear_scale, record_every=1, from_state=False, static=(False,) + static[1:], n_sec=2,
                      prefix="run_in_")
-        states, zetas = state.to_numpy(), self._zeta_from_modal(modal.to_numpy(), n)
+        states, zetas = self._arrays.to_host(state), self._zeta_from_modal(self._arrays.to_host(modal), n)
         for i, key in enumerate(keys):
             self._run_in_cache[key] = (states[i], zetas[i])
 
@@ -1028,11 +1004,11 @@ class DynamicsEngine:
         weight = np.ascontiguousarray(weight, dtype=np.float64)
         if member_index.shape != weight.shape or member_index.ndim != 2:
             raise ValueError("member_index, weight: need the same 2D shape")
-        total = self._buffer("sum_total", (member_index.shape[0], self.section.n_points))
+        total = self._arrays.buffer("sum_total", (member_index.shape[0], self.section.n_points))
         with self.clock.launch("sum_wear"):
-            _sum_wear(result.wear_buffer, self._upload("sum_index", member_index, ti.i32),
-                      self._upload("sum_weight", weight), total)
-            return total.to_numpy()
+            _sum_wear(result.wear_buffer, self._arrays.upload("sum_index", member_index, np.int32),
+                      self._arrays.upload("sum_weight", weight), total)
+            return self._arrays.to_host(total)
 
     # ---- convenience: members and rows from vehicles and profiles
     def flat_profile(self):
@@ -1049,8 +1025,3 @@ class DynamicsEngine:
             members.append(ps.member_parameters(self.config, vehicle, self.section, self.dt_s, k, mu, variant))
         self.check_time_step([c[0] for c in cases])
         return np.array(members), np.array(rows)
-
-
-def _backend_is_cpu():
-    arch = str(ti.lang.impl.current_cfg().arch).split(".")[-1]
-    return arch in ("x64", "arm64")
