@@ -148,8 +148,9 @@ class KernelArrays:
     between the launches that share them (a wear step's contact rows).
     """
 
-    def __init__(self):
-        self.on_cpu = on_cpu()
+    def __init__(self, host: bool | None = None):
+        """host: NumPy arrays (default: on the CPU) or device ndarrays."""
+        self.on_cpu = on_cpu() if host is None else bool(host)
         self._arrays: dict = {}
         self._held: dict = {}
 

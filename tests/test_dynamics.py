@@ -269,9 +269,12 @@ def test_thread_bins_one_member_a_bin_longest_first():
 
 
 def test_gpu_layout_gives_the_same_bits(engine):
-    """The GPU's layout (each member its own bin, longest first; the modal table with members side by side),
-    run here on the CPU, shared run-ins included, against the CPU's (one bin a thread, a member's modes
-    together): records, wear and summaries are the same bits, so the layout is free to choose per device."""
+    """The GPU's layout (each member its own bin, longest first; the modal table with members side by side;
+    Taichi ndarrays, uploaded and read back), run here on the CPU, shared run-ins included, against the CPU's
+    (one bin a thread, a member's modes together, NumPy arrays in place): records, wear and summaries are the
+    same bits, so the layout is free to choose per device."""
+    from diffwear_ti.backend import KernelArrays
+
     from ensemble_case import ensemble_hardness, make_ensemble
 
     members, rows = make_ensemble(engine, n_members=60)
@@ -280,14 +283,16 @@ def test_gpu_layout_gives_the_same_bits(engine):
     bins_per_thread = engine.run(members, rows, record_every=25)
     worn = engine.run(members, rows, record=False, hardness_hv=hardness)
     wear, summary = worn.wear.copy(), worn.summary
-    threads = engine.cpu_threads
-    engine.cpu_threads, engine.member_fastest = None, True
+    threads, host_arrays = engine.cpu_threads, engine._arrays
+    engine.cpu_threads, engine.member_fastest, engine._arrays = None, True, KernelArrays(host=False)
     engine._run_in_cache.clear()  # the run-ins too integrate in the GPU's layout
     try:
         one_a_bin = engine.run(members, rows, record_every=25)
         worn_alone = engine.run(members, rows, record=False, hardness_hv=hardness)
+        assert not isinstance(worn_alone.wear_buffer, np.ndarray)
     finally:
-        engine.cpu_threads, engine.member_fastest = threads, False
+        engine.cpu_threads, engine.member_fastest, engine._arrays = threads, False, host_arrays
+        engine._run_in_cache.clear()
     for name, value in bins_per_thread.records.items():
         assert np.array_equal(value, one_a_bin.records[name], equal_nan=True), name
     assert np.array_equal(wear, worn_alone.wear)
@@ -458,3 +463,27 @@ def test_timoshenko_rail_matches_the_reference(taichi_cpu, paper):
     section = x >= eng.section.start_m
     n = result.records["normal_force_n"][0][section]
     assert rms_difference(n, ref["normal_force_n"][section], veh.static_wheel_load_n) < 0.01
+
+
+@pytest.mark.parametrize("host", [True, False])
+def test_kernel_arrays_keep_values_by_name(taichi_cpu, host):
+    """NumPy arrays in place (the CPU's) or Taichi ndarrays (a GPU's): an upload holds its values, a name keeps
+    its array while the shape and type hold, an unchanged upload is not copied again, and what comes back to
+    the host is a copy."""
+    from diffwear_ti.backend import KernelArrays
+
+    arrays = KernelArrays(host=host)
+    values = np.arange(6.0).reshape(2, 3)
+    first = arrays.upload("a", values)
+    assert np.array_equal(KernelArrays.to_host(first), values)
+    assert arrays.upload("a", 2 * values) is first and np.array_equal(KernelArrays.to_host(first), 2 * values)
+    assert arrays.buffer("a", (3, 2)) is not first
+    index = arrays.upload("i", np.array([3, -1], dtype=np.int64), np.int32)
+    assert KernelArrays.to_host(index).dtype == np.int32 and list(KernelArrays.to_host(index)) == [3, -1]
+    held = arrays.upload_unchanged("h", values)
+    assert arrays.upload_unchanged("h", values.copy()) is held
+    changed = arrays.upload_unchanged("h", values + 1.0)
+    assert np.array_equal(KernelArrays.to_host(changed), values + 1.0)
+    back = KernelArrays.to_host(changed)
+    back[:] = 0.0
+    assert np.array_equal(KernelArrays.to_host(changed), values + 1.0)
