@@ -243,7 +243,7 @@ def hertz_ellipse_tabulated(normal_force_n, curvature_a_1_m, curvature_b_1_m, yo
     p0 = np.where(positive, 3.0 * n / (2.0 * np.pi * np.where(positive, a * b, 1.0)), 0.0)
     unit_approach = 3.0 * fk / (2.0 * np.pi * unit_long * e_star)
     approach = unit_approach * np.cbrt(n) ** 2
-    return dict(a_m=a, b_m=b, p0_pa=p0, approach_m=approach, hertz_constant_n_m15=1.0 / unit_approach**1.5)
+    return dict(a_m=a, b_m=b, p0_pa=p0, approach_m=approach, hertz_constant_n_m15=1.0 / (unit_approach * np.sqrt(unit_approach)))
 
 
 # ---------------------------------------------------------------- Taichi twins (the contact-row kernel)
@@ -333,7 +333,7 @@ def unit_hertz_ti(curvature_a: ti.f64, curvature_b: ti.f64, table: ti.template()
     if along_is_long:
         a, b = unit_long, short
     approach = 3.0 * fk / (2.0 * PI_TI * unit_long * contact_modulus)
-    return a, b, 1.0 / approach ** 1.5
+    return a, b, 1.0 / (approach * ti.sqrt(approach))  # approach^-1.5 without a pow
 
 
 PI_TI = 3.141592653589793
