@@ -37,8 +37,9 @@ PAIR = Layout("contact-row pair", [
 
 @dataclass
 class ContactRows:
-    """Contact rows on the device (``device``: pairs x CONTACT_ROW.count x row points) with their first
-    points on the host (the level and Hertz data of the flat rail before the section, for the run-in)."""
+    """Contact rows as the kernels hold them (``device``: pairs x CONTACT_ROW.count x row points, a NumPy array
+    on the CPU, a device ndarray on a GPU; backend.KernelArrays) with their first points on the host (the level
+    and Hertz data of the flat rail before the section, for the run-in)."""
 
     device: object
     first_points: np.ndarray
