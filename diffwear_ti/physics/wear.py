@@ -94,6 +94,7 @@ grid at its midpoint with linear (cloud-in-cell) weights, which conserves the wo
 
 SLIP_ARC_STEPS, SLIP_CUBE_STEPS = slip_zone_angle_steps(WEAR_SUBINTERVALS)
 """The sub-intervals' angle steps (slip.slip_zone_angle_steps), the same for every patch."""
+_ARC_STEPS, _CUBE_STEPS = SLIP_ARC_STEPS.tolist(), SLIP_CUBE_STEPS.tolist()  # the kernel's constants
 
 
 def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed_m_s, dt_s, mu,
@@ -103,7 +104,7 @@ def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed
     hardness_at: a function of the global position (m) returning HV; scale_at (optional): the factor on the
     wear coefficient there (weld metal, k(H) law). Returns (positions_m, volumes_m2);
     volumes are zero where there is no slip. The kernel's twins: :func:`slip_zone_edge_ti`,
-    :func:`slip_zone_steps_ti` and :func:`subinterval_wear_ti`.
+    :func:`subinterval_mass_ti` (with :func:`slip_zone_steps_ti`) and :func:`subinterval_wear_ti`.
     """
     from . import slip as sl
 
@@ -156,8 +157,6 @@ def slip_zone_steps_ti():
     """SLIP_ARC_STEPS and SLIP_CUBE_STEPS as the kernel's constant vectors."""
     return ti.Vector(_ARC_STEPS), ti.Vector(_CUBE_STEPS)
 
-
-_ARC_STEPS, _CUBE_STEPS = SLIP_ARC_STEPS.tolist(), SLIP_CUBE_STEPS.tolist()
 
 
 @ti.func
