@@ -197,7 +197,9 @@ class ModalStrides:
 
 @ti.dataclass
 class Member:
-    """The columns of a ``MEMBER`` row that the time loop reads at every step."""
+    """The columns of a ``MEMBER`` row that the time loop reads at every step, in the layout's units: speed m/s,
+    static load N, wheel mass kg, mu -, wheel radius m, start x m; the contact row, variant, first step and
+    step count as indices, ``driven`` 1 for a traction mode that turns the wheel by its torque or power."""
 
     speed: ti.f64
     static_load: ti.f64
@@ -524,6 +526,7 @@ def store_summary(summary: ti.template(), m: ti.i32, ext: Extremes):
 
 @ti.func
 def member_of(members: ti.template(), m: ti.i32) -> Member:
+    """Member m's row of the ``MEMBER`` table, read once."""
     return Member(speed=members[m, MEMBER.speed_m_s], static_load=members[m, MEMBER.static_load_n],
                   wheel_mass=members[m, MEMBER.wheel_mass_kg], mu=members[m, MEMBER.friction_coefficient],
                   wheel_radius=members[m, MEMBER.wheel_radius_m], x_start=members[m, MEMBER.start_x_m],
