@@ -201,11 +201,12 @@ class KernelArrays:
             return np.empty(shape, dtype=dtype)
         import taichi as ti
 
-        return ti.ndarray(dtype=ti.i32 if np.dtype(dtype) == np.int32 else ti.f64, shape=shape)
+        return ti.ndarray(dtype=self._dtype(dtype), shape=shape)
 
     def _dtype(self, dtype):
-        import taichi as ti
-
+        """The element type of this kind's arrays for a NumPy dtype (float64 or int32)."""
         if self.on_cpu:
             return np.dtype(dtype)
+        import taichi as ti
+
         return ti.i32 if np.dtype(dtype) == np.int32 else ti.f64

@@ -67,7 +67,8 @@ def main():
     for r in range(args.rounds):
         for threads in best:
             out = subprocess.run([sys.executable, __file__, "--worker", str(threads), "--launches",
-                                  str(args.launches), "--worn-mgt", str(args.worn_mgt)], check=True, capture_output=True, text=True).stdout
+                                  str(args.launches), "--worn-mgt", str(args.worn_mgt)],
+                                 check=True, capture_output=True, text=True).stdout
             seconds = dict(zip(names, map(float, out.strip().splitlines()[-1].split())))
             best[threads] = {k: min(best[threads][k], seconds[k]) for k in names}
             print(f"round {r + 1}: {threads} thread(s) " + " ".join(f"{k} {seconds[k]:.4f} s" for k in names))

@@ -158,7 +158,6 @@ def slip_zone_steps_ti():
     return ti.Vector(_ARC_STEPS), ti.Vector(_CUBE_STEPS)
 
 
-
 @ti.func
 def subinterval_mass_ti(patch: SlipPatch, d_arc: ti.f64, d_cube: ti.f64) -> ti.f64:
     """The integral of p s over one sub-interval of the slip zone (the ``mass`` of :func:`step_wear_volumes`)."""
