@@ -197,9 +197,10 @@ class ModalStrides:
 
 @ti.dataclass
 class Member:
-    """The columns of a ``MEMBER`` row that the time loop reads at every step, in the layout's units: speed m/s,
-    static load N, wheel mass kg, mu -, wheel radius m, start x m; the contact row, variant, first step and
-    step count as indices, ``driven`` 1 for a traction mode that turns the wheel by its torque or power."""
+    """The columns of a ``MEMBER`` row that the start and the time loop read, in the layout's units: speed m/s,
+    static load N, wheel mass kg, mu -, wheel radius m, start x m, angular velocity at step 0 rad/s, starting
+    creepage -; the contact row, variant, first step and step count as indices, ``driven`` 1 for a traction
+    mode that turns the wheel by its torque or power."""
 
     speed: ti.f64
     static_load: ti.f64
@@ -207,6 +208,8 @@ class Member:
     mu: ti.f64
     wheel_radius: ti.f64
     x_start: ti.f64
+    omega0: ti.f64
+    creepage0: ti.f64
     row: ti.i32
     variant: ti.i32
     driven: ti.i32
@@ -242,49 +245,61 @@ def modal_strides_ti(modal: ti.template(), n_modes: ti.i32, member_fastest: ti.t
 # ---------------------------------------------------------------- stages
 
 @ti.func
-def start(members: ti.template(), m: ti.i32, rows: ti.template(), phi: ti.template(), coef: ti.template(),
+def static_start(p: Member, m: ti.i32, e: ti.i32, shape, phi: ti.template(), coef: ti.template(),
+                 residual: ti.template(), modal: ti.template(), strides: ModalStrides) -> ti.f64:
+    """The truncated modes' static equilibrium under P0 at the contact point, written into ``modal`` (twin:
+    ModalBasis.start_state); returns the rail deflection (m) under P0, the modes' plus the residual's."""
+    p0 = p.static_load
+    n_modes = coef.shape[0] // MODE_COEF.count
+    w_rail = 0.0
+    for j in range(n_modes):
+        pr, pi_ = mode_shape_ti(phi, e, n_modes, j, shape)
+        c = j * MODE_COEF.count
+        z = m * strides.member + j * strides.mode
+        eta_r = (pr * coef[c + MODE_COEF.static_re] - pi_ * coef[c + MODE_COEF.static_im]) * p0
+        eta_i = (pr * coef[c + MODE_COEF.static_im] + pi_ * coef[c + MODE_COEF.static_re]) * p0
+        w_rail += coef[c + MODE_COEF.weight] * (pr * eta_r - pi_ * eta_i)
+        er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
+        dr, di = coef[c + MODE_COEF.start_re], coef[c + MODE_COEF.start_im]
+        modal[z + MODAL_STATE.zeta_re * strides.column] = er * eta_r - ei * eta_i + (dr * pr - di * pi_) * p0
+        modal[z + MODAL_STATE.zeta_im * strides.column] = er * eta_i + ei * eta_r + (dr * pi_ + di * pr) * p0
+    return w_rail + quadratic_form_ti(residual, e, shape) * p0
+
+
+@ti.func
+def static_approach(p: Member, row, x_contact: ti.f64, rows: ti.template(), engine: ti.template(),
+                    transverse: ti.template(), non_hertzian: ti.template()) -> ti.f64:
+    """The approach (m) at which the contact carries P0: Hertz's (P0 / C_H)^(2/3) less the envelope height;
+    non-Hertzian, the equivalent ellipse's, by Newton from Hertz's (reference: _Ellipse.static_approach)."""
+    approach = (p.static_load / row[CONTACT_ROW.hertz_constant]) ** (2.0 / 3.0) - row[CONTACT_ROW.zc_m]
+    if ti.static(non_hertzian):
+        profile = profile_row(p.row, engine)
+        a_guess = row[CONTACT_ROW.a_unit_m] * p.static_load ** (1.0 / 3.0)
+        for iteration in range(4):
+            patch = optimal_patch_ti(transverse, rows, profile, approach, p.x_start, p.wheel_radius,
+                                     rows[profile.r, CONTACT_ROW.curvature_b_1_m, 0],
+                                     engine[ENGINE.contact_modulus_pa], a_guess, x_contact)
+            if patch.stiffness > 0.0:
+                approach += (p.static_load - patch.force) / patch.stiffness
+            a_guess = patch.a
+    return approach
+
+
+@ti.func
+def start(p: Member, m: ti.i32, rows: ti.template(), phi: ti.template(), coef: ti.template(),
           residual: ti.template(), modal: ti.template(), strides: ModalStrides, state: ti.template(),
           engine: ti.template(), transverse: ti.template(), from_state: ti.i32, non_hertzian: ti.template()) -> Wheel:
-    """The member's state at its first step: static equilibrium of the truncated modes plus the residual
-    under P0 at the contact point, at the starting creepage (twin: ModalBasis.start_state), or the state
-    carried in ``state``/``modal`` (a shared run-in). Non-Hertzian: the approach at which the equivalent
-    ellipse carries P0 (Newton from Hertz's)."""
+    """The member's state at its first step: the static start under P0 at the contact point, at the starting
+    creepage, or the state carried in ``state``/``modal`` (a shared run-in)."""
     wheel = Wheel(z=state[m, WHEEL_STATE.wheel_displacement_m], vz=state[m, WHEEL_STATE.wheel_velocity_m_s],
                   force=state[m, WHEEL_STATE.normal_force_n], omega=state[m, WHEEL_STATE.omega_rad_s],
                   creepage=state[m, WHEEL_STATE.creepage], rail=state[m, WHEEL_STATE.rail_deflection_m])
     if from_state == 0:
-        p0 = members[m, MEMBER.static_load_n]
-        x0 = members[m, MEMBER.start_x_m]
-        row, x_contact, e, shape = contact_at(rows, ti.cast(members[m, MEMBER.row], ti.i32), engine, x0,
-                                              residual.shape[0])
-        n_modes = coef.shape[0] // MODE_COEF.count
-        w_rail = 0.0
-        for j in range(n_modes):
-            pr, pi_ = mode_shape_ti(phi, e, n_modes, j, shape)
-            c = j * MODE_COEF.count
-            z = m * strides.member + j * strides.mode
-            eta_r = (pr * coef[c + MODE_COEF.static_re] - pi_ * coef[c + MODE_COEF.static_im]) * p0
-            eta_i = (pr * coef[c + MODE_COEF.static_im] + pi_ * coef[c + MODE_COEF.static_re]) * p0
-            w_rail += coef[c + MODE_COEF.weight] * (pr * eta_r - pi_ * eta_i)
-            er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
-            dr, di = coef[c + MODE_COEF.start_re], coef[c + MODE_COEF.start_im]
-            modal[z + MODAL_STATE.zeta_re * strides.column] = er * eta_r - ei * eta_i + (dr * pr - di * pi_) * p0
-            modal[z + MODAL_STATE.zeta_im * strides.column] = er * eta_i + ei * eta_r + (dr * pi_ + di * pr) * p0
-        w_rail += quadratic_form_ti(residual, e, shape) * p0
-        approach = (p0 / row[CONTACT_ROW.hertz_constant]) ** (2.0 / 3.0) - row[CONTACT_ROW.zc_m]
-        if ti.static(non_hertzian):
-            profile = profile_row(ti.cast(members[m, MEMBER.row], ti.i32), engine)
-            a_guess = row[CONTACT_ROW.a_unit_m] * p0 ** (1.0 / 3.0)
-            for iteration in range(4):
-                patch = optimal_patch_ti(transverse, rows, profile, approach, x0, members[m, MEMBER.wheel_radius_m],
-                                         rows[profile.r, CONTACT_ROW.curvature_b_1_m, 0],
-                                         engine[ENGINE.contact_modulus_pa],
-                                         a_guess, x_contact)
-                if patch.stiffness > 0.0:
-                    approach += (p0 - patch.force) / patch.stiffness
-                a_guess = patch.a
-        wheel = Wheel(z=w_rail + approach, vz=0.0, force=p0, omega=members[m, MEMBER.omega0_rad_s],
-                      creepage=members[m, MEMBER.creepage], rail=w_rail)
+        row, x_contact, e, shape = contact_at(rows, p.row, engine, p.x_start, residual.shape[0])
+        w_rail = static_start(p, m, e, shape, phi, coef, residual, modal, strides)
+        approach = static_approach(p, row, x_contact, rows, engine, transverse, non_hertzian)
+        wheel = Wheel(z=w_rail + approach, vz=0.0, force=p.static_load, omega=p.omega0, creepage=p.creepage0,
+                      rail=w_rail)
     return wheel
 
 
@@ -530,6 +545,7 @@ def member_of(members: ti.template(), m: ti.i32) -> Member:
     return Member(speed=members[m, MEMBER.speed_m_s], static_load=members[m, MEMBER.static_load_n],
                   wheel_mass=members[m, MEMBER.wheel_mass_kg], mu=members[m, MEMBER.friction_coefficient],
                   wheel_radius=members[m, MEMBER.wheel_radius_m], x_start=members[m, MEMBER.start_x_m],
+                  omega0=members[m, MEMBER.omega0_rad_s], creepage0=members[m, MEMBER.creepage],
                   row=ti.cast(members[m, MEMBER.row], ti.i32), variant=ti.cast(members[m, MEMBER.variant], ti.i32),
                   driven=ps.is_driven_ti(ti.cast(members[m, MEMBER.traction_mode], ti.i32)),
                   first_step=ti.cast(members[m, MEMBER.first_step], ti.i32),
@@ -677,7 +693,7 @@ def _integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.
                 if ti.static(wear_on):
                     for j in range(n_sec):
                         wear_rows[m * n_sec + j] = 0.0
-                wheel = start(members, m, rows, phi, coef, residual, modal, strides, state, engine, transverse,
+                wheel = start(p, m, rows, phi, coef, residual, modal, strides, state, engine, transverse,
                               from_state, non_hertzian)
                 x_first = p.x_start + p.first_step * dt * p.speed
                 contact = start_contact(p, wheel, rows, engine, x_first)

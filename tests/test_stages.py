@@ -239,7 +239,7 @@ def stage_kernels(taichi_cpu):
                      member_fastest: ti.template()):
         strides = dyn.modal_strides_ti(modal, coef.shape[0] // dyn.MODE_COEF.count, member_fastest)
         for m in range(members.shape[0]):
-            wheel = dyn.start(members, m, rows, phi, coef, residual, modal, strides, state, engine, rows, 0, False)
+            wheel = dyn.start(dyn.member_of(members, m), m, rows, phi, coef, residual, modal, strides, state, engine, rows, 0, False)
             out[m, 0] = wheel.rail
             out[m, 1] = wheel.z
             e, shape = dyn.deflection_shape_ti(probe[m, 0], engine[dyn.ENGINE.element_length_m], residual.shape[0],
