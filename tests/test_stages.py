@@ -239,7 +239,8 @@ def stage_kernels(taichi_cpu):
                      member_fastest: ti.template()):
         strides = dyn.modal_strides_ti(modal, coef.shape[0] // dyn.MODE_COEF.count, member_fastest)
         for m in range(members.shape[0]):
-            wheel = dyn.start(dyn.member_of(members, m), m, rows, phi, coef, residual, modal, strides, state, engine, rows, 0, False)
+            wheel = dyn.start(dyn.member_of(members, m), m, rows, phi, coef, residual, modal, strides, state, engine,
+                              rows, 0, False)
             out[m, 0] = wheel.rail
             out[m, 1] = wheel.z
             e, shape = dyn.deflection_shape_ti(probe[m, 0], engine[dyn.ENGINE.element_length_m], residual.shape[0],
@@ -268,8 +269,9 @@ def stage_kernels(taichi_cpu):
 
 @pytest.mark.parametrize("member_fastest", [False, True], ids=["cpu_layout", "gpu_layout"])
 def test_modal_stages_twins(engine, paper, stage_kernels, member_fastest):
-    """start (static equilibrium), free_response and advance_modes against ModalBasis's NumPy twins, with the
-    modal table in either layout (dynamics.modal_strides: a member's modes together, or members side by side)."""
+    """start (static equilibrium and approach), free_response and advance_modes against ModalBasis's NumPy twins
+    and Hertz, with the modal table in either layout (dynamics.modal_strides: a member's modes together, or
+    members side by side)."""
     from diffwear_ti.dynamics import MODAL_STATE, modal_index
 
     n = 6
@@ -286,11 +288,19 @@ def test_modal_stages_twins(engine, paper, stage_kernels, member_fastest):
                                   np.zeros((n, ps.WHEEL_STATE.count)), engine._engine, probe, out, member_fastest)
     after = modal[modal_index(n, n_modes, member_fastest)]
     basis, track, dt = engine.basis, engine.track, engine.dt_s
+    wheel = paper.vehicles[0]
+    curvature_a, curvature_b = hertz.wheel_rail_curvatures(wheel.wheel_radius_m, 0.0, paper.rail.crown_radius_m,
+                                                           wheel.wheel_transverse_radius_m)
     for m in range(n):
         x0, p0 = members[m, ps.MEMBER.start_x_m], members[m, ps.MEMBER.static_load_n]
         zeta0, modal_deflection = basis.start_state(x0, p0, dt)
         rail = modal_deflection + track.residual_compliance_at(basis, x0) * p0
         assert close(out[m, 0], rail)
+        # the wheel sits Hertz's approach under P0 (the exact ellipse; the row holds vehicle 0's wheel on a flat
+        # rail, z_c = 0) above the rail: 1e-7 is the tabulated Hertz data's accuracy
+        approach = hertz.hertz_ellipse(p0, curvature_a, curvature_b, paper.rail.youngs_modulus_pa,
+                                       paper.rail.poisson_ratio)["approach_m"]
+        assert out[m, 1] - out[m, 0] == pytest.approx(approach, rel=1e-7)
         # the rail under P0 is the full finite-element static deflection (residual flexibility)
         assert out[m, 0] == pytest.approx(track.rail_deflection(track.static_deflection(x0, p0), x0), rel=1e-9)
         assert close(out[m, 2], basis.free_deflection(zeta0, probe[m, 0]), rel=1e-10)
