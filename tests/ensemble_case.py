@@ -1,8 +1,11 @@
 """A reproducible mixed ensemble (speeds, torques, traction modes, irregularities), shared by the
-ensemble test and its single-thread worker process."""
+ensemble tests and the worker process that runs it on another thread count or backend."""
 
 import dataclasses
+import os
+import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -60,6 +63,16 @@ def ensemble_groups(members):
         index[k % 3, k // 3] = k
         weight[k % 3, k // 3] = 1000.0 + k
     return index, weight
+
+
+def run_worker(out, threads, arch="cpu"):
+    """This file's worker in its own process (Taichi on ``arch`` with ``threads``), writing ``out`` (.npz); the
+    tests and the project root on its path, so that it finds the package in a plain checkout too."""
+    here = Path(__file__).resolve().parent
+    path = os.pathsep.join(p for p in (str(here), str(here.parent), os.environ.get("PYTHONPATH", "")) if p)
+    subprocess.run([sys.executable, str(here / "ensemble_case.py"), str(threads), str(out), arch], check=True,
+                   env=dict(os.environ, PYTHONPATH=path), cwd=str(here))
+    return np.load(out)
 
 
 if __name__ == "__main__":  # worker: python ensemble_case.py THREADS OUT.npz [ARCH]

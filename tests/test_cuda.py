@@ -7,12 +7,9 @@ import os
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
-
-HERE = Path(__file__).parent
 
 
 def cuda_present() -> bool:
@@ -25,16 +22,10 @@ def cuda_present() -> bool:
 pytestmark = pytest.mark.skipif(not cuda_present(), reason="no CUDA device here")
 
 
-def run_worker(tmp_path, arch):
-    out = tmp_path / f"{arch}.npz"
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]))
-    subprocess.run([sys.executable, str(HERE / "ensemble_case.py"), "2", str(out), arch], check=True, env=env,
-                   cwd=str(HERE))
-    return np.load(out)
-
-
 def test_cuda_equals_cpu(tmp_path):
-    cpu, cuda = run_worker(tmp_path, "cpu"), run_worker(tmp_path, "cuda")
+    from ensemble_case import run_worker
+
+    cpu, cuda = (run_worker(tmp_path / f"{arch}.npz", threads=2, arch=arch) for arch in ("cpu", "cuda"))
     for name in ("normal_force_n", "creepage", "rail_deflection_m", "wear", "total", "study_profiles"):
         a, b = cuda[name], cpu[name]
         ok = np.isfinite(b)

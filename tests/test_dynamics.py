@@ -1,10 +1,6 @@
 """The Taichi ensemble engine against the float64 Newmark reference and known dynamics."""
 
 import dataclasses
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,8 +10,6 @@ from hypothesis import strategies as st
 from diffwear_ti import passage as ps
 from diffwear_ti.physics import profiles
 from diffwear_ti.reference import run_reference_passage
-
-HERE = Path(__file__).parent
 
 
 @pytest.fixture(scope="module")
@@ -319,15 +313,11 @@ def test_launches_beyond_32_bit_tables_are_refused_before_the_kernel(engine):
 
 
 def test_same_results_with_one_and_two_threads(engine, tmp_path):
-    from ensemble_case import make_ensemble
+    from ensemble_case import make_ensemble, run_worker
 
     members, rows = make_ensemble(engine)
     two = engine.run(members, rows, record_every=25)
-    out = tmp_path / "one_thread.npz"
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]))
-    subprocess.run([sys.executable, str(HERE / "ensemble_case.py"), "1", str(out)], check=True, env=env,
-                   cwd=str(HERE))
-    one = np.load(out)
+    one = run_worker(tmp_path / "one_thread.npz", threads=1)
     for name in ("normal_force_n", "creepage", "rail_deflection_m", "creep_force_n"):
         assert np.array_equal(one[name], two.records[name], equal_nan=True), name
     # the wear of every member and the per-variant sums are bit-identical too
