@@ -14,7 +14,10 @@ algebra is a few small matrices set up once; it gains nothing from threads).
 from __future__ import annotations
 
 import os
+import shutil
 import signal
+import subprocess
+import sys
 import threading
 import time
 from contextlib import contextmanager, nullcontext
@@ -62,10 +65,37 @@ def init_taichi(arch: str = "cpu", threads: int | None = None, debug: bool = Fal
         ti.init(arch=ti.cuda, enable_fallback=False, **kwargs)
     else:
         ti.init(arch=ti.gpu, **kwargs)
-    arch_name = str(ti.lang.impl.current_cfg().arch).split(".")[-1]
-    backend = "cuda" if arch_name == "cuda" else ("cpu" if arch_name in ("x64", "arm64") else arch_name)
+    backend = running_backend()
     _state.update(settings=settings, backend=backend, blas_limit=blas_limit)
     return backend
+
+
+def running_backend() -> str:
+    """The running Taichi's backend: "cpu", "cuda", or Taichi's own name of another arch."""
+    import taichi as ti
+
+    arch_name = str(ti.lang.impl.current_cfg().arch).split(".")[-1]
+    return "cpu" if arch_name in ("x64", "arm64") else arch_name
+
+
+def on_cpu() -> bool:
+    """Whether the running Taichi backend is the CPU."""
+    return running_backend() == "cpu"
+
+
+def nvidia_driver_present() -> bool:
+    """Whether this machine has an NVIDIA driver (its /proc entry or nvidia-smi)."""
+    return os.path.exists("/proc/driver/nvidia/version") or shutil.which("nvidia-smi") is not None
+
+
+def cuda_usable() -> bool:
+    """Whether Taichi starts on a CUDA device here: an NVIDIA driver, and ``ti.init(arch=ti.cuda)`` tried in
+    a child process (a failed or a second ``ti.init`` cannot be undone in this one)."""
+    if not nvidia_driver_present():
+        return False
+    probe = "import taichi as ti; ti.init(arch=ti.cuda, enable_fallback=False, log_level=ti.ERROR)"
+    env = dict(os.environ, TI_SKIP_VERSION_CHECK="ON")
+    return subprocess.run([sys.executable, "-c", probe], capture_output=True, env=env).returncode == 0
 
 
 def taichi_settings():
@@ -130,13 +160,6 @@ class LaunchClock:
     @property
     def total_kernel_s(self) -> float:
         return sum(self.kernel_s.values())
-
-
-def on_cpu() -> bool:
-    """Whether the running Taichi backend is the CPU."""
-    import taichi as ti
-
-    return str(ti.lang.impl.current_cfg().arch).split(".")[-1] in ("x64", "arm64")
 
 
 class KernelArrays:

@@ -275,15 +275,15 @@ def cmd_export(args):
 
 def cmd_info(args):
     import platform
-    import shutil
 
     import numpy
     import taichi as ti
 
     from . import __version__
+    from .backend import nvidia_driver_present
 
     backend = start_taichi(args.arch, args.threads)
-    driver = os.path.exists("/proc/driver/nvidia/version") or shutil.which("nvidia-smi") is not None
+    driver = nvidia_driver_present()
     try:
         built_with_cuda = bool(ti._lib.core.with_cuda())
     except Exception:  # pragma: no cover - private API moved

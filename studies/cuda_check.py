@@ -20,6 +20,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))  # the package from this checkout, installed or not
+
+from diffwear_ti.backend import cuda_usable  # noqa: E402
 
 
 def card_name():
@@ -32,11 +35,6 @@ def card_name():
     if out.returncode != 0 or not out.stdout.strip():
         return None
     return out.stdout.strip()
-
-
-def cuda_present():
-    probe = "import taichi as ti; ti.init(arch=ti.cuda, enable_fallback=False, log_level=ti.ERROR)"
-    return subprocess.run([sys.executable, "-c", probe], capture_output=True, env=project_env()).returncode == 0
 
 
 def project_env():
@@ -83,7 +81,7 @@ def main():
                         help="Monte Carlo realisations per CUDA run (the CPU baseline runs the first)")
     args = parser.parse_args()
     card = card_name()
-    if card is None or not cuda_present():
+    if card is None or not cuda_usable():
         print("no CUDA device here (nvidia-smi or Taichi's CUDA backend not found): nothing run")
         return 2
     print(f"card: {card}")

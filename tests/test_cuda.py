@@ -3,23 +3,12 @@
 Runs wherever a CUDA device is present (a worker process initialises Taichi on CUDA); skipped elsewhere.
 """
 
-import os
-import shutil
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
+from diffwear_ti.backend import cuda_usable
 
-def cuda_present() -> bool:
-    if not (os.path.exists("/proc/driver/nvidia/version") or shutil.which("nvidia-smi")):
-        return False
-    probe = "import taichi as ti; ti.init(arch=ti.cuda, enable_fallback=False, log_level=ti.ERROR)"
-    return subprocess.run([sys.executable, "-c", probe], capture_output=True).returncode == 0
-
-
-pytestmark = pytest.mark.skipif(not cuda_present(), reason="no CUDA device here")
+pytestmark = pytest.mark.skipif(not cuda_usable(), reason="no CUDA device here")
 
 
 def test_cuda_equals_cpu(tmp_path):

@@ -249,9 +249,9 @@ def test_bad_files_and_flags(tmp_path, capsys):
 
 
 def test_cuda_without_a_gpu_is_a_clean_refusal(tmp_path):
-    from test_cuda import cuda_present
+    from diffwear_ti.backend import cuda_usable
 
-    if cuda_present():
+    if cuda_usable():
         pytest.skip("a CUDA device is present")
     good = tmp_path / "good.toml"
     good.write_text(toml_text(short_study()))
