@@ -59,7 +59,7 @@ import numpy as np
 import taichi as ti
 
 from . import passage as ps
-from .backend import KernelArrays, LaunchClock, on_cpu, taichi_settings
+from .backend import KernelArrays, LaunchClock, taichi_settings
 from .contact_rows import ContactRows
 from .layout import Layout
 from .parameters import Config
@@ -784,7 +784,7 @@ class DynamicsEngine:
             yield_slope_pa_per_hv=1e6 * config.plasticity.yield_slope_mpa_per_hv,
             yield_standard_error_pa=1e6 * config.plasticity.yield_standard_error_mpa,
             contact_modulus_pa=contact_modulus_pa(config.rail.youngs_modulus_pa, config.rail.poisson_ratio)))
-        cpu = on_cpu()
+        cpu = self._arrays.on_cpu
         self.member_stride = CPU_MEMBER_STRIDE if cpu else 1
         self.cpu_threads = ti.lang.impl.current_cfg().cpu_max_num_threads if cpu else None
         self.member_fastest = not cpu  # the modal table's layout (modal_strides)
