@@ -88,10 +88,10 @@ def write_metrics_csv(result, path):
                     f"{result.metrics['ramp_angle_change_mrad'][s, v]:.6g}",
                     "" if d < 0 else f"{diag('peak_p0_mpa'):.6g}",
                     "" if d < 0 else ("yes" if diag("loss_of_contact") > 0 else "no")]
-                for _, name in PLASTIC_DIAGNOSTICS:
+                for _, verdict in PLASTIC_DIAGNOSTICS:
                     row += ["", "", ""] if d < 0 else [
-                        "yes" if diag(name) > 0 else "no", f"{diag(name + '_ratio'):.6g}",
-                        f"{1e3 * diag(name + '_x_m'):.6g}"]
+                        "yes" if diag(verdict) > 0 else "no", f"{diag(verdict + '_ratio'):.6g}",
+                        f"{1e3 * diag(verdict + '_x_m'):.6g}"]
                 w.writerow(row)
     return Path(path)
 

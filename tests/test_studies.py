@@ -16,6 +16,7 @@ except ModuleNotFoundError:  # Python 3.10
 from diffwear_ti import config_to_toml
 from diffwear_ti.cli import main
 from diffwear_ti.parameters import _toml_value
+from diffwear_ti.study import StudyResult
 
 STUDIES = sorted((Path(__file__).parent.parent / "studies").glob("*.toml"))
 ENVELOPE_STUDIES = [p for p in STUDIES if "envelope" in tomllib.loads(p.read_text())]
@@ -49,6 +50,25 @@ def run_cli(*args):
 def rows(path):
     with open(path) as fh:
         return list(csv.DictReader(fh))
+
+
+def check_metrics_csv(table, result):
+    """metrics.csv read back against the result it came from: one row per variant and step, in order, each naming
+    its own variant and swept values, with the step's MGT and metrics (written to 6 significant digits)."""
+    n_steps = result.mgt.size
+    assert len(table) == len(result.variant_names) * n_steps
+    columns = {"max_vertical_deviation_mm": "vertical_deviation_mm", "versine_1m_mm": "versine_mm",
+               "max_abs_gradient_mrad": "max_gradient_mrad", "ramp_angle_change_50mm_mrad": "ramp_angle_change_mrad"}
+    for i, row in enumerate(table):
+        v, s = divmod(i, n_steps)
+        assert int(row["variant_id"]) == v and row["variant"] == result.variant_names[v], (i, row["variant"])
+        for key, values in result.swept.items():
+            assert row[key] == str(values[v]) or float(row[key]) == pytest.approx(float(values[v]), rel=1e-12)
+        assert float(row["mgt"]) == pytest.approx(result.mgt[s], rel=1e-6, abs=1e-12)
+        for column, metric in columns.items():
+            assert float(row[column]) == pytest.approx(result.metrics[metric][s, v], rel=1e-5, abs=1e-12), column
+        if s > 0:
+            assert float(row["peak_p0_mpa"]) == pytest.approx(result.diagnostics["peak_p0_mpa"][s - 1, v], rel=1e-5)
 
 
 def test_every_study_has_a_config():
@@ -85,6 +105,7 @@ def test_study_runs_reduced(taichi_cpu, study, tmp_path):
     table = rows(out / "metrics.csv")
     steps = {r["mgt"] for r in table}
     assert len(table) == n_variants * len(steps)
+    check_metrics_csv(table, StudyResult.load(out / "result.npz"))
     assert len({r["variant_id"] for r in table}) == n_variants
     for key in sweep:
         assert key in table[0]
@@ -155,7 +176,6 @@ def test_one_rule_for_the_limits_and_every_variant_drawn(taichi_cpu, tmp_path):
     """study.gradient_limit_mrad means the same in the quality index, exceedance.csv and monte_carlo.csv (the
     figures read the same limits module); the Fig. 13 study's 20 variants are all drawn, on two pages."""
     from diffwear_ti.limits import acceptance_limits
-    from diffwear_ti.study import StudyResult
 
     path, _, _ = reduced(Path(__file__).parent.parent / "studies" / "fig13.toml", tmp_path, mgt=1.0, keep=5)
     text = path.read_text()
