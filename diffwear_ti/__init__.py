@@ -5,7 +5,7 @@ references live in :mod:`diffwear_ti.physics`; Taichi is initialised only
 through :func:`diffwear_ti.backend.init_taichi`.
 """
 
-from .parameters import (Config, Contact, Numerics, ParameterError, Plasticity, Rail, Section, Study, Track, Traffic,
+from .config.parameters import (Config, Contact, Numerics, ParameterError, Plasticity, Rail, Section, Study, Track, Traffic,
                          Variant, Vehicle, WearLaw, config_to_toml, load_config, preset, save_config)
 
 __version__ = "0.1.0"

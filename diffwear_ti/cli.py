@@ -21,7 +21,7 @@ import os
 import sys
 from pathlib import Path
 
-from .parameters import ParameterError, read_toml
+from .config.parameters import ParameterError, read_toml
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 
@@ -31,7 +31,7 @@ EXIT_BAD_INPUT, EXIT_RUNAWAY, EXIT_INTERRUPTED = 2, 3, 130
 def default_study_data():
     """The built-in default study: the paper's Figure 14 case, lambda = 70 mm, Delta = 140 HV, mixed
     passenger and freight loco traffic, 50 MGT."""
-    from .parameters import preset
+    from .config.parameters import preset
 
     data = preset().to_dict()
     data["variant"] = [dict(name="weld_repair_lambda70_delta140", hardness_model="weld_repair",
@@ -42,7 +42,7 @@ def default_study_data():
 
 def read_study(path):
     """(data, source) of a config file (CSV paths made relative to its folder), or of the default study."""
-    from .validate import resolve_paths
+    from .runs.preflight import resolve_paths
 
     if not path:
         return default_study_data(), "built-in default study"
@@ -53,7 +53,7 @@ def read_study(path):
 def run_text(data):
     """The config.toml of a run: every key of the base config with its defaults filled in, then the sweep (or
     the envelope's table)."""
-    from .parameters import Config, toml_text
+    from .config.parameters import Config, toml_text
 
     extra = ("case", "sweep", "envelope")
     base = {k: v for k, v in copy.deepcopy(data).items() if k not in extra}
@@ -65,7 +65,7 @@ def run_text(data):
 
 
 def start_taichi(arch, threads):
-    from .backend import init_taichi
+    from .engine.backend import init_taichi
 
     try:
         return init_taichi(arch, threads=threads)
@@ -79,7 +79,7 @@ def cmd_run(args):
 
 
 def cmd_assess(args):
-    from .assess import assessment_data, weld_files, write_assessment
+    from .answers.assess import assessment_data, weld_files, write_assessment
 
     data, source = read_study(args.config)
     welds = weld_files(args.welds)
@@ -90,12 +90,12 @@ def cmd_assess(args):
 def run_and_write(args, data, source, after=None):
     """A study from its config data through the checks, the run and every output; ``after(result, out)`` writes
     a command's own outputs and returns their paths."""
-    from .checkpoint import atomic_write_text
-    from .figures import plot_all
-    from .outputs import check_out_folder, clear_run_outputs
-    from .report import runaway, summary_lines
-    from .sweep import plan, run_configs
-    from .validate import preflight
+    from .study.checkpoint import atomic_write_text
+    from .report.figures import plot_all
+    from .results.outputs import check_out_folder, clear_run_outputs
+    from .report.summary import runaway, summary_lines
+    from .runs.sweep import plan, run_configs
+    from .runs.preflight import preflight
 
     run_plan = plan(data, source)
     on_cluster = check_cluster_flags(args)
@@ -128,7 +128,7 @@ def run_and_write(args, data, source, after=None):
             return interrupted(checkpoint)
     finally:
         if client is not None:
-            from .distributed import close
+            from .runs.distributed import close
 
             close(client)
     result.save(out / "result.npz")
@@ -145,13 +145,13 @@ def run_and_write(args, data, source, after=None):
 
 
 def cmd_envelope(args):
-    from .checkpoint import atomic_write_text
-    from .envelope import read_envelope, scan_configs, search, summary_lines, write_envelope_csv
-    from .figures import plot_envelope
-    from .outputs import check_out_folder, clear_run_outputs
-    from .parameters import Config
-    from .study import run_study
-    from .validate import preflight
+    from .study.checkpoint import atomic_write_text
+    from .answers.envelope import read_envelope, scan_configs, search, summary_lines, write_envelope_csv
+    from .report.figures import plot_envelope
+    from .results.outputs import check_out_folder, clear_run_outputs
+    from .config.parameters import Config
+    from .study.wear_loop import run_study
+    from .runs.preflight import preflight
 
     data, source = read_study(args.config)
     data, env = read_envelope(data, source)
@@ -200,7 +200,7 @@ def interrupted(checkpoint):
 
 def check_resumable_rounds(checkpoint, base, members):
     """Refuse a --resume of an envelope whose scan was run with other configs, before anything is written."""
-    from .checkpoint import Checkpoint
+    from .study.checkpoint import Checkpoint
 
     Checkpoint(checkpoint / "round_000", [c.to_dict() for c in members]).check_configs()
 
@@ -216,14 +216,14 @@ def check_cluster_flags(args) -> bool:
     if args.scheduler is not None and args.threads is not None:
         raise ParameterError("--threads", "a scheduler's workers have the threads they were started with "
                              "(dask worker --nthreads)")
-    from .distributed import require_dask
+    from .runs.distributed import require_dask
 
     require_dask("--workers" if args.workers is not None else "--scheduler")
     return True
 
 
 def open_cluster(args):
-    from .distributed import local_cluster, scheduler_client
+    from .runs.distributed import local_cluster, scheduler_client
 
     if args.workers is not None:
         return local_cluster(args.workers, threads_per_worker=args.threads)
@@ -233,8 +233,8 @@ def open_cluster(args):
 def check_resumable(run_plan, checkpoint, on_cluster=False):
     """Refuse a --resume whose checkpoint was made with other configs or by the other kind of run (in one
     process, on a cluster), before anything is written."""
-    from .checkpoint import Checkpoint
-    from .distributed import check_resumable_on_cluster, recorded_unit_sizes
+    from .study.checkpoint import Checkpoint
+    from .runs.distributed import check_resumable_on_cluster, recorded_unit_sizes
 
     if on_cluster:
         return check_resumable_on_cluster(run_plan, checkpoint)
@@ -247,9 +247,9 @@ def check_resumable(run_plan, checkpoint, on_cluster=False):
 
 
 def cmd_plot(args):
-    from .figures import plot_all
-    from .outputs import check_out_folder
-    from .study import StudyResult
+    from .report.figures import plot_all
+    from .results.outputs import check_out_folder
+    from .study.wear_loop import StudyResult
 
     result = StudyResult.load(args.result)
     out = Path(args.out) if args.out else Path(args.result).parent
@@ -260,9 +260,9 @@ def cmd_plot(args):
 
 
 def cmd_export(args):
-    from .labelled import write_netcdf
-    from .outputs import check_out_folder
-    from .study import StudyResult
+    from .results.labelled import write_netcdf
+    from .results.outputs import check_out_folder
+    from .study.wear_loop import StudyResult
 
     result = StudyResult.load(args.result)
     target = Path(args.netcdf)
@@ -280,7 +280,7 @@ def cmd_info(args):
     import taichi as ti
 
     from . import __version__
-    from .backend import nvidia_driver_present
+    from .engine.backend import nvidia_driver_present
 
     backend = start_taichi(args.arch, args.threads)
     driver = nvidia_driver_present()
@@ -379,13 +379,14 @@ def import_engine():
     failed"), and one while a ``ti.func`` is being defined is swallowed by Taichi; held back, it arrives just
     after, as a KeyboardInterrupt. ``taichi.lang.matrix_ops`` is a module of Taichi's own functions that
     Taichi would otherwise import in the middle of the first compile."""
-    from .backend import held_interrupts
+    from .engine.backend import held_interrupts
 
     with held_interrupts():
         import taichi  # noqa: F401
         import taichi.lang.matrix_ops  # noqa: F401
 
-        from . import dynamics, study  # noqa: F401
+        from .engine import dynamics  # noqa: F401
+        from .study import wear_loop  # noqa: F401
 
 
 def main(argv=None):

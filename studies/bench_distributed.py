@@ -22,8 +22,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 def timed_run(data, workers, unit_variants, mgt):
     import copy
 
-    from diffwear_ti.distributed import close, local_cluster
-    from diffwear_ti.sweep import run_configs
+    from diffwear_ti.runs.distributed import close, local_cluster
+    from diffwear_ti.runs.sweep import run_configs
 
     client = local_cluster(workers, threads_per_worker=1)
     try:

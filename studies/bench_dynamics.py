@@ -24,13 +24,13 @@ def main():
     parser.add_argument("--members", type=int, nargs="+", default=[1, 10, 100, 1000])
     args = parser.parse_args()
 
-    from diffwear_ti.backend import init_taichi
+    from diffwear_ti.engine.backend import init_taichi
 
     backend = init_taichi(args.arch, threads=args.threads)
-    from diffwear_ti import passage as ps
+    from diffwear_ti.engine import passage as ps
     from diffwear_ti import preset
-    from diffwear_ti.dynamics import DynamicsEngine
-    from diffwear_ti.reference import run_reference_passage
+    from diffwear_ti.engine.dynamics import DynamicsEngine
+    from diffwear_ti.engine.reference import run_reference_passage
 
     config = preset()
     veh = config.vehicle("passenger_loco")

@@ -36,8 +36,8 @@ def main():
     args = parser.parse_args()
     start = time.perf_counter()
     from diffwear_ti import Study, preset
-    from diffwear_ti.backend import init_taichi
-    from diffwear_ti.study import run_study
+    from diffwear_ti.engine.backend import init_taichi
+    from diffwear_ti.study.wear_loop import run_study
 
     backend = init_taichi(args.arch, threads=args.threads)
     config = preset().replace(variants=weld_variants(), study=Study(total_mgt=args.mgt))

@@ -42,14 +42,14 @@ def relative_table(result):
 def roughness_responses(wavelengths_m):
     """(half-space sin(ka)/(ka), equivalent ellipse, Hertz + envelope) under the paper's passenger loco."""
     from diffwear_ti import preset
-    from diffwear_ti.contact_response import roughness_response
+    from diffwear_ti.engine.contact_response import roughness_response
 
     config = preset()
     return roughness_response(config, config.vehicle("passenger_loco"), wavelengths_m)[:3]
 
 
 def main():
-    from diffwear_ti.study import StudyResult
+    from diffwear_ti.study.wear_loop import StudyResult
 
     result = StudyResult.load(sys.argv[1] if len(sys.argv) > 1 else "out/contact_models/result.npz")
     table = relative_table(result)

@@ -22,7 +22,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))  # the package from this checkout, installed or not
 
-from diffwear_ti.backend import cuda_usable  # noqa: E402
+from diffwear_ti.engine.backend import cuda_usable  # noqa: E402
 
 
 def card_name():

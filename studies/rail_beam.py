@@ -21,11 +21,11 @@ def main():
     import numpy as np
 
     from diffwear_ti import preset
-    from diffwear_ti.backend import init_taichi
-    from diffwear_ti.dynamics import DynamicsEngine
-    from diffwear_ti.figures import _pyplot, _save
+    from diffwear_ti.engine.backend import init_taichi
+    from diffwear_ti.engine.dynamics import DynamicsEngine
+    from diffwear_ti.report.figures import _pyplot, _save
     from diffwear_ti.physics import profiles
-    from diffwear_ti.track import TrackModel, pinned_pinned_frequency_hz
+    from diffwear_ti.engine.track import TrackModel, pinned_pinned_frequency_hz
 
     init_taichi("cpu")
     paper = preset()

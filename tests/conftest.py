@@ -21,6 +21,6 @@ def paper():
 @pytest.fixture(scope="session")
 def taichi_cpu():
     """Taichi on the CPU, initialised once for the whole test session (two threads)."""
-    from diffwear_ti.backend import init_taichi
+    from diffwear_ti.engine.backend import init_taichi
 
     return init_taichi("cpu", threads=2)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from diffwear_ti import passage as ps
+from diffwear_ti.engine import passage as ps
 from diffwear_ti.physics import profiles
 
 
@@ -77,10 +77,10 @@ def run_worker(out, threads, arch="cpu"):
 
 if __name__ == "__main__":  # worker: python ensemble_case.py THREADS OUT.npz [ARCH]
     from diffwear_ti import preset
-    from diffwear_ti.backend import init_taichi
+    from diffwear_ti.engine.backend import init_taichi
 
     init_taichi(sys.argv[3] if len(sys.argv) > 3 else "cpu", threads=int(sys.argv[1]))
-    from diffwear_ti.dynamics import DynamicsEngine
+    from diffwear_ti.engine.dynamics import DynamicsEngine
 
     eng = DynamicsEngine(preset())
     members, rows = make_ensemble(eng)
@@ -88,7 +88,7 @@ if __name__ == "__main__":  # worker: python ensemble_case.py THREADS OUT.npz [A
     groups = ensemble_groups(members)
     worn = eng.run(members, rows, record=False, hardness_hv=ensemble_hardness(eng))
     total = eng.sum_wear(worn, *groups)
-    from diffwear_ti.study import run_study
+    from diffwear_ti.study.wear_loop import run_study
 
     study = run_study(short_weld_study())
     np.savez(sys.argv[2], wear=worn.wear, total=total, study_profiles=study.profiles_m, **result.records)

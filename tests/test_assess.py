@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from diffwear_ti.assess import weld_files
+from diffwear_ti.answers.assess import weld_files
 from diffwear_ti.cli import default_study_data, main
-from diffwear_ti.parameters import Config, ParameterError, toml_text
+from diffwear_ti.config.parameters import Config, ParameterError, toml_text
 
 
 def short_life_data():
@@ -25,8 +25,8 @@ def test_traverse_equal_to_a_variant_gives_its_exceedance(taichi_cpu, tmp_path):
     """The weld-repair variant's hardness, written as a traverse (mm from the weld centre, HV, at every grid
     point), assessed: the first MGT over each limit is the variant's own, and so is its profile (to the last
     bits the positions' mm-to-m round trip leaves)."""
-    from diffwear_ti.figures import exceedance_mgt
-    from diffwear_ti.study import StudyResult, WearStudy, run_study
+    from diffwear_ti.report.figures import exceedance_mgt
+    from diffwear_ti.study.wear_loop import StudyResult, WearStudy, run_study
 
     data = short_life_data()
     config = Config.from_dict(data)

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from diffwear_ti import beam
-from diffwear_ti.track import TrackModel, pinned_pinned_frequency_hz
+from diffwear_ti.engine import beam
+from diffwear_ti.engine.track import TrackModel, pinned_pinned_frequency_hz
 
 SPAN = 0.65
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from diffwear_ti import passage as ps
+from diffwear_ti.engine import passage as ps
 from diffwear_ti.physics import equivalent_ellipse as ee
 from diffwear_ti.physics.hertz import contact_modulus_pa, hertz_ellipse, wheel_rail_curvatures
 
@@ -89,7 +89,7 @@ def test_roughness_response_is_the_elastic_half_space(table, capsys):
     follows it at long waves (the least-squares curvature over the contact length), but has no inverted lobe
     and passes more than all of the 5-8 mm waves."""
     from diffwear_ti import preset
-    from diffwear_ti.contact_response import roughness_response
+    from diffwear_ti.engine.contact_response import roughness_response
 
     config = preset()
     wavelengths = np.geomspace(0.005, 0.2, 30)
@@ -162,9 +162,9 @@ def test_engine_matches_the_reference_passage(taichi_cpu, nh_config, case):
     """The kernel's non-Hertzian passage against the float64 Newmark reference with the same contact: the
     force within 1 % of its dynamic part (as for Hertz), on a smooth rail, a 10 mrad dipped weld and 2 um
     waves of 10 mm."""
-    from diffwear_ti.dynamics import DynamicsEngine
+    from diffwear_ti.engine.dynamics import DynamicsEngine
     from diffwear_ti.physics import profiles
-    from diffwear_ti.reference import run_reference_passage
+    from diffwear_ti.engine.reference import run_reference_passage
 
     engine = DynamicsEngine(nh_config)
     x = engine.section.section_x()
@@ -208,8 +208,8 @@ def band_growth(x, initial, final, shortest_m, longest_m):
 
 def rough_rail_run(tmp_path, model, mgt):
     from diffwear_ti.cli import default_study_data
-    from diffwear_ti.parameters import Config
-    from diffwear_ti.study import run_study
+    from diffwear_ti.config.parameters import Config
+    from diffwear_ti.study.wear_loop import run_study
 
     x = rough_rail_csv(tmp_path / "rough.csv")
     data = default_study_data()
@@ -238,7 +238,7 @@ def test_fig13_agrees_with_the_paper_model_for_long_repairs(taichi_cpu):
     """The paper's 20 Fig. 13 points after 50 MGT: with contact.model 'non_hertzian' (the contact filter as by
     default), the vertical deviation and the gradient of every lambda >= 30 mm point lie within 15 % of the
     Hertz model's with the filter."""
-    from diffwear_ti.sweep import run_configs
+    from diffwear_ti.runs.sweep import run_configs
 
     data = tomllib.loads((STUDIES / "fig13.toml").read_text())
     results = {}

@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
-from diffwear_ti import passage as ps
+from diffwear_ti.engine import passage as ps
 from diffwear_ti.physics import profiles
 
 
 @pytest.fixture(scope="module")
 def builder(taichi_cpu, paper):
-    from diffwear_ti.contact_rows import ContactRowBuilder
+    from diffwear_ti.engine.contact_rows import ContactRowBuilder
 
     section = ps.SectionGeometry.from_config(paper, paper.track.sleeper_spacing_m * paper.numerics.model_bays)
     return ContactRowBuilder(paper, section), section

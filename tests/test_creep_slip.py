@@ -2,7 +2,8 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from diffwear_ti.physics import creep, slip
+from diffwear_ti.physics import creep
+from diffwear_ti.physics import slip
 
 # Vollebregt's CONTACT program, example carter2d
 A0, R, G, NU, MU = 1e-3, 0.5, 82e9, 0.28, 0.3

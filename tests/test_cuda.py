@@ -6,7 +6,7 @@ Runs wherever a CUDA device is present (a worker process initialises Taichi on C
 import numpy as np
 import pytest
 
-from diffwear_ti.backend import cuda_usable
+from diffwear_ti.engine.backend import cuda_usable
 
 pytestmark = pytest.mark.skipif(not cuda_usable(), reason="no CUDA device here")
 

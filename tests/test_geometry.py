@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from diffwear_ti.physics import geometry, profiles
+from diffwear_ti.physics import geometry
+from diffwear_ti.physics import profiles
 
 R = 0.46
 DX = 1e-4

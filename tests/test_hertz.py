@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 from scipy.special import ellipe, ellipk
 
-from diffwear_ti.constants import contact_modulus_pa
+from diffwear_ti.core.constants import contact_modulus_pa
 from diffwear_ti.physics.hertz import (elliptic_ke, hertz_ellipse, kalker_c11, strip_slip_coefficient,
                                        wheel_rail_curvatures)
 
@@ -96,7 +96,7 @@ def test_tabulated_hertz_within_1e7():
 def test_hollow_tread_is_a_conformal_pair(paper):
     """A hollow (concave) tread whose transverse curvature leaves B equal to A gives a circular patch: the
     closed form a = (3 N R / (4 E*))^(1/3), p0 = 3 N / (2 pi a^2), R the wheel radius."""
-    from diffwear_ti.constants import contact_modulus_pa
+    from diffwear_ti.core.constants import contact_modulus_pa
 
     rail, r_wheel, n = paper.rail, 0.46, 98.1e3
     a_curv = 0.5 / r_wheel

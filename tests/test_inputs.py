@@ -15,9 +15,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from diffwear_ti import parameters as prm
+from diffwear_ti.config import parameters as prm
 from diffwear_ti.cli import default_study_data, main
-from diffwear_ti.parameters import toml_text
+from diffwear_ti.config.parameters import toml_text
 
 
 def short_study():
@@ -161,9 +161,9 @@ def test_runs_that_cannot_work_are_refused_with_the_key(tmp_path, capsys, group,
 def test_passages_beyond_the_kernels_32_bit_tables_are_counted_out_exactly():
     """The wear rows of one launch are one flat table counted in 32 bits: one passage more than fits is refused
     by the count (whatever the memory), the largest number that fits is not."""
-    from diffwear_ti import passage as ps
-    from diffwear_ti.sweep import plan
-    from diffwear_ti.validate import preflight
+    from diffwear_ti.engine import passage as ps
+    from diffwear_ti.runs.sweep import plan
+    from diffwear_ti.runs.preflight import preflight
 
     data = short_study()
     base = plan(data).checks()[0][0]
@@ -217,8 +217,8 @@ def test_csv_files_are_checked_and_read_relative_to_the_config(tmp_path, capsys)
     config = tmp_path / "sub" / "cfg.toml"
     config.write_text(toml_text(data))
     from diffwear_ti.cli import read_study
-    from diffwear_ti.sweep import plan
-    from diffwear_ti.validate import preflight
+    from diffwear_ti.runs.sweep import plan
+    from diffwear_ti.runs.preflight import preflight
 
     cwd = os.getcwd()
     try:
@@ -249,7 +249,7 @@ def test_bad_files_and_flags(tmp_path, capsys):
 
 
 def test_cuda_without_a_gpu_is_a_clean_refusal(tmp_path):
-    from diffwear_ti.backend import cuda_usable
+    from diffwear_ti.engine.backend import cuda_usable
 
     if cuda_usable():
         pytest.skip("a CUDA device is present")

@@ -11,7 +11,7 @@ pytest.importorskip("xarray")
 def swept_result(taichi_cpu):
     """A 2 x 2 sweep over lambda and Delta, 2 MGT."""
     from diffwear_ti.cli import default_study_data
-    from diffwear_ti.sweep import run_configs
+    from diffwear_ti.runs.sweep import run_configs
 
     data = default_study_data()
     data["study"] = dict(total_mgt=2.0)
@@ -43,8 +43,8 @@ def test_dataset_labels(swept_result):
 
 def test_xarray_and_netcdf_round_trips_keep_every_array(swept_result, tmp_path):
     from diffwear_ti.cli import main
-    from diffwear_ti.labelled import read_netcdf
-    from diffwear_ti.study import StudyResult
+    from diffwear_ti.results.labelled import read_netcdf
+    from diffwear_ti.study.wear_loop import StudyResult
 
     assert_round_trip(StudyResult.from_xarray(swept_result.to_xarray()), swept_result)
     swept_result.save(tmp_path / "result.npz")
@@ -55,8 +55,8 @@ def test_xarray_and_netcdf_round_trips_keep_every_array(swept_result, tmp_path):
 def test_missing_extra_named(monkeypatch, swept_result):
     import sys
 
-    from diffwear_ti.labelled import EXTRA
-    from diffwear_ti.parameters import ParameterError
+    from diffwear_ti.results.labelled import EXTRA
+    from diffwear_ti.config.parameters import ParameterError
 
     monkeypatch.setitem(sys.modules, "xarray", None)
     with pytest.raises(ParameterError, match="xarray") as err:
@@ -69,8 +69,8 @@ def test_life_map_beside_the_contours(swept_result, tmp_path):
     first MGT over any limit (here a 0.1 mrad gradient limit, broken by the Delta = 140 HV repairs)."""
     import dataclasses
 
-    from diffwear_ti.figures import plot_all
-    from diffwear_ti.limits import exceedance_mgt, life_mgt
+    from diffwear_ti.report.figures import plot_all
+    from diffwear_ti.results.limits import exceedance_mgt, life_mgt
 
     strict = dataclasses.replace(swept_result, variant_configs=[
         c.replace(study=dataclasses.replace(c.study, gradient_limit_mrad=0.1)) for c in swept_result.variant_configs])

@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from diffwear_ti.physics import metrics, profiles
+from diffwear_ti.physics import metrics
+from diffwear_ti.physics import profiles
 
 DX = 1e-4
 X = np.arange(0.0, 1.0 + DX / 2, DX)

@@ -8,8 +8,13 @@ import numpy as np
 import pytest
 import taichi as ti
 
-from diffwear_ti import passage as ps
-from diffwear_ti.physics import creep, geometry, hertz, plasticity, slip, wear
+from diffwear_ti.engine import passage as ps
+from diffwear_ti.physics import creep
+from diffwear_ti.physics import geometry
+from diffwear_ti.physics import hertz
+from diffwear_ti.physics import plasticity
+from diffwear_ti.physics import slip
+from diffwear_ti.physics import wear
 from diffwear_ti.physics.wear import WEAR_LAW, WEAR_SUBINTERVALS
 
 REL = 1e-12
@@ -221,14 +226,14 @@ def test_wear_law_row_declared_once(paper):
 
 @pytest.fixture(scope="module")
 def engine(taichi_cpu, paper):
-    from diffwear_ti.dynamics import DynamicsEngine
+    from diffwear_ti.engine.dynamics import DynamicsEngine
 
     return DynamicsEngine(paper)
 
 
 @pytest.fixture(scope="module")
 def stage_kernels(taichi_cpu):
-    from diffwear_ti import dynamics as dyn
+    from diffwear_ti.engine import dynamics as dyn
 
     @ti.kernel
     def modal_stages(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.ndarray(dtype=ti.f64, ndim=3),
@@ -272,7 +277,7 @@ def test_modal_stages_twins(engine, paper, stage_kernels, member_fastest):
     """start (static equilibrium and approach), free_response and advance_modes against ModalBasis's NumPy twins
     and Hertz, with the modal table in either layout (dynamics.modal_strides: a member's modes together, or
     members side by side)."""
-    from diffwear_ti.dynamics import MODAL_STATE, modal_index
+    from diffwear_ti.engine.dynamics import MODAL_STATE, modal_index
 
     n = 6
     sec = engine.section
@@ -358,7 +363,7 @@ def test_plasticity_stage_twin(engine, paper):
     physics.plasticity.plastic_margins, for a driving and a braking wheel on a weld repair."""
     import dataclasses
 
-    from diffwear_ti.dynamics import PLASTIC_MARGINS
+    from diffwear_ti.engine.dynamics import PLASTIC_MARGINS
     from diffwear_ti.physics import profiles
 
     x = engine.section.section_x()

@@ -15,8 +15,8 @@ except ModuleNotFoundError:  # Python 3.10
 
 from diffwear_ti import config_to_toml
 from diffwear_ti.cli import main
-from diffwear_ti.parameters import _toml_value
-from diffwear_ti.study import StudyResult
+from diffwear_ti.config.parameters import _toml_value
+from diffwear_ti.study.wear_loop import StudyResult
 
 STUDIES = sorted((Path(__file__).parent.parent / "studies").glob("*.toml"))
 ENVELOPE_STUDIES = [p for p in STUDIES if "envelope" in tomllib.loads(p.read_text())]
@@ -79,7 +79,7 @@ def test_every_study_has_a_config():
 @pytest.mark.parametrize("study", ENVELOPE_STUDIES, ids=lambda p: p.stem)
 def test_envelope_study_runs_reduced(taichi_cpu, study, tmp_path):
     """An envelope study at reduced size (its first two Delta, a 3-point scan, 2 MGT) through diffwear envelope."""
-    from diffwear_ti.parameters import toml_text
+    from diffwear_ti.config.parameters import toml_text
 
     data = tomllib.loads(study.read_text())
     env = data["envelope"]
@@ -148,7 +148,7 @@ def test_plot_redraws_from_a_saved_result(taichi_cpu, tmp_path):
 def test_default_study_resumes(taichi_cpu, tmp_path, monkeypatch):
     """The built-in default study, shortened: interrupted, it resumes from its checkpoint."""
     import diffwear_ti.cli as cli
-    import diffwear_ti.sweep as sweep
+    import diffwear_ti.runs.sweep as sweep
 
     base = cli.default_study_data()
     base["study"]["total_mgt"] = 3.0
@@ -175,7 +175,7 @@ def test_default_study_resumes(taichi_cpu, tmp_path, monkeypatch):
 def test_one_rule_for_the_limits_and_every_variant_drawn(taichi_cpu, tmp_path):
     """study.gradient_limit_mrad means the same in the quality index, exceedance.csv and monte_carlo.csv (the
     figures read the same limits module); the Fig. 13 study's 20 variants are all drawn, on two pages."""
-    from diffwear_ti.limits import acceptance_limits
+    from diffwear_ti.results.limits import acceptance_limits
 
     path, _, _ = reduced(Path(__file__).parent.parent / "studies" / "fig13.toml", tmp_path, mgt=1.0, keep=5)
     text = path.read_text()

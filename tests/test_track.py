@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from diffwear_ti.beam import deflection_shape
-from diffwear_ti.track import TrackModel, pinned_pinned_frequency_hz, winkler_deflection_m
+from diffwear_ti.engine.beam import deflection_shape
+from diffwear_ti.engine.track import TrackModel, pinned_pinned_frequency_hz, winkler_deflection_m
 
 P = 98.1e3
 

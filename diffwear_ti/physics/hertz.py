@@ -21,7 +21,7 @@ import functools
 import numpy as np
 import taichi as ti
 
-from ..constants import contact_modulus_pa
+from ..core.constants import contact_modulus_pa
 
 _AGM_ITERATIONS = 8  # quadratic convergence: 8 steps reach float64 for m up to 1 - 1e-12
 

@@ -14,8 +14,8 @@ Frictional work (T-gamma), the alternative: dw = k_fw q(x) s(x) V dt, q the trac
 import numpy as np
 import taichi as ti
 
-from ..constants import HV_TO_PA
-from ..layout import Layout
+from ..core.constants import HV_TO_PA
+from ..core.layout import Layout
 from .geometry import grid_value_ti
 from .slip import pressure_ti, slip_ti, slip_zone_angle_steps, slip_zone_mass_ti, slip_zone_masses
 

@@ -20,8 +20,8 @@ import numpy as np
 import taichi as ti
 
 from . import beam
-from .layout import Layout
-from .parameters import Numerics, Rail, Track
+from ..core.layout import Layout
+from ..config.parameters import Numerics, Rail, Track
 
 
 # ---------------------------------------------------------------- analytic references

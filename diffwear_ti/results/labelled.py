@@ -15,7 +15,7 @@ import json
 
 import numpy as np
 
-from .parameters import Config, ParameterError
+from ..config.parameters import Config, ParameterError
 
 EXTRA = 'pip install "diffwear_ti[netcdf]"'
 
@@ -75,7 +75,7 @@ def to_dataset(result):
 
 def from_dataset(ds):
     """The StudyResult a :func:`to_dataset` Dataset (or its NetCDF) holds."""
-    from .study import StudyResult
+    from ..study.wear_loop import StudyResult
 
     try:
         config = Config.from_dict(json.loads(ds.attrs["config_json"]))

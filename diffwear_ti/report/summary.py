@@ -4,7 +4,7 @@ where the rail passed the shakedown limit. ``--strict`` turns a runaway into exi
 
 import numpy as np
 
-from .limits import result_limits
+from ..results.limits import result_limits
 
 
 def _first(result, flags):

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .parameters import Config, ParameterError
-from .study import StudyResult, engine_keys, run_study
+from ..config.parameters import Config, ParameterError
+from ..study.wear_loop import StudyResult, engine_keys, run_study
 
 _KEY = re.compile(r"^(?P<group>[a-z_]+)(\[(?P<index>\d+)\])?\.(?P<key>[a-z0-9_]+)$")
 
@@ -148,8 +148,8 @@ def run_configs(data: dict, source=None, run_plan=None, checkpoint_dir=None, pro
     callable(step, mgt, total_mgt, elapsed_s) per group. client: a Dask client: the groups run as work units
     on its cluster (:mod:`diffwear_ti.distributed`; ``unit_variants`` variants a unit), with the same result.
     """
-    from .study import ProgressBar
-    from .validate import preflight
+    from ..study.wear_loop import ProgressBar
+    from .preflight import preflight
 
     run_plan = run_plan or plan(data, source)
     if not run_kwargs.pop("checked", False):

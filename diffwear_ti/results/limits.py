@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .physics.metrics import ARTC_RAMP_CHANGE_LIMIT_MRAD, EN14730_FLATNESS_LIMITS_MM, dutch_gradient_limit_mrad
+from ..physics.metrics import ARTC_RAMP_CHANGE_LIMIT_MRAD, EN14730_FLATNESS_LIMITS_MM, dutch_gradient_limit_mrad
 
 LIMIT_METRICS = {"flatness": "vertical_deviation_mm", "gradient": "max_gradient_mrad",
                  "ramp": "ramp_angle_change_mrad"}

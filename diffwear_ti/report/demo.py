@@ -12,11 +12,17 @@ import argparse
 
 import numpy as np
 
-from .constants import HV_TO_PA
-from .parameters import load_config, preset
-from .passage import static_patch, steady_creepage
-from .physics import creep, geometry, hertz, metrics, plasticity, profiles, slip
-from .physics.wear import archard_coefficient
+from ..core.constants import HV_TO_PA
+from ..config.parameters import load_config, preset
+from ..engine.passage import static_patch, steady_creepage
+from ..physics import creep
+from ..physics import geometry
+from ..physics import hertz
+from ..physics import metrics
+from ..physics import plasticity
+from ..physics import profiles
+from ..physics import slip
+from ..physics.wear import archard_coefficient
 
 
 def steady_contact(config, vehicle):

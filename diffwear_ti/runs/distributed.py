@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .parameters import ParameterError
+from ..config.parameters import ParameterError
 
 try:
     from distributed.diagnostics.plugin import WorkerPlugin
@@ -137,7 +137,7 @@ class TaichiWorker(WorkerPlugin):
     def setup(self, worker):
         from concurrent.futures import ThreadPoolExecutor
 
-        from .backend import init_taichi
+        from ..engine.backend import init_taichi
 
         threads = self.threads or getattr(getattr(worker, "state", worker), "nthreads", None) or 1
         if EXECUTOR not in worker.executors:
@@ -148,7 +148,7 @@ class TaichiWorker(WorkerPlugin):
 def run_unit(unit: Unit, checkpoint_dir):
     """Run one unit on a worker; returns its StudyResult. With a ``checkpoint_dir`` its steps are checkpointed
     there and it resumes from what the folder holds (the same bits as a run from the start)."""
-    from .study import run_study
+    from ..study.wear_loop import run_study
 
     return run_study(unit.base, variant_configs=unit.members, checkpoint_dir=checkpoint_dir,
                      resume=checkpoint_dir is not None, checked=True, log=lambda message: None)
@@ -203,8 +203,8 @@ def unit_folder(checkpoint_dir, unit: Unit) -> Path:
 def finished_result(checkpoint_dir, unit: Unit):
     """The result the driver kept of a unit that finished with these very configs, or None (none kept, a
     damaged file, or other configs: a larger total_mgt too, which the unit extends from its steps)."""
-    from .checkpoint import config_differences
-    from .study import StudyResult
+    from ..study.checkpoint import config_differences
+    from ..study.wear_loop import StudyResult
 
     path = unit_folder(checkpoint_dir, unit) / UNIT_RESULT
     if not path.is_file():
@@ -243,7 +243,7 @@ def unit_sizes(run_plan, unit_variants=None, threads_per_worker=1, workers=1):
 def check_resumable_on_cluster(run_plan, checkpoint_dir):
     """Before a cluster starts: refuse (ParameterError) a resume whose checkpoint was written by a run in one
     process, or whose units were run with other configs. Changes nothing."""
-    from .checkpoint import Checkpoint
+    from ..study.checkpoint import Checkpoint
 
     sizes = recorded_unit_sizes(checkpoint_dir)
     if sizes is None:
@@ -261,7 +261,7 @@ def check_resumable_on_cluster(run_plan, checkpoint_dir):
 def _prepare_checkpoint(checkpoint_dir, resume, run_plan, unit_variants, threads, workers):
     """The unit sizes of this run; a resumed run keeps the split its checkpoint recorded, a new one clears the
     units of an earlier run and records its own."""
-    from .checkpoint import atomic_write_text
+    from ..study.checkpoint import atomic_write_text
 
     if checkpoint_dir is None:
         return unit_sizes(run_plan, unit_variants, threads, workers)
@@ -291,7 +291,7 @@ def run_on_cluster(run_plan, client, checkpoint_dir=None, resume=False, unit_var
     import dask
     from distributed import as_completed
 
-    from .study import ProgressBar
+    from ..study.wear_loop import ProgressBar
     from .sweep import merge, select
 
     log = log or (lambda message: None)

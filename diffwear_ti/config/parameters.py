@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from .constants import GRAVITY_M_S2, KM_H_TO_M_S, TONNE_KG, shear_modulus_pa
+from ..core.constants import GRAVITY_M_S2, KM_H_TO_M_S, TONNE_KG, shear_modulus_pa
 
 try:  # Python >= 3.11
     import tomllib
@@ -619,9 +619,9 @@ def load_config(path) -> Config:
 
 def preset(name: str = "sichani_bezin_2019") -> Config:
     """A parameter set shipped with the package (``parameter_sets/<name>.toml``)."""
-    ref = resources.files("diffwear_ti").joinpath("parameter_sets", f"{name}.toml")
+    ref = resources.files("diffwear_ti.config").joinpath("parameter_sets", f"{name}.toml")
     if not ref.is_file():
-        available = sorted(p.name[:-5] for p in resources.files("diffwear_ti").joinpath("parameter_sets").iterdir()
+        available = sorted(p.name[:-5] for p in resources.files("diffwear_ti.config").joinpath("parameter_sets").iterdir()
                            if p.name.endswith(".toml"))
         raise ParameterError("preset", f"unknown parameter set {name!r} (available: {available})")
     data = tomllib.loads(ref.read_text(encoding="utf-8"))
@@ -656,7 +656,7 @@ def save_config(config: Config, path) -> None:
 def key_tables_markdown() -> str:
     """Markdown tables of every key of every group, with its meaning and unit and its default (the README's
     block between the ``keys`` markers is this text; a test keeps them equal)."""
-    from .envelope import Envelope
+    from ..answers.envelope import Envelope
 
     out = []
     groups = [("rail", Rail), ("track", Track), ("section", Section), ("[vehicle]", Vehicle), ("contact", Contact),

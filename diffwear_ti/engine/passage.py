@@ -21,9 +21,12 @@ from dataclasses import dataclass
 import numpy as np
 import taichi as ti
 
-from .layout import Layout
-from .parameters import Config, Vehicle
-from .physics import creep, equivalent_ellipse, geometry, hertz
+from ..core.layout import Layout
+from ..config.parameters import Config, Vehicle
+from ..physics import creep
+from ..physics import equivalent_ellipse
+from ..physics import geometry
+from ..physics import hertz
 
 # traction modes: the code stored in MEMBER.traction_mode
 CONSTANT_TORQUE, CONSTANT_POWER, CONSTANT_CREEPAGE, FREE_WHEEL = range(4)

@@ -13,10 +13,10 @@ from __future__ import annotations
 import numpy as np
 
 from . import passage as ps
-from .physics import creep
-from .physics import equivalent_ellipse as ee
+from ..physics import creep
+from ..physics import equivalent_ellipse as ee
 from .passage import CONTACT_ROW, MEMBER, RECORD
-from .physics.creep import carter_force
+from ..physics.creep import carter_force
 from .track import TrackModel
 
 

@@ -23,9 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import passage as ps
-from .parameters import Config, ParameterError
-from .passage import INT32_MAX
+from ..engine import passage as ps
+from ..config.parameters import Config, ParameterError
+from ..engine.passage import INT32_MAX
 
 MAX_WEAR_STEPS = 100_000
 """Most wear steps a run may take (each is a launch and a checkpoint): 500 MGT at 0.005 MGT per step."""
@@ -63,7 +63,7 @@ def _corners(config: Config, vehicle):
     import dataclasses
     import itertools
 
-    from .study import sampled_traffic
+    from ..study.wear_loop import sampled_traffic
 
     t = config.traffic
     mu = config.contact.friction_coefficient
@@ -78,7 +78,7 @@ def _corners(config: Config, vehicle):
 
 
 def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel_load_n=300e3, mu_max=0.6):
-    from .study import filter_cutoff_m
+    from ..study.wear_loop import filter_cutoff_m
 
     numerics = config.numerics
     section = ps.SectionGeometry.from_config(config, track_length_m)
@@ -135,7 +135,7 @@ def _with_mu(contact, mu):
 
 def check_variant(config: Config, index: int, source):
     """The variant's hardness and geometry on the section grid: readable, finite, plausible."""
-    from .study import variant_geometry, variant_hardness
+    from ..study.wear_loop import variant_geometry, variant_hardness
 
     variant = config.variants[0] if len(config.variants) == 1 else config.variants[index]
     key = f"variant[{index}]"
@@ -208,7 +208,7 @@ def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_W
 
     The counts and the memory come first, so that nothing is allocated on a grid the run could not hold.
     """
-    from .study import check_same_engine
+    from ..study.wear_loop import check_same_engine
 
     for base, cfgs in groups:
         track_length = base.numerics.model_bays * base.track.sleeper_spacing_m

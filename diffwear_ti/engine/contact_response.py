@@ -11,8 +11,8 @@ import numpy as np
 
 from . import passage as ps
 from .passage import CONTACT_ROW
-from .physics import equivalent_ellipse as ee
-from .physics.hertz import contact_modulus_pa, hertz_ellipse, wheel_rail_curvatures
+from ..physics import equivalent_ellipse as ee
+from ..physics.hertz import contact_modulus_pa, hertz_ellipse, wheel_rail_curvatures
 
 GRID_HALF_LENGTH_M = 0.2
 GRID_SPACING_M = 1e-4

@@ -26,8 +26,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .limits import acceptance_limits, first_mgt_over
-from .parameters import Config, ParameterError, ParameterGroup, _param
+from ..results.limits import acceptance_limits, first_mgt_over
+from ..config.parameters import Config, ParameterError, ParameterGroup, _param
 
 STATISTICS_DETERMINISTIC = ("value",)
 STATISTICS_MONTE_CARLO = ("mean", "p95")
@@ -104,7 +104,7 @@ class Verdict:
 
 
 def statistics_of(config: Config, env: Envelope):
-    from .study import sampled_traffic
+    from ..study.wear_loop import sampled_traffic
 
     if env.realisations > 1:
         if not sampled_traffic(config.traffic):
@@ -319,7 +319,7 @@ def envelope_rows(lines, env: Envelope):
 
 
 def write_envelope_csv(lines, env, path):
-    from .figures import _csv_writer
+    from ..report.figures import _csv_writer
 
     with _csv_writer(path) as w:
         w.writerow(ENVELOPE_COLUMNS)

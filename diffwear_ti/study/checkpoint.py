@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .parameters import ParameterError
+from ..config.parameters import ParameterError
 
 STEP_PREFIX = "step_"
 FAULT_KILL_ENV = "DIFFWEAR_FAULT_KILL_DURING_CHECKPOINT"

@@ -61,17 +61,17 @@ import taichi as ti
 from . import passage as ps
 from .backend import KernelArrays, LaunchClock, taichi_settings
 from .contact_rows import ContactRows
-from .layout import Layout
-from .parameters import Config
+from ..core.layout import Layout
+from ..config.parameters import Config
 from .passage import CONTACT_ROW, MEMBER, RECORD, WHEEL_STATE
-from .physics.creep import carter_force_ti
-from .physics.geometry import grid_value_ti
-from .physics.equivalent_ellipse import Patch, ProfileRow, contact_force_ti, optimal_patch_ti, transverse_table
-from .physics.hertz import contact_modulus_pa, interp_at_ti, kalker_c11_ti, kalker_tables, search_ti
-from .physics.plasticity import (PLASTIC_MARGINS, SQRT3, bilinear_ti, limit_table_arrays, limit_tables,
+from ..physics.creep import carter_force_ti
+from ..physics.geometry import grid_value_ti
+from ..physics.equivalent_ellipse import Patch, ProfileRow, contact_force_ti, optimal_patch_ti, transverse_table
+from ..physics.hertz import contact_modulus_pa, interp_at_ti, kalker_c11_ti, kalker_tables, search_ti
+from ..physics.plasticity import (PLASTIC_MARGINS, SQRT3, bilinear_ti, limit_table_arrays, limit_tables,
                                  rolling_cell_ti)
-from .physics.slip import slip_gradient_ti
-from .physics.wear import (WEAR_SUBINTERVALS, SlipPatch, deposit_ti, slip_zone_edge_ti, slip_zone_steps_ti,
+from ..physics.slip import slip_gradient_ti
+from ..physics.wear import (WEAR_SUBINTERVALS, SlipPatch, deposit_ti, slip_zone_edge_ti, slip_zone_steps_ti,
                            subinterval_mass_ti, subinterval_wear_ti, wear_law_row)
 from .beam import deflection_shape_ti
 from .track import MODE_COEF, CoRunningTrack, TrackModel, mode_shape_ti, nodal_shape_table, quadratic_form_ti

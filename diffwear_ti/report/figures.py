@@ -20,9 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .limits import exceedance_mgt, life_mgt, result_limits
-from .outputs import atomic_path
-from .physics.metrics import EN14730_FLATNESS_LIMITS_MM
+from ..results.limits import exceedance_mgt, life_mgt, result_limits
+from ..results.outputs import atomic_path
+from ..physics.metrics import EN14730_FLATNESS_LIMITS_MM
 
 CSV_COLUMNS = ("mgt", "max_vertical_deviation_mm", "versine_1m_mm", "max_abs_gradient_mrad",
                "ramp_angle_change_50mm_mrad", "peak_p0_mpa", "loss_of_contact")
@@ -31,7 +31,7 @@ CSV_COLUMNS = ("mgt", "max_vertical_deviation_mm", "versine_1m_mm", "max_abs_gra
 def plastic_columns():
     """metrics.csv's plasticity columns: per verdict (and its mean - 1 standard error twin) yes/no, the largest
     p0 over the limit, and where (mm from the section start)."""
-    from .study import PLASTIC_DIAGNOSTICS
+    from ..study.wear_loop import PLASTIC_DIAGNOSTICS
 
     return [c for _, name in PLASTIC_DIAGNOSTICS for c in (name, f"{name}_ratio", f"{name}_x_mm")]
 
@@ -73,7 +73,7 @@ def write_metrics_csv(result, path):
     swept = list(result.swept)
     with _csv_writer(path) as w:
         w.writerow(["variant_id", "variant"] + swept + list(CSV_COLUMNS) + plastic_columns())
-        from .study import PLASTIC_DIAGNOSTICS
+        from ..study.wear_loop import PLASTIC_DIAGNOSTICS
 
         n_steps = result.mgt.size
         for v, name in enumerate(result.variant_names):

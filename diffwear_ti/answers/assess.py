@@ -15,10 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .limits import LIMIT_METRICS, exceedance_mgt, result_limits
-from .parameters import ParameterError
-from .physics import metrics, profiles
-from .study import PLASTIC_DIAGNOSTICS
+from ..results.limits import LIMIT_METRICS, exceedance_mgt, result_limits
+from ..config.parameters import ParameterError
+from ..physics import metrics
+from ..physics import profiles
+from ..study.wear_loop import PLASTIC_DIAGNOSTICS
 
 GEOMETRY_SUFFIX = "_geometry"
 
@@ -120,7 +121,7 @@ def assessment_rows(result, welds):
 
 def write_assessment(result, welds, out_dir):
     """assessment.csv and one figure per weld (``weld__NAME.png/.pdf``); returns their paths."""
-    from .figures import _csv_writer, plot_weld
+    from ..report.figures import _csv_writer, plot_weld
 
     out_dir = Path(out_dir)
     path = out_dir / "assessment.csv"

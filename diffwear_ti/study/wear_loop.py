@@ -21,14 +21,15 @@ from pathlib import Path
 
 import numpy as np
 
-from . import passage as ps
-from .backend import init_taichi, taichi_settings
-from .parameters import Config, ParameterError, Variant, load_config
-from .physics import metrics, profiles
-from .contact_rows import ContactRowBuilder
-from .limits import acceptance_limits
-from .physics.filters import contact_filter
-from .physics.plasticity import PLASTIC_MARGINS, PLASTIC_VERDICTS, YIELD_LAWS
+from ..engine import passage as ps
+from ..engine.backend import init_taichi, taichi_settings
+from ..config.parameters import Config, ParameterError, Variant, load_config
+from ..physics import metrics
+from ..physics import profiles
+from ..engine.contact_rows import ContactRowBuilder
+from ..results.limits import acceptance_limits
+from ..physics.filters import contact_filter
+from ..physics.plasticity import PLASTIC_MARGINS, PLASTIC_VERDICTS, YIELD_LAWS
 
 FORMAT_VERSION = 1
 METRIC_NAMES = ("vertical_deviation_mm", "versine_mm", "max_gradient_mrad", "ramp_angle_change_mrad",
@@ -174,13 +175,13 @@ class StudyResult:
     def to_xarray(self):
         """The result as a labelled ``xarray.Dataset`` (:mod:`diffwear_ti.labelled`: dimensions step, increment,
         variant, x; the swept keys as coordinates; units and the config as attributes)."""
-        from .labelled import to_dataset
+        from ..results.labelled import to_dataset
 
         return to_dataset(self)
 
     @classmethod
     def from_xarray(cls, dataset) -> "StudyResult":
-        from .labelled import from_dataset
+        from ..results.labelled import from_dataset
 
         return from_dataset(dataset)
 
@@ -236,7 +237,7 @@ class WearStudy:
     """A study being run: the engine, the variants on the grid, the state and the records so far."""
 
     def __init__(self, config: Config, engine=None, variant_configs=None):
-        from .dynamics import DynamicsEngine
+        from ..engine.dynamics import DynamicsEngine
 
         self.config = config
         self.variant_configs = list(variant_configs) if variant_configs else [config] * len(config.variants)
@@ -507,7 +508,7 @@ def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cp
     do not change); the run ends early when every variant is stopped. Only with ``study.step_mode`` 'fixed_mgt'.
     """
     from .checkpoint import Checkpoint
-    from .validate import preflight
+    from ..runs.preflight import preflight
 
     if not isinstance(config, Config):
         config = load_config(config)
@@ -518,8 +519,8 @@ def run_study(config, checkpoint_dir=None, resume=False, progress=None, arch="cp
         raise ParameterError("study.step_mode", "stopping variants early needs 'fixed_mgt' steps (a 'max_depth' "
                              "step is taken from all variants together)")
     if client is not None:
-        from .distributed import run_on_cluster
-        from .sweep import Plan
+        from ..runs.distributed import run_on_cluster
+        from ..runs.sweep import Plan
 
         n = len(config.variants)
         return run_on_cluster(Plan(configs=[config], swept={}, groups=[(config, variant_configs, list(range(n)))]),

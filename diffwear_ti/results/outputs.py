@@ -6,7 +6,7 @@ import shutil
 from contextlib import contextmanager
 from pathlib import Path
 
-from .parameters import ParameterError
+from ..config.parameters import ParameterError
 
 RUN_FILES = ("result.npz", "metrics.csv", "exceedance.csv", "monte_carlo.csv", "config.toml", "assessment.csv",
              "envelope.csv", "scan_result.npz")

@@ -19,11 +19,12 @@ import taichi as ti
 
 from . import passage as ps
 from .backend import KernelArrays, LaunchClock
-from .constants import contact_modulus_pa
-from .layout import Layout
+from ..core.constants import contact_modulus_pa
+from ..core.layout import Layout
 from .passage import CONTACT_ROW
-from .physics import geometry, hertz
-from .physics.hertz import kalker_c11_ti, unit_hertz_ti
+from ..physics import geometry
+from ..physics import hertz
+from ..physics.hertz import kalker_c11_ti, unit_hertz_ti
 
 PAIR = Layout("contact-row pair", [
     ("profile", "-", "index of the profile (variant) in the profile table"),

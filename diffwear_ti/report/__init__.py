@@ -1,0 +1,1 @@
+"""What a person reads: figures, the terminal summary, the demo."""
