@@ -23,7 +23,7 @@ def timed_run(data, workers, unit_variants, mgt):
     import copy
 
     from diffwear_ti.runs.distributed import close, local_cluster
-    from diffwear_ti.runs.sweep import run_configs
+    from diffwear_ti.runs.runner import run_configs
 
     client = local_cluster(workers, threads_per_worker=1)
     try:

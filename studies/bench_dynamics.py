@@ -29,7 +29,7 @@ def main():
     backend = init_taichi(args.arch, threads=args.threads)
     from diffwear_ti.engine import passage as ps
     from diffwear_ti import preset
-    from diffwear_ti.engine.dynamics import DynamicsEngine
+    from diffwear_ti.engine.host import DynamicsEngine
     from diffwear_ti.engine.reference import run_reference_passage
 
     config = preset()

@@ -46,7 +46,7 @@ def main():
     args = parser.parse_args()
     start = time.perf_counter()
     from diffwear_ti.engine.backend import init_taichi
-    from diffwear_ti.runs.sweep import run_configs
+    from diffwear_ti.runs.runner import run_configs
 
     backend = init_taichi(args.arch, threads=args.threads)
     result = run_configs(monte_carlo_data(args.mgt, args.seeds), "Monte Carlo benchmark")

@@ -29,7 +29,7 @@ def best_step_kernels_s(threads, launches, worn_mgt):
     from bench_weld_study import weld_variants
     from diffwear_ti import Study, preset
     from diffwear_ti.engine.backend import init_taichi
-    from diffwear_ti.study.wear_loop import WearStudy
+    from diffwear_ti.study.wear_study import WearStudy
 
     init_taichi("cpu", threads=threads)
     study = WearStudy(preset().replace(variants=weld_variants(), study=Study(total_mgt=worn_mgt + 1.0)))

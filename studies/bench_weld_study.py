@@ -37,7 +37,7 @@ def main():
     start = time.perf_counter()
     from diffwear_ti import Study, preset
     from diffwear_ti.engine.backend import init_taichi
-    from diffwear_ti.study.wear_loop import run_study
+    from diffwear_ti.study.run import run_study
 
     backend = init_taichi(args.arch, threads=args.threads)
     config = preset().replace(variants=weld_variants(), study=Study(total_mgt=args.mgt))

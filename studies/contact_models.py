@@ -49,7 +49,7 @@ def roughness_responses(wavelengths_m):
 
 
 def main():
-    from diffwear_ti.study.wear_loop import StudyResult
+    from diffwear_ti.results.result import StudyResult
 
     result = StudyResult.load(sys.argv[1] if len(sys.argv) > 1 else "out/contact_models/result.npz")
     table = relative_table(result)

@@ -22,7 +22,7 @@ def main():
 
     from diffwear_ti import preset
     from diffwear_ti.engine.backend import init_taichi
-    from diffwear_ti.engine.dynamics import DynamicsEngine
+    from diffwear_ti.engine.host import DynamicsEngine
     from diffwear_ti.report.figures import _pyplot, _save
     from diffwear_ti.physics import profiles
     from diffwear_ti.engine.track import TrackModel, pinned_pinned_frequency_hz

@@ -80,7 +80,7 @@ if __name__ == "__main__":  # worker: python ensemble_case.py THREADS OUT.npz [A
     from diffwear_ti.engine.backend import init_taichi
 
     init_taichi(sys.argv[3] if len(sys.argv) > 3 else "cpu", threads=int(sys.argv[1]))
-    from diffwear_ti.engine.dynamics import DynamicsEngine
+    from diffwear_ti.engine.host import DynamicsEngine
 
     eng = DynamicsEngine(preset())
     members, rows = make_ensemble(eng)
@@ -88,7 +88,7 @@ if __name__ == "__main__":  # worker: python ensemble_case.py THREADS OUT.npz [A
     groups = ensemble_groups(members)
     worn = eng.run(members, rows, record=False, hardness_hv=ensemble_hardness(eng))
     total = eng.sum_wear(worn, *groups)
-    from diffwear_ti.study.wear_loop import run_study
+    from diffwear_ti.study.run import run_study
 
     study = run_study(short_weld_study())
     np.savez(sys.argv[2], wear=worn.wear, total=total, study_profiles=study.profiles_m, **result.records)

@@ -8,8 +8,10 @@ import numpy as np
 import pytest
 
 from diffwear_ti.answers.assess import weld_files
-from diffwear_ti.cli import default_study_data, main
-from diffwear_ti.config.parameters import Config, ParameterError, toml_text
+from diffwear_ti.cli import main
+from diffwear_ti.cli.commands import default_study_data
+from diffwear_ti.config.study_config import Config, toml_text
+from diffwear_ti.core.errors import ParameterError
 
 
 def short_life_data():
@@ -26,7 +28,9 @@ def test_traverse_equal_to_a_variant_gives_its_exceedance(taichi_cpu, tmp_path):
     point), assessed: the first MGT over each limit is the variant's own, and so is its profile (to the last
     bits the positions' mm-to-m round trip leaves)."""
     from diffwear_ti.report.figures import exceedance_mgt
-    from diffwear_ti.study.wear_loop import StudyResult, WearStudy, run_study
+    from diffwear_ti.results.result import StudyResult
+    from diffwear_ti.study.wear_study import WearStudy
+    from diffwear_ti.study.run import run_study
 
     data = short_life_data()
     config = Config.from_dict(data)

@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from diffwear_ti.study.checkpoint import FAULT_KILL_ENV, Checkpoint
-from diffwear_ti.cli import default_study_data, main
-from diffwear_ti.config.parameters import Config, toml_text
+from diffwear_ti.cli import main
+from diffwear_ti.cli.commands import default_study_data
+from diffwear_ti.config.study_config import Config, toml_text
 
 
 def study_data(mgt):
@@ -24,7 +25,7 @@ def study_data(mgt):
 @pytest.fixture(scope="module")
 def straight(taichi_cpu):
     """The uninterrupted 5 MGT run, the reference every resumed run must equal bit for bit."""
-    from diffwear_ti.study.wear_loop import run_study
+    from diffwear_ti.study.run import run_study
 
     return run_study(Config.from_dict(study_data(5.0)))
 
@@ -37,7 +38,7 @@ def cli_run(config, out, *extra, env=None):
 def test_kill_while_writing_a_step_then_resume(tmp_path, straight):
     """The process kills itself (SIGKILL) in the middle of writing step 3: the partial file matches no step,
     and --resume continues from step 2 to the same result as the run that was never interrupted."""
-    from diffwear_ti.study.wear_loop import StudyResult
+    from diffwear_ti.results.result import StudyResult
 
     config = tmp_path / "cfg.toml"
     config.write_text(toml_text(study_data(5.0)))
@@ -46,7 +47,7 @@ def test_kill_while_writing_a_step_then_resume(tmp_path, straight):
     assert killed.returncode == -signal.SIGKILL
     ckpt = out / "checkpoint"
     assert sorted(p.name for p in ckpt.glob("step_*.npz")) == ["step_00001.npz", "step_00002.npz"]
-    assert list(ckpt.glob(".step_00003.partial"))  # the torn write, outside the pattern
+    assert list(ckpt.glob(".step_00003.*.partial.npz"))  # the torn write, outside the pattern
     resumed = cli_run(config, out, "--resume")
     assert resumed.returncode == 0, resumed.stderr
     result = StudyResult.load(out / "result.npz")
@@ -59,7 +60,8 @@ def test_random_kills_then_resume(taichi_cpu, tmp_path):
     writing, between steps), resuming each time, then once more to the end: the same result, bit for bit."""
     import time
 
-    from diffwear_ti.study.wear_loop import StudyResult, run_study
+    from diffwear_ti.results.result import StudyResult
+    from diffwear_ti.study.run import run_study
 
     straight30 = run_study(Config.from_dict(study_data(30.0)))  # (also fills the limit tables' cache)
     config = tmp_path / "cfg.toml"
@@ -89,7 +91,7 @@ def test_random_kills_then_resume(taichi_cpu, tmp_path):
 
 
 def checkpointed(tmp_path, steps):
-    from diffwear_ti.study.wear_loop import run_study
+    from diffwear_ti.study.run import run_study
 
     folder = tmp_path / "ckpt"
     run_study(Config.from_dict(study_data(5.0)), checkpoint_dir=folder, stop_after_steps=steps, log=lambda m: None)
@@ -100,7 +102,7 @@ def checkpointed(tmp_path, steps):
 def test_a_damaged_or_missing_middle_step_is_not_spliced(tmp_path, straight, damage):
     """Step 2 of 4 truncated, deleted or replaced by a foreign file: resume says so, sets the later steps aside
     and recomputes from step 1, never joining step 1 to step 3."""
-    from diffwear_ti.study.wear_loop import run_study
+    from diffwear_ti.study.run import run_study
 
     folder = checkpointed(tmp_path, 4)
     step2 = folder / "step_00002.npz"
@@ -137,7 +139,7 @@ def test_resume_names_the_keys_that_differ_and_leaves_the_folder(tmp_path, capsy
 
 def test_a_run_is_extended_to_more_mgt(tmp_path, straight, capsys):
     """--resume with a larger study.total_mgt continues the run: 3 MGT, then extended to 5, equals 5 straight."""
-    from diffwear_ti.study.wear_loop import StudyResult
+    from diffwear_ti.results.result import StudyResult
 
     config = tmp_path / "cfg.toml"
     config.write_text(toml_text(study_data(3.0)))

@@ -162,7 +162,7 @@ def test_engine_matches_the_reference_passage(taichi_cpu, nh_config, case):
     """The kernel's non-Hertzian passage against the float64 Newmark reference with the same contact: the
     force within 1 % of its dynamic part (as for Hertz), on a smooth rail, a 10 mrad dipped weld and 2 um
     waves of 10 mm."""
-    from diffwear_ti.engine.dynamics import DynamicsEngine
+    from diffwear_ti.engine.host import DynamicsEngine
     from diffwear_ti.physics import profiles
     from diffwear_ti.engine.reference import run_reference_passage
 
@@ -207,9 +207,9 @@ def band_growth(x, initial, final, shortest_m, longest_m):
 
 
 def rough_rail_run(tmp_path, model, mgt):
-    from diffwear_ti.cli import default_study_data
-    from diffwear_ti.config.parameters import Config
-    from diffwear_ti.study.wear_loop import run_study
+    from diffwear_ti.cli.commands import default_study_data
+    from diffwear_ti.config.study_config import Config
+    from diffwear_ti.study.run import run_study
 
     x = rough_rail_csv(tmp_path / "rough.csv")
     data = default_study_data()
@@ -238,7 +238,7 @@ def test_fig13_agrees_with_the_paper_model_for_long_repairs(taichi_cpu):
     """The paper's 20 Fig. 13 points after 50 MGT: with contact.model 'non_hertzian' (the contact filter as by
     default), the vertical deviation and the gradient of every lambda >= 30 mm point lie within 15 % of the
     Hertz model's with the filter."""
-    from diffwear_ti.runs.sweep import run_configs
+    from diffwear_ti.runs.runner import run_configs
 
     data = tomllib.loads((STUDIES / "fig13.toml").read_text())
     results = {}

@@ -10,8 +10,10 @@ import pytest
 
 from same_result import assert_same_result
 
-from diffwear_ti.cli import default_study_data, main
-from diffwear_ti.config.parameters import ParameterError, toml_text
+from diffwear_ti.cli import main
+from diffwear_ti.cli.commands import default_study_data
+from diffwear_ti.config.study_config import toml_text
+from diffwear_ti.core.errors import ParameterError
 
 pytest.importorskip("distributed")
 
@@ -27,7 +29,7 @@ def sweep_data(mgt):
 @pytest.fixture(scope="module")
 def one_process(taichi_cpu):
     """The sweep run in this process, 3 MGT and 4 MGT: the results every cluster run must equal bit for bit."""
-    from diffwear_ti.runs.sweep import run_configs
+    from diffwear_ti.runs.runner import run_configs
 
     return {mgt: run_configs(sweep_data(mgt)) for mgt in (3.0, 4.0)}
 
@@ -44,7 +46,7 @@ def client():
 def test_units_on_two_workers_equal_one_process(client, one_process, tmp_path):
     """One variant a unit, four units on two one-thread workers (the test process runs two Taichi threads):
     profiles, wear, metrics and diagnostics equal the single-process run bit for bit, in the sweep's order."""
-    from diffwear_ti.runs.sweep import run_configs
+    from diffwear_ti.runs.runner import run_configs
 
     result = run_configs(sweep_data(3.0), client=client, unit_variants=1, checkpoint_dir=tmp_path / "ckpt")
     assert_same_result(result, one_process[3.0])
@@ -55,7 +57,7 @@ def test_units_on_two_workers_equal_one_process(client, one_process, tmp_path):
 
 def test_cli_workers_writes_the_one_process_result(one_process, tmp_path):
     """diffwear run --workers 2 --threads 1: exit 0, and its result.npz is the one-process result."""
-    from diffwear_ti.study.wear_loop import StudyResult
+    from diffwear_ti.results.result import StudyResult
 
     config = tmp_path / "cfg.toml"
     config.write_text(toml_text(sweep_data(3.0)))
@@ -68,7 +70,7 @@ def test_cli_workers_writes_the_one_process_result(one_process, tmp_path):
 def test_workers_killed_mid_run_same_result(client, one_process, tmp_path):
     """Both workers are SIGKILLed once a unit has checkpointed its second step: Dask starts new workers, the
     units run again from their checkpoints, and the result is still the one of a run never interrupted."""
-    from diffwear_ti.runs.sweep import run_configs
+    from diffwear_ti.runs.runner import run_configs
 
     checkpoint = tmp_path / "ckpt"
     pids = list(client.run(os.getpid).values())
@@ -96,7 +98,7 @@ def test_driver_resume_skips_finished_units_and_extends(client, one_process, tmp
     back). Resumed: the three finished units are read back, not run, and the fourth reads its checkpointed
     steps back. Resumed again with total_mgt 4: every unit extends its steps by one MGT. Both results equal the
     one-process runs bit for bit, and the split recorded first is kept though another one is asked for."""
-    from diffwear_ti.runs.sweep import run_configs
+    from diffwear_ti.runs.runner import run_configs
 
     checkpoint = tmp_path / "ckpt"
     run_configs(sweep_data(3.0), client=client, unit_variants=1, checkpoint_dir=checkpoint)

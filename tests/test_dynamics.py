@@ -8,13 +8,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from diffwear_ti.engine import passage as ps
+from diffwear_ti.config import bounds
 from diffwear_ti.physics import profiles
 from diffwear_ti.engine.reference import run_reference_passage
 
 
 @pytest.fixture(scope="module")
 def engine(taichi_cpu, paper):
-    from diffwear_ti.engine.dynamics import DynamicsEngine
+    from diffwear_ti.engine.host import DynamicsEngine
 
     return DynamicsEngine(paper)
 
@@ -184,7 +185,7 @@ def test_run_in_long_enough(engine, paper):
 
 @pytest.mark.parametrize("change", ["time_step", "model_length", "cutoff"])
 def test_peak_force_converged(engine, paper, change):
-    from diffwear_ti.engine.dynamics import DynamicsEngine
+    from diffwear_ti.engine.host import DynamicsEngine
 
     veh = paper.vehicle("passenger_loco")
     members, rows = engine.build([(veh, dip(engine, 0.01), None)])
@@ -243,7 +244,7 @@ def test_thread_bins_deal_every_member_once_to_equal_work(steps, n_bins):
 def test_modal_layouts_are_permutations(n_members, n_modes, member_fastest):
     """Either layout of the modal table gives every (member, mode, column) its own slot, and the GPU's puts
     neighbouring members side by side."""
-    from diffwear_ti.engine.dynamics import MODAL_STATE, modal_index
+    from diffwear_ti.engine.state import MODAL_STATE, modal_index
 
     index = modal_index(n_members, n_modes, member_fastest)
     assert np.array_equal(np.sort(index.ravel()), np.arange(n_members * n_modes * MODAL_STATE.count))
@@ -297,17 +298,17 @@ def test_gpu_layout_gives_the_same_bits(engine):
 def test_launches_beyond_32_bit_tables_are_refused_before_the_kernel(engine):
     """Members x their wear row (or modal state) and members x records must stay inside the kernel's 32-bit
     indices: one member more is refused with the reason, before anything is allocated or launched."""
-    from diffwear_ti.engine.dynamics import MODAL_STATE
+    from diffwear_ti.engine.state import MODAL_STATE
     from ensemble_case import make_ensemble
 
     members, rows = make_ensemble(engine, n_members=1)
     per_member = max(engine.section.n_points, engine.basis.n_modes * MODAL_STATE.count)
-    fits = ps.INT32_MAX // per_member
+    fits = bounds.INT32_MAX // per_member
     with pytest.raises(ValueError, match="32 bits"):
         engine.check_members(np.repeat(members, fits + 1, axis=0), rows)
     engine.check_members(np.repeat(members, fits, axis=0), rows)
     n_record = int(members[0, ps.MEMBER.n_steps]) + 1
-    too_many = ps.INT32_MAX // (n_record * ps.RECORD.count) + 1
+    too_many = bounds.INT32_MAX // (n_record * ps.RECORD.count) + 1
     with pytest.raises(ValueError, match="record_every"):
         engine.run(np.repeat(members, too_many, axis=0), rows, record_every=1)
 
@@ -329,7 +330,7 @@ def test_same_results_with_one_and_two_threads(engine, tmp_path):
     assert np.array_equal(one["total"], engine.sum_wear(worn, *groups))
     # and a whole study: contact-row kernel, shared run-in, per-vehicle filter, wear sums
     from ensemble_case import short_weld_study
-    from diffwear_ti.study.wear_loop import run_study
+    from diffwear_ti.study.run import run_study
 
     assert np.array_equal(one["study_profiles"], run_study(short_weld_study()).profiles_m)
 
@@ -360,7 +361,7 @@ def test_bad_input_refused_before_the_kernel(engine, paper):
 
 
 def test_co_running_track_tuned_to_the_beam(engine, paper):
-    from diffwear_ti.engine.dynamics import DynamicsEngine
+    from diffwear_ti.engine.host import DynamicsEngine
 
     cfg = paper.replace(numerics=dataclasses.replace(paper.numerics, track_model="co_running"))
     simple = DynamicsEngine(cfg)
@@ -441,7 +442,7 @@ def test_default_run_in_converged_over_the_monte_carlo_range(engine, paper):
 def test_timoshenko_rail_matches_the_reference(taichi_cpu, paper):
     """On a Timoshenko rail the engine's dipped-weld passage matches the float64 Newmark passage on the same
     finite-element track (both use the element's interdependent shape functions at the contact point)."""
-    from diffwear_ti.engine.dynamics import DynamicsEngine
+    from diffwear_ti.engine.host import DynamicsEngine
 
     cfg = paper.replace(track=dataclasses.replace(paper.track, rail_beam="timoshenko"))
     eng = DynamicsEngine(cfg)

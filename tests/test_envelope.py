@@ -4,10 +4,13 @@ pattern that is not monotone in lambda is reported as intervals; stopped variant
 import numpy as np
 import pytest
 
-from diffwear_ti.cli import default_study_data, main
-from diffwear_ti.answers.envelope import Bracket, EnvelopeLine, Verdict, read_envelope, search
+from diffwear_ti.cli import main
+from diffwear_ti.cli.commands import default_study_data
+from diffwear_ti.answers.envelope import Bracket, EnvelopeLine, Verdict, search
+from diffwear_ti.config.envelope import read_envelope
 from diffwear_ti.results.limits import acceptance_limits
-from diffwear_ti.config.parameters import Config, ParameterError, toml_text
+from diffwear_ti.config.study_config import Config, toml_text
+from diffwear_ti.core.errors import ParameterError
 
 
 def envelope_data(**envelope):
@@ -19,7 +22,7 @@ def envelope_data(**envelope):
 
 
 def run_round(k, base, members, freeze):
-    from diffwear_ti.study.wear_loop import run_study
+    from diffwear_ti.study.run import run_study
 
     return run_study(base, variant_configs=members, freeze=freeze)
 
@@ -27,7 +30,7 @@ def run_round(k, base, members, freeze):
 def direct(config, env, magnitude_hv, length_m):
     """One weld repair run on its own through the service life: does every metric stay within its limit?"""
     from diffwear_ti.answers.envelope import member_configs
-    from diffwear_ti.study.wear_loop import run_study
+    from diffwear_ti.study.run import run_study
 
     base, members, _ = member_configs(config, env, [(magnitude_hv, length_m)])
     result = run_study(base, variant_configs=members)
@@ -46,7 +49,7 @@ def test_stopped_variants_leave_the_others_bit_identical(taichi_cpu):
     """freeze stops the second of three variants after its first step: its profile stays as it was, the other
     two are the bits of the run without freeze; a run whose variants are all stopped ends early."""
     from diffwear_ti import Study, Variant, preset
-    from diffwear_ti.study.wear_loop import run_study
+    from diffwear_ti.study.run import run_study
 
     variants = tuple(Variant(name=f"l{l}", hardness_model="weld_repair", variation_length_m=l / 1000,
                              magnitude_hv=140.0) for l in (20, 40, 60))

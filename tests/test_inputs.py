@@ -15,9 +15,11 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from diffwear_ti.config import parameters as prm
-from diffwear_ti.cli import default_study_data, main
-from diffwear_ti.config.parameters import toml_text
+from diffwear_ti.config import groups
+from diffwear_ti.core import errors
+from diffwear_ti.cli import main
+from diffwear_ti.cli.commands import default_study_data
+from diffwear_ti.config.study_config import toml_text
 
 
 def short_study():
@@ -52,9 +54,9 @@ def refused(capsys, args, out, key=None):
 
 # ---------------------------------------------------------------- the fuzz
 
-GROUPS = {"rail": prm.Rail, "track": prm.Track, "section": prm.Section, "contact": prm.Contact, "wear": prm.WearLaw,
-          "numerics": prm.Numerics, "study": prm.Study, "traffic": prm.Traffic, "plasticity": prm.Plasticity,
-          "vehicle": prm.Vehicle, "variant": prm.Variant}
+GROUPS = {"rail": groups.Rail, "track": groups.Track, "section": groups.Section, "contact": groups.Contact, "wear": groups.WearLaw,
+          "numerics": groups.Numerics, "study": groups.Study, "traffic": groups.Traffic, "plasticity": groups.Plasticity,
+          "vehicle": groups.Vehicle, "variant": groups.Variant}
 
 
 def invalid_values(field):
@@ -162,6 +164,7 @@ def test_passages_beyond_the_kernels_32_bit_tables_are_counted_out_exactly():
     """The wear rows of one launch are one flat table counted in 32 bits: one passage more than fits is refused
     by the count (whatever the memory), the largest number that fits is not."""
     from diffwear_ti.engine import passage as ps
+    from diffwear_ti.config import bounds
     from diffwear_ti.runs.sweep import plan
     from diffwear_ti.runs.preflight import preflight
 
@@ -169,13 +172,13 @@ def test_passages_beyond_the_kernels_32_bit_tables_are_counted_out_exactly():
     base = plan(data).checks()[0][0]
     n_points = ps.SectionGeometry.from_config(base, base.numerics.model_bays * base.track.sleeper_spacing_m).n_points
     n_vehicles = len(base.traffic_vehicles)
-    fits = (ps.INT32_MAX // n_points) // n_vehicles
+    fits = (bounds.INT32_MAX // n_points) // n_vehicles
     for samples, ok in ((fits, True), (fits + 1, False)):
         data["traffic"] = dict(samples_per_vehicle=samples)
         if ok:
             preflight(plan(data).checks(), memory_limit_bytes=math.inf)
             continue
-        with pytest.raises(prm.ParameterError, match="traffic.samples_per_vehicle.*32 bits"):
+        with pytest.raises(errors.ParameterError, match="traffic.samples_per_vehicle.*32 bits"):
             preflight(plan(data).checks(), memory_limit_bytes=math.inf)
 
 
@@ -216,7 +219,7 @@ def test_csv_files_are_checked_and_read_relative_to_the_config(tmp_path, capsys)
     data["variant"][0]["hardness_csv"] = "h.csv"
     config = tmp_path / "sub" / "cfg.toml"
     config.write_text(toml_text(data))
-    from diffwear_ti.cli import read_study
+    from diffwear_ti.cli.commands import read_study
     from diffwear_ti.runs.sweep import plan
     from diffwear_ti.runs.preflight import preflight
 

@@ -10,8 +10,8 @@ pytest.importorskip("xarray")
 @pytest.fixture(scope="module")
 def swept_result(taichi_cpu):
     """A 2 x 2 sweep over lambda and Delta, 2 MGT."""
-    from diffwear_ti.cli import default_study_data
-    from diffwear_ti.runs.sweep import run_configs
+    from diffwear_ti.cli.commands import default_study_data
+    from diffwear_ti.runs.runner import run_configs
 
     data = default_study_data()
     data["study"] = dict(total_mgt=2.0)
@@ -43,20 +43,19 @@ def test_dataset_labels(swept_result):
 
 def test_xarray_and_netcdf_round_trips_keep_every_array(swept_result, tmp_path):
     from diffwear_ti.cli import main
-    from diffwear_ti.results.labelled import read_netcdf
-    from diffwear_ti.study.wear_loop import StudyResult
+    from diffwear_ti.results.result import StudyResult
 
     assert_round_trip(StudyResult.from_xarray(swept_result.to_xarray()), swept_result)
     swept_result.save(tmp_path / "result.npz")
     assert main(["export", str(tmp_path / "result.npz"), "--netcdf", str(tmp_path / "result.nc")]) == 0
-    assert_round_trip(read_netcdf(tmp_path / "result.nc"), swept_result)
+    assert_round_trip(StudyResult.from_netcdf(tmp_path / "result.nc"), swept_result)
 
 
 def test_missing_extra_named(monkeypatch, swept_result):
     import sys
 
     from diffwear_ti.results.labelled import EXTRA
-    from diffwear_ti.config.parameters import ParameterError
+    from diffwear_ti.core.errors import ParameterError
 
     monkeypatch.setitem(sys.modules, "xarray", None)
     with pytest.raises(ParameterError, match="xarray") as err:

@@ -8,7 +8,7 @@ except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
 from diffwear_ti import Config, ParameterError, config_to_toml, load_config, preset, save_config
-from diffwear_ti.config.parameters import Contact, Track, Vehicle
+from diffwear_ti.config.groups import Contact, Track, Vehicle
 
 
 def paper_dict():
@@ -153,7 +153,7 @@ def test_docs_document_every_key():
     """docs/keys.md's key tables are the declarations rendered (every key, its unit and default), exactly."""
     from pathlib import Path
 
-    from diffwear_ti.config.parameters import key_tables_markdown
+    from diffwear_ti.config.keys import key_tables_markdown
 
     readme = (Path(__file__).parent.parent / "docs" / "keys.md").read_text()
     block = readme.split("<!-- keys:start -->\n", 1)[1].split("<!-- keys:end -->", 1)[0]

@@ -226,14 +226,16 @@ def test_wear_law_row_declared_once(paper):
 
 @pytest.fixture(scope="module")
 def engine(taichi_cpu, paper):
-    from diffwear_ti.engine.dynamics import DynamicsEngine
+    from diffwear_ti.engine.host import DynamicsEngine
 
     return DynamicsEngine(paper)
 
 
 @pytest.fixture(scope="module")
 def stage_kernels(taichi_cpu):
-    from diffwear_ti.engine import dynamics as dyn
+    from diffwear_ti.engine import beam, track
+    from diffwear_ti.engine import stages as engine_stages
+    from diffwear_ti.engine import state as engine_state
 
     @ti.kernel
     def modal_stages(members: ti.types.ndarray(dtype=ti.f64, ndim=2), rows: ti.types.ndarray(dtype=ti.f64, ndim=3),
@@ -242,23 +244,23 @@ def stage_kernels(taichi_cpu):
                      state: ti.types.ndarray(dtype=ti.f64, ndim=2), engine: ti.types.ndarray(dtype=ti.f64, ndim=1),
                      probe: ti.types.ndarray(dtype=ti.f64, ndim=2), out: ti.types.ndarray(dtype=ti.f64, ndim=2),
                      member_fastest: ti.template()):
-        strides = dyn.modal_strides_ti(modal, coef.shape[0] // dyn.MODE_COEF.count, member_fastest)
+        strides = engine_state.modal_strides_ti(modal, coef.shape[0] // track.MODE_COEF.count, member_fastest)
         for m in range(members.shape[0]):
-            wheel = dyn.start(dyn.member_of(members, m), m, rows, phi, coef, residual, modal, strides, state, engine,
+            wheel = engine_stages.start(engine_state.member_of(members, m), m, rows, phi, coef, residual, modal, strides, state, engine,
                               rows, 0, False)
             out[m, 0] = wheel.rail
             out[m, 1] = wheel.z
-            e, shape = dyn.deflection_shape_ti(probe[m, 0], engine[dyn.ENGINE.element_length_m], residual.shape[0],
-                                               engine[dyn.ENGINE.shear_parameter])
-            out[m, 2] = dyn.free_response(modal, strides, m, phi, coef, e, shape)
-            dyn.advance_modes(modal, strides, m, coef, probe[m, 1])
+            e, shape = beam.deflection_shape_ti(probe[m, 0], engine[engine_state.ENGINE.element_length_m], residual.shape[0],
+                                               engine[engine_state.ENGINE.shear_parameter])
+            out[m, 2] = engine_stages.free_response(modal, strides, m, phi, coef, e, shape)
+            engine_stages.advance_modes(modal, strides, m, coef, probe[m, 1])
 
     @ti.kernel
     def contact_step(wheels: ti.types.ndarray(dtype=ti.f64, ndim=2), inputs: ti.types.ndarray(dtype=ti.f64, ndim=2),
                      out: ti.types.ndarray(dtype=ti.f64, ndim=2)):
         for i in range(wheels.shape[0]):
-            w = dyn.Wheel(z=wheels[i, 0], vz=wheels[i, 1], force=wheels[i, 2], omega=0.0, creepage=0.0, rail=0.0)
-            w = dyn.solve_contact(w, inputs[i, 0], inputs[i, 1], inputs[i, 2], inputs[i, 3], inputs[i, 4],
+            w = engine_state.Wheel(z=wheels[i, 0], vz=wheels[i, 1], force=wheels[i, 2], omega=0.0, creepage=0.0, rail=0.0)
+            w = engine_stages.solve_contact(w, inputs[i, 0], inputs[i, 1], inputs[i, 2], inputs[i, 3], inputs[i, 4],
                                   inputs[i, 5], inputs[i, 6])
             out[i, 0], out[i, 1], out[i, 2], out[i, 3] = w.z, w.vz, w.force, w.rail
 
@@ -266,8 +268,8 @@ def stage_kernels(taichi_cpu):
     def compliance(blocks: ti.types.ndarray(dtype=ti.f64, ndim=2), x: ti.types.ndarray(dtype=ti.f64, ndim=1),
                    out: ti.types.ndarray(dtype=ti.f64, ndim=1), element_length: ti.f64, phi: ti.f64):
         for i in range(x.shape[0]):
-            e, shape = dyn.deflection_shape_ti(x[i], element_length, blocks.shape[0], phi)
-            out[i] = dyn.quadratic_form_ti(blocks, e, shape)
+            e, shape = beam.deflection_shape_ti(x[i], element_length, blocks.shape[0], phi)
+            out[i] = track.quadratic_form_ti(blocks, e, shape)
 
     return dict(modal_stages=modal_stages, contact_step=contact_step, compliance=compliance)
 
@@ -277,7 +279,7 @@ def test_modal_stages_twins(engine, paper, stage_kernels, member_fastest):
     """start (static equilibrium and approach), free_response and advance_modes against ModalBasis's NumPy twins
     and Hertz, with the modal table in either layout (dynamics.modal_strides: a member's modes together, or
     members side by side)."""
-    from diffwear_ti.engine.dynamics import MODAL_STATE, modal_index
+    from diffwear_ti.engine.state import MODAL_STATE, modal_index
 
     n = 6
     sec = engine.section
@@ -363,7 +365,7 @@ def test_plasticity_stage_twin(engine, paper):
     physics.plasticity.plastic_margins, for a driving and a braking wheel on a weld repair."""
     import dataclasses
 
-    from diffwear_ti.engine.dynamics import PLASTIC_MARGINS
+    from diffwear_ti.physics.plasticity import PLASTIC_MARGINS
     from diffwear_ti.physics import profiles
 
     x = engine.section.section_x()

@@ -15,8 +15,8 @@ except ModuleNotFoundError:  # Python 3.10
 
 from diffwear_ti import config_to_toml
 from diffwear_ti.cli import main
-from diffwear_ti.config.parameters import _toml_value
-from diffwear_ti.study.wear_loop import StudyResult
+from diffwear_ti.config.study_config import toml_value
+from diffwear_ti.results.result import StudyResult
 
 STUDIES = sorted((Path(__file__).parent.parent / "studies").glob("*.toml"))
 ENVELOPE_STUDIES = [p for p in STUDIES if "envelope" in tomllib.loads(p.read_text())]
@@ -34,10 +34,10 @@ def reduced(path, tmp_path, mgt=2.0, keep=2):
     text = config_to_toml(Config.from_dict(copy.deepcopy(data)))
     for case in cases:
         text += "\n[[case]]\n" + "\n".join(
-            f'"{k}" = {_toml_value(v)}' if "." in k else f"{k} = {_toml_value(v)}" for k, v in case.items()) + "\n"
+            f'"{k}" = {toml_value(v)}' if "." in k else f"{k} = {toml_value(v)}" for k, v in case.items()) + "\n"
     if sweep:
         text += "\n[sweep]\n" + "\n".join(
-            f'"{k}" = [{", ".join(_toml_value(x) for x in v[:keep])}]' for k, v in sweep.items()) + "\n"
+            f'"{k}" = [{", ".join(toml_value(x) for x in v[:keep])}]' for k, v in sweep.items()) + "\n"
     out = tmp_path / path.name
     out.write_text(text)
     return out, sweep, cases
@@ -79,7 +79,7 @@ def test_every_study_has_a_config():
 @pytest.mark.parametrize("study", ENVELOPE_STUDIES, ids=lambda p: p.stem)
 def test_envelope_study_runs_reduced(taichi_cpu, study, tmp_path):
     """An envelope study at reduced size (its first two Delta, a 3-point scan, 2 MGT) through diffwear envelope."""
-    from diffwear_ti.config.parameters import toml_text
+    from diffwear_ti.config.study_config import toml_text
 
     data = tomllib.loads(study.read_text())
     env = data["envelope"]
@@ -147,13 +147,13 @@ def test_plot_redraws_from_a_saved_result(taichi_cpu, tmp_path):
 
 def test_default_study_resumes(taichi_cpu, tmp_path, monkeypatch):
     """The built-in default study, shortened: interrupted, it resumes from its checkpoint."""
-    import diffwear_ti.cli as cli
-    import diffwear_ti.runs.sweep as sweep
+    import diffwear_ti.cli.commands as commands
+    import diffwear_ti.runs.runner as runner
 
-    base = cli.default_study_data()
+    base = commands.default_study_data()
     base["study"]["total_mgt"] = 3.0
-    monkeypatch.setattr(cli, "default_study_data", lambda: copy.deepcopy(base))
-    real = sweep.run_study
+    monkeypatch.setattr(commands, "default_study_data", lambda: copy.deepcopy(base))
+    real = runner.run_study
     calls = {"n": 0}
 
     def interrupted(*args, **kwargs):
@@ -163,7 +163,7 @@ def test_default_study_resumes(taichi_cpu, tmp_path, monkeypatch):
             raise KeyboardInterrupt
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(sweep, "run_study", interrupted)
+    monkeypatch.setattr(runner, "run_study", interrupted)
     out = tmp_path / "out"
     assert main(["run", "--out", str(out), "--threads", "2"]) == 130
     assert len(list((out / "checkpoint").glob("step_*.npz"))) == 1

@@ -12,7 +12,9 @@ from diffwear_ti.core.constants import HV_TO_PA
 from diffwear_ti.physics import hertz
 from diffwear_ti.physics import slip
 from diffwear_ti.physics import wear as pw
-from diffwear_ti.study.wear_loop import StudyResult, run_study
+from diffwear_ti.results.result import StudyResult
+from diffwear_ti.runs.runner import run_configs
+from diffwear_ti.study.run import run_study
 
 
 def with_numerics(config, **changes):
@@ -22,7 +24,7 @@ def with_numerics(config, **changes):
 @pytest.fixture(scope="module")
 def steady(taichi_cpu, paper):
     """Constant load (co-running track on a flat rail) and constant creepage: a closed-form case."""
-    from diffwear_ti.engine.dynamics import DynamicsEngine
+    from diffwear_ti.engine.host import DynamicsEngine
 
     cfg = with_numerics(paper, track_model="co_running")
     return DynamicsEngine(cfg)
@@ -45,7 +47,7 @@ def closed_form_wear(config, vehicle, hardness_hv, xi=1e-3):
 
 def test_flat_homogeneous_wear_is_uniform_and_exact(steady, paper):
     from diffwear_ti.physics.filters import contact_filter
-    from diffwear_ti.study.wear_loop import filter_cutoff_m
+    from diffwear_ti.study.traffic import filter_cutoff_m
 
     cases = [(steady_vehicle(paper, name), None, None, 0) for name in ("passenger_loco", "freight_loco")]
     members, rows = steady.build(cases)
@@ -98,7 +100,7 @@ def test_doubled_hardness_halves_wear(steady, paper):
 
 
 def test_frictional_work_law_in_the_kernel(steady, paper):
-    from diffwear_ti.engine.dynamics import DynamicsEngine
+    from diffwear_ti.engine.host import DynamicsEngine
 
     cfg = steady.config.replace(wear=dataclasses.replace(steady.config.wear, law="frictional_work"))
     eng = DynamicsEngine(cfg, track=steady.track)
@@ -113,7 +115,7 @@ def test_frictional_work_law_in_the_kernel(steady, paper):
 
 
 def test_placement_options_keep_volume(steady, paper):
-    from diffwear_ti.engine.dynamics import DynamicsEngine
+    from diffwear_ti.engine.host import DynamicsEngine
 
     veh = steady_vehicle(paper)
     n = steady.section.n_points
@@ -150,7 +152,7 @@ def test_lambda_10_wears_far_less_differentially_than_70(weld_50):
 
 def test_no_step_at_the_section_ends(weld_50, paper):
     """The dynamics sees the rail beyond the section at the level of the nearest section end."""
-    from diffwear_ti.engine.dynamics import DynamicsEngine
+    from diffwear_ti.engine.host import DynamicsEngine
 
     z = weld_50.profiles_m[-1, 0]
     eng = DynamicsEngine(paper)
@@ -177,7 +179,7 @@ def short_wave_amplitude_m(profile, dx, cutoff):
 
 
 def test_flat_rail_stable_for_150_mgt(taichi_cpu, paper):
-    from diffwear_ti.study.wear_loop import filter_cutoff_m
+    from diffwear_ti.study.traffic import filter_cutoff_m
 
     result = run_study(short_study(paper, [FLAT, WELD70], 150.0))
     dx = paper.numerics.grid_spacing_m
@@ -245,12 +247,13 @@ def test_max_depth_steps(taichi_cpu, paper):
 
 
 def test_bad_study_input_refused(taichi_cpu, paper, tmp_path):
+    """The runner checks a config before its wear loop starts."""
     bad = tmp_path / "h.csv"
     bad.write_text("0,274\n500,-3\n1000,274\n")
     with pytest.raises(ValueError, match="hardness_hv"):
-        run_study(short_study(paper, [Variant(hardness_model="csv", hardness_csv=str(bad))], 1.0))
+        run_configs(short_study(paper, [Variant(hardness_model="csv", hardness_csv=str(bad))], 1.0))
     with pytest.raises(ValueError, match="magnitude_hv"):
-        run_study(short_study(paper, [Variant(hardness_model="weld_repair", magnitude_hv=600.0)], 1.0))
+        run_configs(short_study(paper, [Variant(hardness_model="weld_repair", magnitude_hv=600.0)], 1.0))
     with pytest.raises(ParameterError, match="numerics.wear_step_mgt"):
         with_numerics(paper, wear_step_mgt=0.0)
     data = paper.to_dict()
@@ -298,7 +301,8 @@ def test_each_vehicle_type_filtered_with_its_own_patch(taichi_cpu, paper):
     """The wear of mixed traffic is the share-weighted sum of each vehicle type's wear alone (to round-off):
     no vehicle's filter depends on who else is in the traffic. Each type's cut-off is its own 2 a0, unless
     wear.filter_cutoff_m overrides it."""
-    from diffwear_ti.study.wear_loop import WearStudy, filter_cutoff_m
+    from diffwear_ti.study.wear_study import WearStudy
+    from diffwear_ti.study.traffic import filter_cutoff_m
 
     cfg = short_study(paper, [WELD10, WELD70], 1.0)
     shares = [v.tonnage_share for v in cfg.vehicles]
@@ -319,7 +323,7 @@ def test_each_vehicle_type_filtered_with_its_own_patch(taichi_cpu, paper):
 def test_weld_metal_wear_factor(steady, paper):
     """variant.weld_wear_factor scales the wear coefficient in the weld metal only: a factor 2 doubles the
     steady wear well inside the repair (more than a patch from its fusion lines) and leaves the parent rail."""
-    from diffwear_ti.study.wear_loop import variant_wear_scale
+    from diffwear_ti.study.variants import variant_wear_scale
 
     veh = steady_vehicle(paper)
     members, rows = steady.build([(veh, None, None, 0)])
@@ -343,7 +347,7 @@ def test_weld_metal_wear_factor(steady, paper):
 def test_hardness_dependent_wear_coefficient(steady, paper):
     """k(H) = k (H/H0)^-n on top of Archard's 1/H: on a rail twice as hard as the parent, the wear is 2^-n times
     the n = 0 wear (n = 0 is the paper's law and runs the unscaled kernel)."""
-    from diffwear_ti.study.wear_loop import variant_wear_scale
+    from diffwear_ti.study.variants import variant_wear_scale
 
     veh = steady_vehicle(paper)
     members, rows = steady.build([(veh, None, None, 0)])

@@ -15,11 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.atomic import csv_writer
+from ..core.errors import ParameterError
+from ..physics import metrics, profiles
 from ..results.limits import LIMIT_METRICS, exceedance_mgt, result_limits
-from ..config.parameters import ParameterError
-from ..physics import metrics
-from ..physics import profiles
-from ..study.wear_loop import PLASTIC_DIAGNOSTICS
+from ..results.schema import PLASTIC_DIAGNOSTICS
 
 GEOMETRY_SUFFIX = "_geometry"
 
@@ -119,18 +119,11 @@ def assessment_rows(result, welds):
     return rows
 
 
-def write_assessment(result, welds, out_dir):
-    """assessment.csv and one figure per weld (``weld__NAME.png/.pdf``); returns their paths."""
-    from ..report.figures import _csv_writer, plot_weld
-
-    out_dir = Path(out_dir)
-    path = out_dir / "assessment.csv"
-    rows = assessment_rows(result, welds)
-    with _csv_writer(path) as w:
+def write_assessment(rows, out_dir):
+    """assessment.csv of :func:`assessment_rows`; returns its path."""
+    path = Path(out_dir) / "assessment.csv"
+    with csv_writer(path) as w:
         w.writerow(ASSESSMENT_COLUMNS)
         for row in rows:
             w.writerow([row[c] for c in ASSESSMENT_COLUMNS])
-    paths = [path]
-    for v, row in enumerate(rows):
-        paths += plot_weld(result, v, row, out_dir)
-    return paths
+    return path

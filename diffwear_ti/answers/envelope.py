@@ -26,68 +26,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..config.envelope import Envelope
+from ..config.study_config import Config
+from ..core.atomic import csv_writer
+from ..core.errors import ParameterError
 from ..results.limits import acceptance_limits, first_mgt_over
-from ..config.parameters import Config, ParameterError, ParameterGroup, _param
+from ..study.traffic import sampled_traffic
 
 STATISTICS_DETERMINISTIC = ("value",)
 STATISTICS_MONTE_CARLO = ("mean", "p95")
-
-
-@dataclass(frozen=True)
-class Envelope(ParameterGroup):
-    """The acceptance envelope (`diffwear envelope`): the Delta values, the lambda range searched, the service
-    life and the limits; the variant of the config is the weld repair whose lambda and Delta are varied."""
-
-    SECTION = "envelope"
-    magnitudes_hv: tuple = _param("hardness magnitudes Delta searched (peak to peak), HV", "positive",
-                                  default=(60.0, 100.0, 140.0, 180.0))
-    min_variation_length_m: float = _param("shortest variation length lambda searched, m", "positive",
-                                           default=0.005)
-    max_variation_length_m: float = _param("longest variation length lambda searched, m", "positive", default=0.2)
-    scan_points: int = _param("lambda values of the first round, evenly over the range (they check the "
-                              "monotonicity and give the contour map)", "range", default=9, lo=3, hi=200)
-    length_tolerance_m: float = _param("the bisection stops when a bracket is this narrow, m", "positive",
-                                       default=0.001)
-    service_life_mgt: float = _param("traffic the weld must carry within every limit, MGT", "positive",
-                                     default=50.0)
-    flatness_limit_mm: float = _param("flatness limit, mm (EN 14730-2 classes: 0.2, 0.15, 0.1)", "positive",
-                                      default=0.2)
-    gradient_limit_mrad: float = _param("gradient limit, mrad (0: QI = 1, the Dutch limit at the line speed)",
-                                        "nonnegative", default=0.0)
-    ramp_limit_mrad: float = _param("limit on the ramp-angle change over 50 mm, mrad (0: not applied; ARTC: 7)",
-                                    "nonnegative", default=0.0)
-    realisations: int = _param("Monte Carlo traffic: realisations per point (traffic.seed, seed + 1, ...); the "
-                               "envelope is found for their mean and their 95th percentile", "range", default=1,
-                               lo=1, hi=10000)
-
-    def _check_consistency(self):
-        if not self.min_variation_length_m < self.max_variation_length_m:
-            raise ParameterError("envelope.max_variation_length_m", "must be longer than min_variation_length_m")
-        spacing = (self.max_variation_length_m - self.min_variation_length_m) / (self.scan_points - 1)
-        if self.length_tolerance_m >= spacing:
-            raise ParameterError("envelope.length_tolerance_m", f"must be finer than the scan's spacing "
-                                 f"({spacing:.4g} m)")
-        if len(set(self.magnitudes_hv)) != len(self.magnitudes_hv):
-            raise ParameterError("envelope.magnitudes_hv", "lists a value twice")
-
-    @property
-    def scan_lengths_m(self):
-        return np.linspace(self.min_variation_length_m, self.max_variation_length_m, self.scan_points)
-
-
-def read_envelope(data: dict, source=None):
-    """(config data without the ``[envelope]`` table, its Envelope); refuses a sweep (the envelope builds its own
-    variants) and a variant that is not a weld repair."""
-    data = dict(data)
-    env = Envelope.from_dict(data.pop("envelope", {}), source=source)
-    for table in ("sweep", "case"):
-        if data.get(table):
-            raise ParameterError(table, "the envelope builds its own (lambda, Delta) variants: no sweep or case", source)
-    variants = data.get("variant", [{}])
-    if len(variants) != 1 or variants[0].get("hardness_model") != "weld_repair":
-        raise ParameterError("variant", "the envelope varies a weld repair's lambda and Delta: give one [[variant]] "
-                             "with hardness_model = 'weld_repair'", source)
-    return data, env
 
 
 # ---------------------------------------------------------------- the candidates of a round
@@ -104,7 +51,6 @@ class Verdict:
 
 
 def statistics_of(config: Config, env: Envelope):
-    from ..study.wear_loop import sampled_traffic
 
     if env.realisations > 1:
         if not sampled_traffic(config.traffic):
@@ -319,9 +265,8 @@ def envelope_rows(lines, env: Envelope):
 
 
 def write_envelope_csv(lines, env, path):
-    from ..report.figures import _csv_writer
 
-    with _csv_writer(path) as w:
+    with csv_writer(path) as w:
         w.writerow(ENVELOPE_COLUMNS)
         for row in envelope_rows(lines, env):
             w.writerow([row[c] for c in ENVELOPE_COLUMNS])

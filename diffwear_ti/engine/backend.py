@@ -23,6 +23,7 @@ import time
 from contextlib import contextmanager, nullcontext
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 _state: dict = {}
 
@@ -52,8 +53,6 @@ def init_taichi(arch: str = "cpu", threads: int | None = None, debug: bool = Fal
         return _state["backend"]
     os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
     import taichi as ti
-    from threadpoolctl import threadpool_limits
-
     blas_limit = threadpool_limits(limits=1, user_api="blas")
 
     kwargs = dict(default_fp=ti.f64, default_ip=ti.i32, fast_math=False, debug=debug, log_level=ti.WARN)

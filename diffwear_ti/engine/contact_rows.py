@@ -17,14 +17,13 @@ from dataclasses import dataclass
 import numpy as np
 import taichi as ti
 
-from . import passage as ps
-from .backend import KernelArrays, LaunchClock
 from ..core.constants import contact_modulus_pa
 from ..core.layout import Layout
-from .passage import CONTACT_ROW
-from ..physics import geometry
-from ..physics import hertz
+from ..physics import geometry, hertz
 from ..physics.hertz import kalker_c11_ti, unit_hertz_ti
+from . import passage as ps
+from .backend import KernelArrays, LaunchClock
+from .passage import CONTACT_ROW
 
 PAIR = Layout("contact-row pair", [
     ("profile", "-", "index of the profile (variant) in the profile table"),

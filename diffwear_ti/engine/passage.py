@@ -21,12 +21,12 @@ from dataclasses import dataclass
 import numpy as np
 import taichi as ti
 
+from ..config.bounds import ROTATION_LOAD_FACTOR
+from ..config.groups import Vehicle
+from ..config.study_config import Config
+from ..core.errors import ParameterError
 from ..core.layout import Layout
-from ..config.parameters import Config, Vehicle
-from ..physics import creep
-from ..physics import equivalent_ellipse
-from ..physics import geometry
-from ..physics import hertz
+from ..physics import creep, equivalent_ellipse, geometry, hertz
 
 # traction modes: the code stored in MEMBER.traction_mode
 CONSTANT_TORQUE, CONSTANT_POWER, CONSTANT_CREEPAGE, FREE_WHEEL = range(4)
@@ -94,7 +94,6 @@ RECORD = Layout("record", [
 FLAG_LOSS_OF_CONTACT = 1
 FLAG_TWO_POINT = 2
 
-INT32_MAX = 2**31 - 1
 """The largest index the kernels count (Taichi's default 32-bit integers): flat per-member tables and step
 counts must stay below it."""
 
@@ -300,7 +299,7 @@ def member_parameters(config: Config, vehicle: Vehicle, section: SectionGeometry
         power_w=vehicle.tractive_torque_n_m * omega0, variant=variant_index, first_step=0)
 
 
-def rotation_stable_step_s(config: Config, vehicle: Vehicle, load_factor=3.0) -> float:
+def rotation_stable_step_s(config: Config, vehicle: Vehicle, load_factor=ROTATION_LOAD_FACTOR) -> float:
     """Largest stable step of the explicit rotational equation, s.
 
     Linearised: d(xi)/dt = -(R^2 k_xi / (J V)) xi with k_xi = G a b C11 the creep stiffness
@@ -312,6 +311,17 @@ def rotation_stable_step_s(config: Config, vehicle: Vehicle, load_factor=3.0) ->
     c11 = float(hertz.kalker_c11(patch["a_m"] / patch["b_m"], rail.poisson_ratio))
     k_xi = rail.shear_modulus_pa * patch["a_m"] * patch["b_m"] * c11 * load_factor ** (2.0 / 3.0)
     return 2.0 * vehicle.wheel_inertia_kg_m2 * vehicle.speed_m_s / (vehicle.wheel_radius_m**2 * k_xi)
+
+
+def check_stable_step(config: Config, vehicle: Vehicle, where: str, source=None):
+    """Refuses ``numerics.time_step_s`` beyond the explicit rotational equation's stable bound for a vehicle
+    whose wheel rotates by its torque or power (``where`` names the vehicle in the message)."""
+    if vehicle.traction_mode in ("constant_torque", "constant_power"):
+        bound = rotation_stable_step_s(config, vehicle)
+        step = config.numerics.time_step_s
+        if step > bound:
+            raise ParameterError("numerics.time_step_s", f"{step:g} s exceeds the stable bound {bound:.3g} s of the "
+                                 f"explicit rotational equation for {where}", source)
 
 
 def run_in_store_step(member, row_x0_m: float, dt_s: float) -> int:

@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import passage as ps
 from ..physics import creep
 from ..physics import equivalent_ellipse as ee
-from .passage import CONTACT_ROW, MEMBER, RECORD
 from ..physics.creep import carter_force
+from . import passage as ps
+from .passage import CONTACT_ROW, MEMBER, RECORD
 from .track import TrackModel
 
 
@@ -33,6 +33,137 @@ def _bandwidth(matrix):
     return int(np.max(np.abs(rows - cols)))
 
 
+class NewmarkTrack:
+    """The track's every degree of freedom stepped by Newmark's average acceleration: the effective stiffness
+    factored once (banded Cholesky), each step one solve for the free response and one for the unit load."""
+
+    def __init__(self, track: TrackModel, dt_s):
+        from scipy.linalg import cholesky_banded
+        from scipy.sparse import csr_matrix
+
+        self.h = h = dt_s
+        k_eff = track.K + (2.0 / h) * track.C + (4.0 / h**2) * track.M
+        self.factor = cholesky_banded(_banded_upper(k_eff, _bandwidth(k_eff)), lower=False)
+        self.M, self.C = csr_matrix(track.M), csr_matrix(track.C)
+
+    def solve(self, b):
+        from scipy.linalg import cho_solve_banded
+
+        return cho_solve_banded((self.factor, False), b)
+
+    def free_and_unit(self, u, vel, acc, f_unit):
+        """The displacements after the step without the contact force, and under a unit contact force."""
+        h = self.h
+        rhs = self.M @ ((4.0 / h**2) * u + (4.0 / h) * vel + acc) + self.C @ ((2.0 / h) * u + vel)
+        return self.solve(rhs), self.solve(f_unit)
+
+    def advance(self, u, vel, acc, u_new):
+        """(u, velocity, acceleration) at the end of the step that ends at ``u_new``."""
+        h = self.h
+        acc_new = (4.0 / h**2) * (u_new - u) - (4.0 / h) * vel - acc
+        return u_new, vel + 0.5 * h * (acc + acc_new), acc_new
+
+
+class ReferencePassage:
+    """One passage's state: the track's displacements, the wheel (height, velocity, acceleration, rotation),
+    the contact force and creepage, and the records so far."""
+
+    def __init__(self, track, member, row, row_x0_m, row_dx_m, dt_s, record_every, contact_model,
+                 contact_modulus_pa):
+        self.track, self.member, self.row, self.x0, self.dx = track, member, row, row_x0_m, row_dx_m
+        self.newmark = NewmarkTrack(track, dt_s)
+        self.record_every = record_every
+        self.rec = np.zeros((RECORD.count, int(member[MEMBER.n_steps]) // record_every + 1))
+        self.ellipse = None
+        if contact_model == "non_hertzian":
+            self.ellipse = _Ellipse(row, row_x0_m, row_dx_m, member[MEMBER.wheel_radius_m], contact_modulus_pa)
+        self.patch = None
+        self.start()
+
+    def start(self):
+        """Static start under P0 at the first contact point."""
+        member, track, p0 = self.member, self.track, self.member[MEMBER.static_load_n]
+        x_start = member[MEMBER.start_x_m]
+        vals = ps.row_values(self.row, self.x0, self.dx, x_start)
+        self.x_c = x_start + vals[CONTACT_ROW.shift_m]
+        self.u = track.static_deflection(self.x_c, p0)
+        self.vel = np.zeros_like(self.u)
+        self.acc = np.zeros_like(self.u)
+        self.w_rail = track.load_vector(self.x_c) @ self.u
+        approach = (p0 / vals[CONTACT_ROW.hertz_constant]) ** (2.0 / 3.0) - vals[CONTACT_ROW.zc_m]
+        if self.ellipse is not None:
+            approach = self.ellipse.static_approach(approach, p0, x_start, self.x_c,
+                                                    vals[CONTACT_ROW.a_unit_m] * np.cbrt(p0))
+        self.z = self.w_rail + approach
+        self.vz, self.az = 0.0, 0.0
+        self.force = p0
+        self.omega = member[MEMBER.omega0_rad_s]
+        self.xi = member[MEMBER.creepage]
+        self.saturation = member[MEMBER.friction_coefficient] * vals[CONTACT_ROW.saturation_unit] * np.cbrt(p0)
+        self.record(0, x_start, 0.0, vals)
+
+    def record(self, k, x_wheel, flags, vals):
+        force, mu = self.force, self.member[MEMBER.friction_coefficient]
+        cube = np.cbrt(force)
+        a, b = vals[CONTACT_ROW.a_unit_m] * cube, vals[CONTACT_ROW.b_unit_m] * cube
+        if self.patch is not None:
+            a, b = self.patch["a"], self.patch["b"]
+        self.rec[:, k] = (x_wheel, self.x_c, force, self.xi, float(carter_force(self.xi, force, self.saturation, mu)),
+                          a, b, 1.5 * force / (np.pi * a * b) if force > 0 else 0.0, self.w_rail, self.z, self.omega,
+                          flags)
+
+    def step(self, n):
+        """Time step n: the explicit rotation with the creep force at its start (the paper's scheme), then the
+        implicit wheel-rail step; recorded every ``record_every`` steps."""
+        member, h = self.member, self.newmark.h
+        mu, radius, speed = (member[MEMBER.friction_coefficient], member[MEMBER.wheel_radius_m],
+                             member[MEMBER.speed_m_s])
+        mode = int(member[MEMBER.traction_mode])
+        self.omega = ps.rotate_wheel(self.omega, member[MEMBER.tractive_torque_n_m], member[MEMBER.power_w], mode,
+                                     float(carter_force(self.xi, self.force, self.saturation, mu)), radius,
+                                     member[MEMBER.wheel_inertia_kg_m2], h)
+        x_wheel = member[MEMBER.start_x_m] + (n + 1) * h * speed
+        vals = ps.row_values(self.row, self.x0, self.dx, x_wheel)
+        self.x_c = x_wheel + vals[CONTACT_ROW.shift_m]
+        self.wheel_rail(x_wheel, vals)
+        if ps.is_driven(mode):
+            self.xi = (radius * self.omega - speed) / speed
+        flags = (ps.FLAG_LOSS_OF_CONTACT if self.force <= 0.0 else 0) + (
+            ps.FLAG_TWO_POINT if vals[CONTACT_ROW.two_point] > 0.5 else 0)
+        if (n + 1) % self.record_every == 0:
+            self.record((n + 1) // self.record_every, x_wheel, flags, vals)
+
+    def wheel_rail(self, x_wheel, vals):
+        """The implicit wheel-rail step: the force that closes the wheel on the rail at the step's end."""
+        h, m_w, p0 = self.newmark.h, self.member[MEMBER.wheel_mass_kg], self.member[MEMBER.static_load_n]
+        f_unit = self.track.load_vector(self.x_c)
+        u_free, g_vec = self.newmark.free_and_unit(self.u, self.vel, self.acc, f_unit)
+        w_free, g = f_unit @ u_free, f_unit @ g_vec
+        z_pred = self.z + h * self.vz + 0.25 * h * h * (self.az + p0 / m_w)
+        compliance = 0.25 * h * h / m_w + g
+        if self.ellipse is None:
+            self.force = ps.solve_contact_force(z_pred - w_free + vals[CONTACT_ROW.zc_m], compliance,
+                                                vals[CONTACT_ROW.hertz_constant], self.force)
+        else:
+            a_guess = vals[CONTACT_ROW.a_unit_m] * np.cbrt(max(self.force, 1e-3 * p0))
+            self.patch = self.ellipse.force(z_pred - w_free, compliance, x_wheel, a_guess, self.x_c, self.force)
+            self.force = self.patch["force"]
+        force = self.force
+        self.u, self.vel, self.acc = self.newmark.advance(self.u, self.vel, self.acc, u_free + force * g_vec)
+        az_new = (p0 - force) / m_w
+        self.z = z_pred - 0.25 * h * h * force / m_w
+        self.vz = self.vz + 0.5 * h * (self.az + az_new)
+        self.az = az_new
+        self.w_rail = w_free + g * force
+        mu = self.member[MEMBER.friction_coefficient]
+        self.saturation = mu * vals[CONTACT_ROW.saturation_unit] * np.cbrt(force)
+        if self.patch is not None:
+            rail = self.track.rail
+            self.saturation = float(creep.saturation_creepage(force, self.patch["a"], self.patch["b"], mu,
+                                                              rail.shear_modulus_pa, rail.poisson_ratio))
+            self.x_c = self.patch["xc"] if force > 0 else self.x_c
+
+
 def run_reference_passage(track: TrackModel, member, row, row_x0_m, row_dx_m, dt_s, record_every=1,
                           contact_model="hertz", contact_modulus_pa=None):
     """Integrate one passage; ``member`` is a row of :func:`passage.member_parameters`.
@@ -41,100 +172,11 @@ def run_reference_passage(track: TrackModel, member, row, row_x0_m, row_dx_m, dt
     row's profile, :mod:`physics.equivalent_ellipse`, with ``contact_modulus_pa`` E*). Returns a dict of
     arrays, one per record channel (``passage.RECORD``), sampled every ``record_every`` steps from step 0.
     """
-    from scipy.linalg import cho_solve_banded, cholesky_banded
-    from scipy.sparse import csr_matrix
-
-    h = dt_s
-    M, C, K = track.M, track.C, track.K
-    k_eff = K + (2.0 / h) * C + (4.0 / h**2) * M
-    bw = _bandwidth(k_eff)
-    factor = cholesky_banded(_banded_upper(k_eff, bw), lower=False)
-    Ms, Cs = csr_matrix(M), csr_matrix(C)
-
-    def solve(b):
-        return cho_solve_banded((factor, False), b)
-
-    v_speed, m_w, p0 = member[MEMBER.speed_m_s], member[MEMBER.wheel_mass_kg], member[MEMBER.static_load_n]
-    radius, inertia, mu = member[MEMBER.wheel_radius_m], member[MEMBER.wheel_inertia_kg_m2], member[MEMBER.friction_coefficient]
-    mode = int(member[MEMBER.traction_mode])
-    n_steps = int(member[MEMBER.n_steps])
-    x_start = member[MEMBER.start_x_m]
-
-    # static start under P0 at the first contact point
-    vals = ps.row_values(row, row_x0_m, row_dx_m, x_start)
-    x_c = x_start + vals[CONTACT_ROW.shift_m]
-    u = track.static_deflection(x_c, p0)
-    vel = np.zeros_like(u)
-    acc = np.zeros_like(u)
-    f_unit = track.load_vector(x_c)
-    w_rail = f_unit @ u
-    approach = (p0 / vals[CONTACT_ROW.hertz_constant]) ** (2.0 / 3.0) - vals[CONTACT_ROW.zc_m]
-    ellipse = None
-    if contact_model == "non_hertzian":
-        ellipse = _Ellipse(row, row_x0_m, row_dx_m, radius, contact_modulus_pa)
-        approach = ellipse.static_approach(approach, p0, x_start, x_c, vals[CONTACT_ROW.a_unit_m] * np.cbrt(p0))
-    z = w_rail + approach
-    vz, az = 0.0, 0.0
-    force = p0
-    omega = member[MEMBER.omega0_rad_s]
-    xi = member[MEMBER.creepage]
-    saturation = mu * vals[CONTACT_ROW.saturation_unit] * np.cbrt(force)
-    patch = None
-
-    n_rec = n_steps // record_every + 1
-    rec = np.zeros((RECORD.count, n_rec))
-
-    def record(k, x_wheel, x_contact, flags, vals):
-        cube = np.cbrt(force)
-        a, b = vals[CONTACT_ROW.a_unit_m] * cube, vals[CONTACT_ROW.b_unit_m] * cube
-        if patch is not None:
-            a, b = patch["a"], patch["b"]
-        rec[:, k] = (x_wheel, x_contact, force, xi, float(carter_force(xi, force, saturation, mu)), a, b,
-                     1.5 * force / (np.pi * a * b) if force > 0 else 0.0, w_rail, z, omega, flags)
-
-    record(0, x_start, x_c, 0.0, vals)
-    for n in range(n_steps):
-        # explicit rotational step with the creep force at the step's start (the paper's scheme)
-        omega = ps.rotate_wheel(omega, member[MEMBER.tractive_torque_n_m], member[MEMBER.power_w], mode,
-                                float(carter_force(xi, force, saturation, mu)), radius, inertia, h)
-        x_wheel = x_start + (n + 1) * h * v_speed
-        vals = ps.row_values(row, row_x0_m, row_dx_m, x_wheel)
-        x_c = x_wheel + vals[CONTACT_ROW.shift_m]
-        f_unit = track.load_vector(x_c)
-        rhs = Ms @ ((4.0 / h**2) * u + (4.0 / h) * vel + acc) + Cs @ ((2.0 / h) * u + vel)
-        u_free = solve(rhs)
-        g_vec = solve(f_unit)
-        w_free, g = f_unit @ u_free, f_unit @ g_vec
-        z_pred = z + h * vz + 0.25 * h * h * (az + p0 / m_w)
-        compliance = 0.25 * h * h / m_w + g
-        if ellipse is None:
-            force = ps.solve_contact_force(z_pred - w_free + vals[CONTACT_ROW.zc_m], compliance,
-                                           vals[CONTACT_ROW.hertz_constant], force)
-        else:
-            a_guess = vals[CONTACT_ROW.a_unit_m] * np.cbrt(max(force, 1e-3 * p0))
-            patch = ellipse.force(z_pred - w_free, compliance, x_wheel, a_guess, x_c, force)
-            force = patch["force"]
-        u_new = u_free + force * g_vec
-        acc_new = (4.0 / h**2) * (u_new - u) - (4.0 / h) * vel - acc
-        vel = vel + 0.5 * h * (acc + acc_new)
-        u, acc = u_new, acc_new
-        az_new = (p0 - force) / m_w
-        z = z_pred - 0.25 * h * h * force / m_w
-        vz = vz + 0.5 * h * (az + az_new)
-        az = az_new
-        w_rail = w_free + g * force
-        saturation = mu * vals[CONTACT_ROW.saturation_unit] * np.cbrt(force)
-        if patch is not None:
-            saturation = float(creep.saturation_creepage(force, patch["a"], patch["b"], mu, track.rail.shear_modulus_pa,
-                                                         track.rail.poisson_ratio))
-            x_c = patch["xc"] if force > 0 else x_c
-        if ps.is_driven(mode):
-            xi = (radius * omega - v_speed) / v_speed
-        flags = (ps.FLAG_LOSS_OF_CONTACT if force <= 0.0 else 0) + (
-            ps.FLAG_TWO_POINT if vals[CONTACT_ROW.two_point] > 0.5 else 0)
-        if (n + 1) % record_every == 0:
-            record((n + 1) // record_every, x_wheel, x_c, flags, vals)
-    return RECORD.unpack(rec.T)
+    passage = ReferencePassage(track, member, row, row_x0_m, row_dx_m, dt_s, record_every, contact_model,
+                               contact_modulus_pa)
+    for n in range(int(member[MEMBER.n_steps])):
+        passage.step(n)
+    return RECORD.unpack(passage.rec.T)
 
 
 class _Ellipse:

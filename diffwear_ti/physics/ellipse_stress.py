@@ -16,6 +16,8 @@ Their ratios to the line-contact values (g -> 0: the 2D field) are the 3D correc
 the line-contact limits at the patch's g.
 """
 
+import sys
+
 import numpy as np
 
 
@@ -129,7 +131,6 @@ def smallest_ball_radius(points):
                 centre, radius = welzl(i, support + [pts[i]])
         return centre, radius
 
-    import sys
     limit = sys.getrecursionlimit()
     sys.setrecursionlimit(max(limit, 10 * len(pts) + 100))
     try:

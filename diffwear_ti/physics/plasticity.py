@@ -19,6 +19,10 @@ from pathlib import Path
 import numpy as np
 import taichi as ti
 
+from ..config.bounds import FRICTION_COEFFICIENT_MAX
+from ..core.atomic import atomic_path
+from . import ellipse_stress as es
+from .ellipse_stress import deviatoric_coordinates, smallest_ball_radius
 
 YIELD_INTERCEPT_PA = -90.7e6
 """Intercept of the rail steels' yield law Y(HV) used by the paper (Pa)."""
@@ -146,7 +150,6 @@ def plane_strain_shear(sx, sz, txz):
 
 
 def _smallest_circle_radius(px, py):
-    from .ellipse_stress import smallest_ball_radius
 
     return smallest_ball_radius(np.column_stack([px, py]))
 
@@ -211,8 +214,8 @@ class LimitTables:
     surface_3d: np.ndarray
 
 
-TABLE_MU_POINTS, TABLE_RATIO_POINTS, TABLE_MU_MAX = 25, 41, 0.6
-SHAKEDOWN_TRACTION = np.linspace(0.0, 0.6, 13)
+TABLE_MU_POINTS, TABLE_RATIO_POINTS, TABLE_MU_MAX = 25, 41, FRICTION_COEFFICIENT_MAX
+SHAKEDOWN_TRACTION = np.linspace(0.0, FRICTION_COEFFICIENT_MAX, 13)
 ASPECT_POINTS = np.array([0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 3.0])
 
 
@@ -232,9 +235,8 @@ def _cached(name, poisson_ratio, compute):
     table = compute()
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + f".{os.getpid()}.tmp.npz")
-        np.savez(tmp, **table)
-        os.replace(tmp, path)
+        with atomic_path(path) as partial, open(partial, "wb") as fh:
+            np.savez(fh, **table)
     except OSError:
         pass
     return table
@@ -274,7 +276,6 @@ def _line_contact_tables(nu):
 
 
 def _ellipse_corrections(nu, line_first_yield):
-    from . import ellipse_stress as es
 
     line_kinematic = _line_kinematic_von_mises(nu)
     first = np.array([es.first_yield_on_axis(g, nu)[0] for g in ASPECT_POINTS]) / line_first_yield
@@ -287,8 +288,6 @@ def _ellipse_corrections(nu, line_first_yield):
 def _line_kinematic_von_mises(nu, depths=16, path_points=61):
     """The line contact's kinematic shakedown limit by the same von Mises ball as the ellipses' (so the 3D
     factor compares like with like)."""
-    from .ellipse_stress import deviatoric_coordinates, smallest_ball_radius
-
     z = np.linspace(0.2, 1.2, depths)
     x = np.linspace(-3.0, 3.0, path_points)
     X, Z = np.meshgrid(x, z, indexing="ij")

@@ -16,6 +16,7 @@ import taichi as ti
 
 from ..core.constants import HV_TO_PA
 from ..core.layout import Layout
+from . import slip as sl
 from .geometry import grid_value_ti
 from .slip import pressure_ti, slip_ti, slip_zone_angle_steps, slip_zone_mass_ti, slip_zone_masses
 
@@ -106,8 +107,6 @@ def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed
     volumes are zero where there is no slip. The kernel's twins: :func:`slip_zone_edge_ti`,
     :func:`subinterval_mass_ti` (with :func:`slip_zone_steps_ti`) and :func:`subinterval_wear_ti`.
     """
-    from . import slip as sl
-
     q = WEAR_SUBINTERVALS
     xi = abs(creepage)
     if p0_pa <= 0.0 or xi <= 0.0:

@@ -12,16 +12,10 @@ import argparse
 
 import numpy as np
 
+from ..config.study_config import load_config, preset
 from ..core.constants import HV_TO_PA
-from ..config.parameters import load_config, preset
 from ..engine.passage import static_patch, steady_creepage
-from ..physics import creep
-from ..physics import geometry
-from ..physics import hertz
-from ..physics import metrics
-from ..physics import plasticity
-from ..physics import profiles
-from ..physics import slip
+from ..physics import creep, geometry, hertz, metrics, plasticity, profiles, slip
 from ..physics.wear import archard_coefficient
 
 

@@ -15,14 +15,14 @@ written atomically (a partial file, then a rename).
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import numpy as np
 
-from ..results.limits import exceedance_mgt, life_mgt, result_limits
-from ..results.outputs import atomic_path
+from ..core.atomic import atomic_path, csv_writer
 from ..physics.metrics import EN14730_FLATNESS_LIMITS_MM
+from ..results.limits import exceedance_mgt, life_mgt, result_limits
+from ..results.schema import PLASTIC_DIAGNOSTICS
 
 CSV_COLUMNS = ("mgt", "max_vertical_deviation_mm", "versine_1m_mm", "max_abs_gradient_mrad",
                "ramp_angle_change_50mm_mrad", "peak_p0_mpa", "loss_of_contact")
@@ -31,8 +31,6 @@ CSV_COLUMNS = ("mgt", "max_vertical_deviation_mm", "versine_1m_mm", "max_abs_gra
 def plastic_columns():
     """metrics.csv's plasticity columns: per verdict (and its mean - 1 standard error twin) yes/no, the largest
     p0 over the limit, and where (mm from the section start)."""
-    from ..study.wear_loop import PLASTIC_DIAGNOSTICS
-
     return [c for _, name in PLASTIC_DIAGNOSTICS for c in (name, f"{name}_ratio", f"{name}_x_mm")]
 
 
@@ -56,25 +54,11 @@ def _save(fig, out_dir, name):
     return paths
 
 
-def _csv_writer(path):
-    """An atomic CSV file: use as ``with _csv_writer(path) as w: w.writerow(...)``."""
-    from contextlib import contextmanager
-
-    @contextmanager
-    def writer():
-        with atomic_path(path) as partial:
-            with open(partial, "w", newline="") as fh:
-                yield csv.writer(fh)
-    return writer()
-
-
 def write_metrics_csv(result, path):
     """metrics.csv: variant id and name, every swept parameter, then the metrics per wear step."""
     swept = list(result.swept)
-    with _csv_writer(path) as w:
+    with csv_writer(path) as w:
         w.writerow(["variant_id", "variant"] + swept + list(CSV_COLUMNS) + plastic_columns())
-        from ..study.wear_loop import PLASTIC_DIAGNOSTICS
-
         n_steps = result.mgt.size
         for v, name in enumerate(result.variant_names):
             for s in range(n_steps):
@@ -288,7 +272,7 @@ def write_exceedance_csv(result, path):
     first_flat, first_grad = over["flatness"], over["gradient"]
     ramp = "ramp" in over
     swept = list(result.swept)
-    with _csv_writer(path) as w:
+    with csv_writer(path) as w:
         w.writerow(["variant_id", "variant"] + swept + [
             "final_mgt", "final_max_vertical_deviation_mm", "final_max_abs_gradient_mrad", "flatness_limit_mm",
             "gradient_limit_mrad", "first_mgt_over_flatness_limit", "first_mgt_over_gradient_limit"]
@@ -313,7 +297,7 @@ def write_monte_carlo_csv(result, path):
                     key=lambda t: tuple(map(str, t)))
     over = exceedance_mgt(result)
     first_flat, first_grad = over["flatness"], over["gradient"]
-    with _csv_writer(path) as w:
+    with csv_writer(path) as w:
         w.writerow(keys + ["realisations"] + [f"{m}_{s}" for m in ("max_vertical_deviation_mm",
                                                                   "max_abs_gradient_mrad")
                                                for s in ("mean", "p05", "p95")]

@@ -6,7 +6,7 @@ one's end), ``variant`` (the variant's name; one coordinate per swept key), ``x`
 Variables: the profiles, wear increments, hardness and initial geometry, every metric per step
 (``group = "metric"``) and every diagnostic per wear step (``group = "diagnostic"``), each with its ``units``
 and a ``long_name``. The full config, the per-variant configs, the timings and the
-order of the swept keys travel as JSON attributes, so :func:`from_dataset` rebuilds the very result.
+order of the swept keys travel as JSON attributes, so :func:`dataset_fields` rebuilds the very result.
 """
 
 from __future__ import annotations
@@ -15,7 +15,9 @@ import json
 
 import numpy as np
 
-from ..config.parameters import Config, ParameterError
+from ..config.study_config import Config
+from ..core.atomic import atomic_path
+from ..core.errors import ParameterError
 
 EXTRA = 'pip install "diffwear_ti[netcdf]"'
 
@@ -73,10 +75,9 @@ def to_dataset(result):
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
-def from_dataset(ds):
-    """The StudyResult a :func:`to_dataset` Dataset (or its NetCDF) holds."""
-    from ..study.wear_loop import StudyResult
-
+def dataset_fields(ds):
+    """The fields of the StudyResult a :func:`to_dataset` Dataset (or its NetCDF) holds
+    (``StudyResult.from_xarray`` builds it)."""
     try:
         config = Config.from_dict(json.loads(ds.attrs["config_json"]))
         variant_configs = [Config.from_dict(c) for c in json.loads(ds.attrs["variant_configs_json"])]
@@ -85,7 +86,7 @@ def from_dataset(ds):
     except (KeyError, ValueError) as err:
         raise ParameterError("<file>", f"is not a diffwear result dataset ({err})") from None
     swept = {k: [v.item() if hasattr(v, "item") else v for v in ds.coords[k].values] for k in swept_keys}
-    return StudyResult(
+    return dict(
         config=config, x_m=ds["x"].values, hardness_hv=ds["hardness_hv"].values,
         initial_profile_m=ds["initial_profile_m"].values, mgt=ds["mgt"].values, profiles_m=ds["profile_m"].values,
         wear_m=ds["wear_m"].values,
@@ -107,8 +108,6 @@ def netcdf_engine():
 
 def write_netcdf(result, path):
     """The result's Dataset as a NetCDF-4 file (readable from MATLAB's ncread, R's ncdf4, Python's xarray)."""
-    from .outputs import atomic_path
-
     ds = to_dataset(result)
     engine = netcdf_engine()
     with atomic_path(path) as partial:
@@ -116,7 +115,8 @@ def write_netcdf(result, path):
     return path
 
 
-def read_netcdf(path):
+def open_netcdf(path):
+    """The Dataset of a NetCDF file, loaded into memory (the file closed)."""
     xr = _xarray()
     with xr.open_dataset(path, engine=netcdf_engine()) as ds:
-        return from_dataset(ds.load())
+        return ds.load()

@@ -3,10 +3,9 @@ written atomically (a partial file, then a rename), stale files removed on overw
 
 import os
 import shutil
-from contextlib import contextmanager
 from pathlib import Path
 
-from ..config.parameters import ParameterError
+from ..core.errors import ParameterError
 
 RUN_FILES = ("result.npz", "metrics.csv", "exceedance.csv", "monte_carlo.csv", "config.toml", "assessment.csv",
              "envelope.csv", "scan_result.npz")
@@ -58,14 +57,3 @@ def clear_run_outputs(out):
             entry.unlink()
 
 
-@contextmanager
-def atomic_path(path):
-    """Write to a partial file beside ``path``, then rename it over ``path`` (only if the block succeeds)."""
-    path = Path(path)
-    partial = path.with_name(f".{path.stem}.partial{path.suffix}")
-    try:
-        yield partial
-        os.replace(partial, path)
-    finally:
-        if partial.exists():
-            partial.unlink()

@@ -24,17 +24,20 @@ import os
 import shutil
 import time
 import uuid
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..config.parameters import ParameterError
-
-try:
-    from distributed.diagnostics.plugin import WorkerPlugin
-except ImportError:  # the optional extra is not installed: nothing here runs, but the module imports
-    WorkerPlugin = object
+from ..core.atomic import atomic_write_text
+from ..core.errors import ParameterError
+from ..engine.backend import init_taichi
+from ..results.combine import in_study_order, merge
+from ..results.result import StudyResult
+from ..study.checkpoint import Checkpoint, config_differences
+from ..study.progress import ProgressBar
+from ..study.run import run_study
 
 EXTRA = 'pip install "diffwear_ti[distributed]"'
 UNIT_RETRIES = 3
@@ -125,33 +128,32 @@ EXECUTOR = "diffwear-taichi"
 (Taichi must be called from the thread that initialised it)."""
 
 
-class TaichiWorker(WorkerPlugin):
+def taichi_worker(arch="cpu", threads=None):
     """A Dask worker plugin: a one-thread executor for the units, and Taichi started on that thread once per
-    worker process (CPU unless told), with the worker's Dask thread count as its thread count."""
+    worker process (CPU unless told), with the worker's Dask thread count as its thread count. (A class made
+    here, so that importing this module does not import Dask.)"""
+    from distributed.diagnostics.plugin import WorkerPlugin
 
-    name = "diffwear-taichi"
+    class TaichiWorker(WorkerPlugin):
+        name = "diffwear-taichi"
 
-    def __init__(self, arch="cpu", threads=None):
-        self.arch, self.threads = arch, threads
+        def __init__(self):
+            self.arch, self.threads = arch, threads
 
-    def setup(self, worker):
-        from concurrent.futures import ThreadPoolExecutor
+        def setup(self, worker):
+            threads = self.threads or getattr(getattr(worker, "state", worker), "nthreads", None) or 1
+            if EXECUTOR not in worker.executors:
+                worker.executors[EXECUTOR] = ThreadPoolExecutor(max_workers=1, thread_name_prefix=EXECUTOR)
+            worker.executors[EXECUTOR].submit(init_taichi, self.arch, int(threads)).result()
 
-        from ..engine.backend import init_taichi
-
-        threads = self.threads or getattr(getattr(worker, "state", worker), "nthreads", None) or 1
-        if EXECUTOR not in worker.executors:
-            worker.executors[EXECUTOR] = ThreadPoolExecutor(max_workers=1, thread_name_prefix=EXECUTOR)
-        worker.executors[EXECUTOR].submit(init_taichi, self.arch, int(threads)).result()
+    return TaichiWorker()
 
 
 def run_unit(unit: Unit, checkpoint_dir):
     """Run one unit on a worker; returns its StudyResult. With a ``checkpoint_dir`` its steps are checkpointed
     there and it resumes from what the folder holds (the same bits as a run from the start)."""
-    from ..study.wear_loop import run_study
-
     return run_study(unit.base, variant_configs=unit.members, checkpoint_dir=checkpoint_dir,
-                     resume=checkpoint_dir is not None, checked=True, log=lambda message: None)
+                     resume=checkpoint_dir is not None, log=lambda message: None)
 
 
 # ---------------------------------------------------------------- on the driver
@@ -203,8 +205,6 @@ def unit_folder(checkpoint_dir, unit: Unit) -> Path:
 def finished_result(checkpoint_dir, unit: Unit):
     """The result the driver kept of a unit that finished with these very configs, or None (none kept, a
     damaged file, or other configs: a larger total_mgt too, which the unit extends from its steps)."""
-    from ..study.checkpoint import config_differences
-    from ..study.wear_loop import StudyResult
 
     path = unit_folder(checkpoint_dir, unit) / UNIT_RESULT
     if not path.is_file():
@@ -243,7 +243,6 @@ def unit_sizes(run_plan, unit_variants=None, threads_per_worker=1, workers=1):
 def check_resumable_on_cluster(run_plan, checkpoint_dir):
     """Before a cluster starts: refuse (ParameterError) a resume whose checkpoint was written by a run in one
     process, or whose units were run with other configs. Changes nothing."""
-    from ..study.checkpoint import Checkpoint
 
     sizes = recorded_unit_sizes(checkpoint_dir)
     if sizes is None:
@@ -261,8 +260,6 @@ def check_resumable_on_cluster(run_plan, checkpoint_dir):
 def _prepare_checkpoint(checkpoint_dir, resume, run_plan, unit_variants, threads, workers):
     """The unit sizes of this run; a resumed run keeps the split its checkpoint recorded, a new one clears the
     units of an earlier run and records its own."""
-    from ..study.checkpoint import atomic_write_text
-
     if checkpoint_dir is None:
         return unit_sizes(run_plan, unit_variants, threads, workers)
     units_root = Path(checkpoint_dir) / UNITS_FOLDER
@@ -291,15 +288,12 @@ def run_on_cluster(run_plan, client, checkpoint_dir=None, resume=False, unit_var
     import dask
     from distributed import as_completed
 
-    from ..study.wear_loop import ProgressBar
-    from .sweep import merge, select
-
     log = log or (lambda message: None)
     start = time.perf_counter()
     threads = max(list(client.nthreads().values()) or [1])
     sizes = _prepare_checkpoint(checkpoint_dir, resume, run_plan, unit_variants, threads, len(client.nthreads()))
     units = split_units(run_plan, sizes)
-    client.register_plugin(TaichiWorker(arch=arch))
+    client.register_plugin(taichi_worker(arch=arch))
     results = {u.name: r for u in units if resume and checkpoint_dir
                and (r := finished_result(checkpoint_dir, u)) is not None}
     to_run = [u for u in units if u.name not in results]
@@ -335,9 +329,7 @@ def run_on_cluster(run_plan, client, checkpoint_dir=None, resume=False, unit_var
         group_units = [u for u in units if u.group == g]
         per_group.append(merge([results[u.name] for u in group_units]))
         order += [i for u in group_units for i in u.indices]
-    merged = merge(per_group) if len(per_group) > 1 else per_group[0]
-    merged = select(merged, np.argsort(order))
-    merged.swept = run_plan.swept
+    merged = in_study_order(per_group, order, run_plan.swept)
     # the units' own times are summed over the workers; the run's wall time is the driver's
     merged.timings = {**{f"units_{k}": v for k, v in merged.timings.items()},
                       "wall_s": time.perf_counter() - start, "units": float(len(units)),

@@ -16,6 +16,7 @@ would otherwise fail later, silently give a wrong answer, or exhaust the machine
 - the memory the run needs, estimated from its numbers, against a limit (default: the memory available).
 """
 
+import dataclasses
 import math
 import os
 from dataclasses import dataclass
@@ -23,12 +24,20 @@ from pathlib import Path
 
 import numpy as np
 
+from ..config.bounds import (
+    FILTER_CUTOFF_MAX_SECTION_FRACTION,
+    FRICTION_COEFFICIENT_MAX,
+    INT32_MAX,
+    MAX_WEAR_STEPS,
+    MAX_WHEEL_LOAD_N,
+)
+from ..config.study_config import Config
+from ..core.errors import ParameterError
 from ..engine import passage as ps
-from ..config.parameters import Config, ParameterError
-from ..engine.passage import INT32_MAX
+from ..study.sharing import check_same_engine
+from ..study.traffic import filter_cutoff_m, range_corners
+from ..study.variants import variant_geometry, variant_hardness
 
-MAX_WEAR_STEPS = 100_000
-"""Most wear steps a run may take (each is a launch and a checkpoint): 500 MGT at 0.005 MGT per step."""
 BYTES_PER_FLOAT = 8
 
 
@@ -58,27 +67,7 @@ def available_memory_bytes() -> float:
         return 8e9
 
 
-def _corners(config: Config, vehicle):
-    """The vehicle at the corners of its Monte Carlo range (itself alone without one): (vehicle, mu) pairs."""
-    import dataclasses
-    import itertools
-
-    from ..study.wear_loop import sampled_traffic
-
-    t = config.traffic
-    mu = config.contact.friction_coefficient
-    if not sampled_traffic(t):
-        return [(vehicle, mu)]
-    out = []
-    for s, l, q, f in itertools.product(*[(1 - 3 * cv, 1 + 3 * cv) for cv in
-                                          (t.speed_cv, t.axle_load_cv, t.torque_cv, t.friction_cv)]):
-        out.append((dataclasses.replace(vehicle, speed_km_h=vehicle.speed_km_h * s, axle_load_t=vehicle.axle_load_t * l,
-                                        tractive_torque_n_m=vehicle.tractive_torque_n_m * q), mu * f))
-    return out
-
-
-def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel_load_n=300e3, mu_max=0.6):
-    from ..study.wear_loop import filter_cutoff_m
+def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel_load_n=MAX_WHEEL_LOAD_N, mu_max=FRICTION_COEFFICIENT_MAX):
 
     numerics = config.numerics
     section = ps.SectionGeometry.from_config(config, track_length_m)
@@ -87,12 +76,12 @@ def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel
         if nominal.tonnage_share == 0.0:
             continue
         cutoff = filter_cutoff_m(config, nominal)
-        if config.wear.contact_filter and cutoff >= 0.5 * config.section.length_m:
+        if config.wear.contact_filter and cutoff >= FILTER_CUTOFF_MAX_SECTION_FRACTION * config.section.length_m:
             what = "wear.filter_cutoff_m" if config.wear.filter_cutoff_m > 0 else "section.length_m"
             raise ParameterError(what, f"the contact filter's cut-off {cutoff:g} m is not shorter than half the "
                                  f"{config.section.length_m:g} m section: it would remove every differential wear "
                                  f"the section can show", source)
-        for vehicle, mu in _corners(config, nominal):
+        for vehicle, mu in range_corners(config, nominal):
             sampled = vehicle is not nominal
             where = f"{key} ({nominal.name}{', at the corner of its Monte Carlo range' if sampled else ''})"
             if not mu <= mu_max:
@@ -108,17 +97,13 @@ def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel
                                      f"sleeper-passing frequency above 1/20 of numerics.modal_cutoff_hz "
                                      f"({numerics.modal_cutoff_hz:g} Hz)", source)
             try:
-                ps.steady_creepage(config.replace(contact=_with_mu(config.contact, mu)), vehicle)
+                ps.steady_creepage(config.replace(contact=dataclasses.replace(config.contact, friction_coefficient=mu)),
+                                   vehicle)
             except ValueError:
                 raise ParameterError(f"{key}.tractive_torque_n_m", f"{vehicle.tractive_torque_n_m:g} N m for {where} "
                                      f"exceeds the adhesion mu N R ({mu:.3g} x {load / 1e3:.1f} kN x "
                                      f"{vehicle.wheel_radius_m} m): the wheel would spin", source) from None
-            if vehicle.traction_mode in ("constant_torque", "constant_power"):
-                bound = ps.rotation_stable_step_s(config, vehicle)
-                if numerics.time_step_s > bound:
-                    raise ParameterError("numerics.time_step_s", f"{numerics.time_step_s:g} s exceeds the stable "
-                                         f"bound {bound:.3g} s of the explicit rotational equation for {where}",
-                                         source)
+            ps.check_stable_step(config, vehicle, where, source)
             steps = (section.path_end_m - (section.start_m - numerics.run_in_length_m)) / (
                 vehicle.speed_m_s * numerics.time_step_s)
             if steps > INT32_MAX:
@@ -127,15 +112,8 @@ def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel
                                      source)
 
 
-def _with_mu(contact, mu):
-    import dataclasses
-
-    return dataclasses.replace(contact, friction_coefficient=mu) if mu <= 2.0 else contact
-
-
 def check_variant(config: Config, index: int, source):
     """The variant's hardness and geometry on the section grid: readable, finite, plausible."""
-    from ..study.wear_loop import variant_geometry, variant_hardness
 
     variant = config.variants[0] if len(config.variants) == 1 else config.variants[index]
     key = f"variant[{index}]"
@@ -208,7 +186,6 @@ def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_W
 
     The counts and the memory come first, so that nothing is allocated on a grid the run could not hold.
     """
-    from ..study.wear_loop import check_same_engine
 
     for base, cfgs in groups:
         track_length = base.numerics.model_bays * base.track.sleeper_spacing_m

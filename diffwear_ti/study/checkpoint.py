@@ -21,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config.parameters import ParameterError
+from ..core.atomic import atomic_path, atomic_write_text
+from ..core.errors import ParameterError
 
 STEP_PREFIX = "step_"
 FAULT_KILL_ENV = "DIFFWEAR_FAULT_KILL_DURING_CHECKPOINT"
@@ -166,18 +167,10 @@ class Checkpoint:
         data["checksum"] = np.array(checksum(arrays))
         data["step"] = np.array(index)
         final = self.folder / step_name(index)
-        partial = self.folder / f".{STEP_PREFIX}{index:05d}.partial"
-        with open(partial, "wb") as fh:
+        with atomic_path(final, durable=True) as partial, open(partial, "wb") as fh:
             np.savez(fh, **data)
             fh.flush()
             if os.environ.get(FAULT_KILL_ENV) == str(index):
                 os.kill(os.getpid(), signal.SIGKILL)
-            os.fsync(fh.fileno())
-        os.replace(partial, final)
 
 
-def atomic_write_text(path, text: str):
-    path = Path(path)
-    partial = path.with_name(f".{path.name}.partial")
-    partial.write_text(text, encoding="utf-8")
-    os.replace(partial, path)

@@ -1,0 +1,139 @@
+"""The ``diffwear`` command line.
+
+    diffwear run [CONFIG.toml] [--out DIR] [--resume | --overwrite] [--strict] [--arch cpu|cuda|auto]
+                 [--threads N] [--memory-limit-gb G] [--workers N | --scheduler ADDRESS] [--unit-variants K]
+    diffwear assess CONFIG.toml WELDS... [--out DIR] [the flags of run]
+    diffwear envelope [CONFIG.toml] [--out DIR] [--resume | --overwrite] [--arch ...] [--threads N]
+    diffwear plot RESULT.npz [--out DIR]
+    diffwear export RESULT.npz --netcdf FILE
+    diffwear info
+
+Order of a run: the config is read and every combination of every sweep group checked, the flags and the
+output folder are checked, then Taichi starts, and only then is anything written. Exit status: 0 done,
+2 a bad config, file or flag (the message names the file and the key), 3 with --strict when a variant ran
+away (loss of contact, two-point contact, surface plastic flow, growth faster than the bound), 130
+interrupted (the completed wear steps are checkpointed: ``--resume`` continues).
+"""
+
+import argparse
+import os
+import sys
+
+from ..core.errors import ParameterError
+from ..engine.backend import held_interrupts
+
+os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+
+EXIT_BAD_INPUT, EXIT_INTERRUPTED = 2, 130
+
+
+def positive_int(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
+    return value
+
+
+def positive_float(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return value
+
+
+def add_output_flags(command, default_out, what="run", resume_help="continue (or extend) the run",
+                     too_big="a run that needs"):
+    """--out, --resume/--overwrite and --memory-limit-gb: the flags of every command that runs studies."""
+    command.add_argument("--out", default=default_out, help=f"output folder (default: ./{default_out})")
+    again = command.add_mutually_exclusive_group()
+    again.add_argument("--resume", action="store_true", help=f"{resume_help} whose checkpoint is in --out")
+    again.add_argument("--overwrite", action="store_true", help=f"replace the {what} already in --out")
+    command.add_argument("--memory-limit-gb", type=positive_float, default=None,
+                         help=f"refuse {too_big} more memory (default: the memory available)")
+
+
+def add_run_flags(command, default_out="diffwear_out"):
+    """The flags of a command that runs a study and writes its outputs (run, assess)."""
+    add_output_flags(command, default_out)
+    command.add_argument("--strict", action="store_true", help="exit 3 when a variant runs away (see the summary)")
+    cluster = command.add_mutually_exclusive_group()
+    cluster.add_argument("--workers", type=positive_int, default=None,
+                         help="run the variants as work units on a local Dask cluster of N worker processes "
+                              "(--threads: threads per worker, default cores / N)")
+    cluster.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                         help="run the variants as work units on the Dask cluster of this scheduler "
+                              "(e.g. tcp://10.0.0.5:8786)")
+    command.add_argument("--unit-variants", type=positive_int, default=None,
+                         help="variants per work unit on a cluster (default: enough passages to keep a worker busy)")
+
+
+def parser():
+    top = argparse.ArgumentParser(prog="diffwear", description="Differential rail wear along the running surface.")
+    sub = top.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a study (default: the built-in Figure 14 case) and write its outputs")
+    run.add_argument("config", nargs="?", help="study config (TOML); omitted: the built-in default study")
+    add_run_flags(run)
+    plot = sub.add_parser("plot", help="the figures and tables again from a saved result")
+    plot.add_argument("result", help="result.npz written by 'diffwear run'")
+    plot.add_argument("--out", default=None, help="output folder (default: the result's folder)")
+    assess = sub.add_parser("assess", help="weld life from measured hardness traverses: every weld one variant")
+    assess.add_argument("config", help="config (TOML): track, traffic, service life (study.total_mgt), limits")
+    assess.add_argument("welds", nargs="+", metavar="WELDS",
+                        help="hardness CSVs (position mm from the weld centre, HV), or folders of them; a "
+                             "NAME_geometry.csv beside NAME.csv is that weld's measured profile")
+    add_run_flags(assess, default_out="diffwear_assess")
+    envelope = sub.add_parser("envelope", help="the acceptance envelope: per Delta, the longest lambda within every "
+                                                "limit through the service life ([envelope] table)")
+    envelope.add_argument("config", nargs="?", help="config (TOML) with one weld-repair [[variant]] and an "
+                                                    "[envelope] table; omitted: the built-in default study")
+    add_output_flags(envelope, "diffwear_envelope", what="envelope", resume_help="continue the envelope",
+                     too_big="a search whose scan needs")
+    export = sub.add_parser("export", help="a saved result as NetCDF (labelled: step, variant, x; units; config)")
+    export.add_argument("result", help="result.npz written by 'diffwear run'")
+    export.add_argument("--netcdf", required=True, metavar="FILE", help="the NetCDF file to write")
+    info = sub.add_parser("info", help="backend, threads, versions, whether a GPU is used")
+    for p in (run, assess, envelope, info):
+        p.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "auto"))
+        p.add_argument("--threads", type=positive_int, default=None)
+    return top
+
+
+def start_up():
+    """Import Taichi and the commands (with the engine's kernel modules) with Ctrl-C held back
+    (backend.held_interrupts): an interrupt inside Taichi's extension module's initialisation turns into an
+    ImportError ("initialization failed"), and one while a ``ti.func`` is being defined is swallowed by
+    Taichi; held back, it arrives just after, as a KeyboardInterrupt. ``taichi.lang.matrix_ops`` is a module
+    of Taichi's own functions that Taichi would otherwise import in the middle of the first compile. The one
+    place the package defers an import of its own: the command line's start-up."""
+    with held_interrupts():
+        import taichi  # noqa: F401
+        import taichi.lang.matrix_ops  # noqa: F401
+
+        from . import commands
+    return commands
+
+
+def main(argv=None):
+    """The command line; every bad input ends here with exit 2 and one message, Ctrl-C with exit 130."""
+    try:
+        args = parser().parse_args(argv)
+        commands = start_up()
+        return commands.COMMANDS[args.command](args)
+    except ParameterError as err:
+        print(f"diffwear: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("\ndiffwear: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except SystemExit as stop:  # argparse: a bad flag (its message is printed) or --help
+        return stop.code if isinstance(stop.code, int) else EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

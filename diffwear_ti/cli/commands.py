@@ -1,0 +1,272 @@
+"""The commands of ``diffwear``, each from its arguments to its outputs and its exit status (the parser and
+the start-up are in the package's ``__init__``)."""
+
+import copy
+import os
+import platform
+import sys
+from pathlib import Path
+
+import numpy
+import taichi as ti
+
+from ..answers.assess import assessment_data, assessment_rows, weld_files, write_assessment
+from ..answers.envelope import scan_configs, search, write_envelope_csv
+from ..answers.envelope import summary_lines as envelope_summary_lines
+from ..config.envelope import read_envelope
+from ..config.study_config import Config, preset, read_toml, toml_text
+from ..core.atomic import atomic_write_text
+from ..core.errors import ParameterError
+from ..core.version import VERSION
+from ..engine.backend import init_taichi, nvidia_driver_present
+from ..report.figures import plot_all, plot_envelope, plot_weld
+from ..report.summary import runaway, summary_lines
+from ..results.labelled import write_netcdf
+from ..results.outputs import check_out_folder, clear_run_outputs
+from ..results.result import StudyResult
+from ..runs import runner
+from ..runs.distributed import (
+    check_resumable_on_cluster,
+    close,
+    local_cluster,
+    recorded_unit_sizes,
+    require_dask,
+    scheduler_client,
+)
+from ..runs.preflight import resolve_paths
+from ..runs.sweep import plan, single_group
+from ..study.checkpoint import Checkpoint
+
+EXIT_RUNAWAY, EXIT_INTERRUPTED = 3, 130
+
+
+def say(message):
+    print(f"diffwear: {message}", file=sys.stderr)
+
+
+def default_study_data():
+    """The built-in default study: the paper's Figure 14 case, lambda = 70 mm, Delta = 140 HV, mixed
+    passenger and freight loco traffic, 50 MGT."""
+    data = preset().to_dict()
+    data["variant"] = [dict(name="weld_repair_lambda70_delta140", hardness_model="weld_repair",
+                            variation_length_m=0.07, magnitude_hv=140.0, repair_length_m=0.03)]
+    data["study"] = dict(total_mgt=50.0)
+    return data
+
+
+def read_study(path):
+    """(data, source) of a config file (CSV paths made relative to its folder), or of the default study."""
+    if not path:
+        return default_study_data(), "built-in default study"
+    data = read_toml(path)
+    return resolve_paths(data, Path(path).resolve().parent), str(path)
+
+
+def run_text(data):
+    """The config.toml of a run: every key of the base config with its defaults filled in, then the sweep (or
+    the envelope's table)."""
+    extra = ("case", "sweep", "envelope")
+    base = {k: v for k, v in copy.deepcopy(data).items() if k not in extra}
+    text = Config.from_dict(base).to_dict()
+    for table in extra:
+        if data.get(table):
+            text[table] = data[table]
+    return toml_text(text)
+
+
+def start_taichi(arch, threads):
+    try:
+        return init_taichi(arch, threads=threads)
+    except (RuntimeError, ValueError) as err:
+        raise ParameterError("--arch", f"{arch}: Taichi could not start on it ({str(err).splitlines()[0]})") from None
+
+
+def cmd_run(args):
+    data, source = read_study(args.config)
+    return run_and_write(args, data, source)
+
+
+def cmd_assess(args):
+    data, source = read_study(args.config)
+    welds = weld_files(args.welds)
+    data = assessment_data(data, welds, source)
+    return run_and_write(args, data, source, after=lambda result, out: write_welds(result, welds, out))
+
+
+def write_welds(result, welds, out):
+    """assessment.csv and one figure per weld (``weld__NAME.png/.pdf``); their paths."""
+    rows = assessment_rows(result, welds)
+    paths = [write_assessment(rows, out)]
+    for v, row in enumerate(rows):
+        paths += plot_weld(result, v, row, out)
+    return paths
+
+
+def run_and_write(args, data, source, after=None):
+    """A study from its config data through the checks, the run and every output; ``after(result, out)`` writes
+    a command's own outputs and returns their paths."""
+    run_plan = plan(data, source)
+    on_cluster = check_cluster_flags(args)
+    limit = None if args.memory_limit_gb is None else 1e9 * args.memory_limit_gb
+    estimate = runner.check(run_plan, source, memory_limit_bytes=limit)
+    out = Path(args.out)
+    check_out_folder(out, resume=args.resume, overwrite=args.overwrite)
+    checkpoint = out / "checkpoint"
+    if args.resume:
+        check_resumable(run_plan, checkpoint, on_cluster=on_cluster)
+    client = open_cluster(args) if on_cluster else None
+    try:
+        if client is None:
+            backend = start_taichi(args.arch, args.threads)
+            where = f"backend {backend}, {args.threads or os.cpu_count()} thread(s)"
+        else:
+            where = f"{len(client.nthreads())} worker(s) on {args.arch}, dashboard {client.dashboard_link}"
+        if args.overwrite and not args.resume:
+            clear_run_outputs(out)
+        out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(out / "config.toml", run_text(data))
+        print(f"diffwear: {source}: {run_plan.n_variants} variant(s) in {len(run_plan.groups)} group(s), "
+              f"{run_plan.configs[0].study.total_mgt:g} MGT, {estimate.passages} passages, about "
+              f"{estimate.memory_bytes / 1e9:.2g} GB; {where}", file=sys.stderr)
+        try:
+            result = runner.run(run_plan, checkpoint_dir=checkpoint, resume=args.resume, progress=True, client=client,
+                                unit_variants=args.unit_variants, arch=args.arch, log=say)
+        except KeyboardInterrupt:
+            return interrupted(checkpoint)
+    finally:
+        if client is not None:
+            close(client)
+    result.save(out / "result.npz")
+    paths = plot_all(result, out) + (after(result, out) if after else [])
+    t = result.timings
+    print(f"diffwear: done in {t.get('wall_s', 0):.1f} s (kernels {t.get('kernel_s', 0):.1f} s); wrote "
+          f"{out / 'result.npz'}, " + ", ".join(p.name for p in paths), file=sys.stderr)
+    for line in summary_lines(result):
+        print(line, file=sys.stderr)
+    if args.strict and runaway(result):
+        print("diffwear: --strict: a variant ran away (above)", file=sys.stderr)
+        return EXIT_RUNAWAY
+    return 0
+
+
+def cmd_envelope(args):
+    data, source = read_study(args.config)
+    data, env = read_envelope(data, source)
+    config = Config.from_dict(data, source=source)
+    _, base, members, _ = scan_configs(config, env)
+    limit = None if args.memory_limit_gb is None else 1e9 * args.memory_limit_gb
+    estimate = runner.check(single_group(base, members), source, memory_limit_bytes=limit)
+    out = Path(args.out)
+    check_out_folder(out, resume=args.resume, overwrite=args.overwrite)
+    if args.resume:
+        check_resumable_rounds(out / "checkpoint", base, members)
+    backend = start_taichi(args.arch, args.threads)
+    if args.overwrite and not args.resume:
+        clear_run_outputs(out)
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / "config.toml", run_text({**data, "envelope": env.to_dict()}))
+    print(f"diffwear: {source}: envelope over {len(env.magnitudes_hv)} Delta, lambda "
+          f"{1e3 * env.min_variation_length_m:g}-{1e3 * env.max_variation_length_m:g} mm to "
+          f"{1e3 * env.length_tolerance_m:g} mm, {env.service_life_mgt:g} MGT; scan of {estimate.passages} passages; "
+          f"backend {backend}", file=sys.stderr)
+
+    def run_round(k, round_base, round_members, freeze):
+        round_plan = single_group(round_base, round_members)
+        if k > 0:  # the scan (round 0) was checked above; a bisection round runs new candidates
+            runner.check(round_plan, source, memory_limit_bytes=limit)
+        return runner.run(round_plan, checkpoint_dir=out / "checkpoint" / f"round_{k:03d}", resume=args.resume,
+                          freeze=freeze, progress=True)
+
+    try:
+        lines, scan_result, _, stats = search(config, env, run_round, log=say)
+    except KeyboardInterrupt:
+        return interrupted(out / "checkpoint")
+    scan_result.save(out / "scan_result.npz")
+    paths = [write_envelope_csv(lines, env, out / "envelope.csv")] + plot_envelope(lines, env, stats, out)
+    print("diffwear: wrote " + ", ".join(p.name for p in paths) + ", scan_result.npz", file=sys.stderr)
+    for line in envelope_summary_lines(lines, env):
+        print(line, file=sys.stderr)
+    return 0
+
+
+def interrupted(checkpoint):
+    """Ctrl-C during a run: one line that says where the completed steps are; exit 130."""
+    print(f"\ndiffwear: interrupted; the completed wear steps are in {checkpoint}: run again with --resume to "
+          f"continue", file=sys.stderr)
+    return EXIT_INTERRUPTED
+
+
+def check_resumable_rounds(checkpoint, base, members):
+    """Refuse a --resume of an envelope whose scan was run with other configs, before anything is written."""
+    Checkpoint(checkpoint / "round_000", [c.to_dict() for c in members]).check_configs()
+
+
+def check_cluster_flags(args) -> bool:
+    """Whether the run goes to a Dask cluster (--workers, --scheduler); refuses flags that need one without it,
+    and a cluster without the optional extra installed. Dask is imported only for a cluster run."""
+    if args.workers is None and args.scheduler is None:
+        if args.unit_variants is not None:
+            raise ParameterError("--unit-variants", "splits a run into units for a cluster: give --workers or "
+                                 "--scheduler with it")
+        return False
+    if args.scheduler is not None and args.threads is not None:
+        raise ParameterError("--threads", "a scheduler's workers have the threads they were started with "
+                             "(dask worker --nthreads)")
+    require_dask("--workers" if args.workers is not None else "--scheduler")
+    return True
+
+
+def open_cluster(args):
+    if args.workers is not None:
+        return local_cluster(args.workers, threads_per_worker=args.threads)
+    return scheduler_client(args.scheduler)
+
+
+def check_resumable(run_plan, checkpoint, on_cluster=False):
+    """Refuse a --resume whose checkpoint was made with other configs or by the other kind of run (in one
+    process, on a cluster), before anything is written."""
+    if on_cluster:
+        return check_resumable_on_cluster(run_plan, checkpoint)
+    if recorded_unit_sizes(checkpoint) is not None:
+        raise ParameterError("--resume", "the checkpoint was written by a run on a cluster: resume it with "
+                             "--workers or --scheduler", str(checkpoint))
+    for g, (_, members, _) in enumerate(run_plan.groups):
+        Checkpoint(runner.group_folder(checkpoint, run_plan, g), [c.to_dict() for c in members]).check_configs()
+
+
+def cmd_plot(args):
+    result = StudyResult.load(args.result)
+    out = Path(args.out) if args.out else Path(args.result).parent
+    check_out_folder(out, overwrite=True)
+    paths = plot_all(result, out)
+    print("diffwear: wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
+    return 0
+
+
+def cmd_export(args):
+    result = StudyResult.load(args.result)
+    target = Path(args.netcdf)
+    check_out_folder(target.parent if str(target.parent) else Path("."), overwrite=True)
+    write_netcdf(result, target)
+    print(f"diffwear: wrote {target} ({len(result.variant_names)} variant(s), {result.mgt.size} step(s))",
+          file=sys.stderr)
+    return 0
+
+
+def cmd_info(args):
+    backend = start_taichi(args.arch, args.threads)
+    driver = nvidia_driver_present()
+    try:
+        built_with_cuda = bool(ti._lib.core.with_cuda())
+    except Exception:  # pragma: no cover - private API moved
+        built_with_cuda = False
+    print(f"diffwear_ti {VERSION}")
+    print(f"python {platform.python_version()}, numpy {numpy.__version__}, taichi {ti.__version__}")
+    print(f"backend in use: {backend} (asked for {args.arch}), cpu threads: {args.threads or os.cpu_count()}")
+    print(f"gpu: NVIDIA driver {'found' if driver else 'not found'}; taichi built with CUDA: "
+          f"{'yes' if built_with_cuda else 'no'}; in use: {'yes' if backend == 'cuda' else 'no'}")
+    return 0
+
+
+COMMANDS = {"run": cmd_run, "assess": cmd_assess, "envelope": cmd_envelope, "plot": cmd_plot, "export": cmd_export,
+            "info": cmd_info}

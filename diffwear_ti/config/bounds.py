@@ -1,0 +1,27 @@
+"""The bounds of the model's validity, each defined once: the config's checks, the checks before a run
+(:mod:`diffwear_ti.runs.preflight`) and the engine's own refusals all read them from here."""
+
+FRICTION_COEFFICIENT_MAX = 0.6
+"""The largest friction coefficient, -: the last row of the plasticity limit tables
+(:mod:`diffwear_ti.physics.plasticity`, tabulated over 0 <= mu <= this), beyond dry wheel-rail contact."""
+
+MAX_WHEEL_LOAD_N = 300e3
+"""The largest static wheel load the linear track model is used for, N (a 30 t axle: heavy haul)."""
+
+MONTE_CARLO_SIGMAS = 3.0
+"""Drawn traffic is truncated at this many standard deviations either side of the nominal values; the checks
+before a run test the vehicles at the corners of that range."""
+
+FILTER_CUTOFF_MAX_SECTION_FRACTION = 0.5
+"""The contact filter's cut-off must be shorter than this fraction of the section, else it removes every
+differential wear the section can show."""
+
+ROTATION_LOAD_FACTOR = 3.0
+"""The explicit rotational equation's stable step is taken at this many times the static load (the creep
+stiffness grows as N^(2/3)), to cover dynamic peaks."""
+
+MAX_WEAR_STEPS = 100_000
+"""Most wear steps a run may take (each is a launch and a checkpoint): 500 MGT at 0.005 MGT per step."""
+
+INT32_MAX = 2**31 - 1
+"""Counts the kernels hold in 32-bit integers (time steps, member wear-row offsets) stay below this."""

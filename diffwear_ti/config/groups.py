@@ -1,0 +1,332 @@
+"""The parameter groups of a config, one dataclass per TOML table: typed, documented, checked when built.
+
+Parameter sets are data (``parameter_sets/*.toml``), kept apart from the physics; the model's options (which
+beam theory, contact model, wear law...) are declared in :mod:`diffwear_ti.config.options` and stand here as
+fields of their groups. Every value is checked when the object is built: a bad value raises
+:class:`ParameterError` naming the key (``group.key``) and the reason, before anything is computed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..core.constants import GRAVITY_M_S2, KM_H_TO_M_S, TONNE_KG, shear_modulus_pa
+from ..core.errors import ParameterError
+from .bounds import FRICTION_COEFFICIENT_MAX
+from .options import option_field
+from .spec import ParameterGroup, param
+
+# ---------------------------------------------------------------- the groups
+
+@dataclass(frozen=True)
+class Rail(ParameterGroup):
+    """Rail section and material."""
+
+    SECTION = "rail"
+    density_kg_m3: float = param("rail steel density, kg/m^3", "positive")
+    youngs_modulus_pa: float = param("Young's modulus E, Pa", "positive")
+    poisson_ratio: float = param("Poisson's ratio nu (also used for the wheel)", "range", lo=0.0, hi=0.5, hi_open=True)
+    area_m2: float = param("cross-section area A, m^2", "positive")
+    second_moment_m4: float = param("second moment of area I about the horizontal axis, m^4", "positive")
+    hardness_hv: float = param("parent rail Vickers hardness, HV", "positive")
+    crown_radius_m: float = param("transverse radius of the rail head crown, m", "positive")
+    shear_coefficient: float = param("Timoshenko shear coefficient kappa of the rail section, - (track.rail_beam "
+                                      "'timoshenko')", "range", default=0.4, lo=0.0, hi=1.0, lo_open=True)
+
+    @property
+    def shear_modulus_pa(self) -> float:
+        return shear_modulus_pa(self.youngs_modulus_pa, self.poisson_ratio)
+
+    @property
+    def bending_stiffness_n_m2(self) -> float:
+        return self.youngs_modulus_pa * self.second_moment_m4
+
+    @property
+    def mass_per_length_kg_m(self) -> float:
+        return self.density_kg_m3 * self.area_m2
+
+    @property
+    def shear_stiffness_n(self) -> float:
+        """kappa G A, N."""
+        return self.shear_coefficient * self.shear_modulus_pa * self.area_m2
+
+    @property
+    def rotary_inertia_kg_m(self) -> float:
+        """rho I, kg m."""
+        return self.density_kg_m3 * self.second_moment_m4
+
+
+@dataclass(frozen=True)
+class Track(ParameterGroup):
+    """Discrete supports: pad, sleeper, ballast. Damping is given as a ratio of the support mass."""
+
+    SECTION = "track"
+    sleeper_spacing_m: float = param("sleeper spacing (bay length), m", "positive")
+    pad_stiffness_n_m: float = param("rail pad stiffness per rail seat, N/m", "positive")
+    pad_damping_ratio: float = param("rail pad damping ratio zeta, c = 2 zeta sqrt(k m), m the rail-seat sleeper mass", "nonnegative")
+    sleeper_mass_kg: float = param("mass of one whole sleeper, kg", "positive")
+    ballast_stiffness_n_m: float = param("ballast stiffness per rail seat, N/m", "positive")
+    ballast_damping_ratio: float = param("ballast damping ratio zeta, c = 2 zeta sqrt(k m)", "nonnegative")
+    rail_seat_sleeper_fraction: float = param(
+        "fraction of the sleeper mass carried by one rail seat (2D model: one rail, half the sleeper)",
+        "range", default=0.5, lo=0.0, hi=1.0, lo_open=True)
+    rail_beam: str = option_field("track.rail_beam")
+
+    @property
+    def rail_seat_mass_kg(self) -> float:
+        return self.sleeper_mass_kg * self.rail_seat_sleeper_fraction
+
+    @property
+    def pad_damping_n_s_m(self) -> float:
+        return 2.0 * self.pad_damping_ratio * math.sqrt(self.pad_stiffness_n_m * self.rail_seat_mass_kg)
+
+    @property
+    def ballast_damping_n_s_m(self) -> float:
+        return 2.0 * self.ballast_damping_ratio * math.sqrt(self.ballast_stiffness_n_m * self.rail_seat_mass_kg)
+
+    @property
+    def support_stiffness_n_m(self) -> float:
+        """Static stiffness of one support: pad and ballast in series, N/m."""
+        kp, kb = self.pad_stiffness_n_m, self.ballast_stiffness_n_m
+        return kp * kb / (kp + kb)
+
+
+@dataclass(frozen=True)
+class Section(ParameterGroup):
+    """The wear section: where wear is computed, and where the weld sits in it."""
+
+    SECTION = "section"
+    length_m: float = param("length of the wear section, m", "positive", default=1.0)
+    weld_position_m: float = param("weld (repair centre) position from the section start, m", "nonnegative", default=0.5)
+    weld_offset_from_sleeper_m: float = param(
+        "distance of the weld from the sleeper before it, m (half the spacing: mid-span)", "nonnegative", default=0.325)
+
+    def _check_consistency(self):
+        if self.weld_position_m > self.length_m:
+            raise ParameterError("section.weld_position_m", f"must lie inside the section (<= {self.length_m} m), got {self.weld_position_m}")
+
+
+@dataclass(frozen=True)
+class Vehicle(ParameterGroup):
+    """One vehicle type of the traffic: its unsprung mass and driven wheel, per rail (2D model)."""
+
+    SECTION = "vehicle"
+    name: str = param("vehicle name", "text")
+    speed_km_h: float = param("running speed, km/h", "positive")
+    axle_load_t: float = param("static axle load, tonnes", "positive")
+    unsprung_mass_kg: float = param("unsprung mass per axle, kg (one wheel gets half)", "positive")
+    tractive_torque_n_m: float = param("tractive torque per wheel, N m (negative: braking)", "finite")
+    wheel_inertia_kg_m2: float = param("rotational inertia per wheel, kg m^2", "positive")
+    wheel_radius_m: float = param("wheel rolling radius R, m", "positive")
+    wheel_transverse_radius_m: float = param(
+        "transverse radius of the wheel tread, m (inf: flat/conical tread; negative: a hollow, worn tread, concave "
+        "across, which must be flatter than the rail crown)", "radius_or_inf", default=math.inf)
+    traction_mode: str = option_field("vehicle.traction_mode")
+    creepage: float = param(
+        "longitudinal creepage for constant_creepage and free_wheel modes (positive: driving), -; for "
+        "constant_creepage, 0 means the steady creepage of the tractive torque at the static load (the paper's "
+        "'constant equivalent creepage', Figure 11b)", "finite", default=0.0)
+    tonnage_share: float = param("share of the traffic tonnage carried by this vehicle type, -", "range",
+                                  default=1.0, lo=0.0, hi=1.0)
+    profile: str = param("wheel profile name (informative)", "text", default="")
+
+    def _check_consistency(self):
+        if self.unsprung_mass_kg >= self.axle_load_t * TONNE_KG:
+            raise ParameterError(
+                "vehicle.unsprung_mass_kg",
+                f"must be less than the axle load ({self.axle_load_t} t = {self.axle_load_t * TONNE_KG} kg), "
+                f"got {self.unsprung_mass_kg} kg")
+        if abs(self.creepage) >= 1.0:
+            raise ParameterError("vehicle.creepage", f"must satisfy |creepage| < 1, got {self.creepage}")
+
+    @property
+    def speed_m_s(self) -> float:
+        return self.speed_km_h * KM_H_TO_M_S
+
+    @property
+    def wheel_mass_kg(self) -> float:
+        return 0.5 * self.unsprung_mass_kg
+
+    @property
+    def static_wheel_load_n(self) -> float:
+        return 0.5 * self.axle_load_t * TONNE_KG * GRAVITY_M_S2
+
+    @property
+    def tractive_force_n(self) -> float:
+        return self.tractive_torque_n_m / self.wheel_radius_m
+
+    def axles_per_mgt(self) -> float:
+        """Axle passages per million gross tonnes carried by this vehicle type (MODEL.md section 7)."""
+        return self.tonnage_share * 1.0e6 / self.axle_load_t
+
+
+@dataclass(frozen=True)
+class Contact(ParameterGroup):
+    """Wheel-rail contact."""
+
+    SECTION = "contact"
+    friction_coefficient: float = param("coefficient of friction mu, -", "positive")
+    cx_mode: str = option_field("contact.cx_mode")
+    model: str = option_field("contact.model")
+
+    def _check_consistency(self):
+        if self.friction_coefficient > FRICTION_COEFFICIENT_MAX:
+            raise ParameterError("contact.friction_coefficient", f"must be <= {FRICTION_COEFFICIENT_MAX} (dry steel "
+                                 f"contact; the range of the plasticity limit tables), got {self.friction_coefficient}")
+
+
+@dataclass(frozen=True)
+class WearLaw(ParameterGroup):
+    """Local wear law: Archard with Jendel's map, or a frictional-work law."""
+
+    SECTION = "wear"
+    law: str = option_field("wear.law")
+    k_mild: float = param("Archard coefficient K1, slip velocity below the mild limit, -", "positive", default=1.0e-4)
+    k_severe: float = param("Archard coefficient K2, slip velocity between the limits, -", "positive", default=30.0e-4)
+    k_fast: float = param("Archard coefficient K3, slip velocity above the severe limit, -", "positive", default=1.0e-4)
+    k_catastrophic: float = param("Archard coefficient K4, pressure above the pressure limit, -", "positive", default=300.0e-4)
+    slip_velocity_mild_limit_m_s: float = param("slip velocity where K1 gives way to K2, m/s", "positive", default=0.2)
+    slip_velocity_severe_limit_m_s: float = param("slip velocity where K2 gives way to K3, m/s", "positive", default=0.7)
+    pressure_hardness_limit: float = param("pressure / hardness ratio from which K4 applies, -", "positive", default=0.8)
+    frictional_work_rate_m2_n: float = param(
+        "frictional-work law: worn depth per frictional energy per area, m^3/J (= m^2/N); "
+        "default K1 / (0.3 * 274 HV), the Archard mild rate at mu = 0.3 on R260", "positive", default=1.24e-13)
+    hardness_exponent: float = param(
+        "n of the hardness-dependent wear coefficient k(H) = k (H / H0)^-n, H0 the parent rail's hardness, on top of "
+        "Archard's 1/H (0: k independent of H, the paper's law)", "range", default=0.0, lo=0.0, hi=10.0)
+    placement: str = option_field("wear.placement")
+    geometric_shift: bool = option_field("wear.geometric_shift")
+    contact_filter: bool = option_field("wear.contact_filter")
+    filter_cutoff_m: float = param("wavelength below which the contact filter removes everything, m, for every "
+                                    "vehicle type (0: each type's own nominal contact length 2 a0)",
+                                    "nonnegative", default=0.0)
+    filter_cutoff_scale: float = param("where filter_cutoff_m is 0, the cut-off as a multiple of each type's 2 a0, "
+                                        "-", "range", default=1.0, lo=0.1, hi=10.0)
+
+    def _check_consistency(self):
+        if not self.slip_velocity_mild_limit_m_s < self.slip_velocity_severe_limit_m_s:
+            raise ParameterError("wear.slip_velocity_severe_limit_m_s",
+                                 f"must exceed slip_velocity_mild_limit_m_s ({self.slip_velocity_mild_limit_m_s}), "
+                                 f"got {self.slip_velocity_severe_limit_m_s}")
+
+
+@dataclass(frozen=True)
+class Numerics(ParameterGroup):
+    """Discretisation choices; defaults are the converged ones shown by the tests."""
+
+    SECTION = "numerics"
+    time_step_s: float = param("time step of the dynamics, s", "positive", default=2.0e-5)
+    grid_spacing_m: float = param("spacing of the rail grid that carries profile, hardness and wear, m", "positive", default=2.0e-4)
+    elements_per_bay: int = param("rail beam elements per sleeper bay", "positive", default=8)
+    model_bays: int = param("sleeper bays in the track model", "positive", default=40)
+    modal_cutoff_hz: float = param("highest track mode kept, Hz", "positive", default=5000.0)
+    run_in_length_m: float = param("run-in distance before the wear section, m (4.5 m: the contact force over "
+                                    "the section within 1e-4 P0 of a 6 m run-in across the Monte Carlo range)",
+                                    "nonnegative", default=4.5)
+    wear_step_mgt: float = param("traffic per wear step, MGT", "positive", default=1.0)
+    track_model: str = option_field("numerics.track_model")
+
+
+HARDNESS_MODELS = ("homogeneous", "weld_repair", "csv")
+GEOMETRY_MODELS = ("flat", "cosine", "dipped_weld", "csv")
+
+
+@dataclass(frozen=True)
+class Variant(ParameterGroup):
+    """One rail case of a study: its hardness and initial geometry over the wear section.
+
+    Positions are measured in the section (weld at ``section.weld_position_m``); CSV files hold
+    (position mm from the section start, or from the weld with ``csv_positions = 'weld'``, value).
+    """
+
+    SECTION = "variant"
+    name: str = param("variant name", "text", default="base")
+    hardness_model: str = param("hardness along the section", "choice", default="homogeneous",
+                                 choices=HARDNESS_MODELS)
+    variation_length_m: float = param("weld repair: variation length lambda of the HAZ hardness, m",
+                                       "positive", default=0.07)
+    magnitude_hv: float = param("weld repair: peak-to-peak hardness variation Delta, HV", "nonnegative",
+                                 default=0.0)
+    repair_length_m: float = param("weld repair: length of the repair (weld metal), m", "positive", default=0.03)
+    weld_hardness_hv: float = param("weld repair: hardness of the weld metal, HV (0: the parent rail's)",
+                                     "nonnegative", default=0.0)
+    weld_wear_factor: float = param("weld repair: factor on the wear coefficient in the weld metal, -", "positive",
+                                     default=1.0)
+    hardness_csv: str = param("hardness_model 'csv': file of (position mm, HV)", "text", default="")
+    geometry_model: str = param("initial rail geometry", "choice", default="flat", choices=GEOMETRY_MODELS)
+    irregularity_length_m: float = param("geometry 'cosine' or 'dipped_weld': length, m", "positive", default=0.2)
+    irregularity_height_m: float = param("geometry 'cosine': height (negative: a dip), m", "finite", default=1e-4)
+    dip_angle_rad: float = param("geometry 'dipped_weld': total dip angle, rad", "nonnegative", default=0.0)
+    geometry_csv: str = param("geometry_model 'csv': file of (position mm, height mm)", "text", default="")
+    csv_positions: str = param("what the positions of hardness_csv and geometry_csv are measured from: "
+                                "'section_start', or 'weld' (the weld centre, section.weld_position_m; negative "
+                                "before it)", "choice", default="section_start", choices=("section_start", "weld"))
+
+    def _check_consistency(self):
+        if self.hardness_model == "csv" and not self.hardness_csv:
+            raise ParameterError("variant.hardness_csv", "needs a file for hardness_model 'csv'")
+        if self.geometry_model == "csv" and not self.geometry_csv:
+            raise ParameterError("variant.geometry_csv", "needs a file for geometry_model 'csv'")
+        if self.geometry_model == "dipped_weld" and self.dip_angle_rad <= 0:
+            raise ParameterError("variant.dip_angle_rad", "must be > 0 for geometry_model 'dipped_weld'")
+
+
+@dataclass(frozen=True)
+class Traffic(ParameterGroup):
+    """Monte Carlo over the traffic: per wear step, each vehicle type runs ``samples_per_vehicle`` passages
+    with speed, axle load, torque and friction drawn from normal distributions around the nominal
+    values (coefficients of variation below; truncated at +-3 standard deviations). One sample and zero
+    variation is the deterministic load collective. Draws depend only on (seed, step), so a resumed run
+    draws the same traffic."""
+
+    SECTION = "traffic"
+    samples_per_vehicle: int = param("passages per vehicle type per wear step", "positive", default=1)
+    speed_cv: float = param("coefficient of variation of the speed, -", "range", default=0.0, lo=0.0, hi=0.3)
+    axle_load_cv: float = param("coefficient of variation of the axle load, -", "range", default=0.0, lo=0.0, hi=0.3)
+    torque_cv: float = param("coefficient of variation of the tractive torque, -", "range", default=0.0,
+                              lo=0.0, hi=0.5)
+    friction_cv: float = param("coefficient of variation of the friction coefficient, -", "range", default=0.0,
+                                lo=0.0, hi=0.3)
+    seed: int = param("random seed of the traffic draws", "nonnegative", default=0)
+
+
+@dataclass(frozen=True)
+class Plasticity(ParameterGroup):
+    """The yield law of the plasticity checks, Y = intercept + slope HV, and its scatter (the paper's law for
+    rail steels; the margins are reported at the mean law and at mean - 1 standard error)."""
+
+    SECTION = "plasticity"
+    yield_intercept_mpa: float = param("intercept of the yield law Y(HV), MPa", "finite", default=-90.7)
+    yield_slope_mpa_per_hv: float = param("slope of the yield law, MPa per HV", "positive", default=2.876)
+    yield_standard_error_mpa: float = param("standard error of the yield law, MPa", "nonnegative", default=102.0)
+
+
+@dataclass(frozen=True)
+class Study(ParameterGroup):
+    """How far a study runs and how it steps."""
+
+    SECTION = "study"
+    total_mgt: float = param("traffic to run, MGT", "positive", default=50.0)
+    flatness_limit_mm: float = param("flatness limit for the first-exceedance report, mm (EN 14730-2: 0.2)",
+                                      "positive", default=0.2)
+    gradient_limit_mrad: float = param("gradient limit for the first-exceedance report, mrad (0: the Dutch "
+                                        "limit at the traffic's highest speed)", "nonnegative", default=0.0)
+    ramp_limit_mrad: float = param("limit on the ramp-angle change over 50 mm for the first-exceedance report, "
+                                    "mrad (0: not applied; ARTC: 7)", "nonnegative", default=0.0)
+    step_mode: str = option_field("study.step_mode")
+    max_step_depth_m: float = param("step_mode 'max_depth': largest wear depth per step, m", "positive",
+                                     default=1e-4)
+    max_growth_mm_per_mgt: float = param(
+        "growth of the vertical deviation beyond which a variant is reported as running away (and --strict "
+        "exits 3), mm per MGT (10 times the paper's fastest weld repair)", "positive", default=0.05)
+
+
+# ---------------------------------------------------------------- the whole config
+
+
+# ---------------------------------------------------------------- TOML writing (tomli-w)
+
+
+# ---------------------------------------------------------------- the key tables of the README
+

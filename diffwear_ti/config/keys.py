@@ -1,0 +1,24 @@
+"""The key tables of docs/keys.md, rendered from the declarations (a test keeps them equal)."""
+
+from __future__ import annotations
+
+from .envelope import Envelope
+from .groups import Contact, Numerics, Plasticity, Rail, Section, Study, Track, Traffic, Variant, Vehicle, WearLaw
+from .study_config import toml_value
+
+
+def key_tables_markdown() -> str:
+    """Markdown tables of every key of every group, with its meaning and unit and its default (the README's
+    block between the ``keys`` markers is this text; a test keeps them equal)."""
+    out = []
+    groups = [("rail", Rail), ("track", Track), ("section", Section), ("[vehicle]", Vehicle), ("contact", Contact),
+              ("wear", WearLaw), ("numerics", Numerics), ("study", Study), ("traffic", Traffic),
+              ("plasticity", Plasticity), ("[variant]", Variant), ("envelope", Envelope)]
+    for title, group in groups:
+        doc = " ".join((group.__doc__ or "").split())
+        out += [f"**`[{title}]`** — {doc}", "", "| key | meaning and unit | default |", "|---|---|---|"]
+        for key, meaning, default in group.describe():
+            shown = "required" if default is None else toml_value(default)
+            out.append(f"| `{key.split('.', 1)[1]}` | {meaning} | {shown} |")
+        out.append("")
+    return "\n".join(out)

@@ -1,0 +1,118 @@
+"""The model's options, declared once: the choices of which model runs, kept apart from the numbers it runs on.
+
+An option stands in the TOML where it always has (``contact.model`` in ``[contact]``, ``wear.law`` in
+``[wear]``, ...), so every config keeps loading; its group's field is made here (:func:`option_field`). From
+this one declaration come:
+
+- the groups' checks and the key tables (every choice listed; :mod:`diffwear_ti.config.keys`);
+- which variants may share one compiled kernel and its launches (``ENGINE`` options, and the value groups
+  :data:`SHARED_GROUPS`; :mod:`diffwear_ti.study.sharing`);
+- the kernel's compile-time switches (:func:`kernel_switches`; :mod:`diffwear_ti.engine.host`).
+
+Where an option acts: ``ENGINE`` (the track model, the compiled kernel: one value per launch), ``ROW`` (a
+contact row carries it: per variant and vehicle, at run time), ``MEMBER`` (a passage carries it: per vehicle,
+at run time), ``LOOP`` (the wear loop between launches).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .spec import param
+
+ENGINE, ROW, MEMBER, LOOP = "engine", "row", "member", "loop"
+
+
+@dataclass(frozen=True)
+class Option:
+    """One model choice: its key (``group.name``), its allowed values, the default, what each means, where it
+    acts, and, for a compiled switch, the switch's name and the value that turns it on (True for a yes/no)."""
+
+    key: str
+    choices: tuple
+    default: object
+    doc: str
+    acts: str
+    switch: str = ""
+    switch_on: object = True
+
+    @property
+    def group(self) -> str:
+        return self.key.split(".")[0]
+
+    @property
+    def name(self) -> str:
+        return self.key.split(".")[1]
+
+
+OPTIONS = (
+    Option("track.rail_beam", ("euler_bernoulli", "timoshenko"), "euler_bernoulli",
+           "beam theory of the rail: 'euler_bernoulli' (the paper's) or 'timoshenko' (shear and rotary inertia, "
+           "rail.shear_coefficient)", ENGINE),
+    Option("numerics.track_model", ("beam", "co_running"), "beam",
+           "track model: 'beam' (discretely supported rail, modal) or 'co_running' (two masses tuned to the "
+           "beam's receptance, faster, no sleeper passing)", ENGINE),
+    Option("contact.model", ("hertz", "non_hertzian"), "hertz",
+           "normal contact: 'hertz' (the paper's: a Hertz spring at the rigid wheel's envelope, the rail's "
+           "curvature over the contact length) or 'non_hertzian' (the equivalent ellipse of Barber's maximum-load "
+           "theorem on the actual profile at every step: roughness averaged over the patch as the elastic "
+           "half-space does)", ENGINE, "non_hertzian", "non_hertzian"),
+    Option("contact.cx_mode", ("kalker", "carter"), "kalker",
+           "slip-zone coefficient c_x: 'kalker' (strip theory matched to C11) or 'carter' (c_x = 1)", ROW),
+    Option("vehicle.traction_mode", ("constant_torque", "constant_power", "constant_creepage", "free_wheel"),
+           "constant_torque", "traction mode", MEMBER),
+    Option("wear.law", ("archard", "frictional_work"), "archard",
+           "wear law: 'archard' (with Jendel's map) or 'frictional_work'", ENGINE, "frictional_work",
+           "frictional_work"),
+    Option("wear.placement", ("distributed", "contact_point"), "distributed",
+           "where a step's wear lands: 'distributed' over the slip zone, or 'contact_point' (the paper's "
+           "Figure 11d)", ENGINE, "contact_point", "contact_point"),
+    Option("wear.geometric_shift", (True, False), True,
+           "place wear at the shifted contact point X + S (false: under the wheel centre, the paper's Figure "
+           "11c)", ENGINE, "geometric_shift"),
+    Option("wear.contact_filter", (True, False), True,
+           "low-pass each vehicle type's wear increment below its nominal contact length", LOOP),
+    Option("study.step_mode", ("fixed_mgt", "max_depth"), "fixed_mgt",
+           "wear step: 'fixed_mgt' (numerics.wear_step_mgt) or 'max_depth' (the step whose largest wear depth is "
+           "max_step_depth_m, at most numerics.wear_step_mgt)", LOOP),
+)
+BY_KEY = {o.key: o for o in OPTIONS}
+
+SHARED_GROUPS = ("track", "section", "wear", "numerics", "study", "plasticity")
+"""Value groups the variants of one kernel launch share whole: the track model, the grid, the wear law, the
+numerics and the plasticity law are built once per engine. (Of ``[rail]``, the hardness and the crown radius
+travel per variant; of ``[contact]``, the friction per passage and c_x per contact row.)"""
+
+RAIL_KEYS_PER_VARIANT = ("hardness_hv", "crown_radius_m")
+"""Of ``[rail]``, what each variant of a launch may have of its own (the rest, the rail's elastic data, builds
+the track)."""
+
+KERNEL_SWITCHES = tuple(o.switch for o in OPTIONS if o.switch)
+"""The compiled kernel's switches that options set, in the kernel's order."""
+
+
+def option_field(key: str):
+    """The dataclass field of option ``key`` in its group: its default, its choices, its documentation."""
+    option = BY_KEY[key]
+    doc = option.doc if isinstance(option.default, bool) else (
+        f"{option.doc}; one of {', '.join(repr(c) for c in option.choices)}")
+    return param(doc, "choice", default=option.default, choices=option.choices, option=option.acts)
+
+
+def value(config, option: Option):
+    """The option's value in a config (the first vehicle's, for a vehicle option)."""
+    if option.group == "vehicle":
+        return getattr(config.vehicles[0], option.name)
+    return getattr(getattr(config, option.group), option.name)
+
+
+def kernel_switches(config) -> dict:
+    """{switch name: on} of every compiled switch an option sets, for a config's engine."""
+    return {o.switch: value(config, o) == o.switch_on for o in OPTIONS if o.switch}
+
+
+def engine_options(config) -> dict:
+    """{(group, name): value} of the ENGINE options outside the shared groups (those every variant of a launch
+    must share besides the groups themselves)."""
+    return {(o.group, o.name): value(config, o) for o in OPTIONS if o.acts == ENGINE and o.group not in
+            SHARED_GROUPS}

@@ -1,0 +1,117 @@
+"""How a parameter is declared and checked: a dataclass field carrying its documentation and its check, and the base of every parameter group (validation, dict and TOML round trip)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import field
+
+from ..core.errors import ParameterError
+
+
+def param(doc: str, check: str = "finite", default=dataclasses.MISSING, **limits):
+    """A dataclass field carrying its documentation and its check.
+
+    check: ``positive`` (> 0), ``nonnegative`` (>= 0), ``finite``, ``range``
+    (``lo``/``hi``, inclusive unless ``lo_open``/``hi_open``), ``choice``
+    (``choices``), ``positive_or_inf`` (> 0, inf allowed), ``text``; a ``tuple`` field is a non-empty list of
+    numbers, each under the check.
+    """
+    meta = dict(doc=doc, check=check, **limits)
+    if default is dataclasses.MISSING:
+        return field(metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+def check_value(key: str, value, ftype: type, meta: dict):
+    check = meta["check"]
+    if ftype is tuple:
+        if not isinstance(value, (list, tuple)) or not value:
+            raise ParameterError(key, f"must be a non-empty list of numbers, got {value!r}")
+        return tuple(check_value(f"{key}[{i}]", v, float, meta) for i, v in enumerate(value))
+    if ftype is bool:
+        if not isinstance(value, bool):
+            raise ParameterError(key, f"must be true or false, got {type(value).__name__} {value!r}")
+        return value
+    if ftype is str:
+        if not isinstance(value, str):
+            raise ParameterError(key, f"must be a string, got {type(value).__name__} {value!r}")
+        if check == "choice" and value not in meta["choices"]:
+            raise ParameterError(key, f"must be one of {list(meta['choices'])}, got {value!r}")
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(key, f"must be a number, got {type(value).__name__} {value!r}")
+    if ftype is int:
+        if isinstance(value, float):
+            if not value.is_integer():
+                raise ParameterError(key, f"must be an integer, got {value!r}")
+            value = int(value)
+    else:
+        value = float(value)
+    if math.isnan(value):
+        raise ParameterError(key, "must be a number, got NaN")
+    if math.isinf(value) and check not in ("positive_or_inf", "radius_or_inf"):
+        raise ParameterError(key, f"must be finite, got {value!r}")
+    if check in ("positive", "positive_or_inf") and not value > 0:
+        raise ParameterError(key, f"must be > 0, got {value!r}")
+    if check == "radius_or_inf" and (value == 0 or value == -math.inf):
+        raise ParameterError(key, f"must be a radius (negative: concave) or inf (flat), got {value!r}")
+    if check == "nonnegative" and not value >= 0:
+        raise ParameterError(key, f"must be >= 0, got {value!r}")
+    if check == "range":
+        lo, hi = meta.get("lo", -math.inf), meta.get("hi", math.inf)
+        lo_ok = value > lo if meta.get("lo_open") else value >= lo
+        hi_ok = value < hi if meta.get("hi_open") else value <= hi
+        if not (lo_ok and hi_ok):
+            left = "(" if meta.get("lo_open") else "["
+            right = ")" if meta.get("hi_open") else "]"
+            raise ParameterError(key, f"must lie in {left}{lo}, {hi}{right}, got {value!r}")
+    return value
+
+
+class ParameterGroup:
+    """Base of the parameter dataclasses: validation and dict/TOML round trip."""
+
+    SECTION = ""
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            key = f"{self.SECTION}.{f.name}"
+            ftype = {"float": float, "int": int, "str": str, "bool": bool, "tuple": tuple}[f.type if isinstance(f.type, str) else f.type.__name__]
+            object.__setattr__(self, f.name, check_value(key, getattr(self, f.name), ftype, f.metadata))
+        self._check_consistency()
+
+    def _check_consistency(self):
+        """Checks that involve more than one field (overridden where needed)."""
+
+    @classmethod
+    def from_dict(cls, data: dict, section: str | None = None, source: str | None = None):
+        section = section or cls.SECTION
+        if not isinstance(data, dict):
+            raise ParameterError(section, f"must be a table, got {type(data).__name__}", source)
+        names = {f.name: f for f in dataclasses.fields(cls)}
+        for key in data:
+            if key not in names:
+                raise ParameterError(f"{section}.{key}", f"unknown key (known: {', '.join(names)})", source)
+        for name, f in names.items():
+            required = f.default is dataclasses.MISSING
+            if required and name not in data:
+                raise ParameterError(f"{section}.{name}", f"missing key ({f.metadata['doc']})", source)
+        try:
+            obj = cls(**data)
+        except ParameterError as err:
+            raise ParameterError(err.key.replace(cls.SECTION, section, 1), err.reason, source) from None
+        return obj
+
+    def to_dict(self) -> dict:
+        return {f.name: list(v) if isinstance(v := getattr(self, f.name), tuple) else v
+                for f in dataclasses.fields(self)}
+
+    @classmethod
+    def describe(cls) -> list[tuple[str, str, object]]:
+        """(key, documentation, default or None) for every key, for docs and CLI help."""
+        out = []
+        for f in dataclasses.fields(cls):
+            default = None if f.default is dataclasses.MISSING else f.default
+            out.append((f"{cls.SECTION}.{f.name}", f.metadata["doc"], default))
+        return out

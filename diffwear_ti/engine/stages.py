@@ -1,0 +1,448 @@
+"""The stages of a member's time loop, as ``ti.func`` each beside its NumPy twin (named in its docstring), and
+the three steps the kernel's loop composes of them: wheel_rail_step, section_stage and wear_stage
+(:mod:`diffwear_ti.engine.kernel` has the loop and the stages' list)."""
+
+import taichi as ti
+
+from ..physics.creep import carter_force_ti
+from ..physics.equivalent_ellipse import Patch, ProfileRow, contact_force_ti, optimal_patch_ti
+from ..physics.geometry import grid_value_ti
+from ..physics.hertz import interp_at_ti, kalker_c11_ti, search_ti
+from ..physics.plasticity import SQRT3, bilinear_ti, rolling_cell_ti
+from ..physics.slip import slip_gradient_ti
+from ..physics.wear import (
+    WEAR_SUBINTERVALS,
+    SlipPatch,
+    deposit_ti,
+    slip_zone_edge_ti,
+    slip_zone_steps_ti,
+    subinterval_mass_ti,
+    subinterval_wear_ti,
+)
+from . import passage as ps
+from .beam import deflection_shape_ti
+from .passage import CONTACT_ROW, MEMBER, RECORD, WHEEL_STATE
+from .state import (
+    ENGINE,
+    MARGINS_START,
+    MODAL_STATE,
+    N_MARGINS,
+    PI,
+    SUMMARY,
+    Extremes,
+    Member,
+    ModalStrides,
+    StepContact,
+    Wheel,
+)
+from .track import MODE_COEF, mode_shape_ti, quadratic_form_ti
+
+# ---------------------------------------------------------------- stages
+
+@ti.func
+def static_start(p: Member, m: ti.i32, e: ti.i32, shape, phi: ti.template(), coef: ti.template(),
+                 residual: ti.template(), modal: ti.template(), strides: ModalStrides) -> ti.f64:
+    """The truncated modes' static equilibrium under P0 at the contact point, written into ``modal`` (twin:
+    ModalBasis.start_state); returns the rail deflection (m) under P0, the modes' plus the residual's."""
+    p0 = p.static_load
+    n_modes = coef.shape[0] // MODE_COEF.count
+    w_rail = 0.0
+    for j in range(n_modes):
+        pr, pi_ = mode_shape_ti(phi, e, n_modes, j, shape)
+        c = j * MODE_COEF.count
+        z = m * strides.member + j * strides.mode
+        eta_r = (pr * coef[c + MODE_COEF.static_re] - pi_ * coef[c + MODE_COEF.static_im]) * p0
+        eta_i = (pr * coef[c + MODE_COEF.static_im] + pi_ * coef[c + MODE_COEF.static_re]) * p0
+        w_rail += coef[c + MODE_COEF.weight] * (pr * eta_r - pi_ * eta_i)
+        er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
+        dr, di = coef[c + MODE_COEF.start_re], coef[c + MODE_COEF.start_im]
+        modal[z + MODAL_STATE.zeta_re * strides.column] = er * eta_r - ei * eta_i + (dr * pr - di * pi_) * p0
+        modal[z + MODAL_STATE.zeta_im * strides.column] = er * eta_i + ei * eta_r + (dr * pi_ + di * pr) * p0
+    return w_rail + quadratic_form_ti(residual, e, shape) * p0
+
+
+@ti.func
+def static_approach(p: Member, row, x_contact: ti.f64, rows: ti.template(), engine: ti.template(),
+                    transverse: ti.template(), non_hertzian: ti.template()) -> ti.f64:
+    """The approach (m) at which the contact carries P0: Hertz's (P0 / C_H)^(2/3) less the envelope height;
+    non-Hertzian, the equivalent ellipse's, by Newton from Hertz's (reference: _Ellipse.static_approach)."""
+    approach = (p.static_load / row[CONTACT_ROW.hertz_constant]) ** (2.0 / 3.0) - row[CONTACT_ROW.zc_m]
+    if ti.static(non_hertzian):
+        profile = profile_row(p.row, engine)
+        a_guess = row[CONTACT_ROW.a_unit_m] * p.static_load ** (1.0 / 3.0)
+        for iteration in range(4):
+            patch = optimal_patch_ti(transverse, rows, profile, approach, p.x_start, p.wheel_radius,
+                                     rows[profile.r, CONTACT_ROW.curvature_b_1_m, 0],
+                                     engine[ENGINE.contact_modulus_pa], a_guess, x_contact)
+            if patch.stiffness > 0.0:
+                approach += (p.static_load - patch.force) / patch.stiffness
+            a_guess = patch.a
+    return approach
+
+
+@ti.func
+def start(p: Member, m: ti.i32, rows: ti.template(), phi: ti.template(), coef: ti.template(),
+          residual: ti.template(), modal: ti.template(), strides: ModalStrides, state: ti.template(),
+          engine: ti.template(), transverse: ti.template(), from_state: ti.i32, non_hertzian: ti.template()) -> Wheel:
+    """The member's state at its first step: the static start under P0 at the contact point, at the starting
+    creepage, or the state carried in ``state``/``modal`` (a shared run-in)."""
+    wheel = Wheel(z=state[m, WHEEL_STATE.wheel_displacement_m], vz=state[m, WHEEL_STATE.wheel_velocity_m_s],
+                  force=state[m, WHEEL_STATE.normal_force_n], omega=state[m, WHEEL_STATE.omega_rad_s],
+                  creepage=state[m, WHEEL_STATE.creepage], rail=state[m, WHEEL_STATE.rail_deflection_m])
+    if from_state == 0:
+        row, x_contact, e, shape = contact_at(rows, p.row, engine, p.x_start, residual.shape[0])
+        w_rail = static_start(p, m, e, shape, phi, coef, residual, modal, strides)
+        approach = static_approach(p, row, x_contact, rows, engine, transverse, non_hertzian)
+        wheel = Wheel(z=w_rail + approach, vz=0.0, force=p.static_load, omega=p.omega0, creepage=p.creepage0,
+                      rail=w_rail)
+    return wheel
+
+
+@ti.func
+def rotate(wheel: Wheel, members: ti.template(), m: ti.i32, saturation: ti.f64, dt: ti.f64) -> ti.f64:
+    """The wheel's angular velocity after the explicit rotational step (passage.rotate_wheel)."""
+    fx = carter_force_ti(wheel.creepage, wheel.force, saturation, members[m, MEMBER.friction_coefficient])
+    return ps.rotate_wheel_ti(wheel.omega, members[m, MEMBER.tractive_torque_n_m], members[m, MEMBER.power_w],
+                              ti.cast(members[m, MEMBER.traction_mode], ti.i32), fx,
+                              members[m, MEMBER.wheel_radius_m], members[m, MEMBER.wheel_inertia_kg_m2], dt)
+
+
+@ti.func
+def contact_at(rows: ti.template(), row_index: ti.i32, engine: ti.template(), x_wheel: ti.f64, n_elements: ti.i32):
+    """The contact row at the wheel position (passage.row_values), the contact point x_wheel + S, and the
+    track element under it with its shape functions (beam.deflection_shape)."""
+    row = ps.row_values_ti(rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m], x_wheel)
+    x_contact = x_wheel + row[CONTACT_ROW.shift_m]
+    e, shape = deflection_shape_ti(x_contact, engine[ENGINE.element_length_m], n_elements,
+                                   engine[ENGINE.shear_parameter])
+    return row, x_contact, e, shape
+
+
+@ti.func
+def free_response(modal: ti.template(), strides: ModalStrides, m: ti.i32, phi: ti.template(), coef: ti.template(),
+                  e: ti.i32, shape) -> ti.f64:
+    """sum_j weight_j Re(phi_j(x) zeta_j) (ModalBasis.free_deflection); keeps phi_j(x) for advance_modes."""
+    n_modes = coef.shape[0] // MODE_COEF.count
+    col = strides.column
+    w_free = 0.0
+    for j in range(n_modes):
+        pr, pi_ = mode_shape_ti(phi, e, n_modes, j, shape)
+        z = m * strides.member + j * strides.mode
+        modal[z + MODAL_STATE.shape_re * col] = pr
+        modal[z + MODAL_STATE.shape_im * col] = pi_
+        w_free += coef[j * MODE_COEF.count + MODE_COEF.weight] * (
+            pr * modal[z + MODAL_STATE.zeta_re * col] - pi_ * modal[z + MODAL_STATE.zeta_im * col])
+    return w_free
+
+
+@ti.func
+def solve_contact(wheel: Wheel, p0: ti.f64, m_w: ti.f64, w_free: ti.f64, compliance: ti.f64, zc: ti.f64,
+                  hertz_constant: ti.f64, dt: ti.f64) -> Wheel:
+    """The implicit wheel-rail step (passage.wheel_rail_step): the wheel advanced exactly for a force linear
+    over the step, the rail affine in the step's end force, and that force from the Hertz spring."""
+    out = wheel
+    a_w = (p0 - wheel.force) / m_w
+    z_free = wheel.z + dt * wheel.vz + (dt * dt / 3.0) * a_w + (dt * dt / 6.0) * p0 / m_w
+    total = dt * dt / (6.0 * m_w) + compliance
+    out.force = ps.solve_contact_force_ti(z_free - w_free + zc, total, hertz_constant, wheel.force)
+    out.z = z_free - dt * dt * out.force / (6.0 * m_w)
+    out.vz = wheel.vz + 0.5 * dt * (a_w + (p0 - out.force) / m_w)
+    out.rail = w_free + compliance * out.force
+    return out
+
+
+@ti.func
+def solve_contact_ellipse(wheel: Wheel, p0: ti.f64, m_w: ti.f64, w_free: ti.f64, compliance: ti.f64, dt: ti.f64,
+                          transverse: ti.template(), rows: ti.template(), profile: ProfileRow, x_wheel: ti.f64,
+                          radius: ti.f64, curvature_b: ti.f64, contact_modulus: ti.f64, a_guess: ti.f64,
+                          xc_guess: ti.f64):
+    """solve_contact with the equivalent ellipse's force (physics.equivalent_ellipse.contact_force): the same
+    wheel and rail updates; returns the wheel and the patch."""
+    out = wheel
+    a_w = (p0 - wheel.force) / m_w
+    z_free = wheel.z + dt * wheel.vz + (dt * dt / 3.0) * a_w + (dt * dt / 6.0) * p0 / m_w
+    total = dt * dt / (6.0 * m_w) + compliance
+    patch = contact_force_ti(transverse, rows, profile, z_free - w_free, total, x_wheel, radius, curvature_b,
+                             contact_modulus, a_guess, xc_guess, wheel.force)
+    out.force = patch.force
+    out.z = z_free - dt * dt * out.force / (6.0 * m_w)
+    out.vz = wheel.vz + 0.5 * dt * (a_w + (p0 - out.force) / m_w)
+    out.rail = w_free + compliance * out.force
+    return out, patch
+
+
+@ti.func
+def profile_row(row_index: ti.i32, engine: ti.template()) -> ProfileRow:
+    """Where a member's rail profile is in the contact rows (its contact row's height channels)."""
+    return ProfileRow(r=row_index, height=CONTACT_ROW.height_m,
+                      integral=CONTACT_ROW.height_integral_m2, x0=engine[ENGINE.row_x0_m], dx=engine[ENGINE.row_dx_m])
+
+
+@ti.func
+def ellipse_slip_data(patch: Patch, shear_modulus: ti.f64, nu: ti.f64, cx_kalker: ti.f64, kalker_short: ti.template(),
+                      kalker_long: ti.template()):
+    """(saturation creepage per mu, c_x) of the equivalent ellipse (creep.saturation_creepage and
+    hertz.strip_slip_coefficient of its a/b); zeros without contact."""
+    saturation, cx = 0.0, 1.0
+    if patch.force > 0.0:
+        c11 = kalker_c11_ti(patch.a / patch.b, kalker_short, kalker_long)
+        saturation = 2.0 * patch.force / (shear_modulus * patch.a * patch.b * c11)
+        if cx_kalker > 0.5:
+            cx = c11 * 4.0 * (1.0 - nu) / (PI * PI)
+    return saturation, cx
+
+
+@ti.func
+def advance_modes(modal: ti.template(), strides: ModalStrides, m: ti.i32, coef: ti.template(), force: ti.f64):
+    """zeta_j <- e_j zeta_j + c2_j phi_j(x) F (ModalBasis.advance), phi_j(x) from free_response."""
+    n_modes = coef.shape[0] // MODE_COEF.count
+    col = strides.column
+    for j in range(n_modes):
+        z = m * strides.member + j * strides.mode
+        c = j * MODE_COEF.count
+        pr, pi_ = modal[z + MODAL_STATE.shape_re * col], modal[z + MODAL_STATE.shape_im * col]
+        zr, zi = modal[z + MODAL_STATE.zeta_re * col], modal[z + MODAL_STATE.zeta_im * col]
+        er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
+        cr, ci = coef[c + MODE_COEF.c2_re], coef[c + MODE_COEF.c2_im]
+        modal[z + MODAL_STATE.zeta_re * col] = er * zr - ei * zi + (cr * pr - ci * pi_) * force
+        modal[z + MODAL_STATE.zeta_im * col] = er * zi + ei * zr + (cr * pi_ + ci * pr) * force
+
+
+@ti.func
+def summarise(ext: Extremes, wheel: Wheel, p_peak: ti.f64, two_point: ti.f64, margins, x_contact: ti.f64) -> Extremes:
+    """Extremes and counts over the section (twin: passage.summarise_records), and each plasticity margin's
+    largest value, where, and its steps over 1."""
+    out = ext
+    out.max_n = ti.max(ext.max_n, wheel.force)
+    out.min_n = ti.min(ext.min_n, wheel.force)
+    out.max_xi = ti.max(ext.max_xi, wheel.creepage)
+    out.min_xi = ti.min(ext.min_xi, wheel.creepage)
+    out.max_p0 = ti.max(ext.max_p0, p_peak)
+    out.steps = ext.steps + 1.0
+    if wheel.force <= 0.0:
+        out.loss_steps = ext.loss_steps + 1.0
+    if two_point > 0.5:
+        out.two_point_steps = ext.two_point_steps + 1.0
+    for k in ti.static(range(N_MARGINS)):
+        if margins[k] > ext.margin_max[k]:
+            out.margin_max[k] = margins[k]
+            out.margin_x[k] = x_contact
+        if margins[k] > 1.0:
+            out.margin_steps[k] = ext.margin_steps[k] + 1.0
+    return out
+
+
+@ti.func
+def plasticity(p_peak: ti.f64, q_over_n: ti.f64, a_over_b: ti.f64, hardness_hv: ti.f64, mu: ti.f64,
+               first_table: ti.template(), surface_table: ti.template(), shakedown_table: ti.template(),
+               aspect_table: ti.template(), engine: ti.template()):
+    """p0 over the surface, first-yield and shakedown limits at the mean law and at mean - 1 standard error
+    (twin: physics.plasticity.plastic_margins), in PLASTIC_MARGINS order. The tables that share an abscissa
+    share its search."""
+    i, j, wi, wj = rolling_cell_ti(first_table.shape[0], first_table.shape[1], mu, q_over_n,
+                                   engine[ENGINE.limit_mu_max])
+    n_aspect = aspect_table.shape[1]
+    k = search_ti(aspect_table, 0, n_aspect, a_over_b)
+    surface = bilinear_ti(surface_table, i, j, wi, wj) * interp_at_ti(aspect_table, 0, 3, n_aspect, a_over_b, k)
+    first = bilinear_ti(first_table, i, j, wi, wj) * interp_at_ti(aspect_table, 0, 1, n_aspect, a_over_b, k)
+    traction = ti.abs(q_over_n)
+    n_traction = shakedown_table.shape[1]
+    t = search_ti(shakedown_table, 0, n_traction, traction)
+    shakedown = ti.min(interp_at_ti(shakedown_table, 0, 1, n_traction, traction, t),
+                       interp_at_ti(shakedown_table, 0, 2, n_traction, traction, t))
+    shakedown = shakedown * interp_at_ti(aspect_table, 0, 2, n_aspect, a_over_b, k)
+    y = engine[ENGINE.yield_intercept_pa] + engine[ENGINE.yield_slope_pa_per_hv] * hardness_hv
+    mean, low = y / SQRT3, (y - engine[ENGINE.yield_standard_error_pa]) / SQRT3
+    return ti.Vector([p_peak / (surface * mean), p_peak / (surface * low), p_peak / (first * mean),
+                      p_peak / (first * low), p_peak / (shakedown * mean), p_peak / (shakedown * low)])
+
+
+@ti.func
+def wear(wear_rows: ti.template(), m: ti.i32, patch: SlipPatch, speed: ti.f64, mu: ti.f64, hardness: ti.template(),
+         scale: ti.template(), variant: ti.i32, n_sec: ti.i32, law: ti.template(), engine: ti.template(),
+         frictional_work: ti.template(), at_contact_point: ti.template(), scaled: ti.template()):
+    """The slip zone's worn volume, sub-interval by sub-interval (wear.step_wear_volumes), each deposited over
+    the stretch it swept (wear.deposit), into member m's row of the flat wear table."""
+    dt = engine[ENGINE.dt_s]
+    x0 = engine[ENGINE.section_start_m]
+    dx = engine[ENGINE.row_dx_m]
+    d_arc, d_cube = slip_zone_steps_ti()
+    x_lo = slip_zone_edge_ti(patch, 0)
+    for q in range(WEAR_SUBINTERVALS):
+        x_hi = slip_zone_edge_ti(patch, q + 1)
+        position, volume = subinterval_wear_ti(patch, subinterval_mass_ti(patch, d_arc[q], d_cube[q]),
+                                               0.5 * (x_hi + x_lo), speed, dt, mu, hardness, scale, variant * n_sec,
+                                               n_sec, x0, dx, law, frictional_work, at_contact_point, scaled)
+        deposit_ti(wear_rows, m * n_sec, n_sec, x0, dx, position, volume, speed * dt)
+        x_lo = x_hi
+
+
+@ti.func
+def step_flags(wheel: Wheel, contact: StepContact) -> ti.f64:
+    """A record's flags (passage.FLAG_*): loss of contact, two-point contact."""
+    flags = 0.0
+    if wheel.force <= 0.0:
+        flags += ps.FLAG_LOSS_OF_CONTACT
+    if contact.two_point > 0.5:
+        flags += ps.FLAG_TWO_POINT
+    return flags
+
+
+@ti.func
+def write_record(records: ti.template(), m: ti.i32, k: ti.i32, x_wheel: ti.f64, wheel: Wheel,
+                 contact: StepContact, mu: ti.f64, flags: ti.f64):
+    if k < records.shape[1]:
+        records[m, k, RECORD.x_wheel_m] = x_wheel
+        records[m, k, RECORD.x_contact_m] = contact.x_contact
+        records[m, k, RECORD.normal_force_n] = wheel.force
+        records[m, k, RECORD.creepage] = wheel.creepage
+        records[m, k, RECORD.creep_force_n] = carter_force_ti(wheel.creepage, wheel.force, contact.saturation, mu)
+        records[m, k, RECORD.a_m] = contact.a
+        records[m, k, RECORD.b_m] = contact.b
+        records[m, k, RECORD.p0_pa] = contact.p_peak
+        records[m, k, RECORD.rail_deflection_m] = wheel.rail
+        records[m, k, RECORD.wheel_displacement_m] = wheel.z
+        records[m, k, RECORD.omega_rad_s] = wheel.omega
+        records[m, k, RECORD.flags] = flags
+
+
+@ti.func
+def store(state: ti.template(), m: ti.i32, wheel: Wheel):
+    state[m, WHEEL_STATE.wheel_displacement_m] = wheel.z
+    state[m, WHEEL_STATE.wheel_velocity_m_s] = wheel.vz
+    state[m, WHEEL_STATE.normal_force_n] = wheel.force
+    state[m, WHEEL_STATE.omega_rad_s] = wheel.omega
+    state[m, WHEEL_STATE.creepage] = wheel.creepage
+    state[m, WHEEL_STATE.rail_deflection_m] = wheel.rail
+
+
+@ti.func
+def store_summary(summary: ti.template(), m: ti.i32, ext: Extremes):
+    summary[m, SUMMARY.max_normal_force_n] = ext.max_n
+    summary[m, SUMMARY.min_normal_force_n] = ext.min_n
+    summary[m, SUMMARY.loss_of_contact_steps] = ext.loss_steps
+    summary[m, SUMMARY.two_point_steps] = ext.two_point_steps
+    summary[m, SUMMARY.max_creepage] = ext.max_xi
+    summary[m, SUMMARY.min_creepage] = ext.min_xi
+    summary[m, SUMMARY.max_p0_pa] = ext.max_p0
+    summary[m, SUMMARY.steps] = ext.steps
+    for k in ti.static(range(N_MARGINS)):
+        summary[m, MARGINS_START + 3 * k] = ext.margin_max[k]
+        summary[m, MARGINS_START + 3 * k + 1] = ext.margin_x[k]
+        summary[m, MARGINS_START + 3 * k + 2] = ext.margin_steps[k]
+
+
+# ---------------------------------------------------------------- the kernel
+
+
+@ti.func
+def peak_pressure(force: ti.f64, a: ti.f64, b: ti.f64) -> ti.f64:
+    """Hertz's p0 = 3 N / (2 pi a b); 0 without contact."""
+    p_peak = 0.0
+    if force > 0.0:
+        p_peak = 1.5 * force / (PI * a * b)
+    return p_peak
+
+
+@ti.func
+def hertz_patch(row, force: ti.f64, mu: ti.f64, x_contact: ti.f64) -> StepContact:
+    """The Hertz patch of the contact row's unit data under ``force`` (hertz.hertz_ellipse_tabulated)."""
+    cube = force ** (1.0 / 3.0)
+    a, b = row[CONTACT_ROW.a_unit_m] * cube, row[CONTACT_ROW.b_unit_m] * cube
+    return StepContact(a=a, b=b, cx=row[CONTACT_ROW.cx], saturation=mu * row[CONTACT_ROW.saturation_unit] * cube,
+                       p_peak=peak_pressure(force, a, b), x_contact=x_contact,
+                       two_point=row[CONTACT_ROW.two_point])
+
+
+@ti.func
+def ellipse_patch(patch: Patch, row, p: Member, x_contact: ti.f64, rows: ti.template(), engine: ti.template(),
+                  kalker_short: ti.template(), kalker_long: ti.template()) -> StepContact:
+    """The equivalent ellipse's patch (contact.model 'non_hertzian'), its slip data at its own a/b."""
+    unit_saturation, cx = ellipse_slip_data(patch, engine[ENGINE.shear_modulus_pa], engine[ENGINE.poisson_ratio],
+                                            rows[p.row, CONTACT_ROW.cx_kalker, 0], kalker_short, kalker_long)
+    x_load = x_contact
+    if patch.force > 0.0:  # the track took the load at the envelope's point, a fraction of a mm away
+        x_load = patch.xc
+    return StepContact(a=patch.a, b=patch.b, cx=cx, saturation=p.mu * unit_saturation,
+                       p_peak=peak_pressure(patch.force, patch.a, patch.b), x_contact=x_load,
+                       two_point=row[CONTACT_ROW.two_point])
+
+
+@ti.func
+def start_contact(p: Member, wheel: Wheel, rows: ti.template(), engine: ti.template(),
+                  x_wheel: ti.f64) -> StepContact:
+    """The contact the first step starts from: the Hertz patch of the row at the wheel position under the
+    starting force (its saturation creepage drives the first rotational step)."""
+    row = ps.row_values_ti(rows, p.row, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m], x_wheel)
+    return hertz_patch(row, wheel.force, p.mu, x_wheel + row[CONTACT_ROW.shift_m])
+
+
+@ti.func
+def wheel_rail_step(wheel: Wheel, p: Member, m: ti.i32, x_wheel: ti.f64, rows: ti.template(), phi: ti.template(),
+                    coef: ti.template(), residual: ti.template(), compliance: ti.template(), modal: ti.template(),
+                    strides: ModalStrides, engine: ti.template(), transverse: ti.template(),
+                    kalker_short: ti.template(), kalker_long: ti.template(), non_hertzian: ti.template()):
+    """One time step of the wheel on the track: the contact row and track element at the wheel position,
+    the modes' free response, the implicit contact solve, the modes advanced under its force, and the patch
+    that carries it; then a driven wheel's creepage from its rotation."""
+    dt = engine[ENGINE.dt_s]
+    row, x_contact, e, shape = contact_at(rows, p.row, engine, x_wheel, residual.shape[0])
+    w_free = free_response(modal, strides, m, phi, coef, e, shape)
+    g = quadratic_form_ti(compliance, e, shape)
+    out = wheel
+    contact = StepContact()
+    if ti.static(non_hertzian):
+        a_guess = row[CONTACT_ROW.a_unit_m] * ti.max(wheel.force, 1e-3 * p.static_load) ** (1.0 / 3.0)
+        out, patch = solve_contact_ellipse(wheel, p.static_load, p.wheel_mass, w_free, g, dt, transverse, rows,
+                                           profile_row(p.row, engine), x_wheel, p.wheel_radius,
+                                           rows[p.row, CONTACT_ROW.curvature_b_1_m, 0],
+                                           engine[ENGINE.contact_modulus_pa], a_guess, x_contact)
+        contact = ellipse_patch(patch, row, p, x_contact, rows, engine, kalker_short, kalker_long)
+    else:
+        out = solve_contact(wheel, p.static_load, p.wheel_mass, w_free, g, row[CONTACT_ROW.zc_m],
+                            row[CONTACT_ROW.hertz_constant], dt)
+        contact = hertz_patch(row, out.force, p.mu, x_contact)
+    advance_modes(modal, strides, m, coef, out.force)
+    if p.driven:
+        out.creepage = (p.wheel_radius * out.omega - p.speed) / p.speed
+    return out, contact
+
+
+@ti.func
+def section_stage(ext: Extremes, wheel: Wheel, contact: StepContact, p: Member, hardness: ti.template(),
+                  n_sec: ti.i32, first_table: ti.template(), surface_table: ti.template(),
+                  shakedown_table: ti.template(), aspect_table: ti.template(), engine: ti.template(),
+                  wear_on: ti.template()) -> Extremes:
+    """A step over the wear section: the plasticity margins at the local hardness (with the wear on), then
+    the section's extremes."""
+    margins = ti.Vector([0.0] * N_MARGINS)
+    if ti.static(wear_on):
+        if wheel.force > 0.0:
+            q_over_n = carter_force_ti(wheel.creepage, wheel.force, contact.saturation, p.mu) / wheel.force
+            h_here = grid_value_ti(hardness, p.variant * n_sec, n_sec, engine[ENGINE.section_start_m],
+                                   engine[ENGINE.row_dx_m], contact.x_contact)
+            margins = plasticity(contact.p_peak, q_over_n, contact.a / contact.b, h_here, p.mu, first_table,
+                                 surface_table, shakedown_table, aspect_table, engine)
+    return summarise(ext, wheel, contact.p_peak, contact.two_point, margins, contact.x_contact)
+
+
+@ti.func
+def wear_stage(wear_rows: ti.template(), m: ti.i32, wheel: Wheel, contact: StepContact, p: Member,
+               x_wheel: ti.f64, hardness: ti.template(), scale: ti.template(), n_sec: ti.i32, law: ti.template(),
+               engine: ti.template(), frictional_work: ti.template(), at_contact_point: ti.template(),
+               shift_on: ti.template(), scaled: ti.template()):
+    """Wear from the wear start on, where the patch slips: at the shifted contact point (or under the wheel
+    centre without the geometric shift)."""
+    xi = ti.abs(wheel.creepage)
+    if x_wheel >= engine[ENGINE.wear_start_m] and wheel.force > 0.0 and xi > 0.0:
+        x_place = contact.x_contact
+        if ti.static(not shift_on):
+            x_place = x_wheel
+        k_slip = slip_gradient_ti(contact.p_peak, contact.a, p.mu, engine[ENGINE.shear_modulus_pa],
+                                  engine[ENGINE.poisson_ratio], contact.cx)
+        patch = SlipPatch(place_x_m=x_place, p0_pa=contact.p_peak, a_m=contact.a, creepage=xi,
+                          slip_gradient_1_m=k_slip)
+        wear(wear_rows, m, patch, p.speed, p.mu, hardness, scale, p.variant, n_sec, law, engine, frictional_work,
+             at_contact_point, scaled)
+
+

@@ -1,0 +1,173 @@
+"""The kernel's state, declared once for the kernel and the host: the packed tables (member summary, modal state, engine scalars) and the Taichi structs a member's time loop carries (Wheel, Extremes, Member, StepContact, the modal strides)."""
+
+import numpy as np
+import taichi as ti
+
+from ..core.layout import Layout
+from ..physics.plasticity import PLASTIC_MARGINS
+from . import passage as ps
+from .passage import MEMBER
+
+PI = 3.141592653589793
+
+
+SUMMARY = Layout("member summary over the wear section", [
+    ("max_normal_force_n", "N", "largest contact force"),
+    ("min_normal_force_n", "N", "smallest contact force"),
+    ("loss_of_contact_steps", "-", "steps without contact"),
+    ("two_point_steps", "-", "steps flagged two-point"),
+    ("max_creepage", "-", "largest creepage"),
+    ("min_creepage", "-", "smallest creepage"),
+    ("max_p0_pa", "Pa", "largest peak pressure"),
+    ("steps", "-", "steps over the section"),
+] + [column for margin in PLASTIC_MARGINS for column in (
+    (f"{margin}_max_ratio", "-", f"largest p0 over the {margin} limit for the local hardness"),
+    (f"{margin}_x_m", "m", "where it was (model coordinates)"),
+    (f"{margin}_steps", "-", f"steps with p0 over the {margin} limit"))])
+
+
+N_MARGINS = len(PLASTIC_MARGINS)
+
+
+MARGINS_START = SUMMARY.count - 3 * N_MARGINS
+
+
+MODAL_STATE = Layout("modal state of a member, per mode", [
+    ("zeta_re", "m s", "Re of the mode's state zeta"), ("zeta_im", "m s", "Im"),
+    ("shape_re", "-", "Re of the mode's deflection at this step's contact point (kept for advance_modes)"),
+    ("shape_im", "-", "Im"),
+])
+
+
+def modal_strides(n_members: int, n_modes: int, member_fastest: bool):
+    """(member, mode, column) strides of the flat ``MODAL_STATE`` table of n_members x n_modes.
+
+    Members outermost on a CPU: a member's state is contiguous, in its thread's cache. Members innermost
+    on a GPU (``member_fastest``): the threads of a warp run neighbouring members, so their loads of a
+    mode's column fall side by side (coalesced). The kernel's twin is :func:`modal_strides_ti`."""
+    if member_fastest:
+        return 1, MODAL_STATE.count * n_members, n_members
+    return n_modes * MODAL_STATE.count, MODAL_STATE.count, 1
+
+
+def modal_index(n_members: int, n_modes: int, member_fastest: bool):
+    """The flat index of every (member, mode, column) of the ``MODAL_STATE`` table."""
+    member, mode, column = modal_strides(n_members, n_modes, member_fastest)
+    return (np.arange(n_members)[:, None, None] * member + np.arange(n_modes)[None, :, None] * mode
+            + np.arange(MODAL_STATE.count)[None, None, :] * column)
+
+
+ENGINE = Layout("engine scalars", [
+    ("dt_s", "s", "time step"),
+    ("row_x0_m", "m", "model position of the contact rows' first point"),
+    ("row_dx_m", "m", "spacing of the contact rows and of the section grid"),
+    ("element_length_m", "m", "rail element length"),
+    ("shear_parameter", "-", "the rail elements' Phi = 12 EI / (kappa G A L^2), 0 for Euler-Bernoulli"),
+    ("section_start_m", "m", "model position of the wear section's first point"),
+    ("wear_start_m", "m", "wheel position from which the wear is deposited"),
+    ("poisson_ratio", "-", "nu"),
+    ("shear_modulus_pa", "Pa", "G"),
+    ("limit_mu_max", "-", "friction coefficient at the last row of the elastic-limit table"),
+    ("yield_intercept_pa", "Pa", "yield law Y = intercept + slope HV"),
+    ("yield_slope_pa_per_hv", "Pa/HV", "yield law slope"),
+    ("yield_standard_error_pa", "Pa", "the yield law's standard error"),
+    ("contact_modulus_pa", "Pa", "E* = E / (2 (1 - nu^2)) of the wheel-rail pair"),
+])
+
+
+@ti.dataclass
+class Wheel:
+    """A member's state carried from step to step (the twin of one ``WHEEL_STATE`` row)."""
+
+    z: ti.f64
+    vz: ti.f64
+    force: ti.f64
+    omega: ti.f64
+    creepage: ti.f64
+    rail: ti.f64
+
+
+@ti.dataclass
+class Extremes:
+    """What ``summarise`` keeps over the section (the ``SUMMARY`` columns)."""
+
+    max_n: ti.f64
+    min_n: ti.f64
+    loss_steps: ti.f64
+    two_point_steps: ti.f64
+    max_xi: ti.f64
+    min_xi: ti.f64
+    max_p0: ti.f64
+    steps: ti.f64
+    margin_max: ti.types.vector(N_MARGINS, ti.f64)
+    margin_x: ti.types.vector(N_MARGINS, ti.f64)
+    margin_steps: ti.types.vector(N_MARGINS, ti.f64)
+
+
+@ti.dataclass
+class ModalStrides:
+    """The strides of the flat ``MODAL_STATE`` table (modal_strides)."""
+
+    member: ti.i32
+    mode: ti.i32
+    column: ti.i32
+
+
+@ti.dataclass
+class Member:
+    """The columns of a ``MEMBER`` row that the start and the time loop read, in the layout's units: speed m/s,
+    static load N, wheel mass kg, mu -, wheel radius m, start x m, angular velocity at step 0 rad/s, starting
+    creepage -; the contact row, variant, first step and step count as indices, ``driven`` 1 for a traction
+    mode that turns the wheel by its torque or power."""
+
+    speed: ti.f64
+    static_load: ti.f64
+    wheel_mass: ti.f64
+    mu: ti.f64
+    wheel_radius: ti.f64
+    x_start: ti.f64
+    omega0: ti.f64
+    creepage0: ti.f64
+    row: ti.i32
+    variant: ti.i32
+    driven: ti.i32
+    first_step: ti.i32
+    n_steps: ti.i32
+
+
+@ti.dataclass
+class StepContact:
+    """The step's contact as the later stages read it: the patch's semi-axes (m), slip-zone coefficient c_x,
+    saturation creepage, peak pressure (Pa), contact point (m) and two-point flag (1.0 or 0.0)."""
+
+    a: ti.f64
+    b: ti.f64
+    cx: ti.f64
+    saturation: ti.f64
+    p_peak: ti.f64
+    x_contact: ti.f64
+    two_point: ti.f64
+
+
+@ti.func
+def modal_strides_ti(modal: ti.template(), n_modes: ti.i32, member_fastest: ti.template()) -> ModalStrides:
+    """Twin of :func:`modal_strides` for the members the table ``modal`` holds. The layout is a compile-time
+    choice: the CPU's strides are then constants in the mode loops."""
+    n_members = modal.shape[0] // (n_modes * MODAL_STATE.count)
+    out = ModalStrides(member=n_modes * MODAL_STATE.count, mode=MODAL_STATE.count, column=1)
+    if ti.static(member_fastest):
+        out = ModalStrides(member=1, mode=MODAL_STATE.count * n_members, column=n_members)
+    return out
+
+
+@ti.func
+def member_of(members: ti.template(), m: ti.i32) -> Member:
+    """Member m's row of the ``MEMBER`` table, read once."""
+    return Member(speed=members[m, MEMBER.speed_m_s], static_load=members[m, MEMBER.static_load_n],
+                  wheel_mass=members[m, MEMBER.wheel_mass_kg], mu=members[m, MEMBER.friction_coefficient],
+                  wheel_radius=members[m, MEMBER.wheel_radius_m], x_start=members[m, MEMBER.start_x_m],
+                  omega0=members[m, MEMBER.omega0_rad_s], creepage0=members[m, MEMBER.creepage],
+                  row=ti.cast(members[m, MEMBER.row], ti.i32), variant=ti.cast(members[m, MEMBER.variant], ti.i32),
+                  driven=ps.is_driven_ti(ti.cast(members[m, MEMBER.traction_mode], ti.i32)),
+                  first_step=ti.cast(members[m, MEMBER.first_step], ti.i32),
+                  n_steps=ti.cast(members[m, MEMBER.n_steps], ti.i32))

@@ -1,0 +1,46 @@
+"""Results of parts of a run put together: merged over variants, a selection of variants, sampled at common MGT."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from .result import StudyResult
+
+
+def on_common_mgt(results):
+    """Sample every result at the MGT values all of them passed (e.g. 0, 5, 10, ... for steps of
+    5, 2, 1 and 0.5 MGT): profiles and metrics there, wear and the worst diagnostics between them."""
+    common = set(np.round(results[0].mgt, 9))
+    for r in results[1:]:
+        common &= set(np.round(r.mgt, 9))
+    common = np.array(sorted(common))
+    out = []
+    for r in results:
+        idx = np.searchsorted(np.round(r.mgt, 9), common)
+        profiles = r.profiles_m[idx]
+        diagnostics = {k: np.array([v[a:b].max(axis=0) if b > a else v[a] for a, b in zip(idx[:-1], idx[1:])])
+                       for k, v in r.diagnostics.items()}
+        for k in ("min_creepage",):
+            diagnostics[k] = np.array([r.diagnostics[k][a:b].min(axis=0) for a, b in zip(idx[:-1], idx[1:])])
+        out.append(dataclasses.replace(r, mgt=common, profiles_m=profiles, wear_m=profiles[:-1] - profiles[1:],
+                                       metrics={k: v[idx] for k, v in r.metrics.items()}, diagnostics=diagnostics,
+                                       swept={}))
+    return out
+
+
+def merge(results):
+    """The variants of every result side by side (on the MGT all of them passed, where their steps differ)."""
+    if any(r.mgt.shape != results[0].mgt.shape or not np.allclose(r.mgt, results[0].mgt) for r in results):
+        results = on_common_mgt(results)
+    return StudyResult.side_by_side(results)
+
+
+def in_study_order(parts, order, swept):
+    """The parts of a run as one result in the order of its combinations: ``order`` lists the combination index
+    of every variant of the parts, part after part; ``swept`` the values of the swept keys."""
+    merged = merge(parts) if len(parts) > 1 else parts[0]
+    merged = merged.select(np.argsort(order))
+    merged.swept = swept
+    return merged

@@ -1,0 +1,128 @@
+"""StudyResult: everything a study produced, its result.npz, and the results derived from it (a selection of
+its variants, several put side by side)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import zipfile
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..config.study_config import Config
+from ..core.atomic import atomic_path
+from ..core.errors import ParameterError
+from . import labelled
+from .schema import FORMAT_VERSION
+
+ARRAY_VARIANT_AXIS = {"x_m": None, "hardness_hv": 0, "initial_profile_m": 0, "mgt": None, "profiles_m": 1,
+                      "wear_m": 1}
+"""The result's arrays, by name, and the axis of each that runs over the variants (None: one for all of them);
+every metric and diagnostic is [step, variant]."""
+
+
+@dataclass
+class StudyResult:
+    """Everything a study produced. Arrays are indexed [step, variant, ...]; step 0 is the initial state."""
+
+    config: Config
+    x_m: np.ndarray
+    hardness_hv: np.ndarray
+    initial_profile_m: np.ndarray
+    mgt: np.ndarray
+    profiles_m: np.ndarray
+    wear_m: np.ndarray
+    metrics: dict
+    diagnostics: dict
+    timings: dict = field(default_factory=dict)
+    variant_configs: list = None
+    swept: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.variant_configs is None:
+            self.variant_configs = [self.config] * len(self.config.variants)
+
+    @property
+    def variant_names(self):
+        return [v.name for v in self.config.variants]
+
+    def to_xarray(self):
+        """The result as a labelled ``xarray.Dataset`` (:mod:`diffwear_ti.results.labelled`: dimensions step,
+        increment, variant, x; the swept keys as coordinates; units and the config as attributes)."""
+        return labelled.to_dataset(self)
+
+    @classmethod
+    def from_xarray(cls, dataset) -> "StudyResult":
+        return cls(**labelled.dataset_fields(dataset))
+
+    @classmethod
+    def from_netcdf(cls, path) -> "StudyResult":
+        """The result a NetCDF file of :func:`diffwear_ti.results.labelled.write_netcdf` holds."""
+        return cls.from_xarray(labelled.open_netcdf(path))
+
+    def select(self, index) -> "StudyResult":
+        """The variants ``index`` (in that order), the swept values kept."""
+        index = np.asarray(index)
+        take = lambda array, axis: array if axis is None else np.take(array, index, axis=axis)  # noqa: E731
+        return dataclasses.replace(
+            self, config=self.config.replace(variants=tuple(self.config.variants[i] for i in index)),
+            **{name: take(getattr(self, name), axis) for name, axis in ARRAY_VARIANT_AXIS.items()},
+            metrics={k: v[:, index] for k, v in self.metrics.items()},
+            diagnostics={k: v[:, index] for k, v in self.diagnostics.items()},
+            variant_configs=[self.variant_configs[i] for i in index])
+
+    @classmethod
+    def side_by_side(cls, results) -> "StudyResult":
+        """The variants of results on the same MGT steps, one after another; their timings added up."""
+        first = results[0]
+        join = lambda name, axis: getattr(first, name) if axis is None else np.concatenate(  # noqa: E731
+            [getattr(r, name) for r in results], axis=axis)
+        timings = {}
+        for r in results:
+            for k, v in r.timings.items():
+                timings[k] = timings.get(k, 0.0) + v
+        return cls(config=first.config.replace(variants=tuple(v for r in results for v in r.config.variants)),
+                   **{name: join(name, axis) for name, axis in ARRAY_VARIANT_AXIS.items()},
+                   metrics={k: np.concatenate([r.metrics[k] for r in results], axis=1) for k in first.metrics},
+                   diagnostics={k: np.concatenate([r.diagnostics[k] for r in results], axis=1)
+                                for k in first.diagnostics},
+                   timings=timings, variant_configs=[c for r in results for c in r.variant_configs])
+
+    def save(self, path):
+        """One .npz file with the config embedded as JSON and a format version."""
+        arrays = {name: getattr(self, name) for name in ARRAY_VARIANT_AXIS}
+        arrays.update({f"metric__{k}": v for k, v in self.metrics.items()})
+        arrays.update({f"diagnostic__{k}": v for k, v in self.diagnostics.items()})
+        meta = dict(format_version=FORMAT_VERSION, config=self.config.to_dict(), timings=self.timings,
+                    variant_configs=[c.to_dict() for c in self.variant_configs], swept=self.swept)
+        # inf (a flat tread) is written as Infinity, which json reads back as inf
+        with atomic_path(path) as partial, open(partial, "wb") as fh:
+            np.savez(fh, meta_json=np.array(json.dumps(meta)), **arrays)
+
+    @classmethod
+    def load(cls, path):
+        """Read a result.npz; a missing, damaged, truncated or foreign file raises ParameterError naming it."""
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                if "meta_json" not in data.files:
+                    raise ValueError("it holds no diffwear result (no meta_json)")
+                meta = json.loads(str(data["meta_json"]))
+                get = {k: data[k] for k in data.files}
+        except FileNotFoundError:
+            raise ParameterError("<file>", "no such result file", str(path)) from None
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as err:
+            raise ParameterError("<file>", f"is not a readable diffwear result ({err})", str(path)) from None
+        version = meta.get("format_version")
+        if not isinstance(version, int) or version > FORMAT_VERSION:
+            raise ParameterError("<file>", f"result format version {version!r} is not readable by this release "
+                                 f"(reads up to {FORMAT_VERSION})", str(path))
+        try:
+            config = Config.from_dict(meta["config"], source=str(path))
+            variant_configs = [Config.from_dict(c, source=str(path)) for c in meta.get("variant_configs", [])] or None
+            return cls(config=config, **{name: get[name] for name in ARRAY_VARIANT_AXIS},
+                       metrics={k[8:]: v for k, v in get.items() if k.startswith("metric__")},
+                       diagnostics={k[12:]: v for k, v in get.items() if k.startswith("diagnostic__")},
+                       timings=meta.get("timings", {}), variant_configs=variant_configs, swept=meta.get("swept", {}))
+        except KeyError as err:
+            raise ParameterError("<file>", f"is an incomplete diffwear result (no {err})", str(path)) from None

@@ -1,0 +1,63 @@
+"""The run so far, step by step."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..results.result import StudyResult
+from ..results.schema import DIAGNOSTIC_NAMES, METRIC_NAMES
+
+
+@dataclass
+class History:
+    """The run so far: step 0 is the initial state; per completed step its MGT, profile, wear increment,
+    metrics and diagnostics."""
+
+    mgt: list
+    profiles: list
+    wear: list
+    metric_rows: list
+    diag_rows: list
+
+    @classmethod
+    def initial(cls, study):
+        profile = study.initial_profile_m.copy()
+        return cls([0.0], [profile], [], [study.profile_metrics(profile, study.initial_profile_m)], [])
+
+    @property
+    def steps(self) -> int:
+        return len(self.wear)
+
+    def append(self, mgt, profile, increment, metrics_row, diag):
+        self.mgt.append(mgt)
+        self.profiles.append(profile)
+        self.wear.append(increment)
+        self.metric_rows.append(metrics_row)
+        self.diag_rows.append(diag)
+
+    def metric_arrays(self):
+        """Metric name -> [step, variant], step 0 the initial state."""
+        return {k: np.array([row[k] for row in self.metric_rows]) for k in METRIC_NAMES}
+
+    def step_arrays(self, k):
+        """Step k's arrays, as a checkpoint stores them (k from 1)."""
+        return dict(mgt=np.array(self.mgt[k]), profile_m=self.profiles[k], wear_m=self.wear[k - 1],
+                    **{f"metric__{n}": v for n, v in self.metric_rows[k].items()},
+                    **{f"diagnostic__{n}": v for n, v in self.diag_rows[k - 1].items()})
+
+    def append_arrays(self, d):
+        self.append(float(d["mgt"]), d["profile_m"].copy(), d["wear_m"].copy(),
+                    {n: d[f"metric__{n}"] for n in METRIC_NAMES}, {n: d[f"diagnostic__{n}"] for n in DIAGNOSTIC_NAMES})
+
+    def result(self, study, config) -> "StudyResult":
+        nv, n = len(config.variants), study.section.n_points
+        return StudyResult(
+            config=config, x_m=study.x_section_m, hardness_hv=study.hardness_hv,
+            initial_profile_m=study.initial_profile_m, mgt=np.array(self.mgt), profiles_m=np.array(self.profiles),
+            wear_m=np.array(self.wear) if self.wear else np.zeros((0, nv, n)),
+            metrics=self.metric_arrays(),
+            diagnostics={k: np.array([row[k] for row in self.diag_rows]) if self.diag_rows else np.zeros((0, nv))
+                         for k in DIAGNOSTIC_NAMES},
+            timings=dict(study.timings), variant_configs=study.variant_configs)

@@ -1,0 +1,193 @@
+"""The wear loop (MODEL.md sections 6-8): many rail variants advanced together, one wear step at a time.
+
+Per step, for every variant and every vehicle of the traffic, one passage runs
+in a single kernel launch (dynamics and wear together); each passage's wear is
+weighted by its vehicle's axles per MGT times the step's MGT, summed per
+variant in a fixed order, passed through the contact filter and taken off the
+profile. Python touches only whole arrays between steps. After every step its
+results are written to the checkpoint folder (write, then rename), so a run
+stopped at any point resumes from its last completed step with the same
+result, bit for bit on the CPU.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..config.study_config import Config
+from ..engine import passage as ps
+from ..engine.contact_rows import ContactRowBuilder
+from ..engine.host import DynamicsEngine
+from ..physics import metrics
+from ..physics.filters import contact_filter
+from ..results.limits import acceptance_limits
+from ..results.schema import DIAGNOSTIC_NAMES, PLASTIC_DIAGNOSTICS
+from .sharing import check_same_engine
+from .traffic import filter_cutoff_m, sampled_traffic, step_passages
+from .variants import variant_geometry, variant_hardness, variant_wear_scale
+
+# ---------------------------------------------------------------- variants on the grid
+
+
+# ---------------------------------------------------------------- the result
+
+
+# ---------------------------------------------------------------- the loop
+
+class WearStudy:
+    """A study being run: the engine, the variants on the grid, the state and the records so far."""
+
+    def __init__(self, config: Config, engine=None, variant_configs=None):
+
+        self.config = config
+        self.variant_configs = list(variant_configs) if variant_configs else [config] * len(config.variants)
+        if len(self.variant_configs) != len(config.variants):
+            raise ValueError("variant_configs: one config per variant is needed")
+        for cfg in self.variant_configs:
+            check_same_engine(config, cfg)
+        self.engine = engine or DynamicsEngine(config)
+        self.section = self.engine.section
+        self.x_section_m = self.section.section_x() - self.section.start_m
+        self.dx_m = self.section.grid_spacing_m
+        pairs = list(zip(config.variants, self.variant_configs))
+        self.hardness_hv = np.array([variant_hardness(v, cfg, self.x_section_m) for v, cfg in pairs])
+        if np.any(self.hardness_hv <= 0) or not np.all(np.isfinite(self.hardness_hv)):
+            raise ValueError("variant: hardness must be finite and > 0 everywhere on the section")
+        self.wear_scale = np.array([variant_wear_scale(v, cfg, self.x_section_m, h)
+                                    for (v, cfg), h in zip(pairs, self.hardness_hv)])
+        self.initial_profile_m = np.array([variant_geometry(v, cfg, self.x_section_m) for v, cfg in pairs])
+        for cfg in self.variant_configs:
+            for vehicle in cfg.vehicles:
+                ps.steady_creepage(cfg, vehicle)  # refuses a torque beyond adhesion
+            self.engine.check_time_step(cfg.vehicles)
+        self.gradient_limits_mrad = np.array([acceptance_limits(cfg).gradient_mrad for cfg in self.variant_configs])
+        self.rows = ContactRowBuilder(config, self.section)
+        self._fixed_traffic = {}  # the members of a step, by the variants still running, where no draw changes them
+        self.timings = dict(rows_s=0.0)
+
+    def launch_timings(self):
+        """Seconds in the kernel launches so far (backend.LaunchClock: the first launch of each kernel is its
+        compile): compile_s, kernel_s (all later launches) and the kernel time of the contact rows
+        (rows_kernel_s) and of the shared run-ins (run_in_s)."""
+        engine, rows = self.engine.clock, self.rows.clock
+        return dict(compile_s=engine.compile_s + rows.compile_s,
+                    kernel_s=engine.total_kernel_s + rows.total_kernel_s,
+                    rows_kernel_s=rows.kernel_s.get("rows", 0.0), run_in_s=engine.kernel_s.get("run_in", 0.0))
+
+    def record_timings(self, wall_s):
+        """The run's wall time, its launches' times, and the rest (python_s: members, filter, metrics,
+        checkpoints, bookkeeping)."""
+        self.timings["wall_s"] = wall_s
+        self.timings.update(self.launch_timings())
+        self.timings["python_s"] = wall_s - self.timings["kernel_s"] - self.timings["compile_s"]
+
+    # ---- one step
+    def step_members(self, profile_m, step=0, active=None):
+        """The members of one wear step and their wear groups.
+
+        Returns (members, contact rows, groups): one group per (variant, vehicle type), in that order,
+        each a dict with ``variant``, ``cutoff_m`` (its contact filter) and ``members``, a list of
+        (member index, axle passages per MGT). A contact row depends on the profile and the nominal wheel,
+        not on the sample, so a group's members share its row.
+        """
+        active = tuple(np.ones(len(self.variant_configs), bool) if active is None else np.asarray(active, bool))
+        if active in self._fixed_traffic:  # the same passages every step: only the rows change
+            members, pairs, groups = self._fixed_traffic[active]
+            return members, self.rows.build(profile_m, pairs), groups
+        members, pairs, groups = [], [], []
+        for v, config in enumerate(self.variant_configs):
+            if not active[v]:
+                continue
+            traffic = step_passages(step, config)
+            group_of = {}
+            for passage in traffic:
+                f = passage.vehicle_type
+                if f not in group_of:
+                    group_of[f] = len(groups)
+                    nominal = config.vehicles[f]
+                    pairs.append(self.rows.pair_row(config, nominal, v))
+                    groups.append(dict(variant=v, cutoff_m=filter_cutoff_m(config, nominal), members=[]))
+                g = group_of[f]
+                groups[g]["members"].append((len(members), passage.passages_per_mgt))
+                members.append(ps.member_parameters(config, passage.vehicle, self.section, self.engine.dt_s, g,
+                                                    passage.friction, variant_index=v))
+            if len(traffic) > len(group_of):
+                self.engine.check_time_step([p.vehicle for p in traffic])
+        members, pairs = np.array(members), np.array(pairs)
+        if not any(sampled_traffic(cfg.traffic) for cfg in self.variant_configs):
+            self._fixed_traffic[active] = (members, pairs, groups)
+        return members, self.rows.build(profile_m, pairs), groups
+
+    def wear_per_mgt(self, profile_m, step=0, active=None):
+        """Filtered wear (m per MGT) of every variant on its current profile, and the diagnostics.
+
+        Each vehicle type's wear is filtered with its own cut-off, then the types are summed in order. active:
+        the variants that run (default all); the others get no wear and zero diagnostics."""
+        t0 = time.perf_counter()
+        members, rows, groups = self.step_members(profile_m, step, active)
+        t1 = time.perf_counter()
+        result = self.engine.run(members, rows, record=False, hardness_hv=self.hardness_hv, wear_scale=self.wear_scale)
+        width = max(len(g["members"]) for g in groups)
+        index = np.full((len(groups), width), -1, dtype=np.int32)
+        weight = np.zeros((len(groups), width))
+        for g, group in enumerate(groups):
+            for k, (member, passages) in enumerate(group["members"]):
+                index[g, k], weight[g, k] = member, passages
+        totals = self.engine.sum_wear(result, index, weight)
+        self.timings["rows_s"] += t1 - t0
+        if self.config.wear.contact_filter:
+            cutoffs = np.array([g["cutoff_m"] for g in groups])
+            for cutoff in np.unique(cutoffs):
+                same = cutoffs == cutoff
+                totals[same] = contact_filter(totals[same], self.dx_m, cutoff)
+        per_mgt = np.zeros((len(self.variant_configs), self.section.n_points))
+        for g, group in enumerate(groups):
+            per_mgt[group["variant"]] += totals[g]
+        members_of = [[m for g in groups if g["variant"] == v for m, _ in g["members"]]
+                      for v in range(len(self.variant_configs))]
+        return per_mgt, self.diagnostics(result.summary, members_of)
+
+    def diagnostics(self, summary, members_of):
+        """Per variant, over its members (``members_of[v]``, member indices), the worst of each diagnostic."""
+        out = {}
+        for name in DIAGNOSTIC_NAMES:
+            out[name] = np.zeros(len(members_of))
+        for v, idx in enumerate(members_of):
+            idx = np.asarray(idx, dtype=int)
+            if idx.size == 0:  # a variant that no longer runs
+                continue
+            for margin, name in PLASTIC_DIAGNOSTICS:
+                ratio = summary[f"{margin}_max_ratio"][idx]
+                k = int(np.argmax(ratio))
+                out[name][v] = float(np.any(summary[f"{margin}_steps"][idx] > 0))
+                out[f"{name}_ratio"][v] = ratio[k]
+                out[f"{name}_x_m"][v] = summary[f"{margin}_x_m"][idx][k] - self.section.start_m
+            out["two_point_contact"][v] = float(np.any(summary["two_point_steps"][idx] > 0))
+            out["loss_of_contact"][v] = float(np.any(summary["loss_of_contact_steps"][idx] > 0))
+            out["peak_p0_mpa"][v] = np.max(summary["max_p0_pa"][idx]) / 1e6
+            out["min_creepage"][v] = np.min(summary["min_creepage"][idx])
+            out["max_creepage"][v] = np.max(summary["max_creepage"][idx])
+        return out
+
+    def profile_metrics(self, profile_m, initial_m):
+        """Every metric of every variant's profile (variants x points), one value per variant."""
+        z = np.atleast_2d(profile_m)
+        gradient = metrics.dutch_gradient_mrad(z, self.dx_m)
+        gradient_limit = self.gradient_limits_mrad
+        return dict(vertical_deviation_mm=metrics.vertical_deviation_mm(z, self.dx_m),
+                    versine_mm=metrics.versine_mm(z, self.dx_m, base_m=min(1.0, self.section.length_m)),
+                    max_gradient_mrad=gradient, ramp_angle_change_mrad=metrics.ramp_angle_change_mrad(z, self.dx_m),
+                    quality_index=gradient / gradient_limit, mean_wear_mm=1e3 * np.mean(initial_m - z, axis=1))
+
+    def next_step_mgt(self, per_mgt, done_mgt):
+        total, step = self.config.study.total_mgt, self.config.numerics.wear_step_mgt
+        remaining = total - done_mgt
+        if self.config.study.step_mode == "max_depth":
+            peak = float(np.max(np.abs(per_mgt)))
+            if peak > 0:
+                step = min(step, self.config.study.max_step_depth_m / peak)
+        return min(step, remaining)
+
+

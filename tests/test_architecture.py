@@ -1,0 +1,181 @@
+"""The package's shape, read from its source (AST): imports run one way through the pipeline's layers, no
+module imports itself round a cycle, a deferred import is only for an optional or heavy third-party library,
+no private name crosses a module boundary, and modules and functions stay small enough to read."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).parent.parent / "diffwear_ti"
+LAYERS = ("core", "config", "physics", "engine", "results", "study", "runs", "answers", "report", "cli")
+"""Pipeline order: a module imports only from its own layer and the layers before it."""
+DEFERRED_OK = {"dask", "distributed", "xarray", "netCDF4", "h5netcdf", "matplotlib", "scipy"}
+"""Third-party libraries that are optional extras or slow to import, so imported where they are used."""
+TAICHI_AT_START_UP = {"engine.backend", "cli"}
+"""Taichi is imported when the command line starts (``cli.start_up``, under held interrupts with the commands
+that import the engine) or Taichi is initialised, not when the backend module is."""
+MAX_MODULE_LINES = 500
+MAX_FUNCTION_LINES = 60
+
+
+def modules():
+    """{dotted name relative to the package: parsed tree} of every module."""
+    out = {}
+    for path in sorted(PACKAGE.rglob("*.py")):
+        parts = path.relative_to(PACKAGE).with_suffix("").parts
+        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        out[name] = (path, ast.parse(path.read_text(), str(path)))
+    return out
+
+
+MODULES = modules()
+
+
+def is_package(name):
+    return (PACKAGE.joinpath(*name.split(".")) / "__init__.py").is_file() if name else True
+
+
+def imports(name, tree):
+    """(target, is_deferred, imported names, line) of every import: target a package module's dotted name (relative
+    to the package) or a third-party/standard top-level name prefixed by '!'."""
+    own_package = name if is_package(name) else name.rpartition(".")[0]
+    in_function = {id(inner) for node in ast.walk(tree) if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
+                   for inner in ast.walk(node)}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                root = alias.name.split(".")[0]
+                target = alias.name.split(".", 1)[1] if root == "diffwear_ti" and "." in alias.name else (
+                    "" if root == "diffwear_ti" else "!" + root)
+                yield target, id(node) in in_function, [], node.lineno
+        elif isinstance(node, ast.ImportFrom):
+            if node.module == "__future__":
+                continue
+            if node.level:
+                base = own_package.split(".") if own_package else []
+                base = base[:len(base) - (node.level - 1)] if node.level > 1 else base
+                target = ".".join(base + ([node.module] if node.module else []))
+            elif node.module.split(".")[0] == "diffwear_ti":
+                target = node.module.partition(".")[2]
+            else:
+                yield "!" + node.module.split(".")[0], id(node) in in_function, [], node.lineno
+                continue
+            names = [a.name for a in node.names]
+            submodules = [f"{target}.{n}".lstrip(".") for n in names if f"{target}.{n}".lstrip(".") in MODULES]
+            for sub in submodules:
+                yield sub, id(node) in in_function, [], node.lineno
+            yield target, id(node) in in_function, [n for n in names if f"{target}.{n}".lstrip(".") not in MODULES], \
+                node.lineno
+
+
+def layer(name):
+    return name.split(".")[0] if name else "__init__"
+
+
+def rank(name):
+    return len(LAYERS) if layer(name) == "__init__" else LAYERS.index(layer(name))
+
+
+def test_every_module_is_in_a_layer():
+    assert {layer(n) for n in MODULES} <= set(LAYERS) | {"__init__"}
+
+
+def test_imports_run_one_way():
+    """A module imports only its own layer and the layers before it (the package's __init__, the public face,
+    may import any)."""
+    wrong = []
+    for name, (path, tree) in MODULES.items():
+        for target, _, _, line in imports(name, tree):
+            if not target.startswith("!") and target in MODULES and rank(target) > rank(name):
+                wrong.append(f"{path.relative_to(PACKAGE.parent)}:{line}: {layer(name)} imports {target}")
+    assert not wrong, "\n".join(wrong)
+
+
+def test_no_import_cycle():
+    graph = {name: {t for t, _, _, _ in imports(name, tree) if t in MODULES and t != name and not
+                    (is_package(t) and name.startswith(t + "."))}
+             for name, (_, tree) in MODULES.items()}
+    state = {}
+
+    def visit(node, path):
+        if state.get(node) == "done":
+            return None
+        if state.get(node) == "open":
+            return path[path.index(node):] + [node]
+        state[node] = "open"
+        for nxt in sorted(graph[node]):
+            cycle = visit(nxt, path + [node])
+            if cycle:
+                return cycle
+        state[node] = "done"
+        return None
+
+    for name in sorted(graph):
+        cycle = visit(name, [])
+        assert cycle is None, " -> ".join(cycle)
+
+
+def test_deferred_imports_are_optional_or_heavy_libraries():
+    """Inside a function only: Dask, xarray and NetCDF, matplotlib, SciPy (the float64 reference's banded solver),
+    and Taichi at start-up. The package's own modules and everything else are imported at the top."""
+    wrong = []
+    for name, (path, tree) in MODULES.items():
+        for target, deferred, _, line in imports(name, tree):
+            if not deferred:
+                continue
+            library = target[1:] if target.startswith("!") else None
+            if library in DEFERRED_OK or (library == "taichi" and name in TAICHI_AT_START_UP):
+                continue
+            if name == "" and not library:  # the public face loads its names on first use (no Taichi at import)
+                continue
+            if name == "cli" and target in ("cli", "cli.commands"):  # the commands, with Taichi, at start-up
+                continue
+            wrong.append(f"{path.relative_to(PACKAGE.parent)}:{line}: deferred import of {target.lstrip('!') or 'diffwear_ti'}")
+    assert not wrong, "\n".join(wrong)
+
+
+def test_no_private_name_crosses_a_module_boundary():
+    wrong = []
+    for name, (path, tree) in MODULES.items():
+        for target, _, names, line in imports(name, tree):
+            if target.startswith("!"):
+                continue
+            wrong += [f"{path.relative_to(PACKAGE.parent)}:{line}: {target}.{n}" for n in names
+                      if n.startswith("_") and not n.startswith("__")]
+        aliases = {a.asname or a.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom) and node.level
+                   for a in node.names}
+        for node in ast.walk(tree):
+            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in aliases
+                    and node.attr.startswith("_") and not node.attr.startswith("__")):
+                wrong.append(f"{path.relative_to(PACKAGE.parent)}:{node.lineno}: {node.value.id}.{node.attr}")
+    assert not wrong, "\n".join(wrong)
+
+
+def test_tests_use_no_private_name():
+    wrong = []
+    for path in sorted(Path(__file__).parent.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("diffwear_ti"):
+                wrong += [f"{path.name}:{node.lineno}: {a.name}" for a in node.names
+                          if a.name.startswith("_") and not a.name.startswith("__")]
+    assert not wrong, "\n".join(wrong)
+
+
+@pytest.mark.parametrize("name", sorted(MODULES), ids=lambda n: n or "__init__")
+def test_modules_and_functions_are_small(name):
+    path, tree = MODULES[name]
+    lines = len(path.read_text().splitlines())
+    assert lines <= MAX_MODULE_LINES, f"{path.relative_to(PACKAGE.parent)}: {lines} lines"
+    long = [f"{node.name} ({node.end_lineno - node.lineno + 1} lines)" for node in ast.walk(tree)
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
+            and node.end_lineno - node.lineno + 1 > MAX_FUNCTION_LINES]
+    assert not long, f"{path.relative_to(PACKAGE.parent)}: " + ", ".join(long)
+
+
+def test_the_rule_catches_what_it_forbids(tmp_path):
+    """The checks above fail on an upward, a deferred and a private import (so a green run means something)."""
+    tree = ast.parse("def f():\n    from ..runs.sweep import _assign\n")
+    found = list(imports("engine.track", tree))
+    assert ("runs.sweep", True, ["_assign"], 2) in found
+    assert rank("runs.sweep") > rank("engine.track")
