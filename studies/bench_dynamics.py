@@ -27,7 +27,7 @@ def main():
     from diffwear_ti.engine.backend import init_taichi
 
     backend = init_taichi(args.arch, threads=args.threads)
-    from diffwear_ti.engine import passage as ps
+    from diffwear_ti.engine import layouts
     from diffwear_ti import preset
     from diffwear_ti.engine.host import DynamicsEngine
     from diffwear_ti.engine.reference import run_reference_passage
@@ -38,7 +38,7 @@ def main():
     engine = DynamicsEngine(config)
     setup_s = time.perf_counter() - t0
     members, rows = engine.build([(veh, None, None)])
-    print(f"backend={backend} modes={engine.basis.n_modes} steps_per_passage={int(members[0, ps.MEMBER.n_steps])} "
+    print(f"backend={backend} modes={engine.basis.n_modes} steps_per_passage={int(members[0, layouts.MEMBER.n_steps])} "
           f"track_setup_s={setup_s:.2f}")
     t0 = time.perf_counter()
     engine.run(members, rows, record=False)  # first launch: compiles

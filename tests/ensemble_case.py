@@ -9,7 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from diffwear_ti.engine import passage as ps
+from diffwear_ti.engine import layouts
+from diffwear_ti.engine import member_rows
+from diffwear_ti.engine import section_grid
 from diffwear_ti.physics import profiles
 
 
@@ -33,8 +35,8 @@ def make_ensemble(engine, n_members=200, seed=7):
                                                    float(rng.uniform(0.05, 0.3)), float(rng.uniform(-2e-4, 2e-4)))
         else:
             profile = np.zeros_like(x)
-        rows.append(ps.contact_row(profile, config, vehicle, engine.section))
-        members.append(ps.member_parameters(config, vehicle, engine.section, engine.dt_s, k,
+        rows.append(section_grid.contact_row(profile, config, vehicle, engine.section))
+        members.append(member_rows.member_parameters(config, vehicle, engine.section, engine.dt_s, k,
                                             float(rng.uniform(0.2, 0.45))))
     return np.array(members), np.array(rows)
 
@@ -56,7 +58,7 @@ def short_weld_study():
 
 def ensemble_groups(members):
     """Members as variants 0..2 by their index (the same as their P_VARIANT), with unequal weights."""
-    members[:, ps.MEMBER.variant] = np.arange(members.shape[0]) % 3
+    members[:, layouts.MEMBER.variant] = np.arange(members.shape[0]) % 3
     index = np.full((3, (members.shape[0] + 2) // 3), -1, dtype=np.int32)
     weight = np.zeros(index.shape)
     for k in range(members.shape[0]):

@@ -10,7 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from diffwear_ti.engine import passage as ps
+from diffwear_ti.engine import static_contact
+from diffwear_ti.engine import section_grid
+from diffwear_ti.engine import layouts
 from diffwear_ti.physics import equivalent_ellipse as ee
 from diffwear_ti.physics.hertz import contact_modulus_pa, hertz_ellipse, wheel_rail_curvatures
 
@@ -79,7 +81,7 @@ def test_smooth_rail_is_hertz(table, rail_curvature, wheel_radius, crown_radius)
         assert p["stiffness"] == pytest.approx(1.5 * load / float(h["approach_m"]), rel=1e-4)
 
 
-CONTACT_ROW = ps.CONTACT_ROW
+CONTACT_ROW = layouts.CONTACT_ROW
 
 
 def test_roughness_response_is_the_elastic_half_space(table, capsys):
@@ -117,11 +119,11 @@ def test_taichi_twin_equals_the_reference(taichi_cpu, table, nh_config):
     import taichi as ti
 
     config = nh_config
-    section = ps.SectionGeometry.from_config(config, 30.0)
+    section = section_grid.SectionGeometry.from_config(config, 30.0)
     xs = section.section_x()
     vehicle = config.vehicle("passenger_loco")
     profile = 3e-6 * np.sin(2 * np.pi * xs / 0.011) - 1e-4 * np.exp(-((xs - section.weld_m) / 0.04) ** 2)
-    row = ps.contact_row(profile, config, vehicle, section)
+    row = section_grid.contact_row(profile, config, vehicle, section)
     x0, dx = section.row_x0_m, section.grid_spacing_m
     positions = section.weld_m + np.linspace(-0.08, 0.08, 17)
     approaches = np.array([-2e-5, 2e-5, 1e-4, 3e-4])
@@ -133,7 +135,7 @@ def test_taichi_twin_equals_the_reference(taichi_cpu, table, nh_config):
     cases_dev = ti.ndarray(ti.f64, cases.shape)
     cases_dev.from_numpy(cases)
     out = ti.ndarray(ti.f64, (cases.shape[0], 4))
-    a_guess = float(ps.static_patch(config, vehicle)["a_m"])
+    a_guess = float(static_contact.static_patch(config, vehicle)["a_m"])
     compliance = 2e-9
 
     @ti.kernel

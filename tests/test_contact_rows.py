@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from diffwear_ti.engine import passage as ps
+from diffwear_ti.engine import layouts
+from diffwear_ti.engine import section_grid
 from diffwear_ti.physics import profiles
 
 
@@ -11,7 +12,7 @@ from diffwear_ti.physics import profiles
 def builder(taichi_cpu, paper):
     from diffwear_ti.engine.contact_rows import ContactRowBuilder
 
-    section = ps.SectionGeometry.from_config(paper, paper.track.sleeper_spacing_m * paper.numerics.model_bays)
+    section = section_grid.SectionGeometry.from_config(paper, paper.track.sleeper_spacing_m * paper.numerics.model_bays)
     return ContactRowBuilder(paper, section), section
 
 
@@ -28,17 +29,17 @@ def test_rows_kernel_equals_the_numpy_reference(builder, paper):
     pairs = [rows_builder.pair_row(paper, v, k) for k in range(len(profs)) for v in paper.vehicles]
     rows = rows_builder.build(profs, pairs)
     kernel = rows.to_numpy()
-    reference = np.array([ps.contact_row(profs[k], paper, v, section) for k in range(len(profs))
+    reference = np.array([section_grid.contact_row(profs[k], paper, v, section) for k in range(len(profs))
                           for v in paper.vehicles])
-    exact = (ps.CONTACT_ROW.zc_m, ps.CONTACT_ROW.shift_m, ps.CONTACT_ROW.two_point)
-    for c, name in enumerate(ps.CONTACT_ROW.names):
+    exact = (layouts.CONTACT_ROW.zc_m, layouts.CONTACT_ROW.shift_m, layouts.CONTACT_ROW.two_point)
+    for c, name in enumerate(layouts.CONTACT_ROW.names):
         if c in exact:
             assert np.array_equal(kernel[:, c], reference[:, c]), name
         else:
             scale = np.max(np.abs(reference[:, c]))
             assert np.max(np.abs(kernel[:, c] - reference[:, c])) <= 1e-12 * scale, name
-    assert reference[6:, ps.CONTACT_ROW.two_point].any()  # the deep dip is two-point somewhere
+    assert reference[6:, layouts.CONTACT_ROW.two_point].any()  # the deep dip is two-point somewhere
     assert np.allclose(rows.first_points, reference[:, :, 0], rtol=1e-12, atol=0)
     # before the section the rail is level: the first point is the flat rail's Hertz data, the section's level
     flat = reference[2, :, 0]
-    assert flat[ps.CONTACT_ROW.zc_m] == -2e-5 and flat[ps.CONTACT_ROW.shift_m] == 0.0
+    assert flat[layouts.CONTACT_ROW.zc_m] == -2e-5 and flat[layouts.CONTACT_ROW.shift_m] == 0.0

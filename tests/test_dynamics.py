@@ -7,7 +7,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from diffwear_ti.engine import passage as ps
+from diffwear_ti.engine import section_grid
+from diffwear_ti.engine import layouts
+from diffwear_ti.engine import member_rows
+from diffwear_ti.engine import static_contact
 from diffwear_ti.config import bounds
 from diffwear_ti.physics import profiles
 from diffwear_ti.engine.reference import run_reference_passage
@@ -50,7 +53,7 @@ def test_start_in_static_equilibrium(engine, paper):
     full = engine.track.rail_deflection(engine.track.static_deflection(x_c, veh.static_wheel_load_n), x_c)
     assert result.records["rail_deflection_m"][0, 0] == pytest.approx(full, rel=1e-9)
     assert result.records["normal_force_n"][0, 0] == veh.static_wheel_load_n
-    assert result.records["creepage"][0, 0] == pytest.approx(ps.steady_creepage(paper, veh), rel=1e-12)
+    assert result.records["creepage"][0, 0] == pytest.approx(static_contact.steady_creepage(paper, veh), rel=1e-12)
 
 
 def test_smooth_rail_sleeper_passing_and_reference(engine, paper):
@@ -98,11 +101,11 @@ def test_deep_dip_loses_contact_and_reports_it(engine, paper):
     members, rows, result = run_one(engine, veh, dip(engine, 0.04))
     assert result.summary["loss_of_contact_steps"][0] > 0
     flags = result.records["flags"][0].astype(int)
-    lost = (flags & ps.FLAG_LOSS_OF_CONTACT) > 0
+    lost = (flags & layouts.FLAG_LOSS_OF_CONTACT) > 0
     assert np.all(result.records["normal_force_n"][0][lost] == 0.0)
     # the reference loses contact at the same places
     ref = reference(engine, members, rows)
-    ref_lost = (ref["flags"].astype(int) & ps.FLAG_LOSS_OF_CONTACT) > 0
+    ref_lost = (ref["flags"].astype(int) & layouts.FLAG_LOSS_OF_CONTACT) > 0
     assert abs(int(lost.sum()) - int(ref_lost.sum())) <= 0.05 * lost.sum() + 2
     gentle = run_one(engine, veh, dip(engine, 0.005), record_every=50)[2]
     assert gentle.summary["loss_of_contact_steps"][0] == 0
@@ -143,7 +146,7 @@ def test_constant_creepage_and_free_wheel_keep_creepage(engine, paper):
 def test_constant_creepage_default_is_the_steady_one(engine, paper):
     veh = vehicle(paper, traction_mode="constant_creepage", creepage=0.0)
     result = run_one(engine, veh, record_every=100)[2]
-    steady = ps.steady_creepage(paper, paper.vehicle("passenger_loco"))
+    steady = static_contact.steady_creepage(paper, paper.vehicle("passenger_loco"))
     assert np.all(result.records["creepage"][0] == steady)
 
 
@@ -156,13 +159,13 @@ def test_constant_power_keeps_torque_times_speed(engine, paper):
     # the explicit step: J (omega_{n+1} - omega_n) / h + R F_x,n = T_n
     torque = veh.wheel_inertia_kg_m2 * np.diff(omega) / h + veh.wheel_radius_m * fx[:-1]
     power = torque * omega[:-1]
-    assert np.allclose(power, members[0, ps.MEMBER.power_w], rtol=1e-6)
+    assert np.allclose(power, members[0, layouts.MEMBER.power_w], rtol=1e-6)
     assert np.ptp(torque) / veh.tractive_torque_n_m > 1e-4  # and the torque does vary
 
 
 def test_rotation_step_is_stable_and_converged(engine, paper):
     veh = paper.vehicle("passenger_loco")
-    bound = ps.rotation_stable_step_s(paper, veh)
+    bound = member_rows.rotation_stable_step_s(paper, veh)
     assert engine.dt_s < bound / 10
     slow = dataclasses.replace(veh, wheel_inertia_kg_m2=0.05)
     with pytest.raises(ValueError, match="numerics.time_step_s"):
@@ -173,7 +176,7 @@ def test_run_in_long_enough(engine, paper):
     veh = paper.vehicle("passenger_loco")
     members, rows = engine.build([(veh, dip(engine, 0.01), None)])
     longer_section = dataclasses.replace(engine.section, run_in_m=2 * engine.section.run_in_m)
-    long_member = ps.member_parameters(paper, veh, longer_section, engine.dt_s, 0)
+    long_member = member_rows.member_parameters(paper, veh, longer_section, engine.dt_s, 0)
     both = engine.run(np.array([members[0], long_member]), rows)
     x0, x1 = both.records["x_wheel_m"]
     n0, n1 = both.records["normal_force_n"]
@@ -210,8 +213,8 @@ def test_ensemble_equals_members_alone(engine):
     together = engine.run(members, rows, record_every=25)
     for k in range(members.shape[0]):
         member = members[k:k + 1].copy()
-        member[0, ps.MEMBER.row] = 0
-        row = int(members[k, ps.MEMBER.row])
+        member[0, layouts.MEMBER.row] = 0
+        row = int(members[k, layouts.MEMBER.row])
         alone = engine.run(member, rows[row:row + 1], record_every=25)
         for name in ("normal_force_n", "creepage", "rail_deflection_m"):
             a, b = alone.records[name][0], together.records[name][k]
@@ -225,7 +228,7 @@ def test_thread_bins_deal_every_member_once_to_equal_work(steps, n_bins):
     """Longest first to the least loaded bin (Graham's LPT rule): every member in exactly one bin, in ascending
     index there, and the largest bin above the mean by less than the longest member (the rule's bound)."""
     work = np.array(steps, dtype=float)
-    order, bins = ps.thread_bins(work, n_bins)
+    order, bins = member_rows.thread_bins(work, n_bins)
     assert sorted(order.tolist()) == list(range(len(work)))
     assert bins[0] == 0 and bins[-1] == len(work) and np.all(np.diff(bins) >= 0)
     assert len(bins) - 1 == min(n_bins, max(len(work), 1))
@@ -235,7 +238,7 @@ def test_thread_bins_deal_every_member_once_to_equal_work(steps, n_bins):
             assert np.all(np.diff(order[bins[b]:bins[b + 1]]) > 0)
     if len(work):
         assert max(loads) - work.sum() / len(loads) <= work.max() + 1e-9
-    again = ps.thread_bins(work, n_bins)
+    again = member_rows.thread_bins(work, n_bins)
     assert np.array_equal(again[0], order) and np.array_equal(again[1], bins)
 
 
@@ -255,12 +258,12 @@ def test_modal_layouts_are_permutations(n_members, n_modes, member_fastest):
 
 
 def test_thread_bins_one_member_a_bin_longest_first():
-    order, bins = ps.thread_bins([3.0, 9.0, 5.0], 3)
+    order, bins = member_rows.thread_bins([3.0, 9.0, 5.0], 3)
     assert order.tolist() == [1, 2, 0] and bins.tolist() == [0, 1, 2, 3]
     with pytest.raises(ValueError, match="n_bins"):
-        ps.thread_bins([1.0], 0)
+        member_rows.thread_bins([1.0], 0)
     with pytest.raises(ValueError, match="work"):
-        ps.thread_bins([1.0, np.nan], 2)
+        member_rows.thread_bins([1.0, np.nan], 2)
 
 
 def test_gpu_layout_gives_the_same_bits(engine):
@@ -274,7 +277,7 @@ def test_gpu_layout_gives_the_same_bits(engine):
 
     members, rows = make_ensemble(engine, n_members=60)
     hardness = ensemble_hardness(engine)
-    members[:, ps.MEMBER.variant] = np.arange(members.shape[0]) % hardness.shape[0]
+    members[:, layouts.MEMBER.variant] = np.arange(members.shape[0]) % hardness.shape[0]
     bins_per_thread = engine.run(members, rows, record_every=25)
     worn = engine.run(members, rows, record=False, hardness_hv=hardness)
     wear, summary = worn.wear.copy(), worn.summary
@@ -307,8 +310,8 @@ def test_launches_beyond_32_bit_tables_are_refused_before_the_kernel(engine):
     with pytest.raises(ValueError, match="32 bits"):
         engine.check_members(np.repeat(members, fits + 1, axis=0), rows)
     engine.check_members(np.repeat(members, fits, axis=0), rows)
-    n_record = int(members[0, ps.MEMBER.n_steps]) + 1
-    too_many = bounds.INT32_MAX // (n_record * ps.RECORD.count) + 1
+    n_record = int(members[0, layouts.MEMBER.n_steps]) + 1
+    too_many = bounds.INT32_MAX // (n_record * layouts.RECORD.count) + 1
     with pytest.raises(ValueError, match="record_every"):
         engine.run(np.repeat(members, too_many, axis=0), rows, record_every=1)
 
@@ -341,21 +344,21 @@ def test_bad_input_refused_before_the_kernel(engine, paper):
     with pytest.raises(ValueError, match="rows"):
         engine.run(members, rows[:, :, :-3])
     with pytest.raises(ValueError, match="profile_m"):
-        ps.contact_row(np.zeros(10), paper, veh, engine.section)
+        section_grid.contact_row(np.zeros(10), paper, veh, engine.section)
     fast = members.copy()
-    fast[0, ps.MEMBER.speed_m_s] = 200.0  # 720 km/h
+    fast[0, layouts.MEMBER.speed_m_s] = 200.0  # 720 km/h
     with pytest.raises(ValueError, match="speed"):
         engine.run(fast, rows)
     heavy = members.copy()
-    heavy[0, ps.MEMBER.static_load_n] = 1e6
+    heavy[0, layouts.MEMBER.static_load_n] = 1e6
     with pytest.raises(ValueError, match="wheel load"):
         engine.run(heavy, rows)
     bad_row = members.copy()
-    bad_row[0, ps.MEMBER.row] = 3
+    bad_row[0, layouts.MEMBER.row] = 3
     with pytest.raises(ValueError, match="row index"):
         engine.run(bad_row, rows)
     nan = members.copy()
-    nan[0, ps.MEMBER.friction_coefficient] = np.nan
+    nan[0, layouts.MEMBER.friction_coefficient] = np.nan
     with pytest.raises(ValueError, match="finite"):
         engine.run(nan, rows)
 
@@ -424,9 +427,9 @@ def test_default_run_in_converged_over_the_monte_carlo_range(engine, paper):
                           paper.contact.friction_coefficient * mu))
     flat = np.zeros(engine.section.n_points)
     for k, (veh, mu) in enumerate(cases):
-        rows.append(ps.contact_row(flat, paper, veh, engine.section))
+        rows.append(section_grid.contact_row(flat, paper, veh, engine.section))
         for run_in in (paper.numerics.run_in_length_m, 6.0):
-            members.append(ps.member_parameters(paper, veh, engine.section, engine.dt_s, k, mu, 0, run_in_m=run_in))
+            members.append(member_rows.member_parameters(paper, veh, engine.section, engine.dt_s, k, mu, 0, run_in_m=run_in))
     result = engine.run(np.array(members), np.array(rows), record_every=5, share_run_in=False)
     grid = engine.section.section_x()
     worst = 0.0

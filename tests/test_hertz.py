@@ -111,7 +111,7 @@ def test_hollow_tread_is_a_conformal_pair(paper):
 
 
 def test_worn_treads_lower_the_peak_pressure(paper):
-    """Hollow treads of -1 to -0.45 m lower p0 by about 12 to 30 % against a flat tread (MODEL.md 8)."""
+    """Hollow treads of -1 to -0.45 m lower p0 by about 12 to 30 % against a flat tread (docs/model.md section 8)."""
     rail, n = paper.rail, paper.vehicles[0].static_wheel_load_n
 
     def p0(r_tread):

@@ -163,14 +163,14 @@ def test_runs_that_cannot_work_are_refused_with_the_key(tmp_path, capsys, group,
 def test_passages_beyond_the_kernels_32_bit_tables_are_counted_out_exactly():
     """The wear rows of one launch are one flat table counted in 32 bits: one passage more than fits is refused
     by the count (whatever the memory), the largest number that fits is not."""
-    from diffwear_ti.engine import passage as ps
+    from diffwear_ti.engine import section_grid
     from diffwear_ti.config import bounds
     from diffwear_ti.runs.sweep import plan
     from diffwear_ti.runs.preflight import preflight
 
     data = short_study()
     base = plan(data).checks()[0][0]
-    n_points = ps.SectionGeometry.from_config(base, base.numerics.model_bays * base.track.sleeper_spacing_m).n_points
+    n_points = section_grid.SectionGeometry.from_config(base, base.numerics.model_bays * base.track.sleeper_spacing_m).n_points
     n_vehicles = len(base.traffic_vehicles)
     fits = (bounds.INT32_MAX // n_points) // n_vehicles
     for samples, ok in ((fits, True), (fits + 1, False)):

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from diffwear_ti.core.layout import Layout
-from diffwear_ti.engine.passage import MEMBER, RECORD
+from diffwear_ti.engine.layouts import MEMBER, RECORD
 
 
 def test_layout_indices_counts_packing_labels():

@@ -23,7 +23,7 @@ def test_preset_is_table_1(paper):
     assert passenger.speed_m_s == pytest.approx(120 / 3.6)
     assert passenger.static_wheel_load_n == pytest.approx(98.1e3, rel=1e-3)
     assert freight.wheel_radius_m == 0.60 and freight.tractive_torque_n_m == 6500.0
-    # both locos use about 0.1 of the adhesion (MODEL.md section 1)
+    # both locos use about 0.1 of the adhesion (docs/model.md section 1)
     for v in (passenger, freight):
         use = v.tractive_force_n / (paper.contact.friction_coefficient * v.static_wheel_load_n)
         assert 0.25 < use < 0.4  # T/(R N) ~ 0.1 of N, a third of mu

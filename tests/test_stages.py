@@ -8,7 +8,10 @@ import numpy as np
 import pytest
 import taichi as ti
 
-from diffwear_ti.engine import passage as ps
+from diffwear_ti.engine import member_rows
+from diffwear_ti.engine import layouts
+from diffwear_ti.engine import wheel_contact
+from diffwear_ti.engine import section_grid
 from diffwear_ti.physics import creep
 from diffwear_ti.physics import geometry
 from diffwear_ti.physics import hertz
@@ -42,8 +45,8 @@ def kernels(taichi_cpu):
             out[i, 5] = wear.hat_antiderivative_ti(x[i, 13])
             out[i, 6] = plasticity.shear_yield_ti(x[i, 12], plasticity.YIELD_INTERCEPT_PA,
                                                   plasticity.YIELD_SLOPE_PA_PER_HV)
-            out[i, 7] = ps.solve_contact_force_ti(x[i, 14], x[i, 15], x[i, 16], x[i, 17])
-            out[i, 8] = ps.rotate_wheel_ti(x[i, 18], x[i, 19], x[i, 20], ti.cast(x[i, 21], ti.i32), out[i, 0],
+            out[i, 7] = wheel_contact.solve_contact_force_ti(x[i, 14], x[i, 15], x[i, 16], x[i, 17])
+            out[i, 8] = wheel_contact.rotate_wheel_ti(x[i, 18], x[i, 19], x[i, 20], ti.cast(x[i, 21], ti.i32), out[i, 0],
                                            x[i, 22], x[i, 23], x[i, 24])
             out[i, 9] = slip.slip_gradient_ti(x[i, 5], x[i, 6], x[i, 3], 80.77e9, 0.3, x[i, 25])
 
@@ -93,8 +96,8 @@ def kernels(taichi_cpu):
     def rows_at(rows: ti.types.ndarray(dtype=ti.f64, ndim=3), x: ti.types.ndarray(dtype=ti.f64, ndim=1),
                 out: ti.types.ndarray(dtype=ti.f64, ndim=2), x0: ti.f64, dx: ti.f64):
         for i in range(x.shape[0]):
-            v = ps.row_values_ti(rows, 0, x0, dx, x[i])
-            for c in ti.static(range(ps.STEPPED_CHANNELS)):
+            v = section_grid.row_values_ti(rows, 0, x0, dx, x[i])
+            for c in ti.static(range(section_grid.STEPPED_CHANNELS)):
                 out[i, c] = v[c]
 
     return dict(scalar_physics=scalar_physics, lookups=lookups, hertz_lookups=hertz_lookups, deposit=deposit,
@@ -143,8 +146,8 @@ def test_scalar_physics_twins(kernels, paper):
     assert np.array_equal(out[:, 4], wear.archard_coefficient(x[:, 10], x[:, 11], x[:, 12], law))
     assert np.array_equal(out[:, 5], [wear.hat_antiderivative(u) for u in x[:, 13]])
     assert close(out[:, 6], plasticity.shear_yield_pa(x[:, 12]))
-    assert close(out[:, 7], [ps.solve_contact_force(*x[i, 14:18]) for i in range(n)], rel=1e-10)
-    assert close(out[:, 8], [ps.rotate_wheel(x[i, 18], x[i, 19], x[i, 20], int(x[i, 21]), out[i, 0], x[i, 22],
+    assert close(out[:, 7], [wheel_contact.solve_contact_force(*x[i, 14:18]) for i in range(n)], rel=1e-10)
+    assert close(out[:, 8], [wheel_contact.rotate_wheel(x[i, 18], x[i, 19], x[i, 20], int(x[i, 21]), out[i, 0], x[i, 22],
                                              x[i, 23], x[i, 24]) for i in range(n)])
     assert close(out[:, 9], slip.slip_gradient(x[:, 5], x[:, 6], x[:, 3], 80.77e9, 0.3, x[:, 25]))
 
@@ -206,12 +209,12 @@ def test_slip_zone_wear_twin(kernels, paper):
 
 
 def test_row_lookup_twin(kernels):
-    rows = RNG.uniform(0.0, 1.0, (1, ps.CONTACT_ROW.count, 40))
-    rows[0, ps.CONTACT_ROW.two_point] = RNG.integers(0, 2, 40)
+    rows = RNG.uniform(0.0, 1.0, (1, layouts.CONTACT_ROW.count, 40))
+    rows[0, layouts.CONTACT_ROW.two_point] = RNG.integers(0, 2, 40)
     x = RNG.uniform(-0.002, 0.01, 300)
-    out = np.zeros((300, ps.STEPPED_CHANNELS))
+    out = np.zeros((300, section_grid.STEPPED_CHANNELS))
     kernels["rows_at"](rows, x, out, 0.0, 2e-4)
-    twin = np.array([ps.row_values(rows[0], 0.0, 2e-4, xi) for xi in x])
+    twin = np.array([section_grid.row_values(rows[0], 0.0, 2e-4, xi) for xi in x])
     assert close(out, twin)
 
 
@@ -283,23 +286,23 @@ def test_modal_stages_twins(engine, paper, stage_kernels, member_fastest):
 
     n = 6
     sec = engine.section
-    members = np.array([ps.member_parameters(paper, paper.vehicles[k % 2], sec, engine.dt_s, 0) for k in range(n)])
-    members[:, ps.MEMBER.start_x_m] = RNG.uniform(2.0, engine.track.length_m - 2.0, n)
-    members[:, ps.MEMBER.static_load_n] = RNG.uniform(5e4, 1.5e5, n)
-    rows = np.array([ps.contact_row(np.zeros(sec.n_points), paper, paper.vehicles[0], sec)])
+    members = np.array([member_rows.member_parameters(paper, paper.vehicles[k % 2], sec, engine.dt_s, 0) for k in range(n)])
+    members[:, layouts.MEMBER.start_x_m] = RNG.uniform(2.0, engine.track.length_m - 2.0, n)
+    members[:, layouts.MEMBER.static_load_n] = RNG.uniform(5e4, 1.5e5, n)
+    rows = np.array([section_grid.contact_row(np.zeros(sec.n_points), paper, paper.vehicles[0], sec)])
     probe = np.column_stack([RNG.uniform(2.0, engine.track.length_m - 2.0, n), RNG.uniform(5e4, 1.5e5, n)])
     n_modes = engine.basis.n_modes
     modal = np.zeros(n * n_modes * MODAL_STATE.count)
     out = np.zeros((n, 3))
     stage_kernels["modal_stages"](members, rows, engine._phi, engine._coef, engine._residual, modal,
-                                  np.zeros((n, ps.WHEEL_STATE.count)), engine._engine, probe, out, member_fastest)
+                                  np.zeros((n, layouts.WHEEL_STATE.count)), engine._engine, probe, out, member_fastest)
     after = modal[modal_index(n, n_modes, member_fastest)]
     basis, track, dt = engine.basis, engine.track, engine.dt_s
     wheel = paper.vehicles[0]
     curvature_a, curvature_b = hertz.wheel_rail_curvatures(wheel.wheel_radius_m, 0.0, paper.rail.crown_radius_m,
                                                            wheel.wheel_transverse_radius_m)
     for m in range(n):
-        x0, p0 = members[m, ps.MEMBER.start_x_m], members[m, ps.MEMBER.static_load_n]
+        x0, p0 = members[m, layouts.MEMBER.start_x_m], members[m, layouts.MEMBER.static_load_n]
         zeta0, modal_deflection = basis.start_state(x0, p0, dt)
         rail = modal_deflection + track.residual_compliance_at(basis, x0) * p0
         assert close(out[m, 0], rail)
@@ -336,7 +339,7 @@ def test_solve_contact_stage_twin(stage_kernels):
     out = np.zeros((n, 4))
     stage_kernels["contact_step"](wheels, inputs, out)
     for i in range(n):
-        twin = ps.wheel_rail_step(dict(wheel_displacement_m=wheels[i, 0], wheel_velocity_m_s=wheels[i, 1],
+        twin = wheel_contact.wheel_rail_step(dict(wheel_displacement_m=wheels[i, 0], wheel_velocity_m_s=wheels[i, 1],
                                        normal_force_n=wheels[i, 2], omega_rad_s=0.0, creepage=0.0,
                                        rail_deflection_m=0.0), *inputs[i])
         assert close(out[i], [twin["wheel_displacement_m"], twin["wheel_velocity_m_s"], twin["normal_force_n"],
@@ -353,7 +356,7 @@ def test_summarise_stage_twin(engine, paper):
     result = engine.run(members, rows, record_every=1)
     for m in range(2):
         rec = {k: v[m][np.isfinite(v[m])] for k, v in result.records.items()}
-        twin = ps.summarise_records(rec, engine.section.start_m)
+        twin = wheel_contact.summarise_records(rec, engine.section.start_m)
         for name, value in twin.items():
             assert result.summary[name][m] == value, name
     assert result.summary["loss_of_contact_steps"][0] > 0  # the deep dip really exercises the flags
@@ -379,7 +382,7 @@ def test_plasticity_stage_twin(engine, paper):
         inside = np.isfinite(rec["x_wheel_m"]) & (rec["x_wheel_m"] >= engine.section.start_m)
         margins = np.array([plasticity.plastic_margins(
             rec["p0_pa"][k], rec["creep_force_n"][k] / rec["normal_force_n"][k], rec["a_m"][k] / rec["b_m"][k],
-            np.interp(rec["x_contact_m"][k], x, hardness[0]), members[m, ps.MEMBER.friction_coefficient],
+            np.interp(rec["x_contact_m"][k], x, hardness[0]), members[m, layouts.MEMBER.friction_coefficient],
             paper.rail.poisson_ratio, 1e6 * law.yield_intercept_mpa, 1e6 * law.yield_slope_mpa_per_hv,
             1e6 * law.yield_standard_error_mpa) for k in np.flatnonzero(inside)])
         for j, margin in enumerate(PLASTIC_MARGINS):

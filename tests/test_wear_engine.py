@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 from diffwear_ti import ParameterError, Study, Variant
-from diffwear_ti.engine import passage as ps
+from diffwear_ti.engine import layouts
+from diffwear_ti.engine import section_grid
+from diffwear_ti.engine import static_contact
 from diffwear_ti.core.constants import HV_TO_PA
 from diffwear_ti.physics import hertz
 from diffwear_ti.physics import slip
@@ -36,7 +38,7 @@ def steady_vehicle(paper, name="passenger_loco"):
 
 def closed_form_wear(config, vehicle, hardness_hv, xi=1e-3):
     """k/H * integral of p s over the patch, per passage (m), at the static load."""
-    patch = ps.static_patch(config, vehicle)
+    patch = static_contact.static_patch(config, vehicle)
     a, b, p0 = patch["a_m"], patch["b_m"], patch["p0_pa"]
     cx = float(hertz.strip_slip_coefficient(a / b, config.rail.poisson_ratio))
     k_slip = slip.slip_gradient(p0, a, config.contact.friction_coefficient, config.rail.shear_modulus_pa,
@@ -72,15 +74,15 @@ def test_kernel_wear_equals_numpy_twin(steady, paper):
     rec = result.records
     twin = np.zeros(steady.section.n_points)
     cfg = steady.config
-    start = steady.section.start_m - ps.RUN_OUT_M
+    start = steady.section.start_m - section_grid.RUN_OUT_M
     for k in range(1, rec["x_wheel_m"].shape[1]):
         xw = rec["x_wheel_m"][0, k]
         if not np.isfinite(xw) or xw < start:
             continue
-        vals = ps.row_values(rows[0], steady.section.row_x0_m, steady.section.grid_spacing_m, xw)
+        vals = section_grid.row_values(rows[0], steady.section.row_x0_m, steady.section.grid_spacing_m, xw)
         a, p0, xi = rec["a_m"][0, k], rec["p0_pa"][0, k], rec["creepage"][0, k]
         k_slip = 2 * (1 - cfg.rail.poisson_ratio) * cfg.contact.friction_coefficient * p0 / (
-            vals[ps.CONTACT_ROW.cx] * cfg.rail.shear_modulus_pa * a)
+            vals[layouts.CONTACT_ROW.cx] * cfg.rail.shear_modulus_pa * a)
         pos, vol = pw.step_wear_volumes(rec["x_contact_m"][0, k], p0, a, xi, k_slip, veh.speed_m_s, steady.dt_s,
                                         cfg.contact.friction_coefficient,
                                         lambda x: np.interp(x, x_sec, hardness[0]), cfg.wear)
@@ -156,8 +158,8 @@ def test_no_step_at_the_section_ends(weld_50, paper):
 
     z = weld_50.profiles_m[-1, 0]
     eng = DynamicsEngine(paper)
-    row = ps.contact_row(z, paper, paper.vehicles[0], eng.section)
-    zc = row[ps.CONTACT_ROW.zc_m]
+    row = section_grid.contact_row(z, paper, paper.vehicles[0], eng.section)
+    zc = row[layouts.CONTACT_ROW.zc_m]
     m = eng.section.row_margin_points
     assert np.allclose(zc[:m - 5], z[0], rtol=0, atol=1e-12)
     assert np.allclose(zc[-m + 5:], z[-1], rtol=0, atol=1e-12)
@@ -314,7 +316,7 @@ def test_each_vehicle_type_filtered_with_its_own_patch(taichi_cpu, paper):
     study = WearStudy(cfg)
     mixed = study.wear_per_mgt(study.initial_profile_m)[0]
     assert np.allclose(mixed, shares[0] * alone[0] + shares[1] * alone[1], rtol=1e-12, atol=0)
-    patches = [2.0 * ps.static_patch(cfg, v)["a_m"] for v in cfg.vehicles]
+    patches = [2.0 * static_contact.static_patch(cfg, v)["a_m"] for v in cfg.vehicles]
     assert [filter_cutoff_m(cfg, v) for v in cfg.vehicles] == patches and patches[0] != patches[1]
     fixed = cfg.replace(wear=dataclasses.replace(cfg.wear, filter_cutoff_m=0.02))
     assert [filter_cutoff_m(fixed, v) for v in fixed.vehicles] == [0.02, 0.02]
@@ -334,7 +336,7 @@ def test_weld_metal_wear_factor(steady, paper):
     assert set(np.unique(scale)) == {1.0, 2.0}
     base = steady.run(members, rows, record=False, hardness_hv=hardness).wear[0].copy()
     weld = steady.run(members, rows, record=False, hardness_hv=hardness, wear_scale=scale).wear[0]
-    a0 = ps.static_patch(paper, veh)["a_m"]
+    a0 = static_contact.static_patch(paper, veh)["a_m"]
     deep = np.abs(x - 0.5) < 0.03 - 1.5 * a0
     parent = np.abs(x - 0.5) > 0.03 + 1.5 * a0
     assert np.allclose(weld[deep], 2.0 * base[deep], rtol=1e-12, atol=0)

@@ -157,7 +157,7 @@ class Vehicle(ParameterGroup):
         return self.tractive_torque_n_m / self.wheel_radius_m
 
     def axles_per_mgt(self) -> float:
-        """Axle passages per million gross tonnes carried by this vehicle type (MODEL.md section 7)."""
+        """Axle passages per million gross tonnes carried by this vehicle type (docs/model.md section 7)."""
         return self.tonnage_share * 1.0e6 / self.axle_load_t
 
 

@@ -11,8 +11,8 @@ import numpy as np
 
 from ..physics import equivalent_ellipse as ee
 from ..physics.hertz import contact_modulus_pa, hertz_ellipse, wheel_rail_curvatures
-from . import passage as ps
-from .passage import CONTACT_ROW
+from . import section_grid
+from .layouts import CONTACT_ROW
 
 GRID_HALF_LENGTH_M = 0.2
 GRID_SPACING_M = 1e-4
@@ -35,17 +35,17 @@ def roughness_response(config, vehicle, wavelengths_m, amplitude_m=1e-8, table=N
                                 e_star, a, 0.0)
 
     base = ellipse_force(np.zeros_like(x))
-    section = ps.SectionGeometry.from_config(config, 30.0)
+    section = section_grid.SectionGeometry.from_config(config, 30.0)
     xs = section.section_x() - section.weld_m
     at_weld = int(np.argmin(np.abs(xs))) + section.row_margin_points
-    flat_row = ps.contact_row(np.zeros(section.n_points), config, vehicle, section)
+    flat_row = section_grid.contact_row(np.zeros(section.n_points), config, vehicle, section)
     d0 = (load / flat_row[CONTACT_ROW.hertz_constant, at_weld]) ** (2 / 3)
     ellipse, envelope = [], []
     for wavelength in np.asarray(wavelengths_m, dtype=np.float64):
         k = 2 * np.pi / wavelength
         patch = ellipse_force(amplitude_m * np.cos(k * x))
         ellipse.append((patch["force"] - base["force"]) / (base["stiffness"] * amplitude_m))
-        row = ps.contact_row(amplitude_m * np.cos(k * xs), config, vehicle, section)
+        row = section_grid.contact_row(amplitude_m * np.cos(k * xs), config, vehicle, section)
         force = row[CONTACT_ROW.hertz_constant, at_weld] * (d0 + row[CONTACT_ROW.zc_m, at_weld]) ** 1.5
         envelope.append((force - load) / (1.5 * load / d0 * amplitude_m))
     exact = np.sinc(2 * a / np.asarray(wavelengths_m))  # sin(ka)/(ka): np.sinc(u) = sin(pi u)/(pi u)

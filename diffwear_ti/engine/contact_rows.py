@@ -1,6 +1,6 @@
 """The contact rows of every (profile, wheel) pair of a wear step in one Taichi launch.
 
-The float64 reference is :func:`diffwear_ti.passage.contact_row` (one row, NumPy); this is its
+The float64 reference is :func:`diffwear_ti.engine.section_grid.contact_row` (one row, NumPy); this is its
 twin, the same steps with the same arithmetic, and a test holds them together:
 
 - the wheel-centre envelope z_c and the contact shift S (the maximum of profile + circle over the
@@ -21,9 +21,9 @@ from ..core.constants import contact_modulus_pa
 from ..core.layout import Layout
 from ..physics import geometry, hertz
 from ..physics.hertz import kalker_c11_ti, unit_hertz_ti
-from . import passage as ps
+from . import section_grid, static_contact
 from .backend import KernelArrays, LaunchClock
-from .passage import CONTACT_ROW
+from .layouts import CONTACT_ROW
 
 PAIR = Layout("contact-row pair", [
     ("profile", "-", "index of the profile (variant) in the profile table"),
@@ -172,7 +172,7 @@ def _first_points(rows: ti.types.ndarray(dtype=ti.f64, ndim=3), out: ti.types.nd
 class ContactRowBuilder:
     """Builds contact rows for one section geometry and rail (the engine-level elastic data)."""
 
-    def __init__(self, config, section: ps.SectionGeometry):
+    def __init__(self, config, section: section_grid.SectionGeometry):
         rail = config.rail
         self.section = section
         self.contact_modulus_pa = contact_modulus_pa(rail.youngs_modulus_pa, rail.poisson_ratio)
@@ -186,7 +186,7 @@ class ContactRowBuilder:
 
     def pair_row(self, config, vehicle, profile_index: int):
         """The PAIR row of one profile and one (nominal) wheel under one variant's config."""
-        patch = ps.static_patch(config, vehicle)
+        patch = static_contact.static_patch(config, vehicle)
         _, curvature_b = hertz.wheel_rail_curvatures(vehicle.wheel_radius_m, 0.0, config.rail.crown_radius_m,
                                                      vehicle.wheel_transverse_radius_m)
         return PAIR.pack(profile=profile_index, wheel_radius_m=vehicle.wheel_radius_m, curvature_b_1_m=curvature_b,
@@ -206,7 +206,7 @@ class ContactRowBuilder:
         steepest = np.max(np.abs(np.diff(profiles, axis=1)), axis=1) / dx
         v = pairs[:, PAIR.profile].astype(int)
         pairs[:, PAIR.envelope_half_points] = [
-            geometry.envelope_half_points(steepest[vi], radius, dx, ps.SEARCH_HALF_WIDTH_M)
+            geometry.envelope_half_points(steepest[vi], radius, dx, section_grid.SEARCH_HALF_WIDTH_M)
             for vi, radius in zip(v, pairs[:, PAIR.wheel_radius_m])]
         halves = pairs[:, PAIR.envelope_half_points].astype(int)
         circle = np.zeros((pairs.shape[0], 2 * halves.max() + 1))
@@ -226,7 +226,7 @@ class ContactRowBuilder:
                           self._kalker_short, self._kalker_long, arrays.buffer("curvature", (pairs.shape[0], n_pad)),
                           arrays.buffer("offset", (pairs.shape[0], n_pad), np.int32), rows, dx,
                           self.contact_modulus_pa, self.shear_modulus_pa, self.poisson_ratio,
-                          ps.MAX_CONCAVITY_OF_WHEEL)
+                          static_contact.MAX_CONCAVITY_OF_WHEEL)
             first = arrays.buffer("first", (pairs.shape[0], CONTACT_ROW.count))
             _first_points(rows, first)
             first_points = arrays.to_host(first)

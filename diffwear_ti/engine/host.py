@@ -12,16 +12,16 @@ from ..physics.equivalent_ellipse import transverse_table
 from ..physics.hertz import contact_modulus_pa, kalker_tables
 from ..physics.plasticity import limit_table_arrays, limit_tables
 from ..physics.wear import wear_law_row
-from . import passage as ps
+from . import layouts, member_rows, section_grid
 from .backend import KernelArrays, LaunchClock, taichi_settings
 from .co_running import CoRunningTrack
 from .contact_rows import ContactRows
 from .kernel import integrate, sum_wear_rows
-from .passage import CONTACT_ROW, MEMBER, RECORD, WHEEL_STATE
+from .layouts import CONTACT_ROW, MEMBER, RECORD, WHEEL_STATE
 from .state import ENGINE, MODAL_STATE, SUMMARY, modal_index
 from .track import TrackModel, nodal_shape_table
 
-CPU_MEMBER_STRIDE = ps.CPU_MEMBER_STRIDE
+CPU_MEMBER_STRIDE = layouts.CPU_MEMBER_STRIDE
 
 
 @dataclass
@@ -46,7 +46,7 @@ class EnsembleResult:
 class DynamicsEngine:
     """Builds the track once and integrates ensembles of passages on it.
 
-    Taichi must be initialised first (:func:`diffwear_ti.backend.init_taichi`). The mode data live in
+    Taichi must be initialised first (:func:`diffwear_ti.engine.backend.init_taichi`). The mode data live in
     Taichi ndarrays made once; the kernel takes ndarrays, so it compiles once per set of model options
     whatever the ensemble size, and changing only values never recompiles.
     """
@@ -54,7 +54,7 @@ class DynamicsEngine:
     def __init__(self, config: Config, track=None, cutoff_hz=None):
         settings = taichi_settings()
         if settings is None:
-            raise RuntimeError("Taichi is not initialised: call diffwear_ti.backend.init_taichi() first")
+            raise RuntimeError("Taichi is not initialised: call diffwear_ti.engine.backend.init_taichi() first")
         self.config = config
         self._arrays = KernelArrays()
         self.dt_s = config.numerics.time_step_s
@@ -63,7 +63,7 @@ class DynamicsEngine:
             if config.numerics.track_model == "co_running":
                 track = CoRunningTrack(track)
         self.track = track
-        self.section = ps.SectionGeometry.from_config(config, self.track.length_m)
+        self.section = section_grid.SectionGeometry.from_config(config, self.track.length_m)
         self.basis = self.track.modes(cutoff_hz)
         residual = self.track.residual_compliance_blocks(self.basis)
         compliance = self.basis.step_compliance_blocks(self.dt_s) + residual
@@ -85,7 +85,7 @@ class DynamicsEngine:
             dt_s=self.dt_s, row_x0_m=self.section.row_x0_m, row_dx_m=self.section.grid_spacing_m,
             element_length_m=self.track.element_length_m, shear_parameter=self.basis.shear_parameter,
             section_start_m=self.section.start_m,
-            wear_start_m=self.section.start_m - ps.RUN_OUT_M, poisson_ratio=config.rail.poisson_ratio,
+            wear_start_m=self.section.start_m - section_grid.RUN_OUT_M, poisson_ratio=config.rail.poisson_ratio,
             shear_modulus_pa=config.rail.shear_modulus_pa, limit_mu_max=self.limit_mu_max,
             yield_intercept_pa=1e6 * config.plasticity.yield_intercept_mpa,
             yield_slope_pa_per_hv=1e6 * config.plasticity.yield_slope_mpa_per_hv,
@@ -153,7 +153,7 @@ class DynamicsEngine:
 
     def check_time_step(self, vehicles):
         for v in vehicles:
-            ps.check_stable_step(self.config, v, v.name)
+            member_rows.check_stable_step(self.config, v, v.name)
 
     # ---- the run
     def run(self, members, rows, record_every: int = 1, record: bool = True, hardness_hv=None,
@@ -177,7 +177,7 @@ class DynamicsEngine:
         scaled = wear_scale is not None and not np.all(np.asarray(wear_scale) == 1.0)
         wear_scale = self.checked_wear_scale(wear_scale, hardness_hv) if scaled else np.ones((1, 2))
         share = (not record) if share_run_in is None else bool(share_run_in)
-        stops = np.array([ps.run_in_store_step(mem, self.section.row_x0_m, self.dt_s) for mem in members])
+        stops = np.array([member_rows.run_in_store_step(mem, self.section.row_x0_m, self.dt_s) for mem in members])
         share = share and bool(np.all(stops > 0))  # every member starts before the rows' first point
         state = np.zeros((members.shape[0], WHEEL_STATE.count))
         zeta = None
@@ -266,9 +266,9 @@ class DynamicsEngine:
                    int(from_state), self.member_fastest, *static)
 
     def _schedule(self, work, prefix):
-        """The kernel's (order, bins) on the device (passage.thread_bins): one bin of equal work per CPU thread,
+        """The kernel's (order, bins) on the device (member_rows.thread_bins): one bin of equal work per CPU thread,
         one member per bin on a GPU."""
-        order, bins = ps.thread_bins(work, self.cpu_threads or max(len(work), 1))
+        order, bins = member_rows.thread_bins(work, self.cpu_threads or max(len(work), 1))
         return (self._arrays.upload(prefix + "order", order, np.int32),
                 self._arrays.upload(prefix + "bins", bins, np.int32))
 
@@ -349,7 +349,7 @@ class DynamicsEngine:
             vehicle, profile, mu = case[:3]
             variant = case[3] if len(case) > 3 else 0
             prof = self.flat_profile() if profile is None else profile
-            rows.append(ps.contact_row(prof, self.config, vehicle, self.section))
-            members.append(ps.member_parameters(self.config, vehicle, self.section, self.dt_s, k, mu, variant))
+            rows.append(section_grid.contact_row(prof, self.config, vehicle, self.section))
+            members.append(member_rows.member_parameters(self.config, vehicle, self.section, self.dt_s, k, mu, variant))
         self.check_time_step([c[0] for c in cases])
         return np.array(members), np.array(rows)

@@ -7,13 +7,13 @@ launch, as a sequence of named stages, each a ``ti.func`` beside its NumPy
 twin:
 
     start           static equilibrium, or the state carried from a shared run-in
-    rotate          the explicit rotational step of a driven wheel (passage.rotate_wheel)
-    contact_at      the contact row at the wheel position (passage.row_values)
+    rotate          the explicit rotational step of a driven wheel (wheel_contact.rotate_wheel)
+    contact_at      the contact row at the wheel position (section_grid.row_values)
     free_response   the rail deflection the modes give without the step's force (ModalBasis.free_deflection)
-    solve_contact   the implicit wheel-rail step (passage.wheel_rail_step); with contact.model
+    solve_contact   the implicit wheel-rail step (wheel_contact.wheel_rail_step); with contact.model
                     'non_hertzian', solve_contact_ellipse (physics.equivalent_ellipse.contact_force)
     advance_modes   the modal state after the step (ModalBasis.advance)
-    summarise       the section's extremes and flags (passage.summarise_records)
+    summarise       the section's extremes and flags (wheel_contact.summarise_records)
     plasticity      p0 over the surface, first-yield and shakedown limits (physics.plasticity.plastic_margins)
     wear            the slip zone's worn volumes (physics.wear.step_wear_volumes)
     deposit         spread over the stretch each swept (physics.wear.deposit)
@@ -33,7 +33,7 @@ rotational equation is explicit (the paper's scheme), its bound checked before
 any kernel runs.
 
 Parallel layout. The parallel loop runs over bins of members, each bin's
-members in turn (passage.thread_bins). On the CPU there is one bin per thread,
+members in turn (member_rows.thread_bins). On the CPU there is one bin per thread,
 dealt longest first to equal work, and each bin owns a block of
 ``CPU_MEMBER_STRIDE`` iterations: Taichi 1.7 cuts a CPU range-for into tasks of
 up to 512 iterations, so a loop over 40 members would run on one thread. On a
@@ -107,11 +107,11 @@ def integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.n
                 contact = start_contact(p, wheel, rows, engine, x_first)
                 if ti.static(recording):
                     if p.first_step % record_every == 0:
-                        write_record(records, m, p.first_step // record_every, x_first, wheel, contact, p.mu, 0.0)
+                        write_record(records, m, p.first_step // record_every, x_first, wheel, contact, p.friction_coefficient, 0.0)
                 ext = Extremes(max_n=-1.0e300, min_n=1.0e300, max_xi=-1.0e300, min_xi=1.0e300)
                 for n in range(p.first_step, p.n_steps):
                     if p.driven:
-                        wheel.omega = rotate(wheel, members, m, contact.saturation, dt)
+                        wheel.omega = rotate(wheel, p, contact.saturation, dt)
                     x_wheel = p.x_start + (n + 1) * dt * p.speed
                     wheel, contact = wheel_rail_step(wheel, p, m, x_wheel, rows, phi, coef, residual, compliance,
                                                      modal, strides, engine, transverse, kalker_short, kalker_long,
@@ -124,7 +124,7 @@ def integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.n
                                    engine, frictional_work, at_contact_point, shift_on, scaled)
                     if ti.static(recording):
                         if (n + 1) % record_every == 0:
-                            write_record(records, m, (n + 1) // record_every, x_wheel, wheel, contact, p.mu,
+                            write_record(records, m, (n + 1) // record_every, x_wheel, wheel, contact, p.friction_coefficient,
                                          step_flags(wheel, contact))
                 store(state, m, wheel)
                 store_summary(summary, m, ext)

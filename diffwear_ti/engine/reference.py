@@ -4,7 +4,7 @@ One passage at a time, in NumPy/SciPy. It is the oracle for the Taichi engine's
 tests and for verification, not the engine: the engine integrates truncated
 complex modes exactly, this integrates every degree of freedom with Newmark's
 trapezoidal rule (unconditionally stable, second order). Contact, traction and
-records follow the same conventions (``passage`` module) so the two can be
+records follow the same conventions (:mod:`layouts`, :mod:`wheel_contact`) so the two can be
 compared channel by channel.
 """
 
@@ -15,8 +15,8 @@ import numpy as np
 from ..physics import creep
 from ..physics import equivalent_ellipse as ee
 from ..physics.creep import carter_force
-from . import passage as ps
-from .passage import CONTACT_ROW, MEMBER, RECORD
+from . import layouts, section_grid, wheel_contact
+from .layouts import CONTACT_ROW, MEMBER, RECORD
 from .track import TrackModel
 
 
@@ -84,7 +84,7 @@ class ReferencePassage:
         """Static start under P0 at the first contact point."""
         member, track, p0 = self.member, self.track, self.member[MEMBER.static_load_n]
         x_start = member[MEMBER.start_x_m]
-        vals = ps.row_values(self.row, self.x0, self.dx, x_start)
+        vals = section_grid.row_values(self.row, self.x0, self.dx, x_start)
         self.x_c = x_start + vals[CONTACT_ROW.shift_m]
         self.u = track.static_deflection(self.x_c, p0)
         self.vel = np.zeros_like(self.u)
@@ -119,17 +119,17 @@ class ReferencePassage:
         mu, radius, speed = (member[MEMBER.friction_coefficient], member[MEMBER.wheel_radius_m],
                              member[MEMBER.speed_m_s])
         mode = int(member[MEMBER.traction_mode])
-        self.omega = ps.rotate_wheel(self.omega, member[MEMBER.tractive_torque_n_m], member[MEMBER.power_w], mode,
+        self.omega = wheel_contact.rotate_wheel(self.omega, member[MEMBER.tractive_torque_n_m], member[MEMBER.power_w], mode,
                                      float(carter_force(self.xi, self.force, self.saturation, mu)), radius,
                                      member[MEMBER.wheel_inertia_kg_m2], h)
         x_wheel = member[MEMBER.start_x_m] + (n + 1) * h * speed
-        vals = ps.row_values(self.row, self.x0, self.dx, x_wheel)
+        vals = section_grid.row_values(self.row, self.x0, self.dx, x_wheel)
         self.x_c = x_wheel + vals[CONTACT_ROW.shift_m]
         self.wheel_rail(x_wheel, vals)
-        if ps.is_driven(mode):
+        if wheel_contact.is_driven(mode):
             self.xi = (radius * self.omega - speed) / speed
-        flags = (ps.FLAG_LOSS_OF_CONTACT if self.force <= 0.0 else 0) + (
-            ps.FLAG_TWO_POINT if vals[CONTACT_ROW.two_point] > 0.5 else 0)
+        flags = (layouts.FLAG_LOSS_OF_CONTACT if self.force <= 0.0 else 0) + (
+            layouts.FLAG_TWO_POINT if vals[CONTACT_ROW.two_point] > 0.5 else 0)
         if (n + 1) % self.record_every == 0:
             self.record((n + 1) // self.record_every, x_wheel, flags, vals)
 
@@ -142,7 +142,7 @@ class ReferencePassage:
         z_pred = self.z + h * self.vz + 0.25 * h * h * (self.az + p0 / m_w)
         compliance = 0.25 * h * h / m_w + g
         if self.ellipse is None:
-            self.force = ps.solve_contact_force(z_pred - w_free + vals[CONTACT_ROW.zc_m], compliance,
+            self.force = wheel_contact.solve_contact_force(z_pred - w_free + vals[CONTACT_ROW.zc_m], compliance,
                                                 vals[CONTACT_ROW.hertz_constant], self.force)
         else:
             a_guess = vals[CONTACT_ROW.a_unit_m] * np.cbrt(max(self.force, 1e-3 * p0))
@@ -166,11 +166,11 @@ class ReferencePassage:
 
 def run_reference_passage(track: TrackModel, member, row, row_x0_m, row_dx_m, dt_s, record_every=1,
                           contact_model="hertz", contact_modulus_pa=None):
-    """Integrate one passage; ``member`` is a row of :func:`passage.member_parameters`.
+    """Integrate one passage; ``member`` is a row of :func:`member_rows.member_parameters`.
 
     contact_model: "hertz" (the Hertz spring of the row) or "non_hertzian" (the equivalent ellipse on the
     row's profile, :mod:`physics.equivalent_ellipse`, with ``contact_modulus_pa`` E*). Returns a dict of
-    arrays, one per record channel (``passage.RECORD``), sampled every ``record_every`` steps from step 0.
+    arrays, one per record channel (``layouts.RECORD``), sampled every ``record_every`` steps from step 0.
     """
     passage = ReferencePassage(track, member, row, row_x0_m, row_dx_m, dt_s, record_every, contact_model,
                                contact_modulus_pa)

@@ -19,9 +19,9 @@ from ..physics.wear import (
     subinterval_mass_ti,
     subinterval_wear_ti,
 )
-from . import passage as ps
+from . import layouts, section_grid, wheel_contact
 from .beam import deflection_shape_ti
-from .passage import CONTACT_ROW, MEMBER, RECORD, WHEEL_STATE
+from .layouts import CONTACT_ROW, RECORD, WHEEL_STATE
 from .state import (
     ENGINE,
     MARGINS_START,
@@ -99,19 +99,18 @@ def start(p: Member, m: ti.i32, rows: ti.template(), phi: ti.template(), coef: t
 
 
 @ti.func
-def rotate(wheel: Wheel, members: ti.template(), m: ti.i32, saturation: ti.f64, dt: ti.f64) -> ti.f64:
-    """The wheel's angular velocity after the explicit rotational step (passage.rotate_wheel)."""
-    fx = carter_force_ti(wheel.creepage, wheel.force, saturation, members[m, MEMBER.friction_coefficient])
-    return ps.rotate_wheel_ti(wheel.omega, members[m, MEMBER.tractive_torque_n_m], members[m, MEMBER.power_w],
-                              ti.cast(members[m, MEMBER.traction_mode], ti.i32), fx,
-                              members[m, MEMBER.wheel_radius_m], members[m, MEMBER.wheel_inertia_kg_m2], dt)
+def rotate(wheel: Wheel, p: Member, saturation: ti.f64, dt: ti.f64) -> ti.f64:
+    """The wheel's angular velocity after the explicit rotational step (wheel_contact.rotate_wheel)."""
+    fx = carter_force_ti(wheel.creepage, wheel.force, saturation, p.friction_coefficient)
+    return wheel_contact.rotate_wheel_ti(wheel.omega, p.tractive_torque, p.power, p.traction_mode, fx,
+                                         p.wheel_radius, p.wheel_inertia, dt)
 
 
 @ti.func
 def contact_at(rows: ti.template(), row_index: ti.i32, engine: ti.template(), x_wheel: ti.f64, n_elements: ti.i32):
-    """The contact row at the wheel position (passage.row_values), the contact point x_wheel + S, and the
+    """The contact row at the wheel position (section_grid.row_values), the contact point x_wheel + S, and the
     track element under it with its shape functions (beam.deflection_shape)."""
-    row = ps.row_values_ti(rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m], x_wheel)
+    row = section_grid.row_values_ti(rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m], x_wheel)
     x_contact = x_wheel + row[CONTACT_ROW.shift_m]
     e, shape = deflection_shape_ti(x_contact, engine[ENGINE.element_length_m], n_elements,
                                    engine[ENGINE.shear_parameter])
@@ -138,13 +137,13 @@ def free_response(modal: ti.template(), strides: ModalStrides, m: ti.i32, phi: t
 @ti.func
 def solve_contact(wheel: Wheel, p0: ti.f64, m_w: ti.f64, w_free: ti.f64, compliance: ti.f64, zc: ti.f64,
                   hertz_constant: ti.f64, dt: ti.f64) -> Wheel:
-    """The implicit wheel-rail step (passage.wheel_rail_step): the wheel advanced exactly for a force linear
+    """The implicit wheel-rail step (wheel_contact.wheel_rail_step): the wheel advanced exactly for a force linear
     over the step, the rail affine in the step's end force, and that force from the Hertz spring."""
     out = wheel
     a_w = (p0 - wheel.force) / m_w
     z_free = wheel.z + dt * wheel.vz + (dt * dt / 3.0) * a_w + (dt * dt / 6.0) * p0 / m_w
     total = dt * dt / (6.0 * m_w) + compliance
-    out.force = ps.solve_contact_force_ti(z_free - w_free + zc, total, hertz_constant, wheel.force)
+    out.force = wheel_contact.solve_contact_force_ti(z_free - w_free + zc, total, hertz_constant, wheel.force)
     out.z = z_free - dt * dt * out.force / (6.0 * m_w)
     out.vz = wheel.vz + 0.5 * dt * (a_w + (p0 - out.force) / m_w)
     out.rail = w_free + compliance * out.force
@@ -210,7 +209,7 @@ def advance_modes(modal: ti.template(), strides: ModalStrides, m: ti.i32, coef: 
 
 @ti.func
 def summarise(ext: Extremes, wheel: Wheel, p_peak: ti.f64, two_point: ti.f64, margins, x_contact: ti.f64) -> Extremes:
-    """Extremes and counts over the section (twin: passage.summarise_records), and each plasticity margin's
+    """Extremes and counts over the section (twin: wheel_contact.summarise_records), and each plasticity margin's
     largest value, where, and its steps over 1."""
     out = ext
     out.max_n = ti.max(ext.max_n, wheel.force)
@@ -279,12 +278,12 @@ def wear(wear_rows: ti.template(), m: ti.i32, patch: SlipPatch, speed: ti.f64, m
 
 @ti.func
 def step_flags(wheel: Wheel, contact: StepContact) -> ti.f64:
-    """A record's flags (passage.FLAG_*): loss of contact, two-point contact."""
+    """A record's flags (layouts.FLAG_*): loss of contact, two-point contact."""
     flags = 0.0
     if wheel.force <= 0.0:
-        flags += ps.FLAG_LOSS_OF_CONTACT
+        flags += layouts.FLAG_LOSS_OF_CONTACT
     if contact.two_point > 0.5:
-        flags += ps.FLAG_TWO_POINT
+        flags += layouts.FLAG_TWO_POINT
     return flags
 
 
@@ -363,7 +362,7 @@ def ellipse_patch(patch: Patch, row, p: Member, x_contact: ti.f64, rows: ti.temp
     x_load = x_contact
     if patch.force > 0.0:  # the track took the load at the envelope's point, a fraction of a mm away
         x_load = patch.xc
-    return StepContact(a=patch.a, b=patch.b, cx=cx, saturation=p.mu * unit_saturation,
+    return StepContact(a=patch.a, b=patch.b, cx=cx, saturation=p.friction_coefficient * unit_saturation,
                        p_peak=peak_pressure(patch.force, patch.a, patch.b), x_contact=x_load,
                        two_point=row[CONTACT_ROW.two_point])
 
@@ -373,8 +372,8 @@ def start_contact(p: Member, wheel: Wheel, rows: ti.template(), engine: ti.templ
                   x_wheel: ti.f64) -> StepContact:
     """The contact the first step starts from: the Hertz patch of the row at the wheel position under the
     starting force (its saturation creepage drives the first rotational step)."""
-    row = ps.row_values_ti(rows, p.row, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m], x_wheel)
-    return hertz_patch(row, wheel.force, p.mu, x_wheel + row[CONTACT_ROW.shift_m])
+    row = section_grid.row_values_ti(rows, p.row, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m], x_wheel)
+    return hertz_patch(row, wheel.force, p.friction_coefficient, x_wheel + row[CONTACT_ROW.shift_m])
 
 
 @ti.func
@@ -401,7 +400,7 @@ def wheel_rail_step(wheel: Wheel, p: Member, m: ti.i32, x_wheel: ti.f64, rows: t
     else:
         out = solve_contact(wheel, p.static_load, p.wheel_mass, w_free, g, row[CONTACT_ROW.zc_m],
                             row[CONTACT_ROW.hertz_constant], dt)
-        contact = hertz_patch(row, out.force, p.mu, x_contact)
+        contact = hertz_patch(row, out.force, p.friction_coefficient, x_contact)
     advance_modes(modal, strides, m, coef, out.force)
     if p.driven:
         out.creepage = (p.wheel_radius * out.omega - p.speed) / p.speed
@@ -418,10 +417,10 @@ def section_stage(ext: Extremes, wheel: Wheel, contact: StepContact, p: Member, 
     margins = ti.Vector([0.0] * N_MARGINS)
     if ti.static(wear_on):
         if wheel.force > 0.0:
-            q_over_n = carter_force_ti(wheel.creepage, wheel.force, contact.saturation, p.mu) / wheel.force
+            q_over_n = carter_force_ti(wheel.creepage, wheel.force, contact.saturation, p.friction_coefficient) / wheel.force
             h_here = grid_value_ti(hardness, p.variant * n_sec, n_sec, engine[ENGINE.section_start_m],
                                    engine[ENGINE.row_dx_m], contact.x_contact)
-            margins = plasticity(contact.p_peak, q_over_n, contact.a / contact.b, h_here, p.mu, first_table,
+            margins = plasticity(contact.p_peak, q_over_n, contact.a / contact.b, h_here, p.friction_coefficient, first_table,
                                  surface_table, shakedown_table, aspect_table, engine)
     return summarise(ext, wheel, contact.p_peak, contact.two_point, margins, contact.x_contact)
 
@@ -438,11 +437,11 @@ def wear_stage(wear_rows: ti.template(), m: ti.i32, wheel: Wheel, contact: StepC
         x_place = contact.x_contact
         if ti.static(not shift_on):
             x_place = x_wheel
-        k_slip = slip_gradient_ti(contact.p_peak, contact.a, p.mu, engine[ENGINE.shear_modulus_pa],
+        k_slip = slip_gradient_ti(contact.p_peak, contact.a, p.friction_coefficient, engine[ENGINE.shear_modulus_pa],
                                   engine[ENGINE.poisson_ratio], contact.cx)
         patch = SlipPatch(place_x_m=x_place, p0_pa=contact.p_peak, a_m=contact.a, creepage=xi,
                           slip_gradient_1_m=k_slip)
-        wear(wear_rows, m, patch, p.speed, p.mu, hardness, scale, p.variant, n_sec, law, engine, frictional_work,
+        wear(wear_rows, m, patch, p.speed, p.friction_coefficient, hardness, scale, p.variant, n_sec, law, engine, frictional_work,
              at_contact_point, scaled)
 
 

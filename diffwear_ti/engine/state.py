@@ -5,8 +5,8 @@ import taichi as ti
 
 from ..core.layout import Layout
 from ..physics.plasticity import PLASTIC_MARGINS
-from . import passage as ps
-from .passage import MEMBER
+from . import wheel_contact
+from .layouts import MEMBER
 
 PI = 3.141592653589793
 
@@ -115,21 +115,26 @@ class ModalStrides:
 
 @ti.dataclass
 class Member:
-    """The columns of a ``MEMBER`` row that the start and the time loop read, in the layout's units: speed m/s,
-    static load N, wheel mass kg, mu -, wheel radius m, start x m, angular velocity at step 0 rad/s, starting
-    creepage -; the contact row, variant, first step and step count as indices, ``driven`` 1 for a traction
-    mode that turns the wheel by its torque or power."""
+    """A ``MEMBER`` row as the start and the time loop read it, in the layout's units: speed m/s, static load N,
+    wheel mass kg, friction coefficient -, wheel radius m, wheel inertia kg m^2, tractive torque N m, power W,
+    start x m, angular velocity at step 0 rad/s, starting creepage -; the contact row, variant, traction mode,
+    first step and step count as indices, ``driven`` 1 for a traction mode that turns the wheel by its torque
+    or power."""
 
     speed: ti.f64
     static_load: ti.f64
     wheel_mass: ti.f64
-    mu: ti.f64
+    friction_coefficient: ti.f64
     wheel_radius: ti.f64
+    wheel_inertia: ti.f64
+    tractive_torque: ti.f64
+    power: ti.f64
     x_start: ti.f64
     omega0: ti.f64
     creepage0: ti.f64
     row: ti.i32
     variant: ti.i32
+    traction_mode: ti.i32
     driven: ti.i32
     first_step: ti.i32
     n_steps: ti.i32
@@ -164,10 +169,14 @@ def modal_strides_ti(modal: ti.template(), n_modes: ti.i32, member_fastest: ti.t
 def member_of(members: ti.template(), m: ti.i32) -> Member:
     """Member m's row of the ``MEMBER`` table, read once."""
     return Member(speed=members[m, MEMBER.speed_m_s], static_load=members[m, MEMBER.static_load_n],
-                  wheel_mass=members[m, MEMBER.wheel_mass_kg], mu=members[m, MEMBER.friction_coefficient],
-                  wheel_radius=members[m, MEMBER.wheel_radius_m], x_start=members[m, MEMBER.start_x_m],
+                  wheel_mass=members[m, MEMBER.wheel_mass_kg],
+                  friction_coefficient=members[m, MEMBER.friction_coefficient],
+                  wheel_radius=members[m, MEMBER.wheel_radius_m], wheel_inertia=members[m, MEMBER.wheel_inertia_kg_m2],
+                  tractive_torque=members[m, MEMBER.tractive_torque_n_m], power=members[m, MEMBER.power_w],
+                  x_start=members[m, MEMBER.start_x_m],
                   omega0=members[m, MEMBER.omega0_rad_s], creepage0=members[m, MEMBER.creepage],
                   row=ti.cast(members[m, MEMBER.row], ti.i32), variant=ti.cast(members[m, MEMBER.variant], ti.i32),
-                  driven=ps.is_driven_ti(ti.cast(members[m, MEMBER.traction_mode], ti.i32)),
+                  traction_mode=ti.cast(members[m, MEMBER.traction_mode], ti.i32),
+                  driven=wheel_contact.is_driven_ti(ti.cast(members[m, MEMBER.traction_mode], ti.i32)),
                   first_step=ti.cast(members[m, MEMBER.first_step], ti.i32),
                   n_steps=ti.cast(members[m, MEMBER.n_steps], ti.i32))

@@ -1,4 +1,4 @@
-"""The discretely supported track (MODEL.md section 2): finite elements, analytic references, modes.
+"""The discretely supported track (docs/model.md section 2): finite elements, analytic references, modes.
 
 Euler-Bernoulli rail of Hermite cubic elements (deflection w and rotation per
 node, downward positive), a support at every sleeper: pad (k_p, c_p) from the

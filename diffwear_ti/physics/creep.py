@@ -1,4 +1,4 @@
-"""Carter's creep force law with its saturation creepage matched to Kalker (MODEL.md section 4).
+"""Carter's creep force law with its saturation creepage matched to Kalker (docs/model.md section 4).
 
 F_x = mu N [2 u - u^2] sign(xi), u = |xi| / xi_s, for |xi| < xi_s; mu N sign(xi) beyond.
 In 3D, xi_s is chosen so that the slope at xi = 0 equals Kalker's linear theory,

@@ -1,4 +1,4 @@
-"""The contact filter applied to each wear increment (MODEL.md section 6).
+"""The contact filter applied to each wear increment (docs/model.md section 6).
 
 Zero phase and volume preserving; it removes every wavelength shorter than the
 cut-off (the nominal contact length 2 a0) completely and passes every wavelength

@@ -1,4 +1,4 @@
-"""Contact geometry on the rail grid (MODEL.md section 3; the paper's Eq. 1).
+"""Contact geometry on the rail grid (docs/model.md section 3; the paper's Eq. 1).
 
 The wheel is a rigid circle of radius R on the rail profile Z(X) (m, up positive).
 For a wheel centre above X, the wheel-centre height (less R) is the envelope

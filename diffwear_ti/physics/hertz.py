@@ -1,6 +1,6 @@
 """Hertz contact ellipse and Kalker's creepage coefficient C11 (float64 references).
 
-Curvatures (MODEL.md section 3): along the rail A = (1/R_wheel - Z''(X+S)) / 2,
+Curvatures (docs/model.md section 3): along the rail A = (1/R_wheel - Z''(X+S)) / 2,
 across it B = (1/R_rail,t + 1/R_wheel,t) / 2, Z'' the rail's longitudinal
 curvature (a crest has Z'' < 0 and stiffens the contact). Both bodies are
 steel with the same E and nu: 1/E* = 2 (1 - nu^2) / E.
@@ -189,7 +189,7 @@ def kalker_c11(a_over_b, poisson_ratio):
 
 
 def strip_slip_coefficient(a_over_b, poisson_ratio, cx_mode="kalker"):
-    """The slip-zone coefficient c_x of MODEL.md section 5.
+    """The slip-zone coefficient c_x of docs/model.md section 5.
 
     ``kalker``: c_x = C11 * 4 (1 - nu) / pi^2, which makes the strip's small-creepage
     stiffness equal Kalker's and tends to 1 as a/b -> 0; ``carter``: c_x = 1.

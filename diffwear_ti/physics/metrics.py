@@ -1,4 +1,4 @@
-"""Surface-quality metrics of a longitudinal rail profile (MODEL.md section 10).
+"""Surface-quality metrics of a longitudinal rail profile (docs/model.md section 10).
 
 Profiles are sampled on a uniform grid (spacing dx_m, heights in m); results are
 in mm and mrad, the units of the acceptance rules they are compared with.

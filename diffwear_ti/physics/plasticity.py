@@ -1,4 +1,4 @@
-"""Onset of plasticity in 2D tractive rolling (MODEL.md section 8).
+"""Onset of plasticity in 2D tractive rolling (docs/model.md section 8).
 
 Yield from hardness: Y = -90.7 + 2.876 H (MPa, H in HV), shear yield kappa = Y / sqrt(3).
 The elastic limit p0/kappa (von Mises) follows from the closed-form subsurface

@@ -1,4 +1,4 @@
-"""Hardness profiles and geometric irregularities along the rail (MODEL.md section 9).
+"""Hardness profiles and geometric irregularities along the rail (docs/model.md section 9).
 
 Positions X in m on the rail grid; heights Z in m (a crest is Z > 0); hardness in HV.
 """

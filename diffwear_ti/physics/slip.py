@@ -1,4 +1,4 @@
-"""Slip and traction along the contact centre line (MODEL.md section 5; the paper's Eqs. 2-4).
+"""Slip and traction along the contact centre line (docs/model.md section 5; the paper's Eqs. 2-4).
 
 Local x in (-a0, a0), leading edge +a0. p(x) = p0 sqrt(1 - x^2/a0^2).
 K = 2 (1 - nu) mu p0 / (c_x G a0), d0 = |xi| / K (half-length of the slip zone):

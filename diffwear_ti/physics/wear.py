@@ -1,4 +1,4 @@
-"""Local wear laws (MODEL.md section 6; the paper's Eq. 5).
+"""Local wear laws (docs/model.md section 6; the paper's Eq. 5).
 
 Archard, locally over the slip zone: over a time step dt the rail at X_c + S + x
 loses depth dw = k(v, p, H) p(x) s(x) V dt / H(X), H in Pa, v = s V the sliding
@@ -33,7 +33,7 @@ WEAR_LAW = Layout("wear law", [
 
 
 def wear_law_row(wear_law):
-    """The ``WEAR_LAW`` row of a :class:`~diffwear_ti.parameters.WearLaw`."""
+    """The ``WEAR_LAW`` row of a :class:`~diffwear_ti.config.groups.WearLaw`."""
     return WEAR_LAW.pack(
         k_mild=wear_law.k_mild, k_severe=wear_law.k_severe, k_fast=wear_law.k_fast,
         k_catastrophic=wear_law.k_catastrophic, mild_limit_m_s=wear_law.slip_velocity_mild_limit_m_s,
@@ -43,7 +43,7 @@ def wear_law_row(wear_law):
 
 
 def archard_coefficient(slip_velocity_m_s, pressure_pa, hardness_hv, wear_law):
-    """Jendel's wear map k(v, p, H), dimensionless; ``wear_law`` a :class:`~diffwear_ti.parameters.WearLaw`."""
+    """Jendel's wear map k(v, p, H), dimensionless; ``wear_law`` a :class:`~diffwear_ti.config.groups.WearLaw`."""
     v = np.abs(np.asarray(slip_velocity_m_s, dtype=np.float64))
     p = np.asarray(pressure_pa, dtype=np.float64)
     h_pa = np.asarray(hardness_hv, dtype=np.float64) * HV_TO_PA

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..config.study_config import load_config, preset
 from ..core.constants import HV_TO_PA
-from ..engine.passage import static_patch, steady_creepage
+from ..engine.static_contact import static_patch, steady_creepage
 from ..physics import creep, geometry, hertz, metrics, plasticity, profiles, slip
 from ..physics.wear import archard_coefficient
 
@@ -33,7 +33,7 @@ def steady_contact(config, vehicle):
     x = np.linspace(-a, a, 4001)
     s = slip.slip(x, xi, a, k_slip)
     p = slip.pressure(x, p0, a)
-    # one passage: w = integral of k p s / H over the patch (MODEL.md section 6)
+    # one passage: w = integral of k p s / H over the patch (docs/model.md section 6)
     k = archard_coefficient(s * vehicle.speed_m_s, p, rail.hardness_hv, config.wear)
     wear_m = float(np.trapezoid(k * p * s, x) / (rail.hardness_hv * HV_TO_PA))
     q_over_n = abs(vehicle.tractive_force_n) / n

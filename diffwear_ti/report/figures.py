@@ -8,7 +8,7 @@
   Carlo, when ``traffic.seed`` is swept too);
 - ``metrics.csv``: one row per variant and wear step.
 
-Every limit comes from :mod:`diffwear_ti.limits` (one rule for the tables and the figures), every variant is
+Every limit comes from :mod:`diffwear_ti.results.limits` (one rule for the tables and the figures), every variant is
 drawn (the profiles on as many pages as needed: profiles.png, profiles_p2.png, ...), and every file is
 written atomically (a partial file, then a rename).
 """

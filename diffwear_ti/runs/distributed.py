@@ -108,7 +108,7 @@ def unit_groups(members, size) -> list:
 
 
 def split_units(run_plan, sizes):
-    """The units of a :class:`~diffwear_ti.sweep.Plan`, at most ``sizes[g]`` variants each in group g
+    """The units of a :class:`~diffwear_ti.runs.sweep.Plan`, at most ``sizes[g]`` variants each in group g
     (:func:`unit_sizes`)."""
     units = []
     for g, (base, members, indices) in enumerate(run_plan.groups):

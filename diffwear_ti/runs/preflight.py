@@ -33,7 +33,7 @@ from ..config.bounds import (
 )
 from ..config.study_config import Config
 from ..core.errors import ParameterError
-from ..engine import passage as ps
+from ..engine import member_rows, section_grid, static_contact
 from ..study.sharing import check_same_engine
 from ..study.traffic import filter_cutoff_m, range_corners
 from ..study.variants import variant_geometry, variant_hardness
@@ -70,7 +70,7 @@ def available_memory_bytes() -> float:
 def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel_load_n=MAX_WHEEL_LOAD_N, mu_max=FRICTION_COEFFICIENT_MAX):
 
     numerics = config.numerics
-    section = ps.SectionGeometry.from_config(config, track_length_m)
+    section = section_grid.SectionGeometry.from_config(config, track_length_m)
     for f, nominal in enumerate(config.vehicles):
         key = f"vehicle[{f}]"
         if nominal.tonnage_share == 0.0:
@@ -97,13 +97,13 @@ def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel
                                      f"sleeper-passing frequency above 1/20 of numerics.modal_cutoff_hz "
                                      f"({numerics.modal_cutoff_hz:g} Hz)", source)
             try:
-                ps.steady_creepage(config.replace(contact=dataclasses.replace(config.contact, friction_coefficient=mu)),
+                static_contact.steady_creepage(config.replace(contact=dataclasses.replace(config.contact, friction_coefficient=mu)),
                                    vehicle)
             except ValueError:
                 raise ParameterError(f"{key}.tractive_torque_n_m", f"{vehicle.tractive_torque_n_m:g} N m for {where} "
                                      f"exceeds the adhesion mu N R ({mu:.3g} x {load / 1e3:.1f} kN x "
                                      f"{vehicle.wheel_radius_m} m): the wheel would spin", source) from None
-            ps.check_stable_step(config, vehicle, where, source)
+            member_rows.check_stable_step(config, vehicle, where, source)
             steps = (section.path_end_m - (section.start_m - numerics.run_in_length_m)) / (
                 vehicle.speed_m_s * numerics.time_step_s)
             if steps > INT32_MAX:
@@ -143,12 +143,12 @@ def check_variant(config: Config, index: int, source):
     steepest = float(np.max(np.abs(np.diff(geometry)))) / dx if geometry.size > 1 else 0.0
     radius = max(v.wheel_radius_m for v in config.vehicles)
     reach = radius * steepest / math.sqrt(1.0 + steepest**2)
-    if reach >= ps.SEARCH_HALF_WIDTH_M:
+    if reach >= section_grid.SEARCH_HALF_WIDTH_M:
         field = {"cosine": "irregularity_height_m", "dipped_weld": "dip_angle_rad"}.get(variant.geometry_model,
                                                                                      "geometry_csv")
         raise ParameterError(f"{key}.{field}", f"{variant.name}: slopes up to {1e3 * steepest:.0f} mrad put the "
                              f"contact point up to {1e3 * reach:.0f} mm from the wheel centre, beyond the "
-                             f"{1e3 * ps.SEARCH_HALF_WIDTH_M:.0f} mm the contact search covers: not a rail "
+                             f"{1e3 * section_grid.SEARCH_HALF_WIDTH_M:.0f} mm the contact search covers: not a rail "
                              f"irregularity a wheel can follow", source)
 
 
@@ -159,7 +159,7 @@ def estimate(groups, track_length_m) -> Estimate:
     n_dofs = 2 * (n.model_bays * n.elements_per_bay + 1) + n.model_bays + 1
     track = 260.0 * n_dofs**2  # dense K, M, C, the Cholesky factor and eigenvectors, the reduced complex eigenproblem
     n_sec = int(round(base.section.length_m / n.grid_spacing_m)) + 1
-    margin = int(math.ceil(ps.SEARCH_HALF_WIDTH_M / n.grid_spacing_m)) + 2
+    margin = int(math.ceil(section_grid.SEARCH_HALF_WIDTH_M / n.grid_spacing_m)) + 2
     steps = max(int(math.ceil(cfgs[0].study.total_mgt / cfgs[0].numerics.wear_step_mgt)) for _, cfgs in groups)
     launch, result, passages = 0.0, 0.0, 0
     for _, cfgs in groups:
@@ -190,7 +190,7 @@ def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_W
     for base, cfgs in groups:
         track_length = base.numerics.model_bays * base.track.sleeper_spacing_m
         try:
-            section = ps.SectionGeometry.from_config(base, track_length)
+            section = section_grid.SectionGeometry.from_config(base, track_length)
         except ValueError as err:
             raise ParameterError("numerics.model_bays", str(err).split(": ", 1)[-1], source) from None
         for cfg in cfgs:

@@ -5,7 +5,8 @@ together in the same kernel launches.
 Keys are ``group.key`` (``contact.friction_coefficient``, ``rail.hardness_hv``, ``traffic.seed``,
 ``wear.placement``, ...), ``variant.key`` (the config's single ``[[variant]]``), ``vehicle.key``
 (every vehicle) or ``vehicle[i].key`` (one of them). Combinations whose engine-level keys differ
-(``wear``, ``numerics``, ``track``, ``section``, ``study``, the rail's elastic data) run one after
+(the shared groups and ENGINE options of config.options: ``wear``, ``numerics``, ``track``, ``section``,
+``study``, ``plasticity``, the rail's elastic data, ``contact.model``) run one after
 another and are merged into one result.
 """
 

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..config.bounds import MONTE_CARLO_SIGMAS
 from ..config.study_config import Config
-from ..engine import passage as ps
+from ..engine import static_contact
 
 
 def filter_cutoff_m(config: Config, vehicle) -> float:
@@ -19,7 +19,7 @@ def filter_cutoff_m(config: Config, vehicle) -> float:
     patch that wore the rail is the one that smooths it, so no other vehicle of the traffic can move it)."""
     if config.wear.filter_cutoff_m > 0:
         return config.wear.filter_cutoff_m
-    return config.wear.filter_cutoff_scale * 2.0 * ps.static_patch(config, vehicle)["a_m"]
+    return config.wear.filter_cutoff_scale * 2.0 * static_contact.static_patch(config, vehicle)["a_m"]
 
 
 def sampled_traffic(traffic) -> bool:
@@ -35,7 +35,7 @@ class Passage:
     nominal vehicle in ``config.vehicles``)."""
 
     vehicle: object
-    friction: float
+    friction_coefficient: float
     passages_per_mgt: float
     vehicle_type: int
 

@@ -1,4 +1,4 @@
-"""The wear loop (MODEL.md sections 6-8): many rail variants advanced together, one wear step at a time.
+"""The wear loop (docs/model.md sections 6-8): many rail variants advanced together, one wear step at a time.
 
 Per step, for every variant and every vehicle of the traffic, one passage runs
 in a single kernel launch (dynamics and wear together); each passage's wear is
@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from ..config.study_config import Config
-from ..engine import passage as ps
+from ..engine import member_rows, static_contact
 from ..engine.contact_rows import ContactRowBuilder
 from ..engine.host import DynamicsEngine
 from ..physics import metrics
@@ -60,7 +60,7 @@ class WearStudy:
         self.initial_profile_m = np.array([variant_geometry(v, cfg, self.x_section_m) for v, cfg in pairs])
         for cfg in self.variant_configs:
             for vehicle in cfg.vehicles:
-                ps.steady_creepage(cfg, vehicle)  # refuses a torque beyond adhesion
+                static_contact.steady_creepage(cfg, vehicle)  # refuses a torque beyond adhesion
             self.engine.check_time_step(cfg.vehicles)
         self.gradient_limits_mrad = np.array([acceptance_limits(cfg).gradient_mrad for cfg in self.variant_configs])
         self.rows = ContactRowBuilder(config, self.section)
@@ -111,8 +111,8 @@ class WearStudy:
                     groups.append(dict(variant=v, cutoff_m=filter_cutoff_m(config, nominal), members=[]))
                 g = group_of[f]
                 groups[g]["members"].append((len(members), passage.passages_per_mgt))
-                members.append(ps.member_parameters(config, passage.vehicle, self.section, self.engine.dt_s, g,
-                                                    passage.friction, variant_index=v))
+                members.append(member_rows.member_parameters(config, passage.vehicle, self.section, self.engine.dt_s, g,
+                                                    passage.friction_coefficient, variant_index=v))
             if len(traffic) > len(group_of):
                 self.engine.check_time_step([p.vehicle for p in traffic])
         members, pairs = np.array(members), np.array(pairs)
