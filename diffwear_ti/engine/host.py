@@ -1,5 +1,6 @@
 """DynamicsEngine: the host of the ensemble kernel. It builds the track's modes once, checks and packs an ensemble of passages, schedules them over the threads, shares their run-ins, launches the kernel and reads its results back."""
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,7 +19,18 @@ from .co_running import CoRunningTrack
 from .contact_rows import ContactRows
 from .kernel import integrate, sum_wear_rows
 from .layouts import CONTACT_ROW, MEMBER, RECORD, WHEEL_STATE
-from .state import ENGINE, MODAL_STATE, SUMMARY, modal_index
+from .state import (
+    ENGINE,
+    MODAL_STATE,
+    SUMMARY,
+    KernelState,
+    KernelSwitches,
+    LaunchCounts,
+    MemberTables,
+    ModelTables,
+    TrackTables,
+    modal_index,
+)
 from .track import TrackModel, nodal_shape_table
 
 CPU_MEMBER_STRIDE = layouts.CPU_MEMBER_STRIDE
@@ -251,19 +263,32 @@ class DynamicsEngine:
         so that a study's run-ins and steps share one compiled kernel: a run-in ends before the section, where
         wear and plasticity begin, and its wear rows stay empty."""
         switch = self.switches
-        return (recording, wear_on, switch["frictional_work"], switch["contact_point"], switch["geometric_shift"],
-                scaled, switch["non_hertzian"])
+        return KernelSwitches(member_fastest=self.member_fastest, recording=recording, wear_on=wear_on,
+                              frictional_work=switch["frictional_work"], at_contact_point=switch["contact_point"],
+                              shift_on=switch["geometric_shift"], scaled=scaled, non_hertzian=switch["non_hertzian"])
 
     def _launch(self, members, rows, modal, state, records, summary, wear, hardness, wear_scale, record_every,
                 from_state, static, n_sec=None, prefix=""):
         """The one launch of the kernel (``prefix`` names the host-side buffers: the run-ins keep their own)."""
         device_rows = rows.device if isinstance(rows, ContactRows) else self._arrays.upload(prefix + "rows", rows)
         order, bins = self._schedule(members[:, MEMBER.n_steps] - members[:, MEMBER.first_step], prefix)
-        integrate(self._arrays.upload(prefix + "members", members), order, bins, device_rows, self._phi,
-                   self._coef, self._residual, self._compliance, modal, state, records, summary, hardness, wear_scale,
-                   wear, self._law, self._engine, *self._limit_tables, *self._contact_tables,
-                   self.section.n_points if n_sec is None else n_sec, self.member_stride, record_every,
-                   int(from_state), self.member_fastest, *static)
+        first_yield, surface_yield, shakedown, aspect = self._limit_tables
+        transverse, kalker_short, kalker_long = self._contact_tables
+        integrate(MemberTables(table=self._arrays.upload(prefix + "members", members), thread_order=order,
+                               thread_bins=bins),
+                  device_rows,
+                  TrackTables(mode_shapes=self._phi, step_coefficients=self._coef, residual_blocks=self._residual,
+                              compliance_blocks=self._compliance),
+                  KernelState(modal_state=modal, wheel_state=state, record_table=records, summary_table=summary,
+                              wear_table=wear),
+                  ModelTables(engine_scalars=self._engine, wear_law=self._law, hardness_rows=hardness,
+                              wear_scale_rows=wear_scale, first_yield=first_yield, surface_yield=surface_yield,
+                              shakedown=shakedown, aspect=aspect, transverse_heights=transverse,
+                              kalker_short_table=kalker_short, kalker_long_table=kalker_long),
+                  LaunchCounts(section_points=self.section.n_points if n_sec is None else n_sec,
+                               member_stride=self.member_stride, record_interval=record_every,
+                               start_from_state=int(from_state)),
+                  static)
 
     def _schedule(self, work, prefix):
         """The kernel's (order, bins) on the device (member_rows.thread_bins): one bin of equal work per CPU thread,
@@ -317,7 +342,7 @@ class DynamicsEngine:
         buffer = self._arrays.buffer
         self._launch(approaches, flat_rows, modal, state, buffer("run_in_records", (1, 1, RECORD.count)),
                      buffer("run_in_summary", (n, SUMMARY.count)), buffer("run_in_wear", (2 * n,)),
-                     hardness, wear_scale, record_every=1, from_state=False, static=(False,) + static[1:], n_sec=2,
+                     hardness, wear_scale, record_every=1, from_state=False, static=dataclasses.replace(static, recording=False), n_sec=2,
                      prefix="run_in_")
         states, zetas = self._arrays.to_host(state), self._zeta_from_modal(self._arrays.to_host(modal), n)
         for i, key in enumerate(keys):

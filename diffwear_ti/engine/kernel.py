@@ -67,37 +67,47 @@ from .stages import (
     wheel_rail_step,
     write_record,
 )
-from .state import ENGINE, Extremes, member_of, modal_strides_ti
+from .state import (
+    ENGINE,
+    Extremes,
+    KernelState,
+    LaunchCounts,
+    MemberTables,
+    ModelTables,
+    TrackTables,
+    member_of,
+    modal_strides_ti,
+)
 from .track import MODE_COEF
 
 
 @ti.kernel
-def integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.ndarray(dtype=ti.i32, ndim=1),
-               bins: ti.types.ndarray(dtype=ti.i32, ndim=1),
-               rows: ti.types.ndarray(dtype=ti.f64, ndim=3), phi: ti.types.ndarray(dtype=ti.f64, ndim=1),
-               coef: ti.types.ndarray(dtype=ti.f64, ndim=1), residual: ti.types.ndarray(dtype=ti.f64, ndim=2),
-               compliance: ti.types.ndarray(dtype=ti.f64, ndim=2), modal: ti.types.ndarray(dtype=ti.f64, ndim=1),
-               state: ti.types.ndarray(dtype=ti.f64, ndim=2),
-               records: ti.types.ndarray(dtype=ti.f64, ndim=3), summary: ti.types.ndarray(dtype=ti.f64, ndim=2),
-               hardness: ti.types.ndarray(dtype=ti.f64, ndim=1), wear_scale: ti.types.ndarray(dtype=ti.f64, ndim=1),
-               wear_rows: ti.types.ndarray(dtype=ti.f64, ndim=1),
-               law: ti.types.ndarray(dtype=ti.f64, ndim=1), engine: ti.types.ndarray(dtype=ti.f64, ndim=1),
-               first_table: ti.types.ndarray(dtype=ti.f64, ndim=2), surface_table: ti.types.ndarray(dtype=ti.f64, ndim=2),
-               shakedown_table: ti.types.ndarray(dtype=ti.f64, ndim=2),
-               aspect_table: ti.types.ndarray(dtype=ti.f64, ndim=2),
-               transverse: ti.types.ndarray(dtype=ti.f64, ndim=2), kalker_short: ti.types.ndarray(dtype=ti.f64, ndim=2),
-               kalker_long: ti.types.ndarray(dtype=ti.f64, ndim=2), n_sec: ti.i32, stride: ti.i32, record_every: ti.i32,
-               from_state: ti.i32, member_fastest: ti.template(), recording: ti.template(), wear_on: ti.template(),
-               frictional_work: ti.template(), at_contact_point: ti.template(), shift_on: ti.template(),
-               scaled: ti.template(), non_hertzian: ti.template()):
+def integrate(members: MemberTables, rows: ti.types.ndarray(dtype=ti.f64, ndim=3), track: TrackTables,
+              out: KernelState, tables: ModelTables, counts: LaunchCounts, switch: ti.template()):
+    """Every member's passage, the time loop inside (the bundles are declared in :mod:`diffwear_ti.engine.state`;
+    ``switch`` is a :class:`~diffwear_ti.engine.state.KernelSwitches`, one compiled kernel per value)."""
+    member_table, order, bins = ti.static(members.table, members.thread_order, members.thread_bins)
+    phi, coef = ti.static(track.mode_shapes, track.step_coefficients)
+    residual, compliance = ti.static(track.residual_blocks, track.compliance_blocks)
+    modal, state, records = ti.static(out.modal_state, out.wheel_state, out.record_table)
+    summary, wear_rows = ti.static(out.summary_table, out.wear_table)
+    engine, law = ti.static(tables.engine_scalars, tables.wear_law)
+    hardness, wear_scale = ti.static(tables.hardness_rows, tables.wear_scale_rows)
+    first_table, surface_table = ti.static(tables.first_yield, tables.surface_yield)
+    shakedown_table, aspect_table = ti.static(tables.shakedown, tables.aspect)
+    transverse, kalker_short, kalker_long = ti.static(tables.transverse_heights, tables.kalker_short_table,
+                                                      tables.kalker_long_table)
+    n_sec, stride, record_every, from_state = (counts.section_points, counts.member_stride, counts.record_interval,
+                                               counts.start_from_state)
+    recording, wear_on, non_hertzian = ti.static(switch.recording, switch.wear_on, switch.non_hertzian)
     dt = engine[ENGINE.dt_s]
-    strides = modal_strides_ti(modal, coef.shape[0] // MODE_COEF.count, member_fastest)
+    strides = modal_strides_ti(modal, coef.shape[0] // MODE_COEF.count, switch.member_fastest)
     for slot in range((bins.shape[0] - 1) * stride):
         if slot % stride == 0:
             thread_bin = slot // stride
             for q in range(bins[thread_bin], bins[thread_bin + 1]):
                 m = order[q]
-                p = member_of(members, m)
+                p = member_of(member_table, m)
                 if ti.static(wear_on):
                     for j in range(n_sec):
                         wear_rows[m * n_sec + j] = 0.0
@@ -107,7 +117,8 @@ def integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.n
                 contact = start_contact(p, wheel, rows, engine, x_first)
                 if ti.static(recording):
                     if p.first_step % record_every == 0:
-                        write_record(records, m, p.first_step // record_every, x_first, wheel, contact, p.friction_coefficient, 0.0)
+                        write_record(records, m, p.first_step // record_every, x_first, wheel, contact,
+                                     p.friction_coefficient, 0.0)
                 ext = Extremes(max_n=-1.0e300, min_n=1.0e300, max_xi=-1.0e300, min_xi=1.0e300)
                 for n in range(p.first_step, p.n_steps):
                     if p.driven:
@@ -121,11 +132,12 @@ def integrate(members: ti.types.ndarray(dtype=ti.f64, ndim=2), order: ti.types.n
                                             shakedown_table, aspect_table, engine, wear_on)
                     if ti.static(wear_on):
                         wear_stage(wear_rows, m, wheel, contact, p, x_wheel, hardness, wear_scale, n_sec, law,
-                                   engine, frictional_work, at_contact_point, shift_on, scaled)
+                                   engine, switch.frictional_work, switch.at_contact_point, switch.shift_on,
+                                   switch.scaled)
                     if ti.static(recording):
                         if (n + 1) % record_every == 0:
-                            write_record(records, m, (n + 1) // record_every, x_wheel, wheel, contact, p.friction_coefficient,
-                                         step_flags(wheel, contact))
+                            write_record(records, m, (n + 1) // record_every, x_wheel, wheel, contact,
+                                         p.friction_coefficient, step_flags(wheel, contact))
                 store(state, m, wheel)
                 store_summary(summary, m, ext)
 

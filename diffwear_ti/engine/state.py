@@ -1,5 +1,7 @@
 """The kernel's state, declared once for the kernel and the host: the packed tables (member summary, modal state, engine scalars) and the Taichi structs a member's time loop carries (Wheel, Extremes, Member, StepContact, the modal strides)."""
 
+from dataclasses import dataclass
+
 import numpy as np
 import taichi as ti
 
@@ -180,3 +182,49 @@ def member_of(members: ti.template(), m: ti.i32) -> Member:
                   driven=wheel_contact.is_driven_ti(ti.cast(members[m, MEMBER.traction_mode], ti.i32)),
                   first_step=ti.cast(members[m, MEMBER.first_step], ti.i32),
                   n_steps=ti.cast(members[m, MEMBER.n_steps], ti.i32))
+
+
+# ---------------------------------------------------------------- the kernel's argument bundles
+
+def ndarray(ndim, dtype=ti.f64):
+    return ti.types.ndarray(dtype=dtype, ndim=ndim)
+
+
+MemberTables = ti.types.argpack(table=ndarray(2), thread_order=ndarray(1, ti.i32),
+                                thread_bins=ndarray(1, ti.i32))
+"""The members of a launch: the ``MEMBER`` table, and their order and bins over the threads
+(member_rows.thread_bins)."""
+TrackTables = ti.types.argpack(mode_shapes=ndarray(1), step_coefficients=ndarray(1), residual_blocks=ndarray(2),
+                               compliance_blocks=ndarray(2))
+"""The track's modes: nodal shapes (track.NODAL_SHAPE), per-step coefficients (track.MODE_COEF), and per
+element the residual and the step's compliance blocks."""
+KernelState = ti.types.argpack(modal_state=ndarray(1), wheel_state=ndarray(2), record_table=ndarray(3),
+                               summary_table=ndarray(2), wear_table=ndarray(1))
+"""What the kernel reads and writes per member: the modal state (MODAL_STATE), the wheel's carried state
+(layouts.WHEEL_STATE), the records (layouts.RECORD), the summary (SUMMARY) and the wear rows (m per passage)."""
+ModelTables = ti.types.argpack(engine_scalars=ndarray(1), wear_law=ndarray(1), hardness_rows=ndarray(1),
+                               wear_scale_rows=ndarray(1), first_yield=ndarray(2), surface_yield=ndarray(2),
+                               shakedown=ndarray(2), aspect=ndarray(2), transverse_heights=ndarray(2),
+                               kalker_short_table=ndarray(2), kalker_long_table=ndarray(2))
+"""The model's data: the engine scalars (ENGINE), the wear law row, the variants' hardness and wear-factor rows,
+the plasticity limit tables, the equivalent ellipse's transverse table and Kalker's tables."""
+LaunchCounts = ti.types.argpack(section_points=ti.i32, member_stride=ti.i32, record_interval=ti.i32,
+                                start_from_state=ti.i32)
+"""The launch's counts: section grid points, parallel iterations per bin, steps per record, and 1 where the
+members start from a carried state."""
+
+
+@dataclass(frozen=True)
+class KernelSwitches:
+    """The kernel's compile-time switches (one compiled kernel per value; the model options' switches come from
+    config.options.kernel_switches): the modal table's layout, recording, wear, the frictional-work law, wear at
+    the contact point, the geometric shift, a wear factor, the non-Hertzian contact."""
+
+    member_fastest: bool
+    recording: bool
+    wear_on: bool
+    frictional_work: bool
+    at_contact_point: bool
+    shift_on: bool
+    scaled: bool
+    non_hertzian: bool
