@@ -84,10 +84,10 @@ def test_smooth_rail_is_hertz(table, rail_curvature, wheel_radius, crown_radius)
 CONTACT_ROW = layouts.CONTACT_ROW
 
 
-def test_roughness_response_is_the_elastic_half_space(table, capsys):
+def test_roughness_response_is_the_elastic_half_space(table):
     """Roughness uniform across the width, wavelength L = 5-200 mm, a crest under the wheel: the equivalent
     ellipse's response H(L) is the half-space's sin(ka)/(ka) within 0.02 (-0.22 near L = 10 mm for this
-    wheel: inverted, not removed). The paper's Hertz spring on the rigid wheel's envelope (printed beside it)
+    wheel: inverted, not removed). The paper's Hertz spring on the rigid wheel's envelope
     follows it at long waves (the least-squares curvature over the contact length), but has no inverted lobe
     and passes more than all of the 5-8 mm waves."""
     from diffwear_ti import preset
@@ -97,10 +97,6 @@ def test_roughness_response_is_the_elastic_half_space(table, capsys):
     wavelengths = np.geomspace(0.005, 0.2, 30)
     exact, ellipse, envelope, a = roughness_response(config, config.vehicle("passenger_loco"), wavelengths,
                                                      table=table)
-    with capsys.disabled():
-        print("\n   L (mm)  sin(ka)/ka  equivalent ellipse  Hertz + envelope")
-        for row in zip(1e3 * wavelengths, exact, ellipse, envelope):
-            print("  {:7.2f}  {:10.3f}  {:18.3f}  {:16.3f}".format(*row))
     assert np.max(np.abs(ellipse - exact)) < 0.02
     near_10 = np.argmin(np.abs(wavelengths - 0.01))
     assert ellipse[near_10] < -0.15

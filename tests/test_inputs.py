@@ -3,6 +3,7 @@ traceback, the output folder untouched. A property-based fuzz over the preset's 
 met, then the output folder's rules."""
 
 import copy
+import csv
 import dataclasses
 import math
 import os
@@ -20,6 +21,7 @@ from diffwear_ti.core import errors
 from diffwear_ti.cli import main
 from diffwear_ti.cli.commands import default_study_data
 from diffwear_ti.config.study_config import toml_text
+from diffwear_ti.results.result import StudyResult
 
 
 def short_study():
@@ -308,16 +310,36 @@ def test_out_folder_is_guarded_and_overwrite_clears_it(taichi_cpu, tmp_path, cap
     assert not list(out.glob(".*partial*"))
 
 
-def test_strict_exits_3_when_a_variant_runs_away(taichi_cpu, tmp_path, capsys):
-    """A deep dipped weld loses contact: the summary says so for that variant, --strict exits 3."""
+def test_a_runaway_variant_is_stopped_marked_and_exits_3(taichi_cpu, tmp_path, capsys):
+    """A deep dipped weld loses contact in its first step: it is stopped there (its profile stays as that step
+    left it, the flat rail beside it runs on), every later row of metrics.csv and its exceedance.csv row say
+    so, the summary names it first, and the run exits 3 (0 with --allow-runaway)."""
     data = short_study()
+    data["study"]["total_mgt"] = 3.0
     data["variant"] = [dict(name="deep_dip", geometry_model="dipped_weld", dip_angle_rad=0.04,
                             irregularity_length_m=0.3), dict(name="flat")]
     path, out = run(tmp_path, data)
-    assert main(["run", str(path), "--out", str(out), "--threads", "2", "--strict"]) == 3
-    err = capsys.readouterr().err
-    lines = err.splitlines()
-    deep = lines.index(next(line for line in lines if line.strip().startswith("deep_dip:")))
-    assert "runaway: loss of contact from 1 MGT" in lines[deep + 1]
-    flat = next(i for i, line in enumerate(lines) if line.strip().startswith("flat:"))
-    assert flat + 1 == len(lines) - 1 or not lines[flat + 1].startswith("    runaway")
+    assert main(["run", str(path), "--out", str(out), "--threads", "2"]) == 3
+    lines = capsys.readouterr().err.splitlines()
+    summary = [line for line in lines if line.startswith("  ")]
+    assert summary[0].startswith("  RUNAWAY deep_dip: loss_of_contact at 1 MGT")
+    assert not any(line.startswith("  RUNAWAY flat") for line in summary)
+    deep = next(i for i, line in enumerate(lines) if line.strip().startswith("deep_dip:"))
+    assert "when stopped at 1 MGT" in lines[deep] and "runaway: loss of contact from 1 MGT" in lines[deep + 1]
+    result = StudyResult.load(out / "result.npz")
+    assert result.mgt.tolist() == [0.0, 1.0, 2.0, 3.0]
+    cause = result.diagnostics["runaway_cause"]
+    assert cause[:, 0].tolist() == [1.0, 1.0, 1.0] and cause[:, 1].tolist() == [0.0, 0.0, 0.0]
+    assert np.array_equal(result.profiles_m[2, 0], result.profiles_m[1, 0])  # stopped: no more wear
+    assert np.array_equal(result.profiles_m[3, 0], result.profiles_m[1, 0])
+    assert not np.array_equal(result.profiles_m[3, 1], result.profiles_m[1, 1])  # the flat rail wears on
+    with open(out / "metrics.csv") as fh:
+        table = list(csv.DictReader(fh))
+    deep_rows = [r["status"] for r in table if r["variant"] == "deep_dip"]
+    assert deep_rows[0] in ("ok", "over_limit") and deep_rows[1:] == ["runaway: loss_of_contact at 1 MGT"] * 3
+    assert {r["status"] for r in table if r["variant"] == "flat"} <= {"ok", "over_limit"}
+    with open(out / "exceedance.csv") as fh:
+        final = {r["variant"]: r["status"] for r in csv.DictReader(fh)}
+    assert final["deep_dip"] == "runaway: loss_of_contact at 1 MGT" and final["flat"] in ("ok", "over_limit")
+    assert main(["run", str(path), "--out", str(out), "--threads", "2", "--overwrite", "--allow-runaway"]) == 0
+    capsys.readouterr()

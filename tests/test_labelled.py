@@ -80,3 +80,13 @@ def test_life_map_beside_the_contours(swept_result, tmp_path):
     assert np.array_equal(first, np.minimum(over["flatness"], over["gradient"]))
     heavy = np.array(strict.swept["variant.magnitude_hv"]) == 140.0
     assert np.all(np.isfinite(first[heavy])) and all(limiting[v] == "gradient" for v in np.flatnonzero(heavy))
+
+
+def test_export_never_overwrites_its_input(swept_result, tmp_path, capsys):
+    from diffwear_ti.cli import main
+
+    path = tmp_path / "result.npz"
+    swept_result.save(path)
+    before = path.read_bytes()
+    assert main(["export", str(path), "--netcdf", str(tmp_path / "." / "result.npz")]) == 2
+    assert "--netcdf" in capsys.readouterr().err and path.read_bytes() == before

@@ -362,3 +362,49 @@ def test_hardness_dependent_wear_coefficient(steady, paper):
         worn = steady.run(members, rows, record=False, hardness_hv=hardness, wear_scale=scale).wear[0]
         assert np.allclose(worn, 2.0 ** -n * base, rtol=1e-12, atol=0)
     assert np.all(variant_wear_scale(Variant(), paper, x, hardness[0]) == 1.0)
+
+
+def test_runaway_causes_in_order_and_kept():
+    """A step's runaway cause: loss of contact before two-point contact before growth; a stopped variant keeps
+    its cause; none where the step stayed valid (the codes index results.schema.RUNAWAY_CAUSES from 1)."""
+    from diffwear_ti.results.schema import RUNAWAY_CAUSES
+    from diffwear_ti.study.run import runaway_causes
+
+    assert RUNAWAY_CAUSES == ("loss_of_contact", "two_point_contact", "growth")
+    configs = [Study(max_growth_mm_per_mgt=0.05)] * 5
+    configs = [type("C", (), {"study": s})() for s in configs]
+    diagnostics = dict(loss_of_contact=np.array([1.0, 0.0, 0.0, 1.0, 0.0]),
+                       two_point_contact=np.array([1.0, 1.0, 0.0, 0.0, 0.0]))
+    growth = np.array([1.0, 1.0, 1.0, 0.0, 0.01])
+    stopped = np.array([0, 0, 0, 0, 2])
+    assert runaway_causes(stopped, diagnostics, growth, configs).tolist() == [1.0, 2.0, 3.0, 1.0, 2.0]
+
+
+def test_growth_beyond_the_bound_stops_the_variant(taichi_cpu, paper):
+    """With a growth bound of 1e-3 mm/MGT, between the weld repair's (3e-3) and the flat rail's (1.2e-4), the
+    repair stops after its first step and the flat rail runs on; a study whose every variant stopped ends
+    there."""
+    cfg = short_study(paper, [WELD70, FLAT], 3.0)
+    cfg = cfg.replace(study=dataclasses.replace(cfg.study, max_growth_mm_per_mgt=1e-3))
+    result = run_study(cfg)
+    assert result.diagnostics["runaway_cause"][:, 0].tolist() == [3.0, 3.0, 3.0]
+    assert result.diagnostics["runaway_cause"][:, 1].tolist() == [0.0, 0.0, 0.0]
+    assert np.array_equal(result.profiles_m[3, 0], result.profiles_m[1, 0])
+    alone = run_study(cfg.replace(variants=(WELD70,)))
+    assert alone.mgt.tolist() == [0.0, 1.0]
+
+
+def test_a_drawn_friction_coefficient_sets_the_starting_creepage(paper):
+    """A passage drawn with its own friction coefficient starts at the steady creepage for that coefficient
+    (the fixed creepage of constant_creepage traction too), not the config's nominal one."""
+    from diffwear_ti.engine.layouts import MEMBER
+    from diffwear_ti.engine.member_rows import member_parameters
+
+    section = section_grid.SectionGeometry.from_config(paper, paper.numerics.model_bays * paper.track.sleeper_spacing_m)
+    for mode in ("constant_torque", "constant_creepage"):
+        vehicle = dataclasses.replace(paper.vehicles[0], traction_mode=mode, creepage=0.0)
+        drawn = member_parameters(paper, vehicle, section, 2e-5, 0, friction_coefficient=0.2)
+        expected = static_contact.steady_creepage(paper, vehicle, 0.2)
+        assert drawn[MEMBER.creepage] == expected
+        assert expected != static_contact.steady_creepage(paper, vehicle)  # the nominal mu = 0.3 differs
+        assert drawn[MEMBER.friction_coefficient] == 0.2

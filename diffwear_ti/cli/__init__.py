@@ -1,6 +1,6 @@
 """The ``diffwear`` command line.
 
-    diffwear run [CONFIG.toml] [--out DIR] [--resume | --overwrite] [--strict] [--arch cpu|cuda|auto]
+    diffwear run [CONFIG.toml] [--out DIR] [--resume | --overwrite] [--allow-runaway] [--arch cpu|cuda|auto]
                  [--threads N] [--memory-limit-gb G] [--workers N | --scheduler ADDRESS] [--unit-variants K]
     diffwear assess CONFIG.toml WELDS... [--out DIR] [the flags of run]
     diffwear envelope [CONFIG.toml] [--out DIR] [--resume | --overwrite] [--arch ...] [--threads N]
@@ -10,8 +10,8 @@
 
 Order of a run: the config is read and every combination of every sweep group checked, the flags and the
 output folder are checked, then Taichi starts, and only then is anything written. Exit status: 0 done,
-2 a bad config, file or flag (the message names the file and the key), 3 with --strict when a variant ran
-away (loss of contact, two-point contact, surface plastic flow, growth faster than the bound), 130
+2 a bad config, file or flag (the message names the file and the key), 3 when a variant ran
+away and was stopped (loss of contact, two-point contact, growth faster than the bound; --allow-runaway: 0), 130
 interrupted (the completed wear steps are checkpointed: ``--resume`` continues).
 """
 
@@ -61,7 +61,9 @@ def add_output_flags(command, default_out, what="run", resume_help="continue (or
 def add_run_flags(command, default_out="diffwear_out"):
     """The flags of a command that runs a study and writes its outputs (run, assess)."""
     add_output_flags(command, default_out)
-    command.add_argument("--strict", action="store_true", help="exit 3 when a variant runs away (see the summary)")
+    command.add_argument("--allow-runaway", action="store_true",
+                         help="exit 0 even when a variant ran away and was stopped (default: exit 3; see the summary)")
+    command.add_argument("--strict", action="store_true", help=argparse.SUPPRESS)  # the default now; old scripts
     cluster = command.add_mutually_exclusive_group()
     cluster.add_argument("--workers", type=positive_int, default=None,
                          help="run the variants as work units on a local Dask cluster of N worker processes "

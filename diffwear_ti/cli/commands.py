@@ -143,8 +143,9 @@ def run_and_write(args, data, source, after=None):
           f"{out / 'result.npz'}, " + ", ".join(p.name for p in paths), file=sys.stderr)
     for line in summary_lines(result):
         print(line, file=sys.stderr)
-    if args.strict and runaway(result):
-        print("diffwear: --strict: a variant ran away (above)", file=sys.stderr)
+    if runaway(result) and not args.allow_runaway:
+        print("diffwear: a variant ran away and was stopped (above): exit 3 (--allow-runaway: exit 0)",
+              file=sys.stderr)
         return EXIT_RUNAWAY
     return 0
 
@@ -244,8 +245,10 @@ def cmd_plot(args):
 
 
 def cmd_export(args):
-    result = StudyResult.load(args.result)
     target = Path(args.netcdf)
+    if target.resolve() == Path(args.result).resolve():
+        raise ParameterError("--netcdf", f"{target} is the result being exported: writing it would overwrite it")
+    result = StudyResult.load(args.result)
     check_out_folder(target.parent if str(target.parent) else Path("."), overwrite=True)
     write_netcdf(result, target)
     print(f"diffwear: wrote {target} ({len(result.variant_names)} variant(s), {result.mgt.size} step(s))",

@@ -52,7 +52,7 @@ def member_parameters(config: Config, vehicle: Vehicle, section: SectionGeometry
     mu = config.contact.friction_coefficient if friction_coefficient is None else friction_coefficient
     run_in_m = section.run_in_m if run_in_m is None else run_in_m
     v = vehicle.speed_m_s
-    xi0 = steady_creepage(config, vehicle) if vehicle.traction_mode != "free_wheel" else 0.0
+    xi0 = steady_creepage(config, vehicle, mu) if vehicle.traction_mode != "free_wheel" else 0.0
     if vehicle.traction_mode == "constant_creepage":
         xi_fixed = vehicle.creepage if vehicle.creepage != 0.0 else xi0
     elif vehicle.traction_mode == "free_wheel":

@@ -24,9 +24,11 @@ def _static_patch(rail, vehicle: Vehicle):
     return {k: float(v) for k, v in out.items()}
 
 
-def steady_creepage(config: Config, vehicle: Vehicle) -> float:
-    """Creepage transmitting the tractive torque at the static load on a flat rail (Carter inverse)."""
-    return _steady_creepage(config.rail, config.contact.friction_coefficient, vehicle)
+def steady_creepage(config: Config, vehicle: Vehicle, friction_coefficient=None) -> float:
+    """Creepage transmitting the tractive torque at the static load on a flat rail (Carter inverse), at the
+    config's friction coefficient or the one given (a passage's drawn one)."""
+    mu = config.contact.friction_coefficient if friction_coefficient is None else friction_coefficient
+    return _steady_creepage(config.rail, mu, vehicle)
 
 
 @functools.lru_cache(maxsize=4096)

@@ -23,8 +23,9 @@ from ..core.atomic import atomic_path, csv_writer
 from ..physics.metrics import EN14730_FLATNESS_LIMITS_MM
 from ..results.limits import exceedance_mgt, life_mgt, result_limits
 from ..results.schema import PLASTIC_DIAGNOSTICS
+from ..results.status import step_status
 
-CSV_COLUMNS = ("mgt", "max_vertical_deviation_mm", "versine_1m_mm", "max_abs_gradient_mrad",
+CSV_COLUMNS = ("mgt", "status", "max_vertical_deviation_mm", "versine_1m_mm", "max_abs_gradient_mrad",
                "ramp_angle_change_50mm_mrad", "peak_p0_mpa", "loss_of_contact")
 
 
@@ -60,12 +61,13 @@ def write_metrics_csv(result, path):
     with csv_writer(path) as w:
         w.writerow(["variant_id", "variant"] + swept + list(CSV_COLUMNS) + plastic_columns())
         n_steps = result.mgt.size
+        status = [step_status(result, s) for s in range(n_steps)]
         for v, name in enumerate(result.variant_names):
             for s in range(n_steps):
                 d = s - 1  # diagnostics exist for steps 1..n
                 diag = (lambda k: result.diagnostics[k][d, v]) if d >= 0 else (lambda k: np.nan)
                 row = [v, name] + [result.swept[k][v] for k in swept] + [
-                    f"{result.mgt[s]:.6g}",
+                    f"{result.mgt[s]:.6g}", status[s][v],
                     f"{result.metrics['vertical_deviation_mm'][s, v]:.6g}",
                     f"{result.metrics['versine_mm'][s, v]:.6g}",
                     f"{result.metrics['max_gradient_mrad'][s, v]:.6g}",
@@ -172,13 +174,37 @@ def grid_of(result, values, xkey, ykey, reduce=np.mean):
     return np.array(xs), np.array(ys), grid
 
 
+KEY_UNITS = (("_n_m", "N m", 1.0), ("_km_h", "km/h", 1.0), ("_m_s", "m/s", 1.0), ("_kg_m2", "kg m^2", 1.0),
+             ("_m2", "m^2", 1.0), ("_mm", "mm", 1.0), ("_m", "mm", 1e3), ("_hv", "HV", 1.0), ("_mrad", "mrad", 1.0),
+             ("_rad", "rad", 1.0), ("_pa", "Pa", 1.0), ("_hz", "Hz", 1.0), ("_kg", "kg", 1.0), ("_t", "t", 1.0),
+             ("_s", "s", 1.0))
+"""A key's unit from the end of its name (the longest ending first: ``_n_m`` is N m, not metres), its axis
+unit and the factor to it (lengths in mm)."""
+KEY_NAMES = {"variant.variation_length_m": "variation length lambda",
+             "variant.magnitude_hv": "hardness variation Delta"}
+METRIC_LABELS = {"vertical_deviation_mm": "max vertical deviation (mm)", "max_gradient_mrad": "max gradient (mrad)"}
+
+
+def key_axis(key):
+    """(label with its unit, factor from the key's unit to the axis's) of a swept key."""
+    name = key.split(".")[-1]
+    for ending, unit, factor in KEY_UNITS:
+        if name.endswith(ending):
+            return f"{KEY_NAMES.get(key, name[:-len(ending)].replace('_', ' '))} ({unit})", factor
+    return KEY_NAMES.get(key, name.replace("_", " ")), 1.0
+
+
 def _label(key):
-    return {"variant.variation_length_m": "variation length lambda (mm)",
-            "variant.magnitude_hv": "hardness variation Delta (HV)"}.get(key, key)
+    return key_axis(key)[0]
 
 
 def _scale(key):
-    return 1e3 if key.endswith("_m") else 1.0
+    return key_axis(key)[1]
+
+
+STATISTIC_TITLES = {"mean": "mean over the realisations after", "p95": "95th percentile over the realisations after",
+                    "p05": "5th percentile over the realisations after"}
+"""A statistic's title over Monte Carlo realisations (a deterministic run shows its values plainly)."""
 
 
 def plot_contours(result, out_dir, name="contours"):
@@ -205,7 +231,7 @@ def plot_contours(result, out_dir, name="contours"):
             X, Y = np.meshgrid(xs * _scale(xkey), ys * _scale(ykey))
             if grid.shape[0] > 1 and grid.shape[1] > 1:
                 filled = ax.contourf(X, Y, grid, levels=12, cmap="magma_r")
-                fig.colorbar(filled, ax=ax, label=f"{metric.replace('_', ' ')} ({unit})")
+                fig.colorbar(filled, ax=ax, label=METRIC_LABELS[metric])
                 lines = ax.contour(X, Y, grid, levels=6, colors="k", linewidths=0.5)
                 ax.clabel(lines, fontsize=7, fmt="%.3g")
                 if c == 0:
@@ -223,7 +249,7 @@ def plot_contours(result, out_dir, name="contours"):
             ax.scatter(X, Y, s=6, color="k")
             ax.set_xlabel(_label(xkey))
             ax.set_ylabel(_label(ykey))
-            ax.set_title(f"{stat} after {result.mgt[-1]:g} MGT", fontsize=9)
+            ax.set_title(f"{STATISTIC_TITLES[stat] if monte_carlo else 'after'} {result.mgt[-1]:g} MGT", fontsize=9)
     return _save(fig, out_dir, name)
 
 
@@ -258,7 +284,8 @@ def plot_life(result, out_dir):
             ax.legend(fontsize=7, loc="upper right")
         ax.set_xlabel(_label(xkey))
         ax.set_ylabel(_label(ykey))
-        ax.set_title(f"life: {stat} MGT to the first limit broken", fontsize=9)
+        what = {"median": "median over the realisations of the", "p05": "5th percentile over the realisations of the"}
+        ax.set_title(f"life: {what[stat] + ' ' if monte_carlo else ''}MGT to the first limit broken", fontsize=9)
     return _save(fig, out_dir, "life")
 
 
@@ -274,12 +301,14 @@ def write_exceedance_csv(result, path):
     swept = list(result.swept)
     with csv_writer(path) as w:
         w.writerow(["variant_id", "variant"] + swept + [
-            "final_mgt", "final_max_vertical_deviation_mm", "final_max_abs_gradient_mrad", "flatness_limit_mm",
+            "status", "final_mgt", "final_max_vertical_deviation_mm", "final_max_abs_gradient_mrad",
+            "flatness_limit_mm",
             "gradient_limit_mrad", "first_mgt_over_flatness_limit", "first_mgt_over_gradient_limit"]
             + (["final_ramp_angle_change_mrad", "ramp_limit_mrad", "first_mgt_over_ramp_limit"] if ramp else []))
+        final = step_status(result, result.mgt.size - 1)
         for v, name in enumerate(result.variant_names):
             w.writerow([v, name] + [result.swept[k][v] for k in swept] + [
-                f"{result.mgt[-1]:.6g}", f"{result.metrics['vertical_deviation_mm'][-1, v]:.6g}",
+                final[v], f"{result.mgt[-1]:.6g}", f"{result.metrics['vertical_deviation_mm'][-1, v]:.6g}",
                 f"{result.metrics['max_gradient_mrad'][-1, v]:.6g}", f"{limits[v].flatness_mm:g}",
                 f"{limits[v].gradient_mrad:.6g}",
                 _mgt_text(first_flat[v]), _mgt_text(first_grad[v])]

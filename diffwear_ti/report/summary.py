@@ -1,10 +1,12 @@
-"""What a finished run says per variant on the terminal: its final state, where the physics ran away from the
-model's validity (loss of contact, two-point contact, surface plastic flow, growth faster than a bound), and
-where the rail passed the shakedown limit. ``--strict`` turns a runaway into exit status 3."""
+"""What a finished run says on the terminal: first the variants that ran away from the model's validity and
+were stopped (loss of contact, two-point contact, growth faster than a bound: results.status), then per variant
+its final state and its findings (those, surface plastic flow, the shakedown limit passed). A run with a
+runaway exits 3 unless ``--allow-runaway``."""
 
 import numpy as np
 
 from ..results.limits import result_limits
+from ..results.status import any_runaway, runaway_text, runaways
 
 
 def _first(result, flags):
@@ -24,7 +26,7 @@ def findings(result):
         return out
     checks = (("loss_of_contact", "loss of contact", None, True),
               ("two_point_contact", "two-point contact", None, True),
-              ("surface_plastic_flow", "surface plastic flow", "surface_plastic_flow", True),
+              ("surface_plastic_flow", "surface plastic flow", "surface_plastic_flow", False),
               ("above_shakedown", "above the shakedown limit", "above_shakedown", False))
     for key, text, where, runaway in checks:
         for v, first in enumerate(_first(result, d[key])):
@@ -47,18 +49,23 @@ def findings(result):
 
 
 def summary_lines(result):
-    """The terminal summary: one line per variant, then one indented line per finding."""
-    lines = []
+    """The terminal summary: the runaways first, then one line per variant and one indented line per finding."""
+    stopped = runaways(result)
+    lines = [f"  RUNAWAY {name}: {runaway_text(r)[len('runaway: '):]}; stopped there: outside the model's "
+             f"validity, its numbers from then on are not a result" for name, r in zip(result.variant_names, stopped)
+             if r is not None]
     for v, (name, found, lim) in enumerate(zip(result.variant_names, findings(result), result_limits(result))):
         dev = result.metrics["vertical_deviation_mm"][-1, v]
         grad = result.metrics["max_gradient_mrad"][-1, v]
         flags = [] if dev <= lim.flatness_mm else [f"over {lim.flatness_mm:g} mm"]
         flags += [] if grad <= lim.gradient_mrad else [f"over {lim.gradient_mrad:.3g} mrad"]
-        lines.append(f"  {name}: {dev:.4f} mm, {grad:.3f} mrad after {result.mgt[-1]:g} MGT"
-                     + (f" ({', '.join(flags)})" if flags else ""))
+        when = (f"after {result.mgt[-1]:g} MGT" if stopped[v] is None
+                else f"when stopped at {stopped[v][1]:g} MGT ({runaway_text(stopped[v])})")
+        lines.append(f"  {name}: {dev:.4f} mm, {grad:.3f} mrad {when}" + (f" ({', '.join(flags)})" if flags else ""))
         lines += [f"    {'runaway: ' if runaway else ''}{text}" for _, text, runaway in found]
     return lines
 
 
 def runaway(result) -> bool:
-    return any(r for found in findings(result) for _, _, r in found)
+    """Whether a variant ran away and was stopped (the run's exit status is then 3)."""
+    return any_runaway(result)

@@ -22,4 +22,9 @@ subsurface_yield, above_shakedown); at mean - 1 standard error it is suffixed _l
 
 
 DIAGNOSTIC_NAMES = tuple(n for _, name in PLASTIC_DIAGNOSTICS for n in (name, f"{name}_ratio", f"{name}_x_m")) + (
-    "two_point_contact", "loss_of_contact", "peak_p0_mpa", "min_creepage", "max_creepage")
+    "two_point_contact", "loss_of_contact", "peak_p0_mpa", "min_creepage", "max_creepage", "runaway_cause")
+
+RUNAWAY_CAUSES = ("loss_of_contact", "two_point_contact", "growth")
+"""Why a variant is stopped: the wheel left the rail, touched it at two points, or the deviation grew faster than
+``study.max_growth_mm_per_mgt``. The diagnostic ``runaway_cause`` is 0 while a variant runs and 1 + the index
+of its cause here from the step it ran away on; it carries no more traffic after that step."""

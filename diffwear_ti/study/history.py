@@ -51,6 +51,10 @@ class History:
         self.append(float(d["mgt"]), d["profile_m"].copy(), d["wear_m"].copy(),
                     {n: d[f"metric__{n}"] for n in METRIC_NAMES}, {n: d[f"diagnostic__{n}"] for n in DIAGNOSTIC_NAMES})
 
+    def runaway_causes(self, n_variants: int):
+        """Per variant, the code of its runaway cause so far (0: running; results.schema.RUNAWAY_CAUSES)."""
+        return self.diag_rows[-1]["runaway_cause"].astype(int) if self.diag_rows else np.zeros(n_variants, int)
+
     def result(self, study, config) -> "StudyResult":
         nv, n = len(config.variants), study.section.n_points
         return StudyResult(

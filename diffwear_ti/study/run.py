@@ -17,6 +17,7 @@ from ..config.study_config import Config
 from ..core.errors import ParameterError
 from ..engine.backend import init_taichi, taichi_settings
 from ..results.result import StudyResult
+from ..results.schema import RUNAWAY_CAUSES
 from .checkpoint import Checkpoint
 from .history import History
 from .progress import ProgressBar
@@ -88,17 +89,36 @@ def finished(history, config, new_steps, stop_after_steps) -> bool:
 
 
 def wear_step(study, history, freeze) -> bool:
-    """One wear step of the variants still running, appended to ``history``; False when none is running."""
+    """One wear step of the variants still running, appended to ``history``; False when none is running. A
+    variant that ran away (:func:`runaway_causes`) runs no more: its profile stays as that step left it."""
+    stopped = history.runaway_causes(len(study.variant_configs))
     active = None
     if freeze is not None:
         active = ~np.asarray(freeze(np.array(history.mgt), history.metric_arrays()), dtype=bool)
-        if not active.any():
-            return False
+    if stopped.any():
+        active = (stopped == 0) if active is None else active & (stopped == 0)
+    if active is not None and not active.any():
+        return False
     profile = history.profiles[-1]
     per_mgt, diagnostics = study.wear_per_mgt(profile, history.steps, active)
     step_mgt = study.next_step_mgt(per_mgt, history.mgt[-1])
     increment = per_mgt * step_mgt
     profile = profile - increment
-    history.append(history.mgt[-1] + step_mgt, profile, increment,
-                   study.profile_metrics(profile, study.initial_profile_m), diagnostics)
+    metrics = study.profile_metrics(profile, study.initial_profile_m)
+    growth = (metrics["vertical_deviation_mm"] - history.metric_rows[-1]["vertical_deviation_mm"]) / step_mgt
+    diagnostics["runaway_cause"] = runaway_causes(stopped, diagnostics, growth, study.variant_configs)
+    history.append(history.mgt[-1] + step_mgt, profile, increment, metrics, diagnostics)
     return True
+
+
+def runaway_causes(stopped, diagnostics, growth_mm_per_mgt, variant_configs):
+    """Per variant, its runaway cause after a step (results.schema.RUNAWAY_CAUSES; 0: still valid): a variant
+    stopped before keeps its cause; one that lost contact, touched at two points or grew faster than its
+    ``study.max_growth_mm_per_mgt`` in the step stops now, with the first of these causes."""
+    bound = np.array([c.study.max_growth_mm_per_mgt for c in variant_configs])
+    found = {"loss_of_contact": diagnostics["loss_of_contact"] > 0,
+             "two_point_contact": diagnostics["two_point_contact"] > 0, "growth": growth_mm_per_mgt > bound}
+    causes = np.zeros(len(variant_configs))
+    for code, cause in reversed(list(enumerate(RUNAWAY_CAUSES, start=1))):
+        causes = np.where(found[cause], code, causes)
+    return np.where(stopped > 0, stopped, causes).astype(np.float64)
