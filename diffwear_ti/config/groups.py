@@ -318,8 +318,8 @@ class Study(ParameterGroup):
     max_step_depth_m: float = param("step_mode 'max_depth': largest wear depth per step, m", "positive",
                                      default=1e-4)
     max_growth_mm_per_mgt: float = param(
-        "growth of the vertical deviation beyond which a variant is reported as running away (and --strict "
-        "exits 3), mm per MGT (10 times the paper's fastest weld repair)", "positive", default=0.05)
+        "growth of the vertical deviation beyond which a variant runs away: it is stopped and marked, and the run "
+        "exits 3, mm per MGT (10 times the paper's fastest weld repair)", "positive", default=0.05)
 
 
 # ---------------------------------------------------------------- the whole config
