@@ -343,3 +343,39 @@ def test_a_runaway_variant_is_stopped_marked_and_exits_3(taichi_cpu, tmp_path, c
     assert final["deep_dip"] == "runaway: loss_of_contact at 1 MGT" and final["flat"] in ("ok", "over_limit")
     assert main(["run", str(path), "--out", str(out), "--threads", "2", "--overwrite", "--allow-runaway"]) == 0
     capsys.readouterr()
+
+
+def test_more_faults_refused_before_anything_runs(taichi_cpu, tmp_path, capsys):
+    """A pipe given as the config, an output folder under /proc, more worker processes than the machine can
+    hold, an envelope config without its [envelope] table or with a lambda longer than the section: each exits 2
+    with one line naming the flag, file or key, no traceback, nothing written."""
+    out = tmp_path / "out"
+    fifo = tmp_path / "pipe.toml"
+    os.mkfifo(fifo)
+    refused(capsys, ["run", str(fifo), "--out", str(out)], out, "is not a regular file")
+    good, _ = run(tmp_path, short_study())
+    if Path("/proc/self").is_dir():
+        refused(capsys, ["run", str(good), "--out", "/proc/diffwear_out"], Path("/proc/diffwear_out"), "--out")
+    workers = str(4 * (os.cpu_count() or 1) + 1)
+    refused(capsys, ["run", str(good), "--out", str(out), "--workers", workers], out, "--workers")
+    no_table, _ = run(tmp_path, short_study(), name="no_envelope.toml")
+    data = short_study()
+    data["variant"] = [dict(name="repair", hardness_model="weld_repair", variation_length_m=0.07,
+                            magnitude_hv=140.0)]
+    no_table.write_text(toml_text(data))
+    refused(capsys, ["envelope", str(no_table), "--out", str(out)], out, "envelope: missing")
+    data["envelope"] = dict(max_variation_length_m=5.0)
+    too_long, _ = run(tmp_path, data, name="too_long.toml")
+    refused(capsys, ["envelope", str(too_long), "--out", str(out)], out, "envelope.max_variation_length_m")
+
+
+def test_export_target_checked_before_writing(taichi_cpu, tmp_path, capsys):
+    """--netcdf that is a folder, or in a folder that does not exist, is refused (exit 2, no traceback)."""
+    path, out = run(tmp_path, short_study())
+    assert main(["run", str(path), "--out", str(out), "--threads", "2"]) == 0
+    capsys.readouterr()
+    npz = str(out / "result.npz")
+    for target, reason in ((tmp_path, "is a folder"), (tmp_path / "missing" / "r.nc", "does not exist")):
+        assert main(["export", npz, "--netcdf", str(target)]) == 2
+        err = capsys.readouterr().err
+        assert "--netcdf" in err and reason in err and "Traceback" not in err

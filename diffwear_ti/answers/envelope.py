@@ -88,6 +88,10 @@ def member_configs(config: Config, env: Envelope, candidates):
 
 def scan_configs(config: Config, env: Envelope):
     """The scan's candidates (every Delta with every scanned lambda) and :func:`member_configs` of them."""
+    if env.max_variation_length_m > config.section.length_m:
+        raise ParameterError("envelope.max_variation_length_m", f"{env.max_variation_length_m:g} m is longer than "
+                             f"the {config.section.length_m:g} m wear section: such a repair's hardness would not fit "
+                             f"on it (section.length_m)")
     scan = [(d, float(length)) for d in env.magnitudes_hv for length in env.scan_lengths_m]
     return (scan,) + member_configs(config, env, scan)
 

@@ -22,7 +22,7 @@ from ..engine.backend import init_taichi, nvidia_driver_present
 from ..report.figures import plot_all, plot_envelope, plot_weld
 from ..report.summary import runaway, summary_lines
 from ..results.labelled import write_netcdf
-from ..results.outputs import check_out_folder, clear_run_outputs
+from ..results.outputs import check_out_folder, check_output_file, clear_run_outputs
 from ..results.result import StudyResult
 from ..runs import runner
 from ..runs.distributed import (
@@ -152,7 +152,7 @@ def run_and_write(args, data, source, after=None):
 
 def cmd_envelope(args):
     data, source = read_study(args.config)
-    data, env = read_envelope(data, source)
+    data, env = read_envelope(data, source, required=args.config is not None)
     config = Config.from_dict(data, source=source)
     _, base, members, _ = scan_configs(config, env)
     limit = None if args.memory_limit_gb is None else 1e9 * args.memory_limit_gb
@@ -213,6 +213,10 @@ def check_cluster_flags(args) -> bool:
     if args.scheduler is not None and args.threads is not None:
         raise ParameterError("--threads", "a scheduler's workers have the threads they were started with "
                              "(dask worker --nthreads)")
+    most = 4 * (os.cpu_count() or 1)
+    if args.workers is not None and args.workers > most:
+        raise ParameterError("--workers", f"{args.workers} worker processes on a machine of {os.cpu_count()} cores: "
+                             f"at most {most} (4 a core); a larger cluster is reached with --scheduler")
     require_dask("--workers" if args.workers is not None else "--scheduler")
     return True
 
@@ -248,8 +252,8 @@ def cmd_export(args):
     target = Path(args.netcdf)
     if target.resolve() == Path(args.result).resolve():
         raise ParameterError("--netcdf", f"{target} is the result being exported: writing it would overwrite it")
+    check_output_file(target, "--netcdf")
     result = StudyResult.load(args.result)
-    check_out_folder(target.parent if str(target.parent) else Path("."), overwrite=True)
     write_netcdf(result, target)
     print(f"diffwear: wrote {target} ({len(result.variant_names)} variant(s), {result.mgt.size} step(s))",
           file=sys.stderr)

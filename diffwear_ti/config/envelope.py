@@ -52,9 +52,13 @@ class Envelope(ParameterGroup):
         return np.linspace(self.min_variation_length_m, self.max_variation_length_m, self.scan_points)
 
 
-def read_envelope(data: dict, source=None):
-    """(config data without the ``[envelope]`` table, its Envelope); refuses a sweep (the envelope builds its own
+def read_envelope(data: dict, source=None, required=True):
+    """(config data without the ``[envelope]`` table, its Envelope); refuses a config without the table (unless
+    not ``required``: the built-in default study takes the table's defaults), a sweep (the envelope builds its own
     variants) and a variant that is not a weld repair."""
+    if required and "envelope" not in data:
+        raise ParameterError("envelope", "missing: an envelope config needs an [envelope] table (its keys in "
+                             "docs/keys.md; every one has a default, so '[envelope]' alone takes them)", source)
     data = dict(data)
     env = Envelope.from_dict(data.pop("envelope", {}), source=source)
     for table in ("sweep", "case"):

@@ -133,6 +133,9 @@ def read_toml(path) -> dict:
     """The tables of a TOML file; a missing, unreadable, non-UTF-8 or malformed file raises ParameterError
     naming it (and the line, for a TOML error)."""
     path = Path(path)
+    if path.exists() and not path.is_dir() and not path.is_file():
+        raise ParameterError("<file>", "is not a regular file (a pipe or a device?): a config is a TOML text file",
+                             str(path))
     try:
         raw = path.read_bytes()
     except FileNotFoundError:

@@ -3,6 +3,7 @@ written atomically (a partial file, then a rename), stale files removed on overw
 
 import os
 import shutil
+import tempfile
 from pathlib import Path
 
 from ..core.errors import ParameterError
@@ -39,13 +40,36 @@ def check_out_folder(out, resume=False, overwrite=False):
         probe = probe.parent
     if not probe.is_dir():
         raise ParameterError("--out", f"lies under {probe}, which is a file", str(out))
-    if not os.access(probe, os.W_OK | os.X_OK):
+    if not os.access(probe, os.W_OK | os.X_OK) or not can_create_in(probe):
         raise ParameterError("--out", f"{probe} is not writable", str(out))
     found = run_outputs(out)
     if found and not (resume or overwrite):
         names = ", ".join(p.name for p in found[:6]) + (" ..." if len(found) > 6 else "")
         raise ParameterError("--out", f"holds another run's outputs ({names}): give --resume to continue it or "
                              f"--overwrite to replace it, or choose another folder", str(out))
+
+
+def can_create_in(folder: Path) -> bool:
+    """Whether a file can be made in ``folder`` (tried, then removed: root passes every access check, and /proc or
+    /sys refuse a new file whatever the permission bits say)."""
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".diffwear-probe-"):
+            return True
+    except OSError:
+        return False
+
+
+def check_output_file(path, flag: str):
+    """Refuse, before anything runs, a file to write that is a folder, or whose folder is missing or not
+    writable."""
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise ParameterError(flag, "is a folder, not a file to write", str(path))
+    if not folder.is_dir():
+        raise ParameterError(flag, f"its folder {folder} does not exist", str(path))
+    if not os.access(folder, os.W_OK | os.X_OK) or not can_create_in(folder):
+        raise ParameterError(flag, f"its folder {folder} is not writable", str(path))
 
 
 def clear_run_outputs(out):
