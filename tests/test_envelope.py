@@ -125,7 +125,7 @@ def test_cli_envelope_outputs_and_refusals(taichi_cpu, tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["envelope", str(config), "--out", str(out), "--threads", "2"]) == 0
     header = (out / "envelope.csv").read_text().splitlines()[0].split(",")
-    assert header[:4] == ["magnitude_hv", "max_variation_length_m", "limiting_metric", "mgt_at_limit_just_beyond"]
+    assert header[:4] == ["magnitude_hv", "max_variation_length_mm", "limiting_metric", "mgt_at_limit_just_beyond"]
     assert (out / "envelope.png").is_file() and (out / "envelope.pdf").is_file()
     bad = envelope_data(length_tolerance_m=0.05)
     config.write_text(toml_text(bad))
@@ -138,3 +138,27 @@ def test_cli_envelope_outputs_and_refusals(taichi_cpu, tmp_path, capsys):
     assert "weld repair" in capsys.readouterr().err
     with pytest.raises(ParameterError, match="envelope.realisations"):
         find(envelope_data(realisations=2))
+
+
+def test_envelope_csv_read_back(taichi_cpu, tmp_path):
+    """envelope.csv against the lines it came from: every Delta and statistic, lambda in mm rounded to the
+    tolerance (2 mm here: whole mm), the passing intervals, and the limits used."""
+    import csv
+
+    from diffwear_ti.answers.envelope import ENVELOPE_COLUMNS, scan_configs, write_envelope_csv
+    from diffwear_ti.results.limits import acceptance_limits
+
+    config, env, lines, _ = find(envelope_data())
+    limits = acceptance_limits(scan_configs(config, env)[2][0])
+    path = write_envelope_csv(lines, env, limits, tmp_path / "envelope.csv")
+    with open(path) as fh:
+        rows = list(csv.DictReader(fh))
+    assert tuple(rows[0]) == ENVELOPE_COLUMNS and len(rows) == len(lines)
+    for row in rows:
+        line = lines[(float(row["magnitude_hv"]), row["statistic"])]
+        assert row["max_variation_length_mm"] == f"{1e3 * line.max_length_m:.0f}"
+        assert row["passing_intervals_mm"] == "; ".join(
+            f"{1e3 * a:.0f}-{1e3 * b:.0f}" for a, b in line.passing_intervals_m(env)) or "none"
+        assert row["length_tolerance_mm"] == "2" and row["flatness_limit_mm"] == "0.008"
+        assert float(row["gradient_limit_mrad"]) == pytest.approx(limits.gradient_mrad, rel=1e-3)
+        assert row["ramp_limit_mrad"] == "not applied"

@@ -379,3 +379,29 @@ def test_export_target_checked_before_writing(taichi_cpu, tmp_path, capsys):
         assert main(["export", npz, "--netcdf", str(target)]) == 2
         err = capsys.readouterr().err
         assert "--netcdf" in err and reason in err and "Traceback" not in err
+
+
+def test_implausible_traverses_refused_naming_the_file(taichi_cpu, tmp_path, capsys):
+    """A traverse in metres (a 0.2 mm span), hardness x 3, a traverse longer than the section: refused, naming
+    the file (never a key the user did not write); ends held far from rail.hardness_hv: a warning, and it runs."""
+    def study(text):
+        path = tmp_path / "t.csv"
+        path.write_text(text)
+        data = short_study()
+        data["variant"] = [dict(name="measured", hardness_model="csv", hardness_csv=str(path),
+                                csv_positions="weld")]
+        return run(tmp_path, data)
+
+    out = tmp_path / "out"
+    rows = np.arange(-100, 101, 10)
+    for text, reason in (
+            ("position_mm,hardness_hv\n" + "".join(f"{x / 1e3},{274 + (x == 0) * 60}\n" for x in rows), "spans 0.2 mm"),
+            ("position_mm,hardness_hv\n" + "".join(f"{x},{3 * 274}\n" for x in rows), "outside 150-600 HV"),
+            ("position_mm,hardness_hv\n-700,274\n0,330\n700,274\n", "longer than the 1000 mm wear section")):
+        path, _ = study(text)
+        err = refused(capsys, ["run", str(path), "--out", str(out)], out, reason)
+        assert "t.csv: hardness traverse:" in err and "variant[0]" not in err
+    path, _ = study("position_mm,hardness_hv\n" + "".join(f"{x},{320}\n" for x in rows))
+    assert main(["run", str(path), "--out", str(out), "--threads", "2"]) == 0
+    err = capsys.readouterr().err
+    assert "warning:" in err and "17% away from rail.hardness_hv = 274 HV" in err

@@ -56,3 +56,36 @@ def test_csv_profiles(tmp_path):
     neg.write_text("0,270\n10,-1\n")
     with pytest.raises(ValueError, match="hardness_hv must be > 0"):
         profiles.read_hardness_csv(neg, X)
+
+
+def test_traverses_as_engineers_have_them(tmp_path):
+    """The same traverse read alike from a comma CSV, a semicolon CSV with decimal commas, a tab file with the
+    columns swapped, a header in metres and Brinell, and a three-column file whose header names the two to read;
+    a three-column file without a header, a NUL-filled file and a non-increasing one are refused naming the file
+    and the line."""
+    def read(name, text):
+        path = tmp_path / name
+        path.write_bytes(text.encode() if isinstance(text, str) else text)
+        return profiles.read_profile_points(path, column_scale=1.0, value_name="hardness_hv")
+
+    x, hv = read("comma.csv", "position_mm,hardness_hv\n-10,270.5\n0,330\n10,271\n")
+    assert np.allclose(x, [-0.01, 0.0, 0.01]) and np.allclose(hv, [270.5, 330.0, 271.0])
+    for name, text in (("semicolon.csv", "# HV10\nPosition (mm);Hardness (HV)\n-10;270,5\n0;330\n10;271\n"),
+                       ("tab.txt", "hardness_hv\tposition_mm\n270.5\t-10\n330\t0\n271\t10\n"),
+                       ("three.csv", "sample,position_mm,hardness_hv\n1,-10,270.5\n2,0,330\n3,10,271\n")):
+        x2, hv2 = read(name, text)
+        assert np.allclose(x2, x) and np.allclose(hv2, hv), name
+    x3, hb = read("metres_hb.csv", "x (m),HB\n-0.01,257\n0,313.5\n0.01,257\n")
+    assert np.allclose(x3, x) and np.allclose(hb, np.array([257.0, 313.5, 257.0]) / 0.95)
+    with pytest.raises(ValueError, match=r"three_bare.csv:1: 3 columns and no header"):
+        read("three_bare.csv", "1,-10,270\n2,0,330\n")
+    with pytest.raises(ValueError, match=r"nul.csv:1: holds NUL bytes"):
+        read("nul.csv", b"\0" * 1000)
+    with pytest.raises(ValueError, match=r"back.csv:4: positions must increase"):
+        read("back.csv", "position_mm,hardness_hv\n0,270\n5,280\n4,290\n")
+    with pytest.raises(ValueError, match=r"word.csv:3: expected numbers"):
+        read("word.csv", "position_mm;hardness_hv\n0;270\n5;abc\n")
+    heights = tmp_path / "um.csv"
+    heights.write_text("position_mm,height_um\n0,0\n10,-50\n")
+    _, z = profiles.read_profile_points(heights, column_scale=1e-3, value_name="height_mm")
+    assert np.allclose(z, [0.0, -5e-5])  # m

@@ -22,6 +22,7 @@ from ..engine.backend import init_taichi, nvidia_driver_present
 from ..report.figures import plot_all, plot_envelope, plot_weld
 from ..report.summary import runaway, summary_lines
 from ..results.labelled import write_netcdf
+from ..results.limits import acceptance_limits
 from ..results.outputs import check_out_folder, check_output_file, clear_run_outputs
 from ..results.result import StudyResult
 from ..runs import runner
@@ -109,6 +110,8 @@ def run_and_write(args, data, source, after=None):
     on_cluster = check_cluster_flags(args)
     limit = None if args.memory_limit_gb is None else 1e9 * args.memory_limit_gb
     estimate = runner.check(run_plan, source, memory_limit_bytes=limit)
+    for warning in estimate.warnings:
+        say(f"warning: {warning}")
     out = Path(args.out)
     check_out_folder(out, resume=args.resume, overwrite=args.overwrite)
     checkpoint = out / "checkpoint"
@@ -183,9 +186,10 @@ def cmd_envelope(args):
     except KeyboardInterrupt:
         return interrupted(out / "checkpoint")
     scan_result.save(out / "scan_result.npz")
-    paths = [write_envelope_csv(lines, env, out / "envelope.csv")] + plot_envelope(lines, env, stats, out)
+    limits = acceptance_limits(members[0])
+    paths = [write_envelope_csv(lines, env, limits, out / "envelope.csv")] + plot_envelope(lines, env, stats, out)
     print("diffwear: wrote " + ", ".join(p.name for p in paths) + ", scan_result.npz", file=sys.stderr)
-    for line in envelope_summary_lines(lines, env):
+    for line in envelope_summary_lines(lines, env, limits):
         print(line, file=sys.stderr)
     return 0
 

@@ -23,5 +23,17 @@ stiffness grows as N^(2/3)), to cover dynamic peaks."""
 MAX_WEAR_STEPS = 100_000
 """Most wear steps a run may take (each is a launch and a checkpoint): 500 MGT at 0.005 MGT per step."""
 
+TRAVERSE_MIN_CELLS = 5
+"""A measured hardness traverse spans at least this many cells of the rail grid (a shorter one is most likely in
+metres where mm were meant)."""
+
+HARDNESS_RANGE_HV = (150.0, 600.0)
+"""Hardness a rail traverse may read, HV: from soft weld metal to bainitic and head-hardened grades (outside it,
+a reading in another unit or a scaled column)."""
+
+TRAVERSE_END_TOLERANCE = 0.1
+"""A traverse's ends are held along the rest of the section: an end more than this fraction away from
+``rail.hardness_hv`` draws a warning (the parent rail is not what the config says, or the traverse is short)."""
+
 INT32_MAX = 2**31 - 1
 """Counts the kernels hold in 32-bit integers (time steps, member wear-row offsets) stay below this."""

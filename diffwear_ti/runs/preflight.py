@@ -27,13 +27,17 @@ import numpy as np
 from ..config.bounds import (
     FILTER_CUTOFF_MAX_SECTION_FRACTION,
     FRICTION_COEFFICIENT_MAX,
+    HARDNESS_RANGE_HV,
     INT32_MAX,
     MAX_WEAR_STEPS,
     MAX_WHEEL_LOAD_N,
+    TRAVERSE_END_TOLERANCE,
+    TRAVERSE_MIN_CELLS,
 )
 from ..config.study_config import Config
 from ..core.errors import ParameterError
 from ..engine import member_rows, section_grid, static_contact
+from ..physics import profiles
 from ..study.sharing import check_same_engine
 from ..study.traffic import filter_cutoff_m, range_corners
 from ..study.variants import variant_geometry, variant_hardness
@@ -50,6 +54,7 @@ class Estimate:
     dominant: tuple
     wear_steps: int
     passages: int
+    warnings: list = dataclasses.field(default_factory=list)
 
 
 def available_memory_bytes() -> float:
@@ -152,6 +157,35 @@ def check_variant(config: Config, index: int, source):
                              f"irregularity a wheel can follow", source)
 
 
+def check_traverse(variant, config: Config) -> list:
+    """A measured hardness traverse (hardness_model 'csv'): its span at least TRAVERSE_MIN_CELLS grid cells and
+    at most the section, every reading within HARDNESS_RANGE_HV; returns warnings for an end held far from
+    ``rail.hardness_hv``."""
+    path = variant.hardness_csv
+    try:
+        positions, hardness = profiles.read_profile_points(path, column_scale=1.0, value_name="hardness_hv")
+    except (OSError, ValueError) as err:
+        raise ParameterError("hardness traverse", str(err), str(path)) from None
+    span, cell = positions[-1] - positions[0], config.numerics.grid_spacing_m
+    if span < TRAVERSE_MIN_CELLS * cell:
+        raise ParameterError("hardness traverse", f"spans {1e3 * span:.3g} mm, less than {TRAVERSE_MIN_CELLS} grid "
+                             f"cells ({1e3 * TRAVERSE_MIN_CELLS * cell:g} mm): positions in m where mm were meant? "
+                             f"(a header names the unit: position_mm or position_m)", str(path))
+    if span > config.section.length_m:
+        raise ParameterError("hardness traverse", f"spans {1e3 * span:.0f} mm, longer than the "
+                             f"{1e3 * config.section.length_m:.0f} mm wear section (section.length_m)", str(path))
+    lo, hi = HARDNESS_RANGE_HV
+    outside = np.flatnonzero((hardness < lo) | (hardness > hi))
+    if outside.size:
+        k = outside[0]
+        raise ParameterError("hardness traverse", f"reads {hardness[k]:g} HV at {1e3 * positions[k]:g} mm, outside "
+                             f"{lo:g}-{hi:g} HV of rail steels: another unit, or a scaled column?", str(path))
+    parent = config.rail.hardness_hv
+    return [f"{path}: its {end} end, {value:g} HV, is held along the section, {abs(value / parent - 1):.0%} away from "
+            f"rail.hardness_hv = {parent:g} HV" for end, value in (("first", hardness[0]), ("last", hardness[-1]))
+            if abs(value - parent) > TRAVERSE_END_TOLERANCE * parent]
+
+
 def estimate(groups, track_length_m) -> Estimate:
     """Memory, wear steps and passages of a run (the largest group's launches at once, all results kept)."""
     base = groups[0][0]
@@ -222,6 +256,9 @@ def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_W
         for i, cfg in enumerate(cfgs):
             check_variant(cfg, i, source)
             check_vehicles(cfg, i, source, track_length)
+            variant = cfg.variants[0] if len(cfg.variants) == 1 else cfg.variants[i]
+            if variant.hardness_model == "csv":
+                est.warnings += [w for w in check_traverse(variant, cfg) if w not in est.warnings]
     return est
 
 
