@@ -116,6 +116,7 @@ def test_a_damaged_or_missing_middle_step_is_not_spliced(tmp_path, straight, dam
     resumed = run_study(Config.from_dict(study_data(5.0)), checkpoint_dir=folder, resume=True, log=messages.append)
     if damage != "deleted":
         assert any("step_00002.npz" in m and "continuing from step 1" in m for m in messages), messages
+    assert messages[-1] == "resuming from step 1 of 5 (1 of 5 MGT)", messages
     assert np.array_equal(resumed.profiles_m, straight.profiles_m)
     assert [p.name for p in sorted(folder.glob("step_*.npz"))] == [f"step_0000{k}.npz" for k in range(1, 6)]
 

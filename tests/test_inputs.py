@@ -405,3 +405,25 @@ def test_implausible_traverses_refused_naming_the_file(taichi_cpu, tmp_path, cap
     assert main(["run", str(path), "--out", str(out), "--threads", "2"]) == 0
     err = capsys.readouterr().err
     assert "warning:" in err and "17% away from rail.hardness_hv = 274 HV" in err
+
+
+def test_output_folders_know_their_command(taichi_cpu, tmp_path, capsys):
+    """Every output folder records the command that wrote it: resuming it with another command is refused, and
+    plot into another run's folder is refused unless --overwrite (its own folder it redraws in place)."""
+    path, out = run(tmp_path, short_study())
+    assert main(["run", str(path), "--out", str(out), "--threads", "2"]) == 0
+    assert (out / "written_by.txt").read_text() == "run\n"
+    other = tmp_path / "other"
+    assert main(["run", str(path), "--out", str(other), "--threads", "2"]) == 0
+    capsys.readouterr()
+    before = (other / "metrics.csv").read_text()
+    assert main(["envelope", "--out", str(out), "--resume"]) == 2
+    assert "holds the outputs of 'diffwear run'" in capsys.readouterr().err
+    assert main(["plot", str(out / "result.npz"), "--out", str(other)]) == 2
+    assert "holds another run's outputs" in capsys.readouterr().err
+    assert (other / "metrics.csv").read_text() == before and (other / "written_by.txt").read_text() == "run\n"
+    assert main(["plot", str(out / "result.npz")]) == 0
+    assert main(["plot", str(out / "result.npz"), "--out", str(other), "--overwrite"]) == 0
+    assert (other / "written_by.txt").read_text() == "plot\n"
+    assert (other / "metrics.csv").read_text() == (out / "metrics.csv").read_text()
+    assert not (other / "result.npz").exists()  # the other run's result went with --overwrite

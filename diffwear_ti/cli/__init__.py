@@ -83,7 +83,8 @@ def parser():
     add_run_flags(run)
     plot = sub.add_parser("plot", help="the figures and tables again from a saved result")
     plot.add_argument("result", help="result.npz written by 'diffwear run'")
-    plot.add_argument("--out", default=None, help="output folder (default: the result's folder)")
+    plot.add_argument("--out", default=None, help="output folder (default: the result's folder, redrawn in place)")
+    plot.add_argument("--overwrite", action="store_true", help="replace another run's outputs in --out")
     assess = sub.add_parser("assess", help="weld life from measured hardness traverses: every weld one variant")
     assess.add_argument("config", help="config (TOML): track, traffic, service life (study.total_mgt), limits")
     assess.add_argument("welds", nargs="+", metavar="WELDS",

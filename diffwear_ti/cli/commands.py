@@ -23,7 +23,7 @@ from ..report.figures import plot_all, plot_envelope, plot_weld
 from ..report.summary import runaway, summary_lines
 from ..results.labelled import write_netcdf
 from ..results.limits import acceptance_limits
-from ..results.outputs import check_out_folder, check_output_file, clear_run_outputs
+from ..results.outputs import check_out_folder, check_output_file, clear_run_outputs, record_command
 from ..results.result import StudyResult
 from ..runs import runner
 from ..runs.distributed import (
@@ -113,7 +113,7 @@ def run_and_write(args, data, source, after=None):
     for warning in estimate.warnings:
         say(f"warning: {warning}")
     out = Path(args.out)
-    check_out_folder(out, resume=args.resume, overwrite=args.overwrite)
+    check_out_folder(out, resume=args.resume, overwrite=args.overwrite, command=args.command)
     checkpoint = out / "checkpoint"
     if args.resume:
         check_resumable(run_plan, checkpoint, on_cluster=on_cluster)
@@ -127,6 +127,7 @@ def run_and_write(args, data, source, after=None):
         if args.overwrite and not args.resume:
             clear_run_outputs(out)
         out.mkdir(parents=True, exist_ok=True)
+        record_command(out, args.command)
         atomic_write_text(out / "config.toml", run_text(data))
         print(f"diffwear: {source}: {run_plan.n_variants} variant(s) in {len(run_plan.groups)} group(s), "
               f"{run_plan.configs[0].study.total_mgt:g} MGT, {estimate.passages} passages, about "
@@ -161,13 +162,14 @@ def cmd_envelope(args):
     limit = None if args.memory_limit_gb is None else 1e9 * args.memory_limit_gb
     estimate = runner.check(single_group(base, members), source, memory_limit_bytes=limit)
     out = Path(args.out)
-    check_out_folder(out, resume=args.resume, overwrite=args.overwrite)
+    check_out_folder(out, resume=args.resume, overwrite=args.overwrite, command="envelope")
     if args.resume:
         check_resumable_rounds(out / "checkpoint", base, members)
     backend = start_taichi(args.arch, args.threads)
     if args.overwrite and not args.resume:
         clear_run_outputs(out)
     out.mkdir(parents=True, exist_ok=True)
+    record_command(out, "envelope")
     atomic_write_text(out / "config.toml", run_text({**data, "envelope": env.to_dict()}))
     print(f"diffwear: {source}: envelope over {len(env.magnitudes_hv)} Delta, lambda "
           f"{1e3 * env.min_variation_length_m:g}-{1e3 * env.max_variation_length_m:g} mm to "
@@ -245,8 +247,14 @@ def check_resumable(run_plan, checkpoint, on_cluster=False):
 
 def cmd_plot(args):
     result = StudyResult.load(args.result)
-    out = Path(args.out) if args.out else Path(args.result).parent
-    check_out_folder(out, overwrite=True)
+    own = Path(args.result).resolve().parent
+    out = Path(args.out) if args.out else own
+    if out.resolve() != own:  # its own folder is redrawn in place; another is checked as a run's would be
+        check_out_folder(out, overwrite=args.overwrite)
+        if args.overwrite:
+            clear_run_outputs(out)
+        out.mkdir(parents=True, exist_ok=True)
+        record_command(out, "plot")
     paths = plot_all(result, out)
     print("diffwear: wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
     return 0

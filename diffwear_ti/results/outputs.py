@@ -6,10 +6,14 @@ import shutil
 import tempfile
 from pathlib import Path
 
+from ..core.atomic import atomic_write_text
 from ..core.errors import ParameterError
 
+COMMAND_RECORD = "written_by.txt"
+"""The file that names the command that wrote a folder (run, assess, envelope, plot): a resume by another
+command is refused."""
 RUN_FILES = ("result.npz", "metrics.csv", "exceedance.csv", "monte_carlo.csv", "config.toml", "assessment.csv",
-             "envelope.csv", "scan_result.npz")
+             "envelope.csv", "scan_result.npz", COMMAND_RECORD)
 RUN_FIGURES = ("profiles", "metrics", "contours", "life", "envelope", "weld")
 RUN_FOLDERS = ("checkpoint",)
 
@@ -29,9 +33,22 @@ def run_outputs(out: Path):
     return sorted(found)
 
 
-def check_out_folder(out, resume=False, overwrite=False):
+def recorded_command(out):
+    """The command that wrote the folder (None where none is recorded)."""
+    try:
+        return (Path(out) / COMMAND_RECORD).read_text(encoding="utf-8").strip() or None
+    except OSError:
+        return None
+
+
+def record_command(out, command: str):
+    atomic_write_text(Path(out) / COMMAND_RECORD, command + "\n")
+
+
+def check_out_folder(out, resume=False, overwrite=False, command=None):
     """Refuse, before anything runs, an output folder that cannot be written or that holds another run's
-    outputs (unless resuming it or overwriting it). Creates nothing."""
+    outputs (unless resuming it or overwriting it), or a resume of a folder another command wrote. Creates
+    nothing."""
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ParameterError("--out", "is a file, not a folder", str(out))
@@ -42,6 +59,10 @@ def check_out_folder(out, resume=False, overwrite=False):
         raise ParameterError("--out", f"lies under {probe}, which is a file", str(out))
     if not os.access(probe, os.W_OK | os.X_OK) or not can_create_in(probe):
         raise ParameterError("--out", f"{probe} is not writable", str(out))
+    recorded = recorded_command(out)
+    if resume and command and recorded and recorded != command:
+        raise ParameterError("--resume", f"holds the outputs of 'diffwear {recorded}', not of 'diffwear {command}': "
+                             f"resume it with that command, or choose another folder", str(out))
     found = run_outputs(out)
     if found and not (resume or overwrite):
         names = ", ".join(p.name for p in found[:6]) + (" ..." if len(found) > 6 else "")

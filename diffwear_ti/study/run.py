@@ -8,6 +8,7 @@ chooses between this loop and a cluster.
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -79,6 +80,11 @@ def open_checkpoint(study, history, checkpoint_dir, resume, log):
         history.append_arrays(step)
     for message in checkpoint.messages:
         log(message)
+    if history.steps:
+        study_table = study.config.study
+        planned = (f" of {math.ceil(study_table.total_mgt / study.config.numerics.wear_step_mgt - 1e-9)}"
+                   if study_table.step_mode == "fixed_mgt" else "")
+        log(f"resuming from step {history.steps}{planned} ({history.mgt[-1]:g} of {study_table.total_mgt:g} MGT)")
     checkpoint.start(resume)
     return checkpoint
 
