@@ -427,3 +427,18 @@ def test_output_folders_know_their_command(taichi_cpu, tmp_path, capsys):
     assert (other / "written_by.txt").read_text() == "plot\n"
     assert (other / "metrics.csv").read_text() == (out / "metrics.csv").read_text()
     assert not (other / "result.npz").exists()  # the other run's result went with --overwrite
+
+
+def test_commands_print_no_taichi_banner(tmp_path):
+    """The command line's own lines say what runs: Taichi's version banner is not printed (diffwear info names
+    the versions)."""
+    done = subprocess.run([sys.executable, "-m", "diffwear_ti.cli", "export", str(tmp_path / "none.npz"),
+                           "--netcdf", str(tmp_path / "r.nc")], capture_output=True, text=True, timeout=120,
+                          env={k: v for k, v in os.environ.items() if k != "ENABLE_TAICHI_HEADER_PRINT"})
+    assert done.returncode == 2 and "no such result file" in done.stderr
+    assert "[Taichi]" not in done.stdout + done.stderr
+    info = subprocess.run([sys.executable, "-m", "diffwear_ti.cli", "info"], capture_output=True, text=True,
+                          timeout=120)
+    assert info.returncode == 0 and "diffwear_ti " in info.stdout and "Taichi starts on CUDA" in info.stdout
+    if not Path("/proc/driver/nvidia").exists():
+        assert "libcuda" not in info.stdout + info.stderr

@@ -23,6 +23,7 @@ from ..core.errors import ParameterError
 from ..engine.backend import held_interrupts
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")  # the command's own lines say what runs (info: versions)
 
 EXIT_BAD_INPUT, EXIT_INTERRUPTED = 2, 130
 

@@ -18,7 +18,7 @@ from ..config.study_config import Config, preset, read_toml, toml_text
 from ..core.atomic import atomic_write_text
 from ..core.errors import ParameterError
 from ..core.version import VERSION
-from ..engine.backend import init_taichi, nvidia_driver_present
+from ..engine.backend import cuda_usable, init_taichi, nvidia_driver_present
 from ..report.figures import plot_all, plot_envelope, plot_weld
 from ..report.summary import runaway, summary_lines
 from ..results.labelled import write_netcdf
@@ -275,15 +275,12 @@ def cmd_export(args):
 def cmd_info(args):
     backend = start_taichi(args.arch, args.threads)
     driver = nvidia_driver_present()
-    try:
-        built_with_cuda = bool(ti._lib.core.with_cuda())
-    except Exception:  # pragma: no cover - private API moved
-        built_with_cuda = False
+    cuda = backend == "cuda" or cuda_usable()  # no probe without a driver (Taichi's own warns of libcuda)
     print(f"diffwear_ti {VERSION}")
     print(f"python {platform.python_version()}, numpy {numpy.__version__}, taichi {ti.__version__}")
     print(f"backend in use: {backend} (asked for {args.arch}), cpu threads: {args.threads or os.cpu_count()}")
-    print(f"gpu: NVIDIA driver {'found' if driver else 'not found'}; taichi built with CUDA: "
-          f"{'yes' if built_with_cuda else 'no'}; in use: {'yes' if backend == 'cuda' else 'no'}")
+    print(f"gpu: NVIDIA driver {'found' if driver else 'not found'}; Taichi starts on CUDA: "
+          f"{'yes' if cuda else 'no'}; in use: {'yes' if backend == 'cuda' else 'no'}")
     return 0
 
 
