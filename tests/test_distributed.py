@@ -170,3 +170,30 @@ def test_missing_extra_named(monkeypatch):
     with pytest.raises(ParameterError, match="--workers") as err:
         require_dask("--workers")
     assert EXTRA in str(err.value)
+
+
+def test_a_port_that_is_no_scheduler_is_refused_within_the_timeout(tmp_path, capsys):
+    """--scheduler to a port that accepts and stays silent: exit 2 naming --scheduler after --scheduler-timeout
+    seconds, not a hang (a Client waits minutes there); the config is checked first, nothing is written."""
+    import socket
+    import threading
+    import time
+
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(4)
+    held = []
+    threading.Thread(target=lambda: [held.append(server.accept()) for _ in range(4)], daemon=True).start()
+    config = tmp_path / "cfg.toml"
+    data = default_study_data()
+    data["study"] = dict(total_mgt=1.0)
+    config.write_text(toml_text(data))
+    start = time.perf_counter()
+    out = tmp_path / "out"
+    status = main(["run", str(config), "--out", str(out), "--scheduler",
+                   f"tcp://127.0.0.1:{server.getsockname()[1]}", "--scheduler-timeout", "2"])
+    took = time.perf_counter() - start
+    err = capsys.readouterr().err
+    server.close()
+    assert status == 2 and "--scheduler" in err and "within 2 s" in err and "Traceback" not in err, err
+    assert took < 30 and not out.exists()

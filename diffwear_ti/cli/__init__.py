@@ -72,6 +72,8 @@ def add_run_flags(command, default_out="diffwear_out"):
     cluster.add_argument("--scheduler", default=None, metavar="ADDRESS",
                          help="run the variants as work units on the Dask cluster of this scheduler "
                               "(e.g. tcp://10.0.0.5:8786)")
+    command.add_argument("--scheduler-timeout", type=positive_float, default=30.0, metavar="S",
+                         help="seconds to wait for the scheduler's handshake (default 30)")
     command.add_argument("--unit-variants", type=positive_int, default=None,
                          help="variants per work unit on a cluster (default: enough passages to keep a worker busy)")
 

@@ -230,7 +230,7 @@ def check_cluster_flags(args) -> bool:
 def open_cluster(args):
     if args.workers is not None:
         return local_cluster(args.workers, threads_per_worker=args.threads)
-    return scheduler_client(args.scheduler)
+    return scheduler_client(args.scheduler, timeout_s=args.scheduler_timeout)
 
 
 def check_resumable(run_plan, checkpoint, on_cluster=False):

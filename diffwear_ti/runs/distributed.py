@@ -18,6 +18,7 @@ again, to the same result). ``units/split.json`` records the split, so a resumed
 first did, whatever the cluster now.
 """
 
+import asyncio
 import json
 import math
 import os
@@ -169,13 +170,39 @@ def local_cluster(workers: int, threads_per_worker=None):
     return Client(cluster)
 
 
-def scheduler_client(address: str):
-    """A client of the running Dask scheduler at ``address`` (e.g. ``tcp://10.0.0.5:8786``)."""
+def scheduler_identity(address: str, timeout_s: float) -> dict:
+    """The identity a Dask scheduler at ``address`` answers with, within ``timeout_s`` for the connection and
+    for the answer (a port that accepts and stays silent would hang a Client for minutes)."""
+    from distributed.comm import connect
+
+    async def ask():
+        comm = await asyncio.wait_for(connect(address, timeout=timeout_s), timeout_s)
+        try:
+            await asyncio.wait_for(comm.write({"op": "identity"}), timeout_s)
+            return await asyncio.wait_for(comm.read(), timeout_s)
+        finally:
+            comm.abort()
+
+    return asyncio.run(ask())
+
+
+def scheduler_client(address: str, timeout_s: float = 30.0):
+    """A client of the running Dask scheduler at ``address`` (e.g. ``tcp://10.0.0.5:8786``), refused when no
+    scheduler answers the handshake within ``timeout_s``."""
     require_dask("--scheduler")
     from distributed import Client
 
     try:
-        client = Client(address, timeout="20s")
+        identity = scheduler_identity(address, timeout_s)
+    except (asyncio.TimeoutError, TimeoutError):
+        raise ParameterError("--scheduler", f"no Dask scheduler answered at {address} within {timeout_s:g} s "
+                             f"(--scheduler-timeout)") from None
+    except Exception as err:  # the comm layer's own errors: refused, closed, a bad address, not Dask's protocol
+        raise ParameterError("--scheduler", f"cannot reach a Dask scheduler at {address} ({err})") from None
+    if not isinstance(identity, dict) or identity.get("type") != "Scheduler":
+        raise ParameterError("--scheduler", f"{address} answers, but not as a Dask scheduler")
+    try:
+        client = Client(address, timeout=f"{timeout_s}s")
     except (OSError, TimeoutError, ValueError) as err:
         raise ParameterError("--scheduler", f"cannot reach the Dask scheduler at {address} ({err})") from None
     if not client.nthreads():
