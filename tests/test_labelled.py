@@ -90,3 +90,28 @@ def test_export_never_overwrites_its_input(swept_result, tmp_path, capsys):
     before = path.read_bytes()
     assert main(["export", str(path), "--netcdf", str(tmp_path / "." / "result.npz")]) == 2
     assert "--netcdf" in capsys.readouterr().err and path.read_bytes() == before
+
+
+def test_an_incomplete_result_is_refused_by_plot_and_export(swept_result, tmp_path, capsys):
+    """A result.npz missing a metric, or with a truncated profile array, is refused (exit 2, the array named, no
+    traceback) by plot and export: neither writes a table or a NetCDF without it."""
+    from diffwear_ti.cli import main
+
+    path = tmp_path / "result.npz"
+    swept_result.save(path)
+    with np.load(path) as data:
+        arrays = {k: data[k] for k in data.files}
+    for name, change in (("metric__versine_mm", None), ("profiles_m", arrays["profiles_m"][:-1])):
+        broken = dict(arrays)
+        if change is None:
+            del broken[name]
+        else:
+            broken[name] = change
+        bad = tmp_path / f"bad_{name}.npz"
+        np.savez(bad, **broken)
+        for args in (["plot", str(bad), "--out", str(tmp_path / "figs")],
+                     ["export", str(bad), "--netcdf", str(tmp_path / "bad.nc")]):
+            assert main(args) == 2
+            err = capsys.readouterr().err
+            assert "incomplete diffwear result" in err and name.split("__")[-1] in err and "Traceback" not in err
+        assert not (tmp_path / "bad.nc").exists() and not (tmp_path / "figs").exists()

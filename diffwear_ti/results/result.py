@@ -14,7 +14,7 @@ from ..config.study_config import Config
 from ..core.atomic import atomic_path
 from ..core.errors import ParameterError
 from . import labelled
-from .schema import FORMAT_VERSION
+from .schema import DIAGNOSTIC_NAMES, FORMAT_VERSION, METRIC_NAMES
 
 ARRAY_VARIANT_AXIS = {"x_m": None, "hardness_hv": 0, "initial_profile_m": 0, "mgt": None, "profiles_m": 1,
                       "wear_m": 1}
@@ -120,9 +120,32 @@ class StudyResult:
         try:
             config = Config.from_dict(meta["config"], source=str(path))
             variant_configs = [Config.from_dict(c, source=str(path)) for c in meta.get("variant_configs", [])] or None
-            return cls(config=config, **{name: get[name] for name in ARRAY_VARIANT_AXIS},
-                       metrics={k[8:]: v for k, v in get.items() if k.startswith("metric__")},
-                       diagnostics={k[12:]: v for k, v in get.items() if k.startswith("diagnostic__")},
-                       timings=meta.get("timings", {}), variant_configs=variant_configs, swept=meta.get("swept", {}))
+            result = cls(config=config, **{name: get[name] for name in ARRAY_VARIANT_AXIS},
+                         metrics={k[8:]: v for k, v in get.items() if k.startswith("metric__")},
+                         diagnostics={k[12:]: v for k, v in get.items() if k.startswith("diagnostic__")},
+                         timings=meta.get("timings", {}), variant_configs=variant_configs, swept=meta.get("swept", {}))
         except KeyError as err:
             raise ParameterError("<file>", f"is an incomplete diffwear result (no {err})", str(path)) from None
+        problem = result.incomplete()
+        if problem:
+            raise ParameterError("<file>", f"is an incomplete diffwear result ({problem})", str(path))
+        return result
+
+    def incomplete(self):
+        """What a result lacks or holds in the wrong shape (None when whole): every array, metric and diagnostic
+        on its steps, variants and grid. A result written before runaways were recorded reads as none."""
+        steps, variants, points = self.mgt.size, len(self.config.variants), self.x_m.size
+        if "runaway_cause" not in self.diagnostics and self.wear_m.shape[:1] == (steps - 1,):
+            self.diagnostics["runaway_cause"] = np.zeros((steps - 1, variants))
+        expected = dict(hardness_hv=(variants, points), initial_profile_m=(variants, points),
+                        profiles_m=(steps, variants, points), wear_m=(steps - 1, variants, points))
+        expected.update({f"metric {k}": (steps, variants) for k in METRIC_NAMES})
+        expected.update({f"diagnostic {k}": (steps - 1, variants) for k in DIAGNOSTIC_NAMES})
+        for name, shape in expected.items():
+            kind, _, key = name.partition(" ")
+            array = (self.metrics if kind == "metric" else self.diagnostics).get(key) if key else getattr(self, name)
+            if array is None:
+                return f"no {name}"
+            if np.shape(array) != shape:
+                return f"{name} has shape {np.shape(array)}, not {shape} (steps, variants, grid points)"
+        return None
