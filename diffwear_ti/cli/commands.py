@@ -36,13 +36,10 @@ from ..runs.distributed import (
 )
 from ..runs.preflight import resolve_paths
 from ..runs.sweep import plan, single_group
+from ..study.run import say
 from ..study.checkpoint import Checkpoint
 
 EXIT_RUNAWAY, EXIT_INTERRUPTED = 3, 130
-
-
-def say(message):
-    print(f"diffwear: {message}", file=sys.stderr)
 
 
 def default_study_data():

@@ -87,10 +87,6 @@ RAIL_KEYS_PER_VARIANT = ("hardness_hv", "crown_radius_m")
 """Of ``[rail]``, what each variant of a launch may have of its own (the rest, the rail's elastic data, builds
 the track)."""
 
-KERNEL_SWITCHES = tuple(o.switch for o in OPTIONS if o.switch)
-"""The compiled kernel's switches that options set, in the kernel's order."""
-
-
 def option_field(key: str):
     """The dataclass field of option ``key`` in its group: its default, its choices, its documentation."""
     option = BY_KEY[key]
@@ -100,9 +96,7 @@ def option_field(key: str):
 
 
 def value(config, option: Option):
-    """The option's value in a config (the first vehicle's, for a vehicle option)."""
-    if option.group == "vehicle":
-        return getattr(config.vehicles[0], option.name)
+    """The value of an option of a config's groups (a vehicle's option is each passage's, never an engine's)."""
     return getattr(getattr(config, option.group), option.name)
 
 

@@ -1,4 +1,5 @@
-"""How a parameter is declared and checked: a dataclass field carrying its documentation and its check, and the base of every parameter group (validation, dict and TOML round trip)."""
+"""How a parameter is declared and checked: a dataclass field carrying its documentation and its check, and the base
+of every parameter group (validation, dict and TOML round trip)."""
 
 from __future__ import annotations
 

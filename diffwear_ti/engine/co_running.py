@@ -1,4 +1,5 @@
-"""The co-running track: two masses on springs and dampers, moving with the wheel, tuned to the beam track's receptance (numerics.track_model 'co_running': faster, no sleeper passing)."""
+"""The co-running track: two masses on springs and dampers, moving with the wheel, tuned to the beam track's
+receptance (numerics.track_model 'co_running': faster, no sleeper passing)."""
 
 import numpy as np
 

@@ -1,4 +1,6 @@
-"""DynamicsEngine: the host of the ensemble kernel. It builds the track's modes once, checks and packs an ensemble of passages, schedules them over the threads, shares their run-ins, launches the kernel and reads its results back."""
+"""DynamicsEngine: the host of the ensemble kernel. It builds the track's modes once, checks and packs an ensemble
+of passages, schedules them over the threads, shares their run-ins, launches the kernel and reads its results
+back."""
 
 import dataclasses
 from dataclasses import dataclass

@@ -1,4 +1,6 @@
-"""The tables the host and the kernels share, each declared once (core.layout.Layout: names in order, units, packing): a contact row, a member (one passage), a wheel's carried state, a record; the traction modes' codes and a record's flags."""
+"""The tables the host and the kernels share, each declared once (core.layout.Layout: names in order, units,
+packing): a contact row, a member (one passage), a wheel's carried state, a record; the traction modes' codes and
+a record's flags."""
 
 from ..config.options import BY_KEY
 from ..core.layout import Layout

@@ -1,4 +1,5 @@
-"""A passage as a row of the member table: its static patch and steady creepage, its steps, its start, the explicit rotation's stable step, and the members dealt to threads in bins of equal work."""
+"""A passage as a row of the member table: its static patch and steady creepage, its steps, its start, the explicit
+rotation's stable step, and the members dealt to threads in bins of equal work."""
 
 
 import numpy as np

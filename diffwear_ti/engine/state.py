@@ -1,4 +1,6 @@
-"""The kernel's state, declared once for the kernel and the host: the packed tables (member summary, modal state, engine scalars) and the Taichi structs a member's time loop carries (Wheel, Extremes, Member, StepContact, the modal strides)."""
+"""The kernel's state, declared once for the kernel and the host: the packed tables (member summary, modal state,
+engine scalars) and the Taichi structs a member's time loop carries (Wheel, Extremes, Member, StepContact, the
+modal strides)."""
 
 from dataclasses import dataclass
 

@@ -1,4 +1,5 @@
-"""A vehicle's wheel at rest on the flat rail: its Hertz patch under the static load, and the steady creepage its torque needs (cached per rail and vehicle)."""
+"""A vehicle's wheel at rest on the flat rail: its Hertz patch under the static load, and the steady creepage its
+torque needs (cached per rail and vehicle)."""
 
 import functools
 

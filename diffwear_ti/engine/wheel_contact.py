@@ -1,4 +1,5 @@
-"""The wheel-rail step and the wheel's rotation: the NumPy references beside their Taichi twins (the contact force by Newton on the Hertz spring, the explicit rotational step, the implicit wheel-rail step, the records' summary)."""
+"""The wheel-rail step and the wheel's rotation: the NumPy references beside their Taichi twins (the contact force
+by Newton on the Hertz spring, the explicit rotational step, the implicit wheel-rail step, the records' summary)."""
 
 import numpy as np
 import taichi as ti

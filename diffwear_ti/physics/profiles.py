@@ -173,7 +173,7 @@ def choose_columns(path, header, delimiter, rows, value_name):
                              f"header (e.g. 'position_mm,{value_name}') so that the right two are read")
         return 0, 1, 1e-3, 1.0
     lineno, text = header
-    names = [f.lower() for f in split_fields(text, delimiter if delimiter != "," else ",")]
+    names = [f.lower() for f in split_fields(text, delimiter)]
     position = named_column(names, POSITION_WORDS)
     value = named_column([n if i != position else "" for i, n in enumerate(names)], VALUE_WORDS.get(value_name, ()))
     if position is None or value is None:

@@ -23,7 +23,7 @@ from ..core.atomic import atomic_path, csv_writer
 from ..physics.metrics import EN14730_FLATNESS_LIMITS_MM
 from ..results.limits import exceedance_mgt, life_mgt, result_limits
 from ..results.schema import PLASTIC_DIAGNOSTICS
-from ..results.status import step_status
+from ..results.status import statuses
 
 CSV_COLUMNS = ("mgt", "status", "max_vertical_deviation_mm", "versine_1m_mm", "max_abs_gradient_mrad",
                "ramp_angle_change_50mm_mrad", "peak_p0_mpa", "loss_of_contact")
@@ -61,7 +61,7 @@ def write_metrics_csv(result, path):
     with csv_writer(path) as w:
         w.writerow(["variant_id", "variant"] + swept + list(CSV_COLUMNS) + plastic_columns())
         n_steps = result.mgt.size
-        status = [step_status(result, s) for s in range(n_steps)]
+        status = statuses(result)
         for v, name in enumerate(result.variant_names):
             for s in range(n_steps):
                 d = s - 1  # diagnostics exist for steps 1..n
@@ -194,14 +194,6 @@ def key_axis(key):
     return KEY_NAMES.get(key, name.replace("_", " ")), 1.0
 
 
-def _label(key):
-    return key_axis(key)[0]
-
-
-def _scale(key):
-    return key_axis(key)[1]
-
-
 STATISTIC_TITLES = {"mean": "mean over the realisations after", "p95": "95th percentile over the realisations after",
                     "p05": "5th percentile over the realisations after"}
 """A statistic's title over Monte Carlo realisations (a deterministic run shows its values plainly)."""
@@ -228,7 +220,8 @@ def plot_contours(result, out_dir, name="contours"):
         for c, (metric, unit) in enumerate((("vertical_deviation_mm", "mm"), ("max_gradient_mrad", "mrad"))):
             xs, ys, grid = grid_of(result, result.metrics[metric][-1], xkey, ykey, fn)
             ax = axes[r][c]
-            X, Y = np.meshgrid(xs * _scale(xkey), ys * _scale(ykey))
+            (xlabel, xfactor), (ylabel, yfactor) = key_axis(xkey), key_axis(ykey)
+            X, Y = np.meshgrid(xs * xfactor, ys * yfactor)
             if grid.shape[0] > 1 and grid.shape[1] > 1:
                 filled = ax.contourf(X, Y, grid, levels=12, cmap="magma_r")
                 fig.colorbar(filled, ax=ax, label=METRIC_LABELS[metric])
@@ -247,8 +240,8 @@ def plot_contours(result, out_dir, name="contours"):
                                              linestyles="--")
                         ax.clabel(qi_line, fontsize=7, fmt="QI = 1")
             ax.scatter(X, Y, s=6, color="k")
-            ax.set_xlabel(_label(xkey))
-            ax.set_ylabel(_label(ykey))
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(ylabel)
             ax.set_title(f"{STATISTIC_TITLES[stat] if monte_carlo else 'after'} {result.mgt[-1]:g} MGT", fontsize=9)
     return _save(fig, out_dir, name)
 
@@ -270,7 +263,8 @@ def plot_life(result, out_dir):
     fig, axes = plt.subplots(1, len(stats), figsize=(6.4 * len(stats), 4.6), squeeze=False, layout="constrained")
     for ax, (stat, fn) in zip(axes[0], stats):
         xs, ys, grid = grid_of(result, life, xkey, ykey, fn)
-        X, Y = np.meshgrid(xs * _scale(xkey), ys * _scale(ykey))
+        (xlabel, xfactor), (ylabel, yfactor) = key_axis(xkey), key_axis(ykey)
+        X, Y = np.meshgrid(xs * xfactor, ys * yfactor)
         if grid.shape[0] > 1 and grid.shape[1] > 1 and np.nanmax(grid) > np.nanmin(grid):
             filled = ax.contourf(X, Y, grid, levels=12, cmap="viridis")
             fig.colorbar(filled, ax=ax, label="MGT to the first limit")
@@ -282,8 +276,8 @@ def plot_life(result, out_dir):
             ax.scatter(X[beyond], Y[beyond], s=40, marker="+", color="tab:red",
                        label=f"within every limit for the whole {end:g} MGT")
             ax.legend(fontsize=7, loc="upper right")
-        ax.set_xlabel(_label(xkey))
-        ax.set_ylabel(_label(ykey))
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
         what = {"median": "median over the realisations of the", "p05": "5th percentile over the realisations of the"}
         ax.set_title(f"life: {what[stat] + ' ' if monte_carlo else ''}MGT to the first limit broken", fontsize=9)
     return _save(fig, out_dir, "life")
@@ -305,7 +299,7 @@ def write_exceedance_csv(result, path):
             "flatness_limit_mm",
             "gradient_limit_mrad", "first_mgt_over_flatness_limit", "first_mgt_over_gradient_limit"]
             + (["final_ramp_angle_change_mrad", "ramp_limit_mrad", "first_mgt_over_ramp_limit"] if ramp else []))
-        final = step_status(result, result.mgt.size - 1)
+        final = statuses(result)[-1]
         for v, name in enumerate(result.variant_names):
             w.writerow([v, name] + [result.swept[k][v] for k in swept] + [
                 final[v], f"{result.mgt[-1]:.6g}", f"{result.metrics['vertical_deviation_mm'][-1, v]:.6g}",

@@ -51,9 +51,9 @@ def findings(result):
 def summary_lines(result):
     """The terminal summary: the runaways first, then one line per variant and one indented line per finding."""
     stopped = runaways(result)
-    lines = [f"  RUNAWAY {name}: {runaway_text(r)[len('runaway: '):]}; stopped there: outside the model's "
-             f"validity, its numbers from then on are not a result" for name, r in zip(result.variant_names, stopped)
-             if r is not None]
+    lines = [f"  RUNAWAY {name}: {r[0]} at {r[1]:g} MGT; stopped there: outside the model's validity, its "
+             f"numbers from then on are not a result"
+             for name, r in zip(result.variant_names, stopped) if r is not None]
     for v, (name, found, lim) in enumerate(zip(result.variant_names, findings(result), result_limits(result))):
         dev = result.metrics["vertical_deviation_mm"][-1, v]
         grad = result.metrics["max_gradient_mrad"][-1, v]

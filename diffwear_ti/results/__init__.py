@@ -1,1 +1,2 @@
-"""What a study produced: StudyResult and its schema, merging, labelled (xarray/NetCDF) form, acceptance limits, output folders and CSV tables."""
+"""What a study produced: StudyResult and its schema, merging, labelled (xarray/NetCDF) form, acceptance limits,
+where each variant stands, output folders."""

@@ -126,6 +126,9 @@ class StudyResult:
                          timings=meta.get("timings", {}), variant_configs=variant_configs, swept=meta.get("swept", {}))
         except KeyError as err:
             raise ParameterError("<file>", f"is an incomplete diffwear result (no {err})", str(path)) from None
+        if "runaway_cause" not in result.diagnostics and result.wear_m.shape[:1] == (result.mgt.size - 1,):
+            # written before runaways were recorded: none ran away
+            result.diagnostics["runaway_cause"] = np.zeros((result.mgt.size - 1, len(config.variants)))
         problem = result.incomplete()
         if problem:
             raise ParameterError("<file>", f"is an incomplete diffwear result ({problem})", str(path))
@@ -133,10 +136,8 @@ class StudyResult:
 
     def incomplete(self):
         """What a result lacks or holds in the wrong shape (None when whole): every array, metric and diagnostic
-        on its steps, variants and grid. A result written before runaways were recorded reads as none."""
+        on its steps, variants and grid."""
         steps, variants, points = self.mgt.size, len(self.config.variants), self.x_m.size
-        if "runaway_cause" not in self.diagnostics and self.wear_m.shape[:1] == (steps - 1,):
-            self.diagnostics["runaway_cause"] = np.zeros((steps - 1, variants))
         expected = dict(hardness_hv=(variants, points), initial_profile_m=(variants, points),
                         profiles_m=(steps, variants, points), wear_m=(steps - 1, variants, points))
         expected.update({f"metric {k}": (steps, variants) for k in METRIC_NAMES})

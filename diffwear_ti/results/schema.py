@@ -1,4 +1,5 @@
-"""The names of a result's arrays: its metrics (one value per variant and step) and diagnostics (the worst over a step's passages), and the format version of result.npz."""
+"""The names of a result's arrays: its metrics (one value per variant and step) and diagnostics (the worst over a
+step's passages), and the format version of result.npz."""
 
 from __future__ import annotations
 

@@ -28,17 +28,21 @@ def runaway_text(runaway) -> str:
     return f"runaway: {cause} at {mgt:g} MGT"
 
 
-def step_status(result, step: int):
-    """Per variant, its status at ``step`` (0: the initial rail): runaway from the step it ran away in on, else
+def statuses(result):
+    """[step][variant] status (step 0: the initial rail): runaway from the step a variant ran away in on, else
     over_limit where a metric is beyond its limit, else ok."""
+    stopped, limits = runaways(result), result_limits(result)
     out = []
-    for v, (runaway, limits) in enumerate(zip(runaways(result), result_limits(result))):
-        if runaway is not None and result.mgt[step] >= runaway[1]:
-            out.append(runaway_text(runaway))
-        elif any(result.metrics[metric][step, v] > limit for _, metric, limit in limits.checked()):
-            out.append("over_limit")
-        else:
-            out.append("ok")
+    for step in range(result.mgt.size):
+        row = []
+        for v, (runaway, limit) in enumerate(zip(stopped, limits)):
+            if runaway is not None and result.mgt[step] >= runaway[1]:
+                row.append(runaway_text(runaway))
+            elif any(result.metrics[metric][step, v] > value for _, metric, value in limit.checked()):
+                row.append("over_limit")
+            else:
+                row.append("ok")
+        out.append(row)
     return out
 
 

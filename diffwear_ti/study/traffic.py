@@ -1,4 +1,5 @@
-"""The traffic of a wear step: the passages that run (nominal vehicles or Monte Carlo draws) and the contact filter of each vehicle type."""
+"""The traffic of a wear step: the passages that run (nominal vehicles or Monte Carlo draws) and the contact filter
+of each vehicle type."""
 
 from __future__ import annotations
 
