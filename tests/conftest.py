@@ -6,6 +6,9 @@ os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 # the elastic-limit table is computed by this session (and shared with its worker processes), never read
 # from a cache an earlier version left behind
 os.environ["DIFFWEAR_CACHE_DIR"] = tempfile.mkdtemp(prefix="diffwear_test_cache_")
+# the commands the tests start draw their figures in their own process (a run's workers cost each test start-up
+# CPU for a few small figures); tests/test_figure_workers.py runs them
+os.environ["DIFFWEAR_FIGURE_WORKERS"] = "0"
 
 import pytest
 

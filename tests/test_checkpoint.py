@@ -162,19 +162,19 @@ def test_step_files_carry_their_number_and_checksum(tmp_path):
 
 @pytest.mark.parametrize("after_s", [0.3, 1.0, 2.0, 3.5])
 def test_ctrl_c_at_any_moment_exits_130_with_one_line(taichi_cpu, tmp_path, straight, after_s):
-    """SIGINT during start-up (imports, Taichi, the track model), the checks or the run: exit 130, one line,
-    no traceback."""
+    """SIGINT to the run's process group, as a terminal's Ctrl-C sends it, during start-up (imports, Taichi, the
+    track model), the checks or the run: exit 130, one line, no traceback, from the run or its figure workers."""
     import time
 
     config = tmp_path / "cfg.toml"
     config.write_text(toml_text(study_data(300.0)))  # long enough that no machine finishes before the signal
     proc = subprocess.Popen([sys.executable, "-m", "diffwear_ti.cli", "run", str(config), "--out",
-                             str(tmp_path / "out"), "--threads", "2"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                             str(tmp_path / "out"), "--threads", "2", "--figure-workers", "2"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     time.sleep(after_s)
     if proc.poll() is not None:
         pytest.skip("the run finished before the interrupt")
-    proc.send_signal(signal.SIGINT)
+    os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     # 0: the interrupt was lost and the run went on. -SIGINT: CPython ends a process by SIGINT (a shell's 130
     # too) when a KeyboardInterrupt passed through code it ran from a string (a dataclass's generated

@@ -2,6 +2,7 @@
 
     diffwear run [CONFIG.toml] [--out DIR] [--resume | --overwrite] [--allow-runaway] [--arch cpu|cuda|auto]
                  [--threads N] [--memory-limit-gb G] [--workers N | --scheduler ADDRESS] [--unit-variants K]
+                 [--figure-workers N]
     diffwear assess CONFIG.toml WELDS... [--envelope ENVELOPE.csv] [--out DIR] [the flags of run]
     diffwear envelope [CONFIG.toml] [--out DIR] [--resume | --overwrite] [--arch ...] [--threads N]
     diffwear plot RESULT.npz [--out DIR]
@@ -24,12 +25,15 @@ import sys
 from ..config.templates import TEMPLATE_NAMES
 from ..core.errors import ParameterError
 from ..engine.backend import held_interrupts
+from ..report.figure_workers import FigureWorkers, worker_count
 from .init_command import cmd_init
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")  # the command's own lines say what runs (info: versions)
 
 EXIT_BAD_INPUT, EXIT_INTERRUPTED = 2, 130
+RUN_COMMANDS = ("run", "assess")
+"""The commands of add_run_flags: a study, then its figures (--figure-workers)."""
 
 
 def positive_int(text):
@@ -39,6 +43,16 @@ def positive_int(text):
         raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
+    return value
+
+
+def count(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a count, 0 or more, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a count, 0 or more, got {value}")
     return value
 
 
@@ -88,6 +102,9 @@ def add_run_flags(command, default_out="diffwear_out"):
                          help="seconds to wait for the scheduler's handshake (default 30)")
     command.add_argument("--unit-variants", type=positive_int, default=None,
                          help="variants per work unit on a cluster (default: enough passages to keep a worker busy)")
+    command.add_argument("--figure-workers", type=count, default=None, metavar="N",
+                         help="processes that start with the run and draw its figures after the study, at once (0: "
+                              "in this process; default: $DIFFWEAR_FIGURE_WORKERS, else 2 where there are 2 cores)")
 
 
 def parser():
@@ -165,8 +182,10 @@ def main(argv=None):
         args = parser().parse_args(argv)
         if args.command == "init":  # writes a file: no Taichi, no engine
             return cmd_init(args)
-        commands = start_up()
-        return commands.COMMANDS[args.command](args)
+        drawing = worker_count(args.figure_workers) if args.command in RUN_COMMANDS else 0
+        with FigureWorkers(drawing) as args.figure_pool:  # forked before Taichi, they warm up during the study
+            commands = start_up()
+            return commands.COMMANDS[args.command](args)
     except ParameterError as err:
         print(f"diffwear: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -23,6 +23,7 @@ from ..core.atomic import atomic_write_text
 from ..core.errors import ParameterError
 from ..core.version import VERSION
 from ..engine.backend import cuda_usable, init_taichi, nvidia_driver_present
+from ..report.figure_workers import FigureWorkers
 from ..report.figures import plot_all, plot_envelope, plot_weld
 from ..report.summary import runaway, summary_lines
 from ..results.intervals import has_draws
@@ -149,6 +150,33 @@ def run_and_write(args, data, source, after=None):
     checkpoint = out / "checkpoint"
     if args.resume:
         check_resumable(run_plan, checkpoint, on_cluster=on_cluster)
+    result = run_study_of(args, run_plan, estimate, data, source, out, on_cluster)
+    if result is None:
+        return interrupted(checkpoint)
+    result.save(out / "result.npz")
+    own_paths, own_lines = after(result, out) if after else ([], [])
+    paths = figure_pool(args).plot_all(result, out) + own_paths
+    t = result.timings
+    print(f"diffwear: done in {t.get('wall_s', 0):.1f} s (kernels {t.get('kernel_s', 0):.1f} s); wrote "
+          f"{out / 'result.npz'}, " + ", ".join(p.name for p in paths), file=sys.stderr)
+    for line in summary_lines(result) + own_lines:
+        print(line, file=sys.stderr)
+    if runaway(result) and not args.allow_runaway:
+        print("diffwear: a variant ran away and was stopped (above): exit 3 (--allow-runaway: exit 0)",
+              file=sys.stderr)
+        return EXIT_RUNAWAY
+    return 0
+
+
+def figure_pool(args) -> FigureWorkers:
+    """The command's figure workers (started by the command line, ``args.figure_pool``), else none: the figures
+    drawn in this process (run_and_write called from Python)."""
+    return getattr(args, "figure_pool", None) or FigureWorkers(0)
+
+
+def run_study_of(args, run_plan, estimate, data, source, out, on_cluster):
+    """Start Taichi (or the cluster), write the run's config and command into ``out``, and run the study; its
+    result, or None when Ctrl-C stopped it (the completed steps are checkpointed)."""
     client = open_cluster(args) if on_cluster else None
     try:
         if client is None:
@@ -166,26 +194,13 @@ def run_and_write(args, data, source, after=None):
               f"{estimate.memory_bytes / 1e9:.2g} GB of memory and {estimate.disk_bytes / 1e9:.2g} GB of disk; {where}",
               file=sys.stderr)
         try:
-            result = runner.run(run_plan, checkpoint_dir=checkpoint, resume=args.resume, progress=True, client=client,
-                                unit_variants=args.unit_variants, arch=args.arch, log=say)
+            return runner.run(run_plan, checkpoint_dir=out / "checkpoint", resume=args.resume, progress=True,
+                              client=client, unit_variants=args.unit_variants, arch=args.arch, log=say)
         except KeyboardInterrupt:
-            return interrupted(checkpoint)
+            return None
     finally:
         if client is not None:
             close(client)
-    result.save(out / "result.npz")
-    own_paths, own_lines = after(result, out) if after else ([], [])
-    paths = plot_all(result, out) + own_paths
-    t = result.timings
-    print(f"diffwear: done in {t.get('wall_s', 0):.1f} s (kernels {t.get('kernel_s', 0):.1f} s); wrote "
-          f"{out / 'result.npz'}, " + ", ".join(p.name for p in paths), file=sys.stderr)
-    for line in summary_lines(result) + own_lines:
-        print(line, file=sys.stderr)
-    if runaway(result) and not args.allow_runaway:
-        print("diffwear: a variant ran away and was stopped (above): exit 3 (--allow-runaway: exit 0)",
-              file=sys.stderr)
-        return EXIT_RUNAWAY
-    return 0
 
 
 def cmd_envelope(args):

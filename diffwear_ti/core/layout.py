@@ -73,3 +73,15 @@ class Layout:
 
     def __repr__(self):
         return f"Layout({self.title!r}, {', '.join(self.names)})"
+
+
+PLASTIC_VERDICTS = ("surface_plastic_flow", "subsurface_yield", "above_shakedown")
+"""What each margin answers: plastic flow at the surface (the paper's question), first yield anywhere (below
+the surface here), and the shakedown limit (ratchetting; the lower of the perfectly plastic and kinematic-
+hardening limits)."""
+YIELD_LAWS = ("mean", "low")
+"""The yield law at its mean and at its mean less one standard error."""
+PLASTIC_MARGINS = tuple(f"{verdict}_{law}" for verdict in PLASTIC_VERDICTS for law in YIELD_LAWS)
+"""The plasticity margins a passage reports (physics.plasticity.plastic_margins, the kernel's table
+engine.state, the result's columns results.schema), each verdict under each law. Declared here, apart from the
+physics, so that reading a result needs no Taichi."""

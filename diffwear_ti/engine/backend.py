@@ -103,6 +103,22 @@ def taichi_settings():
 
 
 @contextmanager
+def children_ignore_interrupts():
+    """SIGINT ignored while the block starts child processes, which inherit it: a terminal's Ctrl-C reaches the
+    whole process group, and this process alone answers it (each child would print its own traceback); the
+    children end when this process closes them. Outside the main thread, where no handler can be set, this does
+    nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextmanager
 def held_interrupts():
     """Hold Ctrl-C back until the block ends, then raise it (KeyboardInterrupt).
 

@@ -21,6 +21,7 @@ import taichi as ti
 
 from ..config.bounds import FRICTION_COEFFICIENT_MAX
 from ..core.atomic import atomic_path
+from ..core.layout import PLASTIC_MARGINS, PLASTIC_VERDICTS, YIELD_LAWS  # noqa: F401 (this module's names too)
 from . import ellipse_stress as es
 from .ellipse_stress import deviatoric_coordinates, smallest_ball_radius
 
@@ -374,13 +375,6 @@ def ellipse_factor(a_over_b, poisson_ratio=0.3, limit="first_yield"):
     return np.interp(a_over_b, t.aspect, getattr(t, f"{limit}_3d"))
 
 
-PLASTIC_VERDICTS = ("surface_plastic_flow", "subsurface_yield", "above_shakedown")
-"""What each margin answers: plastic flow at the surface (the paper's question), first yield anywhere (below
-the surface here), and the shakedown limit (ratchetting; the lower of the perfectly plastic and kinematic-
-hardening limits)."""
-YIELD_LAWS = ("mean", "low")
-"""The yield law at its mean and at its mean less one standard error."""
-PLASTIC_MARGINS = tuple(f"{verdict}_{law}" for verdict in PLASTIC_VERDICTS for law in YIELD_LAWS)
 
 
 def plastic_margins(p0_pa, q_over_n, a_over_b, hardness_hv, friction_coefficient, poisson_ratio=0.3,

@@ -116,15 +116,23 @@ def draw_profiles(ax, result, v, norm, cmap, max_lines):
     ax.autoscale_view()
 
 
-def plot_profiles(result, out_dir, panels_per_page=12):
-    """Every variant's profile after every step (the uniform wear removed), coloured by MGT, with its hardness,
-    from the weld centre: pages of ``panels_per_page`` variants (profiles.png, then profiles_p2.png, ...)."""
+PANELS_PER_PAGE = 12
+"""Variants on one page of profiles.png (profiles_p2.png, ... for the rest)."""
+
+
+def profile_pages(result, panels_per_page=PANELS_PER_PAGE):
+    """(variants, file name) of each page of the profiles: ``panels_per_page`` variants a page (profiles.png,
+    then profiles_p2.png, ...)."""
     n = len(result.variant_names)
-    paths = []
-    for page, first in enumerate(range(0, n, panels_per_page)):
-        name = "profiles" if page == 0 else f"profiles_p{page + 1}"
-        paths += _profiles_page(result, out_dir, range(first, min(first + panels_per_page, n)), name)
-    return paths
+    return [(range(first, min(first + panels_per_page, n)), "profiles" if page == 0 else f"profiles_p{page + 1}")
+            for page, first in enumerate(range(0, n, panels_per_page))]
+
+
+def plot_profiles(result, out_dir, panels_per_page=PANELS_PER_PAGE):
+    """Every variant's profile after every step (the uniform wear removed), coloured by MGT, with its hardness,
+    from the weld centre, on the pages of :func:`profile_pages`."""
+    return [path for variants, name in profile_pages(result, panels_per_page)
+            for path in _profiles_page(result, out_dir, variants, name)]
 
 
 def _profiles_page(result, out_dir, variants, name):
@@ -359,23 +367,35 @@ def plot_life(result, out_dir):
     return save_figure(fig, out_dir, "life")
 
 
-def plot_all(result, out_dir):
-    """Every figure that applies to this result, and its CSV tables; returns the paths written."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+def write_tables(result, out_dir):
+    """The CSV tables that apply to this result (metrics, exceedance, and with a Monte Carlo or a calibration's
+    draws their own); returns the paths written."""
     paths = [write_metrics_csv(result, out_dir / "metrics.csv"),
              write_exceedance_csv(result, out_dir / "exceedance.csv")]
     if "traffic.seed" in result.swept:
         paths.append(write_monte_carlo_csv(result, out_dir / "monte_carlo.csv"))
     if has_draws(result):
         paths.append(write_life_intervals_csv(result, out_dir / "life_intervals.csv"))
-    paths += plot_profiles(result, out_dir)
-    paths += plot_metrics(result, out_dir)
-    paths += plot_contours(result, out_dir)
-    paths += plot_life(result, out_dir)
-    paths += plot_rcf(result, out_dir)
-    paths += plot_rcf_damage(result, out_dir)
     return paths
+
+
+def figure_tasks(result, out_dir):
+    """The figures of :func:`plot_all` as (function, arguments) calls, each writing its own files and returning
+    their paths, the costliest first: a profiles page each, then the metrics, contours, life and RCF figures
+    (those that do not apply return no path). They are independent, so they may be drawn in any order or at once
+    (:mod:`.figure_workers`)."""
+    out_dir = Path(out_dir)
+    pages = [(_profiles_page, (result, out_dir, variants, name)) for variants, name in profile_pages(result)]
+    return pages + [(draw, (result, out_dir)) for draw in (plot_metrics, plot_contours, plot_life, plot_rcf,
+                                                           plot_rcf_damage)]
+
+
+def plot_all(result, out_dir):
+    """Every figure that applies to this result, and its CSV tables; returns the paths written."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return write_tables(result, out_dir) + [path for draw, args in figure_tasks(result, out_dir)
+                                            for path in draw(*args)]
 
 
 def plot_rcf_damage(result, out_dir):

@@ -3,7 +3,7 @@ step's passages), and the format version of result.npz."""
 
 from __future__ import annotations
 
-from ..physics.plasticity import PLASTIC_MARGINS, PLASTIC_VERDICTS, YIELD_LAWS
+from ..core.layout import PLASTIC_MARGINS, PLASTIC_VERDICTS, YIELD_LAWS
 
 FORMAT_VERSION = 1
 

@@ -24,7 +24,6 @@ import logging
 import math
 import os
 import shutil
-import signal
 import time
 import uuid
 from concurrent.futures import ThreadPoolExecutor
@@ -35,7 +34,7 @@ import numpy as np
 
 from ..core.atomic import atomic_write_text
 from ..core.errors import ParameterError
-from ..engine.backend import init_taichi
+from ..engine.backend import children_ignore_interrupts, init_taichi
 from ..results.combine import in_study_order, merge
 from ..results.result import StudyResult
 from ..study.checkpoint import Checkpoint, config_differences
@@ -168,16 +167,12 @@ def local_cluster(workers: int, threads_per_worker=None):
     from distributed import Client, LocalCluster
 
     threads = threads_per_worker or max(1, (os.cpu_count() or 1) // workers)
-    # The worker processes inherit an ignored SIGINT: Ctrl-C in the terminal reaches the whole process group,
-    # and the driver alone answers it (each worker would print a traceback); close() ends them. Dask's own logs
-    # are silenced below CRITICAL: a failure inside a unit reaches the driver as its exception, and the rest is
-    # the noise of a shutdown (heartbeats to a scheduler already closed, a nanny killing a busy worker).
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
+    # Dask's own logs are silenced below CRITICAL: a failure inside a unit reaches the driver as its exception,
+    # and the rest is the noise of a shutdown (heartbeats to a scheduler already closed, a nanny killing a busy
+    # worker).
+    with children_ignore_interrupts():
         cluster = LocalCluster(n_workers=workers, threads_per_worker=threads, processes=True, dashboard_address=":0",
                                silence_logs=logging.CRITICAL)
-    finally:
-        signal.signal(signal.SIGINT, previous)
     return Client(cluster)
 
 
