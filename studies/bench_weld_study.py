@@ -6,7 +6,9 @@ mixed passenger and freight loco traffic, 50 MGT) at the default resolution.
 Prints the backend and thread count, the wall time split into compile (the first launch of each kernel),
 kernels (dynamics and wear, contact rows) and the Python part (imports, track modes, members, filter,
 metrics, bookkeeping), and passages per second; then the same study with ``contact.model =
-"non_hertzian"`` and its cost relative to the paper's Hertz contact (kernels, and wall time less compile).
+"non_hertzian"`` and its cost relative to the paper's Hertz contact (kernels, and wall time less compile), and
+with the pressure resolved on the profile too (``contact.pressure = "resolved"``) and its cost relative to the
+non-Hertzian contact's.
 The last line reads ``wall_s=<x> compile_s=<y> kernel_s=<z> python_s=<w> passages_per_s=<v>`` (Hertz).
 """
 
@@ -59,13 +61,17 @@ def main():
     if not args.no_contact_models:
         import dataclasses
 
-        begin = time.perf_counter()
-        other = run_study(config.replace(contact=dataclasses.replace(config.contact, model="non_hertzian")))
-        other_wall = time.perf_counter() - begin - other.timings["compile_s"]
-        o = other.timings
-        print(f"non_hertzian: kernel_s={o['kernel_s']:.2f} wall_s={other_wall:.2f} (less its compile "
-              f"{o['compile_s']:.2f} s): {o['kernel_s'] / t['kernel_s']:.2f} x the Hertz kernels, "
-              f"{other_wall / (wall - t['compile_s']):.2f} x its wall time")
+        base = (t, wall - t["compile_s"], "Hertz")
+        for label, pressure in (("non_hertzian", "ellipse"), ("non_hertzian resolved", "resolved")):
+            begin = time.perf_counter()
+            contact = dataclasses.replace(config.contact, model="non_hertzian", pressure=pressure)
+            other = run_study(config.replace(contact=contact))
+            other_wall = time.perf_counter() - begin - other.timings["compile_s"]
+            o = other.timings
+            print(f"{label}: kernel_s={o['kernel_s']:.2f} wall_s={other_wall:.2f} (less its compile "
+                  f"{o['compile_s']:.2f} s): {o['kernel_s'] / base[0]['kernel_s']:.2f} x the {base[2]} kernels, "
+                  f"{other_wall / base[1]:.2f} x its wall time")
+            base = (o, other_wall, label)
     print(f"wall_s={wall:.2f} compile_s={t['compile_s']:.2f} kernel_s={t['kernel_s']:.2f} "
           f"python_s={python_s:.2f} passages_per_s={passages / wall:.1f}")
 

@@ -181,3 +181,33 @@ def test_an_unknown_pressure_is_refused(paper, loco):
     x, z = wavy_rail(1e-6, 0.01)
     with pytest.raises(ParameterError, match="pressure"):
         diffwear_ti.contact_patch(paper, loco, x, z, 0.0, normal_load_n=1e5, pressure="exact")
+
+
+@pytest.mark.parametrize("short_m, long_m, tolerance", [(3e-6, 10e-6, 0.03), (5e-6, 20e-6, 0.05)])
+@pytest.mark.parametrize("x_wheel_m", [0.0, 0.005])
+def test_resolved_pressure_on_both_wavelengths_at_load_and_at_approach(paper, loco, short_m, long_m, tolerance,
+                                                                        x_wheel_m):
+    """A rail carrying both waves, 10 mm and 70 mm, the wheel over a crest and a trough of the short one:
+    the resolved peak against the half-space's at the static load and at the half-space's approach, within the
+    short wave's tolerance above (3 % with 3 um, 5 % with 5 um; 2.6 % and 4.0 % measured), and at that approach
+    the force within 0.5 % of the load (0.24 % measured). The kernel's tabulated peak (physics.resolved_pressure,
+    32 points of the patch) is held to the same."""
+    from diffwear_ti.physics import resolved_pressure as rp
+    from diffwear_ti.physics.hertz import contact_modulus_pa
+
+    x = rail_grid()
+    z = short_m * np.cos(2 * np.pi * x / 0.01) + long_m * np.cos(2 * np.pi * x / 0.07)
+    load = loco.static_wheel_load_n
+    bem = hb.wheel_on_rail(paper, loco, x, z, x_wheel_m, normal_load_n=load)
+    at_load = diffwear_ti.contact_patch(paper, loco, x, z, x_wheel_m, normal_load_n=load, model="non_hertzian",
+                                        pressure="resolved")
+    at_approach = diffwear_ti.contact_patch(paper, loco, x, z, x_wheel_m, approach_m=bem.approach_m,
+                                            model="non_hertzian", pressure="resolved")
+    assert at_load.peak_pressure_pa == pytest.approx(bem.peak_pressure_pa, rel=tolerance)
+    assert at_approach.peak_pressure_pa == pytest.approx(bem.peak_pressure_pa, rel=tolerance)
+    assert at_approach.normal_force_n == pytest.approx(load, rel=0.005)
+    e_star = contact_modulus_pa(paper.rail.youngs_modulus_pa, paper.rail.poisson_ratio)
+    modes = rp.tabulated_modes(rp.operator_table(), z, x[0], x[1] - x[0], at_load.a_m, at_load.b_m, at_load.centre_m,
+                               e_star, x_wheel_m, loco.wheel_radius_m)
+    ellipse_peak = 1.5 * load / (np.pi * at_load.a_m * at_load.b_m)
+    assert rp.resolved_peak(modes, ellipse_peak) == pytest.approx(bem.peak_pressure_pa, rel=tolerance)

@@ -59,6 +59,8 @@ def test_flat_tread_written_as_inf(paper):
     ("rail", "poisson_ratio", True, "number"),
     ("numerics", "elements_per_bay", 2.5, "integer"),
     ("contact", "cx_mode", "kalkerr", "one of"),
+    ("contact", "pressure", "exact", "one of"),
+    ("contact", "pressure", "resolved", "needs contact.model = 'non_hertzian'"),
 ])
 def test_bad_group_value_names_key(section, key, value, reason):
     data = paper_dict()

@@ -36,24 +36,22 @@ RUN_COMMANDS = ("run", "assess")
 """The commands of add_run_flags: a study, then its figures (--figure-workers)."""
 
 
-def positive_int(text):
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
-    return value
+def integer_at_least(lowest, what):
+    """An argparse type: an integer of at least ``lowest``, refused as "must be ``what``"."""
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}") from None
+        if value < lowest:
+            raise argparse.ArgumentTypeError(f"must be {what}, got {value}")
+        return value
+
+    return parse
 
 
-def count(text):
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a count, 0 or more, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be a count, 0 or more, got {value}")
-    return value
+positive_int = integer_at_least(1, "a positive integer")
+count = integer_at_least(0, "a count, 0 or more")
 
 
 def positive_float(text):

@@ -196,8 +196,12 @@ class Contact(ParameterGroup):
     friction_coefficient: float = param("coefficient of friction mu, -", "positive")
     cx_mode: str = option_field("contact.cx_mode")
     model: str = option_field("contact.model")
+    pressure: str = option_field("contact.pressure")
 
     def _check_consistency(self):
+        if self.pressure == "resolved" and self.model != "non_hertzian":
+            raise ParameterError("contact.pressure", "'resolved' needs contact.model = 'non_hertzian' (that model "
+                                 f"reads the profile under the patch at every step), got contact.model = '{self.model}'")
         if self.friction_coefficient > FRICTION_COEFFICIENT_MAX:
             raise ParameterError("contact.friction_coefficient", f"must be <= {FRICTION_COEFFICIENT_MAX} (dry steel "
                                  f"contact; the range of the plasticity limit tables), got {self.friction_coefficient}")

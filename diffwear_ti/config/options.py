@@ -57,6 +57,11 @@ OPTIONS = (
            "curvature over the contact length) or 'non_hertzian' (the equivalent ellipse of Barber's maximum-load "
            "theorem on the actual profile at every step: roughness averaged over the patch as the elastic "
            "half-space does)", ENGINE, "non_hertzian", "non_hertzian"),
+    Option("contact.pressure", ("ellipse", "resolved"), "ellipse",
+           "the pressure under the patch: 'ellipse' (the patch's own, p0 sqrt(1 - xi^2)) or 'resolved' (with "
+           "contact.model 'non_hertzian': the ellipse's plus the elastic half-space's response to the profile's "
+           "relief within the patch, for the plasticity verdicts and the wear)", ENGINE, "resolved_pressure",
+           "resolved"),
     Option("contact.cx_mode", ("kalker", "carter"), "kalker",
            "slip-zone coefficient c_x: 'kalker' (strip theory matched to C11) or 'carter' (c_x = 1)", ROW),
     Option("vehicle.traction_mode", ("constant_torque", "constant_power", "constant_creepage", "free_wheel"),

@@ -12,6 +12,7 @@ from ..config import bounds
 from ..config.options import kernel_switches
 from ..config.study_config import Config
 from ..physics.equivalent_ellipse import transverse_table
+from ..physics.resolved_pressure import MODES, SAMPLES, operator_table
 from ..physics.hertz import contact_modulus_pa, kalker_tables
 from ..physics.plasticity import limit_table_arrays, limit_tables
 from ..physics.wear import wear_law_row
@@ -112,6 +113,8 @@ class DynamicsEngine:
         short, long_ = kalker_tables(config.rail.poisson_ratio)
         transverse = transverse_table() if self.non_hertzian else np.zeros((1, 2))  # read only by non_hertzian
         self._contact_tables = tuple(self._arrays.constant(t) for t in (transverse, short, long_))
+        operator = operator_table() if self.switches["resolved_pressure"] else np.zeros((1, MODES, SAMPLES))
+        self._pressure_operator = self._arrays.constant(np.ascontiguousarray(operator))
         self._engine = self._arrays.constant(ENGINE.pack(
             dt_s=self.dt_s, row_x0_m=self.section.row_x0_m, row_dx_m=self.section.grid_spacing_m,
             element_length_m=self.track.element_length_m, shear_parameter=self.basis.shear_parameter,
@@ -295,7 +298,7 @@ class DynamicsEngine:
         return KernelSwitches(member_fastest=self.member_fastest, recording=recording, wear_on=wear_on,
                               frictional_work=switch["frictional_work"], at_contact_point=switch["contact_point"],
                               shift_on=switch["geometric_shift"], scaled=scaled, non_hertzian=switch["non_hertzian"],
-                              fatigue_on=wear_on and switch["fatigue"])
+                              fatigue_on=wear_on and switch["fatigue"], resolved_pressure=switch["resolved_pressure"])
 
     def _launch(self, members, rows, modal, state, records, summary, section_rows, hardness, wear_scale, record_every,
                 from_state, static, n_sec=None, prefix=""):
@@ -316,7 +319,8 @@ class DynamicsEngine:
                   ModelTables(engine_scalars=self._engine, wear_law=self._law, hardness_rows=hardness,
                               wear_scale_rows=wear_scale, first_yield=first_yield, surface_yield=surface_yield,
                               shakedown=shakedown, aspect=aspect, transverse_heights=transverse,
-                              kalker_short_table=kalker_short, kalker_long_table=kalker_long),
+                              kalker_short_table=kalker_short, kalker_long_table=kalker_long,
+                              pressure_operator=self._pressure_operator),
                   LaunchCounts(section_points=self.section.n_points if n_sec is None else n_sec,
                                member_stride=self.member_stride, record_interval=record_every,
                                start_from_state=int(from_state)),

@@ -19,6 +19,8 @@ twin:
     deposit         spread over the stretch each swept (physics.wear.deposit)
     fatigue         with fatigue.enabled, the T-gamma damage and surface fatigue index where the wear lands
                     (fatigue_stage; physics.fatigue)
+    resolve         with contact.pressure 'resolved', the pressure change the relief under the patch gives and
+                    its peak (pressure_stage; physics.resolved_pressure), which plasticity and wear then use
 
 The kernel's time loop reads as three steps that compose them: wheel_rail_step
 (contact_at, free_response, solve_contact, advance_modes and the patch the
@@ -58,6 +60,7 @@ do not depend on the thread count or on the other members.
 import taichi as ti
 
 from .fatigue_stage import clear_section_rows, fatigue_stage
+from .pressure_stage import pressure_step
 from .stages import (
     rotate,
     section_stage,
@@ -99,8 +102,8 @@ def integrate(members: MemberTables, rows: ti.types.ndarray(dtype=ti.f64, ndim=3
     hardness, wear_scale = ti.static(tables.hardness_rows, tables.wear_scale_rows)
     first_table, surface_table = ti.static(tables.first_yield, tables.surface_yield)
     shakedown_table, aspect_table = ti.static(tables.shakedown, tables.aspect)
-    transverse, kalker_short, kalker_long = ti.static(tables.transverse_heights, tables.kalker_short_table,
-                                                      tables.kalker_long_table)
+    transverse, kalker_short, kalker_long, pressure_table = ti.static(
+        tables.transverse_heights, tables.kalker_short_table, tables.kalker_long_table, tables.pressure_operator)
     n_sec, stride, record_every, from_state = (counts.section_points, counts.member_stride, counts.record_interval,
                                                counts.start_from_state)
     recording, wear_on, non_hertzian = ti.static(switch.recording, switch.wear_on, switch.non_hertzian)
@@ -129,13 +132,14 @@ def integrate(members: MemberTables, rows: ti.types.ndarray(dtype=ti.f64, ndim=3
                     wheel, contact = wheel_rail_step(wheel, p, m, x_wheel, rows, phi, coef, residual, compliance,
                                                      modal, strides, engine, transverse, kalker_short, kalker_long,
                                                      non_hertzian)
+                    contact, modes = pressure_step(contact, p, x_wheel, rows, engine, pressure_table, switch)
                     if x_wheel >= engine[ENGINE.section_start_m]:
                         ext = section_stage(ext, wheel, contact, p, hardness, n_sec, first_table, surface_table,
                                             shakedown_table, aspect_table, engine, wear_on)
                     if ti.static(wear_on):
                         wear_stage(wear_rows, m, wheel, contact, p, x_wheel, hardness, wear_scale, n_sec, law,
                                    engine, switch.frictional_work, switch.at_contact_point, switch.shift_on,
-                                   switch.scaled)
+                                   switch.scaled, modes, switch.resolved_pressure)
                     if ti.static(switch.fatigue_on):
                         fatigue_stage(damage, fi, m, wheel, contact, p, x_wheel, hardness, n_sec, engine, switch)
                     if ti.static(recording):

@@ -78,10 +78,12 @@ def contact_patch(config, vehicle, x_m, height_m, x_wheel_m, *, normal_load_n=No
     patch = _contact_patch(config, vehicle, x_m, height_m, x_wheel_m, normal_load_n, approach_m, model)
     if pressure == "ellipse" or patch.normal_force_n <= 0.0:
         return patch
+    _, vehicle, _ = _checked_setup(config, vehicle, model)
     rail = config.rail
     resolved, _ = resolved_pressure(patch.x_m, np.asarray(height_m, dtype=np.float64), patch.a_m, patch.b_m,
                                     patch.centre_m, patch.peak_pressure_pa,
-                                    contact_modulus_pa(rail.youngs_modulus_pa, rail.poisson_ratio))
+                                    contact_modulus_pa(rail.youngs_modulus_pa, rail.poisson_ratio), float(x_wheel_m),
+                                    vehicle.wheel_radius_m)
     return dataclasses.replace(patch, pressure_pa=resolved, peak_pressure_pa=float(resolved.max()))
 
 

@@ -14,6 +14,7 @@ from ..physics.wear import (
     WEAR_SUBINTERVALS,
     SlipPatch,
     deposit_ti,
+    resolved_ratio_ti,
     slip_zone_edge_ti,
     slip_zone_steps_ti,
     subinterval_mass_ti,
@@ -259,9 +260,11 @@ def plasticity(p_peak: ti.f64, q_over_n: ti.f64, a_over_b: ti.f64, hardness_hv: 
 @ti.func
 def wear(wear_rows: ti.template(), m: ti.i32, patch: SlipPatch, speed: ti.f64, mu: ti.f64, hardness: ti.template(),
          scale: ti.template(), variant: ti.i32, n_sec: ti.i32, law: ti.template(), engine: ti.template(),
-         frictional_work: ti.template(), at_contact_point: ti.template(), scaled: ti.template()):
+         frictional_work: ti.template(), at_contact_point: ti.template(), scaled: ti.template(),
+         modes: ti.template(), resolved: ti.template()):
     """The slip zone's worn volume, sub-interval by sub-interval (wear.step_wear_volumes), each deposited over
-    the stretch it swept (wear.deposit), into member m's row of the flat wear table."""
+    the stretch it swept (wear.deposit), into member m's row of the flat wear table; with ``resolved``, under
+    the pressure resolved on the profile (the pressure change's ``modes``)."""
     dt = engine[ENGINE.dt_s]
     x0 = engine[ENGINE.section_start_m]
     dx = engine[ENGINE.row_dx_m]
@@ -269,9 +272,15 @@ def wear(wear_rows: ti.template(), m: ti.i32, patch: SlipPatch, speed: ti.f64, m
     x_lo = slip_zone_edge_ti(patch, 0)
     for q in range(WEAR_SUBINTERVALS):
         x_hi = slip_zone_edge_ti(patch, q + 1)
-        position, volume = subinterval_wear_ti(patch, subinterval_mass_ti(patch, d_arc[q], d_cube[q]),
-                                               0.5 * (x_hi + x_lo), speed, dt, mu, hardness, scale, variant * n_sec,
-                                               n_sec, x0, dx, law, frictional_work, at_contact_point, scaled)
+        mid = 0.5 * (x_hi + x_lo)
+        mass = subinterval_mass_ti(patch, d_arc[q], d_cube[q])
+        ratio = 1.0
+        if ti.static(resolved):
+            ratio = resolved_ratio_ti(modes, patch.p0_pa, mid, patch.a_m)
+            mass *= ratio
+        position, volume = subinterval_wear_ti(patch, mass, mid, ratio, speed, dt, mu, hardness, scale,
+                                               variant * n_sec, n_sec, x0, dx, law, frictional_work,
+                                               at_contact_point, scaled)
         deposit_ti(wear_rows, m * n_sec, n_sec, x0, dx, position, volume, speed * dt)
         x_lo = x_hi
 
@@ -348,9 +357,9 @@ def hertz_patch(row, force: ti.f64, mu: ti.f64, x_contact: ti.f64) -> StepContac
     """The Hertz patch of the contact row's unit data under ``force`` (hertz.hertz_ellipse_tabulated)."""
     cube = force ** (1.0 / 3.0)
     a, b = row[CONTACT_ROW.a_unit_m] * cube, row[CONTACT_ROW.b_unit_m] * cube
+    p0 = peak_pressure(force, a, b)
     return StepContact(a=a, b=b, cx=row[CONTACT_ROW.cx], saturation=mu * row[CONTACT_ROW.saturation_unit] * cube,
-                       p_peak=peak_pressure(force, a, b), x_contact=x_contact,
-                       two_point=row[CONTACT_ROW.two_point])
+                       p_peak=p0, x_contact=x_contact, two_point=row[CONTACT_ROW.two_point], p_ellipse=p0)
 
 
 @ti.func
@@ -362,9 +371,9 @@ def ellipse_patch(patch: Patch, row, p: Member, x_contact: ti.f64, rows: ti.temp
     x_load = x_contact
     if patch.force > 0.0:  # the track took the load at the envelope's point, a fraction of a mm away
         x_load = patch.xc
+    p0 = peak_pressure(patch.force, patch.a, patch.b)
     return StepContact(a=patch.a, b=patch.b, cx=cx, saturation=p.friction_coefficient * unit_saturation,
-                       p_peak=peak_pressure(patch.force, patch.a, patch.b), x_contact=x_load,
-                       two_point=row[CONTACT_ROW.two_point])
+                       p_peak=p0, x_contact=x_load, two_point=row[CONTACT_ROW.two_point], p_ellipse=p0)
 
 
 @ti.func
@@ -429,19 +438,19 @@ def section_stage(ext: Extremes, wheel: Wheel, contact: StepContact, p: Member, 
 def wear_stage(wear_rows: ti.template(), m: ti.i32, wheel: Wheel, contact: StepContact, p: Member,
                x_wheel: ti.f64, hardness: ti.template(), scale: ti.template(), n_sec: ti.i32, law: ti.template(),
                engine: ti.template(), frictional_work: ti.template(), at_contact_point: ti.template(),
-               shift_on: ti.template(), scaled: ti.template()):
+               shift_on: ti.template(), scaled: ti.template(), modes: ti.template(), resolved: ti.template()):
     """Wear from the wear start on, where the patch slips: at the shifted contact point (or under the wheel
-    centre without the geometric shift)."""
+    centre without the geometric shift); the slip zone the ellipse's, its pressure resolved with ``resolved``."""
     xi = ti.abs(wheel.creepage)
     if x_wheel >= engine[ENGINE.wear_start_m] and wheel.force > 0.0 and xi > 0.0:
         x_place = contact.x_contact
         if ti.static(not shift_on):
             x_place = x_wheel
-        k_slip = slip_gradient_ti(contact.p_peak, contact.a, p.friction_coefficient, engine[ENGINE.shear_modulus_pa],
-                                  engine[ENGINE.poisson_ratio], contact.cx)
-        patch = SlipPatch(place_x_m=x_place, p0_pa=contact.p_peak, a_m=contact.a, creepage=xi,
+        k_slip = slip_gradient_ti(contact.p_ellipse, contact.a, p.friction_coefficient,
+                                  engine[ENGINE.shear_modulus_pa], engine[ENGINE.poisson_ratio], contact.cx)
+        patch = SlipPatch(place_x_m=x_place, p0_pa=contact.p_ellipse, a_m=contact.a, creepage=xi,
                           slip_gradient_1_m=k_slip)
-        wear(wear_rows, m, patch, p.speed, p.friction_coefficient, hardness, scale, p.variant, n_sec, law, engine, frictional_work,
-             at_contact_point, scaled)
+        wear(wear_rows, m, patch, p.speed, p.friction_coefficient, hardness, scale, p.variant, n_sec, law, engine,
+             frictional_work, at_contact_point, scaled, modes, resolved)
 
 

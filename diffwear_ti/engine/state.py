@@ -151,7 +151,8 @@ class Member:
 @ti.dataclass
 class StepContact:
     """The step's contact as the later stages read it: the patch's semi-axes (m), slip-zone coefficient c_x,
-    saturation creepage, peak pressure (Pa), contact point (m) and two-point flag (1.0 or 0.0)."""
+    saturation creepage, peak pressure (Pa; resolved on the profile with contact.pressure 'resolved'), contact
+    point (m), two-point flag (1.0 or 0.0), and the ellipse's own peak p0 (Pa; its slip zone's)."""
 
     a: ti.f64
     b: ti.f64
@@ -160,6 +161,7 @@ class StepContact:
     p_peak: ti.f64
     x_contact: ti.f64
     two_point: ti.f64
+    p_ellipse: ti.f64
 
 
 @ti.func
@@ -213,9 +215,11 @@ with the fatigue on, the rows of T-gamma damage (- per passage) and of the large
 ModelTables = ti.types.argpack(engine_scalars=ndarray(1), wear_law=ndarray(1), hardness_rows=ndarray(1),
                                wear_scale_rows=ndarray(1), first_yield=ndarray(2), surface_yield=ndarray(2),
                                shakedown=ndarray(2), aspect=ndarray(2), transverse_heights=ndarray(2),
-                               kalker_short_table=ndarray(2), kalker_long_table=ndarray(2))
+                               kalker_short_table=ndarray(2), kalker_long_table=ndarray(2),
+                               pressure_operator=ndarray(3))
 """The model's data: the engine scalars (ENGINE), the wear law row, the variants' hardness and wear-factor rows,
-the plasticity limit tables, the equivalent ellipse's transverse table and Kalker's tables."""
+the plasticity limit tables, the equivalent ellipse's transverse table, Kalker's tables and the resolved
+pressure's operator table (physics.resolved_pressure.operator_table)."""
 LaunchCounts = ti.types.argpack(section_points=ti.i32, member_stride=ti.i32, record_interval=ti.i32,
                                 start_from_state=ti.i32)
 """The launch's counts: section grid points, parallel iterations per bin, steps per record, and 1 where the
@@ -226,7 +230,8 @@ members start from a carried state."""
 class KernelSwitches:
     """The kernel's compile-time switches (one compiled kernel per value; the model options' switches come from
     config.options.kernel_switches): the modal table's layout, recording, wear, the frictional-work law, wear at
-    the contact point, the geometric shift, a wear factor, the non-Hertzian contact, rolling contact fatigue."""
+    the contact point, the geometric shift, a wear factor, the non-Hertzian contact, rolling contact fatigue,
+    the pressure resolved on the profile."""
 
     member_fastest: bool
     recording: bool
@@ -237,3 +242,4 @@ class KernelSwitches:
     scaled: bool
     non_hertzian: bool
     fatigue_on: bool = False
+    resolved_pressure: bool = False

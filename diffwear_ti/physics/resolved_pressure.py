@@ -11,17 +11,30 @@ b(x) = b sqrt(1 - xi^2):
 
     sum_j K_ij q_j + c = r_i   (every point of the patch),   sum_j w_j q_j = 0,
 
-r the profile's heights less their least-squares quadratic over the patch (on a smooth rail r = 0: Hertz
-exactly), K_ij the centre-line displacement at x_i of a unit q on cell j (Boussinesq, 1 / (pi E* rho),
+r the rail's heights less the wheel's, less their least-squares fit by a constant and a parabola about the
+patch's centre (patch_residual; on a smooth rail r = 0: Hertz exactly). The fit keeps the gap's odd part: the
+ellipse's centre is not the vertex of the gap's own parabola, and the tilt between them moves the pressure
+toward the half-space's centroid (a fit with a linear term removed it, and the pressure's centroid moved the
+other way, 0.1-0.3 mm off on waves of 10-40 mm: in the wear loop that made waves of 20-40 mm grow). K_ij the centre-line displacement at x_i of a unit q on cell j (Boussinesq, 1 / (pi E* rho),
 integrated over the cell and across its width), c the change of approach, w_j = pi b_j dx / 2 the cell's load
 per unit q: the load stays the ellipse's (its force is right: within 0.25 % of the half-space's), the correction
 moves pressure from troughs to crests. Where the sum falls below zero the pressure is zero (a first-order
 correction: the patch's extent is the ellipse's).
+
+In the wear kernel the same solve runs on SAMPLES points of the patch, xi = (x - centre) / a their cell centres.
+There the map from the relief's heights to the modes' coefficients depends on b / a alone (lengths in a, pressures
+in E* / a): :func:`operator_table` tabulates it once over b / a, and each time step samples the rail's heights at
+the SAMPLES cells (their mean heights), takes the coefficients from the two neighbouring tables (linear in
+log b / a) and evaluates the pressure change where it is needed (:func:`tabulated_modes`,
+:func:`pressure_change`; the twins :func:`relief_modes_ti`, :func:`pressure_change_ti`).
 """
 
-from __future__ import annotations
+import functools
 
 import numpy as np
+import taichi as ti
+
+from .equivalent_ellipse import ProfileRow, cumulative_integral, height_at, height_at_ti, integral_at, integral_at_ti
 
 MODES = 16
 """Modes of the pressure change along the patch (bounded_basis): enough for a wave of a third of its length."""
@@ -47,18 +60,28 @@ def strip_influence(x_m, half_widths_m, contact_modulus_pa):
     return 2.0 * half_widths_m[None, :] * k / (np.pi * contact_modulus_pa)
 
 
-def patch_residual(x_m, height_m):
-    """The heights less their least-squares quadratic over the points given (the patch)."""
-    t = (x_m - x_m.mean()) / max(float(np.ptp(x_m)), 1e-300)
-    design = np.stack([np.ones_like(t), t, t * t], axis=1)
-    coefficients, *_ = np.linalg.lstsq(design, height_m, rcond=None)
-    return height_m - design @ coefficients
+def wheel_drop_m(x_m, x_wheel_m, wheel_radius_m):
+    """The wheel's surface above its lowest point at x (m): the parabola (x - X)^2 / (2 R) of the equivalent
+    ellipse's gap (physics.equivalent_ellipse)."""
+    return (np.asarray(x_m, dtype=np.float64) - x_wheel_m) ** 2 / (2.0 * wheel_radius_m)
 
 
-def resolved_pressure(x_m, height_m, a_m, b_m, centre_m, p0_pa, contact_modulus_pa):
+def patch_residual(x_m, relief_m, centre_m, a_m):
+    """The relief less its least-squares fit by a constant and a parabola about the patch's centre: what the
+    ellipse does not already carry (its approach and its curvature). The odd part stays: a tilt of the gap
+    about the ellipse's centre (its centre is not the vertex of the gap's fit) moves the pressure toward the
+    true centroid, which the half-space's response to it does."""
+    t = (np.asarray(x_m, dtype=np.float64) - centre_m) / a_m
+    design = np.stack([np.ones_like(t), t * t], axis=1)
+    coefficients, *_ = np.linalg.lstsq(design, relief_m, rcond=None)
+    return relief_m - design @ coefficients
+
+
+def resolved_pressure(x_m, height_m, a_m, b_m, centre_m, p0_pa, contact_modulus_pa, x_wheel_m, wheel_radius_m):
     """The centre-line pressure on the grid x_m (Pa) of an elliptical patch (a, b, centre, peak p0) on a rail of
-    heights height_m (m): the ellipse's plus the half-space response to the relief inside the patch, the load
-    kept; and the change of approach (m) that goes with it."""
+    heights height_m (m) under the wheel of radius R whose lowest point is above x_wheel_m: the ellipse's plus the
+    half-space response to the relief inside the patch (the rail's heights less the wheel's, patch_residual), the
+    load kept; and the change of approach (m) that goes with it."""
     x = np.asarray(x_m, dtype=np.float64)
     xi = (x - centre_m) / a_m
     ellipse = p0_pa * np.sqrt(np.maximum(1.0 - xi * xi, 0.0))
@@ -66,7 +89,8 @@ def resolved_pressure(x_m, height_m, a_m, b_m, centre_m, p0_pa, contact_modulus_
     if inside.size < 4:
         return ellipse, 0.0
     xs = x[inside]
-    relief = patch_residual(xs, np.asarray(height_m, dtype=np.float64)[inside])
+    gap = np.asarray(height_m, dtype=np.float64)[inside] - wheel_drop_m(xs, x_wheel_m, wheel_radius_m)
+    relief = patch_residual(xs, gap, centre_m, a_m)
     half_widths = b_m * np.sqrt(1.0 - xi[inside] ** 2)
     dx = float(x[1] - x[0])
     basis = bounded_basis(xi[inside], min(MODES, inside.size // 3))
@@ -78,16 +102,23 @@ def resolved_pressure(x_m, height_m, a_m, b_m, centre_m, p0_pa, contact_modulus_
     return pressure, approach
 
 
-def bounded_basis(xi, modes):
-    """sqrt(1 - xi^2) U_k(xi), k < modes: pressures that vanish at the patch's ends as the ellipse's does (a
-    free edge carries no singularity), U_k the Chebyshev polynomials of the second kind."""
+def chebyshev_u(xi, modes):
+    """U_k(xi), k < modes (columns): the Chebyshev polynomials of the second kind, by their recurrence."""
+    xi = np.atleast_1d(np.asarray(xi, dtype=np.float64))
     u = np.zeros((xi.size, modes))
     u[:, 0] = 1.0
     if modes > 1:
         u[:, 1] = 2.0 * xi
     for k in range(2, modes):
         u[:, k] = 2.0 * xi * u[:, k - 1] - u[:, k - 2]
-    return np.sqrt(np.maximum(1.0 - xi * xi, 0.0))[:, None] * u
+    return u
+
+
+def bounded_basis(xi, modes):
+    """sqrt(1 - xi^2) U_k(xi), k < modes: pressures that vanish at the patch's ends as the ellipse's does (a
+    free edge carries no singularity)."""
+    xi = np.atleast_1d(np.asarray(xi, dtype=np.float64))
+    return np.sqrt(np.maximum(1.0 - xi * xi, 0.0))[:, None] * chebyshev_u(xi, modes)
 
 
 def constrained_fit(response, relief, load):
@@ -99,3 +130,145 @@ def constrained_fit(response, relief, load):
     design = np.concatenate([response @ null / scale, np.ones((response.shape[0], 1))], axis=1)
     solution = np.linalg.lstsq(design, relief, rcond=None)[0]
     return null @ solution[:-1] / scale, float(solution[-1])
+
+
+# ---------------------------------------------------------------- tabulated for the kernel
+
+STABLE_WEAR_STEP_MGT = 0.25
+"""The longest wear step at which the resolved pressure, without the contact filter, kept the 1 um random rough
+rail of tests/test_contact_models.py bounded over 150 MGT under the default traffic (at 1 MGT waves of 1.5-2 mm,
+worn down within a step, overshoot and grow: docs/model.md section 3b)."""
+SAMPLES = 32
+"""Points of the patch where the kernel samples the rail's relief: the cell centres of (-1, 1) in xi."""
+BETA_MIN, BETA_MAX, BETA_COUNT = 0.2, 5.0, 33
+"""The tabulated b / a, log-spaced (a patch outside is read at the nearest end)."""
+
+
+def sample_points():
+    """xi of the SAMPLES points."""
+    return -1.0 + (np.arange(SAMPLES) + 0.5) * 2.0 / SAMPLES
+
+
+def mode_operator(beta):
+    """(MODES x SAMPLES) the modes' coefficients per unit relief at the sample points, of a patch a = 1, b = beta,
+    E* = 1: :func:`resolved_pressure`'s solve on the sample points, every step of it linear in the relief."""
+    xi = sample_points()
+    half_widths = beta * np.sqrt(1.0 - xi * xi)
+    basis = bounded_basis(xi, MODES)
+    response = strip_influence(xi, half_widths, 1.0) @ basis
+    load = (0.5 * np.pi * half_widths * (2.0 / SAMPLES)) @ basis
+    even = np.stack([np.ones_like(xi), xi * xi], axis=1)
+    residual = np.eye(SAMPLES) - even @ np.linalg.pinv(even)  # patch_residual as a matrix
+    scale = float(np.max(np.abs(response)))
+    q, _ = np.linalg.qr(load[:, None], mode="complete")
+    null = q[:, 1:]
+    design = np.concatenate([response @ null / scale, np.ones((SAMPLES, 1))], axis=1)
+    return null @ (np.linalg.pinv(design) @ residual)[:-1] / scale
+
+
+@functools.lru_cache(maxsize=1)
+def operator_table():
+    """(BETA_COUNT x MODES x SAMPLES) :func:`mode_operator` at log-spaced b / a from BETA_MIN to BETA_MAX (about
+    0.1 s; built once per process)."""
+    table = np.stack([mode_operator(beta) for beta in np.geomspace(BETA_MIN, BETA_MAX, BETA_COUNT)])
+    table.flags.writeable = False
+    return table
+
+
+def beta_position(beta):
+    """(k, w): b / a lies between tables k and k + 1, a fraction w of the way in log b / a (held at the ends)."""
+    t = (np.log(beta) - np.log(BETA_MIN)) / (np.log(BETA_MAX) - np.log(BETA_MIN)) * (BETA_COUNT - 1)
+    t = min(max(t, 0.0), BETA_COUNT - 1.0)
+    k = min(int(np.floor(t)), BETA_COUNT - 2)
+    return k, t - k
+
+
+def tabulated_modes(table, height, x0_m, dx_m, a_m, b_m, centre_m, contact_modulus_pa, x_wheel_m, wheel_radius_m):
+    """The modes' coefficients (Pa) of the pressure change of a patch (a, b, centre) on the rail of heights
+    ``height`` on the grid (x0, dx) under the wheel (lowest above x_wheel_m, radius R), from the operator table:
+    the twin of :func:`relief_modes_ti`. The relief of each of the SAMPLES cells is the rail's mean height over
+    the cell (from the exact integral of the piecewise-linear heights: what the grid carries shorter than a cell
+    averages out instead of aliasing onto the modes) less the height at the centre (the fit removes any constant;
+    less of the rail's level cancels in the sums) and less the wheel's at the cell's centre (its mean over the
+    cell differs by the same constant in every cell)."""
+    integral = cumulative_integral(height, dx_m)
+    level = height_at(height, x0_m, dx_m, centre_m)
+    width = 2.0 * a_m / SAMPLES
+    edges = [integral_at(height, integral, x0_m, dx_m, centre_m + a_m * (-1.0 + j * 2.0 / SAMPLES))
+             for j in range(SAMPLES + 1)]
+    wheel = wheel_drop_m(centre_m + a_m * sample_points(), x_wheel_m, wheel_radius_m)
+    relief = np.array([(edges[j + 1] - edges[j]) / width - level - wheel[j] for j in range(SAMPLES)])
+    k, w = beta_position(b_m / a_m)
+    operator = (1.0 - w) * table[k] + w * table[k + 1]
+    modes = np.zeros(MODES)
+    for j in range(SAMPLES):  # the kernel's order
+        modes += operator[:, j] * relief[j]
+    return contact_modulus_pa / a_m * modes
+
+
+def mode_sum(modes, xi):
+    """sum c_k U_k(xi) (Pa): the pressure change over the ellipse's shape sqrt(1 - xi^2), smooth to the patch's
+    edge (the resolved pressure is the ellipse's p0 sqrt(1 - xi^2) times 1 + mode_sum / p0)."""
+    return chebyshev_u(xi, modes.size) @ modes
+
+
+def pressure_change(modes, xi):
+    """The pressure change (Pa) at xi of the modes' coefficients: sqrt(1 - xi^2) sum c_k U_k(xi)."""
+    return bounded_basis(xi, modes.size) @ modes
+
+
+def resolved_peak(modes, p0_pa):
+    """The peak of the resolved centre-line pressure, over xi = 0 and the sample points: the twin of
+    :func:`resolved_peak_ti` (on a smooth rail the modes vanish and the peak is p0)."""
+    xi = np.concatenate([[0.0], sample_points()])
+    return float(np.max(p0_pa * np.sqrt(1.0 - xi * xi) + pressure_change(modes, xi)))
+
+
+@ti.func
+def mode_sum_ti(modes: ti.template(), xi: ti.f64) -> ti.f64:
+    """Twin of :func:`mode_sum` at one xi (the U_k by their recurrence)."""
+    u_prev, u = 0.0, 1.0
+    total = 0.0
+    for k in ti.static(range(MODES)):
+        total += modes[k] * u
+        u_prev, u = u, 2.0 * xi * u - u_prev
+    return total
+
+
+@ti.func
+def pressure_change_ti(modes: ti.template(), xi: ti.f64) -> ti.f64:
+    """Twin of :func:`pressure_change` at one xi in [-1, 1]."""
+    return ti.sqrt(ti.max(1.0 - xi * xi, 0.0)) * mode_sum_ti(modes, xi)
+
+
+@ti.func
+def relief_modes_ti(table: ti.template(), rows: ti.template(), profile: ProfileRow, a: ti.f64, b: ti.f64,
+                    centre: ti.f64, contact_modulus: ti.f64, x_wheel: ti.f64, wheel_radius: ti.f64):
+    """Twin of :func:`tabulated_modes` on a member's profile in the contact rows."""
+    t = (ti.log(b / a) - ti.log(BETA_MIN)) / (ti.log(BETA_MAX) - ti.log(BETA_MIN)) * (BETA_COUNT - 1)
+    t = ti.min(ti.max(t, 0.0), BETA_COUNT - 1.0)
+    k = ti.min(ti.cast(ti.floor(t), ti.i32), BETA_COUNT - 2)
+    w = t - k
+    level = height_at_ti(rows, profile.r, profile.height, profile.x0, profile.dx, centre)
+    width = 2.0 * a / SAMPLES
+    modes = ti.Vector([0.0] * MODES)
+    lower = integral_at_ti(rows, profile.r, profile.height, profile.integral, profile.x0, profile.dx, centre - a)
+    for j in range(SAMPLES):
+        upper = integral_at_ti(rows, profile.r, profile.height, profile.integral, profile.x0, profile.dx,
+                               centre + a * (-1.0 + (j + 1) * 2.0 / SAMPLES))
+        x = centre + a * (-1.0 + (j + 0.5) * 2.0 / SAMPLES) - x_wheel
+        relief = (upper - lower) / width - level - x * x / (2.0 * wheel_radius)
+        lower = upper
+        for i in ti.static(range(MODES)):
+            modes[i] += ((1.0 - w) * table[k, i, j] + w * table[k + 1, i, j]) * relief
+    return contact_modulus / a * modes
+
+
+@ti.func
+def resolved_peak_ti(modes: ti.template(), p0: ti.f64) -> ti.f64:
+    """Twin of :func:`resolved_peak`."""
+    peak = p0 + pressure_change_ti(modes, 0.0)
+    for j in range(SAMPLES):
+        xi = -1.0 + (j + 0.5) * 2.0 / SAMPLES
+        peak = ti.max(peak, p0 * ti.sqrt(1.0 - xi * xi) + pressure_change_ti(modes, xi))
+    return peak

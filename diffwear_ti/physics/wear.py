@@ -18,6 +18,7 @@ from ..core.constants import HV_TO_PA
 from ..core.layout import Layout
 from . import slip as sl
 from .geometry import grid_value_ti
+from .resolved_pressure import mode_sum, mode_sum_ti
 from .slip import pressure_ti, slip_ti, slip_zone_angle_steps, slip_zone_mass_ti, slip_zone_masses
 
 WEAR_LAW = Layout("wear law", [
@@ -99,13 +100,16 @@ _ARC_STEPS, _CUBE_STEPS = SLIP_ARC_STEPS.tolist(), SLIP_CUBE_STEPS.tolist()  # t
 
 
 def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed_m_s, dt_s, mu,
-                      hardness_at, wear_law, at_contact_point=False, scale_at=None):
+                      hardness_at, wear_law, at_contact_point=False, scale_at=None, pressure_modes=None):
     """Worn volume per unit width (m^2) of one time step's slip zone, per sub-interval, and where it lands.
 
     hardness_at: a function of the global position (m) returning HV; scale_at (optional): the factor on the
-    wear coefficient there (weld metal, k(H) law). Returns (positions_m, volumes_m2);
-    volumes are zero where there is no slip. The kernel's twins: :func:`slip_zone_edge_ti`,
-    :func:`subinterval_mass_ti` (with :func:`slip_zone_steps_ti`) and :func:`subinterval_wear_ti`.
+    wear coefficient there (weld metal, k(H) law); pressure_modes (optional, contact.pressure 'resolved'): the
+    pressure change's modes (physics.resolved_pressure.tabulated_modes), whose :func:`resolved_ratio` scales
+    each sub-interval's integral of p s and the pressure its wear coefficient sees. Returns (positions_m,
+    volumes_m2); volumes are zero where there is no slip. The kernel's twins: :func:`slip_zone_edge_ti`,
+    :func:`subinterval_mass_ti` (with :func:`slip_zone_steps_ti`), :func:`resolved_ratio_ti` and
+    :func:`subinterval_wear_ti`.
     """
     q = WEAR_SUBINTERVALS
     xi = abs(creepage)
@@ -116,17 +120,35 @@ def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed
     edges = lo + (hi - lo) * np.arange(q + 1) / q
     mass = slip_zone_masses(p0_pa, a0_m, d0, xi, slip_gradient_1_m, SLIP_ARC_STEPS, SLIP_CUBE_STEPS)
     mid = 0.5 * (edges[1:] + edges[:-1])
+    ratio = np.ones(q)
+    if pressure_modes is not None:
+        ratio = np.array([resolved_ratio(pressure_modes, p0_pa, m, a0_m) for m in mid])
+        mass = mass * ratio
     positions = np.full(q, place_x_m) if at_contact_point else place_x_m + mid
     h = np.array([hardness_at(x) for x in positions])
     if wear_law.law == "archard":
         v = sl.slip(mid, xi, a0_m, slip_gradient_1_m) * speed_m_s
-        k = archard_coefficient(v, sl.pressure(mid, p0_pa, a0_m), h, wear_law)
+        k = archard_coefficient(v, sl.pressure(mid, p0_pa, a0_m) * ratio, h, wear_law)
         volumes = k * mass * speed_m_s * dt_s / (h * HV_TO_PA)
     else:
         volumes = wear_law.frictional_work_rate_m2_n * mu * mass * speed_m_s * dt_s
     if scale_at is not None:
         volumes = volumes * np.array([scale_at(x) for x in positions])
     return positions, volumes
+
+
+def resolved_ratio(modes, p0_pa, mid_m, a0_m):
+    """The resolved pressure over the ellipse's at a sub-interval's middle, 1 + mode_sum / p0 (>= 0): the factor
+    on its integral of p s and on the pressure its wear coefficient sees. The ratio is smooth to the patch's edge
+    (the square root is the ellipse's, which the integral's closed form holds), so its value at the middle stands
+    for the sub-interval (a sixteenth of the slip zone: 1 % of the change on 10 mm waves)."""
+    return max(1.0 + float(mode_sum(modes, mid_m / a0_m)[0]) / p0_pa, 0.0)
+
+
+@ti.func
+def resolved_ratio_ti(modes: ti.template(), p0: ti.f64, mid: ti.f64, a0: ti.f64) -> ti.f64:
+    """Twin of :func:`resolved_ratio`."""
+    return ti.max(1.0 + mode_sum_ti(modes, mid / a0) / p0, 0.0)
 
 
 @ti.dataclass
@@ -165,12 +187,13 @@ def subinterval_mass_ti(patch: SlipPatch, d_arc: ti.f64, d_cube: ti.f64) -> ti.f
 
 
 @ti.func
-def subinterval_wear_ti(patch: SlipPatch, mass: ti.f64, mid: ti.f64, speed: ti.f64, dt: ti.f64, mu: ti.f64,
-                        hardness: ti.template(), scale: ti.template(), hardness_start: ti.i32, n_grid: ti.i32,
-                        grid_x0: ti.f64, grid_dx: ti.f64, law: ti.template(), frictional_work: ti.template(),
-                        at_contact_point: ti.template(), scaled: ti.template()):
+def subinterval_wear_ti(patch: SlipPatch, mass: ti.f64, mid: ti.f64, ratio: ti.f64, speed: ti.f64,
+                        dt: ti.f64, mu: ti.f64, hardness: ti.template(), scale: ti.template(), hardness_start: ti.i32,
+                        n_grid: ti.i32, grid_x0: ti.f64, grid_dx: ti.f64, law: ti.template(),
+                        frictional_work: ti.template(), at_contact_point: ti.template(), scaled: ti.template()):
     """(position, volume) of the sub-interval centred at local x = mid that carries ``mass`` = its integral
-    of p s: the twin of one entry of :func:`step_wear_volumes`."""
+    of p s, the pressure there the ellipse's times ``ratio`` (the resolved pressure's :func:`resolved_ratio_ti`,
+    else 1): the twin of one entry of :func:`step_wear_volumes`."""
     position = patch.place_x_m + mid
     if ti.static(at_contact_point):
         position = patch.place_x_m
@@ -180,8 +203,8 @@ def subinterval_wear_ti(patch: SlipPatch, mass: ti.f64, mid: ti.f64, speed: ti.f
     else:
         h = grid_value_ti(hardness, hardness_start, n_grid, grid_x0, grid_dx, position)
         v = slip_ti(mid, patch.creepage, patch.a_m, patch.slip_gradient_1_m) * speed
-        volume = archard_coefficient_ti(v, pressure_ti(mid, patch.p0_pa, patch.a_m), h, law) * mass * speed * dt / (
-            h * HV_TO_PA)
+        k = archard_coefficient_ti(v, pressure_ti(mid, patch.p0_pa, patch.a_m) * ratio, h, law)
+        volume = k * mass * speed * dt / (h * HV_TO_PA)
     if ti.static(scaled):
         volume *= grid_value_ti(scale, hardness_start, n_grid, grid_x0, grid_dx, position)
     return position, volume

@@ -1,0 +1,46 @@
+"""The pressure resolved on the profile in the time loop (contact.pressure 'resolved', with the non-Hertzian
+contact; docs/model.md section 3b).
+
+After the step's patch is found, its pressure change is taken from the rail's relief under it
+(physics.resolved_pressure.relief_modes_ti: the relief sampled at the patch's points, the tabulated operator of
+its b / a): the peak it gives replaces the ellipse's in the plasticity verdicts, the summary and the records,
+and the wear stage integrates the resolved pressure over the slip zone (physics.wear.resolved_mass_change_ti).
+The slip zone itself stays the ellipse's (Carter's strip theory at the ellipse's p0).
+"""
+
+import taichi as ti
+
+from ..physics.resolved_pressure import MODES, relief_modes_ti, resolved_peak_ti
+from .stages import profile_row
+from .state import ENGINE, Member, StepContact
+
+
+@ti.func
+def no_modes():
+    """The pressure change of the ellipse itself: none."""
+    return ti.Vector([0.0] * MODES)
+
+
+@ti.func
+def resolve_pressure(contact: StepContact, p: Member, x_wheel: ti.f64, rows: ti.template(), engine: ti.template(),
+                     operator: ti.template()):
+    """(the contact with its resolved peak, the pressure change's modes) of the step's patch on member p's
+    profile under its wheel at x_wheel; without contact, the contact as it is and no change."""
+    out = contact
+    modes = no_modes()
+    if contact.p_ellipse > 0.0:
+        modes = relief_modes_ti(operator, rows, profile_row(p.row, engine), contact.a, contact.b, contact.x_contact,
+                                engine[ENGINE.contact_modulus_pa], x_wheel, p.wheel_radius)
+        out.p_peak = resolved_peak_ti(modes, contact.p_ellipse)
+    return out, modes
+
+
+@ti.func
+def pressure_step(contact: StepContact, p: Member, x_wheel: ti.f64, rows: ti.template(), engine: ti.template(),
+                  operator: ti.template(), switch: ti.template()):
+    """The step's contact and pressure change: resolve_pressure with ``switch.resolved_pressure`` (the launch's
+    KernelSwitches), else the contact as it is and no change (compiled out)."""
+    out, modes = contact, no_modes()
+    if ti.static(switch.resolved_pressure):
+        out, modes = resolve_pressure(contact, p, x_wheel, rows, engine, operator)
+    return out, modes
