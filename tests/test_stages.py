@@ -88,7 +88,7 @@ def kernels(taichi_cpu):
             for q in range(WEAR_SUBINTERVALS):
                 x_hi = wear.slip_zone_edge_ti(patch, q + 1)
                 out[i, q, 0], out[i, q, 1] = wear.subinterval_wear_ti(
-                    patch, wear.subinterval_mass_ti(patch, d_arc[q], d_cube[q]), 0.5 * (x_hi + x_lo), speed, dt, mu,
+                    patch, wear.subinterval_mass_ti(patch, d_arc[q], d_cube[q]), 0.5 * (x_hi + x_lo), 1.0, speed, dt, mu,
                     hardness, hardness, 0, hardness.shape[0], x0, dx, law, False, False, True)
                 x_lo = x_hi
 
