@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import taichi as ti
 
-from diffwear_ti.engine.layouts import CONTACT_ROW, RECORD
+from diffwear_ti.engine.layouts import CONTACT_ROW
 from diffwear_ti.physics import equivalent_ellipse as ee
 from diffwear_ti.physics import resolved_pressure as rp
 from diffwear_ti.physics import wear
@@ -195,7 +195,8 @@ def test_the_resolved_wear_is_the_integral_of_the_resolved_pressure_times_the_sl
     edges = lo + (hi - lo) * np.arange(WEAR_SUBINTERVALS + 1) / WEAR_SUBINTERVALS
     mass = slip.slip_zone_masses(p0, a, creepage / k_slip, creepage, k_slip, wear.SLIP_ARC_STEPS,
                                  wear.SLIP_CUBE_STEPS)
-    resolved = mass * np.array([wear.resolved_ratio(modes, p0, 0.5 * (l + h), a) for l, h in zip(edges[:-1], edges[1:])])
+    mids = 0.5 * (edges[1:] + edges[:-1])
+    resolved = mass * np.array([wear.resolved_ratio(modes, p0, mid, a) for mid in mids])
     fine = []
     for x_lo, x_hi in zip(edges[:-1], edges[1:]):
         xs = np.linspace(x_lo, x_hi, 4001)

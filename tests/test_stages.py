@@ -87,9 +87,10 @@ def kernels(taichi_cpu):
             x_lo = wear.slip_zone_edge_ti(patch, 0)
             for q in range(WEAR_SUBINTERVALS):
                 x_hi = wear.slip_zone_edge_ti(patch, q + 1)
+                mass = wear.subinterval_mass_ti(patch, d_arc[q], d_cube[q])
                 out[i, q, 0], out[i, q, 1] = wear.subinterval_wear_ti(
-                    patch, wear.subinterval_mass_ti(patch, d_arc[q], d_cube[q]), 0.5 * (x_hi + x_lo), 1.0, speed, dt, mu,
-                    hardness, hardness, 0, hardness.shape[0], x0, dx, law, False, False, True)
+                    patch, mass, 0.5 * (x_hi + x_lo), 1.0, speed, dt, mu, hardness, hardness, 0, hardness.shape[0], x0,
+                    dx, law, False, False, True)
                 x_lo = x_hi
 
     @ti.kernel
