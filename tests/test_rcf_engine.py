@@ -78,14 +78,19 @@ def test_steady_passage_damage_is_one_passage_s(steady_fatigue, paper):
 
 
 def test_steady_passage_fatigue_index_is_the_records(steady_fatigue, paper):
+    """Each point's largest FI_surf of the passage, at the mean yield law and at the law a standard error lower,
+    is the NumPy twin's (fatigue.fi_surface_at_yield_laws) of the step records' largest."""
     engine, result, hardness = steady_fatigue
     rec = result.records
     inside = over_section(engine, rec)
-    k = pl.shear_yield_pa(hardness[0, 0], 1e6 * paper.plasticity.yield_intercept_mpa,
-                          1e6 * paper.plasticity.yield_slope_mpa_per_hv)
-    fi = fatigue.fi_surface(rec["creep_force_n"][0][inside], rec["normal_force_n"][0][inside],
-                            rec["a_m"][0][inside], rec["b_m"][0][inside], k)
-    assert np.allclose(result.fi_surface[0][5:-5], fi.max(), rtol=0, atol=1e-9)
+    by_law = fatigue.fi_surface_at_yield_laws(
+        rec["creep_force_n"][0][inside], rec["normal_force_n"][0][inside], rec["a_m"][0][inside],
+        rec["b_m"][0][inside], hardness[0, 0], 1e6 * paper.plasticity.yield_intercept_mpa,
+        1e6 * paper.plasticity.yield_slope_mpa_per_hv, 1e6 * paper.plasticity.yield_standard_error_mpa)
+    assert result.fi_surface.shape[1] == len(pl.YIELD_LAWS)
+    for law, fi in enumerate(by_law):
+        assert np.allclose(result.fi_surface[0, law][5:-5], fi.max(), rtol=0, atol=1e-9)
+    assert np.all(result.fi_surface[0, 1][5:-5] > result.fi_surface[0, 0][5:-5])  # a weaker rail: nearer RCF
 
 
 def test_fatigue_off_leaves_no_rows(taichi_cpu, paper):

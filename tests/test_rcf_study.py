@@ -84,8 +84,12 @@ def test_csv_columns_are_the_result_s(damaging, tmp_path):
         index = r.rcf_damage_index[s, v]
         if s == 0:
             assert row["rcf_fi_surface_max"] == "" and float(row["rcf_damage_max"]) == 0 and row["rcf_x_mm"] == ""
+            assert row["rcf_fi_surface_low_max"] == ""
             continue
         assert float(row["rcf_fi_surface_max"]) == pytest.approx(np.nanmax(r.rcf_fi_surface_max[s - 1, v]), rel=1e-5)
+        low = np.nanmax(r.rcf_fi_surface_low_max[s - 1, v])
+        assert float(row["rcf_fi_surface_low_max"]) == pytest.approx(low, rel=1e-5)
+        assert low > float(row["rcf_fi_surface_max"])  # the lower yield law: nearer surface RCF
         assert float(row["rcf_damage_max"]) == pytest.approx(index.max(), rel=1e-5)
         assert float(row["rcf_x_mm"]) == pytest.approx(1e3 * r.x_m[np.argmax(index)] - weld_mm, abs=1e-3)
     assert len(rows) == r.mgt.size * 2

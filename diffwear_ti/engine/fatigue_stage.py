@@ -1,18 +1,22 @@
 """The kernel's rolling contact fatigue stage (``fatigue.enabled``; docs/model.md section 8a): per step from the
-wear start on, the T-gamma damage of one axle passage and Ekberg's surface fatigue index at the mean yield law,
-placed on the member's rows of the section grid where the step's contact centre passes, as the wear is."""
+wear start on, the T-gamma damage of one axle passage and Ekberg's surface fatigue index at each of the yield laws
+(the mean, and the mean less one standard error: physics.plasticity.YIELD_LAWS), placed on the member's rows of
+the section grid where the step's contact centre passes, as the wear is. A member has a damage row and one
+fatigue-index row per law (FI_ROWS), side by side."""
 
 import taichi as ti
 
 from ..physics.creep import carter_force_ti
 from ..physics.fatigue import fi_surface_ti, tgamma_damage_per_axle_ti
 from ..physics.geometry import grid_value_ti
-from ..physics.plasticity import shear_yield_ti
+from ..physics.plasticity import YIELD_LAWS, shear_yield_ti
 from ..physics.wear import deposit_ti
 from .state import ENGINE, Member, StepContact, Wheel
 
 NOT_REACHED = -1.0e300
 """A fatigue index row's value at the points no contact centre passed (below any index)."""
+FI_ROWS = len(YIELD_LAWS)
+"""Fatigue-index rows per member: one per yield law, in YIELD_LAWS order."""
 
 
 @ti.func
@@ -26,7 +30,8 @@ def clear_section_rows(wear_rows: ti.template(), damage_rows: ti.template(), fi_
     if ti.static(fatigue_on):
         for j in range(n_sec):
             damage_rows[m * n_sec + j] = 0.0
-            fi_rows[m * n_sec + j] = NOT_REACHED
+        for j in range(FI_ROWS * n_sec):
+            fi_rows[m * FI_ROWS * n_sec + j] = NOT_REACHED
 
 
 @ti.func
@@ -64,6 +69,9 @@ def fatigue_stage(damage_rows: ti.template(), fi_rows: ti.template(), m: ti.i32,
         if damage > 0.0:
             deposit_ti(damage_rows, row, n_sec, x0, dx, x_place, damage * travel, travel)
         h_here = grid_value_ti(hardness, p.variant * n_sec, n_sec, x0, dx, contact.x_contact)
-        k = shear_yield_ti(h_here, engine[ENGINE.yield_intercept_pa], engine[ENGINE.yield_slope_pa_per_hv])
-        raise_over_stretch_ti(fi_rows, row, n_sec, x0, dx, x_place, travel,
-                              fi_surface_ti(traction, wheel.force, contact.a, contact.b, k))
+        intercept = engine[ENGINE.yield_intercept_pa]
+        for law in ti.static(range(FI_ROWS)):  # the mean law, then the one a standard error lower
+            k = shear_yield_ti(h_here, intercept - law * engine[ENGINE.yield_standard_error_pa],
+                               engine[ENGINE.yield_slope_pa_per_hv])
+            raise_over_stretch_ti(fi_rows, (m * FI_ROWS + law) * n_sec, n_sec, x0, dx, x_place, travel,
+                                  fi_surface_ti(traction, wheel.force, contact.a, contact.b, k))

@@ -12,14 +12,15 @@ from ..config import bounds
 from ..config.options import kernel_switches
 from ..config.study_config import Config
 from ..physics.equivalent_ellipse import transverse_table
-from ..physics.resolved_pressure import MODES, SAMPLES, operator_table
 from ..physics.hertz import contact_modulus_pa, kalker_tables
 from ..physics.plasticity import limit_table_arrays, limit_tables
+from ..physics.resolved_pressure import MODES, SAMPLES, operator_table
 from ..physics.wear import wear_law_row
 from . import layouts, member_rows, section_grid
 from .backend import KernelArrays, LaunchClock, taichi_settings
 from .co_running import CoRunningTrack
 from .contact_rows import ContactRows
+from .fatigue_stage import FI_ROWS
 from .kernel import integrate, sum_wear_rows
 from .layouts import CONTACT_ROW, MEMBER, RECORD, WHEEL_STATE
 from .state import (
@@ -61,11 +62,12 @@ class EnsembleResult:
 
     @property
     def fi_surface(self):
-        """With the fatigue on, members x section points: each member's largest surface fatigue index at each
-        point its contact centre passed (fatigue_stage.NOT_REACHED elsewhere), -; None without it."""
+        """With the fatigue on, members x yield laws (physics.plasticity.YIELD_LAWS) x section points: each
+        member's largest surface fatigue index at each point its contact centre passed (fatigue_stage.NOT_REACHED
+        elsewhere), -; None without it."""
         if self.fi_surface_buffer is None:
             return None
-        return KernelArrays.to_host(self.fi_surface_buffer).reshape(len(self.summary["steps"]), -1)
+        return KernelArrays.to_host(self.fi_surface_buffer).reshape(len(self.summary["steps"]), FI_ROWS, -1)
 
     @property
     def damage(self):
@@ -252,9 +254,11 @@ class DynamicsEngine:
                               fi_surface_buffer=fi_surface if static.fatigue_on else None)
 
     def _section_buffers(self, size, wear_on, fatigue_on):
-        """The wear, damage and fatigue index tables of a launch (``size`` points where on, two where off)."""
-        return tuple(self._arrays.buffer(name, (size,) if on else (2,))
-                     for name, on in (("wear", wear_on), ("damage", fatigue_on), ("fi_surface", fatigue_on)))
+        """The wear, damage and fatigue index tables of a launch (``size`` points where on, the fatigue index's
+        ``size`` a yield law; two where off)."""
+        return tuple(self._arrays.buffer(name, (rows * size,) if on else (2,))
+                     for name, on, rows in (("wear", wear_on, 1), ("damage", fatigue_on, 1),
+                                            ("fi_surface", fatigue_on, FI_ROWS)))
 
     def checked_hardness(self, hardness_hv, members):
         """The hardness rows (n_variants, section points), HV, refused unless finite and > 0 for every variant
@@ -378,7 +382,8 @@ class DynamicsEngine:
         buffer = self._arrays.buffer
         self._launch(approaches, flat_rows, modal, state, buffer("run_in_records", (1, 1, RECORD.count)),
                      buffer("run_in_summary", (n, SUMMARY.count)),
-                     tuple(buffer(f"run_in_{name}", (2 * n,)) for name in ("wear", "damage", "fi_surface")),
+                     tuple(buffer(f"run_in_{name}", (rows * 2 * n,))
+                           for name, rows in (("wear", 1), ("damage", 1), ("fi_surface", FI_ROWS))),
                      hardness, wear_scale, record_every=1, from_state=False, static=dataclasses.replace(static, recording=False), n_sec=2,
                      prefix="run_in_")
         states, zetas = self._arrays.to_host(state), self._zeta_from_modal(self._arrays.to_host(modal), n)

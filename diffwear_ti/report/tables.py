@@ -48,9 +48,10 @@ def step_diagnostics(result, s, v):
     return row
 
 
-RCF_COLUMNS = ("rcf_fi_surface_max", "rcf_damage_max", "rcf_x_mm")
-"""metrics.csv's fatigue columns, with ``fatigue.enabled`` only: the step's largest surface fatigue index, the
-largest crack-initiation index after it, and where (mm from the weld centre)."""
+RCF_COLUMNS = ("rcf_fi_surface_max", "rcf_fi_surface_low_max", "rcf_damage_max", "rcf_x_mm")
+"""metrics.csv's fatigue columns, with ``fatigue.enabled`` only: the step's largest surface fatigue index at the
+mean yield law and at the law a standard error lower, the largest crack-initiation index after it, and where (mm
+from the weld centre)."""
 
 
 def rcf_cells(fatigue, s, v):
@@ -65,7 +66,7 @@ def write_metrics_csv(result, path):
     swept = list(result.swept)
     fatigue = None
     if rcf.has_fatigue(result):
-        fatigue = (rcf.fi_surface_max(result), *rcf.damage_index_max(result))
+        fatigue = (rcf.fi_surface_max(result), rcf.fi_surface_max(result, "low"), *rcf.damage_index_max(result))
     with csv_writer(path) as w:
         w.writerow(["variant_id", "variant"] + swept + list(CSV_COLUMNS) + plastic_columns()
                    + (list(RCF_COLUMNS) if fatigue else []))

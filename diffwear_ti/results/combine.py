@@ -39,10 +39,12 @@ def fatigue_on_common_mgt(result, idx):
     spans = list(zip(idx[:-1], idx[1:]))
     shape = (len(spans),) + result.rcf_damage_index.shape[1:]
     per_mgt = [np.average(result.rcf_damage_per_mgt[a:b], axis=0, weights=step_mgt[a:b]) for a, b in spans]
-    fi_max = [np.fmax.reduce(result.rcf_fi_surface_max[a:b], axis=0) for a, b in spans]
-    return {"rcf_damage_index": result.rcf_damage_index[idx],
-            "rcf_damage_per_mgt": np.reshape(np.array(per_mgt), shape),
-            "rcf_fi_surface_max": np.reshape(np.array(fi_max), shape)}
+    out = {"rcf_damage_index": result.rcf_damage_index[idx], "rcf_damage_per_mgt": np.reshape(np.array(per_mgt), shape)}
+    for name in ("rcf_fi_surface_max", "rcf_fi_surface_low_max"):
+        fi = getattr(result, name)
+        if fi is not None:
+            out[name] = np.reshape(np.array([np.fmax.reduce(fi[a:b], axis=0) for a, b in spans]), shape)
+    return out
 
 
 def merge(results):

@@ -32,6 +32,8 @@ FATIGUE_VARIABLES = {
     "rcf_damage_index": (("step", "variant", "x"), "1", "crack-initiation index D after every step"),
     "rcf_damage_per_mgt": (("increment", "variant", "x"), "1/MGT", "T-gamma damage per MGT of each wear step"),
     "rcf_fi_surface_max": (("increment", "variant", "x"), "1", "largest surface fatigue index of each wear step"),
+    "rcf_fi_surface_low_max": (("increment", "variant", "x"), "1",
+                               "largest surface fatigue index of each wear step, the yield law a standard error low"),
 }
 """The fatigue arrays (``fatigue.enabled`` only: results.result.FATIGUE_ARRAYS), ``group = "fatigue"``."""
 METRIC_UNITS = {"vertical_deviation_mm": "mm", "versine_mm": "mm", "max_gradient_mrad": "mrad",

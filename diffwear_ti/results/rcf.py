@@ -14,11 +14,14 @@ def has_fatigue(result) -> bool:
     return result.rcf_damage_index is not None
 
 
-def fi_surface_max(result):
+def fi_surface_max(result, law="mean"):
     """[step, variant]: the largest surface fatigue index over the section in the wear step that ends at each
-    step (NaN at step 0, before any passage, and where no passage ran), -."""
-    fi = result.rcf_fi_surface_max
+    step, at the mean yield law or (``law="low"``) the law a standard error lower (NaN at step 0, before any
+    passage, where no passage ran, and for the lower law in a result written before it was kept), -."""
+    fi = result.rcf_fi_surface_max if law == "mean" else result.rcf_fi_surface_low_max
     out = np.full(result.rcf_damage_index.shape[:2], np.nan)
+    if fi is None:
+        return out
     reached = ~np.all(np.isnan(fi), axis=2)
     out[1:][reached] = np.nanmax(np.where(reached[..., None], fi, 0.0), axis=2)[reached]
     return out

@@ -29,7 +29,8 @@ class History:
         profile = study.initial_profile_m.copy()
         fatigue = None
         if study.config.fatigue.enabled:
-            fatigue = {"rcf_damage_index": [np.zeros_like(profile)], "rcf_damage_per_mgt": [], "rcf_fi_surface_max": []}
+            fatigue = {"rcf_damage_index": [np.zeros_like(profile)], "rcf_damage_per_mgt": [], "rcf_fi_surface_max": [],
+                       "rcf_fi_surface_low_max": []}
         return cls([0.0], [profile], [], [study.profile_metrics(profile, study.initial_profile_m)], [], fatigue)
 
     @property
@@ -52,6 +53,7 @@ class History:
         self.fatigue["rcf_damage_index"].append(index)
         self.fatigue["rcf_damage_per_mgt"].append(step_fatigue["damage_per_mgt"])
         self.fatigue["rcf_fi_surface_max"].append(step_fatigue["fi_surface_max"])
+        self.fatigue["rcf_fi_surface_low_max"].append(step_fatigue["fi_surface_low_max"])
 
     def fatigue_arrays(self, nv, n):
         """name -> array of the fatigue's lists ({} without the fatigue)."""
@@ -76,7 +78,9 @@ class History:
                     {n: d[f"metric__{n}"] for n in METRIC_NAMES}, {n: d[f"diagnostic__{n}"] for n in DIAGNOSTIC_NAMES})
         if self.fatigue is not None:
             for name in FATIGUE_ARRAYS:
-                self.fatigue[name].append(d[name].copy())
+                # a step checkpointed before the lower yield law's index was kept: not known (NaN)
+                stored = d[name] if name in d else np.full_like(d["rcf_fi_surface_max"], np.nan)
+                self.fatigue[name].append(stored.copy())
 
     def runaway_causes(self, n_variants: int):
         """Per variant, the code of its runaway cause so far (0: running; results.schema.RUNAWAY_CAUSES)."""
