@@ -176,6 +176,8 @@ def test_ctrl_c_at_any_moment_exits_130_with_one_line(taichi_cpu, tmp_path, stra
         pytest.skip("the run finished before the interrupt")
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=60)
+    if "_get_module_details" in err:  # a loaded machine: it came while Python itself imported the package
+        pytest.skip("the interrupt came before the command line's first line ran")
     # 0: the interrupt was lost and the run went on. -SIGINT: CPython ends a process by SIGINT (a shell's 130
     # too) when a KeyboardInterrupt passed through code it ran from a string (a dataclass's generated
     # methods, while a module imports), even one caught later

@@ -3,6 +3,7 @@ the start-up are in the package's ``__init__``)."""
 
 import copy
 import dataclasses
+import gc
 import os
 import platform
 import sys
@@ -249,7 +250,10 @@ def cmd_envelope(args):
 
 
 def interrupted(checkpoint):
-    """Ctrl-C during a run: one line that says where the completed steps are; exit 130."""
+    """Ctrl-C during a run: one line that says where the completed steps are; exit 130. The interrupted launch's
+    Taichi argument packs sit in reference cycles with its frames: collected now, while Taichi runs, not at exit
+    after Taichi's own teardown, where each one's __del__ prints a traceback."""
+    gc.collect()
     print(f"\ndiffwear: interrupted; the completed wear steps are in {checkpoint}: run again with --resume to "
           f"continue", file=sys.stderr)
     return EXIT_INTERRUPTED
