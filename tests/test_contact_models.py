@@ -204,7 +204,7 @@ def band_growth(x, initial, final, shortest_m, longest_m):
     return np.sqrt(np.sum(spectrum(final)[band] ** 2) / np.sum(spectrum(initial)[band] ** 2))
 
 
-def rough_rail_run(tmp_path, model, mgt):
+def rough_rail_run(tmp_path, model, mgt, pressure="ellipse"):
     from diffwear_ti.cli.commands import default_study_data
     from diffwear_ti.config.study_config import Config
     from diffwear_ti.study.run import run_study
@@ -213,6 +213,7 @@ def rough_rail_run(tmp_path, model, mgt):
     data = default_study_data()
     data["variant"] = [dict(name="rough", geometry_model="csv", geometry_csv=str(tmp_path / "rough.csv"))]
     data["contact"]["model"] = model
+    data["contact"]["pressure"] = pressure
     data.setdefault("wear", {})["contact_filter"] = False
     data["study"] = dict(total_mgt=mgt)
     result = run_study(Config.from_dict(data))
@@ -230,6 +231,17 @@ def test_no_post_filter_needed(taichi_cpu, tmp_path):
     assert result.diagnostics["loss_of_contact"].max() == 0.0
     x, hertz = rough_rail_run(tmp_path, "hertz", 30.0)
     assert band_growth(x, hertz.profiles_m[0, 0], hertz.profiles_m[-1, 0], 0.006, 0.012) > 10.0
+
+
+def test_no_post_filter_needed_with_the_resolved_pressure(taichi_cpu, tmp_path):
+    """The same rough rail under the pressure resolved on the profile (contact.pressure 'resolved'), no contact
+    filter, 150 MGT in steps of 1 MGT: its 2-6 and 6-12 mm content falls (to 0.02 of itself, the crests wearing
+    faster than the ellipse's pressure lets them: 0.05-0.1 there), no variant runs away."""
+    x, result = rough_rail_run(tmp_path, "non_hertzian", 150.0, pressure="resolved")
+    initial, final = result.profiles_m[0, 0], result.profiles_m[-1, 0]
+    assert result.mgt[-1] == 150.0 and np.all(result.diagnostics["runaway_cause"] == 0)
+    for shortest, longest in ((0.002, 0.006), (0.006, 0.012)):
+        assert band_growth(x, initial, final, shortest, longest) < 0.1
 
 
 def test_fig13_agrees_with_the_paper_model_for_long_repairs(taichi_cpu):

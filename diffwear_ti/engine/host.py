@@ -14,7 +14,7 @@ from ..config.study_config import Config
 from ..physics.equivalent_ellipse import transverse_table
 from ..physics.hertz import contact_modulus_pa, kalker_tables
 from ..physics.plasticity import limit_table_arrays, limit_tables
-from ..physics.resolved_pressure import MODES, SAMPLES, operator_table
+from ..physics.resolved_pressure import MODES, SAMPLES, WEAR_MODES, operator_table
 from ..physics.wear import wear_law_row
 from . import layouts, member_rows, section_grid
 from .backend import KernelArrays, LaunchClock, taichi_settings
@@ -115,8 +115,10 @@ class DynamicsEngine:
         short, long_ = kalker_tables(config.rail.poisson_ratio)
         transverse = transverse_table() if self.non_hertzian else np.zeros((1, 2))  # read only by non_hertzian
         self._contact_tables = tuple(self._arrays.constant(t) for t in (transverse, short, long_))
-        operator = operator_table() if self.switches["resolved_pressure"] else np.zeros((1, MODES, SAMPLES))
-        self._pressure_operator = self._arrays.constant(np.ascontiguousarray(operator))
+        self._pressure_operators = tuple(
+            self._arrays.constant(np.ascontiguousarray(operator_table(modes)) if self.switches["resolved_pressure"]
+                                  else np.zeros((1, modes, SAMPLES)))  # read only with the resolved pressure
+            for modes in (MODES, WEAR_MODES))
         self._engine = self._arrays.constant(ENGINE.pack(
             dt_s=self.dt_s, row_x0_m=self.section.row_x0_m, row_dx_m=self.section.grid_spacing_m,
             element_length_m=self.track.element_length_m, shear_parameter=self.basis.shear_parameter,
@@ -324,7 +326,8 @@ class DynamicsEngine:
                               wear_scale_rows=wear_scale, first_yield=first_yield, surface_yield=surface_yield,
                               shakedown=shakedown, aspect=aspect, transverse_heights=transverse,
                               kalker_short_table=kalker_short, kalker_long_table=kalker_long,
-                              pressure_operator=self._pressure_operator),
+                              pressure_operator=self._pressure_operators[0],
+                              wear_operator=self._pressure_operators[1]),
                   LaunchCounts(section_points=self.section.n_points if n_sec is None else n_sec,
                                member_stride=self.member_stride, record_interval=record_every,
                                start_from_state=int(from_state)),

@@ -96,14 +96,14 @@ def integrate(members: MemberTables, rows: ti.types.ndarray(dtype=ti.f64, ndim=3
     phi, coef = ti.static(track.mode_shapes, track.step_coefficients)
     residual, compliance = ti.static(track.residual_blocks, track.compliance_blocks)
     modal, state, records = ti.static(out.modal_state, out.wheel_state, out.record_table)
-    summary, wear_rows = ti.static(out.summary_table, out.wear_table)
-    damage, fi = ti.static(out.damage_table, out.fi_surface_table)
+    summary, wear_rows, damage, fi = ti.static(out.summary_table, out.wear_table, out.damage_table, out.fi_surface_table)
     engine, law = ti.static(tables.engine_scalars, tables.wear_law)
     hardness, wear_scale = ti.static(tables.hardness_rows, tables.wear_scale_rows)
     first_table, surface_table = ti.static(tables.first_yield, tables.surface_yield)
     shakedown_table, aspect_table = ti.static(tables.shakedown, tables.aspect)
-    transverse, kalker_short, kalker_long, pressure_table = ti.static(
-        tables.transverse_heights, tables.kalker_short_table, tables.kalker_long_table, tables.pressure_operator)
+    transverse, kalker_short, kalker_long, pressure_tables = ti.static(
+        tables.transverse_heights, tables.kalker_short_table, tables.kalker_long_table,
+        (tables.pressure_operator, tables.wear_operator))
     n_sec, stride, record_every, from_state = (counts.section_points, counts.member_stride, counts.record_interval,
                                                counts.start_from_state)
     recording, wear_on, non_hertzian = ti.static(switch.recording, switch.wear_on, switch.non_hertzian)
@@ -132,7 +132,7 @@ def integrate(members: MemberTables, rows: ti.types.ndarray(dtype=ti.f64, ndim=3
                     wheel, contact = wheel_rail_step(wheel, p, m, x_wheel, rows, phi, coef, residual, compliance,
                                                      modal, strides, engine, transverse, kalker_short, kalker_long,
                                                      non_hertzian)
-                    contact, modes = pressure_step(contact, p, x_wheel, rows, engine, pressure_table, switch)
+                    contact, modes = pressure_step(contact, p, x_wheel, rows, engine, pressure_tables, switch)
                     if x_wheel >= engine[ENGINE.section_start_m]:
                         ext = section_stage(ext, wheel, contact, p, hardness, n_sec, first_table, surface_table,
                                             shakedown_table, aspect_table, engine, wear_on)

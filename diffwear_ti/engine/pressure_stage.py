@@ -10,37 +10,40 @@ The slip zone itself stays the ellipse's (Carter's strip theory at the ellipse's
 
 import taichi as ti
 
-from ..physics.resolved_pressure import MODES, relief_modes_ti, resolved_peak_ti
+from ..physics.resolved_pressure import WEAR_MODES, relief_modes_ti, resolved_peak_ti
 from .stages import profile_row
 from .state import ENGINE, Member, StepContact
 
 
 @ti.func
 def no_modes():
-    """The pressure change of the ellipse itself: none."""
-    return ti.Vector([0.0] * MODES)
+    """The pressure change of the ellipse itself, as the wear sees it: none."""
+    return ti.Vector([0.0] * WEAR_MODES)
 
 
 @ti.func
 def resolve_pressure(contact: StepContact, p: Member, x_wheel: ti.f64, rows: ti.template(), engine: ti.template(),
-                     operator: ti.template()):
-    """(the contact with its resolved peak, the pressure change's modes) of the step's patch on member p's
-    profile under its wheel at x_wheel; without contact, the contact as it is and no change."""
+                     operator: ti.template(), wear_operator: ti.template()):
+    """(the contact with its resolved peak, the pressure change's modes as the wear sees them) of the step's
+    patch on member p's profile under its wheel at x_wheel: the peak from MODES modes, the wear's WEAR_MODES
+    (physics.resolved_pressure.WEAR_MODES); without contact, the contact as it is and no change."""
     out = contact
-    modes = no_modes()
+    wear_modes = no_modes()
     if contact.p_ellipse > 0.0:
-        modes = relief_modes_ti(operator, rows, profile_row(p.row, engine), contact.a, contact.b, contact.x_contact,
-                                engine[ENGINE.contact_modulus_pa], x_wheel, p.wheel_radius)
+        modes, wear_modes = relief_modes_ti(operator, wear_operator, rows, profile_row(p.row, engine), contact.a,
+                                            contact.b, contact.x_contact, engine[ENGINE.contact_modulus_pa], x_wheel,
+                                            p.wheel_radius)
         out.p_peak = resolved_peak_ti(modes, contact.p_ellipse)
-    return out, modes
+    return out, wear_modes
 
 
 @ti.func
 def pressure_step(contact: StepContact, p: Member, x_wheel: ti.f64, rows: ti.template(), engine: ti.template(),
-                  operator: ti.template(), switch: ti.template()):
+                  operators: ti.template(), switch: ti.template()):
     """The step's contact and pressure change: resolve_pressure with ``switch.resolved_pressure`` (the launch's
-    KernelSwitches), else the contact as it is and no change (compiled out)."""
+    KernelSwitches; ``operators``: the peak's and the wear's tables), else the contact as it is and no change
+    (compiled out)."""
     out, modes = contact, no_modes()
     if ti.static(switch.resolved_pressure):
-        out, modes = resolve_pressure(contact, p, x_wheel, rows, engine, operator)
+        out, modes = resolve_pressure(contact, p, x_wheel, rows, engine, operators[0], operators[1])
     return out, modes

@@ -216,10 +216,11 @@ ModelTables = ti.types.argpack(engine_scalars=ndarray(1), wear_law=ndarray(1), h
                                wear_scale_rows=ndarray(1), first_yield=ndarray(2), surface_yield=ndarray(2),
                                shakedown=ndarray(2), aspect=ndarray(2), transverse_heights=ndarray(2),
                                kalker_short_table=ndarray(2), kalker_long_table=ndarray(2),
-                               pressure_operator=ndarray(3))
+                               pressure_operator=ndarray(3), wear_operator=ndarray(3))
 """The model's data: the engine scalars (ENGINE), the wear law row, the variants' hardness and wear-factor rows,
 the plasticity limit tables, the equivalent ellipse's transverse table, Kalker's tables and the resolved
-pressure's operator table (physics.resolved_pressure.operator_table)."""
+pressure's operator tables (physics.resolved_pressure.operator_table: the peak's, MODES, and the wear's,
+WEAR_MODES)."""
 LaunchCounts = ti.types.argpack(section_points=ti.i32, member_stride=ti.i32, record_interval=ti.i32,
                                 start_from_state=ti.i32)
 """The launch's counts: section grid points, parallel iterations per bin, steps per record, and 1 where the

@@ -11,15 +11,15 @@ b(x) = b sqrt(1 - xi^2):
 
     sum_j K_ij q_j + c = r_i   (every point of the patch),   sum_j w_j q_j = 0,
 
-r the rail's heights less the wheel's, less their least-squares fit by a constant and a parabola about the
-patch's centre (patch_residual; on a smooth rail r = 0: Hertz exactly). The fit keeps the gap's odd part: the
-ellipse's centre is not the vertex of the gap's own parabola, and the tilt between them moves the pressure
-toward the half-space's centroid (a fit with a linear term removed it, and the pressure's centroid moved the
-other way, 0.1-0.3 mm off on waves of 10-40 mm: in the wear loop that made waves of 20-40 mm grow). K_ij the centre-line displacement at x_i of a unit q on cell j (Boussinesq, 1 / (pi E* rho),
-integrated over the cell and across its width), c the change of approach, w_j = pi b_j dx / 2 the cell's load
-per unit q: the load stays the ellipse's (its force is right: within 0.25 % of the half-space's), the correction
-moves pressure from troughs to crests. Where the sum falls below zero the pressure is zero (a first-order
-correction: the patch's extent is the ellipse's).
+r the rail's heights less the wheel's, less their least-squares fit by a constant and a parabola about the patch's
+centre (patch_residual; on a smooth rail r = 0: Hertz exactly). The fit keeps the gap's odd part: the ellipse's
+centre is not the vertex of the gap's own parabola, and the tilt between them moves the pressure toward the half-
+space's centroid (a fit with a linear term removed it, and the pressure's centroid moved the other way, 0.1-0.3 mm
+off on waves of 10-40 mm: in the wear loop that made waves of 20-40 mm grow). K_ij the centre-line displacement at
+x_i of a unit q on cell j (Boussinesq, 1 / (pi E* rho), integrated over the cell and across its width), c the
+change of approach, w_j = pi b_j dx / 2 the cell's load per unit q: the load stays the ellipse's (its force is
+right: within 0.25 % of the half-space's), the correction moves pressure from troughs to crests. Where the sum
+falls below zero the pressure is zero (a first-order correction: the patch's extent is the ellipse's).
 
 In the wear kernel the same solve runs on SAMPLES points of the patch, xi = (x - centre) / a their cell centres.
 There the map from the relief's heights to the modes' coefficients depends on b / a alone (lengths in a, pressures
@@ -38,6 +38,11 @@ from .equivalent_ellipse import ProfileRow, cumulative_integral, height_at, heig
 
 MODES = 16
 """Modes of the pressure change along the patch (bounded_basis): enough for a wave of a third of its length."""
+WEAR_MODES = 8
+"""Modes of the pressure change the wear sees (the kernel's second operator table): the wear deposits a step's
+slip zone in 16 sub-intervals of up to 0.75 mm, and the patch moves 0.4-0.7 mm a time step, so waves shorter than
+about 3 mm land with the wrong phase; a fit by 8 modes (a wave of about 3 mm at the patch's centre) keeps them out.
+With 16 the 1.5-2 mm waves grew in the wear loop; with 8 they decay (docs/model.md section 3b)."""
 TRANSVERSE_POINTS = 48
 """Gauss-Legendre points across a cell's half-width (the log singularity of the cell's own displacement is at
 the end of the interval, where Gauss-Legendre converges)."""
@@ -134,10 +139,6 @@ def constrained_fit(response, relief, load):
 
 # ---------------------------------------------------------------- tabulated for the kernel
 
-STABLE_WEAR_STEP_MGT = 0.25
-"""The longest wear step at which the resolved pressure, without the contact filter, kept the 1 um random rough
-rail of tests/test_contact_models.py bounded over 150 MGT under the default traffic (at 1 MGT waves of 1.5-2 mm,
-worn down within a step, overshoot and grow: docs/model.md section 3b)."""
 SAMPLES = 32
 """Points of the patch where the kernel samples the rail's relief: the cell centres of (-1, 1) in xi."""
 BETA_MIN, BETA_MAX, BETA_COUNT = 0.2, 5.0, 33
@@ -149,12 +150,12 @@ def sample_points():
     return -1.0 + (np.arange(SAMPLES) + 0.5) * 2.0 / SAMPLES
 
 
-def mode_operator(beta):
-    """(MODES x SAMPLES) the modes' coefficients per unit relief at the sample points, of a patch a = 1, b = beta,
+def mode_operator(beta, modes=MODES):
+    """(modes x SAMPLES) the modes' coefficients per unit relief at the sample points, of a patch a = 1, b = beta,
     E* = 1: :func:`resolved_pressure`'s solve on the sample points, every step of it linear in the relief."""
     xi = sample_points()
     half_widths = beta * np.sqrt(1.0 - xi * xi)
-    basis = bounded_basis(xi, MODES)
+    basis = bounded_basis(xi, modes)
     response = strip_influence(xi, half_widths, 1.0) @ basis
     load = (0.5 * np.pi * half_widths * (2.0 / SAMPLES)) @ basis
     even = np.stack([np.ones_like(xi), xi * xi], axis=1)
@@ -166,11 +167,11 @@ def mode_operator(beta):
     return null @ (np.linalg.pinv(design) @ residual)[:-1] / scale
 
 
-@functools.lru_cache(maxsize=1)
-def operator_table():
-    """(BETA_COUNT x MODES x SAMPLES) :func:`mode_operator` at log-spaced b / a from BETA_MIN to BETA_MAX (about
-    0.1 s; built once per process)."""
-    table = np.stack([mode_operator(beta) for beta in np.geomspace(BETA_MIN, BETA_MAX, BETA_COUNT)])
+@functools.lru_cache(maxsize=2)
+def operator_table(modes=MODES):
+    """(BETA_COUNT x modes x SAMPLES) :func:`mode_operator` at log-spaced b / a from BETA_MIN to BETA_MAX (about
+    0.1 s; built once per process and mode count: MODES for the peak, WEAR_MODES for the wear)."""
+    table = np.stack([mode_operator(beta, modes) for beta in np.geomspace(BETA_MIN, BETA_MAX, BETA_COUNT)])
     table.flags.writeable = False
     return table
 
@@ -200,7 +201,7 @@ def tabulated_modes(table, height, x0_m, dx_m, a_m, b_m, centre_m, contact_modul
     relief = np.array([(edges[j + 1] - edges[j]) / width - level - wheel[j] for j in range(SAMPLES)])
     k, w = beta_position(b_m / a_m)
     operator = (1.0 - w) * table[k] + w * table[k + 1]
-    modes = np.zeros(MODES)
+    modes = np.zeros(table.shape[1])
     for j in range(SAMPLES):  # the kernel's order
         modes += operator[:, j] * relief[j]
     return contact_modulus_pa / a_m * modes
@@ -225,11 +226,11 @@ def resolved_peak(modes, p0_pa):
 
 
 @ti.func
-def mode_sum_ti(modes: ti.template(), xi: ti.f64) -> ti.f64:
-    """Twin of :func:`mode_sum` at one xi (the U_k by their recurrence)."""
+def mode_sum_ti(modes: ti.template(), xi: ti.f64, count: ti.template()) -> ti.f64:
+    """Twin of :func:`mode_sum` at one xi, of ``count`` modes (the U_k by their recurrence)."""
     u_prev, u = 0.0, 1.0
     total = 0.0
-    for k in ti.static(range(MODES)):
+    for k in ti.static(range(count)):
         total += modes[k] * u
         u_prev, u = u, 2.0 * xi * u - u_prev
     return total
@@ -237,14 +238,16 @@ def mode_sum_ti(modes: ti.template(), xi: ti.f64) -> ti.f64:
 
 @ti.func
 def pressure_change_ti(modes: ti.template(), xi: ti.f64) -> ti.f64:
-    """Twin of :func:`pressure_change` at one xi in [-1, 1]."""
-    return ti.sqrt(ti.max(1.0 - xi * xi, 0.0)) * mode_sum_ti(modes, xi)
+    """Twin of :func:`pressure_change` at one xi in [-1, 1], of MODES modes."""
+    return ti.sqrt(ti.max(1.0 - xi * xi, 0.0)) * mode_sum_ti(modes, xi, MODES)
 
 
 @ti.func
-def relief_modes_ti(table: ti.template(), rows: ti.template(), profile: ProfileRow, a: ti.f64, b: ti.f64,
-                    centre: ti.f64, contact_modulus: ti.f64, x_wheel: ti.f64, wheel_radius: ti.f64):
-    """Twin of :func:`tabulated_modes` on a member's profile in the contact rows."""
+def relief_modes_ti(table: ti.template(), wear_table: ti.template(), rows: ti.template(), profile: ProfileRow,
+                    a: ti.f64, b: ti.f64, centre: ti.f64, contact_modulus: ti.f64, x_wheel: ti.f64,
+                    wheel_radius: ti.f64):
+    """Twin of :func:`tabulated_modes` on a member's profile in the contact rows, by both tables at once (one
+    sampling of the relief): (MODES modes of ``table``, WEAR_MODES of ``wear_table``)."""
     t = (ti.log(b / a) - ti.log(BETA_MIN)) / (ti.log(BETA_MAX) - ti.log(BETA_MIN)) * (BETA_COUNT - 1)
     t = ti.min(ti.max(t, 0.0), BETA_COUNT - 1.0)
     k = ti.min(ti.cast(ti.floor(t), ti.i32), BETA_COUNT - 2)
@@ -252,6 +255,7 @@ def relief_modes_ti(table: ti.template(), rows: ti.template(), profile: ProfileR
     level = height_at_ti(rows, profile.r, profile.height, profile.x0, profile.dx, centre)
     width = 2.0 * a / SAMPLES
     modes = ti.Vector([0.0] * MODES)
+    wear_modes = ti.Vector([0.0] * WEAR_MODES)
     lower = integral_at_ti(rows, profile.r, profile.height, profile.integral, profile.x0, profile.dx, centre - a)
     for j in range(SAMPLES):
         upper = integral_at_ti(rows, profile.r, profile.height, profile.integral, profile.x0, profile.dx,
@@ -261,7 +265,9 @@ def relief_modes_ti(table: ti.template(), rows: ti.template(), profile: ProfileR
         lower = upper
         for i in ti.static(range(MODES)):
             modes[i] += ((1.0 - w) * table[k, i, j] + w * table[k + 1, i, j]) * relief
-    return contact_modulus / a * modes
+        for i in ti.static(range(WEAR_MODES)):
+            wear_modes[i] += ((1.0 - w) * wear_table[k, i, j] + w * wear_table[k + 1, i, j]) * relief
+    return contact_modulus / a * modes, contact_modulus / a * wear_modes
 
 
 @ti.func

@@ -18,7 +18,7 @@ from ..core.constants import HV_TO_PA
 from ..core.layout import Layout
 from . import slip as sl
 from .geometry import grid_value_ti
-from .resolved_pressure import mode_sum, mode_sum_ti
+from .resolved_pressure import WEAR_MODES, mode_sum, mode_sum_ti
 from .slip import pressure_ti, slip_ti, slip_zone_angle_steps, slip_zone_mass_ti, slip_zone_masses
 
 WEAR_LAW = Layout("wear law", [
@@ -105,7 +105,8 @@ def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed
 
     hardness_at: a function of the global position (m) returning HV; scale_at (optional): the factor on the
     wear coefficient there (weld metal, k(H) law); pressure_modes (optional, contact.pressure 'resolved'): the
-    pressure change's modes (physics.resolved_pressure.tabulated_modes), whose :func:`resolved_ratio` scales
+    pressure change's WEAR_MODES modes (physics.resolved_pressure.tabulated_modes by the wear's table,
+    operator_table(WEAR_MODES)), whose :func:`resolved_ratio` scales
     each sub-interval's integral of p s and the pressure its wear coefficient sees. Returns (positions_m,
     volumes_m2); volumes are zero where there is no slip. The kernel's twins: :func:`slip_zone_edge_ti`,
     :func:`subinterval_mass_ti` (with :func:`slip_zone_steps_ti`), :func:`resolved_ratio_ti` and
@@ -148,7 +149,7 @@ def resolved_ratio(modes, p0_pa, mid_m, a0_m):
 @ti.func
 def resolved_ratio_ti(modes: ti.template(), p0: ti.f64, mid: ti.f64, a0: ti.f64) -> ti.f64:
     """Twin of :func:`resolved_ratio`."""
-    return ti.max(1.0 + mode_sum_ti(modes, mid / a0) / p0, 0.0)
+    return ti.max(1.0 + mode_sum_ti(modes, mid / a0, WEAR_MODES) / p0, 0.0)
 
 
 @ti.dataclass

@@ -39,7 +39,6 @@ from ..config.study_config import Config
 from ..core.errors import ParameterError
 from ..engine import member_rows, section_grid, static_contact
 from ..physics import profiles
-from ..physics.resolved_pressure import STABLE_WEAR_STEP_MGT
 from ..study.sharing import check_same_engine
 from ..study.traffic import filter_cutoff_m, range_corners
 from ..study.variants import variant_geometry, variant_hardness
@@ -305,23 +304,7 @@ def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_W
             variant = cfg.variants[0] if len(cfg.variants) == 1 else cfg.variants[i]
             if variant.hardness_model == "csv":
                 est.warnings += [w for w in check_traverse(variant, cfg) if w not in est.warnings]
-        warning = stiff_short_waves(base)
-        if warning and warning not in est.warnings:
-            est.warnings.append(warning)
     return est
-
-
-def stiff_short_waves(config):
-    """A warning where the resolved pressure wears without the contact filter in steps longer than
-    STABLE_WEAR_STEP_MGT (docs/model.md section 3b): there it wears waves of a few mm down within a step, and an
-    explicit step that overshoots makes them grow instead."""
-    if config.contact.pressure != "resolved" or config.wear.contact_filter:
-        return None
-    if config.numerics.wear_step_mgt <= STABLE_WEAR_STEP_MGT:
-        return None
-    return (f"contact.pressure = 'resolved' without wear.contact_filter wears waves shorter than about 2.5 mm "
-            f"down within a wear step; at numerics.wear_step_mgt = {config.numerics.wear_step_mgt:g} MGT (more than "
-            f"{STABLE_WEAR_STEP_MGT:g}) the step can overshoot and let them grow (docs/model.md section 3b)")
 
 
 def resolve_paths(data: dict, base_dir):
