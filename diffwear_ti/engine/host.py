@@ -255,10 +255,10 @@ class DynamicsEngine:
                               damage_buffer=damage if static.fatigue_on else None,
                               fi_surface_buffer=fi_surface if static.fatigue_on else None)
 
-    def _section_buffers(self, size, wear_on, fatigue_on):
+    def _section_buffers(self, size, wear_on, fatigue_on, prefix=""):
         """The wear, damage and fatigue index tables of a launch (``size`` points where on, the fatigue index's
-        ``size`` a yield law; two where off)."""
-        return tuple(self._arrays.buffer(name, (rows * size,) if on else (2,))
+        ``size`` a yield law; two where off; ``prefix`` names the buffers)."""
+        return tuple(self._arrays.buffer(prefix + name, (rows * size,) if on else (2,))
                      for name, on, rows in (("wear", wear_on, 1), ("damage", fatigue_on, 1),
                                             ("fi_surface", fatigue_on, FI_ROWS)))
 
@@ -385,8 +385,7 @@ class DynamicsEngine:
         buffer = self._arrays.buffer
         self._launch(approaches, flat_rows, modal, state, buffer("run_in_records", (1, 1, RECORD.count)),
                      buffer("run_in_summary", (n, SUMMARY.count)),
-                     tuple(buffer(f"run_in_{name}", (rows * 2 * n,))
-                           for name, rows in (("wear", 1), ("damage", 1), ("fi_surface", FI_ROWS))),
+                     self._section_buffers(2 * n, True, True, prefix="run_in_"),
                      hardness, wear_scale, record_every=1, from_state=False, static=dataclasses.replace(static, recording=False), n_sec=2,
                      prefix="run_in_")
         states, zetas = self._arrays.to_host(state), self._zeta_from_modal(self._arrays.to_host(modal), n)

@@ -4,8 +4,9 @@ contact; docs/model.md section 3b).
 After the step's patch is found, its pressure change is taken from the rail's relief under it
 (physics.resolved_pressure.relief_modes_ti: the relief sampled at the patch's points, the tabulated operator of
 its b / a): the peak it gives replaces the ellipse's in the plasticity verdicts, the summary and the records,
-and the wear stage integrates the resolved pressure over the slip zone (physics.wear.resolved_mass_change_ti).
-The slip zone itself stays the ellipse's (Carter's strip theory at the ellipse's p0).
+and the wear stage scales each slip-zone sub-interval by the resolved pressure over the ellipse's, from the
+coarser modes the wear sees (physics.wear.resolved_ratio_ti). The slip zone itself stays the ellipse's (Carter's
+strip theory at the ellipse's p0).
 """
 
 import taichi as ti

@@ -75,10 +75,10 @@ def contact_patch(config, vehicle, x_m, height_m, x_wheel_m, *, normal_load_n=No
     :class:`ContactPatch`; bad input raises ParameterError naming the argument, before anything is computed."""
     if pressure not in PRESSURES:
         raise ParameterError("pressure", f"must be one of {', '.join(PRESSURES)}, got {pressure!r}")
+    config, vehicle, model = _checked_setup(config, vehicle, model)
     patch = _contact_patch(config, vehicle, x_m, height_m, x_wheel_m, normal_load_n, approach_m, model)
     if pressure == "ellipse" or patch.normal_force_n <= 0.0:
         return patch
-    _, vehicle, _ = _checked_setup(config, vehicle, model)
     rail = config.rail
     resolved, _ = resolved_pressure(patch.x_m, np.asarray(height_m, dtype=np.float64), patch.a_m, patch.b_m,
                                     patch.centre_m, patch.peak_pressure_pa,
@@ -88,7 +88,8 @@ def contact_patch(config, vehicle, x_m, height_m, x_wheel_m, *, normal_load_n=No
 
 
 def _contact_patch(config, vehicle, x_m, height_m, x_wheel_m, normal_load_n, approach_m, model):
-    config, vehicle, model = _checked_setup(config, vehicle, model)
+    """The contact of a checked config, vehicle and model (_checked_setup) on the rail given, the rest checked
+    here."""
     x, z = _checked_profile(x_m, height_m)
     x_wheel_m = _checked_number("x_wheel_m", x_wheel_m)
     if not x[0] <= x_wheel_m <= x[-1]:

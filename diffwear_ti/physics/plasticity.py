@@ -375,8 +375,6 @@ def ellipse_factor(a_over_b, poisson_ratio=0.3, limit="first_yield"):
     return np.interp(a_over_b, t.aspect, getattr(t, f"{limit}_3d"))
 
 
-
-
 def plastic_margins(p0_pa, q_over_n, a_over_b, hardness_hv, friction_coefficient, poisson_ratio=0.3,
                     intercept_pa=YIELD_INTERCEPT_PA, slope_pa_per_hv=YIELD_SLOPE_PA_PER_HV, standard_error_pa=0.0):
     """p0 over each limit (``PLASTIC_MARGINS`` order: surface, subsurface first yield, shakedown, each at the

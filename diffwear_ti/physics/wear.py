@@ -106,8 +106,8 @@ def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed
     hardness_at: a function of the global position (m) returning HV; scale_at (optional): the factor on the
     wear coefficient there (weld metal, k(H) law); pressure_modes (optional, contact.pressure 'resolved'): the
     pressure change's WEAR_MODES modes (physics.resolved_pressure.tabulated_modes by the wear's table,
-    operator_table(WEAR_MODES)), whose :func:`resolved_ratio` scales
-    each sub-interval's integral of p s and the pressure its wear coefficient sees. Returns (positions_m,
+    operator_table(WEAR_MODES)), whose :func:`resolved_ratio` scales each sub-interval's integral of p s and the
+    pressure its wear coefficient sees. Returns (positions_m,
     volumes_m2); volumes are zero where there is no slip. The kernel's twins: :func:`slip_zone_edge_ti`,
     :func:`subinterval_mass_ti` (with :func:`slip_zone_steps_ti`), :func:`resolved_ratio_ti` and
     :func:`subinterval_wear_ti`.

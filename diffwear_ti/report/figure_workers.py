@@ -30,8 +30,6 @@ WORKERS_ENV = "DIFFWEAR_FIGURE_WORKERS"
 """The environment variable that sets the default of ``--figure-workers`` (0: draw in the command's process)."""
 MAX_WORKERS = 2
 """Processes by default, where the machine has the cores: the default study has two figures."""
-
-
 WORKER_NICENESS = 10
 """How much lower the workers' scheduling priority is than the command's: they warm up on the cycles the study
 leaves idle (its single-threaded compiles and host work) and never slow it down; after it the machine is theirs."""

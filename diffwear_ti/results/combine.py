@@ -6,7 +6,7 @@ import dataclasses
 
 import numpy as np
 
-from .result import StudyResult
+from .result import FI_SURFACE_ARRAYS, StudyResult
 
 
 def on_common_mgt(results):
@@ -40,7 +40,7 @@ def fatigue_on_common_mgt(result, idx):
     shape = (len(spans),) + result.rcf_damage_index.shape[1:]
     per_mgt = [np.average(result.rcf_damage_per_mgt[a:b], axis=0, weights=step_mgt[a:b]) for a, b in spans]
     out = {"rcf_damage_index": result.rcf_damage_index[idx], "rcf_damage_per_mgt": np.reshape(np.array(per_mgt), shape)}
-    for name in ("rcf_fi_surface_max", "rcf_fi_surface_low_max"):
+    for name in FI_SURFACE_ARRAYS:
         fi = getattr(result, name)
         if fi is not None:
             out[name] = np.reshape(np.array([np.fmax.reduce(fi[a:b], axis=0) for a, b in spans]), shape)

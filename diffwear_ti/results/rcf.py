@@ -6,6 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.layout import YIELD_LAWS
+from .result import FI_SURFACE_ARRAYS
+
 CRACK_INITIATED = 1.0
 """The crack-initiation index at which a crack counts as initiated (physics.fatigue)."""
 
@@ -18,7 +21,7 @@ def fi_surface_max(result, law="mean"):
     """[step, variant]: the largest surface fatigue index over the section in the wear step that ends at each
     step, at the mean yield law or (``law="low"``) the law a standard error lower (NaN at step 0, before any
     passage, where no passage ran, and for the lower law in a result written before it was kept), -."""
-    fi = result.rcf_fi_surface_max if law == "mean" else result.rcf_fi_surface_low_max
+    fi = getattr(result, FI_SURFACE_ARRAYS[YIELD_LAWS.index(law)])
     out = np.full(result.rcf_damage_index.shape[:2], np.nan)
     if fi is None:
         return out

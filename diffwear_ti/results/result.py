@@ -28,6 +28,8 @@ the crack-initiation index D [step, variant, x] (0 at step 0), the T-gamma damag
 [increment, variant, x], and each step's largest surface fatigue index FI_surf over the passages [increment,
 variant, x] (NaN where no contact centre passed) at the mean yield law and at the law one standard error lower
 (a result written before the lower law's index was kept loads without it)."""
+FI_SURFACE_ARRAYS = ("rcf_fi_surface_max", "rcf_fi_surface_low_max")
+"""The fatigue arrays of the surface fatigue index, one per yield law (core.layout.YIELD_LAWS, in its order)."""
 UNREADABLE = (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, NotImplementedError, RuntimeError,
               SyntaxError, tokenize.TokenError, MemoryError)
 """What reading a damaged zip or .npy member raises besides the usual: an unknown compression method

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..physics.fatigue import damage_index_after_step
-from ..results.result import FATIGUE_ARRAYS, StudyResult
+from ..results.result import FATIGUE_ARRAYS, FI_SURFACE_ARRAYS, StudyResult
 from ..results.schema import DIAGNOSTIC_NAMES, METRIC_NAMES
 
 
@@ -29,8 +29,8 @@ class History:
         profile = study.initial_profile_m.copy()
         fatigue = None
         if study.config.fatigue.enabled:
-            fatigue = {"rcf_damage_index": [np.zeros_like(profile)], "rcf_damage_per_mgt": [], "rcf_fi_surface_max": [],
-                       "rcf_fi_surface_low_max": []}
+            fatigue = {name: [] for name in FATIGUE_ARRAYS}
+            fatigue["rcf_damage_index"].append(np.zeros_like(profile))
         return cls([0.0], [profile], [], [study.profile_metrics(profile, study.initial_profile_m)], [], fatigue)
 
     @property
@@ -52,8 +52,8 @@ class History:
                                         step_fatigue["damage_per_mgt"] * step_mgt, increment_m, initiation_depth_m)
         self.fatigue["rcf_damage_index"].append(index)
         self.fatigue["rcf_damage_per_mgt"].append(step_fatigue["damage_per_mgt"])
-        self.fatigue["rcf_fi_surface_max"].append(step_fatigue["fi_surface_max"])
-        self.fatigue["rcf_fi_surface_low_max"].append(step_fatigue["fi_surface_low_max"])
+        for name, fi in zip(FI_SURFACE_ARRAYS, step_fatigue["fi_surface_max"]):
+            self.fatigue[name].append(fi)
 
     def fatigue_arrays(self, nv, n):
         """name -> array of the fatigue's lists ({} without the fatigue)."""
@@ -79,7 +79,7 @@ class History:
         if self.fatigue is not None:
             for name in FATIGUE_ARRAYS:
                 # a step checkpointed before the lower yield law's index was kept: not known (NaN)
-                stored = d[name] if name in d else np.full_like(d["rcf_fi_surface_max"], np.nan)
+                stored = d[name] if name in d else np.full_like(d[FI_SURFACE_ARRAYS[0]], np.nan)
                 self.fatigue[name].append(stored.copy())
 
     def runaway_causes(self, n_variants: int):

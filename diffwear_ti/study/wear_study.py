@@ -157,9 +157,9 @@ class WearStudy:
     def fatigue_per_mgt(self, result, index, weight, groups, members_of):
         """With the fatigue on, per variant and section point (variants x points): ``damage_per_mgt``, the T-gamma
         damage per MGT (the members' damage of one passage times their axle passages per MGT, summed as the wear
-        is, not filtered), and ``fi_surface_max`` and ``fi_surface_low_max``, the largest surface fatigue index of
-        its passages at the mean yield law and at the law a standard error lower (NaN where no contact centre
-        passed, and for a variant that does not run)."""
+        is, not filtered), and ``fi_surface_max``, per yield law (laws x variants x points; YIELD_LAWS order), the
+        largest surface fatigue index of its passages (NaN where no contact centre passed, and for a variant that
+        does not run)."""
         totals = self.engine.sum_wear(result, index, weight, rows=result.damage_buffer)
         damage = np.zeros((len(self.variant_configs), self.section.n_points))
         for g, group in enumerate(groups):
@@ -169,8 +169,7 @@ class WearStudy:
         for v, idx in enumerate(members_of):
             if idx:
                 fi_max[:, v] = fi_rows[idx].max(axis=0)
-        fi_max = np.where(fi_max > NOT_REACHED, fi_max, np.nan)
-        return {"damage_per_mgt": damage, "fi_surface_max": fi_max[0], "fi_surface_low_max": fi_max[1]}
+        return {"damage_per_mgt": damage, "fi_surface_max": np.where(fi_max > NOT_REACHED, fi_max, np.nan)}
 
     def diagnostics(self, summary, members_of):
         """Per variant, over its members (``members_of[v]``, member indices), the worst of each diagnostic."""
