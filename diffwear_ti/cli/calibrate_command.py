@@ -11,7 +11,7 @@ from ..config.study_config import Config, read_toml
 from ..core.atomic import atomic_write_text
 from ..report.calibration import plot_calibration, summary_lines, write_calibration_csv, write_calibration_toml
 from ..report.figures import plot_all
-from ..results.outputs import check_out_folder, clear_run_outputs, record_command
+from ..results.outputs import check_out_folder, open_out_folder
 from ..runs import runner
 from ..runs.preflight import check_free_disk, resolve_paths
 from ..study.run import say
@@ -39,10 +39,7 @@ def cmd_calibrate(args, start_taichi):
     check_out_folder(out, overwrite=args.overwrite, command="calibrate")
     check_free_disk(estimate, out)
     backend = start_taichi(args.arch, args.threads)
-    if args.overwrite:
-        clear_run_outputs(out)
-    out.mkdir(parents=True, exist_ok=True)
-    record_command(out, "calibrate")
+    open_out_folder(out, "calibrate", clear=args.overwrite)
     atomic_write_text(out / "config.toml", Path(args.config).read_text(encoding="utf-8"))
     print(f"diffwear: {source}: calibrating {', '.join(p.key for p in parameters)} on {len(welds)} weld(s); "
           f"{len(welds) * (len(parameters) + 1)} variant(s) a round; backend {backend}", file=sys.stderr)

@@ -30,7 +30,7 @@ from ..report.summary import runaway, summary_lines
 from ..results.intervals import has_draws
 from ..results.labelled import write_netcdf
 from ..results.limits import acceptance_limits
-from ..results.outputs import check_out_folder, check_output_file, clear_run_outputs, record_command
+from ..results.outputs import check_out_folder, check_output_file, open_out_folder
 from ..results.result import StudyResult
 from ..runs import runner
 from ..runs.distributed import (
@@ -185,10 +185,7 @@ def run_study_of(args, run_plan, estimate, data, source, out, on_cluster):
             where = f"backend {backend}, {args.threads or os.cpu_count()} thread(s)"
         else:
             where = f"{len(client.nthreads())} worker(s) on {args.arch}, dashboard {client.dashboard_link}"
-        if args.overwrite and not args.resume:
-            clear_run_outputs(out)
-        out.mkdir(parents=True, exist_ok=True)
-        record_command(out, args.command)
+        open_out_folder(out, args.command, clear=args.overwrite and not args.resume)
         atomic_write_text(out / "config.toml", run_text(data))
         print(f"diffwear: {source}: {run_plan.n_variants} variant(s) in {len(run_plan.groups)} group(s), "
               f"{run_plan.configs[0].study.total_mgt:g} MGT, {estimate.passages} passages, about "
@@ -219,10 +216,7 @@ def cmd_envelope(args):
     if args.resume:
         check_resumable_rounds(out / "checkpoint", base, members)
     backend = start_taichi(args.arch, args.threads)
-    if args.overwrite and not args.resume:
-        clear_run_outputs(out)
-    out.mkdir(parents=True, exist_ok=True)
-    record_command(out, "envelope")
+    open_out_folder(out, "envelope", clear=args.overwrite and not args.resume)
     atomic_write_text(out / "config.toml", run_text({**data, "envelope": env.to_dict()}))
     print(f"diffwear: {source}: envelope over {len(env.magnitudes_hv)} Delta, lambda "
           f"{1e3 * env.min_variation_length_m:g}-{1e3 * env.max_variation_length_m:g} mm to "
@@ -307,10 +301,7 @@ def cmd_plot(args):
     out = Path(args.out) if args.out else own
     if out.resolve() != own:  # its own folder is redrawn in place; another is checked as a run's would be
         check_out_folder(out, overwrite=args.overwrite)
-        if args.overwrite:
-            clear_run_outputs(out)
-        out.mkdir(parents=True, exist_ok=True)
-        record_command(out, "plot")
+        open_out_folder(out, "plot", clear=args.overwrite)
     paths = plot_all(result, out)
     print("diffwear: wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
     return 0

@@ -94,6 +94,15 @@ def check_output_file(path, flag: str):
         raise ParameterError(flag, f"its folder {folder} is not writable", str(path))
 
 
+def open_out_folder(out, command: str, clear=False):
+    """The output folder (checked before by check_out_folder) made ready for ``command``'s outputs: a previous
+    run's cleared where ``clear`` (--overwrite, not on a resume), the folder made, the command recorded."""
+    if clear:
+        clear_run_outputs(out)
+    Path(out).mkdir(parents=True, exist_ok=True)
+    record_command(out, command)
+
+
 def clear_run_outputs(out):
     """Remove a previous run's outputs (on --overwrite), so no stale figure or table survives."""
     for entry in run_outputs(Path(out)):
