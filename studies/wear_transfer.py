@@ -101,7 +101,7 @@ def wear_transfer(config, vehicle, wavelength_m, amplitude_m, positions, constan
     """{model: (in phase, quadrature)} of the deposit over its mean, per um of wave."""
     x = np.arange(-GRID_HALF_LENGTH_M, GRID_HALF_LENGTH_M + 0.5 * GRID_SPACING_M, GRID_SPACING_M)
     z = amplitude_m * np.cos(2 * np.pi * x / wavelength_m)
-    bins = int(round(wavelength_m / GRID_SPACING_M))
+    bins = round(wavelength_m / GRID_SPACING_M)
     period = {model: np.zeros(bins) for model in MODELS}
     where = np.round((x % wavelength_m) / GRID_SPACING_M).astype(int) % bins
     for j in range(positions):
