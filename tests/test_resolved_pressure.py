@@ -11,7 +11,7 @@ from diffwear_ti.engine.layouts import CONTACT_ROW
 from diffwear_ti.physics import equivalent_ellipse as ee
 from diffwear_ti.physics import resolved_pressure as rp
 from diffwear_ti.physics import wear
-from diffwear_ti.physics.hertz import contact_modulus_pa
+from diffwear_ti.physics.hertz import contact_modulus_pa, hertz_ellipse, wheel_rail_curvatures
 from diffwear_ti.physics.wear import WEAR_SUBINTERVALS
 
 RNG = np.random.default_rng(20261217)
@@ -82,6 +82,44 @@ def test_a_straight_rail_keeps_the_ellipse(e_star):
     modes = rp.tabulated_modes(rp.operator_table(), z, x[0], dx, 6e-3, 4.5e-3, x_wheel + radius * slope, e_star,
                                x_wheel, radius)
     assert rp.resolved_peak(modes, 1.2e9) == pytest.approx(1.2e9, rel=1e-10)
+    wear_modes = rp.tabulated_modes(rp.wear_operator_table(), z, x[0], dx, 6e-3, 4.5e-3, x_wheel + radius * slope,
+                                    e_star, x_wheel, radius)
+    assert np.max(np.abs(wear_modes)) < 1e-10 * 1.2e9  # no change of pressure, no end moved
+
+
+def test_the_edge_basis_is_the_cell_mean():
+    """edge_basis against adaptive quadrature (scipy's QUADPACK, which takes the end's integrable singularity) of
+    1 / sqrt(1 - xi^2) and xi / sqrt(1 - xi^2) over cells inside the patch and at both its ends: within 1e-10."""
+    from scipy.integrate import quad
+
+    low = np.array([-1.0, -0.9, -0.3, 0.5, 0.9375])
+    high = low + 0.0625
+    exact = rp.edge_basis(low, high)
+    for i, (lo, hi) in enumerate(zip(low, high)):
+        fine = [quad(f, lo, hi, epsabs=0.0, epsrel=1e-11, limit=200)[0] / (hi - lo)
+                for f in (lambda t: 1.0 / np.sqrt(1.0 - t * t), lambda t: t / np.sqrt(1.0 - t * t))]
+        assert np.allclose(exact[i], fine, rtol=1e-10, atol=0.0)
+
+
+@pytest.mark.parametrize("offset", [0.005, 0.02, 0.05])
+def test_the_shift_mode_finds_the_centre_of_a_misplaced_patch(e_star, paper, offset):
+    """A patch of Hertz's a and b put a fraction ``offset`` of a ahead of the vertex of a smooth gap (flat rail):
+    the relief is a tilt about the patch's centre, and the wear fit's shift mode moves the ends back onto the
+    vertex: shift = -offset within 5 % (3.8 % measured: a first-order solve on 32 cells), no stretch (the gap is a
+    parabola)."""
+    loco = paper.vehicle("passenger_loco")
+    curvature_a, curvature_b = wheel_rail_curvatures(loco.wheel_radius_m, 0.0, paper.rail.crown_radius_m,
+                                                     loco.wheel_transverse_radius_m)
+    hertz = hertz_ellipse(loco.static_wheel_load_n, curvature_a, curvature_b, paper.rail.youngs_modulus_pa,
+                          paper.rail.poisson_ratio)
+    a, b, p0 = (float(hertz[k]) for k in ("a_m", "b_m", "p0_pa"))
+    dx = 2e-5
+    x = np.arange(-0.05, 0.05, dx)
+    modes = rp.tabulated_modes(rp.wear_operator_table(), 0.0 * x, x[0], dx, a, b, offset * a, e_star, 0.0,
+                               loco.wheel_radius_m)
+    stretch, shift = rp.edge_shifts(modes, p0)
+    assert shift == pytest.approx(-offset, rel=0.05)
+    assert abs(stretch) < 1e-12
 
 
 @pytest.fixture(scope="module")
@@ -97,7 +135,7 @@ def kernels(taichi_cpu):
                                                    patches[i, 2], e_star, patches[i, 4], radius)
             for k in ti.static(range(rp.MODES)):
                 out[i, k] = modes[k]
-            for k in ti.static(range(rp.WEAR_MODES)):
+            for k in ti.static(range(rp.WEAR_ROWS)):
                 out[i, rp.MODES + 1 + k] = wear_modes[k]
             out[i, rp.MODES] = rp.resolved_peak_ti(modes, patches[i, 3])
 
@@ -109,13 +147,15 @@ def kernels(taichi_cpu):
         for i in range(patches.shape[0]):
             patch = wear.SlipPatch(place_x_m=patches[i, 0], p0_pa=patches[i, 1], a_m=patches[i, 2],
                                    creepage=patches[i, 3], slip_gradient_1_m=patches[i, 4])
-            modes = ti.Vector([modes_in[i, k] for k in ti.static(range(rp.WEAR_MODES))])
+            modes = ti.Vector([modes_in[i, k] for k in ti.static(range(rp.WEAR_ROWS))])
             d_arc, d_cube = wear.slip_zone_steps_ti()
+            modes_p0, modes_a = patch.p0_pa, patch.a_m
+            patch, offset = wear.edge_corrected_patch_ti(patch, modes)
             x_lo = wear.slip_zone_edge_ti(patch, 0)
             for q in range(WEAR_SUBINTERVALS):
                 x_hi = wear.slip_zone_edge_ti(patch, q + 1)
                 mid = 0.5 * (x_hi + x_lo)
-                ratio = wear.resolved_ratio_ti(modes, patch.p0_pa, mid, patch.a_m)
+                ratio = wear.resolved_ratio_ti(modes, modes_p0, mid + offset, modes_a)
                 out[i, q, 0], out[i, q, 1] = wear.subinterval_wear_ti(
                     patch, wear.subinterval_mass_ti(patch, d_arc[q], d_cube[q]) * ratio, mid, ratio, speed, dt, mu,
                     hardness, hardness, 0, hardness.shape[0], x0, dx, law, False, False, False)
@@ -138,8 +178,8 @@ def test_relief_modes_and_peak_twins(kernels, e_star):
                         RNG.uniform(0.6e9, 1.6e9, n), np.zeros(n)], axis=1)
     patches[:, 1] = patches[:, 0] * np.exp(RNG.uniform(np.log(0.1), np.log(8.0), n))
     patches[:, 4] = patches[:, 2] + RNG.uniform(-1e-3, 1e-3, n)  # the wheel a little off the patch's centre
-    out = np.zeros((n, rp.MODES + 1 + rp.WEAR_MODES))
-    table, wear_table = (np.ascontiguousarray(rp.operator_table(m)) for m in (rp.MODES, rp.WEAR_MODES))
+    out = np.zeros((n, rp.MODES + 1 + rp.WEAR_ROWS))
+    table, wear_table = (np.ascontiguousarray(t) for t in (rp.operator_table(), rp.wear_operator_table()))
     kernels["resolve"](rows, table, wear_table, patches, out, x0, dx, e_star, radius)
     for i, (a, b, centre, p0, x_wheel) in enumerate(patches):
         modes = rp.tabulated_modes(table, height, x0, dx, a, b, centre, e_star, x_wheel, radius)
@@ -150,9 +190,10 @@ def test_relief_modes_and_peak_twins(kernels, e_star):
 
 
 def test_resolved_slip_zone_wear_twin(kernels, paper):
-    """The slip zone's wear under the resolved pressure (the sub-intervals' p s and the pressure of their wear
-    coefficient scaled by resolved_ratio) against step_wear_volumes with pressure_modes, partial and full slip, on
-    pressure changes up to 40 % of p0 (some sub-intervals' ratio clipped at zero)."""
+    """The slip zone's wear under the resolved pressure (the patch moved by the edge modes, the sub-intervals'
+    p s and the pressure of their wear coefficient scaled by resolved_ratio) against step_wear_volumes with
+    pressure_modes, partial and full slip, on pressure changes up to 40 % of p0 (some sub-intervals' ratio clipped
+    at zero) and ends moved by up to 0.4 a (some held at EDGE_SHIFT_LIMIT)."""
     n = 40
     hardness = RNG.uniform(200.0, 400.0, 301)
     patches = np.empty((n, 5))
@@ -161,7 +202,8 @@ def test_resolved_slip_zone_wear_twin(kernels, paper):
     patches[:, 2] = RNG.uniform(5e-3, 8e-3, n)
     patches[:, 4] = RNG.uniform(0.2, 1.0, n)
     patches[:, 3] = RNG.uniform(0.05, 1.5, n) * patches[:, 4] * patches[:, 2]
-    modes = RNG.standard_normal((n, rp.WEAR_MODES)) * (0.4 * patches[:, 1:2] / rp.WEAR_MODES)
+    modes = RNG.standard_normal((n, rp.WEAR_ROWS)) * (0.4 * patches[:, 1:2] / rp.WEAR_MODES)
+    modes[:, rp.WEAR_MODES:] = RNG.standard_normal((n, rp.EDGE_MODES)) * 0.15 * patches[:, 1:2]  # some held
     out = np.zeros((n, WEAR_SUBINTERVALS, 2))
     kernels["slip_zone"](patches, modes, hardness, wear.wear_law_row(paper.wear), out, 0.0, 2e-4, 33.3, 2e-5, 0.3)
     for i in range(n):
@@ -191,8 +233,8 @@ def test_the_resolved_wear_is_the_integral_of_the_resolved_pressure_times_the_sl
     patch = diffwear_ti.contact_patch(paper, loco, x, z, x_wheel_m, normal_load_n=loco.static_wheel_load_n,
                                       model="non_hertzian")
     a, p0 = patch.a_m, patch.peak_pressure_pa
-    modes = rp.tabulated_modes(rp.operator_table(rp.WEAR_MODES), z, x[0], dx, a, patch.b_m, patch.centre_m, e_star,
-                               x_wheel_m, loco.wheel_radius_m)
+    modes = rp.tabulated_modes(rp.wear_operator_table(), z, x[0], dx, a, patch.b_m, patch.centre_m, e_star,
+                               x_wheel_m, loco.wheel_radius_m)[:rp.WEAR_MODES]  # the bounded modes on the ellipse
     k_slip = 1.0 / a
     creepage = {"full": 1.5 * a * k_slip, "partial": 0.4 * a * k_slip}[slip_zone]
     lo, hi = slip.slip_zone(a, creepage / k_slip)

@@ -14,7 +14,7 @@ from ..config.study_config import Config
 from ..physics.equivalent_ellipse import transverse_table
 from ..physics.hertz import contact_modulus_pa, kalker_tables
 from ..physics.plasticity import limit_table_arrays, limit_tables
-from ..physics.resolved_pressure import MODES, SAMPLES, WEAR_MODES, operator_table
+from ..physics.resolved_pressure import MODES, RELIEF_CELLS, SAMPLES, WEAR_ROWS, operator_table, wear_operator_table
 from ..physics.wear import wear_law_row
 from . import layouts, member_rows, section_grid
 from .backend import KernelArrays, LaunchClock, taichi_settings
@@ -116,9 +116,10 @@ class DynamicsEngine:
         transverse = transverse_table() if self.non_hertzian else np.zeros((1, 2))  # read only by non_hertzian
         self._contact_tables = tuple(self._arrays.constant(t) for t in (transverse, short, long_))
         self._pressure_operators = tuple(
-            self._arrays.constant(np.ascontiguousarray(operator_table(modes)) if self.switches["resolved_pressure"]
-                                  else np.zeros((1, modes, SAMPLES)))  # read only with the resolved pressure
-            for modes in (MODES, WEAR_MODES))
+            self._arrays.constant(np.ascontiguousarray(table()) if self.switches["resolved_pressure"]
+                                  else np.zeros((1, rows, cells)))  # read only with the resolved pressure
+            for table, rows, cells in ((operator_table, MODES, SAMPLES),
+                                       (wear_operator_table, WEAR_ROWS, RELIEF_CELLS)))
         self._engine = self._arrays.constant(ENGINE.pack(
             dt_s=self.dt_s, row_x0_m=self.section.row_x0_m, row_dx_m=self.section.grid_spacing_m,
             element_length_m=self.track.element_length_m, shear_parameter=self.basis.shear_parameter,

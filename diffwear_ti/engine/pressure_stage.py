@@ -5,13 +5,13 @@ After the step's patch is found, its pressure change is taken from the rail's re
 (physics.resolved_pressure.relief_modes_ti: the relief sampled at the patch's points, the tabulated operator of
 its b / a): the peak it gives replaces the ellipse's in the plasticity verdicts, the summary and the records,
 and the wear stage scales each slip-zone sub-interval by the resolved pressure over the ellipse's, from the
-coarser modes the wear sees (physics.wear.resolved_ratio_ti). The slip zone itself stays the ellipse's (Carter's
-strip theory at the ellipse's p0).
+coarser modes the wear sees (physics.wear.resolved_ratio_ti), on the patch whose ends the same fit moves
+(physics.wear.edge_corrected_patch_ti: the slip zone at the trailing end, Carter's strip theory on that patch).
 """
 
 import taichi as ti
 
-from ..physics.resolved_pressure import WEAR_MODES, relief_modes_ti, resolved_peak_ti
+from ..physics.resolved_pressure import WEAR_ROWS, relief_modes_ti, resolved_peak_ti
 from .stages import profile_row
 from .state import ENGINE, Member, StepContact
 
@@ -19,15 +19,16 @@ from .state import ENGINE, Member, StepContact
 @ti.func
 def no_modes():
     """The pressure change of the ellipse itself, as the wear sees it: none."""
-    return ti.Vector([0.0] * WEAR_MODES)
+    return ti.Vector([0.0] * WEAR_ROWS)
 
 
 @ti.func
 def resolve_pressure(contact: StepContact, p: Member, x_wheel: ti.f64, rows: ti.template(), engine: ti.template(),
                      operator: ti.template(), wear_operator: ti.template()):
     """(the contact with its resolved peak, the pressure change's modes as the wear sees them) of the step's
-    patch on member p's profile under its wheel at x_wheel: the peak from MODES modes, the wear's WEAR_MODES
-    (physics.resolved_pressure.WEAR_MODES); without contact, the contact as it is and no change."""
+    patch on member p's profile under its wheel at x_wheel: the peak from MODES modes, the wear's fit of
+    WEAR_ROWS (physics.resolved_pressure: its bounded modes and its ends' stretch and shift); without contact,
+    the contact as it is and no change."""
     out = contact
     wear_modes = no_modes()
     if contact.p_ellipse > 0.0:

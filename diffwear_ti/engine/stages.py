@@ -14,6 +14,7 @@ from ..physics.wear import (
     WEAR_SUBINTERVALS,
     SlipPatch,
     deposit_ti,
+    edge_corrected_patch_ti,
     resolved_ratio_ti,
     slip_zone_edge_ti,
     slip_zone_steps_ti,
@@ -264,11 +265,14 @@ def wear(wear_rows: ti.template(), m: ti.i32, patch: SlipPatch, speed: ti.f64, m
          modes: ti.template(), resolved: ti.template()):
     """The slip zone's worn volume, sub-interval by sub-interval (wear.step_wear_volumes), each deposited over
     the stretch it swept (wear.deposit), into member m's row of the flat wear table; with ``resolved``, under
-    the pressure resolved on the profile (the pressure change's ``modes``)."""
+    the pressure resolved on the profile (the wear fit's ``modes``), on the patch whose ends they move."""
     dt = engine[ENGINE.dt_s]
     x0 = engine[ENGINE.section_start_m]
     dx = engine[ENGINE.row_dx_m]
     d_arc, d_cube = slip_zone_steps_ti()
+    modes_p0, modes_a, offset = patch.p0_pa, patch.a_m, 0.0
+    if ti.static(resolved):
+        patch, offset = edge_corrected_patch_ti(patch, modes)
     x_lo = slip_zone_edge_ti(patch, 0)
     for q in range(WEAR_SUBINTERVALS):
         x_hi = slip_zone_edge_ti(patch, q + 1)
@@ -276,7 +280,7 @@ def wear(wear_rows: ti.template(), m: ti.i32, patch: SlipPatch, speed: ti.f64, m
         mass = subinterval_mass_ti(patch, d_arc[q], d_cube[q])
         ratio = 1.0
         if ti.static(resolved):
-            ratio = resolved_ratio_ti(modes, patch.p0_pa, mid, patch.a_m)
+            ratio = resolved_ratio_ti(modes, modes_p0, mid + offset, modes_a)
             mass *= ratio
         position, volume = subinterval_wear_ti(patch, mass, mid, ratio, speed, dt, mu, hardness, scale,
                                                variant * n_sec, n_sec, x0, dx, law, frictional_work,

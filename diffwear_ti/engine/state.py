@@ -219,8 +219,8 @@ ModelTables = ti.types.argpack(engine_scalars=ndarray(1), wear_law=ndarray(1), h
                                pressure_operator=ndarray(3), wear_operator=ndarray(3))
 """The model's data: the engine scalars (ENGINE), the wear law row, the variants' hardness and wear-factor rows,
 the plasticity limit tables, the equivalent ellipse's transverse table, Kalker's tables and the resolved
-pressure's operator tables (physics.resolved_pressure.operator_table: the peak's, MODES, and the wear's,
-WEAR_MODES)."""
+pressure's operator tables (physics.resolved_pressure: the peak's operator_table of MODES, and the wear's
+wear_operator_table of WEAR_ROWS)."""
 LaunchCounts = ti.types.argpack(section_points=ti.i32, member_stride=ti.i32, record_interval=ti.i32,
                                 start_from_state=ti.i32)
 """The launch's counts: section grid points, parallel iterations per bin, steps per record, and 1 where the

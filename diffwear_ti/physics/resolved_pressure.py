@@ -30,6 +30,7 @@ log b / a) and evaluates the pressure change where it is needed (:func:`tabulate
 """
 
 import functools
+import math
 
 import numpy as np
 import taichi as ti
@@ -43,6 +44,16 @@ WEAR_MODES = 8
 slip zone in 16 sub-intervals of up to 0.75 mm, and the patch moves 0.4-0.7 mm a time step, so waves shorter than
 about 3 mm land with the wrong phase; a fit by 8 modes (a wave of about 3 mm at the patch's centre) keeps them out.
 With 16 the 1.5-2 mm waves grew in the wear loop; with 8 they decay (docs/model.md section 3b)."""
+EDGE_MODES = 2
+"""The wear's fit also carries the two modes a bounded pressure cannot: 1 / sqrt(1 - xi^2) and
+xi / sqrt(1 - xi^2), the first-order pressure of the patch's ends moving (its stretch and shift). The slip zone
+lies at the trailing end, so where that end really is decides the wear: without them, under 1 um at 15 mm the
+resolved pressure's crests wore 0.5x the ellipse's, the half-space's 2.9x (docs/model.md section 3b)."""
+WEAR_ROWS = WEAR_MODES + EDGE_MODES
+"""Rows of the wear's operator table: its WEAR_MODES bounded modes, then the stretch and the shift."""
+EDGE_SHIFT_LIMIT = 0.25
+"""The largest stretch or shift of the patch's ends the wear takes, in units of a: the correction is first order
+(1 um of relief moves them by a few thousandths of a, 5 um by a few hundredths)."""
 TRANSVERSE_POINTS = 48
 """Gauss-Legendre points across a cell's half-width (the log singularity of the cell's own displacement is at
 the end of the interval, where Gauss-Legendre converges)."""
@@ -126,6 +137,17 @@ def bounded_basis(xi, modes):
     return np.sqrt(np.maximum(1.0 - xi * xi, 0.0))[:, None] * chebyshev_u(xi, modes)
 
 
+def edge_basis(xi_low, xi_high):
+    """The cell means over [xi_low, xi_high] (within [-1, 1]) of 1 / sqrt(1 - xi^2) and xi / sqrt(1 - xi^2)
+    (columns): the pressure of the patch's ends moving out by (stretch + shift) p0 at the leading end and
+    (stretch - shift) p0 at the trailing one, in units of a, to first order (edge_shifts). Their integrable
+    singularity at the ends is averaged exactly over each cell."""
+    low, high = np.asarray(xi_low, dtype=np.float64), np.asarray(xi_high, dtype=np.float64)
+    width = high - low
+    return np.stack([(np.arcsin(high) - np.arcsin(low)) / width,
+                     (np.sqrt(1.0 - low * low) - np.sqrt(1.0 - high * high)) / width], axis=1)
+
+
 def constrained_fit(response, relief, load):
     """The least-squares c and d of response c + d = relief with load . c = 0: c = N z over the null space N of
     the load, response scaled to the relief's unit so that the approach's column and the modes' weigh alike."""
@@ -145,17 +167,34 @@ BETA_MIN, BETA_MAX, BETA_COUNT = 0.2, 5.0, 33
 """The tabulated b / a, log-spaced (a patch outside is read at the nearest end)."""
 
 
+RELIEF_PAD = 8
+"""Relief cells beyond each end of the patch. The wear's fit reads the relief as the binomial mean of the
+2 RELIEF_PAD + 1 cells (of 2 a / SAMPLES) about each sample point, which passes cos^(2 RELIEF_PAD)(pi cell /
+wavelength) of a wave; under the passenger wheel (cells of 0.44 mm) 3e-4 of one of 1.5 mm, 0.014 of 2 mm, 0.17 of
+3 mm, 0.54 of 5 mm, 0.86 of 10 mm, 0.96 of 20 mm. Read raw (or through a binomial of 9 cells), waves of 1.5-3 mm
+grew in the wear loop through the edge modes, whose gain rises with the wavenumber: the ends of a real contact do
+not follow such waves to first order (the gap there grows as the distance^(3/2)), and the slip zone's deposit
+cannot place them."""
+RELIEF_CELLS = SAMPLES + 2 * RELIEF_PAD
+"""Cells of 2 a / SAMPLES the kernel samples the relief in: the patch's SAMPLES and RELIEF_PAD beyond each end."""
+
+
 def sample_points():
     """xi of the SAMPLES points."""
     return -1.0 + (np.arange(SAMPLES) + 0.5) * 2.0 / SAMPLES
 
 
-def mode_operator(beta, modes=MODES):
-    """(modes x SAMPLES) the modes' coefficients per unit relief at the sample points, of a patch a = 1, b = beta,
-    E* = 1: :func:`resolved_pressure`'s solve on the sample points, every step of it linear in the relief."""
+def mode_operator(beta, modes=MODES, edges=False):
+    """The modes' coefficients per unit relief, of a patch a = 1, b = beta, E* = 1: :func:`resolved_pressure`'s
+    solve on the sample points (the patch's SAMPLES cells), every step of it linear in the relief. The peak's fit
+    (``edges`` False, rows x SAMPLES) reads the patch's cells as they are; the wear's (``edges`` True,
+    rows x RELIEF_CELLS) also carries the two edge modes (edge_basis: the last two rows) and reads the relief
+    smoothed, over the cells beyond the ends too (wear_smoothing)."""
     xi = sample_points()
     half_widths = beta * np.sqrt(1.0 - xi * xi)
     basis = bounded_basis(xi, modes)
+    if edges:
+        basis = np.concatenate([basis, edge_basis(xi - 1.0 / SAMPLES, xi + 1.0 / SAMPLES)], axis=1)
     response = strip_influence(xi, half_widths, 1.0) @ basis
     load = (0.5 * np.pi * half_widths * (2.0 / SAMPLES)) @ basis
     even = np.stack([np.ones_like(xi), xi * xi], axis=1)
@@ -164,16 +203,43 @@ def mode_operator(beta, modes=MODES):
     q, _ = np.linalg.qr(load[:, None], mode="complete")
     null = q[:, 1:]
     design = np.concatenate([response @ null / scale, np.ones((SAMPLES, 1))], axis=1)
-    return null @ (np.linalg.pinv(design) @ residual)[:-1] / scale
+    operator = null @ (np.linalg.pinv(design) @ residual)[:-1] / scale
+    return operator @ wear_smoothing() if edges else operator
 
 
-@functools.lru_cache(maxsize=2)
-def operator_table(modes=MODES):
-    """(BETA_COUNT x modes x SAMPLES) :func:`mode_operator` at log-spaced b / a from BETA_MIN to BETA_MAX (about
-    0.1 s; built once per process and mode count: MODES for the peak, WEAR_MODES for the wear)."""
-    table = np.stack([mode_operator(beta, modes) for beta in np.geomspace(BETA_MIN, BETA_MAX, BETA_COUNT)])
+def wear_smoothing():
+    """(SAMPLES x RELIEF_CELLS) the relief the wear's fit reads at each sample point: the binomial mean of the
+    2 RELIEF_PAD + 1 relief cells about it (RELIEF_PAD)."""
+    weights = np.array([math.comb(2 * RELIEF_PAD, i) for i in range(2 * RELIEF_PAD + 1)]) / 4.0**RELIEF_PAD
+    smoothing = np.zeros((SAMPLES, RELIEF_CELLS))
+    for j in range(SAMPLES):
+        smoothing[j, j:j + 2 * RELIEF_PAD + 1] = weights
+    return smoothing
+
+
+@functools.lru_cache(maxsize=4)
+def operator_table(modes=MODES, edges=False):
+    """(BETA_COUNT x rows x cells) :func:`mode_operator` at log-spaced b / a from BETA_MIN to BETA_MAX (about
+    0.1 s; built once per process and fit: MODES for the peak, wear_operator_table for the wear)."""
+    table = np.stack([mode_operator(beta, modes, edges) for beta in np.geomspace(BETA_MIN, BETA_MAX, BETA_COUNT)])
     table.flags.writeable = False
     return table
+
+
+def wear_operator_table():
+    """The wear's table (BETA_COUNT x WEAR_ROWS x RELIEF_CELLS): WEAR_MODES bounded modes and the two edge modes,
+    from the smoothed relief."""
+    return operator_table(WEAR_MODES, edges=True)
+
+
+def edge_shifts(modes, p0_pa):
+    """(stretch, shift) of the patch's ends, in units of a, from a wear fit's coefficients (WEAR_ROWS, Pa): its
+    edge modes' over p0, each held within +-EDGE_SHIFT_LIMIT. The leading end moves out by stretch + shift, the
+    trailing one by stretch - shift: near an end p0 sqrt(1 - xi^2) with the end moved out by e is, to first order,
+    that plus p0 e / sqrt(2 (1 - |xi|)), which is what the edge modes' coefficients carry there."""
+    limit = EDGE_SHIFT_LIMIT
+    return (min(max(float(modes[WEAR_MODES]) / p0_pa, -limit), limit),
+            min(max(float(modes[WEAR_MODES + 1]) / p0_pa, -limit), limit))
 
 
 def beta_position(beta):
@@ -195,14 +261,15 @@ def tabulated_modes(table, height, x0_m, dx_m, a_m, b_m, centre_m, contact_modul
     integral = cumulative_integral(height, dx_m)
     level = height_at(height, x0_m, dx_m, centre_m)
     width = 2.0 * a_m / SAMPLES
-    edges = [integral_at(height, integral, x0_m, dx_m, centre_m + a_m * (-1.0 + j * 2.0 / SAMPLES))
-             for j in range(SAMPLES + 1)]
-    wheel = wheel_drop_m(centre_m + a_m * sample_points(), x_wheel_m, wheel_radius_m)
-    relief = np.array([(edges[j + 1] - edges[j]) / width - level - wheel[j] for j in range(SAMPLES)])
+    cells = table.shape[2]
+    xi_edges = -1.0 + (np.arange(cells + 1) - (cells - SAMPLES) // 2) * 2.0 / SAMPLES
+    edges = [integral_at(height, integral, x0_m, dx_m, centre_m + a_m * xi) for xi in xi_edges]
+    wheel = wheel_drop_m(centre_m + a_m * 0.5 * (xi_edges[1:] + xi_edges[:-1]), x_wheel_m, wheel_radius_m)
+    relief = np.array([(edges[j + 1] - edges[j]) / width - level - wheel[j] for j in range(cells)])
     k, w = beta_position(b_m / a_m)
     operator = (1.0 - w) * table[k] + w * table[k + 1]
     modes = np.zeros(table.shape[1])
-    for j in range(SAMPLES):  # the kernel's order
+    for j in range(cells):  # the kernel's order
         modes += operator[:, j] * relief[j]
     return contact_modulus_pa / a_m * modes
 
@@ -247,7 +314,7 @@ def relief_modes_ti(table: ti.template(), wear_table: ti.template(), rows: ti.te
                     a: ti.f64, b: ti.f64, centre: ti.f64, contact_modulus: ti.f64, x_wheel: ti.f64,
                     wheel_radius: ti.f64):
     """Twin of :func:`tabulated_modes` on a member's profile in the contact rows, by both tables at once (one
-    sampling of the relief): (MODES modes of ``table``, WEAR_MODES of ``wear_table``)."""
+    sampling of the relief): (MODES modes of ``table``, WEAR_ROWS of ``wear_table``)."""
     t = (ti.log(b / a) - ti.log(BETA_MIN)) / (ti.log(BETA_MAX) - ti.log(BETA_MIN)) * (BETA_COUNT - 1)
     t = ti.min(ti.max(t, 0.0), BETA_COUNT - 1.0)
     k = ti.min(ti.cast(ti.floor(t), ti.i32), BETA_COUNT - 2)
@@ -255,17 +322,19 @@ def relief_modes_ti(table: ti.template(), wear_table: ti.template(), rows: ti.te
     level = height_at_ti(rows, profile.r, profile.height, profile.x0, profile.dx, centre)
     width = 2.0 * a / SAMPLES
     modes = ti.Vector([0.0] * MODES)
-    wear_modes = ti.Vector([0.0] * WEAR_MODES)
-    lower = integral_at_ti(rows, profile.r, profile.height, profile.integral, profile.x0, profile.dx, centre - a)
-    for j in range(SAMPLES):
+    wear_modes = ti.Vector([0.0] * WEAR_ROWS)
+    lower = integral_at_ti(rows, profile.r, profile.height, profile.integral, profile.x0, profile.dx,
+                           centre + a * (-1.0 - RELIEF_PAD * 2.0 / SAMPLES))
+    for j in range(RELIEF_CELLS):
         upper = integral_at_ti(rows, profile.r, profile.height, profile.integral, profile.x0, profile.dx,
-                               centre + a * (-1.0 + (j + 1) * 2.0 / SAMPLES))
-        x = centre + a * (-1.0 + (j + 0.5) * 2.0 / SAMPLES) - x_wheel
+                               centre + a * (-1.0 + (j + 1 - RELIEF_PAD) * 2.0 / SAMPLES))
+        x = centre + a * (-1.0 + (j + 0.5 - RELIEF_PAD) * 2.0 / SAMPLES) - x_wheel
         relief = (upper - lower) / width - level - x * x / (2.0 * wheel_radius)
         lower = upper
-        for i in ti.static(range(MODES)):
-            modes[i] += ((1.0 - w) * table[k, i, j] + w * table[k + 1, i, j]) * relief
-        for i in ti.static(range(WEAR_MODES)):
+        if j >= RELIEF_PAD and j < RELIEF_PAD + SAMPLES:  # the peak's fit reads the patch's cells
+            for i in ti.static(range(MODES)):
+                modes[i] += ((1.0 - w) * table[k, i, j - RELIEF_PAD] + w * table[k + 1, i, j - RELIEF_PAD]) * relief
+        for i in ti.static(range(WEAR_ROWS)):
             wear_modes[i] += ((1.0 - w) * wear_table[k, i, j] + w * wear_table[k + 1, i, j]) * relief
     return contact_modulus / a * modes, contact_modulus / a * wear_modes
 
@@ -278,3 +347,11 @@ def resolved_peak_ti(modes: ti.template(), p0: ti.f64) -> ti.f64:
         xi = -1.0 + (j + 0.5) * 2.0 / SAMPLES
         peak = ti.max(peak, p0 * ti.sqrt(1.0 - xi * xi) + pressure_change_ti(modes, xi))
     return peak
+
+
+@ti.func
+def edge_shifts_ti(modes: ti.template(), p0: ti.f64):
+    """Twin of :func:`edge_shifts`."""
+    limit = EDGE_SHIFT_LIMIT
+    return (ti.min(ti.max(modes[WEAR_MODES] / p0, -limit), limit),
+            ti.min(ti.max(modes[WEAR_MODES + 1] / p0, -limit), limit))

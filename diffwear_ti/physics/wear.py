@@ -18,7 +18,7 @@ from ..core.constants import HV_TO_PA
 from ..core.layout import Layout
 from . import slip as sl
 from .geometry import grid_value_ti
-from .resolved_pressure import WEAR_MODES, mode_sum, mode_sum_ti
+from .resolved_pressure import WEAR_MODES, edge_shifts, edge_shifts_ti, mode_sum, mode_sum_ti
 from .slip import pressure_ti, slip_ti, slip_zone_angle_steps, slip_zone_mass_ti, slip_zone_masses
 
 WEAR_LAW = Layout("wear law", [
@@ -105,17 +105,21 @@ def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed
 
     hardness_at: a function of the global position (m) returning HV; scale_at (optional): the factor on the
     wear coefficient there (weld metal, k(H) law); pressure_modes (optional, contact.pressure 'resolved'): the
-    pressure change's WEAR_MODES modes (physics.resolved_pressure.tabulated_modes by the wear's table,
-    operator_table(WEAR_MODES)), whose :func:`resolved_ratio` scales each sub-interval's integral of p s and the
-    pressure its wear coefficient sees. Returns (positions_m,
-    volumes_m2); volumes are zero where there is no slip. The kernel's twins: :func:`slip_zone_edge_ti`,
-    :func:`subinterval_mass_ti` (with :func:`slip_zone_steps_ti`), :func:`resolved_ratio_ti` and
-    :func:`subinterval_wear_ti`.
+    wear fit's WEAR_ROWS coefficients (physics.resolved_pressure.tabulated_modes by wear_operator_table()): the
+    patch moves to the ends they give (:func:`edge_corrected_patch`) and their bounded modes'
+    :func:`resolved_ratio` scales each sub-interval's integral of p s and the pressure its wear coefficient sees.
+    Returns (positions_m, volumes_m2); volumes are zero where there is no slip. The kernel's twins:
+    :func:`edge_corrected_patch_ti`, :func:`slip_zone_edge_ti`, :func:`subinterval_mass_ti` (with
+    :func:`slip_zone_steps_ti`), :func:`resolved_ratio_ti` and :func:`subinterval_wear_ti`.
     """
     q = WEAR_SUBINTERVALS
     xi = abs(creepage)
     if p0_pa <= 0.0 or xi <= 0.0:
         return np.full(q, place_x_m), np.zeros(q)
+    modes_p0, modes_a, offset = p0_pa, a0_m, 0.0
+    if pressure_modes is not None:
+        place_x_m, p0_pa, a0_m, slip_gradient_1_m, offset = edge_corrected_patch(
+            place_x_m, p0_pa, a0_m, slip_gradient_1_m, pressure_modes)
     d0 = xi / slip_gradient_1_m
     lo, hi = sl.slip_zone(a0_m, d0)
     edges = lo + (hi - lo) * np.arange(q + 1) / q
@@ -123,7 +127,7 @@ def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed
     mid = 0.5 * (edges[1:] + edges[:-1])
     ratio = np.ones(q)
     if pressure_modes is not None:
-        ratio = np.array([resolved_ratio(pressure_modes, p0_pa, m, a0_m) for m in mid])
+        ratio = np.array([resolved_ratio(pressure_modes, modes_p0, m + offset, modes_a) for m in mid])
         mass = mass * ratio
     positions = np.full(q, place_x_m) if at_contact_point else place_x_m + mid
     h = np.array([hardness_at(x) for x in positions])
@@ -138,12 +142,42 @@ def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed
     return positions, volumes
 
 
+def edge_corrected_patch(place_x_m, p0_pa, a0_m, slip_gradient_1_m, modes):
+    """The patch the wear sees on the ends the relief moves (the wear fit's edge modes,
+    physics.resolved_pressure.edge_shifts): (place_x_m, p0_pa, a_m, slip_gradient_1_m, offset_m) with
+    a = a0 (1 + stretch), local x = 0 moved by offset = a0 shift, p0 a0 / a (the load kept) and K (a0 / a)^2
+    (K is proportional to p0 / a). The slip zone lies at the trailing end, so it moves with it. A sub-interval
+    at local x = mid of the new patch lies at mid + offset of the old one, where its bounded modes are read."""
+    stretch, shift = edge_shifts(modes, p0_pa)
+    a_m = a0_m * (1.0 + stretch)
+    offset_m = a0_m * shift
+    scale = a0_m / a_m
+    return place_x_m + offset_m, p0_pa * scale, a_m, slip_gradient_1_m * scale * scale, offset_m
+
+
 def resolved_ratio(modes, p0_pa, mid_m, a0_m):
-    """The resolved pressure over the ellipse's at a sub-interval's middle, 1 + mode_sum / p0 (>= 0): the factor
-    on its integral of p s and on the pressure its wear coefficient sees. The ratio is smooth to the patch's edge
-    (the square root is the ellipse's, which the integral's closed form holds), so its value at the middle stands
-    for the sub-interval (a sixteenth of the slip zone: 1 % of the change on 10 mm waves)."""
-    return max(1.0 + float(mode_sum(modes, mid_m / a0_m)[0]) / p0_pa, 0.0)
+    """The resolved pressure over the ellipse's at a sub-interval's middle, 1 + mode_sum / p0 (>= 0) of the
+    WEAR_MODES bounded modes (the edge modes move the patch instead: edge_corrected_patch): the factor on its
+    integral of p s and on the pressure its wear coefficient sees. The ratio is smooth to the patch's edge (the
+    square root is the ellipse's, which the integral's closed form holds), so its value at the middle stands for
+    the sub-interval (a sixteenth of the slip zone: 1 % of the change on 10 mm waves)."""
+    return max(1.0 + float(mode_sum(np.asarray(modes)[:WEAR_MODES], mid_m / a0_m)[0]) / p0_pa, 0.0)
+
+
+@ti.func
+def edge_corrected_patch_ti(patch, modes: ti.template()):
+    """Twin of :func:`edge_corrected_patch` on a :class:`SlipPatch`: (the moved patch, offset_m)."""
+    stretch, shift = edge_shifts_ti(modes, patch.p0_pa)
+    a0 = patch.a_m
+    a = a0 * (1.0 + stretch)
+    offset = a0 * shift
+    scale = a0 / a
+    out = patch
+    out.place_x_m = patch.place_x_m + offset
+    out.p0_pa = patch.p0_pa * scale
+    out.a_m = a
+    out.slip_gradient_1_m = patch.slip_gradient_1_m * scale * scale
+    return out, offset
 
 
 @ti.func
