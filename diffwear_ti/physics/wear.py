@@ -160,8 +160,10 @@ def resolved_ratio(modes, p0_pa, mid_m, a0_m):
     WEAR_MODES bounded modes (the edge modes move the patch instead: edge_corrected_patch): the factor on its
     integral of p s and on the pressure its wear coefficient sees. The ratio is smooth to the patch's edge (the
     square root is the ellipse's, which the integral's closed form holds), so its value at the middle stands for
-    the sub-interval (a sixteenth of the slip zone: 1 % of the change on 10 mm waves)."""
-    return max(1.0 + float(mode_sum(np.asarray(modes)[:WEAR_MODES], mid_m / a0_m)[0]) / p0_pa, 0.0)
+    the sub-interval (a sixteenth of the slip zone: 1 % of the change on 10 mm waves). Where the moved patch
+    reaches beyond the old one's ends, the ratio at the end holds (the polynomials grow fast outside [-1, 1])."""
+    xi = min(max(mid_m / a0_m, -1.0), 1.0)
+    return max(1.0 + float(mode_sum(np.asarray(modes)[:WEAR_MODES], xi)[0]) / p0_pa, 0.0)
 
 
 @ti.func
@@ -183,7 +185,7 @@ def edge_corrected_patch_ti(patch, modes: ti.template()):
 @ti.func
 def resolved_ratio_ti(modes: ti.template(), p0: ti.f64, mid: ti.f64, a0: ti.f64) -> ti.f64:
     """Twin of :func:`resolved_ratio`."""
-    return ti.max(1.0 + mode_sum_ti(modes, mid / a0, WEAR_MODES) / p0, 0.0)
+    return ti.max(1.0 + mode_sum_ti(modes, ti.min(ti.max(mid / a0, -1.0), 1.0), WEAR_MODES) / p0, 0.0)
 
 
 @ti.dataclass
