@@ -234,14 +234,15 @@ def test_no_post_filter_needed(taichi_cpu, tmp_path):
 
 def test_no_post_filter_needed_with_the_resolved_pressure(taichi_cpu, tmp_path):
     """The same rough rail under the pressure resolved on the profile (contact.pressure 'resolved'), no contact
-    filter, 150 MGT in steps of 1 MGT: no variant runs away, and its 2-6 mm content falls to under half of itself
-    (0.27 measured: the wear fit reads the relief smoothed, so below 3 mm the ellipse's pressure does most of the
-    wearing), its 6-12 and 12-25 mm content to under a tenth (0.02: the crests wear as the half-space's pressure on
-    its own slip zone says; the ellipse's pressure leaves 0.05 and 0.04)."""
+    filter, 150 MGT in steps of 1 MGT: no variant runs away, its 2-6 mm content falls to under 0.3 of itself (0.20
+    measured; the ellipse's pressure: 0.095. The wear fit reads the relief smoothed, so below 3 mm the ellipse's
+    pressure does most of the wearing, and the 1.5-3 mm content creeps back after 60 MGT, as it does under the
+    ellipse's), its 6-12 and 12-25 mm content to under a tenth (0.02: the crests wear nearer the half-space's
+    rate; the ellipse's pressure leaves 0.05 and 0.04)."""
     x, result = rough_rail_run(tmp_path, "non_hertzian", 150.0, pressure="resolved")
     initial, final = result.profiles_m[0, 0], result.profiles_m[-1, 0]
     assert result.mgt[-1] == 150.0 and np.all(result.diagnostics["runaway_cause"] == 0)
-    assert band_growth(x, initial, final, 0.002, 0.006) < 0.5
+    assert band_growth(x, initial, final, 0.002, 0.006) < 0.3
     for shortest, longest in ((0.006, 0.012), (0.012, 0.025)):
         assert band_growth(x, initial, final, shortest, longest) < 0.1
 
@@ -283,9 +284,10 @@ def test_fig13_agrees_with_the_paper_model_for_long_repairs(fig13_paper_model):
 def test_fig13_by_the_resolved_pressure_without_the_filter(fig13_paper_model):
     """Figure 13 by the resolved pressure (non_hertzian, contact.pressure 'resolved') with no contact filter,
     against the paper's model: nothing runs away; lambda >= 50 mm lies within 10 % of it (deviation 1.02-1.06,
-    gradient 0.96-1.00 measured); lambda = 30 mm's gradients within 15 % (0.86-0.88), its deviation 15-20 % below
-    (0.82-0.85: the crests of 15-30 mm waves wear as the half-space says, faster than the filtered Hertz model lets
-    them; docs/model.md section 3b); lambda = 10 mm's deviation within 25 % (1.03-1.16)."""
+    gradient 0.97-1.00 measured); lambda = 30 mm's gradients within 15 % (0.86-0.89), its deviation 12-20 % below
+    (0.83-0.86: waves of 10-40 mm wear 1.25-3.5 times faster than under the ellipse's pressure, nearer the
+    half-space's rate, and faster than the filtered Hertz model lets them; docs/model.md section 3b); lambda = 10
+    mm's deviation within 25 % (1.02-1.14)."""
     result = fig13_run("non_hertzian", pressure="resolved", contact_filter=False)
     assert np.all(result.diagnostics["runaway_cause"] == 0)
     ratios, lengths = fig13_ratios(result, fig13_paper_model)
@@ -293,5 +295,5 @@ def test_fig13_by_the_resolved_pressure_without_the_filter(fig13_paper_model):
     long_, at_30, at_10 = lengths >= 0.05, np.isclose(lengths, 0.03), np.isclose(lengths, 0.01)
     assert np.all(np.abs(deviation[long_] - 1.0) < 0.10) and np.all(np.abs(gradient[long_] - 1.0) < 0.10)
     assert np.all(np.abs(gradient[at_30] - 1.0) < 0.15), gradient
-    assert np.all((deviation[at_30] > 0.80) & (deviation[at_30] < 0.85)), deviation
+    assert np.all((deviation[at_30] > 0.80) & (deviation[at_30] < 0.88)), deviation
     assert np.all(np.abs(deviation[at_10] - 1.0) < 0.25), deviation

@@ -10,7 +10,7 @@ import taichi as ti
 from diffwear_ti.engine.layouts import CONTACT_ROW
 from diffwear_ti.physics import equivalent_ellipse as ee
 from diffwear_ti.physics import resolved_pressure as rp
-from diffwear_ti.physics import wear
+from diffwear_ti.physics import slip, wear
 from diffwear_ti.physics.hertz import contact_modulus_pa, hertz_ellipse, wheel_rail_curvatures
 from diffwear_ti.physics.wear import WEAR_SUBINTERVALS
 
@@ -99,6 +99,26 @@ def test_the_edge_basis_is_the_cell_mean():
         fine = [quad(f, lo, hi, epsabs=0.0, epsrel=1e-11, limit=200)[0] / (hi - lo)
                 for f in (lambda t: 1.0 / np.sqrt(1.0 - t * t), lambda t: t / np.sqrt(1.0 - t * t))]
         assert np.allclose(exact[i], fine, rtol=1e-10, atol=0.0)
+
+
+def test_the_moved_patch_is_the_fits_pressure_to_first_order():
+    """edge_corrected_patch's moved ellipse, p0' sqrt(1 - ((x - c') / a')^2), against the fit's own pressure
+    p0 sqrt(1 - xi^2) + (stretch + shift xi) p0 / sqrt(1 - xi^2) inside the patch (|xi| <= 0.9): they differ by the
+    second order only, at most (stretch^2 + shift^2) p0 / (1 - xi^2)^(3/2) (0.67-0.85 of it measured), for ends
+    moved by 1e-4-1e-2 a. Keeping the ellipse's load instead (p0 a0 / a) would be off by 2 stretch p0 sqrt(1 - xi^2),
+    a first-order error: the load the stretch adds, the fit's bounded modes already take off."""
+    p0, a, place, slip_gradient = 1.2e9, 7e-3, 0.3, 150.0
+    xi = np.linspace(-0.9, 0.9, 181)
+    for stretch, shift in ((1e-4, -2e-4), (3e-3, 1e-3), (-1e-2, 5e-3)):
+        modes = np.zeros(rp.WEAR_ROWS)
+        modes[rp.WEAR_MODES:] = stretch * p0, shift * p0
+        moved_place, moved_p0, moved_a, moved_k, offset = wear.edge_corrected_patch(place, p0, a, slip_gradient,
+                                                                                    modes)
+        assert moved_k == slip_gradient and offset == pytest.approx(shift * a, rel=1e-12)
+        moved = slip.pressure(place + a * xi - moved_place, moved_p0, moved_a)
+        fit = p0 * np.sqrt(1.0 - xi**2) + (stretch + shift * xi) * p0 / np.sqrt(1.0 - xi**2)
+        second_order = (stretch**2 + shift**2) * p0 / (1.0 - xi**2) ** 1.5
+        assert np.all(np.abs(moved - fit) <= second_order)
 
 
 @pytest.mark.parametrize("offset", [0.005, 0.02, 0.05])
@@ -193,7 +213,7 @@ def test_resolved_slip_zone_wear_twin(kernels, paper):
     """The slip zone's wear under the resolved pressure (the patch moved by the edge modes, the sub-intervals'
     p s and the pressure of their wear coefficient scaled by resolved_ratio) against step_wear_volumes with
     pressure_modes, partial and full slip, on pressure changes up to 40 % of p0 (some sub-intervals' ratio clipped
-    at zero) and ends moved by up to 0.4 a (some held at EDGE_SHIFT_LIMIT)."""
+    at zero) and ends moved by up to 0.5 a (some held at EDGE_SHIFT_LIMIT)."""
     n = 40
     hardness = RNG.uniform(200.0, 400.0, 301)
     patches = np.empty((n, 5))
@@ -226,7 +246,6 @@ def test_the_resolved_wear_is_the_integral_of_the_resolved_pressure_times_the_sl
     each sub-interval within 4 % of it (0.3-1 % inside, up to 3.0 % on the one at the patch's edge, where the
     ratio changes fastest and the fine pressure is clipped at zero), their sum within 5 % (3.9 % measured)."""
     import diffwear_ti
-    from diffwear_ti.physics import slip
 
     loco = paper.vehicle("passenger_loco")
     x, z, dx = grid_rail(WAVES["3um_10mm"])

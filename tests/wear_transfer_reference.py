@@ -7,11 +7,10 @@ deposit of all positions is one period of the wear that traffic lays on that wav
 (a crest wearing more: the wave decays) and in quadrature (the wave travels), over the mean wear and per um of
 wave, is the transfer, for:
 
-- ``ellipse``: the equivalent ellipse's pressure and slip zone (contact.pressure 'ellipse');
-- ``resolved, ellipse's ends``: its pressure scaled by 8 bounded modes fitted to the raw relief, on the ellipse's
-  patch (the resolved pressure's wear before its ends moved);
-- ``resolved``: the wear of contact.pressure 'resolved' (physics.wear.step_wear_volumes): the wear fit's 8 bounded
-  modes and two edge modes from the smoothed relief, the slip zone on the patch whose ends they move;
+- ``ellipse``: the engine's wear of a step (physics.wear.step_wear_volumes) on the equivalent ellipse's patch
+  under its pressure (contact.pressure 'ellipse');
+- ``resolved``: the same with the wear fit of contact.pressure 'resolved': its 8 bounded modes and its two edge
+  modes from the smoothed relief, the slip zone on the patch whose ends they move;
 - ``BEM, ellipse's slip``: the half-space's centre-line pressure on the ellipse's slip zone: the pressure's shape
   alone;
 - ``BEM``: the half-space's pressure on the slip zone of its own patch (its ends and centre).
@@ -32,37 +31,37 @@ BEM_CELLS = (161, 97)
 """Cells along and across: a/50 along (241 cells change the BEM's columns by 1 %)."""
 SLIP_FRACTION = 0.18
 """d0 / a of the flat rail's patch: Carter's T / (mu N) = 1 - (1 - d0 / a)^2 = 0.33, the Figure 13 locos'."""
-MODELS = ("ellipse", "resolved, ellipse's ends", "resolved", "BEM, ellipse's slip", "BEM")
+MODELS = ("ellipse", "resolved", "BEM, ellipse's slip", "BEM")
+
+
+def engine_deposit(x, place_x_m, p0_pa, a_m, creepage, k_slip, wear_law, pressure_modes=None):
+    """The wear of one step of the engine's own slip zone (physics.wear.step_wear_volumes: its 16 sub-intervals,
+    at a slip velocity in the mild regime and a uniform hardness, so the volume is the sub-interval's p s), each
+    laid on the grid x over one grid spacing (physics.wear.deposit), per unit of the wear coefficient."""
+    positions, volumes = wear.step_wear_volumes(place_x_m, p0_pa, a_m, creepage, k_slip, 1.0, 1.0, 0.3,
+                                                lambda _x: 274.0, wear_law, pressure_modes=pressure_modes)
+    row = np.zeros(x.size)
+    wear.deposit(row, x[0], x[1] - x[0], positions, volumes, x[1] - x[0])
+    return row
 
 
 def deposits(config, vehicle, x, z, x_wheel, creepage, constants):
-    """{model: p s on x} of the wheel at x_wheel."""
+    """{model: the deposit on x} of the wheel at x_wheel: the engine's (step_wear_volumes) for the ellipse and the
+    resolved pressure, p s on the grid for the half-space's pressure."""
     e_star, shear_modulus, nu, mu = constants
     load = vehicle.static_wheel_load_n
 
     def carter(p0, a, centre):
-        k = sl.slip_gradient(p0, a, mu, shear_modulus, nu, 1.0)
+        k = float(sl.slip_gradient(p0, a, mu, shear_modulus, nu, 1.0))
         return sl.pressure(x - centre, p0, a), sl.slip(x - centre, creepage, a, k), k
 
     ellipse = contact_patch(config, vehicle, x, z, x_wheel, normal_load_n=load, model="non_hertzian")
     a, b, centre, p0 = ellipse.a_m, ellipse.b_m, ellipse.centre_m, ellipse.peak_pressure_pa
-    pressure, slip, k_slip = carter(p0, a, centre)
-    xi = np.clip((x - centre) / a, -1.0, 1.0)
-    inside = np.abs(x - centre) < a
-
-    def ratio(modes):
-        return np.where(inside, np.maximum(1.0 + rp.mode_sum(modes[:rp.WEAR_MODES], xi) / p0, 0.0), 1.0)
-
-    def wear_modes(table):
-        return rp.tabulated_modes(table, z, x[0], x[1] - x[0], a, b, centre, e_star, x_wheel, vehicle.wheel_radius_m)
-
-    out = {"ellipse": pressure * slip,
-           "resolved, ellipse's ends": pressure * ratio(wear_modes(rp.operator_table(rp.WEAR_MODES))) * slip}
-    modes = wear_modes(rp.wear_operator_table())
-    place, moved_p0, moved_a, moved_k, _ = wear.edge_corrected_patch(centre, p0, a, k_slip, modes)
-    out["resolved"] = (sl.pressure(x - place, moved_p0, moved_a) * ratio(modes)
-                       * sl.slip(x - place, creepage, moved_a, moved_k))
-
+    _, slip, k_slip = carter(p0, a, centre)
+    modes = rp.tabulated_modes(rp.wear_operator_table(), z, x[0], x[1] - x[0], a, b, centre, e_star, x_wheel,
+                               vehicle.wheel_radius_m)
+    out = {"ellipse": engine_deposit(x, centre, p0, a, creepage, k_slip, config.wear),
+           "resolved": engine_deposit(x, centre, p0, a, creepage, k_slip, config.wear, pressure_modes=modes)}
     bem = halfspace_bem.wheel_on_rail(config, vehicle, x, z, x_wheel, normal_load_n=load, cells=BEM_CELLS)
     bem_pressure = np.interp(x, bem.x_m, bem.centre_line_pressure_pa, left=0.0, right=0.0)
     out["BEM, ellipse's slip"] = bem_pressure * slip

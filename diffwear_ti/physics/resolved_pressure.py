@@ -23,10 +23,12 @@ falls below zero the pressure is zero (a first-order correction: the patch's ext
 
 In the wear kernel the same solve runs on SAMPLES points of the patch, xi = (x - centre) / a their cell centres.
 There the map from the relief's heights to the modes' coefficients depends on b / a alone (lengths in a, pressures
-in E* / a): :func:`operator_table` tabulates it once over b / a, and each time step samples the rail's heights at
-the SAMPLES cells (their mean heights), takes the coefficients from the two neighbouring tables (linear in
-log b / a) and evaluates the pressure change where it is needed (:func:`tabulated_modes`,
-:func:`pressure_change`; the twins :func:`relief_modes_ti`, :func:`pressure_change_ti`).
+in E* / a): :func:`operator_table` tabulates it once over b / a, and each time step samples the rail's heights in
+the relief cells (their mean heights: the patch's SAMPLES, and RELIEF_PAD beyond each end for the wear), takes the
+coefficients from the two neighbouring tables (linear in log b / a) and evaluates the pressure change where it is
+needed (:func:`tabulated_modes`, :func:`pressure_change`; the twins :func:`relief_modes_ti`,
+:func:`pressure_change_ti`). The wear's fit (:func:`wear_operator_table`) also carries the two edge modes, which
+move the ends of the patch the wear's slip zone lies on (:func:`edge_shifts`, physics.wear.edge_corrected_patch).
 """
 
 import functools
@@ -53,7 +55,7 @@ WEAR_ROWS = WEAR_MODES + EDGE_MODES
 """Rows of the wear's operator table: its WEAR_MODES bounded modes, then the stretch and the shift."""
 EDGE_SHIFT_LIMIT = 0.25
 """The largest stretch or shift of the patch's ends the wear takes, in units of a: the correction is first order
-(1 um of relief moves them by a few thousandths of a, 5 um by a few hundredths)."""
+(1 um of relief at 10-20 mm moves them by 0.004-0.018 a)."""
 TRANSVERSE_POINTS = 48
 """Gauss-Legendre points across a cell's half-width (the log singularity of the cell's own displacement is at
 the end of the interval, where Gauss-Legendre converges)."""
@@ -170,11 +172,11 @@ BETA_MIN, BETA_MAX, BETA_COUNT = 0.2, 5.0, 33
 RELIEF_PAD = 8
 """Relief cells beyond each end of the patch. The wear's fit reads the relief as the binomial mean of the
 2 RELIEF_PAD + 1 cells (of 2 a / SAMPLES) about each sample point, which passes cos^(2 RELIEF_PAD)(pi cell /
-wavelength) of a wave; under the passenger wheel (cells of 0.44 mm) 3e-4 of one of 1.5 mm, 0.014 of 2 mm, 0.17 of
-3 mm, 0.54 of 5 mm, 0.86 of 10 mm, 0.96 of 20 mm. Read raw (or through a binomial of 9 cells), waves of 1.5-3 mm
-grew in the wear loop through the edge modes, whose gain rises with the wavenumber: the ends of a real contact do
-not follow such waves to first order (the gap there grows as the distance^(3/2)), and the slip zone's deposit
-cannot place them."""
+wavelength) of a wave; under the passenger wheel (a = 7.1 mm, cells of 0.445 mm) 3e-4 of one of 1.5 mm, 0.014 of
+2 mm, 0.17 of 3 mm, 0.53 of 5 mm, 0.86 of 10 mm, 0.96 of 20 mm. Read raw (or through a binomial of 9 cells), waves
+of 1.5-3 mm grew in the wear loop through the edge modes, whose gain rises with the wavenumber: the ends of a real
+contact do not follow such waves to first order (the gap there grows as the distance^(3/2)), and the slip zone's
+deposit cannot place them."""
 RELIEF_CELLS = SAMPLES + 2 * RELIEF_PAD
 """Cells of 2 a / SAMPLES the kernel samples the relief in: the patch's SAMPLES and RELIEF_PAD beyond each end."""
 
@@ -253,7 +255,8 @@ def beta_position(beta):
 def tabulated_modes(table, height, x0_m, dx_m, a_m, b_m, centre_m, contact_modulus_pa, x_wheel_m, wheel_radius_m):
     """The modes' coefficients (Pa) of the pressure change of a patch (a, b, centre) on the rail of heights
     ``height`` on the grid (x0, dx) under the wheel (lowest above x_wheel_m, radius R), from the operator table:
-    the twin of :func:`relief_modes_ti`. The relief of each of the SAMPLES cells is the rail's mean height over
+    the twin of :func:`relief_modes_ti`. The relief of each of the table's cells (the patch's SAMPLES, and for the
+    wear's table RELIEF_PAD more beyond each end) is the rail's mean height over
     the cell (from the exact integral of the piecewise-linear heights: what the grid carries shorter than a cell
     averages out instead of aliasing onto the modes) less the height at the centre (the fit removes any constant;
     less of the rail's level cancels in the sums) and less the wheel's at the cell's centre (its mean over the

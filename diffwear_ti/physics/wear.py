@@ -145,14 +145,15 @@ def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed
 def edge_corrected_patch(place_x_m, p0_pa, a0_m, slip_gradient_1_m, modes):
     """The patch the wear sees on the ends the relief moves (the wear fit's edge modes,
     physics.resolved_pressure.edge_shifts): (place_x_m, p0_pa, a_m, slip_gradient_1_m, offset_m) with
-    a = a0 (1 + stretch), local x = 0 moved by offset = a0 shift, p0 a0 / a (the load kept) and K (a0 / a)^2
-    (K is proportional to p0 / a). The slip zone lies at the trailing end, so it moves with it. A sub-interval
-    at local x = mid of the new patch lies at mid + offset of the old one, where its bounded modes are read."""
+    a = a0 (1 + stretch), local x = 0 moved by offset = a0 shift, and p0 a / a0, which is what the fit's
+    p0 sqrt(1 - xi^2) + stretch p0 / sqrt(1 - xi^2) is to first order (p0 (1 + s) sqrt(1 - xi^2 / (1 + s)^2));
+    the load the stretch adds, the fit's bounded modes take off. K, proportional to p0 / a, stays. The slip zone
+    lies at the trailing end, so it moves with it. A sub-interval at local x = mid of the new patch lies at
+    mid + offset of the old one, where its bounded modes are read."""
     stretch, shift = edge_shifts(modes, p0_pa)
     a_m = a0_m * (1.0 + stretch)
     offset_m = a0_m * shift
-    scale = a0_m / a_m
-    return place_x_m + offset_m, p0_pa * scale, a_m, slip_gradient_1_m * scale * scale, offset_m
+    return place_x_m + offset_m, p0_pa * (a_m / a0_m), a_m, slip_gradient_1_m, offset_m
 
 
 def resolved_ratio(modes, p0_pa, mid_m, a0_m):
@@ -173,12 +174,10 @@ def edge_corrected_patch_ti(patch, modes: ti.template()):
     a0 = patch.a_m
     a = a0 * (1.0 + stretch)
     offset = a0 * shift
-    scale = a0 / a
     out = patch
     out.place_x_m = patch.place_x_m + offset
-    out.p0_pa = patch.p0_pa * scale
+    out.p0_pa = patch.p0_pa * (a / a0)
     out.a_m = a
-    out.slip_gradient_1_m = patch.slip_gradient_1_m * scale * scale
     return out, offset
 
 
