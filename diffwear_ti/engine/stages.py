@@ -444,7 +444,8 @@ def wear_stage(wear_rows: ti.template(), m: ti.i32, wheel: Wheel, contact: StepC
                engine: ti.template(), frictional_work: ti.template(), at_contact_point: ti.template(),
                shift_on: ti.template(), scaled: ti.template(), modes: ti.template(), resolved: ti.template()):
     """Wear from the wear start on, where the patch slips: at the shifted contact point (or under the wheel
-    centre without the geometric shift); the slip zone the ellipse's, its pressure resolved with ``resolved``."""
+    centre without the geometric shift); with ``resolved``, under the pressure resolved on the profile and on the
+    patch whose ends the wear fit's ``modes`` move (wear)."""
     xi = ti.abs(wheel.creepage)
     if x_wheel >= engine[ENGINE.wear_start_m] and wheel.force > 0.0 and xi > 0.0:
         x_place = contact.x_contact

@@ -117,7 +117,7 @@ def resolved_pressure(x_m, height_m, a_m, b_m, centre_m, p0_pa, contact_modulus_
     coefficients, approach = constrained_fit(response, relief, load)
     pressure = ellipse.copy()
     pressure[inside] = np.maximum(ellipse[inside] + basis @ coefficients, 0.0)
-    return pressure, approach
+    return pressure, float(approach)
 
 
 def chebyshev_u(xi, modes):
@@ -152,13 +152,15 @@ def edge_basis(xi_low, xi_high):
 
 def constrained_fit(response, relief, load):
     """The least-squares c and d of response c + d = relief with load . c = 0: c = N z over the null space N of
-    the load, response scaled to the relief's unit so that the approach's column and the modes' weigh alike."""
+    the load, response scaled to the relief's unit so that the approach's column and the modes' weigh alike.
+    ``relief`` one vector (c a vector, d a number) or one per column (a matrix: c a column and d an entry each,
+    the linear map of :func:`mode_operator`)."""
     scale = float(np.max(np.abs(response))) or 1.0
     q, _ = np.linalg.qr(load[:, None], mode="complete")
     null = q[:, 1:]
     design = np.concatenate([response @ null / scale, np.ones((response.shape[0], 1))], axis=1)
     solution = np.linalg.lstsq(design, relief, rcond=None)[0]
-    return null @ solution[:-1] / scale, float(solution[-1])
+    return null @ solution[:-1] / scale, solution[-1]
 
 
 # ---------------------------------------------------------------- tabulated for the kernel
@@ -201,11 +203,7 @@ def mode_operator(beta, modes=MODES, edges=False):
     load = (0.5 * np.pi * half_widths * (2.0 / SAMPLES)) @ basis
     even = np.stack([np.ones_like(xi), xi * xi], axis=1)
     residual = np.eye(SAMPLES) - even @ np.linalg.pinv(even)  # patch_residual as a matrix
-    scale = float(np.max(np.abs(response)))
-    q, _ = np.linalg.qr(load[:, None], mode="complete")
-    null = q[:, 1:]
-    design = np.concatenate([response @ null / scale, np.ones((SAMPLES, 1))], axis=1)
-    operator = null @ (np.linalg.pinv(design) @ residual)[:-1] / scale
+    operator, _ = constrained_fit(response, residual, load)
     return operator @ wear_smoothing() if edges else operator
 
 
@@ -313,15 +311,21 @@ def pressure_change_ti(modes: ti.template(), xi: ti.f64) -> ti.f64:
 
 
 @ti.func
+def beta_position_ti(beta: ti.f64):
+    """Twin of :func:`beta_position`."""
+    t = (ti.log(beta) - ti.log(BETA_MIN)) / (ti.log(BETA_MAX) - ti.log(BETA_MIN)) * (BETA_COUNT - 1)
+    t = ti.min(ti.max(t, 0.0), BETA_COUNT - 1.0)
+    k = ti.min(ti.cast(ti.floor(t), ti.i32), BETA_COUNT - 2)
+    return k, t - k
+
+
+@ti.func
 def relief_modes_ti(table: ti.template(), wear_table: ti.template(), rows: ti.template(), profile: ProfileRow,
                     a: ti.f64, b: ti.f64, centre: ti.f64, contact_modulus: ti.f64, x_wheel: ti.f64,
                     wheel_radius: ti.f64):
     """Twin of :func:`tabulated_modes` on a member's profile in the contact rows, by both tables at once (one
     sampling of the relief): (MODES modes of ``table``, WEAR_ROWS of ``wear_table``)."""
-    t = (ti.log(b / a) - ti.log(BETA_MIN)) / (ti.log(BETA_MAX) - ti.log(BETA_MIN)) * (BETA_COUNT - 1)
-    t = ti.min(ti.max(t, 0.0), BETA_COUNT - 1.0)
-    k = ti.min(ti.cast(ti.floor(t), ti.i32), BETA_COUNT - 2)
-    w = t - k
+    k, w = beta_position_ti(b / a)
     level = height_at_ti(rows, profile.r, profile.height, profile.x0, profile.dx, centre)
     width = 2.0 * a / SAMPLES
     modes = ti.Vector([0.0] * MODES)

@@ -17,19 +17,18 @@ from ..core.errors import ParameterError
 from . import labelled
 from .schema import DIAGNOSTIC_NAMES, FORMAT_VERSION, METRIC_NAMES, RUNAWAY_CAUSES
 
-ARRAY_VARIANT_AXIS = {"x_m": None, "hardness_hv": 0, "initial_profile_m": 0, "mgt": None, "profiles_m": 1,
-                      "wear_m": 1, "rcf_damage_index": 1, "rcf_damage_per_mgt": 1, "rcf_fi_surface_max": 1,
-                      "rcf_fi_surface_low_max": 1}
-"""The result's arrays, by name, and the axis of each that runs over the variants (None: one for all of them);
-every metric and diagnostic is [step, variant]."""
-FATIGUE_ARRAYS = ("rcf_damage_index", "rcf_damage_per_mgt", "rcf_fi_surface_max", "rcf_fi_surface_low_max")
+FI_SURFACE_ARRAYS = ("rcf_fi_surface_max", "rcf_fi_surface_low_max")
+"""The fatigue arrays of the surface fatigue index, one per yield law (core.layout.YIELD_LAWS, in its order)."""
+FATIGUE_ARRAYS = ("rcf_damage_index", "rcf_damage_per_mgt") + FI_SURFACE_ARRAYS
 """The arrays present only where ``fatigue.enabled`` (None otherwise; a result.npz without them loads as before):
 the crack-initiation index D [step, variant, x] (0 at step 0), the T-gamma damage per MGT of each wear step
 [increment, variant, x], and each step's largest surface fatigue index FI_surf over the passages [increment,
 variant, x] (NaN where no contact centre passed) at the mean yield law and at the law one standard error lower
 (a result written before the lower law's index was kept loads without it)."""
-FI_SURFACE_ARRAYS = ("rcf_fi_surface_max", "rcf_fi_surface_low_max")
-"""The fatigue arrays of the surface fatigue index, one per yield law (core.layout.YIELD_LAWS, in its order)."""
+ARRAY_VARIANT_AXIS = {"x_m": None, "hardness_hv": 0, "initial_profile_m": 0, "mgt": None, "profiles_m": 1,
+                      "wear_m": 1, **{name: 1 for name in FATIGUE_ARRAYS}}
+"""The result's arrays, by name, and the axis of each that runs over the variants (None: one for all of them);
+every metric and diagnostic is [step, variant]."""
 UNREADABLE = (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, NotImplementedError, RuntimeError,
               SyntaxError, tokenize.TokenError, MemoryError)
 """What reading a damaged zip or .npy member raises besides the usual: an unknown compression method
@@ -167,10 +166,8 @@ class StudyResult:
         expected = dict(x_m=(points,), mgt=(steps,), hardness_hv=(variants, points),
                         initial_profile_m=(variants, points), profiles_m=(steps, variants, points),
                         wear_m=(steps - 1, variants, points))
-        fatigue_shapes = {"rcf_damage_index": (steps, variants, points),
-                          "rcf_damage_per_mgt": (steps - 1, variants, points),
-                          "rcf_fi_surface_max": (steps - 1, variants, points),
-                          "rcf_fi_surface_low_max": (steps - 1, variants, points)}
+        fatigue_shapes = {name: (steps - 1, variants, points) for name in FATIGUE_ARRAYS}
+        fatigue_shapes["rcf_damage_index"] = (steps, variants, points)  # after every step, 0 at step 0
         expected.update({k: shape for k, shape in fatigue_shapes.items() if getattr(self, k) is not None})
         expected.update({f"metric {k}": (steps, variants) for k in METRIC_NAMES})
         expected.update({f"diagnostic {k}": (steps - 1, variants) for k in DIAGNOSTIC_NAMES})
