@@ -67,6 +67,25 @@ def read_posterior(path) -> Posterior:
     a parameter twice, a key no calibration fits (unknown, a text, an integer, the grid's or the run's), or
     correlations that are no covariance (not positive definite: a correlation of +-1)."""
     path = Path(path)
+    rows = calibration_rows(path)
+    keys = tuple(r["parameter"] for r in rows)
+    for line, row in enumerate(rows, start=2):
+        check_posterior_row(path, keys, line, row)
+
+    def column(name):
+        return np.array([number(r, name, path, k) for k, r in enumerate(rows, start=2)])
+
+    se = column("standard_error")
+    correlation = np.array([[number(r, correlation_column(key), path, k) for key in keys]
+                            for k, r in enumerate(rows, start=2)])
+    check_correlation(path, keys, se, correlation)
+    covariance = correlation * np.outer(se, se)
+    return Posterior(keys, column("estimate"), covariance, column("lower_bound"), column("upper_bound"), str(path))
+
+
+def calibration_rows(path: Path) -> list:
+    """The rows of a calibration.csv (dicts by column), refused where the file cannot be read or lacks its
+    columns."""
     try:
         with open(path, newline="", encoding="utf-8") as fh:
             rows = list(csv.DictReader(fh))
@@ -75,24 +94,27 @@ def read_posterior(path) -> Posterior:
     if not rows or not set(CALIBRATION_COLUMNS) <= set(rows[0]):
         raise ParameterError("--calibration", "is not a calibration.csv of 'diffwear calibrate' (its columns: "
                              + ", ".join(CALIBRATION_COLUMNS[:5]) + ", ...)", str(path))
-    keys = tuple(r["parameter"] for r in rows)
-    for line, row in enumerate(rows, start=2):
-        check_fitted_key(row["parameter"], f"--calibration: line {line}: {row['parameter']}", str(path))
-        if keys.index(row["parameter"]) != line - 2:
-            raise ParameterError("--calibration", f"line {line}: {row['parameter']} is given twice (line "
-                                 f"{keys.index(row['parameter']) + 2} too): one row per fitted parameter", str(path))
-        if row["identifiable"] != "yes":
-            raise ParameterError("--calibration", f"line {line}: {row['parameter']} was not identified by the "
-                                 f"calibration ({row['note']}): fix it in the config, or calibrate it with more "
-                                 f"data", str(path))
-        if row.get("at_bound") in ("lower", "upper"):
-            raise ParameterError("--calibration", f"line {line}: {row['parameter']} ended at its {row['at_bound']} "
-                                 f"bound: the value is the bound, not a fitted value; widen its bounds and calibrate "
-                                 f"again, or fix it in the config", str(path))
-    mean = np.array([number(r, "estimate", path, k) for k, r in enumerate(rows, start=2)])
-    se = np.array([number(r, "standard_error", path, k) for k, r in enumerate(rows, start=2)])
-    correlation = np.array([[number(r, correlation_column(key), path, k) for key in keys]
-                            for k, r in enumerate(rows, start=2)])
+    return rows
+
+
+def check_posterior_row(path: Path, keys: tuple, line: int, row: dict):
+    """A parameter's row is a fitted key, given once, identified, and not at a bound."""
+    check_fitted_key(row["parameter"], f"--calibration: line {line}: {row['parameter']}", str(path))
+    if keys.index(row["parameter"]) != line - 2:
+        raise ParameterError("--calibration", f"line {line}: {row['parameter']} is given twice (line "
+                             f"{keys.index(row['parameter']) + 2} too): one row per fitted parameter", str(path))
+    if row["identifiable"] != "yes":
+        raise ParameterError("--calibration", f"line {line}: {row['parameter']} was not identified by the "
+                             f"calibration ({row['note']}): fix it in the config, or calibrate it with more "
+                             f"data", str(path))
+    if row.get("at_bound") in ("lower", "upper"):
+        raise ParameterError("--calibration", f"line {line}: {row['parameter']} ended at its {row['at_bound']} "
+                             f"bound: the value is the bound, not a fitted value; widen its bounds and calibrate "
+                             f"again, or fix it in the config", str(path))
+
+
+def check_correlation(path: Path, keys: tuple, se: np.ndarray, correlation: np.ndarray):
+    """Standard errors finite and >= 0, and correlations a symmetric positive definite matrix within [-1, 1]."""
     if not (np.all(np.isfinite(se)) and np.all(se >= 0) and np.all(np.isfinite(correlation))
             and np.allclose(correlation, correlation.T, atol=1e-6) and np.all(np.abs(correlation) <= 1 + 1e-9)):
         raise ParameterError("--calibration", "its standard errors must be finite and >= 0 and its correlations a "
@@ -104,10 +126,6 @@ def read_posterior(path) -> Posterior:
         raise ParameterError("--calibration", f"its correlations are no covariance: {' and '.join(tied)} are tied "
                              f"(a correlation of +-1, or not positive definite), a combination the calibration did "
                              f"not fix; calibrate again with one of them fixed in the config", str(path))
-    covariance = correlation * np.outer(se, se)
-    lower = np.array([number(r, "lower_bound", path, k) for k, r in enumerate(rows, start=2)])
-    upper = np.array([number(r, "upper_bound", path, k) for k, r in enumerate(rows, start=2)])
-    return Posterior(keys, mean, covariance, lower, upper, str(path))
 
 
 def with_draws(data: dict, posterior: Posterior, n, seed) -> dict:

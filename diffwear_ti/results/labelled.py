@@ -99,6 +99,16 @@ def flagged(array, flags):
 def to_dataset(result):
     """The result as an ``xarray.Dataset`` (see the module's text)."""
     xr = _xarray()
+    attrs = dict(Conventions=CONVENTIONS, title="diffwear_ti study result", source=f"diffwear_ti {VERSION}",
+                 diffwear_ti_version=VERSION, config_json=json.dumps(result.config.to_dict()),
+                 variant_configs_json=json.dumps([c.to_dict() for c in result.variant_configs]),
+                 timings_json=json.dumps(result.timings), swept_keys_json=json.dumps(list(result.swept)),
+                 arrays_json=json.dumps(result.array_names()))
+    return xr.Dataset(data_variables(xr, result), coords=coordinates(result), attrs=attrs)
+
+
+def data_variables(xr, result) -> dict:
+    """The result's arrays, fatigue arrays, metrics and diagnostics as labelled variables."""
     values = dict(profile_m=result.profiles_m, wear_m=result.wear_m, hardness_hv=result.hardness_hv,
                   initial_profile_m=result.initial_profile_m)
     data = {name: xr.Variable(dims, values[name], attrs=dict(units=units, long_name=doc))
@@ -115,6 +125,11 @@ def to_dataset(result):
         array, flags = flagged(array, flags)
         data[name] = xr.Variable(("increment", "variant"), array, attrs=dict(
             units=units, long_name=doc, group="diagnostic", **flags))
+    return data
+
+
+def coordinates(result) -> dict:
+    """The steps, traffic, variants, positions and swept keys the variables are labelled by."""
     steps = np.arange(result.mgt.size)
     traffic = dict(units="Mt", long_name="traffic carried, million gross tonnes (MGT)")
     coords = dict(step=("step", steps, dict(long_name="step (0: the initial rail)")),
@@ -130,12 +145,7 @@ def to_dataset(result):
         # each in its own type (a swept seed stays an integer, a switch a bool), so that it reads back as it was
         coords[key] = ("variant", np.array(swept, dtype=object if any(isinstance(v, str) for v in swept) else None),
                        dict(long_name=f"swept key {key}"))
-    attrs = dict(Conventions=CONVENTIONS, title="diffwear_ti study result", source=f"diffwear_ti {VERSION}",
-                 diffwear_ti_version=VERSION, config_json=json.dumps(result.config.to_dict()),
-                 variant_configs_json=json.dumps([c.to_dict() for c in result.variant_configs]),
-                 timings_json=json.dumps(result.timings), swept_keys_json=json.dumps(list(result.swept)),
-                 arrays_json=json.dumps(result.array_names()))
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+    return coords
 
 
 def _values(variable):
