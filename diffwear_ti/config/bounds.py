@@ -61,3 +61,25 @@ def beyond_friction_tables(friction_coefficient, mu_max=FRICTION_COEFFICIENT_MAX
     """Where a friction coefficient (any shape) is not in (0, mu_max], the plasticity limit tables' range."""
     mu = np.asarray(friction_coefficient, dtype=np.float64)
     return ~((mu > 0.0) & (mu <= mu_max))  # NaN too
+
+
+TRACK_END_CLEARANCE_BAYS = 3.0
+"""Every wheel of a passage stays this many sleeper bays clear of the track model's ends: the room in which the
+rail's response to a wheel decays before the model's free ends."""
+
+MIN_AXLE_SPACING_CONTACT_LENGTHS = 2.0
+"""Neighbouring axles of a bogie are at least this many static Hertz contact lengths (2 a) apart: closer, the two
+patches would overlap on the rail's grid and the wheels would no longer be two."""
+
+
+def longest_axle_spacing_m(axles, path_start_m, path_end_m, track_length_m, sleeper_spacing_m):
+    """The longest axle spacing, m, at which every wheel of a bogie of ``axles`` stays clear of the track model's
+    ends over a passage: the leading wheel runs the passage's path (from the run-in's start ``path_start_m`` to the
+    run-out's end ``path_end_m``, model coordinates) and each trailing wheel the same path behind it, so the last
+    wheel starts (axles - 1) spacings before the path's start and the leading wheel ends as far beyond its end
+    (inf for one axle)."""
+    if axles <= 1:
+        return np.inf
+    clearance = TRACK_END_CLEARANCE_BAYS * sleeper_spacing_m
+    room = min(path_start_m - clearance, track_length_m - clearance - path_end_m)
+    return room / (axles - 1)

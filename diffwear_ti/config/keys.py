@@ -26,7 +26,8 @@ KEY_GROUPS = [("rail", Rail), ("track", Track), ("section", Section), ("[vehicle
               ("calibrate", Calibration)]
 """The tables of the config, (title in the docs, group), in the docs' order."""
 UNITS = ("kg/m^3", "Pa", "m^2", "m^4", "HV", "m", "N/m", "kg", "km/h", "tonnes", "N m", "kg m^2", "m/s", "s", "Hz",
-         "MGT", "mm", "mrad", "mm per MGT", "MPa", "MPa per HV", "N", "rad", "GB")
+         "MGT", "mm", "mrad", "mm per MGT", "MPa", "MPa per HV", "N", "rad", "GB",
+         "N s/m")
 """The units a key's meaning declares (its last words after a comma, before any parenthesis)."""
 
 

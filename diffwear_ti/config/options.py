@@ -66,6 +66,11 @@ OPTIONS = (
            "slip-zone coefficient c_x: 'kalker' (strip theory matched to C11) or 'carter' (c_x = 1)", ROW),
     Option("vehicle.traction_mode", ("constant_torque", "constant_power", "constant_creepage", "free_wheel"),
            "constant_torque", "traction mode", MEMBER),
+    Option("vehicle.suspension", ("bogie", "independent"), "bogie",
+           "how the wheels of a bogie (axles > 1) carry the load: 'bogie' (half a frame in bounce and pitch on one "
+           "primary spring and damper per wheel, the sprung mass a constant force on it) or 'independent' (each "
+           "wheel its constant share of the load, the wheels coupled only through the rail); with one axle the "
+           "wheel carries its constant load whatever this says", MEMBER),
     Option("wear.law", ("archard", "frictional_work"), "archard",
            "wear law: 'archard' (with Jendel's map) or 'frictional_work'", ENGINE, "frictional_work",
            "frictional_work"),

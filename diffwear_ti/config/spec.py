@@ -16,7 +16,7 @@ def param(doc: str, check: str = "finite", default=dataclasses.MISSING, **limits
     check: ``positive`` (> 0), ``nonnegative`` (>= 0), ``finite``, ``range``
     (``lo``/``hi``, inclusive unless ``lo_open``/``hi_open``), ``choice``
     (``choices``), ``positive_or_inf`` (> 0, inf allowed), ``text``; a ``tuple`` field is a non-empty list of
-    numbers, each under the check. A choice's documentation ends with the values it allows (but a yes/no's, and
+    numbers, each under the check (``integers``: whole numbers; ``empty_ok``: the empty list too). A choice's documentation ends with the values it allows (but a yes/no's, and
     the empty text that stands for none).
     """
     choices = [c for c in limits.get("choices", ()) if c != "" and not isinstance(c, bool)]
@@ -31,9 +31,11 @@ def param(doc: str, check: str = "finite", default=dataclasses.MISSING, **limits
 def check_value(key: str, value, ftype: type, meta: dict):
     check = meta["check"]
     if ftype is tuple:
-        if not isinstance(value, (list, tuple)) or not value:
-            raise ParameterError(key, f"must be a non-empty list of numbers, got {value!r}")
-        return tuple(check_value(f"{key}[{i}]", v, float, meta) for i, v in enumerate(value))
+        if not isinstance(value, (list, tuple)) or not (value or meta.get("empty_ok")):
+            raise ParameterError(key, f"must be a {'' if meta.get('empty_ok') else 'non-empty '}list of numbers, "
+                                 f"got {value!r}")
+        element = int if meta.get("integers") else float
+        return tuple(check_value(f"{key}[{i}]", v, element, meta) for i, v in enumerate(value))
     if ftype is bool:
         if not isinstance(value, bool):
             raise ParameterError(key, f"must be true or false, got {type(value).__name__} {value!r}")

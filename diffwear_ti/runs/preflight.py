@@ -107,6 +107,7 @@ def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel
     section = section_grid.SectionGeometry.from_config(config, track_length_m)
     for f, nominal in enumerate(config.vehicles):
         key = f"vehicle[{f}]"
+        check_bogie(config, nominal, key, section, track_length_m, source)
         if nominal.tonnage_share == 0.0:
             continue
         cutoff = filter_cutoff_m(config, nominal)
@@ -147,6 +148,29 @@ def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel
                 raise ParameterError("numerics.time_step_s", f"{numerics.time_step_s:g} s gives {steps:.3g} time "
                                      f"steps per passage for {where}, beyond what the kernels count in 32 bits",
                                      source)
+
+
+def check_bogie(config: Config, vehicle, key, section, track_length_m, source):
+    """A bogie's axle spacing: at least two static contact lengths, and short enough for the track model to hold
+    every wheel, its run-in and the decay at both ends (:func:`bounds.longest_axle_spacing_m`)."""
+    if vehicle.axles == 1:
+        return
+    spacing = vehicle.axle_spacing_m
+    contact_length = 2.0 * static_contact.static_patch(config, vehicle)["a_m"]
+    shortest = bounds.MIN_AXLE_SPACING_CONTACT_LENGTHS * contact_length
+    if spacing < shortest:
+        raise ParameterError(f"{key}.axle_spacing_m", f"{spacing:g} m is shorter than "
+                             f"{bounds.MIN_AXLE_SPACING_CONTACT_LENGTHS:g} static contact lengths of "
+                             f"{vehicle.name} ({1e3 * contact_length:.3g} mm each): the wheels' patches would overlap",
+                             source)
+    longest = bounds.longest_axle_spacing_m(vehicle.axles, section.path_start_m, section.path_end_m, track_length_m,
+                                            config.track.sleeper_spacing_m)
+    if spacing > longest:
+        raise ParameterError(f"{key}.axle_spacing_m", f"{spacing:g} m between {vehicle.axles} axles of "
+                             f"{vehicle.name} is more than the {track_length_m:.2f} m track model holds with the "
+                             f"{config.numerics.run_in_length_m:g} m run-in, the section and "
+                             f"{bounds.TRACK_END_CLEARANCE_BAYS:g} bays clear at both ends: at most {longest:.3g} m "
+                             f"(more numerics.model_bays make the model longer)", source)
 
 
 def section_points_m(config: Config):
