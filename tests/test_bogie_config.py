@@ -7,12 +7,8 @@ import math
 import pytest
 
 from diffwear_ti import Config, ParameterError, Study, Vehicle, config_to_toml, save_config
-from diffwear_ti.config.bounds import (
-    MIN_AXLE_SPACING_CONTACT_LENGTHS,
-    TRACK_END_CLEARANCE_BAYS,
-    longest_axle_spacing_m,
-)
-from diffwear_ti.config.study_config import tomllib, toml_text
+from diffwear_ti.config.bounds import MIN_AXLE_SPACING_CONTACT_LENGTHS, TRACK_END_CLEARANCE_BAYS, longest_axle_spacing_m
+from diffwear_ti.config.study_config import toml_text, tomllib
 from diffwear_ti.engine import section_grid, static_contact
 from diffwear_ti.runs.preflight import preflight
 
@@ -48,18 +44,18 @@ def test_single_wheel_config_writes_no_bogie_keys(paper):
 
 
 @pytest.mark.parametrize("changes, key, reason", [
-    (dict(axles=4), "axles", "must lie in [1, 3], got 4"),
-    (dict(axles=0), "axles", "must lie in [1, 3], got 0"),
-    (dict(axles=2, bogie_frame_mass_kg=0.0), "bogie_frame_mass_kg", "must be > 0"),
-    (dict(axles=2, bogie_frame_mass_kg=-2600.0), "bogie_frame_mass_kg", "must be > 0"),
-    (dict(axles=2, bogie_pitch_inertia_kg_m2=0.0), "bogie_pitch_inertia_kg_m2", "must be > 0"),
-    (dict(axles=2, primary_stiffness_n_m=0.0), "primary_stiffness_n_m", "must be > 0"),
-    (dict(axles=2, primary_damping_n_s_m=-1.0), "primary_damping_n_s_m", "must be >= 0"),
-    (dict(axles=2, driven_axles=[3]), "driven_axles", "names axle 3, but the vehicle has 2"),
-    (dict(driven_axles=[2]), "driven_axles", "names axle 2, but the vehicle has 1"),
-    (dict(axles=3, driven_axles=[0]), "driven_axles[0]", "must lie in [1, 3], got 0"),
-    (dict(axles=2, driven_axles=[1, 1]), "driven_axles", "names an axle twice"),
-    (dict(axles=2, suspension="rigid"), "suspension", "must be one of ['bogie', 'independent']"),
+    ({"axles": 4}, "axles", "must lie in [1, 3], got 4"),
+    ({"axles": 0}, "axles", "must lie in [1, 3], got 0"),
+    ({"axles": 2, "bogie_frame_mass_kg": 0.0}, "bogie_frame_mass_kg", "must be > 0"),
+    ({"axles": 2, "bogie_frame_mass_kg": -2600.0}, "bogie_frame_mass_kg", "must be > 0"),
+    ({"axles": 2, "bogie_pitch_inertia_kg_m2": 0.0}, "bogie_pitch_inertia_kg_m2", "must be > 0"),
+    ({"axles": 2, "primary_stiffness_n_m": 0.0}, "primary_stiffness_n_m", "must be > 0"),
+    ({"axles": 2, "primary_damping_n_s_m": -1.0}, "primary_damping_n_s_m", "must be >= 0"),
+    ({"axles": 2, "driven_axles": [3]}, "driven_axles", "names axle 3, but the vehicle has 2"),
+    ({"driven_axles": [2]}, "driven_axles", "names axle 2, but the vehicle has 1"),
+    ({"axles": 3, "driven_axles": [0]}, "driven_axles[0]", "must lie in [1, 3], got 0"),
+    ({"axles": 2, "driven_axles": [1, 1]}, "driven_axles", "names an axle twice"),
+    ({"axles": 2, "suspension": "rigid"}, "suspension", "must be one of ['bogie', 'independent']"),
 ])
 def test_bad_bogie_is_refused_by_the_command(paper, tmp_path, run_cli, capsys, changes, key, reason):
     data = short(paper).to_dict()
