@@ -6,11 +6,17 @@ import math
 
 import pytest
 
-from diffwear_ti import Config, ParameterError, Study, Vehicle, config_to_toml, save_config
-from diffwear_ti.config.bounds import MIN_AXLE_SPACING_CONTACT_LENGTHS, TRACK_END_CLEARANCE_BAYS, longest_axle_spacing_m
+from diffwear_ti import Config, ParameterError, Study, Vehicle, config_to_toml, preset, save_config
+from diffwear_ti.config.bounds import (
+    ENGINE_MAX_AXLES,
+    MIN_AXLE_SPACING_CONTACT_LENGTHS,
+    TRACK_END_CLEARANCE_BAYS,
+    longest_axle_spacing_m,
+)
+from diffwear_ti.config.groups import BOGIE_KEYS
 from diffwear_ti.config.study_config import toml_text, tomllib
 from diffwear_ti.engine import section_grid, static_contact
-from diffwear_ti.runs.preflight import preflight
+from diffwear_ti.runs.preflight import check_bogie, preflight
 
 
 def short(paper):
@@ -20,6 +26,14 @@ def short(paper):
 
 def with_vehicle(config, **changes):
     return config.replace(vehicles=(dataclasses.replace(config.vehicles[0], **changes), *config.vehicles[1:]))
+
+
+def check_spacing(config):
+    """The checks of every bogie's axle spacing (:func:`check_bogie`), on the paper's track model."""
+    length = config.numerics.model_bays * config.track.sleeper_spacing_m
+    section = section_grid.SectionGeometry.from_config(config, length)
+    for i, vehicle in enumerate(config.vehicles):
+        check_bogie(config, vehicle, f"vehicle[{i}]", section, length, None)
 
 
 def test_defaults_are_the_single_wheel(paper):
@@ -86,7 +100,7 @@ def test_spacing_under_two_contact_lengths_is_refused(paper, tmp_path, run_cli, 
     message = spacing_refusal(paper, tmp_path, run_cli, capsys,
                               with_vehicle(short(paper), axles=2, axle_spacing_m=0.99 * shortest))
     assert "shorter than 2 static contact lengths" in message
-    preflight([(c, [c]) for c in [with_vehicle(short(paper), axles=2, axle_spacing_m=1.01 * shortest)]])
+    check_spacing(with_vehicle(short(paper), axles=2, axle_spacing_m=1.01 * shortest))
 
 
 def test_spacing_beyond_the_track_model_is_refused(paper, tmp_path, run_cli, capsys):
@@ -101,8 +115,7 @@ def test_spacing_beyond_the_track_model_is_refused(paper, tmp_path, run_cli, cap
         longest = longest_axle_spacing_m(axles, section.path_start_m, section.path_end_m, length,
                                          paper.track.sleeper_spacing_m)
         assert math.isclose(longest, behind / (axles - 1), rel_tol=1e-12)
-        fits = with_vehicle(short(paper), axles=axles, axle_spacing_m=longest)
-        preflight([(fits, [fits])])
+        check_spacing(with_vehicle(short(paper), axles=axles, axle_spacing_m=longest))
         message = spacing_refusal(paper, tmp_path, run_cli, capsys,
                                   with_vehicle(short(paper), axles=axles, axle_spacing_m=longest + 0.01))
         assert f"at most {longest:.3g} m" in message and "numerics.model_bays" in message
@@ -121,3 +134,26 @@ def test_bogie_keys_refused_in_python(paper):
     with pytest.raises(ParameterError, match=r"vehicle\[0\]\.axle_spacing_m: 30 m between 2 axles"):
         preflight([(far, [far])])
     assert Vehicle.describe()[-1][0] == "vehicle.driven_axles"
+
+
+def test_bogie_parameter_set_is_the_papers_locos_as_bogies(paper):
+    """The Bo-Bo and Co-Co parameter set: the paper's config in every key but the bogies', whose spacings fit the
+    track model."""
+    bogies = preset("sichani_bezin_2019_bogies")
+    assert [(v.name, v.axles, v.suspension) for v in bogies.vehicles] == [
+        ("passenger_loco", 2, "bogie"), ("freight_loco", 3, "bogie")]
+    single = [dataclasses.replace(v, axles=1, **{k: getattr(Vehicle, k) for k in BOGIE_KEYS}) for v in bogies.vehicles]
+    assert bogies.replace(vehicles=tuple(single)) == paper
+    assert all(v.driven_axle_numbers == tuple(range(1, v.axles + 1)) for v in bogies.vehicles)  # locos: all driven
+    check_spacing(bogies)
+
+
+@pytest.mark.skipif(ENGINE_MAX_AXLES >= 3, reason="the engine runs every bogie the config allows")
+def test_bogie_beyond_the_engine_is_refused(paper, tmp_path, run_cli, capsys):
+    """Were a bogie the engine cannot carry run, its passages would be a single wheel's: refused, exit 2."""
+    path = tmp_path / "bogie.toml"
+    save_config(with_vehicle(short(paper), axles=ENGINE_MAX_AXLES + 1), path)
+    assert run_cli("run", path, "--out", tmp_path / "out") == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"vehicle[0].axles: {ENGINE_MAX_AXLES + 1} axles of passenger_loco" in err[0], err
+    assert not (tmp_path / "out").exists()

@@ -83,3 +83,7 @@ def longest_axle_spacing_m(axles, path_start_m, path_end_m, track_length_m, slee
     clearance = TRACK_END_CLEARANCE_BAYS * sleeper_spacing_m
     room = min(path_start_m - clearance, track_length_m - clearance - path_end_m)
     return room / (axles - 1)
+
+ENGINE_MAX_AXLES = 1
+"""The most wheels the dynamics kernel carries on one rail model: a vehicle with more axles is refused before a run
+(were it run, its passage would be a single wheel's)."""

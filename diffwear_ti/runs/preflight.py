@@ -108,6 +108,9 @@ def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel
     for f, nominal in enumerate(config.vehicles):
         key = f"vehicle[{f}]"
         check_bogie(config, nominal, key, section, track_length_m, source)
+        if nominal.axles > bounds.ENGINE_MAX_AXLES:
+            raise ParameterError(f"{key}.axles", f"{nominal.axles} axles of {nominal.name}: the dynamics engine "
+                                 f"carries at most {bounds.ENGINE_MAX_AXLES} wheel(s) on one rail so far", source)
         if nominal.tonnage_share == 0.0:
             continue
         cutoff = filter_cutoff_m(config, nominal)
