@@ -10,6 +10,7 @@
     diffwear info
     diffwear calibrate CONFIG.toml MEASUREMENTS... [--out DIR] [--overwrite] [--arch ...] [--threads N]
     diffwear init [--template weld|envelope|assess|monte_carlo] [--overwrite] FILE
+    diffwear passage CONFIG.toml [--vehicle NAME] [--variant NAME] --out DIR [--overwrite] [--arch ...] [--threads N]
 
 Order of a run: the config is read and every combination of every sweep group checked, the flags and the
 output folder are checked, then Taichi starts, and only then is anything written. Exit status: 0 done,
@@ -174,6 +175,14 @@ def parser():
     calibrate.add_argument("--out", default="diffwear_calibration", help="output folder (default: "
                                                                           "./diffwear_calibration)")
     calibrate.add_argument("--overwrite", action="store_true", help="replace the calibration already in --out")
+    passage = sub.add_parser("passage", help="the dynamics of one passage: each wheel's force, creepage and contact "
+                                             "point from the weld, and the dipped-weld forces P1 and P2")
+    passage.add_argument("config", help="config (TOML): the track, the vehicles, the variants")
+    passage.add_argument("--vehicle", default=None, metavar="NAME", help="the [[vehicle]] (default: the first)")
+    passage.add_argument("--variant", default=None, metavar="NAME",
+                         help="the [[variant]], or a sweep combination by its name (default: the first)")
+    passage.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    passage.add_argument("--overwrite", action="store_true", help="replace the passage already in --out")
     info = sub.add_parser("info", help="backend, threads, versions, whether a GPU is used")
     init = sub.add_parser("init", help="write a commented config of a case that runs as written (a new file)")
     init.add_argument("--template", default=TEMPLATE_NAMES[0], choices=TEMPLATE_NAMES,
@@ -182,7 +191,7 @@ def parser():
                            "monte_carlo: traffic drawn per passage, a sweep over traffic.seed")
     init.add_argument("--overwrite", action="store_true", help="replace FILE if it exists")
     init.add_argument("file", metavar="FILE", help="the config to write (TOML); must not exist")
-    for p in (run, assess, envelope, calibrate, info):
+    for p in (run, assess, envelope, calibrate, passage, info):
         p.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "auto"))
         p.add_argument("--threads", type=per_core_count("threads"), default=None,
                        help=f"CPU threads (default: the cores; at most {THREADS_PER_CORE} a core)")

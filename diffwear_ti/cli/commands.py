@@ -56,6 +56,7 @@ from ..runs.sweep import plan, single_group
 from ..study.checkpoint import Checkpoint
 from ..core.log import say
 from .calibrate_command import cmd_calibrate
+from .passage_command import cmd_passage
 from .exit_codes import EXIT_INTERRUPTED, EXIT_RUNAWAY
 from .inputs import config_csv_files, optional_input, read_result
 
@@ -403,5 +404,10 @@ def cmd_calibrate_checked(args):
     return cmd_calibrate(args, start_taichi)
 
 
+def cmd_passage_of_study(args):
+    """``diffwear passage``: the config read as a run's (:func:`read_study`), Taichi started as a run's."""
+    return cmd_passage(args, read_study, start_taichi)
+
+
 COMMANDS = {"calibrate": cmd_calibrate_checked, "run": cmd_run, "assess": cmd_assess, "envelope": cmd_envelope,
-            "plot": cmd_plot, "export": cmd_export, "info": cmd_info}
+            "plot": cmd_plot, "export": cmd_export, "info": cmd_info, "passage": cmd_passage_of_study}

@@ -25,7 +25,8 @@ TABLES = ("metrics.csv", "exceedance.csv", "monte_carlo.csv", "life_intervals.cs
 RUN_FILES = ("result.npz", "config.toml", "checkpoint", *TABLES)
 COMMAND_FILES = {"run": RUN_FILES, "assess": (*RUN_FILES, "assessment.csv"),
                  "envelope": ("envelope.csv", "scan_result.npz", "config.toml", "checkpoint"), "plot": TABLES,
-                 "calibrate": (*RUN_FILES, "calibration.csv", "calibration_profiles.csv", "calibration.toml")}
+                 "calibrate": (*RUN_FILES, "calibration.csv", "calibration_profiles.csv", "calibration.toml"),
+                 "passage": ("passage.csv", "passage_summary.csv", "passage.png", "passage.pdf")}
 """The names each command writes whatever its result (its figures' names depend on the result: recorded as drawn)."""
 RESUMABLE = ("run", "assess", "envelope")
 """The commands with --resume."""
