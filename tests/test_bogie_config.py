@@ -3,6 +3,7 @@ names the key)."""
 
 import dataclasses
 import math
+from pathlib import Path
 
 import pytest
 
@@ -157,3 +158,24 @@ def test_bogie_beyond_the_engine_is_refused(paper, tmp_path, run_cli, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and f"vehicle[0].axles: {ENGINE_MAX_AXLES + 1} axles of passenger_loco" in err[0], err
     assert not (tmp_path / "out").exists()
+
+
+def test_bogie_study_is_checked_and_waits_for_the_engine():
+    """studies/bogie.toml: every combination a valid config (the Fig. 13 corners x single wheel and bogie x the
+    two pads); the single-wheel half passes the checks before a run, the bogie half is refused while the engine
+    carries fewer axles."""
+    from diffwear_ti.runs import runner
+    from diffwear_ti.runs.sweep import plan
+
+    data = tomllib.loads((Path(__file__).parent.parent / "studies" / "bogie.toml").read_text())
+    study = plan(data)
+    assert len(study.configs) == 2 * 2 * 2 * 2
+    assert {c.vehicles[0].axles for c in study.configs} == {1, 2}
+    assert {c.track.pad_stiffness_n_m for c in study.configs} == {195e6, 60e6}
+    single = plan({**data, "case": [c for c in data["case"] if c["name"] == "single_wheel"]})
+    runner.check(single)
+    if ENGINE_MAX_AXLES < 2:
+        with pytest.raises(ParameterError, match=r"vehicle\[0\]\.axles: 2 axles"):
+            runner.check(study)
+    else:
+        runner.check(study)

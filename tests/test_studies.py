@@ -15,12 +15,26 @@ except ModuleNotFoundError:  # Python 3.10
 
 from diffwear_ti import config_to_toml
 from diffwear_ti.cli import main
+from diffwear_ti.config.bounds import ENGINE_MAX_AXLES
 from diffwear_ti.config.study_config import toml_value
 from diffwear_ti.results.result import StudyResult
 
 STUDIES = sorted((Path(__file__).parent.parent / "studies").glob("*.toml"))
 ENVELOPE_STUDIES = [p for p in STUDIES if "envelope" in tomllib.loads(p.read_text())]
-RUN_STUDIES = [p for p in STUDIES if p not in ENVELOPE_STUDIES]
+
+
+def most_axles(path) -> int:
+    """The most axles a vehicle of a study has, in its vehicles, cases or sweep."""
+    data = tomllib.loads(path.read_text())
+    values = [v.get("axles", 1) for v in data.get("vehicle", [])]
+    values += [v for case in data.get("case", []) for k, v in case.items() if k.split(".")[-1] == "axles"]
+    values += [v for k, vs in data.get("sweep", {}).items() if k.split(".")[-1] == "axles" for v in vs]
+    return max(values, default=1)
+
+
+BOGIE_STUDIES = [p for p in STUDIES if most_axles(p) > ENGINE_MAX_AXLES]
+"""Studies of bogies the engine does not carry yet: checked (tests/test_bogie_config.py), not run."""
+RUN_STUDIES = [p for p in STUDIES if p not in ENVELOPE_STUDIES and p not in BOGIE_STUDIES]
 
 
 def reduced(path, tmp_path, mgt=2.0, keep=2):

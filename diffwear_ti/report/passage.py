@@ -62,8 +62,8 @@ def write_passage_summary_csv(wheels, path) -> Path:
 
 def summary_lines(wheels) -> list:
     """The summary as lines for the terminal: per wheel P1 and P2 and where."""
-    lines = [f"P1: the first peak within {1e3 * P1_WINDOW_S[1]:g} ms after the weld; P2: the largest force "
-             f"{1e3 * P2_WINDOW_S[0]:g}-{1e3 * P2_WINDOW_S[1]:g} ms after it"]
+    lines = [(f"P1: the first peak within {1e3 * P1_WINDOW_S[1]:g} ms after the weld; P2: the largest force "
+              f"{1e3 * P2_WINDOW_S[0]:g}-{1e3 * P2_WINDOW_S[1]:g} ms after it")]
     for wheel in wheels:
         f = weld_forces(wheel)
         p1 = "none of its own" if not np.isfinite(f.p1_n) else (
