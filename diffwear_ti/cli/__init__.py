@@ -134,6 +134,19 @@ def add_run_flags(command, default_out="diffwear_out"):
                               "in this process; default: $DIFFWEAR_FIGURE_WORKERS, else 2 where there are 2 cores)")
 
 
+def add_passage_parser(sub):
+    """``diffwear passage`` and its flags (but --arch and --threads, which every command that runs has)."""
+    passage = sub.add_parser("passage", help="the dynamics of one passage: each wheel's force, creepage and contact "
+                                             "point from the weld, and the dipped-weld forces P1 and P2")
+    passage.add_argument("config", help="config (TOML): the track, the vehicles, the variants")
+    passage.add_argument("--vehicle", default=None, metavar="NAME", help="the [[vehicle]] (default: the first)")
+    passage.add_argument("--variant", default=None, metavar="NAME",
+                         help="the [[variant]], or a sweep combination by its name (default: the first)")
+    passage.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    passage.add_argument("--overwrite", action="store_true", help="replace the passage already in --out")
+    return passage
+
+
 def parser():
     top = argparse.ArgumentParser(prog="diffwear", description="Differential rail wear along the running surface.")
     sub = top.add_subparsers(dest="command", required=True)
@@ -175,14 +188,7 @@ def parser():
     calibrate.add_argument("--out", default="diffwear_calibration", help="output folder (default: "
                                                                           "./diffwear_calibration)")
     calibrate.add_argument("--overwrite", action="store_true", help="replace the calibration already in --out")
-    passage = sub.add_parser("passage", help="the dynamics of one passage: each wheel's force, creepage and contact "
-                                             "point from the weld, and the dipped-weld forces P1 and P2")
-    passage.add_argument("config", help="config (TOML): the track, the vehicles, the variants")
-    passage.add_argument("--vehicle", default=None, metavar="NAME", help="the [[vehicle]] (default: the first)")
-    passage.add_argument("--variant", default=None, metavar="NAME",
-                         help="the [[variant]], or a sweep combination by its name (default: the first)")
-    passage.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    passage.add_argument("--overwrite", action="store_true", help="replace the passage already in --out")
+    passage = add_passage_parser(sub)
     info = sub.add_parser("info", help="backend, threads, versions, whether a GPU is used")
     init = sub.add_parser("init", help="write a commented config of a case that runs as written (a new file)")
     init.add_argument("--template", default=TEMPLATE_NAMES[0], choices=TEMPLATE_NAMES,

@@ -27,6 +27,8 @@ import numpy as np
 from ..config.groups import Variant, Vehicle
 from ..config.study_config import Config, load_config
 from ..core.errors import ParameterError
+from ..engine.backend import init_taichi, taichi_settings
+from ..engine.host import DynamicsEngine
 from ..engine.layouts import FLAG_LOSS_OF_CONTACT
 from ..study.variants import variant_geometry
 from .preflight import preflight
@@ -118,8 +120,6 @@ def check_passage(config: Config, source=None):
 def run_passage(config: Config, record_every: int = 1) -> list:
     """The passage of a checked :func:`passage_config`, on the Taichi engine (initialised): one
     :class:`WheelPassage` per wheel, leading first."""
-    from ..engine.host import DynamicsEngine
-
     engine = DynamicsEngine(config)
     vehicle, variant = config.vehicles[0], config.variants[0]
     section = engine.section
@@ -142,8 +142,6 @@ def passage(config, vehicle=None, variant=None, *, record_every=1, arch="cpu", t
     config: a :class:`Config` or a config file's path; vehicle, variant: a name, the object, or None (the config's
     first). record_every: record every n-th time step. Checked first as a run is (a bad value raises
     :class:`ParameterError` naming the key); Taichi is initialised here if it is not yet (``arch``, ``threads``)."""
-    from ..engine.backend import init_taichi, taichi_settings
-
     if not isinstance(config, Config):
         config = load_config(config)
     if not isinstance(record_every, int) or isinstance(record_every, bool) or record_every < 1:

@@ -1,0 +1,147 @@
+"""``diffwear passage`` and ``diffwear_ti.passage``: one passage's records per wheel, read back from passage.csv
+against the result they came from, the dipped-weld forces P1 and P2, and bad input refused before anything runs."""
+
+import csv
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from diffwear_ti import ParameterError, Variant, load_config, save_config
+from diffwear_ti.report.passage import PASSAGE_COLUMNS, SUMMARY_COLUMNS
+from diffwear_ti.runs.passage_run import P1_WINDOW_S, P2_WINDOW_S, WheelPassage, weld_forces
+
+DIPPED_WELD = Path(__file__).parent.parent / "studies" / "dipped_weld.toml"
+WRITTEN = 5e-9
+"""The relative error of a value written to 9 significant figures."""
+
+
+def rows(path):
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def made_wheel(speed_m_s=20.0, p1_at_s=0.3e-3, p2_at_s=4e-3, end_s=12e-3):
+    """A wheel whose force is its static load with a narrow bump (P1's, 60 kN at ``p1_at_s``) and a broad one (P2's,
+    80 kN at ``p2_at_s``) after the weld, recorded every 10 us from 5 ms before it to ``end_s`` after."""
+    t = np.arange(-5e-3, end_s + 1e-9, 1e-5)
+    force = 100e3 + 60e3 * np.exp(-(((t - p1_at_s) / 0.1e-3) ** 2)) + 80e3 * np.exp(-(((t - p2_at_s) / 2e-3) ** 2))
+    x = speed_m_s * t
+    return WheelPassage(axle=1, speed_m_s=speed_m_s, static_load_n=100e3, x_from_weld_m=x, normal_force_n=force,
+                        creepage=np.zeros_like(x), contact_x_from_weld_m=x, loss_of_contact=np.zeros(x.size, bool))
+
+
+def test_p1_is_the_first_peak_and_p2_the_largest_force_after():
+    wheel = made_wheel()
+    forces = weld_forces(wheel)
+    t = wheel.x_from_weld_m / wheel.speed_m_s
+    k1 = np.argmin(np.abs(t - 0.3e-3))
+    assert forces.p1_n == wheel.normal_force_n[k1] and forces.p1_x_from_weld_m == wheel.x_from_weld_m[k1]
+    window = (t > P2_WINDOW_S[0]) & (t <= P2_WINDOW_S[1])
+    assert forces.p2_n == wheel.normal_force_n[window].max() and forces.p2_n > forces.p1_n
+    assert forces.p2_x_from_weld_m == pytest.approx(wheel.speed_m_s * 4e-3, abs=wheel.speed_m_s * 2e-5)
+    assert forces.p2_searched_to_s == pytest.approx(P2_WINDOW_S[1], abs=1e-9)
+
+
+def test_no_p1_of_its_own_and_a_short_record():
+    """A force that rises straight into P2 has no P1 (NaN, not the rise's end); records that end before P2's
+    window does are searched to their end, and say so."""
+    rising = made_wheel(p1_at_s=3 * P1_WINDOW_S[1])  # the narrow bump after P1's window: no peak inside it
+    assert np.isnan(weld_forces(rising).p1_n) and np.isnan(weld_forces(rising).p1_x_from_weld_m)
+    short = weld_forces(made_wheel(end_s=6e-3))
+    assert short.p2_searched_to_s == pytest.approx(6e-3, abs=1e-9) and np.isfinite(short.p2_n)
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory, run_cli):
+    """diffwear passage of studies/dipped_weld.toml (the passenger loco) and its folder."""
+    out = tmp_path_factory.mktemp("passage") / "out"
+    assert run_cli("passage", DIPPED_WELD, "--out", out) == 0
+    return out
+
+
+def test_passage_csv_reads_back_against_the_passage(written, taichi_cpu):
+    import diffwear_ti
+
+    wheels = diffwear_ti.passage(load_config(DIPPED_WELD), "passenger_loco", "dipped_weld_10mrad")
+    table = rows(written / "passage.csv")
+    assert tuple(table[0]) == PASSAGE_COLUMNS
+    assert len(wheels) == 1 and len(table) == sum(w.x_from_weld_m.size for w in wheels)
+    start = 0
+    for wheel in wheels:
+        own = table[start:start + wheel.x_from_weld_m.size]
+        start += len(own)
+        assert {int(r["wheel"]) for r in own} == {wheel.axle}
+        for column, values, scale in (("x_from_weld_mm", wheel.x_from_weld_m, 1e3),
+                                      ("normal_force_kn", wheel.normal_force_n, 1e-3),
+                                      ("creepage", wheel.creepage, 1.0),
+                                      ("contact_x_from_weld_mm", wheel.contact_x_from_weld_m, 1e3)):
+            read = np.array([float(r[column]) for r in own])
+            assert np.allclose(read, scale * values, rtol=WRITTEN, atol=0), column
+        assert [int(r["loss_of_contact"]) for r in own] == wheel.loss_of_contact.astype(int).tolist()
+    summary = rows(written / "passage_summary.csv")
+    assert tuple(summary[0]) == SUMMARY_COLUMNS and len(summary) == len(wheels)
+    for row, wheel in zip(summary, wheels):
+        forces = weld_forces(wheel)
+        assert int(row["wheel"]) == wheel.axle
+        for column, value, scale in (("static_load_kn", wheel.static_load_n, 1e-3), ("p1_kn", forces.p1_n, 1e-3),
+                                     ("p1_x_from_weld_mm", forces.p1_x_from_weld_m, 1e3),
+                                     ("p2_kn", forces.p2_n, 1e-3), ("p2_x_from_weld_mm", forces.p2_x_from_weld_m, 1e3),
+                                     ("p2_searched_to_ms", forces.p2_searched_to_s, 1e3)):
+            assert float(row[column]) == pytest.approx(scale * value, rel=WRITTEN), column
+    assert (written / "passage.png").stat().st_size > 0 and (written / "passage.pdf").stat().st_size > 0
+
+
+def test_passage_runs_the_whole_path_over_the_dip(written, taichi_cpu):
+    """From the run-in's start at the static load to the run-out's end; behind the 10 mrad dip at 120 km/h a P1
+    of its own within a millisecond and a larger P2."""
+    config = load_config(DIPPED_WELD)
+    wheel = rows(written / "passage.csv")
+    x = np.array([float(r["x_from_weld_mm"]) for r in wheel])
+    force = np.array([float(r["normal_force_kn"]) for r in wheel])
+    section = config.section
+    assert x[0] == pytest.approx(-1e3 * (config.numerics.run_in_length_m + section.weld_position_m), rel=1e-12)
+    assert x[-1] == pytest.approx(1e3 * (section.length_m - section.weld_position_m + 0.05), abs=1.0)
+    assert force[0] == pytest.approx(1e-3 * config.vehicle("passenger_loco").static_wheel_load_n, rel=1e-9)
+    summary = rows(written / "passage_summary.csv")[0]
+    p1, p2 = float(summary["p1_kn"]), float(summary["p2_kn"])
+    assert 1.3 * force[0] < p1 < p2  # a dip of 10 mrad: both well above the static load
+    assert 0 < float(summary["p1_x_from_weld_mm"]) <= 1e3 * 33.34 * P1_WINDOW_S[1]
+
+
+def test_loss_of_contact_per_step(paper, taichi_cpu):
+    """A 30 mrad dip at 120 km/h lifts the wheel: flagged at exactly the steps its force is 0; vehicle and variant
+    given as objects give the same passage as by their names."""
+    from diffwear_ti.runs.passage_run import passage
+
+    dip = Variant(name="deep", geometry_model="dipped_weld", dip_angle_rad=0.03, irregularity_length_m=0.3)
+    config = paper.replace(variants=(Variant(), dip))
+    wheel = passage(config, paper.vehicles[0], dip, record_every=4)[0]
+    assert wheel.loss_of_contact.any() and np.array_equal(wheel.loss_of_contact, wheel.normal_force_n <= 0.0)
+    again = passage(config, "passenger_loco", "deep", record_every=4)[0]
+    assert np.array_equal(again.normal_force_n, wheel.normal_force_n)
+    assert np.all(np.diff(wheel.x_from_weld_m) > 0)
+
+
+def test_bad_passage_input_is_refused(paper, tmp_path, run_cli, capsys):
+    """Exit 2, one line naming the flag or the key, nothing written; from Python a ParameterError."""
+    from diffwear_ti.runs.passage_run import passage
+
+    out = tmp_path / "out"
+    for flags, named in ((["--vehicle", "tram"], "--vehicle: no vehicle named 'tram'"),
+                         (["--variant", "crack"], "--variant: no variant named 'crack'")):
+        assert run_cli("passage", DIPPED_WELD, "--out", out, *flags) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and named in err[0], err
+    bogie = tmp_path / "bogie.toml"
+    save_config(paper.replace(vehicles=(dataclasses.replace(paper.vehicles[0], axles=2, axle_spacing_m=40.0),
+                                        paper.vehicles[1])), bogie)
+    assert run_cli("passage", bogie, "--out", out) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "vehicle[0].axle_spacing_m" in err[0], err
+    assert not out.exists()
+    with pytest.raises(ParameterError, match="--vehicle: no vehicle named 'tram'"):
+        passage(paper, "tram")
+    with pytest.raises(ParameterError, match="record_every: must be a positive integer"):
+        passage(paper, record_every=0)
