@@ -23,9 +23,10 @@ def main():
     from diffwear_ti import preset
     from diffwear_ti.engine.backend import init_taichi
     from diffwear_ti.engine.host import DynamicsEngine
-    from diffwear_ti.report.figures import pyplot, save_figure
+    from diffwear_ti.report.figure_base import pyplot, save_figure
     from diffwear_ti.physics import profiles
     from diffwear_ti.engine.track import TrackModel, pinned_pinned_frequency_hz
+    from diffwear_ti.runs.passage_run import WheelPassage, weld_forces
 
     init_taichi("cpu")
     paper = preset()
@@ -55,8 +56,12 @@ def main():
         rec = engine.run(members, rows, record_every=1).records
         xw, force = rec["x_wheel_m"][0], rec["normal_force_n"][0]
         after = xw - engine.section.weld_m
-        p1 = np.nanmax(np.where((after > 0) & (after < 0.03), force, np.nan))
-        p2 = np.nanmax(np.where((after >= 0.03) & (after < 0.4), force, np.nan))
+        wheel = WheelPassage(axle=1, speed_m_s=veh.speed_m_s, static_load_n=veh.static_wheel_load_n,
+                             x_from_weld_m=after, normal_force_n=force, creepage=rec["creepage"][0],
+                             contact_x_from_weld_m=rec["x_contact_m"][0] - engine.section.weld_m,
+                             loss_of_contact=np.zeros(after.size, bool))
+        forces = weld_forces(wheel)  # the definitions of diffwear passage
+        p1, p2 = forces.p1_n, forces.p2_n
         print(f"{theory:16s} static deflection under 98.1 kN: {1e3 * w_mid:.3f} mm mid-span, {1e3 * w_above:.3f} mm "
               f"above a sleeper; pinned-pinned: span closed form {pp:.0f} Hz, track peak {peak:.0f} Hz; dipped weld "
               f"10 mrad at 120 km/h: P1 {p1 / 1e3:.1f} kN, P2 {p2 / 1e3:.1f} kN")
