@@ -145,3 +145,29 @@ def test_bad_passage_input_is_refused(paper, tmp_path, run_cli, capsys):
         passage(paper, "tram")
     with pytest.raises(ParameterError, match="record_every: must be a positive integer"):
         passage(paper, record_every=0)
+
+
+def test_wheel_passages_of_several_wheels(paper):
+    """Records of K wheels (one RECORD dict per wheel, leading first, as the bogie reference returns them) become one
+    entry per wheel, numbered from the leading axle; unwritten records (NaN) left out, the loss-of-contact flag
+    read from the flags (1 loss of contact, 2 two-point contact)."""
+    from diffwear_ti.engine.layouts import RECORD
+    from diffwear_ti.runs.passage_run import wheel_passages
+
+    n = 6
+    records = []
+    for k in range(2):
+        record = {name: np.full(n, np.nan) for name in RECORD.names}
+        record.update(x_wheel_m=10.0 - 2.5 * k + 0.01 * np.arange(n), x_contact_m=10.001 - 2.5 * k + 0.01 * np.arange(n),
+                      normal_force_n=np.array([90e3, 0.0, 0.0, 95e3, 96e3, 97e3]) + k, creepage=np.full(n, 1e-3 * k),
+                      flags=np.array([0.0, 1.0, 3.0, 2.0, 0.0, 0.0]))
+        record["x_wheel_m"][-1] = np.nan  # never written
+        records.append(record)
+    wheels = wheel_passages(records, paper.vehicles[0], weld_m=10.0)
+    assert [w.axle for w in wheels] == [1, 2]
+    for k, wheel in enumerate(wheels):
+        assert wheel.x_from_weld_m.size == n - 1
+        assert np.allclose(wheel.x_from_weld_m, -2.5 * k + 0.01 * np.arange(n - 1), rtol=0, atol=1e-12)
+        assert np.allclose(wheel.contact_x_from_weld_m - wheel.x_from_weld_m, 1e-3, rtol=0, atol=1e-12)
+        assert wheel.loss_of_contact.tolist() == [False, True, True, False, False]
+        assert wheel.normal_force_n[0] == 90e3 + k and wheel.speed_m_s == paper.vehicles[0].speed_m_s

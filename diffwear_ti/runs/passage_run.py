@@ -117,23 +117,32 @@ def check_passage(config: Config, source=None):
     preflight([(config, [config])], source)
 
 
+def wheel_passages(records, vehicle: Vehicle, weld_m: float) -> list:
+    """:class:`WheelPassage` of each wheel from its records: one dict of ``layouts.RECORD`` channels per wheel,
+    leading first (what :func:`diffwear_ti.engine.bogie_reference.run_reference_bogie` returns too); ``weld_m``
+    the weld centre in model coordinates. Records never written (NaN) are left out."""
+    wheels = []
+    for axle, record in enumerate(records, start=1):
+        kept = np.isfinite(record["x_wheel_m"])
+        flags = record["flags"][kept].astype(np.int64)
+        wheels.append(WheelPassage(axle=axle, speed_m_s=vehicle.speed_m_s, static_load_n=vehicle.static_wheel_load_n,
+                                   x_from_weld_m=record["x_wheel_m"][kept] - weld_m,
+                                   normal_force_n=record["normal_force_n"][kept], creepage=record["creepage"][kept],
+                                   contact_x_from_weld_m=record["x_contact_m"][kept] - weld_m,
+                                   loss_of_contact=(flags & FLAG_LOSS_OF_CONTACT) != 0))
+    return wheels
+
+
 def run_passage(config: Config, record_every: int = 1) -> list:
     """The passage of a checked :func:`passage_config`, on the Taichi engine (initialised): one
-    :class:`WheelPassage` per wheel, leading first."""
+    :class:`WheelPassage` per wheel, leading first (one wheel: the engine's)."""
     engine = DynamicsEngine(config)
     vehicle, variant = config.vehicles[0], config.variants[0]
     section = engine.section
     profile = variant_geometry(variant, config, section.section_x() - section.start_m)
     members, rows = engine.build([(vehicle, profile, None)])
     records = engine.run(members, rows, record_every=record_every, record=True, share_run_in=False).records
-    recorded = np.isfinite(records["x_wheel_m"][0])
-    flags = records["flags"][0][recorded].astype(np.int64)
-    return [WheelPassage(axle=1, speed_m_s=vehicle.speed_m_s, static_load_n=vehicle.static_wheel_load_n,
-                         x_from_weld_m=records["x_wheel_m"][0][recorded] - section.weld_m,
-                         normal_force_n=records["normal_force_n"][0][recorded],
-                         creepage=records["creepage"][0][recorded],
-                         contact_x_from_weld_m=records["x_contact_m"][0][recorded] - section.weld_m,
-                         loss_of_contact=(flags & FLAG_LOSS_OF_CONTACT) != 0)]
+    return wheel_passages([{name: values[0] for name, values in records.items()}], vehicle, section.weld_m)
 
 
 def passage(config, vehicle=None, variant=None, *, record_every=1, arch="cpu", threads=None) -> list:
