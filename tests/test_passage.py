@@ -158,7 +158,8 @@ def test_wheel_passages_of_several_wheels(paper):
     records = []
     for k in range(2):
         record = {name: np.full(n, np.nan) for name in RECORD.names}
-        record.update(x_wheel_m=10.0 - 2.5 * k + 0.01 * np.arange(n), x_contact_m=10.001 - 2.5 * k + 0.01 * np.arange(n),
+        x = 10.0 - 2.5 * k + 0.01 * np.arange(n)
+        record.update(x_wheel_m=x, x_contact_m=x + 1e-3,
                       normal_force_n=np.array([90e3, 0.0, 0.0, 95e3, 96e3, 97e3]) + k, creepage=np.full(n, 1e-3 * k),
                       flags=np.array([0.0, 1.0, 3.0, 2.0, 0.0, 0.0]))
         record["x_wheel_m"][-1] = np.nan  # never written

@@ -16,7 +16,8 @@ def param(doc: str, check: str = "finite", default=dataclasses.MISSING, **limits
     check: ``positive`` (> 0), ``nonnegative`` (>= 0), ``finite``, ``range``
     (``lo``/``hi``, inclusive unless ``lo_open``/``hi_open``), ``choice``
     (``choices``), ``positive_or_inf`` (> 0, inf allowed), ``text``; a ``tuple`` field is a non-empty list of
-    numbers, each under the check (``integers``: whole numbers; ``empty_ok``: the empty list too). A choice's documentation ends with the values it allows (but a yes/no's, and
+    numbers, each under the check (``integers``: whole numbers; ``empty_ok``: the empty list too). A choice's
+    documentation ends with the values it allows (but a yes/no's, and
     the empty text that stands for none).
     """
     choices = [c for c in limits.get("choices", ()) if c != "" and not isinstance(c, bool)]
