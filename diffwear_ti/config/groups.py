@@ -198,7 +198,7 @@ class Vehicle(ParameterGroup):
         beyond = [a for a in self.driven_axles if a > self.axles]
         if beyond:
             raise ParameterError("vehicle.driven_axles", f"names axle {beyond[0]}, but the vehicle has "
-                                 f"{self.axles} (vehicle.axles)")
+                                 f"{self.axles} axle{'s' if self.axles > 1 else ''} (its axles)")
         if len(set(self.driven_axles)) != len(self.driven_axles):
             raise ParameterError("vehicle.driven_axles", f"names an axle twice: {list(self.driven_axles)}")
         if self.unsprung_mass_kg >= self.axle_load_t * TONNE_KG:
