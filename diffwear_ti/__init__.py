@@ -32,7 +32,7 @@ from .core.version import VERSION as __version__
 
 ON_FIRST_USE = {"run_study": "diffwear_ti.study.run", "run_configs": "diffwear_ti.runs.runner",
                 "StudyResult": "diffwear_ti.results.result", "envelope": "diffwear_ti.answers.envelope",
-                "assess": "diffwear_ti.answers.assess", "contact_patch": "diffwear_ti.engine.quasi_static_contact"}
+                "assess": "diffwear_ti.answers.assess", "contact_patch": "diffwear_ti.contact.quasi_static_contact"}
 """Public names whose modules import the engine (Taichi), by the module that defines them."""
 
 

@@ -30,7 +30,7 @@ def main():
     from diffwear_ti.engine import layouts
     from diffwear_ti import preset
     from diffwear_ti.engine.host import DynamicsEngine
-    from diffwear_ti.engine.reference import run_reference_passage
+    from diffwear_ti.contact.reference import run_reference_passage
 
     config = preset()
     veh = config.vehicle("passenger_loco")

@@ -16,10 +16,10 @@ import dataclasses
 import numpy as np
 
 from diffwear_ti import preset
-from diffwear_ti.engine import bogie_reference as br
+from diffwear_ti.contact import bogie_reference as br
+from diffwear_ti.contact.reference import run_reference_passage
 from diffwear_ti.engine.layouts import MEMBER
 from diffwear_ti.engine.member_rows import member_parameters
-from diffwear_ti.engine.reference import run_reference_passage
 from diffwear_ti.engine.section_grid import SectionGeometry, contact_row
 from diffwear_ti.engine.track import TrackModel
 

@@ -42,7 +42,7 @@ def relative_table(result):
 def roughness_responses(wavelengths_m):
     """(half-space sin(ka)/(ka), equivalent ellipse, Hertz + envelope) under the paper's passenger loco."""
     from diffwear_ti import preset
-    from diffwear_ti.engine.contact_response import roughness_response
+    from diffwear_ti.contact.contact_response import roughness_response
 
     config = preset()
     return roughness_response(config, config.vehicle("passenger_loco"), wavelengths_m)[:3]

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).parent.parent / "diffwear_ti"
-LAYERS = ("core", "config", "physics", "engine", "results", "study", "runs", "answers", "report", "cli")
+LAYERS = ("core", "config", "physics", "engine", "contact", "results", "study", "runs", "answers", "report", "cli")
 """Pipeline order: a module imports only from its own layer and the layers before it."""
 DEFERRED_OK = {"dask", "distributed", "xarray", "netCDF4", "h5netcdf", "matplotlib", "scipy"}
 """Third-party libraries that are optional extras or slow to import, so imported where they are used."""
@@ -171,6 +171,35 @@ def test_modules_and_functions_are_small(name):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
             and node.end_lineno - node.lineno + 1 > MAX_FUNCTION_LINES]
     assert not long, f"{path.relative_to(PACKAGE.parent)}: " + ", ".join(long)
+
+
+def test_engine_is_its_host_and_what_the_host_launches():
+    """engine/ is the Taichi engine and its host: every module of it is imported, directly or not, by
+    engine.host. The NumPy analyses beside the engine (the reference passages, the quasi-static contact) are
+    contact/'s."""
+    reached, todo = set(), ["engine.host"]
+    while todo:
+        name = todo.pop()
+        if name not in reached:
+            reached.add(name)
+            todo += [target for target, _, _, _ in imports(name, MODULES[name][1]) if target in MODULES]
+    beside = sorted(name for name in MODULES if name.startswith("engine.") and name not in reached)
+    assert not beside, "engine/ modules the host does not use: " + ", ".join(beside)
+
+
+def test_contact_analyses_launch_no_kernel():
+    """contact/ defines no Taichi kernel or function and imports no Taichi itself: it reads the engine's NumPy
+    twins and tables."""
+    wrong = []
+    for name, (path, tree) in MODULES.items():
+        if layer(name) != "contact":
+            continue
+        wrong += [f"{path.relative_to(PACKAGE.parent)}:{line}: imports taichi"
+                  for target, _, _, line in imports(name, tree) if target == "!taichi"]
+        wrong += [f"{path.relative_to(PACKAGE.parent)}:{node.lineno}: {node.name} is a Taichi {decorator.attr}"
+                  for node in ast.walk(tree) if isinstance(node, ast.FunctionDef) for decorator in node.decorator_list
+                  if isinstance(decorator, ast.Attribute) and decorator.attr in ("kernel", "func")]
+    assert not wrong, "\n".join(wrong)
 
 
 MAX_STAGE_ARGUMENTS = 10

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from explicit_bogie import run_explicit_bogie, stable_step_s
 
-from diffwear_ti.engine import bogie_reference as br
+from diffwear_ti.contact import bogie_reference as br
+from diffwear_ti.contact.reference import run_reference_passage
 from diffwear_ti.engine.layouts import MEMBER
 from diffwear_ti.engine.member_rows import member_parameters
-from diffwear_ti.engine.reference import run_reference_passage
 from diffwear_ti.engine.section_grid import SectionGeometry, contact_row
 from diffwear_ti.engine.track import TrackModel, winkler_beta_1_m
 from diffwear_ti.physics import profiles

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from diffwear_ti.engine import static_contact
+from diffwear_ti.physics import static_contact
 from diffwear_ti.engine import section_grid
 from diffwear_ti.engine import layouts
 from diffwear_ti.physics import equivalent_ellipse as ee
@@ -90,7 +90,7 @@ def test_roughness_response_is_the_elastic_half_space(table):
     follows it at long waves (the least-squares curvature over the contact length), but has no inverted lobe
     and passes more than all of the 5-8 mm waves."""
     from diffwear_ti import preset
-    from diffwear_ti.engine.contact_response import roughness_response
+    from diffwear_ti.contact.contact_response import roughness_response
 
     config = preset()
     wavelengths = np.geomspace(0.005, 0.2, 30)
@@ -161,7 +161,7 @@ def test_engine_matches_the_reference_passage(taichi_cpu, nh_config, case):
     waves of 10 mm."""
     from diffwear_ti.engine.host import DynamicsEngine
     from diffwear_ti.physics import profiles
-    from diffwear_ti.engine.reference import run_reference_passage
+    from diffwear_ti.contact.reference import run_reference_passage
 
     engine = DynamicsEngine(nh_config)
     x = engine.section.section_x()

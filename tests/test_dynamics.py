@@ -10,10 +10,10 @@ from hypothesis import strategies as st
 from diffwear_ti.engine import section_grid
 from diffwear_ti.engine import layouts
 from diffwear_ti.engine import member_rows
-from diffwear_ti.engine import static_contact
+from diffwear_ti.physics import static_contact
 from diffwear_ti.config import bounds
 from diffwear_ti.physics import profiles
-from diffwear_ti.engine.reference import run_reference_passage
+from diffwear_ti.contact.reference import run_reference_passage
 
 
 def vehicle(paper, name="passenger_loco", **changes):

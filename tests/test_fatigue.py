@@ -176,7 +176,7 @@ def test_a_free_rolling_wheel_does_no_damage():
 def test_the_papers_locos_stay_below_the_threshold(paper):
     """At their steady creepage on the flat rail both locos' T gamma is about 7.5 N, half the threshold: the
     function predicts no RCF damage from their traction on tangent track."""
-    from diffwear_ti.engine.static_contact import steady_creepage
+    from diffwear_ti.physics.static_contact import steady_creepage
 
     for wheel in paper.vehicles:
         tgamma = fatigue.wear_number_n(wheel.tractive_force_n, steady_creepage(paper, wheel))
@@ -188,7 +188,7 @@ def test_the_papers_traffic_would_need_about_21_n_to_crack_before_wear(paper):
     """Its flat-rail wear, about 5.4 um per MGT, takes off dw / d_init = 0.054 of the index per MGT; with every axle
     at one T gamma, D* > 1 needs a damage per axle above 0.054 / (47 700 axles per MGT): T gamma above ~20.6 N. At
     22 N: dD = 1e-5 (7/50) 47 700 = 0.067 per MGT, D* = 1.24, a crack after -ln(1 - 1/1.24) / 0.054 = 30 MGT."""
-    from diffwear_ti.engine.static_contact import flat_rail_wear_per_mgt_m
+    from diffwear_ti.physics.static_contact import flat_rail_wear_per_mgt_m
 
     wear_per_mgt_m = flat_rail_wear_per_mgt_m(paper)
     assert wear_per_mgt_m == pytest.approx(5.4e-6, rel=0.01)

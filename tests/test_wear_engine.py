@@ -9,7 +9,7 @@ import pytest
 from diffwear_ti import ParameterError, Study, Variant
 from diffwear_ti.engine import layouts
 from diffwear_ti.engine import section_grid
-from diffwear_ti.engine import static_contact
+from diffwear_ti.physics import static_contact
 from diffwear_ti.core.constants import HV_TO_PA
 from diffwear_ti.physics import hertz
 from diffwear_ti.physics import slip

@@ -1,2 +1,2 @@
 """The Taichi engine: backend start-up, the rail beam and track models, contact rows, the ensemble kernel and its
-host, the float64 reference passage."""
+host (the float64 references beside it are in :mod:`diffwear_ti.contact`)."""

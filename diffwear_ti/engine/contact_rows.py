@@ -19,9 +19,9 @@ import taichi as ti
 
 from ..core.constants import contact_modulus_pa
 from ..core.layout import Layout
-from ..physics import geometry, hertz
+from ..physics import geometry, hertz, static_contact
 from ..physics.hertz import kalker_c11_ti, unit_hertz_ti
-from . import section_grid, static_contact
+from . import section_grid
 from .backend import KernelArrays, LaunchClock
 from .layouts import CONTACT_ROW
 

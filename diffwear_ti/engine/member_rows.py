@@ -9,9 +9,9 @@ from ..config.groups import Vehicle
 from ..config.study_config import Config
 from ..core.errors import ParameterError
 from ..physics import hertz
+from ..physics.static_contact import static_patch, steady_creepage
 from .layouts import MEMBER, TRACTION_CODES
 from .section_grid import SectionGeometry
-from .static_contact import static_patch, steady_creepage
 
 
 def thread_bins(work, n_bins: int):

@@ -18,8 +18,8 @@ import taichi as ti
 from ..config.groups import Vehicle
 from ..config.study_config import Config
 from ..physics import equivalent_ellipse, geometry, hertz
+from ..physics.static_contact import MAX_CONCAVITY_OF_WHEEL, static_patch
 from .layouts import CONTACT_ROW
-from .static_contact import MAX_CONCAVITY_OF_WHEEL, static_patch
 
 SEARCH_HALF_WIDTH_M = 0.05
 RUN_OUT_M = 0.05

@@ -13,8 +13,8 @@ import argparse
 import numpy as np
 
 from ..config.study_config import load_config, preset
-from ..engine.static_contact import static_patch, steady_wear
 from ..physics import creep, geometry, metrics, plasticity, profiles
+from ..physics.static_contact import static_patch, steady_wear
 
 
 def steady_contact(config, vehicle):

@@ -40,8 +40,8 @@ from ..config.bounds import (
 )
 from ..config.study_config import Config
 from ..core.errors import ParameterError
-from ..engine import member_rows, section_grid, static_contact
-from ..physics import profile_files, profiles
+from ..engine import member_rows, section_grid
+from ..physics import profile_files, profiles, static_contact
 from ..results.result import FATIGUE_ARRAYS
 from ..results.schema import DIAGNOSTIC_NAMES, METRIC_NAMES, PLASTIC_DIAGNOSTICS
 from ..core.log import say

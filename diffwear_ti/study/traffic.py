@@ -11,7 +11,7 @@ import numpy as np
 
 from ..config.bounds import MONTE_CARLO_SIGMAS
 from ..config.study_config import Config
-from ..engine import static_contact
+from ..physics import static_contact
 
 
 def filter_cutoff_m(config: Config, vehicle) -> float:

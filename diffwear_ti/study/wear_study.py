@@ -17,11 +17,11 @@ import time
 import numpy as np
 
 from ..config.study_config import Config
-from ..engine import member_rows, static_contact
+from ..engine import member_rows
 from ..engine.contact_rows import ContactRowBuilder
 from ..engine.fatigue_stage import NOT_REACHED
 from ..engine.host import DynamicsEngine
-from ..physics import metrics
+from ..physics import metrics, static_contact
 from ..physics.filters import contact_filter
 from ..results.limits import acceptance_limits
 from ..results.schema import DIAGNOSTIC_NAMES, PLASTIC_DIAGNOSTICS

@@ -9,10 +9,10 @@ least-squares curvature) but not below the patch length.
 
 import numpy as np
 
+from ..engine import section_grid
+from ..engine.layouts import CONTACT_ROW
 from ..physics import equivalent_ellipse as ee
 from ..physics.hertz import contact_modulus_pa, hertz_ellipse, wheel_rail_curvatures
-from . import section_grid
-from .layouts import CONTACT_ROW
 
 GRID_HALF_LENGTH_M = 0.2
 GRID_SPACING_M = 1e-4

@@ -4,20 +4,20 @@ One passage at a time, in NumPy/SciPy. It is the oracle for the Taichi engine's
 tests and for verification, not the engine: the engine integrates truncated
 complex modes exactly, this integrates every degree of freedom with Newmark's
 trapezoidal rule (unconditionally stable, second order). Contact, traction and
-records follow the same conventions (:mod:`layouts`, :mod:`wheel_contact`) so the two can be
-compared channel by channel.
+records follow the same conventions (:mod:`diffwear_ti.engine.layouts`,
+:mod:`diffwear_ti.engine.wheel_contact`) so the two can be compared channel by channel.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..engine import layouts, section_grid, wheel_contact
+from ..engine.layouts import CONTACT_ROW, MEMBER, RECORD
+from ..engine.track import TrackModel
 from ..physics import creep
 from ..physics import equivalent_ellipse as ee
 from ..physics.creep import carter_force
-from . import layouts, section_grid, wheel_contact
-from .layouts import CONTACT_ROW, MEMBER, RECORD
-from .track import TrackModel
 
 
 def _banded_upper(matrix, bandwidth):

@@ -1,9 +1,9 @@
 """The float64 reference of a bogie's passage: several wheels on one finite-element track, Newmark average
 acceleration.
 
-The generalisation of :mod:`reference` (one wheel) to K wheels that share the track: the oracle of the
-multi-wheel engine. Every degree of freedom of the track and of the vehicle is integrated by Newmark's
-trapezoidal rule; the contact is the Hertz spring of each wheel's contact row.
+The generalisation of :mod:`diffwear_ti.contact.reference` (one wheel) to K wheels that share the track: the
+oracle of the multi-wheel engine. Every degree of freedom of the track and of the vehicle is integrated by
+Newmark's trapezoidal rule; the contact is the Hertz spring of each wheel's contact row.
 
 The vehicle, per rail, leading wheel first:
 
@@ -32,11 +32,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..engine import layouts, section_grid, wheel_contact
+from ..engine.layouts import CONTACT_ROW, MEMBER, RECORD
+from ..engine.track import TrackModel
 from ..physics.creep import carter_force
-from . import layouts, section_grid, wheel_contact
-from .layouts import CONTACT_ROW, MEMBER, RECORD
 from .reference import NewmarkTrack
-from .track import TrackModel
 
 SUSPENSIONS = ("independent", "bogie")
 

@@ -28,11 +28,11 @@ from ..config.options import BY_KEY
 from ..config.study_config import Config
 from ..core.constants import contact_modulus_pa
 from ..core.errors import ParameterError
+from ..engine.section_grid import SEARCH_HALF_WIDTH_M
 from ..physics import equivalent_ellipse as ee
 from ..physics import geometry, hertz
 from ..physics.resolved_pressure import resolved_pressure
-from .section_grid import SEARCH_HALF_WIDTH_M
-from .static_contact import MAX_CONCAVITY_OF_WHEEL, static_patch
+from ..physics.static_contact import MAX_CONCAVITY_OF_WHEEL, static_patch
 
 UNIFORM_GRID_TOLERANCE = 1e-6
 """The largest departure of a grid step from the mean step, relative, that still counts as a uniform grid."""

@@ -8,8 +8,8 @@ import numpy as np
 from ..config.groups import Vehicle
 from ..config.study_config import Config
 from ..core.constants import HV_TO_PA
-from ..physics import creep, hertz, slip
-from ..physics.wear import archard_coefficient
+from . import creep, hertz, slip
+from .wear import archard_coefficient
 
 PATCH_POINTS = 4001
 """Points across the patch of the steady wear integral (its trapezoid error is far below the wear law's)."""
