@@ -132,10 +132,10 @@ def test_units_keep_the_variants_of_a_traffic_draw_together(workers, expected):
 
     run_plan = monte_carlo_plan(seeds=2, cases=3)
     units = split_units(run_plan, unit_sizes(run_plan, threads_per_worker=1, workers=workers))
-    assert [len(u.members) for u in units] == expected
+    assert [len(u.variant_configs) for u in units] == expected
     for unit in units:
-        assert len({m.traffic.seed for m in unit.members}) == 1
-        assert [v.name for v in unit.base.variants] == [m.variants[0].name for m in unit.members]
+        assert len({c.traffic.seed for c in unit.variant_configs}) == 1
+        assert [v.name for v in unit.base.variants] == [c.variants[0].name for c in unit.variant_configs]
     assert sorted(i for u in units for i in u.indices) == list(range(6))
 
 

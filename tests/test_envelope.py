@@ -21,21 +21,21 @@ def envelope_data(**envelope):
     return data
 
 
-def run_round(k, base, members, freeze):
+def run_round(k, base, variant_configs, freeze):
     from diffwear_ti.study.run import run_study
 
-    return run_study(base, variant_configs=members, freeze=freeze)
+    return run_study(base, variant_configs=variant_configs, freeze=freeze)
 
 
 def direct(config, env, magnitude_hv, length_m):
     """One weld repair run on its own through the service life: does every metric stay within its limit?"""
-    from diffwear_ti.answers.envelope import member_configs
+    from diffwear_ti.answers.envelope import candidate_configs
     from diffwear_ti.study.run import run_study
 
-    base, members, _ = member_configs(config, env, [(magnitude_hv, length_m)])
-    result = run_study(base, variant_configs=members)
+    base, variant_configs, _ = candidate_configs(config, env, [(magnitude_hv, length_m)])
+    result = run_study(base, variant_configs=variant_configs)
     return all(np.all(result.metrics[metric][:, 0] <= limit)
-               for _, metric, limit in acceptance_limits(members[0]).checked())
+               for _, metric, limit in acceptance_limits(variant_configs[0]).checked())
 
 
 def find(data):

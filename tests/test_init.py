@@ -93,8 +93,8 @@ def test_templates_are_accepted_by_their_command(tmp_path, capsys, template):
     data, source = read_study(path)
     if template == "envelope":
         data, env = read_envelope(data, source)
-        scan, _, members, _ = scan_configs(Config.from_dict(data, source=source), env)
-        assert len(members) == len(scan) == len(env.magnitudes_hv) * env.scan_points
+        scan, _, variant_configs, _ = scan_configs(Config.from_dict(data, source=source), env)
+        assert len(variant_configs) == len(scan) == len(env.magnitudes_hv) * env.scan_points
         return
     if template == "assess":
         data = assessment_data(data, weld_files([WELDS]), source)

@@ -172,17 +172,17 @@ def test_passages_beyond_the_kernels_32_bit_tables_are_counted_out_exactly():
     from diffwear_ti.runs.preflight import preflight
 
     data = short_study()
-    base = plan(data).checks()[0][0]
+    base = plan(data).groups[0].base
     n_points = section_grid.SectionGeometry.from_config(base, base.numerics.model_bays * base.track.sleeper_spacing_m).n_points
     n_vehicles = len(base.traffic_vehicles)
     fits = (bounds.INT32_MAX // n_points) // n_vehicles
     for samples, ok in ((fits, True), (fits + 1, False)):
         data["traffic"] = dict(samples_per_vehicle=samples)
         if ok:
-            preflight(plan(data).checks(), memory_limit_bytes=math.inf)
+            preflight(plan(data).groups, memory_limit_bytes=math.inf)
             continue
         with pytest.raises(errors.ParameterError, match="traffic.samples_per_vehicle.*32 bits"):
-            preflight(plan(data).checks(), memory_limit_bytes=math.inf)
+            preflight(plan(data).groups, memory_limit_bytes=math.inf)
 
 
 def test_an_irregularity_no_wheel_can_follow_is_refused(tmp_path, capsys):
@@ -230,7 +230,7 @@ def test_csv_files_are_checked_and_read_relative_to_the_config(tmp_path, capsys)
     try:
         os.chdir("/")
         loaded, source = read_study(str(config))
-        preflight(plan(loaded, source).checks(), source)
+        preflight(plan(loaded, source).groups, source)
     finally:
         os.chdir(cwd)
     assert loaded["variant"][0]["hardness_csv"] == str(tmp_path / "sub" / "h.csv")

@@ -239,6 +239,26 @@ def test_a_sweep_over_grades_shares_one_launch():
     assert len(run_plan.groups) == 1 and run_plan.n_variants == len(EN_13674_1_HBW)
 
 
+def test_a_sweep_groups_its_combinations_by_the_engine_they_share():
+    """An engine key (numerics.wear_step_mgt) swept inside a per-variant one: one RunGroup per engine, each with
+    its combinations' configs, their positions among the combinations and a base with one variant each."""
+    from diffwear_ti.cli.commands import default_study_data
+    from diffwear_ti.runs.sweep import expand, plan
+
+    data = default_study_data()
+    data["sweep"] = {"contact.friction_coefficient": [0.25, 0.3, 0.35], "numerics.wear_step_mgt": [0.5, 1.0]}
+    configs, _, _ = expand(data)
+    run_plan = plan(data)
+    assert [group.indices for group in run_plan.groups] == [[0, 2, 4], [1, 3, 5]]
+    for group, step_mgt in zip(run_plan.groups, [0.5, 1.0]):
+        assert group.variant_configs == [configs[i] for i in group.indices]
+        assert {c.numerics.wear_step_mgt for c in group.variant_configs} == {group.base.numerics.wear_step_mgt}
+        assert group.base.numerics.wear_step_mgt == step_mgt
+        assert [c.contact.friction_coefficient for c in group.variant_configs] == [0.25, 0.3, 0.35]
+        assert group.base.variants == tuple(c.variants[0] for c in group.variant_configs)
+    assert run_plan.n_variants == 6 and run_plan.total_mgt == 2 * configs[0].study.total_mgt
+
+
 def test_a_grade_sweep_over_an_explicit_hardness_is_refused():
     """An explicit rail.hardness_hv wins over rail.grade, so sweeping the grade of such a config would run the
     same rail every time: refused, naming the sweep's key."""

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from diffwear_ti.answers.calibrate import CALIBRATION_COLUMNS, correlation_column
-from diffwear_ti.answers.envelope import member_configs, statistics_of
+from diffwear_ti.answers.envelope import candidate_configs, statistics_of
 from diffwear_ti.answers.posterior import read_posterior, with_draws
 from diffwear_ti.cli import main
 from diffwear_ti.cli.commands import default_study_data
@@ -139,7 +139,7 @@ def test_an_envelope_draws_one_parameter_set_per_realisation(tmp_path):
     env = Envelope(magnitudes_hv=(80.0,), min_variation_length_m=0.01, max_variation_length_m=0.05, scan_points=3,
                    service_life_mgt=30.0)
     assert statistics_of(config, env, draws) == ("mean", "p95")
-    _, members, owner = member_configs(config, env, [(80.0, 0.03), (80.0, 0.05)], draws)
+    _, variant_configs, owner = candidate_configs(config, env, [(80.0, 0.03), (80.0, 0.05)], draws)
     assert owner.tolist() == [0, 0, 0, 0, 1, 1, 1, 1]
-    assert [m.wear.coefficient_scale for m in members] == [d["wear.coefficient_scale"] for d in draws] * 2
-    assert [m.variants[0].name for m in members[:2]] == ["delta80hv_lambda30mm_draw0", "delta80hv_lambda30mm_draw1"]
+    assert [c.wear.coefficient_scale for c in variant_configs] == [d["wear.coefficient_scale"] for d in draws] * 2
+    assert [c.variants[0].name for c in variant_configs[:2]] == ["delta80hv_lambda30mm_draw0", "delta80hv_lambda30mm_draw1"]

@@ -281,7 +281,7 @@ def test_notes_are_printed_once_when_the_inputs_pass_and_not_with_a_refusal(tmp_
     path, out, traverse = traverse_study(tmp_path, "Position (cm);Hardness (HBW)\n" + rows)
     loaded, source = read_study(str(path))
     profile_files.take_notes()
-    preflight(plan(loaded, source).checks(), source)
+    preflight(plan(loaded, source).groups, source)
     err = capsys.readouterr().err
     assert err.splitlines() == [f"diffwear: note: {traverse}: read positions in cm, converted to mm",
                                 f"diffwear: note: {traverse}: read HBW, converted to HV by HV = HB/0.95"]
@@ -298,20 +298,20 @@ def test_a_traverse_on_one_side_of_the_weld_is_a_warning_before_the_run(tmp_path
     rows = "".join(f"{x},{274 + (x == 40) * 40}\n" for x in range(0, 201, 10))
     path, _, traverse = traverse_study(tmp_path, "position_mm,hardness_hv\n" + rows)
     loaded, source = read_study(str(path))
-    warnings = preflight(plan(loaded, source).checks(), source).warnings
+    warnings = preflight(plan(loaded, source).groups, source).warnings
     said = (f"{traverse}: reads 0 to 200 mm from the weld centre, one side of it only: the other side is held at "
             f"the end value, 274 HV, and assess fits no lambda and Delta")
     assert warnings == [said]
     both = "".join(f"{x},{274 + (x == 0) * 40}\n" for x in range(-100, 101, 10))
     path = traverse_study(tmp_path, "position_mm,hardness_hv\n" + both, name="both.csv")[0]
     loaded, source = read_study(str(path))
-    assert preflight(plan(loaded, source).checks(), source).warnings == []
+    assert preflight(plan(loaded, source).groups, source).warnings == []
     # from the section start (the default study's weld at 500 mm): 0-400 mm is one side
     path, _, traverse = traverse_study(tmp_path, "position_mm,hardness_hv\n" + "".join(
         f"{x},274\n" for x in range(0, 401, 20)), name="start.csv", csv_positions="section_start")
     loaded, source = read_study(str(path))
     assert "reads -500 to -100 mm from the weld centre, one side of it only" in preflight(
-        plan(loaded, source).checks(), source).warnings[0]
+        plan(loaded, source).groups, source).warnings[0]
 
 
 def test_the_readers_on_the_grid_inherit_the_checks(tmp_path):

@@ -203,7 +203,7 @@ def fit_all(parameters, evaluate, starts, options, log=None):
 
 
 @dataclass(frozen=True)
-class Estimate:
+class ParameterEstimate:
     """A fitted parameter: its value, standard error, 95 % interval, whether the profiles identify it (where not,
     the error and interval are NaN), and the bound it ended at ('lower', 'upper' or '')."""
     key: str
@@ -228,7 +228,8 @@ def scaled_inverse(fisher):
 
 
 def estimates(parameters, state: FitState, n_points):
-    """The estimates and their correlation matrix from a finished fit (the linearised uncertainty)."""
+    """The estimates (:class:`ParameterEstimate`) and their correlation matrix from a finished fit (the linearised
+    uncertainty)."""
     widths = np.array([p.upper - p.lower for p in parameters])
     values = to_values(parameters, state.u)
     j = state.jacobian[:n_points] / widths[None, :]  # per unit of each parameter
@@ -273,8 +274,8 @@ def estimates(parameters, state: FitState, n_points):
             note = ""
         identified = not (flat[k] or tangled or wide)
         error = se[k] if identified else math.nan
-        out.append(Estimate(p.key, float(values[k]), float(error), float(values[k] - Z_95 * error),
-                            float(values[k] + Z_95 * error), identified, note, at_bound))
+        out.append(ParameterEstimate(p.key, float(values[k]), float(error), float(values[k] - Z_95 * error),
+                                     float(values[k] + Z_95 * error), identified, note, at_bound))
     return out, correlation
 
 

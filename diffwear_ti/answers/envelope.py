@@ -77,7 +77,7 @@ def statistic(values, name):
     return np.mean(values, axis=1)
 
 
-def member_configs(config: Config, env: Envelope, candidates, draws=()):
+def candidate_configs(config: Config, env: Envelope, candidates, draws=()):
     """(base config, one config per variant, the candidate of each variant): every candidate's realisations
     (realisation r: traffic.seed + r, and the parameter draw r of a calibration's, where given)."""
     template = config.variants[0]
@@ -85,7 +85,7 @@ def member_configs(config: Config, env: Envelope, candidates, draws=()):
                                 gradient_limit_mrad=env.gradient_limit_mrad, ramp_limit_mrad=env.ramp_limit_mrad)
     n = realisations(env, draws)
     drawn = [config.with_keys(draws[r % len(draws)], table="draw") if draws else config for r in range(n)]
-    members, owner = [], []
+    variant_configs, owner = [], []
     for c, (magnitude, length) in enumerate(candidates):
         for r in range(n):
             suffix = f"_draw{r}" if draws else f"_seed{config.traffic.seed + r}"
@@ -93,14 +93,14 @@ def member_configs(config: Config, env: Envelope, candidates, draws=()):
             variant = dataclasses.replace(template, name=name, variation_length_m=float(length),
                                           magnitude_hv=float(magnitude))
             traffic = dataclasses.replace(config.traffic, seed=config.traffic.seed + r)
-            members.append(drawn[r].replace(variants=(variant,), traffic=traffic, study=study))
+            variant_configs.append(drawn[r].replace(variants=(variant,), traffic=traffic, study=study))
             owner.append(c)
-    base = members[0].replace(variants=tuple(m.variants[0] for m in members))
-    return base, members, np.array(owner)
+    base = variant_configs[0].replace(variants=tuple(c.variants[0] for c in variant_configs))
+    return base, variant_configs, np.array(owner)
 
 
 def scan_configs(config: Config, env: Envelope, draws=(), source=None):
-    """The scan's candidates (every Delta with every scanned lambda) and :func:`member_configs` of them; refuses
+    """The scan's candidates (every Delta with every scanned lambda) and :func:`candidate_configs` of them; refuses
     Monte Carlo realisations without drawn traffic, and a longest repair that does not fit on the section, here,
     before anything is written, not when the search starts (``source``: the config file the refusal names)."""
     statistics_of(config, env, draws)
@@ -111,7 +111,7 @@ def scan_configs(config: Config, env: Envelope, draws=(), source=None):
     if misfit:
         raise ParameterError("envelope.max_variation_length_m", misfit, source)
     scan = [(d, float(length)) for d in env.magnitudes_hv for length in env.scan_lengths_m]
-    return (scan,) + member_configs(config, env, scan, draws)
+    return (scan,) + candidate_configs(config, env, scan, draws)
 
 
 def judged_series(result, crack_limit):
@@ -233,14 +233,14 @@ class EnvelopeLine:
 
 
 def search(config: Config, env: Envelope, run, log=lambda message: None, draws=()):
-    """Find the envelope. run(round_index, base, members, freeze) runs one round's study and returns its
+    """Find the envelope. run(round_index, base, variant_configs, freeze) runs one round's study and returns its
     StudyResult; draws: a calibration's parameter sets, one a realisation. Returns (lines, scan_result,
     scan_owner, stats): lines[(Delta, statistic)]."""
     stats = statistics_of(config, env, draws)
     lengths = env.scan_lengths_m
-    scan, base, members, scan_owner = scan_configs(config, env, draws)
-    log(f"envelope: scan of {len(env.magnitudes_hv)} Delta x {len(lengths)} lambda, {len(members)} variant(s)")
-    scan_result = run(0, base, members, None)
+    scan, base, variant_configs, scan_owner = scan_configs(config, env, draws)
+    log(f"envelope: scan of {len(env.magnitudes_hv)} Delta x {len(lengths)} lambda, {len(variant_configs)} variant(s)")
+    scan_result = run(0, base, variant_configs, None)
     found = verdicts(scan_result, scan_owner, len(scan), stats, env.crack_limit)
     lines = {}
     for d_index, magnitude in enumerate(env.magnitudes_hv):
@@ -253,7 +253,7 @@ def search(config: Config, env: Envelope, run, log=lambda message: None, draws=(
                     brackets.append(Bracket(float(lengths[i]), float(lengths[i + 1]), passes[i],
                                             row[i + 1] if passes[i] else row[i], i))
             lines[(magnitude, stat)] = EnvelopeLine(magnitude, stat, passes, brackets, row, lengths)
-    limits = acceptance_limits(members[0]).checked()
+    limits = acceptance_limits(variant_configs[0]).checked()
     round_index = 0
     while True:
         open_brackets = [(key, b) for key, line in lines.items() for b in line.brackets
@@ -262,11 +262,11 @@ def search(config: Config, env: Envelope, run, log=lambda message: None, draws=(
             break
         round_index += 1
         candidates = sorted({(key[0], 0.5 * (b.low_m + b.high_m)) for key, b in open_brackets})
-        base, members, owner = member_configs(config, env, candidates, draws)
+        base, variant_configs, owner = candidate_configs(config, env, candidates, draws)
         log(f"envelope: bisection round {round_index}, {len(candidates)} candidate(s)")
         # the freeze sees the metrics alone: with crack initiation a limit too, the candidates run their life
         freeze = None if env.crack_limit else freeze_when_decided(owner, stats, limits)
-        result = run(round_index, base, members, freeze)
+        result = run(round_index, base, variant_configs, freeze)
         found = verdicts(result, owner, len(candidates), stats, env.crack_limit)
         for key, bracket in open_brackets:
             mid = 0.5 * (bracket.low_m + bracket.high_m)

@@ -350,8 +350,9 @@ def check_resumable(run_plan, checkpoint, on_cluster=False):
     if recorded_unit_sizes(checkpoint) is not None:
         raise ParameterError("--resume", "the checkpoint was written by a run on a cluster: resume it with "
                              "--workers or --scheduler", str(checkpoint))
-    for g, (_, members, _) in enumerate(run_plan.groups):
-        Checkpoint(runner.group_folder(checkpoint, run_plan, g), [c.to_dict() for c in members]).check_configs()
+    for g, group in enumerate(run_plan.groups):
+        configs = [c.to_dict() for c in group.variant_configs]
+        Checkpoint(runner.group_folder(checkpoint, run_plan, g), configs).check_configs()
 
 
 def cmd_plot(args):

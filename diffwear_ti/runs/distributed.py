@@ -66,40 +66,40 @@ class Unit:
     name: str
     group: int
     base: object
-    members: list
+    variant_configs: list
     indices: list
 
 
-def traffic_sets(members) -> list:
+def traffic_sets(variant_configs) -> list:
     """A group's variants (their positions in it) in sets whose configs agree but for the variant: they draw
     the same passages, and in one launch each drawn passage's run-in is integrated once for all of them."""
     sets = {}
-    for j, member in enumerate(members):
-        d = member.to_dict()
+    for j, config in enumerate(variant_configs):
+        d = config.to_dict()
         d.pop("variant", None)
         sets.setdefault(repr(d), []).append(j)
     return list(sets.values())
 
 
-def default_unit_variants(members, threads_per_worker, workers):
+def default_unit_variants(variant_configs, threads_per_worker, workers):
     """Variants per unit. Where there are at least as many traffic sets as workers, whole sets (no run-in is
     integrated twice), packed up to about UNITS_PER_WORKER units a worker; else the sets cut into one piece
     a worker. Never fewer than MEMBERS_PER_THREAD passages per worker thread in a launch."""
-    sets = traffic_sets(members)
+    sets = traffic_sets(variant_configs)
     if len(sets) >= workers:
-        size = max(max(len(s) for s in sets), math.ceil(len(members) / (UNITS_PER_WORKER * workers)))
+        size = max(max(len(s) for s in sets), math.ceil(len(variant_configs) / (UNITS_PER_WORKER * workers)))
     else:
-        size = math.ceil(len(members) / workers)
-    per_variant = len(members[0].traffic_vehicles) * members[0].traffic.samples_per_vehicle
+        size = math.ceil(len(variant_configs) / workers)
+    per_variant = len(variant_configs[0].traffic_vehicles) * variant_configs[0].traffic.samples_per_vehicle
     busy = math.ceil(MEMBERS_PER_THREAD * threads_per_worker / max(per_variant, 1))
     return max(busy, size)
 
 
-def unit_groups(members, size) -> list:
+def unit_groups(variant_configs, size) -> list:
     """The variants (positions in the group) of each unit of at most ``size``: whole traffic sets packed in
     order, a set larger than ``size`` cut in even pieces."""
     units, current = [], []
-    for same in traffic_sets(members):
+    for same in traffic_sets(variant_configs):
         if len(same) > size:
             pieces = math.ceil(len(same) / size)
             units += [list(piece) for piece in np.array_split(same, pieces)]
@@ -115,13 +115,14 @@ def split_units(run_plan, sizes):
     """The units of a :class:`~diffwear_ti.runs.sweep.Plan`, at most ``sizes[g]`` variants each in group g
     (:func:`unit_sizes`)."""
     units = []
-    for g, (base, members, indices) in enumerate(run_plan.groups):
-        for positions in unit_groups(members, sizes[g]):
-            chunk = [members[j] for j in positions]
-            names = tuple(members[j].variants[0] if len(members[j].variants) == 1 else members[j].variants[j]
+    for g, group in enumerate(run_plan.groups):
+        configs = group.variant_configs
+        for positions in unit_groups(configs, sizes[g]):
+            names = tuple(configs[j].variants[0] if len(configs[j].variants) == 1 else configs[j].variants[j]
                           for j in positions)
-            units.append(Unit(name=f"unit_{len(units):04d}", group=g, base=base.replace(variants=names),
-                              members=chunk, indices=[indices[j] for j in positions]))
+            units.append(Unit(name=f"unit_{len(units):04d}", group=g, base=group.base.replace(variants=names),
+                              variant_configs=[configs[j] for j in positions],
+                              indices=[group.indices[j] for j in positions]))
     return units
 
 
@@ -156,7 +157,7 @@ def taichi_worker(arch="cpu", threads=None):
 def run_unit(unit: Unit, checkpoint_dir):
     """Run one unit on a worker; returns its StudyResult. With a ``checkpoint_dir`` its steps are checkpointed
     there and it resumes from what the folder holds (the same bits as a run from the start)."""
-    return run_study(unit.base, variant_configs=unit.members, checkpoint_dir=checkpoint_dir,
+    return run_study(unit.base, variant_configs=unit.variant_configs, checkpoint_dir=checkpoint_dir,
                      resume=checkpoint_dir is not None, log=lambda message: None)
 
 
@@ -269,7 +270,7 @@ def finished_result(checkpoint_dir, unit: Unit):
     except ParameterError:
         return None
     refused, extended = config_differences([c.to_dict() for c in result.variant_configs],
-                                           [c.to_dict() for c in unit.members])
+                                           [c.to_dict() for c in unit.variant_configs])
     return None if refused or extended else result
 
 
@@ -289,9 +290,10 @@ def unit_sizes(run_plan, unit_variants=None, threads_per_worker=1, workers=1):
     """At most how many variants a unit holds, for every group (:func:`default_unit_variants` unless
     ``unit_variants`` is given; a study stepping to a maximum depth: the whole group)."""
     sizes = []
-    for _, members, _ in run_plan.groups:
-        size = unit_variants or default_unit_variants(members, threads_per_worker, workers)
-        sizes.append(len(members) if members[0].study.step_mode == "max_depth" else size)
+    for group in run_plan.groups:
+        configs = group.variant_configs
+        size = unit_variants or default_unit_variants(configs, threads_per_worker, workers)
+        sizes.append(len(configs) if configs[0].study.step_mode == "max_depth" else size)
     return sizes
 
 
@@ -309,7 +311,7 @@ def check_resumable_on_cluster(run_plan, checkpoint_dir):
         raise ParameterError("--resume", f"the checkpoint holds {len(sizes)} group(s) of units, the config "
                              f"makes {len(run_plan.groups)}", str(checkpoint_dir))
     for unit in split_units(run_plan, sizes):
-        Checkpoint(unit_folder(checkpoint_dir, unit), [c.to_dict() for c in unit.members]).check_configs()
+        Checkpoint(unit_folder(checkpoint_dir, unit), [c.to_dict() for c in unit.variant_configs]).check_configs()
 
 
 def _prepare_checkpoint(checkpoint_dir, resume, run_plan, unit_variants, threads, workers):
@@ -361,7 +363,7 @@ def run_on_cluster(run_plan, client, checkpoint_dir=None, resume=False, unit_var
             future = client.submit(run_unit, unit, folder, key=f"diffwear-{unit.name}-{uuid.uuid4().hex[:8]}",
                                    pure=False, retries=UNIT_RETRIES)
         futures[future.key] = (future, unit)
-    mgt_of = {u.name: u.members[0].study.total_mgt for u in units}
+    mgt_of = {u.name: u.variant_configs[0].study.total_mgt for u in units}
     bar = ProgressBar(float(sum(mgt_of.values())), desc="units") if progress else None
     try:
         if bar is not None and results:

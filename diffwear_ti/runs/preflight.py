@@ -70,7 +70,7 @@ VARIANTS_A_PAGE = 12
 
 
 @dataclass
-class Estimate:
+class RunEstimate:
     """What a run needs: bytes of memory (and the (key, description) of the term that dominates), wear steps,
     passages."""
 
@@ -257,8 +257,8 @@ def check_traverses(groups, source) -> list:
     """Every variant's measured traverse (:func:`check_traverse`), before anything reads its hardness (the steps
     of 'max_depth', the yield law); their warnings, each once."""
     warnings = []
-    for _, cfgs in groups:
-        for i, cfg in enumerate(cfgs):
+    for group in groups:
+        for i, cfg in enumerate(group.variant_configs):
             variant = cfg.variants[0] if len(cfg.variants) == 1 else cfg.variants[i]
             if variant.hardness_model == "csv":
                 warnings += [w for w in check_traverse(variant, cfg, f"variant[{i}]", source) if w not in warnings]
@@ -316,16 +316,17 @@ def written_bytes(cfgs, steps: int, n_points: int) -> float:
     return result + checkpoint + tables + figures
 
 
-def estimate(groups, track_length_m) -> Estimate:
+def estimate(groups, track_length_m) -> RunEstimate:
     """Memory, disk, wear steps and passages of a run (the largest group's launches at once, all results kept)."""
-    base = groups[0][0]
+    base = groups[0].base
     n = base.numerics
     n_dofs = 2 * (n.model_bays * n.elements_per_bay + 1) + n.model_bays + 1
     track = 260.0 * n_dofs**2  # dense K, M, C, the Cholesky factor and eigenvectors, the reduced complex eigenproblem
     n_sec = int(round(base.section.length_m / n.grid_spacing_m)) + 1
     margin = int(math.ceil(section_grid.SEARCH_HALF_WIDTH_M / n.grid_spacing_m)) + 2
     launch, result, passages, steps, disk = 0.0, 0.0, 0, 0, 0.0
-    for _, cfgs in groups:
+    for group in groups:
+        cfgs = group.variant_configs
         group_steps = wear_steps(cfgs)
         steps = max(steps, group_steps)
         members = sum(len(c.traffic_vehicles) * c.traffic.samples_per_vehicle for c in cfgs)
@@ -345,8 +346,8 @@ def estimate(groups, track_length_m) -> Estimate:
              ("numerics.grid_spacing_m" if fine_grid else steps_key,
               f"the result ({steps} wear steps x variants x the section grid)"): result}
     dominant = max(terms, key=terms.get)
-    return Estimate(memory_bytes=sum(terms.values()), dominant=dominant, wear_steps=steps, passages=passages,
-                    disk_bytes=disk, steps_key=steps_key)
+    return RunEstimate(memory_bytes=sum(terms.values()), dominant=dominant, wear_steps=steps, passages=passages,
+                       disk_bytes=disk, steps_key=steps_key)
 
 
 def free_disk_bytes(folder) -> float:
@@ -357,7 +358,7 @@ def free_disk_bytes(folder) -> float:
     return float(shutil.disk_usage(path).free)
 
 
-def check_free_disk(est: Estimate, folder, flag="--out"):
+def check_free_disk(est: RunEstimate, folder, flag="--out"):
     """Refuse a run whose result and checkpoint would not fit on the disk of its output folder."""
     free = free_disk_bytes(folder)
     if est.disk_bytes > free:
@@ -367,14 +368,15 @@ def check_free_disk(est: Estimate, folder, flag="--out"):
                              str(folder))
 
 
-def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_WEAR_STEPS) -> Estimate:
-    """Check every group (base config, variant configs) of a run; returns its :class:`Estimate`.
+def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_WEAR_STEPS) -> RunEstimate:
+    """Check every group (:class:`~diffwear_ti.runs.sweep.RunGroup`) of a run; returns its :class:`RunEstimate`.
 
     The counts, the measured traverses (read, not yet on the grid) and the memory come first, so that nothing is
     allocated on a grid the run could not hold and nothing reads a traverse's hardness before its own checks.
     """
 
-    for base, cfgs in groups:
+    for group in groups:
+        base, cfgs = group.base, group.variant_configs
         track_length = base.numerics.model_bays * base.track.sleeper_spacing_m
         try:
             section = section_grid.SectionGeometry.from_config(base, track_length)
@@ -398,7 +400,7 @@ def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_W
                                  f"{cfgs[0].numerics.wear_step_mgt:g} MGT is {steps:.3g} wear steps, more than "
                                  f"{max_wear_steps} (raise numerics.wear_step_mgt)", source)
     warnings = check_traverses(groups, source)
-    est = estimate(groups, groups[0][0].numerics.model_bays * groups[0][0].track.sleeper_spacing_m)
+    est = estimate(groups, groups[0].base.numerics.model_bays * groups[0].base.track.sleeper_spacing_m)
     est.warnings = warnings
     limit = available_memory_bytes() if memory_limit_bytes is None else memory_limit_bytes
     if est.memory_bytes > limit:
@@ -406,9 +408,9 @@ def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_W
         raise ParameterError(key, f"the run needs about {est.memory_bytes / 1e9:.3g} GB, more than the "
                              f"{limit / 1e9:.3g} GB limit (--memory-limit-gb; default the memory available); most "
                              f"of it is {what}", source)
-    for base, cfgs in groups:
-        track_length = base.numerics.model_bays * base.track.sleeper_spacing_m
-        for i, cfg in enumerate(cfgs):
+    for group in groups:
+        track_length = group.base.numerics.model_bays * group.base.track.sleeper_spacing_m
+        for i, cfg in enumerate(group.variant_configs):
             check_variant(cfg, i, source)
             check_vehicles(cfg, i, source, track_length)
     for note in profile_files.take_notes():

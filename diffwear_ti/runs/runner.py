@@ -17,13 +17,13 @@ from ..study.progress import ProgressBar
 from ..core.log import say
 from ..study.run import run_study
 from .distributed import run_on_cluster
-from .preflight import Estimate, preflight
+from .preflight import RunEstimate, preflight
 from .sweep import Plan, plan, single_group
 
 
-def check(run_plan: Plan, source=None, memory_limit_bytes=None) -> Estimate:
+def check(run_plan: Plan, source=None, memory_limit_bytes=None) -> RunEstimate:
     """Every group of the plan checked (:func:`diffwear_ti.runs.preflight.preflight`); its estimate."""
-    return preflight(run_plan.checks(), source, memory_limit_bytes=memory_limit_bytes)
+    return preflight(run_plan.groups, source, memory_limit_bytes=memory_limit_bytes)
 
 
 def group_folder(checkpoint_dir, run_plan: Plan, group: int):
@@ -46,13 +46,14 @@ def run(run_plan: Plan, checkpoint_dir=None, resume=False, progress=None, client
     bar = ProgressBar(run_plan.total_mgt) if progress is True else None
     parts, order, offset = [], [], 0.0
     try:
-        for g, (base, members, indices) in enumerate(run_plan.groups):
-            parts.append(run_study(base, variant_configs=members, checkpoint_dir=group_folder(checkpoint_dir, run_plan, g),
+        for g, group in enumerate(run_plan.groups):
+            folder = group_folder(checkpoint_dir, run_plan, g)
+            parts.append(run_study(group.base, variant_configs=group.variant_configs, checkpoint_dir=folder,
                                    resume=resume, progress=bar.part(offset) if bar is not None else progress,
                                    arch=arch, threads=threads, log=log, stop_after_steps=stop_after_steps,
                                    freeze=freeze))
-            offset += members[0].study.total_mgt
-            order += indices
+            offset += group.total_mgt
+            order += group.indices
     finally:
         if bar is not None:
             bar.close()

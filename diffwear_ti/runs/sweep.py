@@ -109,9 +109,25 @@ def _engine_signature(cfg: Config):
 
 
 @dataclass
+class RunGroup:
+    """Combinations of a run that share kernel launches."""
+
+    base: Config
+    """The config the engine is built from, with one variant per combination."""
+    variant_configs: list
+    """One config per variant, in the base's variant order."""
+    indices: list
+    """Each variant's position among the run's combinations (in the merged result)."""
+
+    @property
+    def total_mgt(self) -> float:
+        return self.variant_configs[0].study.total_mgt
+
+
+@dataclass
 class Plan:
     """What a config runs: every combination's config, in order, and the groups of them that share kernel
-    launches (base config, one config per variant, each variant's position in the merged result)."""
+    launches (:class:`RunGroup`)."""
 
     configs: list
     swept: dict
@@ -119,21 +135,18 @@ class Plan:
 
     @property
     def n_variants(self) -> int:
-        return sum(len(base.variants) for base, _, _ in self.groups)
+        return sum(len(group.base.variants) for group in self.groups)
 
     @property
     def total_mgt(self) -> float:
-        return sum(members[0].study.total_mgt for _, members, _ in self.groups)
-
-    def checks(self):
-        """(base config, one config per variant) of every group, for runs.preflight."""
-        return [(base, members) for base, members, _ in self.groups]
+        return sum(group.total_mgt for group in self.groups)
 
 
 def single_group(config: Config, variant_configs=None) -> Plan:
     """The plan of one config's variants run together (each with its own config, or ``config``)."""
     n = len(config.variants)
-    return Plan(configs=[config], swept={}, groups=[(config, list(variant_configs or [config] * n), list(range(n)))])
+    group = RunGroup(config, list(variant_configs or [config] * n), list(range(n)))
+    return Plan(configs=[config], swept={}, groups=[group])
 
 
 def plan(data: dict, source=None) -> Plan:
@@ -146,6 +159,7 @@ def plan(data: dict, source=None) -> Plan:
         by_signature.setdefault(_engine_signature(cfg), []).append(i)
     groups = []
     for indices in by_signature.values():
-        members = [configs[i] for i in indices]
-        groups.append((members[0].replace(variants=tuple(c.variants[0] for c in members)), members, indices))
+        variant_configs = [configs[i] for i in indices]
+        base = variant_configs[0].replace(variants=tuple(c.variants[0] for c in variant_configs))
+        groups.append(RunGroup(base, variant_configs, indices))
     return Plan(configs=configs, swept=swept, groups=groups)

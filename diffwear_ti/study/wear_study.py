@@ -13,6 +13,7 @@ result, bit for bit on the CPU.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -36,6 +37,20 @@ from .variants import variant_geometry, variant_hardness, variant_wear_scale
 
 
 # ---------------------------------------------------------------- the loop
+
+@dataclass
+class WearGroup:
+    """The passages of one variant's vehicle type in a wear step: they share its nominal wheel's contact row and
+    contact filter, and their wear rows are summed, each times its axle passages per MGT, before the filter."""
+
+    variant: int
+    cutoff_m: float
+    """The contact filter's cut-off (:func:`~diffwear_ti.study.traffic.filter_cutoff_m`)."""
+    members: list = field(default_factory=list)
+    """Each passage's row in the step's member table."""
+    passages_per_mgt: list = field(default_factory=list)
+    """Each passage's axle passages per MGT."""
+
 
 class WearStudy:
     """A study being run: the engine, the variants on the grid, the state and the records so far."""
@@ -88,10 +103,9 @@ class WearStudy:
     def step_members(self, profile_m, step=0, active=None):
         """The members of one wear step and their wear groups.
 
-        Returns (members, contact rows, groups): one group per (variant, vehicle type), in that order,
-        each a dict with ``variant``, ``cutoff_m`` (its contact filter) and ``members``, a list of
-        (member index, axle passages per MGT). A contact row depends on the profile and the nominal wheel,
-        not on the sample, so a group's members share its row.
+        Returns (members, contact rows, groups): one :class:`WearGroup` per (variant, vehicle type), in that
+        order. A contact row depends on the profile and the nominal wheel, not on the sample, so a group's
+        members share its row.
         """
         active = tuple(np.ones(len(self.variant_configs), bool) if active is None else np.asarray(active, bool))
         if active in self._fixed_traffic:  # the same passages every step: only the rows change
@@ -109,9 +123,10 @@ class WearStudy:
                     group_of[f] = len(groups)
                     nominal = config.vehicles[f]
                     pairs.append(self.rows.pair_row(config, nominal, v))
-                    groups.append(dict(variant=v, cutoff_m=filter_cutoff_m(config, nominal), members=[]))
+                    groups.append(WearGroup(variant=v, cutoff_m=filter_cutoff_m(config, nominal)))
                 g = group_of[f]
-                groups[g]["members"].append((len(members), passage.passages_per_mgt))
+                groups[g].members.append(len(members))
+                groups[g].passages_per_mgt.append(passage.passages_per_mgt)
                 members.append(member_rows.member_parameters(config, passage.vehicle, self.section, self.engine.dt_s, g,
                                                     passage.friction_coefficient, variant_index=v))
             if len(traffic) > len(group_of):
@@ -131,23 +146,23 @@ class WearStudy:
         members, rows, groups = self.step_members(profile_m, step, active)
         t1 = time.perf_counter()
         result = self.engine.run(members, rows, record=False, hardness_hv=self.hardness_hv, wear_scale=self.wear_scale)
-        width = max(len(g["members"]) for g in groups)
+        width = max(len(g.members) for g in groups)
         index = np.full((len(groups), width), -1, dtype=np.int32)
         weight = np.zeros((len(groups), width))
         for g, group in enumerate(groups):
-            for k, (member, passages) in enumerate(group["members"]):
-                index[g, k], weight[g, k] = member, passages
+            index[g, :len(group.members)] = group.members
+            weight[g, :len(group.members)] = group.passages_per_mgt
         totals = self.engine.sum_wear(result, index, weight)
         self.timings["rows_s"] += t1 - t0
         if self.config.wear.contact_filter:
-            cutoffs = np.array([g["cutoff_m"] for g in groups])
+            cutoffs = np.array([g.cutoff_m for g in groups])
             for cutoff in np.unique(cutoffs):
                 same = cutoffs == cutoff
                 totals[same] = contact_filter(totals[same], self.dx_m, cutoff)
         per_mgt = np.zeros((len(self.variant_configs), self.section.n_points))
         for g, group in enumerate(groups):
-            per_mgt[group["variant"]] += totals[g]
-        members_of = [[m for g in groups if g["variant"] == v for m, _ in g["members"]]
+            per_mgt[group.variant] += totals[g]
+        members_of = [[m for g in groups if g.variant == v for m in g.members]
                       for v in range(len(self.variant_configs))]
         fatigue = None
         if result.damage_buffer is not None:
@@ -163,7 +178,7 @@ class WearStudy:
         totals = self.engine.sum_wear(result, index, weight, rows=result.damage_buffer)
         damage = np.zeros((len(self.variant_configs), self.section.n_points))
         for g, group in enumerate(groups):
-            damage[group["variant"]] += totals[g]
+            damage[group.variant] += totals[g]
         fi_rows = result.fi_surface
         fi_max = np.full((fi_rows.shape[1],) + damage.shape, np.nan)
         for v, idx in enumerate(members_of):
