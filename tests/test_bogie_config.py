@@ -16,7 +16,8 @@ from diffwear_ti.config.bounds import (
 )
 from diffwear_ti.config.groups import BOGIE_KEYS
 from diffwear_ti.config.study_config import toml_text, tomllib
-from diffwear_ti.engine import section_grid, static_contact
+from diffwear_ti.engine import section_grid
+from diffwear_ti.physics import static_contact
 from diffwear_ti.runs.preflight import check_bogie, preflight
 
 

@@ -119,7 +119,7 @@ def check_passage(config: Config, source=None):
 
 def wheel_passages(records, vehicle: Vehicle, weld_m: float) -> list:
     """:class:`WheelPassage` of each wheel from its records: one dict of ``layouts.RECORD`` channels per wheel,
-    leading first (what :func:`diffwear_ti.engine.bogie_reference.run_reference_bogie` returns too); ``weld_m``
+    leading first (what :func:`diffwear_ti.contact.bogie_reference.run_reference_bogie` returns too); ``weld_m``
     the weld centre in model coordinates. Records never written (NaN) are left out."""
     wheels = []
     for axle, record in enumerate(records, start=1):
