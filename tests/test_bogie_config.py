@@ -19,6 +19,7 @@ from diffwear_ti.config.study_config import toml_text, tomllib
 from diffwear_ti.engine import section_grid
 from diffwear_ti.physics import static_contact
 from diffwear_ti.runs.preflight import check_bogie, preflight
+from diffwear_ti.runs.sweep import single_group
 
 
 def short(paper):
@@ -134,7 +135,7 @@ def test_bogie_keys_refused_in_python(paper):
                                                          {**paper.vehicles[1].to_dict(), "driven_axles": [2]}]})
     far = with_vehicle(short(paper), axles=2, axle_spacing_m=30.0)
     with pytest.raises(ParameterError, match=r"vehicle\[0\]\.axle_spacing_m: 30 m between 2 axles"):
-        preflight([(far, [far])])
+        preflight(single_group(far).groups)
     assert Vehicle.describe()[-1][0] == "vehicle.driven_axles"
 
 

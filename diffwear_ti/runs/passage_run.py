@@ -32,6 +32,7 @@ from ..engine.host import DynamicsEngine
 from ..engine.layouts import FLAG_LOSS_OF_CONTACT
 from ..study.variants import variant_geometry
 from .preflight import preflight
+from .sweep import single_group
 
 P1_WINDOW_S = (0.0, 1.0e-3)
 """Where P1 is looked for: from the wheel centre's passing the weld centre to a millisecond after (half a period
@@ -114,7 +115,7 @@ def passage_config(config: Config, vehicle=None, variant=None) -> Config:
 
 def check_passage(config: Config, source=None):
     """A passage's config checked as a run's is, before Taichi runs (:func:`passage_config`'s)."""
-    preflight([(config, [config])], source)
+    preflight(single_group(config).groups, source)
 
 
 def wheel_passages(records, vehicle: Vehicle, weld_m: float) -> list:
