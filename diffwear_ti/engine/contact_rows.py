@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import taichi as ti
 
-from ..core.constants import contact_modulus_pa
+from ..core.constants import PI, contact_modulus_pa
 from ..core.layout import Layout
 from ..physics import geometry, hertz
 from ..physics.hertz import kalker_c11_ti, unit_hertz_ti
@@ -149,7 +149,7 @@ def _contact_rows(padded: ti.types.ndarray(dtype=ti.f64, ndim=2), pairs: ti.type
         rows[p, CONTACT_ROW.saturation_unit, i] = 2.0 / (shear_modulus * a1 * b1 * c11)
         cx = 1.0
         if pairs[p, PAIR.cx_kalker] > 0.5:
-            cx = c11 * 4.0 * (1.0 - nu) / (hertz.PI_TI * hertz.PI_TI)
+            cx = c11 * 4.0 * (1.0 - nu) / (PI * PI)
         rows[p, CONTACT_ROW.cx, i] = cx
         rows[p, CONTACT_ROW.height_m, i] = padded[ti.cast(pairs[p, PAIR.profile], ti.i32), i]
         rows[p, CONTACT_ROW.curvature_b_1_m, i] = pairs[p, PAIR.curvature_b_1_m]

@@ -21,7 +21,7 @@ import functools
 import numpy as np
 import taichi as ti
 
-from ..core.constants import contact_modulus_pa
+from ..core.constants import PI, contact_modulus_pa
 
 _AGM_ITERATIONS = 8  # quadratic convergence: 8 steps reach float64 for m up to 1 - 1e-12
 
@@ -328,16 +328,13 @@ def unit_hertz_ti(curvature_a: ti.f64, curvature_b: ti.f64, table: ti.template()
     fl = interp_at_ti(table, 0, 1, n, log_ratio, lo)
     fs = interp_at_ti(table, 0, 2, n, log_ratio, lo)
     fk = interp_at_ti(table, 0, 3, n, log_ratio, lo)
-    unit_long = (3.0 / (2.0 * PI_TI * small * contact_modulus)) ** (1.0 / 3.0) * fl
+    unit_long = (3.0 / (2.0 * PI * small * contact_modulus)) ** (1.0 / 3.0) * fl
     short = unit_long * fs
     a, b = short, unit_long
     if along_is_long:
         a, b = unit_long, short
-    approach = 3.0 * fk / (2.0 * PI_TI * unit_long * contact_modulus)
+    approach = 3.0 * fk / (2.0 * PI * unit_long * contact_modulus)
     return a, b, 1.0 / (approach * ti.sqrt(approach))  # approach^-1.5 without a pow
-
-
-PI_TI = 3.141592653589793
 
 
 @ti.func
