@@ -145,7 +145,8 @@ def test_envelope_csv_read_back(taichi_cpu, tmp_path):
     tolerance (2 mm here: whole mm), the passing intervals, and the limits used."""
     import csv
 
-    from diffwear_ti.answers.envelope import ENVELOPE_COLUMNS, scan_configs, write_envelope_csv
+    from diffwear_ti.answers.envelope import scan_configs
+    from diffwear_ti.report.envelope import ENVELOPE_COLUMNS, write_envelope_csv
     from diffwear_ti.results.limits import acceptance_limits
 
     config, env, lines, _ = find(envelope_data())

@@ -26,12 +26,13 @@ except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
 from diffwear_ti.answers import envelope as envelope_search
-from diffwear_ti.answers.assess import ASSESSMENT_COLUMNS
-from diffwear_ti.answers.envelope import ENVELOPE_COLUMNS, tolerance_decimals, verdicts
+from diffwear_ti.answers.envelope import verdicts
 from diffwear_ti.cli import main
 from diffwear_ti.cli.commands import default_study_data
 from diffwear_ti.config.study_config import toml_text
 from diffwear_ti.physics.metrics import worst_position_m
+from diffwear_ti.report.assessment import ASSESSMENT_COLUMNS
+from diffwear_ti.report.envelope import ENVELOPE_COLUMNS, tolerance_decimals
 from diffwear_ti.report.tables import CSV_COLUMNS, plastic_columns
 from diffwear_ti.results.limits import LIMIT_METRICS, acceptance_limits, exceedance_mgt, result_limits
 from diffwear_ti.results.result import StudyResult

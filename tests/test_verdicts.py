@@ -261,7 +261,7 @@ def test_assessment_csv_has_the_status_and_relative_paths(tmp_path, runaway_step
     """assessment.csv: the status metrics.csv has; a weld that ran away before any limit has no verdict and no
     first MGT past its runaway (not 'beyond' the service life); one that ran away after its life keeps it; the
     traverses relative to the table's folder."""
-    from diffwear_ti.answers.assess import assessment_rows, write_assessment
+    from diffwear_ti.report.assessment import assessment_rows, write_assessment
     from diffwear_ti.results.status import statuses
 
     result = runaway_after_gradient(runaway_step)
@@ -295,7 +295,7 @@ def test_every_position_is_from_the_weld(tmp_path):
     the weld (not 567 mm from the section start), as the FAIL line beside it does."""
     from test_summary import variant_block
 
-    from diffwear_ti.answers.assess import assessment_rows
+    from diffwear_ti.report.assessment import assessment_rows
     from diffwear_ti.report.summary import summary_lines
     from diffwear_ti.report.tables import write_metrics_csv
 

@@ -2,7 +2,6 @@
 the start-up are in the package's ``__init__``)."""
 
 import copy
-import dataclasses
 import errno
 import gc
 import os
@@ -13,11 +12,10 @@ from pathlib import Path
 import numpy
 import taichi as ti
 
-from ..answers.assess import assessment_data, assessment_rows, weld_files, write_assessment
-from ..answers.envelope import read_envelope_csv, scan_configs, search, write_envelope_csv
-from ..answers.envelope import summary_lines as envelope_summary_lines
+from ..answers.assess import assessment_data, weld_files
+from ..answers.envelope import read_envelope_csv, scan_configs, search
 from ..answers.posterior import read_posterior, with_draws
-from ..config.calibration import DRAW_KEY, DRAWS_TABLE, read_calibration
+from ..config.calibration import DRAWS_TABLE, read_calibration
 from ..config.envelope import read_envelope
 from ..config.study_config import Config, preset, read_toml, toml_text
 from ..config.templates import FIGURE_14_VARIANT
@@ -26,10 +24,12 @@ from ..core.errors import ParameterError
 from ..core.files import csv_files_of, os_reason, readable_regular_file
 from ..core.version import VERSION
 from ..engine.backend import cuda_usable, init_taichi, nvidia_driver_present
+from ..report.assessment import write_welds
+from ..report.envelope import summary_lines as envelope_summary_lines
+from ..report.envelope import write_envelope_csv
 from ..report.figure_workers import FigureWorkers
-from ..report.figures import plot_all, plot_envelope, plot_weld
+from ..report.figures import plot_all, plot_envelope
 from ..report.summary import runaway, summary_lines
-from ..results.intervals import has_draws
 from ..results.labelled import write_netcdf
 from ..results.limits import acceptance_limits
 from ..results.outputs import (
@@ -127,31 +127,6 @@ def cmd_assess(args):
     envelope = read_envelope_csv(envelope_csv) if envelope_csv else None
     return run_and_write(args, data, source, after=lambda result, out: write_welds(result, welds, out, envelope),
                          inputs=[*given, envelope_csv])
-
-
-def write_welds(result, welds, out, envelope=None):
-    """assessment.csv and one figure per weld (``weld__NAME.png/.pdf``); their paths, and per weld a line of
-    its fitted lambda and Delta (and where they sit on the envelope). With a calibration's parameter draws,
-    assessment.csv has a row per weld and draw, and the figures and lines are the first draw's."""
-    first = [True] * len(welds)
-    if has_draws(result):
-        by_name = {w.name: w for w in welds}
-        welds = [dataclasses.replace(by_name[case], name=name)
-                 for case, name in zip(result.swept["case"], result.variant_names)]
-        first = [draw == 0 for draw in result.swept[DRAW_KEY]]
-    rows, fits = assessment_rows(result, welds, envelope)
-    paths = [write_assessment(rows, out, envelope)]
-    lines = []
-    for v, (row, fit) in enumerate(zip(rows, fits)):
-        if not first[v]:
-            continue
-        paths += plot_weld(result, v, row, out)
-        text = "lambda and Delta not fitted (a side of the weld centre is not measured)" if fit is None else (
-            f"fitted lambda {row['fitted_lambda_mm']} mm, Delta {row['fitted_delta_hv']} HV, repair "
-            f"{row['fitted_repair_length_mm']} mm (the readings within {row['fit_rms_hv']} HV rms of the fit)")
-        lines.append(f"  {row['weld']}: {text}")
-        lines += [f"    envelope ({stat}): {row[f'envelope_{stat}_verdict']}" for stat in envelope or {}]
-    return paths, lines
 
 
 def run_and_write(args, data, source, after=None, inputs=()):
