@@ -7,6 +7,7 @@ the bounds; a fit that ends at a bound says so; profiles shorter than the sectio
 heights in another unit than their header fail clearly; bad measurements are refused before anything runs
 (tests/test_calibrate_faults.py: the faults refused before anything runs, and the fuzz)."""
 
+import collections
 import csv
 import dataclasses
 import re
@@ -23,6 +24,7 @@ from diffwear_ti.cli import main
 from diffwear_ti.cli.commands import default_study_data
 from diffwear_ti.config.calibration import read_calibration
 from diffwear_ti.config.study_config import toml_text
+from diffwear_ti.physics import profile_files
 from diffwear_ti.physics.profiles import weld_repair_hardness
 
 TRUTH = {"wear.coefficient_scale": 2.7, "wear.hardness_exponent": 0.5}
@@ -353,17 +355,27 @@ def bounded_short_fit(survey, tmp_path_factory):
     import contextlib
     import io
 
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err):
+    err, reads = io.StringIO(), collections.Counter()
+    read = profile_files.file_bytes
+    with contextlib.redirect_stderr(err), pytest.MonkeyPatch.context() as patch:
+        patch.setattr(profile_files, "file_bytes", lambda path: reads.update([Path(path).name]) or read(path))
         status = main(["calibrate", str(config), str(folder), "--out", str(out), "--threads", "2"])
-    return status, err.getvalue(), out
+    return status, err.getvalue(), out, reads
+
+
+def test_a_calibration_reads_each_traverse_and_profile_once(bounded_short_fit):
+    """The fit runs the weld at every evaluation (its trial values and their steps), checked and run each time:
+    its traverse is read from the file once for the whole command, as are its measured profiles."""
+    *_, reads = bounded_short_fit
+    assert set(reads) == {"w1.csv", "w1_mgt_10.csv", "w1_mgt_20.csv", "w1_mgt_30.csv"}
+    assert dict(reads) == dict.fromkeys(reads, 1)
 
 
 def test_a_fit_that_ends_at_a_bound_says_so(bounded_short_fit):
     """calibration.csv's at_bound is 'upper' with the bound as its value, the terminal says so in capitals, and
     calibration.toml's head says the value is a bound, not a fitted value (6ff195d: a note after the interval's,
     nothing in the toml)."""
-    status, err, out = bounded_short_fit
+    status, err, out, _ = bounded_short_fit
     assert status == 0, err
     with open(out / "calibration.csv", newline="") as fh:
         (row,) = list(csv.DictReader(fh))
@@ -379,7 +391,7 @@ def test_profiles_shorter_than_the_section_are_fitted_over_their_span(bounded_sh
     """+-50 mm profiles on the 300 mm section (6ff195d refused them): calibration_profiles.csv gives each one's
     span, points and coverage (a third), its residual and its own scatter (the survey's 3 um noise), and the
     fit's points are the profiles' 101 each."""
-    status, err, out = bounded_short_fit
+    status, err, out, _ = bounded_short_fit
     assert status == 0, err
     with open(out / "calibration_profiles.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))

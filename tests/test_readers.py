@@ -433,3 +433,20 @@ def test_calibrate_refuses_a_traverse_it_cannot_read_in_one_line(tmp_path, capsy
                   "is in HRC, a hardness scale that is not converted")
     assert len(err.strip().splitlines()) == 1 and "w.csv" in err
     assert isinstance(profile_files.ProfileFileError("x.csv:1: bad"), ParameterError)
+
+
+def test_within_read_once_a_file_is_read_from_its_disk_once(tmp_path, monkeypatch):
+    """Inside read_once a profile is read at its first read and kept (a change meanwhile is not seen: what runs is
+    what was checked); outside it every read reads the file."""
+    path = tmp_path / "traverse.csv"
+    path.write_text("position_mm,hardness_hv\n-10,300\n10,280\n")
+    reads = []
+    read = profile_files.file_bytes
+    monkeypatch.setattr(profile_files, "file_bytes", lambda p: reads.append(p) or read(p))
+    with profile_files.read_once():
+        first = profile_files.read_profile_points(path, column_scale=1.0, value_name="hardness_hv")
+        path.write_text("position_mm,hardness_hv\n-10,310\n10,290\n")
+        again = profile_files.read_profile_points(path, column_scale=1.0, value_name="hardness_hv")
+    assert len(reads) == 1 and list(again[1]) == list(first[1]) == [300.0, 280.0]
+    assert list(profile_files.read_profile_points(path, column_scale=1.0, value_name="hardness_hv")[1]) == [310, 290]
+    assert len(reads) == 2 and not profile_files.HELD

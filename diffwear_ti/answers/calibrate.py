@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..config.study_config import Config
+from ..physics.profile_files import read_once
 from ..runs import runner
 from ..runs.sweep import plan
 from ..config.data import flat_keys
@@ -484,7 +485,8 @@ def calibrate(data, welds, parameters, options, source=None, log=None):
     ended at one)."""
     base = calibration_base(data, welds)
     start = start_of(base, parameters, source)
-    state = fit_all(parameters, simulator(base, [welds], parameters, source, log), [start], options, log)[0]
-    fit = finished_fit(parameters, state, welds)
-    fitted = run_requests(base, welds, [{p.key: e.value for p, e in zip(parameters, fit.estimates)}], source, log)
+    with read_once():  # every evaluation checks and runs the same traverses: each file read once
+        state = fit_all(parameters, simulator(base, [welds], parameters, source, log), [start], options, log)[0]
+        fit = finished_fit(parameters, state, welds)
+        fitted = run_requests(base, welds, [{p.key: e.value for p, e in zip(parameters, fit.estimates)}], source, log)
     return fit, fitted

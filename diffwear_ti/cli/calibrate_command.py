@@ -17,6 +17,7 @@ from ..report.calibration import (
     write_calibration_toml,
     write_profiles_csv,
 )
+from ..physics.profile_files import read_once
 from ..report.figures import plot_all
 from ..results.outputs import check_out_folder, open_out_folder, record_outputs, writes_config
 from ..runs import runner
@@ -48,6 +49,11 @@ def read_calibration_inputs(args):
 
 
 def cmd_calibrate(args, start_taichi):
+    with read_once():  # the traverses and profiles checked are those the fit runs: each file read once
+        return calibrate_and_write(args, start_taichi)
+
+
+def calibrate_and_write(args, start_taichi):
     data, options, parameters, welds, _, source, estimate = read_calibration_inputs(args)
     for warning in estimate.warnings:
         say(f"warning: {warning}")

@@ -10,6 +10,7 @@ file, the line and the reason (a :class:`ProfileFileError`).
 from __future__ import annotations
 
 import codecs
+import contextlib
 import csv
 import hashlib
 import math
@@ -66,6 +67,25 @@ NOTES: list = []
 """The notes of the files read since :func:`take_notes` last took them (``'PATH: what was done'``)."""
 READ_CACHE: dict = {}
 """(path, content digest, value_name) -> (positions m, values): a file is parsed, and its notes kept, once."""
+HELD: dict = {}
+"""(path, value_name) -> (positions m, values) of the files read within :func:`read_once` (empty outside it)."""
+HOLDING = []
+"""One entry per :func:`read_once` open (they nest)."""
+
+
+@contextlib.contextmanager
+def read_once():
+    """Within it, each profile file is read from its disk once, at its first read, and its points kept: a
+    calibration runs the same traverses at every evaluation of its fit (each checked, then run), and what runs is
+    then what was checked, even where a file changes meanwhile. Outside it, every read reads the file (parsed
+    once per content: READ_CACHE)."""
+    HOLDING.append(True)
+    try:
+        yield
+    finally:
+        HOLDING.pop()
+        if not HOLDING:
+            HELD.clear()
 
 
 def take_notes() -> list:
@@ -106,6 +126,9 @@ def read_profile_points(path, column_scale=1.0e-3, value_name="value"):
     are reversed. UTF-8, UTF-16 with its byte-order mark and Windows-1252 text are read. Every fault is a
     ValueError naming the file and the line."""
     path = Path(path)
+    if HOLDING and (str(path), value_name) in HELD:
+        positions, values = HELD[str(path), value_name]
+        return positions.copy(), values * column_scale
     raw = file_bytes(path)
     key = (str(path), hashlib.blake2b(raw, digest_size=16).digest(), value_name)
     if key not in READ_CACHE:
@@ -117,6 +140,8 @@ def read_profile_points(path, column_scale=1.0e-3, value_name="value"):
         if len(NOTES) < MAX_NOTES:
             NOTES.extend(f"{path}: {note}" for note in notes)
     positions, values = READ_CACHE[key]
+    if HOLDING:
+        HELD[str(path), value_name] = READ_CACHE[key]
     return positions.copy(), values * column_scale
 
 
