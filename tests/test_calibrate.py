@@ -371,6 +371,13 @@ def test_a_calibration_reads_each_traverse_and_profile_once(bounded_short_fit):
     assert dict(reads) == dict.fromkeys(reads, 1)
 
 
+def test_the_calibration_manifest_lists_what_it_wrote(bounded_short_fit):
+    """written_files.txt names every file the calibration wrote (what --overwrite removes), config.toml and
+    result.npz too, and nothing else."""
+    *_, out, _ = bounded_short_fit
+    assert set((out / "written_files.txt").read_text().split()) == {p.name for p in out.iterdir()}
+
+
 def test_a_fit_that_ends_at_a_bound_says_so(bounded_short_fit):
     """calibration.csv's at_bound is 'upper' with the bound as its value, the terminal says so in capitals, and
     calibration.toml's head says the value is a bound, not a fitted value (6ff195d: a note after the interval's,

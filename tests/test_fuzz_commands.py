@@ -25,6 +25,7 @@ from diffwear_ti.config.study_config import toml_text
 from diffwear_ti.core.errors import ParameterError
 from diffwear_ti.report import tables
 from diffwear_ti.results.result import StudyResult
+from diffwear_ti.runs import workflow
 
 FUZZ = settings(max_examples=250, deadline=None, database=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
@@ -41,7 +42,7 @@ def no_start(monkeypatch):
     def started(arch, threads):
         raise Started
 
-    monkeypatch.setattr(commands, "start_taichi", started)
+    monkeypatch.setattr(workflow, "start_taichi", started)
 
 
 def outcome(capsys, args):

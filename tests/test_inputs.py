@@ -21,7 +21,7 @@ from diffwear_ti.core import errors
 from diffwear_ti.cli import main
 from diffwear_ti.cli.commands import default_study_data
 from diffwear_ti.config.study_config import toml_text
-from diffwear_ti.results.outputs import record_outputs
+from diffwear_ti.runs.outputs import record_outputs
 from diffwear_ti.results.result import StudyResult
 
 

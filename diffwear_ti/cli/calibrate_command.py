@@ -8,7 +8,6 @@ from ..answers.calibrate import calibrate, calibration_base, implausible_relief,
 from ..answers.measurements import check_measurements, measured_welds
 from ..config.calibration import read_calibration
 from ..config.study_config import Config, read_toml
-from ..core.atomic import atomic_write_text
 from ..core.errors import ParameterError
 from ..report.calibration import (
     plot_calibration,
@@ -19,10 +18,9 @@ from ..report.calibration import (
 )
 from ..physics.profile_files import read_once
 from ..report.figures import plot_all
-from ..results.outputs import check_out_folder, open_out_folder, record_outputs, writes_config
 from ..runs import runner
 from ..config.data import resolve_paths
-from ..runs.preflight import check_free_disk
+from ..runs.workflow import Workflow
 from ..core.log import say
 from .exit_codes import EXIT_RUNAWAY
 
@@ -48,43 +46,38 @@ def read_calibration_inputs(args):
     return data, options, parameters, welds, base, source, estimate
 
 
-def cmd_calibrate(args, start_taichi):
+def cmd_calibrate(args):
     with read_once():  # the traverses and profiles checked are those the fit runs: each file read once
-        return calibrate_and_write(args, start_taichi)
+        return calibrate_and_write(args)
 
 
-def calibrate_and_write(args, start_taichi):
+def calibrate_and_write(args):
     data, options, parameters, welds, _, source, estimate = read_calibration_inputs(args)
-    for warning in estimate.warnings:
-        say(f"warning: {warning}")
-    out = Path(args.out)
     inputs = [args.config] + [path for w in welds for path in (w.hardness_csv, w.geometry_csv) if path] + [
         p.path for w in welds for p in w.profiles]
-    check_out_folder(out, overwrite=args.overwrite, command="calibrate", inputs=inputs)
-    check_free_disk(estimate, out)
-    backend = start_taichi(args.arch, args.threads)
-    print(f"diffwear: {source}: calibrating {', '.join(p.key for p in parameters)} on {len(welds)} weld(s); "
-          f"{len(welds) * (len(parameters) + 1)} variant(s) a round; backend {backend}", file=sys.stderr)
+    flow = Workflow("calibrate", Path(args.out), inputs=inputs, overwrite=args.overwrite, arch=args.arch,
+                    threads=args.threads)
+    flow.check(estimate)
+    backend = flow.start_taichi()
+    say(f"{source}: calibrating {', '.join(p.key for p in parameters)} on {len(welds)} weld(s); "
+        f"{len(welds) * (len(parameters) + 1)} variant(s) a round; backend {backend}")
     fit, fitted = calibrate(data, welds, parameters, options, source, log=say)
     fits = profile_fits(fitted, welds)
     implausible = implausible_relief(fits, welds, fit.estimates)
     if implausible:
         raise ParameterError("MEASUREMENTS", implausible[1], str(implausible[0]))
-    open_out_folder(out, "calibrate", clear=args.overwrite, inputs=inputs)
-    if writes_config(out, args.config):
-        atomic_write_text(out / "config.toml", Path(args.config).read_text(encoding="utf-8"))
-    fitted.save(out / "result.npz")
-    paths = [write_calibration_csv(out / "calibration.csv", fit, parameters),
-             write_profiles_csv(out / "calibration_profiles.csv", fits),
-             write_calibration_toml(out / "calibration.toml", data, welds, parameters, fit)]
-    paths += plot_calibration(out, fitted, welds) + plot_all(fitted, out)
-    record_outputs(out, paths)
-    print("diffwear: wrote " + ", ".join(p.name for p in paths), file=sys.stderr)
+    flow.open(Path(args.config).read_text(encoding="utf-8"))  # the config as given, its comments kept
+    flow.write("result.npz", fitted.save)
+    paths = [flow.write("calibration.csv", lambda path: write_calibration_csv(path, fit, parameters)),
+             flow.write("calibration_profiles.csv", lambda path: write_profiles_csv(path, fits)),
+             flow.write("calibration.toml", lambda path: write_calibration_toml(path, data, welds, parameters, fit))]
+    paths += flow.record(plot_calibration(flow.out, fitted, welds) + plot_all(fitted, flow.out))
+    say("wrote " + ", ".join(p.name for p in paths))
     for line in summary_lines(fit, parameters, fits):
         print(line, file=sys.stderr)
     stopped = [n for n, cause in zip(fitted.variant_names, fitted.diagnostics["runaway_cause"][-1]) if cause > 0]
     if stopped:
-        print(f"diffwear: at the fitted values {', '.join(stopped)} ran away from the model's validity: the fit is "
-              f"no result (exit 3)", file=sys.stderr)
+        say(f"at the fitted values {', '.join(stopped)} ran away from the model's validity: the fit is no result "
+            f"(exit 3)")
         return EXIT_RUNAWAY
     return 0

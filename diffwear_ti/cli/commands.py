@@ -1,8 +1,6 @@
 """The commands of ``diffwear``, each from its arguments to its outputs and its exit status (the parser and
 the start-up are in the package's ``__init__``)."""
 
-import copy
-import errno
 import gc
 import os
 import platform
@@ -17,13 +15,12 @@ from ..answers.envelope import read_envelope_csv, scan_configs, search
 from ..answers.posterior import read_posterior, with_draws
 from ..config.calibration import DRAWS_TABLE, read_calibration
 from ..config.envelope import read_envelope
-from ..config.study_config import Config, preset, read_toml, toml_text
+from ..config.study_config import Config, preset, read_toml
 from ..config.templates import FIGURE_14_VARIANT
-from ..core.atomic import atomic_write_text
 from ..core.errors import ParameterError
-from ..core.files import csv_files_of, os_reason, readable_regular_file
+from ..core.files import csv_files_of, readable_regular_file
 from ..core.version import VERSION
-from ..engine.backend import cuda_usable, init_taichi, nvidia_driver_present
+from ..engine.backend import cuda_usable, nvidia_driver_present
 from ..report.assessment import write_welds
 from ..report.envelope import summary_lines as envelope_summary_lines
 from ..report.envelope import write_envelope_csv
@@ -32,15 +29,6 @@ from ..report.figures import plot_all, plot_envelope
 from ..report.summary import runaway, summary_lines
 from ..results.labelled import write_netcdf
 from ..results.limits import acceptance_limits
-from ..results.outputs import (
-    check_out_folder,
-    check_output_file,
-    check_writable_folder,
-    folder_text,
-    open_out_folder,
-    record_outputs,
-    writes_config,
-)
 from ..runs import runner
 from ..runs.distributed import (
     check_resumable_on_cluster,
@@ -51,8 +39,9 @@ from ..runs.distributed import (
     scheduler_client,
 )
 from ..config.data import resolve_paths
-from ..runs.preflight import check_free_disk
+from ..runs.outputs import check_output_file, check_writable_folder
 from ..runs.sweep import plan, single_group
+from ..runs.workflow import Workflow, config_text, start_taichi
 from ..study.checkpoint import Checkpoint
 from ..core.log import say
 from .calibrate_command import cmd_calibrate
@@ -76,25 +65,6 @@ def read_study(path):
         return default_study_data(), "built-in default study"
     data = read_toml(readable_regular_file(path, "<file>"))
     return resolve_paths(data, Path(path).resolve().parent), str(path)
-
-
-def run_text(data):
-    """The config.toml of a run: every key of the base config with its defaults filled in, then the sweep (or
-    the envelope's table)."""
-    extra = ("case", "sweep", "envelope", DRAWS_TABLE)
-    base = {k: v for k, v in copy.deepcopy(data).items() if k not in extra}
-    text = Config.from_dict(base).to_dict()
-    for table in extra:
-        if data.get(table):
-            text[table] = data[table]
-    return toml_text(text)
-
-
-def start_taichi(arch, threads):
-    try:
-        return init_taichi(arch, threads=threads)
-    except (RuntimeError, ValueError) as err:
-        raise ParameterError("--arch", f"{arch}: Taichi could not start on it ({str(err).splitlines()[0]})") from None
 
 
 def cmd_run(args):
@@ -134,61 +104,40 @@ def run_and_write(args, data, source, after=None, inputs=()):
     a command's own outputs and returns their paths and its lines for the summary. ``inputs``: the command's input
     files besides the config and the variants' CSVs, which the outputs never replace."""
     run_plan = plan(data, source)
-    inputs = [*inputs, args.calibration, *config_csv_files(run_plan.configs)]
+    flow = Workflow.of(args, [*inputs, args.calibration, *config_csv_files(run_plan.configs)])
     on_cluster = check_cluster_flags(args)
     limit = None if args.memory_limit_gb is None else 1e9 * args.memory_limit_gb
     estimate = runner.check(run_plan, source, memory_limit_bytes=limit)
-    for warning in estimate.warnings:
-        say(f"warning: {warning}")
-    out, text = Path(args.out), run_text(data)
-    check_out_folder(out, resume=args.resume, overwrite=args.overwrite, command=args.command, inputs=inputs,
-                     config=args.config, same_run=folder_text(out / "config.toml") == text)
-    check_free_disk(estimate, out)
-    checkpoint = out / "checkpoint"
+    text = config_text(data)
+    flow.check(estimate, text)
     if args.resume:
-        check_resumable(run_plan, checkpoint, on_cluster=on_cluster)
+        check_resumable(run_plan, flow.checkpoint, on_cluster=on_cluster)
     try:
-        result = run_study_of(args, run_plan, estimate, text, source, out, on_cluster, inputs)
+        result = run_study_of(args, flow, run_plan, estimate, text, source, on_cluster)
         if result is None:
-            return interrupted(checkpoint)
-        paths, own_lines = write_outputs(args, result, out, after)
+            return interrupted(flow.checkpoint)
+        paths, own_lines = write_outputs(args, flow, result, after)
     except OSError as err:
-        raise write_error(err, checkpoint) from None
+        raise flow.write_error(err) from None
     t = result.timings
-    print(f"diffwear: done in {t.get('wall_s', 0):.1f} s (kernels {t.get('kernel_s', 0):.1f} s); wrote "
-          f"{out / 'result.npz'}, " + ", ".join(p.name for p in paths), file=sys.stderr)
+    say(f"done in {t.get('wall_s', 0):.1f} s (kernels {t.get('kernel_s', 0):.1f} s); wrote "
+        f"{flow.out / 'result.npz'}, " + ", ".join(p.name for p in paths))
     for line in summary_lines(result) + own_lines:
         print(line, file=sys.stderr)
     if runaway(result) and not args.allow_runaway:
-        print("diffwear: a variant ran away and was stopped (above): exit 3 (--allow-runaway: exit 0)",
-              file=sys.stderr)
+        say("a variant ran away and was stopped (above): exit 3 (--allow-runaway: exit 0)")
         return EXIT_RUNAWAY
     return 0
 
 
-def write_outputs(args, result, out, after):
+def write_outputs(args, flow, result, after):
     """result.npz, the command's own outputs and the figures and tables, each name recorded in the folder's
     manifest; (their paths but result.npz's, the command's own summary lines)."""
-    record_outputs(out, ["result.npz"])
-    result.save(out / "result.npz")
-    own_paths, own_lines = after(result, out) if after else ([], [])
-    record_outputs(out, own_paths)
-    paths = figure_pool(args).plot_all(result, out) + own_paths
-    record_outputs(out, paths)
+    flow.write("result.npz", result.save)
+    own_paths, own_lines = after(result, flow.out) if after else ([], [])
+    flow.record(own_paths)
+    paths = flow.record(figure_pool(args).plot_all(result, flow.out)) + own_paths
     return paths, own_lines
-
-
-DISK_ERRORS = (errno.ENOSPC, errno.EFBIG, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM, errno.EIO)
-
-
-def write_error(err: OSError, checkpoint):
-    """A file of the run that could not be written (a full disk, the file-size limit): one message that says what
-    is kept; the error itself where it is no such failure."""
-    if err.errno not in DISK_ERRORS:
-        return err
-    return ParameterError("--out", f"{os_reason(err)}: {err.filename or 'a file of the run'} could not be written; "
-                          f"the completed wear steps are kept in {checkpoint}: make room (or raise the limit) and run "
-                          f"again with --resume", str(checkpoint.parent))
 
 
 def figure_pool(args) -> FigureWorkers:
@@ -197,41 +146,29 @@ def figure_pool(args) -> FigureWorkers:
     return getattr(args, "figure_pool", None) or FigureWorkers(0)
 
 
-def run_study_of(args, run_plan, estimate, text, source, out, on_cluster, inputs=()):
-    """Start Taichi (or the cluster), write the run's config (``text``, unless the config is the folder's own
-    config.toml) and command into ``out``, and run the study; its result, or None when Ctrl-C stopped it (the
-    completed steps are checkpointed)."""
+def run_study_of(args, flow, run_plan, estimate, text, source, on_cluster):
+    """Start Taichi (or the cluster), open the output folder with the run's config.toml (``text``), and run the
+    study; its result, or None when Ctrl-C stopped it (the completed steps are checkpointed)."""
     client = open_cluster(args) if on_cluster else None
     try:
         if client is None:
-            backend = start_taichi(args.arch, args.threads)
+            backend = flow.start_taichi()
             where = f"backend {backend}, {args.threads or os.cpu_count()} thread(s)"
         else:
             where = f"{len(client.nthreads())} worker(s) on {args.arch}, dashboard {client.dashboard_link}"
-        open_config_folder(out, args, text, inputs)
-        print(f"diffwear: {source}: {run_plan.n_variants} variant(s) in {len(run_plan.groups)} group(s), "
-              f"{run_plan.configs[0].study.total_mgt:g} MGT, {estimate.passages} passages, about "
-              f"{estimate.memory_bytes / 1e9:.2g} GB of memory and up to {estimate.disk_bytes / 1e9:.2g} GB of disk; "
-              f"{where}",
-              file=sys.stderr)
+        flow.open(text, planned=["checkpoint"])
+        say(f"{source}: {run_plan.n_variants} variant(s) in {len(run_plan.groups)} group(s), "
+            f"{run_plan.configs[0].study.total_mgt:g} MGT, {estimate.passages} passages, about "
+            f"{estimate.memory_bytes / 1e9:.2g} GB of memory and up to {estimate.disk_bytes / 1e9:.2g} GB of disk; "
+            f"{where}")
         try:
-            return runner.run(run_plan, checkpoint_dir=out / "checkpoint", resume=args.resume, progress=True,
+            return runner.run(run_plan, checkpoint_dir=flow.checkpoint, resume=args.resume, progress=True,
                               client=client, unit_variants=args.unit_variants, arch=args.arch, log=say)
         except KeyboardInterrupt:
             return None
     finally:
         if client is not None:
             close(client)
-
-
-def open_config_folder(out, args, text, inputs=()):
-    """The output folder opened for a command that runs studies (cleared on --overwrite, never of an input), and its
-    config.toml written, unless the command's config is that file (kept as it is)."""
-    own = writes_config(out, args.config)
-    open_out_folder(out, args.command, clear=args.overwrite and not args.resume, inputs=[args.config, *inputs],
-                    planned=["config.toml", "checkpoint"] if own else ["checkpoint"])
-    if own:
-        atomic_write_text(out / "config.toml", text)
 
 
 def cmd_envelope(args):
@@ -242,40 +179,36 @@ def cmd_envelope(args):
     config = Config.from_dict(data, source=source)
     _, base, members, _ = scan_configs(config, env, draws, source=source)
     limit = None if args.memory_limit_gb is None else 1e9 * args.memory_limit_gb
-    inputs = [args.calibration, *config_csv_files(members)]
+    flow = Workflow.of(args, [args.calibration, *config_csv_files(members)], command="envelope")
     estimate = runner.check(single_group(base, members), source, memory_limit_bytes=limit)
-    out, text = Path(args.out), run_text({**data, "envelope": env.to_dict()})
-    check_out_folder(out, resume=args.resume, overwrite=args.overwrite, command="envelope", inputs=inputs,
-                     config=args.config, same_run=folder_text(out / "config.toml") == text)
-    check_free_disk(estimate, out)
+    text = config_text({**data, "envelope": env.to_dict()})
+    flow.check(estimate, text)
     if args.resume:
-        check_resumable_rounds(out / "checkpoint", base, members)
-    backend = start_taichi(args.arch, args.threads)
-    open_config_folder(out, args, text, inputs)
-    print(f"diffwear: {source}: envelope over {len(env.magnitudes_hv)} Delta, lambda "
-          f"{1e3 * env.min_variation_length_m:g}-{1e3 * env.max_variation_length_m:g} mm to "
-          f"{1e3 * env.length_tolerance_m:g} mm, {env.service_life_mgt:g} MGT; scan of {estimate.passages} passages; "
-          f"backend {backend}", file=sys.stderr)
+        check_resumable_rounds(flow.checkpoint, base, members)
+    backend = flow.start_taichi()
+    flow.open(text, planned=["checkpoint"])
+    say(f"{source}: envelope over {len(env.magnitudes_hv)} Delta, lambda {1e3 * env.min_variation_length_m:g}-"
+        f"{1e3 * env.max_variation_length_m:g} mm to {1e3 * env.length_tolerance_m:g} mm, {env.service_life_mgt:g} "
+        f"MGT; scan of {estimate.passages} passages; backend {backend}")
 
     def run_round(k, round_base, round_members, freeze):
         round_plan = single_group(round_base, round_members)
         if k > 0:  # the scan (round 0) was checked above; a bisection round runs new candidates
             runner.check(round_plan, source, memory_limit_bytes=limit)
-        return runner.run(round_plan, checkpoint_dir=out / "checkpoint" / f"round_{k:03d}", resume=args.resume,
+        return runner.run(round_plan, checkpoint_dir=flow.checkpoint / f"round_{k:03d}", resume=args.resume,
                           freeze=freeze, progress=True)
 
     try:
         lines, scan_result, _, stats = search(config, env, run_round, log=say, draws=draws)
-        record_outputs(out, ["scan_result.npz", "envelope.csv"])
-        scan_result.save(out / "scan_result.npz")
+        flow.write("scan_result.npz", scan_result.save)
         limits = acceptance_limits(members[0])
-        paths = [write_envelope_csv(lines, env, limits, out / "envelope.csv")] + plot_envelope(lines, env, stats, out)
-        record_outputs(out, paths)
+        paths = [flow.write("envelope.csv", lambda path: write_envelope_csv(lines, env, limits, path))]
+        paths += flow.record(plot_envelope(lines, env, stats, flow.out))
     except KeyboardInterrupt:
-        return interrupted(out / "checkpoint")
+        return interrupted(flow.checkpoint)
     except OSError as err:
-        raise write_error(err, out / "checkpoint") from None
-    print("diffwear: wrote " + ", ".join(p.name for p in paths) + ", scan_result.npz", file=sys.stderr)
+        raise flow.write_error(err) from None
+    say("wrote " + ", ".join(p.name for p in paths) + ", scan_result.npz")
     for line in envelope_summary_lines(lines, env, limits):
         print(line, file=sys.stderr)
     return 0
@@ -333,18 +266,18 @@ def cmd_plot(args):
     result = read_result(args.result)
     own = Path(args.result).resolve().parent
     out = Path(args.out) if args.out else own
+    flow = Workflow("plot", out, inputs=[args.result], overwrite=args.overwrite)
     if out.resolve() != own:  # its own folder is redrawn in place; another is checked as a run's would be
-        check_out_folder(out, overwrite=args.overwrite, command="plot", inputs=[args.result])
-        open_out_folder(out, "plot", clear=args.overwrite, inputs=[args.result])
+        flow.check_folder()
+        flow.open()
     else:
         try:
             check_writable_folder(own)
         except ParameterError as err:
             raise ParameterError("--out", f"{err.reason}, and the figures are drawn beside the result unless --out "
                                  f"names another folder", args.result) from None
-    paths = plot_all(result, out)
-    record_outputs(out, paths)
-    print("diffwear: wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
+    paths = flow.record(plot_all(result, out))
+    say("wrote " + ", ".join(str(p) for p in paths))
     return 0
 
 
@@ -353,8 +286,7 @@ def cmd_export(args):
     check_output_file(target, "--netcdf", overwrite=args.overwrite, inputs=[args.result])
     result = read_result(args.result)
     write_netcdf(result, target)
-    print(f"diffwear: wrote {target} ({len(result.variant_names)} variant(s), {result.mgt.size} step(s))",
-          file=sys.stderr)
+    say(f"wrote {target} ({len(result.variant_names)} variant(s), {result.mgt.size} step(s))")
     return 0
 
 
@@ -374,8 +306,8 @@ def cmd_calibrate_checked(args):
     """``diffwear calibrate``, its config and measurement files checked first (a pipe among them would hang the
     reader), and refused where --out holds one of them under a name the calibration writes."""
     inputs = [readable_regular_file(args.config, "<file>"), *csv_files_of(args.measurements, "MEASUREMENTS")]
-    check_out_folder(args.out, overwrite=args.overwrite, command="calibrate", inputs=inputs)
-    return cmd_calibrate(args, start_taichi)
+    Workflow("calibrate", args.out, inputs=inputs, overwrite=args.overwrite).check_folder()
+    return cmd_calibrate(args)
 
 
 COMMANDS = {"calibrate": cmd_calibrate_checked, "run": cmd_run, "assess": cmd_assess, "envelope": cmd_envelope,

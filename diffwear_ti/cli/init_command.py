@@ -7,7 +7,7 @@ from pathlib import Path
 from ..config.templates import template_text
 from ..core.atomic import atomic_write_text
 from ..core.errors import ParameterError
-from ..results.outputs import check_output_file
+from ..runs.outputs import check_output_file
 
 NEXT_STEP = {"weld": "diffwear run {file}", "envelope": "diffwear envelope {file}",
              "monte_carlo": "diffwear run {file}",
