@@ -30,19 +30,11 @@ from ..report.summary import runaway, summary_lines
 from ..results.labelled import write_netcdf
 from ..results.limits import acceptance_limits
 from ..runs import runner
-from ..runs.distributed import (
-    check_resumable_on_cluster,
-    close,
-    local_cluster,
-    recorded_unit_sizes,
-    require_dask,
-    scheduler_client,
-)
+from ..runs.distributed import close, local_cluster, require_dask, scheduler_client
 from ..config.data import resolve_paths
 from ..runs.outputs import check_output_file, check_writable_folder
 from ..runs.sweep import plan, single_group
-from ..runs.workflow import Workflow, config_text, start_taichi
-from ..study.checkpoint import Checkpoint
+from ..runs.workflow import Workflow, check_resumable, check_resumable_rounds, config_text, start_taichi
 from ..core.log import say
 from .calibrate_command import cmd_calibrate
 from .exit_codes import EXIT_INTERRUPTED, EXIT_RUNAWAY
@@ -184,7 +176,7 @@ def cmd_envelope(args):
     text = config_text({**data, "envelope": env.to_dict()})
     flow.check(estimate, text)
     if args.resume:
-        check_resumable_rounds(flow.checkpoint, base, members)
+        check_resumable_rounds(flow.checkpoint, members)
     backend = flow.start_taichi()
     flow.open(text, planned=["checkpoint"])
     say(f"{source}: envelope over {len(env.magnitudes_hv)} Delta, lambda {1e3 * env.min_variation_length_m:g}-"
@@ -224,11 +216,6 @@ def interrupted(checkpoint):
     return EXIT_INTERRUPTED
 
 
-def check_resumable_rounds(checkpoint, base, members):
-    """Refuse a --resume of an envelope whose scan was run with other configs, before anything is written."""
-    Checkpoint(checkpoint / "round_000", [c.to_dict() for c in members]).check_configs()
-
-
 def check_cluster_flags(args) -> bool:
     """Whether the run goes to a Dask cluster (--workers, --scheduler); refuses flags that need one without it,
     and a cluster without the optional extra installed. Dask is imported only for a cluster run."""
@@ -248,18 +235,6 @@ def open_cluster(args):
     if args.workers is not None:
         return local_cluster(args.workers, threads_per_worker=args.threads)
     return scheduler_client(args.scheduler, timeout_s=args.scheduler_timeout)
-
-
-def check_resumable(run_plan, checkpoint, on_cluster=False):
-    """Refuse a --resume whose checkpoint was made with other configs or by the other kind of run (in one
-    process, on a cluster), before anything is written."""
-    if on_cluster:
-        return check_resumable_on_cluster(run_plan, checkpoint)
-    if recorded_unit_sizes(checkpoint) is not None:
-        raise ParameterError("--resume", "the checkpoint was written by a run on a cluster: resume it with "
-                             "--workers or --scheduler", str(checkpoint))
-    for g, (_, members, _) in enumerate(run_plan.groups):
-        Checkpoint(runner.group_folder(checkpoint, run_plan, g), [c.to_dict() for c in members]).check_configs()
 
 
 def cmd_plot(args):

@@ -5,8 +5,9 @@ engine and writes files (run, assess, envelope, calibrate, and any new one, such
    passages, and warnings);
 2. :meth:`Workflow.check`: the estimate's warnings said, the output folder checked (``outputs.check_out_folder``:
    writable, holding no other run's outputs unless --resume or --overwrite, no input replaced) and the free disk
-   against the estimate (``preflight.check_free_disk``). Nothing is written before this step has passed; each
-   refusal is a ParameterError (the command line's exit 2);
+   against the estimate (``preflight.check_free_disk``), and a --resume against its checkpoint
+   (:func:`check_resumable`, :func:`check_resumable_rounds`). Nothing is written before this step has passed;
+   each refusal is a ParameterError (the command line's exit 2);
 3. :meth:`Workflow.start_taichi`: Taichi started on --arch with --threads (a backend it cannot start on is refused
    as a ParameterError of --arch);
 4. :meth:`Workflow.open`: the folder made ready (on --overwrite, not on --resume, the names the earlier commands
@@ -44,6 +45,9 @@ from ..core.errors import ParameterError
 from ..core.files import os_reason
 from ..core.log import say
 from ..engine.backend import init_taichi
+from ..study.checkpoint import Checkpoint
+from . import runner
+from .distributed import check_resumable_on_cluster, recorded_unit_sizes
 from .outputs import check_out_folder, folder_text, open_out_folder, record_outputs, writes_config
 from .preflight import check_free_disk
 
@@ -62,6 +66,23 @@ def config_text(data) -> str:
         if data.get(table):
             text[table] = data[table]
     return toml_text(text)
+
+
+def check_resumable(run_plan, checkpoint, on_cluster=False):
+    """Refuse a --resume whose checkpoint was made with other configs or by the other kind of run (in one
+    process, on a cluster), before anything is written."""
+    if on_cluster:
+        return check_resumable_on_cluster(run_plan, checkpoint)
+    if recorded_unit_sizes(checkpoint) is not None:
+        raise ParameterError("--resume", "the checkpoint was written by a run on a cluster: resume it with "
+                             "--workers or --scheduler", str(checkpoint))
+    for g, (_, members, _) in enumerate(run_plan.groups):
+        Checkpoint(runner.group_folder(checkpoint, run_plan, g), [c.to_dict() for c in members]).check_configs()
+
+
+def check_resumable_rounds(checkpoint, members):
+    """Refuse a --resume of an envelope whose scan was run with other configs, before anything is written."""
+    Checkpoint(checkpoint / "round_000", [c.to_dict() for c in members]).check_configs()
 
 
 def start_taichi(arch, threads):
