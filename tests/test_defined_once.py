@@ -50,7 +50,8 @@ def test_exit_statuses_are_defined_once_in_exit_codes():
 
 
 def test_say_is_defined_once_in_core_log():
-    assert definitions(lambda name: name == "say") == {"say": ["diffwear_ti/core/log.py:6"]}
+    places = definitions(lambda name: name == "say")["say"]
+    assert len(places) == 1 and places[0].startswith("diffwear_ti/core/log.py:"), places
 
 
 def test_pi_is_written_once_in_core_constants():
