@@ -4,14 +4,14 @@ dipped-weld forces; the config checked as a run's, then the output folder, then 
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 from ..config.calibration import read_calibration
 from ..core.errors import ParameterError
 from ..report.passage import plot_passage, summary_lines, write_passage_csv, write_passage_summary_csv
-from ..results.outputs import COMMAND_FILES, check_out_folder, open_out_folder
 from ..runs.passage_run import check_passage, passage_config, run_passage
+from ..runs.outputs import COMMAND_FILES
 from ..runs.sweep import plan
+from ..runs.workflow import Workflow
 from .inputs import config_csv_files
 
 OUTPUTS = COMMAND_FILES["passage"]
@@ -34,18 +34,18 @@ def passage_of(args, read_study):
         raise ParameterError(err.key, err.reason, source) from None
 
 
-def cmd_passage(args, read_study, start_taichi):
+def cmd_passage(args, read_study):
     config, source = passage_of(args, read_study)
     check_passage(config, source)
-    out = Path(args.out)
-    inputs = [args.config, *config_csv_files([config])]
-    check_out_folder(out, overwrite=args.overwrite, command="passage", inputs=inputs)
-    backend = start_taichi(args.arch, args.threads)
+    flow = Workflow.of(args, config_csv_files([config]), command="passage")
+    flow.check_folder()
+    backend = flow.start_taichi()
     vehicle, variant = config.vehicles[0], config.variants[0]
     print(f"diffwear: {source}: one passage of {vehicle.name} over {variant.name}; backend {backend}",
           file=sys.stderr)
     wheels = run_passage(config)
-    open_out_folder(out, "passage", clear=args.overwrite, inputs=inputs, planned=OUTPUTS)
+    flow.open(planned=OUTPUTS)
+    out = flow.out
     paths = [write_passage_csv(wheels, out / "passage.csv"), write_passage_summary_csv(wheels, out / OUTPUTS[1]),
              *plot_passage(wheels, out, f"{vehicle.name} over {variant.name}, {vehicle.speed_km_h:g} km/h")]
     print("diffwear: wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
