@@ -69,7 +69,15 @@ def invalid_values(field):
         return [1, "yes", 0.5]
     if kind == "str":
         return [1.0, True] + (["bogus-choice"] if meta["check"] == "choice" else [])
-    wrong_type = ["x", True, [1.0]]
+    if kind == "tuple":  # a list of numbers: each element under the check
+        element_values = [[v] for v in invalid_values_of_number(meta, "int" if meta.get("integers") else "float")]
+        return ["x", True, 1.0, *([] if meta.get("empty_ok") else [[]]), *element_values]
+    return [[1.0]] + invalid_values_of_number(meta, kind)
+
+
+def invalid_values_of_number(meta, kind):
+    """Values a number's declared check must refuse (``kind``: 'int' or 'float')."""
+    wrong_type = ["x", True]
     check = meta["check"]
     values = {"positive": [0.0, -1.0], "nonnegative": [-1.0, -1e-12], "finite": [],
               "positive_or_inf": [0.0, -1.0, -math.inf], "radius_or_inf": [0.0, -math.inf, -0.1]}.get(check, [])
