@@ -53,7 +53,9 @@ def init_taichi(arch: str = "cpu", threads: int | None = None, debug: bool = Fal
         return _state["backend"]
     os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
     import taichi as ti
+
     blas_limit = threadpool_limits(limits=1, user_api="blas")
+    remember_source_positions()
 
     kwargs = dict(default_fp=ti.f64, default_ip=ti.i32, fast_math=False, debug=debug, log_level=ti.WARN)
     if threads is not None:
@@ -67,6 +69,35 @@ def init_taichi(arch: str = "cpu", threads: int | None = None, debug: bool = Fal
     backend = running_backend()
     _state.update(settings=settings, backend=backend, blas_limit=blas_limit)
     return backend
+
+
+def remember_source_positions():
+    """Taichi's front end, which turns a kernel's Python into Taichi IR at every process start (the offline cache
+    only spares the back end), words each AST node's source position for its error messages: file, line and the
+    line with a caret under the node, wrapped by textwrap. That was about half the front end's time, and a
+    ``ti.func`` called in several places is transformed, and its positions worded, at each. Here each position
+    is worded once per process: the same text, kept by everything that makes it (Taichi 1.7's
+    ``ASTTransformerContext.get_pos_info``; nothing is changed where Taichi has it no more)."""
+    from taichi.lang.ast import ast_transformer_utils
+
+    context = getattr(ast_transformer_utils, "ASTTransformerContext", None)
+    worded = getattr(context, "get_pos_info", None)
+    if worded is None or getattr(worded, "remembers", False):
+        return
+    positions = {}
+
+    def get_pos_info(ctx, node):
+        body = getattr(node, "body", None)
+        key = (ctx.file, ctx.func.func.__name__, ctx.lineno_offset, ctx.indent, type(node).__name__, node.lineno,
+               node.end_lineno, node.col_offset, node.end_col_offset,
+               body[0].lineno if isinstance(body, list) and body else None)
+        text = positions.get(key)
+        if text is None:
+            text = positions[key] = worded(ctx, node)
+        return text
+
+    get_pos_info.remembers, get_pos_info.__wrapped__ = True, worded
+    context.get_pos_info = get_pos_info
 
 
 def running_backend() -> str:
