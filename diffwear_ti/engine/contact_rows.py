@@ -227,7 +227,10 @@ class ContactRowBuilder:
                           arrays.buffer("offset", (pairs.shape[0], n_pad), np.int32), rows, dx,
                           self.contact_modulus_pa, self.shear_modulus_pa, self.poisson_ratio,
                           static_contact.MAX_CONCAVITY_OF_WHEEL)
-            first = arrays.buffer("first", (pairs.shape[0], CONTACT_ROW.count))
-            _first_points(rows, first)
-            first_points = arrays.to_host(first)
+            if arrays.on_cpu:  # the rows are a NumPy array: read in place, no kernel to compile and load
+                first_points = np.array(rows[:, :, 0])
+            else:
+                first = arrays.buffer("first", (pairs.shape[0], CONTACT_ROW.count))
+                _first_points(rows, first)
+                first_points = arrays.to_host(first)
         return ContactRows(device=rows, first_points=first_points)
