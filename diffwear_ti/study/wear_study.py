@@ -172,26 +172,36 @@ class WearStudy:
         return {"damage_per_mgt": damage, "fi_surface_max": np.where(fi_max > NOT_REACHED, fi_max, np.nan)}
 
     def diagnostics(self, summary, members_of):
-        """Per variant, over its members (``members_of[v]``, member indices), the worst of each diagnostic."""
-        out = {}
-        for name in DIAGNOSTIC_NAMES:
-            out[name] = np.zeros(len(members_of))
+        """Per variant, over its members (``members_of[v]``, member indices), the worst of each diagnostic; zeros
+        for a variant without members (one that no longer runs). All variants at once: each summary column is
+        read as a variants x members table, padded where a variant has fewer members."""
+        width = max(1, max(len(idx) for idx in members_of))
+        index = np.zeros((len(members_of), width), dtype=int)
+        runs = np.zeros((len(members_of), width), dtype=bool)
         for v, idx in enumerate(members_of):
-            idx = np.asarray(idx, dtype=int)
-            if idx.size == 0:  # a variant that no longer runs
-                continue
-            for margin, name in PLASTIC_DIAGNOSTICS:
-                ratio = summary[f"{margin}_max_ratio"][idx]
-                k = int(np.argmax(ratio))
-                out[name][v] = float(np.any(summary[f"{margin}_steps"][idx] > 0))
-                out[f"{name}_ratio"][v] = ratio[k]
-                out[f"{name}_x_m"][v] = summary[f"{margin}_x_m"][idx][k] - self.section.start_m
-            out["two_point_contact"][v] = float(np.any(summary["two_point_steps"][idx] > 0))
-            out["loss_of_contact"][v] = float(np.any(summary["loss_of_contact_steps"][idx] > 0))
-            out["peak_p0_mpa"][v] = np.max(summary["max_p0_pa"][idx]) / 1e6
-            out["min_creepage"][v] = np.min(summary["min_creepage"][idx])
-            out["max_creepage"][v] = np.max(summary["max_creepage"][idx])
-        return out
+            index[v, :len(idx)], runs[v, :len(idx)] = idx, True
+        has = runs.any(axis=1)
+
+        def table(column, padding):
+            return np.where(runs, summary[column][index], padding)
+
+        def count_over_zero(column):
+            return np.where(has, np.any(table(column, 0.0) > 0, axis=1), 0.0).astype(np.float64)
+
+        out = {}
+        for margin, name in PLASTIC_DIAGNOSTICS:
+            ratio = table(f"{margin}_max_ratio", -np.inf)
+            k = np.argmax(ratio, axis=1)[:, None]  # the first largest, in the members' order
+            out[name] = count_over_zero(f"{margin}_steps")
+            out[f"{name}_ratio"] = np.where(has, np.take_along_axis(ratio, k, axis=1)[:, 0], 0.0)
+            x_m = np.take_along_axis(table(f"{margin}_x_m", 0.0), k, axis=1)[:, 0] - self.section.start_m
+            out[f"{name}_x_m"] = np.where(has, x_m, 0.0)
+        out["two_point_contact"] = count_over_zero("two_point_steps")
+        out["loss_of_contact"] = count_over_zero("loss_of_contact_steps")
+        out["peak_p0_mpa"] = np.where(has, np.max(table("max_p0_pa", -np.inf), axis=1) / 1e6, 0.0)
+        out["min_creepage"] = np.where(has, np.min(table("min_creepage", np.inf), axis=1), 0.0)
+        out["max_creepage"] = np.where(has, np.max(table("max_creepage", -np.inf), axis=1), 0.0)
+        return {name: out.get(name, np.zeros(len(members_of))) for name in DIAGNOSTIC_NAMES}
 
     def profile_metrics(self, profile_m, initial_m):
         """Every metric of every variant's profile (variants x points), one value per variant."""
