@@ -17,6 +17,8 @@ piecewise-linear profile that the wear deposits build on the grid's hat function
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 
@@ -39,9 +41,18 @@ def contact_filter(increment_m, dx_m, cutoff_wavelength_m):
     extended = np.concatenate([w, w[..., -2:0:-1]], axis=-1)
     period = 2 * n - 2
     spectrum = np.fft.rfft(extended, axis=-1)
-    k = np.fft.rfftfreq(period, d=dx_m)
-    filtered = np.fft.irfft(spectrum * contact_filter_response(k, cutoff_wavelength_m), n=period, axis=-1)
+    filtered = np.fft.irfft(spectrum * _period_response(period, float(dx_m), float(cutoff_wavelength_m)), n=period,
+                            axis=-1)
     return filtered[..., :n]
+
+
+@lru_cache(maxsize=16)
+def _period_response(period, dx_m, cutoff_wavelength_m):
+    """The response at the wavenumbers of one extended row (read-only): a wear loop filters rows of the same
+    grid at the same few cut-offs every step."""
+    response = contact_filter_response(np.fft.rfftfreq(period, d=dx_m), cutoff_wavelength_m)
+    response.flags.writeable = False
+    return response
 
 
 def moving_average(increment_m, dx_m, length_m):
