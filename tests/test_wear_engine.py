@@ -279,6 +279,26 @@ def test_monte_carlo_traffic_reproducible(taichi_cpu, paper, tmp_path):
     assert a.metrics["mean_wear_mm"][-1, 0] == pytest.approx(nominal.metrics["mean_wear_mm"][-1, 0], rel=0.15)
 
 
+def test_drawn_vehicles_have_their_rotational_step_checked_once_a_step(taichi_cpu, paper, monkeypatch):
+    """The variants of one realisation draw the same passages: the engine's check of the rotational step (which
+    depends on the vehicle alone) is asked once a step for each vehicle drawn, in the order drawn, not once per
+    variant (the Monte Carlo benchmark spent a tenth of its host time on the repeats)."""
+    from diffwear_ti import Traffic
+    from diffwear_ti.study.traffic import step_passages
+    from diffwear_ti.study.wear_study import WearStudy
+
+    cfg = short_study(paper, [WELD70, WELD10], 1.0).replace(
+        traffic=Traffic(samples_per_vehicle=3, speed_cv=0.1, axle_load_cv=0.05, torque_cv=0.2, friction_cv=0.1,
+                        seed=11))
+    study = WearStudy(cfg)
+    asked = []
+    monkeypatch.setattr(study.engine, "check_time_step", lambda vehicles: asked.append(list(vehicles)))
+    study.step_members(study.initial_profile_m, step=0)
+    drawn = [p.vehicle for variant in study.variant_configs for p in step_passages(0, variant)]
+    assert asked == [list(dict.fromkeys(drawn))]
+    assert len(asked[0]) == len(drawn) // 2  # both variants drew the same six passages
+
+
 COACH = dict(name="coach", speed_km_h=120.0, axle_load_t=10.0, unsprung_mass_kg=1200.0, tractive_torque_n_m=0.0,
              wheel_inertia_kg_m2=60.0, wheel_radius_m=0.40, traction_mode="free_wheel", creepage=0.0,
              tonnage_share=0.0)

@@ -97,7 +97,7 @@ class WearStudy:
         if active in self._fixed_traffic:  # the same passages every step: only the rows change
             members, pairs, groups = self._fixed_traffic[active]
             return members, self.rows.build(profile_m, pairs), groups
-        members, pairs, groups = [], [], []
+        members, pairs, groups, drawn = [], [], [], {}
         for v, config in enumerate(self.variant_configs):
             if not active[v]:
                 continue
@@ -115,7 +115,10 @@ class WearStudy:
                 members.append(member_rows.member_parameters(config, passage.vehicle, self.section, self.engine.dt_s, g,
                                                     passage.friction_coefficient, variant_index=v))
             if len(traffic) > len(group_of):
-                self.engine.check_time_step([p.vehicle for p in traffic])
+                drawn.update(dict.fromkeys(p.vehicle for p in traffic))
+        # the engine's check of the rotational step depends on the vehicle alone, and the variants of one
+        # realisation draw the same passages: each drawn vehicle is checked once a step, in the order drawn
+        self.engine.check_time_step(list(drawn))
         members, pairs = np.array(members), np.array(pairs)
         if not any(sampled_traffic(cfg.traffic) for cfg in self.variant_configs):
             self._fixed_traffic[active] = (members, pairs, groups)
