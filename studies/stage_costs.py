@@ -1,13 +1,16 @@
-"""What each stage of the ensemble kernel costs: the weld study's wear steps (studies/bench_weld_study.py, Hertz
-contact) timed with the kernel whole and with one stage at a time taken out (a ``ti.func`` of the same signature
-that does nothing, put in the kernel's module before it compiles), each in a fresh process; a stage's cost is the
-time it saves. The results of a variant with a stage out are not the study's: only their times are read.
+"""What each stage of the ensemble kernel costs: one wear step of the weld study (studies/bench_weld_study.py,
+Hertz contact) launched with the kernel as it is and with one stage run twice at each time step, each in a fresh
+process (the variant's ``ti.func`` put into the kernel's modules before they compile); a stage's cost is the time
+the second run adds. Each stage is one the passage's dynamics do not depend on, or one that gives the same
+values a second time, so the twice-run kernel follows the same passage (its wear and extremes count twice).
 
     python studies/stage_costs.py [--threads N] [--launches 4] [--repeats 3]
 
-Prints per variant the median seconds of the dynamics kernel's launches after the first (the first includes
-its load from the cache) and of the contact-row kernel's, over ``--repeats`` processes run in turn, and each
-stage's share of the whole kernel's time. ``python studies/stage_costs.py --variant NAME`` runs one process.
+Prints the median seconds (wall, and CPU of the process, which a busy machine moves less) of the dynamics
+kernel's launches after the first (the first includes its load from the cache) and of the contact-row kernel's,
+over ``--repeats`` processes run in turn, and each stage's share of the whole kernel's CPU time; the rest (the
+contact solve, advance_modes, the loop) is what no stage here accounts for.
+``python studies/stage_costs.py --variant NAME`` runs one process.
 """
 
 import argparse
@@ -23,65 +26,79 @@ os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-# variant -> what it takes out (checked in this order, each alone)
+# variant -> the stage it runs twice
 VARIANTS = {
-    "whole": "nothing",
-    "no_wear": "wear_stage: the slip zone's wear and its deposit",
-    "no_section": "section_stage: plasticity margins and the section's extremes",
-    "no_traction": "with_traction's creep force (the deposit point kept)",
-    "no_modes": "free_response and advance_modes: the modal step (the rail then moves by its compliance alone)",
-    "no_rotation": "rotate: the driven wheel's rotational step",
+    "whole": "nothing twice",
+    "free_response": "free_response: the modes' deflection at the contact point (half the modal step; "
+                     "advance_modes, the other half, is as long)",
+    "wear": "wear_stage: the slip zone's wear and its deposit",
+    "section": "section_stage: plasticity margins and the section's extremes",
+    "traction": "with_traction: Carter's creep force and the deposit point",
+    "contact_at": "contact_at: the contact row's values at the wheel and the track element under it",
 }
 
 
 def patch_stages(variant):
-    """Put the variant's do-nothing stage into the kernel's modules (before the first compile)."""
+    """Put the variant's twice-run stage into the kernel's modules (before the first compile)."""
     import taichi as ti
 
     from diffwear_ti.engine import kernel, stages
     from diffwear_ti.engine.state import Member, ModalStrides, StepContact, Wheel
 
-    if variant == "no_wear":
-        @ti.func
-        def no_wear(wear_rows: ti.template(), m: ti.i32, wheel: Wheel, contact: StepContact, p: Member,
-                    x_wheel: ti.f64, tables: ti.template(), section: ti.template(), modes: ti.template(),
-                    switch: ti.template()):
-            pass
+    wear_stage, section_stage = kernel.wear_stage, kernel.section_stage
 
-        kernel.wear_stage = no_wear
-    elif variant == "no_section":
-        @ti.func
-        def no_section(ext, wheel: Wheel, contact: StepContact, p: Member, tables: ti.template(),
-                       section: ti.template(), switch: ti.template()):
-            return ext
+    @ti.func
+    def unshared(contact: StepContact) -> StepContact:
+        """The same contact as values the compiler cannot tell are the same (x + 0.0 is x, but not foldable
+        without fast math), so that the second run of a stage is computed, not reused."""
+        out = contact
+        out.p_peak, out.p_ellipse = contact.p_peak + 0.0, contact.p_ellipse + 0.0
+        out.saturation = contact.saturation + 0.0
+        return out
 
-        kernel.section_stage = no_section
-    elif variant == "no_traction":
+    free_response, with_traction, contact_at = stages.free_response, stages.with_traction, stages.contact_at
+    if variant == "free_response":
         @ti.func
-        def deposit_only(contact: StepContact, wheel: Wheel, p: Member, x_wheel: ti.f64,
-                         switch: ti.template()) -> StepContact:
-            out = contact
-            out.x_deposit = contact.x_contact
-            return out
+        def free_response_twice(modal: ti.template(), strides: ModalStrides, m: ti.i32, phi: ti.template(),
+                                coef: ti.template(), e: ti.i32, shape) -> ti.f64:
+            first = free_response(modal, strides, m, phi, coef, e, shape)
+            return 0.5 * (first + free_response(modal, strides, m, phi, coef, e, shape))
 
-        stages.with_traction = deposit_only
-    elif variant == "no_modes":
+        stages.free_response = free_response_twice
+    elif variant == "wear":
         @ti.func
-        def no_free(modal: ti.template(), strides: ModalStrides, m: ti.i32, phi: ti.template(), coef: ti.template(),
-                    e: ti.i32, shape) -> ti.f64:
-            return 0.0
+        def wear_twice(wear_rows: ti.template(), m: ti.i32, wheel: Wheel, contact: StepContact, p: Member,
+                       x_wheel: ti.f64, tables: ti.template(), section: ti.template(), modes: ti.template(),
+                       switch: ti.template()):
+            wear_stage(wear_rows, m, wheel, contact, p, x_wheel, tables, section, modes, switch)
+            wear_stage(wear_rows, m, wheel, unshared(contact), p, x_wheel, tables, section, modes, switch)
 
+        kernel.wear_stage = wear_twice
+    elif variant == "section":
         @ti.func
-        def no_advance(modal: ti.template(), strides: ModalStrides, m: ti.i32, coef: ti.template(), force: ti.f64):
-            pass
+        def section_twice(ext, wheel: Wheel, contact: StepContact, p: Member, tables: ti.template(),
+                          section: ti.template(), switch: ti.template()):
+            once = section_stage(ext, wheel, contact, p, tables, section, switch)
+            return section_stage(once, wheel, unshared(contact), p, tables, section, switch)
 
-        stages.free_response, stages.advance_modes = no_free, no_advance
-    elif variant == "no_rotation":
+        kernel.section_stage = section_twice
+    elif variant == "traction":
         @ti.func
-        def no_rotate(wheel: Wheel, p: Member, contact: StepContact, dt: ti.f64) -> ti.f64:
-            return wheel.omega
+        def traction_twice(contact: StepContact, wheel: Wheel, p: Member, x_wheel: ti.f64,
+                           switch: ti.template()) -> StepContact:
+            once = with_traction(contact, wheel, p, x_wheel, switch)
+            return with_traction(unshared(once), wheel, p, x_wheel, switch)
 
-        kernel.rotate = no_rotate
+        stages.with_traction = traction_twice
+    elif variant == "contact_at":
+        @ti.func
+        def contact_at_twice(rows: ti.template(), row_index: ti.i32, engine: ti.template(), x_wheel: ti.f64,
+                             n_elements: ti.i32):
+            row, x_contact, e, shape = contact_at(rows, row_index, engine, x_wheel, n_elements)
+            again, x_again, e_again, shape_again = contact_at(rows, row_index, engine, x_wheel + 0.0, n_elements)
+            return 0.5 * (row + again), 0.5 * (x_contact + x_again), ti.max(e, e_again), 0.5 * (shape + shape_again)
+
+        stages.contact_at = contact_at_twice
     elif variant != "whole":
         raise SystemExit(f"--variant: one of {', '.join(VARIANTS)}")
 
@@ -102,15 +119,16 @@ def one_variant(variant, threads, launches):
     profile = study.initial_profile_m
     members, rows, _ = study.step_members(profile)
     seconds = {}
+
     def dynamics():
         study.engine.run(members, rows, record=False, hardness_hv=study.hardness_hv, wear_scale=study.wear_scale)
 
-    for kind, launch in (("dynamics_s", dynamics), ("rows_s", lambda: study.step_members(profile))):
+    for kind, launch in (("dynamics", dynamics), ("rows", lambda: study.step_members(profile))):
         launch()
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         for _ in range(launches):
             launch()
-        seconds[kind] = time.perf_counter() - start
+        seconds[f"{kind}_s"], seconds[f"{kind}_cpu_s"] = time.perf_counter() - start, time.process_time() - cpu
     print(json.dumps(dict(seconds, launches=launches)))
 
 
@@ -131,18 +149,18 @@ def main():
             command = [sys.executable, __file__, "--variant", name, "--launches", str(args.launches), *threads]
             done = subprocess.run(command, capture_output=True, text=True, check=True)
             runs[name].append(json.loads(done.stdout.strip().splitlines()[-1]))
-    median = {name: {k: statistics.median(r[k] for r in rs) for k in ("dynamics_s", "rows_s")}
-              for name, rs in runs.items()}
-    whole = median["whole"]["dynamics_s"]
+    keys = ("dynamics_s", "rows_s", "dynamics_cpu_s", "rows_cpu_s")
+    median = {name: {k: statistics.median(r[k] for r in rs) for k in keys} for name, rs in runs.items()}
+    whole, whole_cpu = median["whole"]["dynamics_s"], median["whole"]["dynamics_cpu_s"]
     launches = runs["whole"][0]["launches"]
-    print(f"{launches} launches after the first, medians of {args.repeats} processes each; "
-          f"contact rows {median['whole']['rows_s']:.3f} s")
-    print(f"whole dynamics kernel {whole:.3f} s ({1e3 * whole / launches:.1f} ms a launch)")
+    print(f"{launches} launches after the first, medians of {args.repeats} processes each (wall s, and CPU s of "
+          f"the process); contact rows {median['whole']['rows_s']:.3f} s (cpu {median['whole']['rows_cpu_s']:.3f})")
+    print(f"whole dynamics kernel {whole:.3f} s (cpu {whole_cpu:.3f}; {1e3 * whole / launches:.1f} ms a launch)")
     for name, what in VARIANTS.items():
         if name != "whole":
-            saved = whole - median[name]["dynamics_s"]
-            print(f"  {name:12s} {median[name]['dynamics_s']:.3f} s: saves {saved:.3f} s ({100 * saved / whole:.0f} %)"
-                  f"  [{what}]")
+            cost, cost_cpu = median[name]["dynamics_s"] - whole, median[name]["dynamics_cpu_s"] - whole_cpu
+            print(f"  {name:14s} twice {median[name]['dynamics_s']:.3f} s: costs {cost:.3f} s, cpu {cost_cpu:.3f} s "
+                  f"({100 * cost_cpu / whole_cpu:.0f} % of the kernel's CPU)  [{what}]")
 
 
 if __name__ == "__main__":
