@@ -12,11 +12,9 @@ Taichi and compiled the kernels on a warm-up unit, before the clock starts). The
 
 import argparse
 import os
-import sys
 import time
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 
 def timed_run(data, workers, unit_variants, mgt):

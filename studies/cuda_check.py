@@ -20,9 +20,6 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))  # the package from this checkout, installed or not
-
-from diffwear_ti.engine.backend import cuda_usable  # noqa: E402
 
 
 def card_name():
@@ -41,6 +38,17 @@ def project_env():
     """This environment with the project root on the Python path: the checks run from a plain checkout too."""
     path = os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
     return dict(os.environ, PYTHONPATH=path, TI_SKIP_VERSION_CHECK="ON")
+
+
+def cuda_usable_here():
+    """Whether Taichi's CUDA backend starts here (engine.backend.cuda_usable), asked of the package of this
+    checkout in a process of its own, as every check is run."""
+    probe = "import sys; from diffwear_ti.engine.backend import cuda_usable; sys.exit(0 if cuda_usable() else 1)"
+    try:
+        return subprocess.run([sys.executable, "-c", probe], cwd=ROOT, capture_output=True, timeout=120, check=False,
+                              env=project_env()).returncode == 0
+    except subprocess.TimeoutExpired:
+        return False
 
 
 def as_text(output):
@@ -81,7 +89,7 @@ def main():
                         help="Monte Carlo realisations per CUDA run (the CPU baseline runs the first)")
     args = parser.parse_args()
     card = card_name()
-    if card is None or not cuda_usable():
+    if card is None or not cuda_usable_here():
         print("no CUDA device here (nvidia-smi or Taichi's CUDA backend not found): nothing run")
         return 2
     print(f"card: {card}")

@@ -1,6 +1,6 @@
 """The pressure the rail really feels: the quasi-static contact of the passenger loco's wheel under its static load
 on a rail with sinusoidal roughness (uniform across the width), by the elastic half-space (the boundary-element
-reference of tests/halfspace_bem.py) beside the two contact models (diffwear_ti.contact_patch). Prints, per
+reference of diffwear_ti/physics/halfspace_bem.py) beside the two contact models (diffwear_ti.contact_patch). Prints, per
 roughness and wheel position, the peak pressure of each and, at the half-space's approach, each model's force:
 
     python studies/pressure_gap.py
@@ -11,13 +11,10 @@ close (the equivalent ellipse's force is right, its peak is not).
 """
 
 import os
-import sys
-from pathlib import Path
 
 import numpy as np
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 ROUGHNESS = [(1e-6 * amplitude, 0.01) for amplitude in (1, 2, 3, 4, 5)] + [
     (1e-6 * amplitude, 0.07) for amplitude in (5, 10, 15, 20)]
@@ -32,9 +29,8 @@ MODELS = ("hertz", "non_hertzian")
 def comparison(config, vehicle, amplitude_m, wavelength_m, phase):
     """{name: value} of one rail and wheel position: the BEM's approach (m) and peak (Pa), each model's peak at the
     load (Pa) and force at the BEM's approach (N)."""
-    import halfspace_bem
-
     from diffwear_ti import contact_patch
+    from diffwear_ti.physics import halfspace_bem
 
     x = np.arange(-GRID_HALF_LENGTH_M, GRID_HALF_LENGTH_M + 0.5 * GRID_SPACING_M, GRID_SPACING_M)
     x_wheel = phase * wavelength_m

@@ -1,5 +1,5 @@
 """How a wave on the rail wears, by each pressure model against the elastic half-space: the quasi-static wear
-transfer (tests/wear_transfer_reference.py says how it is made and what each column is).
+transfer (diffwear_ti/engine/wear_transfer_reference.py says how it is made and what each column is).
 
 The passenger loco's wheel at its static load, 16 points over one wavelength of a 1 um cosine rail, the slip zone
 of the driven locos' d0 / a = 0.18 of the patch. Prints, per wavelength and model, the wear's part in phase with the
@@ -12,11 +12,8 @@ About a minute per wavelength on one core. The table in docs/model.md section 3b
 
 import argparse
 import os
-import sys
-from pathlib import Path
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 
 def main():
@@ -26,9 +23,8 @@ def main():
     parser.add_argument("--positions", type=int, default=16)
     args = parser.parse_args()
 
-    import wear_transfer_reference as reference
-
     from diffwear_ti import preset
+    from diffwear_ti.engine import wear_transfer_reference as reference
 
     config = preset()
     vehicle = config.vehicle("passenger_loco")

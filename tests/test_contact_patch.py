@@ -1,15 +1,15 @@
 """diffwear_ti.contact_patch, the quasi-static contact of one wheel on a given rail by either contact model: Hertz's
-ellipse on a smooth rail, the equivalent ellipse's force against the elastic half-space (tests/halfspace_bem.py)
+ellipse on a smooth rail, the equivalent ellipse's force against the elastic half-space (physics.halfspace_bem)
 on a rough one, the peak pressure it does not resolve, and its refusals."""
 
 import dataclasses
 
-import halfspace_bem as hb
 import numpy as np
 import pytest
 
 import diffwear_ti
 from diffwear_ti import ParameterError
+from diffwear_ti.physics import halfspace_bem as hb
 from diffwear_ti.physics.hertz import hertz_ellipse, wheel_rail_curvatures
 
 MODELS = ("hertz", "non_hertzian")
@@ -215,13 +215,13 @@ def test_resolved_pressure_on_both_wavelengths_at_load_and_at_approach(paper, lo
 
 @pytest.mark.parametrize("wavelength_m", [0.01, 0.015, 0.02])
 def test_the_resolved_wear_follows_the_half_space(paper, wavelength_m):
-    """The wear a 1 um wave of 10-20 mm gets from traffic (tests/wear_transfer_reference.py: the wheel at 8 points
+    """The wear a 1 um wave of 10-20 mm gets from traffic (engine/wear_transfer_reference.py: the wheel at 8 points
     over the wave, the driven locos' slip zone), its part in phase with the rail. The engine's wear of a step
     (wear.step_wear_volumes) under the resolved pressure, its slip zone on the patch whose ends the edge modes
     move, is 0.7-1.1 of the half-space's pressure on its own patch's slip zone (0.77-0.90 measured: the crests
     wear a little slower); under the ellipse's pressure and ends under 0.7 of it (0.26-0.45): where the trailing
     end is decides the wear of such a wave, and the ellipse's is not where the half-space's is."""
-    import wear_transfer_reference as reference
+    from diffwear_ti.engine import wear_transfer_reference as reference
 
     loco = paper.vehicle("passenger_loco")
     constants, creepage = reference.driven_setup(paper, loco)

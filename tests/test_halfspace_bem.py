@@ -1,11 +1,11 @@
-"""The elastic half-space reference (tests/halfspace_bem.py) against what nobody here chose: the integral of 1/r it
+"""The elastic half-space reference (physics.halfspace_bem) against what nobody here chose: the integral of 1/r it
 is built on, the direct sum its FFT replaces, Hertz's ellipse, Westergaard's wave in full contact, and its own
 two ways of being driven (at a load, at an approach)."""
 
-import halfspace_bem as hb
 import numpy as np
 import pytest
 
+from diffwear_ti.physics import halfspace_bem as hb
 from diffwear_ti.physics.hertz import contact_modulus_pa, hertz_ellipse, wheel_rail_curvatures
 
 HERTZ_CELLS = (97, 73)

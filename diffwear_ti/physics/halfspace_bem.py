@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from diffwear_ti.core.constants import contact_modulus_pa
-from diffwear_ti.physics.hertz import hertz_ellipse, wheel_rail_curvatures
+from ..core.constants import contact_modulus_pa
+from .hertz import hertz_ellipse, wheel_rail_curvatures
 
 TOLERANCE = 1e-10
 """The solves stop where an iteration changes the pressure by less than this, as a sum of |change| over the sum

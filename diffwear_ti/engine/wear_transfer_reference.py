@@ -1,5 +1,5 @@
 """The quasi-static wear transfer of a wave on the rail, by each pressure model and by the elastic half-space
-(halfspace_bem): the reference behind studies/wear_transfer.py and tests/test_contact_patch.py.
+(physics.halfspace_bem): the reference behind studies/wear_transfer.py and tests/test_contact_patch.py.
 
 The wheel at its static load stands at ``positions`` points over one wavelength of a cosine rail. At each, the local
 Archard deposit p(x) s(x) along the centre line (Carter's slip at a fixed creepage) is laid on the rail, and the
@@ -16,14 +16,13 @@ wave, is the transfer, for:
 - ``BEM``: the half-space's pressure on the slip zone of its own patch (its ends and centre).
 """
 
-import halfspace_bem
 import numpy as np
 
-from diffwear_ti import contact_patch
-from diffwear_ti.core.constants import contact_modulus_pa
-from diffwear_ti.physics import resolved_pressure as rp
-from diffwear_ti.physics import slip as sl
-from diffwear_ti.physics import wear
+from ..core.constants import contact_modulus_pa
+from ..physics import halfspace_bem, wear
+from ..physics import resolved_pressure as rp
+from ..physics import slip as sl
+from .quasi_static_contact import contact_patch
 
 GRID_HALF_LENGTH_M = 0.1
 GRID_SPACING_M = 2e-5
