@@ -3,11 +3,13 @@ module imports itself round a cycle, a deferred import is only for an optional o
 no private name crosses a module boundary, and modules and functions stay small enough to read."""
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
 
 PACKAGE = Path(__file__).parent.parent / "diffwear_ti"
+DEVELOPERS_GUIDE = Path(__file__).parent.parent / "docs" / "developers.md"
 LAYERS = ("core", "config", "physics", "engine", "results", "study", "runs", "answers", "report", "cli")
 """Pipeline order: a module imports only from its own layer and the layers before it."""
 DEFERRED_OK = {"dask", "distributed", "xarray", "netCDF4", "h5netcdf", "matplotlib", "scipy"}
@@ -199,3 +201,42 @@ def test_the_rule_catches_what_it_forbids(tmp_path):
     found = list(imports("engine.track", tree))
     assert ("runs.sweep", True, ["_assign"], 2) in found
     assert rank("runs.sweep") > rank("engine.track")
+
+
+def module_map(text):
+    """{dotted name relative to the package} of every module the developer's guide's map (its section "The map")
+    names: the package's ``diffwear_ti/__init__.py``, each layer's bullet ``- `layer/`: ...`` (the layer's package),
+    and in a bullet each `name.py` in backquotes, a module of the bullet's layer, or of the layer it starts with
+    (`physics/hardness_fit.py` in another layer's bullet); a folder of the project (`studies/x.py`) is no module,
+    and a module names the packages it lies in."""
+    section = text.split("\n## The map\n", 1)[1].split("\n## ", 1)[0]
+    named = {""} if "diffwear_ti/__init__.py" in section else set()
+    for bullet in re.split(r"\n(?=- `)", section):
+        heading = re.match(r"- `(\w+)/`:", bullet)
+        if not heading:
+            continue
+        for path in re.findall(r"`([\w/]+)\.py`", bullet[heading.end():]):
+            parts = path.split("/")
+            if parts[0] not in LAYERS and len(parts) > 1 and (PACKAGE.parent / parts[0]).is_dir():
+                continue
+            parts = parts if parts[0] in LAYERS else [heading[1], *parts]
+            parts = parts[:-1] if parts[-1] == "__init__" else parts
+            named |= {".".join(parts[:n]) for n in range(1, len(parts) + 1)}
+        named.add(heading[1])
+    return named
+
+
+def test_the_module_map_names_every_module():
+    """docs/developers.md's map names every module of the package and no module that is not there."""
+    named = module_map(DEVELOPERS_GUIDE.read_text())
+    missing, gone = sorted(set(MODULES) - named), sorted(named - set(MODULES))
+    assert not missing, f"{DEVELOPERS_GUIDE.name}'s module map lacks " + ", ".join(missing)
+    assert not gone, f"{DEVELOPERS_GUIDE.name}'s module map names modules the package lacks: " + ", ".join(gone)
+
+
+def test_the_module_map_is_read_as_written():
+    text = ("# Guide\n\n## The map\n\n```\ndiffwear_ti/__init__.py   the public API\n```\n\n"
+            "- `core/`: `errors.py` (`ParameterError`); `atomic.py`\n  (writes), and `physics/hertz.py`.\n"
+            "- `cli/`: `__init__.py` (`main`); `sub/a.py`, beside `studies/x.py`.\n\n## Next\n\n- `runs/`: `x.py`\n")
+    assert module_map(text) == {"", "core", "core.errors", "core.atomic", "physics", "physics.hertz", "cli", "cli.sub",
+                                "cli.sub.a"}
