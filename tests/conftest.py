@@ -61,3 +61,18 @@ def run_cli(taichi_cpu):
         return main([*map(str, args), "--threads", "2"])
 
     return run
+
+
+@pytest.fixture(scope="session")
+def short_study():
+    """``short_study(mgt=1.0, **study_keys)``: the built-in default study's data (the command line's, the paper's
+    Figure 14 weld repair under mixed traffic), a fresh dict at each call, whose ``[study]`` table is only
+    ``total_mgt = mgt`` and the keys given."""
+    from diffwear_ti.cli.commands import default_study_data
+
+    def make(mgt=1.0, **study_keys):
+        data = default_study_data()
+        data["study"] = dict(total_mgt=mgt, **study_keys)
+        return data
+
+    return make

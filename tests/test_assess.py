@@ -32,7 +32,7 @@ monotone,passing_intervals_mm
 """
 
 
-def test_traverse_equal_to_a_variant_gives_its_exceedance(taichi_cpu, tmp_path, capsys):
+def test_traverse_equal_to_a_variant_gives_its_exceedance(run_cli, tmp_path, capsys):
     """The weld-repair variant's hardness, written as a traverse (mm from the weld centre, HV, at every grid
     point), assessed: the first MGT over each limit is the variant's own, and so is its profile (to the last
     bits the positions' mm-to-m round trip leaves)."""
@@ -56,8 +56,7 @@ def test_traverse_equal_to_a_variant_gives_its_exceedance(taichi_cpu, tmp_path, 
     out = tmp_path / "out"
     envelope = tmp_path / "envelope.csv"
     envelope.write_text(ENVELOPE_CSV)
-    assert main(["assess", str(cfg), str(traverse), "--out", str(out), "--threads", "2", "--envelope",
-                 str(envelope)]) == 0
+    assert run_cli("assess", cfg, traverse, "--out", out, "--envelope", envelope) == 0
     err = capsys.readouterr().err
     with open(out / "assessment.csv", newline="") as fh:
         row = next(csv.DictReader(fh))

@@ -120,7 +120,7 @@ def test_a_parameter_the_profiles_do_not_depend_on_is_not_identified(survey):
     assert np.isnan(found[1].standard_error) and "do not depend" in found[1].note
 
 
-def test_the_command_writes_what_it_found(survey, tmp_path, capsys):
+def test_the_command_writes_what_it_found(run_cli, survey, tmp_path, capsys):
     """diffwear calibrate on the noisy survey of seed 0 written as files: calibration.csv holds each estimate
     with its interval (covering the truth here), calibration.toml is the config at those values with the welds
     as its variants, and the figure is there."""
@@ -134,7 +134,7 @@ def test_the_command_writes_what_it_found(survey, tmp_path, capsys):
     traverses = [MeasuredWeld(w.name, measured / w.hardness_csv.name, None, ()) for w in welds]
     synthetic_measurements(read_calibration(short_data())[0], traverses, TRUTH, SURVEY_MGT, NOISE_M, 0, measured)
     out = tmp_path / "out"
-    assert main(["calibrate", str(data_file), str(measured), "--out", str(out), "--threads", "2"]) == 0
+    assert run_cli("calibrate", data_file, measured, "--out", out) == 0
     err = capsys.readouterr().err
     with open(out / "calibration.csv", newline="") as fh:
         rows = {r["parameter"]: r for r in csv.DictReader(fh)}
@@ -341,7 +341,7 @@ def survey_copy(survey, folder, welds=("w1", "w2", "w3"), half_span_mm=None, fac
 
 
 @pytest.fixture(scope="module")
-def bounded_short_fit(survey, tmp_path_factory):
+def bounded_short_fit(run_cli, survey, tmp_path_factory):
     """diffwear calibrate of the coefficient scale alone within [0.1, 2.0] (the truth, 2.7, beyond) on +-50 mm
     profiles of weld w1 of the noisy survey: (exit status, stderr, the output folder)."""
     tmp = tmp_path_factory.mktemp("bounded")
@@ -355,7 +355,7 @@ def bounded_short_fit(survey, tmp_path_factory):
 
     err = io.StringIO()
     with contextlib.redirect_stderr(err):
-        status = main(["calibrate", str(config), str(folder), "--out", str(out), "--threads", "2"])
+        status = run_cli("calibrate", config, folder, "--out", out)
     return status, err.getvalue(), out
 
 
@@ -398,7 +398,7 @@ def test_profiles_shorter_than_the_section_are_fitted_over_their_span(bounded_sh
     assert re.findall(r"`([a-z_0-9]+)`", row.split("|")[2]) == list(rows[0])  # the docs name every column
 
 
-def test_heights_in_another_unit_than_their_header_fail_clearly(survey, tmp_path, capsys):
+def test_heights_in_another_unit_than_their_header_fail_clearly(run_cli, survey, tmp_path, capsys):
     """One weld's profiles 100x too high (um read as height_mm would be 1000x; 100x stays within the 5 mm a
     rail's profile may vary by, as the issue's 1.7 mm rms did): the fit runs to its bound and the relief the
     model gives there is still 1/30 of the measured. Exit 2, one line naming the file and the ratio, nothing
@@ -408,7 +408,7 @@ def test_heights_in_another_unit_than_their_header_fail_clearly(survey, tmp_path
     config.write_text(toml_text({**short_data(), "calibrate": {"parameters": {
         "wear.coefficient_scale": [0.1, 10.0]}}}))
     out = tmp_path / "out"
-    assert main(["calibrate", str(config), str(folder), "--out", str(out), "--threads", "2"]) == 2
+    assert run_cli("calibrate", config, folder, "--out", out) == 2
     err = capsys.readouterr().err
     error = [line for line in err.splitlines() if line.startswith("diffwear: error: ")]
     assert len(error) == 1 and "w1_mgt_10.csv" in error[0] and "the fitted model's" in error[0], err

@@ -11,7 +11,6 @@ import pytest
 from interrupts import python_sigint_handler, sigint_as_a_terminal_has_it
 
 from diffwear_ti.study.checkpoint import FAULT_KILL_ENV, Checkpoint
-from diffwear_ti.cli import main
 from diffwear_ti.cli.commands import default_study_data
 from diffwear_ti.config.study_config import Config, toml_text
 
@@ -122,34 +121,34 @@ def test_a_damaged_or_missing_middle_step_is_not_spliced(tmp_path, straight, dam
     assert [p.name for p in sorted(folder.glob("step_*.npz"))] == [f"step_0000{k}.npz" for k in range(1, 6)]
 
 
-def test_resume_names_the_keys_that_differ_and_leaves_the_folder(tmp_path, capsys):
+def test_resume_names_the_keys_that_differ_and_leaves_the_folder(run_cli, tmp_path, capsys):
     """A refused --resume names what differs and writes nothing: config.toml is the original run's."""
     config = tmp_path / "cfg.toml"
     config.write_text(toml_text(study_data(2.0)))
     out = tmp_path / "out"
-    assert main(["run", str(config), "--out", str(out), "--threads", "2"]) == 0
+    assert run_cli("run", config, "--out", out) == 0
     original = (out / "config.toml").read_text()
     other = study_data(2.0)
     other["variant"][0]["magnitude_hv"] = 120.0
     config.write_text(toml_text(other))
     capsys.readouterr()
-    assert main(["run", str(config), "--out", str(out), "--threads", "2", "--resume"]) == 2
+    assert run_cli("run", config, "--out", out, "--resume") == 2
     err = capsys.readouterr().err
     assert "magnitude_hv (140.0 in the checkpoint, 120.0 now" in err
     assert (out / "config.toml").read_text() == original
 
 
-def test_a_run_is_extended_to_more_mgt(tmp_path, straight, capsys):
+def test_a_run_is_extended_to_more_mgt(run_cli, tmp_path, straight, capsys):
     """--resume with a larger study.total_mgt continues the run: 3 MGT, then extended to 5, equals 5 straight."""
     from diffwear_ti.results.result import StudyResult
 
     config = tmp_path / "cfg.toml"
     config.write_text(toml_text(study_data(3.0)))
     out = tmp_path / "out"
-    assert main(["run", str(config), "--out", str(out), "--threads", "2"]) == 0
+    assert run_cli("run", config, "--out", out) == 0
     config.write_text(toml_text(study_data(5.0)))
     capsys.readouterr()
-    assert main(["run", str(config), "--out", str(out), "--threads", "2", "--resume"]) == 0
+    assert run_cli("run", config, "--out", out, "--resume") == 0
     assert "the run is extended" in capsys.readouterr().err
     assert np.array_equal(StudyResult.load(out / "result.npz").profiles_m, straight.profiles_m)
 

@@ -66,11 +66,11 @@ def snapshot(folder):
 
 
 @pytest.fixture(scope="module")
-def finished(taichi_cpu, tmp_path_factory):
+def finished(run_cli, tmp_path_factory):
     """A short run's folder (read only: a test that changes it works on a copy)."""
     folder = tmp_path_factory.mktemp("finished")
     config = write_config(folder / "cfg.toml")
-    assert main(["run", str(config), "--out", str(folder / "out"), *QUICK]) == 0
+    assert run_cli("run", config, "--out", folder / "out") == 0
     return folder / "out"
 
 
@@ -252,7 +252,7 @@ def test_a_name_too_long_is_one_message_in_every_command(finished, tmp_path, cap
         assert len(err.strip().splitlines()) == 1, err
 
 
-def test_a_file_size_limit_is_one_message_and_the_run_resumes(taichi_cpu, tmp_path, capsys):
+def test_a_file_size_limit_is_one_message_and_the_run_resumes(run_cli, tmp_path, capsys):
     """ulimit -f below result.npz's size, above a checkpoint step's: exit 2, one message that says the steps are
     kept, no traceback; --resume (the limit lifted) finishes from them to the uninterrupted run's result."""
     config, out = write_config(tmp_path / "cfg.toml", short_study(2.0)), tmp_path / "out"
@@ -269,7 +269,7 @@ def test_a_file_size_limit_is_one_message_and_the_run_resumes(taichi_cpu, tmp_pa
     status, err = outcome(capsys, ["run", config, "--out", out, "--resume", *QUICK])
     assert status == 0, err
     straight = tmp_path / "straight"
-    assert main(["run", str(config), "--out", str(straight), *QUICK]) == 0
+    assert run_cli("run", config, "--out", straight) == 0
     assert np.array_equal(StudyResult.load(out / "result.npz").profiles_m,
                           StudyResult.load(straight / "result.npz").profiles_m)
 

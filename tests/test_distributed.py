@@ -172,7 +172,7 @@ def test_missing_extra_named(monkeypatch):
     assert EXTRA in str(err.value) and 'pip install "dask[distributed]"' in EXTRA
 
 
-def test_a_port_that_is_no_scheduler_is_refused_within_the_timeout(tmp_path, capsys):
+def test_a_port_that_is_no_scheduler_is_refused_within_the_timeout(short_study, tmp_path, capsys):
     """--scheduler to a port that accepts and stays silent: exit 2 naming --scheduler after --scheduler-timeout
     seconds, not a hang (a Client waits minutes there); the config is checked first, nothing is written."""
     import socket
@@ -185,8 +185,7 @@ def test_a_port_that_is_no_scheduler_is_refused_within_the_timeout(tmp_path, cap
     held = []
     threading.Thread(target=lambda: [held.append(server.accept()) for _ in range(4)], daemon=True).start()
     config = tmp_path / "cfg.toml"
-    data = default_study_data()
-    data["study"] = dict(total_mgt=1.0)
+    data = short_study(1.0)
     config.write_text(toml_text(data))
     start = time.perf_counter()
     out = tmp_path / "out"

@@ -117,13 +117,13 @@ def test_monte_carlo_p95_envelope_no_longer_than_the_mean(taichi_cpu):
     assert p95.max_length_m <= mean.max_length_m
 
 
-def test_cli_envelope_outputs_and_refusals(taichi_cpu, tmp_path, capsys):
+def test_cli_envelope_outputs_and_refusals(run_cli, tmp_path, capsys):
     """diffwear envelope writes envelope.csv (its columns first as specified) and envelope.png/pdf; a variant
     that is not a weld repair, and a tolerance coarser than the scan, are refused with exit 2 naming the key."""
     config = tmp_path / "env.toml"
     config.write_text(toml_text(envelope_data(magnitudes_hv=[140.0], scan_points=3, length_tolerance_m=0.01)))
     out = tmp_path / "out"
-    assert main(["envelope", str(config), "--out", str(out), "--threads", "2"]) == 0
+    assert run_cli("envelope", config, "--out", out) == 0
     header = (out / "envelope.csv").read_text().splitlines()[0].split(",")
     assert header[:4] == ["magnitude_hv", "max_variation_length_mm", "limiting_metric", "mgt_at_limit_just_beyond"]
     assert (out / "envelope.png").is_file() and (out / "envelope.pdf").is_file()

@@ -17,7 +17,7 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from test_figures import swept_result
-from test_inputs import MUTATIONS, apply, invalid_values, short_study
+from test_inputs import MUTATIONS, apply, invalid_values
 
 from diffwear_ti.cli import commands, main
 from diffwear_ti.config.envelope import Envelope
@@ -64,8 +64,8 @@ def assert_refused(status, err, names):
 
 # ---------------------------------------------------------------- envelope
 
-def envelope_study():
-    data = short_study()
+def envelope_study(data):
+    """``data`` with a small [envelope] table."""
     data["envelope"] = {"magnitudes_hv": [100.0, 140.0], "min_variation_length_m": 0.01,
                         "max_variation_length_m": 0.09, "scan_points": 3, "length_tolerance_m": 0.01,
                         "service_life_mgt": 1.0}
@@ -105,8 +105,9 @@ def envelope_mutations():
 ENVELOPE_MUTATIONS = envelope_mutations()
 
 
-def changed_envelope(change):
-    data = envelope_study()
+def changed_envelope(data, change):
+    """``data`` with a small [envelope] table, changed by ``change``."""
+    data = envelope_study(data)
     if callable(change):
         change(data)
     else:
@@ -114,24 +115,28 @@ def changed_envelope(change):
     return data
 
 
-def base_mutation(mutation):
-    """An envelope config whose base (the study) is broken as tests/test_inputs.py breaks a run's; the message
-    names the key (``vehicle[0].speed_km_h`` for ``vehicle.speed_km_h``) or the missing table."""
+def base_mutation(data, mutation):
+    """An envelope config on ``data`` whose base (the study) is broken as tests/test_inputs.py breaks a run's; the
+    message names the key (``vehicle[0].speed_km_h`` for ``vehicle.speed_km_h``) or the missing table."""
     text, group, key, value = mutation
-    data = apply(envelope_study(), group, key, value)
+    data = apply(envelope_study(data), group, key, value)
     return text, group if key is None else key, data
 
 
 @FUZZ
-@given(st.one_of(st.sampled_from(ENVELOPE_MUTATIONS).map(lambda m: (m[0], m[1], changed_envelope(m[2]))),
-                 st.sampled_from(MUTATIONS).map(base_mutation)),
+@given(st.one_of(st.sampled_from(ENVELOPE_MUTATIONS).map(lambda m: ("envelope", m)),
+                 st.sampled_from(MUTATIONS).map(lambda m: ("base", m))),
        st.sampled_from(["toml", "toml", "toml", "non_utf8", "broken_toml", "folder", "missing"]))
-def test_fuzzed_envelopes_are_refused_cleanly(tmp_path_factory, capsys, no_start, mutation, damage):
+def test_fuzzed_envelopes_are_refused_cleanly(short_study, tmp_path_factory, capsys, no_start, mutation, damage):
     """At least 200 broken envelope configs: an [envelope] key of the wrong type, out of range or non-finite, a
     lambda range upside down or beyond the section, a tolerance no finer than the scan, the table missing or
     not a table, and the base config broken as a run's is; on some draws the file itself broken."""
     tmp = tmp_path_factory.mktemp("envelope")
-    description, named, data = mutation
+    broken, change = mutation
+    if broken == "envelope":
+        description, named, data = change[0], change[1], changed_envelope(short_study(), change[2])
+    else:
+        description, named, data = base_mutation(short_study(), change)
     path, out = tmp / "envelope.toml", tmp / "out"
     if damage == "non_utf8":
         path.write_bytes(toml_text(data).encode() + b"\n# \xff\xfe\n")
@@ -146,12 +151,12 @@ def test_fuzzed_envelopes_are_refused_cleanly(tmp_path_factory, capsys, no_start
     assert not out.exists(), description
 
 
-def test_every_envelope_mutation_is_refused(tmp_path, capsys, no_start):
+def test_every_envelope_mutation_is_refused(short_study, tmp_path, capsys, no_start):
     """Each mutation the fuzz draws from, once: Monte Carlo realisations without drawn traffic were refused only
     when the search started, after --out and its config.toml had been written."""
     for description, named, change in ENVELOPE_MUTATIONS:
         path, out = tmp_path / "envelope.toml", tmp_path / "out"
-        path.write_text(toml_text(changed_envelope(change)))
+        path.write_text(toml_text(changed_envelope(short_study(), change)))
         assert_refused(*outcome(capsys, ["envelope", path, "--out", out]), [named])
         assert not out.exists(), description
 
@@ -271,8 +276,8 @@ GEOMETRIES = {
 @FUZZ
 @given(traverse_text(), st.sampled_from(["absent"] * 5 + sorted(GEOMETRIES)),
        st.sampled_from(["file"] * 5 + ["folder"] * 2 + ["missing", "empty_folder", "twice"]))
-def test_fuzzed_traverses_are_refused_cleanly_or_accepted(tmp_path_factory, capsys, no_start, traverse, geometry,
-                                                          welds):
+def test_fuzzed_traverses_are_refused_cleanly_or_accepted(short_study, tmp_path_factory, capsys, no_start, traverse,
+                                                          geometry, welds):
     """At least 200 traverses: random delimiters, decimal commas, headers in any order and unit (mm or m,
     HV or HB), missing columns, NUL bytes, non-UTF-8, one row, non-numeric or non-finite cells, unsorted or
     duplicate positions, spans of a few um to 2 m, hardness of 100-700 HV, random text and bytes; a measured
@@ -307,7 +312,7 @@ def test_fuzzed_traverses_are_refused_cleanly_or_accepted(tmp_path_factory, caps
                                      "variant[0].geometry_csv: t: "])
 
 
-def test_assess_refuses_a_sweep_and_a_missing_config(tmp_path, capsys):
+def test_assess_refuses_a_sweep_and_a_missing_config(short_study, tmp_path, capsys):
     traverse = tmp_path / "w.csv"
     traverse.write_text("position_mm,hardness_hv\n-10,274\n0,300\n10,274\n")
     data = short_study()

@@ -134,13 +134,13 @@ def cut_down(path, template, tmp_path):
 
 
 @pytest.mark.parametrize("template", TEMPLATES)
-def test_templates_run(taichi_cpu, tmp_path, capsys, template):
+def test_templates_run(run_cli, tmp_path, capsys, template):
     """Each template, cut to a short life, runs to its outputs (exit 0): the weld repair's profile has worn
     unevenly, the Monte Carlo seeds drew different traffic, the assessed weld has its row, the envelope its
     Delta."""
     path = written(tmp_path, template)
     out = tmp_path / "out"
-    assert main(cut_down(path, template, tmp_path) + ["--out", str(out), "--threads", "2"]) == 0, capsys.readouterr().err
+    assert run_cli(*cut_down(path, template, tmp_path), "--out", out) == 0, capsys.readouterr().err
     capsys.readouterr()
     if template == "envelope":
         with open(out / "envelope.csv", newline="") as fh:

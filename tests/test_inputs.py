@@ -19,16 +19,9 @@ from hypothesis import strategies as st
 from diffwear_ti.config import groups
 from diffwear_ti.core import errors
 from diffwear_ti.cli import main
-from diffwear_ti.cli.commands import default_study_data
 from diffwear_ti.config.study_config import toml_text
 from diffwear_ti.results.outputs import record_outputs
 from diffwear_ti.results.result import StudyResult
-
-
-def short_study():
-    data = default_study_data()
-    data["study"] = dict(total_mgt=1.0)
-    return data
 
 
 def run(tmp_path, data=None, text=None, extra=(), name="cfg.toml"):
@@ -125,7 +118,7 @@ def test_the_fuzz_covers_every_key():
 @settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.sampled_from(MUTATIONS), st.sampled_from(["toml", "non_utf8", "broken_toml", "folder", "missing"]),
        st.integers(0, 9))
-def test_fuzzed_bad_configs_are_refused_cleanly(tmp_path_factory, capsys, mutation, damage, seed):
+def test_fuzzed_bad_configs_are_refused_cleanly(short_study, tmp_path_factory, capsys, mutation, damage, seed):
     """At least 200 bad configs from the valid preset: a declared check broken (wrong type, out of range,
     non-finite, missing, unknown), and on some draws the file itself broken. Each exits 2, no traceback, --out
     untouched."""
@@ -157,13 +150,13 @@ def test_fuzzed_bad_configs_are_refused_cleanly(tmp_path_factory, capsys, mutati
     ("study", "total_mgt", 1e12, "study.total_mgt"),                         # unbounded wear steps
     ("contact", "friction_coefficient", 0.9, "contact.friction_coefficient"),  # beyond the limit tables
 ])
-def test_runs_that_cannot_work_are_refused_with_the_key(tmp_path, capsys, group, key, value, named):
+def test_runs_that_cannot_work_are_refused_with_the_key(short_study, tmp_path, capsys, group, key, value, named):
     data = apply(short_study(), group, key, value)
     path, out = run(tmp_path, data)
     refused(capsys, ["run", str(path), "--out", str(out), "--threads", "2"], out, named)
 
 
-def test_passages_beyond_the_kernels_32_bit_tables_are_counted_out_exactly():
+def test_passages_beyond_the_kernels_32_bit_tables_are_counted_out_exactly(short_study):
     """The wear rows of one launch are one flat table counted in 32 bits: one passage more than fits is refused
     by the count (whatever the memory), the largest number that fits is not."""
     from diffwear_ti.engine import section_grid
@@ -185,7 +178,7 @@ def test_passages_beyond_the_kernels_32_bit_tables_are_counted_out_exactly():
             preflight(plan(data).checks(), memory_limit_bytes=math.inf)
 
 
-def test_an_irregularity_no_wheel_can_follow_is_refused(tmp_path, capsys):
+def test_an_irregularity_no_wheel_can_follow_is_refused(short_study, tmp_path, capsys):
     data = short_study()
     data["variant"][0].update(geometry_model="cosine", irregularity_height_m=-0.1)
     path, out = run(tmp_path, data)
@@ -193,7 +186,7 @@ def test_an_irregularity_no_wheel_can_follow_is_refused(tmp_path, capsys):
     assert "contact search" in err
 
 
-def test_monte_carlo_corners_are_checked_up_front(tmp_path, capsys):
+def test_monte_carlo_corners_are_checked_up_front(short_study, tmp_path, capsys):
     """A torque within adhesion at the nominal traffic but not at the corner of its Monte Carlo range."""
     data = short_study()
     data["traffic"] = dict(samples_per_vehicle=2, torque_cv=0.5, friction_cv=0.3, axle_load_cv=0.3)
@@ -202,7 +195,7 @@ def test_monte_carlo_corners_are_checked_up_front(tmp_path, capsys):
     assert "Monte Carlo" in err
 
 
-def test_csv_files_are_checked_and_read_relative_to_the_config(tmp_path, capsys):
+def test_csv_files_are_checked_and_read_relative_to_the_config(short_study, tmp_path, capsys):
     data = short_study()
     data["variant"][0] = dict(name="measured", hardness_model="csv", hardness_csv="missing.csv")
     path, out = run(tmp_path, data)
@@ -236,7 +229,7 @@ def test_csv_files_are_checked_and_read_relative_to_the_config(tmp_path, capsys)
     assert loaded["variant"][0]["hardness_csv"] == str(tmp_path / "sub" / "h.csv")
 
 
-def test_bad_files_and_flags(tmp_path, capsys):
+def test_bad_files_and_flags(short_study, tmp_path, capsys):
     out = tmp_path / "out"
     refused(capsys, ["run", str(tmp_path / "nope.toml"), "--out", str(out)], out, "no such file")
     refused(capsys, ["run", str(tmp_path), "--out", str(out)], out, "is a folder")
@@ -254,7 +247,7 @@ def test_bad_files_and_flags(tmp_path, capsys):
     refused(capsys, ["run", str(good), "--out", str(out), "--memory-limit-gb", "0.001"], out, "GB")
 
 
-def test_max_depth_steps_are_estimated_and_a_full_disk_refused(taichi_cpu, tmp_path, capsys, monkeypatch):
+def test_max_depth_steps_are_estimated_and_a_full_disk_refused(short_study, taichi_cpu, tmp_path, capsys, monkeypatch):
     """With study.step_mode = 'max_depth' the step count follows the wear rate: the estimate (twice the flat rail's
     wear at the softest hardness) bounds the steps the run takes, by at most 2.5 times, the disk it needs bounds
     the result and its checkpoint (2 x 8 bytes a point a step a variant, twice), and a run that would not fit is
@@ -277,7 +270,7 @@ def test_max_depth_steps_are_estimated_and_a_full_disk_refused(taichi_cpu, tmp_p
     assert f"{est.wear_steps} wear steps" in err and "study.max_step_depth_m" in err
 
 
-def test_cuda_without_a_gpu_is_a_clean_refusal(tmp_path):
+def test_cuda_without_a_gpu_is_a_clean_refusal(short_study, tmp_path):
     from diffwear_ti.engine.backend import cuda_usable
 
     if cuda_usable():
@@ -302,7 +295,7 @@ def test_damaged_results_are_refused_by_plot(tmp_path, capsys):
         refused(capsys, ["plot", str(path), "--out", str(out)], out, str(path))
 
 
-def test_a_late_group_is_refused_before_the_first_runs(tmp_path, capsys):
+def test_a_late_group_is_refused_before_the_first_runs(short_study, tmp_path, capsys):
     """A sweep whose second engine group is invalid is refused before the first group computes anything."""
     data = short_study()
     data["sweep"] = {"numerics.wear_step_mgt": [1.0, 1e-9]}
@@ -312,11 +305,11 @@ def test_a_late_group_is_refused_before_the_first_runs(tmp_path, capsys):
 
 # ---------------------------------------------------------------- the output folder
 
-def test_out_folder_is_guarded_and_overwrite_clears_it(taichi_cpu, tmp_path, capsys):
+def test_out_folder_is_guarded_and_overwrite_clears_it(short_study, run_cli, tmp_path, capsys):
     data = short_study()
     data["variant"] = [dict(name="a"), dict(name="b", hardness_model="weld_repair", magnitude_hv=100.0)]
     path, out = run(tmp_path, data)
-    assert main(["run", str(path), "--out", str(out), "--threads", "2"]) == 0
+    assert run_cli("run", path, "--out", out) == 0
     err = capsys.readouterr().err
     assert "2 variant(s)" in err  # several [[variant]] tables without a sweep all run
     assert {p.name for p in (out / "checkpoint").glob("step_*.npz")} == {"step_00001.npz"}
@@ -327,17 +320,17 @@ def test_out_folder_is_guarded_and_overwrite_clears_it(taichi_cpu, tmp_path, cap
     record_outputs(out, [stale])
     own = out / "notes.txt"  # the user's own file, never recorded
     own.write_text("mine")
-    assert main(["run", str(path), "--out", str(out), "--threads", "2"]) == 2
+    assert run_cli("run", path, "--out", out) == 2
     assert "holds the outputs of this same command" in capsys.readouterr().err
     assert stale.exists() and (out / "metrics.csv").read_text() == before
     # --overwrite replaces the run and removes what it recorded but no longer writes; the user's file stays
-    assert main(["run", str(path), "--out", str(out), "--threads", "2", "--overwrite"]) == 0
+    assert run_cli("run", path, "--out", out, "--overwrite") == 0
     capsys.readouterr()
     assert not stale.exists() and (out / "metrics.csv").read_text() == before and own.read_text() == "mine"
     assert not list(out.glob(".*partial*"))
 
 
-def test_a_runaway_variant_is_stopped_marked_and_exits_3(taichi_cpu, tmp_path, capsys):
+def test_a_runaway_variant_is_stopped_marked_and_exits_3(short_study, run_cli, tmp_path, capsys):
     """A deep dipped weld loses contact in its first step: it is stopped there (its profile stays as that step
     left it, the flat rail beside it runs on), every later row of metrics.csv and its exceedance.csv row say
     so, the summary names it first, and the run exits 3 (0 with --allow-runaway). Limits it is within as laid:
@@ -348,7 +341,7 @@ def test_a_runaway_variant_is_stopped_marked_and_exits_3(taichi_cpu, tmp_path, c
     data["variant"] = [dict(name="deep_dip", geometry_model="dipped_weld", dip_angle_rad=0.04,
                             irregularity_length_m=0.3), dict(name="flat")]
     path, out = run(tmp_path, data)
-    assert main(["run", str(path), "--out", str(out), "--threads", "2"]) == 3
+    assert run_cli("run", path, "--out", out) == 3
     lines = capsys.readouterr().err.splitlines()
     summary = [line for line in lines if line.startswith("  ")]
     assert summary[0].startswith("  RUNAWAY deep_dip: loss_of_contact at 1 MGT")
@@ -373,11 +366,11 @@ def test_a_runaway_variant_is_stopped_marked_and_exits_3(taichi_cpu, tmp_path, c
     with open(out / "exceedance.csv") as fh:
         final = {r["variant"]: r["status"] for r in csv.DictReader(fh)}
     assert final["deep_dip"] == "runaway: loss_of_contact at 1 MGT" and final["flat"] in ("ok", "over_limit")
-    assert main(["run", str(path), "--out", str(out), "--threads", "2", "--overwrite", "--allow-runaway"]) == 0
+    assert run_cli("run", path, "--out", out, "--overwrite", "--allow-runaway") == 0
     capsys.readouterr()
     data["study"] = dict(total_mgt=1.0)
     path.write_text(toml_text(data))
-    assert main(["run", str(path), "--out", str(out), "--threads", "2", "--overwrite"]) == 0
+    assert run_cli("run", path, "--out", out, "--overwrite") == 0
     summary = [line for line in capsys.readouterr().err.splitlines() if line.startswith("  ")]
     assert summary[0].startswith("  RUNAWAY AFTER ITS LIFE deep_dip: loss_of_contact at 1 MGT")
     assert any(line.startswith("  deep_dip: FAIL flatness: 0.2 mm first exceeded at 0 MGT") for line in summary)
@@ -386,7 +379,7 @@ def test_a_runaway_variant_is_stopped_marked_and_exits_3(taichi_cpu, tmp_path, c
         assert next(csv.DictReader(fh))["status"] == "runaway_after_limit: loss_of_contact at 1 MGT"
 
 
-def test_more_faults_refused_before_anything_runs(taichi_cpu, tmp_path, capsys):
+def test_more_faults_refused_before_anything_runs(short_study, taichi_cpu, tmp_path, capsys):
     """A pipe given as the config, an output folder under /proc, more worker processes than the machine can
     hold, an envelope config without its [envelope] table or with a lambda longer than the section: each exits 2
     with one line naming the flag, file or key, no traceback, nothing written."""
@@ -410,10 +403,10 @@ def test_more_faults_refused_before_anything_runs(taichi_cpu, tmp_path, capsys):
     refused(capsys, ["envelope", str(too_long), "--out", str(out)], out, "envelope.max_variation_length_m")
 
 
-def test_export_target_checked_before_writing(taichi_cpu, tmp_path, capsys):
+def test_export_target_checked_before_writing(short_study, run_cli, tmp_path, capsys):
     """--netcdf that is a folder, or in a folder that does not exist, is refused (exit 2, no traceback)."""
     path, out = run(tmp_path, short_study())
-    assert main(["run", str(path), "--out", str(out), "--threads", "2"]) == 0
+    assert run_cli("run", path, "--out", out) == 0
     capsys.readouterr()
     npz = str(out / "result.npz")
     for target, reason in ((tmp_path, "is a folder"), (tmp_path / "missing" / "r.nc", "does not exist")):
@@ -422,7 +415,7 @@ def test_export_target_checked_before_writing(taichi_cpu, tmp_path, capsys):
         assert "--netcdf" in err and reason in err and "Traceback" not in err
 
 
-def test_implausible_traverses_refused_naming_the_file(taichi_cpu, tmp_path, capsys):
+def test_implausible_traverses_refused_naming_the_file(short_study, run_cli, tmp_path, capsys):
     """A traverse in metres (a 0.2 mm span), hardness x 3, a traverse longer than the section: refused, naming
     the file (never a key the user did not write); ends held far from rail.hardness_hv: a warning, and it runs."""
     def study(text):
@@ -443,19 +436,19 @@ def test_implausible_traverses_refused_naming_the_file(taichi_cpu, tmp_path, cap
         err = refused(capsys, ["run", str(path), "--out", str(out)], out, reason)
         assert "t.csv: hardness traverse:" in err and "variant[0]" not in err
     path, _ = study("position_mm,hardness_hv\n" + "".join(f"{x},{320}\n" for x in rows))
-    assert main(["run", str(path), "--out", str(out), "--threads", "2"]) == 0
+    assert run_cli("run", path, "--out", out) == 0
     err = capsys.readouterr().err
     assert "warning:" in err and "17% away from rail.hardness_hv = 274 HV" in err
 
 
-def test_output_folders_know_their_command(taichi_cpu, tmp_path, capsys):
+def test_output_folders_know_their_command(short_study, run_cli, tmp_path, capsys):
     """Every output folder records the command that wrote it: resuming it with another command is refused, and
     plot into another run's folder is refused unless --overwrite (its own folder it redraws in place)."""
     path, out = run(tmp_path, short_study())
-    assert main(["run", str(path), "--out", str(out), "--threads", "2"]) == 0
+    assert run_cli("run", path, "--out", out) == 0
     assert (out / "written_by.txt").read_text() == "run\n"
     other = tmp_path / "other"
-    assert main(["run", str(path), "--out", str(other), "--threads", "2"]) == 0
+    assert run_cli("run", path, "--out", other) == 0
     capsys.readouterr()
     before = (other / "metrics.csv").read_text()
     assert main(["envelope", "--out", str(out), "--resume"]) == 2

@@ -8,13 +8,11 @@ pytest.importorskip("xarray")
 
 
 @pytest.fixture(scope="module")
-def swept_result(taichi_cpu):
+def swept_result(short_study, taichi_cpu):
     """A 2 x 2 sweep over lambda and Delta, 2 MGT."""
-    from diffwear_ti.cli.commands import default_study_data
     from diffwear_ti.runs.runner import run_configs
 
-    data = default_study_data()
-    data["study"] = dict(total_mgt=2.0)
+    data = short_study(2.0)
     data["sweep"] = {"variant.variation_length_m": [0.03, 0.07], "variant.magnitude_hv": [80.0, 140.0]}
     return run_configs(data)
 

@@ -11,7 +11,6 @@ import pytest
 from diffwear_ti.answers.calibrate import CALIBRATION_COLUMNS, correlation_column
 from diffwear_ti.answers.envelope import member_configs, statistics_of
 from diffwear_ti.answers.posterior import read_posterior, with_draws
-from diffwear_ti.cli import main
 from diffwear_ti.cli.commands import default_study_data
 from diffwear_ti.config.calibration import DRAW_KEY
 from diffwear_ti.config.envelope import Envelope
@@ -105,7 +104,7 @@ def short_weld_data(total_mgt=30.0):
     return data
 
 
-def test_run_reports_the_life_as_an_interval(taichi_cpu, tmp_path, capsys):
+def test_run_reports_the_life_as_an_interval(run_cli, tmp_path, capsys):
     """diffwear run --calibration: life_intervals.csv holds, per limit, the median and 5-95 % of the MGT to it
     over the draws (without interpolation: MGT the draws reached, or 'beyond'), recomputed here from the result;
     the summary says the same."""
@@ -115,7 +114,7 @@ def test_run_reports_the_life_as_an_interval(taichi_cpu, tmp_path, capsys):
     config.write_text(toml_text(data))
     calibration = write_calibration(tmp_path / "calibration.csv")
     out = tmp_path / "out"
-    assert main(["run", str(config), "--out", str(out), "--threads", "2", "--calibration", str(calibration)]) == 0
+    assert run_cli("run", config, "--out", out, "--calibration", calibration) == 0
     err = capsys.readouterr().err
     result = StudyResult.load(out / "result.npz")
     assert result.swept[DRAW_KEY] == list(range(8))

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_inputs import refused, run, short_study
+from test_inputs import refused, run
 
 from diffwear_ti.cli.commands import read_study
 from diffwear_ti.config.study_config import toml_text
@@ -119,7 +119,7 @@ def test_geometry_heights_in_mm_um_and_m(tmp_path, header, to_mm, note):
 
 
 @pytest.mark.parametrize("step_mode", ["fixed_mgt", "max_depth"])
-def test_an_hrc_traverse_is_refused_naming_the_file_not_the_yield_law(tmp_path, capsys, step_mode):
+def test_an_hrc_traverse_is_refused_naming_the_file_not_the_yield_law(short_study, tmp_path, capsys, step_mode):
     """A traverse in HRC reached the yield-law check, which blamed plasticity.yield_standard_error_mpa (with
     'max_depth' steps, the steps' estimate read it first: a traceback); with no header, Rockwell numbers (25-35)
     are refused as outside the HV of rail steels, by the traverse's own check."""
@@ -267,18 +267,17 @@ def test_files_far_larger_than_a_traverse_are_refused_before_they_are_parsed(tmp
 
 # ---------------------------------------------------------------- the checks before the run
 
-def traverse_study(tmp_path, text, name="t.csv", **variant):
+def traverse_study(data, tmp_path, text, name="t.csv", **variant):
     traverse = write(tmp_path, name, text)
-    data = short_study()
     data["variant"] = [{"name": "measured", "hardness_model": "csv", "hardness_csv": str(traverse),
                         "csv_positions": "weld"} | variant]
     path, out = run(tmp_path, data)
     return path, out, traverse
 
 
-def test_notes_are_printed_once_when_the_inputs_pass_and_not_with_a_refusal(tmp_path, capsys):
+def test_notes_are_printed_once_when_the_inputs_pass_and_not_with_a_refusal(short_study, tmp_path, capsys):
     rows = "".join(f"{x / 10:g};{(274 + (x == 0) * 40) * HB_PER_HV:.6g}\n" for x in range(-100, 101, 10))
-    path, out, traverse = traverse_study(tmp_path, "Position (cm);Hardness (HBW)\n" + rows)
+    path, out, traverse = traverse_study(short_study(), tmp_path, "Position (cm);Hardness (HBW)\n" + rows)
     loaded, source = read_study(str(path))
     profile_files.take_notes()
     preflight(plan(loaded, source).checks(), source)
@@ -286,28 +285,28 @@ def test_notes_are_printed_once_when_the_inputs_pass_and_not_with_a_refusal(tmp_
     assert err.splitlines() == [f"diffwear: note: {traverse}: read positions in cm, converted to mm",
                                 f"diffwear: note: {traverse}: read HBW, converted to HV by HV = HB/0.95"]
     geometry = write(tmp_path, "z.csv", "position_mm,height_mm\n-100,0\n0,abc\n100,0\n")
-    path, out, _ = traverse_study(tmp_path, "Position (cm);Hardness (HBW)\n" + rows, name="t2.csv",
+    path, out, _ = traverse_study(short_study(), tmp_path, "Position (cm);Hardness (HBW)\n" + rows, name="t2.csv",
                                   geometry_model="csv", geometry_csv=str(geometry))
     err = refused(capsys, ["run", str(path), "--out", str(out)], out, "variant[0].geometry_csv")
     assert len(err.strip().splitlines()) == 1 and "diffwear: note" not in err
 
 
-def test_a_traverse_on_one_side_of_the_weld_is_a_warning_before_the_run(tmp_path, capsys):
+def test_a_traverse_on_one_side_of_the_weld_is_a_warning_before_the_run(short_study, tmp_path, capsys):
     """A traverse that does not straddle the weld centre was told only after the run, by assess's 'lambda and
     Delta not fitted'; now preflight warns before anything runs."""
     rows = "".join(f"{x},{274 + (x == 40) * 40}\n" for x in range(0, 201, 10))
-    path, _, traverse = traverse_study(tmp_path, "position_mm,hardness_hv\n" + rows)
+    path, _, traverse = traverse_study(short_study(), tmp_path, "position_mm,hardness_hv\n" + rows)
     loaded, source = read_study(str(path))
     warnings = preflight(plan(loaded, source).checks(), source).warnings
     said = (f"{traverse}: reads 0 to 200 mm from the weld centre, one side of it only: the other side is held at "
             f"the end value, 274 HV, and assess fits no lambda and Delta")
     assert warnings == [said]
     both = "".join(f"{x},{274 + (x == 0) * 40}\n" for x in range(-100, 101, 10))
-    path = traverse_study(tmp_path, "position_mm,hardness_hv\n" + both, name="both.csv")[0]
+    path = traverse_study(short_study(), tmp_path, "position_mm,hardness_hv\n" + both, name="both.csv")[0]
     loaded, source = read_study(str(path))
     assert preflight(plan(loaded, source).checks(), source).warnings == []
     # from the section start (the default study's weld at 500 mm): 0-400 mm is one side
-    path, _, traverse = traverse_study(tmp_path, "position_mm,hardness_hv\n" + "".join(
+    path, _, traverse = traverse_study(short_study(), tmp_path, "position_mm,hardness_hv\n" + "".join(
         f"{x},274\n" for x in range(0, 401, 20)), name="start.csv", csv_positions="section_start")
     loaded, source = read_study(str(path))
     assert "reads -500 to -100 mm from the weld centre, one side of it only" in preflight(
@@ -414,7 +413,7 @@ def test_valid_tables_read_back_as_the_numbers_written(tmp_path_factory, drawn):
     profile_files.take_notes()
 
 
-def test_calibrate_refuses_a_traverse_it_cannot_read_in_one_line(tmp_path, capsys):
+def test_calibrate_refuses_a_traverse_it_cannot_read_in_one_line(short_study, tmp_path, capsys):
     """The measurements' check read the traverse unguarded: an HRC traverse (now refused by the reader) would end
     in a traceback; every reader's fault is a ParameterError, one line wherever it surfaces."""
     data = short_study()

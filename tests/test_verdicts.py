@@ -37,9 +37,9 @@ def refused(capsys, args, *named):
     # lambda is far shorter than the section, but the repair sits 0.2 m from the start: 15 + 190 mm > 200 mm
     (dict(length_m=1.0, weld_position_m=0.2), dict(variation_length_m=0.19), ("205 mm", "200 mm")),
 ])
-def test_a_weld_repair_beyond_the_section_ends_is_refused_by_run(tmp_path, capsys, section, variant, numbers):
-    data = default_study_data()
-    data["study"] = dict(total_mgt=1.0)
+def test_a_weld_repair_beyond_the_section_ends_is_refused_by_run(short_study, tmp_path, capsys, section, variant,
+                                                                 numbers):
+    data = short_study(1.0)
     data["section"].update(section)
     data["variant"][0].update(variant)
     out = tmp_path / "out"
@@ -48,12 +48,11 @@ def test_a_weld_repair_beyond_the_section_ends_is_refused_by_run(tmp_path, capsy
     assert not out.exists(), err
 
 
-def test_a_weld_repair_that_just_fits_passes_the_checks():
+def test_a_weld_repair_that_just_fits_passes_the_checks(short_study):
     from diffwear_ti.runs import runner
     from diffwear_ti.runs.sweep import plan
 
-    data = default_study_data()
-    data["study"] = dict(total_mgt=1.0)
+    data = short_study(1.0)
     data["section"].update(weld_position_m=0.2)
     data["variant"][0].update(variation_length_m=0.185, repair_length_m=0.03)  # reaches the start exactly
     runner.check(plan(data))
@@ -73,12 +72,11 @@ def test_an_envelope_scanning_repairs_beyond_the_section_ends_is_refused(tmp_pat
 
 
 @pytest.fixture(scope="module")
-def small_result(taichi_cpu):
+def small_result(short_study, taichi_cpu):
     """The default weld repair and a homogeneous rail, 2 MGT."""
     from diffwear_ti.runs.runner import run_configs
 
-    data = default_study_data()
-    data["study"] = dict(total_mgt=2.0)
+    data = short_study(2.0)
     data["variant"].append(dict(name="homogeneous"))
     return run_configs(data)
 
@@ -364,18 +362,17 @@ def test_a_swept_axle_load_or_torque_says_what_is_fixed():
 # ---------------------------------------------------------------- the disk a run writes
 
 
-def test_the_disk_estimate_bounds_what_a_growing_defect_writes(taichi_cpu, tmp_path, capsys):
+def test_the_disk_estimate_bounds_what_a_growing_defect_writes(short_study, run_cli, tmp_path, capsys):
     """study.step_mode = 'max_depth' on a dipped weld that passes its flatness limit: the printed estimate bounds
     the steps the run takes and every byte it writes (result.npz, the checkpoint, the tables, the figures)."""
     from diffwear_ti.runs import runner
     from diffwear_ti.runs.sweep import plan
 
-    data = default_study_data()
-    data["study"] = dict(total_mgt=0.5, step_mode="max_depth", max_step_depth_m=1e-6)
+    data = short_study(0.5, step_mode="max_depth", max_step_depth_m=1e-6)
     data["variant"][0].update(geometry_model="dipped_weld", dip_angle_rad=0.004)
     est = runner.check(plan(data))
     out = tmp_path / "out"
-    assert main(["run", str(config_file(tmp_path, data)), "--out", str(out), "--threads", "2"]) == 0
+    assert run_cli("run", config_file(tmp_path, data), "--out", out) == 0
     assert f"{est.disk_bytes / 1e9:.2g} GB of disk" in capsys.readouterr().err
     steps = len(list((out / "checkpoint").glob("step_*.npz")))
     written = sum(p.stat().st_size for p in out.rglob("*") if p.is_file())
