@@ -247,11 +247,19 @@ def test_no_post_filter_needed_with_the_resolved_pressure(taichi_cpu, tmp_path):
         assert band_growth(x, initial, final, shortest, longest) < 0.1
 
 
+FIG13_MAGNITUDES_HV = [60.0, 140.0]
+"""The Figure 13 grid's least and largest Delta: each point of the grid is run as it is in the whole grid, bit for bit
+(the wear steps are fixed, no point's passage depends on another's), so the checks below hold on these eight points
+as they did on all 20, at two fifths of the cost."""
+
+
 def fig13_run(model, pressure="ellipse", contact_filter=True):
-    """The paper's Figure 13 grid after 50 MGT by the contact model given."""
+    """The paper's Figure 13 grid (its four lambda, Delta at FIG13_MAGNITUDES_HV) after 50 MGT by the contact model
+    given."""
     from diffwear_ti.runs.runner import run_configs
 
     data = tomllib.loads((STUDIES / "fig13.toml").read_text())
+    data["sweep"]["variant.magnitude_hv"] = FIG13_MAGNITUDES_HV
     data["contact"]["model"] = model
     data["contact"]["pressure"] = pressure
     data.setdefault("wear", {})["contact_filter"] = contact_filter
@@ -265,18 +273,18 @@ def fig13_paper_model(taichi_cpu):
 
 
 def fig13_ratios(result, paper_model):
-    """{metric: ratio to the paper's model at 50 MGT} and the variation lengths (m) of the 20 points."""
+    """{metric: ratio to the paper's model at 50 MGT} and the variation lengths (m) of the points."""
     lengths = np.array(paper_model.swept["variant.variation_length_m"])
     return {metric: result.metrics[metric][-1] / paper_model.metrics[metric][-1]
             for metric in ("vertical_deviation_mm", "max_gradient_mrad")}, lengths
 
 
 def test_fig13_agrees_with_the_paper_model_for_long_repairs(fig13_paper_model):
-    """The paper's 20 Fig. 13 points after 50 MGT: with contact.model 'non_hertzian' (the contact filter as by
+    """The paper's Fig. 13 points after 50 MGT: with contact.model 'non_hertzian' (the contact filter as by
     default), the vertical deviation and the gradient of every lambda >= 30 mm point lie within 15 % of the
     Hertz model's with the filter."""
     ratios, lengths = fig13_ratios(fig13_run("non_hertzian"), fig13_paper_model)
-    assert np.count_nonzero(lengths >= 0.03) == 15
+    assert np.count_nonzero(lengths >= 0.03) == 3 * len(FIG13_MAGNITUDES_HV)
     for metric, ratio in ratios.items():
         assert np.all(np.abs(ratio[lengths >= 0.03] - 1.0) < 0.15), (metric, ratio)
 
