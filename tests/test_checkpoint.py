@@ -63,9 +63,9 @@ def test_random_kills_then_resume(taichi_cpu, tmp_path):
     from diffwear_ti.results.result import StudyResult
     from diffwear_ti.study.run import run_study
 
-    straight30 = run_study(Config.from_dict(study_data(30.0)))  # (also fills the limit tables' cache)
+    straight20 = run_study(Config.from_dict(study_data(20.0)))  # 3 kills of at most 5 steps leave 5 to run
     config = tmp_path / "cfg.toml"
-    config.write_text(toml_text(study_data(30.0)))
+    config.write_text(toml_text(study_data(20.0)))
     out = tmp_path / "out"
     rng = np.random.default_rng(5)
     kills = 0
@@ -87,7 +87,7 @@ def test_random_kills_then_resume(taichi_cpu, tmp_path):
         proc.wait()
     assert kills == 3
     assert cli_run(config, out, "--resume").returncode == 0
-    assert np.array_equal(StudyResult.load(out / "result.npz").profiles_m, straight30.profiles_m)
+    assert np.array_equal(StudyResult.load(out / "result.npz").profiles_m, straight20.profiles_m)
 
 
 def checkpointed(tmp_path, steps):

@@ -34,8 +34,10 @@ def one_process(taichi_cpu):
     return {mgt: run_configs(sweep_data(mgt)) for mgt in (3.0, 4.0)}
 
 
-@pytest.fixture()
+@pytest.fixture(scope="module")
 def client():
+    """Two one-thread workers, shared by the module's cluster tests (each worker starts Taichi and compiles the
+    kernels once; the workers a test kills are replaced by Dask's nannies)."""
     from diffwear_ti.runs.distributed import close, local_cluster
 
     c = local_cluster(2, threads_per_worker=1)
