@@ -1,5 +1,7 @@
 import os
 import shutil
+import subprocess
+import sys
 import tempfile
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
@@ -22,8 +24,36 @@ import pytest
 
 from diffwear_ti import preset
 
+SLOWEST_FIRST = ("test_studies.py", "test_distributed.py", "test_study_commands.py", "test_contact_models.py",
+                 "test_checkpoint.py", "test_readback.py", "test_inputs.py", "test_dynamics.py", "test_calibrate.py",
+                 "test_envelope.py", "test_fuzz_commands.py", "test_stages.py", "test_wear_engine.py")
+"""The modules that take longest, slowest first (their tests' ``--durations`` summed), started first so that the
+two processes end together: with ``--dist loadfile`` a module runs whole in one process, and a slow one started
+last keeps the other waiting."""
+TABLES_MAKER = "from diffwear_ti.physics.plasticity import limit_tables; limit_tables(0.3)"
+"""The paper's elastic-limit tables (Poisson's ratio 0.3), which most modules need: tens of seconds of CPU."""
+
+
+def pytest_configure(config):
+    """Under xdist, the run's first process computes the elastic-limit tables in a process of its own while the
+    workers collect and run what needs no tables (a worker that needs them waits for that file instead of
+    computing them while the other waits), and the modules go out in SLOWEST_FIRST's order, not by their count."""
+    if MADE_CACHE and getattr(config.option, "numprocesses", None):
+        config.tables_maker = subprocess.Popen([sys.executable, "-c", TABLES_MAKER], cwd=config.rootpath,
+                                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        config.option.loadscopereorder = False
+
+
+def pytest_collection_modifyitems(config, items):
+    rank = {name: k for k, name in enumerate(SLOWEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))
+
 
 def pytest_unconfigure(config):
+    maker = getattr(config, "tables_maker", None)
+    if maker is not None:
+        maker.kill()
+        maker.wait()
     if MADE_CACHE:
         shutil.rmtree(os.environ[SESSION_CACHE_ENV], ignore_errors=True)
 
