@@ -1,6 +1,6 @@
 """The pressure the rail really feels: the quasi-static contact of the passenger loco's wheel under its static load
 on a rail with sinusoidal roughness (uniform across the width), by the elastic half-space (the boundary-element
-reference of diffwear_ti/physics/halfspace_bem.py) beside the two contact models (diffwear_ti.contact_patch). Prints, per
+reference of physics.halfspace_bem) beside the two contact models (diffwear_ti.contact_patch). Prints, per
 roughness and wheel position, the peak pressure of each and, at the half-space's approach, each model's force:
 
     python studies/pressure_gap.py
