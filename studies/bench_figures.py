@@ -32,7 +32,7 @@ os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 
 
 def default_result():
-    from diffwear_ti.cli.commands import default_study_data
+    from diffwear_ti.commands.configs import default_study_data
     from diffwear_ti.engine.backend import init_taichi
     from diffwear_ti.runs.runner import run_configs
 

@@ -98,7 +98,7 @@ def short_study():
     """``short_study(mgt=1.0, **study_keys)``: the built-in default study's data (the command line's, the paper's
     Figure 14 weld repair under mixed traffic), a fresh dict at each call, whose ``[study]`` table is only
     ``total_mgt = mgt`` and the keys given."""
-    from diffwear_ti.cli.commands import default_study_data
+    from diffwear_ti.commands.configs import default_study_data
 
     def make(mgt=1.0, **study_keys):
         data = default_study_data()

@@ -4,19 +4,24 @@ no private name crosses a module boundary, and modules and functions stay small 
 
 import ast
 import re
+import sys
 from pathlib import Path
 
 import pytest
 
 PACKAGE = Path(__file__).parent.parent / "diffwear_ti"
 DEVELOPERS_GUIDE = Path(__file__).parent.parent / "docs" / "developers.md"
-LAYERS = ("core", "config", "physics", "engine", "contact", "results", "study", "runs", "answers", "report", "cli")
+LAYERS = ("core", "config", "physics", "engine", "contact", "results", "study", "runs", "answers", "report", "commands",
+          "cli")
 """Pipeline order: a module imports only from its own layer and the layers before it."""
 DEFERRED_OK = {"dask", "distributed", "xarray", "netCDF4", "h5netcdf", "matplotlib", "scipy"}
 """Third-party libraries that are optional extras or slow to import, so imported where they are used."""
-TAICHI_AT_START_UP = {"engine.backend", "cli"}
-"""Taichi is imported when the command line starts (``cli.start_up``, under held interrupts with the commands
-that import the engine) or Taichi is initialised, not when the backend module is."""
+TAICHI_AT_START_UP = {"engine.backend", "commands.start"}
+"""Taichi is imported when the command line starts (``commands.start.start_up``, under held interrupts with the
+commands that import the engine) or Taichi is initialised, not when the backend module is."""
+CLI_IMPORTS = {"commands", "core", "config"}
+"""The layers the command line imports: it parses the flags (config for their choices, such as the templates'
+names), calls the commands layer's function with their values and maps the errors to exit statuses (core)."""
 MAX_MODULE_LINES = 500
 MAX_FUNCTION_LINES = 60
 
@@ -118,6 +123,21 @@ def test_no_import_cycle():
         assert cycle is None, " -> ".join(cycle)
 
 
+def test_cli_only_parses():
+    """cli/ imports the commands layer, core, config and the standard library, and nothing else: no engine, run or
+    report of its own, and no third-party library (Taichi comes with the commands, at start-up)."""
+    standard = sys.stdlib_module_names
+    wrong = []
+    for name, (path, tree) in MODULES.items():
+        if layer(name) != "cli":
+            continue
+        for target, _, _, line in imports(name, tree):
+            allowed = target[1:] in standard if target.startswith("!") else layer(target) in CLI_IMPORTS | {"cli"}
+            if not allowed:
+                wrong.append(f"{path.relative_to(PACKAGE.parent)}:{line}: cli imports {target.lstrip('!')}")
+    assert not wrong, "\n".join(wrong)
+
+
 def test_deferred_imports_are_optional_or_heavy_libraries():
     """Inside a function only: Dask, xarray and NetCDF, matplotlib, SciPy (the float64 reference's banded solver),
     and Taichi at start-up. The package's own modules and everything else are imported at the top."""
@@ -131,7 +151,7 @@ def test_deferred_imports_are_optional_or_heavy_libraries():
                 continue
             if name == "" and not library:  # the public face loads its names on first use (no Taichi at import)
                 continue
-            if name == "cli" and target in ("cli", "cli.commands"):  # the commands, with Taichi, at start-up
+            if name == "commands.start" and layer(target) == "commands":  # the commands, with Taichi, at start-up
                 continue
             wrong.append(f"{path.relative_to(PACKAGE.parent)}:{line}: deferred import of {target.lstrip('!') or 'diffwear_ti'}")
     assert not wrong, "\n".join(wrong)

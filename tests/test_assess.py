@@ -9,7 +9,7 @@ import pytest
 
 from diffwear_ti.answers.assess import weld_files
 from diffwear_ti.cli import main
-from diffwear_ti.cli.commands import default_study_data
+from diffwear_ti.commands.configs import default_study_data
 from diffwear_ti.config.study_config import Config, toml_text
 from diffwear_ti.core.errors import ParameterError
 

@@ -21,7 +21,7 @@ from diffwear_ti.answers import calibrate as cal
 from diffwear_ti.answers.measurements import MeasuredWeld
 from diffwear_ti.answers.synthetic import synthetic_measurements
 from diffwear_ti.cli import main
-from diffwear_ti.cli.commands import default_study_data
+from diffwear_ti.commands.configs import default_study_data
 from diffwear_ti.config.calibration import read_calibration
 from diffwear_ti.config.study_config import toml_text
 from diffwear_ti.physics import profile_files

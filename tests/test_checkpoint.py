@@ -11,7 +11,7 @@ import pytest
 from interrupts import python_sigint_handler, sigint_as_a_terminal_has_it
 
 from diffwear_ti.study.checkpoint import FAULT_KILL_ENV, Checkpoint
-from diffwear_ti.cli.commands import default_study_data
+from diffwear_ti.commands.configs import default_study_data
 from diffwear_ti.config.study_config import Config, toml_text
 
 
@@ -234,7 +234,7 @@ def test_a_key_that_differs_in_every_variant_is_named_once():
 def test_a_checkpoint_from_before_a_key_existed_resumes():
     """A checkpoint written before a key was added (wear.coefficient_scale) holds that key's default: no
     difference; the key set to another value now is one."""
-    from diffwear_ti.cli.commands import default_study_data
+    from diffwear_ti.commands.configs import default_study_data
     from diffwear_ti.config.study_config import Config
     from diffwear_ti.config.compare import config_differences
 

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from diffwear_ti.cli import main, parser
-from diffwear_ti.cli.commands import default_study_data
+from diffwear_ti.commands.configs import default_study_data
 from diffwear_ti.config.study_config import toml_text
 from diffwear_ti.physics.profiles import weld_repair_hardness
 from diffwear_ti.results.result import StudyResult

@@ -204,7 +204,7 @@ def band_growth(x, initial, final, shortest_m, longest_m):
 
 
 def rough_rail_run(tmp_path, model, mgt, pressure="ellipse"):
-    from diffwear_ti.cli.commands import default_study_data
+    from diffwear_ti.commands.configs import default_study_data
     from diffwear_ti.config.study_config import Config
     from diffwear_ti.study.run import run_study
 

@@ -1,5 +1,5 @@
 """The package's shared constants and its log are each defined once (read from the source's AST): the exit
-statuses in cli.exit_codes, pi and the yield law's defaults in core.constants, ``say`` in core.log. A second
+statuses in commands.exit_codes, pi and the yield law's defaults in core.constants, ``say`` in core.log. A second
 definition drifts from the first unseen."""
 
 import ast
@@ -45,7 +45,7 @@ def literals(accept):
 def test_exit_statuses_are_defined_once_in_exit_codes():
     found = definitions(lambda name: name.startswith("EXIT_"))
     assert set(found) == {"EXIT_BAD_INPUT", "EXIT_RUNAWAY", "EXIT_INTERRUPTED"}
-    assert all(places == [places[0]] and places[0].startswith("diffwear_ti/cli/exit_codes.py")
+    assert all(places == [places[0]] and places[0].startswith("diffwear_ti/commands/exit_codes.py")
                for places in found.values()), found
 
 

@@ -11,7 +11,7 @@ from interrupts import sigint_as_a_terminal_has_it
 from same_result import assert_same_result
 
 from diffwear_ti.cli import main
-from diffwear_ti.cli.commands import default_study_data
+from diffwear_ti.commands.configs import default_study_data
 from diffwear_ti.config.study_config import toml_text
 from diffwear_ti.core.errors import ParameterError
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from diffwear_ti.cli import main
-from diffwear_ti.cli.commands import default_study_data
+from diffwear_ti.commands.configs import default_study_data
 from diffwear_ti.answers.envelope import Bracket, EnvelopeLine, Verdict, search
 from diffwear_ti.config.envelope import read_envelope
 from diffwear_ti.results.limits import acceptance_limits

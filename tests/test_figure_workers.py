@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from diffwear_ti.cli.commands import default_study_data
+from diffwear_ti.commands.configs import default_study_data
 from diffwear_ti.config.study_config import toml_text
 from diffwear_ti.core.errors import ParameterError
 from diffwear_ti.report import figure_workers

@@ -19,7 +19,8 @@ from hypothesis import strategies as st
 from test_figures import swept_result
 from test_inputs import MUTATIONS, apply, invalid_values
 
-from diffwear_ti.cli import commands, main
+from diffwear_ti.cli import main
+from diffwear_ti.commands import plot as plot_command
 from diffwear_ti.config.envelope import Envelope
 from diffwear_ti.config.study_config import toml_text
 from diffwear_ti.core.errors import ParameterError
@@ -640,7 +641,7 @@ def test_fuzzed_plots_refuse_before_drawing(tmp_path_factory, capsys, monkeypatc
     args = ["plot", path] + ([] if out is None else ["--out", out]) + (["--overwrite"] if "overwrite" in out_kind
                                                                           else [])
     if loaded is not None:
-        monkeypatch.setattr(commands, "plot_all", tables_only)
+        monkeypatch.setattr(plot_command, "plot_all", tables_only)
     status, err = outcome(capsys, args)
     monkeypatch.undo()
     assert (path.read_bytes() if path.is_file() else None) == before

@@ -19,7 +19,7 @@ except ModuleNotFoundError:  # Python 3.10
 from diffwear_ti.answers.assess import assessment_data, weld_files
 from diffwear_ti.answers.envelope import scan_configs
 from diffwear_ti.cli import main
-from diffwear_ti.cli.commands import default_study_data, read_study
+from diffwear_ti.commands.configs import default_study_data, read_study
 from diffwear_ti.config import groups
 from diffwear_ti.config.envelope import Envelope, read_envelope
 from diffwear_ti.config.study_config import Config, load_config, toml_text

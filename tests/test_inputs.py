@@ -223,7 +223,7 @@ def test_csv_files_are_checked_and_read_relative_to_the_config(short_study, tmp_
     data["variant"][0]["hardness_csv"] = "h.csv"
     config = tmp_path / "sub" / "cfg.toml"
     config.write_text(toml_text(data))
-    from diffwear_ti.cli.commands import read_study
+    from diffwear_ti.commands.configs import read_study
     from diffwear_ti.runs.sweep import plan
     from diffwear_ti.runs.preflight import preflight
 

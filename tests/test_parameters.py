@@ -242,7 +242,7 @@ def test_a_sweep_over_grades_shares_one_launch():
 def test_a_sweep_groups_its_combinations_by_the_engine_they_share():
     """An engine key (numerics.wear_step_mgt) swept inside a per-variant one: one RunGroup per engine, each with
     its combinations' configs, their positions among the combinations and a base with one variant each."""
-    from diffwear_ti.cli.commands import default_study_data
+    from diffwear_ti.commands.configs import default_study_data
     from diffwear_ti.runs.sweep import expand, plan
 
     data = default_study_data()
@@ -262,7 +262,7 @@ def test_a_sweep_groups_its_combinations_by_the_engine_they_share():
 def test_a_grade_sweep_over_an_explicit_hardness_is_refused():
     """An explicit rail.hardness_hv wins over rail.grade, so sweeping the grade of such a config would run the
     same rail every time: refused, naming the sweep's key."""
-    from diffwear_ti.cli.commands import default_study_data
+    from diffwear_ti.commands.configs import default_study_data
     from diffwear_ti.runs.sweep import expand
 
     data = default_study_data()

@@ -11,7 +11,7 @@ import pytest
 from diffwear_ti.answers.calibrate import CALIBRATION_COLUMNS, correlation_column
 from diffwear_ti.answers.envelope import candidate_configs, statistics_of
 from diffwear_ti.answers.posterior import read_posterior, with_draws
-from diffwear_ti.cli.commands import default_study_data
+from diffwear_ti.commands.configs import default_study_data
 from diffwear_ti.config.calibration import DRAW_KEY
 from diffwear_ti.config.envelope import Envelope
 from diffwear_ti.config.study_config import Config, toml_text

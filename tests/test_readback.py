@@ -28,7 +28,7 @@ except ModuleNotFoundError:  # Python 3.10
 from diffwear_ti.answers import envelope as envelope_search
 from diffwear_ti.answers.envelope import verdicts
 from diffwear_ti.cli import main
-from diffwear_ti.cli.commands import default_study_data
+from diffwear_ti.commands.configs import default_study_data
 from diffwear_ti.config.study_config import toml_text
 from diffwear_ti.physics.metrics import worst_position_m
 from diffwear_ti.report.assessment import ASSESSMENT_COLUMNS
@@ -126,10 +126,10 @@ def envelope_run(run_cli, tmp_path_factory):
         found.update(env=env, answer=envelope_search.search(config, env, run, log, draws=draws))
         return found["answer"]
 
-    from diffwear_ti.cli import commands
+    from diffwear_ti.commands import envelope as envelope_command
 
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(commands, "search", recorded)
+        patch.setattr(envelope_command, "search", recorded)
         assert run_cli("envelope", config, "--out", out) == 0
     return out, found["answer"][0], found["env"]
 

@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from test_inputs import refused, run
 
-from diffwear_ti.cli.commands import read_study
+from diffwear_ti.commands.configs import read_study
 from diffwear_ti.config.study_config import toml_text
 from diffwear_ti.core.constants import HB_PER_HV
 from diffwear_ti.core.errors import ParameterError

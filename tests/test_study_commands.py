@@ -60,12 +60,12 @@ def test_plot_redraws_from_a_saved_result(run_cli, tmp_path):
 
 def test_default_study_resumes(run_cli, tmp_path, monkeypatch):
     """The built-in default study, shortened: interrupted, it resumes from its checkpoint."""
-    import diffwear_ti.cli.commands as commands
     import diffwear_ti.runs.runner as runner
+    from diffwear_ti.commands import configs
 
-    base = commands.default_study_data()
+    base = configs.default_study_data()
     base["study"]["total_mgt"] = 3.0
-    monkeypatch.setattr(commands, "default_study_data", lambda: copy.deepcopy(base))
+    monkeypatch.setattr(configs, "default_study_data", lambda: copy.deepcopy(base))
     real = runner.run_study
     calls = {"n": 0}
 

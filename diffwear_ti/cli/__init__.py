@@ -20,16 +20,18 @@ interrupted (the completed wear steps are checkpointed: ``--resume`` continues).
 """
 
 import argparse
+import dataclasses
+import inspect
 import os
 import sys
 
+from ..commands.exit_codes import EXIT_BAD_INPUT, EXIT_INTERRUPTED
+from ..commands.init import cmd_init
+from ..commands.options import RunOptions
+from ..commands.start import figure_workers, start_up
 from ..config.templates import TEMPLATE_NAMES
 from ..core.errors import ParameterError
 from ..core.files import os_reason
-from ..engine.backend import held_interrupts
-from ..report.figure_workers import FigureWorkers, worker_count
-from .exit_codes import EXIT_BAD_INPUT, EXIT_INTERRUPTED
-from .init_command import cmd_init
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")  # the command's own lines say what runs (info: versions)
@@ -38,8 +40,6 @@ MAX_SCHEDULER_TIMEOUT_S = 600.0
 """The longest --scheduler-timeout: a scheduler that has not answered in ten minutes is not coming."""
 THREADS_PER_CORE = 4
 """The most threads (--threads) or worker processes (--workers) a core: more only share it."""
-RUN_COMMANDS = ("run", "assess")
-"""The commands of add_run_flags: a study, then its figures (--figure-workers)."""
 
 
 def integer_at_least(lowest, what):
@@ -204,19 +204,15 @@ def parser():
     return top
 
 
-def start_up():
-    """Import Taichi and the commands (with the engine's kernel modules) with Ctrl-C held back
-    (backend.held_interrupts): an interrupt inside Taichi's extension module's initialisation turns into an
-    ImportError ("initialization failed"), and one while a ``ti.func`` is being defined is swallowed by
-    Taichi; held back, it arrives just after, as a KeyboardInterrupt. ``taichi.lang.matrix_ops`` is a module
-    of Taichi's own functions that Taichi would otherwise import in the middle of the first compile. The one
-    place the package defers an import of its own: the command line's start-up."""
-    with held_interrupts():
-        import taichi  # noqa: F401
-        import taichi.lang.matrix_ops  # noqa: F401
-
-        from . import commands
-    return commands
+def call(command, args, figure_pool=None):
+    """``command`` (a function of the commands layer) called with the parsed values: each of its parameters by
+    the flag of its name, and ``options`` (run, assess) as the RunOptions of the flags of :func:`add_run_flags`."""
+    parameters = inspect.signature(command).parameters
+    values = {name: getattr(args, name) for name in parameters if hasattr(args, name)}
+    if "options" in parameters:
+        flags = {f.name: getattr(args, f.name) for f in dataclasses.fields(RunOptions) if hasattr(args, f.name)}
+        values["options"] = RunOptions(**flags, figure_pool=figure_pool)
+    return command(**values)
 
 
 def main(argv=None):
@@ -224,11 +220,9 @@ def main(argv=None):
     try:
         args = parser().parse_args(argv)
         if args.command == "init":  # writes a file: no Taichi, no engine
-            return cmd_init(args)
-        drawing = worker_count(args.figure_workers) if args.command in RUN_COMMANDS else 0
-        with FigureWorkers(drawing) as args.figure_pool:  # forked before Taichi, they warm up during the study
-            commands = start_up()
-            return commands.COMMANDS[args.command](args)
+            return call(cmd_init, args)
+        with figure_workers(args.command, getattr(args, "figure_workers", None)) as pool:  # forked before Taichi
+            return call(start_up()[args.command], args, pool)
     except ParameterError as err:
         print(f"diffwear: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT

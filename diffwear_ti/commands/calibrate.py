@@ -7,8 +7,12 @@ from pathlib import Path
 from ..answers.calibrate import calibrate, calibration_base, implausible_relief, profile_fits, run_plan_of, start_values
 from ..answers.measurements import check_measurements, measured_welds
 from ..config.calibration import read_calibration
+from ..config.data import resolve_paths
 from ..config.study_config import Config, read_toml
 from ..core.errors import ParameterError
+from ..core.files import csv_files_of, readable_regular_file
+from ..core.log import say
+from ..physics.profile_files import read_once
 from ..report.calibration import (
     plot_calibration,
     summary_lines,
@@ -16,22 +20,19 @@ from ..report.calibration import (
     write_calibration_toml,
     write_profiles_csv,
 )
-from ..physics.profile_files import read_once
 from ..report.figures import plot_all
 from ..runs import runner
-from ..config.data import resolve_paths
 from ..runs.workflow import Workflow
-from ..core.log import say
 from .exit_codes import EXIT_RUNAWAY
 
 
-def read_calibration_inputs(args):
+def read_calibration_inputs(config, measurements):
     """(config data, options, parameters, welds, base data, source), every input checked before anything runs:
     the table, the measurements against the section and their traverses, and the first round's variants."""
-    data = resolve_paths(read_toml(args.config), Path(args.config).resolve().parent)
-    source = str(args.config)
+    data = resolve_paths(read_toml(config), Path(config).resolve().parent)
+    source = str(config)
     data, options, parameters = read_calibration(data, source)
-    welds = measured_welds(args.measurements)
+    welds = measured_welds(measurements)
     base = calibration_base(data, welds)
     check_measurements(welds, Config.from_dict(base, source=source))
     first_round = run_plan_of(base, welds, start_values(base, parameters, source), source)
@@ -46,17 +47,23 @@ def read_calibration_inputs(args):
     return data, options, parameters, welds, base, source, estimate
 
 
-def cmd_calibrate(args):
+def cmd_calibrate(config, measurements, out="diffwear_calibration", overwrite=False, arch="cpu",
+                  threads=None) -> int:
+    """``diffwear calibrate``: the [calibrate] parameters of ``config`` (a TOML file) fitted to ``measurements``
+    (per weld its traverse and profiles, or folders of them), written to ``out``; the exit status. The config and
+    the measurement files are checked first (a pipe among them would hang the reader), and refused where ``out``
+    holds one of them under a name the calibration writes."""
+    inputs = [readable_regular_file(config, "<file>"), *csv_files_of(measurements, "MEASUREMENTS")]
+    Workflow("calibrate", out, inputs=inputs, overwrite=overwrite).check_folder()
     with read_once():  # the traverses and profiles checked are those the fit runs: each file read once
-        return calibrate_and_write(args)
+        return calibrate_and_write(config, measurements, out, overwrite, arch, threads)
 
 
-def calibrate_and_write(args):
-    data, options, parameters, welds, _, source, estimate = read_calibration_inputs(args)
-    inputs = [args.config] + [path for w in welds for path in (w.hardness_csv, w.geometry_csv) if path] + [
+def calibrate_and_write(config, measurements, out, overwrite, arch, threads):
+    data, options, parameters, welds, _, source, estimate = read_calibration_inputs(config, measurements)
+    inputs = [config] + [path for w in welds for path in (w.hardness_csv, w.geometry_csv) if path] + [
         p.path for w in welds for p in w.profiles]
-    flow = Workflow("calibrate", Path(args.out), inputs=inputs, overwrite=args.overwrite, arch=args.arch,
-                    threads=args.threads)
+    flow = Workflow("calibrate", Path(out), inputs=inputs, overwrite=overwrite, arch=arch, threads=threads)
     flow.check(estimate)
     backend = flow.start_taichi()
     say(f"{source}: calibrating {', '.join(p.key for p in parameters)} on {len(welds)} weld(s); "
@@ -66,7 +73,7 @@ def calibrate_and_write(args):
     implausible = implausible_relief(fits, welds, fit.estimates)
     if implausible:
         raise ParameterError("MEASUREMENTS", implausible[1], str(implausible[0]))
-    flow.open(Path(args.config).read_text(encoding="utf-8"))  # the config as given, its comments kept
+    flow.open(Path(config).read_text(encoding="utf-8"))  # the config as given, its comments kept
     flow.write("result.npz", fitted.save)
     paths = [flow.write("calibration.csv", lambda path: write_calibration_csv(path, fit, parameters)),
              flow.write("calibration_profiles.csv", lambda path: write_profiles_csv(path, fits)),

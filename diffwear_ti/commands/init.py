@@ -4,7 +4,7 @@ Taichi nor the engine, so the command line runs it before they are imported."""
 import sys
 from pathlib import Path
 
-from ..config.templates import template_text
+from ..config.templates import TEMPLATE_NAMES, template_text
 from ..core.atomic import atomic_write_text
 from ..core.errors import ParameterError
 from ..runs.outputs import check_output_file
@@ -14,14 +14,14 @@ NEXT_STEP = {"weld": "diffwear run {file}", "envelope": "diffwear envelope {file
              "assess": "diffwear assess {file} WELDS... (hardness CSVs, or folders of them)"}
 
 
-def cmd_init(args):
-    """Write template ``args.template`` to ``args.file``: a file that is there already is refused unless
-    --overwrite, and so is a folder, or a file whose folder is missing or not writable."""
-    path = Path(args.file)
+def cmd_init(file, template=TEMPLATE_NAMES[0], overwrite=False) -> int:
+    """Write ``template`` (one of config.templates.TEMPLATE_NAMES) to ``file``: a file that is there already is
+    refused unless ``overwrite``, and so is a folder, or a file whose folder is missing or not writable."""
+    path = Path(file)
     check_output_file(path, "FILE")
-    if path.exists() and not args.overwrite:
+    if path.exists() and not overwrite:
         raise ParameterError("FILE", "already exists (--overwrite replaces it)", str(path))
-    atomic_write_text(path, template_text(args.template, path))
-    print(f"diffwear: wrote {path} (template {args.template}); run it with: "
-          f"{NEXT_STEP[args.template].format(file=path)}", file=sys.stderr)
+    atomic_write_text(path, template_text(template, path))
+    print(f"diffwear: wrote {path} (template {template}); run it with: "
+          f"{NEXT_STEP[template].format(file=path)}", file=sys.stderr)
     return 0
