@@ -18,8 +18,8 @@ engine and writes files (run, assess, envelope, calibrate, and any new one, such
 
 A new command writes, with its own inputs::
 
-    flow = Workflow("passage", args.out, config=args.config, inputs=csv_files, overwrite=args.overwrite,
-                    arch=args.arch, threads=args.threads)
+    flow = Workflow("passage", out, config=config_path, inputs=csv_files, overwrite=overwrite, arch=arch,
+                    threads=threads)
     estimate = runner.check(passage_plan, source)                # 1
     flow.check(estimate, text=config_text(data))                 # 2
     backend = flow.start_taichi()                                # 3
@@ -116,14 +116,6 @@ class Workflow:
     def __post_init__(self):
         object.__setattr__(self, "out", Path(self.out))
         object.__setattr__(self, "inputs", tuple(self.inputs))
-
-    @classmethod
-    def of(cls, args, inputs=(), command=None):
-        """The workflow of a command's parsed arguments (``args.command``, ``args.out``, ``args.config``, and where
-        the command has them --resume, --overwrite, --arch and --threads)."""
-        return cls(command or args.command, Path(args.out), getattr(args, "config", None), tuple(inputs),
-                   getattr(args, "resume", False), getattr(args, "overwrite", False), getattr(args, "arch", "cpu"),
-                   getattr(args, "threads", None))
 
     @property
     def checkpoint(self) -> Path:
