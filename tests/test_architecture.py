@@ -123,19 +123,23 @@ def test_no_import_cycle():
         assert cycle is None, " -> ".join(cycle)
 
 
+def beyond_parsing(name, tree):
+    """(target, line) of every import of a cli module outside CLI_IMPORTS, cli itself and the standard library."""
+    for target, _, _, line in imports(name, tree):
+        if target.startswith("!"):
+            if target[1:] not in sys.stdlib_module_names:
+                yield target[1:], line
+        elif layer(target) not in CLI_IMPORTS | {"cli"}:
+            yield target, line
+
+
 def test_cli_only_parses():
     """cli/ imports the commands layer, core, config and the standard library, and nothing else: no engine, run or
     report of its own, and no third-party library (Taichi comes with the commands, at start-up)."""
-    standard = sys.stdlib_module_names
-    wrong = []
-    for name, (path, tree) in MODULES.items():
-        if layer(name) != "cli":
-            continue
-        for target, _, _, line in imports(name, tree):
-            allowed = target[1:] in standard if target.startswith("!") else layer(target) in CLI_IMPORTS | {"cli"}
-            if not allowed:
-                wrong.append(f"{path.relative_to(PACKAGE.parent)}:{line}: cli imports {target.lstrip('!')}")
+    wrong = [f"{path.relative_to(PACKAGE.parent)}:{line}: cli imports {target}" for name, (path, tree)
+             in MODULES.items() if layer(name) == "cli" for target, line in beyond_parsing(name, tree)]
     assert not wrong, "\n".join(wrong)
+    assert any(layer(name) == "cli" for name in MODULES)
 
 
 def test_deferred_imports_are_optional_or_heavy_libraries():
@@ -245,11 +249,15 @@ def test_kernel_stages_take_bundles():
 
 
 def test_the_rule_catches_what_it_forbids(tmp_path):
-    """The checks above fail on an upward, a deferred and a private import (so a green run means something)."""
+    """The checks above fail on an upward, a deferred and a private import, and on a cli import beyond parsing (so a
+    green run means something)."""
     tree = ast.parse("def f():\n    from ..runs.sweep import _assign\n")
     found = list(imports("engine.track", tree))
     assert ("runs.sweep", True, ["_assign"], 2) in found
     assert rank("runs.sweep") > rank("engine.track")
+    cli_tree = ast.parse("import os\nimport numpy\nfrom ..engine.backend import held_interrupts\n"
+                         "from ..commands.start import start_up\n")
+    assert sorted(beyond_parsing("cli", cli_tree)) == [("engine.backend", 3), ("numpy", 2)]
 
 
 def module_map(text):
