@@ -46,4 +46,4 @@ def __getattr__(name):
 
 __all__ = ["Config", "Contact", "Fatigue", "Numerics", "ParameterError", "Plasticity", "Rail", "Section", "Study", "Track",
            "Traffic", "Variant", "Vehicle", "WearLaw", "config_to_toml", "load_config", "preset", "save_config",
-           "__version__", *ON_FIRST_USE]
+           "__version__", *ON_FIRST_USE]  # noqa: PLE0604  # the names imported on first use

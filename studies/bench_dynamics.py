@@ -27,10 +27,10 @@ def main():
     from diffwear_ti.engine.backend import init_taichi
 
     backend = init_taichi(args.arch, threads=args.threads)
-    from diffwear_ti.engine import layouts
     from diffwear_ti import preset
-    from diffwear_ti.engine.host import DynamicsEngine
     from diffwear_ti.contact.reference import run_reference_passage
+    from diffwear_ti.engine import layouts
+    from diffwear_ti.engine.host import DynamicsEngine
 
     config = preset()
     veh = config.vehicle("passenger_loco")

@@ -19,6 +19,7 @@ os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 def monte_carlo_data(mgt, seeds):
     """The benchmark's config: every (weld variant, traffic seed) one combination, all in one engine group."""
     from bench_weld_study import weld_variants
+
     from diffwear_ti import Study, Traffic, preset
 
     data = preset().replace(variants=weld_variants(), study=Study(total_mgt=mgt),
@@ -29,7 +30,7 @@ def monte_carlo_data(mgt, seeds):
     variants = data.pop("variant")
     data["case"] = [dict(name=v["name"], **{f"variant.{k}": x for k, x in v.items() if k != "name"})
                     for v in variants]
-    data["variant"] = [dict(name="weld_repair")]
+    data["variant"] = [{"name": "weld_repair"}]
     return data
 
 

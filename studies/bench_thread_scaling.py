@@ -27,6 +27,7 @@ def best_step_kernels_s(threads, launches, worn_mgt):
     """Best seconds of one step's kernel part and of each of its kernels (backend.LaunchClock kinds), on the
     profiles after ``worn_mgt`` MGT."""
     from bench_weld_study import weld_variants
+
     from diffwear_ti import Study, preset
     from diffwear_ti.engine.backend import init_taichi
     from diffwear_ti.study.wear_study import WearStudy

@@ -96,7 +96,7 @@ def main():
     print(f"cpu: {platform.processor() or platform.machine()}, {os.cpu_count()} cores")
     deadline = time.perf_counter() + args.budget_s
     checks = [("CUDA against the CPU (tests/test_cuda.py)", ["-m", "pytest", "-q", "tests/test_cuda.py"],
-               dict(tail_lines=5, expect="1 passed"))]
+               {"tail_lines": 5, "expect": "1 passed"})]
     for arch in ("cuda", "cpu"):
         checks.append((f"weld study, {arch}", ["studies/bench_weld_study.py", "--arch", arch, "--no-contact-models"],
                        {}))

@@ -79,7 +79,7 @@ def main():
         profile = cProfile.Profile()
         profile.enable()
     start = time.perf_counter()
-    import taichi  # noqa: F401
+    import taichi  # noqa: F401  # its import time is what is measured here
     from bench_weld_study import weld_variants
 
     from diffwear_ti import Study, preset

@@ -23,9 +23,9 @@ def main():
     from diffwear_ti import preset
     from diffwear_ti.engine.backend import init_taichi
     from diffwear_ti.engine.host import DynamicsEngine
-    from diffwear_ti.report.figure_base import pyplot, save_figure
-    from diffwear_ti.physics import profiles
     from diffwear_ti.engine.track import TrackModel, pinned_pinned_frequency_hz
+    from diffwear_ti.physics import profiles
+    from diffwear_ti.report.figure_base import pyplot, save_figure
     from diffwear_ti.runs.passage_run import WheelPassage, weld_forces
 
     init_taichi("cpu")

@@ -219,7 +219,7 @@ def csv_differences(path_a, path_b):
 def file_differences(path_a, path_b):
     try:
         return npz_differences(path_a, path_b) if path_a.suffix == ".npz" else csv_differences(path_a, path_b)
-    except Exception as err:  # an unreadable file is a difference, reported, not a crash
+    except Exception as err:  # noqa: BLE001  # an unreadable file is a difference, reported, not a crash
         return [f"could not be read: {type(err).__name__}: {err}"]
 
 

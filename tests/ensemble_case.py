@@ -9,9 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from diffwear_ti.engine import layouts
-from diffwear_ti.engine import member_rows
-from diffwear_ti.engine import section_grid
+from diffwear_ti.engine import layouts, member_rows, section_grid
 from diffwear_ti.physics import profiles
 
 

@@ -19,7 +19,7 @@ def short_life_data():
     passes after about 3 MGT."""
     data = default_study_data()
     data["variant"][0]["variation_length_m"] = 0.05
-    data["study"] = dict(total_mgt=5.0, gradient_limit_mrad=0.3)
+    data["study"] = {"total_mgt": 5.0, "gradient_limit_mrad": 0.3}
     return data
 
 

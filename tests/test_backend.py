@@ -6,7 +6,7 @@ import taichi as ti
 
 @ti.func
 def _reads_an_undefined_name(x: ti.f64) -> ti.f64:
-    return x + not_defined_anywhere  # noqa: F821 (the compile error under test)
+    return x + not_defined_anywhere  # noqa: F821  # the compile error under test
 
 
 @ti.kernel

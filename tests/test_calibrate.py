@@ -38,9 +38,9 @@ def short_data():
     wear steps: a fast engine (the synthetic truth is made by the same)."""
     data = default_study_data()
     data.pop("variant")
-    data["section"] = dict(length_m=0.3, weld_position_m=0.15)
+    data["section"] = {"length_m": 0.3, "weld_position_m": 0.15}
     data["vehicle"] = [dict(data["vehicle"][0], tonnage_share=1.0)]
-    data["numerics"] = dict(wear_step_mgt=10.0, run_in_length_m=1.0, grid_spacing_m=5e-4)
+    data["numerics"] = {"wear_step_mgt": 10.0, "run_in_length_m": 1.0, "grid_spacing_m": 5e-4}
     data["calibrate"] = {"parameters": {"wear.coefficient_scale": [0.1, 10.0], "wear.hardness_exponent": [0.0, 2.0]}}
     return data
 
@@ -93,8 +93,8 @@ def test_without_noise_the_truth_to_1e_6(fits):
 def test_the_95_percent_interval_covers_the_truth_16_to_20_times_in_20(fits):
     """With the noise the fit was made for (iid, 3 um), the linearised interval is honest: binomial(20, 0.95)
     gives 16..20 covered with probability 0.997. The residual rms is the noise's."""
-    for key in TRUTH:
-        covered = sum(next(e for e in f.estimates if e.key == key).lower_95 <= TRUTH[key]
+    for key, truth in TRUTH.items():
+        covered = sum(next(e for e in f.estimates if e.key == key).lower_95 <= truth
                       <= next(e for e in f.estimates if e.key == key).upper_95 for f in fits[1:])
         assert 16 <= covered <= 20, (key, covered)
     assert all(abs(f.residual_rms_m - NOISE_M) < 0.1 * NOISE_M for f in fits[1:])
@@ -126,7 +126,7 @@ def test_the_command_writes_what_it_found(run_cli, survey, tmp_path, capsys):
     """diffwear calibrate on the noisy survey of seed 0 written as files: calibration.csv holds each estimate
     with its interval (covering the truth here), calibration.toml is the config at those values with the welds
     as its variants, and the figure is there."""
-    data, _, _, welds, folder = survey
+    _data, _, _, welds, _folder = survey
     measured = tmp_path / "measured"
     measured.mkdir()
     for w in welds:
@@ -155,7 +155,7 @@ def test_the_command_writes_what_it_found(run_cli, survey, tmp_path, capsys):
 
 def measured_folder(tmp_path, survey, drop=(), edit=None):
     """A copy of the noise-free survey's files (less ``drop``; ``edit(name, text)`` may change a file's text)."""
-    _, _, _, welds, folder = survey
+    _, _, _, _welds, folder = survey
     out = tmp_path / "measured"
     out.mkdir()
     for path in sorted(folder.glob("*.csv")):

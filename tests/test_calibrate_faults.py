@@ -11,7 +11,7 @@ import pytest
 from hypothesis import event, given
 from hypothesis import strategies as st
 from test_calibrate import short_data, write_traverses
-from test_fuzz_commands import FUZZ, assert_refused, no_start, outcome  # noqa: F401 (no_start: a fixture)
+from test_fuzz_commands import FUZZ, assert_refused, no_start, outcome  # noqa: F401  # no_start: a fixture
 
 from diffwear_ti.answers.calibrate import CALIBRATION_COLUMNS, correlation_column
 from diffwear_ti.config.study_config import toml_text

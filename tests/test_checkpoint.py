@@ -7,17 +7,16 @@ import sys
 
 import numpy as np
 import pytest
-
 from interrupts import python_sigint_handler, sigint_as_a_terminal_has_it
 
-from diffwear_ti.study.checkpoint import FAULT_KILL_ENV, Checkpoint
 from diffwear_ti.cli.commands import default_study_data
 from diffwear_ti.config.study_config import Config, toml_text
+from diffwear_ti.study.checkpoint import FAULT_KILL_ENV, Checkpoint
 
 
 def study_data(mgt):
     data = default_study_data()
-    data["study"] = dict(total_mgt=mgt)
+    data["study"] = {"total_mgt": mgt}
     data["variant"][0]["variation_length_m"] = 0.05
     return data
 
@@ -172,7 +171,7 @@ def test_ctrl_c_at_any_moment_exits_130_with_one_line(taichi_cpu, tmp_path, stra
     proc = subprocess.Popen([sys.executable, "-m", "diffwear_ti.cli", "run", str(config), "--out",
                              str(tmp_path / "out"), "--threads", "2", "--figure-workers", "2"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
-                            preexec_fn=sigint_as_a_terminal_has_it)
+                            preexec_fn=sigint_as_a_terminal_has_it)  # noqa: PLW1509  # one thread here
     time.sleep(after_s)
     if proc.poll() is not None:
         pytest.skip("the run finished before the interrupt")
@@ -202,11 +201,10 @@ def held_interrupts_raise_after_the_block():
     from diffwear_ti.engine.backend import held_interrupts
 
     reached_end = False
-    with pytest.raises(KeyboardInterrupt):
-        with held_interrupts():
-            os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(0.01)  # the handler has run by now
-            reached_end = True
+    with pytest.raises(KeyboardInterrupt), held_interrupts():
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.01)  # the handler has run by now
+        reached_end = True
     assert reached_end
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     with held_interrupts():  # no interrupt: nothing raised
@@ -222,8 +220,8 @@ def test_a_key_that_differs_in_every_variant_is_named_once():
     """A resume refusal over a sweep names each differing key once, with the first variant and how many more."""
     from diffwear_ti.config.compare import config_differences
 
-    saved = [dict(rail=dict(hardness_hv=274.0), variant=[dict(name=f"v{i}", magnitude_hv=float(i))]) for i in range(5)]
-    now = [dict(rail=dict(hardness_hv=300.0), variant=[dict(name=f"v{i}", magnitude_hv=float(i) + (i == 3))])
+    saved = [{"rail": {"hardness_hv": 274.0}, "variant": [{"name": f"v{i}", "magnitude_hv": float(i)}]} for i in range(5)]
+    now = [{"rail": {"hardness_hv": 300.0}, "variant": [{"name": f"v{i}", "magnitude_hv": float(i) + (i == 3)}]}
            for i in range(5)]
     refused, extended = config_differences(saved, now)
     assert refused == ["rail.hardness_hv (274.0 in the checkpoint, 300.0 now; variant v0 and 4 more)",
@@ -235,8 +233,8 @@ def test_a_checkpoint_from_before_a_key_existed_resumes():
     """A checkpoint written before a key was added (wear.coefficient_scale) holds that key's default: no
     difference; the key set to another value now is one."""
     from diffwear_ti.cli.commands import default_study_data
-    from diffwear_ti.config.study_config import Config
     from diffwear_ti.config.compare import config_differences
+    from diffwear_ti.config.study_config import Config
 
     now = Config.from_dict(default_study_data()).to_dict()
     old = {k: dict(v) if isinstance(v, dict) else v for k, v in now.items()}

@@ -3,16 +3,15 @@ half-space's response to roughness, the Taichi twin, the engine against the refe
 short waves without the post-filter, and the Fig. 13 answers beside the paper's model."""
 
 import dataclasses
-import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
+import tomllib
 
-from diffwear_ti.physics import static_contact
-from diffwear_ti.engine import section_grid
-from diffwear_ti.engine import layouts
+from diffwear_ti.engine import layouts, section_grid
 from diffwear_ti.physics import equivalent_ellipse as ee
+from diffwear_ti.physics import static_contact
 from diffwear_ti.physics.hertz import contact_modulus_pa, hertz_ellipse, wheel_rail_curvatures
 
 E, NU = 210e9, 0.3
@@ -48,8 +47,8 @@ def test_transverse_table_is_the_maximum(table):
     from scipy.optimize import minimize_scalar
 
     for s in (0.01, 0.3, 1.0, 2.7, 40.0):
-        best = minimize_scalar(lambda u: -float(ee.punch_stiffness_ratio(s * np.sqrt(np.exp(u)))) * (1 - np.exp(u)),
-                               bounds=(-40, -1e-12), method="bounded", options=dict(xatol=1e-12))
+        best = minimize_scalar(lambda u, s=s: -float(ee.punch_stiffness_ratio(s * np.sqrt(np.exp(u)))) * (1 - np.exp(u)),
+                               bounds=(-40, -1e-12), method="bounded", options={"xatol": 1e-12})
         t_value, t_slope, beta, kappa = ee.table_at(table, s)
         assert t_value == pytest.approx(-best.fun, rel=1e-6)
         h = 1e-3 * s
@@ -94,7 +93,7 @@ def test_roughness_response_is_the_elastic_half_space(table):
 
     config = preset()
     wavelengths = np.geomspace(0.005, 0.2, 30)
-    exact, ellipse, envelope, a = roughness_response(config, config.vehicle("passenger_loco"), wavelengths,
+    exact, ellipse, envelope, _a = roughness_response(config, config.vehicle("passenger_loco"), wavelengths,
                                                      table=table)
     assert np.max(np.abs(ellipse - exact)) < 0.02
     near_10 = np.argmin(np.abs(wavelengths - 0.01))
@@ -159,9 +158,9 @@ def test_engine_matches_the_reference_passage(taichi_cpu, nh_config, case):
     """The kernel's non-Hertzian passage against the float64 Newmark reference with the same contact: the
     force within 1 % of its dynamic part (as for Hertz), on a smooth rail, a 10 mrad dipped weld and 2 um
     waves of 10 mm."""
+    from diffwear_ti.contact.reference import run_reference_passage
     from diffwear_ti.engine.host import DynamicsEngine
     from diffwear_ti.physics import profiles
-    from diffwear_ti.contact.reference import run_reference_passage
 
     engine = DynamicsEngine(nh_config)
     x = engine.section.section_x()
@@ -210,11 +209,11 @@ def rough_rail_run(tmp_path, model, mgt, pressure="ellipse"):
 
     x = rough_rail_csv(tmp_path / "rough.csv")
     data = default_study_data()
-    data["variant"] = [dict(name="rough", geometry_model="csv", geometry_csv=str(tmp_path / "rough.csv"))]
+    data["variant"] = [{"name": "rough", "geometry_model": "csv", "geometry_csv": str(tmp_path / "rough.csv")}]
     data["contact"]["model"] = model
     data["contact"]["pressure"] = pressure
     data.setdefault("wear", {})["contact_filter"] = False
-    data["study"] = dict(total_mgt=mgt)
+    data["study"] = {"total_mgt": mgt}
     result = run_study(Config.from_dict(data))
     return x, result
 

@@ -3,8 +3,7 @@
 import numpy as np
 import pytest
 
-from diffwear_ti.engine import layouts
-from diffwear_ti.engine import section_grid
+from diffwear_ti.engine import layouts, section_grid
 from diffwear_ti.physics import profiles
 
 

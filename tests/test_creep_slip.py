@@ -2,8 +2,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from diffwear_ti.physics import creep
-from diffwear_ti.physics import slip
+from diffwear_ti.physics import creep, slip
 
 # Vollebregt's CONTACT program, example carter2d
 A0, R, G, NU, MU = 1e-3, 0.5, 82e9, 0.28, 0.3
@@ -124,6 +123,6 @@ def test_slip_zone_masses_are_the_antiderivative_over_equal_sub_intervals(xi_ove
         assert np.max(np.abs(masses - np.diff(g))) <= 1e-14 * total
         assert masses.sum() == pytest.approx(total, rel=1e-14)
         for q in (0, 5, n - 1):
-            exact = quad(lambda x: slip.pressure(x, p0, a0) * slip.slip(x, xi, a0, k), edges[q], edges[q + 1],
-                         limit=200, epsabs=0, epsrel=1e-13)[0]
+            exact = quad(lambda x: slip.pressure(x, p0, a0) * slip.slip(x, xi, a0, k),  # noqa: B023  # run at once
+                         edges[q], edges[q + 1], limit=200, epsabs=0, epsrel=1e-13)[0]
             assert masses[q] == pytest.approx(exact, rel=1e-10, abs=1e-12 * total)

@@ -6,7 +6,6 @@ import threading
 import time
 
 import pytest
-
 from interrupts import sigint_as_a_terminal_has_it
 from same_result import assert_same_result
 
@@ -21,7 +20,7 @@ pytest.importorskip("distributed")
 def sweep_data(mgt):
     """Four weld repairs (a sweep over lambda): four variants of one engine group."""
     data = default_study_data()
-    data["study"] = dict(total_mgt=mgt)
+    data["study"] = {"total_mgt": mgt}
     data["sweep"] = {"variant.variation_length_m": [0.03, 0.05, 0.07, 0.09]}
     return data
 
@@ -119,7 +118,7 @@ def monte_carlo_plan(seeds, cases):
     from diffwear_ti.runs.sweep import plan
 
     data = default_study_data()
-    data["traffic"] = dict(samples_per_vehicle=2, speed_cv=0.1)
+    data["traffic"] = {"samples_per_vehicle": 2, "speed_cv": 0.1}
     data["sweep"] = {"traffic.seed": list(range(1, seeds + 1))}
     data["case"] = [dict(name=f"l{k}", **{"variant.variation_length_m": 0.03 + 0.01 * k}) for k in range(cases)]
     return plan(data)
@@ -210,7 +209,8 @@ def test_ctrl_c_on_a_local_cluster_is_one_line(tmp_path):
     config.write_text(toml_text(sweep_data(300.0)))  # long enough that the workers are mid-kernel
     proc = subprocess.Popen([sys.executable, "-m", "diffwear_ti.cli", "run", str(config), "--out", str(tmp_path / "out"),
                              "--workers", "2", "--threads", "1"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True, preexec_fn=sigint_as_a_terminal_has_it)
+                            text=True, start_new_session=True,
+                            preexec_fn=sigint_as_a_terminal_has_it)  # noqa: PLW1509  # the test is one thread
     deadline = time.monotonic() + 60
     while not (tmp_path / "out" / "checkpoint" / "units" / "split.json").exists() and time.monotonic() < deadline:
         time.sleep(0.2)

@@ -7,13 +7,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from diffwear_ti.engine import section_grid
-from diffwear_ti.engine import layouts
-from diffwear_ti.engine import member_rows
-from diffwear_ti.physics import static_contact
 from diffwear_ti.config import bounds
-from diffwear_ti.physics import profiles
 from diffwear_ti.contact.reference import run_reference_passage
+from diffwear_ti.engine import layouts, member_rows, section_grid
+from diffwear_ti.physics import profiles, static_contact
 
 
 def vehicle(paper, name="passenger_loco", **changes):
@@ -41,7 +38,7 @@ def rms_difference(a, b, base):
 
 def test_start_in_static_equilibrium(engine, paper):
     veh = paper.vehicle("passenger_loco")
-    members, rows, result = run_one(engine, veh, record_every=100)
+    _members, _rows, result = run_one(engine, veh, record_every=100)
     x_c = result.records["x_contact_m"][0, 0]
     full = engine.track.rail_deflection(engine.track.static_deflection(x_c, veh.static_wheel_load_n), x_c)
     assert result.records["rail_deflection_m"][0, 0] == pytest.approx(full, rel=1e-9)
@@ -145,7 +142,7 @@ def test_constant_creepage_default_is_the_steady_one(engine, paper):
 
 def test_constant_power_keeps_torque_times_speed(engine, paper):
     veh = vehicle(paper, traction_mode="constant_power")
-    members, rows, result = run_one(engine, veh, dip(engine, 0.01))
+    members, _rows, result = run_one(engine, veh, dip(engine, 0.01))
     omega = result.records["omega_rad_s"][0]
     fx = result.records["creep_force_n"][0]
     h = engine.dt_s
@@ -264,9 +261,9 @@ def test_gpu_layout_gives_the_same_bits(engine):
     Taichi ndarrays, uploaded and read back), run here on the CPU, shared run-ins included, against the CPU's
     (one bin a thread, a member's modes together, NumPy arrays in place): records, wear and summaries are the
     same bits, so the layout is free to choose per device."""
-    from diffwear_ti.engine.backend import KernelArrays
-
     from ensemble_case import ensemble_hardness, make_ensemble
+
+    from diffwear_ti.engine.backend import KernelArrays
 
     members, rows = make_ensemble(engine)
     hardness = ensemble_hardness(engine)
@@ -294,8 +291,9 @@ def test_gpu_layout_gives_the_same_bits(engine):
 def test_launches_beyond_32_bit_tables_are_refused_before_the_kernel(engine):
     """Members x their wear row (or modal state) and members x records must stay inside the kernel's 32-bit
     indices: one member more is refused with the reason, before anything is allocated or launched."""
-    from diffwear_ti.engine.state import MODAL_STATE
     from ensemble_case import make_ensemble
+
+    from diffwear_ti.engine.state import MODAL_STATE
 
     members, rows = make_ensemble(engine, n_members=1)
     per_member = max(engine.section.n_points, engine.basis.n_modes * MODAL_STATE.count)
@@ -326,6 +324,7 @@ def test_same_results_with_one_and_two_threads(engine, tmp_path):
     assert np.array_equal(one["total"], engine.sum_wear(worn, *groups))
     # and a whole study: contact-row kernel, shared run-in, per-vehicle filter, wear sums
     from ensemble_case import short_weld_study
+
     from diffwear_ti.study.run import run_study
 
     assert np.array_equal(one["study_profiles"], run_study(short_weld_study()).profiles_m)

@@ -4,19 +4,19 @@ pattern that is not monotone in lambda is reported as intervals; stopped variant
 import numpy as np
 import pytest
 
+from diffwear_ti.answers.envelope import Bracket, EnvelopeLine, Verdict, search
 from diffwear_ti.cli import main
 from diffwear_ti.cli.commands import default_study_data
-from diffwear_ti.answers.envelope import Bracket, EnvelopeLine, Verdict, search
 from diffwear_ti.config.envelope import read_envelope
-from diffwear_ti.results.limits import acceptance_limits
 from diffwear_ti.config.study_config import Config, toml_text
 from diffwear_ti.core.errors import ParameterError
+from diffwear_ti.results.limits import acceptance_limits
 
 
 def envelope_data(**envelope):
     data = default_study_data()
-    data["envelope"] = dict(magnitudes_hv=[100.0, 140.0], min_variation_length_m=0.01, max_variation_length_m=0.09,
-                            scan_points=5, length_tolerance_m=0.002, service_life_mgt=3.0, flatness_limit_mm=0.008)
+    data["envelope"] = {"magnitudes_hv": [100.0, 140.0], "min_variation_length_m": 0.01, "max_variation_length_m": 0.09,
+                            "scan_points": 5, "length_tolerance_m": 0.002, "service_life_mgt": 3.0, "flatness_limit_mm": 0.008}
     data["envelope"].update(envelope)
     return data
 
@@ -109,7 +109,7 @@ def test_monte_carlo_p95_envelope_no_longer_than_the_mean(taichi_cpu):
     """Drawn traffic, 3 realisations: the envelope is found for the mean and for the 95th percentile, and the
     95th percentile's (a more demanding statistic of the same realisations) is no longer than the mean's."""
     data = envelope_data(magnitudes_hv=[140.0], scan_points=3, length_tolerance_m=0.01, realisations=3)
-    data["traffic"] = dict(samples_per_vehicle=2, speed_cv=0.1, axle_load_cv=0.05, friction_cv=0.1)
+    data["traffic"] = {"samples_per_vehicle": 2, "speed_cv": 0.1, "axle_load_cv": 0.05, "friction_cv": 0.1}
     _, _, lines, stats = find(data)
     assert stats == ("mean", "p95")
     mean, p95 = lines[(140.0, "mean")], lines[(140.0, "p95")]

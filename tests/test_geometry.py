@@ -1,8 +1,7 @@
 import numpy as np
 import pytest
 
-from diffwear_ti.physics import geometry
-from diffwear_ti.physics import profiles
+from diffwear_ti.physics import geometry, profiles
 
 R = 0.46
 DX = 1e-4

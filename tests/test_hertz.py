@@ -3,8 +3,13 @@ import pytest
 from scipy.special import ellipe, ellipk
 
 from diffwear_ti.core.constants import contact_modulus_pa
-from diffwear_ti.physics.hertz import (elliptic_ke, hertz_ellipse, kalker_c11, strip_slip_coefficient,
-                                       wheel_rail_curvatures)
+from diffwear_ti.physics.hertz import (
+    elliptic_ke,
+    hertz_ellipse,
+    kalker_c11,
+    strip_slip_coefficient,
+    wheel_rail_curvatures,
+)
 
 E, NU = 210e9, 0.3
 

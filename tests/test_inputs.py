@@ -16,12 +16,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from diffwear_ti.config import groups
-from diffwear_ti.core import errors
 from diffwear_ti.cli import main
+from diffwear_ti.config import groups
 from diffwear_ti.config.study_config import toml_text
-from diffwear_ti.runs.outputs import record_outputs
+from diffwear_ti.core import errors
 from diffwear_ti.results.result import StudyResult
+from diffwear_ti.runs.outputs import record_outputs
 
 
 def run(tmp_path, data=None, text=None, extra=(), name="cfg.toml"):
@@ -131,7 +131,7 @@ def test_fuzzed_bad_configs_are_refused_cleanly(short_study, tmp_path_factory, c
     non-finite, missing, unknown), and on some draws the file itself broken. Each exits 2, no traceback, --out
     untouched."""
     tmp = tmp_path_factory.mktemp("fuzz")
-    text, group, key, value = mutation
+    _text, group, key, value = mutation
     data = apply(short_study(), group, key, value)
     path, out = tmp / "bad.toml", tmp / "out"
     body = toml_text(data)
@@ -167,10 +167,10 @@ def test_runs_that_cannot_work_are_refused_with_the_key(short_study, tmp_path, c
 def test_passages_beyond_the_kernels_32_bit_tables_are_counted_out_exactly(short_study):
     """The wear rows of one launch are one flat table counted in 32 bits: one passage more than fits is refused
     by the count (whatever the memory), the largest number that fits is not."""
-    from diffwear_ti.engine import section_grid
     from diffwear_ti.config import bounds
-    from diffwear_ti.runs.sweep import plan
+    from diffwear_ti.engine import section_grid
     from diffwear_ti.runs.preflight import preflight
+    from diffwear_ti.runs.sweep import plan
 
     data = short_study()
     base = plan(data).groups[0].base
@@ -178,7 +178,7 @@ def test_passages_beyond_the_kernels_32_bit_tables_are_counted_out_exactly(short
     n_vehicles = len(base.traffic_vehicles)
     fits = (bounds.INT32_MAX // n_points) // n_vehicles
     for samples, ok in ((fits, True), (fits + 1, False)):
-        data["traffic"] = dict(samples_per_vehicle=samples)
+        data["traffic"] = {"samples_per_vehicle": samples}
         if ok:
             preflight(plan(data).groups, memory_limit_bytes=math.inf)
             continue
@@ -197,7 +197,7 @@ def test_an_irregularity_no_wheel_can_follow_is_refused(short_study, tmp_path, c
 def test_monte_carlo_corners_are_checked_up_front(short_study, tmp_path, capsys):
     """A torque within adhesion at the nominal traffic but not at the corner of its Monte Carlo range."""
     data = short_study()
-    data["traffic"] = dict(samples_per_vehicle=2, torque_cv=0.5, friction_cv=0.3, axle_load_cv=0.3)
+    data["traffic"] = {"samples_per_vehicle": 2, "torque_cv": 0.5, "friction_cv": 0.3, "axle_load_cv": 0.3}
     path, out = run(tmp_path, data)
     err = refused(capsys, ["run", str(path), "--out", str(out)], out, "tractive_torque_n_m")
     assert "Monte Carlo" in err
@@ -205,7 +205,7 @@ def test_monte_carlo_corners_are_checked_up_front(short_study, tmp_path, capsys)
 
 def test_csv_files_are_checked_and_read_relative_to_the_config(short_study, tmp_path, capsys):
     data = short_study()
-    data["variant"][0] = dict(name="measured", hardness_model="csv", hardness_csv="missing.csv")
+    data["variant"][0] = {"name": "measured", "hardness_model": "csv", "hardness_csv": "missing.csv"}
     path, out = run(tmp_path, data)
     refused(capsys, ["run", str(path), "--out", str(out)], out, "variant[0].hardness_csv")
     (tmp_path / "binary.csv").write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00")
@@ -224,8 +224,8 @@ def test_csv_files_are_checked_and_read_relative_to_the_config(short_study, tmp_
     config = tmp_path / "sub" / "cfg.toml"
     config.write_text(toml_text(data))
     from diffwear_ti.cli.commands import read_study
-    from diffwear_ti.runs.sweep import plan
     from diffwear_ti.runs.preflight import preflight
+    from diffwear_ti.runs.sweep import plan
 
     cwd = os.getcwd()
     try:
@@ -270,7 +270,7 @@ def test_max_depth_steps_are_estimated_and_a_full_disk_refused(short_study, taic
     est = runner.check(run_plan)
     steps = runner.run(run_plan).mgt.size - 1
     assert steps <= est.wear_steps <= 2.5 * steps and steps > 4 * 2.0  # more than fixed steps
-    points = int(round(1.0 / run_plan.configs[0].numerics.grid_spacing_m)) + 1
+    points = round(1.0 / run_plan.configs[0].numerics.grid_spacing_m) + 1
     assert est.disk_bytes > 2 * 2 * 8 * (est.wear_steps + 1) * points
     path, out = run(tmp_path, data)
     monkeypatch.setattr(checks, "free_disk_bytes", lambda folder: 0.5 * est.disk_bytes)
@@ -315,7 +315,7 @@ def test_a_late_group_is_refused_before_the_first_runs(short_study, tmp_path, ca
 
 def test_out_folder_is_guarded_and_overwrite_clears_it(short_study, run_cli, tmp_path, capsys):
     data = short_study()
-    data["variant"] = [dict(name="a"), dict(name="b", hardness_model="weld_repair", magnitude_hv=100.0)]
+    data["variant"] = [{"name": "a"}, {"name": "b", "hardness_model": "weld_repair", "magnitude_hv": 100.0}]
     path, out = run(tmp_path, data)
     assert run_cli("run", path, "--out", out) == 0
     err = capsys.readouterr().err
@@ -346,8 +346,8 @@ def test_a_runaway_variant_is_stopped_marked_and_exits_3(short_study, run_cli, t
     its status is runaway_after_limit and the run exits 0 with a note."""
     data = short_study()
     data["study"].update(total_mgt=3.0, flatness_limit_mm=50.0, gradient_limit_mrad=1000.0)
-    data["variant"] = [dict(name="deep_dip", geometry_model="dipped_weld", dip_angle_rad=0.04,
-                            irregularity_length_m=0.3), dict(name="flat")]
+    data["variant"] = [{"name": "deep_dip", "geometry_model": "dipped_weld", "dip_angle_rad": 0.04,
+                            "irregularity_length_m": 0.3}, {"name": "flat"}]
     path, out = run(tmp_path, data)
     assert run_cli("run", path, "--out", out) == 3
     lines = capsys.readouterr().err.splitlines()
@@ -376,7 +376,7 @@ def test_a_runaway_variant_is_stopped_marked_and_exits_3(short_study, run_cli, t
     assert final["deep_dip"] == "runaway: loss_of_contact at 1 MGT" and final["flat"] in ("ok", "over_limit")
     assert run_cli("run", path, "--out", out, "--overwrite", "--allow-runaway") == 0
     capsys.readouterr()
-    data["study"] = dict(total_mgt=1.0)
+    data["study"] = {"total_mgt": 1.0}
     path.write_text(toml_text(data))
     assert run_cli("run", path, "--out", out, "--overwrite") == 0
     summary = [line for line in capsys.readouterr().err.splitlines() if line.startswith("  ")]
@@ -402,11 +402,11 @@ def test_more_faults_refused_before_anything_runs(short_study, taichi_cpu, tmp_p
     refused(capsys, ["run", str(good), "--out", str(out), "--workers", workers], out, "--workers")
     no_table, _ = run(tmp_path, short_study(), name="no_envelope.toml")
     data = short_study()
-    data["variant"] = [dict(name="repair", hardness_model="weld_repair", variation_length_m=0.07,
-                            magnitude_hv=140.0)]
+    data["variant"] = [{"name": "repair", "hardness_model": "weld_repair", "variation_length_m": 0.07,
+                            "magnitude_hv": 140.0}]
     no_table.write_text(toml_text(data))
     refused(capsys, ["envelope", str(no_table), "--out", str(out)], out, "envelope: missing")
-    data["envelope"] = dict(max_variation_length_m=5.0)
+    data["envelope"] = {"max_variation_length_m": 5.0}
     too_long, _ = run(tmp_path, data, name="too_long.toml")
     refused(capsys, ["envelope", str(too_long), "--out", str(out)], out, "envelope.max_variation_length_m")
 
@@ -430,8 +430,8 @@ def test_implausible_traverses_refused_naming_the_file(short_study, run_cli, tmp
         path = tmp_path / "t.csv"
         path.write_text(text)
         data = short_study()
-        data["variant"] = [dict(name="measured", hardness_model="csv", hardness_csv=str(path),
-                                csv_positions="weld")]
+        data["variant"] = [{"name": "measured", "hardness_model": "csv", "hardness_csv": str(path),
+                                "csv_positions": "weld"}]
         return run(tmp_path, data)
 
     out = tmp_path / "out"

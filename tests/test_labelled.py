@@ -30,7 +30,7 @@ def test_dataset_labels(swept_result):
     """Dimensions step / increment / variant / x, the swept keys as variant coordinates, units on every
     variable; selecting by label gives the arrays."""
     ds = swept_result.to_xarray()
-    assert dict(ds.sizes) == dict(step=3, increment=2, variant=4, x=swept_result.x_m.size)
+    assert dict(ds.sizes) == {"step": 3, "increment": 2, "variant": 4, "x": swept_result.x_m.size}
     assert list(ds["variant.magnitude_hv"].values) == swept_result.swept["variant.magnitude_hv"]
     assert all("units" in ds[v].attrs for v in ds.data_vars)
     assert ds["vertical_deviation_mm"].attrs["units"] == "mm"
@@ -52,8 +52,8 @@ def test_xarray_and_netcdf_round_trips_keep_every_array(swept_result, tmp_path):
 def test_missing_extra_named(monkeypatch, swept_result):
     import sys
 
-    from diffwear_ti.results.labelled import EXTRA
     from diffwear_ti.core.errors import ParameterError
+    from diffwear_ti.results.labelled import EXTRA
 
     monkeypatch.setitem(sys.modules, "xarray", None)
     with pytest.raises(ParameterError, match="xarray") as err:

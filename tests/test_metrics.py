@@ -1,8 +1,7 @@
 import numpy as np
 import pytest
 
-from diffwear_ti.physics import metrics
-from diffwear_ti.physics import profiles
+from diffwear_ti.physics import metrics, profiles
 
 DX = 1e-4
 X = np.arange(0.0, 1.0 + DX / 2, DX)

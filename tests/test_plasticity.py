@@ -48,7 +48,7 @@ def test_full_sliding_values_and_surface_transition():
 
 
 def test_limit_falls_monotonically_with_mu():
-    mu, ratio, limit, depth = pl.elastic_limit_table(0.3)
+    _mu, ratio, limit, _depth = pl.elastic_limit_table(0.3)
     none = int(np.argmin(np.abs(ratio)))  # the axis is signed: braking below zero
     assert ratio[none] == 0.0
     assert np.all(np.diff(limit[:, -1]) < 0)  # full sliding (Johnson's Figure 10 case)

@@ -83,8 +83,8 @@ def test_every_variant_runs_once_per_draw(tmp_path):
     keeps its own keys beside calibration.draw."""
     posterior = read_posterior(write_calibration(tmp_path / "calibration.csv"))
     data = default_study_data()
-    data["variant"] = [dict(name="flat"), dict(name="weld", hardness_model="weld_repair", variation_length_m=0.05,
-                                               magnitude_hv=100.0)]
+    data["variant"] = [{"name": "flat"}, {"name": "weld", "hardness_model": "weld_repair", "variation_length_m": 0.05,
+                                               "magnitude_hv": 100.0}]
     drawn = with_draws(data, posterior, 3, seed=0)
     configs, _, swept = expand(drawn)
     assert [c.variants[0].name for c in configs] == [f"{v}__draw={k}" for v in ("flat", "weld") for k in range(3)]
@@ -96,11 +96,11 @@ def test_every_variant_runs_once_per_draw(tmp_path):
 
 def short_weld_data(total_mgt=30.0):
     data = default_study_data()
-    data["section"] = dict(length_m=0.3, weld_position_m=0.15)
+    data["section"] = {"length_m": 0.3, "weld_position_m": 0.15}
     data["vehicle"] = [dict(data["vehicle"][0], tonnage_share=1.0)]
-    data["numerics"] = dict(wear_step_mgt=10.0, run_in_length_m=1.0, grid_spacing_m=5e-4)
+    data["numerics"] = {"wear_step_mgt": 10.0, "run_in_length_m": 1.0, "grid_spacing_m": 5e-4}
     data["variant"][0].update(variation_length_m=0.05, magnitude_hv=80.0)
-    data["study"] = dict(total_mgt=total_mgt, gradient_limit_mrad=0.5)
+    data["study"] = {"total_mgt": total_mgt, "gradient_limit_mrad": 0.5}
     return data
 
 

@@ -210,7 +210,7 @@ def test_the_summary_names_a_crack_initiated_as_a_failure(damaging):
     lines = summary_lines(damaging)
     first = first_mgt_initiated(damaging)
     for v, name in enumerate(damaging.variant_names):
-        block = [line for line in lines if line.startswith(f"  {name}: ") or line.startswith("    ")]
+        block = [line for line in lines if line.startswith((f"  {name}: ", "    "))]
         text = "\n".join(lines)
         if np.isfinite(first[v]):
             step = int(np.searchsorted(damaging.mgt, first[v]))

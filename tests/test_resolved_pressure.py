@@ -3,6 +3,8 @@ integral of the resolved p s, engine.pressure_stage): the table against the solv
 peak against the solve on the rail's own grid, the Taichi twins against their NumPy twins, and a passage of the
 engine against both."""
 
+import itertools
+
 import numpy as np
 import pytest
 import taichi as ti
@@ -181,7 +183,7 @@ def kernels(taichi_cpu):
                     hardness, hardness, 0, hardness.shape[0], x0, dx, law, False, False, False)
                 x_lo = x_hi
 
-    return dict(resolve=resolve, slip_zone=slip_zone)
+    return {"resolve": resolve, "slip_zone": slip_zone}
 
 
 def test_relief_modes_and_peak_twins(kernels, e_star):
@@ -263,7 +265,7 @@ def test_the_resolved_wear_is_the_integral_of_the_resolved_pressure_times_the_sl
     mids = 0.5 * (edges[1:] + edges[:-1])
     resolved = mass * np.array([wear.resolved_ratio(modes, p0, mid, a) for mid in mids])
     fine = []
-    for x_lo, x_hi in zip(edges[:-1], edges[1:]):
+    for x_lo, x_hi in itertools.pairwise(edges):
         xs = np.linspace(x_lo, x_hi, 4001)
         p = np.maximum(slip.pressure(xs, p0, a) + rp.pressure_change(modes, xs / a), 0.0)
         f = p * slip.slip(xs, creepage, a, k_slip)

@@ -10,16 +10,8 @@ import numpy as np
 import pytest
 import taichi as ti
 
-from diffwear_ti.engine import member_rows
-from diffwear_ti.engine import layouts
-from diffwear_ti.engine import wheel_contact
-from diffwear_ti.engine import section_grid
-from diffwear_ti.physics import creep
-from diffwear_ti.physics import geometry
-from diffwear_ti.physics import hertz
-from diffwear_ti.physics import plasticity
-from diffwear_ti.physics import slip
-from diffwear_ti.physics import wear
+from diffwear_ti.engine import layouts, member_rows, section_grid, wheel_contact
+from diffwear_ti.physics import creep, geometry, hertz, plasticity, slip, wear
 from diffwear_ti.physics.wear import WEAR_LAW, WEAR_SUBINTERVALS
 
 REL = 1e-12
@@ -103,8 +95,8 @@ def kernels(taichi_cpu):
             for c in ti.static(range(section_grid.STEPPED_CHANNELS)):
                 out[i, c] = v[c]
 
-    return dict(scalar_physics=scalar_physics, lookups=lookups, hertz_lookups=hertz_lookups, deposit=deposit,
-                slip_zone=slip_zone, rows_at=rows_at)
+    return {"scalar_physics": scalar_physics, "lookups": lookups, "hertz_lookups": hertz_lookups, "deposit": deposit,
+                "slip_zone": slip_zone, "rows_at": rows_at}
 
 
 def test_scalar_physics_twins(kernels, paper):
@@ -205,7 +197,7 @@ def test_slip_zone_wear_twin(kernels, paper):
     out = np.zeros((n, WEAR_SUBINTERVALS, 2))
     kernels["slip_zone"](patches, hardness, wear.wear_law_row(paper.wear), out, 0.0, 2e-4, 33.3, 2e-5, 0.3)
     for i in range(n):
-        at = lambda x: np.interp(x, 2e-4 * np.arange(301), hardness)  # noqa: E731 (also the wear scale here)
+        at = lambda x: np.interp(x, 2e-4 * np.arange(301), hardness)
         pos, vol = wear.step_wear_volumes(patches[i, 0], patches[i, 1], patches[i, 2], patches[i, 3], patches[i, 4],
                                           33.3, 2e-5, 0.3, at, paper.wear, scale_at=at)
         assert close(out[i, :, 0], pos) and close(out[i, :, 1], vol)
@@ -271,7 +263,7 @@ def stage_kernels(taichi_cpu):
             e, shape = beam.deflection_shape_ti(x[i], element_length, blocks.shape[0], phi)
             out[i] = track.quadratic_form_ti(blocks, e, shape)
 
-    return dict(modal_stages=modal_stages, contact_step=contact_step, compliance=compliance)
+    return {"modal_stages": modal_stages, "contact_step": contact_step, "compliance": compliance}
 
 
 @pytest.mark.parametrize("member_fastest", [False, True], ids=["cpu_layout", "gpu_layout"])
@@ -341,9 +333,9 @@ def test_solve_contact_stage_twin(stage_kernels):
     out = np.zeros((n, 4))
     stage_kernels["contact_step"](wheels, inputs, out)
     for i in range(n):
-        twin = wheel_contact.wheel_rail_step(dict(wheel_displacement_m=wheels[i, 0], wheel_velocity_m_s=wheels[i, 1],
-                                       normal_force_n=wheels[i, 2], omega_rad_s=0.0, creepage=0.0,
-                                       rail_deflection_m=0.0), *inputs[i])
+        twin = wheel_contact.wheel_rail_step({"wheel_displacement_m": wheels[i, 0], "wheel_velocity_m_s": wheels[i, 1],
+                                       "normal_force_n": wheels[i, 2], "omega_rad_s": 0.0, "creepage": 0.0,
+                                       "rail_deflection_m": 0.0}, *inputs[i])
         assert close(out[i], [twin["wheel_displacement_m"], twin["wheel_velocity_m_s"], twin["normal_force_n"],
                               twin["rail_deflection_m"]], rel=1e-10)
 
@@ -370,8 +362,8 @@ def test_plasticity_stage_twin(engine, paper):
     physics.plasticity.plastic_margins, for a driving and a braking wheel on a weld repair."""
     import dataclasses
 
-    from diffwear_ti.physics.plasticity import PLASTIC_MARGINS
     from diffwear_ti.physics import profiles
+    from diffwear_ti.physics.plasticity import PLASTIC_MARGINS
 
     x = engine.section.section_x()
     hardness = profiles.weld_repair_hardness(x, 274.0, 0.07, 140.0, engine.section.weld_m, 0.03)[None, :]

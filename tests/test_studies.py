@@ -14,7 +14,6 @@ except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
 from diffwear_ti import config_to_toml
-from diffwear_ti.cli import main
 from diffwear_ti.config.bounds import ENGINE_MAX_AXLES
 from diffwear_ti.config.study_config import toml_value
 from diffwear_ti.results.result import StudyResult

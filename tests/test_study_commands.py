@@ -60,8 +60,8 @@ def test_plot_redraws_from_a_saved_result(run_cli, tmp_path):
 
 def test_default_study_resumes(run_cli, tmp_path, monkeypatch):
     """The built-in default study, shortened: interrupted, it resumes from its checkpoint."""
-    import diffwear_ti.cli.commands as commands
-    import diffwear_ti.runs.runner as runner
+    from diffwear_ti.cli import commands
+    from diffwear_ti.runs import runner
 
     base = commands.default_study_data()
     base["study"]["total_mgt"] = 3.0

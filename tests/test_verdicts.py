@@ -33,9 +33,9 @@ def refused(capsys, args, *named):
 
 
 @pytest.mark.parametrize("section, variant, numbers", [
-    (dict(length_m=1.0, weld_position_m=0.5), dict(variation_length_m=5.0), ("5015 mm", "500 mm")),
+    ({"length_m": 1.0, "weld_position_m": 0.5}, {"variation_length_m": 5.0}, ("5015 mm", "500 mm")),
     # lambda is far shorter than the section, but the repair sits 0.2 m from the start: 15 + 190 mm > 200 mm
-    (dict(length_m=1.0, weld_position_m=0.2), dict(variation_length_m=0.19), ("205 mm", "200 mm")),
+    ({"length_m": 1.0, "weld_position_m": 0.2}, {"variation_length_m": 0.19}, ("205 mm", "200 mm")),
 ])
 def test_a_weld_repair_beyond_the_section_ends_is_refused_by_run(short_study, tmp_path, capsys, section, variant,
                                                                  numbers):
@@ -60,8 +60,8 @@ def test_a_weld_repair_that_just_fits_passes_the_checks(short_study):
 
 def test_an_envelope_scanning_repairs_beyond_the_section_ends_is_refused(tmp_path, capsys):
     data = default_study_data()
-    data["envelope"] = dict(magnitudes_hv=[140.0], min_variation_length_m=0.01, max_variation_length_m=0.6,
-                            scan_points=3, length_tolerance_m=0.01, service_life_mgt=1.0)
+    data["envelope"] = {"magnitudes_hv": [140.0], "min_variation_length_m": 0.01, "max_variation_length_m": 0.6,
+                            "scan_points": 3, "length_tolerance_m": 0.01, "service_life_mgt": 1.0}
     out = tmp_path / "out"
     refused(capsys, ["envelope", str(config_file(tmp_path, data)), "--out", str(out)],
             "envelope.max_variation_length_m", "615 mm", "500 mm")
@@ -77,7 +77,7 @@ def small_result(short_study, taichi_cpu):
     from diffwear_ti.runs.runner import run_configs
 
     data = short_study(2.0)
-    data["variant"].append(dict(name="homogeneous"))
+    data["variant"].append({"name": "homogeneous"})
     return run_configs(data)
 
 
@@ -86,10 +86,10 @@ def with_fatigue(result):
     steps, variants, points = result.profiles_m.shape
     on = [c.replace(fatigue=dataclasses.replace(c.fatigue, enabled=True)) for c in result.variant_configs]
     rng = np.random.default_rng(1)
-    arrays = dict(rcf_damage_index=np.cumsum(rng.random((steps, variants, points)), axis=0),
-                  rcf_damage_per_mgt=rng.random((steps - 1, variants, points)),
-                  rcf_fi_surface_max=rng.random((steps - 1, variants, points)),
-                  rcf_fi_surface_low_max=rng.random((steps - 1, variants, points)))
+    arrays = {"rcf_damage_index": np.cumsum(rng.random((steps, variants, points)), axis=0),
+                  "rcf_damage_per_mgt": rng.random((steps - 1, variants, points)),
+                  "rcf_fi_surface_max": rng.random((steps - 1, variants, points)),
+                  "rcf_fi_surface_low_max": rng.random((steps - 1, variants, points))}
     return dataclasses.replace(result, config=on[0].replace(variants=result.config.variants), variant_configs=on,
                                **arrays)
 
@@ -328,15 +328,15 @@ def test_monte_carlo_summary_counts_and_lists_the_runaways(tmp_path):
     assert "  1 of 3 variants pass; worst: ramped (the gradient limit at 2 MGT); 1 without a verdict (ran away)" \
         in lines
     runaway_lines = [line for line in lines if "RUNAWAY" in line]
-    assert runaway_lines == [f"  RUNAWAY: 1 of 3 variants ran away and were stopped (1 before their answer, 0 only "
-                             f"after a limit); listed in {RUNAWAY_FILE}"]
+    assert runaway_lines == [(f"  RUNAWAY: 1 of 3 variants ran away and were stopped (1 before their answer, 0 only "
+                              f"after a limit); listed in {RUNAWAY_FILE}")]
     assert not any(line.startswith(("  flat:", "  lost:")) for line in lines)  # the worst realisation's alone
     assert [line for line in lines if line.startswith("  ramped: FAIL gradient")]
     assert "  every realisation's verdict: exceedance.csv (its status and first MGT over each limit)" in lines
     paths = write_realisation_tables(result, tmp_path)
     assert [p.name for p in paths] == ["monte_carlo.csv", RUNAWAY_FILE]
-    assert read_csv(tmp_path / RUNAWAY_FILE) == [dict(variant_id="2", variant="lost", cause="loss_of_contact",
-                                                      mgt="1", after_limit="no")]
+    assert read_csv(tmp_path / RUNAWAY_FILE) == [{"variant_id": "2", "variant": "lost", "cause": "loss_of_contact",
+                                                      "mgt": "1", "after_limit": "no"}]
     result.swept = {}
     assert "runaways.csv" not in " ".join(summary_lines(result))
     assert write_realisation_tables(result, tmp_path / "none") == []

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from diffwear_ti.core.constants import HV_TO_PA
 from diffwear_ti.config.groups import WearLaw
+from diffwear_ti.core.constants import HV_TO_PA
 from diffwear_ti.physics import wear
 
 LAW = WearLaw()

@@ -7,12 +7,9 @@ import numpy as np
 import pytest
 
 from diffwear_ti import ParameterError, Study, Variant
-from diffwear_ti.engine import layouts
-from diffwear_ti.engine import section_grid
-from diffwear_ti.physics import static_contact
 from diffwear_ti.core.constants import HV_TO_PA
-from diffwear_ti.physics import hertz
-from diffwear_ti.physics import slip
+from diffwear_ti.engine import layouts, section_grid
+from diffwear_ti.physics import hertz, slip, static_contact
 from diffwear_ti.physics import wear as pw
 from diffwear_ti.results.result import StudyResult
 from diffwear_ti.runs.runner import run_configs
@@ -123,7 +120,7 @@ def test_placement_options_keep_volume(steady, paper):
     n = steady.section.n_points
     hardness = np.full((1, n), 274.0)
     base = steady.run(*steady.build([(veh, None, None, 0)]), record=False, hardness_hv=hardness).wear[0]
-    for change in (dict(placement="contact_point"), dict(geometric_shift=False)):
+    for change in ({"placement": "contact_point"}, {"geometric_shift": False}):
         cfg = steady.config.replace(wear=dataclasses.replace(steady.config.wear, **change))
         other = DynamicsEngine(cfg, track=steady.track)
         w = other.run(*other.build([(veh, None, None, 0)]), record=False, hardness_hv=hardness).wear[0]
@@ -189,12 +186,12 @@ def test_flat_rail_stable_for_150_mgt(taichi_cpu, paper):
     x = result.x_m
     z = result.profiles_m[-1, 0]
     z = z - np.polyval(np.polyfit(x, z, 1), x)
-    shift = int(round(paper.track.sleeper_spacing_m / dx))
+    shift = round(paper.track.sleeper_spacing_m / dx)
     assert np.corrcoef(z[:-shift][500:], z[shift:][500:])[0, 1] > 0.9
     assert result.diagnostics["two_point_contact"][:, 0].max() == 0
 
 
-@pytest.mark.parametrize("change", [dict(grid_spacing_m=1e-4), dict(time_step_s=1e-5)])
+@pytest.mark.parametrize("change", [{"grid_spacing_m": 1e-4}, {"time_step_s": 1e-5}])
 def test_resolution_converged_at_50_mgt(taichi_cpu, paper, weld_50, change):
     fine = run_study(short_study(paper, [WELD70], 50.0, **change))
     base = weld_50.profiles_m[-1, 0]
@@ -299,9 +296,9 @@ def test_drawn_vehicles_have_their_rotational_step_checked_once_a_step(taichi_cp
     assert len(asked[0]) == len(drawn) // 2  # both variants drew the same six passages
 
 
-COACH = dict(name="coach", speed_km_h=120.0, axle_load_t=10.0, unsprung_mass_kg=1200.0, tractive_torque_n_m=0.0,
-             wheel_inertia_kg_m2=60.0, wheel_radius_m=0.40, traction_mode="free_wheel", creepage=0.0,
-             tonnage_share=0.0)
+COACH = {"name": "coach", "speed_km_h": 120.0, "axle_load_t": 10.0, "unsprung_mass_kg": 1200.0, "tractive_torque_n_m": 0.0,
+             "wheel_inertia_kg_m2": 60.0, "wheel_radius_m": 0.40, "traction_mode": "free_wheel", "creepage": 0.0,
+             "tonnage_share": 0.0}
 
 
 def test_a_vehicle_of_zero_tonnage_changes_nothing(taichi_cpu, paper):
@@ -320,8 +317,8 @@ def test_each_vehicle_type_filtered_with_its_own_patch(taichi_cpu, paper):
     """The wear of mixed traffic is the share-weighted sum of each vehicle type's wear alone (to round-off):
     no vehicle's filter depends on who else is in the traffic. Each type's cut-off is its own 2 a0, unless
     wear.filter_cutoff_m overrides it."""
-    from diffwear_ti.study.wear_study import WearStudy
     from diffwear_ti.study.traffic import filter_cutoff_m
+    from diffwear_ti.study.wear_study import WearStudy
 
     cfg = short_study(paper, [WELD10, WELD70], 1.0)
     shares = [v.tonnage_share for v in cfg.vehicles]
@@ -390,8 +387,8 @@ def test_runaway_causes_in_order_and_kept():
     assert RUNAWAY_CAUSES == ("loss_of_contact", "two_point_contact", "growth")
     configs = [Study(max_growth_mm_per_mgt=0.05)] * 5
     configs = [type("C", (), {"study": s})() for s in configs]
-    diagnostics = dict(loss_of_contact=np.array([1.0, 0.0, 0.0, 1.0, 0.0]),
-                       two_point_contact=np.array([1.0, 1.0, 0.0, 0.0, 0.0]))
+    diagnostics = {"loss_of_contact": np.array([1.0, 0.0, 0.0, 1.0, 0.0]),
+                       "two_point_contact": np.array([1.0, 1.0, 0.0, 0.0, 0.0])}
     growth = np.array([1.0, 1.0, 1.0, 0.0, 0.01])
     stopped = np.array([0, 0, 0, 0, 2])
     assert runaway_causes(stopped, diagnostics, growth, configs).tolist() == [1.0, 2.0, 3.0, 1.0, 2.0]
@@ -431,12 +428,12 @@ def test_a_coefficient_scale_sweep_shares_one_launch_and_scales_the_wear(taichi_
     """wear.coefficient_scale multiplies every wear coefficient: its variants run in one launch (it acts through
     the variant's wear factor), a factor 2 doubles the first step's wear to the bit (scaling by 2 is exact in
     binary arithmetic, the filter is linear), and 1 is the law as given."""
-    from diffwear_ti.runs.sweep import plan
     from diffwear_ti.config.sharing import engine_keys
+    from diffwear_ti.runs.sweep import plan
 
     data = paper.to_dict()
-    data["variant"] = [dict(name="weld", hardness_model="weld_repair", variation_length_m=0.05, magnitude_hv=140.0)]
-    data["study"] = dict(total_mgt=2.0)
+    data["variant"] = [{"name": "weld", "hardness_model": "weld_repair", "variation_length_m": 0.05, "magnitude_hv": 140.0}]
+    data["study"] = {"total_mgt": 2.0}
     data["sweep"] = {"wear.coefficient_scale": [1.0, 2.0], "wear.hardness_exponent": [0.0, 0.5]}
     run_plan = plan(data)
     assert len(run_plan.groups) == 1 and engine_keys(run_plan.configs[0]) == engine_keys(run_plan.configs[3])

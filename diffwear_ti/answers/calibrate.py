@@ -27,11 +27,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..config.data import flat_keys
 from ..config.study_config import Config
 from ..physics.profile_files import read_once
 from ..runs import runner
 from ..runs.sweep import plan
-from ..config.data import flat_keys
 from .assess import weld_variant
 from .measurements import detrended
 

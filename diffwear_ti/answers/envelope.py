@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -197,7 +198,7 @@ class EnvelopeLine:
     @property
     def monotone(self) -> bool:
         passes = self.scan_passes
-        return all(not (b and not a) for a, b in zip(passes, passes[1:]))
+        return all(not (b and not a) for a, b in itertools.pairwise(passes))
 
     def passing_intervals_m(self, env: Envelope):
         """The lambda intervals that pass, each end bisected to the tolerance."""

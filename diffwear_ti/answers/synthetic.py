@@ -21,7 +21,7 @@ from .measurements import MeasuredProfile, MeasuredWeld, read_profile
 def survey_positions_m(config, spacing_m):
     """Positions from the weld centre over the whole wear section, every ``spacing_m``."""
     start = -config.section.weld_position_m
-    n = int(round(config.section.length_m / spacing_m))
+    n = round(config.section.length_m / spacing_m)
     return start + spacing_m * np.arange(n + 1)
 
 

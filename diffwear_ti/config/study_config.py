@@ -106,11 +106,11 @@ class Config:
                 return v
         raise KeyError(f"no vehicle named {name!r}; have {[v.name for v in self.vehicles]}")
 
-    def replace(self, **changes) -> "Config":
+    def replace(self, **changes) -> Config:
         return dataclasses.replace(self, **changes)
 
     @classmethod
-    def from_dict(cls, data: dict, source: str | None = None) -> "Config":
+    def from_dict(cls, data: dict, source: str | None = None) -> Config:
         if not isinstance(data, dict):
             raise ParameterError("<config>", "must be a table", source)
         known = set(_GROUPS) | {"vehicle", "variant"}
@@ -150,7 +150,7 @@ class Config:
         out["variant"] = [v.to_dict() for v in self.variants]
         return out
 
-    def with_keys(self, keys: dict, source: str | None = None, table: str = "keys") -> "Config":
+    def with_keys(self, keys: dict, source: str | None = None, table: str = "keys") -> Config:
         """The config with dotted keys set (``{"wear.coefficient_scale": 2.7, "vehicle[0].speed_km_h": 80.0}``, as a
         [sweep] names them: :func:`.data.assign_key`), checked as a whole again; a fault names ``table.key``."""
         data = self.to_dict()

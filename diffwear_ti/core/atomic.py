@@ -42,9 +42,8 @@ def atomic_write_text(path, text: str):
 @contextmanager
 def csv_writer(path):
     """An atomic CSV file: ``with csv_writer(path) as w: w.writerow(...)``."""
-    with atomic_path(path) as partial:
-        with open(partial, "w", newline="") as fh:
-            yield csv.writer(fh)
+    with atomic_path(path) as partial, open(partial, "w", newline="") as fh:
+        yield csv.writer(fh)
 
 
 @contextmanager

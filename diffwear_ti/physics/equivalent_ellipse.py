@@ -189,13 +189,13 @@ def optimal_patch(table, height, integral, x0, dx, delta, x_wheel, radius, curva
             break
     m, _, _ = _gap_terms(height, integral, x0, dx, delta, x_wheel, radius, a, xc)
     if m <= 0.0:
-        return dict(a=a, b=0.0, xc=xc, stiffness=0.0, gap=delta, force=0.0)
+        return {"a": a, "b": 0.0, "xc": xc, "stiffness": 0.0, "gap": delta, "force": 0.0}
     s = np.sqrt(3.0 * m / curvature_b) / a
     t_value, _, beta, kappa = table_at(table, s)
     b = beta * a
     stiffness = contact_modulus * a * kappa
     gap = delta - m + curvature_b * b * b / 3.0
-    return dict(a=a, b=b, xc=xc, stiffness=stiffness, gap=gap, force=contact_modulus * a * m * t_value)
+    return {"a": a, "b": b, "xc": xc, "stiffness": stiffness, "gap": gap, "force": contact_modulus * a * m * t_value}
 
 
 def contact_force(table, height, integral, x0, dx, free_approach, compliance, x_wheel, radius, curvature_b,
@@ -203,7 +203,7 @@ def contact_force(table, height, integral, x0, dx, free_approach, compliance, x_
     """The step's end force F = P(free_approach - compliance F) by Newton on the convex P (each tangent is the
     line stiffness (delta - gap) of the current patch), from the guess (a, xc, force). Returns the patch dict
     at the solution."""
-    patch = dict(a=a, b=0.0, xc=xc, stiffness=0.0, gap=free_approach, force=0.0)
+    patch = {"a": a, "b": 0.0, "xc": xc, "stiffness": 0.0, "gap": free_approach, "force": 0.0}
     for _ in range(OUTER_ITERATIONS):
         delta = free_approach - compliance * force
         patch = optimal_patch(table, height, integral, x0, dx, delta, x_wheel, radius, curvature_b, contact_modulus,
@@ -319,7 +319,7 @@ def _gap_terms_ti(rows: ti.template(), p: ProfileRow, delta: ti.f64, x_wheel: ti
 @ti.func
 def _load_slope_ti(table: ti.template(), rows: ti.template(), p: ProfileRow, delta: ti.f64, x_wheel: ti.f64,
                    radius: ti.f64, curvature_b: ti.f64, a: ti.f64, xc: ti.f64):
-    m, dm_da, chord = _gap_terms_ti(rows, p, delta, x_wheel, radius, a, xc)
+    m, dm_da, _chord = _gap_terms_ti(rows, p, delta, x_wheel, radius, a, xc)
     g = 0.0
     if m > 0.0:
         s = ti.sqrt(3.0 * m / curvature_b) / a
@@ -335,12 +335,12 @@ def optimal_patch_ti(table: ti.template(), rows: ti.template(), p: ProfileRow, d
     """Twin of :func:`optimal_patch`."""
     a, xc = a_guess, xc_guess
     for iteration in range(PATCH_ITERATIONS):
-        m_here, dm_here, chord_slope = _gap_terms_ti(rows, p, delta, x_wheel, radius, a, xc)
+        _m_here, _dm_here, chord_slope = _gap_terms_ti(rows, p, delta, x_wheel, radius, a, xc)
         xc = _centre_step_ti(rows, p, x_wheel, radius, a, xc, chord_slope)
         g, m = _load_slope_ti(table, rows, p, delta, x_wheel, radius, curvature_b, a, xc)
         if m <= 0.0:
             break
-        g_step, m_step = _load_slope_ti(table, rows, p, delta, x_wheel, radius, curvature_b, a * (1.0 + NEWTON_STEP),
+        g_step, _m_step = _load_slope_ti(table, rows, p, delta, x_wheel, radius, curvature_b, a * (1.0 + NEWTON_STEP),
                                         xc)
         slope = (g_step - g) / (a * NEWTON_STEP)
         step = 0.5 * a
@@ -352,7 +352,7 @@ def optimal_patch_ti(table: ti.template(), rows: ti.template(), p: ProfileRow, d
         a = a + step
         if ti.abs(step) <= RELATIVE_TOLERANCE * a:
             break
-    m, dm_end, chord_end = _gap_terms_ti(rows, p, delta, x_wheel, radius, a, xc)
+    m, _dm_end, _chord_end = _gap_terms_ti(rows, p, delta, x_wheel, radius, a, xc)
     out = Patch(a=a, b=0.0, xc=xc, stiffness=0.0, gap=delta, force=0.0)
     if m > 0.0:
         s = ti.sqrt(3.0 * m / curvature_b) / a

@@ -57,7 +57,7 @@ def _period_response(period, dx_m, cutoff_wavelength_m):
 
 def moving_average(increment_m, dx_m, length_m):
     """A plain centred moving average (for comparison only: it leaks short wavelengths)."""
-    points = max(1, int(round(length_m / dx_m)))
+    points = max(1, round(length_m / dx_m))
     kernel = np.full(points, 1.0 / points)
     w = np.asarray(increment_m, dtype=np.float64)
     return np.convolve(np.pad(w, points, mode="reflect"), kernel, mode="same")[points:-points]

@@ -52,7 +52,7 @@ def lsq_slope_curvature(profile_m, dx_m, half_window_m):
 
 def lsq_half_points(half_window_m, dx_m) -> int:
     """Grid points each side of the least-squares window (at least one)."""
-    return max(1, int(round(half_window_m / dx_m)))
+    return max(1, round(half_window_m / dx_m))
 
 
 def wheel_envelope(profile_m, dx_m, wheel_radius_m, search_half_width_m=0.05):
@@ -134,8 +134,8 @@ def contact_geometry(profile_m, dx_m, wheel_radius_m, contact_half_length_m, sea
     z_c, shift, offset = wheel_envelope(profile_m, dx_m, wheel_radius_m, search_half_width_m)
     slope, curvature = lsq_slope_curvature(profile_m, dx_m, contact_half_length_m)
     too_concave = concave_beyond_wheel(curvature, wheel_radius_m)
-    return dict(z_c_m=z_c, shift_m=shift, slope=slope, curvature_1_m=curvature,
-                too_concave=too_concave, two_point=two_point_contact(offset, too_concave))
+    return {"z_c_m": z_c, "shift_m": shift, "slope": slope, "curvature_1_m": curvature,
+                "too_concave": too_concave, "two_point": two_point_contact(offset, too_concave)}
 
 
 def interpolate_on_grid(values, x0_m, dx_m, x_m):

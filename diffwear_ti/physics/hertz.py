@@ -114,7 +114,7 @@ def hertz_ellipse(normal_force_n, curvature_a_1_m, curvature_b_1_m, youngs_modul
     unit_long = np.cbrt(3.0 * k_minus_e_over_m / (2.0 * np.pi * small_c * e_star))
     unit_approach = 3.0 * k / (2.0 * np.pi * unit_long * e_star)
     hertz_constant = 1.0 / unit_approach**1.5
-    return dict(a_m=a, b_m=b, p0_pa=p0, approach_m=approach, hertz_constant_n_m15=hertz_constant)
+    return {"a_m": a, "b_m": b, "p0_pa": p0, "approach_m": approach, "hertz_constant_n_m15": hertz_constant}
 
 
 def wheel_rail_curvatures(wheel_radius_m, rail_curvature_1_m, rail_crown_radius_m, wheel_transverse_radius_m=np.inf):
@@ -243,8 +243,8 @@ def hertz_ellipse_tabulated(normal_force_n, curvature_a_1_m, curvature_b_1_m, yo
     p0 = np.where(positive, 3.0 * n / (2.0 * np.pi * np.where(positive, a * b, 1.0)), 0.0)
     unit_approach = 3.0 * fk / (2.0 * np.pi * unit_long * e_star)
     approach = unit_approach * np.cbrt(n) ** 2
-    return dict(a_m=a, b_m=b, p0_pa=p0, approach_m=approach,
-                hertz_constant_n_m15=1.0 / (unit_approach * np.sqrt(unit_approach)))
+    return {"a_m": a, "b_m": b, "p0_pa": p0, "approach_m": approach,
+                "hertz_constant_n_m15": 1.0 / (unit_approach * np.sqrt(unit_approach))}
 
 
 # ---------------------------------------------------------------- Taichi twins (the contact-row kernel)

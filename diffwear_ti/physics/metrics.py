@@ -58,7 +58,7 @@ def versine_mm(profile_m, dx_m, base_m=1.0):
     """Largest |mid-chord offset| (mm) under a straightedge of ``base_m`` slid along the profile."""
     z = np.asarray(profile_m, dtype=np.float64)
     n = z.shape[-1]
-    half = int(round(0.5 * base_m / dx_m))
+    half = round(0.5 * base_m / dx_m)
     if 2 * half >= n:
         raise ValueError(f"base_m: a {base_m} m straightedge does not fit on the {dx_m * (n - 1)} m profile")
     offset = z[..., half:n - half] - 0.5 * (z[..., :n - 2 * half] + z[..., 2 * half:])
@@ -118,7 +118,7 @@ def ramp_angle_change_along_mrad(profile_m, dx_m, base_m=0.05):
     """(x, ramp-angle change in mrad) at every grid point with a whole chord of ``base_m`` on each side."""
     z = np.asarray(profile_m, dtype=np.float64)
     n = z.shape[-1]
-    steps = int(round(base_m / dx_m))
+    steps = round(base_m / dx_m)
     if 2 * steps >= n:
         raise ValueError(f"base_m: two {base_m} m chords do not fit on the profile")
     behind = (z[..., steps:n - steps] - z[..., :n - 2 * steps]) / (steps * dx_m)
@@ -138,10 +138,10 @@ def worst_position_m(metric, profile_m, dx_m):
 
 def surface_quality(profile_m, dx_m, speed_km_h=None):
     """All metrics of one profile as a dict (mm, mrad; QI when a line speed is given)."""
-    out = dict(vertical_deviation_mm=vertical_deviation_mm(profile_m, dx_m),
-               versine_mm=versine_mm(profile_m, dx_m),
-               max_gradient_mrad=dutch_gradient_mrad(profile_m, dx_m),
-               ramp_angle_change_mrad=ramp_angle_change_mrad(profile_m, dx_m))
+    out = {"vertical_deviation_mm": vertical_deviation_mm(profile_m, dx_m),
+               "versine_mm": versine_mm(profile_m, dx_m),
+               "max_gradient_mrad": dutch_gradient_mrad(profile_m, dx_m),
+               "ramp_angle_change_mrad": ramp_angle_change_mrad(profile_m, dx_m)}
     if speed_km_h is not None:
         out["quality_index"] = out["max_gradient_mrad"] / float(dutch_gradient_limit_mrad(speed_km_h))
     return out

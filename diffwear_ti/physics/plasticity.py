@@ -22,7 +22,7 @@ import taichi as ti
 from ..config.bounds import FRICTION_COEFFICIENT_MAX
 from ..core.atomic import atomic_path, exclusive
 from ..core.constants import YIELD_INTERCEPT_MPA, YIELD_SLOPE_MPA_PER_HV
-from ..core.layout import PLASTIC_MARGINS, PLASTIC_VERDICTS, YIELD_LAWS  # noqa: F401 (this module's names too)
+from ..core.layout import PLASTIC_MARGINS, PLASTIC_VERDICTS, YIELD_LAWS  # noqa: F401  # re-exported: names of this module too
 from . import ellipse_stress as es
 from .ellipse_stress import deviatoric_coordinates, smallest_ball_radius
 
@@ -284,8 +284,8 @@ def _line_contact_tables(nu):
             first[i, j], depth[i, j] = 1.0 / value, z
             surface[i, j] = 1.0 / max_surface_von_mises(m, abs(r), nu, driving=r >= 0)[0]
     limits = np.array([shakedown_line_contact(t, nu) for t in SHAKEDOWN_TRACTION])
-    return dict(mu=mu, ratio=ratio, first_yield=first, first_yield_depth=depth, surface=surface,
-                traction=SHAKEDOWN_TRACTION, perfectly_plastic=limits[:, 0], kinematic=limits[:, 1])
+    return {"mu": mu, "ratio": ratio, "first_yield": first, "first_yield_depth": depth, "surface": surface,
+                "traction": SHAKEDOWN_TRACTION, "perfectly_plastic": limits[:, 0], "kinematic": limits[:, 1]}
 
 
 def _ellipse_corrections(nu, line_first_yield):
@@ -295,7 +295,7 @@ def _ellipse_corrections(nu, line_first_yield):
     kinematic = np.array([es.kinematic_shakedown(g, nu) for g in ASPECT_POINTS]) / line_kinematic
     line_surface = SQRT3 / (1.0 - 2.0 * nu)  # frictionless plane strain: sx = sz = -p0, sy = -2 nu p0
     surface = np.array([es.surface_yield(g, nu) for g in ASPECT_POINTS]) / line_surface
-    return dict(aspect=ASPECT_POINTS.copy(), first_yield_3d=first, shakedown_3d=kinematic, surface_3d=surface)
+    return {"aspect": ASPECT_POINTS.copy(), "first_yield_3d": first, "shakedown_3d": kinematic, "surface_3d": surface}
 
 
 def _line_kinematic_von_mises(nu, depths=16, path_points=61):

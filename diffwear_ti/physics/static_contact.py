@@ -70,8 +70,8 @@ def steady_wear(config: Config, vehicle: Vehicle, hardness_hv=None) -> dict:
     k = archard_coefficient(s * vehicle.speed_m_s, p, hardness, config.wear)
     scale = config.wear.coefficient_scale * (hardness / rail.hardness_hv) ** (-config.wear.hardness_exponent)
     per_passage = float(scale * np.trapezoid(k * p * s, x) / (hardness * HV_TO_PA))
-    return dict(creepage=xi, cx=cx, slip_zone_m=2 * xi / k_slip, wear_per_passage_m=per_passage,
-                wear_per_mgt_m=per_passage * vehicle.axles_per_mgt())
+    return {"creepage": xi, "cx": cx, "slip_zone_m": 2 * xi / k_slip, "wear_per_passage_m": per_passage,
+                "wear_per_mgt_m": per_passage * vehicle.axles_per_mgt()}
 
 
 def flat_rail_wear_per_mgt_m(config: Config, hardness_hv=None) -> float:

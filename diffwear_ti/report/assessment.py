@@ -45,8 +45,8 @@ def envelope_columns(statistics):
 def traverse_columns(weld):
     """The traverse's span, its extremes and its fitted weld repair."""
     points, hardness, fit = fitted_repair(weld)
-    row = dict(traverse_from_mm=f"{1e3 * points[0]:g}", traverse_to_mm=f"{1e3 * points[-1]:g}",
-               min_hardness_hv=f"{hardness.min():g}", max_hardness_hv=f"{hardness.max():g}")
+    row = {"traverse_from_mm": f"{1e3 * points[0]:g}", "traverse_to_mm": f"{1e3 * points[-1]:g}",
+               "min_hardness_hv": f"{hardness.min():g}", "max_hardness_hv": f"{hardness.max():g}"}
     if fit is None:
         return row | {c: "" for c in FIT_COLUMNS}, None
     weld_hv = np.nanmean([fit.before.weld_hv, fit.after.weld_hv]) if np.isfinite(
@@ -110,7 +110,7 @@ def assessment_rows(result, welds, envelope=None):
     stopped, final = runaways(result), statuses(result)[-1]
     rows, fits = [], []
     for v, weld in enumerate(welds):
-        row = dict(weld=weld.name, hardness_csv=str(weld.hardness_csv), geometry_csv=str(weld.geometry_csv or ""))
+        row = {"weld": weld.name, "hardness_csv": str(weld.hardness_csv), "geometry_csv": str(weld.geometry_csv or "")}
         traverse, fit = traverse_columns(weld)
         row.update(traverse, service_mgt=f"{result.mgt[-1]:g}", status=final[v])
         row.update(limit_columns(result, v, over, limits, broken[v], stopped[v]))

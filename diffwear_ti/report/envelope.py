@@ -22,23 +22,23 @@ def tolerance_decimals(env: Envelope) -> int:
 def envelope_rows(lines, env: Envelope, limits):
     """The rows of envelope.csv (dicts of ENVELOPE_COLUMNS), by statistic then Delta: lengths in mm to the
     search's tolerance, and the limits every candidate was judged against (``limits``, an AcceptanceLimits)."""
-    mm = lambda length_m: f"{1e3 * length_m:.{tolerance_decimals(env)}f}"  # noqa: E731
+    mm = lambda length_m: f"{1e3 * length_m:.{tolerance_decimals(env)}f}"
     rows = []
     for (magnitude, stat), line in sorted(lines.items(), key=lambda kv: (kv[0][1], kv[0][0])):
         beyond = line.just_beyond
         longest = line.max_length_m
         intervals = line.passing_intervals_m(env)
-        rows.append(dict(
-            magnitude_hv=f"{magnitude:g}",
-            max_variation_length_mm="" if math.isnan(longest) else mm(longest),
-            limiting_metric=(beyond.limiting if beyond else ("none in the range" if line.monotone and all(
+        rows.append({
+            "magnitude_hv": f"{magnitude:g}",
+            "max_variation_length_mm": "" if math.isnan(longest) else mm(longest),
+            "limiting_metric": (beyond.limiting if beyond else ("none in the range" if line.monotone and all(
                 line.scan_passes) else "")),
-            mgt_at_limit_just_beyond=f"{beyond.first_mgt:.6g}" if beyond else "",
-            statistic=stat, monotone="yes" if line.monotone else "no",
-            passing_intervals_mm="; ".join(f"{mm(a)}-{mm(b)}" for a, b in intervals) or "none",
-            service_life_mgt=f"{env.service_life_mgt:g}", length_tolerance_mm=f"{1e3 * env.length_tolerance_m:g}",
-            flatness_limit_mm=f"{limits.flatness_mm:g}", gradient_limit_mrad=f"{limits.gradient_mrad:.4g}",
-            ramp_limit_mrad=f"{limits.ramp_change_mrad:g}" if limits.ramp_change_mrad > 0 else "not applied"))
+            "mgt_at_limit_just_beyond": f"{beyond.first_mgt:.6g}" if beyond else "",
+            "statistic": stat, "monotone": "yes" if line.monotone else "no",
+            "passing_intervals_mm": "; ".join(f"{mm(a)}-{mm(b)}" for a, b in intervals) or "none",
+            "service_life_mgt": f"{env.service_life_mgt:g}", "length_tolerance_mm": f"{1e3 * env.length_tolerance_m:g}",
+            "flatness_limit_mm": f"{limits.flatness_mm:g}", "gradient_limit_mrad": f"{limits.gradient_mrad:.4g}",
+            "ramp_limit_mrad": f"{limits.ramp_change_mrad:g}" if limits.ramp_change_mrad > 0 else "not applied"})
     return rows
 
 

@@ -52,8 +52,8 @@ def findings(result):
         bound = cfg.study.max_growth_mm_per_mgt
         fast = np.flatnonzero(growth[:, v] > bound)
         if fast.size:
-            out[v].append(("growth", f"the deviation grows faster than {bound:g} mm/MGT from "
-                                     f"{result.mgt[fast[0] + 1]:g} MGT ({growth[fast[0], v]:.3g} mm/MGT)", True))
+            out[v].append(("growth", (f"the deviation grows faster than {bound:g} mm/MGT from "
+                                      f"{result.mgt[fast[0] + 1]:g} MGT ({growth[fast[0], v]:.3g} mm/MGT)"), True))
     return out
 
 
@@ -98,8 +98,8 @@ def runaway_lines(result, stopped, answered):
         if not count:
             return []
         after = sum(answered)
-        return [f"  RUNAWAY: {count} of {len(stopped)} variants ran away and were stopped ({count - after} before "
-                f"their answer, {after} only after a limit); listed in {RUNAWAY_FILE}"]
+        return [(f"  RUNAWAY: {count} of {len(stopped)} variants ran away and were stopped ({count - after} before "
+                 f"their answer, {after} only after a limit); listed in {RUNAWAY_FILE}")]
     return [f"  RUNAWAY{' AFTER ITS LIFE' if after else ''} {name}: {r[0]} at {r[1]:g} MGT; stopped there: outside "
             f"the model's validity, its numbers from then on are not a result"
             for name, r, after in zip(result.variant_names, stopped, answered) if r is not None]

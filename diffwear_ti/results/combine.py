@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
 
 import numpy as np
 
@@ -20,10 +21,10 @@ def on_common_mgt(results):
     for r in results:
         idx = np.searchsorted(np.round(r.mgt, 9), common)
         profiles = r.profiles_m[idx]
-        diagnostics = {k: np.array([v[a:b].max(axis=0) if b > a else v[a] for a, b in zip(idx[:-1], idx[1:])])
+        diagnostics = {k: np.array([v[a:b].max(axis=0) if b > a else v[a] for a, b in itertools.pairwise(idx)])
                        for k, v in r.diagnostics.items()}
         for k in ("min_creepage",):
-            diagnostics[k] = np.array([r.diagnostics[k][a:b].min(axis=0) for a, b in zip(idx[:-1], idx[1:])])
+            diagnostics[k] = np.array([r.diagnostics[k][a:b].min(axis=0) for a, b in itertools.pairwise(idx)])
         out.append(dataclasses.replace(r, mgt=common, profiles_m=profiles, wear_m=profiles[:-1] - profiles[1:],
                                        metrics={k: v[idx] for k, v in r.metrics.items()}, diagnostics=diagnostics,
                                        swept={}, **fatigue_on_common_mgt(r, idx)))
@@ -36,7 +37,7 @@ def fatigue_on_common_mgt(result, idx):
     if result.rcf_damage_index is None:
         return {}
     step_mgt = np.diff(result.mgt)
-    spans = list(zip(idx[:-1], idx[1:]))
+    spans = list(itertools.pairwise(idx))
     shape = (len(spans),) + result.rcf_damage_index.shape[1:]
     per_mgt = [np.average(result.rcf_damage_per_mgt[a:b], axis=0, weights=step_mgt[a:b]) for a, b in spans]
     out = {"rcf_damage_index": result.rcf_damage_index[idx], "rcf_damage_per_mgt": np.reshape(np.array(per_mgt), shape)}

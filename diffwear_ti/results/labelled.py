@@ -57,9 +57,9 @@ DIAGNOSTICS = {"two_point_contact": ("1", "two-point contact in the step"),
                "max_creepage": ("1", "largest longitudinal creepage of the step"),
                "runaway_cause": ("1", "why the variant was stopped from this step on")}
 """The diagnostics' units and long names but the plasticity verdicts' (:func:`diagnostic_label`)."""
-YES_NO = dict(flag_values=np.array([0, 1], dtype=np.int8), flag_meanings="no yes")
-RUNAWAY_FLAGS = dict(flag_values=np.arange(len(RUNAWAY_CAUSES) + 1, dtype=np.int8),
-                     flag_meanings=" ".join(("none",) + RUNAWAY_CAUSES))
+YES_NO = {"flag_values": np.array([0, 1], dtype=np.int8), "flag_meanings": "no yes"}
+RUNAWAY_FLAGS = {"flag_values": np.arange(len(RUNAWAY_CAUSES) + 1, dtype=np.int8),
+                     "flag_meanings": " ".join(("none",) + RUNAWAY_CAUSES)}
 """The integer flags of the verdicts (yes/no) and of the runaway cause (0: none, then results.schema's causes)."""
 
 
@@ -99,27 +99,27 @@ def flagged(array, flags):
 def to_dataset(result):
     """The result as an ``xarray.Dataset`` (see the module's text)."""
     xr = _xarray()
-    attrs = dict(Conventions=CONVENTIONS, title="diffwear_ti study result", source=f"diffwear_ti {VERSION}",
-                 diffwear_ti_version=VERSION, config_json=json.dumps(result.config.to_dict()),
-                 variant_configs_json=json.dumps([c.to_dict() for c in result.variant_configs]),
-                 timings_json=json.dumps(result.timings), swept_keys_json=json.dumps(list(result.swept)),
-                 arrays_json=json.dumps(result.array_names()))
+    attrs = {"Conventions": CONVENTIONS, "title": "diffwear_ti study result", "source": f"diffwear_ti {VERSION}",
+                 "diffwear_ti_version": VERSION, "config_json": json.dumps(result.config.to_dict()),
+                 "variant_configs_json": json.dumps([c.to_dict() for c in result.variant_configs]),
+                 "timings_json": json.dumps(result.timings), "swept_keys_json": json.dumps(list(result.swept)),
+                 "arrays_json": json.dumps(result.array_names())}
     return xr.Dataset(data_variables(xr, result), coords=coordinates(result), attrs=attrs)
 
 
 def data_variables(xr, result) -> dict:
     """The result's arrays, fatigue arrays, metrics and diagnostics as labelled variables."""
-    values = dict(profile_m=result.profiles_m, wear_m=result.wear_m, hardness_hv=result.hardness_hv,
-                  initial_profile_m=result.initial_profile_m)
-    data = {name: xr.Variable(dims, values[name], attrs=dict(units=units, long_name=doc))
+    values = {"profile_m": result.profiles_m, "wear_m": result.wear_m, "hardness_hv": result.hardness_hv,
+                  "initial_profile_m": result.initial_profile_m}
+    data = {name: xr.Variable(dims, values[name], attrs={"units": units, "long_name": doc})
             for name, (dims, units, doc) in ARRAYS.items()}
     for name, (dims, units, doc) in FATIGUE_VARIABLES.items():
         if getattr(result, name) is not None:
-            data[name] = xr.Variable(dims, getattr(result, name), attrs=dict(units=units, long_name=doc,
-                                                                             group="fatigue"))
+            data[name] = xr.Variable(dims, getattr(result, name), attrs={"units": units, "long_name": doc,
+                                                                             "group": "fatigue"})
     for name, array in result.metrics.items():
         units, doc = METRICS.get(name, ("1", name))
-        data[name] = xr.Variable(("step", "variant"), array, attrs=dict(units=units, long_name=doc, group="metric"))
+        data[name] = xr.Variable(("step", "variant"), array, attrs={"units": units, "long_name": doc, "group": "metric"})
     for name, array in result.diagnostics.items():
         units, doc, flags = diagnostic_label(name)
         array, flags = flagged(array, flags)
@@ -131,20 +131,20 @@ def data_variables(xr, result) -> dict:
 def coordinates(result) -> dict:
     """The steps, traffic, variants, positions and swept keys the variables are labelled by."""
     steps = np.arange(result.mgt.size)
-    traffic = dict(units="Mt", long_name="traffic carried, million gross tonnes (MGT)")
-    coords = dict(step=("step", steps, dict(long_name="step (0: the initial rail)")),
-                  mgt=("step", result.mgt, traffic),
-                  increment=("increment", steps[1:], dict(long_name="wear step")),
-                  increment_mgt=("increment", result.mgt[1:], traffic | dict(long_name="traffic at the wear "
-                                                                                      "step's end, MGT")),
-                  variant=("variant", np.array(result.variant_names, dtype=object), dict(long_name="variant name")),
-                  x=("x", result.x_m, dict(units="m", long_name="position from the section start")),
-                  x_from_weld=("x", result.from_weld_m(result.x_m),
-                               dict(units="m", long_name="position from the weld centre (negative before it)")))
+    traffic = {"units": "Mt", "long_name": "traffic carried, million gross tonnes (MGT)"}
+    coords = {"step": ("step", steps, {"long_name": "step (0: the initial rail)"}),
+                  "mgt": ("step", result.mgt, traffic),
+                  "increment": ("increment", steps[1:], {"long_name": "wear step"}),
+                  "increment_mgt": ("increment", result.mgt[1:], traffic | {"long_name": "traffic at the wear "
+                                                                                      "step's end, MGT"}),
+                  "variant": ("variant", np.array(result.variant_names, dtype=object), {"long_name": "variant name"}),
+                  "x": ("x", result.x_m, {"units": "m", "long_name": "position from the section start"}),
+                  "x_from_weld": ("x", result.from_weld_m(result.x_m),
+                               {"units": "m", "long_name": "position from the weld centre (negative before it)"})}
     for key, swept in result.swept.items():
         # each in its own type (a swept seed stays an integer, a switch a bool), so that it reads back as it was
         coords[key] = ("variant", np.array(swept, dtype=object if any(isinstance(v, str) for v in swept) else None),
-                       dict(long_name=f"swept key {key}"))
+                       {"long_name": f"swept key {key}"})
     return coords
 
 

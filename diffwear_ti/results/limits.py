@@ -45,7 +45,7 @@ class AcceptanceLimits:
 
     def checked(self):
         """(limit name, metric, limit value) of every limit that applies."""
-        values = dict(flatness=self.flatness_mm, gradient=self.gradient_mrad, ramp=self.ramp_change_mrad)
+        values = {"flatness": self.flatness_mm, "gradient": self.gradient_mrad, "ramp": self.ramp_change_mrad}
         return [(name, metric, values[name]) for name, metric in LIMIT_METRICS.items()
                 if name != "ramp" or self.ramp_change_mrad > 0]
 
@@ -98,7 +98,7 @@ def exceedance_mgt(result, crack=True):
     for name, metric, _ in [c for lim in limits for c in lim.checked()]:
         if name in out:
             continue
-        values = np.array([dict((n, v) for n, _, v in lim.checked()).get(name, np.inf) for lim in limits])
+        values = np.array([{n: v for n, _, v in lim.checked()}.get(name, np.inf) for lim in limits])
         out[name] = first_mgt_over(result.mgt, result.metrics[metric], values)
     if crack and has_fatigue(result):
         out[CRACK_LIMIT] = first_mgt_initiated(result)

@@ -79,7 +79,7 @@ class StudyResult:
         return labelled.to_dataset(self)
 
     @classmethod
-    def from_xarray(cls, dataset) -> "StudyResult":
+    def from_xarray(cls, dataset) -> StudyResult:
         """The result a :meth:`to_xarray` Dataset holds; one that lacks an array, a metric or a diagnostic it
         should hold raises ParameterError."""
         fields, listed = labelled.dataset_fields(dataset)
@@ -90,14 +90,14 @@ class StudyResult:
         return result
 
     @classmethod
-    def from_netcdf(cls, path) -> "StudyResult":
+    def from_netcdf(cls, path) -> StudyResult:
         """The result a NetCDF file of :func:`diffwear_ti.results.labelled.write_netcdf` holds."""
         return cls.from_xarray(labelled.open_netcdf(path))
 
-    def select(self, index) -> "StudyResult":
+    def select(self, index) -> StudyResult:
         """The variants ``index`` (in that order), the swept values kept."""
         index = np.asarray(index)
-        take = lambda array, axis: (array if axis is None or array is None  # noqa: E731
+        take = lambda array, axis: (array if axis is None or array is None
                                     else np.take(array, index, axis=axis))
         return dataclasses.replace(
             self, config=self.config.replace(variants=tuple(self.config.variants[i] for i in index)),
@@ -107,11 +107,11 @@ class StudyResult:
             variant_configs=[self.variant_configs[i] for i in index])
 
     @classmethod
-    def side_by_side(cls, results) -> "StudyResult":
+    def side_by_side(cls, results) -> StudyResult:
         """The variants of results on the same MGT steps, one after another; their timings added up."""
         results = with_fatigue_arrays_alike(results)
         first = results[0]
-        join = lambda name, axis: (getattr(first, name) if axis is None or getattr(first, name) is None  # noqa: E731
+        join = lambda name, axis: (getattr(first, name) if axis is None or getattr(first, name) is None
                                    else np.concatenate([getattr(r, name) for r in results], axis=axis))
         timings = {}
         for r in results:
@@ -135,9 +135,9 @@ class StudyResult:
         arrays = {name: getattr(self, name) for name in ARRAY_VARIANT_AXIS if getattr(self, name) is not None}
         arrays.update({f"metric__{k}": v for k, v in self.metrics.items()})
         arrays.update({f"diagnostic__{k}": v for k, v in self.diagnostics.items()})
-        meta = dict(format_version=FORMAT_VERSION, config=self.config.to_dict(), timings=self.timings,
-                    variant_configs=[c.to_dict() for c in self.variant_configs], swept=self.swept,
-                    arrays=self.array_names())
+        meta = {"format_version": FORMAT_VERSION, "config": self.config.to_dict(), "timings": self.timings,
+                    "variant_configs": [c.to_dict() for c in self.variant_configs], "swept": self.swept,
+                    "arrays": self.array_names()}
         # inf (a flat tread) is written as Infinity, which json reads back as inf
         with atomic_path(path) as partial, open(partial, "wb") as fh:
             np.savez(fh, meta_json=np.array(json.dumps(meta)), **arrays)
@@ -188,9 +188,9 @@ class StudyResult:
         diagnostic real numbers on its steps, variants and grid, a runaway cause one of RUNAWAY_CAUSES (or 0), the
         swept values and the variant configs one per variant."""
         steps, variants, points = self.mgt.size, len(self.config.variants), self.x_m.size
-        expected = dict(x_m=(points,), mgt=(steps,), hardness_hv=(variants, points),
-                        initial_profile_m=(variants, points), profiles_m=(steps, variants, points),
-                        wear_m=(steps - 1, variants, points))
+        expected = {"x_m": (points,), "mgt": (steps,), "hardness_hv": (variants, points),
+                        "initial_profile_m": (variants, points), "profiles_m": (steps, variants, points),
+                        "wear_m": (steps - 1, variants, points)}
         fatigue_shapes = {name: (steps - 1, variants, points) for name in FATIGUE_ARRAYS}
         fatigue_shapes["rcf_damage_index"] = (steps, variants, points)  # after every step, 0 at step 0
         fatigue_on = self.config.fatigue.enabled or any(c.fatigue.enabled for c in self.variant_configs)

@@ -33,12 +33,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..config.compare import config_differences
 from ..core.atomic import atomic_write_text
 from ..core.errors import ParameterError, install_hint
 from ..engine.backend import children_ignore_interrupts, init_taichi
 from ..results.combine import in_study_order, merge
 from ..results.result import StudyResult
-from ..config.compare import config_differences
 from ..study.checkpoint import Checkpoint
 from ..study.progress import ProgressBar
 from ..study.run import run_study
@@ -53,7 +53,7 @@ worker's cores busy; the members of a launch start longest first)."""
 
 def require_dask(flag="--workers"):
     try:
-        import distributed  # noqa: F401
+        import distributed  # noqa: F401  # imported to learn whether it is installed
     except ImportError:
         raise ParameterError(flag, f"needs Dask's distributed scheduler, an optional extra: {EXTRA}") from None
 
@@ -226,7 +226,7 @@ def scheduler_client(address: str, timeout_s: float = 30.0):
     except (asyncio.TimeoutError, TimeoutError):
         raise ParameterError("--scheduler", f"no Dask scheduler answered at {address} within {timeout_s:g} s "
                              f"(--scheduler-timeout)") from None
-    except Exception as err:  # the comm layer's own errors: refused, closed, a bad address, not Dask's protocol
+    except Exception as err:  # noqa: BLE001  # the comm layer's own errors: refused, closed, a bad address, not Dask's protocol
         raise ParameterError("--scheduler", f"cannot reach a Dask scheduler at {address} ({err})") from None
     if not isinstance(identity, dict) or identity.get("type") != "Scheduler":
         raise ParameterError("--scheduler", f"{address} answers, but not as a Dask scheduler")

@@ -38,14 +38,14 @@ from ..config.bounds import (
     TRAVERSE_END_TOLERANCE,
     TRAVERSE_MIN_CELLS,
 )
+from ..config.sharing import check_same_engine
 from ..config.study_config import Config
 from ..core.errors import ParameterError
+from ..core.log import say
 from ..engine import member_rows, section_grid
 from ..physics import profile_files, profiles, static_contact
 from ..results.result import FATIGUE_ARRAYS
 from ..results.schema import DIAGNOSTIC_NAMES, METRIC_NAMES, PLASTIC_DIAGNOSTICS
-from ..core.log import say
-from ..config.sharing import check_same_engine
 from ..study.traffic import filter_cutoff_m, range_corners
 from ..study.variants import variant_geometry, variant_hardness, variant_wear_scale
 
@@ -179,7 +179,7 @@ def check_bogie(config: Config, vehicle, key, section, track_length_m, source):
 def section_points_m(config: Config):
     """The points of the section grid the checks read the variants on, m from the section start."""
     dx = config.numerics.grid_spacing_m
-    return dx * np.arange(int(round(config.section.length_m / dx)) + 1)
+    return dx * np.arange(round(config.section.length_m / dx) + 1)
 
 
 def repair_misfit(config: Config, variation_length_m: float, repair_length_m: float):
@@ -308,12 +308,12 @@ def wear_steps(cfgs) -> int:
     MAX_DEPTH_RATE_MARGIN times as fast as the flat rail at the section's softest hardness (a growing defect's
     dynamics wear it faster), and one for the remainder."""
     study, numerics = cfgs[0].study, cfgs[0].numerics
-    fixed = int(math.ceil(study.total_mgt / numerics.wear_step_mgt - 1e-9))
+    fixed = math.ceil(study.total_mgt / numerics.wear_step_mgt - 1e-9)
     if study.step_mode != "max_depth":
         return fixed
     x = section_points_m(cfgs[0])
     rate = MAX_DEPTH_RATE_MARGIN * max(fastest_flat_wear_m_per_mgt(c, x) for c in cfgs)
-    return max(fixed, int(math.ceil(study.total_mgt * rate / study.max_step_depth_m - 1e-9)) + 1)
+    return max(fixed, math.ceil(study.total_mgt * rate / study.max_step_depth_m - 1e-9) + 1)
 
 
 def written_bytes(cfgs, steps: int, n_points: int) -> float:
@@ -349,8 +349,8 @@ def estimate(groups, track_length_m) -> RunEstimate:
     n = base.numerics
     n_dofs = 2 * (n.model_bays * n.elements_per_bay + 1) + n.model_bays + 1
     track = 260.0 * n_dofs**2  # dense K, M, C, the Cholesky factor and eigenvectors, the reduced complex eigenproblem
-    n_sec = int(round(base.section.length_m / n.grid_spacing_m)) + 1
-    margin = int(math.ceil(section_grid.SEARCH_HALF_WIDTH_M / n.grid_spacing_m)) + 2
+    n_sec = round(base.section.length_m / n.grid_spacing_m) + 1
+    margin = math.ceil(section_grid.SEARCH_HALF_WIDTH_M / n.grid_spacing_m) + 2
     launch, result, passages, steps, disk = 0.0, 0.0, 0, 0, 0.0
     for group in groups:
         cfgs = group.variant_configs

@@ -11,10 +11,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..config.study_config import Config
+from ..core.log import say
 from ..results.combine import in_study_order
 from ..results.result import StudyResult
 from ..study.progress import ProgressBar
-from ..core.log import say
 from ..study.run import run_study
 from .distributed import run_on_cluster
 from .preflight import RunEstimate, preflight

@@ -18,11 +18,12 @@ import itertools
 from dataclasses import dataclass
 
 from ..config.calibration import DRAW_KEY, DRAWS_TABLE
+from ..config.data import assign_key
 from ..config.groups import Variant
+from ..config.sharing import engine_keys
 from ..config.study_config import Config
 from ..core.errors import ParameterError
-from ..config.data import assign_key
-from ..config.sharing import engine_keys
+
 
 def expand(data: dict, source=None):
     """(configs, labels, swept) for every combination of the config's ``[[case]]`` list and ``[sweep]``.

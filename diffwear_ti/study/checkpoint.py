@@ -99,7 +99,7 @@ class Checkpoint:
         try:
             with np.load(path, allow_pickle=False) as d:
                 data = {k: d[k] for k in d.files}
-        except Exception as err:  # a truncated or foreign file: any reader error means "damaged"
+        except Exception as err:  # noqa: BLE001  # a truncated or foreign file: any reader error means "damaged"
             return None, f"is damaged ({type(err).__name__})"
         stored, step = data.pop("checksum", None), data.pop("step", None)
         if stored is None or step is None:

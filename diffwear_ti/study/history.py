@@ -86,7 +86,7 @@ class History:
         """Per variant, the code of its runaway cause so far (0: running; results.schema.RUNAWAY_CAUSES)."""
         return self.diag_rows[-1]["runaway_cause"].astype(int) if self.diag_rows else np.zeros(n_variants, int)
 
-    def result(self, study, config) -> "StudyResult":
+    def result(self, study, config) -> StudyResult:
         nv, n = len(config.variants), study.section.n_points
         return StudyResult(
             config=config, x_m=study.x_section_m, hardness_hv=study.hardness_hv,

@@ -15,8 +15,8 @@ import numpy as np
 
 from ..config.study_config import Config
 from ..core.errors import ParameterError
-from ..engine.backend import init_taichi, taichi_settings
 from ..core.log import say
+from ..engine.backend import init_taichi, taichi_settings
 from ..results.result import StudyResult
 from ..results.schema import RUNAWAY_CAUSES
 from .checkpoint import Checkpoint

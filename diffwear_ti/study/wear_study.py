@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..config.sharing import check_same_engine
 from ..config.study_config import Config
 from ..engine import member_rows
 from ..engine.contact_rows import ContactRowBuilder
@@ -26,7 +27,6 @@ from ..physics import metrics, static_contact
 from ..physics.filters import contact_filter
 from ..results.limits import acceptance_limits
 from ..results.schema import DIAGNOSTIC_NAMES, PLASTIC_DIAGNOSTICS
-from ..config.sharing import check_same_engine
 from .traffic import filter_cutoff_m, sampled_traffic, step_passages
 from .variants import variant_geometry, variant_hardness, variant_wear_scale
 
@@ -81,16 +81,16 @@ class WearStudy:
         self.gradient_limits_mrad = np.array([acceptance_limits(cfg).gradient_mrad for cfg in self.variant_configs])
         self.rows = ContactRowBuilder(config, self.section)
         self._fixed_traffic = {}  # the members of a step, by the variants still running, where no draw changes them
-        self.timings = dict(rows_s=0.0)
+        self.timings = {"rows_s": 0.0}
 
     def launch_timings(self):
         """Seconds in the kernel launches so far (backend.LaunchClock: the first launch of each kernel is its
         compile): compile_s, kernel_s (all later launches) and the kernel time of the contact rows
         (rows_kernel_s) and of the shared run-ins (run_in_s)."""
         engine, rows = self.engine.clock, self.rows.clock
-        return dict(compile_s=engine.compile_s + rows.compile_s,
-                    kernel_s=engine.total_kernel_s + rows.total_kernel_s,
-                    rows_kernel_s=rows.kernel_s.get("rows", 0.0), run_in_s=engine.kernel_s.get("run_in", 0.0))
+        return {"compile_s": engine.compile_s + rows.compile_s,
+                    "kernel_s": engine.total_kernel_s + rows.total_kernel_s,
+                    "rows_kernel_s": rows.kernel_s.get("rows", 0.0), "run_in_s": engine.kernel_s.get("run_in", 0.0)}
 
     def record_timings(self, wall_s):
         """The run's wall time, its launches' times, and the rest (python_s: members, filter, metrics,
@@ -226,10 +226,10 @@ class WearStudy:
         z = np.atleast_2d(profile_m)
         gradient = metrics.dutch_gradient_mrad(z, self.dx_m)
         gradient_limit = self.gradient_limits_mrad
-        return dict(vertical_deviation_mm=metrics.vertical_deviation_mm(z, self.dx_m),
-                    versine_mm=metrics.versine_mm(z, self.dx_m, base_m=min(1.0, self.section.length_m)),
-                    max_gradient_mrad=gradient, ramp_angle_change_mrad=metrics.ramp_angle_change_mrad(z, self.dx_m),
-                    quality_index=gradient / gradient_limit, mean_wear_mm=1e3 * np.mean(initial_m - z, axis=1))
+        return {"vertical_deviation_mm": metrics.vertical_deviation_mm(z, self.dx_m),
+                    "versine_mm": metrics.versine_mm(z, self.dx_m, base_m=min(1.0, self.section.length_m)),
+                    "max_gradient_mrad": gradient, "ramp_angle_change_mrad": metrics.ramp_angle_change_mrad(z, self.dx_m),
+                    "quality_index": gradient / gradient_limit, "mean_wear_mm": 1e3 * np.mean(initial_m - z, axis=1)}
 
     def next_step_mgt(self, per_mgt, done_mgt):
         total, step = self.config.study.total_mgt, self.config.numerics.wear_step_mgt
