@@ -23,10 +23,10 @@ from .config.groups import (
     Track,
     Traffic,
     Variant,
-    Vehicle,
     WearLaw,
 )
 from .config.study_config import Config, config_to_toml, load_config, preset, save_config
+from .config.vehicle import Vehicle
 from .core.errors import ParameterError
 from .core.version import VERSION as __version__
 

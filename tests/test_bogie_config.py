@@ -14,8 +14,8 @@ from diffwear_ti.config.bounds import (
     TRACK_END_CLEARANCE_BAYS,
     longest_axle_spacing_m,
 )
-from diffwear_ti.config.groups import BOGIE_KEYS
 from diffwear_ti.config.study_config import toml_text, tomllib
+from diffwear_ti.config.vehicle import BOGIE_KEYS
 from diffwear_ti.engine import section_grid
 from diffwear_ti.physics import static_contact
 from diffwear_ti.runs.preflight import check_bogie, preflight

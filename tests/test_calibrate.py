@@ -18,6 +18,7 @@ import pytest
 import tomllib
 
 from diffwear_ti.answers import calibrate as cal
+from diffwear_ti.answers import least_squares
 from diffwear_ti.answers.measurements import MeasuredWeld
 from diffwear_ti.answers.synthetic import synthetic_measurements
 from diffwear_ti.cli import main
@@ -77,8 +78,8 @@ def fits(survey):
     data, options, parameters, welds, _ = survey
     problems = [welds] + [noisy(welds, seed) for seed in range(SEEDS)]
     base = cal.calibration_base(data, welds)
-    start = cal.start_point(parameters, cal.config_values(cal.Config.from_dict(base), parameters))
-    states = cal.fit_all(parameters, cal.simulator(base, problems, parameters), [start] * len(problems), options)
+    start = least_squares.start_point(parameters, cal.config_values(cal.Config.from_dict(base), parameters))
+    states = least_squares.fit_all(parameters, cal.simulator(base, problems, parameters), [start] * len(problems), options)
     return [cal.finished_fit(parameters, s, p) for s, p in zip(states, problems)]
 
 
@@ -112,12 +113,12 @@ def test_a_parameter_the_profiles_do_not_depend_on_is_not_identified(survey):
     base = cal.calibration_base(data, welds)
     evaluate = cal.simulator(base, [welds], parameters)
     u = np.array([(2.7 - 0.1) / 9.9, 0.5])
-    rows = cal.perturbed(u, cal.steps_in_u(parameters, u, options.step_fraction))
-    misfits = evaluate([(0, cal.to_values(parameters, r)) for r in rows])
+    rows = least_squares.perturbed(u, least_squares.steps_in_u(parameters, u, options.step_fraction))
+    misfits = evaluate([(0, least_squares.to_values(parameters, r)) for r in rows])
     assert np.array_equal(misfits[2], misfits[0])  # the factor changed, nothing else did
-    residual, jacobian = cal.full_misfit(parameters, misfits, rows, misfits[0].size)
-    state = cal.FitState(u=u, residual=residual + 1e-6, jacobian=jacobian)
-    found, _ = cal.estimates(parameters, state, misfits[0].size)
+    residual, jacobian = least_squares.full_misfit(parameters, misfits, rows, misfits[0].size)
+    state = least_squares.FitState(u=u, residual=residual + 1e-6, jacobian=jacobian)
+    found, _ = least_squares.estimates(parameters, state, misfits[0].size)
     assert found[0].identifiable and not found[1].identifiable
     assert np.isnan(found[1].standard_error) and "do not depend" in found[1].note
 
@@ -257,8 +258,8 @@ def test_a_prior_pulls_the_estimate_and_is_named_where_it_dominates(survey):
         "wear.hardness_exponent": [0.0, 2.0]}}}
     data, options, parameters = read_calibration(data)
     base = cal.calibration_base(data, welds)
-    start = cal.start_point(parameters, cal.config_values(cal.Config.from_dict(base), parameters))
-    state = cal.fit_all(parameters, cal.simulator(base, [welds], parameters), [start], options)[0]
+    start = least_squares.start_point(parameters, cal.config_values(cal.Config.from_dict(base), parameters))
+    state = least_squares.fit_all(parameters, cal.simulator(base, [welds], parameters), [start], options)[0]
     fit = cal.finished_fit(parameters, state, welds)
     scale = fit.estimates[0]
     assert 2.0 < scale.value < 2.05  # the data pull it a little towards the truth, 2.7
@@ -280,14 +281,14 @@ def test_parameters_the_profiles_cannot_tell_apart_are_not_identified(survey, tm
     base = cal.calibration_base(data, welds)
     problem = noisy(welds, 0)
     u = np.array([(2.7 - 0.1) / 9.9, (1e-4 - 1e-5) / (1e-3 - 1e-5)])
-    rows = cal.perturbed(u, cal.steps_in_u(parameters, u, options.step_fraction))
-    misfits = cal.simulator(base, [problem], parameters)([(0, cal.to_values(parameters, r)) for r in rows])
-    residual, jacobian = cal.full_misfit(parameters, misfits, rows, misfits[0].size)
-    state = cal.FitState(u=u, residual=residual, jacobian=jacobian, iterations=1, converged=True)
+    rows = least_squares.perturbed(u, least_squares.steps_in_u(parameters, u, options.step_fraction))
+    misfits = cal.simulator(base, [problem], parameters)([(0, least_squares.to_values(parameters, r)) for r in rows])
+    residual, jacobian = least_squares.full_misfit(parameters, misfits, rows, misfits[0].size)
+    state = least_squares.FitState(u=u, residual=residual, jacobian=jacobian, iterations=1, converged=True)
     fit = cal.finished_fit(parameters, state, problem)
     assert not any(e.identifiable for e in fit.estimates)
     assert all(np.isnan(e.standard_error) and "only together with" in e.note for e in fit.estimates)
-    assert abs(fit.correlation[0, 1]) > cal.IDENTIFIED_CORRELATION
+    assert abs(fit.correlation[0, 1]) > least_squares.IDENTIFIED_CORRELATION
     path = write_calibration_csv(tmp_path / "calibration.csv", fit, parameters)
     with open(path, newline="") as fh:
         written = list(csv.DictReader(fh))
@@ -312,10 +313,10 @@ def test_the_standard_error_does_not_depend_on_the_bounds(survey):
         fitted_data, options, parameters = read_calibration({**data, "calibrate": table})
         base = cal.calibration_base(fitted_data, welds)
         u = np.array([(2.7 - 0.1) / (upper - 0.1), 0.25])
-        rows = cal.perturbed(u, cal.steps_in_u(parameters, u, options.step_fraction))
-        misfits = cal.simulator(base, [problem], parameters)([(0, cal.to_values(parameters, r)) for r in rows])
-        residual, jacobian = cal.full_misfit(parameters, misfits, rows, misfits[0].size)
-        estimates, _ = cal.estimates(parameters, cal.FitState(u=u, residual=residual, jacobian=jacobian),
+        rows = least_squares.perturbed(u, least_squares.steps_in_u(parameters, u, options.step_fraction))
+        misfits = cal.simulator(base, [problem], parameters)([(0, least_squares.to_values(parameters, r)) for r in rows])
+        residual, jacobian = least_squares.full_misfit(parameters, misfits, rows, misfits[0].size)
+        estimates, _ = least_squares.estimates(parameters, least_squares.FitState(u=u, residual=residual, jacobian=jacobian),
                                      misfits[0].size)
         found.append([e.standard_error for e in estimates])
     assert np.allclose(found[0], found[1], rtol=1e-6), found

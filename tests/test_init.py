@@ -20,7 +20,7 @@ from diffwear_ti.answers.assess import assessment_data, weld_files
 from diffwear_ti.answers.envelope import scan_configs
 from diffwear_ti.cli import main
 from diffwear_ti.cli.commands import default_study_data, read_study
-from diffwear_ti.config import groups
+from diffwear_ti.config import groups, vehicle
 from diffwear_ti.config.envelope import Envelope, read_envelope
 from diffwear_ti.config.study_config import Config, load_config, toml_text
 from diffwear_ti.results.result import StudyResult
@@ -28,7 +28,7 @@ from diffwear_ti.runs.sweep import plan
 
 TEMPLATES = ("weld", "envelope", "assess", "monte_carlo")
 WELDS = Path(__file__).parent.parent / "studies" / "welds"
-DECLARED = (groups.Rail, groups.Track, groups.Section, groups.Vehicle, groups.Contact, groups.WearLaw,
+DECLARED = (groups.Rail, groups.Track, groups.Section, vehicle.Vehicle, groups.Contact, groups.WearLaw,
             groups.Numerics, groups.Study, groups.Traffic, groups.Plasticity, groups.Variant, Envelope)
 
 

@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from diffwear_ti.cli import main
-from diffwear_ti.config import groups
+from diffwear_ti.config import groups, vehicle
 from diffwear_ti.config.study_config import toml_text
 from diffwear_ti.core import errors
 from diffwear_ti.results.result import StudyResult
@@ -52,7 +52,7 @@ def refused(capsys, args, out, key=None):
 
 GROUPS = {"rail": groups.Rail, "track": groups.Track, "section": groups.Section, "contact": groups.Contact, "wear": groups.WearLaw,
           "numerics": groups.Numerics, "study": groups.Study, "traffic": groups.Traffic, "plasticity": groups.Plasticity,
-          "fatigue": groups.Fatigue, "vehicle": groups.Vehicle, "variant": groups.Variant}
+          "fatigue": groups.Fatigue, "vehicle": vehicle.Vehicle, "variant": groups.Variant}
 
 
 def invalid_values(field):

@@ -8,7 +8,8 @@ except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
 from diffwear_ti import Config, ParameterError, config_to_toml, load_config, preset, save_config
-from diffwear_ti.config.groups import Contact, Track, Vehicle
+from diffwear_ti.config.groups import Contact, Track
+from diffwear_ti.config.vehicle import Vehicle
 
 
 def paper_dict():

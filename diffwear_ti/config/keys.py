@@ -4,21 +4,9 @@ from __future__ import annotations
 
 from .calibration import PARAMETERS_DOC, Calibration
 from .envelope import Envelope
-from .groups import (
-    Contact,
-    Fatigue,
-    Numerics,
-    Plasticity,
-    Rail,
-    Section,
-    Study,
-    Track,
-    Traffic,
-    Variant,
-    Vehicle,
-    WearLaw,
-)
+from .groups import Contact, Fatigue, Numerics, Plasticity, Rail, Section, Study, Track, Traffic, Variant, WearLaw
 from .study_config import toml_value
+from .vehicle import Vehicle
 
 KEY_GROUPS = [("rail", Rail), ("track", Track), ("section", Section), ("[vehicle]", Vehicle), ("contact", Contact),
               ("wear", WearLaw), ("numerics", Numerics), ("study", Study), ("traffic", Traffic),

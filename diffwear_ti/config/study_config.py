@@ -19,21 +19,9 @@ from ..core.errors import ParameterError
 from .data import assign_key
 from .fatigue_defaults import FATIGUE_FILE
 from .grades import GRADES_FILE
-from .groups import (
-    Contact,
-    Fatigue,
-    Numerics,
-    Plasticity,
-    Rail,
-    Section,
-    Study,
-    Track,
-    Traffic,
-    Variant,
-    Vehicle,
-    WearLaw,
-)
+from .groups import Contact, Fatigue, Numerics, Plasticity, Rail, Section, Study, Track, Traffic, Variant, WearLaw
 from .rail_sections import SECTIONS_FILE
+from .vehicle import Vehicle
 
 _GROUPS = {"rail": Rail, "track": Track, "section": Section, "contact": Contact, "wear": WearLaw, "numerics": Numerics,
            "study": Study, "traffic": Traffic, "plasticity": Plasticity, "fatigue": Fatigue}

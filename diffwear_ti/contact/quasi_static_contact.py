@@ -23,9 +23,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..config.groups import Vehicle
 from ..config.options import BY_KEY
 from ..config.study_config import Config
+from ..config.vehicle import Vehicle
 from ..core.constants import contact_modulus_pa
 from ..core.errors import ParameterError
 from ..engine.section_grid import SEARCH_HALF_WIDTH_M

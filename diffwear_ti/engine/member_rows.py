@@ -5,8 +5,8 @@ rotation's stable step, and the members dealt to threads in bins of equal work."
 import numpy as np
 
 from ..config.bounds import ROTATION_LOAD_FACTOR
-from ..config.groups import Vehicle
 from ..config.study_config import Config
+from ..config.vehicle import Vehicle
 from ..core.errors import ParameterError
 from ..physics import hertz
 from ..physics.static_contact import static_patch, steady_creepage

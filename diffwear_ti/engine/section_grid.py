@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 import taichi as ti
 
-from ..config.groups import Vehicle
 from ..config.study_config import Config
+from ..config.vehicle import Vehicle
 from ..physics import equivalent_ellipse, geometry, hertz
 from ..physics.static_contact import MAX_CONCAVITY_OF_WHEEL, static_patch
 from .layouts import CONTACT_ROW

@@ -5,8 +5,8 @@ import functools
 
 import numpy as np
 
-from ..config.groups import Vehicle
 from ..config.study_config import Config
+from ..config.vehicle import Vehicle
 from ..core.constants import HV_TO_PA
 from . import creep, hertz, slip
 from .wear import archard_coefficient
