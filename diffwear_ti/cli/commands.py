@@ -23,9 +23,9 @@ from ..core.version import VERSION
 from ..engine.backend import cuda_usable, nvidia_driver_present
 from ..report.assessment import write_welds
 from ..report.envelope import summary_lines as envelope_summary_lines
-from ..report.envelope import write_envelope_csv
+from ..report.envelope import plot_envelope, write_envelope_csv
 from ..report.figure_workers import FigureWorkers
-from ..report.figures import plot_all, plot_envelope
+from ..report.figures import plot_all
 from ..report.summary import runaway, summary_lines
 from ..results.labelled import write_netcdf
 from ..results.limits import acceptance_limits

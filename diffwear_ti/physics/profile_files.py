@@ -241,19 +241,7 @@ def choose_columns(path, above, data, delimiter, value_name, notes):
                                    f"header (e.g. 'position_mm,{value_name}') so that the right two are read")
         return (Column(0, "column 1", "mm", POSITION_UNITS["mm"]),
                 Column(1, "column 2", DEFAULT_UNITS.get(value_name, ""), 1.0))
-    units_below = [split_fields(text, delimiter) for _, text in above[1:]] + [[]]
-    headers = [i for i, (_, text) in enumerate(above) if None not in named_columns(with_units(
-        header_names(text, delimiter, width), units_below[i] if i == len(above) - 2 else []), value_name)]
-    if not headers and len(above) > 1:
-        raise ProfileFileError(f"{path}:{above[0][0]}: cannot tell the header among lines {above[0][0]}-{above[-1][0]} "
-                               f"above the data: none names the position and {value_name} columns (name them, e.g. "
-                               f"'position_mm,{value_name}', or mark the other lines with '#')")
-    h = headers[-1] if headers else 0
-    if h < len(above) - 2:
-        raise ProfileFileError(f"{path}:{above[h + 2][0]}: neither data nor the row of units below the header on line "
-                               f"{above[h][0]} (mark it with '#')")
-    if h:
-        notes.append(f"skipped line(s) {above[0][0]}-{above[h - 1][0]} above the header on line {above[h][0]}")
+    h = header_line(path, above, delimiter, width, value_name, notes)
     lineno, text = above[h]
     names = header_names(text, delimiter, width)
     if width > len(names):
@@ -272,6 +260,25 @@ def choose_columns(path, above, data, delimiter, value_name, notes):
     cell = (lambda i: units[i] if i < len(units) else "")
     return (column(path, lineno, names[position], position, cell(position), "position"),
             column(path, lineno, names[value], value, cell(value), value_name))
+
+
+def header_line(path, above, delimiter, width, value_name, notes) -> int:
+    """The index among the lines ``above`` the data of the header: the last that names the position and value
+    columns (with the unit row below it, if any), or the only line; the lines above it are skipped with a note."""
+    units_below = [split_fields(text, delimiter) for _, text in above[1:]] + [[]]
+    headers = [i for i, (_, text) in enumerate(above) if None not in named_columns(with_units(
+        header_names(text, delimiter, width), units_below[i] if i == len(above) - 2 else []), value_name)]
+    if not headers and len(above) > 1:
+        raise ProfileFileError(f"{path}:{above[0][0]}: cannot tell the header among lines {above[0][0]}-{above[-1][0]} "
+                               f"above the data: none names the position and {value_name} columns (name them, e.g. "
+                               f"'position_mm,{value_name}', or mark the other lines with '#')")
+    h = headers[-1] if headers else 0
+    if h < len(above) - 2:
+        raise ProfileFileError(f"{path}:{above[h + 2][0]}: neither data nor the row of units below the header on line "
+                               f"{above[h][0]} (mark it with '#')")
+    if h:
+        notes.append(f"skipped line(s) {above[0][0]}-{above[h - 1][0]} above the header on line {above[h][0]}")
+    return h
 
 
 def with_units(names, units):

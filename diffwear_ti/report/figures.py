@@ -13,7 +13,8 @@
   own;
 - ``rcf``: with ``fatigue.enabled`` and such a sweep, which comes first at each point, the wear limit or crack
   initiation (:mod:`.rcf_figure`);
-- ``envelope`` and ``weld__NAME``: the figures of ``diffwear envelope`` and ``diffwear assess``.
+- ``weld__NAME``: the figure of ``diffwear assess`` (``envelope``, diffwear envelope's, is drawn by
+  :mod:`.envelope`).
 
 The CSV tables are written by :mod:`.tables`; :func:`plot_all` writes both. Every limit comes from
 :mod:`diffwear_ti.results.limits` (one rule for the tables and the figures), every variant is drawn (the profiles
@@ -342,49 +343,6 @@ def plot_rcf(result, out_dir):
     fig, ax = subplots(1, 1, figsize=(7.2, 5.2))
     label_all_inside(fig, draw_first_to_come(fig, ax, result, *axes_keys))
     return save_figure(fig, out_dir, "rcf")
-
-
-def plot_envelope(lines, env, stats, out_dir):
-    """envelope.png/.pdf: per statistic, the utilisation at the end of the service life (the largest metric over
-    its limit, 1 = at the limit) over lambda x Delta from the scan, the envelope (the longest passing lambda per
-    Delta) on it, and the accepted region shaded; the passing intervals where lambda is not monotone."""
-    magnitudes = np.array(sorted(env.magnitudes_hv))
-    lengths_mm = 1e3 * env.scan_lengths_m
-    fig, axes = subplots(1, len(stats), figsize=(6.4 * len(stats), 4.6), squeeze=False)
-    for ax, stat in zip(axes[0], stats):
-        util = np.array([[v.utilisation for v in lines[(d, stat)].scan_verdicts] for d in magnitudes])
-        if len(magnitudes) > 1:
-            X, Y = np.meshgrid(lengths_mm, magnitudes)
-            filled = ax.contourf(X, Y, util, levels=12, cmap="magma_r")
-            fig.colorbar(filled, ax=ax, label="utilisation at end of life (metric / limit)")
-            if np.nanmin(util) < 1.0 < np.nanmax(util):
-                ax.contour(X, Y, util, levels=[1.0], colors="tab:blue", linewidths=1.0, linestyles="--")
-                ax.plot([], [], "--", color="tab:blue", lw=1.0, label="utilisation 1 between the scan's points")
-            ax.scatter(X, Y, s=6, color="k")
-            ax.set_ylabel("hardness variation Delta (HV)")
-        else:
-            ax.plot(lengths_mm, util[0], "k.-")
-            ax.axhline(1.0, color="tab:blue", ls="--")
-            ax.set_ylabel(f"utilisation at Delta = {magnitudes[0]:g} HV")
-        half = 0.5 * (np.min(np.diff(magnitudes)) if len(magnitudes) > 1 else 1.0)
-        boundary = []
-        for d in magnitudes:
-            line = lines[(d, stat)]
-            for a, b in line.passing_intervals_m(env):
-                y = (d - 0.4 * half, d + 0.4 * half) if len(magnitudes) > 1 else ax.get_ylim()
-                ax.fill_betweenx(y, 1e3 * a, 1e3 * b, color="tab:green", alpha=0.35, lw=0)
-            if not np.isnan(line.max_length_m):
-                boundary.append((1e3 * line.max_length_m, d))
-        if boundary:
-            bx, by = zip(*boundary)
-            ax.plot(bx, by, "o:", color="tab:green", lw=1.2, ms=7, label="envelope: longest lambda within every limit")
-        if len(magnitudes) > 1:
-            ax.set_ylim(magnitudes[0] - half, magnitudes[-1] + half)
-        ax.legend(fontsize=7, loc="upper right")
-        ax.set_xlabel("variation length lambda (mm)")
-        ax.set_title(f"{stat}: within the limits for {env.service_life_mgt:g} MGT (shaded)", fontsize=9)
-        ax.grid(alpha=0.3)
-    return save_figure(fig, out_dir, "envelope")
 
 
 def plot_weld(result, v, row, out_dir):

@@ -102,15 +102,8 @@ def _mgt_text(mgt):
 def write_exceedance_csv(result, path):
     """exceedance.csv: per variant, the final metrics, its limits and the first MGT beyond each ('unknown: ran
     away at N MGT' where it ran away before reaching a limit)."""
-    over, limits = exceedance_mgt(result), result_limits(result)
-    first_flat, first_grad = over["flatness"], over["gradient"]
-    ramp = "ramp" in over
-    initiated = rcf.first_mgt_initiated(result) if rcf.has_fatigue(result) else None
-    stopped = runaways(result)
-    firsts = dict(flatness=first_flat, gradient=first_grad, **({"ramp": over["ramp"]} if ramp else {}),
-                  **({"crack": initiated} if initiated is not None else {}))
-    cells = {name: [first_mgt_cell(mgt, stopped[v], _mgt_text) for v, mgt in enumerate(values)]
-             for name, values in firsts.items()}
+    limits, cells = result_limits(result), first_over_cells(result)
+    ramp, crack = "ramp" in cells, "crack" in cells
     swept = list(result.swept)
     with csv_writer(path) as w:
         w.writerow(["variant_id", "variant"] + swept + [
@@ -118,7 +111,7 @@ def write_exceedance_csv(result, path):
             "flatness_limit_mm",
             "gradient_limit_mrad", "first_mgt_over_flatness_limit", "first_mgt_over_gradient_limit"]
             + (["final_ramp_angle_change_mrad", "ramp_limit_mrad", "first_mgt_over_ramp_limit"] if ramp else [])
-            + (["first_mgt_damage_index_1"] if initiated is not None else []))
+            + (["first_mgt_damage_index_1"] if crack else []))
         final = statuses(result)[-1]
         for v, name in enumerate(result.variant_names):
             w.writerow([v, name] + [result.swept[k][v] for k in swept] + [
@@ -128,8 +121,21 @@ def write_exceedance_csv(result, path):
                 cells["flatness"][v], cells["gradient"][v]]
                 + ([f"{result.metrics['ramp_angle_change_mrad'][-1, v]:.6g}", f"{limits[v].ramp_change_mrad:g}",
                     cells["ramp"][v]] if ramp else [])
-                + ([cells["crack"][v]] if initiated is not None else []))
+                + ([cells["crack"][v]] if crack else []))
     return Path(path)
+
+
+def first_over_cells(result) -> dict:
+    """Per limit (flatness, gradient, and ramp and crack initiation where the result has them), each variant's
+    exceedance.csv cell: the first MGT over it, or what stopped the variant before it."""
+    over = exceedance_mgt(result)
+    initiated = rcf.first_mgt_initiated(result) if rcf.has_fatigue(result) else None
+    stopped = runaways(result)
+    firsts = dict(flatness=over["flatness"], gradient=over["gradient"],
+                  **({"ramp": over["ramp"]} if "ramp" in over else {}),
+                  **({"crack": initiated} if initiated is not None else {}))
+    return {name: [first_mgt_cell(mgt, stopped[v], _mgt_text) for v, mgt in enumerate(values)]
+            for name, values in firsts.items()}
 
 
 def write_monte_carlo_csv(result, path):

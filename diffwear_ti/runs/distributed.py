@@ -342,9 +342,6 @@ def run_on_cluster(run_plan, client, checkpoint_dir=None, resume=False, unit_var
     ``resume``) goes on from its last step and a finished one only reads its steps back. progress: True for one
     progress bar over all units. log: where messages go.
     """
-    import dask
-    from distributed import as_completed
-
     log = log or (lambda message: None)
     start = time.perf_counter()
     threads = max(list(client.nthreads().values()) or [1])
@@ -353,9 +350,30 @@ def run_on_cluster(run_plan, client, checkpoint_dir=None, resume=False, unit_var
     client.register_plugin(taichi_worker(arch=arch))
     results = {u.name: r for u in units if resume and checkpoint_dir
                and (r := finished_result(checkpoint_dir, u)) is not None}
-    to_run = [u for u in units if u.name not in results]
     log(f"{len(units)} unit(s) on {len(client.nthreads())} worker(s) of {threads} thread(s)"
         + (f", {len(results)} finished before" if results else "") + f"; dashboard {client.dashboard_link}")
+    to_run = [u for u in units if u.name not in results]
+    results.update(collected_units(client, units, to_run, checkpoint_dir, progress, done=list(results)))
+    per_group, order = [], []
+    for g in range(len(run_plan.groups)):
+        group_units = [u for u in units if u.group == g]
+        per_group.append(merge([results[u.name] for u in group_units]))
+        order += [i for u in group_units for i in u.indices]
+    merged = in_study_order(per_group, order, run_plan.swept)
+    # the units' own times are summed over the workers; the run's wall time is the driver's
+    merged.timings = {**{f"units_{k}": v for k, v in merged.timings.items()},
+                      "wall_s": time.perf_counter() - start, "units": float(len(units)),
+                      "kernel_s": merged.timings.get("kernel_s", 0.0)}
+    return merged
+
+
+def collected_units(client, units, to_run, checkpoint_dir, progress, done) -> dict:
+    """The results of the units ``to_run``, submitted to the cluster and collected as they finish (each saved in
+    its checkpoint folder as it comes); the others cancelled where one fails or the driver is interrupted.
+    ``done``: the names of the units finished before (counted in the progress bar from its start)."""
+    import dask
+    from distributed import as_completed
+
     futures = {}
     for unit in to_run:
         folder = str(unit_folder(checkpoint_dir, unit)) if checkpoint_dir else None
@@ -365,9 +383,10 @@ def run_on_cluster(run_plan, client, checkpoint_dir=None, resume=False, unit_var
         futures[future.key] = (future, unit)
     mgt_of = {u.name: u.variant_configs[0].study.total_mgt for u in units}
     bar = ProgressBar(float(sum(mgt_of.values())), desc="units") if progress else None
+    results = {}
     try:
-        if bar is not None and results:
-            bar.bar.update(sum(mgt_of[name] for name in results))
+        if bar is not None and done:
+            bar.bar.update(sum(mgt_of[name] for name in done))
         for future in as_completed([f for f, _ in futures.values()]):
             unit = futures[future.key][1]
             results[unit.name] = future.result()
@@ -381,14 +400,4 @@ def run_on_cluster(run_plan, client, checkpoint_dir=None, resume=False, unit_var
             bar.close()
         for future, _ in futures.values():
             future.cancel()
-    per_group, order = [], []
-    for g in range(len(run_plan.groups)):
-        group_units = [u for u in units if u.group == g]
-        per_group.append(merge([results[u.name] for u in group_units]))
-        order += [i for u in group_units for i in u.indices]
-    merged = in_study_order(per_group, order, run_plan.swept)
-    # the units' own times are summed over the workers; the run's wall time is the driver's
-    merged.timings = {**{f"units_{k}": v for k, v in merged.timings.items()},
-                      "wall_s": time.perf_counter() - start, "units": float(len(units)),
-                      "kernel_s": merged.timings.get("kernel_s", 0.0)}
-    return merged
+    return results
