@@ -157,7 +157,8 @@ def test_deferred_imports_are_optional_or_heavy_libraries():
                 continue
             if name == "commands.start" and layer(target) == "commands":  # the commands, with Taichi, at start-up
                 continue
-            wrong.append(f"{path.relative_to(PACKAGE.parent)}:{line}: deferred import of {target.lstrip('!') or 'diffwear_ti'}")
+            what = target.lstrip("!") or "diffwear_ti"
+            wrong.append(f"{path.relative_to(PACKAGE.parent)}:{line}: deferred import of {what}")
     assert not wrong, "\n".join(wrong)
 
 

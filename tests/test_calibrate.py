@@ -18,6 +18,7 @@ import pytest
 import tomllib
 
 from diffwear_ti.answers import calibrate as cal
+from diffwear_ti.answers import least_squares
 from diffwear_ti.answers.measurements import MeasuredWeld
 from diffwear_ti.answers.synthetic import synthetic_measurements
 from diffwear_ti.cli import main
@@ -38,9 +39,9 @@ def short_data():
     wear steps: a fast engine (the synthetic truth is made by the same)."""
     data = default_study_data()
     data.pop("variant")
-    data["section"] = dict(length_m=0.3, weld_position_m=0.15)
+    data["section"] = {"length_m": 0.3, "weld_position_m": 0.15}
     data["vehicle"] = [dict(data["vehicle"][0], tonnage_share=1.0)]
-    data["numerics"] = dict(wear_step_mgt=10.0, run_in_length_m=1.0, grid_spacing_m=5e-4)
+    data["numerics"] = {"wear_step_mgt": 10.0, "run_in_length_m": 1.0, "grid_spacing_m": 5e-4}
     data["calibrate"] = {"parameters": {"wear.coefficient_scale": [0.1, 10.0], "wear.hardness_exponent": [0.0, 2.0]}}
     return data
 
@@ -77,8 +78,8 @@ def fits(survey):
     data, options, parameters, welds, _ = survey
     problems = [welds] + [noisy(welds, seed) for seed in range(SEEDS)]
     base = cal.calibration_base(data, welds)
-    start = cal.start_point(parameters, cal.config_values(cal.Config.from_dict(base), parameters))
-    states = cal.fit_all(parameters, cal.simulator(base, problems, parameters), [start] * len(problems), options)
+    start = least_squares.start_point(parameters, cal.config_values(cal.Config.from_dict(base), parameters))
+    states = least_squares.fit_all(parameters, cal.simulator(base, problems, parameters), [start] * len(problems), options)
     return [cal.finished_fit(parameters, s, p) for s, p in zip(states, problems)]
 
 
@@ -93,8 +94,8 @@ def test_without_noise_the_truth_to_1e_6(fits):
 def test_the_95_percent_interval_covers_the_truth_16_to_20_times_in_20(fits):
     """With the noise the fit was made for (iid, 3 um), the linearised interval is honest: binomial(20, 0.95)
     gives 16..20 covered with probability 0.997. The residual rms is the noise's."""
-    for key in TRUTH:
-        covered = sum(next(e for e in f.estimates if e.key == key).lower_95 <= TRUTH[key]
+    for key, truth in TRUTH.items():
+        covered = sum(next(e for e in f.estimates if e.key == key).lower_95 <= truth
                       <= next(e for e in f.estimates if e.key == key).upper_95 for f in fits[1:])
         assert 16 <= covered <= 20, (key, covered)
     assert all(abs(f.residual_rms_m - NOISE_M) < 0.1 * NOISE_M for f in fits[1:])
@@ -112,12 +113,12 @@ def test_a_parameter_the_profiles_do_not_depend_on_is_not_identified(survey):
     base = cal.calibration_base(data, welds)
     evaluate = cal.simulator(base, [welds], parameters)
     u = np.array([(2.7 - 0.1) / 9.9, 0.5])
-    rows = cal.perturbed(u, cal.steps_in_u(parameters, u, options.step_fraction))
-    misfits = evaluate([(0, cal.to_values(parameters, r)) for r in rows])
+    rows = least_squares.perturbed(u, least_squares.steps_in_u(parameters, u, options.step_fraction))
+    misfits = evaluate([(0, least_squares.to_values(parameters, r)) for r in rows])
     assert np.array_equal(misfits[2], misfits[0])  # the factor changed, nothing else did
-    residual, jacobian = cal.full_misfit(parameters, misfits, rows, misfits[0].size)
-    state = cal.FitState(u=u, residual=residual + 1e-6, jacobian=jacobian)
-    found, _ = cal.estimates(parameters, state, misfits[0].size)
+    residual, jacobian = least_squares.full_misfit(parameters, misfits, rows, misfits[0].size)
+    state = least_squares.FitState(u=u, residual=residual + 1e-6, jacobian=jacobian)
+    found, _ = least_squares.estimates(parameters, state, misfits[0].size)
     assert found[0].identifiable and not found[1].identifiable
     assert np.isnan(found[1].standard_error) and "do not depend" in found[1].note
 
@@ -126,7 +127,7 @@ def test_the_command_writes_what_it_found(run_cli, survey, tmp_path, capsys):
     """diffwear calibrate on the noisy survey of seed 0 written as files: calibration.csv holds each estimate
     with its interval (covering the truth here), calibration.toml is the config at those values with the welds
     as its variants, and the figure is there."""
-    data, _, _, welds, folder = survey
+    _data, _, _, welds, _folder = survey
     measured = tmp_path / "measured"
     measured.mkdir()
     for w in welds:
@@ -155,7 +156,7 @@ def test_the_command_writes_what_it_found(run_cli, survey, tmp_path, capsys):
 
 def measured_folder(tmp_path, survey, drop=(), edit=None):
     """A copy of the noise-free survey's files (less ``drop``; ``edit(name, text)`` may change a file's text)."""
-    _, _, _, welds, folder = survey
+    _, _, _, _welds, folder = survey
     out = tmp_path / "measured"
     out.mkdir()
     for path in sorted(folder.glob("*.csv")):
@@ -257,8 +258,8 @@ def test_a_prior_pulls_the_estimate_and_is_named_where_it_dominates(survey):
         "wear.hardness_exponent": [0.0, 2.0]}}}
     data, options, parameters = read_calibration(data)
     base = cal.calibration_base(data, welds)
-    start = cal.start_point(parameters, cal.config_values(cal.Config.from_dict(base), parameters))
-    state = cal.fit_all(parameters, cal.simulator(base, [welds], parameters), [start], options)[0]
+    start = least_squares.start_point(parameters, cal.config_values(cal.Config.from_dict(base), parameters))
+    state = least_squares.fit_all(parameters, cal.simulator(base, [welds], parameters), [start], options)[0]
     fit = cal.finished_fit(parameters, state, welds)
     scale = fit.estimates[0]
     assert 2.0 < scale.value < 2.05  # the data pull it a little towards the truth, 2.7
@@ -280,14 +281,14 @@ def test_parameters_the_profiles_cannot_tell_apart_are_not_identified(survey, tm
     base = cal.calibration_base(data, welds)
     problem = noisy(welds, 0)
     u = np.array([(2.7 - 0.1) / 9.9, (1e-4 - 1e-5) / (1e-3 - 1e-5)])
-    rows = cal.perturbed(u, cal.steps_in_u(parameters, u, options.step_fraction))
-    misfits = cal.simulator(base, [problem], parameters)([(0, cal.to_values(parameters, r)) for r in rows])
-    residual, jacobian = cal.full_misfit(parameters, misfits, rows, misfits[0].size)
-    state = cal.FitState(u=u, residual=residual, jacobian=jacobian, iterations=1, converged=True)
+    rows = least_squares.perturbed(u, least_squares.steps_in_u(parameters, u, options.step_fraction))
+    misfits = cal.simulator(base, [problem], parameters)([(0, least_squares.to_values(parameters, r)) for r in rows])
+    residual, jacobian = least_squares.full_misfit(parameters, misfits, rows, misfits[0].size)
+    state = least_squares.FitState(u=u, residual=residual, jacobian=jacobian, iterations=1, converged=True)
     fit = cal.finished_fit(parameters, state, problem)
     assert not any(e.identifiable for e in fit.estimates)
     assert all(np.isnan(e.standard_error) and "only together with" in e.note for e in fit.estimates)
-    assert abs(fit.correlation[0, 1]) > cal.IDENTIFIED_CORRELATION
+    assert abs(fit.correlation[0, 1]) > least_squares.IDENTIFIED_CORRELATION
     path = write_calibration_csv(tmp_path / "calibration.csv", fit, parameters)
     with open(path, newline="") as fh:
         written = list(csv.DictReader(fh))
@@ -312,10 +313,10 @@ def test_the_standard_error_does_not_depend_on_the_bounds(survey):
         fitted_data, options, parameters = read_calibration({**data, "calibrate": table})
         base = cal.calibration_base(fitted_data, welds)
         u = np.array([(2.7 - 0.1) / (upper - 0.1), 0.25])
-        rows = cal.perturbed(u, cal.steps_in_u(parameters, u, options.step_fraction))
-        misfits = cal.simulator(base, [problem], parameters)([(0, cal.to_values(parameters, r)) for r in rows])
-        residual, jacobian = cal.full_misfit(parameters, misfits, rows, misfits[0].size)
-        estimates, _ = cal.estimates(parameters, cal.FitState(u=u, residual=residual, jacobian=jacobian),
+        rows = least_squares.perturbed(u, least_squares.steps_in_u(parameters, u, options.step_fraction))
+        misfits = cal.simulator(base, [problem], parameters)([(0, least_squares.to_values(parameters, r)) for r in rows])
+        residual, jacobian = least_squares.full_misfit(parameters, misfits, rows, misfits[0].size)
+        estimates, _ = least_squares.estimates(parameters, least_squares.FitState(u=u, residual=residual, jacobian=jacobian),
                                      misfits[0].size)
         found.append([e.standard_error for e in estimates])
     assert np.allclose(found[0], found[1], rtol=1e-6), found

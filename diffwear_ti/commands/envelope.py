@@ -8,8 +8,7 @@ from ..config.calibration import DRAWS_TABLE
 from ..config.envelope import read_envelope
 from ..config.study_config import Config
 from ..core.log import say
-from ..report.envelope import summary_lines, write_envelope_csv
-from ..report.figures import plot_envelope
+from ..report.envelope import plot_envelope, summary_lines, write_envelope_csv
 from ..results.limits import acceptance_limits
 from ..runs import runner
 from ..runs.sweep import single_group

@@ -49,8 +49,9 @@ def cmd_passage(config, out, vehicle=None, variant=None, overwrite=False, arch="
     wheels = run_passage(passage)
     flow.open(planned=OUTPUTS)
     out = flow.out
+    title = f"{vehicle_config.name} over {variant_config.name}, {vehicle_config.speed_km_h:g} km/h"
     paths = [write_passage_csv(wheels, out / "passage.csv"), write_passage_summary_csv(wheels, out / OUTPUTS[1]),
-             *plot_passage(wheels, out, f"{vehicle_config.name} over {variant_config.name}, {vehicle_config.speed_km_h:g} km/h")]
+             *plot_passage(wheels, out, title)]
     print("diffwear: wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
     for line in summary_lines(wheels):
         print(line, file=sys.stderr)
