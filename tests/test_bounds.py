@@ -22,3 +22,16 @@ def test_modal_cutoff_bound_is_twenty_times_the_sleeper_passing_frequency():
     edge = cutoff * spacing / bounds.SLEEPER_PASSING_CUTOFF_FACTOR  # 162.5 m/s: 250 Hz passing, 5 kHz modes
     assert not bounds.beyond_modal_cutoff([1.0, edge], spacing, cutoff).any()
     assert bounds.beyond_modal_cutoff([np.nextafter(edge, np.inf), np.nan], spacing, cutoff).all()
+
+
+def test_a_passage_breaks_the_first_bound_in_one_order_with_one_reason():
+    """The checks before a run and the engine's refusals word a broken bound from one place: friction first,
+    then the wheel load, then the speed; each reason names its range."""
+    track = {"sleeper_spacing_m": 0.65, "cutoff_hz": 5000.0}
+    assert bounds.passage_out_of_bounds([1e5, 2e5], [50.0, 60.0], [0.3, 0.4], **track) is None
+    quantity, reason = bounds.passage_out_of_bounds(1e5, 50.0, [0.3, 0.9], **track)
+    assert quantity == "friction_coefficient" and f"{bounds.FRICTION_COEFFICIENT_MAX:g}]" in reason
+    quantity, reason = bounds.passage_out_of_bounds([1e5, 4e5], 500.0, 0.3, **track)
+    assert quantity == "static_wheel_load" and "300] kN" in reason
+    quantity, reason = bounds.passage_out_of_bounds(1e5, 500.0, 0.3, **track)
+    assert quantity == "speed" and "1/20 of the 5000 Hz" in reason

@@ -274,16 +274,17 @@ def test_gpu_layout_gives_the_same_bits(engine):
     bins_per_thread = engine.run(members, rows, record_every=25)
     worn = engine.run(members, rows, record=False, hardness_hv=hardness)
     wear, summary = worn.wear.copy(), worn.summary
-    threads, host_arrays = engine.cpu_threads, engine._arrays
-    engine.cpu_threads, engine.member_fastest, engine._arrays = None, True, KernelArrays(host=False)
-    engine._run_in_cache.clear()  # the run-ins too integrate in the GPU's layout
+    launcher = engine.launcher
+    threads, host_arrays = launcher.cpu_threads, launcher.arrays
+    launcher.cpu_threads, launcher.member_fastest, launcher.arrays = None, True, KernelArrays(host=False)
+    engine.run_ins.clear()  # the run-ins too integrate in the GPU's layout
     try:
         one_a_bin = engine.run(members, rows, record_every=25)
         worn_alone = engine.run(members, rows, record=False, hardness_hv=hardness)
         assert not isinstance(worn_alone.wear_buffer, np.ndarray)
     finally:
-        engine.cpu_threads, engine.member_fastest, engine._arrays = threads, False, host_arrays
-        engine._run_in_cache.clear()
+        launcher.cpu_threads, launcher.member_fastest, launcher.arrays = threads, False, host_arrays
+        engine.run_ins.clear()
     for name, value in bins_per_thread.records.items():
         assert np.array_equal(value, one_a_bin.records[name], equal_nan=True), name
     assert np.array_equal(wear, worn_alone.wear)
@@ -340,7 +341,7 @@ def test_bad_input_refused_before_the_kernel(engine, paper):
         section_grid.contact_row(np.zeros(10), paper, veh, engine.section)
     fast = members.copy()
     fast[0, layouts.MEMBER.speed_m_s] = 200.0  # 720 km/h
-    with pytest.raises(ValueError, match="speed"):
+    with pytest.raises(ValueError, match="speed_m_s up to 200.0 m/s puts the sleeper-passing frequency"):
         engine.run(fast, rows)
     heavy = members.copy()
     heavy[0, layouts.MEMBER.static_load_n] = 1e6
@@ -395,7 +396,7 @@ def test_shared_run_in_equals_the_full_run_in(engine, paper):
     members, rows = engine.build(cases)
     full = engine.run(members, rows, record=False, hardness_hv=hardness, share_run_in=False)
     full_wear = full.wear.copy()
-    engine._run_in_cache.clear()  # the session's engine: count this test's run-ins only
+    engine.run_ins.clear()  # the session's engine: count this test's run-ins only
     shared = engine.run(members, rows, record=False, hardness_hv=hardness, share_run_in=True)
     assert np.max(np.abs(shared.wear - full_wear)) <= 1e-9 * np.max(np.abs(full_wear))
     for name in ("max_normal_force_n", "min_normal_force_n", "max_creepage", "min_creepage", "max_p0_pa",
@@ -404,7 +405,7 @@ def test_shared_run_in_equals_the_full_run_in(engine, paper):
     for name in ("steps", "loss_of_contact_steps", "two_point_steps", "subsurface_yield_mean_steps"):
         assert np.array_equal(shared.summary[name], full.summary[name]), name
     # the run-ins were integrated once per approach (two vehicles) and kept for the next call
-    assert len(engine._run_in_cache) == 2
+    assert len(engine.run_ins) == 2
 
 
 def test_default_run_in_converged_over_the_monte_carlo_range(engine, paper):

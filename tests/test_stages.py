@@ -295,8 +295,8 @@ def test_modal_stages_twins(engine, paper, stage_kernels, member_fastest):
     kernel_state = KernelState(modal_state=modal, wheel_state=np.zeros((n, layouts.WHEEL_STATE.count)),
                                record_table=np.zeros((1, 1, 1)), summary_table=np.zeros((1, 1)), wear_table=empty,
                                damage_table=empty, fi_surface_table=empty)
-    switch = dataclasses.replace(engine._static_flags(False, False, False), member_fastest=member_fastest)
-    stage_kernels["modal_stages"](members, rows, engine._track_tables, kernel_state, engine._model_tables, probe,
+    switch = dataclasses.replace(engine.launcher.switches(False, False, False), member_fastest=member_fastest)
+    stage_kernels["modal_stages"](members, rows, engine.launcher.track_tables, kernel_state, engine.launcher.model_tables, probe,
                                   out, switch)
     after = modal[modal_index(n, n_modes, member_fastest)]
     basis, track, dt = engine.basis, engine.track, engine.dt_s
@@ -325,7 +325,7 @@ def test_step_compliance_form_equals_the_modal_sum(engine, stage_kernels):
     """The per-element 4x4 form of the step compliance equals the sum over the modes plus the residual."""
     x = RNG.uniform(1.0, engine.track.length_m - 1.0, 200)
     out = np.zeros(x.size)
-    stage_kernels["compliance"](engine._compliance, x, out, engine.track.element_length_m,
+    stage_kernels["compliance"](engine.launcher.compliance, x, out, engine.track.element_length_m,
                                 engine.basis.shear_parameter)
     twin = [engine.basis.step_compliance(xi, engine.dt_s) + engine.track.residual_compliance_at(engine.basis, xi)
             for xi in x]

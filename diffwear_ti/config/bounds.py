@@ -61,3 +61,20 @@ def beyond_friction_tables(friction_coefficient, mu_max=FRICTION_COEFFICIENT_MAX
     """Where a friction coefficient (any shape) is not in (0, mu_max], the plasticity limit tables' range."""
     mu = np.asarray(friction_coefficient, dtype=np.float64)
     return ~((mu > 0.0) & (mu <= mu_max))  # NaN too
+
+
+def passage_out_of_bounds(static_load_n, speed_m_s, friction_coefficient, sleeper_spacing_m, cutoff_hz,
+                          max_load_n=MAX_WHEEL_LOAD_N, mu_max=FRICTION_COEFFICIENT_MAX):
+    """The first bound of the model's validity that a passage's values (any shape each) break, as (quantity,
+    reason): quantity "friction_coefficient", "static_wheel_load" or "speed", reason the phrase that says which
+    range and why; None where every value lies inside. The checks before a run and the engine's both word their
+    refusal from it."""
+    if np.any(beyond_friction_tables(friction_coefficient, mu_max)):
+        return "friction_coefficient", f"lies outside (0, {mu_max:g}], the range of the plasticity limit tables"
+    if np.any(beyond_wheel_load(static_load_n, max_load_n)):
+        return "static_wheel_load", (f"lies outside (0, {max_load_n / 1e3:.0f}] kN, the loads the linear track model "
+                                     f"is for")
+    if np.any(beyond_modal_cutoff(speed_m_s, sleeper_spacing_m, cutoff_hz)):
+        return "speed", (f"puts the sleeper-passing frequency above 1/{SLEEPER_PASSING_CUTOFF_FACTOR:g} of the "
+                         f"{cutoff_hz:g} Hz modal cut-off (numerics.modal_cutoff_hz) the track is built for")
+    return None

@@ -7,7 +7,8 @@ this one declaration come:
 - the groups' checks and the key tables (every choice listed; :mod:`diffwear_ti.config.keys`);
 - which variants may share one compiled kernel and its launches (``ENGINE`` options, and the value groups
   :data:`SHARED_GROUPS`; :mod:`diffwear_ti.config.sharing`);
-- the kernel's compile-time switches (:func:`kernel_switches`; :mod:`diffwear_ti.engine.host`).
+- the kernel's compile-time switches (:func:`kernel_switches`, the names of the fields of
+  :class:`diffwear_ti.engine.state.KernelSwitches`; :mod:`diffwear_ti.engine.launch`).
 
 Where an option acts: ``ENGINE`` (the track model, the compiled kernel: one value per launch), ``ROW`` (a
 contact row carries it: per variant and vehicle, at run time), ``MEMBER`` (a passage carries it: per vehicle,
@@ -71,7 +72,7 @@ OPTIONS = (
            "frictional_work"),
     Option("wear.placement", ("distributed", "contact_point"), "distributed",
            "where a step's wear lands: 'distributed' over the slip zone, or 'contact_point' (the paper's "
-           "Figure 11d)", ENGINE, "contact_point", "contact_point"),
+           "Figure 11d)", ENGINE, "at_contact_point", "contact_point"),
     Option("wear.geometric_shift", (True, False), True,
            "place wear at the shifted contact point X + S (false: under the wheel centre, the paper's Figure "
            "11c)", ENGINE, "geometric_shift"),
@@ -111,7 +112,8 @@ def value(config, option: Option):
 
 
 def kernel_switches(config) -> dict:
-    """{switch name: on} of every compiled switch an option sets, for a config's engine."""
+    """{switch name: on} of every compiled switch an option sets, for a config's engine (each name a field of
+    the kernel's KernelSwitches, which the launch fills from this dict)."""
     return {o.switch: value(config, o) == o.switch_on for o in OPTIONS if o.switch}
 
 

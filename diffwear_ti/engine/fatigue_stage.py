@@ -27,7 +27,7 @@ def clear_section_rows(out: ti.template(), m: ti.i32, n_sec: ti.i32, switch: ti.
     if ti.static(switch.wear_on):
         for j in range(n_sec):
             wear_rows[m * n_sec + j] = 0.0
-    if ti.static(switch.fatigue_on):
+    if ti.static(switch.fatigue):
         for j in range(n_sec):
             damage_rows[m * n_sec + j] = 0.0
         for j in range(FI_ROWS * n_sec):

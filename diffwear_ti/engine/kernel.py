@@ -121,7 +121,7 @@ def member_passage(m: ti.i32, members: ti.template(), rows: ti.template(), track
             ext = section_stage(ext, wheel, contact, p, tables, section, switch)
         if ti.static(switch.wear_on):
             wear_stage(out.wear_table, m, wheel, contact, p, x_wheel, tables, section, modes, switch)
-        if ti.static(switch.fatigue_on):
+        if ti.static(switch.fatigue):
             fatigue_stage(out, m, wheel, contact, p, x_wheel, tables, section)
         if ti.static(switch.recording):
             if (n + 1) % record_every == 0:

@@ -215,7 +215,8 @@ def advance_modes(modal: ti.template(), strides: ModalStrides, m: ti.i32, coef: 
 @ti.func
 def no_extremes() -> Extremes:
     """The section's extremes before its first step: every largest value below any, every smallest above."""
-    return Extremes(max_n=-1.0e300, min_n=1.0e300, max_xi=-1.0e300, min_xi=1.0e300)
+    return Extremes(max_normal_force_n=-1.0e300, min_normal_force_n=1.0e300, max_creepage=-1.0e300,
+                    min_creepage=1.0e300)
 
 
 @ti.func
@@ -223,14 +224,14 @@ def summarise(ext: Extremes, wheel: Wheel, p_peak: ti.f64, two_point: ti.f64, ma
     """Extremes and counts over the section (twin: wheel_contact.summarise_records), and each plasticity margin's
     largest value, where, and its steps over 1."""
     out = ext
-    out.max_n = ti.max(ext.max_n, wheel.force)
-    out.min_n = ti.min(ext.min_n, wheel.force)
-    out.max_xi = ti.max(ext.max_xi, wheel.creepage)
-    out.min_xi = ti.min(ext.min_xi, wheel.creepage)
-    out.max_p0 = ti.max(ext.max_p0, p_peak)
+    out.max_normal_force_n = ti.max(ext.max_normal_force_n, wheel.force)
+    out.min_normal_force_n = ti.min(ext.min_normal_force_n, wheel.force)
+    out.max_creepage = ti.max(ext.max_creepage, wheel.creepage)
+    out.min_creepage = ti.min(ext.min_creepage, wheel.creepage)
+    out.max_p0_pa = ti.max(ext.max_p0_pa, p_peak)
     out.steps = ext.steps + 1.0
     if wheel.force <= 0.0:
-        out.loss_steps = ext.loss_steps + 1.0
+        out.loss_of_contact_steps = ext.loss_of_contact_steps + 1.0
     if two_point > 0.5:
         out.two_point_steps = ext.two_point_steps + 1.0
     for k in ti.static(range(N_MARGINS)):
@@ -345,13 +346,13 @@ def store(state: ti.template(), m: ti.i32, wheel: Wheel):
 
 @ti.func
 def store_summary(summary: ti.template(), m: ti.i32, ext: Extremes):
-    summary[m, SUMMARY.max_normal_force_n] = ext.max_n
-    summary[m, SUMMARY.min_normal_force_n] = ext.min_n
-    summary[m, SUMMARY.loss_of_contact_steps] = ext.loss_steps
+    summary[m, SUMMARY.max_normal_force_n] = ext.max_normal_force_n
+    summary[m, SUMMARY.min_normal_force_n] = ext.min_normal_force_n
+    summary[m, SUMMARY.loss_of_contact_steps] = ext.loss_of_contact_steps
     summary[m, SUMMARY.two_point_steps] = ext.two_point_steps
-    summary[m, SUMMARY.max_creepage] = ext.max_xi
-    summary[m, SUMMARY.min_creepage] = ext.min_xi
-    summary[m, SUMMARY.max_p0_pa] = ext.max_p0
+    summary[m, SUMMARY.max_creepage] = ext.max_creepage
+    summary[m, SUMMARY.min_creepage] = ext.min_creepage
+    summary[m, SUMMARY.max_p0_pa] = ext.max_p0_pa
     summary[m, SUMMARY.steps] = ext.steps
     for k in ti.static(range(N_MARGINS)):
         summary[m, MARGINS_START + 3 * k] = ext.margin_max[k]
@@ -405,7 +406,7 @@ def with_traction(contact: StepContact, wheel: Wheel, p: Member, x_wheel: ti.f64
     out = contact
     out.creep_force = carter_force_ti(wheel.creepage, wheel.force, contact.saturation, p.friction_coefficient)
     out.x_deposit = contact.x_contact
-    if ti.static(not switch.shift_on):
+    if ti.static(not switch.geometric_shift):
         out.x_deposit = x_wheel
     return out
 

@@ -94,15 +94,15 @@ class Wheel:
 
 @ti.dataclass
 class Extremes:
-    """What ``summarise`` keeps over the section (the ``SUMMARY`` columns)."""
+    """What ``summarise`` keeps over the section, by the names of its ``SUMMARY`` columns."""
 
-    max_n: ti.f64
-    min_n: ti.f64
-    loss_steps: ti.f64
+    max_normal_force_n: ti.f64
+    min_normal_force_n: ti.f64
+    loss_of_contact_steps: ti.f64
     two_point_steps: ti.f64
-    max_xi: ti.f64
-    min_xi: ti.f64
-    max_p0: ti.f64
+    max_creepage: ti.f64
+    min_creepage: ti.f64
+    max_p0_pa: ti.f64
     steps: ti.f64
     margin_max: ti.types.vector(N_MARGINS, ti.f64)
     margin_x: ti.types.vector(N_MARGINS, ti.f64)
@@ -232,17 +232,17 @@ carried state."""
 @dataclass(frozen=True)
 class KernelSwitches:
     """The kernel's compile-time switches (one compiled kernel per value; the model options' switches come from
-    config.options.kernel_switches): the modal table's layout, recording, wear, the frictional-work law, wear at
-    the contact point, the geometric shift, a wear factor, the non-Hertzian contact, rolling contact fatigue,
-    the pressure resolved on the profile."""
+    config.options.kernel_switches, by the same names): the modal table's layout, recording, wear, the
+    frictional-work law, wear at the contact point, the geometric shift, a wear factor, the non-Hertzian contact,
+    rolling contact fatigue (with the wear), the pressure resolved on the profile."""
 
     member_fastest: bool
     recording: bool
     wear_on: bool
     frictional_work: bool
     at_contact_point: bool
-    shift_on: bool
+    geometric_shift: bool
     scaled: bool
     non_hertzian: bool
-    fatigue_on: bool = False
+    fatigue: bool = False
     resolved_pressure: bool = False

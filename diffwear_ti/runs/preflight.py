@@ -101,8 +101,22 @@ def available_memory_bytes() -> float:
         return 8e9
 
 
-def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel_load_n=MAX_WHEEL_LOAD_N, mu_max=FRICTION_COEFFICIENT_MAX):
+def check_passage_bounds(config: Config, vehicle, mu, key, where, source, max_wheel_load_n, mu_max):
+    """A vehicle at friction mu within the model's bounds (config.bounds.passage_out_of_bounds, the engine's
+    too), else refused naming the key (``key``: the vehicle's, ``where``: the vehicle in words)."""
+    load = vehicle.static_wheel_load_n
+    broken = bounds.passage_out_of_bounds(load, vehicle.speed_m_s, mu, config.track.sleeper_spacing_m,
+                                          config.numerics.modal_cutoff_hz, max_wheel_load_n, mu_max)
+    if broken is not None:
+        quantity, reason = broken
+        name, value = {"friction_coefficient": ("contact.friction_coefficient", f"{mu:.3g}"),
+                       "static_wheel_load": (f"{key}.axle_load_t", f"a wheel load of {load / 1e3:.0f} kN"),
+                       "speed": (f"{key}.speed_km_h", f"{vehicle.speed_km_h:.0f} km/h")}[quantity]
+        raise ParameterError(name, f"{value} for {where} {reason}", source)
 
+
+def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel_load_n=MAX_WHEEL_LOAD_N,
+                   mu_max=FRICTION_COEFFICIENT_MAX):
     numerics = config.numerics
     section = section_grid.SectionGeometry.from_config(config, track_length_m)
     for f, nominal in enumerate(config.vehicles):
@@ -118,21 +132,8 @@ def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel
         for vehicle, mu in range_corners(config, nominal):
             sampled = vehicle is not nominal
             where = f"{key} ({nominal.name}{', at the corner of its Monte Carlo range' if sampled else ''})"
-            if bounds.beyond_friction_tables(mu, mu_max):
-                raise ParameterError("contact.friction_coefficient", f"{mu:.3g} for {where} lies outside (0, {mu_max}], "
-                                     f"the range of the plasticity limit tables", source)
             load = vehicle.static_wheel_load_n
-            if bounds.beyond_wheel_load(load, max_wheel_load_n):
-                raise ParameterError(f"{key}.axle_load_t", f"a wheel load of {load / 1e3:.0f} kN for {where} is "
-                                     f"outside (0, {max_wheel_load_n / 1e3:.0f}] kN, the loads the linear track model "
-                                     f"is for",
-                                     source)
-            spacing = config.track.sleeper_spacing_m
-            if bounds.beyond_modal_cutoff(vehicle.speed_m_s, spacing, numerics.modal_cutoff_hz):
-                raise ParameterError(f"{key}.speed_km_h", f"{vehicle.speed_km_h:.0f} km/h for {where} puts the "
-                                     f"sleeper-passing frequency above 1/{bounds.SLEEPER_PASSING_CUTOFF_FACTOR:g} of "
-                                     f"numerics.modal_cutoff_hz "
-                                     f"({numerics.modal_cutoff_hz:g} Hz)", source)
+            check_passage_bounds(config, vehicle, mu, key, where, source, max_wheel_load_n, mu_max)
             try:
                 static_contact.steady_creepage(config.replace(contact=dataclasses.replace(config.contact, friction_coefficient=mu)),
                                    vehicle)
