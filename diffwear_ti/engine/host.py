@@ -58,6 +58,14 @@ class EnsembleResult:
         return KernelArrays.to_host(self.damage_buffer).reshape(len(self.summary["steps"]), -1)
 
 
+def per_wheel(records, n_members, axles):
+    """The records' channels as members x records, or with several wheels members x wheels x records (leading
+    wheel first)."""
+    if axles == 1:
+        return records
+    return {name: value.reshape(n_members, axles, -1) for name, value in records.items()}
+
+
 class DynamicsEngine:
     """Builds the track once and integrates ensembles of passages on it: the launch checks
     (:mod:`~diffwear_ti.engine.launch_checks`), the shared run-in (:mod:`~diffwear_ti.engine.run_in`) and the
@@ -102,6 +110,9 @@ class DynamicsEngine:
             share_run_in=None, wear_scale=None) -> EnsembleResult:
         """Integrate every member; returns histories (if ``record``) and per-member summaries.
 
+        Members of several wheels on one rail (``MEMBER.axles`` > 1, one count a launch) record each wheel
+        (members x wheels x records), and their summaries and wear rows are the member's, over all its wheels.
+
         hardness_hv: (n_variants, section points) hardness rows, HV. When given, every member also
         wears its own row of the section grid (``result.wear``, m per passage), with the hardness of
         its variant (``MEMBER.variant``) and the options of ``config.wear``.
@@ -113,6 +124,7 @@ class DynamicsEngine:
         """
         members, rows = self.check_members(members, rows)
         launch_checks.check_record_every(record_every)
+        axles = launch_checks.launch_axles(members, self.launcher.config_switches, self.config.numerics.track_model)
         wear_on = hardness_hv is not None
         n_sec = self.section.n_points
         hardness_hv = launch_checks.check_hardness(hardness_hv, members, n_sec) if wear_on else np.ones((1, n_sec))
@@ -124,14 +136,14 @@ class DynamicsEngine:
         arrays = self.launcher.arrays
         variants = (arrays.upload_unchanged("hardness", hardness_hv.ravel()),
                     arrays.upload_unchanged("wear_scale", wear_scale.ravel()), n_sec)
-        switch = self.launcher.switches(record, wear_on, scaled)
-        state, zeta = np.zeros((members.shape[0], WHEEL_STATE.count)), None
+        switch = self.launcher.switches(record, wear_on, scaled, axles)
+        state, zeta = np.zeros((members.shape[0] * axles, WHEEL_STATE.count)), None
         if share:
             members, state, zeta = self.run_ins.start(members, rows, stops, variants, switch)
         n = members.shape[0]
         n_record = int(members[:, MEMBER.n_steps].max()) // record_every + 1 if record else 0
-        launch_checks.check_record_count(n, n_record)
-        records = arrays.buffer("records", (n, max(n_record, 1), RECORD.count))
+        launch_checks.check_record_count(n * axles, n_record)
+        records = arrays.buffer("records", (n * axles, max(n_record, 1), RECORD.count))
         if record:
             records.fill(np.nan)
         summary = arrays.buffer("summary", (n, SUMMARY.count))
@@ -145,7 +157,7 @@ class DynamicsEngine:
         with self.clock.launch("dynamics"):
             self.launcher.launch(members, rows, out, variants, record_every, share, switch)
             ti.sync()
-        return EnsembleResult(records=RECORD.unpack(arrays.to_host(records)) if record else {},
+        return EnsembleResult(records=per_wheel(RECORD.unpack(arrays.to_host(records)), n, axles) if record else {},
                               summary=SUMMARY.unpack(arrays.to_host(summary)),
                               wear_buffer=wear if wear_on else None,
                               damage_buffer=damage if switch.fatigue else None,

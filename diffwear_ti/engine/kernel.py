@@ -27,9 +27,9 @@ twin, in the order they run:
     write_record    the step's record (layouts.RECORD), every record_interval steps
 
 ``integrate`` is the scheduling (the parallel loop's slots and the members' bins); ``member_passage`` is one
-member's passage, whose time loop reads as three steps that compose the stages: wheel_rail_step
-(contact_at, free_response, solve_contact, advance_modes, the patch the force gives and with_traction),
-section_stage (plasticity, summarise) and wear_stage (wear, deposit). The stages take the launch's bundles
+member's passage of one wheel (several wheels on one rail, ``switch.axles`` > 1, run
+bogie_stages.bogie_passage), whose time loop reads as three steps that compose the stages: wheel_rail_step
+(contact_at, free_response, solve_contact, advance_modes, the patch the force gives and with_traction), section_stage (plasticity, summarise) and wear_stage (wear, deposit). The stages take the launch's bundles
 (:mod:`diffwear_ti.engine.state`: the track's modes, the model's constant tables and the section's rows, built
 once per engine or per launch) and the whole switch set. The NumPy reference of a whole passage's dynamics is
 reference.run_reference_passage.
@@ -65,6 +65,7 @@ do not depend on the thread count or on the other members.
 
 import taichi as ti
 
+from .bogie_stages import bogie_passage
 from .fatigue_stage import clear_section_rows, fatigue_stage
 from .pressure_stage import pressure_step
 from .stages import (
@@ -145,7 +146,10 @@ def integrate(members: MemberTables, rows: ti.types.ndarray(dtype=ti.f64, ndim=3
         if slot % stride == 0:
             thread_bin = slot // stride
             for q in range(bins[thread_bin], bins[thread_bin + 1]):
-                member_passage(order[q], members, rows, track, out, tables, section, counts, strides, switch)
+                if ti.static(switch.axles == 1):
+                    member_passage(order[q], members, rows, track, out, tables, section, counts, strides, switch)
+                else:
+                    bogie_passage(order[q], members, rows, track, out, tables, section, counts, strides, switch)
 
 
 @ti.kernel

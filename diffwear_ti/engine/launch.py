@@ -96,14 +96,14 @@ class KernelLauncher:
             kalker_short_table=constant(short), kalker_long_table=constant(long_), pressure_operator=pressure,
             wear_operator=wear_pressure)
 
-    def switches(self, recording, wear_on, scaled) -> KernelSwitches:
+    def switches(self, recording, wear_on, scaled, axles=1) -> KernelSwitches:
         """The kernel's compile-time switches of a launch: the config's (config.options.kernel_switches, by the
         same names) and the launch's own. A run-in takes its members' launch's, less recording, so that a
         study's run-ins and steps share one compiled kernel: a run-in ends before the section, where wear and
         plasticity begin, and its wear rows stay empty."""
         config = dict(self.config_switches, fatigue=wear_on and self.config_switches["fatigue"])
         return KernelSwitches(member_fastest=self.member_fastest, recording=recording, wear_on=wear_on,
-                              scaled=scaled, **config)
+                              scaled=scaled, axles=axles, **config)
 
     def section_buffers(self, size, wear_on, fatigue_on, prefix=""):
         """The wear, damage and fatigue index tables of a launch (``size`` points where on, the fatigue index's

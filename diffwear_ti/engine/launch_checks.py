@@ -14,6 +14,9 @@ from .state import MODAL_STATE
 TRACK_END_CLEARANCE_SLEEPERS = 3.0
 """A passage stays this many sleeper spacings clear of the track model's ends (the free ends' reflections)."""
 
+MAX_AXLES = 3
+"""The most wheels of one member on one rail (a Co-Co bogie's three axles)."""
+
 
 @dataclass(frozen=True)
 class LaunchLimits:
@@ -78,6 +81,11 @@ def check_members(members, rows, limits: LaunchLimits):
     if np.any(start < margin) or np.any(end > limits.track_length_m - margin):
         raise ValueError(f"members: every passage must stay {margin:.2f} m clear of the "
                          f"{limits.track_length_m:.2f} m track model's ends")
+    last_wheel_start = start - (col["axles"] - 1) * col["axle_spacing_m"]
+    if np.any((col["axles"] > 1) & ((col["axle_spacing_m"] <= 0) | (last_wheel_start < margin))):
+        raise ValueError(f"axle_spacing_m: the bogie's last wheel must start {margin:.2f} m clear of the "
+                         f"{limits.track_length_m:.2f} m track model's end, behind a leading wheel that starts at "
+                         f"{start.min():.2f} m (a shorter spacing, or a longer track model: numerics.model_bays)")
     first = col["first_step"]
     if np.any(first < 0) or np.any(first >= col["n_steps"]) or np.any(first != np.round(first)):
         raise ValueError("members: first_step must be an integer in [0, n_steps)")
@@ -122,3 +130,19 @@ def check_wear_scale(wear_scale, hardness_hv):
     if wear_scale.shape != hardness_hv.shape or not np.all(np.isfinite(wear_scale)) or np.any(wear_scale < 0):
         raise ValueError(f"wear_scale: needs the hardness rows' shape {hardness_hv.shape}, finite and >= 0")
     return wear_scale
+
+
+def launch_axles(members, config_switches, track_model):
+    """The wheels on one rail of every member of a launch (``MEMBER.axles``: one count a launch, 1 to 3), refused
+    where the contact model or the track model runs one wheel only."""
+    axles = members[:, MEMBER.axles]
+    if np.any(axles != np.round(axles)) or np.any(axles < 1) or np.any(axles > MAX_AXLES):
+        raise ValueError(f"members: axles must be an integer in [1, {MAX_AXLES}]")
+    if np.any(axles != axles[0]):
+        raise ValueError(f"members: one launch runs one axle count, got {sorted(set(axles.astype(int)))}")
+    count = int(axles[0])
+    if count > 1 and config_switches["non_hertzian"]:
+        raise ValueError("contact.model: 'non_hertzian' runs one wheel on the rail; several axles need 'hertz'")
+    if count > 1 and track_model != "beam":
+        raise ValueError(f"numerics.track_model: '{track_model}' moves with one wheel; several axles need 'beam'")
+    return count

@@ -47,6 +47,9 @@ MEMBER = Layout("member parameters", [
     ("power_w", "W", "traction power of the constant-power mode"),
     ("variant", "-", "index of the member's hardness row"),
     ("first_step", "-", "the first step integrated (0: from static equilibrium; else from the carried state)"),
+    ("axles", "-", "wheels of the member on the rail, leading first (a bogie's axles; 1: the single wheel)"),
+    ("axle_spacing_m", "m", "distance between neighbouring wheels (start_x_m is the leading wheel's)"),
+    ("driven_axle_mask", "-", "bit k set where wheel k runs in the traction mode (the others roll free)"),
 ])
 
 

@@ -2,6 +2,8 @@
 rotation's stable step, and the members dealt to threads in bins of equal work."""
 
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..config.bounds import ROTATION_LOAD_FACTOR
@@ -41,6 +43,37 @@ def thread_bins(work, n_bins: int):
     return order, bins
 
 
+@dataclass(frozen=True)
+class AxleLayout:
+    """A vehicle's wheels on one rail: how many (1-3, leading first), their spacing (m), the suspension
+    ("bogie": half a frame on primary springs; "independent": each wheel on its constant share of the load) and
+    the driven axles (1-based; their wheels run in the traction mode, the others roll free)."""
+
+    axles: int = 1
+    axle_spacing_m: float = 2.5
+    suspension: str = "bogie"
+    driven_axles: tuple = ()
+
+    @property
+    def driven_mask(self) -> int:
+        """Bit k set where wheel k (0-based, leading first) is driven."""
+        return sum(1 << (axle - 1) for axle in self.driven_axles)
+
+    def offsets_m(self):
+        """Each wheel's distance behind the leading wheel, m."""
+        return self.axle_spacing_m * np.arange(self.axles, dtype=np.float64)
+
+
+def axle_layout(vehicle) -> AxleLayout:
+    """The vehicle's :class:`AxleLayout` from its keys ``axles``, ``axle_spacing_m``, ``suspension`` and
+    ``driven_axles``, each at its default where the vehicle has none (a vehicle of one wheel: today's)."""
+    axles = int(getattr(vehicle, "axles", 1))
+    driven = getattr(vehicle, "driven_axles", None)
+    return AxleLayout(axles=axles, axle_spacing_m=float(getattr(vehicle, "axle_spacing_m", 2.5)),
+                      suspension=str(getattr(vehicle, "suspension", "bogie")),
+                      driven_axles=tuple(range(1, axles + 1)) if driven is None else tuple(int(a) for a in driven))
+
+
 def passage_steps(section: SectionGeometry, speed_m_s: float, dt_s: float, run_in_m: float) -> int:
     """Time steps from ``run_in_m`` before the section to the end of its run-out."""
     return int(np.ceil((section.path_end_m - (section.start_m - run_in_m)) / (speed_m_s * dt_s)))
@@ -61,13 +94,21 @@ def member_parameters(config: Config, vehicle: Vehicle, section: SectionGeometry
     else:
         xi_fixed = xi0
     omega0 = v * (1.0 + xi_fixed) / vehicle.wheel_radius_m
+    layout = axle_layout(vehicle)
+    if layout.axles > 1 and layout.suspension != "independent":
+        raise ParameterError("vehicle.suspension", f"'{layout.suspension}' (a frame on primary springs) is not in "
+                             f"the engine yet for {vehicle.name}'s {layout.axles} axles: 'independent' runs them")
+    n_steps = passage_steps(section, v, dt_s, run_in_m)
+    if layout.axles > 1:  # the last wheel runs as far as the leading wheel does
+        n_steps += int(np.ceil(layout.offsets_m()[-1] / (v * dt_s) - 1e-9))
     return MEMBER.pack(
         speed_m_s=v, wheel_mass_kg=vehicle.wheel_mass_kg, static_load_n=vehicle.static_wheel_load_n,
         wheel_radius_m=vehicle.wheel_radius_m, wheel_inertia_kg_m2=vehicle.wheel_inertia_kg_m2,
         tractive_torque_n_m=vehicle.tractive_torque_n_m, traction_mode=TRACTION_CODES[vehicle.traction_mode],
         creepage=xi_fixed, friction_coefficient=mu, start_x_m=section.start_m - run_in_m,
-        n_steps=passage_steps(section, v, dt_s, run_in_m), row=row_index, omega0_rad_s=omega0,
-        power_w=vehicle.tractive_torque_n_m * omega0, variant=variant_index, first_step=0)
+        n_steps=n_steps, row=row_index, omega0_rad_s=omega0, power_w=vehicle.tractive_torque_n_m * omega0,
+        variant=variant_index, first_step=0, axles=layout.axles,
+        axle_spacing_m=layout.axle_spacing_m if layout.axles > 1 else 0.0, driven_axle_mask=layout.driven_mask)
 
 
 def rotation_stable_step_s(config: Config, vehicle: Vehicle, load_factor=ROTATION_LOAD_FACTOR) -> float:

@@ -54,12 +54,14 @@ class RunInCache:
         for k in list(self.states):  # keep what this call used (a deterministic study reuses all)
             if k not in used:
                 del self.states[k]
-        state = np.empty((members.shape[0], WHEEL_STATE.count))
+        axles = switch.axles
+        state = np.empty((members.shape[0], axles, WHEEL_STATE.count))
         zeta = np.empty((members.shape[0], self.launcher.basis.n_modes, 2))
         for i, key in enumerate(keys):
             state[i], zeta[i] = self.states[key]
         # the run-in saw the rail at height 0, the member sees the section's first point's level
-        state[:, WHEEL_STATE.wheel_displacement_m] -= first_points[:, CONTACT_ROW.zc_m]
+        state[:, :, WHEEL_STATE.wheel_displacement_m] -= first_points[:, None, CONTACT_ROW.zc_m]
+        state = state.reshape(-1, WHEEL_STATE.count)
         members = members.copy()
         members[:, MEMBER.first_step] = stops
         return members, state, zeta
@@ -72,7 +74,8 @@ class RunInCache:
         flat_rows = np.repeat(levels[:, :, None], 2, axis=2)  # the rail beyond the section: one level
         n = len(keys)
         buffer = launcher.arrays.buffer
-        state = buffer("run_in_state", (n, WHEEL_STATE.count))
+        axles = switch.axles
+        state = buffer("run_in_state", (n * axles, WHEEL_STATE.count))
         modal = buffer("run_in_modal", (n * launcher.basis.n_modes * MODAL_STATE.count,))
         # the rows beyond the section hold two points, and so do the (empty) wear rows
         wear, damage, fi_surface = launcher.section_buffers(2 * n, True, True, prefix="run_in_")
@@ -83,6 +86,7 @@ class RunInCache:
         hardness, wear_scale, _ = variants
         launcher.launch(approaches, flat_rows, out, (hardness, wear_scale, 2), record_every=1, from_state=False,
                         switch=dataclasses.replace(switch, recording=False), prefix="run_in_")
-        states, zetas = launcher.arrays.to_host(state), launcher.zeta_from_modal(launcher.arrays.to_host(modal), n)
+        states = launcher.arrays.to_host(state).reshape(n, axles, WHEEL_STATE.count)
+        zetas = launcher.zeta_from_modal(launcher.arrays.to_host(modal), n)
         for i, key in enumerate(keys):
             self.states[key] = (states[i], zetas[i])

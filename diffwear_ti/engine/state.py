@@ -124,7 +124,7 @@ class Member:
     wheel mass kg, friction coefficient -, wheel radius m, wheel inertia kg m^2, tractive torque N m, power W,
     start x m, angular velocity at step 0 rad/s, starting creepage -; the contact row, variant, traction mode,
     first step and step count as indices, ``driven`` 1 for a traction mode that turns the wheel by its torque
-    or power."""
+    or power; of a bogie, the axle spacing m and the driven wheels' bits (wheel k's is 1 << k)."""
 
     speed: ti.f64
     static_load: ti.f64
@@ -143,6 +143,8 @@ class Member:
     driven: ti.i32
     first_step: ti.i32
     n_steps: ti.i32
+    axle_spacing: ti.f64
+    driven_axle_mask: ti.i32
 
 
 @ti.dataclass
@@ -190,7 +192,9 @@ def member_of(members: ti.template(), m: ti.i32) -> Member:
                   traction_mode=ti.cast(members[m, MEMBER.traction_mode], ti.i32),
                   driven=wheel_contact.is_driven_ti(ti.cast(members[m, MEMBER.traction_mode], ti.i32)),
                   first_step=ti.cast(members[m, MEMBER.first_step], ti.i32),
-                  n_steps=ti.cast(members[m, MEMBER.n_steps], ti.i32))
+                  n_steps=ti.cast(members[m, MEMBER.n_steps], ti.i32),
+                  axle_spacing=members[m, MEMBER.axle_spacing_m],
+                  driven_axle_mask=ti.cast(members[m, MEMBER.driven_axle_mask], ti.i32))
 
 
 # ---------------------------------------------------------------- the kernel's argument bundles
@@ -246,3 +250,5 @@ class KernelSwitches:
     non_hertzian: bool
     fatigue: bool = False
     resolved_pressure: bool = False
+    axles: int = 1
+    """the wheels of every member of the launch on one rail: 1 compiles the single wheel's passage"""

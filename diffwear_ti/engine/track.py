@@ -62,6 +62,8 @@ MODE_COEF = Layout("mode coefficients", [
     ("static_re", "s/kg", "Re -1/(a lam): static modal response per unit force"), ("static_im", "s/kg", "Im"),
     ("start_re", "s/kg", "Re (c2 - e c1): completes the static start state"), ("start_im", "s/kg", "Im"),
     ("weight", "-", "2 for one of a conjugate pair, 1 for a real mode"),
+    ("c1_re", "m/N", "Re c1: the step's end force into the deflection (the wheels' cross compliance)"),
+    ("c1_im", "m/N", "Im c1"),
 ])
 
 
@@ -160,7 +162,7 @@ class ModalBasis:
         static = -1.0 / (self.norm * self.lam)
         start = c2 - e * c1
         return np.stack([e.real, e.imag, c2.real, c2.imag, static.real, static.imag, start.real, start.imag,
-                         self.weight], axis=1)
+                         self.weight, c1.real, c1.imag], axis=1)
 
     def step_compliance_blocks(self, dt_s):
         """Per element, the 4x4 block G_e = Re sum_j weight_j c1_j Phi_j Phi_j^T over its nodal (w, theta)

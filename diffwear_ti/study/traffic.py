@@ -12,6 +12,7 @@ import numpy as np
 from ..config.bounds import MONTE_CARLO_SIGMAS
 from ..config.study_config import Config
 from ..engine import static_contact
+from ..engine.member_rows import axle_layout
 
 
 def filter_cutoff_m(config: Config, vehicle) -> float:
@@ -32,7 +33,8 @@ def sampled_traffic(traffic) -> bool:
 @dataclass(frozen=True)
 class Passage:
     """One simulated passage of a wear step: the vehicle as it runs (a Monte Carlo sample or the nominal
-    vehicle), its friction, the axle passages per MGT it stands for, and its vehicle type (the index of its
+    vehicle), its friction, the passages per MGT it stands for (a passage of a bogie of K axles is K axle
+    passages), and its vehicle type (the index of its
     nominal vehicle in ``config.vehicles``)."""
 
     vehicle: object
@@ -56,7 +58,8 @@ def step_passages(step: int, config) -> list:
             draw = np.clip(rng.standard_normal(4), -MONTE_CARLO_SIGMAS, MONTE_CARLO_SIGMAS)
             sample, mu = drawn(vehicle, config.contact.friction_coefficient, traffic, draw) if sampled else (
                 vehicle, config.contact.friction_coefficient)
-            out.append(Passage(sample, mu, sample.axles_per_mgt() / n, f))
+            # a member runs all its axles: it stands for axles_per_mgt / axles of its passages per MGT
+            out.append(Passage(sample, mu, sample.axles_per_mgt() / (n * axle_layout(sample).axles), f))
     return out
 
 

@@ -1,0 +1,356 @@
+"""The stages of several wheels on one rail (docs/model.md section 2a), as ``ti.func`` each beside its NumPy twin
+in :mod:`diffwear_ti.engine.bogie_reference`, and the member's passage they compose.
+
+A member of ``switch.axles`` = K > 1 wheels (a compile-time count: K = 1 compiles the single wheel's passage of
+:mod:`diffwear_ti.engine.kernel`, untouched) runs its K wheels on one rail model: they share the member's modal
+state, each has its own contact row, creepage and rotation, and the implicit step solves the K contact forces
+together, the K x K compliance being the track's (the modes' reciprocal responses between the contact points,
+and each point's residual) plus the wheels' own. The wheels are independent (each on its constant share P0 of
+the load); the stages each wheel runs on its own (the section's extremes, the wear, the fatigue, the record)
+are the single wheel's, fed the wheel's own state and contact.
+"""
+
+import functools
+
+import taichi as ti
+
+from .fatigue_stage import clear_section_rows, fatigue_stage
+from .layouts import CONTACT_ROW, WHEEL_STATE
+from .pressure_stage import no_modes
+from .stages import (
+    contact_at,
+    hertz_patch,
+    no_extremes,
+    rotate,
+    section_stage,
+    start_contact,
+    step_flags,
+    store,
+    store_summary,
+    wear_stage,
+    with_traction,
+    write_record,
+)
+from .state import ENGINE, MODAL_STATE, Member, ModalStrides, StepContact, Wheel, member_of
+from .track import MODE_COEF, mode_shape_ti, quadratic_form_ti
+from .wheel_contact import CONTACT_NEWTON_ITERATIONS, CONTACT_TOLERANCE, solve_contact_force_ti
+
+WHEEL_FIELDS = ("z", "vz", "force", "omega", "creepage", "rail")
+CONTACT_FIELDS = ("a", "b", "cx", "saturation", "p_peak", "x_contact", "two_point", "p_ellipse", "creep_force",
+                  "x_deposit")
+GAUSS_SEIDEL_SWEEPS = 200
+"""Sweeps of the fallback of the K x K Newton (bogie_reference._gauss_seidel_forces's count)."""
+
+
+@functools.cache
+def wheels_type(k: int):
+    """The K wheels' states (each ``Wheel`` field a K-vector, leading wheel first)."""
+    return ti.types.struct(**{name: ti.types.vector(k, ti.f64) for name in WHEEL_FIELDS})
+
+
+@functools.cache
+def contacts_type(k: int):
+    """The K wheels' step contacts (each ``StepContact`` field a K-vector)."""
+    return ti.types.struct(**{name: ti.types.vector(k, ti.f64) for name in CONTACT_FIELDS})
+
+
+WHEELS = {k: wheels_type(k) for k in (2, 3)}
+CONTACTS = {k: contacts_type(k) for k in (2, 3)}
+"""The struct types of 2 and 3 wheels (the kernel's compile-time counts beyond the single wheel)."""
+
+
+@ti.func
+def wheel_of(wheels: ti.template(), k: ti.template()) -> Wheel:
+    return Wheel(z=wheels.z[k], vz=wheels.vz[k], force=wheels.force[k], omega=wheels.omega[k],
+                 creepage=wheels.creepage[k], rail=wheels.rail[k])
+
+
+@ti.func
+def put_wheel(wheels: ti.template(), k: ti.template(), wheel: Wheel):
+    wheels.z[k], wheels.vz[k], wheels.force[k] = wheel.z, wheel.vz, wheel.force
+    wheels.omega[k], wheels.creepage[k], wheels.rail[k] = wheel.omega, wheel.creepage, wheel.rail
+
+
+@ti.func
+def contact_of(contacts: ti.template(), k: ti.template()) -> StepContact:
+    return StepContact(a=contacts.a[k], b=contacts.b[k], cx=contacts.cx[k], saturation=contacts.saturation[k],
+                       p_peak=contacts.p_peak[k], x_contact=contacts.x_contact[k], two_point=contacts.two_point[k],
+                       p_ellipse=contacts.p_ellipse[k], creep_force=contacts.creep_force[k],
+                       x_deposit=contacts.x_deposit[k])
+
+
+@ti.func
+def put_contact(contacts: ti.template(), k: ti.template(), contact: StepContact):
+    contacts.a[k], contacts.b[k], contacts.cx[k] = contact.a, contact.b, contact.cx
+    contacts.saturation[k], contacts.p_peak[k], contacts.x_contact[k] = (contact.saturation, contact.p_peak,
+                                                                         contact.x_contact)
+    contacts.two_point[k], contacts.p_ellipse[k] = contact.two_point, contact.p_ellipse
+    contacts.creep_force[k], contacts.x_deposit[k] = contact.creep_force, contact.x_deposit
+
+
+@ti.func
+def wheel_driven(p: Member, k: ti.template()) -> ti.i32:
+    """Whether wheel k turns by the traction mode's torque or power (a driven axle of a driven vehicle)."""
+    return p.driven and (p.driven_axle_mask >> k) & 1
+
+
+@ti.func
+def wheel_places(rows: ti.template(), p: Member, engine: ti.template(), x_lead: ti.f64, n_elements: ti.i32,
+                 k_wheels: ti.template()):
+    """Each wheel's contact_at (its row, contact point, element and shape functions), leading first: a list the
+    compiler unrolls, wheel k ``k`` axle spacings behind the leading wheel at ``x_lead``."""
+    return [contact_at(rows, p.row, engine, x_lead - k * p.axle_spacing, n_elements)
+            for k in ti.static(range(k_wheels))]
+
+
+@ti.func
+def bogie_static_start(p: Member, m: ti.i32, places: ti.template(), track: ti.template(), modal: ti.template(),
+                       strides: ModalStrides, k_wheels: ti.template()):
+    """The modes' static equilibrium under P0 at every wheel's contact point (twin: the superposition of
+    ModalBasis.start_state), written into ``modal``; returns each wheel's rail deflection (m), modes' plus
+    its own point's residual."""
+    phi, coef, residual = ti.static(track.mode_shapes, track.step_coefficients, track.residual_blocks)
+    p0 = p.static_load
+    n_modes = coef.shape[0] // MODE_COEF.count
+    w_rail = ti.Vector.zero(ti.f64, k_wheels)
+    for j in range(n_modes):
+        c = j * MODE_COEF.count
+        z = m * strides.member + j * strides.mode
+        pr, pi_ = ti.Vector.zero(ti.f64, k_wheels), ti.Vector.zero(ti.f64, k_wheels)
+        eta_r, eta_i, start_r, start_i = 0.0, 0.0, 0.0, 0.0
+        dr, di = coef[c + MODE_COEF.start_re], coef[c + MODE_COEF.start_im]
+        for k in ti.static(range(k_wheels)):
+            _, _, e, shape = places[k]
+            pr[k], pi_[k] = mode_shape_ti(phi, e, n_modes, j, shape)
+            eta_r += (pr[k] * coef[c + MODE_COEF.static_re] - pi_[k] * coef[c + MODE_COEF.static_im]) * p0
+            eta_i += (pr[k] * coef[c + MODE_COEF.static_im] + pi_[k] * coef[c + MODE_COEF.static_re]) * p0
+            start_r += (dr * pr[k] - di * pi_[k]) * p0
+            start_i += (dr * pi_[k] + di * pr[k]) * p0
+        for k in ti.static(range(k_wheels)):
+            w_rail[k] += coef[c + MODE_COEF.weight] * (pr[k] * eta_r - pi_[k] * eta_i)
+        er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
+        modal[z + MODAL_STATE.zeta_re * strides.column] = er * eta_r - ei * eta_i + start_r
+        modal[z + MODAL_STATE.zeta_im * strides.column] = er * eta_i + ei * eta_r + start_i
+    for k in ti.static(range(k_wheels)):
+        _, _, e, shape = places[k]
+        w_rail[k] += quadratic_form_ti(residual, e, shape) * p0
+    return w_rail
+
+
+@ti.func
+def bogie_start(p: Member, m: ti.i32, rows: ti.template(), track: ti.template(), out: ti.template(),
+                tables: ti.template(), strides: ModalStrides, from_state: ti.i32, k_wheels: ti.template()):
+    """The K wheels at the first step: the whole bogie's static equilibrium under P0 per wheel, each wheel
+    Hertz's approach above the rail under it, a driven wheel at the starting creepage and an undriven one rolling
+    free (bogie_reference.BogieReferencePassage.start); or the state carried in ``out`` (a shared run-in)."""
+    state, engine = ti.static(out.wheel_state, tables.engine_scalars)
+    wheels = WHEELS[k_wheels]()
+    for k in ti.static(range(k_wheels)):
+        r = m * k_wheels + k
+        put_wheel(wheels, k, Wheel(z=state[r, WHEEL_STATE.wheel_displacement_m],
+                                   vz=state[r, WHEEL_STATE.wheel_velocity_m_s],
+                                   force=state[r, WHEEL_STATE.normal_force_n], omega=state[r, WHEEL_STATE.omega_rad_s],
+                                   creepage=state[r, WHEEL_STATE.creepage],
+                                   rail=state[r, WHEEL_STATE.rail_deflection_m]))
+    if from_state == 0:
+        places = wheel_places(rows, p, engine, p.x_start, track.residual_blocks.shape[0], k_wheels)
+        w_rail = bogie_static_start(p, m, places, track, out.modal_state, strides, k_wheels)
+        for k in ti.static(range(k_wheels)):
+            row = places[k][0]
+            approach = (p.static_load / row[CONTACT_ROW.hertz_constant]) ** (2.0 / 3.0) - row[CONTACT_ROW.zc_m]
+            omega, creepage = p.speed / p.wheel_radius, 0.0
+            if (p.driven_axle_mask >> k) & 1:
+                omega, creepage = p.omega0, p.creepage0
+            put_wheel(wheels, k, Wheel(z=w_rail[k] + approach, vz=0.0, force=p.static_load, omega=omega,
+                                       creepage=creepage, rail=w_rail[k]))
+    return wheels
+
+
+@ti.func
+def bogie_free_response(modal: ti.template(), strides: ModalStrides, m: ti.i32, track: ti.template(),
+                        places: ti.template(), k_wheels: ti.template()):
+    """Each wheel's rail deflection without the step's forces (ModalBasis.free_deflection at each point) and the
+    track's K x K step compliance: the modes' Re sum weight c1 phi(x_j) phi(x_k) between the points, each
+    point's own from the compliance blocks (its modes' and its residual)."""
+    phi, coef = ti.static(track.mode_shapes, track.step_coefficients)
+    n_modes = coef.shape[0] // MODE_COEF.count
+    col = strides.column
+    w_free = ti.Vector.zero(ti.f64, k_wheels)
+    compliance = ti.Matrix.zero(ti.f64, k_wheels, k_wheels)
+    for j in range(n_modes):
+        z = m * strides.member + j * strides.mode
+        c = j * MODE_COEF.count
+        zr, zi = modal[z + MODAL_STATE.zeta_re * col], modal[z + MODAL_STATE.zeta_im * col]
+        weight = coef[c + MODE_COEF.weight]
+        c1r, c1i = coef[c + MODE_COEF.c1_re], coef[c + MODE_COEF.c1_im]
+        pr, pi_ = ti.Vector.zero(ti.f64, k_wheels), ti.Vector.zero(ti.f64, k_wheels)
+        for k in ti.static(range(k_wheels)):
+            _, _, e, shape = places[k]
+            pr[k], pi_[k] = mode_shape_ti(phi, e, n_modes, j, shape)
+            w_free[k] += weight * (pr[k] * zr - pi_[k] * zi)
+        for a in ti.static(range(k_wheels)):
+            for b in ti.static(range(a + 1, k_wheels)):
+                product_r = pr[a] * pr[b] - pi_[a] * pi_[b]
+                product_i = pr[a] * pi_[b] + pi_[a] * pr[b]
+                compliance[a, b] += weight * (c1r * product_r - c1i * product_i)
+    for a in ti.static(range(k_wheels)):
+        _, _, e, shape = places[a]
+        compliance[a, a] = quadratic_form_ti(track.compliance_blocks, e, shape)
+        for b in ti.static(range(a)):
+            compliance[a, b] = compliance[b, a]
+    return w_free, compliance
+
+
+@ti.func
+def bogie_advance_modes(modal: ti.template(), strides: ModalStrides, m: ti.i32, track: ti.template(),
+                        places: ti.template(), forces, k_wheels: ti.template()):
+    """zeta_j <- e_j zeta_j + c2_j sum_k phi_j(x_k) F_k (ModalBasis.advance of every wheel's force)."""
+    phi, coef = ti.static(track.mode_shapes, track.step_coefficients)
+    n_modes = coef.shape[0] // MODE_COEF.count
+    col = strides.column
+    for j in range(n_modes):
+        z = m * strides.member + j * strides.mode
+        c = j * MODE_COEF.count
+        load_r, load_i = 0.0, 0.0
+        for k in ti.static(range(k_wheels)):
+            _, _, e, shape = places[k]
+            pr, pi_ = mode_shape_ti(phi, e, n_modes, j, shape)
+            load_r += pr * forces[k]
+            load_i += pi_ * forces[k]
+        zr, zi = modal[z + MODAL_STATE.zeta_re * col], modal[z + MODAL_STATE.zeta_im * col]
+        er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
+        cr, ci = coef[c + MODE_COEF.c2_re], coef[c + MODE_COEF.c2_im]
+        modal[z + MODAL_STATE.zeta_re * col] = er * zr - ei * zi + cr * load_r - ci * load_i
+        modal[z + MODAL_STATE.zeta_im * col] = er * zi + ei * zr + cr * load_i + ci * load_r
+
+
+@ti.func
+def solve_contact_forces_ti(delta_free, compliance, hertz, guess, k_wheels: ti.template()):
+    """Twin of bogie_reference.solve_contact_forces: the K forces N >= 0 with N_j = C_H,j max(delta_free_j -
+    sum_k C_jk N_k, 0)^1.5, by Newton on the K equations, each force kept >= 0; should it not converge, nonlinear
+    Gauss-Seidel of each wheel's safeguarded scalar Newton."""
+    forces = ti.max(guess, 0.0)
+    converged = 0
+    for _ in range(CONTACT_NEWTON_ITERATIONS):
+        d = ti.max(delta_free - compliance @ forces, 0.0)
+        root = ti.sqrt(d)
+        residual = forces - hertz * d * root
+        jacobian = ti.Matrix.identity(ti.f64, k_wheels)
+        for a in ti.static(range(k_wheels)):
+            for b in ti.static(range(k_wheels)):
+                jacobian[a, b] += 1.5 * hertz[a] * root[a] * compliance[a, b]
+        new = ti.max(forces - jacobian.inverse() @ residual, 0.0)
+        done = 1
+        for a in ti.static(range(k_wheels)):
+            if ti.abs(new[a] - forces[a]) > CONTACT_TOLERANCE * (ti.abs(forces[a]) + 1.0):
+                done = 0
+        forces = new
+        if done == 1:
+            converged = 1
+            break
+    if converged == 0:
+        for _ in range(GAUSS_SEIDEL_SWEEPS):
+            previous = forces
+            for a in ti.static(range(k_wheels)):
+                others = 0.0
+                for b in ti.static(range(k_wheels)):
+                    if ti.static(b != a):
+                        others += compliance[a, b] * forces[b]
+                forces[a] = solve_contact_force_ti(delta_free[a] - others, compliance[a, a], hertz[a], forces[a])
+            settled = 1
+            for a in ti.static(range(k_wheels)):
+                if ti.abs(forces[a] - previous[a]) > 4.0 * CONTACT_TOLERANCE * (ti.abs(previous[a]) + 1.0):
+                    settled = 0
+            if settled == 1:
+                break
+    return forces
+
+
+@ti.func
+def bogie_rail_step(wheels: ti.template(), p: Member, m: ti.i32, x_lead: ti.f64, rows: ti.template(),
+                    track: ti.template(), modal: ti.template(), strides: ModalStrides, tables: ti.template(),
+                    switch: ti.template()):
+    """One time step of the K wheels on the track (bogie_reference.BogieReferencePassage.wheel_rail): every
+    wheel's contact row and track element, the modes' free response at every contact point, the K forces solved
+    together against the track's and the wheels' compliance, each wheel advanced exactly for its force linear over
+    the step (solve_contact's), the modes under all the forces, and each wheel's patch, creepage and traction."""
+    k_wheels = ti.static(switch.axles)
+    engine = ti.static(tables.engine_scalars)
+    dt = engine[ENGINE.dt_s]
+    places = wheel_places(rows, p, engine, x_lead, track.residual_blocks.shape[0], k_wheels)
+    w_free, compliance = bogie_free_response(modal, strides, m, track, places, k_wheels)
+    p0, m_w = p.static_load, p.wheel_mass
+    a_w = (p0 - wheels.force) / m_w
+    z_free = wheels.z + dt * wheels.vz + (dt * dt / 3.0) * a_w + (dt * dt / 6.0) * p0 / m_w
+    delta_free, hertz = ti.Vector.zero(ti.f64, k_wheels), ti.Vector.zero(ti.f64, k_wheels)
+    for k in ti.static(range(k_wheels)):
+        row = places[k][0]
+        delta_free[k] = z_free[k] - w_free[k] + row[CONTACT_ROW.zc_m]
+        hertz[k] = row[CONTACT_ROW.hertz_constant]
+        compliance[k, k] += dt * dt / (6.0 * m_w)
+    forces = solve_contact_forces_ti(delta_free, compliance, hertz, wheels.force, k_wheels)
+    out = wheels
+    out.force = forces
+    out.z = z_free - dt * dt * forces / (6.0 * m_w)
+    out.vz = wheels.vz + 0.5 * dt * (a_w + (p0 - forces) / m_w)
+    for k in ti.static(range(k_wheels)):
+        compliance[k, k] -= dt * dt / (6.0 * m_w)
+    out.rail = w_free + compliance @ forces
+    bogie_advance_modes(modal, strides, m, track, places, forces, k_wheels)
+    contacts = CONTACTS[k_wheels]()
+    for k in ti.static(range(k_wheels)):
+        row, x_contact = places[k][0], places[k][1]
+        if wheel_driven(p, k):
+            out.creepage[k] = (p.wheel_radius * out.omega[k] - p.speed) / p.speed
+        contact = hertz_patch(row, forces[k], p.friction_coefficient, x_contact)
+        put_contact(contacts, k, with_traction(contact, wheel_of(out, k), p, x_lead - k * p.axle_spacing, switch))
+    return out, contacts
+
+
+@ti.func
+def bogie_passage(m: ti.i32, members: ti.template(), rows: ti.template(), track: ti.template(), out: ti.template(),
+                  tables: ti.template(), section: ti.template(), counts: ti.template(), strides: ModalStrides,
+                  switch: ti.template()):
+    """Member m's passage of ``switch.axles`` wheels: each step every driven wheel's rotation, the wheels' step on
+    the rail together, then each wheel's section extremes, wear, fatigue and record at its own position (records
+    and carried states in rows m K + k)."""
+    k_wheels = ti.static(switch.axles)
+    engine, records = ti.static(tables.engine_scalars, out.record_table)
+    dt, record_every = engine[ENGINE.dt_s], counts.record_interval
+    p = member_of(members.table, m)
+    clear_section_rows(out, m, section.section_points, switch)
+    wheels = bogie_start(p, m, rows, track, out, tables, strides, counts.start_from_state, k_wheels)
+    x_first = p.x_start + p.first_step * dt * p.speed
+    contacts = CONTACTS[k_wheels]()
+    for k in ti.static(range(k_wheels)):
+        x_wheel = x_first - k * p.axle_spacing
+        contact = start_contact(p, wheel_of(wheels, k), rows, engine, x_wheel, switch)
+        put_contact(contacts, k, contact)
+        if ti.static(switch.recording):
+            if p.first_step % record_every == 0:
+                write_record(records, m * k_wheels + k, p.first_step // record_every, x_wheel, wheel_of(wheels, k),
+                             contact, 0.0)
+    ext = no_extremes()
+    for n in range(p.first_step, p.n_steps):
+        for k in ti.static(range(k_wheels)):
+            if wheel_driven(p, k):
+                wheels.omega[k] = rotate(wheel_of(wheels, k), p, contact_of(contacts, k), dt)
+        x_lead = p.x_start + (n + 1) * dt * p.speed
+        wheels, contacts = bogie_rail_step(wheels, p, m, x_lead, rows, track, out.modal_state, strides, tables,
+                                           switch)
+        for k in ti.static(range(k_wheels)):
+            wheel, contact = wheel_of(wheels, k), contact_of(contacts, k)
+            x_wheel = x_lead - k * p.axle_spacing
+            if x_wheel >= engine[ENGINE.section_start_m]:
+                ext = section_stage(ext, wheel, contact, p, tables, section, switch)
+            if ti.static(switch.wear_on):
+                wear_stage(out.wear_table, m, wheel, contact, p, x_wheel, tables, section, no_modes(), switch)
+            if ti.static(switch.fatigue):
+                fatigue_stage(out, m, wheel, contact, p, x_wheel, tables, section)
+            if ti.static(switch.recording):
+                if (n + 1) % record_every == 0:
+                    write_record(records, m * k_wheels + k, (n + 1) // record_every, x_wheel, wheel, contact,
+                                 step_flags(wheel, contact))
+    for k in ti.static(range(k_wheels)):
+        store(out.wheel_state, m * k_wheels + k, wheel_of(wheels, k))
+    store_summary(out.summary_table, m, ext)

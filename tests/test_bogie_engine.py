@@ -1,0 +1,90 @@
+"""The Taichi kernel's passage of several wheels on one rail against the float64 bogie reference
+(engine.bogie_reference), and what it reduces to: the single wheel where the wheels are far apart."""
+
+import numpy as np
+import pytest
+
+from diffwear_ti.engine import bogie_reference, layouts
+from diffwear_ti.engine.layouts import MEMBER
+from diffwear_ti.physics import profiles
+
+
+def dip(engine, angle_rad, length_m=0.5):
+    return profiles.dipped_weld(engine.section.section_x(), engine.section.weld_m, angle_rad, length_m)
+
+
+def bogie_members(members, axles, spacing_m, travel_m, driven_mask=None):
+    """The members as bogies of ``axles`` wheels ``spacing_m`` apart, each running its leading wheel
+    ``travel_m`` further, so that the last wheel ends where the leading wheel did."""
+    out = members.copy()
+    out[:, MEMBER.axles] = axles
+    out[:, MEMBER.axle_spacing_m] = spacing_m
+    out[:, MEMBER.driven_axle_mask] = (1 << axles) - 1 if driven_mask is None else driven_mask
+    out[:, MEMBER.n_steps] += np.ceil(travel_m / (out[:, MEMBER.speed_m_s] * 2e-5) - 1e-9)
+    return out
+
+
+def rms_difference(a, b, base):
+    """RMS of a - b over the RMS of b's dynamic part (b - base): 1 % means 1 % of the force variation."""
+    return np.sqrt(np.mean((a - b) ** 2)) / np.sqrt(np.mean((b - base) ** 2))
+
+
+@pytest.mark.parametrize("driven_mask", [3, 1], ids=["both driven", "leading driven"])
+def test_two_independent_wheels_match_the_bogie_reference(engine, paper, driven_mask):
+    """Two wheels 2.5 m apart over a 10 mrad dipped weld, each on its constant P0: the kernel's forces and
+    creepages of each wheel are the float64 Newmark bogie's within 1 % of their dynamic part (the single
+    wheel's tolerance against its reference); an undriven wheel rolls free at zero creepage."""
+    veh = paper.vehicle("passenger_loco")
+    single, rows = engine.build([(veh, dip(engine, 0.01), None)])
+    assert engine.dt_s == 2e-5
+    spacing = 2.5
+    members = bogie_members(single, 2, spacing, spacing, driven_mask)
+    result = engine.run(members, rows)
+    offsets = bogie_reference.axle_offsets_m(2, spacing)
+    driven = np.array([(driven_mask >> k) & 1 for k in range(2)], dtype=bool)
+    reference = bogie_reference.run_reference_bogie(engine.track, members[0], rows[0], engine.section.row_x0_m,
+                                                    engine.section.grid_spacing_m, engine.dt_s, offsets,
+                                                    driven=driven, n_steps=int(members[0, MEMBER.n_steps]))
+    p0 = veh.static_wheel_load_n
+    for k, wheel in enumerate(reference):
+        x = result.records["x_wheel_m"][0, k]
+        assert np.array_equal(x, wheel["x_wheel_m"])
+        section = x >= engine.section.start_m
+        force = result.records["normal_force_n"][0, k]
+        assert rms_difference(force[section], wheel["normal_force_n"][section], p0) < 0.01, k
+        creepage = result.records["creepage"][0, k]
+        if driven[k]:
+            assert rms_difference(creepage[section], wheel["creepage"][section], wheel["creepage"][0]) < 0.01, k
+        else:
+            assert np.all(creepage == 0.0)
+    assert result.summary["max_normal_force_n"][0] == pytest.approx(
+        max(np.max(w["normal_force_n"][x >= engine.section.start_m]) for w in reference), rel=2e-3)
+
+
+def test_a_bogie_starts_in_the_whole_bogies_static_equilibrium(engine, paper):
+    """Every wheel starts at P0, its rail deflected by both wheels' loads: the finite-element static deflection
+    to 5e-4 (the modes carry the reciprocal deflection between the wheels, each contact point's own residual is
+    exact, the residual's cross term, 3e-4 of the deflection 1.2 m apart, is left out), and a flat rail keeps it
+    there but for sleeper passing."""
+    veh = paper.vehicle("passenger_loco")
+    single, rows = engine.build([(veh, None, None)])
+    members = bogie_members(single, 2, 1.2, 1.2)
+    result = engine.run(members, rows, record_every=1000)
+    p0 = veh.static_wheel_load_n
+    x_c = result.records["x_contact_m"][0, :, 0]
+    loads = sum(engine.track.load_vector(x, p0) for x in x_c)
+    static = np.linalg.solve(engine.track.K, loads)
+    for k in range(2):
+        assert result.records["normal_force_n"][0, k, 0] == p0
+        full = engine.track.rail_deflection(static, x_c[k])
+        assert result.records["rail_deflection_m"][0, k, 0] == pytest.approx(full, rel=5e-4)
+        assert np.nanmax(np.abs(result.records["normal_force_n"][0, k] - p0)) < 0.05 * p0
+
+
+def test_axle_spacing_the_track_cannot_hold_is_refused_by_name(engine, paper):
+    single, rows = engine.build([(paper.vehicle("passenger_loco"), None, None)])
+    with pytest.raises(ValueError, match="axle_spacing_m"):
+        engine.run(bogie_members(single, 2, 20.0, 0.0), rows)
+    with pytest.raises(ValueError, match="one axle count"):
+        engine.run(np.concatenate([single, bogie_members(single, 2, 2.5, 2.5)]), np.concatenate([rows, rows]))
+    assert layouts.MEMBER.count == single.shape[1]
