@@ -6,6 +6,7 @@ import pytest
 
 from diffwear_ti.engine import bogie_reference, layouts
 from diffwear_ti.engine.layouts import MEMBER
+from diffwear_ti.engine.member_rows import AxleLayout, with_axles
 from diffwear_ti.physics import profiles
 
 
@@ -13,15 +14,11 @@ def dip(engine, angle_rad, length_m=0.5):
     return profiles.dipped_weld(engine.section.section_x(), engine.section.weld_m, angle_rad, length_m)
 
 
-def bogie_members(members, axles, spacing_m, travel_m, driven_mask=None):
-    """The members as bogies of ``axles`` wheels ``spacing_m`` apart, each running its leading wheel
-    ``travel_m`` further, so that the last wheel ends where the leading wheel did."""
-    out = members.copy()
-    out[:, MEMBER.axles] = axles
-    out[:, MEMBER.axle_spacing_m] = spacing_m
-    out[:, MEMBER.driven_axle_mask] = (1 << axles) - 1 if driven_mask is None else driven_mask
-    out[:, MEMBER.n_steps] += np.ceil(travel_m / (out[:, MEMBER.speed_m_s] * 2e-5) - 1e-9)
-    return out
+def bogie_members(members, axles, spacing_m, driven_mask=None, dt_s=2e-5):
+    """The members as bogies of ``axles`` independent wheels ``spacing_m`` apart (member_rows.with_axles)."""
+    driven = tuple(k + 1 for k in range(axles) if driven_mask is None or (driven_mask >> k) & 1)
+    layout = AxleLayout(axles=axles, axle_spacing_m=spacing_m, suspension="independent", driven_axles=driven)
+    return np.array([with_axles(member, layout, dt_s) for member in members])
 
 
 def rms_difference(a, b, base):
@@ -38,7 +35,7 @@ def test_two_independent_wheels_match_the_bogie_reference(engine, paper, driven_
     single, rows = engine.build([(veh, dip(engine, 0.01), None)])
     assert engine.dt_s == 2e-5
     spacing = 2.5
-    members = bogie_members(single, 2, spacing, spacing, driven_mask)
+    members = bogie_members(single, 2, spacing, driven_mask)
     result = engine.run(members, rows)
     offsets = bogie_reference.axle_offsets_m(2, spacing)
     driven = np.array([(driven_mask >> k) & 1 for k in range(2)], dtype=bool)
@@ -68,7 +65,7 @@ def test_a_bogie_starts_in_the_whole_bogies_static_equilibrium(engine, paper):
     there but for sleeper passing."""
     veh = paper.vehicle("passenger_loco")
     single, rows = engine.build([(veh, None, None)])
-    members = bogie_members(single, 2, 1.2, 1.2)
+    members = bogie_members(single, 2, 1.2)
     result = engine.run(members, rows, record_every=1000)
     p0 = veh.static_wheel_load_n
     x_c = result.records["x_contact_m"][0, :, 0]
@@ -84,7 +81,45 @@ def test_a_bogie_starts_in_the_whole_bogies_static_equilibrium(engine, paper):
 def test_axle_spacing_the_track_cannot_hold_is_refused_by_name(engine, paper):
     single, rows = engine.build([(paper.vehicle("passenger_loco"), None, None)])
     with pytest.raises(ValueError, match="axle_spacing_m"):
-        engine.run(bogie_members(single, 2, 20.0, 0.0), rows)
+        engine.run(bogie_members(single, 2, 20.0), rows)
     with pytest.raises(ValueError, match="one axle count"):
-        engine.run(np.concatenate([single, bogie_members(single, 2, 2.5, 2.5)]), np.concatenate([rows, rows]))
+        engine.run(np.concatenate([single, bogie_members(single, 2, 2.5)]), np.concatenate([rows, rows]))
     assert layouts.MEMBER.count == single.shape[1]
+
+
+def test_bogies_share_run_ins_and_give_the_same_bits_in_any_layout(engine, paper):
+    """Bogie members of two vehicles on worn rails of two hardness variants: started from their shared run-ins
+    they wear as the full passages do (1e-9), and one member a bin in the GPU's modal layout gives the bits of
+    the CPU's bins, wear, summaries and the per-variant sums."""
+    from diffwear_ti.engine.backend import KernelArrays
+
+    x = engine.section.section_x()
+    hardness = np.stack([profiles.weld_repair_hardness(x, 274.0, lam, 140.0, engine.section.weld_m, 0.03)
+                         for lam in (0.03, 0.07)])
+    cases = [(vehicle, level + profiles.cosine_irregularity(x, engine.section.weld_m, 0.07, -3e-5), None, v)
+             for v, level in enumerate((-4e-5, 2e-5)) for vehicle in paper.vehicles]
+    single, rows = engine.build(cases)
+    members = bogie_members(single, 2, 2.5)
+    full = engine.run(members, rows, record=False, hardness_hv=hardness, share_run_in=False)
+    full_wear = full.wear.copy()
+    engine.run_ins.clear()
+    shared = engine.run(members, rows, record=False, hardness_hv=hardness, share_run_in=True)
+    assert len(engine.run_ins) == 2
+    assert np.max(np.abs(shared.wear - full_wear)) <= 1e-9 * np.max(np.abs(full_wear))
+    for name in ("max_normal_force_n", "min_normal_force_n", "max_p0_pa"):
+        assert shared.summary[name] == pytest.approx(full.summary[name], rel=1e-9), name
+    groups = (np.array([[0, 1], [2, 3]]), np.full((2, 2), 0.5))
+    total = engine.sum_wear(shared, *groups)
+    launcher = engine.launcher
+    threads, host_arrays = launcher.cpu_threads, launcher.arrays
+    launcher.cpu_threads, launcher.member_fastest, launcher.arrays = None, True, KernelArrays(host=False)
+    engine.run_ins.clear()
+    try:
+        alone = engine.run(members, rows, record=False, hardness_hv=hardness)
+        alone_wear, alone_total = alone.wear.copy(), engine.sum_wear(alone, *groups)
+    finally:
+        launcher.cpu_threads, launcher.member_fastest, launcher.arrays = threads, False, host_arrays
+        engine.run_ins.clear()
+    assert np.array_equal(alone_wear, shared.wear) and np.array_equal(alone_total, total)
+    for name, value in shared.summary.items():
+        assert np.array_equal(value, alone.summary[name], equal_nan=True), name

@@ -29,7 +29,8 @@ twin, in the order they run:
 ``integrate`` is the scheduling (the parallel loop's slots and the members' bins); ``member_passage`` is one
 member's passage of one wheel (several wheels on one rail, ``switch.axles`` > 1, run
 bogie_stages.bogie_passage), whose time loop reads as three steps that compose the stages: wheel_rail_step
-(contact_at, free_response, solve_contact, advance_modes, the patch the force gives and with_traction), section_stage (plasticity, summarise) and wear_stage (wear, deposit). The stages take the launch's bundles
+(contact_at, free_response, solve_contact, advance_modes, the patch the force gives and with_traction), section_stage
+(plasticity, summarise) and wear_stage (wear, deposit). The stages take the launch's bundles
 (:mod:`diffwear_ti.engine.state`: the track's modes, the model's constant tables and the section's rows, built
 once per engine or per launch) and the whole switch set. The NumPy reference of a whole passage's dynamics is
 reference.run_reference_passage.

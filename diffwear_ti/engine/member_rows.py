@@ -98,17 +98,27 @@ def member_parameters(config: Config, vehicle: Vehicle, section: SectionGeometry
     if layout.axles > 1 and layout.suspension != "independent":
         raise ParameterError("vehicle.suspension", f"'{layout.suspension}' (a frame on primary springs) is not in "
                              f"the engine yet for {vehicle.name}'s {layout.axles} axles: 'independent' runs them")
-    n_steps = passage_steps(section, v, dt_s, run_in_m)
-    if layout.axles > 1:  # the last wheel runs as far as the leading wheel does
-        n_steps += int(np.ceil(layout.offsets_m()[-1] / (v * dt_s) - 1e-9))
-    return MEMBER.pack(
+    row = MEMBER.pack(
         speed_m_s=v, wheel_mass_kg=vehicle.wheel_mass_kg, static_load_n=vehicle.static_wheel_load_n,
         wheel_radius_m=vehicle.wheel_radius_m, wheel_inertia_kg_m2=vehicle.wheel_inertia_kg_m2,
         tractive_torque_n_m=vehicle.tractive_torque_n_m, traction_mode=TRACTION_CODES[vehicle.traction_mode],
         creepage=xi_fixed, friction_coefficient=mu, start_x_m=section.start_m - run_in_m,
-        n_steps=n_steps, row=row_index, omega0_rad_s=omega0, power_w=vehicle.tractive_torque_n_m * omega0,
-        variant=variant_index, first_step=0, axles=layout.axles,
-        axle_spacing_m=layout.axle_spacing_m if layout.axles > 1 else 0.0, driven_axle_mask=layout.driven_mask)
+        n_steps=passage_steps(section, v, dt_s, run_in_m), row=row_index, omega0_rad_s=omega0,
+        power_w=vehicle.tractive_torque_n_m * omega0, variant=variant_index, first_step=0, axles=1,
+        axle_spacing_m=0.0, driven_axle_mask=1)
+    return with_axles(row, layout, dt_s) if layout.axles > 1 else row
+
+
+def with_axles(member, layout: AxleLayout, dt_s: float):
+    """A single wheel's member row (``MEMBER``) as the bogie of ``layout``, its start the leading wheel's: its
+    wheels, their spacing, the driven ones, and the steps that bring the last wheel as far as the leading one
+    went."""
+    out = np.array(member, dtype=np.float64)
+    out[MEMBER.axles] = layout.axles
+    out[MEMBER.axle_spacing_m] = layout.axle_spacing_m
+    out[MEMBER.driven_axle_mask] = layout.driven_mask
+    out[MEMBER.n_steps] += np.ceil(layout.offsets_m()[-1] / (out[MEMBER.speed_m_s] * dt_s) - 1e-9)
+    return out
 
 
 def rotation_stable_step_s(config: Config, vehicle: Vehicle, load_factor=ROTATION_LOAD_FACTOR) -> float:
