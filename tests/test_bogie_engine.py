@@ -60,9 +60,8 @@ def test_two_independent_wheels_match_the_bogie_reference(engine, paper, driven_
 
 def test_a_bogie_starts_in_the_whole_bogies_static_equilibrium(engine, paper):
     """Every wheel starts at P0, its rail deflected by both wheels' loads: the finite-element static deflection
-    to 5e-4 (the modes carry the reciprocal deflection between the wheels, each contact point's own residual is
-    exact, the residual's cross term, 3e-4 of the deflection 1.2 m apart, is left out), and a flat rail keeps it
-    there but for sleeper passing."""
+    (the modes' and the residual's, its cross term between the wheels included: 3e-4 of the deflection 1.2 m
+    apart), and a flat rail keeps it there but for sleeper passing."""
     veh = paper.vehicle("passenger_loco")
     single, rows = engine.build([(veh, None, None)])
     members = bogie_members(single, 2, 1.2)
@@ -74,7 +73,7 @@ def test_a_bogie_starts_in_the_whole_bogies_static_equilibrium(engine, paper):
     for k in range(2):
         assert result.records["normal_force_n"][0, k, 0] == p0
         full = engine.track.rail_deflection(static, x_c[k])
-        assert result.records["rail_deflection_m"][0, k, 0] == pytest.approx(full, rel=5e-4)
+        assert result.records["rail_deflection_m"][0, k, 0] == pytest.approx(full, rel=1e-9)
         assert np.nanmax(np.abs(result.records["normal_force_n"][0, k] - p0)) < 0.05 * p0
 
 
@@ -123,3 +122,67 @@ def test_bogies_share_run_ins_and_give_the_same_bits_in_any_layout(engine, paper
     assert np.array_equal(alone_wear, shared.wear) and np.array_equal(alone_total, total)
     for name, value in shared.summary.items():
         assert np.array_equal(value, alone.summary[name], equal_nan=True), name
+
+
+def test_wheels_far_apart_wear_per_mgt_as_the_single_wheel(taichi_cpu, paper):
+    """Two independent wheels 30 m apart on a 114-bay track: a passage of the bogie is two axle passages, so its
+    passages per MGT halve (study.traffic), and its wear per MGT is the single wheel's: to 1e-6 relative over the
+    section, to 1e-5 of the largest at every point (each wheel runs as the single wheel does, its run-in the
+    longer by its place in the bogie; what is left are the waves between the wheels and the rounding)."""
+    import dataclasses
+
+    from diffwear_ti.config.groups import Vehicle
+    from diffwear_ti.config.spec import param
+    from diffwear_ti.engine.host import DynamicsEngine
+    from diffwear_ti.engine.member_rows import member_parameters
+    from diffwear_ti.study.traffic import step_passages
+
+    @dataclasses.dataclass(frozen=True)
+    class TwoAxles(Vehicle):  # the vehicle's keys of a bogie, as the config declares them
+        axles: int = param("wheels on one rail", "positive", default=2)
+        axle_spacing_m: float = param("axle spacing, m", "positive", default=30.0)
+        suspension: str = param("suspension", "choice", default="independent", choices=("bogie", "independent"))
+
+    numerics = dataclasses.replace(paper.numerics, model_bays=114, modal_cutoff_hz=2000.0)
+    single = dataclasses.replace(paper.vehicle("passenger_loco"), tonnage_share=1.0)
+    bogie = TwoAxles(**{f.name: getattr(single, f.name) for f in dataclasses.fields(Vehicle)})
+    config = dataclasses.replace(paper, numerics=numerics, vehicles=[single])
+    bogie_config = dataclasses.replace(config, vehicles=[bogie])
+    (one,), (two,) = step_passages(0, config), step_passages(0, bogie_config)
+    assert two.passages_per_mgt == one.passages_per_mgt / 2
+    engine = DynamicsEngine(config)
+    x = engine.section.section_x()
+    profile = profiles.cosine_irregularity(x, engine.section.weld_m, 0.07, -3e-5)
+    hardness = np.full((1, x.size), 274.0)
+    members, rows = engine.build([(bogie, profile, None)])
+    assert members[0, MEMBER.axles] == 2 and members[0, MEMBER.axle_spacing_m] == 30.0
+    bogie_per_mgt = engine.run(members, rows, record=False, hardness_hv=hardness).wear[0] * two.passages_per_mgt
+    run_ins = [engine.section.run_in_m + offset for offset in (0.0, 30.0)]
+    wheels = np.array([member_parameters(config, single, engine.section, engine.dt_s, 0, run_in_m=r) for r in run_ins])
+    per_wheel = engine.run(wheels, rows, record=False, hardness_hv=hardness).wear
+    single_per_mgt = 0.5 * (per_wheel[0] + per_wheel[1]) * one.passages_per_mgt
+    assert abs(bogie_per_mgt.sum() / single_per_mgt.sum() - 1.0) < 1e-6
+    assert np.max(np.abs(bogie_per_mgt - single_per_mgt)) < 1e-5 * np.max(np.abs(single_per_mgt))
+
+
+def test_checks_before_a_run_refuse_a_bogie_the_engine_cannot_run_by_its_key(paper):
+    """Before anything runs: a spacing whose passage the track model cannot hold, and a frame the engine does not
+    run yet, each refused naming the vehicle's key; a bogie that fits passes."""
+    from types import SimpleNamespace
+
+    from diffwear_ti.core.errors import ParameterError
+    from diffwear_ti.engine.section_grid import SectionGeometry
+    from diffwear_ti.runs.preflight import check_axles
+
+    length = paper.numerics.model_bays * paper.track.sleeper_spacing_m
+    section = SectionGeometry.from_config(paper, length)
+
+    def check(**keys):
+        check_axles(paper, SimpleNamespace(**keys), section, length, "vehicle[0]", "the loco", "study.toml")
+
+    check(axles=2, axle_spacing_m=2.5, suspension="independent")
+    check(axles=1)
+    with pytest.raises(ParameterError, match=r"study.toml: vehicle\[0\]\.axle_spacing_m: 9 m .* cannot hold"):
+        check(axles=2, axle_spacing_m=9.0, suspension="independent")
+    with pytest.raises(ParameterError, match=r"vehicle\[0\]\.suspension: 'bogie'"):
+        check(axles=2, axle_spacing_m=2.5, suspension="bogie")

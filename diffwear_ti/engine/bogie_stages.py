@@ -104,14 +104,15 @@ def wheel_places(rows: ti.template(), p: Member, engine: ti.template(), x_lead: 
 
 
 @ti.func
-def bogie_static_start(p: Member, m: ti.i32, places: ti.template(), track: ti.template(), modal: ti.template(),
-                       strides: ModalStrides, k_wheels: ti.template()):
+def bogie_static_start(p: Member, m: ti.i32, places: ti.template(), members: ti.template(), track: ti.template(),
+                       modal: ti.template(), strides: ModalStrides, k_wheels: ti.template()):
     """The modes' static equilibrium under P0 at every wheel's contact point (twin: the superposition of
     ModalBasis.start_state), written into ``modal``; returns each wheel's rail deflection (m), modes' plus
     its own point's residual."""
     phi, coef, residual = ti.static(track.mode_shapes, track.step_coefficients, track.residual_blocks)
     p0 = p.static_load
     n_modes = coef.shape[0] // MODE_COEF.count
+    n_elements = residual.shape[0]
     w_rail = ti.Vector.zero(ti.f64, k_wheels)
     for j in range(n_modes):
         c = j * MODE_COEF.count
@@ -131,15 +132,36 @@ def bogie_static_start(p: Member, m: ti.i32, places: ti.template(), track: ti.te
         er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
         modal[z + MODAL_STATE.zeta_re * strides.column] = er * eta_r - ei * eta_i + start_r
         modal[z + MODAL_STATE.zeta_im * strides.column] = er * eta_i + ei * eta_r + start_i
-    for k in ti.static(range(k_wheels)):
-        _, _, e, shape = places[k]
-        w_rail[k] += quadratic_form_ti(residual, e, shape) * p0
+    for a in ti.static(range(k_wheels)):
+        _, _, e, shape = places[a]
+        w_rail[a] += quadratic_form_ti(residual, e, shape) * p0
+        for b in ti.static(range(a + 1, k_wheels)):
+            cross = residual_cross_ti(members, e, shape, places[b][2], places[b][3], n_elements) * p0
+            w_rail[a] += cross
+            w_rail[b] += cross
     return w_rail
 
 
 @ti.func
-def bogie_start(p: Member, m: ti.i32, rows: ti.template(), track: ti.template(), out: ti.template(),
-                tables: ti.template(), strides: ModalStrides, from_state: ti.i32, k_wheels: ti.template()):
+def residual_cross_ti(members: ti.template(), e_a: ti.i32, shape_a, e_b: ti.i32, shape_b, n_elements: ti.i32):
+    """N_a^T R N_b: the track's residual cross compliance between the contact points of wheels a and b (a ahead,
+    in elements e_a and e_b), from the launch's TrackModel.residual_cross_blocks; 0 at an element offset the
+    launch's table does not hold."""
+    blocks = ti.static(members.residual_cross)
+    offset = e_a - e_b - members.cross_first_offset
+    result = 0.0
+    if offset >= 0 and (offset + 1) * n_elements <= blocks.shape[0]:
+        r = offset * n_elements + e_a
+        for i in ti.static(range(4)):
+            for j in ti.static(range(4)):
+                result += shape_a[i] * blocks[r, 4 * i + j] * shape_b[j]
+    return result
+
+
+@ti.func
+def bogie_start(p: Member, m: ti.i32, rows: ti.template(), members: ti.template(), track: ti.template(),
+                out: ti.template(), tables: ti.template(), strides: ModalStrides, from_state: ti.i32,
+                k_wheels: ti.template()):
     """The K wheels at the first step: the whole bogie's static equilibrium under P0 per wheel, each wheel
     Hertz's approach above the rail under it, a driven wheel at the starting creepage and an undriven one rolling
     free (bogie_reference.BogieReferencePassage.start); or the state carried in ``out`` (a shared run-in)."""
@@ -154,7 +176,7 @@ def bogie_start(p: Member, m: ti.i32, rows: ti.template(), track: ti.template(),
                                    rail=state[r, WHEEL_STATE.rail_deflection_m]))
     if from_state == 0:
         places = wheel_places(rows, p, engine, p.x_start, track.residual_blocks.shape[0], k_wheels)
-        w_rail = bogie_static_start(p, m, places, track, out.modal_state, strides, k_wheels)
+        w_rail = bogie_static_start(p, m, places, members, track, out.modal_state, strides, k_wheels)
         for k in ti.static(range(k_wheels)):
             row = places[k][0]
             approach = (p.static_load / row[CONTACT_ROW.hertz_constant]) ** (2.0 / 3.0) - row[CONTACT_ROW.zc_m]
@@ -167,11 +189,11 @@ def bogie_start(p: Member, m: ti.i32, rows: ti.template(), track: ti.template(),
 
 
 @ti.func
-def bogie_free_response(modal: ti.template(), strides: ModalStrides, m: ti.i32, track: ti.template(),
-                        places: ti.template(), k_wheels: ti.template()):
+def bogie_free_response(modal: ti.template(), strides: ModalStrides, m: ti.i32, members: ti.template(),
+                        track: ti.template(), places: ti.template(), k_wheels: ti.template()):
     """Each wheel's rail deflection without the step's forces (ModalBasis.free_deflection at each point) and the
-    track's K x K step compliance: the modes' Re sum weight c1 phi(x_j) phi(x_k) between the points, each
-    point's own from the compliance blocks (its modes' and its residual)."""
+    track's K x K step compliance: the modes' Re sum weight c1 phi(x_j) phi(x_k) and the residual's cross term
+    between the points, each point's own from the compliance blocks (its modes' and its residual)."""
     phi, coef = ti.static(track.mode_shapes, track.step_coefficients)
     n_modes = coef.shape[0] // MODE_COEF.count
     col = strides.column
@@ -193,9 +215,12 @@ def bogie_free_response(modal: ti.template(), strides: ModalStrides, m: ti.i32, 
                 product_r = pr[a] * pr[b] - pi_[a] * pi_[b]
                 product_i = pr[a] * pi_[b] + pi_[a] * pr[b]
                 compliance[a, b] += weight * (c1r * product_r - c1i * product_i)
+    n_elements = track.residual_blocks.shape[0]
     for a in ti.static(range(k_wheels)):
         _, _, e, shape = places[a]
         compliance[a, a] = quadratic_form_ti(track.compliance_blocks, e, shape)
+        for b in ti.static(range(a + 1, k_wheels)):
+            compliance[a, b] += residual_cross_ti(members, e, shape, places[b][2], places[b][3], n_elements)
         for b in ti.static(range(a)):
             compliance[a, b] = compliance[b, a]
     return w_free, compliance
@@ -267,18 +292,14 @@ def solve_contact_forces_ti(delta_free, compliance, hertz, guess, k_wheels: ti.t
 
 
 @ti.func
-def bogie_rail_step(wheels: ti.template(), p: Member, m: ti.i32, x_lead: ti.f64, rows: ti.template(),
-                    track: ti.template(), modal: ti.template(), strides: ModalStrides, tables: ti.template(),
-                    switch: ti.template()):
-    """One time step of the K wheels on the track (bogie_reference.BogieReferencePassage.wheel_rail): every
-    wheel's contact row and track element, the modes' free response at every contact point, the K forces solved
-    together against the track's and the wheels' compliance, each wheel advanced exactly for its force linear over
-    the step (solve_contact's), the modes under all the forces, and each wheel's patch, creepage and traction."""
+def bogie_contact_step(wheels: ti.template(), p: Member, x_lead: ti.f64, places: ti.template(), w_free,
+                       track_compliance, tables: ti.template(), switch: ti.template()):
+    """The implicit step of the K wheels on the rail (bogie_reference.BogieReferencePassage.wheel_rail): the K
+    forces solved together against the track's step compliance and the wheels' own, each wheel advanced exactly
+    for its force linear over the step (solve_contact's), and each wheel's patch, creepage and traction."""
     k_wheels = ti.static(switch.axles)
-    engine = ti.static(tables.engine_scalars)
-    dt = engine[ENGINE.dt_s]
-    places = wheel_places(rows, p, engine, x_lead, track.residual_blocks.shape[0], k_wheels)
-    w_free, compliance = bogie_free_response(modal, strides, m, track, places, k_wheels)
+    dt = tables.engine_scalars[ENGINE.dt_s]
+    compliance = track_compliance
     p0, m_w = p.static_load, p.wheel_mass
     a_w = (p0 - wheels.force) / m_w
     z_free = wheels.z + dt * wheels.vz + (dt * dt / 3.0) * a_w + (dt * dt / 6.0) * p0 / m_w
@@ -293,10 +314,7 @@ def bogie_rail_step(wheels: ti.template(), p: Member, m: ti.i32, x_lead: ti.f64,
     out.force = forces
     out.z = z_free - dt * dt * forces / (6.0 * m_w)
     out.vz = wheels.vz + 0.5 * dt * (a_w + (p0 - forces) / m_w)
-    for k in ti.static(range(k_wheels)):
-        compliance[k, k] -= dt * dt / (6.0 * m_w)
-    out.rail = w_free + compliance @ forces
-    bogie_advance_modes(modal, strides, m, track, places, forces, k_wheels)
+    out.rail = w_free + track_compliance @ forces
     contacts = CONTACTS[k_wheels]()
     for k in ti.static(range(k_wheels)):
         row, x_contact = places[k][0], places[k][1]
@@ -311,15 +329,16 @@ def bogie_rail_step(wheels: ti.template(), p: Member, m: ti.i32, x_lead: ti.f64,
 def bogie_passage(m: ti.i32, members: ti.template(), rows: ti.template(), track: ti.template(), out: ti.template(),
                   tables: ti.template(), section: ti.template(), counts: ti.template(), strides: ModalStrides,
                   switch: ti.template()):
-    """Member m's passage of ``switch.axles`` wheels: each step every driven wheel's rotation, the wheels' step on
-    the rail together, then each wheel's section extremes, wear, fatigue and record at its own position (records
-    and carried states in rows m K + k)."""
+    """Member m's passage of ``switch.axles`` wheels: each step every driven wheel's rotation; every wheel's
+    contact row and track element, the modes' free response at every contact point, the wheels' implicit step
+    together, the modes advanced under all the forces; then each wheel's section extremes, wear, fatigue and
+    record at its own position (records and carried states in rows m K + k)."""
     k_wheels = ti.static(switch.axles)
     engine, records = ti.static(tables.engine_scalars, out.record_table)
     dt, record_every = engine[ENGINE.dt_s], counts.record_interval
     p = member_of(members.table, m)
     clear_section_rows(out, m, section.section_points, switch)
-    wheels = bogie_start(p, m, rows, track, out, tables, strides, counts.start_from_state, k_wheels)
+    wheels = bogie_start(p, m, rows, members, track, out, tables, strides, counts.start_from_state, k_wheels)
     x_first = p.x_start + p.first_step * dt * p.speed
     contacts = CONTACTS[k_wheels]()
     for k in ti.static(range(k_wheels)):
@@ -336,8 +355,10 @@ def bogie_passage(m: ti.i32, members: ti.template(), rows: ti.template(), track:
             if wheel_driven(p, k):
                 wheels.omega[k] = rotate(wheel_of(wheels, k), p, contact_of(contacts, k), dt)
         x_lead = p.x_start + (n + 1) * dt * p.speed
-        wheels, contacts = bogie_rail_step(wheels, p, m, x_lead, rows, track, out.modal_state, strides, tables,
-                                           switch)
+        places = wheel_places(rows, p, engine, x_lead, track.residual_blocks.shape[0], k_wheels)
+        w_free, compliance = bogie_free_response(out.modal_state, strides, m, members, track, places, k_wheels)
+        wheels, contacts = bogie_contact_step(wheels, p, x_lead, places, w_free, compliance, tables, switch)
+        bogie_advance_modes(out.modal_state, strides, m, track, places, wheels.force, k_wheels)
         for k in ti.static(range(k_wheels)):
             wheel, contact = wheel_of(wheels, k), contact_of(contacts, k)
             x_wheel = x_lead - k * p.axle_spacing

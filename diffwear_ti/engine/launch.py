@@ -59,6 +59,9 @@ class KernelLauncher:
     def __init__(self, config, track, basis, section, dt_s, arrays):
         self.arrays = arrays
         self.basis = basis
+        self.track = track
+        self.element_length_m = track.element_length_m
+        self._cross_cache = {}
         self.section = section
         self.config_switches = kernel_switches(config)
         self.limit_mu_max = float(limit_tables(float(config.rail.poisson_ratio)).mu[-1])
@@ -135,13 +138,26 @@ class KernelLauncher:
         # Ctrl-C inside an argument pack's construction would leave it half made, and its __del__ would print a
         # traceback: the per-launch packs are made with the interrupt held back to the end of the block
         with held_interrupts():
+            cross, first_offset = self._residual_cross(members, switch.axles, prefix)
             launch_members = MemberTables(table=self.arrays.upload(prefix + "members", members), thread_order=order,
-                                          thread_bins=bins)
+                                          thread_bins=bins, residual_cross=cross, cross_first_offset=first_offset)
             state = KernelState(**out)
             section = SectionRows(hardness_rows=hardness, wear_scale_rows=wear_scale, section_points=n_sec)
             counts = LaunchCounts(member_stride=self.member_stride, record_interval=record_every,
                                   start_from_state=int(from_state))
         integrate(launch_members, device_rows, self.track_tables, state, self.model_tables, section, counts, switch)
+
+    def _residual_cross(self, members, axles, prefix):
+        """The track's residual cross term between the contact points of the members' wheels (the element offsets
+        their spacings can give, each a pair of wheels 1 to axles - 1 spacings apart) and the first offset."""
+        if axles == 1:
+            return self.arrays.upload(prefix + "residual_cross", np.zeros((1, 16))), 0
+        apart = members[:, MEMBER.axle_spacing_m][:, None] * np.arange(1, axles) / self.element_length_m
+        first, last = int(np.floor(apart.min())) - 1, int(np.ceil(apart.max())) + 1
+        key = (first, last)
+        if key not in self._cross_cache:
+            self._cross_cache = {key: self.track.residual_cross_blocks(self.basis, max(first, 0), last)}
+        return self.arrays.upload(prefix + "residual_cross", self._cross_cache[key]), max(first, 0)
 
     def _schedule(self, work, prefix):
         """The kernel's (order, bins) on the device (member_rows.thread_bins): one bin of equal work per CPU

@@ -35,6 +35,23 @@ class LaunchLimits:
     mu_max: float
 
 
+def track_holds(leading_start_m, leading_end_m, axles, axle_spacing_m, track_length_m, sleeper_spacing_m):
+    """Where a passage whose leading wheel runs from ``leading_start_m`` to ``leading_end_m`` (any shape), its
+    last wheel ``(axles - 1) axle_spacing_m`` behind, stays TRACK_END_CLEARANCE_SLEEPERS sleeper spacings clear
+    of the track model's ends."""
+    margin = TRACK_END_CLEARANCE_SLEEPERS * sleeper_spacing_m
+    last_start = np.asarray(leading_start_m) - (np.asarray(axles) - 1) * np.asarray(axle_spacing_m)
+    return (last_start >= margin) & (np.asarray(leading_end_m) <= track_length_m - margin)
+
+
+def track_holds_reason(track_length_m, sleeper_spacing_m):
+    """Why a bogie's passage is refused where track_holds is false."""
+    margin = TRACK_END_CLEARANCE_SLEEPERS * sleeper_spacing_m
+    return (f"the {track_length_m:.2f} m track model cannot hold the bogie: from its last wheel's start to its "
+            f"leading wheel's end the passage must stay {margin:.2f} m clear of the model's ends (a shorter "
+            f"spacing, a shorter numerics.run_in_length_m or a longer model: numerics.model_bays)")
+
+
 def check_tables(members, rows, limits: LaunchLimits):
     """members (float64) and rows (a NumPy array, or the :class:`ContactRows` of the row kernel, whose inputs it
     checked) in the shapes the kernel reads, finite, the Hertz constant > 0."""
@@ -77,15 +94,15 @@ def check_members(members, rows, limits: LaunchLimits):
         raise ValueError(f"members: {what} {reason}")
     start = col["start_x_m"]
     end = start + col["n_steps"] * col["speed_m_s"] * limits.dt_s
-    margin = TRACK_END_CLEARANCE_SLEEPERS * limits.sleeper_spacing_m
-    if np.any(start < margin) or np.any(end > limits.track_length_m - margin):
+    bogie = col["axles"] > 1
+    spacing = np.where(bogie, col["axle_spacing_m"], 0.0)
+    holds = track_holds(start, end, col["axles"], spacing, limits.track_length_m, limits.sleeper_spacing_m)
+    if np.any(bogie & ((spacing <= 0) | ~holds)):  # a bogie's leading wheel runs its spacing further
+        raise ValueError(f"axle_spacing_m: {track_holds_reason(limits.track_length_m, limits.sleeper_spacing_m)}")
+    if not np.all(holds):
+        margin = TRACK_END_CLEARANCE_SLEEPERS * limits.sleeper_spacing_m
         raise ValueError(f"members: every passage must stay {margin:.2f} m clear of the "
                          f"{limits.track_length_m:.2f} m track model's ends")
-    last_wheel_start = start - (col["axles"] - 1) * col["axle_spacing_m"]
-    if np.any((col["axles"] > 1) & ((col["axle_spacing_m"] <= 0) | (last_wheel_start < margin))):
-        raise ValueError(f"axle_spacing_m: the bogie's last wheel must start {margin:.2f} m clear of the "
-                         f"{limits.track_length_m:.2f} m track model's end, behind a leading wheel that starts at "
-                         f"{start.min():.2f} m (a shorter spacing, or a longer track model: numerics.model_bays)")
     first = col["first_step"]
     if np.any(first < 0) or np.any(first >= col["n_steps"]) or np.any(first != np.round(first)):
         raise ValueError("members: first_step must be an integer in [0, n_steps)")

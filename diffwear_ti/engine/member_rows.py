@@ -74,6 +74,14 @@ def axle_layout(vehicle) -> AxleLayout:
                       driven_axles=tuple(range(1, axles + 1)) if driven is None else tuple(int(a) for a in driven))
 
 
+def check_suspension(layout: AxleLayout, where: str, key="vehicle.suspension", source=None):
+    """Refuses a suspension of several axles the engine does not run yet (the frame: only its float64 reference,
+    bogie_reference.FramedWheels, has it)."""
+    if layout.axles > 1 and layout.suspension != "independent":
+        raise ParameterError(key, f"'{layout.suspension}' (a frame on primary springs) is not in the engine yet for "
+                             f"{where}'s {layout.axles} axles: 'independent' runs them", source)
+
+
 def passage_steps(section: SectionGeometry, speed_m_s: float, dt_s: float, run_in_m: float) -> int:
     """Time steps from ``run_in_m`` before the section to the end of its run-out."""
     return int(np.ceil((section.path_end_m - (section.start_m - run_in_m)) / (speed_m_s * dt_s)))
@@ -95,9 +103,7 @@ def member_parameters(config: Config, vehicle: Vehicle, section: SectionGeometry
         xi_fixed = xi0
     omega0 = v * (1.0 + xi_fixed) / vehicle.wheel_radius_m
     layout = axle_layout(vehicle)
-    if layout.axles > 1 and layout.suspension != "independent":
-        raise ParameterError("vehicle.suspension", f"'{layout.suspension}' (a frame on primary springs) is not in "
-                             f"the engine yet for {vehicle.name}'s {layout.axles} axles: 'independent' runs them")
+    check_suspension(layout, vehicle.name)
     row = MEMBER.pack(
         speed_m_s=v, wheel_mass_kg=vehicle.wheel_mass_kg, static_load_n=vehicle.static_wheel_load_n,
         wheel_radius_m=vehicle.wheel_radius_m, wheel_inertia_kg_m2=vehicle.wheel_inertia_kg_m2,

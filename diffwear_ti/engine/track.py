@@ -232,6 +232,7 @@ class TrackModel:
         self._number_dofs()
         self._assemble()
         self._modes = {}
+        self._static_inverse = None
 
     # ---- numbering and assembly
     def _number_dofs(self):
@@ -348,6 +349,25 @@ class TrackModel:
             idx = [self.dof_w[e], self.dof_theta[e], self.dof_w[e + 1], self.dof_theta[e + 1]]
             blocks[e] = kinv[np.ix_(idx, idx)]
         return blocks
+
+    def residual_cross_blocks(self, basis: "ModalBasis", first_offset: int, last_offset: int):
+        """The residual's cross term between two points D elements apart, D from first_offset to last_offset: per
+        D and element e, the 4x4 block of (K^-1 minus the modes' static part) between element e's (w, theta, w,
+        theta) and element e - D's (zeros where e < D). The point compliance's residual (D = 0) is
+        residual_compliance_blocks. Flat: ((D - first_offset) n_elements + e, 16)."""
+        if self._static_inverse is None:
+            self._static_inverse = np.linalg.inv(self.K)
+        n_el = self.n_elements
+        dofs = np.stack([self.dof_w[:n_el], self.dof_theta[:n_el], self.dof_w[1:], self.dof_theta[1:]], axis=1)
+        pw, pt = basis.phi_w, basis.phi_theta
+        nodal = np.stack([pw[:n_el], pt[:n_el], pw[1:n_el + 1], pt[1:n_el + 1]], axis=1)  # (el, 4, modes)
+        coeff = basis.weight / (-basis.norm * basis.lam)
+        out = np.zeros((last_offset - first_offset + 1, n_el, 4, 4))
+        for i, offset in enumerate(range(first_offset, last_offset + 1)):
+            e = np.arange(offset, n_el)
+            full = self._static_inverse[dofs[e][:, :, None], dofs[e - offset][:, None, :]]
+            out[i, e] = full - np.real(np.einsum("eim,ejm,m->eij", nodal[e], nodal[e - offset], coeff))
+        return out.reshape(-1, 16)
 
     def residual_compliance_blocks(self, basis: "ModalBasis"):
         """Per element, the 4x4 block of the static compliance that the truncated modes miss

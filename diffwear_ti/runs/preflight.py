@@ -41,6 +41,7 @@ from ..config.bounds import (
 from ..config.study_config import Config
 from ..core.errors import ParameterError
 from ..engine import member_rows, section_grid, static_contact
+from ..engine.launch_checks import track_holds, track_holds_reason
 from ..physics import profile_files, profiles
 from ..results.result import FATIGUE_ARRAYS
 from ..results.schema import DIAGNOSTIC_NAMES, METRIC_NAMES, PLASTIC_DIAGNOSTICS
@@ -115,6 +116,21 @@ def check_passage_bounds(config: Config, vehicle, mu, key, where, source, max_wh
         raise ParameterError(name, f"{value} for {where} {reason}", source)
 
 
+def check_axles(config: Config, vehicle, section, track_length_m, key, where, source):
+    """A vehicle of several axles on one rail runs in the engine (independent wheels) and its passage fits on the
+    track model (launch_checks.track_holds, the engine's own check), else refused naming the key."""
+    layout = member_rows.axle_layout(vehicle)
+    if layout.axles == 1:
+        return
+    member_rows.check_suspension(layout, where, f"{key}.suspension", source)
+    start = section.start_m - config.numerics.run_in_length_m
+    end = section.path_end_m + layout.offsets_m()[-1]
+    if not track_holds(start, end, layout.axles, layout.axle_spacing_m, track_length_m,
+                       config.track.sleeper_spacing_m):
+        raise ParameterError(f"{key}.axle_spacing_m", f"{layout.axle_spacing_m:g} m for {where}: "
+                             + track_holds_reason(track_length_m, config.track.sleeper_spacing_m), source)
+
+
 def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel_load_n=MAX_WHEEL_LOAD_N,
                    mu_max=FRICTION_COEFFICIENT_MAX):
     numerics = config.numerics
@@ -142,6 +158,7 @@ def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel
                                      f"exceeds the adhesion mu N R ({mu:.3g} x {load / 1e3:.1f} kN x "
                                      f"{vehicle.wheel_radius_m} m): the wheel would spin", source) from None
             member_rows.check_stable_step(config, vehicle, where, source)
+            check_axles(config, vehicle, section, track_length_m, key, where, source)
             steps = (section.path_end_m - (section.start_m - numerics.run_in_length_m)) / (
                 vehicle.speed_m_s * numerics.time_step_s)
             if steps > INT32_MAX:
