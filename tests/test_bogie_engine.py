@@ -172,7 +172,7 @@ def test_checks_before_a_run_refuse_a_bogie_the_engine_cannot_run_by_its_key(pap
 
     from diffwear_ti.core.errors import ParameterError
     from diffwear_ti.engine.section_grid import SectionGeometry
-    from diffwear_ti.runs.preflight import check_axles
+    from diffwear_ti.runs.preflight import check_axles, check_one_axle_count
 
     length = paper.numerics.model_bays * paper.track.sleeper_spacing_m
     section = SectionGeometry.from_config(paper, length)
@@ -186,3 +186,10 @@ def test_checks_before_a_run_refuse_a_bogie_the_engine_cannot_run_by_its_key(pap
         check(axles=2, axle_spacing_m=9.0, suspension="independent")
     with pytest.raises(ParameterError, match=r"vehicle\[0\]\.suspension: 'bogie'"):
         check(axles=2, axle_spacing_m=2.5, suspension="bogie")
+    mixed = SimpleNamespace(vehicles=[SimpleNamespace(axles=count, tonnage_share=0.5) for count in (1, 2)])
+    with pytest.raises(ParameterError, match=r"vehicle\.axles: .* got \[1, 2\]"):
+        check_one_axle_count(mixed, None)
+    unused = SimpleNamespace(vehicles=[SimpleNamespace(axles=2, tonnage_share=1.0),
+                                       SimpleNamespace(axles=1, tonnage_share=0.0)])
+    check_one_axle_count(unused, None)  # a vehicle of no tonnage runs nothing
+    check_one_axle_count(paper, None)

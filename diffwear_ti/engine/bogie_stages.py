@@ -210,6 +210,8 @@ def bogie_free_response(modal: ti.template(), strides: ModalStrides, m: ti.i32, 
             _, _, e, shape = places[k]
             pr[k], pi_[k] = mode_shape_ti(phi, e, n_modes, j, shape)
             w_free[k] += weight * (pr[k] * zr - pi_[k] * zi)
+        modal[z + MODAL_STATE.shape_re * col] = pr[0]  # the leading wheel's, kept for bogie_advance_modes
+        modal[z + MODAL_STATE.shape_im * col] = pi_[0]
         for a in ti.static(range(k_wheels)):
             for b in ti.static(range(a + 1, k_wheels)):
                 product_r = pr[a] * pr[b] - pi_[a] * pi_[b]
@@ -229,15 +231,17 @@ def bogie_free_response(modal: ti.template(), strides: ModalStrides, m: ti.i32, 
 @ti.func
 def bogie_advance_modes(modal: ti.template(), strides: ModalStrides, m: ti.i32, track: ti.template(),
                         places: ti.template(), forces, k_wheels: ti.template()):
-    """zeta_j <- e_j zeta_j + c2_j sum_k phi_j(x_k) F_k (ModalBasis.advance of every wheel's force)."""
+    """zeta_j <- e_j zeta_j + c2_j sum_k phi_j(x_k) F_k (ModalBasis.advance of every wheel's force), the leading
+    wheel's phi_j from bogie_free_response."""
     phi, coef = ti.static(track.mode_shapes, track.step_coefficients)
     n_modes = coef.shape[0] // MODE_COEF.count
     col = strides.column
     for j in range(n_modes):
         z = m * strides.member + j * strides.mode
         c = j * MODE_COEF.count
-        load_r, load_i = 0.0, 0.0
-        for k in ti.static(range(k_wheels)):
+        load_r = modal[z + MODAL_STATE.shape_re * col] * forces[0]
+        load_i = modal[z + MODAL_STATE.shape_im * col] * forces[0]
+        for k in ti.static(range(1, k_wheels)):
             _, _, e, shape = places[k]
             pr, pi_ = mode_shape_ti(phi, e, n_modes, j, shape)
             load_r += pr * forces[k]

@@ -116,6 +116,16 @@ def check_passage_bounds(config: Config, vehicle, mu, key, where, source, max_wh
         raise ParameterError(name, f"{value} for {where} {reason}", source)
 
 
+def check_one_axle_count(config: Config, source):
+    """The vehicles that carry traffic share one axle count: a wear step runs them in one launch of the kernel,
+    whose wheels per member are a compile-time count (launch_checks.launch_axles)."""
+    counts = sorted({member_rows.axle_layout(v).axles for v in config.vehicles if v.tonnage_share != 0.0})
+    if len(counts) > 1:
+        raise ParameterError("vehicle.axles", f"the vehicles of a study run in one launch, which runs one axle "
+                             f"count: got {counts} (give every vehicle the same axles, or run them as studies "
+                             f"of their own)", source)
+
+
 def check_axles(config: Config, vehicle, section, track_length_m, key, where, source):
     """A vehicle of several axles on one rail runs in the engine (independent wheels) and its passage fits on the
     track model (launch_checks.track_holds, the engine's own check), else refused naming the key."""
@@ -135,6 +145,7 @@ def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel
                    mu_max=FRICTION_COEFFICIENT_MAX):
     numerics = config.numerics
     section = section_grid.SectionGeometry.from_config(config, track_length_m)
+    check_one_axle_count(config, source)
     for f, nominal in enumerate(config.vehicles):
         key = f"vehicle[{f}]"
         if nominal.tonnage_share == 0.0:
