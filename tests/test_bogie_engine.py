@@ -14,11 +14,18 @@ def dip(engine, angle_rad, length_m=0.5):
     return profiles.dipped_weld(engine.section.section_x(), engine.section.weld_m, angle_rad, length_m)
 
 
-def bogie_members(members, axles, spacing_m, driven_mask=None, dt_s=2e-5):
-    """The members as bogies of ``axles`` independent wheels ``spacing_m`` apart (member_rows.with_axles)."""
+def bogie_members(members, axles, spacing_m, driven_mask=None, dt_s=2e-5, frame=None):
+    """The members as bogies of ``axles`` wheels ``spacing_m`` apart (member_rows.with_axles), independent or on
+    ``frame``."""
     driven = tuple(k + 1 for k in range(axles) if driven_mask is None or (driven_mask >> k) & 1)
-    layout = AxleLayout(axles=axles, axle_spacing_m=spacing_m, suspension="independent", driven_axles=driven)
+    layout = AxleLayout(axles=axles, axle_spacing_m=spacing_m, suspension="independent" if frame is None else "bogie",
+                        driven_axles=driven, frame=frame)
     return np.array([with_axles(member, layout, dt_s) for member in members])
+
+
+FRAME = bogie_reference.BogieFrame(frame_mass_kg=2600.0, pitch_inertia_kg_m2=1400.0, primary_stiffness_n_m=1.2e6,
+                                   primary_damping_n_s_m=1.0e4)
+"""Half a typical passenger bogie frame on its primary suspension (the vehicle keys' defaults)."""
 
 
 def rms_difference(a, b, base):
@@ -26,21 +33,22 @@ def rms_difference(a, b, base):
     return np.sqrt(np.mean((a - b) ** 2)) / np.sqrt(np.mean((b - base) ** 2))
 
 
-@pytest.mark.parametrize("driven_mask", [3, 1], ids=["both driven", "leading driven"])
-def test_two_independent_wheels_match_the_bogie_reference(engine, paper, driven_mask):
-    """Two wheels 2.5 m apart over a 10 mrad dipped weld, each on its constant P0: the kernel's forces and
-    creepages of each wheel are the float64 Newmark bogie's within 1 % of their dynamic part (the single
-    wheel's tolerance against its reference); an undriven wheel rolls free at zero creepage."""
+@pytest.mark.parametrize("driven_mask, frame", [(3, None), (1, None), (3, FRAME)],
+                         ids=["independent, both driven", "independent, leading driven", "framed"])
+def test_two_wheels_match_the_bogie_reference(engine, paper, driven_mask, frame):
+    """Two wheels 2.5 m apart over a 10 mrad dipped weld, each on its constant P0 or on half a bogie frame: the
+    kernel's forces and creepages of each wheel are the float64 Newmark bogie's within 1 % of their dynamic part
+    (the single wheel's tolerance against its reference); an undriven wheel rolls free at zero creepage."""
     veh = paper.vehicle("passenger_loco")
     single, rows = engine.build([(veh, dip(engine, 0.01), None)])
     assert engine.dt_s == 2e-5
     spacing = 2.5
-    members = bogie_members(single, 2, spacing, driven_mask)
+    members = bogie_members(single, 2, spacing, driven_mask, frame=frame)
     result = engine.run(members, rows)
     offsets = bogie_reference.axle_offsets_m(2, spacing)
     driven = np.array([(driven_mask >> k) & 1 for k in range(2)], dtype=bool)
     reference = bogie_reference.run_reference_bogie(engine.track, members[0], rows[0], engine.section.row_x0_m,
-                                                    engine.section.grid_spacing_m, engine.dt_s, offsets,
+                                                    engine.section.grid_spacing_m, engine.dt_s, offsets, frame,
                                                     driven=driven, n_steps=int(members[0, MEMBER.n_steps]))
     p0 = veh.static_wheel_load_n
     for k, wheel in enumerate(reference):
@@ -166,8 +174,8 @@ def test_wheels_far_apart_wear_per_mgt_as_the_single_wheel(taichi_cpu, paper):
 
 
 def test_checks_before_a_run_refuse_a_bogie_the_engine_cannot_run_by_its_key(paper):
-    """Before anything runs: a spacing whose passage the track model cannot hold, and a frame the engine does not
-    run yet, each refused naming the vehicle's key; a bogie that fits passes."""
+    """Before anything runs: a spacing whose passage the track model cannot hold, and a suspension the engine does
+    not know, each refused naming the vehicle's key; a bogie that fits passes."""
     from types import SimpleNamespace
 
     from diffwear_ti.core.errors import ParameterError
@@ -184,8 +192,9 @@ def test_checks_before_a_run_refuse_a_bogie_the_engine_cannot_run_by_its_key(pap
     check(axles=1)
     with pytest.raises(ParameterError, match=r"study.toml: vehicle\[0\]\.axle_spacing_m: 9 m .* cannot hold"):
         check(axles=2, axle_spacing_m=9.0, suspension="independent")
-    with pytest.raises(ParameterError, match=r"vehicle\[0\]\.suspension: 'bogie'"):
-        check(axles=2, axle_spacing_m=2.5, suspension="bogie")
+    check(axles=2, axle_spacing_m=2.5, suspension="bogie")
+    with pytest.raises(ParameterError, match=r"vehicle\[0\]\.suspension: 'sprung'"):
+        check(axles=2, axle_spacing_m=2.5, suspension="sprung")
     mixed = SimpleNamespace(vehicles=[SimpleNamespace(axles=count, tonnage_share=0.5) for count in (1, 2)])
     with pytest.raises(ParameterError, match=r"vehicle\.axles: .* got \[1, 2\]"):
         check_one_axle_count(mixed, None)

@@ -14,6 +14,7 @@ import functools
 
 import taichi as ti
 
+from .bogie_frame import FRAMES, vehicle_advance, vehicle_free
 from .fatigue_stage import clear_section_rows, fatigue_stage
 from .layouts import CONTACT_ROW, WHEEL_STATE
 from .pressure_stage import no_modes
@@ -297,27 +298,20 @@ def solve_contact_forces_ti(delta_free, compliance, hertz, guess, k_wheels: ti.t
 
 @ti.func
 def bogie_contact_step(wheels: ti.template(), p: Member, x_lead: ti.f64, places: ti.template(), w_free,
-                       track_compliance, tables: ti.template(), switch: ti.template()):
+                       track_compliance, z_free, wheel_compliance, switch: ti.template()):
     """The implicit step of the K wheels on the rail (bogie_reference.BogieReferencePassage.wheel_rail): the K
-    forces solved together against the track's step compliance and the wheels' own, each wheel advanced exactly
-    for its force linear over the step (solve_contact's), and each wheel's patch, creepage and traction."""
+    forces solved together against the track's step compliance and the wheels' own (bogie_frame.vehicle_free),
+    and each wheel's rail deflection, patch, creepage and traction (its displacement: bogie_frame.vehicle_advance)."""
     k_wheels = ti.static(switch.axles)
-    dt = tables.engine_scalars[ENGINE.dt_s]
-    compliance = track_compliance
-    p0, m_w = p.static_load, p.wheel_mass
-    a_w = (p0 - wheels.force) / m_w
-    z_free = wheels.z + dt * wheels.vz + (dt * dt / 3.0) * a_w + (dt * dt / 6.0) * p0 / m_w
+    compliance = track_compliance + wheel_compliance
     delta_free, hertz = ti.Vector.zero(ti.f64, k_wheels), ti.Vector.zero(ti.f64, k_wheels)
     for k in ti.static(range(k_wheels)):
         row = places[k][0]
         delta_free[k] = z_free[k] - w_free[k] + row[CONTACT_ROW.zc_m]
         hertz[k] = row[CONTACT_ROW.hertz_constant]
-        compliance[k, k] += dt * dt / (6.0 * m_w)
     forces = solve_contact_forces_ti(delta_free, compliance, hertz, wheels.force, k_wheels)
     out = wheels
     out.force = forces
-    out.z = z_free - dt * dt * forces / (6.0 * m_w)
-    out.vz = wheels.vz + 0.5 * dt * (a_w + (p0 - forces) / m_w)
     out.rail = w_free + track_compliance @ forces
     contacts = CONTACTS[k_wheels]()
     for k in ti.static(range(k_wheels)):
@@ -343,6 +337,8 @@ def bogie_passage(m: ti.i32, members: ti.template(), rows: ti.template(), track:
     p = member_of(members.table, m)
     clear_section_rows(out, m, section.section_points, switch)
     wheels = bogie_start(p, m, rows, members, track, out, tables, strides, counts.start_from_state, k_wheels)
+    frame = FRAMES[k_wheels]()
+    frame.z0 = wheels.z  # a framed bogie starts from its static equilibrium (the host shares no run-in of it)
     x_first = p.x_start + p.first_step * dt * p.speed
     contacts = CONTACTS[k_wheels]()
     for k in ti.static(range(k_wheels)):
@@ -361,7 +357,10 @@ def bogie_passage(m: ti.i32, members: ti.template(), rows: ti.template(), track:
         x_lead = p.x_start + (n + 1) * dt * p.speed
         places = wheel_places(rows, p, engine, x_lead, track.residual_blocks.shape[0], k_wheels)
         w_free, compliance = bogie_free_response(out.modal_state, strides, m, members, track, places, k_wheels)
-        wheels, contacts = bogie_contact_step(wheels, p, x_lead, places, w_free, compliance, tables, switch)
+        z_free, wheel_compliance, q_free = vehicle_free(wheels, frame, p, m, members, dt, switch)
+        stepped, contacts = bogie_contact_step(wheels, p, x_lead, places, w_free, compliance, z_free,
+                                               wheel_compliance, switch)
+        wheels, frame = vehicle_advance(wheels, stepped, frame, z_free, q_free, p, m, members, dt, switch)
         bogie_advance_modes(out.modal_state, strides, m, track, places, wheels.force, k_wheels)
         for k in ti.static(range(k_wheels)):
             wheel, contact = wheel_of(wheels, k), contact_of(contacts, k)

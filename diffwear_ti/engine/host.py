@@ -136,7 +136,9 @@ class DynamicsEngine:
         arrays = self.launcher.arrays
         variants = (arrays.upload_unchanged("hardness", hardness_hv.ravel()),
                     arrays.upload_unchanged("wear_scale", wear_scale.ravel()), n_sec)
-        switch = self.launcher.switches(record, wear_on, scaled, axles)
+        framed = bool(members[0, MEMBER.framed])
+        share = share and not framed  # a framed bogie's carried state is its frame's too: it starts from rest
+        switch = self.launcher.switches(record, wear_on, scaled, axles, framed)
         state, zeta = np.zeros((members.shape[0] * axles, WHEEL_STATE.count)), None
         if share:
             members, state, zeta = self.run_ins.start(members, rows, stops, variants, switch)

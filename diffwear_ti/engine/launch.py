@@ -13,6 +13,7 @@ from ..physics.resolved_pressure import MODES, RELIEF_CELLS, SAMPLES, WEAR_ROWS,
 from ..physics.wear import wear_law_row
 from . import layouts, member_rows, section_grid
 from .backend import held_interrupts
+from .bogie_frame import vehicle_matrices
 from .contact_rows import ContactRows
 from .fatigue_stage import FI_ROWS
 from .kernel import integrate
@@ -60,6 +61,7 @@ class KernelLauncher:
         self.arrays = arrays
         self.basis = basis
         self.track = track
+        self.dt_s = dt_s
         self.element_length_m = track.element_length_m
         self._cross_cache = {}
         self.section = section
@@ -99,14 +101,14 @@ class KernelLauncher:
             kalker_short_table=constant(short), kalker_long_table=constant(long_), pressure_operator=pressure,
             wear_operator=wear_pressure)
 
-    def switches(self, recording, wear_on, scaled, axles=1) -> KernelSwitches:
+    def switches(self, recording, wear_on, scaled, axles=1, framed=False) -> KernelSwitches:
         """The kernel's compile-time switches of a launch: the config's (config.options.kernel_switches, by the
         same names) and the launch's own. A run-in takes its members' launch's, less recording, so that a
         study's run-ins and steps share one compiled kernel: a run-in ends before the section, where wear and
         plasticity begin, and its wear rows stay empty."""
         config = dict(self.config_switches, fatigue=wear_on and self.config_switches["fatigue"])
         return KernelSwitches(member_fastest=self.member_fastest, recording=recording, wear_on=wear_on,
-                              scaled=scaled, axles=axles, **config)
+                              scaled=scaled, axles=axles, framed=framed, **config)
 
     def section_buffers(self, size, wear_on, fatigue_on, prefix=""):
         """The wear, damage and fatigue index tables of a launch (``size`` points where on, the fatigue index's
@@ -140,12 +142,20 @@ class KernelLauncher:
         with held_interrupts():
             cross, first_offset = self._residual_cross(members, switch.axles, prefix)
             launch_members = MemberTables(table=self.arrays.upload(prefix + "members", members), thread_order=order,
-                                          thread_bins=bins, residual_cross=cross, cross_first_offset=first_offset)
+                                          thread_bins=bins, residual_cross=cross, cross_first_offset=first_offset,
+                                          vehicle_matrices=self._vehicle_matrices(members, switch, prefix))
             state = KernelState(**out)
             section = SectionRows(hardness_rows=hardness, wear_scale_rows=wear_scale, section_points=n_sec)
             counts = LaunchCounts(member_stride=self.member_stride, record_interval=record_every,
                                   start_from_state=int(from_state))
         integrate(launch_members, device_rows, self.track_tables, state, self.model_tables, section, counts, switch)
+
+    def _vehicle_matrices(self, members, switch, prefix):
+        """Each framed bogie's Newmark matrices (bogie_frame.vehicle_matrices), one zero row without a frame."""
+        table = np.zeros((1, 1))
+        if switch.framed:
+            table = np.array([vehicle_matrices(member, switch.axles, self.dt_s) for member in members])
+        return self.arrays.upload(prefix + "vehicle_matrices", table)
 
     def _residual_cross(self, members, axles, prefix):
         """The track's residual cross term between the contact points of the members' wheels (the element offsets

@@ -158,6 +158,8 @@ def launch_axles(members, config_switches, track_model):
     if np.any(axles != axles[0]):
         raise ValueError(f"members: one launch runs one axle count, got {sorted(set(axles.astype(int)))}")
     count = int(axles[0])
+    if np.any(members[:, MEMBER.framed] != members[0, MEMBER.framed]):
+        raise ValueError("members: one launch runs one suspension (framed or independent)")
     if count > 1 and config_switches["non_hertzian"]:
         raise ValueError("contact.model: 'non_hertzian' runs one wheel on the rail; several axles need 'hertz'")
     if count > 1 and track_model != "beam":

@@ -50,6 +50,11 @@ MEMBER = Layout("member parameters", [
     ("axles", "-", "wheels of the member on the rail, leading first (a bogie's axles; 1: the single wheel)"),
     ("axle_spacing_m", "m", "distance between neighbouring wheels (start_x_m is the leading wheel's)"),
     ("driven_axle_mask", "-", "bit k set where wheel k runs in the traction mode (the others roll free)"),
+    ("framed", "-", "1: the wheels on half a bogie frame (bounce, pitch) on primary springs; 0: independent"),
+    ("frame_mass_kg", "kg", "half the bogie frame's mass"),
+    ("frame_pitch_inertia_kg_m2", "kg m^2", "half the frame's pitch inertia"),
+    ("primary_stiffness_n_m", "N/m", "vertical primary stiffness per wheel"),
+    ("primary_damping_n_s_m", "N s/m", "vertical primary damping per wheel"),
 ])
 
 

@@ -11,6 +11,7 @@ from ..config.groups import Vehicle
 from ..config.study_config import Config
 from ..core.errors import ParameterError
 from ..physics import hertz
+from .bogie_reference import SUSPENSIONS, BogieFrame
 from .layouts import MEMBER, TRACTION_CODES
 from .section_grid import SectionGeometry
 from .static_contact import static_patch, steady_creepage
@@ -53,6 +54,8 @@ class AxleLayout:
     axle_spacing_m: float = 2.5
     suspension: str = "bogie"
     driven_axles: tuple = ()
+    frame: object = None
+    """the frame's bogie_reference.BogieFrame (half a frame, per rail) where the suspension is "bogie"."""
 
     @property
     def driven_mask(self) -> int:
@@ -69,17 +72,23 @@ def axle_layout(vehicle) -> AxleLayout:
     ``driven_axles``, each at its default where the vehicle has none (a vehicle of one wheel: today's)."""
     axles = int(getattr(vehicle, "axles", 1))
     driven = getattr(vehicle, "driven_axles", None)
+    suspension = str(getattr(vehicle, "suspension", "bogie"))
+    frame = None
+    if suspension == "bogie" and axles > 1:
+        frame = BogieFrame(frame_mass_kg=float(getattr(vehicle, "bogie_frame_mass_kg", 2600.0)),
+                           pitch_inertia_kg_m2=float(getattr(vehicle, "bogie_pitch_inertia_kg_m2", 1400.0)),
+                           primary_stiffness_n_m=float(getattr(vehicle, "primary_stiffness_n_m", 1.2e6)),
+                           primary_damping_n_s_m=float(getattr(vehicle, "primary_damping_n_s_m", 1.0e4)))
     return AxleLayout(axles=axles, axle_spacing_m=float(getattr(vehicle, "axle_spacing_m", 2.5)),
-                      suspension=str(getattr(vehicle, "suspension", "bogie")),
+                      suspension=suspension, frame=frame,
                       driven_axles=tuple(range(1, axles + 1)) if driven is None else tuple(int(a) for a in driven))
 
 
 def check_suspension(layout: AxleLayout, where: str, key="vehicle.suspension", source=None):
-    """Refuses a suspension of several axles the engine does not run yet (the frame: only its float64 reference,
-    bogie_reference.FramedWheels, has it)."""
-    if layout.axles > 1 and layout.suspension != "independent":
-        raise ParameterError(key, f"'{layout.suspension}' (a frame on primary springs) is not in the engine yet for "
-                             f"{where}'s {layout.axles} axles: 'independent' runs them", source)
+    """Refuses a suspension the engine does not know."""
+    if layout.axles > 1 and layout.suspension not in SUSPENSIONS:
+        raise ParameterError(key, f"{layout.suspension!r} for {where}: the suspensions are "
+                             f"{', '.join(map(repr, SUSPENSIONS))}", source)
 
 
 def passage_steps(section: SectionGeometry, speed_m_s: float, dt_s: float, run_in_m: float) -> int:
@@ -111,7 +120,8 @@ def member_parameters(config: Config, vehicle: Vehicle, section: SectionGeometry
         creepage=xi_fixed, friction_coefficient=mu, start_x_m=section.start_m - run_in_m,
         n_steps=passage_steps(section, v, dt_s, run_in_m), row=row_index, omega0_rad_s=omega0,
         power_w=vehicle.tractive_torque_n_m * omega0, variant=variant_index, first_step=0, axles=1,
-        axle_spacing_m=0.0, driven_axle_mask=1)
+        axle_spacing_m=0.0, driven_axle_mask=1, framed=0.0, frame_mass_kg=0.0, frame_pitch_inertia_kg_m2=0.0,
+        primary_stiffness_n_m=0.0, primary_damping_n_s_m=0.0)
     return with_axles(row, layout, dt_s) if layout.axles > 1 else row
 
 
@@ -124,6 +134,12 @@ def with_axles(member, layout: AxleLayout, dt_s: float):
     out[MEMBER.axle_spacing_m] = layout.axle_spacing_m
     out[MEMBER.driven_axle_mask] = layout.driven_mask
     out[MEMBER.n_steps] += np.ceil(layout.offsets_m()[-1] / (out[MEMBER.speed_m_s] * dt_s) - 1e-9)
+    if layout.frame is not None:
+        out[MEMBER.framed] = 1.0
+        out[MEMBER.frame_mass_kg] = layout.frame.frame_mass_kg
+        out[MEMBER.frame_pitch_inertia_kg_m2] = layout.frame.pitch_inertia_kg_m2
+        out[MEMBER.primary_stiffness_n_m] = layout.frame.primary_stiffness_n_m
+        out[MEMBER.primary_damping_n_s_m] = layout.frame.primary_damping_n_s_m
     return out
 
 

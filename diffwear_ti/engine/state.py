@@ -204,10 +204,12 @@ def ndarray(ndim, dtype=ti.f64):
 
 
 MemberTables = ti.types.argpack(table=ndarray(2), thread_order=ndarray(1, ti.i32),
-                                thread_bins=ndarray(1, ti.i32), residual_cross=ndarray(2), cross_first_offset=ti.i32)
+                                thread_bins=ndarray(1, ti.i32), residual_cross=ndarray(2), cross_first_offset=ti.i32,
+                                vehicle_matrices=ndarray(2))
 """The members of a launch: the ``MEMBER`` table, and their order and bins over the threads
 (member_rows.thread_bins); of several wheels on one rail, the track's residual cross term between their contact
-points (TrackModel.residual_cross_blocks from element offset ``cross_first_offset`` on; one zero row else)."""
+points (TrackModel.residual_cross_blocks from element offset ``cross_first_offset`` on; one zero row else), and
+of a framed bogie each member's Newmark matrices (bogie_frame.vehicle_matrices; one zero row else)."""
 TrackTables = ti.types.argpack(mode_shapes=ndarray(1), step_coefficients=ndarray(1), residual_blocks=ndarray(2),
                                compliance_blocks=ndarray(2))
 """The track's modes: nodal shapes (track.NODAL_SHAPE), per-step coefficients (track.MODE_COEF), and per
@@ -253,3 +255,5 @@ class KernelSwitches:
     resolved_pressure: bool = False
     axles: int = 1
     """the wheels of every member of the launch on one rail: 1 compiles the single wheel's passage"""
+    framed: bool = False
+    """the launch's bogies on half a frame (bogie_frame), not independent wheels"""
