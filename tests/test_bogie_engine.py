@@ -33,20 +33,21 @@ def rms_difference(a, b, base):
     return np.sqrt(np.mean((a - b) ** 2)) / np.sqrt(np.mean((b - base) ** 2))
 
 
-@pytest.mark.parametrize("driven_mask, frame", [(3, None), (1, None), (3, FRAME)],
-                         ids=["independent, both driven", "independent, leading driven", "framed"])
-def test_two_wheels_match_the_bogie_reference(engine, paper, driven_mask, frame):
-    """Two wheels 2.5 m apart over a 10 mrad dipped weld, each on its constant P0 or on half a bogie frame: the
-    kernel's forces and creepages of each wheel are the float64 Newmark bogie's within 1 % of their dynamic part
-    (the single wheel's tolerance against its reference); an undriven wheel rolls free at zero creepage."""
+@pytest.mark.parametrize("axles, spacing, driven_mask, frame", [(2, 2.5, 3, None), (2, 2.5, 1, None),
+                                                                (2, 2.5, 3, FRAME), (3, 1.8, 5, FRAME)],
+                         ids=["independent, both driven", "independent, leading driven", "framed", "three framed"])
+def test_bogies_match_the_bogie_reference(engine, paper, axles, spacing, driven_mask, frame):
+    """Two wheels 2.5 m apart (and three 1.8 m apart) over a 10 mrad dipped weld, each on its constant P0 or on
+    half a bogie frame: the kernel's forces and creepages of each wheel are the float64 Newmark bogie's within 1 %
+    of their dynamic part (the single wheel's tolerance against its reference; the frame changes the force by
+    7-8 % of it); an undriven wheel rolls free at zero creepage."""
     veh = paper.vehicle("passenger_loco")
     single, rows = engine.build([(veh, dip(engine, 0.01), None)])
     assert engine.dt_s == 2e-5
-    spacing = 2.5
-    members = bogie_members(single, 2, spacing, driven_mask, frame=frame)
+    members = bogie_members(single, axles, spacing, driven_mask, frame=frame)
     result = engine.run(members, rows)
-    offsets = bogie_reference.axle_offsets_m(2, spacing)
-    driven = np.array([(driven_mask >> k) & 1 for k in range(2)], dtype=bool)
+    offsets = bogie_reference.axle_offsets_m(axles, spacing)
+    driven = np.array([(driven_mask >> k) & 1 for k in range(axles)], dtype=bool)
     reference = bogie_reference.run_reference_bogie(engine.track, members[0], rows[0], engine.section.row_x0_m,
                                                     engine.section.grid_spacing_m, engine.dt_s, offsets, frame,
                                                     driven=driven, n_steps=int(members[0, MEMBER.n_steps]))
@@ -63,7 +64,7 @@ def test_two_wheels_match_the_bogie_reference(engine, paper, driven_mask, frame)
         else:
             assert np.all(creepage == 0.0)
     assert result.summary["max_normal_force_n"][0] == pytest.approx(
-        max(np.max(w["normal_force_n"][x >= engine.section.start_m]) for w in reference), rel=2e-3)
+        max(np.max(w["normal_force_n"][w["x_wheel_m"] >= engine.section.start_m]) for w in reference), rel=2e-3)
 
 
 def test_a_bogie_starts_in_the_whole_bogies_static_equilibrium(engine, paper):
