@@ -203,3 +203,22 @@ def test_checks_before_a_run_refuse_a_bogie_the_engine_cannot_run_by_its_key(pap
                                        SimpleNamespace(axles=1, tonnage_share=0.0)])
     check_one_axle_count(unused, None)  # a vehicle of no tonnage runs nothing
     check_one_axle_count(paper, None)
+
+
+def test_framed_bogies_share_run_ins(engine, paper):
+    """Framed bogies on worn rails, started from their shared run-ins (the frame's Newmark state carried, its
+    springs' ends moved to the rail's level) wear as the full passages do, to 1e-9."""
+    x = engine.section.section_x()
+    hardness = np.full((1, x.size), 274.0)
+    cases = [(paper.vehicle("passenger_loco"), level + profiles.cosine_irregularity(x, engine.section.weld_m, 0.07,
+                                                                                     -3e-5), None)
+             for level in (-4e-5, 2e-5)]
+    single, rows = engine.build(cases)
+    members = bogie_members(single, 2, 2.5, frame=FRAME)
+    full = engine.run(members, rows, record=False, hardness_hv=hardness, share_run_in=False)
+    full_wear = full.wear.copy()
+    engine.run_ins.clear()
+    shared = engine.run(members, rows, record=False, hardness_hv=hardness, share_run_in=True)
+    engine.run_ins.clear()
+    assert np.max(np.abs(shared.wear - full_wear)) <= 1e-9 * np.max(np.abs(full_wear))
+    assert shared.summary["min_normal_force_n"] == pytest.approx(full.summary["min_normal_force_n"], rel=1e-9)

@@ -294,7 +294,7 @@ def test_modal_stages_twins(engine, paper, stage_kernels, member_fastest):
     empty = np.zeros(1)
     kernel_state = KernelState(modal_state=modal, wheel_state=np.zeros((n, layouts.WHEEL_STATE.count)),
                                record_table=np.zeros((1, 1, 1)), summary_table=np.zeros((1, 1)), wear_table=empty,
-                               damage_table=empty, fi_surface_table=empty)
+                               damage_table=empty, fi_surface_table=empty, frame_state=np.zeros((1, 1)))
     switch = dataclasses.replace(engine.launcher.switches(False, False, False), member_fastest=member_fastest)
     stage_kernels["modal_stages"](members, rows, engine.launcher.track_tables, kernel_state, engine.launcher.model_tables, probe,
                                   out, switch)

@@ -38,6 +38,41 @@ def frame_state_type(k: int):
 
 FRAMES = {k: frame_state_type(k) for k in (2, 3)}
 
+MAX_AXLES = 3
+"""The most wheels of one member on one rail (a Co-Co bogie's three axles)."""
+FRAME_STATE_COLUMNS = 3 * (MAX_AXLES + 2) + MAX_AXLES
+"""A framed member's carried state, one row: q, v and a over the wheels, the bounce and the pitch (each
+MAX_AXLES + 2 long, the unused left 0), then the wheels' start displacements z0."""
+Q_START, V_START, A_START, Z0_START = 0, MAX_AXLES + 2, 2 * (MAX_AXLES + 2), 3 * (MAX_AXLES + 2)
+
+
+def level_frame_state(frame_state, level_m):
+    """A carried frame state moved to a rail ``level_m`` lower (per member): the wheels' start displacements
+    (their springs' ends) follow the wheels, the Newmark state from the start does not."""
+    out = np.array(frame_state, dtype=np.float64)
+    out[:, Z0_START:] -= np.asarray(level_m)[:, None]
+    return out
+
+
+@ti.func
+def load_frame(table: ti.template(), m: ti.i32, frame: ti.template(), k_wheels: ti.template()):
+    for i in ti.static(range(k_wheels + 2)):
+        frame.q[i] = table[m, Q_START + i]
+        frame.v[i] = table[m, V_START + i]
+        frame.a[i] = table[m, A_START + i]
+    for i in ti.static(range(k_wheels)):
+        frame.z0[i] = table[m, Z0_START + i]
+
+
+@ti.func
+def store_frame(table: ti.template(), m: ti.i32, frame: ti.template(), k_wheels: ti.template()):
+    for i in ti.static(range(k_wheels + 2)):
+        table[m, Q_START + i] = frame.q[i]
+        table[m, V_START + i] = frame.v[i]
+        table[m, A_START + i] = frame.a[i]
+    for i in ti.static(range(k_wheels)):
+        table[m, Z0_START + i] = frame.z0[i]
+
 
 @ti.func
 def vehicle_free(wheels: ti.template(), frame: ti.template(), p: Member, m: ti.i32, members: ti.template(),

@@ -14,7 +14,7 @@ import functools
 
 import taichi as ti
 
-from .bogie_frame import FRAMES, vehicle_advance, vehicle_free
+from .bogie_frame import FRAMES, load_frame, store_frame, vehicle_advance, vehicle_free
 from .fatigue_stage import clear_section_rows, fatigue_stage
 from .layouts import CONTACT_ROW, WHEEL_STATE
 from .pressure_stage import no_modes
@@ -338,7 +338,10 @@ def bogie_passage(m: ti.i32, members: ti.template(), rows: ti.template(), track:
     clear_section_rows(out, m, section.section_points, switch)
     wheels = bogie_start(p, m, rows, members, track, out, tables, strides, counts.start_from_state, k_wheels)
     frame = FRAMES[k_wheels]()
-    frame.z0 = wheels.z  # a framed bogie starts from its static equilibrium (the host shares no run-in of it)
+    frame.z0 = wheels.z  # the static equilibrium: the springs at their preloads
+    if ti.static(switch.framed):
+        if counts.start_from_state != 0:
+            load_frame(out.frame_state, m, frame, k_wheels)
     x_first = p.x_start + p.first_step * dt * p.speed
     contacts = CONTACTS[k_wheels]()
     for k in ti.static(range(k_wheels)):
@@ -377,4 +380,6 @@ def bogie_passage(m: ti.i32, members: ti.template(), rows: ti.template(), track:
                                  step_flags(wheel, contact))
     for k in ti.static(range(k_wheels)):
         store(out.wheel_state, m * k_wheels + k, wheel_of(wheels, k))
+    if ti.static(switch.framed):
+        store_frame(out.frame_state, m, frame, k_wheels)
     store_summary(out.summary_table, m, ext)

@@ -10,6 +10,7 @@ import taichi as ti
 from ..config.study_config import Config
 from . import launch_checks, member_rows, section_grid
 from .backend import KernelArrays, LaunchClock, taichi_settings
+from .bogie_frame import FRAME_STATE_COLUMNS
 from .co_running import CoRunningTrack
 from .fatigue_stage import FI_ROWS
 from .kernel import sum_wear_rows
@@ -137,11 +138,11 @@ class DynamicsEngine:
         variants = (arrays.upload_unchanged("hardness", hardness_hv.ravel()),
                     arrays.upload_unchanged("wear_scale", wear_scale.ravel()), n_sec)
         framed = bool(members[0, MEMBER.framed])
-        share = share and not framed  # a framed bogie's carried state is its frame's too: it starts from rest
         switch = self.launcher.switches(record, wear_on, scaled, axles, framed)
         state, zeta = np.zeros((members.shape[0] * axles, WHEEL_STATE.count)), None
+        frame = np.zeros((members.shape[0], FRAME_STATE_COLUMNS) if framed else (1, 1))
         if share:
-            members, state, zeta = self.run_ins.start(members, rows, stops, variants, switch)
+            members, state, zeta, frame = self.run_ins.start(members, rows, stops, variants, switch)
         n = members.shape[0]
         n_record = int(members[:, MEMBER.n_steps].max()) // record_every + 1 if record else 0
         launch_checks.check_record_count(n * axles, n_record)
@@ -155,7 +156,8 @@ class DynamicsEngine:
         else:
             modal = arrays.upload("modal", self.launcher.modal_from_zeta(zeta))
         out = {"modal_state": modal, "wheel_state": arrays.upload("state", state), "record_table": records,
-               "summary_table": summary, "wear_table": wear, "damage_table": damage, "fi_surface_table": fi_surface}
+               "summary_table": summary, "wear_table": wear, "damage_table": damage, "fi_surface_table": fi_surface,
+               "frame_state": arrays.upload("frame_state", frame)}
         with self.clock.launch("dynamics"):
             self.launcher.launch(members, rows, out, variants, record_every, share, switch)
             ti.sync()

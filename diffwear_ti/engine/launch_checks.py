@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config import bounds
+from .bogie_frame import MAX_AXLES
 from .contact_rows import ContactRows
 from .layouts import CONTACT_ROW, MEMBER, RECORD
 from .state import MODAL_STATE
@@ -14,8 +15,6 @@ from .state import MODAL_STATE
 TRACK_END_CLEARANCE_SLEEPERS = 3.0
 """A passage stays this many sleeper spacings clear of the track model's ends (the free ends' reflections)."""
 
-MAX_AXLES = 3
-"""The most wheels of one member on one rail (a Co-Co bogie's three axles)."""
 
 
 @dataclass(frozen=True)

@@ -6,6 +6,7 @@ import dataclasses
 
 import numpy as np
 
+from .bogie_frame import FRAME_STATE_COLUMNS, level_frame_state
 from .contact_rows import ContactRows
 from .layouts import CONTACT_ROW, MEMBER, RECORD, WHEEL_STATE
 from .state import MODAL_STATE, SUMMARY
@@ -36,9 +37,9 @@ class RunInCache:
         self.states.clear()
 
     def start(self, members, rows, stops, variants, switch):
-        """Members that start from the shared run-in state: (members with first_step set, their wheel state,
-        their zeta). Run-ins not yet in the cache are integrated first, in one launch of the members' kernel
-        (``variants`` and ``switch``: that launch's); ``stops``: each member's run-in store step."""
+        """Members that start from the shared run-in state: (members with first_step set, their wheel states,
+        their zeta, their frame state). Run-ins not yet in the cache are integrated first, in one launch of the
+        members' kernel (``variants`` and ``switch``: that launch's); ``stops``: each member's run-in store step."""
         all_first = rows.first_points if isinstance(rows, ContactRows) else rows[:, :, 0]
         first_points = all_first[members[:, MEMBER.row].astype(int)]
         keys = []
@@ -57,14 +58,18 @@ class RunInCache:
         axles = switch.axles
         state = np.empty((members.shape[0], axles, WHEEL_STATE.count))
         zeta = np.empty((members.shape[0], self.launcher.basis.n_modes, 2))
+        frame = np.empty((members.shape[0], self.states[keys[0]][2].size))
         for i, key in enumerate(keys):
-            state[i], zeta[i] = self.states[key]
+            state[i], zeta[i], frame[i] = self.states[key]
         # the run-in saw the rail at height 0, the member sees the section's first point's level
-        state[:, :, WHEEL_STATE.wheel_displacement_m] -= first_points[:, None, CONTACT_ROW.zc_m]
+        level = first_points[:, CONTACT_ROW.zc_m]
+        state[:, :, WHEEL_STATE.wheel_displacement_m] -= level[:, None]
         state = state.reshape(-1, WHEEL_STATE.count)
+        if switch.framed:
+            frame = level_frame_state(frame, level)
         members = members.copy()
         members[:, MEMBER.first_step] = stops
-        return members, state, zeta
+        return members, state, zeta, frame
 
     def _integrate(self, keys, variants, switch):
         launcher = self.launcher
@@ -82,11 +87,13 @@ class RunInCache:
         records = buffer("run_in_records", (1, 1, RECORD.count))
         out = {"modal_state": modal, "wheel_state": state, "record_table": records,
                "summary_table": buffer("run_in_summary", (n, SUMMARY.count)), "wear_table": wear,
-               "damage_table": damage, "fi_surface_table": fi_surface}
+               "damage_table": damage, "fi_surface_table": fi_surface,
+               "frame_state": buffer("run_in_frame_state", (n, FRAME_STATE_COLUMNS) if switch.framed else (1, 1))}
         hardness, wear_scale, _ = variants
         launcher.launch(approaches, flat_rows, out, (hardness, wear_scale, 2), record_every=1, from_state=False,
                         switch=dataclasses.replace(switch, recording=False), prefix="run_in_")
         states = launcher.arrays.to_host(state).reshape(n, axles, WHEEL_STATE.count)
         zetas = launcher.zeta_from_modal(launcher.arrays.to_host(modal), n)
+        frames = launcher.arrays.to_host(out["frame_state"])
         for i, key in enumerate(keys):
-            self.states[key] = (states[i], zetas[i])
+            self.states[key] = (states[i], zetas[i], frames[i if switch.framed else 0])

@@ -216,10 +216,11 @@ TrackTables = ti.types.argpack(mode_shapes=ndarray(1), step_coefficients=ndarray
 element the residual and the step's compliance blocks."""
 KernelState = ti.types.argpack(modal_state=ndarray(1), wheel_state=ndarray(2), record_table=ndarray(3),
                                summary_table=ndarray(2), wear_table=ndarray(1), damage_table=ndarray(1),
-                               fi_surface_table=ndarray(1))
+                               fi_surface_table=ndarray(1), frame_state=ndarray(2))
 """What the kernel reads and writes per member: the modal state (MODAL_STATE), the wheel's carried state
 (layouts.WHEEL_STATE), the records (layouts.RECORD), the summary (SUMMARY), the wear rows (m per passage) and,
-with the fatigue on, the rows of T-gamma damage (- per passage) and of the largest surface fatigue index (-)."""
+with the fatigue on, the rows of T-gamma damage (- per passage) and of the largest surface fatigue index (-);
+of a framed bogie, its vehicle's carried Newmark state (bogie_frame.FRAME_STATE; one zero row else)."""
 ModelTables = ti.types.argpack(engine_scalars=ndarray(1), wear_law=ndarray(1), first_yield=ndarray(2),
                                surface_yield=ndarray(2), shakedown=ndarray(2), aspect=ndarray(2),
                                transverse_heights=ndarray(2), kalker_short_table=ndarray(2),
