@@ -3,8 +3,8 @@
 
     python studies/bench_dynamics.py [--arch cpu|cuda|auto] [--threads N] [--reference-passages K] [--axles K]
 
-With ``--axles`` 2 or 3 each member is a bogie of that many independent wheels ``--axle-spacing-m`` apart on one
-rail (its passage runs until the last wheel has gone as far as the leading one), and the single wheel's rate is
+With ``--axles`` 2 or 3 each member is a bogie of that many wheels ``--axle-spacing-m`` apart on one rail, on half
+a frame (``--suspension bogie``, the frame at its defaults) or independent (its passage runs until the last wheel has gone as far as the leading one), and the single wheel's rate is
 measured beside it in the same process: the line ``axles=K wall_per_passage_vs_single=<r>`` is the bogie
 member's cost per passage over the single wheel's.
 
@@ -15,6 +15,7 @@ Compile time is shown apart (the first launch of the kernel). The last line read
 import argparse
 import os
 import time
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -45,6 +46,7 @@ def main():
     parser.add_argument("--members", type=int, nargs="+", default=[1, 10, 100, 1000])
     parser.add_argument("--axles", type=int, default=1, choices=(1, 2, 3))
     parser.add_argument("--axle-spacing-m", type=float, default=2.5)
+    parser.add_argument("--suspension", default="bogie", choices=("bogie", "independent"))
     args = parser.parse_args()
 
     from diffwear_ti.engine.backend import init_taichi
@@ -68,8 +70,8 @@ def main():
     compile_s = time.perf_counter() - t0
     rate = rates(engine, members, rows, args.members)
     if args.axles > 1:
-        layout = member_rows.AxleLayout(axles=args.axles, axle_spacing_m=args.axle_spacing_m,
-                                        suspension="independent", driven_axles=tuple(range(1, args.axles + 1)))
+        keys = SimpleNamespace(axles=args.axles, axle_spacing_m=args.axle_spacing_m, suspension=args.suspension)
+        layout = member_rows.axle_layout(keys)  # the frame at the vehicle keys' defaults
         bogies = np.array([member_rows.with_axles(members[0], layout, engine.dt_s)])
         t0 = time.perf_counter()
         engine.run(bogies, rows, record=False)  # the bogie's kernel compiles
