@@ -4,9 +4,10 @@
     python studies/bench_dynamics.py [--arch cpu|cuda|auto] [--threads N] [--reference-passages K] [--axles K]
 
 With ``--axles`` 2 or 3 each member is a bogie of that many wheels ``--axle-spacing-m`` apart on one rail, on half
-a frame (``--suspension bogie``, the frame at its defaults) or independent (its passage runs until the last wheel has gone as far as the leading one), and the single wheel's rate is
-measured beside it in the same process: the line ``axles=K wall_per_passage_vs_single=<r>`` is the bogie
-member's cost per passage over the single wheel's.
+a frame (``--suspension bogie``, the frame at its defaults) or independent; its passage runs until the last wheel
+has gone as far as the leading one. The single wheel's rate is measured beside it in the same process: the line
+``axles=K wall_per_passage_vs_single=<r> whole_passages=<w>`` is the bogie member's cost per passage over the
+single wheel's, from the shared run-in (where the bogie still runs its spacing past the section) and whole.
 
 Compile time is shown apart (the first launch of the kernel). The last line reads
 ``members=1000 passages_per_s=<x> reference_passages_per_s=<y> compile_s=<z>``.
