@@ -17,13 +17,14 @@ import numpy as np
 
 from diffwear_ti import preset
 from diffwear_ti.contact import bogie_reference as br
+from diffwear_ti.engine.bogie_vehicle import BogieFrame
 from diffwear_ti.contact.reference import run_reference_passage
 from diffwear_ti.engine.layouts import MEMBER
 from diffwear_ti.engine.member_rows import member_parameters
 from diffwear_ti.engine.section_grid import SectionGeometry, contact_row
 from diffwear_ti.engine.track import TrackModel
 
-FRAME = br.BogieFrame(
+FRAME = BogieFrame(
     frame_mass_kg=2600.0, pitch_inertia_kg_m2=1400.0, primary_stiffness_n_m=1.2e6, primary_damping_n_s_m=1.0e4
 )
 

@@ -10,7 +10,7 @@ import numpy as np
 from scipy.linalg import cho_solve_banded, cholesky_banded
 from scipy.sparse import csr_matrix
 
-from diffwear_ti.contact import bogie_reference
+from diffwear_ti.engine import bogie_vehicle
 from diffwear_ti.engine import section_grid
 from diffwear_ti.engine.layouts import CONTACT_ROW, MEMBER
 
@@ -39,7 +39,7 @@ def run_explicit_bogie(track, member, row, row_x0_m, row_dx_m, dt_s, offsets_m, 
     k_wheels = offsets.size
     p0, m_w = member[MEMBER.static_load_n], member[MEMBER.wheel_mass_kg]
     speed = member[MEMBER.speed_m_s]
-    arms = bogie_reference.lever_arms_m(offsets)
+    arms = bogie_vehicle.lever_arms_m(offsets)
     # the static equilibrium: the track under P0 at every contact point, each Hertz spring at P0
     x_wheels = member[MEMBER.start_x_m] - offsets
     vals = [section_grid.row_values(row, row_x0_m, row_dx_m, x) for x in x_wheels]

@@ -9,10 +9,10 @@ import pytest
 
 from diffwear_ti import Config, ParameterError, Study, Vehicle, config_to_toml, preset, save_config
 from diffwear_ti.config.bounds import (
-    ENGINE_MAX_AXLES,
     MIN_AXLE_SPACING_CONTACT_LENGTHS,
     TRACK_END_CLEARANCE_BAYS,
     longest_axle_spacing_m,
+    track_holds,
 )
 from diffwear_ti.config.study_config import toml_text, tomllib
 from diffwear_ti.config.vehicle import BOGIE_KEYS
@@ -151,21 +151,25 @@ def test_bogie_parameter_set_is_the_papers_locos_as_bogies(paper):
     check_spacing(bogies)
 
 
-@pytest.mark.skipif(ENGINE_MAX_AXLES >= 3, reason="the engine runs every bogie the config allows")
-def test_bogie_beyond_the_engine_is_refused(paper, tmp_path, run_cli, capsys):
-    """Were a bogie the engine cannot carry run, its passages would be a single wheel's: refused, exit 2."""
-    path = tmp_path / "bogie.toml"
-    save_config(with_vehicle(short(paper), axles=ENGINE_MAX_AXLES + 1), path)
-    assert run_cli("run", path, "--out", tmp_path / "out") == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and f"vehicle[0].axles: {ENGINE_MAX_AXLES + 1} axles of passenger_loco" in err[0], err
-    assert not (tmp_path / "out").exists()
+def test_the_longest_spacing_is_the_bound_of_the_engines_own_check(paper):
+    """bounds.longest_axle_spacing_m (the checks before a run) is where bounds.track_holds (the engine's check of
+    a launch, the leading wheel running on by the bogie's length) turns false, for 2 and 3 axles."""
+    length = paper.numerics.model_bays * paper.track.sleeper_spacing_m
+    section = section_grid.SectionGeometry.from_config(paper, length)
+    for axles in (2, 3):
+        longest = longest_axle_spacing_m(axles, section.path_start_m, section.path_end_m, length,
+                                         paper.track.sleeper_spacing_m)
+
+        def holds(spacing):
+            end = section.path_end_m + (axles - 1) * spacing
+            return bool(track_holds(section.path_start_m, end, axles, spacing, length, paper.track.sleeper_spacing_m))
+
+        assert holds(longest * (1 - 1e-9)) and not holds(longest * (1 + 1e-9))
 
 
-def test_bogie_study_is_checked_and_waits_for_the_engine():
+def test_bogie_study_is_checked():
     """studies/bogie.toml: every combination a valid config (the Fig. 13 corners x single wheel and bogie x the
-    two pads); the single-wheel half passes the checks before a run, the bogie half is refused while the engine
-    carries fewer axles."""
+    two pads), and every one passes the checks before a run."""
     from diffwear_ti.runs import runner
     from diffwear_ti.runs.sweep import plan
 
@@ -174,10 +178,4 @@ def test_bogie_study_is_checked_and_waits_for_the_engine():
     assert len(study.configs) == 2 * 2 * 2 * 2
     assert {c.vehicles[0].axles for c in study.configs} == {1, 2}
     assert {c.track.pad_stiffness_n_m for c in study.configs} == {195e6, 60e6}
-    single = plan({**data, "case": [c for c in data["case"] if c["name"] == "single_wheel"]})
-    runner.check(single)
-    if ENGINE_MAX_AXLES < 2:
-        with pytest.raises(ParameterError, match=r"vehicle\[0\]\.axles: 2 axles"):
-            runner.check(study)
-    else:
-        runner.check(study)
+    runner.check(study)

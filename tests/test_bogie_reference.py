@@ -8,6 +8,7 @@ import pytest
 from explicit_bogie import run_explicit_bogie, stable_step_s
 
 from diffwear_ti.contact import bogie_reference as br
+from diffwear_ti.engine import bogie_vehicle as bv
 from diffwear_ti.contact.reference import run_reference_passage
 from diffwear_ti.engine.layouts import MEMBER
 from diffwear_ti.engine.member_rows import member_parameters
@@ -15,7 +16,7 @@ from diffwear_ti.engine.section_grid import SectionGeometry, contact_row
 from diffwear_ti.engine.track import TrackModel, winkler_beta_1_m
 from diffwear_ti.physics import profiles
 
-FRAME = br.BogieFrame(
+FRAME = bv.BogieFrame(
     frame_mass_kg=2600.0, pitch_inertia_kg_m2=1400.0, primary_stiffness_n_m=1.2e6, primary_damping_n_s_m=1.0e4
 )
 """Half a typical passenger bogie frame on its primary suspension (the values of the vehicle's defaults)."""
@@ -120,7 +121,7 @@ def test_a_standing_bogie_stays_in_static_equilibrium(paper, frame):
     case = Case(paper)
     member = case.member_over(0.4, 1e-6, speed_m_s=1e-3)
     member[MEMBER.n_steps] = 400
-    wheels = case.bogie(member, br.axle_offsets_m(3, 1.8), frame, driven=np.zeros(3, dtype=bool), n_steps=400)
+    wheels = case.bogie(member, bv.axle_offsets_m(3, 1.8), frame, driven=np.zeros(3, dtype=bool), n_steps=400)
     p0 = member[MEMBER.static_load_n]
     deflections = [w["rail_deflection_m"][0] for w in wheels]
     assert deflections[1] > max(deflections[0], deflections[2]) * (1 + 1e-4)
@@ -190,7 +191,7 @@ def test_contact_forces_solve_every_wheel_together(seed):
     compliance = np.diag(rng.uniform(5e-9, 2e-8, k)) + 0.5 * (coupling + coupling.T)
     hertz = rng.uniform(0.8e11, 1.2e11, k)
     delta_free = rng.uniform(-1e-4, 1e-3, k)
-    forces = br.solve_contact_forces(delta_free, compliance, hertz, np.zeros(k))
+    forces = bv.solve_contact_forces(delta_free, compliance, hertz, np.zeros(k))
     approach = delta_free - compliance @ forces
     assert np.all(forces >= 0.0)
     assert np.allclose(forces, hertz * np.maximum(approach, 0.0) ** 1.5, rtol=1e-12, atol=1e-9)

@@ -2,6 +2,8 @@
 rotation's stable step, and the members dealt to threads in bins of equal work."""
 
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..config.bounds import ROTATION_LOAD_FACTOR
@@ -10,6 +12,7 @@ from ..config.vehicle import Vehicle
 from ..core.errors import ParameterError
 from ..physics import hertz
 from ..physics.static_contact import static_patch, steady_creepage
+from .bogie_vehicle import SUSPENSIONS, BogieFrame
 from .layouts import MEMBER, TRACTION_CODES
 from .section_grid import SectionGeometry
 
@@ -41,6 +44,53 @@ def thread_bins(work, n_bins: int):
     return order, bins
 
 
+@dataclass(frozen=True)
+class AxleLayout:
+    """A vehicle's wheels on one rail: how many (1-3, leading first), their spacing (m), the suspension
+    ("bogie": half a frame on primary springs; "independent": each wheel on its constant share of the load) and
+    the driven axles (1-based; their wheels run in the traction mode, the others roll free)."""
+
+    axles: int = 1
+    axle_spacing_m: float = 2.5
+    suspension: str = "bogie"
+    driven_axles: tuple = ()
+    frame: object = None
+    """the frame's bogie_vehicle.BogieFrame (half a frame, per rail) where the suspension is "bogie"."""
+
+    @property
+    def driven_mask(self) -> int:
+        """Bit k set where wheel k (0-based, leading first) is driven."""
+        return sum(1 << (axle - 1) for axle in self.driven_axles)
+
+    def offsets_m(self):
+        """Each wheel's distance behind the leading wheel, m."""
+        return self.axle_spacing_m * np.arange(self.axles, dtype=np.float64)
+
+
+def axle_layout(vehicle) -> AxleLayout:
+    """The vehicle's :class:`AxleLayout` from its keys ``axles``, ``axle_spacing_m``, ``suspension`` and
+    ``driven_axles``, each at its default where the vehicle has none (a vehicle of one wheel: today's)."""
+    axles = int(getattr(vehicle, "axles", 1))
+    driven = getattr(vehicle, "driven_axles", None)
+    suspension = str(getattr(vehicle, "suspension", "bogie"))
+    frame = None
+    if suspension == "bogie" and axles > 1:
+        frame = BogieFrame(frame_mass_kg=float(getattr(vehicle, "bogie_frame_mass_kg", 2600.0)),
+                           pitch_inertia_kg_m2=float(getattr(vehicle, "bogie_pitch_inertia_kg_m2", 1400.0)),
+                           primary_stiffness_n_m=float(getattr(vehicle, "primary_stiffness_n_m", 1.2e6)),
+                           primary_damping_n_s_m=float(getattr(vehicle, "primary_damping_n_s_m", 1.0e4)))
+    return AxleLayout(axles=axles, axle_spacing_m=float(getattr(vehicle, "axle_spacing_m", 2.5)),
+                      suspension=suspension, frame=frame,
+                      driven_axles=tuple(range(1, axles + 1)) if driven is None else tuple(int(a) for a in driven))
+
+
+def check_suspension(layout: AxleLayout, where: str, key="vehicle.suspension", source=None):
+    """Refuses a suspension the engine does not know."""
+    if layout.axles > 1 and layout.suspension not in SUSPENSIONS:
+        raise ParameterError(key, f"{layout.suspension!r} for {where}: the suspensions are "
+                             f"{', '.join(map(repr, SUSPENSIONS))}", source)
+
+
 def passage_steps(section: SectionGeometry, speed_m_s: float, dt_s: float, run_in_m: float) -> int:
     """Time steps from ``run_in_m`` before the section to the end of its run-out."""
     return int(np.ceil((section.path_end_m - (section.start_m - run_in_m)) / (speed_m_s * dt_s)))
@@ -61,13 +111,36 @@ def member_parameters(config: Config, vehicle: Vehicle, section: SectionGeometry
     else:
         xi_fixed = xi0
     omega0 = v * (1.0 + xi_fixed) / vehicle.wheel_radius_m
-    return MEMBER.pack(
+    layout = axle_layout(vehicle)
+    check_suspension(layout, vehicle.name)
+    row = MEMBER.pack(
         speed_m_s=v, wheel_mass_kg=vehicle.wheel_mass_kg, static_load_n=vehicle.static_wheel_load_n,
         wheel_radius_m=vehicle.wheel_radius_m, wheel_inertia_kg_m2=vehicle.wheel_inertia_kg_m2,
         tractive_torque_n_m=vehicle.tractive_torque_n_m, traction_mode=TRACTION_CODES[vehicle.traction_mode],
         creepage=xi_fixed, friction_coefficient=mu, start_x_m=section.start_m - run_in_m,
         n_steps=passage_steps(section, v, dt_s, run_in_m), row=row_index, omega0_rad_s=omega0,
-        power_w=vehicle.tractive_torque_n_m * omega0, variant=variant_index, first_step=0)
+        power_w=vehicle.tractive_torque_n_m * omega0, variant=variant_index, first_step=0, axles=1,
+        axle_spacing_m=0.0, driven_axle_mask=1, framed=0.0, frame_mass_kg=0.0, frame_pitch_inertia_kg_m2=0.0,
+        primary_stiffness_n_m=0.0, primary_damping_n_s_m=0.0)
+    return with_axles(row, layout, dt_s) if layout.axles > 1 else row
+
+
+def with_axles(member, layout: AxleLayout, dt_s: float):
+    """A single wheel's member row (``MEMBER``) as the bogie of ``layout``, its start the leading wheel's: its
+    wheels, their spacing, the driven ones, and the steps that bring the last wheel as far as the leading one
+    went."""
+    out = np.array(member, dtype=np.float64)
+    out[MEMBER.axles] = layout.axles
+    out[MEMBER.axle_spacing_m] = layout.axle_spacing_m
+    out[MEMBER.driven_axle_mask] = layout.driven_mask
+    out[MEMBER.n_steps] += np.ceil(layout.offsets_m()[-1] / (out[MEMBER.speed_m_s] * dt_s) - 1e-9)
+    if layout.frame is not None:
+        out[MEMBER.framed] = 1.0
+        out[MEMBER.frame_mass_kg] = layout.frame.frame_mass_kg
+        out[MEMBER.frame_pitch_inertia_kg_m2] = layout.frame.pitch_inertia_kg_m2
+        out[MEMBER.primary_stiffness_n_m] = layout.frame.primary_stiffness_n_m
+        out[MEMBER.primary_damping_n_s_m] = layout.frame.primary_damping_n_s_m
+    return out
 
 
 def rotation_stable_step_s(config: Config, vehicle: Vehicle, load_factor=ROTATION_LOAD_FACTOR) -> float:

@@ -94,15 +94,15 @@ class Wheel:
 
 @ti.dataclass
 class Extremes:
-    """What ``summarise`` keeps over the section (the ``SUMMARY`` columns)."""
+    """What ``summarise`` keeps over the section, by the names of its ``SUMMARY`` columns."""
 
-    max_n: ti.f64
-    min_n: ti.f64
-    loss_steps: ti.f64
+    max_normal_force_n: ti.f64
+    min_normal_force_n: ti.f64
+    loss_of_contact_steps: ti.f64
     two_point_steps: ti.f64
-    max_xi: ti.f64
-    min_xi: ti.f64
-    max_p0: ti.f64
+    max_creepage: ti.f64
+    min_creepage: ti.f64
+    max_p0_pa: ti.f64
     steps: ti.f64
     margin_max: ti.types.vector(N_MARGINS, ti.f64)
     margin_x: ti.types.vector(N_MARGINS, ti.f64)
@@ -124,7 +124,7 @@ class Member:
     wheel mass kg, friction coefficient -, wheel radius m, wheel inertia kg m^2, tractive torque N m, power W,
     start x m, angular velocity at step 0 rad/s, starting creepage -; the contact row, variant, traction mode,
     first step and step count as indices, ``driven`` 1 for a traction mode that turns the wheel by its torque
-    or power."""
+    or power; of a bogie, the axle spacing m and the driven wheels' bits (wheel k's is 1 << k)."""
 
     speed: ti.f64
     static_load: ti.f64
@@ -143,6 +143,8 @@ class Member:
     driven: ti.i32
     first_step: ti.i32
     n_steps: ti.i32
+    axle_spacing: ti.f64
+    driven_axle_mask: ti.i32
 
 
 @ti.dataclass
@@ -190,7 +192,9 @@ def member_of(members: ti.template(), m: ti.i32) -> Member:
                   traction_mode=ti.cast(members[m, MEMBER.traction_mode], ti.i32),
                   driven=wheel_contact.is_driven_ti(ti.cast(members[m, MEMBER.traction_mode], ti.i32)),
                   first_step=ti.cast(members[m, MEMBER.first_step], ti.i32),
-                  n_steps=ti.cast(members[m, MEMBER.n_steps], ti.i32))
+                  n_steps=ti.cast(members[m, MEMBER.n_steps], ti.i32),
+                  axle_spacing=members[m, MEMBER.axle_spacing_m],
+                  driven_axle_mask=ti.cast(members[m, MEMBER.driven_axle_mask], ti.i32))
 
 
 # ---------------------------------------------------------------- the kernel's argument bundles
@@ -200,19 +204,23 @@ def ndarray(ndim, dtype=ti.f64):
 
 
 MemberTables = ti.types.argpack(table=ndarray(2), thread_order=ndarray(1, ti.i32),
-                                thread_bins=ndarray(1, ti.i32))
+                                thread_bins=ndarray(1, ti.i32), residual_cross=ndarray(2), cross_first_offset=ti.i32,
+                                vehicle_matrices=ndarray(2))
 """The members of a launch: the ``MEMBER`` table, and their order and bins over the threads
-(member_rows.thread_bins)."""
+(member_rows.thread_bins); of several wheels on one rail, the track's residual cross term between their contact
+points (TrackModel.residual_cross_blocks from element offset ``cross_first_offset`` on; one zero row else), and
+of a framed bogie each member's Newmark matrices (bogie_frame.vehicle_matrices; one zero row else)."""
 TrackTables = ti.types.argpack(mode_shapes=ndarray(1), step_coefficients=ndarray(1), residual_blocks=ndarray(2),
                                compliance_blocks=ndarray(2))
 """The track's modes: nodal shapes (track.NODAL_SHAPE), per-step coefficients (track.MODE_COEF), and per
 element the residual and the step's compliance blocks."""
 KernelState = ti.types.argpack(modal_state=ndarray(1), wheel_state=ndarray(2), record_table=ndarray(3),
                                summary_table=ndarray(2), wear_table=ndarray(1), damage_table=ndarray(1),
-                               fi_surface_table=ndarray(1))
+                               fi_surface_table=ndarray(1), frame_state=ndarray(2))
 """What the kernel reads and writes per member: the modal state (MODAL_STATE), the wheel's carried state
 (layouts.WHEEL_STATE), the records (layouts.RECORD), the summary (SUMMARY), the wear rows (m per passage) and,
-with the fatigue on, the rows of T-gamma damage (- per passage) and of the largest surface fatigue index (-)."""
+with the fatigue on, the rows of T-gamma damage (- per passage) and of the largest surface fatigue index (-);
+of a framed bogie, its vehicle's carried Newmark state (bogie_frame.FRAME_STATE; one zero row else)."""
 ModelTables = ti.types.argpack(engine_scalars=ndarray(1), wear_law=ndarray(1), first_yield=ndarray(2),
                                surface_yield=ndarray(2), shakedown=ndarray(2), aspect=ndarray(2),
                                transverse_heights=ndarray(2), kalker_short_table=ndarray(2),
@@ -232,17 +240,21 @@ carried state."""
 @dataclass(frozen=True)
 class KernelSwitches:
     """The kernel's compile-time switches (one compiled kernel per value; the model options' switches come from
-    config.options.kernel_switches): the modal table's layout, recording, wear, the frictional-work law, wear at
-    the contact point, the geometric shift, a wear factor, the non-Hertzian contact, rolling contact fatigue,
-    the pressure resolved on the profile."""
+    config.options.kernel_switches, by the same names): the modal table's layout, recording, wear, the
+    frictional-work law, wear at the contact point, the geometric shift, a wear factor, the non-Hertzian contact,
+    rolling contact fatigue (with the wear), the pressure resolved on the profile."""
 
     member_fastest: bool
     recording: bool
     wear_on: bool
     frictional_work: bool
     at_contact_point: bool
-    shift_on: bool
+    geometric_shift: bool
     scaled: bool
     non_hertzian: bool
-    fatigue_on: bool = False
+    fatigue: bool = False
     resolved_pressure: bool = False
+    axles: int = 1
+    """the wheels of every member of the launch on one rail: 1 compiles the single wheel's passage"""
+    framed: bool = False
+    """the launch's bogies on half a frame (bogie_frame), not independent wheels"""

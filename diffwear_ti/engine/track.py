@@ -62,6 +62,8 @@ MODE_COEF = Layout("mode coefficients", [
     ("static_re", "s/kg", "Re -1/(a lam): static modal response per unit force"), ("static_im", "s/kg", "Im"),
     ("start_re", "s/kg", "Re (c2 - e c1): completes the static start state"), ("start_im", "s/kg", "Im"),
     ("weight", "-", "2 for one of a conjugate pair, 1 for a real mode"),
+    ("c1_re", "m/N", "Re c1: the step's end force into the deflection (the wheels' cross compliance)"),
+    ("c1_im", "m/N", "Im c1"),
 ])
 
 
@@ -160,7 +162,7 @@ class ModalBasis:
         static = -1.0 / (self.norm * self.lam)
         start = c2 - e * c1
         return np.stack([e.real, e.imag, c2.real, c2.imag, static.real, static.imag, start.real, start.imag,
-                         self.weight], axis=1)
+                         self.weight, c1.real, c1.imag], axis=1)
 
     def step_compliance_blocks(self, dt_s):
         """Per element, the 4x4 block G_e = Re sum_j weight_j c1_j Phi_j Phi_j^T over its nodal (w, theta)
@@ -230,6 +232,7 @@ class TrackModel:
         self._number_dofs()
         self._assemble()
         self._modes = {}
+        self._static_inverse = None
 
     # ---- numbering and assembly
     def _number_dofs(self):
@@ -346,6 +349,25 @@ class TrackModel:
             idx = [self.dof_w[e], self.dof_theta[e], self.dof_w[e + 1], self.dof_theta[e + 1]]
             blocks[e] = kinv[np.ix_(idx, idx)]
         return blocks
+
+    def residual_cross_blocks(self, basis: "ModalBasis", first_offset: int, last_offset: int):
+        """The residual's cross term between two points D elements apart, D from first_offset to last_offset: per
+        D and element e, the 4x4 block of (K^-1 minus the modes' static part) between element e's (w, theta, w,
+        theta) and element e - D's (zeros where e < D). The point compliance's residual (D = 0) is
+        residual_compliance_blocks. Flat: ((D - first_offset) n_elements + e, 16)."""
+        if self._static_inverse is None:
+            self._static_inverse = np.linalg.inv(self.K)
+        n_el = self.n_elements
+        dofs = np.stack([self.dof_w[:n_el], self.dof_theta[:n_el], self.dof_w[1:], self.dof_theta[1:]], axis=1)
+        pw, pt = basis.phi_w, basis.phi_theta
+        nodal = np.stack([pw[:n_el], pt[:n_el], pw[1:n_el + 1], pt[1:n_el + 1]], axis=1)  # (el, 4, modes)
+        coeff = basis.weight / (-basis.norm * basis.lam)
+        out = np.zeros((last_offset - first_offset + 1, n_el, 4, 4))
+        for i, offset in enumerate(range(first_offset, last_offset + 1)):
+            e = np.arange(offset, n_el)
+            full = self._static_inverse[dofs[e][:, :, None], dofs[e - offset][:, None, :]]
+            out[i, e] = full - np.real(np.einsum("eim,ejm,m->eij", nodal[e], nodal[e - offset], coeff))
+        return out.reshape(-1, 16)
 
     def residual_compliance_blocks(self, basis: "ModalBasis"):
         """Per element, the 4x4 block of the static compliance that the truncated modes miss

@@ -101,16 +101,46 @@ def available_memory_bytes() -> float:
         return 8e9
 
 
-def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel_load_n=MAX_WHEEL_LOAD_N, mu_max=FRICTION_COEFFICIENT_MAX):
+def check_passage_bounds(config: Config, vehicle, mu, key, where, source, max_wheel_load_n, mu_max):
+    """A vehicle at friction mu within the model's bounds (config.bounds.passage_out_of_bounds, the engine's
+    too), else refused naming the key (``key``: the vehicle's, ``where``: the vehicle in words)."""
+    load = vehicle.static_wheel_load_n
+    broken = bounds.passage_out_of_bounds(load, vehicle.speed_m_s, mu, config.track.sleeper_spacing_m,
+                                          config.numerics.modal_cutoff_hz, max_wheel_load_n, mu_max)
+    if broken is not None:
+        quantity, reason = broken
+        name, value = {"friction_coefficient": ("contact.friction_coefficient", f"{mu:.3g}"),
+                       "static_wheel_load": (f"{key}.axle_load_t", f"a wheel load of {load / 1e3:.0f} kN"),
+                       "speed": (f"{key}.speed_km_h", f"{vehicle.speed_km_h:.0f} km/h")}[quantity]
+        raise ParameterError(name, f"{value} for {where} {reason}", source)
 
+
+def check_one_axle_count(config: Config, source):
+    """The vehicles that carry traffic share one axle count: a wear step runs them in one launch of the kernel,
+    whose wheels per member are a compile-time count (launch_checks.launch_axles)."""
+    counts = sorted({member_rows.axle_layout(v).axles for v in config.vehicles if v.tonnage_share != 0.0})
+    if len(counts) > 1:
+        raise ParameterError("vehicle.axles", f"the vehicles of a study run in one launch, which runs one axle "
+                             f"count: got {counts} (give every vehicle the same axles, or run them as studies "
+                             f"of their own)", source)
+
+
+def check_axles(vehicle, key, where, source):
+    """A vehicle of several axles runs in the engine with a suspension it knows (member_rows.check_suspension),
+    else refused naming the key; its spacing is :func:`check_bogie`'s."""
+    layout = member_rows.axle_layout(vehicle)
+    if layout.axles > 1:
+        member_rows.check_suspension(layout, where, f"{key}.suspension", source)
+
+
+def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel_load_n=MAX_WHEEL_LOAD_N,
+                   mu_max=FRICTION_COEFFICIENT_MAX):
     numerics = config.numerics
     section = section_grid.SectionGeometry.from_config(config, track_length_m)
+    check_one_axle_count(config, source)
     for f, nominal in enumerate(config.vehicles):
         key = f"vehicle[{f}]"
         check_bogie(config, nominal, key, section, track_length_m, source)
-        if nominal.axles > bounds.ENGINE_MAX_AXLES:
-            raise ParameterError(f"{key}.axles", f"{nominal.axles} axles of {nominal.name}: the dynamics engine "
-                                 f"carries at most {bounds.ENGINE_MAX_AXLES} wheel(s) on one rail so far", source)
         if nominal.tonnage_share == 0.0:
             continue
         cutoff = filter_cutoff_m(config, nominal)
@@ -122,21 +152,8 @@ def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel
         for vehicle, mu in range_corners(config, nominal):
             sampled = vehicle is not nominal
             where = f"{key} ({nominal.name}{', at the corner of its Monte Carlo range' if sampled else ''})"
-            if bounds.beyond_friction_tables(mu, mu_max):
-                raise ParameterError("contact.friction_coefficient", f"{mu:.3g} for {where} lies outside (0, {mu_max}], "
-                                     f"the range of the plasticity limit tables", source)
             load = vehicle.static_wheel_load_n
-            if bounds.beyond_wheel_load(load, max_wheel_load_n):
-                raise ParameterError(f"{key}.axle_load_t", f"a wheel load of {load / 1e3:.0f} kN for {where} is "
-                                     f"outside (0, {max_wheel_load_n / 1e3:.0f}] kN, the loads the linear track model "
-                                     f"is for",
-                                     source)
-            spacing = config.track.sleeper_spacing_m
-            if bounds.beyond_modal_cutoff(vehicle.speed_m_s, spacing, numerics.modal_cutoff_hz):
-                raise ParameterError(f"{key}.speed_km_h", f"{vehicle.speed_km_h:.0f} km/h for {where} puts the "
-                                     f"sleeper-passing frequency above 1/{bounds.SLEEPER_PASSING_CUTOFF_FACTOR:g} of "
-                                     f"numerics.modal_cutoff_hz "
-                                     f"({numerics.modal_cutoff_hz:g} Hz)", source)
+            check_passage_bounds(config, vehicle, mu, key, where, source, max_wheel_load_n, mu_max)
             try:
                 static_contact.steady_creepage(config.replace(contact=dataclasses.replace(config.contact, friction_coefficient=mu)),
                                    vehicle)
@@ -145,6 +162,7 @@ def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel
                                      f"exceeds the adhesion mu N R ({mu:.3g} x {load / 1e3:.1f} kN x "
                                      f"{vehicle.wheel_radius_m} m): the wheel would spin", source) from None
             member_rows.check_stable_step(config, vehicle, where, source)
+            check_axles(vehicle, key, where, source)
             steps = (section.path_end_m - (section.start_m - numerics.run_in_length_m)) / (
                 vehicle.speed_m_s * numerics.time_step_s)
             if steps > INT32_MAX:
@@ -155,7 +173,8 @@ def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel
 
 def check_bogie(config: Config, vehicle, key, section, track_length_m, source):
     """A bogie's axle spacing: at least two static contact lengths, and short enough for the track model to hold
-    every wheel, its run-in and the decay at both ends (:func:`bounds.longest_axle_spacing_m`)."""
+    every wheel, its run-in and the decay at both ends (:func:`bounds.longest_axle_spacing_m`, the bound on the
+    spacing of the engine's own check, :func:`bounds.track_holds`)."""
     if vehicle.axles == 1:
         return
     spacing = vehicle.axle_spacing_m
