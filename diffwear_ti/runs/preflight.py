@@ -137,7 +137,6 @@ def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel
                    mu_max=FRICTION_COEFFICIENT_MAX):
     numerics = config.numerics
     section = section_grid.SectionGeometry.from_config(config, track_length_m)
-    check_one_axle_count(config, source)
     for f, nominal in enumerate(config.vehicles):
         key = f"vehicle[{f}]"
         check_bogie(config, nominal, key, section, track_length_m, source)
@@ -169,6 +168,7 @@ def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel
                 raise ParameterError("numerics.time_step_s", f"{numerics.time_step_s:g} s gives {steps:.3g} time "
                                      f"steps per passage for {where}, beyond what the kernels count in 32 bits",
                                      source)
+    check_one_axle_count(config, source)
 
 
 def check_bogie(config: Config, vehicle, key, section, track_length_m, source):
