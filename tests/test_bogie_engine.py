@@ -141,21 +141,13 @@ def test_wheels_far_apart_wear_per_mgt_as_the_single_wheel(taichi_cpu, paper):
     longer by its place in the bogie; what is left are the waves between the wheels and the rounding)."""
     import dataclasses
 
-    from diffwear_ti.config.vehicle import Vehicle
-    from diffwear_ti.config.spec import param
     from diffwear_ti.engine.host import DynamicsEngine
     from diffwear_ti.engine.member_rows import member_parameters
     from diffwear_ti.study.traffic import step_passages
 
-    @dataclasses.dataclass(frozen=True)
-    class TwoAxles(Vehicle):  # the vehicle's keys of a bogie, as the config declares them
-        axles: int = param("wheels on one rail", "positive", default=2)
-        axle_spacing_m: float = param("axle spacing, m", "positive", default=30.0)
-        suspension: str = param("suspension", "choice", default="independent", choices=("bogie", "independent"))
-
     numerics = dataclasses.replace(paper.numerics, model_bays=114, modal_cutoff_hz=2000.0)
     single = dataclasses.replace(paper.vehicle("passenger_loco"), tonnage_share=1.0)
-    bogie = TwoAxles(**{f.name: getattr(single, f.name) for f in dataclasses.fields(Vehicle)})
+    bogie = dataclasses.replace(single, axles=2, axle_spacing_m=30.0, suspension="independent")
     config = dataclasses.replace(paper, numerics=numerics, vehicles=[single])
     bogie_config = dataclasses.replace(config, vehicles=[bogie])
     (one,), (two,) = step_passages(0, config), step_passages(0, bogie_config)

@@ -71,7 +71,7 @@ def axle_layout(vehicle) -> AxleLayout:
     """The vehicle's :class:`AxleLayout` from its keys ``axles``, ``axle_spacing_m``, ``suspension`` and
     ``driven_axles``, each at its default where the vehicle has none (a vehicle of one wheel: today's)."""
     axles = int(getattr(vehicle, "axles", 1))
-    driven = getattr(vehicle, "driven_axles", None)
+    driven = getattr(vehicle, "driven_axles", ()) or range(1, axles + 1)  # none named: every axle (the key's doc)
     suspension = str(getattr(vehicle, "suspension", "bogie"))
     frame = None
     if suspension == "bogie" and axles > 1:
@@ -81,7 +81,7 @@ def axle_layout(vehicle) -> AxleLayout:
                            primary_damping_n_s_m=float(getattr(vehicle, "primary_damping_n_s_m", 1.0e4)))
     return AxleLayout(axles=axles, axle_spacing_m=float(getattr(vehicle, "axle_spacing_m", 2.5)),
                       suspension=suspension, frame=frame,
-                      driven_axles=tuple(range(1, axles + 1)) if driven is None else tuple(int(a) for a in driven))
+                      driven_axles=tuple(int(a) for a in driven))
 
 
 def check_suspension(layout: AxleLayout, where: str, key="vehicle.suspension", source=None):
