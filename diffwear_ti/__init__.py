@@ -30,10 +30,15 @@ from .config.vehicle import Vehicle
 from .core.errors import ParameterError
 from .core.version import VERSION as __version__
 
-ON_FIRST_USE = {"run_study": "diffwear_ti.study.run", "run_configs": "diffwear_ti.runs.runner",
-                "StudyResult": "diffwear_ti.results.result", "envelope": "diffwear_ti.answers.envelope",
-                "assess": "diffwear_ti.answers.assess", "contact_patch": "diffwear_ti.contact.quasi_static_contact",
-                "passage": "diffwear_ti.runs.passage_run"}
+ON_FIRST_USE = {
+    "run_study": "diffwear_ti.study.run",
+    "run_configs": "diffwear_ti.runs.runner",
+    "StudyResult": "diffwear_ti.results.result",
+    "envelope": "diffwear_ti.answers.envelope",
+    "assess": "diffwear_ti.answers.assess",
+    "contact_patch": "diffwear_ti.contact.quasi_static_contact",
+    "passage": "diffwear_ti.runs.passage_run",
+}
 """Public names whose modules import the engine (Taichi), by the module that defines them."""
 
 
@@ -44,6 +49,25 @@ def __getattr__(name):
     raise AttributeError(f"module 'diffwear_ti' has no attribute {name!r}")
 
 
-__all__ = ["Config", "Contact", "Fatigue", "Numerics", "ParameterError", "Plasticity", "Rail", "Section", "Study", "Track",
-           "Traffic", "Variant", "Vehicle", "WearLaw", "config_to_toml", "load_config", "preset", "save_config",
-           "__version__", *ON_FIRST_USE]  # noqa: PLE0604  # the names imported on first use
+__all__ = [  # noqa: PLE0604  # with the names imported on first use
+    "Config",
+    "Contact",
+    "Fatigue",
+    "Numerics",
+    "ParameterError",
+    "Plasticity",
+    "Rail",
+    "Section",
+    "Study",
+    "Track",
+    "Traffic",
+    "Variant",
+    "Vehicle",
+    "WearLaw",
+    "config_to_toml",
+    "load_config",
+    "preset",
+    "save_config",
+    "__version__",
+    *ON_FIRST_USE,
+]  # the names imported on first use

@@ -51,10 +51,14 @@ def main():
     same = np.array_equal(one.profiles_m, many.profiles_m) and np.array_equal(one.wear_m, many.wear_m)
     passages = passages_of(one)
     print(f"cores={os.cpu_count()} variants={len(one.variant_names)} passages={passages} bit_identical={same}")
-    print(f"workers=1 threads=1 units={int(one.timings['units'])} wall_s={t_one:.2f} "
-          f"passages_per_s={passages / t_one:.1f}")
-    print(f"workers={args.workers} threads=1 units={int(many.timings['units'])} wall_s={t_many:.2f} "
-          f"passages_per_s={passages / t_many:.1f}")
+    print(
+        f"workers=1 threads=1 units={int(one.timings['units'])} wall_s={t_one:.2f} "
+        f"passages_per_s={passages / t_one:.1f}"
+    )
+    print(
+        f"workers={args.workers} threads=1 units={int(many.timings['units'])} wall_s={t_many:.2f} "
+        f"passages_per_s={passages / t_many:.1f}"
+    )
     print(f"workers={args.workers} speedup={t_one / t_many:.2f}")
     if not same:
         raise SystemExit("the results differ between the two clusters")

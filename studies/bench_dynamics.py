@@ -34,8 +34,10 @@ def rates(engine, members, rows, counts, share_run_in=None):
         engine.run(many, rows, record=False, share_run_in=share_run_in)
         wall = time.perf_counter() - t0
         rate[n] = n / wall
-        print(f"members={n:5d} wall_s={wall:.3f} passages_per_s={rate[n]:.1f}"
-              + (" (whole passages)" if share_run_in is False else ""))
+        print(
+            f"members={n:5d} wall_s={wall:.3f} passages_per_s={rate[n]:.1f}"
+            + (" (whole passages)" if share_run_in is False else "")
+        )
     return rate
 
 
@@ -64,8 +66,10 @@ def main():
     engine = DynamicsEngine(config)
     setup_s = time.perf_counter() - t0
     members, rows = engine.build([(veh, None, None)])
-    print(f"backend={backend} modes={engine.basis.n_modes} steps_per_passage={int(members[0, layouts.MEMBER.n_steps])} "
-          f"track_setup_s={setup_s:.2f}")
+    print(
+        f"backend={backend} modes={engine.basis.n_modes} steps_per_passage={int(members[0, layouts.MEMBER.n_steps])} "
+        f"track_setup_s={setup_s:.2f}"
+    )
     t0 = time.perf_counter()
     engine.run(members, rows, record=False)  # first launch: compiles
     compile_s = time.perf_counter() - t0
@@ -76,23 +80,36 @@ def main():
         bogies = np.array([member_rows.with_axles(members[0], layout, engine.dt_s)])
         t0 = time.perf_counter()
         engine.run(bogies, rows, record=False)  # the bogie's kernel compiles
-        print(f"axles={args.axles} compile_s={time.perf_counter() - t0:.2f} "
-              f"steps_per_passage={int(bogies[0, layouts.MEMBER.n_steps])}")
+        print(
+            f"axles={args.axles} compile_s={time.perf_counter() - t0:.2f} "
+            f"steps_per_passage={int(bogies[0, layouts.MEMBER.n_steps])}"
+        )
         bogie_rate = rates(engine, bogies, rows, args.members)
         # the whole passages too: from the shared run-in the bogie runs its spacing further past the section
         whole, whole_bogie = (rates(engine, m, rows, args.members, share_run_in=False) for m in (members, bogies))
         for n in args.members:
-            print(f"members={n:5d} axles={args.axles} wall_per_passage_vs_single={rate[n] / bogie_rate[n]:.2f} "
-                  f"whole_passages={whole[n] / whole_bogie[n]:.2f}")
+            print(
+                f"members={n:5d} axles={args.axles} wall_per_passage_vs_single={rate[n] / bogie_rate[n]:.2f} "
+                f"whole_passages={whole[n] / whole_bogie[n]:.2f}"
+            )
     t0 = time.perf_counter()
     for _ in range(args.reference_passages):
-        run_reference_passage(engine.track, members[0], rows[0], engine.section.row_x0_m,
-                              engine.section.grid_spacing_m, engine.dt_s, record_every=10)
+        run_reference_passage(
+            engine.track,
+            members[0],
+            rows[0],
+            engine.section.row_x0_m,
+            engine.section.grid_spacing_m,
+            engine.dt_s,
+            record_every=10,
+        )
     ref_rate = args.reference_passages / (time.perf_counter() - t0)
     print(f"reference (float64 FE Newmark, one passage at a time): passages_per_s={ref_rate:.2f}")
     last = max(args.members)
-    print(f"members={last} passages_per_s={rate[last]:.1f} reference_passages_per_s={ref_rate:.2f} "
-          f"compile_s={compile_s:.2f}")
+    print(
+        f"members={last} passages_per_s={rate[last]:.1f} reference_passages_per_s={ref_rate:.2f} "
+        f"compile_s={compile_s:.2f}"
+    )
 
 
 if __name__ == "__main__":

@@ -50,8 +50,16 @@ def timed(fn, *args):
 def run_once(figure_workers, out):
     """(wall s, study s) of one ``diffwear run`` of the default study into ``out``, in a new process."""
     shutil.rmtree(out, ignore_errors=True)
-    command = [sys.executable, "-m", "diffwear_ti.cli", "run", "--out", str(out), "--figure-workers",
-               str(figure_workers)]
+    command = [
+        sys.executable,
+        "-m",
+        "diffwear_ti.cli",
+        "run",
+        "--out",
+        str(out),
+        "--figure-workers",
+        str(figure_workers),
+    ]
     wall = time.perf_counter()
     subprocess.run(command, capture_output=True, text=True, check=True)
     wall = time.perf_counter() - wall
@@ -69,8 +77,10 @@ def bench_runs(worker_counts, repeat):
     for n, runs in times.items():
         walls, studies = zip(*runs)
         wall, study = statistics.median(walls), statistics.median(studies)
-        print(f"--figure-workers {n}: wall {', '.join(f'{w:.2f}' for w in walls)} s; study "
-              f"{', '.join(f'{s:.1f}' for s in studies)} s; median after the study {wall - study:.2f} s")
+        print(
+            f"--figure-workers {n}: wall {', '.join(f'{w:.2f}' for w in walls)} s; study "
+            f"{', '.join(f'{s:.1f}' for s in studies)} s; median after the study {wall - study:.2f} s"
+        )
         print(f"figure_workers={n} run_s={wall:.2f} study_s={study:.2f} ratio={wall / study:.2f}")
 
 
@@ -79,8 +89,13 @@ def main():
     parser.add_argument("result", nargs="?", help="a saved result.npz (default: run the default study)")
     parser.add_argument("--repeat", type=int, default=None, help="rounds (default 3; with --run 5)")
     parser.add_argument("--run", action="store_true", help="time whole runs of 'diffwear run' instead")
-    parser.add_argument("--figure-workers", type=int, nargs="+", default=[0, 1, 2],
-                        help="with --run: the --figure-workers values to compare (default 0 1 2)")
+    parser.add_argument(
+        "--figure-workers",
+        type=int,
+        nargs="+",
+        default=[0, 1, 2],
+        help="with --run: the --figure-workers values to compare (default 0 1 2)",
+    )
     args = parser.parse_args()
     if args.run:
         return bench_runs(args.figure_workers, args.repeat or 5)
@@ -93,15 +108,19 @@ def main():
     import_s, import_cpu_s = timed(figure_base.pyplot)
     work = Path(tempfile.mkdtemp(prefix="bench_figures_"))
     plot_all_s, plot_all_cpu_s = timed(figures.plot_all, result, work / "first")
-    print(f"import matplotlib {import_s:.3f} s (CPU {import_cpu_s:.3f} s); first plot_all {plot_all_s:.3f} s "
-          f"(CPU {plot_all_cpu_s:.3f} s), into {work / 'first'}")
-    steps = [("metrics.csv", figures.write_metrics_csv, lambda d: d / "metrics.csv"),
-             ("exceedance.csv", figures.write_exceedance_csv, lambda d: d / "exceedance.csv"),
-             ("profiles", figures.plot_profiles, lambda d: d),
-             ("metrics", figures.plot_metrics, lambda d: d),
-             ("contours", figures.plot_contours, lambda d: d),
-             ("life", figures.plot_life, lambda d: d),
-             ("plot_all", figures.plot_all, lambda d: d)]
+    print(
+        f"import matplotlib {import_s:.3f} s (CPU {import_cpu_s:.3f} s); first plot_all {plot_all_s:.3f} s "
+        f"(CPU {plot_all_cpu_s:.3f} s), into {work / 'first'}"
+    )
+    steps = [
+        ("metrics.csv", figures.write_metrics_csv, lambda d: d / "metrics.csv"),
+        ("exceedance.csv", figures.write_exceedance_csv, lambda d: d / "exceedance.csv"),
+        ("profiles", figures.plot_profiles, lambda d: d),
+        ("metrics", figures.plot_metrics, lambda d: d),
+        ("contours", figures.plot_contours, lambda d: d),
+        ("life", figures.plot_life, lambda d: d),
+        ("plot_all", figures.plot_all, lambda d: d),
+    ]
     for label, fn, where in steps:
         times = []
         for k in range(args.repeat):

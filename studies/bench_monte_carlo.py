@@ -22,14 +22,19 @@ def monte_carlo_data(mgt, seeds):
 
     from diffwear_ti import Study, Traffic, preset
 
-    data = preset().replace(variants=weld_variants(), study=Study(total_mgt=mgt),
-                            traffic=Traffic(samples_per_vehicle=3, speed_cv=0.1, axle_load_cv=0.05, torque_cv=0.2,
-                                            friction_cv=0.1)).to_dict()
+    data = (
+        preset()
+        .replace(
+            variants=weld_variants(),
+            study=Study(total_mgt=mgt),
+            traffic=Traffic(samples_per_vehicle=3, speed_cv=0.1, axle_load_cv=0.05, torque_cv=0.2, friction_cv=0.1),
+        )
+        .to_dict()
+    )
     data["sweep"] = {"traffic.seed": list(range(1, seeds + 1))}
     # one config per (variant, seed): the sweep runs them together in one launch per wear step
     variants = data.pop("variant")
-    data["case"] = [dict(name=v["name"], **{f"variant.{k}": x for k, x in v.items() if k != "name"})
-                    for v in variants]
+    data["case"] = [dict(name=v["name"], **{f"variant.{k}": x for k, x in v.items() if k != "name"}) for v in variants]
     data["variant"] = [{"name": "weld_repair"}]
     return data
 
@@ -55,10 +60,14 @@ def main():
     t = result.timings
     steps = result.wear_m.shape[0]
     passages = passages_of(result)
-    print(f"backend={backend} threads={args.threads or os.cpu_count()} variants={len(result.variant_names)} "
-          f"steps={steps} samples_per_vehicle=3")
-    print(f"compile {t['compile_s']:.2f} s, kernels {t['kernel_s']:.2f} s, contact rows and members "
-          f"{t['rows_s']:.2f} s, run-ins {t.get('run_in_s', 0.0):.2f} s")
+    print(
+        f"backend={backend} threads={args.threads or os.cpu_count()} variants={len(result.variant_names)} "
+        f"steps={steps} samples_per_vehicle=3"
+    )
+    print(
+        f"compile {t['compile_s']:.2f} s, kernels {t['kernel_s']:.2f} s, contact rows and members "
+        f"{t['rows_s']:.2f} s, run-ins {t.get('run_in_s', 0.0):.2f} s"
+    )
     print(f"passages={passages} wall_s={wall:.2f} passages_per_s={passages / wall:.1f}")
 
 

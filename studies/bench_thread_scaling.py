@@ -67,19 +67,35 @@ def main():
     start = time.perf_counter()
     for r in range(args.rounds):
         for threads in best:
-            out = subprocess.run([sys.executable, __file__, "--worker", str(threads), "--launches",
-                                  str(args.launches), "--worn-mgt", str(args.worn_mgt)],
-                                 check=True, capture_output=True, text=True).stdout
+            out = subprocess.run(
+                [
+                    sys.executable,
+                    __file__,
+                    "--worker",
+                    str(threads),
+                    "--launches",
+                    str(args.launches),
+                    "--worn-mgt",
+                    str(args.worn_mgt),
+                ],
+                check=True,
+                capture_output=True,
+                text=True,
+            ).stdout
             seconds = dict(zip(names, map(float, out.strip().splitlines()[-1].split())))
             best[threads] = {k: min(best[threads][k], seconds[k]) for k in names}
             print(f"round {r + 1}: {threads} thread(s) " + " ".join(f"{k} {seconds[k]:.4f} s" for k in names))
     one, many = best[1], best[args.threads]
-    print(f"backend=cpu members=40 worn_mgt={args.worn_mgt:g} launches={args.launches} rounds={args.rounds} "
-          f"({time.perf_counter() - start:.0f} s)")
+    print(
+        f"backend=cpu members=40 worn_mgt={args.worn_mgt:g} launches={args.launches} rounds={args.rounds} "
+        f"({time.perf_counter() - start:.0f} s)"
+    )
     for k in KINDS:
         print(f"  {k:9s} 1 thread {one[k]:.4f} s, {args.threads} threads {many[k]:.4f} s: {one[k] / many[k]:.2f}x")
-    print(f"threads={args.threads} one_thread_s={one['total']:.4f} n_threads_s={many['total']:.4f} "
-          f"scaling={one['total'] / many['total']:.2f}")
+    print(
+        f"threads={args.threads} one_thread_s={one['total']:.4f} n_threads_s={many['total']:.4f} "
+        f"scaling={one['total'] / many['total']:.2f}"
+    )
 
 
 if __name__ == "__main__":

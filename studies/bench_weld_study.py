@@ -25,8 +25,16 @@ DELTAS_HV = (60.0, 80.0, 100.0, 120.0, 140.0)
 def weld_variants():
     from diffwear_ti import Variant
 
-    return tuple(Variant(name=f"lambda{lam * 1e3:.0f}_delta{d:.0f}", hardness_model="weld_repair",
-                         variation_length_m=lam, magnitude_hv=d) for lam in LAMBDAS_M for d in DELTAS_HV)
+    return tuple(
+        Variant(
+            name=f"lambda{lam * 1e3:.0f}_delta{d:.0f}",
+            hardness_model="weld_repair",
+            variation_length_m=lam,
+            magnitude_hv=d,
+        )
+        for lam in LAMBDAS_M
+        for d in DELTAS_HV
+    )
 
 
 def main():
@@ -51,11 +59,15 @@ def main():
     dev = result.metrics["vertical_deviation_mm"][-1]
     grad = result.metrics["max_gradient_mrad"][-1]
     threads = args.threads or os.cpu_count()
-    print(f"backend={backend} threads={threads} variants={len(config.variants)} steps={result.wear_m.shape[0]} "
-          f"passages={passages}")
-    print(f"kernels {t['kernel_s']:.2f} s (of which contact rows {t.get('rows_kernel_s', 0.0):.2f} s, shared run-ins "
-          f"{t.get('run_in_s', 0.0):.2f} s); members and rows outside the kernels "
-          f"{t['rows_s'] - t.get('rows_kernel_s', 0.0):.2f} s of the Python part's {python_s:.2f} s")
+    print(
+        f"backend={backend} threads={threads} variants={len(config.variants)} steps={result.wear_m.shape[0]} "
+        f"passages={passages}"
+    )
+    print(
+        f"kernels {t['kernel_s']:.2f} s (of which contact rows {t.get('rows_kernel_s', 0.0):.2f} s, shared run-ins "
+        f"{t.get('run_in_s', 0.0):.2f} s); members and rows outside the kernels "
+        f"{t['rows_s'] - t.get('rows_kernel_s', 0.0):.2f} s of the Python part's {python_s:.2f} s"
+    )
     for name, d, g in zip(result.variant_names, dev, grad):
         print(f"  {name:22s} max vertical deviation {d:.4f} mm  max gradient {g:.3f} mrad")
     if not args.no_contact_models:
@@ -68,12 +80,16 @@ def main():
             other = run_study(config.replace(contact=contact))
             other_wall = time.perf_counter() - begin - other.timings["compile_s"]
             o = other.timings
-            print(f"{label}: kernel_s={o['kernel_s']:.2f} wall_s={other_wall:.2f} (less its compile "
-                  f"{o['compile_s']:.2f} s): {o['kernel_s'] / base[0]['kernel_s']:.2f} x the {base[2]} kernels, "
-                  f"{other_wall / base[1]:.2f} x its wall time")
+            print(
+                f"{label}: kernel_s={o['kernel_s']:.2f} wall_s={other_wall:.2f} (less its compile "
+                f"{o['compile_s']:.2f} s): {o['kernel_s'] / base[0]['kernel_s']:.2f} x the {base[2]} kernels, "
+                f"{other_wall / base[1]:.2f} x its wall time"
+            )
             base = (o, other_wall, label)
-    print(f"wall_s={wall:.2f} compile_s={t['compile_s']:.2f} kernel_s={t['kernel_s']:.2f} "
-          f"python_s={python_s:.2f} passages_per_s={passages / wall:.1f}")
+    print(
+        f"wall_s={wall:.2f} compile_s={t['compile_s']:.2f} kernel_s={t['kernel_s']:.2f} "
+        f"python_s={python_s:.2f} passages_per_s={passages / wall:.1f}"
+    )
 
 
 if __name__ == "__main__":

@@ -17,8 +17,8 @@ import numpy as np
 
 from diffwear_ti import preset
 from diffwear_ti.contact import bogie_reference as br
-from diffwear_ti.engine.bogie_vehicle import BogieFrame
 from diffwear_ti.contact.reference import run_reference_passage
+from diffwear_ti.engine.bogie_vehicle import BogieFrame
 from diffwear_ti.engine.layouts import MEMBER
 from diffwear_ti.engine.member_rows import member_parameters
 from diffwear_ti.engine.section_grid import SectionGeometry, contact_row

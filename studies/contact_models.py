@@ -73,8 +73,11 @@ def main():
     ah.semilogx(1e3 * wavelengths, ellipse, "C1--", label="non_hertzian (equivalent ellipse)")
     ah.semilogx(1e3 * wavelengths, envelope, "C0", label="hertz (spring on the rigid envelope)")
     ah.axhline(0, color="0.6", lw=0.8)
-    ah.set(xlabel="roughness wavelength L (mm)", ylabel="response H (force at fixed approach / k_H)",
-           title="passenger loco, static load")
+    ah.set(
+        xlabel="roughness wavelength L (mm)",
+        ylabel="response H (force at fixed approach / k_H)",
+        title="passenger loco, static load",
+    )
     ah.legend(fontsize=8)
     for k, (name, row) in enumerate(table.items()):
         short, long_ = row["vertical_deviation_mm"]
@@ -84,8 +87,10 @@ def main():
     am.axhspan(0.85, 1.15, color="0.9", zorder=0, label="within 15 %")
     am.set_yscale("log")
     am.set_xticks(range(len(table)), list(table), rotation=30, ha="right", fontsize=7)
-    am.set(ylabel=f"deviation after {result.mgt[-1]:g} MGT / Hertz with the filter at 2 a0",
-           title="the Fig. 13 points under each case")
+    am.set(
+        ylabel=f"deviation after {result.mgt[-1]:g} MGT / Hertz with the filter at 2 a0",
+        title="the Fig. 13 points under each case",
+    )
     am.legend(fontsize=8)
     for ax in (ah, am):
         ax.grid(alpha=0.3)

@@ -25,8 +25,12 @@ ROOT = Path(__file__).resolve().parent.parent
 def card_name():
     """The GPU's name and memory from nvidia-smi, or None where there is none."""
     try:
-        out = subprocess.run(["nvidia-smi", "--query-gpu=name,memory.total,driver_version", "--format=csv,noheader"],
-                             capture_output=True, text=True, timeout=30)
+        out = subprocess.run(
+            ["nvidia-smi", "--query-gpu=name,memory.total,driver_version", "--format=csv,noheader"],
+            capture_output=True,
+            text=True,
+            timeout=30,
+        )
     except (OSError, subprocess.TimeoutExpired):
         return None
     if out.returncode != 0 or not out.stdout.strip():
@@ -45,8 +49,17 @@ def cuda_usable_here():
     checkout in a process of its own, as every check is run."""
     probe = "import sys; from diffwear_ti.engine.backend import cuda_usable; sys.exit(0 if cuda_usable() else 1)"
     try:
-        return subprocess.run([sys.executable, "-c", probe], cwd=ROOT, capture_output=True, timeout=120, check=False,
-                              env=project_env()).returncode == 0
+        return (
+            subprocess.run(
+                [sys.executable, "-c", probe],
+                cwd=ROOT,
+                capture_output=True,
+                timeout=120,
+                check=False,
+                env=project_env(),
+            ).returncode
+            == 0
+        )
     except subprocess.TimeoutExpired:
         return False
 
@@ -63,8 +76,9 @@ def run(label, args, timeout_s, tail_lines=3, expect=None):
     failed); returns True when it exited 0 (and, with ``expect``, printed that text: a skipped test exits 0)."""
     start = time.perf_counter()
     try:
-        out = subprocess.run([sys.executable, *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout_s,
-                             env=project_env())
+        out = subprocess.run(
+            [sys.executable, *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout_s, env=project_env()
+        )
         ok, status = out.returncode == 0, f"exit {out.returncode}"
     except subprocess.TimeoutExpired as stopped:
         out, ok, status = stopped, False, f"stopped after {timeout_s} s"
@@ -85,8 +99,13 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--timeout-s", type=float, default=200.0, help="the most one command may run, s")
     parser.add_argument("--budget-s", type=float, default=500.0, help="the most all commands together may run, s")
-    parser.add_argument("--seeds", type=int, nargs="+", default=[2, 16],
-                        help="Monte Carlo realisations per CUDA run (the CPU baseline runs the first)")
+    parser.add_argument(
+        "--seeds",
+        type=int,
+        nargs="+",
+        default=[2, 16],
+        help="Monte Carlo realisations per CUDA run (the CPU baseline runs the first)",
+    )
     args = parser.parse_args()
     card = card_name()
     if card is None or not cuda_usable_here():
@@ -95,14 +114,25 @@ def main():
     print(f"card: {card}")
     print(f"cpu: {platform.processor() or platform.machine()}, {os.cpu_count()} cores")
     deadline = time.perf_counter() + args.budget_s
-    checks = [("CUDA against the CPU (tests/test_cuda.py)", ["-m", "pytest", "-q", "tests/test_cuda.py"],
-               {"tail_lines": 5, "expect": "1 passed"})]
+    checks = [
+        (
+            "CUDA against the CPU (tests/test_cuda.py)",
+            ["-m", "pytest", "-q", "tests/test_cuda.py"],
+            {"tail_lines": 5, "expect": "1 passed"},
+        )
+    ]
     for arch in ("cuda", "cpu"):
-        checks.append((f"weld study, {arch}", ["studies/bench_weld_study.py", "--arch", arch, "--no-contact-models"],
-                       {}))
+        checks.append(
+            (f"weld study, {arch}", ["studies/bench_weld_study.py", "--arch", arch, "--no-contact-models"], {})
+        )
     for arch, seeds in [("cuda", n) for n in args.seeds] + [("cpu", args.seeds[0])]:
-        checks.append((f"Monte Carlo, {seeds} seeds, {arch}",
-                       ["studies/bench_monte_carlo.py", "--arch", arch, "--seeds", str(seeds)], {}))
+        checks.append(
+            (
+                f"Monte Carlo, {seeds} seeds, {arch}",
+                ["studies/bench_monte_carlo.py", "--arch", arch, "--seeds", str(seeds)],
+                {},
+            )
+        )
     passed = True
     for label, command, options in checks:
         left_s = deadline - time.perf_counter()

@@ -17,7 +17,8 @@ import numpy as np
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 
 ROUGHNESS = [(1e-6 * amplitude, 0.01) for amplitude in (1, 2, 3, 4, 5)] + [
-    (1e-6 * amplitude, 0.07) for amplitude in (5, 10, 15, 20)]
+    (1e-6 * amplitude, 0.07) for amplitude in (5, 10, 15, 20)
+]
 """(amplitude m, wavelength m) of the rails."""
 PHASES = {"crest": 0.0, "falling": 0.25, "trough": 0.5}
 """Wheel positions as the fraction of a wavelength past a crest."""
@@ -43,8 +44,9 @@ def comparison(config, vehicle, amplitude_m, wavelength_m, phase):
         at_approach = contact_patch(config, vehicle, x, z, x_wheel, approach_m=bem.approach_m, model=model)
         out[f"{model}_peak_pa"] = at_load.peak_pressure_pa
         out[f"{model}_force_n"] = at_approach.normal_force_n
-    out["resolved_peak_pa"] = contact_patch(config, vehicle, x, z, x_wheel, normal_load_n=load, model="non_hertzian",
-                                            pressure="resolved").peak_pressure_pa
+    out["resolved_peak_pa"] = contact_patch(
+        config, vehicle, x, z, x_wheel, normal_load_n=load, model="non_hertzian", pressure="resolved"
+    ).peak_pressure_pa
     return out
 
 
@@ -54,20 +56,29 @@ def main():
     config = preset()
     vehicle = config.vehicle("passenger_loco")
     load = vehicle.static_wheel_load_n
-    print(f"{vehicle.name}, {load / 1e3:.1f} kN; peak pressure gap = model / BEM - 1, force = model's at the BEM's "
-          "approach / load - 1")
-    print(f"{'rail':>14} {'wheel':>8} {'BEM peak':>9} | {'Hertz peak':>10} {'gap':>7} {'force':>7} | "
-          f"{'ellipse peak':>12} {'gap':>7} {'force':>7} | {'resolved peak':>13} {'gap':>7}")
+    print(
+        f"{vehicle.name}, {load / 1e3:.1f} kN; peak pressure gap = model / BEM - 1, force = model's at the BEM's "
+        "approach / load - 1"
+    )
+    print(
+        f"{'rail':>14} {'wheel':>8} {'BEM peak':>9} | {'Hertz peak':>10} {'gap':>7} {'force':>7} | "
+        f"{'ellipse peak':>12} {'gap':>7} {'force':>7} | {'resolved peak':>13} {'gap':>7}"
+    )
     for amplitude, wavelength in ROUGHNESS:
         for name, phase in PHASES.items():
             row = comparison(config, vehicle, amplitude, wavelength, phase)
-            cells = [f"{amplitude * 1e6:4.0f} um/{wavelength * 1e3:3.0f} mm", f"{name:>8}",
-                     f"{row['bem_peak_pa'] / 1e6:5.0f} MPa"]
+            cells = [
+                f"{amplitude * 1e6:4.0f} um/{wavelength * 1e3:3.0f} mm",
+                f"{name:>8}",
+                f"{row['bem_peak_pa'] / 1e6:5.0f} MPa",
+            ]
             for model in MODELS:
                 peak = row[f"{model}_peak_pa"]
                 width = 10 if model == "hertz" else 12
-                cells.append(f"| {peak / 1e6:{width - 4}.0f} MPa {100 * (peak / row['bem_peak_pa'] - 1):+6.1f}% "
-                             f"{100 * (row[f'{model}_force_n'] / load - 1):+6.2f}%")
+                cells.append(
+                    f"| {peak / 1e6:{width - 4}.0f} MPa {100 * (peak / row['bem_peak_pa'] - 1):+6.1f}% "
+                    f"{100 * (row[f'{model}_force_n'] / load - 1):+6.2f}%"
+                )
             resolved = row["resolved_peak_pa"]
             cells.append(f"| {resolved / 1e6:9.0f} MPa {100 * (resolved / row['bem_peak_pa'] - 1):+6.1f}%")
             print(" ".join(cells))

@@ -111,20 +111,28 @@ def main():
     later = times.total(times.launch_s)
     steps_s = end - built
     print(f"steps={len(step_wall)} variants={len(config.variants)} members a step={2 * len(config.variants)}")
-    print(f"imports {imported - start:.2f} (cpu {imported_cpu:.2f})  ti.init {initialised - imported:.2f}  "
-          f"engine set-up (track modes, tables) {built - initialised:.2f}")
+    print(
+        f"imports {imported - start:.2f} (cpu {imported_cpu:.2f})  ti.init {initialised - imported:.2f}  "
+        f"engine set-up (track modes, tables) {built - initialised:.2f}"
+    )
     for name in sorted(times.frontend_s, key=times.frontend_s.get, reverse=True):
-        print(f"  kernel {name:16s} front end {times.frontend_s[name]:.3f} (cpu {times.frontend_cpu_s[name]:.3f})"
-              f"  first launch {times.first_launch_s[name]:.3f}"
-              f"  {times.launches[name]} later launches {times.launch_s[name]:.3f}")
+        print(
+            f"  kernel {name:16s} front end {times.frontend_s[name]:.3f} (cpu {times.frontend_cpu_s[name]:.3f})"
+            f"  first launch {times.first_launch_s[name]:.3f}"
+            f"  {times.launches[name]} later launches {times.launch_s[name]:.3f}"
+        )
     host = steps_s - frontend - first - later
-    print(f"wear steps {steps_s:.2f}: kernels' front end {frontend:.2f}, first launches {first:.2f}, later launches "
-          f"{later:.2f}, host Python {host:.2f} ({1e3 * host / len(step_wall):.1f} ms a step)")
+    print(
+        f"wear steps {steps_s:.2f}: kernels' front end {frontend:.2f}, first launches {first:.2f}, later launches "
+        f"{later:.2f}, host Python {host:.2f} ({1e3 * host / len(step_wall):.1f} ms a step)"
+    )
     wall = end - start
     python_s = wall - frontend - first - later
-    print(f"wall_s={wall:.2f} frontend_s={frontend:.2f} kernel_s={first + later:.2f} python_s={python_s:.2f} "
-          f"frontend_cpu_s={times.total(times.frontend_cpu_s):.2f} cpu_s={time.process_time():.2f} "
-          f"(first variant's deviation {result.metrics['vertical_deviation_mm'][-1][0]:.6f} mm)")
+    print(
+        f"wall_s={wall:.2f} frontend_s={frontend:.2f} kernel_s={first + later:.2f} python_s={python_s:.2f} "
+        f"frontend_cpu_s={times.total(times.frontend_cpu_s):.2f} cpu_s={time.process_time():.2f} "
+        f"(first variant's deviation {result.metrics['vertical_deviation_mm'][-1][0]:.6f} mm)"
+    )
 
 
 if __name__ == "__main__":

@@ -42,8 +42,9 @@ def main():
         w_above = track.rail_deflection(track.static_deflection(above, 98.1e3), above)
         shear = rail.shear_stiffness_n if theory == "timoshenko" else float("inf")
         rho_i = rail.rotary_inertia_kg_m if theory == "timoshenko" else 0.0
-        pp = pinned_pinned_frequency_hz(rail.bending_stiffness_n_m2, rail.mass_per_length_kg_m,
-                                        paper.track.sleeper_spacing_m, shear, rho_i)
+        pp = pinned_pinned_frequency_hz(
+            rail.bending_stiffness_n_m2, rail.mass_per_length_kg_m, paper.track.sleeper_spacing_m, shear, rho_i
+        )
         r_mid, r_above = np.abs(track.receptance(mid, freq)), np.abs(track.receptance(above, freq))
         band = np.flatnonzero((freq > 600) & (freq < 2000))
         local = [i for i in band if r_mid[i] > r_mid[i - 1] and r_mid[i] > r_mid[i + 1]]
@@ -56,15 +57,23 @@ def main():
         rec = engine.run(members, rows, record_every=1).records
         xw, force = rec["x_wheel_m"][0], rec["normal_force_n"][0]
         after = xw - engine.section.weld_m
-        wheel = WheelPassage(axle=1, speed_m_s=veh.speed_m_s, static_load_n=veh.static_wheel_load_n,
-                             x_from_weld_m=after, normal_force_n=force, creepage=rec["creepage"][0],
-                             contact_x_from_weld_m=rec["x_contact_m"][0] - engine.section.weld_m,
-                             loss_of_contact=np.zeros(after.size, bool))
+        wheel = WheelPassage(
+            axle=1,
+            speed_m_s=veh.speed_m_s,
+            static_load_n=veh.static_wheel_load_n,
+            x_from_weld_m=after,
+            normal_force_n=force,
+            creepage=rec["creepage"][0],
+            contact_x_from_weld_m=rec["x_contact_m"][0] - engine.section.weld_m,
+            loss_of_contact=np.zeros(after.size, bool),
+        )
         forces = weld_forces(wheel)  # the definitions of diffwear passage
         p1, p2 = forces.p1_n, forces.p2_n
-        print(f"{theory:16s} static deflection under 98.1 kN: {1e3 * w_mid:.3f} mm mid-span, {1e3 * w_above:.3f} mm "
-              f"above a sleeper; pinned-pinned: span closed form {pp:.0f} Hz, track peak {peak:.0f} Hz; dipped weld "
-              f"10 mrad at 120 km/h: P1 {p1 / 1e3:.1f} kN, P2 {p2 / 1e3:.1f} kN")
+        print(
+            f"{theory:16s} static deflection under 98.1 kN: {1e3 * w_mid:.3f} mm mid-span, {1e3 * w_above:.3f} mm "
+            f"above a sleeper; pinned-pinned: span closed form {pp:.0f} Hz, track peak {peak:.0f} Hz; dipped weld "
+            f"10 mrad at 120 km/h: P1 {p1 / 1e3:.1f} kN, P2 {p2 / 1e3:.1f} kN"
+        )
         label = theory.replace("_", "-")
         ax_r.loglog(freq, r_mid, style, color="k", lw=1, label=f"{label}, mid-span")
         ax_r.loglog(freq, r_above, style, color="tab:blue", lw=1, label=f"{label}, above a sleeper")

@@ -49,6 +49,7 @@ WHICH = "import diffwear_ti; print(diffwear_ti.__file__)"
 
 # --- run -------------------------------------------------------------------------------------------------------
 
+
 def absolute_csv_paths(value, folder, key=""):
     """Every string under a key ending in ``_csv`` (also in lists, and dotted keys like "variant.hardness_csv")
     made absolute relative to ``folder``."""
@@ -64,8 +65,12 @@ def absolute_csv_paths(value, folder, key=""):
 def reduce_envelope(env):
     """The envelope as the studies' test runs it: its first two Delta, a 3-point scan, 2 MGT."""
     env = dict(env)
-    env.update(magnitudes_hv=env["magnitudes_hv"][:2], scan_points=3, service_life_mgt=TOTAL_MGT,
-               length_tolerance_m=0.4 * (env["max_variation_length_m"] - env["min_variation_length_m"]))
+    env.update(
+        magnitudes_hv=env["magnitudes_hv"][:2],
+        scan_points=3,
+        service_life_mgt=TOTAL_MGT,
+        length_tolerance_m=0.4 * (env["max_variation_length_m"] - env["min_variation_length_m"]),
+    )
     return env
 
 
@@ -128,8 +133,10 @@ def cmd_run(args):
     out_dir.mkdir(parents=True, exist_ok=True)
     studies = Path(args.studies).resolve()
     env_python = os.environ.get("PYTHONPATH", "")
-    print(f"studies {studies}; diffwear_ti from {which_package(out_dir)} (PYTHONPATH={env_python!r}); "
-          f"{args.threads} thread(s)")
+    print(
+        f"studies {studies}; diffwear_ti from {which_package(out_dir)} (PYTHONPATH={env_python!r}); "
+        f"{args.threads} thread(s)"
+    )
     failed, start = [], time.perf_counter()
     for name, command, config, extra in cases(studies):
         status, wall, stderr = run_case(name, command, config, extra, out_dir, args.threads)
@@ -144,6 +151,7 @@ def cmd_run(args):
 
 
 # --- compare ---------------------------------------------------------------------------------------------------
+
 
 def result_files(folder):
     """The .npz and .csv files under ``folder`` (relative paths), none under a ``checkpoint`` folder."""
@@ -167,8 +175,13 @@ def json_differences(a, b, where="meta_json"):
     """Where two parsed JSON values differ (NaN equal to NaN)."""
     if isinstance(a, dict) and isinstance(b, dict):
         keys = sorted(set(a) | set(b))
-        return [d for k in keys for d in (json_differences(a[k], b[k], f"{where}.{k}") if k in a and k in b
-                                          else [f"{where}.{k} only on one side"])]
+        return [
+            d
+            for k in keys
+            for d in (
+                json_differences(a[k], b[k], f"{where}.{k}") if k in a and k in b else [f"{where}.{k} only on one side"]
+            )
+        ]
     if isinstance(a, list) and isinstance(b, list):
         if len(a) != len(b):
             return [f"{where}: {len(a)} vs {len(b)} items"]
@@ -249,8 +262,11 @@ def main(argv=None):
     run = sub.add_parser("run", help="every study at reduced size into OUT_DIR/<name>")
     run.add_argument("out_dir")
     run.add_argument("--threads", type=int, default=1)
-    run.add_argument("--studies", default=str(Path(__file__).resolve().parent),
-                     help="the folder of study configs (default: this script's folder)")
+    run.add_argument(
+        "--studies",
+        default=str(Path(__file__).resolve().parent),
+        help="the folder of study configs (default: this script's folder)",
+    )
     compare = sub.add_parser("compare", help="the results of two runs, file by file")
     compare.add_argument("dir_a")
     compare.add_argument("dir_b")

@@ -30,7 +30,7 @@ sys.path.insert(0, str(HERE))
 VARIANTS = {
     "whole": "nothing twice",
     "free_response": "free_response: the modes' deflection at the contact point (half the modal step; "
-                     "advance_modes, the other half, is as long)",
+    "advance_modes, the other half, is as long)",
     "wear": "wear_stage: the slip zone's wear and its deposit",
     "section": "section_stage: plasticity margins and the section's extremes",
     "traction": "with_traction: Carter's creep force and the deposit point",
@@ -58,42 +58,72 @@ def patch_stages(variant):
 
     free_response, with_traction, contact_at = stages.free_response, stages.with_traction, stages.contact_at
     if variant == "free_response":
+
         @ti.func
-        def free_response_twice(modal: ti.template(), strides: ModalStrides, m: ti.i32, phi: ti.template(),
-                                coef: ti.template(), e: ti.i32, shape) -> ti.f64:
+        def free_response_twice(
+            modal: ti.template(),
+            strides: ModalStrides,
+            m: ti.i32,
+            phi: ti.template(),
+            coef: ti.template(),
+            e: ti.i32,
+            shape,
+        ) -> ti.f64:
             first = free_response(modal, strides, m, phi, coef, e, shape)
             return 0.5 * (first + free_response(modal, strides, m, phi, coef, e, shape))
 
         stages.free_response = free_response_twice
     elif variant == "wear":
+
         @ti.func
-        def wear_twice(wear_rows: ti.template(), m: ti.i32, wheel: Wheel, contact: StepContact, p: Member,
-                       x_wheel: ti.f64, tables: ti.template(), section: ti.template(), modes: ti.template(),
-                       switch: ti.template()):
+        def wear_twice(
+            wear_rows: ti.template(),
+            m: ti.i32,
+            wheel: Wheel,
+            contact: StepContact,
+            p: Member,
+            x_wheel: ti.f64,
+            tables: ti.template(),
+            section: ti.template(),
+            modes: ti.template(),
+            switch: ti.template(),
+        ):
             wear_stage(wear_rows, m, wheel, contact, p, x_wheel, tables, section, modes, switch)
             wear_stage(wear_rows, m, wheel, unshared(contact), p, x_wheel, tables, section, modes, switch)
 
         kernel.wear_stage = wear_twice
     elif variant == "section":
+
         @ti.func
-        def section_twice(ext, wheel: Wheel, contact: StepContact, p: Member, tables: ti.template(),
-                          section: ti.template(), switch: ti.template()):
+        def section_twice(
+            ext,
+            wheel: Wheel,
+            contact: StepContact,
+            p: Member,
+            tables: ti.template(),
+            section: ti.template(),
+            switch: ti.template(),
+        ):
             once = section_stage(ext, wheel, contact, p, tables, section, switch)
             return section_stage(once, wheel, unshared(contact), p, tables, section, switch)
 
         kernel.section_stage = section_twice
     elif variant == "traction":
+
         @ti.func
-        def traction_twice(contact: StepContact, wheel: Wheel, p: Member, x_wheel: ti.f64,
-                           switch: ti.template()) -> StepContact:
+        def traction_twice(
+            contact: StepContact, wheel: Wheel, p: Member, x_wheel: ti.f64, switch: ti.template()
+        ) -> StepContact:
             once = with_traction(contact, wheel, p, x_wheel, switch)
             return with_traction(unshared(once), wheel, p, x_wheel, switch)
 
         stages.with_traction = traction_twice
     elif variant == "contact_at":
+
         @ti.func
-        def contact_at_twice(rows: ti.template(), row_index: ti.i32, engine: ti.template(), x_wheel: ti.f64,
-                             n_elements: ti.i32):
+        def contact_at_twice(
+            rows: ti.template(), row_index: ti.i32, engine: ti.template(), x_wheel: ti.f64, n_elements: ti.i32
+        ):
             row, x_contact, e, shape = contact_at(rows, row_index, engine, x_wheel, n_elements)
             again, x_again, e_again, shape_again = contact_at(rows, row_index, engine, x_wheel + 0.0, n_elements)
             return 0.5 * (row + again), 0.5 * (x_contact + x_again), ti.max(e, e_again), 0.5 * (shape + shape_again)
@@ -153,14 +183,18 @@ def main():
     median = {name: {k: statistics.median(r[k] for r in rs) for k in keys} for name, rs in runs.items()}
     whole, whole_cpu = median["whole"]["dynamics_s"], median["whole"]["dynamics_cpu_s"]
     launches = runs["whole"][0]["launches"]
-    print(f"{launches} launches after the first, medians of {args.repeats} processes each (wall s, and CPU s of "
-          f"the process); contact rows {median['whole']['rows_s']:.3f} s (cpu {median['whole']['rows_cpu_s']:.3f})")
+    print(
+        f"{launches} launches after the first, medians of {args.repeats} processes each (wall s, and CPU s of "
+        f"the process); contact rows {median['whole']['rows_s']:.3f} s (cpu {median['whole']['rows_cpu_s']:.3f})"
+    )
     print(f"whole dynamics kernel {whole:.3f} s (cpu {whole_cpu:.3f}; {1e3 * whole / launches:.1f} ms a launch)")
     for name, what in VARIANTS.items():
         if name != "whole":
             cost, cost_cpu = median[name]["dynamics_s"] - whole, median[name]["dynamics_cpu_s"] - whole_cpu
-            print(f"  {name:14s} twice {median[name]['dynamics_s']:.3f} s: costs {cost:.3f} s, cpu {cost_cpu:.3f} s "
-                  f"({100 * cost_cpu / whole_cpu:.0f} % of the kernel's CPU)  [{what}]")
+            print(
+                f"  {name:14s} twice {median[name]['dynamics_s']:.3f} s: costs {cost:.3f} s, cpu {cost_cpu:.3f} s "
+                f"({100 * cost_cpu / whole_cpu:.0f} % of the kernel's CPU)  [{what}]"
+            )
 
 
 if __name__ == "__main__":

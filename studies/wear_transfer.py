@@ -29,13 +29,16 @@ def main():
     config = preset()
     vehicle = config.vehicle("passenger_loco")
     constants, creepage = reference.driven_setup(config, vehicle)
-    print(f"{vehicle.name}, {vehicle.static_wheel_load_n / 1e3:.1f} kN, {args.amplitude_um:g} um waves, d0/a = "
-          f"{reference.SLIP_FRACTION} on the flat rail; wear in phase with the rail / in quadrature, over its mean, "
-          "per um")
+    print(
+        f"{vehicle.name}, {vehicle.static_wheel_load_n / 1e3:.1f} kN, {args.amplitude_um:g} um waves, d0/a = "
+        f"{reference.SLIP_FRACTION} on the flat rail; wear in phase with the rail / in quadrature, over its mean, "
+        "per um"
+    )
     print(f"{'wave':>7} " + " ".join(f"{m:>24}" for m in reference.MODELS))
     for wave_mm in args.waves_mm:
-        row = reference.wear_transfer(config, vehicle, 1e-3 * wave_mm, 1e-6 * args.amplitude_um, args.positions,
-                                      constants, creepage)
+        row = reference.wear_transfer(
+            config, vehicle, 1e-3 * wave_mm, 1e-6 * args.amplitude_um, args.positions, constants, creepage
+        )
         cells = " ".join(f"{row[m][0]:+12.4f} / {row[m][1]:+8.4f}" for m in reference.MODELS)
         print(f"{wave_mm:4.3g} mm {cells}", flush=True)
 

@@ -24,9 +24,21 @@ import pytest
 
 from diffwear_ti import preset
 
-SLOWEST_FIRST = ("test_studies.py", "test_distributed.py", "test_study_commands.py", "test_contact_models.py",
-                 "test_checkpoint.py", "test_readback.py", "test_inputs.py", "test_dynamics.py", "test_calibrate.py",
-                 "test_envelope.py", "test_fuzz_commands.py", "test_stages.py", "test_wear_engine.py")
+SLOWEST_FIRST = (
+    "test_studies.py",
+    "test_distributed.py",
+    "test_study_commands.py",
+    "test_contact_models.py",
+    "test_checkpoint.py",
+    "test_readback.py",
+    "test_inputs.py",
+    "test_dynamics.py",
+    "test_calibrate.py",
+    "test_envelope.py",
+    "test_fuzz_commands.py",
+    "test_stages.py",
+    "test_wear_engine.py",
+)
 """The modules that take longest, slowest first (their tests' ``--durations`` summed), started first so that the
 two processes end together: with ``--dist loadfile`` a module runs whole in one process, and a slow one started
 last keeps the other waiting."""
@@ -39,8 +51,12 @@ def pytest_configure(config):
     workers collect and run what needs no tables (a worker that needs them waits for that file instead of
     computing them while the other waits), and the modules go out in SLOWEST_FIRST's order, not by their count."""
     if MADE_CACHE and getattr(config.option, "numprocesses", None):
-        config.tables_maker = subprocess.Popen([sys.executable, "-c", TABLES_MAKER], cwd=config.rootpath,
-                                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        config.tables_maker = subprocess.Popen(
+            [sys.executable, "-c", TABLES_MAKER],
+            cwd=config.rootpath,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
         config.option.loadscopereorder = False
 
 

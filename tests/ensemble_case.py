@@ -26,35 +26,50 @@ def make_ensemble(engine, n_members=60, seed=7):
     for k in range(n_members):
         base = config.vehicles[k % len(config.vehicles)]
         vehicle = dataclasses.replace(
-            base, speed_km_h=float(rng.uniform(60, 160)), tractive_torque_n_m=float(rng.uniform(1000, 7000)),
-            traction_mode=modes[k % 4], creepage=float(rng.uniform(5e-4, 2e-3)))
+            base,
+            speed_km_h=float(rng.uniform(60, 160)),
+            tractive_torque_n_m=float(rng.uniform(1000, 7000)),
+            traction_mode=modes[k % 4],
+            creepage=float(rng.uniform(5e-4, 2e-3)),
+        )
         kind = k % 3
         if kind == 0:
-            profile = profiles.dipped_weld(x, engine.section.weld_m, float(rng.uniform(2e-3, 1.5e-2)),
-                                           float(rng.uniform(0.2, 0.6)))
+            profile = profiles.dipped_weld(
+                x, engine.section.weld_m, float(rng.uniform(2e-3, 1.5e-2)), float(rng.uniform(0.2, 0.6))
+            )
         elif kind == 1:
-            profile = profiles.cosine_irregularity(x, float(rng.uniform(0.3, 0.7)) + engine.section.start_m,
-                                                   float(rng.uniform(0.05, 0.3)), float(rng.uniform(-2e-4, 2e-4)))
+            profile = profiles.cosine_irregularity(
+                x,
+                float(rng.uniform(0.3, 0.7)) + engine.section.start_m,
+                float(rng.uniform(0.05, 0.3)),
+                float(rng.uniform(-2e-4, 2e-4)),
+            )
         else:
             profile = np.zeros_like(x)
         rows.append(section_grid.contact_row(profile, config, vehicle, engine.section))
-        members.append(member_rows.member_parameters(config, vehicle, engine.section, engine.dt_s, k,
-                                            float(rng.uniform(0.2, 0.45))))
+        members.append(
+            member_rows.member_parameters(
+                config, vehicle, engine.section, engine.dt_s, k, float(rng.uniform(0.2, 0.45))
+            )
+        )
     return np.array(members), np.array(rows)
 
 
 def ensemble_hardness(engine):
     x = engine.section.section_x()
-    return np.stack([profiles.weld_repair_hardness(x, 274.0, lam, 120.0, engine.section.weld_m, 0.03)
-                     for lam in (0.02, 0.05, 0.07)])
+    return np.stack(
+        [profiles.weld_repair_hardness(x, 274.0, lam, 120.0, engine.section.weld_m, 0.03) for lam in (0.02, 0.05, 0.07)]
+    )
 
 
 def short_weld_study():
     """Two weld repairs for 2 MGT: the study path (contact-row kernel, shared run-in, per-vehicle filter)."""
     from diffwear_ti import Study, Variant, preset
 
-    variants = (Variant(name="l30", hardness_model="weld_repair", variation_length_m=0.03, magnitude_hv=140.0),
-                Variant(name="l70", hardness_model="weld_repair", variation_length_m=0.07, magnitude_hv=140.0))
+    variants = (
+        Variant(name="l30", hardness_model="weld_repair", variation_length_m=0.03, magnitude_hv=140.0),
+        Variant(name="l70", hardness_model="weld_repair", variation_length_m=0.07, magnitude_hv=140.0),
+    )
     return preset().replace(variants=variants, study=Study(total_mgt=2.0))
 
 
@@ -74,8 +89,12 @@ def run_worker(out, threads, arch="cpu"):
     tests and the project root on its path, so that it finds the package in a plain checkout too."""
     here = Path(__file__).resolve().parent
     path = os.pathsep.join(p for p in (str(here), str(here.parent), os.environ.get("PYTHONPATH", "")) if p)
-    subprocess.run([sys.executable, str(here / "ensemble_case.py"), str(threads), str(out), arch], check=True,
-                   env=dict(os.environ, PYTHONPATH=path), cwd=str(here))
+    subprocess.run(
+        [sys.executable, str(here / "ensemble_case.py"), str(threads), str(out), arch],
+        check=True,
+        env=dict(os.environ, PYTHONPATH=path),
+        cwd=str(here),
+    )
     return np.load(out)
 
 

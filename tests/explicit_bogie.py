@@ -10,8 +10,7 @@ import numpy as np
 from scipy.linalg import cho_solve_banded, cholesky_banded
 from scipy.sparse import csr_matrix
 
-from diffwear_ti.engine import bogie_vehicle
-from diffwear_ti.engine import section_grid
+from diffwear_ti.engine import bogie_vehicle, section_grid
 from diffwear_ti.engine.layouts import CONTACT_ROW, MEMBER
 
 

@@ -11,8 +11,20 @@ import pytest
 
 PACKAGE = Path(__file__).parent.parent / "diffwear_ti"
 DEVELOPERS_GUIDE = Path(__file__).parent.parent / "docs" / "developers.md"
-LAYERS = ("core", "config", "physics", "engine", "contact", "results", "study", "runs", "answers", "report", "commands",
-          "cli")
+LAYERS = (
+    "core",
+    "config",
+    "physics",
+    "engine",
+    "contact",
+    "results",
+    "study",
+    "runs",
+    "answers",
+    "report",
+    "commands",
+    "cli",
+)
 """Pipeline order: a module imports only from its own layer and the layers before it."""
 DEFERRED_OK = {"dask", "distributed", "xarray", "netCDF4", "h5netcdf", "matplotlib", "scipy"}
 """Third-party libraries that are optional extras or slow to import, so imported where they are used."""
@@ -47,21 +59,28 @@ def imports(name, tree):
     """(target, is_deferred, imported names, line) of every import: target a package module's dotted name (relative
     to the package) or a third-party/standard top-level name prefixed by '!'."""
     own_package = name if is_package(name) else name.rpartition(".")[0]
-    in_function = {id(inner) for node in ast.walk(tree) if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
-                   for inner in ast.walk(node)}
+    in_function = {
+        id(inner)
+        for node in ast.walk(tree)
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
+        for inner in ast.walk(node)
+    }
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             for alias in node.names:
                 root = alias.name.split(".")[0]
-                target = alias.name.split(".", 1)[1] if root == "diffwear_ti" and "." in alias.name else (
-                    "" if root == "diffwear_ti" else "!" + root)
+                target = (
+                    alias.name.split(".", 1)[1]
+                    if root == "diffwear_ti" and "." in alias.name
+                    else ("" if root == "diffwear_ti" else "!" + root)
+                )
                 yield target, id(node) in in_function, [], node.lineno
         elif isinstance(node, ast.ImportFrom):
             if node.module == "__future__":
                 continue
             if node.level:
                 base = own_package.split(".") if own_package else []
-                base = base[:len(base) - (node.level - 1)] if node.level > 1 else base
+                base = base[: len(base) - (node.level - 1)] if node.level > 1 else base
                 target = ".".join(base + ([node.module] if node.module else []))
             elif node.module.split(".")[0] == "diffwear_ti":
                 target = node.module.partition(".")[2]
@@ -72,8 +91,12 @@ def imports(name, tree):
             submodules = [f"{target}.{n}".lstrip(".") for n in names if f"{target}.{n}".lstrip(".") in MODULES]
             for sub in submodules:
                 yield sub, id(node) in in_function, [], node.lineno
-            yield target, id(node) in in_function, [n for n in names if f"{target}.{n}".lstrip(".") not in MODULES], \
-                node.lineno
+            yield (
+                target,
+                id(node) in in_function,
+                [n for n in names if f"{target}.{n}".lstrip(".") not in MODULES],
+                node.lineno,
+            )
 
 
 def layer(name):
@@ -100,16 +123,21 @@ def test_imports_run_one_way():
 
 
 def test_no_import_cycle():
-    graph = {name: {t for t, _, _, _ in imports(name, tree) if t in MODULES and t != name and not
-                    (is_package(t) and name.startswith(t + "."))}
-             for name, (_, tree) in MODULES.items()}
+    graph = {
+        name: {
+            t
+            for t, _, _, _ in imports(name, tree)
+            if t in MODULES and t != name and not (is_package(t) and name.startswith(t + "."))
+        }
+        for name, (_, tree) in MODULES.items()
+    }
     state = {}
 
     def visit(node, path):
         if state.get(node) == "done":
             return None
         if state.get(node) == "open":
-            return path[path.index(node):] + [node]
+            return path[path.index(node) :] + [node]
         state[node] = "open"
         for nxt in sorted(graph[node]):
             cycle = visit(nxt, path + [node])
@@ -136,8 +164,12 @@ def beyond_parsing(name, tree):
 def test_cli_only_parses():
     """cli/ imports the commands layer, core, config and the standard library, and nothing else: no engine, run or
     report of its own, and no third-party library (Taichi comes with the commands, at start-up)."""
-    wrong = [f"{path.relative_to(PACKAGE.parent)}:{line}: cli imports {target}" for name, (path, tree)
-             in MODULES.items() if layer(name) == "cli" for target, line in beyond_parsing(name, tree)]
+    wrong = [
+        f"{path.relative_to(PACKAGE.parent)}:{line}: cli imports {target}"
+        for name, (path, tree) in MODULES.items()
+        if layer(name) == "cli"
+        for target, line in beyond_parsing(name, tree)
+    ]
     assert not wrong, "\n".join(wrong)
     assert any(layer(name) == "cli" for name in MODULES)
 
@@ -168,13 +200,25 @@ def test_no_private_name_crosses_a_module_boundary():
         for target, _, names, line in imports(name, tree):
             if target.startswith("!"):
                 continue
-            wrong += [f"{path.relative_to(PACKAGE.parent)}:{line}: {target}.{n}" for n in names
-                      if n.startswith("_") and not n.startswith("__")]
-        aliases = {a.asname or a.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom) and node.level
-                   for a in node.names}
+            wrong += [
+                f"{path.relative_to(PACKAGE.parent)}:{line}: {target}.{n}"
+                for n in names
+                if n.startswith("_") and not n.startswith("__")
+            ]
+        aliases = {
+            a.asname or a.name
+            for node in ast.walk(tree)
+            if isinstance(node, ast.ImportFrom) and node.level
+            for a in node.names
+        }
         for node in ast.walk(tree):
-            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in aliases
-                    and node.attr.startswith("_") and not node.attr.startswith("__")):
+            if (
+                isinstance(node, ast.Attribute)
+                and isinstance(node.value, ast.Name)
+                and node.value.id in aliases
+                and node.attr.startswith("_")
+                and not node.attr.startswith("__")
+            ):
                 wrong.append(f"{path.relative_to(PACKAGE.parent)}:{node.lineno}: {node.value.id}.{node.attr}")
     assert not wrong, "\n".join(wrong)
 
@@ -184,8 +228,11 @@ def test_tests_use_no_private_name():
     for path in sorted(Path(__file__).parent.glob("*.py")):
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("diffwear_ti"):
-                wrong += [f"{path.name}:{node.lineno}: {a.name}" for a in node.names
-                          if a.name.startswith("_") and not a.name.startswith("__")]
+                wrong += [
+                    f"{path.name}:{node.lineno}: {a.name}"
+                    for a in node.names
+                    if a.name.startswith("_") and not a.name.startswith("__")
+                ]
     assert not wrong, "\n".join(wrong)
 
 
@@ -194,9 +241,12 @@ def test_modules_and_functions_are_small(name):
     path, tree = MODULES[name]
     lines = len(path.read_text().splitlines())
     assert lines <= MAX_MODULE_LINES, f"{path.relative_to(PACKAGE.parent)}: {lines} lines"
-    long = [f"{node.name} ({node.end_lineno - node.lineno + 1} lines)" for node in ast.walk(tree)
-            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
-            and node.end_lineno - node.lineno + 1 > MAX_FUNCTION_LINES]
+    long = [
+        f"{node.name} ({node.end_lineno - node.lineno + 1} lines)"
+        for node in ast.walk(tree)
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
+        and node.end_lineno - node.lineno + 1 > MAX_FUNCTION_LINES
+    ]
     assert not long, f"{path.relative_to(PACKAGE.parent)}: " + ", ".join(long)
 
 
@@ -221,11 +271,18 @@ def test_contact_analyses_launch_no_kernel():
     for name, (path, tree) in MODULES.items():
         if layer(name) != "contact":
             continue
-        wrong += [f"{path.relative_to(PACKAGE.parent)}:{line}: imports taichi"
-                  for target, _, _, line in imports(name, tree) if target == "!taichi"]
-        wrong += [f"{path.relative_to(PACKAGE.parent)}:{node.lineno}: {node.name} is a Taichi {decorator.attr}"
-                  for node in ast.walk(tree) if isinstance(node, ast.FunctionDef) for decorator in node.decorator_list
-                  if isinstance(decorator, ast.Attribute) and decorator.attr in ("kernel", "func")]
+        wrong += [
+            f"{path.relative_to(PACKAGE.parent)}:{line}: imports taichi"
+            for target, _, _, line in imports(name, tree)
+            if target == "!taichi"
+        ]
+        wrong += [
+            f"{path.relative_to(PACKAGE.parent)}:{node.lineno}: {node.name} is a Taichi {decorator.attr}"
+            for node in ast.walk(tree)
+            if isinstance(node, ast.FunctionDef)
+            for decorator in node.decorator_list
+            if isinstance(decorator, ast.Attribute) and decorator.attr in ("kernel", "func")
+        ]
     assert not wrong, "\n".join(wrong)
 
 
@@ -236,14 +293,22 @@ arguments. The physics twins keep their NumPy twin's signature."""
 
 def stage_arguments(tree):
     """{name: argument count} of every ``ti.func`` in a module's tree."""
-    return {node.name: len(node.args.args) for node in ast.walk(tree) if isinstance(node, ast.FunctionDef)
-            and any(isinstance(d, ast.Attribute) and d.attr == "func" for d in node.decorator_list)}
+    return {
+        node.name: len(node.args.args)
+        for node in ast.walk(tree)
+        if isinstance(node, ast.FunctionDef)
+        and any(isinstance(d, ast.Attribute) and d.attr == "func" for d in node.decorator_list)
+    }
 
 
 def test_kernel_stages_take_bundles():
-    wide = [f"{name}.{func} ({count} arguments)" for name, (path, tree) in MODULES.items()
-            if name.startswith("engine.") for func, count in stage_arguments(tree).items()
-            if count > MAX_STAGE_ARGUMENTS]
+    wide = [
+        f"{name}.{func} ({count} arguments)"
+        for name, (path, tree) in MODULES.items()
+        if name.startswith("engine.")
+        for func, count in stage_arguments(tree).items()
+        if count > MAX_STAGE_ARGUMENTS
+    ]
     assert not wide, ", ".join(wide)
     wide_example = ast.parse("@ti.func\ndef f(" + ", ".join(f"a{i}" for i in range(11)) + "):\n    pass\n")
     assert stage_arguments(wide_example) == {"f": 11}
@@ -256,8 +321,9 @@ def test_the_rule_catches_what_it_forbids(tmp_path):
     found = list(imports("engine.track", tree))
     assert ("runs.sweep", True, ["_assign"], 2) in found
     assert rank("runs.sweep") > rank("engine.track")
-    cli_tree = ast.parse("import os\nimport numpy\nfrom ..engine.backend import held_interrupts\n"
-                         "from ..commands.start import start_up\n")
+    cli_tree = ast.parse(
+        "import os\nimport numpy\nfrom ..engine.backend import held_interrupts\nfrom ..commands.start import start_up\n"
+    )
     assert sorted(beyond_parsing("cli", cli_tree)) == [("engine.backend", 3), ("numpy", 2)]
 
 
@@ -273,7 +339,7 @@ def module_map(text):
         heading = re.match(r"- `(\w+)/`:", bullet)
         if not heading:
             continue
-        for path in re.findall(r"`([\w/]+)\.py`", bullet[heading.end():]):
+        for path in re.findall(r"`([\w/]+)\.py`", bullet[heading.end() :]):
             parts = path.split("/")
             if parts[0] not in LAYERS and len(parts) > 1 and (PACKAGE.parent / parts[0]).is_dir():
                 continue
@@ -293,8 +359,19 @@ def test_the_module_map_names_every_module():
 
 
 def test_the_module_map_is_read_as_written():
-    text = ("# Guide\n\n## The map\n\n```\ndiffwear_ti/__init__.py   the public API\n```\n\n"
-            "- `core/`: `errors.py` (`ParameterError`); `atomic.py`\n  (writes), and `physics/hertz.py`.\n"
-            "- `cli/`: `__init__.py` (`main`); `sub/a.py`, beside `studies/x.py`.\n\n## Next\n\n- `runs/`: `x.py`\n")
-    assert module_map(text) == {"", "core", "core.errors", "core.atomic", "physics", "physics.hertz", "cli", "cli.sub",
-                                "cli.sub.a"}
+    text = (
+        "# Guide\n\n## The map\n\n```\ndiffwear_ti/__init__.py   the public API\n```\n\n"
+        "- `core/`: `errors.py` (`ParameterError`); `atomic.py`\n  (writes), and `physics/hertz.py`.\n"
+        "- `cli/`: `__init__.py` (`main`); `sub/a.py`, beside `studies/x.py`.\n\n## Next\n\n- `runs/`: `x.py`\n"
+    )
+    assert module_map(text) == {
+        "",
+        "core",
+        "core.errors",
+        "core.atomic",
+        "physics",
+        "physics.hertz",
+        "cli",
+        "cli.sub",
+        "cli.sub.a",
+    }

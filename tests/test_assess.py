@@ -48,8 +48,10 @@ def test_traverse_equal_to_a_variant_gives_its_exceedance(run_cli, tmp_path, cap
     assert np.isfinite(over["gradient"][0])  # the case breaks a limit within its life
     study = WearStudy(config)
     traverse = tmp_path / "weld_same.csv"
-    rows = [f"{float(1e3 * (x - config.section.weld_position_m))!r},{float(h)!r}"
-            for x, h in zip(study.x_section_m, study.hardness_hv[0])]
+    rows = [
+        f"{float(1e3 * (x - config.section.weld_position_m))!r},{float(h)!r}"
+        for x, h in zip(study.x_section_m, study.hardness_hv[0])
+    ]
     traverse.write_text("position_mm,hardness_hv\n" + "\n".join(rows) + "\n")
     cfg = tmp_path / "traffic.toml"
     cfg.write_text(toml_text({k: v for k, v in data.items() if k != "variant"}))
@@ -81,19 +83,25 @@ def test_weld_files_of_a_folder(tmp_path):
     for name in ("a.csv", "b.csv", "b_geometry.csv", "notes.txt"):
         (tmp_path / name).write_text("0,1\n1,1\n")
     welds = weld_files([tmp_path])
-    assert [(w.name, w.geometry_csv.name if w.geometry_csv else None) for w in welds] == [("a", None),
-                                                                                          ("b", "b_geometry.csv")]
+    assert [(w.name, w.geometry_csv.name if w.geometry_csv else None) for w in welds] == [
+        ("a", None),
+        ("b", "b_geometry.csv"),
+    ]
 
 
-@pytest.mark.parametrize("case, expected", [("empty", "holds no hardness CSV"), ("missing", "no such file"),
-                                            ("twice", "same name")])
+@pytest.mark.parametrize(
+    "case, expected", [("empty", "holds no hardness CSV"), ("missing", "no such file"), ("twice", "same name")]
+)
 def test_weld_files_refused(tmp_path, case, expected):
     (tmp_path / "empty").mkdir()
     (tmp_path / "x").mkdir()
     (tmp_path / "x" / "w.csv").write_text("0,1\n1,1\n")
     (tmp_path / "w.csv").write_text("0,1\n1,1\n")
-    paths = {"empty": [tmp_path / "empty"], "missing": [tmp_path / "nope.csv"],
-             "twice": [tmp_path / "w.csv", tmp_path / "x"]}[case]
+    paths = {
+        "empty": [tmp_path / "empty"],
+        "missing": [tmp_path / "nope.csv"],
+        "twice": [tmp_path / "w.csv", tmp_path / "x"],
+    }[case]
     with pytest.raises(ParameterError, match=expected):
         weld_files(paths)
 
@@ -112,12 +120,21 @@ def test_the_example_traverses_read(tmp_path):
     assert 150 < hv.min() < hv.max() < 400
 
 
-@pytest.mark.parametrize("text, named", [
-    (None, "cannot be read"), ("a,b\n1,2\n", "not an envelope.csv"),
-    ("magnitude_hv,max_variation_length_mm,statistic,monotone,passing_intervals_mm\nx,40,mean,yes,10-40\n",
-     "line 2"),
-    ("magnitude_hv,max_variation_length_mm,statistic,monotone,passing_intervals_mm\n160,40,mean,no,10-40-50\n",
-     "line 2")])
+@pytest.mark.parametrize(
+    "text, named",
+    [
+        (None, "cannot be read"),
+        ("a,b\n1,2\n", "not an envelope.csv"),
+        (
+            "magnitude_hv,max_variation_length_mm,statistic,monotone,passing_intervals_mm\nx,40,mean,yes,10-40\n",
+            "line 2",
+        ),
+        (
+            "magnitude_hv,max_variation_length_mm,statistic,monotone,passing_intervals_mm\n160,40,mean,no,10-40-50\n",
+            "line 2",
+        ),
+    ],
+)
 def test_a_bad_envelope_is_refused_before_the_run(tmp_path, capsys, text, named):
     envelope = tmp_path / "envelope.csv"
     if text is not None:

@@ -36,10 +36,31 @@ def test_euler_bernoulli_element_is_hermites(paper):
     ei, rho_a, _, _ = rail_data(paper)
     le = 0.08
     k, m = beam.element_matrices(ei, rho_a, le)
-    k_ref = ei / le**3 * np.array([[12, 6 * le, -12, 6 * le], [6 * le, 4 * le**2, -6 * le, 2 * le**2],
-                                   [-12, -6 * le, 12, -6 * le], [6 * le, 2 * le**2, -6 * le, 4 * le**2]])
-    m_ref = rho_a * le / 420 * np.array([[156, 22 * le, 54, -13 * le], [22 * le, 4 * le**2, 13 * le, -3 * le**2],
-                                         [54, 13 * le, 156, -22 * le], [-13 * le, -3 * le**2, -22 * le, 4 * le**2]])
+    k_ref = (
+        ei
+        / le**3
+        * np.array(
+            [
+                [12, 6 * le, -12, 6 * le],
+                [6 * le, 4 * le**2, -6 * le, 2 * le**2],
+                [-12, -6 * le, 12, -6 * le],
+                [6 * le, 2 * le**2, -6 * le, 4 * le**2],
+            ]
+        )
+    )
+    m_ref = (
+        rho_a
+        * le
+        / 420
+        * np.array(
+            [
+                [156, 22 * le, 54, -13 * le],
+                [22 * le, 4 * le**2, 13 * le, -3 * le**2],
+                [54, 13 * le, 156, -22 * le],
+                [-13 * le, -3 * le**2, -22 * le, 4 * le**2],
+            ]
+        )
+    )
     assert np.allclose(k, k_ref, rtol=1e-12, atol=1e-12 * np.abs(k_ref).max())
     assert np.allclose(m, m_ref, rtol=1e-12, atol=1e-12 * np.abs(m_ref).max())
 
@@ -119,11 +140,15 @@ def test_timoshenko_track_pinned_pinned_and_statics(timoshenko_track, paper):
 def test_timoshenko_track_converges_with_elements_per_bay(timoshenko_track, paper):
     """8 elements per bay (the default) against 16: the pinned-pinned peak within 0.5 %, the static deflection
     within 0.1 %."""
-    fine = TrackModel(paper.rail, dataclasses.replace(paper.track, rail_beam="timoshenko"),
-                      dataclasses.replace(paper.numerics, elements_per_bay=16))
+    fine = TrackModel(
+        paper.rail,
+        dataclasses.replace(paper.track, rail_beam="timoshenko"),
+        dataclasses.replace(paper.numerics, elements_per_bay=16),
+    )
     freq = np.geomspace(800.0, 1100.0, 600)
     pks = [peaks(freq, np.abs(t.receptance(t.mid_span_m(), freq)))[-1] for t in (timoshenko_track, fine)]
     assert abs(pks[0] - pks[1]) / pks[1] < 0.005
-    w = [t.rail_deflection(t.static_deflection(t.mid_span_m(), 98.1e3), t.mid_span_m())
-         for t in (timoshenko_track, fine)]
+    w = [
+        t.rail_deflection(t.static_deflection(t.mid_span_m(), 98.1e3), t.mid_span_m()) for t in (timoshenko_track, fine)
+    ]
     assert abs(w[0] - w[1]) / w[1] < 1e-3

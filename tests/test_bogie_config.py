@@ -60,20 +60,23 @@ def test_single_wheel_config_writes_no_bogie_keys(paper):
     assert Config.from_dict(data) == bogie
 
 
-@pytest.mark.parametrize("changes, key, reason", [
-    ({"axles": 4}, "axles", "must lie in [1, 3], got 4"),
-    ({"axles": 0}, "axles", "must lie in [1, 3], got 0"),
-    ({"axles": 2, "bogie_frame_mass_kg": 0.0}, "bogie_frame_mass_kg", "must be > 0"),
-    ({"axles": 2, "bogie_frame_mass_kg": -2600.0}, "bogie_frame_mass_kg", "must be > 0"),
-    ({"axles": 2, "bogie_pitch_inertia_kg_m2": 0.0}, "bogie_pitch_inertia_kg_m2", "must be > 0"),
-    ({"axles": 2, "primary_stiffness_n_m": 0.0}, "primary_stiffness_n_m", "must be > 0"),
-    ({"axles": 2, "primary_damping_n_s_m": -1.0}, "primary_damping_n_s_m", "must be >= 0"),
-    ({"axles": 2, "driven_axles": [3]}, "driven_axles", "names axle 3, but the vehicle has 2"),
-    ({"driven_axles": [2]}, "driven_axles", "names axle 2, but the vehicle has 1"),
-    ({"axles": 3, "driven_axles": [0]}, "driven_axles[0]", "must lie in [1, 3], got 0"),
-    ({"axles": 2, "driven_axles": [1, 1]}, "driven_axles", "names an axle twice"),
-    ({"axles": 2, "suspension": "rigid"}, "suspension", "must be one of ['bogie', 'independent']"),
-])
+@pytest.mark.parametrize(
+    "changes, key, reason",
+    [
+        ({"axles": 4}, "axles", "must lie in [1, 3], got 4"),
+        ({"axles": 0}, "axles", "must lie in [1, 3], got 0"),
+        ({"axles": 2, "bogie_frame_mass_kg": 0.0}, "bogie_frame_mass_kg", "must be > 0"),
+        ({"axles": 2, "bogie_frame_mass_kg": -2600.0}, "bogie_frame_mass_kg", "must be > 0"),
+        ({"axles": 2, "bogie_pitch_inertia_kg_m2": 0.0}, "bogie_pitch_inertia_kg_m2", "must be > 0"),
+        ({"axles": 2, "primary_stiffness_n_m": 0.0}, "primary_stiffness_n_m", "must be > 0"),
+        ({"axles": 2, "primary_damping_n_s_m": -1.0}, "primary_damping_n_s_m", "must be >= 0"),
+        ({"axles": 2, "driven_axles": [3]}, "driven_axles", "names axle 3, but the vehicle has 2"),
+        ({"driven_axles": [2]}, "driven_axles", "names axle 2, but the vehicle has 1"),
+        ({"axles": 3, "driven_axles": [0]}, "driven_axles[0]", "must lie in [1, 3], got 0"),
+        ({"axles": 2, "driven_axles": [1, 1]}, "driven_axles", "names an axle twice"),
+        ({"axles": 2, "suspension": "rigid"}, "suspension", "must be one of ['bogie', 'independent']"),
+    ],
+)
 def test_bad_bogie_is_refused_by_the_command(paper, tmp_path, run_cli, capsys, changes, key, reason):
     data = short(paper).to_dict()
     data["vehicle"][1].update(changes)
@@ -100,8 +103,9 @@ def test_spacing_under_two_contact_lengths_is_refused(paper, tmp_path, run_cli, 
     contact_length = 2.0 * static_contact.static_patch(paper, vehicle)["a_m"]  # 2 a of the static load
     assert 5e-3 < contact_length < 30e-3
     shortest = MIN_AXLE_SPACING_CONTACT_LENGTHS * contact_length
-    message = spacing_refusal(paper, tmp_path, run_cli, capsys,
-                              with_vehicle(short(paper), axles=2, axle_spacing_m=0.99 * shortest))
+    message = spacing_refusal(
+        paper, tmp_path, run_cli, capsys, with_vehicle(short(paper), axles=2, axle_spacing_m=0.99 * shortest)
+    )
     assert "shorter than 2 static contact lengths" in message
     check_spacing(with_vehicle(short(paper), axles=2, axle_spacing_m=1.01 * shortest))
 
@@ -115,12 +119,14 @@ def test_spacing_beyond_the_track_model_is_refused(paper, tmp_path, run_cli, cap
     behind = section.start_m - paper.numerics.run_in_length_m - clearance  # the run-in's side is the shorter
     assert behind < length - clearance - section.path_end_m
     for axles in (2, 3):
-        longest = longest_axle_spacing_m(axles, section.path_start_m, section.path_end_m, length,
-                                         paper.track.sleeper_spacing_m)
+        longest = longest_axle_spacing_m(
+            axles, section.path_start_m, section.path_end_m, length, paper.track.sleeper_spacing_m
+        )
         assert math.isclose(longest, behind / (axles - 1), rel_tol=1e-12)
         check_spacing(with_vehicle(short(paper), axles=axles, axle_spacing_m=longest))
-        message = spacing_refusal(paper, tmp_path, run_cli, capsys,
-                                  with_vehicle(short(paper), axles=axles, axle_spacing_m=longest + 0.01))
+        message = spacing_refusal(
+            paper, tmp_path, run_cli, capsys, with_vehicle(short(paper), axles=axles, axle_spacing_m=longest + 0.01)
+        )
         assert f"at most {longest:.3g} m" in message and "numerics.model_bays" in message
     assert longest_axle_spacing_m(1, section.path_start_m, section.path_end_m, length, 0.65) == math.inf
 
@@ -131,8 +137,12 @@ def test_bogie_keys_refused_in_python(paper):
     with pytest.raises(ParameterError, match=r"vehicle\.axles: must lie in \[1, 3\]"):
         dataclasses.replace(paper.vehicles[0], axles=5)
     with pytest.raises(ParameterError, match=r"vehicle\[1\]\.driven_axles"):
-        Config.from_dict({**paper.to_dict(), "vehicle": [paper.vehicles[0].to_dict(),
-                                                         {**paper.vehicles[1].to_dict(), "driven_axles": [2]}]})
+        Config.from_dict(
+            {
+                **paper.to_dict(),
+                "vehicle": [paper.vehicles[0].to_dict(), {**paper.vehicles[1].to_dict(), "driven_axles": [2]}],
+            }
+        )
     far = with_vehicle(short(paper), axles=2, axle_spacing_m=30.0)
     with pytest.raises(ParameterError, match=r"vehicle\[0\]\.axle_spacing_m: 30 m between 2 axles"):
         preflight(single_group(far).groups)
@@ -144,7 +154,9 @@ def test_bogie_parameter_set_is_the_papers_locos_as_bogies(paper):
     track model."""
     bogies = preset("sichani_bezin_2019_bogies")
     assert [(v.name, v.axles, v.suspension) for v in bogies.vehicles] == [
-        ("passenger_loco", 2, "bogie"), ("freight_loco", 3, "bogie")]
+        ("passenger_loco", 2, "bogie"),
+        ("freight_loco", 3, "bogie"),
+    ]
     single = [dataclasses.replace(v, axles=1, **{k: getattr(Vehicle, k) for k in BOGIE_KEYS}) for v in bogies.vehicles]
     assert bogies.replace(vehicles=tuple(single)) == paper
     assert all(v.driven_axle_numbers == tuple(range(1, v.axles + 1)) for v in bogies.vehicles)  # locos: all driven
@@ -157,10 +169,11 @@ def test_the_longest_spacing_is_the_bound_of_the_engines_own_check(paper):
     length = paper.numerics.model_bays * paper.track.sleeper_spacing_m
     section = section_grid.SectionGeometry.from_config(paper, length)
     for axles in (2, 3):
-        longest = longest_axle_spacing_m(axles, section.path_start_m, section.path_end_m, length,
-                                         paper.track.sleeper_spacing_m)
+        longest = longest_axle_spacing_m(
+            axles, section.path_start_m, section.path_end_m, length, paper.track.sleeper_spacing_m
+        )
 
-        def holds(spacing):
+        def holds(spacing, axles=axles):
             end = section.path_end_m + (axles - 1) * spacing
             return bool(track_holds(section.path_start_m, end, axles, spacing, length, paper.track.sleeper_spacing_m))
 

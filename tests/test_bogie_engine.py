@@ -19,13 +19,19 @@ def bogie_members(members, axles, spacing_m, driven_mask=None, dt_s=2e-5, frame=
     """The members as bogies of ``axles`` wheels ``spacing_m`` apart (member_rows.with_axles), independent or on
     ``frame``."""
     driven = tuple(k + 1 for k in range(axles) if driven_mask is None or (driven_mask >> k) & 1)
-    layout = AxleLayout(axles=axles, axle_spacing_m=spacing_m, suspension="independent" if frame is None else "bogie",
-                        driven_axles=driven, frame=frame)
+    layout = AxleLayout(
+        axles=axles,
+        axle_spacing_m=spacing_m,
+        suspension="independent" if frame is None else "bogie",
+        driven_axles=driven,
+        frame=frame,
+    )
     return np.array([with_axles(member, layout, dt_s) for member in members])
 
 
-FRAME = bogie_vehicle.BogieFrame(frame_mass_kg=2600.0, pitch_inertia_kg_m2=1400.0, primary_stiffness_n_m=1.2e6,
-                                   primary_damping_n_s_m=1.0e4)
+FRAME = bogie_vehicle.BogieFrame(
+    frame_mass_kg=2600.0, pitch_inertia_kg_m2=1400.0, primary_stiffness_n_m=1.2e6, primary_damping_n_s_m=1.0e4
+)
 """Half a typical passenger bogie frame on its primary suspension (the vehicle keys' defaults)."""
 
 
@@ -34,9 +40,11 @@ def rms_difference(a, b, base):
     return np.sqrt(np.mean((a - b) ** 2)) / np.sqrt(np.mean((b - base) ** 2))
 
 
-@pytest.mark.parametrize("axles, spacing, driven_mask, frame", [(2, 2.5, 3, None), (2, 2.5, 1, None),
-                                                                (2, 2.5, 3, FRAME), (3, 1.8, 5, FRAME)],
-                         ids=["independent, both driven", "independent, leading driven", "framed", "three framed"])
+@pytest.mark.parametrize(
+    "axles, spacing, driven_mask, frame",
+    [(2, 2.5, 3, None), (2, 2.5, 1, None), (2, 2.5, 3, FRAME), (3, 1.8, 5, FRAME)],
+    ids=["independent, both driven", "independent, leading driven", "framed", "three framed"],
+)
 def test_bogies_match_the_bogie_reference(engine, paper, axles, spacing, driven_mask, frame):
     """Two wheels 2.5 m apart (and three 1.8 m apart) over a 10 mrad dipped weld, each on its constant P0 or on
     half a bogie frame: the kernel's forces and creepages of each wheel are the float64 Newmark bogie's within 1 %
@@ -49,9 +57,18 @@ def test_bogies_match_the_bogie_reference(engine, paper, axles, spacing, driven_
     result = engine.run(members, rows)
     offsets = bogie_vehicle.axle_offsets_m(axles, spacing)
     driven = np.array([(driven_mask >> k) & 1 for k in range(axles)], dtype=bool)
-    reference = bogie_reference.run_reference_bogie(engine.track, members[0], rows[0], engine.section.row_x0_m,
-                                                    engine.section.grid_spacing_m, engine.dt_s, offsets, frame,
-                                                    driven=driven, n_steps=int(members[0, MEMBER.n_steps]))
+    reference = bogie_reference.run_reference_bogie(
+        engine.track,
+        members[0],
+        rows[0],
+        engine.section.row_x0_m,
+        engine.section.grid_spacing_m,
+        engine.dt_s,
+        offsets,
+        frame,
+        driven=driven,
+        n_steps=int(members[0, MEMBER.n_steps]),
+    )
     p0 = veh.static_wheel_load_n
     for k, wheel in enumerate(reference):
         x = result.records["x_wheel_m"][0, k]
@@ -65,7 +82,8 @@ def test_bogies_match_the_bogie_reference(engine, paper, axles, spacing, driven_
         else:
             assert np.all(creepage == 0.0)
     assert result.summary["max_normal_force_n"][0] == pytest.approx(
-        max(np.max(w["normal_force_n"][w["x_wheel_m"] >= engine.section.start_m]) for w in reference), rel=2e-3)
+        max(np.max(w["normal_force_n"][w["x_wheel_m"] >= engine.section.start_m]) for w in reference), rel=2e-3
+    )
 
 
 def test_a_bogie_starts_in_the_whole_bogies_static_equilibrium(engine, paper):
@@ -103,10 +121,14 @@ def test_bogies_share_run_ins_and_give_the_same_bits_in_any_layout(engine, paper
     from diffwear_ti.engine.backend import KernelArrays
 
     x = engine.section.section_x()
-    hardness = np.stack([profiles.weld_repair_hardness(x, 274.0, lam, 140.0, engine.section.weld_m, 0.03)
-                         for lam in (0.03, 0.07)])
-    cases = [(vehicle, level + profiles.cosine_irregularity(x, engine.section.weld_m, 0.07, -3e-5), None, v)
-             for v, level in enumerate((-4e-5, 2e-5)) for vehicle in paper.vehicles]
+    hardness = np.stack(
+        [profiles.weld_repair_hardness(x, 274.0, lam, 140.0, engine.section.weld_m, 0.03) for lam in (0.03, 0.07)]
+    )
+    cases = [
+        (vehicle, level + profiles.cosine_irregularity(x, engine.section.weld_m, 0.07, -3e-5), None, v)
+        for v, level in enumerate((-4e-5, 2e-5))
+        for vehicle in paper.vehicles
+    ]
     single, rows = engine.build(cases)
     members = bogie_members(single, 2, 2.5)
     full = engine.run(members, rows, record=False, hardness_hv=hardness, share_run_in=False)
@@ -186,8 +208,9 @@ def test_checks_before_a_run_refuse_a_bogie_the_engine_cannot_run_by_its_key(pap
     mixed = SimpleNamespace(vehicles=[SimpleNamespace(axles=count, tonnage_share=0.5) for count in (1, 2)])
     with pytest.raises(ParameterError, match=r"vehicle\.axles: .* got \[1, 2\]"):
         check_one_axle_count(mixed, None)
-    unused = SimpleNamespace(vehicles=[SimpleNamespace(axles=2, tonnage_share=1.0),
-                                       SimpleNamespace(axles=1, tonnage_share=0.0)])
+    unused = SimpleNamespace(
+        vehicles=[SimpleNamespace(axles=2, tonnage_share=1.0), SimpleNamespace(axles=1, tonnage_share=0.0)]
+    )
     check_one_axle_count(unused, None)  # a vehicle of no tonnage runs nothing
     check_one_axle_count(paper, None)
 
@@ -197,9 +220,14 @@ def test_framed_bogies_share_run_ins(engine, paper):
     springs' ends moved to the rail's level) wear as the full passages do, to 1e-9."""
     x = engine.section.section_x()
     hardness = np.full((1, x.size), 274.0)
-    cases = [(paper.vehicle("passenger_loco"), level + profiles.cosine_irregularity(x, engine.section.weld_m, 0.07,
-                                                                                     -3e-5), None)
-             for level in (-4e-5, 2e-5)]
+    cases = [
+        (
+            paper.vehicle("passenger_loco"),
+            level + profiles.cosine_irregularity(x, engine.section.weld_m, 0.07, -3e-5),
+            None,
+        )
+        for level in (-4e-5, 2e-5)
+    ]
     single, rows = engine.build(cases)
     members = bogie_members(single, 2, 2.5, frame=FRAME)
     full = engine.run(members, rows, record=False, hardness_hv=hardness, share_run_in=False)

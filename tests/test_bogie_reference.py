@@ -8,8 +8,8 @@ import pytest
 from explicit_bogie import run_explicit_bogie, stable_step_s
 
 from diffwear_ti.contact import bogie_reference as br
-from diffwear_ti.engine import bogie_vehicle as bv
 from diffwear_ti.contact.reference import run_reference_passage
+from diffwear_ti.engine import bogie_vehicle as bv
 from diffwear_ti.engine.layouts import MEMBER
 from diffwear_ti.engine.member_rows import member_parameters
 from diffwear_ti.engine.section_grid import SectionGeometry, contact_row

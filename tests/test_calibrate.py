@@ -51,8 +51,9 @@ def write_traverses(folder):
     welds = []
     for name, lam, delta in (("w1", 0.03, 60.0), ("w2", 0.05, 80.0), ("w3", 0.07, 40.0)):
         h = weld_repair_hardness(x, 274.0, lam, delta, 0.0, 0.025)
-        (folder / f"{name}.csv").write_text("position_mm,hardness_hv\n" + "\n".join(
-            f"{1e3 * a:g},{b:.4f}" for a, b in zip(x, h)) + "\n")
+        (folder / f"{name}.csv").write_text(
+            "position_mm,hardness_hv\n" + "\n".join(f"{1e3 * a:g},{b:.4f}" for a, b in zip(x, h)) + "\n"
+        )
         welds.append(MeasuredWeld(name, folder / f"{name}.csv", None, ()))
     return welds
 
@@ -68,8 +69,16 @@ def survey(taichi_cpu, tmp_path_factory):
 
 def noisy(welds, seed):
     rng = np.random.default_rng(seed)
-    return [dataclasses.replace(w, profiles=tuple(dataclasses.replace(p, height_m=p.height_m + rng.normal(
-        0.0, NOISE_M, p.height_m.size)) for p in w.profiles)) for w in welds]
+    return [
+        dataclasses.replace(
+            w,
+            profiles=tuple(
+                dataclasses.replace(p, height_m=p.height_m + rng.normal(0.0, NOISE_M, p.height_m.size))
+                for p in w.profiles
+            ),
+        )
+        for w in welds
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -79,7 +88,9 @@ def fits(survey):
     problems = [welds] + [noisy(welds, seed) for seed in range(SEEDS)]
     base = cal.calibration_base(data, welds)
     start = least_squares.start_point(parameters, cal.config_values(cal.Config.from_dict(base), parameters))
-    states = least_squares.fit_all(parameters, cal.simulator(base, problems, parameters), [start] * len(problems), options)
+    states = least_squares.fit_all(
+        parameters, cal.simulator(base, problems, parameters), [start] * len(problems), options
+    )
     return [cal.finished_fit(parameters, s, p) for s, p in zip(states, problems)]
 
 
@@ -95,8 +106,12 @@ def test_the_95_percent_interval_covers_the_truth_16_to_20_times_in_20(fits):
     """With the noise the fit was made for (iid, 3 um), the linearised interval is honest: binomial(20, 0.95)
     gives 16..20 covered with probability 0.997. The residual rms is the noise's."""
     for key, truth in TRUTH.items():
-        covered = sum(next(e for e in f.estimates if e.key == key).lower_95 <= truth
-                      <= next(e for e in f.estimates if e.key == key).upper_95 for f in fits[1:])
+        covered = sum(
+            next(e for e in f.estimates if e.key == key).lower_95
+            <= truth
+            <= next(e for e in f.estimates if e.key == key).upper_95
+            for f in fits[1:]
+        )
         assert 16 <= covered <= 20, (key, covered)
     assert all(abs(f.residual_rms_m - NOISE_M) < 0.1 * NOISE_M for f in fits[1:])
     assert all(f.converged for f in fits)
@@ -107,8 +122,10 @@ def test_a_parameter_the_profiles_do_not_depend_on_is_not_identified(survey):
     traverses there is none, the profiles do not change with it (its Jacobian column is exactly zero), and it
     is reported as not identified, not as a number."""
     data, options, _, welds, _ = survey
-    data = {**data, "calibrate": {"parameters": {"wear.coefficient_scale": [0.1, 10.0],
-                                                 "variant.weld_wear_factor": [0.5, 2.0]}}}
+    data = {
+        **data,
+        "calibrate": {"parameters": {"wear.coefficient_scale": [0.1, 10.0], "variant.weld_wear_factor": [0.5, 2.0]}},
+    }
     data, options, parameters = read_calibration(data)
     base = cal.calibration_base(data, welds)
     evaluate = cal.simulator(base, [welds], parameters)
@@ -176,6 +193,7 @@ def scaled_heights(factor):
         lines = text.splitlines()
         rows = [line.split(",") for line in lines[2:]]
         return "\n".join(lines[:2] + [f"{x},{float(z) * factor!r}" for x, z in rows]) + "\n"
+
     return edit
 
 
@@ -187,13 +205,16 @@ def beyond_the_section(name, text):
     return "\n".join(lines[:2] + [f"{float(x) + 400.0:g},{z}" for x, z in (r.split(",") for r in lines[2:])]) + "\n"
 
 
-@pytest.mark.parametrize("drop, edit, named", [
-    (("w1_mgt_20.csv", "w1_mgt_30.csv"), None, "needs profiles at two or more MGT"),
-    (("w3.csv",), None, "hardness traverse w3.csv is missing"),
-    ((), beyond_the_section, "0 point(s) within the wear section"),
-    ((), scaled_heights(1e-3), "heights in m or um where mm were meant"),    # heights in m
-    ((), scaled_heights(1e3), "heights in m or um where mm were meant"),     # heights in um
-])
+@pytest.mark.parametrize(
+    "drop, edit, named",
+    [
+        (("w1_mgt_20.csv", "w1_mgt_30.csv"), None, "needs profiles at two or more MGT"),
+        (("w3.csv",), None, "hardness traverse w3.csv is missing"),
+        ((), beyond_the_section, "0 point(s) within the wear section"),
+        ((), scaled_heights(1e-3), "heights in m or um where mm were meant"),  # heights in m
+        ((), scaled_heights(1e3), "heights in m or um where mm were meant"),  # heights in um
+    ],
+)
 def test_bad_measurements_are_refused_before_anything_runs(survey, tmp_path, capsys, drop, edit, named):
     config, folder = measured_folder(tmp_path, survey, drop, edit)
     out = tmp_path / "out"
@@ -216,13 +237,20 @@ def test_an_mgt_given_twice_and_a_traverse_the_profile_misses(survey, tmp_path, 
     assert "misses the hardness traverse w2.csv" in err and not out.exists()
 
 
-@pytest.mark.parametrize("table, named", [
-    ({}, "names no parameter"), ({"parameters": {"wear.coefficient_scale": [2.0, 1.0]}}, "lower bound"),
-    ({"parameters": {"wear.coefficient_scale": [0.1]}}, "needs bounds"),
-    ({"parameters": {"bogus": [0.1, 1.0]}}, "keys look like"),
-    ({"parameters": {"wear.coefficient_scale": {"bounds": [0.1, 10.0], "median": -1.0, "sigma_log": 1.0}}},
-     "positive median"),
-    ({"parameters": {"wear.coefficient_scale": [0.1, 10.0]}, "max_iterations": 0}, "calibrate.max_iterations")])
+@pytest.mark.parametrize(
+    "table, named",
+    [
+        ({}, "names no parameter"),
+        ({"parameters": {"wear.coefficient_scale": [2.0, 1.0]}}, "lower bound"),
+        ({"parameters": {"wear.coefficient_scale": [0.1]}}, "needs bounds"),
+        ({"parameters": {"bogus": [0.1, 1.0]}}, "keys look like"),
+        (
+            {"parameters": {"wear.coefficient_scale": {"bounds": [0.1, 10.0], "median": -1.0, "sigma_log": 1.0}}},
+            "positive median",
+        ),
+        ({"parameters": {"wear.coefficient_scale": [0.1, 10.0]}, "max_iterations": 0}, "calibrate.max_iterations"),
+    ],
+)
 def test_a_bad_calibrate_table_is_refused(survey, tmp_path, capsys, table, named):
     config, folder = measured_folder(tmp_path, survey)
     config.write_text(toml_text({**short_data(), "calibrate": table}))
@@ -253,9 +281,20 @@ def test_a_prior_pulls_the_estimate_and_is_named_where_it_dominates(survey):
     the estimate near its median, its standard error the prior's (median x sigma_log), and the note says the
     interval is mostly the prior's; the free exponent absorbs what it can."""
     data, options, _, welds, _ = survey
-    data = {**data, "calibrate": {"parameters": {
-        "wear.coefficient_scale": {"bounds": [0.1, 10.0], "prior": "lognormal", "median": 2.0, "sigma_log": 0.001},
-        "wear.hardness_exponent": [0.0, 2.0]}}}
+    data = {
+        **data,
+        "calibrate": {
+            "parameters": {
+                "wear.coefficient_scale": {
+                    "bounds": [0.1, 10.0],
+                    "prior": "lognormal",
+                    "median": 2.0,
+                    "sigma_log": 0.001,
+                },
+                "wear.hardness_exponent": [0.0, 2.0],
+            }
+        },
+    }
     data, options, parameters = read_calibration(data)
     base = cal.calibration_base(data, welds)
     start = least_squares.start_point(parameters, cal.config_values(cal.Config.from_dict(base), parameters))
@@ -275,8 +314,7 @@ def test_parameters_the_profiles_cannot_tell_apart_are_not_identified(survey, tm
     from diffwear_ti.report.calibration import write_calibration_csv
 
     data, options, _, welds, _ = survey
-    data = {**data, "calibrate": {"parameters": {"wear.coefficient_scale": [0.1, 10.0],
-                                                 "wear.k_mild": [1e-5, 1e-3]}}}
+    data = {**data, "calibrate": {"parameters": {"wear.coefficient_scale": [0.1, 10.0], "wear.k_mild": [1e-5, 1e-3]}}}
     data, options, parameters = read_calibration(data)
     base = cal.calibration_base(data, welds)
     problem = noisy(welds, 0)
@@ -314,10 +352,13 @@ def test_the_standard_error_does_not_depend_on_the_bounds(survey):
         base = cal.calibration_base(fitted_data, welds)
         u = np.array([(2.7 - 0.1) / (upper - 0.1), 0.25])
         rows = least_squares.perturbed(u, least_squares.steps_in_u(parameters, u, options.step_fraction))
-        misfits = cal.simulator(base, [problem], parameters)([(0, least_squares.to_values(parameters, r)) for r in rows])
+        misfits = cal.simulator(base, [problem], parameters)(
+            [(0, least_squares.to_values(parameters, r)) for r in rows]
+        )
         residual, jacobian = least_squares.full_misfit(parameters, misfits, rows, misfits[0].size)
-        estimates, _ = least_squares.estimates(parameters, least_squares.FitState(u=u, residual=residual, jacobian=jacobian),
-                                     misfits[0].size)
+        estimates, _ = least_squares.estimates(
+            parameters, least_squares.FitState(u=u, residual=residual, jacobian=jacobian), misfits[0].size
+        )
         found.append([e.standard_error for e in estimates])
     assert np.allclose(found[0], found[1], rtol=1e-6), found
     assert 0.005 < found[0][0] < 0.05  # the noisy survey's own: about 0.019 at its optimum
@@ -350,8 +391,7 @@ def bounded_short_fit(run_cli, survey, tmp_path_factory):
     tmp = tmp_path_factory.mktemp("bounded")
     folder = survey_copy(survey, tmp / "measured", welds=("w1",), half_span_mm=50.0)
     config = tmp / "calibrate.toml"
-    config.write_text(toml_text({**short_data(), "calibrate": {"parameters": {
-        "wear.coefficient_scale": [0.1, 2.0]}}}))
+    config.write_text(toml_text({**short_data(), "calibrate": {"parameters": {"wear.coefficient_scale": [0.1, 2.0]}}}))
     out = tmp / "out"
     import contextlib
     import io
@@ -425,8 +465,7 @@ def test_heights_in_another_unit_than_their_header_fail_clearly(run_cli, survey,
     written (6ff195d: exit 0 with the bound as the estimate)."""
     folder = survey_copy(survey, tmp_path / "measured", welds=("w1",), factor=100.0)
     config = tmp_path / "calibrate.toml"
-    config.write_text(toml_text({**short_data(), "calibrate": {"parameters": {
-        "wear.coefficient_scale": [0.1, 10.0]}}}))
+    config.write_text(toml_text({**short_data(), "calibrate": {"parameters": {"wear.coefficient_scale": [0.1, 10.0]}}}))
     out = tmp_path / "out"
     assert run_cli("calibrate", config, folder, "--out", out) == 2
     err = capsys.readouterr().err

@@ -56,18 +56,21 @@ def refused(capsys, args, names):
     return err
 
 
-@pytest.mark.parametrize("key, named", [
-    ("numerics.grid_spacing_m", "sets the grid or the run"),
-    ("numerics.wear_step_mgt", "sets the grid or the run"),
-    ("study.total_mgt", "sets the grid or the run"),
-    ("section.length_m", "sets the grid or the run"),
-    ("traffic.seed", "is an integer key"),
-    ("numerics.model_bays", "sets the grid or the run"),
-    ("traffic.samples_per_vehicle", "is an integer key"),
-    ("wear.law", "is a text or a choice key"),
-    ("wear.bogus", "unknown key of [wear]"),
-    ("vehicle[5].speed_km_h", "there is no vehicle[5]"),
-])
+@pytest.mark.parametrize(
+    "key, named",
+    [
+        ("numerics.grid_spacing_m", "sets the grid or the run"),
+        ("numerics.wear_step_mgt", "sets the grid or the run"),
+        ("study.total_mgt", "sets the grid or the run"),
+        ("section.length_m", "sets the grid or the run"),
+        ("traffic.seed", "is an integer key"),
+        ("numerics.model_bays", "sets the grid or the run"),
+        ("traffic.samples_per_vehicle", "is an integer key"),
+        ("wear.law", "is a text or a choice key"),
+        ("wear.bogus", "unknown key of [wear]"),
+        ("vehicle[5].speed_km_h", "there is no vehicle[5]"),
+    ],
+)
 def test_keys_no_fit_can_move_are_refused_before_anything_is_written(tmp_path, capsys, key, named):
     """A fit moves its keys by fractions of their value on the grid and to the MGT the measurements fix: the grid's,
     the run's and integer or text keys are refused, naming the key, before the folder is made (on 6ff195d they
@@ -81,8 +84,11 @@ def test_keys_no_fit_can_move_are_refused_before_anything_is_written(tmp_path, c
 @pytest.mark.parametrize("table", ["sweep", "case"])
 def test_a_sweep_or_cases_in_a_calibrate_config_are_refused(tmp_path, capsys, table):
     """The measured welds are a calibration's variants: a [sweep] or [[case]] would be dropped unseen."""
-    extra = ({"sweep": {"contact.friction_coefficient": [0.2, 0.3]}} if table == "sweep"
-             else {"case": [{"name": "c", "wear.geometric_shift": False}]})
+    extra = (
+        {"sweep": {"contact.friction_coefficient": [0.2, 0.3]}}
+        if table == "sweep"
+        else {"case": [{"name": "c", "wear.geometric_shift": False}]}
+    )
     config = calibrate_config(tmp_path, **extra)
     out = tmp_path / "out"
     err = refused(capsys, ["calibrate", config, measurements(tmp_path / "m"), "--out", out], [table])
@@ -91,8 +97,9 @@ def test_a_sweep_or_cases_in_a_calibrate_config_are_refused(tmp_path, capsys, ta
 
 def test_valid_hand_written_measurements_pass_every_check(tmp_path, capsys):
     """The measurements these tests break are themselves valid: the command gets as far as starting Taichi."""
-    status, err = outcome(capsys, ["calibrate", calibrate_config(tmp_path), measurements(tmp_path / "m"),
-                                   "--out", tmp_path / "out"])
+    status, err = outcome(
+        capsys, ["calibrate", calibrate_config(tmp_path), measurements(tmp_path / "m"), "--out", tmp_path / "out"]
+    )
     assert status == "started", err
 
 
@@ -111,14 +118,16 @@ def test_too_large_an_mgt_names_the_file(tmp_path, capsys):
     measurement, not study.total_mgt (which the user never set)."""
     folder = measurements(tmp_path / "m")
     (folder / "w2_mgt_2000000.csv").write_text(profile_text(30.0))
-    err = refused(capsys, ["calibrate", calibrate_config(tmp_path), folder, "--out", tmp_path / "out"],
-                  ["w2_mgt_2000000.csv"])
+    err = refused(
+        capsys, ["calibrate", calibrate_config(tmp_path), folder, "--out", tmp_path / "out"], ["w2_mgt_2000000.csv"]
+    )
     assert "MEASUREMENTS" in err and "wear steps" in err
 
 
 @pytest.mark.parametrize("half_span_mm, accepted", [(50.0, True), (10.0, True), (1.0, False)])
-def test_profiles_shorter_than_the_section_are_accepted_where_they_cover_the_weld(tmp_path, capsys,
-                                                                                  half_span_mm, accepted):
+def test_profiles_shorter_than_the_section_are_accepted_where_they_cover_the_weld(
+    tmp_path, capsys, half_span_mm, accepted
+):
     """A 1 m straightedge or a +-50 mm survey is a profile over part of the 300 mm section: accepted (6ff195d refused
     it); a +-1 mm one holds 3 points, too few for its line."""
     names = {f"{w}_mgt_{t:g}.csv": profile_text(t, half_span_mm) for w in ("w1", "w2", "w3") for t in MGT}
@@ -133,13 +142,17 @@ def test_profiles_shorter_than_the_section_are_accepted_where_they_cover_the_wel
 
 def test_a_profile_beside_its_traverse_is_refused(tmp_path, capsys):
     """Within the section but wholly beside the weld's traverse (the weld zone), a profile shows none of its wear."""
-    names = {f"w2_mgt_{t:g}.csv": "position_mm,height_mm\n" + "\n".join(
-        f"{x},{1e-5 * x * x:.6f}" for x in range(150)) + "\n" for t in MGT}
+    names = {
+        f"w2_mgt_{t:g}.csv": "position_mm,height_mm\n" + "\n".join(f"{x},{1e-5 * x * x:.6f}" for x in range(150)) + "\n"
+        for t in MGT
+    }
     folder = measurements(tmp_path / "m", names)
-    (folder / "w2.csv").write_text("position_mm,hardness_hv\n" + "\n".join(
-        f"{x},{274.0 + x % 3}" for x in range(-150, -100, 2)) + "\n")
-    err = refused(capsys, ["calibrate", calibrate_config(tmp_path), folder, "--out", tmp_path / "out"],
-                  ["w2_mgt_10.csv"])
+    (folder / "w2.csv").write_text(
+        "position_mm,hardness_hv\n" + "\n".join(f"{x},{274.0 + x % 3}" for x in range(-150, -100, 2)) + "\n"
+    )
+    err = refused(
+        capsys, ["calibrate", calibrate_config(tmp_path), folder, "--out", tmp_path / "out"], ["w2_mgt_10.csv"]
+    )
     assert "misses the hardness traverse w2.csv" in err
 
 
@@ -157,6 +170,7 @@ def test_a_folder_with_outputs_asks_for_overwrite_not_resume(tmp_path, capsys):
 
 # ---------------------------------------------------------------- --calibration
 
+
 def calibration_rows(rows):
     """calibration.csv text of {key: (estimate, standard error, lower, upper)} with the given correlations
     (``rows[key][4]``: {other key: correlation}; 0 where not given, 1 on the diagonal)."""
@@ -164,34 +178,64 @@ def calibration_rows(rows):
     lines = [list(CALIBRATION_COLUMNS) + [correlation_column(k) for k in keys]]
     for key, (value, se, lower, upper, correlated) in rows.items():
         row = {c: "" for c in CALIBRATION_COLUMNS}
-        row.update(parameter=key, estimate=value, standard_error=se, lower_95=value - 2 * se, upper_95=value + 2 * se,
-                   lower_bound=lower, upper_bound=upper, prior="none", identifiable="yes", at_bound="no",
-                   residual_rms_um=3, points=900, welds=3, profiles=9, iterations=5, converged="yes")
-        lines.append([row[c] for c in CALIBRATION_COLUMNS]
-                     + [1.0 if k == key else correlated.get(k, 0.0) for k in keys])
+        row.update(
+            parameter=key,
+            estimate=value,
+            standard_error=se,
+            lower_95=value - 2 * se,
+            upper_95=value + 2 * se,
+            lower_bound=lower,
+            upper_bound=upper,
+            prior="none",
+            identifiable="yes",
+            at_bound="no",
+            residual_rms_um=3,
+            points=900,
+            welds=3,
+            profiles=9,
+            iterations=5,
+            converged="yes",
+        )
+        lines.append(
+            [row[c] for c in CALIBRATION_COLUMNS] + [1.0 if k == key else correlated.get(k, 0.0) for k in keys]
+        )
     return "\n".join(",".join(str(c) for c in line) for line in lines) + "\n"
 
 
 GOOD = {"wear.coefficient_scale": (2.7, 0.01, 0.1, 10.0, {}), "wear.hardness_exponent": (0.5, 0.01, 0.0, 2.0, {})}
 
 
-@pytest.mark.parametrize("change, named", [
-    ({"wear.coefficient_scale": (2.7, 0.01, 0.1, 10.0, {"wear.k_mild": 1.0}),
-      "wear.k_mild": (1e-4, 1e-6, 1e-5, 1e-3, {"wear.coefficient_scale": 1.0})}, "are tied"),
-    ({"wear.coefficient_scale": (2.7, 0.01, 0.1, 10.0, {"wear.k_mild": -1.0}),
-      "wear.k_mild": (1e-4, 1e-6, 1e-5, 1e-3, {"wear.coefficient_scale": -1.0})}, "are tied"),
-    ({"wear.bogus": (1.0, 0.1, 0.1, 10.0, {})}, "unknown key of [wear]"),
-    ({"wear.law": (1.0, 0.1, 0.1, 10.0, {})}, "is a text or a choice key"),
-    ({"traffic.seed": (1.0, 0.1, 0.1, 10.0, {})}, "is an integer key"),
-    ({"numerics.grid_spacing_m": (1e-3, 1e-5, 1e-4, 1e-2, {})}, "sets the grid or the run"),
-])
+@pytest.mark.parametrize(
+    "change, named",
+    [
+        (
+            {
+                "wear.coefficient_scale": (2.7, 0.01, 0.1, 10.0, {"wear.k_mild": 1.0}),
+                "wear.k_mild": (1e-4, 1e-6, 1e-5, 1e-3, {"wear.coefficient_scale": 1.0}),
+            },
+            "are tied",
+        ),
+        (
+            {
+                "wear.coefficient_scale": (2.7, 0.01, 0.1, 10.0, {"wear.k_mild": -1.0}),
+                "wear.k_mild": (1e-4, 1e-6, 1e-5, 1e-3, {"wear.coefficient_scale": -1.0}),
+            },
+            "are tied",
+        ),
+        ({"wear.bogus": (1.0, 0.1, 0.1, 10.0, {})}, "unknown key of [wear]"),
+        ({"wear.law": (1.0, 0.1, 0.1, 10.0, {})}, "is a text or a choice key"),
+        ({"traffic.seed": (1.0, 0.1, 0.1, 10.0, {})}, "is an integer key"),
+        ({"numerics.grid_spacing_m": (1e-3, 1e-5, 1e-4, 1e-2, {})}, "sets the grid or the run"),
+    ],
+)
 def test_a_calibration_no_draw_can_honour_is_one_line(tmp_path, capsys, change, named):
     """run --calibration with parameters tied by +-1 (6ff195d: LinAlgError from the Cholesky factor), or keys no
     calibration fits (a traceback from the sweep, or a string key set to a number): exit 2, one line."""
     path = tmp_path / "calibration.csv"
     path.write_text(calibration_rows(change))
-    err = refused(capsys, ["run", calibrate_config(tmp_path), "--out", tmp_path / "out", "--calibration", path],
-                  ["--calibration"])
+    err = refused(
+        capsys, ["run", calibrate_config(tmp_path), "--out", tmp_path / "out", "--calibration", path], ["--calibration"]
+    )
     assert named in err
 
 
@@ -200,8 +244,9 @@ def test_a_parameter_given_twice_is_refused(tmp_path, capsys):
     text = calibration_rows(GOOD)
     lines = text.splitlines()
     path.write_text("\n".join(lines + [lines[1]]) + "\n")
-    err = refused(capsys, ["run", calibrate_config(tmp_path), "--out", tmp_path / "out", "--calibration", path],
-                  ["--calibration"])
+    err = refused(
+        capsys, ["run", calibrate_config(tmp_path), "--out", tmp_path / "out", "--calibration", path], ["--calibration"]
+    )
     assert "given twice" in err and "line 4" in err
 
 
@@ -225,15 +270,17 @@ def test_draws_with_a_zero_standard_error_keep_the_value():
     factor of the covariance itself failed on a zero variance)."""
     from diffwear_ti.answers.posterior import Posterior
 
-    covariance = np.diag([0.0, 0.01 ** 2])
-    posterior = Posterior(("a.b", "c.d"), np.array([1.0, 2.0]), covariance, np.array([0.0, 0.0]),
-                          np.array([5.0, 5.0]), "test")
+    covariance = np.diag([0.0, 0.01**2])
+    posterior = Posterior(
+        ("a.b", "c.d"), np.array([1.0, 2.0]), covariance, np.array([0.0, 0.0]), np.array([5.0, 5.0]), "test"
+    )
     draws = posterior.draws(50, 0)
     assert all(d["a.b"] == 1.0 for d in draws)
     assert 0.005 < np.std([d["c.d"] for d in draws]) < 0.02
 
 
 # ---------------------------------------------------------------- the figure
+
 
 def test_the_figure_draws_the_model_over_the_dots_and_the_residuals_as_dots(tmp_path, monkeypatch):
     """calibration.png: per weld, the measured dots below the fitted lines, the residuals as dots in µm, plain
@@ -261,11 +308,13 @@ def test_the_figure_draws_the_model_over_the_dots_and_the_residuals_as_dots(tmp_
     fitted = [line for line in top.lines if line.get_linestyle() == "-" and len(line.get_xdata())]
     assert len(dots) == len(MGT) and fitted and min(f.get_zorder() for f in fitted) > max(d.get_zorder() for d in dots)
     residuals = [line for line in bottom.lines if len(line.get_xdata()) > 2]
-    assert len(residuals) == len(MGT) and all(r.get_marker() == "." and r.get_linestyle() == "None"
-                                              for r in residuals)
+    assert len(residuals) == len(MGT) and all(r.get_marker() == "." and r.get_linestyle() == "None" for r in residuals)
     assert "µm" in bottom.get_ylabel() and "um" not in bottom.get_ylabel().replace("µm", "")
-    assert np.allclose(residuals[1].get_ydata(), 1e6 * 0.1e-5 * (np.cos(20 * x) * 20 - np.polyval(
-        np.polyfit(x, np.cos(20 * x) * 20, 1), x)), atol=1e-6)
+    assert np.allclose(
+        residuals[1].get_ydata(),
+        1e6 * 0.1e-5 * (np.cos(20 * x) * 20 - np.polyval(np.polyfit(x, np.cos(20 * x) * 20, 1), x)),
+        atol=1e-6,
+    )
 
 
 def short_data_config():
@@ -278,9 +327,22 @@ def short_data_config():
 
 # ---------------------------------------------------------------- the fuzz
 
-KEYS = ("wear.coefficient_scale", "wear.hardness_exponent", "wear.k_mild", "contact.friction_coefficient",
-        "vehicle.speed_km_h", "vehicle[0].axle_load_t", "numerics.grid_spacing_m", "study.total_mgt",
-        "traffic.seed", "wear.law", "wear.geometric_shift", "bogus", "wear.bogus", "rail[0].hardness_hv")
+KEYS = (
+    "wear.coefficient_scale",
+    "wear.hardness_exponent",
+    "wear.k_mild",
+    "contact.friction_coefficient",
+    "vehicle.speed_km_h",
+    "vehicle[0].axle_load_t",
+    "numerics.grid_spacing_m",
+    "study.total_mgt",
+    "traffic.seed",
+    "wear.law",
+    "wear.geometric_shift",
+    "bogus",
+    "wear.bogus",
+    "rail[0].hardness_hv",
+)
 """Keys a calibrate table is fuzzed with: the first two are fitted with any good bounds (both may be 0 to 10), the
 next four with some (their own ranges), the rest never."""
 NAMES = ("{w}_mgt_{t:g}.csv",) * 20 + ("{w}_mgt_abc.csv", "{w}_mgt_-{t:g}.csv", "{w}_mgt_0.csv")
@@ -302,12 +364,26 @@ def calibrate_table(draw):
     for key in keys:
         lower = draw(st.sampled_from([0.0, 0.1, 1.0, -1.0, math.inf]))
         upper = draw(st.sampled_from([2.0, 10.0, 0.05, 1e6]))
-        table[key] = draw(st.sampled_from([[lower, upper], [lower, upper], [lower], "x",
-                                           {"bounds": [lower, upper], "median": 1.0, "sigma_log": 0.5}]))
+        table[key] = draw(
+            st.sampled_from(
+                [
+                    [lower, upper],
+                    [lower, upper],
+                    [lower],
+                    "x",
+                    {"bounds": [lower, upper], "median": 1.0, "sigma_log": 0.5},
+                ]
+            )
+        )
         spec = table[key]
         bounds = spec["bounds"] if isinstance(spec, dict) else spec
-        well_formed = (isinstance(bounds, list) and len(bounds) == 2 and math.isfinite(bounds[0])
-                       and bounds[0] < bounds[1] and (not isinstance(spec, dict) or bounds[0] > 0))
+        well_formed = (
+            isinstance(bounds, list)
+            and len(bounds) == 2
+            and math.isfinite(bounds[0])
+            and bounds[0] < bounds[1]
+            and (not isinstance(spec, dict) or bounds[0] > 0)
+        )
         if not well_formed or key in KEYS[6:]:
             outcomes.append(False)
         elif key in KEYS[:2] and bounds[0] >= (0.0 if key == "wear.hardness_exponent" else 0.1) and bounds[1] <= 10:
@@ -336,8 +412,13 @@ def measured_files(draw):
                 text = text.splitlines()[0] + "\n"
             names[pattern.format(w=weld, t=mgt)] = text
             count += 1
-            outcomes.append(False if pattern != NAMES[0] or half_span < 1.0 or damage in ("empty", "header_only")
-                            else True if damage == "none" else None)
+            outcomes.append(
+                False
+                if pattern != NAMES[0] or half_span < 1.0 or damage in ("empty", "header_only")
+                else True
+                if damage == "none"
+                else None
+            )
         outcomes.append(count != 1)  # a traverse without profiles is no measured weld
     outcomes.append(bool(names))
     return names, combined(outcomes)

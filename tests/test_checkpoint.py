@@ -30,8 +30,12 @@ def straight(taichi_cpu):
 
 
 def cli_run(config, out, *extra, env=None):
-    return subprocess.run([sys.executable, "-m", "diffwear_ti.cli", "run", str(config), "--out", str(out),
-                           "--threads", "2", *extra], capture_output=True, text=True, env=env)
+    return subprocess.run(
+        [sys.executable, "-m", "diffwear_ti.cli", "run", str(config), "--out", str(out), "--threads", "2", *extra],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
 
 
 def test_kill_while_writing_a_step_then_resume(tmp_path, straight):
@@ -70,9 +74,12 @@ def test_random_kills_then_resume(taichi_cpu, tmp_path):
     kills = 0
     for attempt in range(3):
         before = len(list((out / "checkpoint").glob("step_*.npz"))) if out.exists() else 0
-        proc = subprocess.Popen([sys.executable, "-m", "diffwear_ti.cli", "run", str(config), "--out", str(out),
-                                 "--threads", "2"] + (["--resume"] if attempt else []),
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "diffwear_ti.cli", "run", str(config), "--out", str(out), "--threads", "2"]
+            + (["--resume"] if attempt else []),
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
         target = before + int(rng.integers(1, 6))
         deadline = time.monotonic() + 60
         while proc.poll() is None and time.monotonic() < deadline:
@@ -168,10 +175,26 @@ def test_ctrl_c_at_any_moment_exits_130_with_one_line(taichi_cpu, tmp_path, stra
 
     config = tmp_path / "cfg.toml"
     config.write_text(toml_text(study_data(300.0)))  # long enough that no machine finishes before the signal
-    proc = subprocess.Popen([sys.executable, "-m", "diffwear_ti.cli", "run", str(config), "--out",
-                             str(tmp_path / "out"), "--threads", "2", "--figure-workers", "2"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
-                            preexec_fn=sigint_as_a_terminal_has_it)  # noqa: PLW1509  # one thread here
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "diffwear_ti.cli",
+            "run",
+            str(config),
+            "--out",
+            str(tmp_path / "out"),
+            "--threads",
+            "2",
+            "--figure-workers",
+            "2",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=sigint_as_a_terminal_has_it,  # noqa: PLW1509  # the test is one thread
+    )
     time.sleep(after_s)
     if proc.poll() is not None:
         pytest.skip("the run finished before the interrupt")
@@ -220,12 +243,18 @@ def test_a_key_that_differs_in_every_variant_is_named_once():
     """A resume refusal over a sweep names each differing key once, with the first variant and how many more."""
     from diffwear_ti.config.compare import config_differences
 
-    saved = [{"rail": {"hardness_hv": 274.0}, "variant": [{"name": f"v{i}", "magnitude_hv": float(i)}]} for i in range(5)]
-    now = [{"rail": {"hardness_hv": 300.0}, "variant": [{"name": f"v{i}", "magnitude_hv": float(i) + (i == 3)}]}
-           for i in range(5)]
+    saved = [
+        {"rail": {"hardness_hv": 274.0}, "variant": [{"name": f"v{i}", "magnitude_hv": float(i)}]} for i in range(5)
+    ]
+    now = [
+        {"rail": {"hardness_hv": 300.0}, "variant": [{"name": f"v{i}", "magnitude_hv": float(i) + (i == 3)}]}
+        for i in range(5)
+    ]
     refused, extended = config_differences(saved, now)
-    assert refused == ["rail.hardness_hv (274.0 in the checkpoint, 300.0 now; variant v0 and 4 more)",
-                       "variant[0].magnitude_hv (3.0 in the checkpoint, 4.0 now; variant v3)"]
+    assert refused == [
+        "rail.hardness_hv (274.0 in the checkpoint, 300.0 now; variant v0 and 4 more)",
+        "variant[0].magnitude_hv (3.0 in the checkpoint, 4.0 now; variant v3)",
+    ]
     assert not extended
 
 

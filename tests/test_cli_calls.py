@@ -16,9 +16,17 @@ from diffwear_ti.commands.start import start_up
 from diffwear_ti.config.study_config import toml_text
 from diffwear_ti.core.errors import ParameterError
 
-LEAST_ARGUMENTS = {"run": [], "assess": ["c.toml", "w.csv"], "envelope": [], "plot": ["result.npz"],
-                   "export": ["result.npz", "--netcdf", "r.nc"], "info": [], "calibrate": ["c.toml", "m.csv"],
-                   "init": ["c.toml"], "passage": ["c.toml", "--out", "o"]}
+LEAST_ARGUMENTS = {
+    "run": [],
+    "assess": ["c.toml", "w.csv"],
+    "envelope": [],
+    "plot": ["result.npz"],
+    "export": ["result.npz", "--netcdf", "r.nc"],
+    "info": [],
+    "calibrate": ["c.toml", "m.csv"],
+    "init": ["c.toml"],
+    "passage": ["c.toml", "--out", "o"],
+}
 """Each command with its required arguments."""
 NOT_PASSED = {"command", "strict", "figure_workers"}
 """Parsed values the command line keeps: the command's name, the retired --strict, and --figure-workers (the figure

@@ -76,6 +76,7 @@ def finished(run_cli, tmp_path_factory):
 
 # ---------------------------------------------------------------- nothing lost
 
+
 def test_export_replaces_only_a_file_and_only_with_overwrite(finished, tmp_path, capsys):
     """--netcdf onto another run's result.npz: refused without --overwrite (the file untouched), written with it
     (and read back); onto a pipe, a device or a symbolic link: refused even with --overwrite, nothing replaced."""
@@ -94,8 +95,11 @@ def test_export_replaces_only_a_file_and_only_with_overwrite(finished, tmp_path,
     os.mkfifo(fifo)
     link = tmp_path / "link.nc"
     link.symlink_to(other)
-    for refused_target, reason in ((fifo, "not a regular file"), (link, "symbolic link"),
-                                   (Path(os.devnull), "not a regular file")):
+    for refused_target, reason in (
+        (fifo, "not a regular file"),
+        (link, "symbolic link"),
+        (Path(os.devnull), "not a regular file"),
+    ):
         status, err = outcome(capsys, ["export", result, "--netcdf", refused_target, "--overwrite"])
         assert status == 2 and "--netcdf" in err and reason in err, err
     assert stat.S_ISFIFO(os.stat(fifo).st_mode) and link.is_symlink() and other.read_bytes() == before
@@ -143,8 +147,9 @@ def test_overwrite_never_removes_a_measurement_named_as_an_output(tmp_path, caps
     for mgt in (10, 20):
         x_mm = np.arange(-150.0, 151.0, 1.0)
         heights = -1e-3 * mgt * np.exp(-((x_mm / 30.0) ** 2))
-        (folder / f"calibration_mgt_{mgt}.csv").write_text("position_mm,height_mm\n" + "".join(
-            f"{x:g},{z:.6f}\n" for x, z in zip(x_mm, heights)))
+        (folder / f"calibration_mgt_{mgt}.csv").write_text(
+            "position_mm,height_mm\n" + "".join(f"{x:g},{z:.6f}\n" for x, z in zip(x_mm, heights))
+        )
     data = short_study()
     data.pop("variant")
     data["calibrate"] = {"parameters": {"wear.coefficient_scale": [0.1, 10.0]}}
@@ -156,6 +161,7 @@ def test_overwrite_never_removes_a_measurement_named_as_an_output(tmp_path, caps
 
 
 # ---------------------------------------------------------------- no hangs
+
 
 def unblock_readers(fifo, stop):
     """Open ``fifo`` for writing, and close it at once, whenever a reader waits on it: a reader that should never
@@ -178,9 +184,14 @@ def fifo_case(kind, tmp_path, finished):
     weld = write_traverse(welds / "w1.csv")
     if kind in ("hardness_csv", "geometry_csv"):
         data = short_study()
-        data["variant"] = [{"name": "m", "hardness_model": "csv", "hardness_csv": str(weld if kind != "hardness_csv"
-                                                                                        else fifo),
-                            "csv_positions": "weld"}]
+        data["variant"] = [
+            {
+                "name": "m",
+                "hardness_model": "csv",
+                "hardness_csv": str(weld if kind != "hardness_csv" else fifo),
+                "csv_positions": "weld",
+            }
+        ]
         if kind == "geometry_csv":
             data["variant"][0].update(geometry_model="csv", geometry_csv=str(fifo))
         return ["run", write_config(tmp_path / "cfg.toml", data), "--out", out, *QUICK], f"variant[0].{kind}"
@@ -188,17 +199,33 @@ def fifo_case(kind, tmp_path, finished):
     if kind == "assess_folder":
         os.replace(fifo, welds / "w2.csv")
         return ["assess", config, welds, "--out", out, *QUICK], "WELDS"
-    return {"assess_file": (["assess", config, fifo, "--out", out, *QUICK], "WELDS"),
-            "envelope": (["assess", config, weld, "--envelope", fifo, "--out", out, *QUICK], "--envelope"),
-            "calibration": (["run", write_config(tmp_path / "cfg.toml"), "--calibration", fifo, "--out", out, *QUICK],
-                            "--calibration"),
-            "measurements": (["calibrate", config, weld, fifo, "--out", out, *QUICK[:2]], "MEASUREMENTS"),
-            "plot": (["plot", fifo, "--out", out], "RESULT"),
-            "export": (["export", fifo, "--netcdf", tmp_path / "r.nc"], "RESULT")}[kind]
+    return {
+        "assess_file": (["assess", config, fifo, "--out", out, *QUICK], "WELDS"),
+        "envelope": (["assess", config, weld, "--envelope", fifo, "--out", out, *QUICK], "--envelope"),
+        "calibration": (
+            ["run", write_config(tmp_path / "cfg.toml"), "--calibration", fifo, "--out", out, *QUICK],
+            "--calibration",
+        ),
+        "measurements": (["calibrate", config, weld, fifo, "--out", out, *QUICK[:2]], "MEASUREMENTS"),
+        "plot": (["plot", fifo, "--out", out], "RESULT"),
+        "export": (["export", fifo, "--netcdf", tmp_path / "r.nc"], "RESULT"),
+    }[kind]
 
 
-@pytest.mark.parametrize("kind", ["hardness_csv", "geometry_csv", "assess_folder", "assess_file", "envelope",
-                                  "calibration", "measurements", "plot", "export"])
+@pytest.mark.parametrize(
+    "kind",
+    [
+        "hardness_csv",
+        "geometry_csv",
+        "assess_folder",
+        "assess_file",
+        "envelope",
+        "calibration",
+        "measurements",
+        "plot",
+        "export",
+    ],
+)
 def test_a_pipe_as_any_input_is_refused_not_read(finished, tmp_path, capsys, kind):
     args, named = fifo_case(kind, tmp_path, finished)
     pipe = next(p for p in [*tmp_path.iterdir(), *(tmp_path / "welds").iterdir()] if stat.S_ISFIFO(os.lstat(p).st_mode))
@@ -226,23 +253,45 @@ def test_a_refused_connection_to_a_scheduler_fails_at_once(tmp_path, capsys):
     port = closed.getsockname()[1]
     closed.close()  # nothing listens there now: a connection is refused
     start = time.perf_counter()
-    status, err = outcome(capsys, ["run", write_config(tmp_path / "cfg.toml"), "--out", tmp_path / "out",
-                                   "--scheduler", f"tcp://127.0.0.1:{port}", "--scheduler-timeout", "20"])
+    status, err = outcome(
+        capsys,
+        [
+            "run",
+            write_config(tmp_path / "cfg.toml"),
+            "--out",
+            tmp_path / "out",
+            "--scheduler",
+            f"tcp://127.0.0.1:{port}",
+            "--scheduler-timeout",
+            "20",
+        ],
+    )
     assert status == 2 and "--scheduler" in err and "refused" in err, err
     assert time.perf_counter() - start < 10 and not (tmp_path / "out").exists()
 
 
 # ---------------------------------------------------------------- no tracebacks
 
+
 def too_long_cases(tmp_path, finished):
     config, result, long = write_config(tmp_path / "cfg.toml"), finished / "result.npz", tmp_path / TOO_LONG
-    return [["run", f"{long}.toml"], ["run", config, "--out", long], ["assess", config, f"{long}.csv"],
-            ["assess", config, write_traverse(tmp_path / "w.csv"), "--envelope", f"{long}.csv"],
-            ["envelope", f"{long}.toml"], ["envelope", "--out", long], ["plot", f"{long}.npz"],
-            ["plot", result, "--out", long], ["export", f"{long}.npz", "--netcdf", tmp_path / "r.nc"],
-            ["export", result, "--netcdf", f"{long}.nc"], ["calibrate", f"{long}.toml", tmp_path],
-            ["calibrate", config, long], ["calibrate", config, tmp_path, "--out", long], ["init", f"{long}.toml"],
-            ["run", config, "--calibration", f"{long}.csv"]]
+    return [
+        ["run", f"{long}.toml"],
+        ["run", config, "--out", long],
+        ["assess", config, f"{long}.csv"],
+        ["assess", config, write_traverse(tmp_path / "w.csv"), "--envelope", f"{long}.csv"],
+        ["envelope", f"{long}.toml"],
+        ["envelope", "--out", long],
+        ["plot", f"{long}.npz"],
+        ["plot", result, "--out", long],
+        ["export", f"{long}.npz", "--netcdf", tmp_path / "r.nc"],
+        ["export", result, "--netcdf", f"{long}.nc"],
+        ["calibrate", f"{long}.toml", tmp_path],
+        ["calibrate", config, long],
+        ["calibrate", config, tmp_path, "--out", long],
+        ["init", f"{long}.toml"],
+        ["run", config, "--calibration", f"{long}.csv"],
+    ]
 
 
 def test_a_name_too_long_is_one_message_in_every_command(finished, tmp_path, capsys):
@@ -261,8 +310,13 @@ def test_a_file_size_limit_is_one_message_and_the_run_resumes(run_cli, tmp_path,
     def limited():
         resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
 
-    done = subprocess.run([sys.executable, "-m", "diffwear_ti.cli", "run", str(config), "--out", str(out), *QUICK],
-                          capture_output=True, text=True, timeout=300, preexec_fn=limited)
+    done = subprocess.run(
+        [sys.executable, "-m", "diffwear_ti.cli", "run", str(config), "--out", str(out), *QUICK],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        preexec_fn=limited,
+    )
     assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
     assert "file-size limit" in done.stderr and "--resume" in done.stderr and str(out / "checkpoint") in done.stderr
     assert [p.name for p in sorted((out / "checkpoint").glob("step_*.npz"))] == ["step_00001.npz", "step_00002.npz"]
@@ -270,21 +324,37 @@ def test_a_file_size_limit_is_one_message_and_the_run_resumes(run_cli, tmp_path,
     assert status == 0, err
     straight = tmp_path / "straight"
     assert run_cli("run", config, "--out", straight) == 0
-    assert np.array_equal(StudyResult.load(out / "result.npz").profiles_m,
-                          StudyResult.load(straight / "result.npz").profiles_m)
+    assert np.array_equal(
+        StudyResult.load(out / "result.npz").profiles_m, StudyResult.load(straight / "result.npz").profiles_m
+    )
 
 
 def as_nobody(args, cwd):
     """The command line run as the unprivileged user nobody (root reads and writes everything): (status, stderr)."""
     env = dict(os.environ, PYTHONPATH=str(ROOT), MPLCONFIGDIR=str(cwd), HOME=str(cwd), TI_SKIP_VERSION_CHECK="ON")
-    done = subprocess.run(["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", sys.executable, "-m",
-                           "diffwear_ti.cli", *map(str, args)], capture_output=True, text=True, timeout=120, cwd=cwd,
-                          env=env)
+    done = subprocess.run(
+        [
+            "setpriv",
+            "--reuid=65534",
+            "--regid=65534",
+            "--clear-groups",
+            sys.executable,
+            "-m",
+            "diffwear_ti.cli",
+            *map(str, args),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=cwd,
+        env=env,
+    )
     return done.returncode, done.stderr
 
 
-@pytest.mark.skipif(os.geteuid() != 0 or not shutil.which("setpriv"),
-                    reason="needs root and setpriv to start a process as another user")
+@pytest.mark.skipif(
+    os.geteuid() != 0 or not shutil.which("setpriv"), reason="needs root and setpriv to start a process as another user"
+)
 def test_what_a_user_may_not_read_or_write_is_one_message(finished):
     """As a user who may not: a config or a traverse that cannot be read, a result whose folder cannot be written
     (plot draws in place): exit 2 with one message each, no traceback, nothing written."""
@@ -301,9 +371,11 @@ def test_what_a_user_may_not_read_or_write_is_one_message(finished):
         traverse.chmod(0o600)
         assess = assess_config(work / "assess.toml")
         assess.chmod(0o644)
-        for args, said in ((["run", config, "--out", work / "o1"], "permission denied"),
-                           (["assess", assess, traverse, "--out", work / "o2"], "permission denied"),
-                           (["plot", locked / "result.npz"], "is not writable")):
+        for args, said in (
+            (["run", config, "--out", work / "o1"], "permission denied"),
+            (["assess", assess, traverse, "--out", work / "o2"], "permission denied"),
+            (["plot", locked / "result.npz"], "is not writable"),
+        ):
             status, err = as_nobody(args, work)
             assert status == 2 and "Traceback" not in err and said in err, (args[0], err)
             assert len(err.strip().splitlines()) == 1, err
@@ -313,6 +385,7 @@ def test_what_a_user_may_not_read_or_write_is_one_message(finished):
 
 
 # ---------------------------------------------------------------- messages that are true
+
 
 def test_plot_offers_only_what_it_has(finished, tmp_path, capsys):
     """plot into a folder of another run's outputs names --overwrite, not --resume (plot has none), and that works."""
@@ -375,8 +448,9 @@ def test_the_checkpoint_kept_after_a_finished_run_is_documented(finished):
     """The checkpoint stays after a run that finished (a --resume extends the run from it), and docs/outputs.md
     says so, and how to be rid of it."""
     assert sorted(p.name for p in (finished / "checkpoint").glob("step_*.npz")) == ["step_00001.npz"]
-    row = next(line for line in (ROOT / "docs" / "outputs.md").read_text().splitlines()
-               if line.startswith("| `checkpoint/` |"))
+    row = next(
+        line for line in (ROOT / "docs" / "outputs.md").read_text().splitlines() if line.startswith("| `checkpoint/` |")
+    )
     assert "kept after a run that finished" in row and "remove the folder" in row
 
 

@@ -29,8 +29,9 @@ def grid(half_length_m=0.2, dx_m=1e-4):
     return x, x[0], dx_m
 
 
-@pytest.mark.parametrize("curvature_a, curvature_b", [(1.087, 1.667), (0.833, 1.667), (1.087, 0.1667),
-                                                      (1.667, 1.667), (5.0, 0.5)])
+@pytest.mark.parametrize(
+    "curvature_a, curvature_b", [(1.087, 1.667), (0.833, 1.667), (1.087, 0.1667), (1.667, 1.667), (5.0, 0.5)]
+)
 def test_punch_stiffness_is_the_hertz_contact_stiffness(curvature_a, curvature_b):
     """kappa(b/a) E* a, the elliptical flat punch's stiffness, is Hertz's dP/d delta = 1.5 P / delta of the same
     ellipse (Hertz's own formulas: an independent path through the eccentricity), to rounding."""
@@ -47,8 +48,12 @@ def test_transverse_table_is_the_maximum(table):
     from scipy.optimize import minimize_scalar
 
     for s in (0.01, 0.3, 1.0, 2.7, 40.0):
-        best = minimize_scalar(lambda u, s=s: -float(ee.punch_stiffness_ratio(s * np.sqrt(np.exp(u)))) * (1 - np.exp(u)),
-                               bounds=(-40, -1e-12), method="bounded", options={"xatol": 1e-12})
+        best = minimize_scalar(
+            lambda u, s=s: -float(ee.punch_stiffness_ratio(s * np.sqrt(np.exp(u)))) * (1 - np.exp(u)),
+            bounds=(-40, -1e-12),
+            method="bounded",
+            options={"xatol": 1e-12},
+        )
         t_value, t_slope, beta, kappa = ee.table_at(table, s)
         assert t_value == pytest.approx(-best.fun, rel=1e-6)
         h = 1e-3 * s
@@ -69,8 +74,20 @@ def test_smooth_rail_is_hertz(table, rail_curvature, wheel_radius, crown_radius)
     A, B = wheel_rail_curvatures(wheel_radius, rail_curvature, crown_radius)
     for load in (20e3, 80e3, 200e3):
         h = hertz_ellipse(load, A, B, E, NU)
-        p = ee.optimal_patch(table, z, s, x0, dx, float(h["approach_m"]), 0.0, wheel_radius, float(B), E_STAR,
-                             0.7 * float(h["a_m"]), 1e-3)
+        p = ee.optimal_patch(
+            table,
+            z,
+            s,
+            x0,
+            dx,
+            float(h["approach_m"]),
+            0.0,
+            wheel_radius,
+            float(B),
+            E_STAR,
+            0.7 * float(h["a_m"]),
+            1e-3,
+        )
         assert p["force"] == pytest.approx(load, rel=1e-4)
         assert p["a"] == pytest.approx(float(h["a_m"]), rel=1e-4)
         assert p["b"] == pytest.approx(float(h["b_m"]), rel=1e-4)
@@ -93,8 +110,9 @@ def test_roughness_response_is_the_elastic_half_space(table):
 
     config = preset()
     wavelengths = np.geomspace(0.005, 0.2, 30)
-    exact, ellipse, envelope, _a = roughness_response(config, config.vehicle("passenger_loco"), wavelengths,
-                                                     table=table)
+    exact, ellipse, envelope, _a = roughness_response(
+        config, config.vehicle("passenger_loco"), wavelengths, table=table
+    )
     assert np.max(np.abs(ellipse - exact)) < 0.02
     near_10 = np.argmin(np.abs(wavelengths - 0.01))
     assert ellipse[near_10] < -0.15
@@ -116,7 +134,7 @@ def test_taichi_twin_equals_the_reference(taichi_cpu, table, nh_config):
     section = section_grid.SectionGeometry.from_config(config, 30.0)
     xs = section.section_x()
     vehicle = config.vehicle("passenger_loco")
-    profile = 3e-6 * np.sin(2 * np.pi * xs / 0.011) - 1e-4 * np.exp(-((xs - section.weld_m) / 0.04) ** 2)
+    profile = 3e-6 * np.sin(2 * np.pi * xs / 0.011) - 1e-4 * np.exp(-(((xs - section.weld_m) / 0.04) ** 2))
     row = section_grid.contact_row(profile, config, vehicle, section)
     x0, dx = section.row_x0_m, section.grid_spacing_m
     positions = section.weld_m + np.linspace(-0.08, 0.08, 17)
@@ -133,20 +151,49 @@ def test_taichi_twin_equals_the_reference(taichi_cpu, table, nh_config):
     compliance = 2e-9
 
     @ti.kernel
-    def run(rows: ti.types.ndarray(dtype=ti.f64, ndim=3), table: ti.types.ndarray(dtype=ti.f64, ndim=2),
-            cases: ti.types.ndarray(dtype=ti.f64, ndim=2), out: ti.types.ndarray(dtype=ti.f64, ndim=2)):
+    def run(
+        rows: ti.types.ndarray(dtype=ti.f64, ndim=3),
+        table: ti.types.ndarray(dtype=ti.f64, ndim=2),
+        cases: ti.types.ndarray(dtype=ti.f64, ndim=2),
+        out: ti.types.ndarray(dtype=ti.f64, ndim=2),
+    ):
         for i in range(cases.shape[0]):
             p = ee.ProfileRow(r=0, height=CONTACT_ROW.height_m, integral=CONTACT_ROW.height_integral_m2, x0=x0, dx=dx)
-            patch = ee.contact_force_ti(table, rows, p, cases[i, 1], compliance, cases[i, 0], vehicle.wheel_radius_m,
-                                        rows[0, CONTACT_ROW.curvature_b_1_m, 0], E_STAR, a_guess, cases[i, 0], 5e4)
+            patch = ee.contact_force_ti(
+                table,
+                rows,
+                p,
+                cases[i, 1],
+                compliance,
+                cases[i, 0],
+                vehicle.wheel_radius_m,
+                rows[0, CONTACT_ROW.curvature_b_1_m, 0],
+                E_STAR,
+                a_guess,
+                cases[i, 0],
+                5e4,
+            )
             out[i, 0], out[i, 1], out[i, 2], out[i, 3] = patch.force, patch.a, patch.b, patch.xc
 
     run(rows_dev, table_dev, cases_dev, out)
     got = out.to_numpy()
     for (x, d), (force, a, b, xc) in zip(cases, got):
-        ref = ee.contact_force(table, row[CONTACT_ROW.height_m], row[CONTACT_ROW.height_integral_m2], x0, dx, d,
-                               compliance, x, vehicle.wheel_radius_m, row[CONTACT_ROW.curvature_b_1_m, 0], E_STAR,
-                               a_guess, x, 5e4)
+        ref = ee.contact_force(
+            table,
+            row[CONTACT_ROW.height_m],
+            row[CONTACT_ROW.height_integral_m2],
+            x0,
+            dx,
+            d,
+            compliance,
+            x,
+            vehicle.wheel_radius_m,
+            row[CONTACT_ROW.curvature_b_1_m, 0],
+            E_STAR,
+            a_guess,
+            x,
+            5e4,
+        )
         assert force == pytest.approx(ref["force"], rel=1e-9, abs=1e-6)
         if ref["force"] > 0:
             assert (a, b, xc) == pytest.approx((ref["a"], ref["b"], ref["xc"]), rel=1e-9)
@@ -164,14 +211,24 @@ def test_engine_matches_the_reference_passage(taichi_cpu, nh_config, case):
 
     engine = DynamicsEngine(nh_config)
     x = engine.section.section_x()
-    profile = {"smooth": None, "dipped_weld": profiles.dipped_weld(x, engine.section.weld_m, 0.01, 0.5),
-               "short_waves": 2e-6 * np.sin(2 * np.pi * (x - x[0]) / 0.01)}[case]
+    profile = {
+        "smooth": None,
+        "dipped_weld": profiles.dipped_weld(x, engine.section.weld_m, 0.01, 0.5),
+        "short_waves": 2e-6 * np.sin(2 * np.pi * (x - x[0]) / 0.01),
+    }[case]
     vehicle = nh_config.vehicle("passenger_loco")
     members, rows = engine.build([(vehicle, profile, None)])
     result = engine.run(members, rows)
-    ref = run_reference_passage(engine.track, members[0], rows[0], engine.section.row_x0_m,
-                                engine.section.grid_spacing_m, engine.dt_s, contact_model="non_hertzian",
-                                contact_modulus_pa=E_STAR)
+    ref = run_reference_passage(
+        engine.track,
+        members[0],
+        rows[0],
+        engine.section.row_x0_m,
+        engine.section.grid_spacing_m,
+        engine.dt_s,
+        contact_model="non_hertzian",
+        contact_modulus_pa=E_STAR,
+    )
     section = result.records["x_wheel_m"][0] >= engine.section.start_m
     force, ref_force = result.records["normal_force_n"][0][section], ref["normal_force_n"][section]
     dynamic = np.sqrt(np.mean((ref_force - vehicle.static_wheel_load_n) ** 2))
@@ -194,9 +251,11 @@ def rough_rail_csv(path, seed=7, rms_m=1e-6):
 
 def band_growth(x, initial, final, shortest_m, longest_m):
     """RMS ratio final/initial of the profile's content between two wavelengths (trend and mean removed)."""
+
     def spectrum(z):
         z = z - np.polyval(np.polyfit(x, z, 1), x)
         return np.abs(np.fft.rfft(z * np.hanning(z.size)))
+
     k = np.fft.rfftfreq(x.size, x[1] - x[0])
     band = (k > 1 / longest_m) & (k <= 1 / shortest_m)
     return np.sqrt(np.sum(spectrum(final)[band] ** 2) / np.sum(spectrum(initial)[band] ** 2))
@@ -274,8 +333,10 @@ def fig13_paper_model(taichi_cpu):
 def fig13_ratios(result, paper_model):
     """{metric: ratio to the paper's model at 50 MGT} and the variation lengths (m) of the points."""
     lengths = np.array(paper_model.swept["variant.variation_length_m"])
-    return {metric: result.metrics[metric][-1] / paper_model.metrics[metric][-1]
-            for metric in ("vertical_deviation_mm", "max_gradient_mrad")}, lengths
+    return {
+        metric: result.metrics[metric][-1] / paper_model.metrics[metric][-1]
+        for metric in ("vertical_deviation_mm", "max_gradient_mrad")
+    }, lengths
 
 
 def test_fig13_agrees_with_the_paper_model_for_long_repairs(fig13_paper_model):

@@ -50,8 +50,9 @@ def test_smooth_rail_is_hertz(paper, loco, model, curvature_1_m, x_wheel_m):
     assert at_approach.centre_m == pytest.approx(x_wheel_m, abs=1e-9)
     line_load = np.trapezoid(at_approach.pressure_pa, at_approach.x_m)
     assert line_load == pytest.approx(0.75 * at_approach.normal_force_n / at_approach.b_m, rel=1e-4)
-    at_load = diffwear_ti.contact_patch(paper, loco, x, z, x_wheel_m, normal_load_n=loco.static_wheel_load_n,
-                                        model=model)
+    at_load = diffwear_ti.contact_patch(
+        paper, loco, x, z, x_wheel_m, normal_load_n=loco.static_wheel_load_n, model=model
+    )
     assert at_load.approach_m == pytest.approx(exact["approach_m"], rel=tolerance)
     assert at_load.normal_force_n == pytest.approx(loco.static_wheel_load_n, rel=1e-12)
 
@@ -130,8 +131,16 @@ BAD = [
 def test_bad_input_is_refused_naming_the_argument(paper, change, key):
     """Each bad argument raises ParameterError naming it (the wrong type, a non-uniform, reversed, short or
     non-finite grid, heights that do not match it, a wheel off the grid, neither or both of load and approach)."""
-    arguments = {"config": paper, "vehicle": "passenger_loco", "x_m": X, "height_m": np.zeros_like(X),
-                 "x_wheel_m": 0.0, "normal_load_n": 98e3, "approach_m": None, "model": None}
+    arguments = {
+        "config": paper,
+        "vehicle": "passenger_loco",
+        "x_m": X,
+        "height_m": np.zeros_like(X),
+        "x_wheel_m": 0.0,
+        "normal_load_n": 98e3,
+        "approach_m": None,
+        "model": None,
+    }
     arguments.update(change)
     positional = [arguments.pop(k) for k in ("config", "vehicle", "x_m", "height_m", "x_wheel_m")]
     with pytest.raises(ParameterError) as caught:
@@ -148,20 +157,22 @@ def test_resolved_pressure_is_the_ellipse_on_a_smooth_rail_and_keeps_the_load(pa
     smooth = -0.5 * x**2 / 2.0  # a concave dip of 2 m radius
     load = loco.static_wheel_load_n
     plain = diffwear_ti.contact_patch(paper, loco, x, smooth, 0.0, normal_load_n=load, model=model)
-    resolved = diffwear_ti.contact_patch(paper, loco, x, smooth, 0.0, normal_load_n=load, model=model,
-                                         pressure="resolved")
+    resolved = diffwear_ti.contact_patch(
+        paper, loco, x, smooth, 0.0, normal_load_n=load, model=model, pressure="resolved"
+    )
     assert np.max(np.abs(resolved.pressure_pa - plain.pressure_pa)) < 1e-9 * plain.peak_pressure_pa
     x, z = wavy_rail(3e-6, 0.01)
     plain = diffwear_ti.contact_patch(paper, loco, x, z, 0.0, normal_load_n=load, model=model)
-    resolved = diffwear_ti.contact_patch(paper, loco, x, z, 0.0, normal_load_n=load, model=model,
-                                         pressure="resolved")
+    resolved = diffwear_ti.contact_patch(paper, loco, x, z, 0.0, normal_load_n=load, model=model, pressure="resolved")
     width = 0.5 * np.pi * plain.b_m * np.sqrt(np.maximum(1 - ((x - plain.centre_m) / plain.a_m) ** 2, 0.0))
     assert np.sum(resolved.pressure_pa * width) == pytest.approx(np.sum(plain.pressure_pa * width), rel=1e-9)
     assert resolved.peak_pressure_pa > 1.03 * plain.peak_pressure_pa  # over a crest: more
 
 
-@pytest.mark.parametrize("amplitude_m, wavelength_m, tolerance", [
-    (1e-6, 0.01, 0.015), (3e-6, 0.01, 0.03), (5e-6, 0.01, 0.05), (10e-6, 0.07, 0.005), (20e-6, 0.07, 0.005)])
+@pytest.mark.parametrize(
+    "amplitude_m, wavelength_m, tolerance",
+    [(1e-6, 0.01, 0.015), (3e-6, 0.01, 0.03), (5e-6, 0.01, 0.05), (10e-6, 0.07, 0.005), (20e-6, 0.07, 0.005)],
+)
 @pytest.mark.parametrize("phase", [0.0, 0.25, 0.5])
 def test_resolved_peak_pressure_against_the_half_space(paper, loco, amplitude_m, wavelength_m, tolerance, phase):
     """The resolved pressure's peak against the half-space's (BEM), the equivalent ellipse at the static load:
@@ -172,8 +183,9 @@ def test_resolved_peak_pressure_against_the_half_space(paper, loco, amplitude_m,
     x_wheel = phase * wavelength_m
     load = loco.static_wheel_load_n
     bem = hb.wheel_on_rail(paper, loco, x, z, x_wheel, normal_load_n=load)
-    resolved = diffwear_ti.contact_patch(paper, loco, x, z, x_wheel, normal_load_n=load, model="non_hertzian",
-                                         pressure="resolved")
+    resolved = diffwear_ti.contact_patch(
+        paper, loco, x, z, x_wheel, normal_load_n=load, model="non_hertzian", pressure="resolved"
+    )
     assert resolved.peak_pressure_pa == pytest.approx(bem.peak_pressure_pa, rel=tolerance)
 
 
@@ -185,8 +197,9 @@ def test_an_unknown_pressure_is_refused(paper, loco):
 
 @pytest.mark.parametrize("short_m, long_m, tolerance", [(3e-6, 10e-6, 0.03), (5e-6, 20e-6, 0.05)])
 @pytest.mark.parametrize("x_wheel_m", [0.0, 0.005])
-def test_resolved_pressure_on_both_wavelengths_at_load_and_at_approach(paper, loco, short_m, long_m, tolerance,
-                                                                        x_wheel_m):
+def test_resolved_pressure_on_both_wavelengths_at_load_and_at_approach(
+    paper, loco, short_m, long_m, tolerance, x_wheel_m
+):
     """A rail carrying both waves, 10 mm and 70 mm, the wheel over a crest and a trough of the short one:
     the resolved peak against the half-space's at the static load and at the half-space's approach, within the
     short wave's tolerance above (3 % with 3 um, 5 % with 5 um; 2.6 % and 4.0 % measured), and at that approach
@@ -199,16 +212,28 @@ def test_resolved_pressure_on_both_wavelengths_at_load_and_at_approach(paper, lo
     z = short_m * np.cos(2 * np.pi * x / 0.01) + long_m * np.cos(2 * np.pi * x / 0.07)
     load = loco.static_wheel_load_n
     bem = hb.wheel_on_rail(paper, loco, x, z, x_wheel_m, normal_load_n=load)
-    at_load = diffwear_ti.contact_patch(paper, loco, x, z, x_wheel_m, normal_load_n=load, model="non_hertzian",
-                                        pressure="resolved")
-    at_approach = diffwear_ti.contact_patch(paper, loco, x, z, x_wheel_m, approach_m=bem.approach_m,
-                                            model="non_hertzian", pressure="resolved")
+    at_load = diffwear_ti.contact_patch(
+        paper, loco, x, z, x_wheel_m, normal_load_n=load, model="non_hertzian", pressure="resolved"
+    )
+    at_approach = diffwear_ti.contact_patch(
+        paper, loco, x, z, x_wheel_m, approach_m=bem.approach_m, model="non_hertzian", pressure="resolved"
+    )
     assert at_load.peak_pressure_pa == pytest.approx(bem.peak_pressure_pa, rel=tolerance)
     assert at_approach.peak_pressure_pa == pytest.approx(bem.peak_pressure_pa, rel=tolerance)
     assert at_approach.normal_force_n == pytest.approx(load, rel=0.005)
     e_star = contact_modulus_pa(paper.rail.youngs_modulus_pa, paper.rail.poisson_ratio)
-    modes = rp.tabulated_modes(rp.operator_table(), z, x[0], x[1] - x[0], at_load.a_m, at_load.b_m, at_load.centre_m,
-                               e_star, x_wheel_m, loco.wheel_radius_m)
+    modes = rp.tabulated_modes(
+        rp.operator_table(),
+        z,
+        x[0],
+        x[1] - x[0],
+        at_load.a_m,
+        at_load.b_m,
+        at_load.centre_m,
+        e_star,
+        x_wheel_m,
+        loco.wheel_radius_m,
+    )
     ellipse_peak = 1.5 * load / (np.pi * at_load.a_m * at_load.b_m)
     assert rp.resolved_peak(modes, ellipse_peak) == pytest.approx(bem.peak_pressure_pa, rel=tolerance)
 
@@ -225,7 +250,11 @@ def test_the_resolved_wear_follows_the_half_space(paper, wavelength_m):
 
     loco = paper.vehicle("passenger_loco")
     constants, creepage = reference.driven_setup(paper, loco)
-    transfer = {model: in_phase for model, (in_phase, _) in
-                reference.wear_transfer(paper, loco, wavelength_m, 1e-6, 8, constants, creepage).items()}
+    transfer = {
+        model: in_phase
+        for model, (in_phase, _) in reference.wear_transfer(
+            paper, loco, wavelength_m, 1e-6, 8, constants, creepage
+        ).items()
+    }
     assert 0.7 < transfer["resolved"] / transfer["BEM"] < 1.1
     assert transfer["ellipse"] < 0.7 * transfer["BEM"]

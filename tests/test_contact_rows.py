@@ -22,14 +22,20 @@ def test_rows_kernel_equals_the_numpy_reference(builder, paper):
     rows_builder, section = builder
     x = section.section_x() - section.start_m
     rng = np.random.default_rng(3)
-    profs = np.stack([profiles.cosine_irregularity(x, 0.5, 0.2, 1e-4), np.zeros_like(x) - 2e-5,
-                      1e-6 * np.cumsum(rng.standard_normal(x.size)) * 0.1 + profiles.dipped_weld(x, 0.5, 0.01, 0.4),
-                      profiles.cosine_irregularity(x, 0.5, 0.01, -4e-4)])
+    profs = np.stack(
+        [
+            profiles.cosine_irregularity(x, 0.5, 0.2, 1e-4),
+            np.zeros_like(x) - 2e-5,
+            1e-6 * np.cumsum(rng.standard_normal(x.size)) * 0.1 + profiles.dipped_weld(x, 0.5, 0.01, 0.4),
+            profiles.cosine_irregularity(x, 0.5, 0.01, -4e-4),
+        ]
+    )
     pairs = [rows_builder.pair_row(paper, v, k) for k in range(len(profs)) for v in paper.vehicles]
     rows = rows_builder.build(profs, pairs)
     kernel = rows.to_numpy()
-    reference = np.array([section_grid.contact_row(profs[k], paper, v, section) for k in range(len(profs))
-                          for v in paper.vehicles])
+    reference = np.array(
+        [section_grid.contact_row(profs[k], paper, v, section) for k in range(len(profs)) for v in paper.vehicles]
+    )
     exact = (layouts.CONTACT_ROW.zc_m, layouts.CONTACT_ROW.shift_m, layouts.CONTACT_ROW.two_point)
     for c, name in enumerate(layouts.CONTACT_ROW.names):
         if c in exact:

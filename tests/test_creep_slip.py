@@ -27,8 +27,9 @@ def test_carter2d_example():
 def test_slip_traction_integrates_to_carter(d0_over_a0):
     p0 = 2 * LOAD_N_M / (np.pi * A0)
     d0 = d0_over_a0 * A0
-    f = quad(lambda x: slip.traction(x, p0, A0, d0, MU), -A0, A0, points=[2 * d0 - A0], limit=200,
-             epsabs=0, epsrel=1e-12)[0]
+    f = quad(
+        lambda x: slip.traction(x, p0, A0, d0, MU), -A0, A0, points=[2 * d0 - A0], limit=200, epsabs=0, epsrel=1e-12
+    )[0]
     expected = MU * LOAD_N_M * (1 - (1 - d0_over_a0) ** 2)
     assert f == pytest.approx(expected, rel=1e-6)
 
@@ -72,6 +73,7 @@ def test_kalker_matched_slope():
     n, a, b = 98.1e3, 7.1e-3, 5.35e-3
     xs = creep.saturation_creepage(n, a, b, MU, 80.77e9, 0.3)
     from diffwear_ti.physics.hertz import kalker_c11
+
     small = 1e-9
     slope = creep.carter_force(small, n, xs, MU) / small
     assert slope == pytest.approx(80.77e9 * a * b * kalker_c11(a / b, 0.3), rel=1e-6)
@@ -96,13 +98,15 @@ def test_pressure_slip_antiderivative_is_exact(xi_over_ka):
     d0 = xi / k
     lo, hi = slip.slip_zone(a0, d0)
     for x1 in np.linspace(lo, hi, 7):
-        exact = quad(lambda x: slip.pressure(x, p0, a0) * slip.slip(x, xi, a0, k), lo, x1, limit=200,
-                     epsabs=0, epsrel=1e-13)[0]
+        exact = quad(
+            lambda x: slip.pressure(x, p0, a0) * slip.slip(x, xi, a0, k), lo, x1, limit=200, epsabs=0, epsrel=1e-13
+        )[0]
         g = slip.pressure_slip_antiderivative(x1, p0, a0, d0, xi, k)
         assert g == pytest.approx(exact, rel=1e-10, abs=1e-12 * p0 * a0 * xi)
     # constant beyond the slip zone
     assert slip.pressure_slip_antiderivative(a0, p0, a0, d0, xi, k) == pytest.approx(
-        slip.pressure_slip_antiderivative(hi, p0, a0, d0, xi, k), rel=1e-14)
+        slip.pressure_slip_antiderivative(hi, p0, a0, d0, xi, k), rel=1e-14
+    )
 
 
 @pytest.mark.parametrize("xi_over_ka", [0.1, 0.6, 0.999, 1.0, 1.7])
@@ -123,6 +127,12 @@ def test_slip_zone_masses_are_the_antiderivative_over_equal_sub_intervals(xi_ove
         assert np.max(np.abs(masses - np.diff(g))) <= 1e-14 * total
         assert masses.sum() == pytest.approx(total, rel=1e-14)
         for q in (0, 5, n - 1):
-            exact = quad(lambda x: slip.pressure(x, p0, a0) * slip.slip(x, xi, a0, k),  # noqa: B023  # run at once
-                         edges[q], edges[q + 1], limit=200, epsabs=0, epsrel=1e-13)[0]
+            exact = quad(
+                lambda x: slip.pressure(x, p0, a0) * slip.slip(x, xi, a0, k),  # noqa: B023  # run at once
+                edges[q],
+                edges[q + 1],
+                limit=200,
+                epsabs=0,
+                epsrel=1e-13,
+            )[0]
             assert masses[q] == pytest.approx(exact, rel=1e-10, abs=1e-12 * total)

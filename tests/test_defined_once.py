@@ -38,15 +38,21 @@ def definitions(wanted):
 
 def literals(accept):
     """file:line of every number written in the source that ``accept`` accepts."""
-    return [f"{where}:{node.lineno}" for where, tree in sources() for node in ast.walk(tree)
-            if isinstance(node, ast.Constant) and isinstance(node.value, float) and accept(node.value)]
+    return [
+        f"{where}:{node.lineno}"
+        for where, tree in sources()
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Constant) and isinstance(node.value, float) and accept(node.value)
+    ]
 
 
 def test_exit_statuses_are_defined_once_in_exit_codes():
     found = definitions(lambda name: name.startswith("EXIT_"))
     assert set(found) == {"EXIT_BAD_INPUT", "EXIT_RUNAWAY", "EXIT_INTERRUPTED"}
-    assert all(places == [places[0]] and places[0].startswith("diffwear_ti/commands/exit_codes.py")
-               for places in found.values()), found
+    assert all(
+        places == [places[0]] and places[0].startswith("diffwear_ti/commands/exit_codes.py")
+        for places in found.values()
+    ), found
 
 
 def test_say_is_defined_once_in_core_log():

@@ -53,7 +53,12 @@ def test_units_on_two_workers_equal_one_process(client, one_process, tmp_path):
     assert_same_result(result, one_process[3.0])
     assert result.swept == one_process[3.0].swept
     assert sorted(p.name for p in (tmp_path / "ckpt" / "units").iterdir()) == [
-        "split.json", "unit_0000", "unit_0001", "unit_0002", "unit_0003"]
+        "split.json",
+        "unit_0000",
+        "unit_0001",
+        "unit_0002",
+        "unit_0003",
+    ]
 
 
 def test_cli_workers_writes_the_one_process_result(one_process, tmp_path):
@@ -105,8 +110,9 @@ def test_driver_resume_skips_finished_units_and_extends(client, one_process, tmp
     run_configs(sweep_data(3.0), client=client, unit_variants=1, checkpoint_dir=checkpoint)
     (checkpoint / "units" / "unit_0002" / "result.npz").unlink()
     said = []
-    again = run_configs(sweep_data(3.0), client=client, unit_variants=3, checkpoint_dir=checkpoint, resume=True,
-                        log=said.append)
+    again = run_configs(
+        sweep_data(3.0), client=client, unit_variants=3, checkpoint_dir=checkpoint, resume=True, log=said.append
+    )
     assert_same_result(again, one_process[3.0])
     assert any("4 unit(s)" in line and "3 finished before" in line for line in said), said
     longer = run_configs(sweep_data(4.0), client=client, unit_variants=3, checkpoint_dir=checkpoint, resume=True)
@@ -190,8 +196,18 @@ def test_a_port_that_is_no_scheduler_is_refused_within_the_timeout(short_study, 
     config.write_text(toml_text(data))
     start = time.perf_counter()
     out = tmp_path / "out"
-    status = main(["run", str(config), "--out", str(out), "--scheduler",
-                   f"tcp://127.0.0.1:{server.getsockname()[1]}", "--scheduler-timeout", "2"])
+    status = main(
+        [
+            "run",
+            str(config),
+            "--out",
+            str(out),
+            "--scheduler",
+            f"tcp://127.0.0.1:{server.getsockname()[1]}",
+            "--scheduler-timeout",
+            "2",
+        ]
+    )
     took = time.perf_counter() - start
     err = capsys.readouterr().err
     server.close()
@@ -207,10 +223,26 @@ def test_ctrl_c_on_a_local_cluster_is_one_line(tmp_path):
 
     config = tmp_path / "cfg.toml"
     config.write_text(toml_text(sweep_data(300.0)))  # long enough that the workers are mid-kernel
-    proc = subprocess.Popen([sys.executable, "-m", "diffwear_ti.cli", "run", str(config), "--out", str(tmp_path / "out"),
-                             "--workers", "2", "--threads", "1"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True,
-                            preexec_fn=sigint_as_a_terminal_has_it)  # noqa: PLW1509  # the test is one thread
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "diffwear_ti.cli",
+            "run",
+            str(config),
+            "--out",
+            str(tmp_path / "out"),
+            "--workers",
+            "2",
+            "--threads",
+            "1",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=sigint_as_a_terminal_has_it,  # noqa: PLW1509  # the test is one thread
+    )
     deadline = time.monotonic() + 60
     while not (tmp_path / "out" / "checkpoint" / "units" / "split.json").exists() and time.monotonic() < deadline:
         time.sleep(0.2)

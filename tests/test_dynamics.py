@@ -27,8 +27,15 @@ def run_one(engine, veh, profile=None, record_every=1):
 
 
 def reference(engine, members, rows, record_every=1):
-    return run_reference_passage(engine.track, members[0], rows[0], engine.section.row_x0_m,
-                                 engine.section.grid_spacing_m, engine.dt_s, record_every)
+    return run_reference_passage(
+        engine.track,
+        members[0],
+        rows[0],
+        engine.section.row_x0_m,
+        engine.section.grid_spacing_m,
+        engine.dt_s,
+        record_every,
+    )
 
 
 def rms_difference(a, b, base):
@@ -113,9 +120,14 @@ def test_constant_torque_creepage_rises_where_load_falls(engine, paper):
     assert xi[np.argmin(n)] > xi[np.argmax(n)]
     # and it follows the quasi-static creepage the torque needs at the instantaneous load (with the
     # lag of the wheel's inertia)
-    saturation = creep.saturation_creepage(n, rec["a_m"][0][section], rec["b_m"][0][section],
-                                           paper.contact.friction_coefficient, paper.rail.shear_modulus_pa,
-                                           paper.rail.poisson_ratio)
+    saturation = creep.saturation_creepage(
+        n,
+        rec["a_m"][0][section],
+        rec["b_m"][0][section],
+        paper.contact.friction_coefficient,
+        paper.rail.shear_modulus_pa,
+        paper.rail.poisson_ratio,
+    )
     quasi_static = creep.carter_creepage(veh.tractive_force_n, n, saturation, paper.contact.friction_coefficient)
     assert np.corrcoef(quasi_static, xi)[0, 1] > 0.85
     # at 10 mrad the load falls below T / (mu R): no steady creepage exists there, the creepage rises further
@@ -202,14 +214,14 @@ def test_ensemble_equals_members_alone(engine):
     members, rows = make_ensemble(engine)
     together = engine.run(members, rows, record_every=25)
     for k in range(members.shape[0]):
-        member = members[k:k + 1].copy()
+        member = members[k : k + 1].copy()
         member[0, layouts.MEMBER.row] = 0
         row = int(members[k, layouts.MEMBER.row])
-        alone = engine.run(member, rows[row:row + 1], record_every=25)
+        alone = engine.run(member, rows[row : row + 1], record_every=25)
         for name in ("normal_force_n", "creepage", "rail_deflection_m"):
             a, b = alone.records[name][0], together.records[name][k]
             ok = np.isfinite(b)
-            assert np.array_equal(a[:ok.sum()], b[ok]), (k, name)
+            assert np.array_equal(a[: ok.sum()], b[ok]), (k, name)
 
 
 @settings(max_examples=200, deadline=None)
@@ -222,10 +234,10 @@ def test_thread_bins_deal_every_member_once_to_equal_work(steps, n_bins):
     assert sorted(order.tolist()) == list(range(len(work)))
     assert bins[0] == 0 and bins[-1] == len(work) and np.all(np.diff(bins) >= 0)
     assert len(bins) - 1 == min(n_bins, max(len(work), 1))
-    loads = [work[order[bins[b]:bins[b + 1]]].sum() for b in range(len(bins) - 1)]
+    loads = [work[order[bins[b] : bins[b + 1]]].sum() for b in range(len(bins) - 1)]
     if len(work) > len(bins) - 1:
         for b in range(len(bins) - 1):
-            assert np.all(np.diff(order[bins[b]:bins[b + 1]]) > 0)
+            assert np.all(np.diff(order[bins[b] : bins[b + 1]]) > 0)
     if len(work):
         assert max(loads) - work.sum() / len(loads) <= work.max() + 1e-9
     again = member_rows.thread_bins(work, n_bins)
@@ -364,16 +376,21 @@ def test_co_running_track_tuned_to_the_beam(engine, paper):
     assert simple.basis.n_modes == 2
     # the fit: within 3 dB RMS over 20-2000 Hz, static stiffness within 5 % of the beam's at mid-span
     assert simple.track.fit_error_db < 3.0
-    beam_static = engine.track.rail_deflection(engine.track.static_deflection(engine.track.mid_span_m(), 1.0),
-                                               engine.track.mid_span_m())
+    beam_static = engine.track.rail_deflection(
+        engine.track.static_deflection(engine.track.mid_span_m(), 1.0), engine.track.mid_span_m()
+    )
     assert simple.track.static_compliance_m_n() == pytest.approx(beam_static, rel=0.05)
     veh = paper.vehicle("passenger_loco")
     members, rows = simple.build([(veh, dip(simple, 0.01), None)])
     result = simple.run(members, rows)
     ref = reference(simple, members, rows)
     section = result.records["x_wheel_m"][0] >= simple.section.start_m
-    assert rms_difference(result.records["normal_force_n"][0][section], ref["normal_force_n"][section],
-                          veh.static_wheel_load_n) < 0.01
+    assert (
+        rms_difference(
+            result.records["normal_force_n"][0][section], ref["normal_force_n"][section], veh.static_wheel_load_n
+        )
+        < 0.01
+    )
     # against the beam model: the dipped-weld peak force within 10 %, no sleeper-passing variation on a smooth rail
     beam_peak = engine.run(*engine.build([(veh, dip(engine, 0.01), None)]), record=False).summary["max_normal_force_n"]
     assert result.summary["max_normal_force_n"][0] == pytest.approx(beam_peak[0], rel=0.10)
@@ -385,8 +402,9 @@ def test_shared_run_in_equals_the_full_run_in(engine, paper):
     """Members started from the shared run-in state give the full passage's wear and summaries to 1e-9,
     on worn rails whose level at the section's start is not zero (the run-in ran at level 0)."""
     x = engine.section.section_x()
-    hardness = np.stack([profiles.weld_repair_hardness(x, 274.0, lam, 140.0, engine.section.weld_m, 0.03)
-                         for lam in (0.03, 0.07)])
+    hardness = np.stack(
+        [profiles.weld_repair_hardness(x, 274.0, lam, 140.0, engine.section.weld_m, 0.03) for lam in (0.03, 0.07)]
+    )
     cases = []
     for v, level in enumerate((-4e-5, 2e-5)):
         worn = level + profiles.cosine_irregularity(x, engine.section.weld_m, 0.07, -3e-5)
@@ -398,8 +416,15 @@ def test_shared_run_in_equals_the_full_run_in(engine, paper):
     engine.run_ins.clear()  # the session's engine: count this test's run-ins only
     shared = engine.run(members, rows, record=False, hardness_hv=hardness, share_run_in=True)
     assert np.max(np.abs(shared.wear - full_wear)) <= 1e-9 * np.max(np.abs(full_wear))
-    for name in ("max_normal_force_n", "min_normal_force_n", "max_creepage", "min_creepage", "max_p0_pa",
-                 "subsurface_yield_mean_max_ratio", "above_shakedown_low_max_ratio"):
+    for name in (
+        "max_normal_force_n",
+        "min_normal_force_n",
+        "max_creepage",
+        "min_creepage",
+        "max_p0_pa",
+        "subsurface_yield_mean_max_ratio",
+        "above_shakedown_low_max_ratio",
+    ):
         assert shared.summary[name] == pytest.approx(full.summary[name], rel=1e-9), name
     for name in ("steps", "loss_of_contact_steps", "two_point_steps", "subsurface_yield_mean_steps"):
         assert np.array_equal(shared.summary[name], full.summary[name]), name
@@ -415,15 +440,24 @@ def test_default_run_in_converged_over_the_monte_carlo_range(engine, paper):
     cases, members, rows = [], [], []
     for vehicle in paper.vehicles:
         for s, load, torque, mu in itertools.product((0.7, 1.3), (0.85, 1.15), (0.4, 1.6), (0.7, 1.3)):
-            cases.append((dataclasses.replace(vehicle, speed_km_h=vehicle.speed_km_h * s,
-                                              axle_load_t=vehicle.axle_load_t * load,
-                                              tractive_torque_n_m=vehicle.tractive_torque_n_m * torque),
-                          paper.contact.friction_coefficient * mu))
+            cases.append(
+                (
+                    dataclasses.replace(
+                        vehicle,
+                        speed_km_h=vehicle.speed_km_h * s,
+                        axle_load_t=vehicle.axle_load_t * load,
+                        tractive_torque_n_m=vehicle.tractive_torque_n_m * torque,
+                    ),
+                    paper.contact.friction_coefficient * mu,
+                )
+            )
     flat = np.zeros(engine.section.n_points)
     for k, (veh, mu) in enumerate(cases):
         rows.append(section_grid.contact_row(flat, paper, veh, engine.section))
         for run_in in (paper.numerics.run_in_length_m, 6.0):
-            members.append(member_rows.member_parameters(paper, veh, engine.section, engine.dt_s, k, mu, 0, run_in_m=run_in))
+            members.append(
+                member_rows.member_parameters(paper, veh, engine.section, engine.dt_s, k, mu, 0, run_in_m=run_in)
+            )
     result = engine.run(np.array(members), np.array(rows), record_every=5, share_run_in=False)
     grid = engine.section.section_x()
     worst = 0.0

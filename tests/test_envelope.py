@@ -15,8 +15,15 @@ from diffwear_ti.results.limits import acceptance_limits
 
 def envelope_data(**envelope):
     data = default_study_data()
-    data["envelope"] = {"magnitudes_hv": [100.0, 140.0], "min_variation_length_m": 0.01, "max_variation_length_m": 0.09,
-                            "scan_points": 5, "length_tolerance_m": 0.002, "service_life_mgt": 3.0, "flatness_limit_mm": 0.008}
+    data["envelope"] = {
+        "magnitudes_hv": [100.0, 140.0],
+        "min_variation_length_m": 0.01,
+        "max_variation_length_m": 0.09,
+        "scan_points": 5,
+        "length_tolerance_m": 0.002,
+        "service_life_mgt": 3.0,
+        "flatness_limit_mm": 0.008,
+    }
     data["envelope"].update(envelope)
     return data
 
@@ -34,8 +41,10 @@ def direct(config, env, magnitude_hv, length_m):
 
     base, variant_configs, _ = candidate_configs(config, env, [(magnitude_hv, length_m)])
     result = run_study(base, variant_configs=variant_configs)
-    return all(np.all(result.metrics[metric][:, 0] <= limit)
-               for _, metric, limit in acceptance_limits(variant_configs[0]).checked())
+    return all(
+        np.all(result.metrics[metric][:, 0] <= limit)
+        for _, metric, limit in acceptance_limits(variant_configs[0]).checked()
+    )
 
 
 def find(data):
@@ -51,8 +60,10 @@ def test_stopped_variants_leave_the_others_bit_identical(taichi_cpu):
     from diffwear_ti import Study, Variant, preset
     from diffwear_ti.study.run import run_study
 
-    variants = tuple(Variant(name=f"l{l}", hardness_model="weld_repair", variation_length_m=l / 1000,
-                             magnitude_hv=140.0) for l in (20, 40, 60))
+    variants = tuple(
+        Variant(name=f"l{l}", hardness_model="weld_repair", variation_length_m=l / 1000, magnitude_hv=140.0)
+        for l in (20, 40, 60)
+    )
     config = preset().replace(variants=variants, study=Study(total_mgt=3.0))
     full = run_study(config)
     stopped = run_study(config, freeze=lambda mgt, metrics: np.array([False, len(mgt) > 1, False]))
@@ -81,8 +92,9 @@ def test_not_monotone_in_lambda_gives_intervals(taichi_cpu):
     """The gradient peaks at mid lambda (Delta = 140 HV after 3 MGT: 0.20, 0.33, 0.32, 0.28 mrad at 30, 50, 70,
     90 mm): with a 0.3 mrad limit short and long repairs pass and mid ones fail. The envelope says so: not
     monotone, no single lambda, two passing intervals whose bisected ends pass when run directly."""
-    config, env, lines, _ = find(envelope_data(magnitudes_hv=[140.0], flatness_limit_mm=1.0, gradient_limit_mrad=0.3,
-                                               length_tolerance_m=0.004))
+    config, env, lines, _ = find(
+        envelope_data(magnitudes_hv=[140.0], flatness_limit_mm=1.0, gradient_limit_mrad=0.3, length_tolerance_m=0.004)
+    )
     line = lines[(140.0, "value")]
     assert not line.monotone and np.isnan(line.max_length_m)
     intervals = line.passing_intervals_m(env)
@@ -95,11 +107,11 @@ def test_not_monotone_in_lambda_gives_intervals(taichi_cpu):
 
 def test_intervals_from_a_pattern():
     """The interval bookkeeping on its own: scan pass/fail T F T T F over 0..4, brackets bisected to given ends."""
-    env = read_envelope(envelope_data(min_variation_length_m=0.001, max_variation_length_m=4.0,
-                                      length_tolerance_m=0.1))[1]
+    env = read_envelope(
+        envelope_data(min_variation_length_m=0.001, max_variation_length_m=4.0, length_tolerance_m=0.1)
+    )[1]
     fail = Verdict(False, "gradient", 2.0, 1.2)
-    brackets = [Bracket(0.4, 0.5, True, fail, 0), Bracket(1.6, 1.7, False, fail, 1),
-                Bracket(3.3, 3.4, True, fail, 3)]
+    brackets = [Bracket(0.4, 0.5, True, fail, 0), Bracket(1.6, 1.7, False, fail, 1), Bracket(3.3, 3.4, True, fail, 3)]
     line = EnvelopeLine(140.0, "value", [True, False, True, True, False], brackets, [], np.arange(5.0))
     assert not line.monotone
     assert line.passing_intervals_m(env) == [(0.001, 0.4), (1.7, 3.3)]
@@ -158,8 +170,11 @@ def test_envelope_csv_read_back(taichi_cpu, tmp_path):
     for row in rows:
         line = lines[(float(row["magnitude_hv"]), row["statistic"])]
         assert row["max_variation_length_mm"] == f"{1e3 * line.max_length_m:.0f}"
-        assert row["passing_intervals_mm"] == "; ".join(
-            f"{1e3 * a:.0f}-{1e3 * b:.0f}" for a, b in line.passing_intervals_m(env)) or "none"
+        assert (
+            row["passing_intervals_mm"]
+            == "; ".join(f"{1e3 * a:.0f}-{1e3 * b:.0f}" for a, b in line.passing_intervals_m(env))
+            or "none"
+        )
         assert row["length_tolerance_mm"] == "2" and row["flatness_limit_mm"] == "0.008"
         assert float(row["gradient_limit_mrad"]) == pytest.approx(limits.gradient_mrad, rel=1e-3)
         assert row["ramp_limit_mrad"] == "not applied"

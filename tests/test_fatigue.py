@@ -31,12 +31,18 @@ def passenger_patch(paper):
     curvature of the wheel)."""
     wheel = paper.vehicle("passenger_loco")
     normal_n = wheel.static_wheel_load_n
-    patch = hertz.hertz_ellipse(normal_n, 0.5 / wheel.wheel_radius_m, 0.5 / paper.rail.crown_radius_m,
-                                paper.rail.youngs_modulus_pa, paper.rail.poisson_ratio)
+    patch = hertz.hertz_ellipse(
+        normal_n,
+        0.5 / wheel.wheel_radius_m,
+        0.5 / paper.rail.crown_radius_m,
+        paper.rail.youngs_modulus_pa,
+        paper.rail.poisson_ratio,
+    )
     return wheel, normal_n, float(patch["a_m"]), float(patch["b_m"]), float(patch["p0_pa"])
 
 
 # ---------------------------------------------------------------- 1. the surface fatigue index
+
 
 def test_surface_index_by_hand_on_the_passenger_wheel(paper):
     """FI_surf = |T|/N - 2 pi a b k / (3 N) with T = torque / radius = 4500 / 0.46 N and k = (-90.7 + 2.876 * 274)
@@ -57,8 +63,9 @@ def test_surface_index_is_the_traction_less_k_over_p0(paper):
     shear_yield = 4.0e8
     for traction_n in (0.0, 0.1 * normal_n, 0.45 * normal_n):
         expected = traction_n / normal_n - shear_yield / p0_pa
-        assert fatigue.fi_surface(traction_n, normal_n, a_m, b_m, shear_yield) == pytest.approx(expected, rel=1e-13,
-                                                                                               abs=1e-15)
+        assert fatigue.fi_surface(traction_n, normal_n, a_m, b_m, shear_yield) == pytest.approx(
+            expected, rel=1e-13, abs=1e-15
+        )
 
 
 @pytest.mark.parametrize("mu_used", [0.1, 0.3, 0.5])
@@ -89,13 +96,19 @@ def test_the_two_yield_laws_are_those_of_the_plasticity_margins(paper):
     wheel, normal_n, a_m, b_m, _ = passenger_patch(paper)
     law = paper.plasticity
     se_pa = law.yield_standard_error_mpa * 1e6
-    mean, low = fatigue.fi_surface_at_yield_laws(wheel.tractive_force_n, normal_n, a_m, b_m, 274.0,
-                                                 law.yield_intercept_mpa * 1e6, law.yield_slope_mpa_per_hv * 1e6,
-                                                 se_pa)
+    mean, low = fatigue.fi_surface_at_yield_laws(
+        wheel.tractive_force_n,
+        normal_n,
+        a_m,
+        b_m,
+        274.0,
+        law.yield_intercept_mpa * 1e6,
+        law.yield_slope_mpa_per_hv * 1e6,
+        se_pa,
+    )
     assert pl.YIELD_LAWS == ("mean", "low")
     shear_yield = (law.yield_intercept_mpa + law.yield_slope_mpa_per_hv * 274.0) * 1e6 / math.sqrt(3.0)
-    assert mean == pytest.approx(fatigue.fi_surface(wheel.tractive_force_n, normal_n, a_m, b_m, shear_yield),
-                                 rel=1e-13)
+    assert mean == pytest.approx(fatigue.fi_surface(wheel.tractive_force_n, normal_n, a_m, b_m, shear_yield), rel=1e-13)
     rise = 2.0 * math.pi * a_m * b_m * se_pa / (3.0 * math.sqrt(3.0) * normal_n)
     assert low - mean == pytest.approx(rise, rel=1e-9)
     assert -0.19 < low < -0.17  # still no surface RCF at the weaker law
@@ -108,14 +121,20 @@ def test_an_unloaded_contact_is_refused():
 
 # ---------------------------------------------------------------- 2. the T-gamma damage function
 
+
 def test_the_defaults_are_the_shipped_table():
     """Fatigue()'s defaults are read from the parameter set that cites them: Burstow's 15, 65, 175 N, a peak of
     1e-5 per axle (100 000 axles to initiation), 0.1 mm; the switch ``enabled``, a model option, is no value of it
     (off by default)."""
     table = tomllib.loads(TABLE.read_text(encoding="utf-8"))["fatigue"]
     assert Fatigue().to_dict() == dict(table, enabled=False)
-    assert table == {"tgamma_threshold_n": 15.0, "tgamma_peak_n": 65.0, "tgamma_zero_n": 175.0,
-                     "peak_damage_per_axle": 1.0e-5, "initiation_depth_m": 1.0e-4}
+    assert table == {
+        "tgamma_threshold_n": 15.0,
+        "tgamma_peak_n": 65.0,
+        "tgamma_zero_n": 175.0,
+        "peak_damage_per_axle": 1.0e-5,
+        "initiation_depth_m": 1.0e-4,
+    }
 
 
 def test_the_table_is_no_parameter_set():
@@ -132,7 +151,7 @@ def test_damage_is_zero_up_to_the_threshold_and_from_the_upper_breakpoint():
 def test_damage_at_the_peak_and_the_midpoints_exactly():
     params = Fatigue()
     assert fatigue.tgamma_damage(65.0, params) == 1.0e-5
-    assert fatigue.tgamma_damage(40.0, params) == 0.5e-5   # (15 + 65) / 2
+    assert fatigue.tgamma_damage(40.0, params) == 0.5e-5  # (15 + 65) / 2
     assert fatigue.tgamma_damage(120.0, params) == 0.5e-5  # (65 + 175) / 2
 
 
@@ -168,8 +187,9 @@ def test_a_free_rolling_wheel_does_no_damage():
     """T gamma = |T gamma|: zero with no traction or with no creepage, and so no damage."""
     params = Fatigue()
     assert fatigue.wear_number_n(0.0, 0.003) == 0.0 and fatigue.wear_number_n(9.8e3, 0.0) == 0.0
-    assert fatigue.tgamma_damage(fatigue.wear_number_n(np.array([0.0, 9.8e3]), np.array([0.003, 0.0])),
-                                 params).tolist() == [0.0, 0.0]
+    assert fatigue.tgamma_damage(
+        fatigue.wear_number_n(np.array([0.0, 9.8e3]), np.array([0.003, 0.0])), params
+    ).tolist() == [0.0, 0.0]
     assert fatigue.wear_number_n(-9.8e3, -0.003) == pytest.approx(29.4, rel=1e-15)  # braking: the same
 
 
@@ -204,14 +224,18 @@ def test_the_papers_traffic_would_need_about_21_n_to_crack_before_wear(paper):
 
 # ---------------------------------------------------------------- the [fatigue] group in a config
 
-@pytest.mark.parametrize("key,value,named", [
-    ("tgamma_peak_n", 15.0, "fatigue.tgamma_peak_n"),
-    ("tgamma_zero_n", 60.0, "fatigue.tgamma_zero_n"),
-    ("peak_damage_per_axle", 0.0, "fatigue.peak_damage_per_axle"),
-    ("peak_damage_per_axle", 2.0, "fatigue.peak_damage_per_axle"),
-    ("initiation_depth_m", -1e-4, "fatigue.initiation_depth_m"),
-    ("tgamma_threshold_n", "15", "fatigue.tgamma_threshold_n"),
-])
+
+@pytest.mark.parametrize(
+    "key,value,named",
+    [
+        ("tgamma_peak_n", 15.0, "fatigue.tgamma_peak_n"),
+        ("tgamma_zero_n", 60.0, "fatigue.tgamma_zero_n"),
+        ("peak_damage_per_axle", 0.0, "fatigue.peak_damage_per_axle"),
+        ("peak_damage_per_axle", 2.0, "fatigue.peak_damage_per_axle"),
+        ("initiation_depth_m", -1e-4, "fatigue.initiation_depth_m"),
+        ("tgamma_threshold_n", "15", "fatigue.tgamma_threshold_n"),
+    ],
+)
 def test_bad_fatigue_values_are_refused_naming_the_key(tmp_path, capsys, paper, key, value, named):
     """From a file through the command line: exit 2, one message naming the key, no traceback, nothing run."""
     from diffwear_ti.cli import main
@@ -237,7 +261,9 @@ def test_a_config_without_fatigue_takes_the_defaults_and_writes_none(paper):
     changed = paper.replace(fatigue=Fatigue(initiation_depth_m=3e-4))
     refused, _ = config_differences([paper.to_dict()], [changed.to_dict()])
     assert refused and all(key.startswith("fatigue.") for key in refused)
-    assert any(key.startswith("fatigue.initiation_depth_m ('<absent>' in the checkpoint, 0.0003 now") for key in refused)
+    assert any(
+        key.startswith("fatigue.initiation_depth_m ('<absent>' in the checkpoint, 0.0003 now") for key in refused
+    )
 
 
 def test_a_set_fatigue_group_round_trips_through_toml(tmp_path, paper):
@@ -250,6 +276,7 @@ def test_a_set_fatigue_group_round_trips_through_toml(tmp_path, paper):
 
 
 # ---------------------------------------------------------------- 3. wear removes damage
+
 
 def test_without_wear_damage_accumulates():
     index = 0.0
@@ -303,8 +330,7 @@ def test_a_step_does_not_depend_on_how_it_is_cut(wear_m):
 
 def test_the_accrued_fraction_is_one_minus_exp_over_r():
     """(1 - exp(-r))/r against NumPy's expm1 across the series' bound, and 1 at r = 0."""
-    r = np.concatenate([np.geomspace(1e-12, 10.0, 400), [fatigue.SERIES_BELOW * (1 - 1e-12),
-                                                         fatigue.SERIES_BELOW]])
+    r = np.concatenate([np.geomspace(1e-12, 10.0, 400), [fatigue.SERIES_BELOW * (1 - 1e-12), fatigue.SERIES_BELOW]])
     assert fatigue.accrued_fraction(0.0) == 1.0
     assert np.allclose(fatigue.accrued_fraction(r), -np.expm1(-r) / r, rtol=2e-12, atol=0)
 

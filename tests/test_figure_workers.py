@@ -34,8 +34,24 @@ def test_figures_drawn_by_workers_are_the_files_drawn_in_one_process(tmp_path, m
     env = {k: v for k, v in os.environ.items() if k != WORKERS_ENV}
     env["SOURCE_DATE_EPOCH"] = "0"
     out = tmp_path / "run"
-    done = subprocess.run([sys.executable, "-m", "diffwear_ti.cli", "run", str(config), "--out", str(out),
-                           "--threads", "2", "--figure-workers", "2"], env=env, capture_output=True, text=True)
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "diffwear_ti.cli",
+            "run",
+            str(config),
+            "--out",
+            str(out),
+            "--threads",
+            "2",
+            "--figure-workers",
+            "2",
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+    )
     assert done.returncode == 0, done.stderr
     assert "Traceback" not in done.stderr
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "0")

@@ -26,16 +26,26 @@ def made_result(metrics, swept=None, weld_position_m=0.5, **study):
     1 m section with its weld at ``weld_position_m``: no engine."""
     n_steps, n = next(iter(metrics.values())).shape
     paper = preset()
-    config = paper.replace(variants=tuple(Variant(name=f"v{i}") for i in range(n)),
-                           section=dataclasses.replace(paper.section, weld_position_m=weld_position_m),
-                           study=dataclasses.replace(paper.study, **study))
+    config = paper.replace(
+        variants=tuple(Variant(name=f"v{i}") for i in range(n)),
+        section=dataclasses.replace(paper.section, weld_position_m=weld_position_m),
+        study=dataclasses.replace(paper.study, **study),
+    )
     full = {k: np.asarray(metrics.get(k, np.zeros((n_steps, n))), dtype=float) for k in METRIC_NAMES}
     x = np.linspace(0.0, 1.0, 11)
     profiles = np.zeros((n_steps, n, x.size)) + 1e-5 * np.arange(n_steps)[:, None, None] * np.cos(6 * x)
-    return StudyResult(config=config, x_m=x, hardness_hv=np.full((n, x.size), 274.0) + 20.0 * np.sin(6 * x),
-                       initial_profile_m=np.zeros((n, x.size)), mgt=np.arange(n_steps, dtype=float),
-                       profiles_m=profiles, wear_m=np.zeros((n_steps - 1, n, x.size)), metrics=full,
-                       diagnostics={k: np.zeros((n_steps - 1, n)) for k in DIAGNOSTIC_NAMES}, swept=swept or {})
+    return StudyResult(
+        config=config,
+        x_m=x,
+        hardness_hv=np.full((n, x.size), 274.0) + 20.0 * np.sin(6 * x),
+        initial_profile_m=np.zeros((n, x.size)),
+        mgt=np.arange(n_steps, dtype=float),
+        profiles_m=profiles,
+        wear_m=np.zeros((n_steps - 1, n, x.size)),
+        metrics=full,
+        diagnostics={k: np.zeros((n_steps - 1, n)) for k in DIAGNOSTIC_NAMES},
+        swept=swept or {},
+    )
 
 
 def swept_result(swept_values, seeds=(0,)):
@@ -75,8 +85,12 @@ def test_key_axes_take_the_unit_from_the_key():
 
 
 def test_torque_axis_in_newton_metres_and_plain_titles(drawn, tmp_path):
-    result = swept_result({"vehicle[0].tractive_torque_n_m": [-6000.0, -4000.0, -2000.0],
-                           "variant.variation_length_m": [0.01, 0.04, 0.07]})
+    result = swept_result(
+        {
+            "vehicle[0].tractive_torque_n_m": [-6000.0, -4000.0, -2000.0],
+            "variant.variation_length_m": [0.01, 0.04, 0.07],
+        }
+    )
     figures.plot_contours(result, tmp_path)
     ax = drawn[0].axes[0]
     assert ax.get_xlabel() == "tractive torque (N m)" and ax.get_ylabel() == "variation length lambda (mm)"
@@ -92,17 +106,22 @@ def test_torque_axis_in_newton_metres_and_plain_titles(drawn, tmp_path):
 
 
 def test_monte_carlo_titles_name_their_statistic(drawn, tmp_path):
-    result = swept_result({"variant.magnitude_hv": [60.0, 140.0], "variant.variation_length_m": [0.01, 0.07]},
-                          seeds=(0, 1, 2))
+    result = swept_result(
+        {"variant.magnitude_hv": [60.0, 140.0], "variant.variation_length_m": [0.01, 0.07]}, seeds=(0, 1, 2)
+    )
     figures.plot_contours(result, tmp_path)
     titles = [a.get_title() for a in drawn[0].axes if a.get_title()]
-    assert titles == (["mean over the realisations after 2 MGT"] * 2
-                      + ["95th percentile over the realisations after 2 MGT"] * 2
-                      + ["5th percentile over the realisations after 2 MGT"] * 2)
+    assert titles == (
+        ["mean over the realisations after 2 MGT"] * 2
+        + ["95th percentile over the realisations after 2 MGT"] * 2
+        + ["5th percentile over the realisations after 2 MGT"] * 2
+    )
     figures.plot_life(result, tmp_path)
     life_titles = [a.get_title() for a in drawn[1].axes if a.get_title()]
-    assert life_titles == ["life: median over the realisations of the MGT to the first limit broken",
-                           "life: 5th percentile over the realisations of the MGT to the first limit broken"]
+    assert life_titles == [
+        "life: median over the realisations of the MGT to the first limit broken",
+        "life: 5th percentile over the realisations of the MGT to the first limit broken",
+    ]
 
 
 def texts_of(fig):
@@ -118,17 +137,21 @@ def legend_texts(ax):
 def crossing_result(deviation_top_mm=0.3):
     """Two variants over six MGT steps: v0's deviation passes the 0.2 mm study limit first at step 3 and its
     gradient the 2.5 mrad limit first at step 4; v1 stays within both. ``deviation_top_mm`` is v0's last value."""
-    deviation = np.array([[0.0, 0.0], [0.05, 0.01], [0.12, 0.02], [0.21, 0.03], [0.25, 0.04],
-                          [deviation_top_mm, 0.05]])
+    deviation = np.array([[0.0, 0.0], [0.05, 0.01], [0.12, 0.02], [0.21, 0.03], [0.25, 0.04], [deviation_top_mm, 0.05]])
     gradient = np.array([[0.0, 0.0], [1.0, 0.2], [2.0, 0.4], [2.5, 0.6], [3.0, 0.8], [3.5, 1.0]])
-    return made_result({"vertical_deviation_mm": deviation, "max_gradient_mrad": gradient},
-                       flatness_limit_mm=0.2, gradient_limit_mrad=2.5)
+    return made_result(
+        {"vertical_deviation_mm": deviation, "max_gradient_mrad": gradient},
+        flatness_limit_mm=0.2,
+        gradient_limit_mrad=2.5,
+    )
 
 
 def with_weld_repair(result, variation_length_m, repair_length_m):
     """The result with every variant a weld repair of that lambda and repair length (the weld zone's)."""
-    variants = tuple(dataclasses.replace(v, variation_length_m=variation_length_m, repair_length_m=repair_length_m)
-                     for v in result.config.variants)
+    variants = tuple(
+        dataclasses.replace(v, variation_length_m=variation_length_m, repair_length_m=repair_length_m)
+        for v in result.config.variants
+    )
     return dataclasses.replace(result, config=result.config.replace(variants=variants))
 
 
@@ -140,8 +163,9 @@ def gid_lines(ax, gid):
 def test_profiles_zoom_on_the_weld_zone_at_a_few_labelled_mgt(drawn, tmp_path, weld_position_m, zone_mm):
     """lambda 50 mm and a 30 mm repair: the zone is 15 + 2 x 50 = 115 mm either side of the weld centre, cut at
     the section's start where the weld lies 50 mm from it; six of the eleven MGT, 0 and the last among them."""
-    result = with_weld_repair(made_result({"vertical_deviation_mm": np.zeros((11, 1))},
-                                          weld_position_m=weld_position_m), 0.05, 0.03)
+    result = with_weld_repair(
+        made_result({"vertical_deviation_mm": np.zeros((11, 1))}, weld_position_m=weld_position_m), 0.05, 0.03
+    )
     figures.plot_profiles(result, tmp_path)
     zone_ax, hardness_ax, full_ax = drawn[0].axes
     x_mm = 1e3 * (result.x_m - weld_position_m)
@@ -157,8 +181,9 @@ def test_profiles_zoom_on_the_weld_zone_at_a_few_labelled_mgt(drawn, tmp_path, w
             np.testing.assert_array_equal(line.get_ydata(), figures.profile_heights_mm(result, 0)[s])
     inside = (x_mm >= zone_mm[0]) & (x_mm <= zone_mm[1])
     profiles = figures.profile_heights_mm(result, 0)[steps]
-    seen = np.concatenate([profiles[:, inside].ravel()] + [[np.interp(end, x_mm, p) for p in profiles]
-                                                           for end in zone_mm])  # the lines within the zone
+    seen = np.concatenate(
+        [profiles[:, inside].ravel()] + [[np.interp(end, x_mm, p) for p in profiles] for end in zone_mm]
+    )  # the lines within the zone
     bottom, top = zone_ax.get_ylim()
     assert bottom <= seen.min() and seen.max() <= top and top - bottom < 1.2 * np.ptp(seen)  # zoomed in y too
     (hardness,) = hardness_ax.get_lines()
@@ -183,8 +208,9 @@ def band_edges(band, x):
 def test_realisations_are_drawn_as_their_median_and_percentile_bands(drawn, tmp_path):
     """Five Monte Carlo seeds at each of four points: four rows of profiles and four curves a metric, each the
     median over the point's five variants with its 5-95 % and 25-75 % bands, not a panel or curve a seed."""
-    result = swept_result({"variant.magnitude_hv": [60.0, 140.0], "variant.variation_length_m": [0.01, 0.07]},
-                          seeds=(0, 1, 2, 3, 4))
+    result = swept_result(
+        {"variant.magnitude_hv": [60.0, 140.0], "variant.variation_length_m": [0.01, 0.07]}, seeds=(0, 1, 2, 3, 4)
+    )
     result.profiles_m = result.profiles_m * np.linspace(0.5, 1.5, 20)[None, :, None]  # the seeds wear apart
     groups = figures.point_groups(result)
     assert [members for _, members in groups] == [list(range(5 * p, 5 * p + 5)) for p in range(4)]
@@ -201,8 +227,9 @@ def test_realisations_are_drawn_as_their_median_and_percentile_bands(drawn, tmp_
             np.testing.assert_allclose(edges, np.percentile(last, [low, high], axis=0), atol=1e-12)
     figures.plot_metrics(result, tmp_path)
     over = exceedance_mgt(result)
-    for ax, metric, limit in zip(drawn[1].axes[:2], ("vertical_deviation_mm", "max_gradient_mrad"),
-                                 ("flatness", "gradient")):
+    for ax, metric, limit in zip(
+        drawn[1].axes[:2], ("vertical_deviation_mm", "max_gradient_mrad"), ("flatness", "gradient")
+    ):
         curves = gid_lines(ax, figures.METRIC_LINE)
         assert [c.get_label() for c in curves] == [name for name, _ in groups]
         assert len(bands_of(ax)) == 2 * len(groups)
@@ -217,25 +244,40 @@ def test_realisations_are_drawn_as_their_median_and_percentile_bands(drawn, tmp_
 def test_calibration_draws_are_no_contour_axis(drawn, tmp_path):
     """A sweep over lambda with a calibration's parameter draws: one swept key, so no contours, and the profiles
     and metrics are drawn per lambda over its draws."""
-    result = made_result({"vertical_deviation_mm": np.arange(12.0).reshape(3, 4)},
-                         swept={"variant.variation_length_m": [0.01, 0.01, 0.07, 0.07], "calibration.draw": [0, 1, 0, 1]})
+    result = made_result(
+        {"vertical_deviation_mm": np.arange(12.0).reshape(3, 4)},
+        swept={"variant.variation_length_m": [0.01, 0.01, 0.07, 0.07], "calibration.draw": [0, 1, 0, 1]},
+    )
     assert figures.numeric_sweep_axes(result) is None
     assert figures.plot_contours(result, tmp_path) == [] and figures.plot_life(result, tmp_path) == []
     assert figures.point_groups(result) == [("variation_length_m=0.01", [0, 1]), ("variation_length_m=0.07", [2, 3])]
     seeds_only = made_result({"vertical_deviation_mm": np.zeros((2, 3))}, swept={"traffic.seed": [1, 2, 3]})
-    seeds_only = dataclasses.replace(seeds_only, config=seeds_only.config.replace(variants=tuple(
-        dataclasses.replace(v, name=f"weld_repair__seed={i + 1}") for i, v in enumerate(seeds_only.config.variants))))
+    seeds_only = dataclasses.replace(
+        seeds_only,
+        config=seeds_only.config.replace(
+            variants=tuple(
+                dataclasses.replace(v, name=f"weld_repair__seed={i + 1}")
+                for i, v in enumerate(seeds_only.config.variants)
+            )
+        ),
+    )
     assert figures.point_groups(seeds_only) == [("weld_repair", [0, 1, 2])]  # the median of every seed, not seed 1
     figures.plot_metrics(result, tmp_path)
-    np.testing.assert_array_equal([c.get_ydata() for c in gid_lines(drawn[0].axes[0], figures.METRIC_LINE)],
-                                  [[0.5, 4.5, 8.5], [2.5, 6.5, 10.5]])
+    np.testing.assert_array_equal(
+        [c.get_ydata() for c in gid_lines(drawn[0].axes[0], figures.METRIC_LINE)], [[0.5, 4.5, 8.5], [2.5, 6.5, 10.5]]
+    )
 
 
 def weld_row(result, v):
     """The assessment row plot_weld reads for variant v: a traverse of +-100 mm and the first MGT over each limit."""
     over = exceedance_mgt(result)
-    return {"traverse_from_mm": "-100", "traverse_to_mm": "100", "limiting_metric": "flatness", "limiting_x_mm": "",
-            **{f"first_mgt_over_{k}_limit": "never" if np.isinf(over[k][v]) else f"{over[k][v]:g}" for k in over}}
+    return {
+        "traverse_from_mm": "-100",
+        "traverse_to_mm": "100",
+        "limiting_metric": "flatness",
+        "limiting_x_mm": "",
+        **{f"first_mgt_over_{k}_limit": "never" if np.isinf(over[k][v]) else f"{over[k][v]:g}" for k in over},
+    }
 
 
 def test_the_weld_figure_is_from_the_weld_centre_and_marks_the_first_mgt_over_each_limit(drawn, tmp_path):
@@ -261,8 +303,10 @@ def test_limit_labels_stay_inside_their_axes_apart_and_clear_of_the_legend(drawn
     fig = drawn[0]
     fig.canvas.draw()
     a1, a2 = fig.axes
-    for ax, expected in ((a1, {0.1: "EN 14730-2 0.1 mm", 0.15: "EN 14730-2 0.15 mm", 0.2: "study limit 0.2 mm"}),
-                         (a2, {2.5: "gradient limit 2.5 mrad"})):
+    for ax, expected in (
+        (a1, {0.1: "EN 14730-2 0.1 mm", 0.15: "EN 14730-2 0.15 mm", 0.2: "study limit 0.2 mm"}),
+        (a2, {2.5: "gradient limit 2.5 mrad"}),
+    ):
         labels = limit_labels(ax)
         assert {t.get_position()[1]: t.get_text() for t in labels} == expected
         assert {line.get_ydata()[0] for line in ax.get_lines() if line.get_linestyle() in ("--", ":")} == set(expected)
@@ -282,13 +326,16 @@ def test_the_first_mgt_over_each_limit_is_marked(drawn, tmp_path):
     over = exceedance_mgt(result)
     assert over["flatness"][0] == 3.0 and over["gradient"][0] == 4.0  # the steps the made-up metrics cross at
     assert np.isinf(over["flatness"][1]) and np.isinf(over["gradient"][1])
-    for ax, metric, limit in zip(drawn[0].axes[:2], ("vertical_deviation_mm", "max_gradient_mrad"),
-                                 ("flatness", "gradient")):
+    for ax, metric, limit in zip(
+        drawn[0].axes[:2], ("vertical_deviation_mm", "max_gradient_mrad"), ("flatness", "gradient")
+    ):
         markers = [line for line in ax.get_lines() if line.get_gid() == figures.FIRST_OVER]
         assert len(markers) == 1  # v1 never goes over
         step = int(over[limit][0])
-        assert (markers[0].get_xdata()[0], markers[0].get_ydata()[0]) == (result.mgt[step],
-                                                                          result.metrics[metric][step, 0])
+        assert (markers[0].get_xdata()[0], markers[0].get_ydata()[0]) == (
+            result.mgt[step],
+            result.metrics[metric][step, 0],
+        )
         assert markers[0].get_markeredgecolor() == ax.get_lines()[0].get_color()  # v0's own colour
         assert "first over the limit" in legend_texts(ax)
 
@@ -301,7 +348,7 @@ def life_result(seeds=(0,)):
     deviation = np.zeros((4, len(combos)))
     for v, (length, magnitude, _) in enumerate(combos):
         if magnitude > 60.0:
-            deviation[1 if length == 0.01 else 3:, v] = 0.3
+            deviation[1 if length == 0.01 else 3 :, v] = 0.3
     swept = {"variant.variation_length_m": [c[0] for c in combos], "variant.magnitude_hv": [c[1] for c in combos]}
     if len(seeds) > 1:
         swept["traffic.seed"] = [c[2] for c in combos]
@@ -366,11 +413,13 @@ def test_qi_is_explained_once_where_a_figure_names_it(drawn, tmp_path):
     assert any(t.get_text().startswith("QI = 1: ") for t in limit_labels(drawn[0].axes[1]))
     figures.plot_metrics(crossing_result(), tmp_path)
     assert not qi_captions(drawn[1]) and not any("QI" in text for text in texts_of(drawn[1]))
-    result = swept_result({"variant.magnitude_hv": [60.0, 100.0, 140.0],
-                           "variant.variation_length_m": [0.01, 0.04, 0.07]})
+    result = swept_result(
+        {"variant.magnitude_hv": [60.0, 100.0, 140.0], "variant.variation_length_m": [0.01, 0.04, 0.07]}
+    )
     result.metrics["max_gradient_mrad"][-1] *= 2.5 / np.median(result.metrics["max_gradient_mrad"][-1])
-    result = dataclasses.replace(result, config=result.config.replace(
-        study=dataclasses.replace(result.config.study, gradient_limit_mrad=2.5)))
+    result = dataclasses.replace(
+        result, config=result.config.replace(study=dataclasses.replace(result.config.study, gradient_limit_mrad=2.5))
+    )
     figures.plot_contours(result, tmp_path)
     assert len(qi_captions(drawn[2])) == 1
     assert "QI = 1" in [t.get_text() for ax in drawn[2].axes for t in ax.texts]
@@ -385,8 +434,12 @@ def test_contour_labels_stay_inside_their_axes(drawn, tmp_path, plot):
     """Every contour label of a two-key sweep's figures, drawn, lies within its axes: none is cut off by an edge;
     each level is labelled once."""
     if plot == "contours":
-        result = swept_result({"vehicle[0].tractive_torque_n_m": [-6000.0, -4000.0, -2000.0],
-                               "variant.variation_length_m": [0.01, 0.04, 0.07]})
+        result = swept_result(
+            {
+                "vehicle[0].tractive_torque_n_m": [-6000.0, -4000.0, -2000.0],
+                "variant.variation_length_m": [0.01, 0.04, 0.07],
+            }
+        )
         figures.plot_contours(result, tmp_path)
     else:
         figures.plot_life(life_result(), tmp_path)
@@ -396,8 +449,9 @@ def test_contour_labels_stay_inside_their_axes(drawn, tmp_path, plot):
     assert labels
     for ax, label in labels:
         box = label.get_window_extent()
-        assert ax.bbox.x0 <= box.x0 and box.x1 <= ax.bbox.x1 and ax.bbox.y0 <= box.y0 and box.y1 <= ax.bbox.y1, \
+        assert ax.bbox.x0 <= box.x0 and box.x1 <= ax.bbox.x1 and ax.bbox.y0 <= box.y0 and box.y1 <= ax.bbox.y1, (
             label.get_text()
+        )
     for ax in fig.axes:
         for c in ax.collections:
             if isinstance(c, ContourSet) and not c.filled:
@@ -423,6 +477,7 @@ def test_the_readme_lists_what_a_run_writes(tmp_path, monkeypatch):
     """Every table and figure a run writes is in the README's list (each figure also as PDF), the contours and the
     life only under 'for a sweep over two numeric keys', as only such a sweep writes them. (The figures are built
     but not drawn: the names are save_figure's.)"""
+
     def names_only(fig, out_dir, name):
         figure_base.pyplot().close(fig)
         return [out_dir / f"{name}.png", out_dir / f"{name}.pdf"]

@@ -15,7 +15,7 @@ def test_volume_kept_and_zero_phase():
     f = contact_filter(w, DX, CUT)
     # the volume of the piecewise-linear row (the trapezoidal integral), to round-off
     assert np.trapezoid(f, dx=DX) == pytest.approx(np.trapezoid(w, dx=DX), rel=1e-12)
-    long_wave = np.sin(2 * np.pi * (X - 0.5) / 0.1) * np.exp(-((X - 0.5) / 0.1) ** 2)
+    long_wave = np.sin(2 * np.pi * (X - 0.5) / 0.1) * np.exp(-(((X - 0.5) / 0.1) ** 2))
     g = contact_filter(long_wave, DX, CUT)
     assert np.argmax(g) == np.argmax(long_wave)  # nothing shifts
     assert np.allclose(g, long_wave, atol=1e-3)

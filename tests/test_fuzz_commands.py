@@ -28,8 +28,12 @@ from diffwear_ti.report import tables
 from diffwear_ti.results.result import StudyResult
 from diffwear_ti.runs import workflow
 
-FUZZ = settings(max_examples=250, deadline=None, database=None,
-                suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+FUZZ = settings(
+    max_examples=250,
+    deadline=None,
+    database=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
 PROC = Path("/proc/diffwear_fuzz")
 """A path no file can be made at (/proc refuses a new file whatever the permission bits say)."""
 
@@ -66,11 +70,17 @@ def assert_refused(status, err, names):
 
 # ---------------------------------------------------------------- envelope
 
+
 def envelope_study(data):
     """``data`` with a small [envelope] table."""
-    data["envelope"] = {"magnitudes_hv": [100.0, 140.0], "min_variation_length_m": 0.01,
-                        "max_variation_length_m": 0.09, "scan_points": 3, "length_tolerance_m": 0.01,
-                        "service_life_mgt": 1.0}
+    data["envelope"] = {
+        "magnitudes_hv": [100.0, 140.0],
+        "min_variation_length_m": 0.01,
+        "max_variation_length_m": 0.09,
+        "scan_points": 3,
+        "length_tolerance_m": 0.01,
+        "service_life_mgt": 1.0,
+    }
     return data
 
 
@@ -79,16 +89,22 @@ def envelope_mutations():
     config data) of every invalid envelope the declarations and the search's own checks allow."""
     out = []
     for f in dataclasses.fields(Envelope):
-        values = ([[], "x", 100.0, [0.0], [-10.0], [math.nan], [math.inf], [100.0, 100.0], ["x"], [True],
-                   [100.0, -1.0]] if f.name == "magnitudes_hv" else invalid_values(f))
+        values = (
+            [[], "x", 100.0, [0.0], [-10.0], [math.nan], [math.inf], [100.0, 100.0], ["x"], [True], [100.0, -1.0]]
+            if f.name == "magnitudes_hv"
+            else invalid_values(f)
+        )
         out += [(f"envelope.{f.name} = {v!r}", f"envelope.{f.name}", {f.name: v}) for v in values]
     out += [
         ("Delta beyond twice the parent hardness", "magnitude_hv", {"magnitudes_hv": [600.0]}),
         ("min = max", "envelope.max_variation_length_m", {"min_variation_length_m": 0.09}),
         ("min > max", "envelope.max_variation_length_m", {"min_variation_length_m": 0.2}),
         ("lambda beyond the section", "envelope.max_variation_length_m", {"max_variation_length_m": 1.5}),
-        ("the whole range beyond the section", "envelope.max_variation_length_m",
-         {"min_variation_length_m": 2.0, "max_variation_length_m": 3.0}),
+        (
+            "the whole range beyond the section",
+            "envelope.max_variation_length_m",
+            {"min_variation_length_m": 2.0, "max_variation_length_m": 3.0},
+        ),
         ("tolerance = the scan's spacing", "envelope.length_tolerance_m", {"length_tolerance_m": 0.04}),
         ("tolerance > the scan's spacing", "envelope.length_tolerance_m", {"length_tolerance_m": 0.5}),
         ("realisations without drawn traffic", "envelope.realisations", {"realisations": 3}),
@@ -126,9 +142,13 @@ def base_mutation(data, mutation):
 
 
 @FUZZ
-@given(st.one_of(st.sampled_from(ENVELOPE_MUTATIONS).map(lambda m: ("envelope", m)),
-                 st.sampled_from(MUTATIONS).map(lambda m: ("base", m))),
-       st.sampled_from(["toml", "toml", "toml", "non_utf8", "broken_toml", "folder", "missing"]))
+@given(
+    st.one_of(
+        st.sampled_from(ENVELOPE_MUTATIONS).map(lambda m: ("envelope", m)),
+        st.sampled_from(MUTATIONS).map(lambda m: ("base", m)),
+    ),
+    st.sampled_from(["toml", "toml", "toml", "non_utf8", "broken_toml", "folder", "missing"]),
+)
 def test_fuzzed_envelopes_are_refused_cleanly(short_study, tmp_path_factory, capsys, no_start, mutation, damage):
     """At least 200 broken envelope configs: an [envelope] key of the wrong type, out of range or non-finite, a
     lambda range upside down or beyond the section, a tolerance no finer than the scan, the table missing or
@@ -179,8 +199,17 @@ HEADERS = {
 }
 """The header lines a traverse is fuzzed with, and how the reader takes them (docs/workflows.md: named columns
 in any order with their units; two unnamed columns are position mm and HV; three unnamed ones are refused)."""
-REFUSED_DAMAGES = ("nul", "one_row", "header_only", "empty", "non_numeric", "non_finite", "missing_column",
-                   "unsorted", "duplicate")
+REFUSED_DAMAGES = (
+    "nul",
+    "one_row",
+    "header_only",
+    "empty",
+    "non_numeric",
+    "non_finite",
+    "missing_column",
+    "unsorted",
+    "duplicate",
+)
 """What makes any traverse unreadable (a Latin-1 comment is read, with a note: tests/test_readers.py)."""
 SECTION_M, CELL_M, MIN_CELLS, HARDNESS_HV = 1.0, 2.0e-4, 5, (150.0, 600.0)
 """The default study's section and grid, and the plausibility bounds of a traverse (docs/workflows.md)."""
@@ -276,10 +305,14 @@ GEOMETRIES = {
 
 
 @FUZZ
-@given(traverse_text(), st.sampled_from(["absent"] * 5 + sorted(GEOMETRIES)),
-       st.sampled_from(["file"] * 5 + ["folder"] * 2 + ["missing", "empty_folder", "twice"]))
-def test_fuzzed_traverses_are_refused_cleanly_or_accepted(short_study, tmp_path_factory, capsys, no_start, traverse,
-                                                          geometry, welds):
+@given(
+    traverse_text(),
+    st.sampled_from(["absent"] * 5 + sorted(GEOMETRIES)),
+    st.sampled_from(["file"] * 5 + ["folder"] * 2 + ["missing", "empty_folder", "twice"]),
+)
+def test_fuzzed_traverses_are_refused_cleanly_or_accepted(
+    short_study, tmp_path_factory, capsys, no_start, traverse, geometry, welds
+):
     """At least 200 traverses: random delimiters, decimal commas, headers in any order and unit (mm or m,
     HV or HB), missing columns, NUL bytes, non-UTF-8, one row, non-numeric or non-finite cells, unsorted or
     duplicate positions, spans of a few um to 2 m, hardness of 100-700 HV, random text and bytes; a measured
@@ -299,8 +332,13 @@ def test_fuzzed_traverses_are_refused_cleanly_or_accepted(short_study, tmp_path_
         hardness.with_name("t_geometry.csv").write_text(geometry_text)
     if welds == "empty_folder":
         (tmp / "none").mkdir()
-    args = {"file": [hardness], "folder": [hardness.parent], "missing": [tmp / "nope.csv"],
-            "empty_folder": [tmp / "none"], "twice": [hardness, hardness.parent]}[welds]
+    args = {
+        "file": [hardness],
+        "folder": [hardness.parent],
+        "missing": [tmp / "nope.csv"],
+        "empty_folder": [tmp / "none"],
+        "twice": [hardness, hardness.parent],
+    }[welds]
     status, err = outcome(capsys, ["assess", config, *args, "--out", out])
     event(f"{welds}: expected {expected}, got {status}")
     assert not out.exists()
@@ -310,8 +348,11 @@ def test_fuzzed_traverses_are_refused_cleanly_or_accepted(short_study, tmp_path_
         assert expected is not False and geometry_ok, (damage, raw[:200])
     else:
         assert expected is not True or not geometry_ok, (damage, raw[:200], err)
-        assert_refused(status, err, [hardness.resolve(), hardness.resolve().with_name("t_geometry.csv"),
-                                     "variant[0].geometry_csv: t: "])
+        assert_refused(
+            status,
+            err,
+            [hardness.resolve(), hardness.resolve().with_name("t_geometry.csv"), "variant[0].geometry_csv: t: "],
+        )
 
 
 def test_assess_refuses_a_sweep_and_a_missing_config(short_study, tmp_path, capsys):
@@ -328,6 +369,7 @@ def test_assess_refuses_a_sweep_and_a_missing_config(short_study, tmp_path, caps
 
 
 # ---------------------------------------------------------------- export and plot
+
 
 class Good(tuple):
     """(bytes, arrays, meta data) of the good result.npz, named in one word where hypothesis shows an example."""
@@ -348,24 +390,74 @@ def good_result(tmp_path_factory):
     return Good((path.read_bytes(), arrays, json.loads(str(arrays.pop("meta_json")))))
 
 
-ARRAY_NAMES = ("x_m", "hardness_hv", "initial_profile_m", "mgt", "profiles_m", "wear_m", "metric__vertical_deviation_mm",
-               "metric__max_gradient_mrad", "diagnostic__peak_p0_mpa", "diagnostic__runaway_cause",
-               "diagnostic__surface_plastic_flow_x_m")
-META_DAMAGES = ("not_json", "a_list", "version_99", "version_text", "no_version", "no_config", "bad_config_value",
-                "unknown_config_key", "swept_short", "swept_not_a_table", "variant_configs_short", "timings_a_list")
+ARRAY_NAMES = (
+    "x_m",
+    "hardness_hv",
+    "initial_profile_m",
+    "mgt",
+    "profiles_m",
+    "wear_m",
+    "metric__vertical_deviation_mm",
+    "metric__max_gradient_mrad",
+    "diagnostic__peak_p0_mpa",
+    "diagnostic__runaway_cause",
+    "diagnostic__surface_plastic_flow_x_m",
+)
+META_DAMAGES = (
+    "not_json",
+    "a_list",
+    "version_99",
+    "version_text",
+    "no_version",
+    "no_config",
+    "bad_config_value",
+    "unknown_config_key",
+    "swept_short",
+    "swept_not_a_table",
+    "variant_configs_short",
+    "timings_a_list",
+)
 
 
 @st.composite
 def damages(draw):
     """What is done to the good result.npz: (kind, details)."""
-    kind = draw(st.sampled_from(["intact", "drop", "truncate", "dtype", "shape", "non_finite", "meta", "cut", "flip",
-                                 "random", "text", "empty", "folder", "missing", "foreign"]))
+    kind = draw(
+        st.sampled_from(
+            [
+                "intact",
+                "drop",
+                "truncate",
+                "dtype",
+                "shape",
+                "non_finite",
+                "meta",
+                "cut",
+                "flip",
+                "random",
+                "text",
+                "empty",
+                "folder",
+                "missing",
+                "foreign",
+            ]
+        )
+    )
     if kind in ("drop", "truncate", "dtype", "shape", "non_finite"):
-        details = (draw(st.sampled_from(ARRAY_NAMES + (("meta_json",) if kind == "drop" else ()))),
-                   draw(st.sampled_from({"truncate": [0, 1, 2], "shape": ["scalar", "flat", "extra_axis", "swap"],
-                                         "dtype": ["U8", "S8", "complex128", "object", "bool", "int64", "float32"],
-                                         "non_finite": [math.nan, math.inf, -math.inf]}.get(kind, [None]))),
-                   draw(st.booleans()))
+        details = (
+            draw(st.sampled_from(ARRAY_NAMES + (("meta_json",) if kind == "drop" else ()))),
+            draw(
+                st.sampled_from(
+                    {
+                        "truncate": [0, 1, 2],
+                        "shape": ["scalar", "flat", "extra_axis", "swap"],
+                        "dtype": ["U8", "S8", "complex128", "object", "bool", "int64", "float32"],
+                        "non_finite": [math.nan, math.inf, -math.inf],
+                    }.get(kind, [None])
+                )
+            ),
+            draw(st.booleans()),
+        )
     elif kind == "meta":
         details = draw(st.sampled_from(META_DAMAGES))
     elif kind in ("cut", "flip"):
@@ -384,14 +476,18 @@ def damaged_meta(meta, which):
         return "{not json"
     if which == "a_list":
         return "[1, 2]"
-    edits = {"version_99": lambda m: m.update(format_version=99), "version_text": lambda m: m.update(format_version="1"),
-             "no_version": lambda m: m.pop("format_version"), "no_config": lambda m: m.pop("config"),
-             "bad_config_value": lambda m: m["config"]["contact"].update(friction_coefficient=-1.0),
-             "unknown_config_key": lambda m: m["config"]["rail"].update(bogus=1.0),
-             "swept_short": lambda m: m["swept"].update({"variant.magnitude_hv": [80.0]}),
-             "swept_not_a_table": lambda m: m.update(swept=[1, 2]),
-             "variant_configs_short": lambda m: m.update(variant_configs=m["variant_configs"][:1]),
-             "timings_a_list": lambda m: m.update(timings=[1.0])}
+    edits = {
+        "version_99": lambda m: m.update(format_version=99),
+        "version_text": lambda m: m.update(format_version="1"),
+        "no_version": lambda m: m.pop("format_version"),
+        "no_config": lambda m: m.pop("config"),
+        "bad_config_value": lambda m: m["config"]["contact"].update(friction_coefficient=-1.0),
+        "unknown_config_key": lambda m: m["config"]["rail"].update(bogus=1.0),
+        "swept_short": lambda m: m["swept"].update({"variant.magnitude_hv": [80.0]}),
+        "swept_not_a_table": lambda m: m.update(swept=[1, 2]),
+        "variant_configs_short": lambda m: m.update(variant_configs=m["variant_configs"][:1]),
+        "timings_a_list": lambda m: m.update(timings=[1.0]),
+    }
     edits[which](meta)
     return json.dumps(meta)
 
@@ -413,7 +509,7 @@ def write_damaged(folder, good, kind, details):
     path = folder / "result.npz"
     if kind in ("cut", "flip"):
         k = int(details[0] * len(raw))
-        data = raw[:k] if kind == "cut" else raw[:k] + bytes([raw[k] ^ (1 << details[1])]) + raw[k + 1:]
+        data = raw[:k] if kind == "cut" else raw[:k] + bytes([raw[k] ^ (1 << details[1])]) + raw[k + 1 :]
         path.write_bytes(data)
         return path, True if kind == "cut" else None
     simple = {"random": details, "text": b"not a result\n", "empty": b""}
@@ -481,8 +577,11 @@ def read_damaged(path, refused, damage, good):
         _, arrays, meta = good
         for name, array in arrays.items():
             kind, _, key = name.partition("__")
-            held = {"metric": result.metrics, "diagnostic": result.diagnostics}[kind][key] if key else getattr(
-                result, name)
+            held = (
+                {"metric": result.metrics, "diagnostic": result.diagnostics}[kind][key]
+                if key
+                else getattr(result, name)
+            )
             assert np.array_equal(held, array), name
         assert result.config.to_dict() == meta["config"] and result.swept == meta["swept"]
     return result
@@ -504,13 +603,21 @@ def test_fuzzed_exports_are_refused_cleanly_or_written(tmp_path_factory, capsys,
     path, refused = write_damaged(tmp, good_result, *damage)
     loaded = read_damaged(path, refused, damage, good_result)
     before = path.read_bytes() if path.is_file() else None
-    target = {"fresh": tmp / "r.nc", "existing": tmp / "old.nc", "self": path, "self_dotted": tmp / "." / path.name,
-              "overwrite": tmp / "old.nc", "folder": tmp, "missing_parent": tmp / "none" / "r.nc",
-              "proc": PROC / "r.nc"}[target_kind]
+    target = {
+        "fresh": tmp / "r.nc",
+        "existing": tmp / "old.nc",
+        "self": path,
+        "self_dotted": tmp / "." / path.name,
+        "overwrite": tmp / "old.nc",
+        "folder": tmp,
+        "missing_parent": tmp / "none" / "r.nc",
+        "proc": PROC / "r.nc",
+    }[target_kind]
     if target_kind in ("existing", "overwrite"):
         target.write_bytes(b"an older file")
-    status, err = outcome(capsys, ["export", path, "--netcdf", target] + (["--overwrite"] if target_kind ==
-                                                                           "overwrite" else []))
+    status, err = outcome(
+        capsys, ["export", path, "--netcdf", target] + (["--overwrite"] if target_kind == "overwrite" else [])
+    )
     event(f"{damage[0]}: read {loaded is not None}, exit {status}")
     assert (path.read_bytes() if path.is_file() else None) == before
     assert not list(tmp.glob(".*partial*"))
@@ -534,29 +641,35 @@ def test_fuzzed_exports_are_refused_cleanly_or_written(tmp_path_factory, capsys,
 
 def central_directory_field(offset, change):
     """The good file with a field of its first central-directory entry changed (``offset`` bytes into it)."""
+
     def damage(raw, arrays, meta):
         at = raw.index(b"PK\x01\x02") + offset
-        return raw[:at] + change(raw[at:at + 2]) + raw[at + 2:]
+        return raw[:at] + change(raw[at : at + 2]) + raw[at + 2 :]
+
     return damage
 
 
 def meta_header(shape):
     """The good file with the .npy header of its meta_json member (the one 0-d array) claiming ``shape``."""
+
     def damage(raw, arrays, meta):
         old = b"'shape': (), }"
         return raw.replace(old + b" " * (len(shape) - len(old)), shape, 1)
+
     return damage
 
 
 def with_array(name, value):
     def damage(raw, arrays, meta):
         return {**arrays, name: value}, meta
+
     return damage
 
 
 def with_meta(change):
     def damage(raw, arrays, meta):
         return arrays, change(json.loads(json.dumps(meta)))
+
     return damage
 
 
@@ -569,7 +682,8 @@ FOUND = {
     "a swept key with one value for four variants": with_meta(lambda meta: {**meta, "swept": {"a": [1.0]}}),
     "the swept values not a table": with_meta(lambda meta: {**meta, "swept": [1.0]}),
     "one variant config for four variants": with_meta(
-        lambda meta: {**meta, "variant_configs": meta["variant_configs"][:1]}),
+        lambda meta: {**meta, "variant_configs": meta["variant_configs"][:1]}
+    ),
     "x as a 1 x 11 array": with_array("x_m", np.linspace(0.0, 1.0, 11)[None]),
     "a metric of text": with_array("metric__vertical_deviation_mm", np.full((3, 4), "0.1")),
     "a complex metric": with_array("metric__max_gradient_mrad", np.zeros((3, 4), dtype=complex)),
@@ -595,8 +709,10 @@ def test_the_damages_the_fuzz_found_are_refused(tmp_path, capsys, good_result, f
         np.savez(path, meta_json=np.array(json.dumps(meta)), **arrays)
     with pytest.raises(ParameterError, match="diffwear result"):
         StudyResult.load(path)
-    for args, written in ((["export", path, "--netcdf", tmp_path / "r.nc"], tmp_path / "r.nc"),
-                          (["plot", path, "--out", tmp_path / "figs"], tmp_path / "figs")):
+    for args, written in (
+        (["export", path, "--netcdf", tmp_path / "r.nc"], tmp_path / "r.nc"),
+        (["plot", path, "--out", tmp_path / "figs"], tmp_path / "figs"),
+    ):
         assert_refused(*outcome(capsys, args), [path])
         assert not written.exists()
 
@@ -605,8 +721,10 @@ def tables_only(result, out_dir):
     """plot_all without its figures: the tables a readable result gives (the fuzz keeps to the refusals)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    return [tables.write_metrics_csv(result, out_dir / "metrics.csv"),
-            tables.write_exceedance_csv(result, out_dir / "exceedance.csv")]
+    return [
+        tables.write_metrics_csv(result, out_dir / "metrics.csv"),
+        tables.write_exceedance_csv(result, out_dir / "exceedance.csv"),
+    ]
 
 
 PLOT_OUTS = ("own", "fresh", "nested", "file", "proc", "other_run", "other_run_overwrite")
@@ -632,14 +750,22 @@ def test_fuzzed_plots_refuse_before_drawing(tmp_path_factory, capsys, monkeypatc
     other.mkdir()
     (other / "written_by.txt").write_text("run\n")
     (other / "metrics.csv").write_text("another run's table\n")
-    out = {"own": None, "fresh": tmp / "figs", "nested": tmp / "a" / "b", "file": tmp / "figs.txt", "proc": PROC,
-           "other_run": other, "other_run_overwrite": other}[out_kind]
+    out = {
+        "own": None,
+        "fresh": tmp / "figs",
+        "nested": tmp / "a" / "b",
+        "file": tmp / "figs.txt",
+        "proc": PROC,
+        "other_run": other,
+        "other_run_overwrite": other,
+    }[out_kind]
     if out_kind == "file":
         out.write_text("a file")
     before_own, before_other = snapshot(tmp), snapshot(other)
     before = path.read_bytes() if path.is_file() else None
-    args = ["plot", path] + ([] if out is None else ["--out", out]) + (["--overwrite"] if "overwrite" in out_kind
-                                                                          else [])
+    args = (
+        ["plot", path] + ([] if out is None else ["--out", out]) + (["--overwrite"] if "overwrite" in out_kind else [])
+    )
     if loaded is not None:
         monkeypatch.setattr(plot_command, "plot_all", tables_only)
     status, err = outcome(capsys, args)

@@ -32,8 +32,15 @@ def flat_rail():
 @pytest.fixture(scope="module")
 def hertz_contact(wheel, flat_rail):
     config, vehicle, _ = wheel
-    return hb.wheel_on_rail(config, vehicle, *flat_rail, 0.0, normal_load_n=vehicle.static_wheel_load_n,
-                            cells=HERTZ_CELLS, extent=HERTZ_EXTENT)
+    return hb.wheel_on_rail(
+        config,
+        vehicle,
+        *flat_rail,
+        0.0,
+        normal_load_n=vehicle.static_wheel_load_n,
+        cells=HERTZ_CELLS,
+        extent=HERTZ_EXTENT,
+    )
 
 
 def ray_length(theta, u_m, v_m, half_x, half_y):
@@ -54,13 +61,23 @@ def test_love_coefficient_is_the_integral_of_one_over_r(u_m, v_m):
 
     half_x, half_y = 0.5e-3, 0.3e-3
     if abs(u_m) <= half_x and abs(v_m) <= half_y:
-        corners = sorted(np.mod(np.arctan2(sy * half_y - v_m, sx * half_x - u_m), 2 * np.pi)
-                         for sx in (-1, 1) for sy in (-1, 1))
-        exact, _ = quad(ray_length, 0.0, 2 * np.pi, args=(u_m, v_m, half_x, half_y), points=corners,
-                        epsabs=0.0, epsrel=1e-12, limit=200)
+        corners = sorted(
+            np.mod(np.arctan2(sy * half_y - v_m, sx * half_x - u_m), 2 * np.pi) for sx in (-1, 1) for sy in (-1, 1)
+        )
+        exact, _ = quad(
+            ray_length,
+            0.0,
+            2 * np.pi,
+            args=(u_m, v_m, half_x, half_y),
+            points=corners,
+            epsabs=0.0,
+            epsrel=1e-12,
+            limit=200,
+        )
     else:
-        exact, _ = dblquad(lambda y, x: 1.0 / np.hypot(u_m - x, v_m - y), -half_x, half_x, -half_y, half_y,
-                           epsabs=0.0, epsrel=1e-11)
+        exact, _ = dblquad(
+            lambda y, x: 1.0 / np.hypot(u_m - x, v_m - y), -half_x, half_x, -half_y, half_y, epsabs=0.0, epsrel=1e-11
+        )
     assert float(hb.love_rectangle(u_m, v_m, half_x, half_y)) == pytest.approx(exact, rel=1e-8)
 
 
@@ -126,8 +143,9 @@ def test_load_and_approach_agree(wheel, flat_rail, hertz_contact):
     """Solved at the approach the load's solve found, the contact carries that load back (1e-6: the solves stop
     at a 1e-10 change of the pressure) with the same patch."""
     config, vehicle, _ = wheel
-    again = hb.wheel_on_rail(config, vehicle, *flat_rail, 0.0, approach_m=hertz_contact.approach_m,
-                             cells=HERTZ_CELLS, extent=HERTZ_EXTENT)
+    again = hb.wheel_on_rail(
+        config, vehicle, *flat_rail, 0.0, approach_m=hertz_contact.approach_m, cells=HERTZ_CELLS, extent=HERTZ_EXTENT
+    )
     assert again.normal_force_n == pytest.approx(vehicle.static_wheel_load_n, rel=1e-6)
     assert np.array_equal(again.pressure_pa > 0.0, hertz_contact.pressure_pa > 0.0)
     assert again.a_m == pytest.approx(hertz_contact.a_m, rel=1e-6)

@@ -13,16 +13,22 @@ from diffwear_ti.physics.profiles import read_profile_points, weld_repair_hardne
 WELDS = Path(__file__).resolve().parents[1] / "studies" / "welds"
 
 
-@pytest.mark.parametrize("before, after, delta_hv, repair_m, weld_hv, spacing_m, on_grid", [
-    (0.045, 0.045, 120.0, 0.03, 240.0, 2e-3, True),      # aluminothermic, weld metal softer
-    (0.01537, 0.01537, 60.0, 0.02, None, 1e-3, False),   # flash butt, off the search grid
-    (0.030, 0.0617, 120.0, 0.025, 250.0, 2e-4, True),    # asymmetric, dense
-    (0.080, 0.070, 90.0, 0.05, 300.0, 5e-3, True),       # wide, weld metal harder
-])
+@pytest.mark.parametrize(
+    "before, after, delta_hv, repair_m, weld_hv, spacing_m, on_grid",
+    [
+        (0.045, 0.045, 120.0, 0.03, 240.0, 2e-3, True),  # aluminothermic, weld metal softer
+        (0.01537, 0.01537, 60.0, 0.02, None, 1e-3, False),  # flash butt, off the search grid
+        (0.030, 0.0617, 120.0, 0.025, 250.0, 2e-4, True),  # asymmetric, dense
+        (0.080, 0.070, 90.0, 0.05, 300.0, 5e-3, True),  # wide, weld metal harder
+    ],
+)
 def test_noise_free_repairs_are_recovered(before, after, delta_hv, repair_m, weld_hv, spacing_m, on_grid):
     x = np.arange(-0.15, 0.15 + 1e-12, spacing_m)
-    h = np.where(x < 0, weld_repair_hardness(x, 274.0, before, delta_hv, 0.0, repair_m, weld_hv=weld_hv),
-                 weld_repair_hardness(x, 274.0, after, delta_hv, 0.0, repair_m, weld_hv=weld_hv))
+    h = np.where(
+        x < 0,
+        weld_repair_hardness(x, 274.0, before, delta_hv, 0.0, repair_m, weld_hv=weld_hv),
+        weld_repair_hardness(x, 274.0, after, delta_hv, 0.0, repair_m, weld_hv=weld_hv),
+    )
     fit = fit_weld_repair(x, h)
     for side, length in ((fit.before, before), (fit.after, after)):
         assert abs(side.variation_length_m - length) <= FINE_STEP_M  # the search's resolution
@@ -33,8 +39,14 @@ def test_noise_free_repairs_are_recovered(before, after, delta_hv, repair_m, wel
         assert fit.rms_hv < 1e-9
 
 
-@pytest.mark.parametrize("name, before_m, after_m, delta_hv, repair_m", [
-    ("weld_A", 0.015, 0.015, 60.0, 0.02), ("weld_B", 0.045, 0.045, 120.0, 0.03), ("weld_C", 0.030, 0.060, 120.0, 0.03)])
+@pytest.mark.parametrize(
+    "name, before_m, after_m, delta_hv, repair_m",
+    [
+        ("weld_A", 0.015, 0.015, 60.0, 0.02),
+        ("weld_B", 0.045, 0.045, 120.0, 0.03),
+        ("weld_C", 0.030, 0.060, 120.0, 0.03),
+    ],
+)
 def test_the_synthetic_surveys_give_the_repairs_they_were_drawn_from(name, before_m, after_m, delta_hv, repair_m):
     """studies/welds/make_traverses.py draws each from a known repair with a 4 HV scatter: lambda within 2 mm,
     Delta within 8 HV (the scatter over the few readings of a heat-affected zone), the residual the scatter."""

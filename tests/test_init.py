@@ -28,8 +28,20 @@ from diffwear_ti.runs.sweep import plan
 
 TEMPLATES = ("weld", "envelope", "assess", "monte_carlo")
 WELDS = Path(__file__).parent.parent / "studies" / "welds"
-DECLARED = (groups.Rail, groups.Track, groups.Section, vehicle.Vehicle, groups.Contact, groups.WearLaw,
-            groups.Numerics, groups.Study, groups.Traffic, groups.Plasticity, groups.Variant, Envelope)
+DECLARED = (
+    groups.Rail,
+    groups.Track,
+    groups.Section,
+    vehicle.Vehicle,
+    groups.Contact,
+    groups.WearLaw,
+    groups.Numerics,
+    groups.Study,
+    groups.Traffic,
+    groups.Plasticity,
+    groups.Variant,
+    Envelope,
+)
 
 
 def written(tmp_path, template, name="case.toml"):
@@ -169,15 +181,20 @@ def test_an_existing_file_is_refused_unless_overwrite(tmp_path, capsys):
     assert "grade" in tomllib.loads(path.read_text())["rail"]
 
 
-@pytest.mark.parametrize("case, reason", [("missing_folder", "does not exist"), ("folder", "is a folder"),
-                                          ("unwritable_folder", "not writable")])
+@pytest.mark.parametrize(
+    "case, reason",
+    [("missing_folder", "does not exist"), ("folder", "is a folder"), ("unwritable_folder", "not writable")],
+)
 def test_a_file_that_cannot_be_written_is_refused(tmp_path, capsys, case, reason):
     """A missing folder, a folder given as FILE, a folder no file can be made in (/proc: whatever the user, root
     too), even with --overwrite."""
     if case == "unwritable_folder" and not Path("/proc/self").is_dir():
         pytest.skip("needs Linux's /proc")
-    path = {"missing_folder": tmp_path / "nowhere" / "case.toml", "folder": tmp_path,
-            "unwritable_folder": Path("/proc/case.toml")}[case]
+    path = {
+        "missing_folder": tmp_path / "nowhere" / "case.toml",
+        "folder": tmp_path,
+        "unwritable_folder": Path("/proc/case.toml"),
+    }[case]
     assert main(["init", "--overwrite", str(path)]) == 2
     err = capsys.readouterr().err
     assert str(path) in err and reason in err and "Traceback" not in err
@@ -195,9 +212,12 @@ def test_an_unknown_template_is_refused(tmp_path, capsys):
 def test_init_starts_no_taichi(tmp_path):
     """A fresh process writes a template without importing Taichi (nor anything that starts a kernel)."""
     path = tmp_path / "case.toml"
-    code = ("import sys; from diffwear_ti.cli import main; status = main(['init', sys.argv[1]]); "
-            "print(status, 'taichi' in sys.modules)")
-    done = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True, timeout=120,
-                          check=False)
+    code = (
+        "import sys; from diffwear_ti.cli import main; status = main(['init', sys.argv[1]]); "
+        "print(status, 'taichi' in sys.modules)"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code, str(path)], capture_output=True, text=True, timeout=120, check=False
+    )
     assert done.stdout.split() == ["0", "False"], done.stderr
     assert path.is_file()

@@ -50,9 +50,20 @@ def refused(capsys, args, out, key=None):
 
 # ---------------------------------------------------------------- the fuzz
 
-GROUPS = {"rail": groups.Rail, "track": groups.Track, "section": groups.Section, "contact": groups.Contact, "wear": groups.WearLaw,
-          "numerics": groups.Numerics, "study": groups.Study, "traffic": groups.Traffic, "plasticity": groups.Plasticity,
-          "fatigue": groups.Fatigue, "vehicle": vehicle.Vehicle, "variant": groups.Variant}
+GROUPS = {
+    "rail": groups.Rail,
+    "track": groups.Track,
+    "section": groups.Section,
+    "contact": groups.Contact,
+    "wear": groups.WearLaw,
+    "numerics": groups.Numerics,
+    "study": groups.Study,
+    "traffic": groups.Traffic,
+    "plasticity": groups.Plasticity,
+    "fatigue": groups.Fatigue,
+    "vehicle": vehicle.Vehicle,
+    "variant": groups.Variant,
+}
 
 
 def invalid_values(field):
@@ -72,8 +83,13 @@ def invalid_values_of_number(meta, kind):
     """Values a number's declared check must refuse (``kind``: 'int' or 'float')."""
     wrong_type = ["x", True]
     check = meta["check"]
-    values = {"positive": [0.0, -1.0], "nonnegative": [-1.0, -1e-12], "finite": [],
-              "positive_or_inf": [0.0, -1.0, -math.inf], "radius_or_inf": [0.0, -math.inf, -0.1]}.get(check, [])
+    values = {
+        "positive": [0.0, -1.0],
+        "nonnegative": [-1.0, -1e-12],
+        "finite": [],
+        "positive_or_inf": [0.0, -1.0, -math.inf],
+        "radius_or_inf": [0.0, -math.inf, -0.1],
+    }.get(check, [])
     if check == "range":
         lo, hi = meta.get("lo", -math.inf), meta.get("hi", math.inf)
         if math.isfinite(lo):
@@ -124,8 +140,11 @@ def test_the_fuzz_covers_every_key():
 
 
 @settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(st.sampled_from(MUTATIONS), st.sampled_from(["toml", "non_utf8", "broken_toml", "folder", "missing"]),
-       st.integers(0, 9))
+@given(
+    st.sampled_from(MUTATIONS),
+    st.sampled_from(["toml", "non_utf8", "broken_toml", "folder", "missing"]),
+    st.integers(0, 9),
+)
 def test_fuzzed_bad_configs_are_refused_cleanly(short_study, tmp_path_factory, capsys, mutation, damage, seed):
     """At least 200 bad configs from the valid preset: a declared check broken (wrong type, out of range,
     non-finite, missing, unknown), and on some draws the file itself broken. Each exits 2, no traceback, --out
@@ -148,16 +167,20 @@ def test_fuzzed_bad_configs_are_refused_cleanly(short_study, tmp_path_factory, c
 
 # ---------------------------------------------------------------- what a user met
 
-@pytest.mark.parametrize("group,key,value,named", [
-    ("numerics", "time_step_s", 1e-12, "numerics.time_step_s"),             # int32 overflow of the step count
-    ("wear", "filter_cutoff_m", 10.0, "wear.filter_cutoff_m"),              # erases every differential wear
-    ("numerics", "grid_spacing_m", 1e-9, "numerics.grid_spacing_m"),        # memory
-    ("numerics", "elements_per_bay", 100000, "numerics.model_bays"),        # memory: the track model
-    ("numerics", "model_bays", 10000000, "numerics.model_bays"),
-    ("traffic", "samples_per_vehicle", 1000000000, "traffic.samples_per_vehicle"),
-    ("study", "total_mgt", 1e12, "study.total_mgt"),                         # unbounded wear steps
-    ("contact", "friction_coefficient", 0.9, "contact.friction_coefficient"),  # beyond the limit tables
-])
+
+@pytest.mark.parametrize(
+    "group,key,value,named",
+    [
+        ("numerics", "time_step_s", 1e-12, "numerics.time_step_s"),  # int32 overflow of the step count
+        ("wear", "filter_cutoff_m", 10.0, "wear.filter_cutoff_m"),  # erases every differential wear
+        ("numerics", "grid_spacing_m", 1e-9, "numerics.grid_spacing_m"),  # memory
+        ("numerics", "elements_per_bay", 100000, "numerics.model_bays"),  # memory: the track model
+        ("numerics", "model_bays", 10000000, "numerics.model_bays"),
+        ("traffic", "samples_per_vehicle", 1000000000, "traffic.samples_per_vehicle"),
+        ("study", "total_mgt", 1e12, "study.total_mgt"),  # unbounded wear steps
+        ("contact", "friction_coefficient", 0.9, "contact.friction_coefficient"),  # beyond the limit tables
+    ],
+)
 def test_runs_that_cannot_work_are_refused_with_the_key(short_study, tmp_path, capsys, group, key, value, named):
     data = apply(short_study(), group, key, value)
     path, out = run(tmp_path, data)
@@ -174,7 +197,9 @@ def test_passages_beyond_the_kernels_32_bit_tables_are_counted_out_exactly(short
 
     data = short_study()
     base = plan(data).groups[0].base
-    n_points = section_grid.SectionGeometry.from_config(base, base.numerics.model_bays * base.track.sleeper_spacing_m).n_points
+    n_points = section_grid.SectionGeometry.from_config(
+        base, base.numerics.model_bays * base.track.sleeper_spacing_m
+    ).n_points
     n_vehicles = len(base.traffic_vehicles)
     fits = (bounds.INT32_MAX // n_points) // n_vehicles
     for samples, ok in ((fits, True), (fits + 1, False)):
@@ -286,8 +311,11 @@ def test_cuda_without_a_gpu_is_a_clean_refusal(short_study, tmp_path):
     good = tmp_path / "good.toml"
     good.write_text(toml_text(short_study()))
     out = tmp_path / "out"
-    done = subprocess.run([sys.executable, "-m", "diffwear_ti.cli", "run", str(good), "--out", str(out), "--arch",
-                           "cuda"], capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-m", "diffwear_ti.cli", "run", str(good), "--out", str(out), "--arch", "cuda"],
+        capture_output=True,
+        text=True,
+    )
     assert done.returncode == 2 and "Traceback" not in done.stderr and "--arch" in done.stderr
     assert not out.exists()
 
@@ -312,6 +340,7 @@ def test_a_late_group_is_refused_before_the_first_runs(short_study, tmp_path, ca
 
 
 # ---------------------------------------------------------------- the output folder
+
 
 def test_out_folder_is_guarded_and_overwrite_clears_it(short_study, run_cli, tmp_path, capsys):
     data = short_study()
@@ -346,8 +375,10 @@ def test_a_runaway_variant_is_stopped_marked_and_exits_3(short_study, run_cli, t
     its status is runaway_after_limit and the run exits 0 with a note."""
     data = short_study()
     data["study"].update(total_mgt=3.0, flatness_limit_mm=50.0, gradient_limit_mrad=1000.0)
-    data["variant"] = [{"name": "deep_dip", "geometry_model": "dipped_weld", "dip_angle_rad": 0.04,
-                            "irregularity_length_m": 0.3}, {"name": "flat"}]
+    data["variant"] = [
+        {"name": "deep_dip", "geometry_model": "dipped_weld", "dip_angle_rad": 0.04, "irregularity_length_m": 0.3},
+        {"name": "flat"},
+    ]
     path, out = run(tmp_path, data)
     assert run_cli("run", path, "--out", out) == 3
     lines = capsys.readouterr().err.splitlines()
@@ -355,7 +386,7 @@ def test_a_runaway_variant_is_stopped_marked_and_exits_3(short_study, run_cli, t
     assert summary[0].startswith("  RUNAWAY deep_dip: loss_of_contact at 1 MGT")
     assert not any(line.startswith("  RUNAWAY flat") for line in summary)
     deep = next(i for i, line in enumerate(lines) if line.strip().startswith("deep_dip:"))
-    block = lines[deep:deep + 5]
+    block = lines[deep : deep + 5]
     assert block[0] == "  deep_dip: NO VERDICT from 1 MGT: ran away (loss_of_contact), outside the model's validity"
     assert any(line.startswith("    when stopped at 1 MGT: ") for line in block)
     assert "    runaway: loss of contact from 1 MGT" in block
@@ -402,8 +433,9 @@ def test_more_faults_refused_before_anything_runs(short_study, taichi_cpu, tmp_p
     refused(capsys, ["run", str(good), "--out", str(out), "--workers", workers], out, "--workers")
     no_table, _ = run(tmp_path, short_study(), name="no_envelope.toml")
     data = short_study()
-    data["variant"] = [{"name": "repair", "hardness_model": "weld_repair", "variation_length_m": 0.07,
-                            "magnitude_hv": 140.0}]
+    data["variant"] = [
+        {"name": "repair", "hardness_model": "weld_repair", "variation_length_m": 0.07, "magnitude_hv": 140.0}
+    ]
     no_table.write_text(toml_text(data))
     refused(capsys, ["envelope", str(no_table), "--out", str(out)], out, "envelope: missing")
     data["envelope"] = {"max_variation_length_m": 5.0}
@@ -426,20 +458,23 @@ def test_export_target_checked_before_writing(short_study, run_cli, tmp_path, ca
 def test_implausible_traverses_refused_naming_the_file(short_study, run_cli, tmp_path, capsys):
     """A traverse in metres (a 0.2 mm span), hardness x 3, a traverse longer than the section: refused, naming
     the file (never a key the user did not write); ends held far from rail.hardness_hv: a warning, and it runs."""
+
     def study(text):
         path = tmp_path / "t.csv"
         path.write_text(text)
         data = short_study()
-        data["variant"] = [{"name": "measured", "hardness_model": "csv", "hardness_csv": str(path),
-                                "csv_positions": "weld"}]
+        data["variant"] = [
+            {"name": "measured", "hardness_model": "csv", "hardness_csv": str(path), "csv_positions": "weld"}
+        ]
         return run(tmp_path, data)
 
     out = tmp_path / "out"
     rows = np.arange(-100, 101, 10)
     for text, reason in (
-            ("position_mm,hardness_hv\n" + "".join(f"{x / 1e3},{274 + (x == 0) * 60}\n" for x in rows), "spans 0.2 mm"),
-            ("position_mm,hardness_hv\n" + "".join(f"{x},{3 * 274}\n" for x in rows), "outside 150-600 HV"),
-            ("position_mm,hardness_hv\n-700,274\n0,330\n700,274\n", "longer than the 1000 mm wear section")):
+        ("position_mm,hardness_hv\n" + "".join(f"{x / 1e3},{274 + (x == 0) * 60}\n" for x in rows), "spans 0.2 mm"),
+        ("position_mm,hardness_hv\n" + "".join(f"{x},{3 * 274}\n" for x in rows), "outside 150-600 HV"),
+        ("position_mm,hardness_hv\n-700,274\n0,330\n700,274\n", "longer than the 1000 mm wear section"),
+    ):
         path, _ = study(text)
         err = refused(capsys, ["run", str(path), "--out", str(out)], out, reason)
         assert "t.csv: hardness traverse:" in err and "variant[0]" not in err
@@ -474,13 +509,26 @@ def test_output_folders_know_their_command(short_study, run_cli, tmp_path, capsy
 def test_commands_print_no_taichi_banner(tmp_path):
     """The command line's own lines say what runs: Taichi's version banner is not printed (diffwear info names
     the versions)."""
-    done = subprocess.run([sys.executable, "-m", "diffwear_ti.cli", "export", str(tmp_path / "none.npz"),
-                           "--netcdf", str(tmp_path / "r.nc")], capture_output=True, text=True, timeout=120,
-                          env={k: v for k, v in os.environ.items() if k != "ENABLE_TAICHI_HEADER_PRINT"})
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "diffwear_ti.cli",
+            "export",
+            str(tmp_path / "none.npz"),
+            "--netcdf",
+            str(tmp_path / "r.nc"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={k: v for k, v in os.environ.items() if k != "ENABLE_TAICHI_HEADER_PRINT"},
+    )
     assert done.returncode == 2 and "no such result file" in done.stderr
     assert "[Taichi]" not in done.stdout + done.stderr
-    info = subprocess.run([sys.executable, "-m", "diffwear_ti.cli", "info"], capture_output=True, text=True,
-                          timeout=120)
+    info = subprocess.run(
+        [sys.executable, "-m", "diffwear_ti.cli", "info"], capture_output=True, text=True, timeout=120
+    )
     assert info.returncode == 0 and "diffwear_ti " in info.stdout and "Taichi starts on CUDA" in info.stdout
     if not Path("/proc/driver/nvidia").exists():
         assert "libcuda" not in info.stdout + info.stderr

@@ -69,8 +69,12 @@ def test_life_map_beside_the_contours(swept_result, tmp_path):
     from diffwear_ti.report.figures import plot_all
     from diffwear_ti.results.limits import exceedance_mgt, life_mgt
 
-    strict = dataclasses.replace(swept_result, variant_configs=[
-        c.replace(study=dataclasses.replace(c.study, gradient_limit_mrad=0.1)) for c in swept_result.variant_configs])
+    strict = dataclasses.replace(
+        swept_result,
+        variant_configs=[
+            c.replace(study=dataclasses.replace(c.study, gradient_limit_mrad=0.1)) for c in swept_result.variant_configs
+        ],
+    )
     names = [p.name for p in plot_all(strict, tmp_path)]
     assert "life.png" in names and "life.pdf" in names and "contours.png" in names
     first, limiting = life_mgt(strict)
@@ -107,8 +111,10 @@ def test_an_incomplete_result_is_refused_by_plot_and_export(swept_result, tmp_pa
             broken[name] = change
         bad = tmp_path / f"bad_{name}.npz"
         np.savez(bad, **broken)
-        for args in (["plot", str(bad), "--out", str(tmp_path / "figs")],
-                     ["export", str(bad), "--netcdf", str(tmp_path / "bad.nc")]):
+        for args in (
+            ["plot", str(bad), "--out", str(tmp_path / "figs")],
+            ["export", str(bad), "--netcdf", str(tmp_path / "bad.nc")],
+        ):
             assert main(args) == 2
             err = capsys.readouterr().err
             assert "incomplete diffwear result" in err and name.split("__")[-1] in err and "Traceback" not in err

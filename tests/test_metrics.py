@@ -33,7 +33,9 @@ def test_cosine_bump():
 def test_vertical_deviation_removes_trend_in_a_window():
     z = profiles.cosine_irregularity(X, 0.5, 0.2, 1e-4) + 1e-3 * X
     assert metrics.vertical_deviation_mm(z, DX, window_start_m=0.0, window_length_m=1.0) < 0.12
-    assert metrics.vertical_deviation_mm(z - 1e-3 * X, DX, window_start_m=0.3, window_length_m=0.4) == pytest.approx(0.1, rel=1e-6)
+    assert metrics.vertical_deviation_mm(z - 1e-3 * X, DX, window_start_m=0.3, window_length_m=0.4) == pytest.approx(
+        0.1, rel=1e-6
+    )
 
 
 def test_ramp_angle_change_of_a_kink():
@@ -47,8 +49,13 @@ def test_quality_index():
     z = 0.9e-3 * X
     assert metrics.dutch_quality_index(z, DX, 140.0) == pytest.approx(0.5, rel=1e-9)
     out = metrics.surface_quality(z, DX, 140.0)
-    assert set(out) == {"vertical_deviation_mm", "versine_mm", "max_gradient_mrad", "ramp_angle_change_mrad",
-                        "quality_index"}
+    assert set(out) == {
+        "vertical_deviation_mm",
+        "versine_mm",
+        "max_gradient_mrad",
+        "ramp_angle_change_mrad",
+        "quality_index",
+    }
 
 
 def test_worst_positions_where_the_profile_says():

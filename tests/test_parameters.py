@@ -49,20 +49,23 @@ def test_flat_tread_written_as_inf(paper):
     assert "wheel_transverse_radius_m = inf" in text
 
 
-@pytest.mark.parametrize("section,key,value,reason", [
-    ("track", "pad_stiffness_n_m", -1.0, "> 0"),
-    ("track", "ballast_stiffness_n_m", 0.0, "> 0"),
-    ("contact", "friction_coefficient", 0.0, "> 0"),
-    ("contact", "friction_coefficient", -0.3, "> 0"),
-    ("rail", "youngs_modulus_pa", float("nan"), "NaN"),
-    ("rail", "density_kg_m3", float("inf"), "finite"),
-    ("rail", "hardness_hv", "hard", "number"),
-    ("rail", "poisson_ratio", True, "number"),
-    ("numerics", "elements_per_bay", 2.5, "integer"),
-    ("contact", "cx_mode", "kalkerr", "one of"),
-    ("contact", "pressure", "exact", "one of"),
-    ("contact", "pressure", "resolved", "needs contact.model = 'non_hertzian'"),
-])
+@pytest.mark.parametrize(
+    "section,key,value,reason",
+    [
+        ("track", "pad_stiffness_n_m", -1.0, "> 0"),
+        ("track", "ballast_stiffness_n_m", 0.0, "> 0"),
+        ("contact", "friction_coefficient", 0.0, "> 0"),
+        ("contact", "friction_coefficient", -0.3, "> 0"),
+        ("rail", "youngs_modulus_pa", float("nan"), "NaN"),
+        ("rail", "density_kg_m3", float("inf"), "finite"),
+        ("rail", "hardness_hv", "hard", "number"),
+        ("rail", "poisson_ratio", True, "number"),
+        ("numerics", "elements_per_bay", 2.5, "integer"),
+        ("contact", "cx_mode", "kalkerr", "one of"),
+        ("contact", "pressure", "exact", "one of"),
+        ("contact", "pressure", "resolved", "needs contact.model = 'non_hertzian'"),
+    ],
+)
 def test_bad_group_value_names_key(section, key, value, reason):
     data = paper_dict()
     data[section][key] = value
@@ -72,14 +75,17 @@ def test_bad_group_value_names_key(section, key, value, reason):
     assert reason in str(err.value)
 
 
-@pytest.mark.parametrize("key,value,reason", [
-    ("speed_km_h", 0.0, "> 0"),
-    ("unsprung_mass_kg", 25000.0, "less than the axle load"),
-    ("wheel_radius_m", float("nan"), "NaN"),
-    ("axle_load_t", float("-inf"), "finite"),
-    ("traction_mode", "turbo", "one of"),
-    ("name", 3, "string"),
-])
+@pytest.mark.parametrize(
+    "key,value,reason",
+    [
+        ("speed_km_h", 0.0, "> 0"),
+        ("unsprung_mass_kg", 25000.0, "less than the axle load"),
+        ("wheel_radius_m", float("nan"), "NaN"),
+        ("axle_load_t", float("-inf"), "finite"),
+        ("traction_mode", "turbo", "one of"),
+        ("name", 3, "string"),
+    ],
+)
 def test_bad_vehicle_value_names_key(key, value, reason):
     data = paper_dict()
     data["vehicle"][1][key] = value
@@ -140,11 +146,26 @@ def test_direct_construction_validates():
     with pytest.raises(ParameterError, match=r"contact\.friction_coefficient"):
         Contact(friction_coefficient=float("nan"))
     with pytest.raises(ParameterError, match=r"track\.sleeper_mass_kg"):
-        Track(sleeper_spacing_m=0.65, pad_stiffness_n_m=1e8, pad_damping_ratio=0.1, sleeper_mass_kg=-3,
-              ballast_stiffness_n_m=1e8, ballast_damping_ratio=0.5)
+        Track(
+            sleeper_spacing_m=0.65,
+            pad_stiffness_n_m=1e8,
+            pad_damping_ratio=0.1,
+            sleeper_mass_kg=-3,
+            ballast_stiffness_n_m=1e8,
+            ballast_damping_ratio=0.5,
+        )
     with pytest.raises(ParameterError, match=r"vehicle\.creepage"):
-        Vehicle(name="x", speed_km_h=100, axle_load_t=20, unsprung_mass_kg=1000, tractive_torque_n_m=0,
-                wheel_inertia_kg_m2=100, wheel_radius_m=0.46, traction_mode="constant_creepage", creepage=1.5)
+        Vehicle(
+            name="x",
+            speed_km_h=100,
+            axle_load_t=20,
+            unsprung_mass_kg=1000,
+            tractive_torque_n_m=0,
+            wheel_inertia_kg_m2=100,
+            wheel_radius_m=0.46,
+            traction_mode="constant_creepage",
+            creepage=1.5,
+        )
 
 
 def test_unknown_preset():
@@ -165,9 +186,17 @@ def test_docs_document_every_key():
 
 # EN 13674-1 (2011, and R370CrHT, R400HT of its later editions), Table "Hardness": the running-surface hardness range
 # of each grade, HBW
-EN_13674_1_HBW = {"R200": (200, 240), "R220": (220, 260), "R260": (260, 300), "R260Mn": (260, 300),
-                  "R320Cr": (320, 360), "R350HT": (350, 390), "R350LHT": (350, 390), "R370CrHT": (370, 410),
-                  "R400HT": (400, 440)}
+EN_13674_1_HBW = {
+    "R200": (200, 240),
+    "R220": (220, 260),
+    "R260": (260, 300),
+    "R260Mn": (260, 300),
+    "R320Cr": (320, 360),
+    "R350HT": (350, 390),
+    "R350LHT": (350, 390),
+    "R370CrHT": (370, 410),
+    "R400HT": (400, 440),
+}
 
 
 def graded(grade, hardness_hv=None):

@@ -28,8 +28,16 @@ def made_wheel(speed_m_s=20.0, p1_at_s=0.3e-3, p2_at_s=4e-3, end_s=12e-3):
     t = np.arange(-5e-3, end_s + 1e-9, 1e-5)
     force = 100e3 + 60e3 * np.exp(-(((t - p1_at_s) / 0.1e-3) ** 2)) + 80e3 * np.exp(-(((t - p2_at_s) / 2e-3) ** 2))
     x = speed_m_s * t
-    return WheelPassage(axle=1, speed_m_s=speed_m_s, static_load_n=100e3, x_from_weld_m=x, normal_force_n=force,
-                        creepage=np.zeros_like(x), contact_x_from_weld_m=x, loss_of_contact=np.zeros(x.size, bool))
+    return WheelPassage(
+        axle=1,
+        speed_m_s=speed_m_s,
+        static_load_n=100e3,
+        x_from_weld_m=x,
+        normal_force_n=force,
+        creepage=np.zeros_like(x),
+        contact_x_from_weld_m=x,
+        loss_of_contact=np.zeros(x.size, bool),
+    )
 
 
 def test_p1_is_the_first_peak_and_p2_the_largest_force_after():
@@ -70,13 +78,15 @@ def test_passage_csv_reads_back_against_the_passage(written, taichi_cpu):
     assert len(wheels) == 1 and len(table) == sum(w.x_from_weld_m.size for w in wheels)
     start = 0
     for wheel in wheels:
-        own = table[start:start + wheel.x_from_weld_m.size]
+        own = table[start : start + wheel.x_from_weld_m.size]
         start += len(own)
         assert {int(r["wheel"]) for r in own} == {wheel.axle}
-        for column, values, scale in (("x_from_weld_mm", wheel.x_from_weld_m, 1e3),
-                                      ("normal_force_kn", wheel.normal_force_n, 1e-3),
-                                      ("creepage", wheel.creepage, 1.0),
-                                      ("contact_x_from_weld_mm", wheel.contact_x_from_weld_m, 1e3)):
+        for column, values, scale in (
+            ("x_from_weld_mm", wheel.x_from_weld_m, 1e3),
+            ("normal_force_kn", wheel.normal_force_n, 1e-3),
+            ("creepage", wheel.creepage, 1.0),
+            ("contact_x_from_weld_mm", wheel.contact_x_from_weld_m, 1e3),
+        ):
             read = np.array([float(r[column]) for r in own])
             assert np.allclose(read, scale * values, rtol=WRITTEN, atol=0), column
         assert [int(r["loss_of_contact"]) for r in own] == wheel.loss_of_contact.astype(int).tolist()
@@ -85,10 +95,14 @@ def test_passage_csv_reads_back_against_the_passage(written, taichi_cpu):
     for row, wheel in zip(summary, wheels):
         forces = weld_forces(wheel)
         assert int(row["wheel"]) == wheel.axle
-        for column, value, scale in (("static_load_kn", wheel.static_load_n, 1e-3), ("p1_kn", forces.p1_n, 1e-3),
-                                     ("p1_x_from_weld_mm", forces.p1_x_from_weld_m, 1e3),
-                                     ("p2_kn", forces.p2_n, 1e-3), ("p2_x_from_weld_mm", forces.p2_x_from_weld_m, 1e3),
-                                     ("p2_searched_to_ms", forces.p2_searched_to_s, 1e3)):
+        for column, value, scale in (
+            ("static_load_kn", wheel.static_load_n, 1e-3),
+            ("p1_kn", forces.p1_n, 1e-3),
+            ("p1_x_from_weld_mm", forces.p1_x_from_weld_m, 1e3),
+            ("p2_kn", forces.p2_n, 1e-3),
+            ("p2_x_from_weld_mm", forces.p2_x_from_weld_m, 1e3),
+            ("p2_searched_to_ms", forces.p2_searched_to_s, 1e3),
+        ):
             assert float(row[column]) == pytest.approx(scale * value, rel=WRITTEN), column
     assert (written / "passage.png").stat().st_size > 0 and (written / "passage.pdf").stat().st_size > 0
 
@@ -129,14 +143,20 @@ def test_bad_passage_input_is_refused(paper, tmp_path, run_cli, capsys):
     from diffwear_ti.runs.passage_run import passage
 
     out = tmp_path / "out"
-    for flags, named in ((["--vehicle", "tram"], "--vehicle: no vehicle named 'tram'"),
-                         (["--variant", "crack"], "--variant: no variant named 'crack'")):
+    for flags, named in (
+        (["--vehicle", "tram"], "--vehicle: no vehicle named 'tram'"),
+        (["--variant", "crack"], "--variant: no variant named 'crack'"),
+    ):
         assert run_cli("passage", DIPPED_WELD, "--out", out, *flags) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and named in err[0], err
     bogie = tmp_path / "bogie.toml"
-    save_config(paper.replace(vehicles=(dataclasses.replace(paper.vehicles[0], axles=2, axle_spacing_m=40.0),
-                                        paper.vehicles[1])), bogie)
+    save_config(
+        paper.replace(
+            vehicles=(dataclasses.replace(paper.vehicles[0], axles=2, axle_spacing_m=40.0), paper.vehicles[1])
+        ),
+        bogie,
+    )
     assert run_cli("passage", bogie, "--out", out) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "vehicle[0].axle_spacing_m" in err[0], err
@@ -159,9 +179,13 @@ def test_wheel_passages_of_several_wheels(paper):
     for k in range(2):
         record = {name: np.full(n, np.nan) for name in RECORD.names}
         x = 10.0 - 2.5 * k + 0.01 * np.arange(n)
-        record.update(x_wheel_m=x, x_contact_m=x + 1e-3,
-                      normal_force_n=np.array([90e3, 0.0, 0.0, 95e3, 96e3, 97e3]) + k, creepage=np.full(n, 1e-3 * k),
-                      flags=np.array([0.0, 1.0, 3.0, 2.0, 0.0, 0.0]))
+        record.update(
+            x_wheel_m=x,
+            x_contact_m=x + 1e-3,
+            normal_force_n=np.array([90e3, 0.0, 0.0, 95e3, 96e3, 97e3]) + k,
+            creepage=np.full(n, 1e-3 * k),
+            flags=np.array([0.0, 1.0, 3.0, 2.0, 0.0, 0.0]),
+        )
         record["x_wheel_m"][-1] = np.nan  # never written
         records.append(record)
     wheels = wheel_passages(records, paper.vehicles[0], weld_m=10.0)

@@ -7,6 +7,7 @@ from diffwear_ti.physics import plasticity as pl
 
 def flamant_integral(x, z, p0, q0):
     """Stresses under p0 sqrt(1-x^2) and q0 sqrt(1-x^2) by integrating Flamant's line-load solution."""
+
     def kernel(xi, comp):
         dx = x - xi
         r4 = (dx * dx + z * z) ** 2
@@ -16,6 +17,7 @@ def flamant_integral(x, z, p0, q0):
         sz = -(2 / np.pi) * (p * z**3 + q * dx * z * z) / r4
         t = -(2 / np.pi) * (p * dx * z * z + q * dx * dx * z) / r4
         return (sx, sz, t)[comp]
+
     return np.array([quad(kernel, -1, 1, args=(c,), limit=400, epsabs=1e-13)[0] for c in range(3)])
 
 
@@ -90,8 +92,9 @@ def test_braking_uses_the_traction_sign():
     brake = pl.max_von_mises(0.3, 1.0, driving=False)
     assert brake[0] == pytest.approx(drive[0], rel=1e-9) and brake[1] == pytest.approx(-drive[1], abs=2e-4)
     assert pl.elastic_limit(0.3, 0.25) != pytest.approx(pl.elastic_limit(0.3, -0.25), rel=1e-3)
-    assert pl.elastic_limit(0.3, -0.25) == pytest.approx(1 / pl.max_von_mises(0.3, 0.25 / 0.3, driving=False)[0],
-                                                         rel=0.01)
+    assert pl.elastic_limit(0.3, -0.25) == pytest.approx(
+        1 / pl.max_von_mises(0.3, 0.25 / 0.3, driving=False)[0], rel=0.01
+    )
 
 
 def test_shakedown_map_of_line_contact():

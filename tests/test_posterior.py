@@ -31,8 +31,28 @@ def write_calibration(path, fit=FIT, correlation=CORRELATION, identifiable="yes"
         w = csv.writer(fh)
         w.writerow(list(CALIBRATION_COLUMNS) + [correlation_column(k) for k in keys])
         for i, (key, (value, se, lo, hi)) in enumerate(fit.items()):
-            w.writerow([key, value, se, value - 1.96 * se, value + 1.96 * se, lo, hi, "none", identifiable, "no", "",
-                        3.0, 900, 3, 9, 6, "yes"] + [1.0 if i == j else correlation for j in range(len(keys))])
+            w.writerow(
+                [
+                    key,
+                    value,
+                    se,
+                    value - 1.96 * se,
+                    value + 1.96 * se,
+                    lo,
+                    hi,
+                    "none",
+                    identifiable,
+                    "no",
+                    "",
+                    3.0,
+                    900,
+                    3,
+                    9,
+                    6,
+                    "yes",
+                ]
+                + [1.0 if i == j else correlation for j in range(len(keys))]
+            )
     return path
 
 
@@ -59,9 +79,15 @@ def test_draws_stay_inside_narrow_bounds(tmp_path):
     assert min(values) >= 2.5 and max(values) <= 3.0
 
 
-@pytest.mark.parametrize("damage, named", [
-    ("not identified", "was not identified"), ("columns", "is not a calibration.csv"),
-    ("asymmetric", "symmetric"), ("missing", "cannot be read")])
+@pytest.mark.parametrize(
+    "damage, named",
+    [
+        ("not identified", "was not identified"),
+        ("columns", "is not a calibration.csv"),
+        ("asymmetric", "symmetric"),
+        ("missing", "cannot be read"),
+    ],
+)
 def test_a_calibration_that_cannot_be_drawn_is_refused(tmp_path, damage, named):
     path = tmp_path / "calibration.csv"
     if damage == "not identified":
@@ -83,8 +109,10 @@ def test_every_variant_runs_once_per_draw(tmp_path):
     keeps its own keys beside calibration.draw."""
     posterior = read_posterior(write_calibration(tmp_path / "calibration.csv"))
     data = default_study_data()
-    data["variant"] = [{"name": "flat"}, {"name": "weld", "hardness_model": "weld_repair", "variation_length_m": 0.05,
-                                               "magnitude_hv": 100.0}]
+    data["variant"] = [
+        {"name": "flat"},
+        {"name": "weld", "hardness_model": "weld_repair", "variation_length_m": 0.05, "magnitude_hv": 100.0},
+    ]
     drawn = with_draws(data, posterior, 3, seed=0)
     configs, _, swept = expand(drawn)
     assert [c.variants[0].name for c in configs] == [f"{v}__draw={k}" for v in ("flat", "weld") for k in range(3)]
@@ -135,10 +163,18 @@ def test_an_envelope_draws_one_parameter_set_per_realisation(tmp_path):
     posterior = read_posterior(write_calibration(tmp_path / "calibration.csv"))
     draws = posterior.draws(4, seed=0)
     config = Config.from_dict(short_weld_data())
-    env = Envelope(magnitudes_hv=(80.0,), min_variation_length_m=0.01, max_variation_length_m=0.05, scan_points=3,
-                   service_life_mgt=30.0)
+    env = Envelope(
+        magnitudes_hv=(80.0,),
+        min_variation_length_m=0.01,
+        max_variation_length_m=0.05,
+        scan_points=3,
+        service_life_mgt=30.0,
+    )
     assert statistics_of(config, env, draws) == ("mean", "p95")
     _, variant_configs, owner = candidate_configs(config, env, [(80.0, 0.03), (80.0, 0.05)], draws)
     assert owner.tolist() == [0, 0, 0, 0, 1, 1, 1, 1]
     assert [c.wear.coefficient_scale for c in variant_configs] == [d["wear.coefficient_scale"] for d in draws] * 2
-    assert [c.variants[0].name for c in variant_configs[:2]] == ["delta80hv_lambda30mm_draw0", "delta80hv_lambda30mm_draw1"]
+    assert [c.variants[0].name for c in variant_configs[:2]] == [
+        "delta80hv_lambda30mm_draw0",
+        "delta80hv_lambda30mm_draw1",
+    ]

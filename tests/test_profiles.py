@@ -63,6 +63,7 @@ def test_traverses_as_engineers_have_them(tmp_path):
     columns swapped, a header in metres and Brinell, and a three-column file whose header names the two to read;
     a three-column file without a header, a NUL-filled file and a non-increasing one are refused naming the file
     and the line."""
+
     def read(name, text):
         path = tmp_path / name
         path.write_bytes(text.encode() if isinstance(text, str) else text)
@@ -70,9 +71,11 @@ def test_traverses_as_engineers_have_them(tmp_path):
 
     x, hv = read("comma.csv", "position_mm,hardness_hv\n-10,270.5\n0,330\n10,271\n")
     assert np.allclose(x, [-0.01, 0.0, 0.01]) and np.allclose(hv, [270.5, 330.0, 271.0])
-    for name, text in (("semicolon.csv", "# HV10\nPosition (mm);Hardness (HV)\n-10;270,5\n0;330\n10;271\n"),
-                       ("tab.txt", "hardness_hv\tposition_mm\n270.5\t-10\n330\t0\n271\t10\n"),
-                       ("three.csv", "sample,position_mm,hardness_hv\n1,-10,270.5\n2,0,330\n3,10,271\n")):
+    for name, text in (
+        ("semicolon.csv", "# HV10\nPosition (mm);Hardness (HV)\n-10;270,5\n0;330\n10;271\n"),
+        ("tab.txt", "hardness_hv\tposition_mm\n270.5\t-10\n330\t0\n271\t10\n"),
+        ("three.csv", "sample,position_mm,hardness_hv\n1,-10,270.5\n2,0,330\n3,10,271\n"),
+    ):
         x2, hv2 = read(name, text)
         assert np.allclose(x2, x) and np.allclose(hv2, hv), name
     x3, hb = read("metres_hb.csv", "x (m),HB\n-0.01,257\n0,313.5\n0.01,257\n")

@@ -12,8 +12,12 @@ from diffwear_ti import Config, ParameterError, config_to_toml, load_config, pre
 from diffwear_ti.config.rail_sections import SECTION_NAMES
 
 # EN 13674-1:2011, Annex A: area (cm^2), second moment about the horizontal axis (cm^4), mass per metre (kg/m)
-EN_13674_1_SECTIONS = {"60E1": (76.70, 3038.3, 60.21), "60E2": (76.48, 3022.0, 60.03), "54E1": (69.77, 2337.9, 54.77),
-                       "49E1": (62.92, 1816.0, 49.39)}
+EN_13674_1_SECTIONS = {
+    "60E1": (76.70, 3038.3, 60.21),
+    "60E2": (76.48, 3022.0, 60.03),
+    "54E1": (69.77, 2337.9, 54.77),
+    "49E1": (62.92, 1816.0, 49.39),
+}
 RAIL_STEEL_DENSITY_KG_M3 = 7850.0
 
 
@@ -50,8 +54,9 @@ def test_the_papers_rounded_values_agree_with_60e1():
     assert (rail.area_m2, rail.second_moment_m4, rail.section) == (paper.area_m2, paper.second_moment_m4, "60E1")
 
 
-@pytest.mark.parametrize("key, value", [("area_m2", 76.7e-4), ("second_moment_m4", 3.038e-5),
-                                        ("second_moment_m4", 1.01 * 2337.9e-8)])
+@pytest.mark.parametrize(
+    "key, value", [("area_m2", 76.7e-4), ("second_moment_m4", 3.038e-5), ("second_moment_m4", 1.01 * 2337.9e-8)]
+)
 def test_a_value_that_disagrees_with_its_section_is_refused_naming_both_keys(key, value):
     data = sectioned("54E1", **{key: value})
     with pytest.raises(ParameterError) as err:
@@ -87,8 +92,9 @@ def test_a_sweep_over_sections_gives_each_its_rail():
 
     data = {**sectioned("60E1"), "sweep": {"rail.section": ["60E1", "54E1", "49E1"]}}
     configs, _, swept = expand(data)
-    assert [c.rail.second_moment_m4 for c in configs] == [pytest.approx(1e-8 * EN_13674_1_SECTIONS[s][1], rel=1e-12)
-                                                          for s in swept["rail.section"]]
+    assert [c.rail.second_moment_m4 for c in configs] == [
+        pytest.approx(1e-8 * EN_13674_1_SECTIONS[s][1], rel=1e-12) for s in swept["rail.section"]
+    ]
     assert len(plan(data).groups) == 3  # the section builds the track: one launch each
 
 

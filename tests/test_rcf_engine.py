@@ -15,9 +15,20 @@ EPS = np.finfo(float).eps
 
 
 @ti.kernel
-def twins(traction: ti.types.ndarray(), normal: ti.types.ndarray(), a: ti.types.ndarray(), b: ti.types.ndarray(),
-          k: ti.types.ndarray(), tgamma: ti.types.ndarray(), fi_out: ti.types.ndarray(),
-          damage_out: ti.types.ndarray(), threshold: ti.f64, peak: ti.f64, zero: ti.f64, peak_damage: ti.f64):
+def twins(
+    traction: ti.types.ndarray(),
+    normal: ti.types.ndarray(),
+    a: ti.types.ndarray(),
+    b: ti.types.ndarray(),
+    k: ti.types.ndarray(),
+    tgamma: ti.types.ndarray(),
+    fi_out: ti.types.ndarray(),
+    damage_out: ti.types.ndarray(),
+    threshold: ti.f64,
+    peak: ti.f64,
+    zero: ti.f64,
+    peak_damage: ti.f64,
+):
     for i in range(traction.shape[0]):
         fi_out[i] = fatigue.fi_surface_ti(traction[i], normal[i], a[i], b[i], k[i])
         damage_out[i] = fatigue.tgamma_damage_per_axle_ti(tgamma[i], threshold, peak, zero, peak_damage)
@@ -33,8 +44,20 @@ def test_taichi_twins_match_the_references(taichi_cpu):
     tgamma = np.concatenate([rng.uniform(0.0, 250.0, n - 4), [15.0, 65.0, 175.0, 40.0]])
     params = Fatigue()
     fi_out, damage_out = np.zeros(n), np.zeros(n)
-    twins(traction, normal, a, b, k, tgamma, fi_out, damage_out, params.tgamma_threshold_n, params.tgamma_peak_n,
-          params.tgamma_zero_n, params.peak_damage_per_axle)
+    twins(
+        traction,
+        normal,
+        a,
+        b,
+        k,
+        tgamma,
+        fi_out,
+        damage_out,
+        params.tgamma_threshold_n,
+        params.tgamma_peak_n,
+        params.tgamma_zero_n,
+        params.peak_damage_per_axle,
+    )
     fi_ref = fatigue.fi_surface(traction, normal, a, b, k)
     damage_ref = fatigue.tgamma_damage(tgamma, params)
     # the same float64 operations up to their order: a few ulps of the terms' size
@@ -49,8 +72,9 @@ def steady_fatigue(taichi_cpu, paper):
     T gamma over the damage threshold, with the fatigue on; the passage recorded and wearing."""
     from diffwear_ti.engine.host import DynamicsEngine
 
-    cfg = paper.replace(numerics=dataclasses.replace(paper.numerics, track_model="co_running"),
-                        fatigue=Fatigue(enabled=True))
+    cfg = paper.replace(
+        numerics=dataclasses.replace(paper.numerics, track_model="co_running"), fatigue=Fatigue(enabled=True)
+    )
     engine = DynamicsEngine(cfg)
     vehicle = dataclasses.replace(paper.vehicle("passenger_loco"), traction_mode="constant_creepage", creepage=2e-3)
     members, rows = engine.build([(vehicle, None, None, 0)])
@@ -84,9 +108,15 @@ def test_steady_passage_fatigue_index_is_the_records(steady_fatigue, paper):
     rec = result.records
     inside = over_section(engine, rec)
     by_law = fatigue.fi_surface_at_yield_laws(
-        rec["creep_force_n"][0][inside], rec["normal_force_n"][0][inside], rec["a_m"][0][inside],
-        rec["b_m"][0][inside], hardness[0, 0], 1e6 * paper.plasticity.yield_intercept_mpa,
-        1e6 * paper.plasticity.yield_slope_mpa_per_hv, 1e6 * paper.plasticity.yield_standard_error_mpa)
+        rec["creep_force_n"][0][inside],
+        rec["normal_force_n"][0][inside],
+        rec["a_m"][0][inside],
+        rec["b_m"][0][inside],
+        hardness[0, 0],
+        1e6 * paper.plasticity.yield_intercept_mpa,
+        1e6 * paper.plasticity.yield_slope_mpa_per_hv,
+        1e6 * paper.plasticity.yield_standard_error_mpa,
+    )
     assert result.fi_surface.shape[1] == len(pl.YIELD_LAWS)
     for law, fi in enumerate(by_law):
         assert np.allclose(result.fi_surface[0, law][5:-5], fi.max(), rtol=0, atol=1e-9)

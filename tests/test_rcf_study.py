@@ -20,12 +20,17 @@ TRACTION_SCALE = 1.8
 
 def fatigue_study(paper, torque_scale, total_mgt=3.0, **fatigue_keys):
     """A 0.3 m section around the weld, 1 MGT steps, the fatigue on."""
-    vehicles = tuple(dataclasses.replace(v, tractive_torque_n_m=v.tractive_torque_n_m * torque_scale)
-                     for v in paper.vehicles)
-    return paper.replace(vehicles=vehicles, variants=(WELD, Variant(name="flat")), study=Study(total_mgt=total_mgt),
-                         section=dataclasses.replace(paper.section, length_m=0.3, weld_position_m=0.15),
-                         numerics=dataclasses.replace(paper.numerics, wear_step_mgt=1.0),
-                         fatigue=Fatigue(enabled=True, **fatigue_keys))
+    vehicles = tuple(
+        dataclasses.replace(v, tractive_torque_n_m=v.tractive_torque_n_m * torque_scale) for v in paper.vehicles
+    )
+    return paper.replace(
+        vehicles=vehicles,
+        variants=(WELD, Variant(name="flat")),
+        study=Study(total_mgt=total_mgt),
+        section=dataclasses.replace(paper.section, length_m=0.3, weld_position_m=0.15),
+        numerics=dataclasses.replace(paper.numerics, wear_step_mgt=1.0),
+        fatigue=Fatigue(enabled=True, **fatigue_keys),
+    )
 
 
 @pytest.fixture(scope="module")
@@ -54,8 +59,9 @@ def test_damage_index_steps_are_the_closed_form(damaging):
 def test_fast_wear_cuts_the_damage_off(taichi_cpu, paper):
     """An initiation depth of 1 um against about 20 um of wear a step: each step's index is its steady value
     dD d_init / dw (the previous index is left times exp(-20)), far below 1."""
-    r = run_study(fatigue_study(paper, TRACTION_SCALE, total_mgt=2.0, peak_damage_per_axle=1e-4,
-                                initiation_depth_m=1e-6))
+    r = run_study(
+        fatigue_study(paper, TRACTION_SCALE, total_mgt=2.0, peak_damage_per_axle=1e-4, initiation_depth_m=1e-6)
+    )
     increment = r.rcf_damage_per_mgt[-1] * (r.mgt[-1] - r.mgt[-2])
     assert np.all(r.wear_m[-1] > 1.5e-5)
     steady = increment * 1e-6 / r.wear_m[-1]
@@ -117,8 +123,9 @@ def test_result_npz_keeps_the_fatigue_arrays(damaging, tmp_path):
     with pytest.raises(ParameterError, match="no rcf_damage_index"):  # its fatigue.enabled promises them
         StudyResult.load(tmp_path / "plain.npz")
     off = [c.replace(fatigue=dataclasses.replace(c.fatigue, enabled=False)) for c in plain.variant_configs]
-    dataclasses.replace(plain, config=off[0].replace(variants=plain.config.variants),
-                        variant_configs=off).save(tmp_path / "plain.npz")
+    dataclasses.replace(plain, config=off[0].replace(variants=plain.config.variants), variant_configs=off).save(
+        tmp_path / "plain.npz"
+    )
     assert all(getattr(StudyResult.load(tmp_path / "plain.npz"), name) is None for name in FATIGUE_ARRAYS)
     one = damaging.select([1])
     assert np.array_equal(one.rcf_damage_index, damaging.rcf_damage_index[:, 1:])
@@ -142,9 +149,13 @@ def test_common_mgt_keeps_the_fatigue_between_its_steps(damaging):
     from diffwear_ti.results.combine import on_common_mgt
 
     coarse = damaging.select([0, 1])
-    coarse = dataclasses.replace(coarse, mgt=coarse.mgt[[0, 3]], profiles_m=coarse.profiles_m[[0, 3]],
-                                 metrics={k: v[[0, 3]] for k, v in coarse.metrics.items()},
-                                 rcf_damage_index=coarse.rcf_damage_index[[0, 3]])
+    coarse = dataclasses.replace(
+        coarse,
+        mgt=coarse.mgt[[0, 3]],
+        profiles_m=coarse.profiles_m[[0, 3]],
+        metrics={k: v[[0, 3]] for k, v in coarse.metrics.items()},
+        rcf_damage_index=coarse.rcf_damage_index[[0, 3]],
+    )
     sampled = on_common_mgt([damaging, coarse])[0]
     assert np.array_equal(sampled.mgt, [0.0, 3.0])
     assert np.array_equal(sampled.rcf_damage_index[1], damaging.rcf_damage_index[3])
@@ -158,21 +169,24 @@ def test_rcf_figure_marks_which_comes_first(damaging, monkeypatch):
     from diffwear_ti.report import figure_base, figures
     from diffwear_ti.results.limits import life_mgt
 
-    again = damaging.config.replace(variants=tuple(dataclasses.replace(v, name=v.name + "_again")
-                                                   for v in damaging.config.variants))
+    again = damaging.config.replace(
+        variants=tuple(dataclasses.replace(v, name=v.name + "_again") for v in damaging.config.variants)
+    )
     swept = StudyResult.side_by_side([damaging, dataclasses.replace(damaging, config=again)])
     swept.swept = {"variant.variation_length_m": [0.01, 0.01, 0.07, 0.07], "variant.magnitude_hv": [60, 140, 60, 140]}
     kept = []
     monkeypatch.setattr(figures, "save_figure", lambda fig, out_dir, name: kept.append((fig, name)) or [])
     figures.plot_rcf(swept, "unused")
-    (fig, name), = kept
+    ((fig, name),) = kept
     wear, _ = life_mgt(swept, crack=False)
     crack = []
     for v in range(4):
         reached = np.flatnonzero(swept.rcf_damage_index[:, v].max(axis=1) >= 1.0)
         crack.append(swept.mgt[reached[0]] if reached.size else np.inf)
-    expected = {"crack initiation first": {v for v in range(4) if crack[v] < wear[v]},
-                "wear limit first": {v for v in range(4) if wear[v] < crack[v]}}
+    expected = {
+        "crack initiation first": {v for v in range(4) if crack[v] < wear[v]},
+        "wear limit first": {v for v in range(4) if wear[v] < crack[v]},
+    }
     ax = fig.axes[0]
     lengths_m, magnitudes_hv = swept.swept["variant.variation_length_m"], swept.swept["variant.magnitude_hv"]
     position = [(1e3 * x, y) for x, y in zip(lengths_m, magnitudes_hv)]  # the axes: lambda in mm, Delta in HV
@@ -215,8 +229,10 @@ def test_the_summary_names_a_crack_initiated_as_a_failure(damaging):
         if np.isfinite(first[v]):
             step = int(np.searchsorted(damaging.mgt, first[v]))
             x_mm = round(damage_index_max(damaging)[1][step, v])
-            assert (f"FAIL crack: crack-initiation index 1 (T-gamma damage, truncated by wear) first exceeded at "
-                    f"{first[v]:g} MGT, x = {x_mm:+d} mm from the weld") in text
+            assert (
+                f"FAIL crack: crack-initiation index 1 (T-gamma damage, truncated by wear) first exceeded at "
+                f"{first[v]:g} MGT, x = {x_mm:+d} mm from the weld"
+            ) in text
         else:
             assert "no crack initiated, its index up to" in text or any("FAIL" in line for line in block)
     assert np.isfinite(first).any()
@@ -250,8 +266,9 @@ def test_an_envelope_crack_limit_needs_the_fatigue(paper):
     from diffwear_ti.answers.envelope import scan_configs
     from diffwear_ti.config.envelope import Envelope
 
-    env = Envelope(magnitudes_hv=(80.0,), min_variation_length_m=0.01, max_variation_length_m=0.05, scan_points=3,
-                   crack_limit=True)
+    env = Envelope(
+        magnitudes_hv=(80.0,), min_variation_length_m=0.01, max_variation_length_m=0.05, scan_points=3, crack_limit=True
+    )
     with pytest.raises(ParameterError, match="envelope.crack_limit"):
         scan_configs(paper.replace(variants=(WELD,)), env)
     scan_configs(fatigue_study(paper, 1.0).replace(variants=(WELD,)), env)
@@ -265,10 +282,10 @@ def test_the_damage_along_the_rail_is_drawn_from_the_result(damaging, monkeypatc
     kept = []
     monkeypatch.setattr(figures, "save_figure", lambda fig, out_dir, name: kept.append((fig, name)) or [])
     figures.plot_rcf_damage(damaging, "unused")
-    (fig, name), = kept
+    ((fig, name),) = kept
     damage_ax, fi_ax = fig.axes[:2]
     x_mm = 1e3 * (damaging.x_m - damaging.config.section.weld_position_m)
-    for v, line in enumerate(damage_ax.get_lines()[:len(damaging.variant_names)]):
+    for v, line in enumerate(damage_ax.get_lines()[: len(damaging.variant_names)]):
         assert np.array_equal(line.get_xdata(), x_mm)
         assert np.array_equal(line.get_ydata(), damaging.rcf_damage_index[-1, v], equal_nan=True)
         assert np.array_equal(fi_ax.get_lines()[v].get_ydata(), damaging.rcf_fi_surface_max[-1, v], equal_nan=True)

@@ -49,12 +49,12 @@ CONVERSION = {("m", "mm"): 1e3}
 
 # ---------------------------------------------------------------- the runs
 
+
 def sweep_data():
     """The built-in study for 2 MGT over lambda x Delta (4 variants), against limits between its variants'
     values: 0.1 mrad (one variant over after 1 MGT, two after 2, one never), 4.5 um and a ramp limit."""
     data = default_study_data()
-    data["study"] = {"total_mgt": 2.0, "flatness_limit_mm": 0.0045, "gradient_limit_mrad": 0.1,
-                     "ramp_limit_mrad": 0.1}
+    data["study"] = {"total_mgt": 2.0, "flatness_limit_mm": 0.0045, "gradient_limit_mrad": 0.1, "ramp_limit_mrad": 0.1}
     data["sweep"] = {"variant.variation_length_m": [0.03, 0.07], "variant.magnitude_hv": [80.0, 140.0]}
     return data
 
@@ -64,8 +64,11 @@ def monte_carlo_data():
     at lambda = 70 mm (one realisation of three over each), never reached at 10 mm."""
     data = tomllib.loads((ROOT / "studies" / "monte_carlo.toml").read_text())
     data["study"].update(total_mgt=2.0, flatness_limit_mm=0.0065, gradient_limit_mrad=0.23)
-    data["sweep"] = {"variant.variation_length_m": [0.01, 0.07], "variant.magnitude_hv": [140.0],
-                     "traffic.seed": [1, 2, 3]}
+    data["sweep"] = {
+        "variant.variation_length_m": [0.01, 0.07],
+        "variant.magnitude_hv": [140.0],
+        "traffic.seed": [1, 2, 3],
+    }
     return data
 
 
@@ -81,9 +84,15 @@ def envelope_data():
     """Two Delta, a 3-point scan of 10-90 mm, 2 MGT, a 5 um flatness limit: 100 HV passes the whole range, 140 HV
     breaks the limit beyond lambda = 10 mm, bisected twice to the 15 mm tolerance."""
     data = default_study_data()
-    data["envelope"] = {"magnitudes_hv": [100.0, 140.0], "min_variation_length_m": 0.01,
-                        "max_variation_length_m": 0.09, "scan_points": 3, "length_tolerance_m": 0.015,
-                        "service_life_mgt": 2.0, "flatness_limit_mm": 0.005}
+    data["envelope"] = {
+        "magnitudes_hv": [100.0, 140.0],
+        "min_variation_length_m": 0.01,
+        "max_variation_length_m": 0.09,
+        "scan_points": 3,
+        "length_tolerance_m": 0.015,
+        "service_life_mgt": 2.0,
+        "flatness_limit_mm": 0.005,
+    }
     return data
 
 
@@ -135,6 +144,7 @@ def envelope_run(run_cli, tmp_path_factory):
 
 
 # ---------------------------------------------------------------- reading a table back
+
 
 def read_table(path):
     """(header, rows as dicts) of a CSV, its column names unique."""
@@ -199,8 +209,12 @@ def first_over(mgt, series, limit):
 
 # ---------------------------------------------------------------- the tables of every run
 
-METRIC_COLUMNS = {"max_vertical_deviation_mm": "vertical_deviation_mm", "versine_1m_mm": "versine_mm",
-                  "max_abs_gradient_mrad": "max_gradient_mrad", "ramp_angle_change_50mm_mrad": "ramp_angle_change_mrad"}
+METRIC_COLUMNS = {
+    "max_vertical_deviation_mm": "vertical_deviation_mm",
+    "versine_1m_mm": "versine_mm",
+    "max_abs_gradient_mrad": "max_gradient_mrad",
+    "ramp_angle_change_50mm_mrad": "ramp_angle_change_mrad",
+}
 
 
 def check_metrics_table(path, result):
@@ -228,8 +242,9 @@ def check_metrics_table(path, result):
             assert row[name] == yes_no(d[name][s - 1, v] > 0)
             check_number(row, f"{name}_ratio", d[f"{name}_ratio"][s - 1, v], f"{name}_ratio")
             # from the weld centre, as every position the outputs give
-            check_number(row, f"{name}_x_mm", d[f"{name}_x_m"][s - 1, v] - result.config.section.weld_position_m,
-                         f"{name}_x_m")
+            check_number(
+                row, f"{name}_x_mm", d[f"{name}_x_m"][s - 1, v] - result.config.section.weld_position_m, f"{name}_x_m"
+            )
     return rows
 
 
@@ -246,9 +261,20 @@ def check_exceedance_table(path, result):
     header, rows = read_table(path)
     over, limits = exceedance_mgt(result), result_limits(result)
     ramp = ["final_ramp_angle_change_mrad", "ramp_limit_mrad", "first_mgt_over_ramp_limit"] if "ramp" in over else []
-    assert header == ["variant_id", "variant", *result.swept, "status", "final_mgt", "final_max_vertical_deviation_mm",
-                      "final_max_abs_gradient_mrad", "flatness_limit_mm", "gradient_limit_mrad",
-                      "first_mgt_over_flatness_limit", "first_mgt_over_gradient_limit", *ramp]
+    assert header == [
+        "variant_id",
+        "variant",
+        *result.swept,
+        "status",
+        "final_mgt",
+        "final_max_vertical_deviation_mm",
+        "final_max_abs_gradient_mrad",
+        "flatness_limit_mm",
+        "gradient_limit_mrad",
+        "first_mgt_over_flatness_limit",
+        "first_mgt_over_gradient_limit",
+        *ramp,
+    ]
     assert len(rows) == len(result.variant_names)
     final = statuses(result)[-1]
     for v, row in enumerate(rows):
@@ -256,14 +282,20 @@ def check_exceedance_table(path, result):
         check_swept(row, result, v)
         assert row["status"] == final[v]
         check_number(row, "final_mgt", result.mgt[-1], "mgt")
-        for column, metric in (("final_max_vertical_deviation_mm", "vertical_deviation_mm"),
-                               ("final_max_abs_gradient_mrad", "max_gradient_mrad")):
+        for column, metric in (
+            ("final_max_vertical_deviation_mm", "vertical_deviation_mm"),
+            ("final_max_abs_gradient_mrad", "max_gradient_mrad"),
+        ):
             check_number(row, column, result.metrics[metric][-1, v], metric)
         check_number(row, "flatness_limit_mm", limits[v].flatness_mm, "flatness_limit_mm")
         check_number(row, "gradient_limit_mrad", limits[v].gradient_mrad, "gradient_limit_mrad")
         if ramp:
-            check_number(row, "final_ramp_angle_change_mrad", result.metrics["ramp_angle_change_mrad"][-1, v],
-                         "ramp_angle_change_mrad")
+            check_number(
+                row,
+                "final_ramp_angle_change_mrad",
+                result.metrics["ramp_angle_change_mrad"][-1, v],
+                "ramp_angle_change_mrad",
+            )
             check_number(row, "ramp_limit_mrad", limits[v].ramp_change_mrad, "ramp_limit_mrad")
         for name, metric, limit in limits[v].checked():
             assert over[name][v] == first_over(result.mgt, result.metrics[metric][:, v], limit)
@@ -277,9 +309,15 @@ def check_monte_carlo_table(path, result):
     keys = [k for k in result.swept if k != "traffic.seed"]
     stats = [f"{m}_{s}" for m in ("max_vertical_deviation_mm", "max_abs_gradient_mrad") for s in ("mean", "p05", "p95")]
     header, rows = read_table(path)
-    assert header == [*keys, "realisations", *stats, "share_over_flatness_limit",
-                      "median_first_mgt_over_flatness_limit", "share_over_gradient_limit",
-                      "median_first_mgt_over_gradient_limit"]
+    assert header == [
+        *keys,
+        "realisations",
+        *stats,
+        "share_over_flatness_limit",
+        "median_first_mgt_over_flatness_limit",
+        "share_over_gradient_limit",
+        "median_first_mgt_over_gradient_limit",
+    ]
     points = {tuple(result.swept[k][v] for k in keys) for v in range(len(result.variant_names))}
     assert len(rows) == len(points)
     over = exceedance_mgt(result)
@@ -288,19 +326,25 @@ def check_monte_carlo_table(path, result):
         assert point in points
         chosen = [v for v in range(len(result.variant_names)) if tuple(result.swept[k][v] for k in keys) == point]
         assert int(row["realisations"]) == len(chosen) == len(set(result.swept["traffic.seed"]))
-        for metric, column in (("vertical_deviation_mm", "max_vertical_deviation_mm"),
-                               ("max_gradient_mrad", "max_abs_gradient_mrad")):
+        for metric, column in (
+            ("vertical_deviation_mm", "max_vertical_deviation_mm"),
+            ("max_gradient_mrad", "max_abs_gradient_mrad"),
+        ):
             final = result.metrics[metric][-1, chosen]
-            for stat, value in (("mean", final.mean()), ("p05", np.percentile(final, 5)),
-                                ("p95", np.percentile(final, 95))):
+            for stat, value in (
+                ("mean", final.mean()),
+                ("p05", np.percentile(final, 5)),
+                ("p95", np.percentile(final, 95)),
+            ):
                 check_number(row, f"{column}_{stat}", value, metric)
         for name in ("flatness", "gradient"):
             firsts = over[name][chosen]
             finite = firsts[np.isfinite(firsts)]
             # %.3g: half a unit in the third digit
             check_number(row, f"share_over_{name}_limit", finite.size / len(chosen), "share", rel=5e-3)
-            check_mgt_or(row, f"median_first_mgt_over_{name}_limit", np.median(finite) if finite.size else math.inf,
-                         "never")
+            check_mgt_or(
+                row, f"median_first_mgt_over_{name}_limit", np.median(finite) if finite.size else math.inf, "never"
+            )
     return rows
 
 
@@ -326,8 +370,11 @@ def check_assessment_table(path, result, welds):
         # relative to the table's own folder
         assert (path.parent / row["hardness_csv"]).resolve() == weld.resolve()
         geometry = weld.with_name(weld.stem + "_geometry.csv")
-        assert ((path.parent / row["geometry_csv"]).resolve() == geometry.resolve() if geometry.is_file()
-                else row["geometry_csv"] == "")
+        assert (
+            (path.parent / row["geometry_csv"]).resolve() == geometry.resolve()
+            if geometry.is_file()
+            else row["geometry_csv"] == ""
+        )
         assert row["status"] == statuses(result)[-1][v]
         positions_mm, hardness_hv = traverse_points_mm(weld)
         check_number(row, "traverse_from_mm", positions_mm[0], "position_mm")
@@ -344,9 +391,11 @@ def check_assessment_table(path, result, welds):
         for name in set(LIMIT_METRICS) - {n for n, _, _ in limits[v].checked()}:
             assert row[f"first_mgt_over_{name}_limit"] == "not applied"
         check_limiting(row, result, v, firsts)
-        for column, metric in (("final_max_vertical_deviation_mm", "vertical_deviation_mm"),
-                               ("final_max_abs_gradient_mrad", "max_gradient_mrad"),
-                               ("final_ramp_angle_change_mrad", "ramp_angle_change_mrad")):
+        for column, metric in (
+            ("final_max_vertical_deviation_mm", "vertical_deviation_mm"),
+            ("final_max_abs_gradient_mrad", "max_gradient_mrad"),
+            ("final_ramp_angle_change_mrad", "ramp_angle_change_mrad"),
+        ):
             check_number(row, column, result.metrics[metric][-1, v], metric)
         check_number(row, "flatness_limit_mm", limits[v].flatness_mm, "flatness_limit_mm")
         check_number(row, "gradient_limit_mrad", limits[v].gradient_mrad, "gradient_limit_mrad")
@@ -359,8 +408,14 @@ def check_assessment_table(path, result, welds):
                 continue
             worst = int(np.argmax(result.diagnostics[f"{name}_ratio"][:, v]))
             # printed to 0.1 mm
-            check_number(row, f"{name}_x_mm", result.diagnostics[f"{name}_x_m"][worst, v] - weld_x_m, "x_m",
-                         rel=0, abs_tol=0.05 + 1e-9)
+            check_number(
+                row,
+                f"{name}_x_mm",
+                result.diagnostics[f"{name}_x_m"][worst, v] - weld_x_m,
+                "x_m",
+                rel=0,
+                abs_tol=0.05 + 1e-9,
+            )
     return rows
 
 
@@ -375,8 +430,9 @@ def check_limiting(row, result, v, firsts):
     step = int(np.flatnonzero(result.mgt == firsts[limiting])[0])
     x = result.x_m
     worst_m = worst_position_m(LIMIT_METRICS[limiting], result.profiles_m[step, v], x[1] - x[0]) + x[0]
-    check_number(row, "limiting_x_mm", worst_m - result.config.section.weld_position_m, "x_m", rel=0,
-                 abs_tol=0.05 + 1e-9)
+    check_number(
+        row, "limiting_x_mm", worst_m - result.config.section.weld_position_m, "x_m", rel=0, abs_tol=0.05 + 1e-9
+    )
     assert x[0] <= worst_m <= x[-1]
 
 
@@ -396,10 +452,13 @@ def csv_files(out):
 
 # ---------------------------------------------------------------- the tests
 
+
 def test_sweep_tables_read_back(sweep_run):
     result = StudyResult.load(sweep_run / "result.npz")
-    assert len(result.variant_names) == 4 and list(result.swept) == ["variant.variation_length_m",
-                                                                      "variant.magnitude_hv"]
+    assert len(result.variant_names) == 4 and list(result.swept) == [
+        "variant.variation_length_m",
+        "variant.magnitude_hv",
+    ]
     assert csv_files(sweep_run) == ["exceedance.csv", "metrics.csv"]
     metrics_rows, exceedance_rows = check_run_tables(sweep_run, result)
     statuses_seen = {r["status"] for r in metrics_rows}
@@ -501,20 +560,24 @@ def test_the_documented_columns_are_written(sweep_run, monte_carlo_run):
         elif name not in ("ok", "over_limit", "yes"):
             assert name in header, name
     documented_units = re.findall(r"\((mm|mrad|MPa)\)", row)
-    written_units = [unit_of(c) for c in header if unit_of(c) in ("mm", "mrad", "mpa") and "plastic" not in c
-                     and "shakedown" not in c and "yield" not in c]
+    written_units = [
+        unit_of(c)
+        for c in header
+        if unit_of(c) in ("mm", "mrad", "mpa") and "plastic" not in c and "shakedown" not in c and "yield" not in c
+    ]
     assert [u.lower() for u in documented_units] == written_units
     mc_header, _ = read_table(monte_carlo_run / "monte_carlo.csv")
     assert "realisations" in mc_header and any("p05" in c for c in mc_header) and any("p95" in c for c in mc_header)
     workflows = (ROOT / "docs" / "workflows.md").read_text()
-    paragraph = workflows[workflows.index("Outputs: `envelope.csv`"):]
-    paragraph = paragraph[:paragraph.index("\n\n")]
+    paragraph = workflows[workflows.index("Outputs: `envelope.csv`") :]
+    paragraph = paragraph[: paragraph.index("\n\n")]
     first = re.search(r"\(`([^`]+)`", paragraph).group(1)
     assert re.split(r",\s*", first) == list(ENVELOPE_COLUMNS[:4])
     assert re.findall(r"`([a-z_]+_limit_(?:mm|mrad))`", paragraph) == list(ENVELOPE_COLUMNS[-3:])
 
 
 # ---------------------------------------------------------------- export
+
 
 @pytest.fixture(scope="module")
 def xarray():
@@ -537,8 +600,14 @@ def test_export_through_the_command_line_keeps_every_array(which, request, xarra
     assert npz.read_bytes() == before
     with xarray.open_dataset(nc) as opened:
         ds = opened.load()
-    arrays = dict(profile_m=result.profiles_m, wear_m=result.wear_m, hardness_hv=result.hardness_hv,
-                  initial_profile_m=result.initial_profile_m, **result.metrics, **result.diagnostics)
+    arrays = dict(
+        profile_m=result.profiles_m,
+        wear_m=result.wear_m,
+        hardness_hv=result.hardness_hv,
+        initial_profile_m=result.initial_profile_m,
+        **result.metrics,
+        **result.diagnostics,
+    )
     assert set(ds.data_vars) == set(arrays) and set(result.metrics) == set(METRIC_NAMES)
     assert set(result.diagnostics) == set(DIAGNOSTIC_NAMES)
     for name, array in arrays.items():

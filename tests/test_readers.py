@@ -47,10 +47,21 @@ def traverse_text(header, delimiter=",", rows=HARDNESS_MM, position_scale=1.0, v
 
 # ---------------------------------------------------------------- units (issue 29 section 1)
 
-@pytest.mark.parametrize("header, unit, scale_to_mm", [
-    ("Position (cm),HV", "cm", 10.0), ("position_cm,hardness_hv", "cm", 10.0), ("x (m),HV", "m", 1e3),
-    ("position (µm),HV", "µm", 1e-3), ("position_um,HV", "um", 1e-3), ("Position [mm],HV", "mm", 1.0),
-    ("Distance from weld,HV", "mm", 1.0), ("Distance to end,HV", "mm", 1.0), ("cm,HV", "cm", 10.0)])
+
+@pytest.mark.parametrize(
+    "header, unit, scale_to_mm",
+    [
+        ("Position (cm),HV", "cm", 10.0),
+        ("position_cm,hardness_hv", "cm", 10.0),
+        ("x (m),HV", "m", 1e3),
+        ("position (µm),HV", "µm", 1e-3),
+        ("position_um,HV", "um", 1e-3),
+        ("Position [mm],HV", "mm", 1.0),
+        ("Distance from weld,HV", "mm", 1.0),
+        ("Distance to end,HV", "mm", 1.0),
+        ("cm,HV", "cm", 10.0),
+    ],
+)
 def test_position_units_are_converted_with_a_note(tmp_path, header, unit, scale_to_mm):
     """Position (cm) was read as mm: a weld's 10 mm heat-affected zone became 1 mm."""
     path = write(tmp_path, "t.csv", traverse_text(header, position_scale=1.0 / scale_to_mm))
@@ -60,19 +71,38 @@ def test_position_units_are_converted_with_a_note(tmp_path, header, unit, scale_
     assert notes == ([] if unit == "mm" else [f"{path}: read positions in {unit}, converted to mm"])
 
 
-@pytest.mark.parametrize("header, unit", [("Position (inch),HV", "inch"), ("position_ft,hardness_hv", "ft"),
-                                          ("Position (mm from weld),HV", "mm from weld"), ("x dm,HV", "dm"),
-                                          ("Position (km),HV", "km"), ("in,HV", "in")])
+@pytest.mark.parametrize(
+    "header, unit",
+    [
+        ("Position (inch),HV", "inch"),
+        ("position_ft,hardness_hv", "ft"),
+        ("Position (mm from weld),HV", "mm from weld"),
+        ("x dm,HV", "dm"),
+        ("Position (km),HV", "km"),
+        ("in,HV", "in"),
+    ],
+)
 def test_an_unknown_position_unit_is_refused_naming_the_file_and_the_unit(tmp_path, header, unit):
     path = write(tmp_path, "t.csv", traverse_text(header))
-    with pytest.raises(ValueError, match=rf"t\.csv:1: the position column .* is in '{unit}', a unit the reader does "
-                                         rf"not know \(it reads mm, cm, m, µm, um\)"):
+    with pytest.raises(
+        ValueError,
+        match=rf"t\.csv:1: the position column .* is in '{unit}', a unit the reader does "
+        rf"not know \(it reads mm, cm, m, µm, um\)",
+    ):
         read(path)
 
 
-@pytest.mark.parametrize("header", ["Position (mm);Hardness (HBW)", "position_mm;HBW 2.5/187.5",
-                                    "position_mm;HBW10/3000", "x (mm);HB", "pos;Brinell hardness",
-                                    "position_mm;hardness (HBS)"])
+@pytest.mark.parametrize(
+    "header",
+    [
+        "Position (mm);Hardness (HBW)",
+        "position_mm;HBW 2.5/187.5",
+        "position_mm;HBW10/3000",
+        "x (mm);HB",
+        "pos;Brinell hardness",
+        "position_mm;hardness (HBS)",
+    ],
+)
 def test_brinell_is_converted_to_vickers_with_a_note(tmp_path, header):
     """HBW was read as HV: 5 % too soft a weld."""
     path = write(tmp_path, "t.csv", traverse_text(header, ";"))
@@ -82,37 +112,59 @@ def test_brinell_is_converted_to_vickers_with_a_note(tmp_path, header):
     assert notes == [f"{path}: read {scale}, converted to HV by HV = HB/0.95"]
 
 
-@pytest.mark.parametrize("header, scale", [("position_mm,HRC", "HRC"), ("position_mm;Hardness (HRB)", "HRB"),
-                                           ("position_mm,HK0.1", "HK"), ("position_mm,Rockwell C", "ROCKWELL"),
-                                           ("position_mm,Shore D", "SHORE"), ("position_mm,HLD", "HLD")])
+@pytest.mark.parametrize(
+    "header, scale",
+    [
+        ("position_mm,HRC", "HRC"),
+        ("position_mm;Hardness (HRB)", "HRB"),
+        ("position_mm,HK0.1", "HK"),
+        ("position_mm,Rockwell C", "ROCKWELL"),
+        ("position_mm,Shore D", "SHORE"),
+        ("position_mm,HLD", "HLD"),
+    ],
+)
 def test_other_hardness_scales_are_refused_naming_the_file_and_the_scale(tmp_path, header, scale):
     path = write(tmp_path, "t.csv", traverse_text(header, ";" if ";" in header else ","))
-    with pytest.raises(ValueError, match=rf"t\.csv:1: the hardness_hv column .* is in {scale}, a hardness scale "
-                                         rf"that is not converted"):
+    with pytest.raises(
+        ValueError,
+        match=rf"t\.csv:1: the hardness_hv column .* is in {scale}, a hardness scale "
+        rf"that is not converted",
+    ):
         read(path)
 
 
-@pytest.mark.parametrize("header", ["position_mm,Hardness (MPa)", "position_mm,hardness (kgf/mm2)",
-                                    "position_mm,HV (from HB)"])
+@pytest.mark.parametrize(
+    "header", ["position_mm,Hardness (MPa)", "position_mm,hardness (kgf/mm2)", "position_mm,HV (from HB)"]
+)
 def test_a_hardness_in_no_known_unit_is_refused(tmp_path, header):
     path = write(tmp_path, "t.csv", traverse_text(header))
     with pytest.raises(ValueError, match=r"t\.csv:1: the hardness_hv column"):
         read(path)
 
 
-@pytest.mark.parametrize("header, to_mm, note", [("position_mm,height_mm", 1.0, None),
-                                                 ("position_mm,height (µm)", 1e-3, "µm"),
-                                                 ("position_mm,height_um", 1e-3, "um"), ("x (m),z (m)", 1e3, "m")])
+@pytest.mark.parametrize(
+    "header, to_mm, note",
+    [
+        ("position_mm,height_mm", 1.0, None),
+        ("position_mm,height (µm)", 1e-3, "µm"),
+        ("position_mm,height_um", 1e-3, "um"),
+        ("x (m),z (m)", 1e3, "m"),
+    ],
+)
 def test_geometry_heights_in_mm_um_and_m(tmp_path, header, to_mm, note):
     written = [(0, 0.0), (50, -0.25), (100, 0.0)]
     position_scale = 1e-3 if header.startswith("x (m)") else 1.0
-    path = write(tmp_path, "z.csv", traverse_text(header, rows=written, position_scale=position_scale,
-                                                  value_scale=1.0 / to_mm))
+    path = write(
+        tmp_path, "z.csv", traverse_text(header, rows=written, position_scale=position_scale, value_scale=1.0 / to_mm)
+    )
     x, z, notes = read(path, "height_mm", 1e-3)
     assert np.allclose(x, [0.0, 0.05, 0.1], rtol=1e-12) and np.allclose(z, [0.0, -2.5e-4, 0.0], rtol=1e-12)
     assert (note is None) == all("heights" not in n for n in notes)
-    for bad, unit in (("position_mm,height (cm)", "cm"), ("position_mm,height_in", "in"),
-                      ("position_mm,deviation (mrad)", "mrad")):
+    for bad, unit in (
+        ("position_mm,height (cm)", "cm"),
+        ("position_mm,height_in", "in"),
+        ("position_mm,deviation (mrad)", "mrad"),
+    ):
         path = write(tmp_path, "bad.csv", traverse_text(bad, rows=written))
         with pytest.raises(ValueError, match=rf"bad\.csv:1: the height_mm column .* is in '{unit}'"):
             read(path, "height_mm", 1e-3)
@@ -124,20 +176,26 @@ def test_an_hrc_traverse_is_refused_naming_the_file_not_the_yield_law(short_stud
     'max_depth' steps, the steps' estimate read it first: a traceback); with no header, Rockwell numbers (25-35)
     are refused as outside the HV of rail steels, by the traverse's own check."""
     rows = np.arange(-100, 101, 10)
-    for text, reason in (("position_mm,HRC\n" + "".join(f"{x},{30 + (x == 0) * 5}\n" for x in rows),
-                          "is in HRC, a hardness scale that is not converted"),
-                         ("".join(f"{x},{30 + (x == 0) * 5}\n" for x in rows), "outside 150-600 HV")):
+    for text, reason in (
+        (
+            "position_mm,HRC\n" + "".join(f"{x},{30 + (x == 0) * 5}\n" for x in rows),
+            "is in HRC, a hardness scale that is not converted",
+        ),
+        ("".join(f"{x},{30 + (x == 0) * 5}\n" for x in rows), "outside 150-600 HV"),
+    ):
         traverse = write(tmp_path, "t.csv", text)
         data = short_study()
         data["study"]["step_mode"] = step_mode
-        data["variant"] = [{"name": "measured", "hardness_model": "csv", "hardness_csv": str(traverse),
-                            "csv_positions": "weld"}]
+        data["variant"] = [
+            {"name": "measured", "hardness_model": "csv", "hardness_csv": str(traverse), "csv_positions": "weld"}
+        ]
         path, out = run(tmp_path, data)
         err = refused(capsys, ["run", str(path), "--out", str(out)], out, reason)
         assert "t.csv" in err and "yield_standard_error" not in err
 
 
 # ---------------------------------------------------------------- spreadsheets (issue 29 sections 5 and 6)
+
 
 def test_blank_nan_and_dash_cells_are_skipped_with_a_count(tmp_path):
     path = write(tmp_path, "t.csv", "position_mm;hardness_hv\n-10;270\n-5;\n0;NaN\n2;-\n5;#N/A\n10;271\n;\n")
@@ -153,13 +211,19 @@ def test_blank_nan_and_dash_cells_are_skipped_with_a_count(tmp_path):
 @pytest.mark.parametrize("cell", ["NaN", "", "-"])
 def test_a_reading_without_its_position_names_the_position_column(tmp_path, cell):
     path = write(tmp_path, "t.csv", f"Position (mm);HV10\n-10;270\n{cell};300\n10;271\n")
-    with pytest.raises(ValueError, match=rf"t\.csv:3: the position column 'Position \(mm\)' \(column 1\) holds "
-                                         rf"'{cell}' beside the hardness_hv '300'"):
+    with pytest.raises(
+        ValueError,
+        match=rf"t\.csv:3: the position column 'Position \(mm\)' \(column 1\) holds "
+        rf"'{cell}' beside the hardness_hv '300'",
+    ):
         read(path)
     for huge in ("inf", "-1e308"):
         path = write(tmp_path, "inf.csv", f"Position (mm);HV10\n-10;270\n{huge};300\n10;271\n")
-        with pytest.raises(ValueError, match=r"inf\.csv:3: the column 'Position \(mm\)' \(column 1\) must be "
-                                             r"finite \(within 1e\+09\)"):
+        with pytest.raises(
+            ValueError,
+            match=r"inf\.csv:3: the column 'Position \(mm\)' \(column 1\) must be "
+            r"finite \(within 1e\+09\)",
+        ):
             read(path)
 
 
@@ -168,8 +232,10 @@ def test_descending_positions_are_sorted_with_a_note_and_a_repeated_one_refused(
     x, hv, notes = read(path)
     assert np.allclose(x, [-0.01, 0.0, 0.01]) and np.array_equal(hv, [270.5, 330.0, 271.0])
     assert notes == [f"{path}: positions descend: read in increasing order"]
-    for text, line in (("position_mm,hardness_hv\n-10,270\n0,300\n0,301\n10,271\n", 4),
-                       ("position_mm,hardness_hv\n10,270\n0,300\n0,301\n-10,271\n", 4)):
+    for text, line in (
+        ("position_mm,hardness_hv\n-10,270\n0,300\n0,301\n10,271\n", 4),
+        ("position_mm,hardness_hv\n10,270\n0,300\n0,301\n-10,271\n", 4),
+    ):
         with pytest.raises(ValueError, match=rf"t\.csv:{line}: the position of line {line - 1} again"):
             read(write(tmp_path, "t.csv", text))
     with pytest.raises(ValueError, match=r"t\.csv:4: positions must increase strictly \(or descend throughout\)"):
@@ -197,10 +263,12 @@ def test_quoted_decimal_commas_and_a_unit_row_are_read(tmp_path):
     path = write(tmp_path, "t.csv", 'Position;Hardness\nmm;HV10\n"-10";"270,5"\n"0";"330"\n"10";"271"\n')
     x, hv, notes = read(path)
     assert np.allclose(x, [-0.01, 0.0, 0.01]) and np.array_equal(hv, [270.5, 330.0, 271.0]) and notes == []
-    x, hv, notes = read(write(tmp_path, "u.csv", 'Position;Hardness\n(cm);(HBW 2.5/187.5)\n-1;257\n0;300\n1;257\n'))
+    x, hv, notes = read(write(tmp_path, "u.csv", "Position;Hardness\n(cm);(HBW 2.5/187.5)\n-1;257\n0;300\n1;257\n"))
     assert np.allclose(x, [-0.01, 0.0, 0.01]) and np.allclose(hv, np.array([257.0, 300.0, 257.0]) / HB_PER_HV)
-    assert [n.split(": ", 1)[1] for n in notes] == ["read positions in cm, converted to mm",
-                                                   "read HBW, converted to HV by HV = HB/0.95"]
+    assert [n.split(": ", 1)[1] for n in notes] == [
+        "read positions in cm, converted to mm",
+        "read HBW, converted to HV by HV = HB/0.95",
+    ]
     x, hv, _ = read(write(tmp_path, "de.csv", "Probe;Abstand;Messwert\n-;mm;HV10\n1;-10;270,5\n2;10;271\n"))
     assert np.allclose(x, [-0.01, 0.01]) and np.array_equal(hv, [270.5, 271.0])  # the columns named by their units
     x, hv, _ = read(write(tmp_path, "c.csv", 'position_mm,hardness_hv\n"-10","270,5"\n"10","271"\n'))
@@ -212,8 +280,11 @@ def test_quoted_decimal_commas_and_a_unit_row_are_read(tmp_path):
 
 
 def test_lines_above_an_unambiguous_header_are_skipped_with_a_note(tmp_path):
-    path = write(tmp_path, "t.csv", "Weld 17 survey\nDate: 2026-03-01\nOperator;J. Smith\nPosition (mm);HV10\n"
-                                    "-10;270,5\n0;330\n10;271\n")
+    path = write(
+        tmp_path,
+        "t.csv",
+        "Weld 17 survey\nDate: 2026-03-01\nOperator;J. Smith\nPosition (mm);HV10\n-10;270,5\n0;330\n10;271\n",
+    )
     x, hv, notes = read(path)
     assert np.allclose(x, [-0.01, 0.0, 0.01]) and np.array_equal(hv, [270.5, 330.0, 271.0])
     assert notes == [f"{path}: skipped line(s) 1-3 above the header on line 4"]
@@ -234,9 +305,12 @@ def test_more_data_columns_than_the_header_names_are_refused(tmp_path):
 def test_space_delimited_data_with_decimal_commas_and_a_header_with_spaces(tmp_path):
     """A header whose names hold spaces over space-delimited data was split into four names; decimal commas
     between spaces were read as the delimiter; a word processor's minus sign was not a number."""
-    for text in ("Position (mm)   Hardness (HV)\n-10 270.5\n0 330\n10 271\n",
-                 "position_mm hardness_hv\n-10 270,5\n0 330\n10 271\n", "-10 270,5\n0 330\n10 271,0\n",
-                 "position_mm;hardness_hv\n\u221210;270,5\n0;330\n10;271\n"):
+    for text in (
+        "Position (mm)   Hardness (HV)\n-10 270.5\n0 330\n10 271\n",
+        "position_mm hardness_hv\n-10 270,5\n0 330\n10 271\n",
+        "-10 270,5\n0 330\n10 271,0\n",
+        "position_mm;hardness_hv\n\u221210;270,5\n0;330\n10;271\n",
+    ):
         x, hv, _ = read(write(tmp_path, "t.txt", text))
         assert np.allclose(x, [-0.01, 0.0, 0.01]) and np.array_equal(hv, [270.5, 330.0, 271.0]), text
 
@@ -267,10 +341,12 @@ def test_files_far_larger_than_a_traverse_are_refused_before_they_are_parsed(tmp
 
 # ---------------------------------------------------------------- the checks before the run
 
+
 def traverse_study(data, tmp_path, text, name="t.csv", **variant):
     traverse = write(tmp_path, name, text)
-    data["variant"] = [{"name": "measured", "hardness_model": "csv", "hardness_csv": str(traverse),
-                        "csv_positions": "weld"} | variant]
+    data["variant"] = [
+        {"name": "measured", "hardness_model": "csv", "hardness_csv": str(traverse), "csv_positions": "weld"} | variant
+    ]
     path, out = run(tmp_path, data)
     return path, out, traverse
 
@@ -282,11 +358,19 @@ def test_notes_are_printed_once_when_the_inputs_pass_and_not_with_a_refusal(shor
     profile_files.take_notes()
     preflight(plan(loaded, source).groups, source)
     err = capsys.readouterr().err
-    assert err.splitlines() == [f"diffwear: note: {traverse}: read positions in cm, converted to mm",
-                                f"diffwear: note: {traverse}: read HBW, converted to HV by HV = HB/0.95"]
+    assert err.splitlines() == [
+        f"diffwear: note: {traverse}: read positions in cm, converted to mm",
+        f"diffwear: note: {traverse}: read HBW, converted to HV by HV = HB/0.95",
+    ]
     geometry = write(tmp_path, "z.csv", "position_mm,height_mm\n-100,0\n0,abc\n100,0\n")
-    path, out, _ = traverse_study(short_study(), tmp_path, "Position (cm);Hardness (HBW)\n" + rows, name="t2.csv",
-                                  geometry_model="csv", geometry_csv=str(geometry))
+    path, out, _ = traverse_study(
+        short_study(),
+        tmp_path,
+        "Position (cm);Hardness (HBW)\n" + rows,
+        name="t2.csv",
+        geometry_model="csv",
+        geometry_csv=str(geometry),
+    )
     err = refused(capsys, ["run", str(path), "--out", str(out)], out, "variant[0].geometry_csv")
     assert len(err.strip().splitlines()) == 1 and "diffwear: note" not in err
 
@@ -298,19 +382,28 @@ def test_a_traverse_on_one_side_of_the_weld_is_a_warning_before_the_run(short_st
     path, _, traverse = traverse_study(short_study(), tmp_path, "position_mm,hardness_hv\n" + rows)
     loaded, source = read_study(str(path))
     warnings = preflight(plan(loaded, source).groups, source).warnings
-    said = (f"{traverse}: reads 0 to 200 mm from the weld centre, one side of it only: the other side is held at "
-            f"the end value, 274 HV, and assess fits no lambda and Delta")
+    said = (
+        f"{traverse}: reads 0 to 200 mm from the weld centre, one side of it only: the other side is held at "
+        f"the end value, 274 HV, and assess fits no lambda and Delta"
+    )
     assert warnings == [said]
     both = "".join(f"{x},{274 + (x == 0) * 40}\n" for x in range(-100, 101, 10))
     path = traverse_study(short_study(), tmp_path, "position_mm,hardness_hv\n" + both, name="both.csv")[0]
     loaded, source = read_study(str(path))
     assert preflight(plan(loaded, source).groups, source).warnings == []
     # from the section start (the default study's weld at 500 mm): 0-400 mm is one side
-    path, _, traverse = traverse_study(short_study(), tmp_path, "position_mm,hardness_hv\n" + "".join(
-        f"{x},274\n" for x in range(0, 401, 20)), name="start.csv", csv_positions="section_start")
+    path, _, traverse = traverse_study(
+        short_study(),
+        tmp_path,
+        "position_mm,hardness_hv\n" + "".join(f"{x},274\n" for x in range(0, 401, 20)),
+        name="start.csv",
+        csv_positions="section_start",
+    )
     loaded, source = read_study(str(path))
-    assert "reads -500 to -100 mm from the weld centre, one side of it only" in preflight(
-        plan(loaded, source).groups, source).warnings[0]
+    assert (
+        "reads -500 to -100 mm from the weld centre, one side of it only"
+        in preflight(plan(loaded, source).groups, source).warnings[0]
+    )
 
 
 def test_the_readers_on_the_grid_inherit_the_checks(tmp_path):
@@ -326,18 +419,58 @@ def test_the_readers_on_the_grid_inherit_the_checks(tmp_path):
 
 # ---------------------------------------------------------------- the fuzz
 
-FUZZ = settings(max_examples=200, deadline=None, database=None,
-                suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+FUZZ = settings(
+    max_examples=200,
+    deadline=None,
+    database=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
 VALUE_NAMES = ("hardness_hv", "height_mm", "value")
 GRID_M = np.linspace(-0.1, 0.1, 41)
 
 
 @FUZZ
-@given(st.one_of(st.binary(max_size=600), st.text(max_size=400).map(lambda t: t.encode("utf-8", "surrogatepass")),
-                 st.lists(st.sampled_from(["position_mm", "Position (cm)", "HV10", "HBW", "HRC", "x (in)", ";", ",",
-                                           "\t", " ", "\n", "\r\n", '"', "1", "-2,5", "3.25", "nan", "-", "#", "",
-                                           "Weld 17", "mm", "µm", "\ufeff", "inf", "1e999", "(", "_"]),
-                          max_size=60).map(lambda parts: "".join(parts).encode("utf-8"))))
+@given(
+    st.one_of(
+        st.binary(max_size=600),
+        st.text(max_size=400).map(lambda t: t.encode("utf-8", "surrogatepass")),
+        st.lists(
+            st.sampled_from(
+                [
+                    "position_mm",
+                    "Position (cm)",
+                    "HV10",
+                    "HBW",
+                    "HRC",
+                    "x (in)",
+                    ";",
+                    ",",
+                    "\t",
+                    " ",
+                    "\n",
+                    "\r\n",
+                    '"',
+                    "1",
+                    "-2,5",
+                    "3.25",
+                    "nan",
+                    "-",
+                    "#",
+                    "",
+                    "Weld 17",
+                    "mm",
+                    "µm",
+                    "\ufeff",
+                    "inf",
+                    "1e999",
+                    "(",
+                    "_",
+                ]
+            ),
+            max_size=60,
+        ).map(lambda parts: "".join(parts).encode("utf-8")),
+    )
+)
 def test_no_bytes_raise_anything_but_a_value_error_naming_the_file(tmp_path_factory, raw):
     """read_profile_points (traverses, geometry, measurements) and the engine's readers on the grid."""
     path = tmp_path_factory.mktemp("fuzz") / "profile.csv"
@@ -367,7 +500,7 @@ def table(draw):
     header or a unit row, delimiter (spaces too), decimal comma, quotes, lines above the header, comments, blank cells,
     descending order, encoding and line ends."""
     n = draw(st.integers(2, 25))
-    written = sorted(draw(st.lists(st.integers(-10**6, 10**6), min_size=n, max_size=n, unique=True)))
+    written = sorted(draw(st.lists(st.integers(-(10**6), 10**6), min_size=n, max_size=n, unique=True)))
     positions = [w / 100 for w in written]  # two decimals in the written unit
     hardness = draw(st.lists(st.integers(15000, 60000).map(lambda h: h / 100), min_size=n, max_size=n))
     layout = draw(st.sampled_from(["none", "header", "unit_row"]))
@@ -389,8 +522,11 @@ def table(draw):
     if draw(st.booleans()):
         rows.reverse()
     between = "   " if delimiter == " " else delimiter  # names that hold spaces, set apart
-    header = {"none": [], "header": [f"Position ({p_unit}){between}Hardness ({h_unit})"],
-              "unit_row": [f"Position{between}Hardness", f"{p_unit}{between}{h_unit}"]}[layout]
+    header = {
+        "none": [],
+        "header": [f"Position ({p_unit}){between}Hardness ({h_unit})"],
+        "unit_row": [f"Position{between}Hardness", f"{p_unit}{between}{h_unit}"],
+    }[layout]
     above = draw(st.sampled_from([[], ["Weld 17 survey"], ["Weld 17 survey", "Date: 2026-03-01"]]))
     lines = (above if layout != "none" else []) + header + [delimiter.join(r) for r in rows]
     if draw(st.booleans()):
@@ -425,11 +561,18 @@ def test_calibrate_refuses_a_traverse_it_cannot_read_in_one_line(short_study, tm
     folder.mkdir()
     write(folder, "w.csv", "position_mm,HRC\n" + "".join(f"{x},30\n" for x in range(-100, 101, 10)))
     for mgt in (1, 2):
-        write(folder, f"w_mgt_{mgt}.csv", "position_mm,height_mm\n" + "".join(
-            f"{x},{1e-3 * ((x * 7) % 11)}\n" for x in range(-600, 601, 5)))
+        write(
+            folder,
+            f"w_mgt_{mgt}.csv",
+            "position_mm,height_mm\n" + "".join(f"{x},{1e-3 * ((x * 7) % 11)}\n" for x in range(-600, 601, 5)),
+        )
     out = tmp_path / "out"
-    err = refused(capsys, ["calibrate", str(config), str(folder), "--out", str(out)], out,
-                  "is in HRC, a hardness scale that is not converted")
+    err = refused(
+        capsys,
+        ["calibrate", str(config), str(folder), "--out", str(out)],
+        out,
+        "is in HRC, a hardness scale that is not converted",
+    )
     assert len(err.strip().splitlines()) == 1 and "w.csv" in err
     assert isinstance(profile_files.ProfileFileError("x.csv:1: bad"), ParameterError)
 

@@ -47,11 +47,17 @@ def reduced(path, tmp_path, mgt=2.0, keep=2):
 
     text = config_to_toml(Config.from_dict(copy.deepcopy(data)))
     for case in cases:
-        text += "\n[[case]]\n" + "\n".join(
-            f'"{k}" = {toml_value(v)}' if "." in k else f"{k} = {toml_value(v)}" for k, v in case.items()) + "\n"
+        text += (
+            "\n[[case]]\n"
+            + "\n".join(f'"{k}" = {toml_value(v)}' if "." in k else f"{k} = {toml_value(v)}" for k, v in case.items())
+            + "\n"
+        )
     if sweep:
-        text += "\n[sweep]\n" + "\n".join(
-            f'"{k}" = [{", ".join(toml_value(x) for x in v[:keep])}]' for k, v in sweep.items()) + "\n"
+        text += (
+            "\n[sweep]\n"
+            + "\n".join(f'"{k}" = [{", ".join(toml_value(x) for x in v[:keep])}]' for k, v in sweep.items())
+            + "\n"
+        )
     out = tmp_path / path.name
     out.write_text(text)
     return out, sweep, cases
@@ -67,8 +73,12 @@ def check_metrics_csv(table, result):
     its own variant and swept values, with the step's MGT and metrics (written to 6 significant digits)."""
     n_steps = result.mgt.size
     assert len(table) == len(result.variant_names) * n_steps
-    columns = {"max_vertical_deviation_mm": "vertical_deviation_mm", "versine_1m_mm": "versine_mm",
-               "max_abs_gradient_mrad": "max_gradient_mrad", "ramp_angle_change_50mm_mrad": "ramp_angle_change_mrad"}
+    columns = {
+        "max_vertical_deviation_mm": "vertical_deviation_mm",
+        "versine_1m_mm": "versine_mm",
+        "max_abs_gradient_mrad": "max_gradient_mrad",
+        "ramp_angle_change_50mm_mrad": "ramp_angle_change_mrad",
+    }
     for i, row in enumerate(table):
         v, s = divmod(i, n_steps)
         assert int(row["variant_id"]) == v and row["variant"] == result.variant_names[v], (i, row["variant"])
@@ -91,11 +101,20 @@ def test_study_runs_reduced(run_cli, study, tmp_path):
     path, sweep, cases = reduced(study, tmp_path)
     out = tmp_path / "out"
     assert run_cli("run", path, "--out", out) == 0
-    for name in ("result.npz", "metrics.csv", "exceedance.csv", "config.toml", "profiles.png", "profiles.pdf",
-                 "metrics.png", "metrics.pdf"):
+    for name in (
+        "result.npz",
+        "metrics.csv",
+        "exceedance.csv",
+        "config.toml",
+        "profiles.png",
+        "profiles.pdf",
+        "metrics.png",
+        "metrics.pdf",
+    ):
         assert (out / name).is_file(), name
-    n_variants = max(1, len(cases)) * (1 if not sweep else
-                                       __import__("math").prod(min(2, len(v)) for v in sweep.values()))
+    n_variants = max(1, len(cases)) * (
+        1 if not sweep else __import__("math").prod(min(2, len(v)) for v in sweep.values())
+    )
     table = rows(out / "metrics.csv")
     steps = {r["mgt"] for r in table}
     assert len(table) == n_variants * len(steps)

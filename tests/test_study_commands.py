@@ -20,8 +20,12 @@ def test_envelope_study_runs_reduced(run_cli, study, tmp_path):
 
     data = tomllib.loads(study.read_text())
     env = data["envelope"]
-    env.update(magnitudes_hv=env["magnitudes_hv"][:2], scan_points=3, service_life_mgt=2.0,
-               length_tolerance_m=0.4 * (env["max_variation_length_m"] - env["min_variation_length_m"]))
+    env.update(
+        magnitudes_hv=env["magnitudes_hv"][:2],
+        scan_points=3,
+        service_life_mgt=2.0,
+        length_tolerance_m=0.4 * (env["max_variation_length_m"] - env["min_variation_length_m"]),
+    )
     path = tmp_path / study.name
     path.write_text(toml_text(data))
     out = tmp_path / "out"

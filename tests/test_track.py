@@ -43,8 +43,9 @@ def test_modal_static_with_residual_equals_full_model(track):
 def test_receptance_peaks(track, paper):
     freq = np.geomspace(20.0, 2000.0, 600)  # 0.8 % steps
     basis = track.modes()
-    pp_analytic = pinned_pinned_frequency_hz(paper.rail.bending_stiffness_n_m2, paper.rail.mass_per_length_kg_m,
-                                             paper.track.sleeper_spacing_m)
+    pp_analytic = pinned_pinned_frequency_hz(
+        paper.rail.bending_stiffness_n_m2, paper.rail.mass_per_length_kg_m, paper.track.sleeper_spacing_m
+    )
     assert pp_analytic == pytest.approx(1.2e3, rel=0.03)
     for x in (track.mid_span_m(), track.above_sleeper_m()):
         direct = np.abs(track.receptance(x, freq))
@@ -67,5 +68,6 @@ def test_receptance_peaks(track, paper):
 
 def test_too_short_model_refused(paper):
     import dataclasses
+
     with pytest.raises(ValueError, match="model_bays"):
         TrackModel(paper.rail, paper.track, dataclasses.replace(paper.numerics, model_bays=2))

@@ -32,19 +32,28 @@ def refused(capsys, args, *named):
 # ---------------------------------------------------------------- a weld repair that does not fit
 
 
-@pytest.mark.parametrize("section, variant, numbers", [
-    ({"length_m": 1.0, "weld_position_m": 0.5}, {"variation_length_m": 5.0}, ("5015 mm", "500 mm")),
-    # lambda is far shorter than the section, but the repair sits 0.2 m from the start: 15 + 190 mm > 200 mm
-    ({"length_m": 1.0, "weld_position_m": 0.2}, {"variation_length_m": 0.19}, ("205 mm", "200 mm")),
-])
-def test_a_weld_repair_beyond_the_section_ends_is_refused_by_run(short_study, tmp_path, capsys, section, variant,
-                                                                 numbers):
+@pytest.mark.parametrize(
+    "section, variant, numbers",
+    [
+        ({"length_m": 1.0, "weld_position_m": 0.5}, {"variation_length_m": 5.0}, ("5015 mm", "500 mm")),
+        # lambda is far shorter than the section, but the repair sits 0.2 m from the start: 15 + 190 mm > 200 mm
+        ({"length_m": 1.0, "weld_position_m": 0.2}, {"variation_length_m": 0.19}, ("205 mm", "200 mm")),
+    ],
+)
+def test_a_weld_repair_beyond_the_section_ends_is_refused_by_run(
+    short_study, tmp_path, capsys, section, variant, numbers
+):
     data = short_study(1.0)
     data["section"].update(section)
     data["variant"][0].update(variant)
     out = tmp_path / "out"
-    err = refused(capsys, ["run", str(config_file(tmp_path, data)), "--out", str(out)],
-                  "variant[0].variation_length_m", "repair_length_m / 2 + lambda", *numbers)
+    err = refused(
+        capsys,
+        ["run", str(config_file(tmp_path, data)), "--out", str(out)],
+        "variant[0].variation_length_m",
+        "repair_length_m / 2 + lambda",
+        *numbers,
+    )
     assert not out.exists(), err
 
 
@@ -60,11 +69,22 @@ def test_a_weld_repair_that_just_fits_passes_the_checks(short_study):
 
 def test_an_envelope_scanning_repairs_beyond_the_section_ends_is_refused(tmp_path, capsys):
     data = default_study_data()
-    data["envelope"] = {"magnitudes_hv": [140.0], "min_variation_length_m": 0.01, "max_variation_length_m": 0.6,
-                            "scan_points": 3, "length_tolerance_m": 0.01, "service_life_mgt": 1.0}
+    data["envelope"] = {
+        "magnitudes_hv": [140.0],
+        "min_variation_length_m": 0.01,
+        "max_variation_length_m": 0.6,
+        "scan_points": 3,
+        "length_tolerance_m": 0.01,
+        "service_life_mgt": 1.0,
+    }
     out = tmp_path / "out"
-    refused(capsys, ["envelope", str(config_file(tmp_path, data)), "--out", str(out)],
-            "envelope.max_variation_length_m", "615 mm", "500 mm")
+    refused(
+        capsys,
+        ["envelope", str(config_file(tmp_path, data)), "--out", str(out)],
+        "envelope.max_variation_length_m",
+        "615 mm",
+        "500 mm",
+    )
     assert not out.exists()
 
 
@@ -86,12 +106,15 @@ def with_fatigue(result):
     steps, variants, points = result.profiles_m.shape
     on = [c.replace(fatigue=dataclasses.replace(c.fatigue, enabled=True)) for c in result.variant_configs]
     rng = np.random.default_rng(1)
-    arrays = {"rcf_damage_index": np.cumsum(rng.random((steps, variants, points)), axis=0),
-                  "rcf_damage_per_mgt": rng.random((steps - 1, variants, points)),
-                  "rcf_fi_surface_max": rng.random((steps - 1, variants, points)),
-                  "rcf_fi_surface_low_max": rng.random((steps - 1, variants, points))}
-    return dataclasses.replace(result, config=on[0].replace(variants=result.config.variants), variant_configs=on,
-                               **arrays)
+    arrays = {
+        "rcf_damage_index": np.cumsum(rng.random((steps, variants, points)), axis=0),
+        "rcf_damage_per_mgt": rng.random((steps - 1, variants, points)),
+        "rcf_fi_surface_max": rng.random((steps - 1, variants, points)),
+        "rcf_fi_surface_low_max": rng.random((steps - 1, variants, points)),
+    }
+    return dataclasses.replace(
+        result, config=on[0].replace(variants=result.config.variants), variant_configs=on, **arrays
+    )
 
 
 def rewrite_npz(path, drop=(), meta_edit=None):
@@ -107,8 +130,9 @@ def rewrite_npz(path, drop=(), meta_edit=None):
     np.savez(path, **members)
 
 
-@pytest.mark.parametrize("array", ["rcf_damage_index", "rcf_damage_per_mgt", "rcf_fi_surface_max",
-                                   "rcf_fi_surface_low_max"])
+@pytest.mark.parametrize(
+    "array", ["rcf_damage_index", "rcf_damage_per_mgt", "rcf_fi_surface_max", "rcf_fi_surface_low_max"]
+)
 def test_a_fatigue_result_without_a_fatigue_array_is_refused(small_result, tmp_path, capsys, array):
     from diffwear_ti.core.errors import ParameterError
     from diffwear_ti.results.result import StudyResult
@@ -220,8 +244,12 @@ def test_a_runaway_after_the_life_keeps_its_answer():
 
     result = runaway_after_gradient(runaway_step=2)
     table = statuses(result)
-    assert [row[2] for row in table] == ["ok", "over_limit", "runaway_after_limit: loss_of_contact at 2 MGT",
-                                         "runaway_after_limit: loss_of_contact at 2 MGT"]
+    assert [row[2] for row in table] == [
+        "ok",
+        "over_limit",
+        "runaway_after_limit: loss_of_contact at 2 MGT",
+        "runaway_after_limit: loss_of_contact at 2 MGT",
+    ]
     assert not runaway(result)  # exit 0
     lines = summary_lines(result)
     assert lines[0].startswith("  RUNAWAY AFTER ITS LIFE lost: loss_of_contact at 2 MGT")
@@ -270,8 +298,11 @@ def test_assessment_csv_has_the_status_and_relative_paths(tmp_path, runaway_step
     assert [r["status"] for r in rows] == statuses(result)[-1]
     ramped, flat, lost = rows
     assert (ramped["limiting_metric"], ramped["first_mgt_over_gradient_limit"]) == ("gradient", "2")
-    assert (flat["status"], flat["limiting_metric"], flat["first_mgt_over_gradient_limit"]) == ("ok", "none",
-                                                                                             "beyond 3")
+    assert (flat["status"], flat["limiting_metric"], flat["first_mgt_over_gradient_limit"]) == (
+        "ok",
+        "none",
+        "beyond 3",
+    )
     if runaway_step == 1:
         assert lost["status"] == "runaway: loss_of_contact at 1 MGT"
         assert lost["limiting_metric"] == "no verdict" and lost["limiting_x_mm"] == ""
@@ -325,18 +356,24 @@ def test_monte_carlo_summary_counts_and_lists_the_runaways(tmp_path):
     result = runaway_after_gradient(runaway_step=1)
     result.swept = {"traffic.seed": [1, 2, 3]}
     lines = summary_lines(result)
-    assert "  1 of 3 variants pass; worst: ramped (the gradient limit at 2 MGT); 1 without a verdict (ran away)" \
-        in lines
+    assert (
+        "  1 of 3 variants pass; worst: ramped (the gradient limit at 2 MGT); 1 without a verdict (ran away)" in lines
+    )
     runaway_lines = [line for line in lines if "RUNAWAY" in line]
-    assert runaway_lines == [(f"  RUNAWAY: 1 of 3 variants ran away and were stopped (1 before their answer, 0 only "
-                              f"after a limit); listed in {RUNAWAY_FILE}")]
+    assert runaway_lines == [
+        (
+            f"  RUNAWAY: 1 of 3 variants ran away and were stopped (1 before their answer, 0 only "
+            f"after a limit); listed in {RUNAWAY_FILE}"
+        )
+    ]
     assert not any(line.startswith(("  flat:", "  lost:")) for line in lines)  # the worst realisation's alone
     assert [line for line in lines if line.startswith("  ramped: FAIL gradient")]
     assert "  every realisation's verdict: exceedance.csv (its status and first MGT over each limit)" in lines
     paths = write_realisation_tables(result, tmp_path)
     assert [p.name for p in paths] == ["monte_carlo.csv", RUNAWAY_FILE]
-    assert read_csv(tmp_path / RUNAWAY_FILE) == [{"variant_id": "2", "variant": "lost", "cause": "loss_of_contact",
-                                                      "mgt": "1", "after_limit": "no"}]
+    assert read_csv(tmp_path / RUNAWAY_FILE) == [
+        {"variant_id": "2", "variant": "lost", "cause": "loss_of_contact", "mgt": "1", "after_limit": "no"}
+    ]
     result.swept = {}
     assert "runaways.csv" not in " ".join(summary_lines(result))
     assert write_realisation_tables(result, tmp_path / "none") == []
@@ -347,13 +384,15 @@ def test_a_swept_axle_load_or_torque_says_what_is_fixed():
 
     result = runaway_after_gradient(runaway_step=None)
     assert not any("note:" in line for line in summary_lines(result))
-    heavier = result.config.replace(vehicles=tuple(dataclasses.replace(v, axle_load_t=v.axle_load_t + 5)
-                                                   for v in result.config.vehicles))
+    heavier = result.config.replace(
+        vehicles=tuple(dataclasses.replace(v, axle_load_t=v.axle_load_t + 5) for v in result.config.vehicles)
+    )
     result.variant_configs = [result.config, heavier, result.config]
     notes = [line for line in summary_lines(result) if "note:" in line]
     assert len(notes) == 1 and "fixed tonnage" in notes[0] and "fewer axles per MGT" in notes[0]
-    torque = result.config.replace(vehicles=tuple(dataclasses.replace(v, tractive_torque_n_m=0.0)
-                                                  for v in result.config.vehicles))
+    torque = result.config.replace(
+        vehicles=tuple(dataclasses.replace(v, tractive_torque_n_m=0.0) for v in result.config.vehicles)
+    )
     result.variant_configs = [result.config, result.config, torque]
     notes = [line for line in summary_lines(result) if "note:" in line]
     assert len(notes) == 1 and "torque per wheel" in notes[0]

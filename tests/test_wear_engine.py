@@ -38,8 +38,9 @@ def closed_form_wear(config, vehicle, hardness_hv, xi=1e-3):
     patch = static_contact.static_patch(config, vehicle)
     a, b, p0 = patch["a_m"], patch["b_m"], patch["p0_pa"]
     cx = float(hertz.strip_slip_coefficient(a / b, config.rail.poisson_ratio))
-    k_slip = slip.slip_gradient(p0, a, config.contact.friction_coefficient, config.rail.shear_modulus_pa,
-                                config.rail.poisson_ratio, cx)
+    k_slip = slip.slip_gradient(
+        p0, a, config.contact.friction_coefficient, config.rail.shear_modulus_pa, config.rail.poisson_ratio, cx
+    )
     integral = slip.pressure_slip_antiderivative(a, p0, a, xi / k_slip, xi, k_slip)
     return config.wear.k_mild * integral / (hardness_hv * HV_TO_PA)
 
@@ -56,7 +57,9 @@ def test_flat_homogeneous_wear_is_uniform_and_exact(steady, paper):
     total = steady.sum_wear(result, np.array([[0, 1]]), axles)[0]
     expected = sum(closed_form_wear(steady.config, v, 274.0) * a for (v, *_), a in zip(cases, axles[0]))
     assert np.allclose(total, expected, rtol=1e-6, atol=0)
-    filtered = contact_filter(total, steady.section.grid_spacing_m, filter_cutoff_m(steady.config, steady.config.vehicles[0]))
+    filtered = contact_filter(
+        total, steady.section.grid_spacing_m, filter_cutoff_m(steady.config, steady.config.vehicles[0])
+    )
     assert np.allclose(filtered, expected, rtol=1e-6, atol=0)
 
 
@@ -78,11 +81,25 @@ def test_kernel_wear_equals_numpy_twin(steady, paper):
             continue
         vals = section_grid.row_values(rows[0], steady.section.row_x0_m, steady.section.grid_spacing_m, xw)
         a, p0, xi = rec["a_m"][0, k], rec["p0_pa"][0, k], rec["creepage"][0, k]
-        k_slip = 2 * (1 - cfg.rail.poisson_ratio) * cfg.contact.friction_coefficient * p0 / (
-            vals[layouts.CONTACT_ROW.cx] * cfg.rail.shear_modulus_pa * a)
-        pos, vol = pw.step_wear_volumes(rec["x_contact_m"][0, k], p0, a, xi, k_slip, veh.speed_m_s, steady.dt_s,
-                                        cfg.contact.friction_coefficient,
-                                        lambda x: np.interp(x, x_sec, hardness[0]), cfg.wear)
+        k_slip = (
+            2
+            * (1 - cfg.rail.poisson_ratio)
+            * cfg.contact.friction_coefficient
+            * p0
+            / (vals[layouts.CONTACT_ROW.cx] * cfg.rail.shear_modulus_pa * a)
+        )
+        pos, vol = pw.step_wear_volumes(
+            rec["x_contact_m"][0, k],
+            p0,
+            a,
+            xi,
+            k_slip,
+            veh.speed_m_s,
+            steady.dt_s,
+            cfg.contact.friction_coefficient,
+            lambda x: np.interp(x, x_sec, hardness[0]),
+            cfg.wear,
+        )
         pw.deposit(twin, steady.section.start_m, steady.section.grid_spacing_m, pos, vol, veh.speed_m_s * steady.dt_s)
     assert np.max(np.abs(result.wear[0] - twin)) < 1e-9 * np.max(twin)
 
@@ -104,12 +121,18 @@ def test_frictional_work_law_in_the_kernel(steady, paper):
     cfg = steady.config.replace(wear=dataclasses.replace(steady.config.wear, law="frictional_work"))
     eng = DynamicsEngine(cfg, track=steady.track)
     veh = steady_vehicle(paper)
-    w = eng.run(*eng.build([(veh, None, None, 0)]), record=False,
-                hardness_hv=np.full((1, eng.section.n_points), 274.0)).wear[0]
+    w = eng.run(
+        *eng.build([(veh, None, None, 0)]), record=False, hardness_hv=np.full((1, eng.section.n_points), 274.0)
+    ).wear[0]
     # k_fw mu integral of p s: the same closed form, with the frictional-work rate for k/H
     archard = closed_form_wear(cfg, veh, 274.0)
-    expected = archard / cfg.wear.k_mild * (274.0 * HV_TO_PA) * cfg.wear.frictional_work_rate_m2_n \
+    expected = (
+        archard
+        / cfg.wear.k_mild
+        * (274.0 * HV_TO_PA)
+        * cfg.wear.frictional_work_rate_m2_n
         * cfg.contact.friction_coefficient
+    )
     assert np.allclose(w, expected, rtol=1e-6, atol=0)
 
 
@@ -155,8 +178,8 @@ def test_no_step_at_the_section_ends(weld_50, paper, engine):
     row = section_grid.contact_row(z, paper, paper.vehicles[0], engine.section)
     zc = row[layouts.CONTACT_ROW.zc_m]
     m = engine.section.row_margin_points
-    assert np.allclose(zc[:m - 5], z[0], rtol=0, atol=1e-12)
-    assert np.allclose(zc[-m + 5:], z[-1], rtol=0, atol=1e-12)
+    assert np.allclose(zc[: m - 5], z[0], rtol=0, atol=1e-12)
+    assert np.allclose(zc[-m + 5 :], z[-1], rtol=0, atol=1e-12)
     assert np.max(np.abs(np.diff(zc))) <= 1.05 * np.max(np.abs(np.diff(z))) + 1e-12
 
 
@@ -235,8 +258,9 @@ def test_result_file_round_trip(weld_50, tmp_path):
 
 
 def test_max_depth_steps(taichi_cpu, paper):
-    cfg = short_study(paper, [WELD70], 3.0).replace(study=Study(total_mgt=3.0, step_mode="max_depth",
-                                                                max_step_depth_m=2e-6))
+    cfg = short_study(paper, [WELD70], 3.0).replace(
+        study=Study(total_mgt=3.0, step_mode="max_depth", max_step_depth_m=2e-6)
+    )
     result = run_study(cfg)
     assert np.max(result.wear_m) == pytest.approx(2e-6, rel=1e-9)
     assert result.mgt[-1] == pytest.approx(3.0)
@@ -262,8 +286,8 @@ def test_monte_carlo_traffic_reproducible(taichi_cpu, paper, tmp_path):
     from diffwear_ti import Traffic
 
     cfg = short_study(paper, [WELD70], 4.0).replace(
-        traffic=Traffic(samples_per_vehicle=3, speed_cv=0.1, axle_load_cv=0.05, torque_cv=0.2, friction_cv=0.1,
-                        seed=11))
+        traffic=Traffic(samples_per_vehicle=3, speed_cv=0.1, axle_load_cv=0.05, torque_cv=0.2, friction_cv=0.1, seed=11)
+    )
     a = run_study(cfg)
     partial = run_study(cfg, checkpoint_dir=tmp_path, stop_after_steps=2)
     b = run_study(cfg, checkpoint_dir=tmp_path, resume=True)
@@ -285,8 +309,8 @@ def test_drawn_vehicles_have_their_rotational_step_checked_once_a_step(taichi_cp
     from diffwear_ti.study.wear_study import WearStudy
 
     cfg = short_study(paper, [WELD70, WELD10], 1.0).replace(
-        traffic=Traffic(samples_per_vehicle=3, speed_cv=0.1, axle_load_cv=0.05, torque_cv=0.2, friction_cv=0.1,
-                        seed=11))
+        traffic=Traffic(samples_per_vehicle=3, speed_cv=0.1, axle_load_cv=0.05, torque_cv=0.2, friction_cv=0.1, seed=11)
+    )
     study = WearStudy(cfg)
     asked = []
     monkeypatch.setattr(study.engine, "check_time_step", lambda vehicles: asked.append(list(vehicles)))
@@ -296,9 +320,18 @@ def test_drawn_vehicles_have_their_rotational_step_checked_once_a_step(taichi_cp
     assert len(asked[0]) == len(drawn) // 2  # both variants drew the same six passages
 
 
-COACH = {"name": "coach", "speed_km_h": 120.0, "axle_load_t": 10.0, "unsprung_mass_kg": 1200.0, "tractive_torque_n_m": 0.0,
-             "wheel_inertia_kg_m2": 60.0, "wheel_radius_m": 0.40, "traction_mode": "free_wheel", "creepage": 0.0,
-             "tonnage_share": 0.0}
+COACH = {
+    "name": "coach",
+    "speed_km_h": 120.0,
+    "axle_load_t": 10.0,
+    "unsprung_mass_kg": 1200.0,
+    "tractive_torque_n_m": 0.0,
+    "wheel_inertia_kg_m2": 60.0,
+    "wheel_radius_m": 0.40,
+    "traction_mode": "free_wheel",
+    "creepage": 0.0,
+    "tonnage_share": 0.0,
+}
 
 
 def test_a_vehicle_of_zero_tonnage_changes_nothing(taichi_cpu, paper):
@@ -374,7 +407,7 @@ def test_hardness_dependent_wear_coefficient(steady, paper):
         cfg = paper.replace(wear=dataclasses.replace(paper.wear, hardness_exponent=n))
         scale = variant_wear_scale(Variant(), cfg, x, hardness[0])[None, :]
         worn = steady.run(members, rows, record=False, hardness_hv=hardness, wear_scale=scale).wear[0]
-        assert np.allclose(worn, 2.0 ** -n * base, rtol=1e-12, atol=0)
+        assert np.allclose(worn, 2.0**-n * base, rtol=1e-12, atol=0)
     assert np.all(variant_wear_scale(Variant(), paper, x, hardness[0]) == 1.0)
 
 
@@ -387,8 +420,10 @@ def test_runaway_causes_in_order_and_kept():
     assert RUNAWAY_CAUSES == ("loss_of_contact", "two_point_contact", "growth")
     configs = [Study(max_growth_mm_per_mgt=0.05)] * 5
     configs = [type("C", (), {"study": s})() for s in configs]
-    diagnostics = {"loss_of_contact": np.array([1.0, 0.0, 0.0, 1.0, 0.0]),
-                       "two_point_contact": np.array([1.0, 1.0, 0.0, 0.0, 0.0])}
+    diagnostics = {
+        "loss_of_contact": np.array([1.0, 0.0, 0.0, 1.0, 0.0]),
+        "two_point_contact": np.array([1.0, 1.0, 0.0, 0.0, 0.0]),
+    }
     growth = np.array([1.0, 1.0, 1.0, 0.0, 0.01])
     stopped = np.array([0, 0, 0, 0, 2])
     assert runaway_causes(stopped, diagnostics, growth, configs).tolist() == [1.0, 2.0, 3.0, 1.0, 2.0]
@@ -432,7 +467,9 @@ def test_a_coefficient_scale_sweep_shares_one_launch_and_scales_the_wear(taichi_
     from diffwear_ti.runs.sweep import plan
 
     data = paper.to_dict()
-    data["variant"] = [{"name": "weld", "hardness_model": "weld_repair", "variation_length_m": 0.05, "magnitude_hv": 140.0}]
+    data["variant"] = [
+        {"name": "weld", "hardness_model": "weld_repair", "variation_length_m": 0.05, "magnitude_hv": 140.0}
+    ]
     data["study"] = {"total_mgt": 2.0}
     data["sweep"] = {"wear.coefficient_scale": [1.0, 2.0], "wear.hardness_exponent": [0.0, 0.5]}
     run_plan = plan(data)
@@ -443,5 +480,6 @@ def test_a_coefficient_scale_sweep_shares_one_launch_and_scales_the_wear(taichi_
         one, two = (next(v for v in range(4) if scale[v] == s and exponent[v] == n) for s in (1.0, 2.0))
         assert np.array_equal(result.wear_m[0, two], 2.0 * result.wear_m[0, one])
     plain = run_configs({k: v for k, v in data.items() if k != "sweep"})
-    assert np.array_equal(plain.wear_m[:, 0], result.wear_m[:, next(v for v in range(4) if scale[v] == 1.0
-                                                                    and exponent[v] == 0.0)])
+    assert np.array_equal(
+        plain.wear_m[:, 0], result.wear_m[:, next(v for v in range(4) if scale[v] == 1.0 and exponent[v] == 0.0)]
+    )

@@ -54,8 +54,14 @@ def weld_files(paths) -> list:
 def weld_variant(weld) -> dict:
     """The [[variant]] table of a measured weld (anything with a name, a hardness_csv and a geometry_csv or None):
     its traverse and, where there is one, its measured starting profile, positions from the weld centre."""
-    return {"name": weld.name, "hardness_model": "csv", "hardness_csv": str(weld.hardness_csv), "csv_positions": "weld",
-                "geometry_model": "csv" if weld.geometry_csv else "flat", "geometry_csv": str(weld.geometry_csv or "")}
+    return {
+        "name": weld.name,
+        "hardness_model": "csv",
+        "hardness_csv": str(weld.hardness_csv),
+        "csv_positions": "weld",
+        "geometry_model": "csv" if weld.geometry_csv else "flat",
+        "geometry_csv": str(weld.geometry_csv or ""),
+    }
 
 
 def assessment_data(data: dict, welds, source=None) -> dict:

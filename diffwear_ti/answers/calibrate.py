@@ -94,8 +94,19 @@ def in_section(profile, config):
     return (x >= start - 1e-12) & (x <= start + config.section.length_m + 1e-12)
 
 
-PROFILE_COLUMNS = ("weld", "mgt", "file", "from_mm", "to_mm", "points", "coverage", "measured_rms_um",
-                   "model_rms_um", "residual_rms_um", "scatter_um")
+PROFILE_COLUMNS = (
+    "weld",
+    "mgt",
+    "file",
+    "from_mm",
+    "to_mm",
+    "points",
+    "coverage",
+    "measured_rms_um",
+    "model_rms_um",
+    "residual_rms_um",
+    "scatter_um",
+)
 """calibration_profiles.csv's columns: per measured profile, the span of it the fit used (mm from the weld
 centre), its points, the share of the wear section it covers, the rms of the measured and the fitted heights about
 their lines, of the residual, and the profile's own point-to-point scatter."""
@@ -108,6 +119,7 @@ or a starting profile missing)."""
 @dataclass(frozen=True)
 class ProfileFit:
     """One measured profile against the fitted model (all heights in m, about their lines)."""
+
     weld: str
     mgt: float
     path: object
@@ -141,9 +153,21 @@ def profile_fits(result, welds) -> list:
             x = profile.x_from_weld_m[keep]
             measured = detrended(x, profile.height_m[keep])
             misfit = profile_misfit(result, v, profile)
-            out.append(ProfileFit(weld.name, profile.mgt, profile.path, float(x[0]), float(x[-1]), int(x.size),
-                                  float(min((x[-1] - x[0]) / length, 1.0)), rms(measured), rms(measured - misfit),
-                                  rms(misfit), point_scatter(profile.height_m[keep])))
+            out.append(
+                ProfileFit(
+                    weld.name,
+                    profile.mgt,
+                    profile.path,
+                    float(x[0]),
+                    float(x[-1]),
+                    int(x.size),
+                    float(min((x[-1] - x[0]) / length, 1.0)),
+                    rms(measured),
+                    rms(measured - misfit),
+                    rms(misfit),
+                    point_scatter(profile.height_m[keep]),
+                )
+            )
     return out
 
 
@@ -153,15 +177,19 @@ def implausible_relief(fits, welds, estimates):
     bounds = [f"{e.key} at its {e.at_bound} bound" for e in estimates if e.at_bound]
     for weld in welds:
         mine = [f for f in fits if f.weld == weld.name]
-        measured = math.sqrt(sum(f.measured_rms_m ** 2 * f.points for f in mine) / sum(f.points for f in mine))
-        model = math.sqrt(sum(f.model_rms_m ** 2 * f.points for f in mine) / sum(f.points for f in mine))
+        measured = math.sqrt(sum(f.measured_rms_m**2 * f.points for f in mine) / sum(f.points for f in mine))
+        model = math.sqrt(sum(f.model_rms_m**2 * f.points for f in mine) / sum(f.points for f in mine))
         ratio = measured / model if model > 0 else math.inf
         if not 1.0 / RELIEF_RATIO_LIMIT <= ratio <= RELIEF_RATIO_LIMIT:
-            return (weld.profiles[0].path, f"weld {weld.name}: its measured heights vary by {1e3 * measured:.3g} mm "
-                    f"rms about their lines, {ratio:.3g}x the fitted model's {1e3 * model:.3g} mm"
-                    + (f" ({', '.join(bounds)})" if bounds else "") + ": no wear the model gives; heights in another "
-                    f"unit than their header says (um as height_mm?), or a starting profile "
-                    f"({weld.name}_geometry.csv) missing? Nothing was written")
+            return (
+                weld.profiles[0].path,
+                f"weld {weld.name}: its measured heights vary by {1e3 * measured:.3g} mm "
+                f"rms about their lines, {ratio:.3g}x the fitted model's {1e3 * model:.3g} mm"
+                + (f" ({', '.join(bounds)})" if bounds else "")
+                + ": no wear the model gives; heights in another "
+                f"unit than their header says (um as height_mm?), or a starting profile "
+                f"({weld.name}_geometry.csv) missing? Nothing was written",
+            )
     return None
 
 
@@ -183,16 +211,39 @@ def simulator(base_data, problems, parameters, source=None, log=None):
         stopped = int(np.count_nonzero(result.diagnostics["runaway_cause"][-1] > 0))
         if stopped and log is not None:
             log(f"calibrate: {stopped} trial variant(s) ran away (their misfit counts as it stands)")
-        return [np.concatenate([profile_misfit(result, r * len(welds) + w, profile)
-                                for w, weld in enumerate(problems[problem]) for profile in weld.profiles])
-                for r, (problem, _) in enumerate(requests)]
+        return [
+            np.concatenate(
+                [
+                    profile_misfit(result, r * len(welds) + w, profile)
+                    for w, weld in enumerate(problems[problem])
+                    for profile in weld.profiles
+                ]
+            )
+            for r, (problem, _) in enumerate(requests)
+        ]
 
     return evaluate
 
 
-CALIBRATION_COLUMNS = ("parameter", "estimate", "standard_error", "lower_95", "upper_95", "lower_bound",
-                       "upper_bound", "prior", "identifiable", "at_bound", "note", "residual_rms_um", "points",
-                       "welds", "profiles", "iterations", "converged")
+CALIBRATION_COLUMNS = (
+    "parameter",
+    "estimate",
+    "standard_error",
+    "lower_95",
+    "upper_95",
+    "lower_bound",
+    "upper_bound",
+    "prior",
+    "identifiable",
+    "at_bound",
+    "note",
+    "residual_rms_um",
+    "points",
+    "welds",
+    "profiles",
+    "iterations",
+    "converged",
+)
 """calibration.csv's columns, then one correlation column per parameter (:func:`correlation_column`)."""
 
 
@@ -203,6 +254,7 @@ def correlation_column(key) -> str:
 @dataclass(frozen=True)
 class CalibrationFit:
     """A finished calibration: the estimates (in the parameters' order), their correlation, and the fit."""
+
     estimates: list
     correlation: np.ndarray
     residual_rms_m: float
@@ -217,8 +269,16 @@ def finished_fit(parameters, state: FitState, welds) -> CalibrationFit:
     n_points = state.residual.size - sum(p.has_prior for p in parameters)
     found, correlation = estimates(parameters, state, n_points)
     misfit = state.residual[:n_points]
-    return CalibrationFit(found, correlation, float(np.sqrt(misfit @ misfit / n_points)), n_points, len(welds),
-                          sum(len(w.profiles) for w in welds), state.iterations, state.converged)
+    return CalibrationFit(
+        found,
+        correlation,
+        float(np.sqrt(misfit @ misfit / n_points)),
+        n_points,
+        len(welds),
+        sum(len(w.profiles) for w in welds),
+        state.iterations,
+        state.converged,
+    )
 
 
 def start_of(base_data, parameters, source=None):

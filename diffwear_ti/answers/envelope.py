@@ -42,6 +42,7 @@ STATISTICS_MONTE_CARLO = ("mean", "p95")
 
 # ---------------------------------------------------------------- the candidates of a round
 
+
 @dataclass
 class Verdict:
     """One candidate (Delta, lambda) for one statistic: whether it passed, and if not which limit it broke
@@ -64,8 +65,11 @@ def statistics_of(config: Config, env: Envelope, draws=()):
     calibration's parameter draws) the mean and the 95th percentile."""
     if realisations(env, draws) > 1:
         if not sampled_traffic(config.traffic) and not draws:
-            raise ParameterError("envelope.realisations", "Monte Carlo realisations need drawn traffic ([traffic] "
-                                 "samples_per_vehicle > 1 or a coefficient of variation)")
+            raise ParameterError(
+                "envelope.realisations",
+                "Monte Carlo realisations need drawn traffic ([traffic] "
+                "samples_per_vehicle > 1 or a coefficient of variation)",
+            )
         return STATISTICS_MONTE_CARLO
     return STATISTICS_DETERMINISTIC
 
@@ -81,8 +85,13 @@ def candidate_configs(config: Config, env: Envelope, candidates, draws=()):
     """(base config, one config per variant, the candidate of each variant): every candidate's realisations
     (realisation r: traffic.seed + r, and the parameter draw r of a calibration's, where given)."""
     template = config.variants[0]
-    study = dataclasses.replace(config.study, total_mgt=env.service_life_mgt, flatness_limit_mm=env.flatness_limit_mm,
-                                gradient_limit_mrad=env.gradient_limit_mrad, ramp_limit_mrad=env.ramp_limit_mrad)
+    study = dataclasses.replace(
+        config.study,
+        total_mgt=env.service_life_mgt,
+        flatness_limit_mm=env.flatness_limit_mm,
+        gradient_limit_mrad=env.gradient_limit_mrad,
+        ramp_limit_mrad=env.ramp_limit_mrad,
+    )
     n = realisations(env, draws)
     drawn = [config.with_keys(draws[r % len(draws)], table="draw") if draws else config for r in range(n)]
     variant_configs, owner = [], []
@@ -90,8 +99,9 @@ def candidate_configs(config: Config, env: Envelope, candidates, draws=()):
         for r in range(n):
             suffix = f"_draw{r}" if draws else f"_seed{config.traffic.seed + r}"
             name = f"delta{magnitude:g}hv_lambda{1e3 * length:.6g}mm" + (suffix if n > 1 else "")
-            variant = dataclasses.replace(template, name=name, variation_length_m=float(length),
-                                          magnitude_hv=float(magnitude))
+            variant = dataclasses.replace(
+                template, name=name, variation_length_m=float(length), magnitude_hv=float(magnitude)
+            )
             traffic = dataclasses.replace(config.traffic, seed=config.traffic.seed + r)
             variant_configs.append(drawn[r].replace(variants=(variant,), traffic=traffic, study=study))
             owner.append(c)
@@ -105,8 +115,9 @@ def scan_configs(config: Config, env: Envelope, draws=(), source=None):
     before anything is written, not when the search starts (``source``: the config file the refusal names)."""
     statistics_of(config, env, draws)
     if env.crack_limit and not config.fatigue.enabled:
-        raise ParameterError("envelope.crack_limit", "crack initiation as a limit needs the fatigue model: set "
-                             "fatigue.enabled = true")
+        raise ParameterError(
+            "envelope.crack_limit", "crack initiation as a limit needs the fatigue model: set fatigue.enabled = true"
+        )
     misfit = repair_misfit(config, env.max_variation_length_m, config.variants[0].repair_length_m)
     if misfit:
         raise ParameterError("envelope.max_variation_length_m", misfit, source)
@@ -117,8 +128,10 @@ def scan_configs(config: Config, env: Envelope, draws=(), source=None):
 def judged_series(result, crack_limit):
     """(limit name, [step, variant] values, limit) of everything a candidate is judged on: the metrics against
     their limits, and with ``crack_limit`` the largest crack-initiation index against 1."""
-    out = [(name, result.metrics[metric], limit) for name, metric, limit in
-           acceptance_limits(result.variant_configs[0]).checked()]
+    out = [
+        (name, result.metrics[metric], limit)
+        for name, metric, limit in acceptance_limits(result.variant_configs[0]).checked()
+    ]
     if crack_limit:
         out.append((CRACK_LIMIT, damage_index_max(result)[0], CRACK_INITIATED))
     return out
@@ -148,18 +161,23 @@ def verdicts(result, owner, n_candidates, stats, crack_limit=False):
 def freeze_when_decided(owner, stats, limits):
     """The ``freeze`` of run_study for a bisection round: a candidate's variants stop once its statistics have
     all broken a limit (each one's verdict is then "fails")."""
+
     def freeze(mgt, metrics):
         frozen = np.zeros(owner.size, dtype=bool)
         for c in np.unique(owner):
             cols = np.flatnonzero(owner == c)
-            broken = [any(np.any(statistic(metrics[metric][:, cols], stat) > limit) for _, metric, limit in limits)
-                      for stat in stats]
+            broken = [
+                any(np.any(statistic(metrics[metric][:, cols], stat) > limit) for _, metric, limit in limits)
+                for stat in stats
+            ]
             frozen[cols] = all(broken)
         return frozen
+
     return freeze
 
 
 # ---------------------------------------------------------------- the search
+
 
 @dataclass
 class Bracket:
@@ -250,14 +268,21 @@ def search(config: Config, env: Envelope, run, log=lambda message: None, draws=(
             brackets = []
             for i in range(len(lengths) - 1):
                 if passes[i] != passes[i + 1]:
-                    brackets.append(Bracket(float(lengths[i]), float(lengths[i + 1]), passes[i],
-                                            row[i + 1] if passes[i] else row[i], i))
+                    brackets.append(
+                        Bracket(
+                            float(lengths[i]), float(lengths[i + 1]), passes[i], row[i + 1] if passes[i] else row[i], i
+                        )
+                    )
             lines[(magnitude, stat)] = EnvelopeLine(magnitude, stat, passes, brackets, row, lengths)
     limits = acceptance_limits(variant_configs[0]).checked()
     round_index = 0
     while True:
-        open_brackets = [(key, b) for key, line in lines.items() for b in line.brackets
-                         if b.high_m - b.low_m > env.length_tolerance_m]
+        open_brackets = [
+            (key, b)
+            for key, line in lines.items()
+            for b in line.brackets
+            if b.high_m - b.low_m > env.length_tolerance_m
+        ]
         if not open_brackets:
             break
         round_index += 1
@@ -276,10 +301,12 @@ def search(config: Config, env: Envelope, run, log=lambda message: None, draws=(
 
 # ---------------------------------------------------------------- an envelope.csv read back
 
+
 @dataclass(frozen=True)
 class EnvelopeRow:
     """One row of an envelope.csv: at ``magnitude_hv``, the lambdas that pass (m; monotone: every lambda up to
     ``max_length_m``, which is nan where none passes)."""
+
     magnitude_hv: float
     monotone: bool
     max_length_m: float
@@ -300,18 +327,28 @@ def read_envelope_csv(path) -> dict:
         raise ParameterError("--envelope", f"cannot be read ({err})", str(path)) from None
     needed = {"magnitude_hv", "max_variation_length_mm", "statistic", "monotone", "passing_intervals_mm"}
     if not table or not needed <= set(table[0]):
-        raise ParameterError("--envelope", f"is not an envelope.csv of 'diffwear envelope' (it needs the columns "
-                             f"{', '.join(sorted(needed))} and a row)", str(path))
+        raise ParameterError(
+            "--envelope",
+            f"is not an envelope.csv of 'diffwear envelope' (it needs the columns "
+            f"{', '.join(sorted(needed))} and a row)",
+            str(path),
+        )
     out = {}
     for line, row in enumerate(table, start=2):
         try:
-            intervals = tuple(tuple(1e-3 * float(v) for v in part.split("-")) for part in
-                              row["passing_intervals_mm"].split("; ") if part != "none")
+            intervals = tuple(
+                tuple(1e-3 * float(v) for v in part.split("-"))
+                for part in row["passing_intervals_mm"].split("; ")
+                if part != "none"
+            )
             longest = 1e-3 * float(row["max_variation_length_mm"]) if row["max_variation_length_mm"] else math.nan
             parsed = EnvelopeRow(float(row["magnitude_hv"]), row["monotone"] == "yes", longest, intervals)
         except (TypeError, ValueError):
-            raise ParameterError("--envelope", f"line {line}: magnitude_hv, max_variation_length_mm and "
-                                 f"passing_intervals_mm must be numbers (mm, HV)", str(path)) from None
+            raise ParameterError(
+                "--envelope",
+                f"line {line}: magnitude_hv, max_variation_length_mm and passing_intervals_mm must be numbers (mm, HV)",
+                str(path),
+            ) from None
         if any(len(pair) != 2 for pair in intervals):
             raise ParameterError("--envelope", f"line {line}: passing_intervals_mm must read 'a-b; c-d'", str(path))
         out.setdefault(row["statistic"], []).append(parsed)
@@ -323,8 +360,9 @@ def envelope_verdict(rows, length_m, magnitude_hv) -> tuple:
     judged at the smallest Delta of the envelope at or above the weld's (a larger Delta is the stricter)."""
     at_or_above = [r for r in rows if r.magnitude_hv >= magnitude_hv - 1e-9]
     if not at_or_above:
-        return None, (f"beyond the envelope: Delta {magnitude_hv:.0f} HV is above its largest, "
-                      f"{rows[-1].magnitude_hv:g} HV")
+        return None, (
+            f"beyond the envelope: Delta {magnitude_hv:.0f} HV is above its largest, {rows[-1].magnitude_hv:g} HV"
+        )
     row = at_or_above[0]
     where = f"lambda {1e3 * length_m:.0f} mm at Delta = {row.magnitude_hv:g} HV"
     if row.monotone:

@@ -26,7 +26,7 @@ Z_95 = 1.959963984540054
 NOT_IDENTIFIABLE_WIDTH = 1.0
 """A parameter whose 95 % interval is wider than its bounds is not identified by the profiles."""
 IDENTIFIED_CORRELATION = 0.99
-VIF_LIMIT = 1.0 / (1.0 - IDENTIFIED_CORRELATION ** 2)
+VIF_LIMIT = 1.0 / (1.0 - IDENTIFIED_CORRELATION**2)
 """The variance inflation of a parameter (the diagonal of the inverse of the Fisher matrix scaled to a unit
 diagonal: 1 / (1 - R^2), R the multiple correlation of its Jacobian column, weighted by the precision, with the
 others') beyond which the profiles tell it apart from the others no more: R > 0.99, 50x the variance it would have
@@ -46,6 +46,7 @@ points a parameter moved by k standard errors changes it by k^2 / n (1e-6 of 270
 class FitState:
     """One fit under way: the iterate u (the parameters scaled to their bounds, 0..1), its misfit and
     Jacobian, the damping, and how it ended."""
+
     u: np.ndarray
     damping: float = 1e-2
     residual: np.ndarray = None
@@ -65,8 +66,11 @@ def start_point(parameters, config_values):
     """The config's own value where it lies inside the bounds, else the prior's median, else the middle."""
     u = []
     for p, value in zip(parameters, config_values):
-        v = value if value is not None and p.lower <= value <= p.upper else (
-            p.prior_median if p.has_prior and p.lower <= p.prior_median <= p.upper else 0.5 * (p.lower + p.upper))
+        v = (
+            value
+            if value is not None and p.lower <= value <= p.upper
+            else (p.prior_median if p.has_prior and p.lower <= p.prior_median <= p.upper else 0.5 * (p.lower + p.upper))
+        )
         u.append((v - p.lower) / (p.upper - p.lower))
     return np.array(u)
 
@@ -99,8 +103,13 @@ def perturbed(u, steps):
 
 def prior_terms(parameters, values, noise_sd):
     """The log-normal priors as misfit terms in the profiles' unit: noise_sd x (ln v - ln median) / sigma_log."""
-    return np.array([noise_sd * (math.log(v) - math.log(p.prior_median)) / p.prior_sigma_log
-                     for p, v in zip(parameters, values) if p.has_prior])
+    return np.array(
+        [
+            noise_sd * (math.log(v) - math.log(p.prior_median)) / p.prior_sigma_log
+            for p, v in zip(parameters, values)
+            if p.has_prior
+        ]
+    )
 
 
 def full_misfit(parameters, misfits, u_rows, n_points):
@@ -108,8 +117,10 @@ def full_misfit(parameters, misfits, u_rows, n_points):
     base = misfits[0]
     dof = max(n_points - len(parameters), 1)
     noise_sd = math.sqrt(float(base @ base) / dof)
-    with_prior = [np.concatenate([m, prior_terms(parameters, to_values(parameters, u), noise_sd)])
-                  for m, u in zip(misfits, u_rows)]
+    with_prior = [
+        np.concatenate([m, prior_terms(parameters, to_values(parameters, u), noise_sd)])
+        for m, u in zip(misfits, u_rows)
+    ]
     steps = np.array([u_rows[k + 1][k] - u_rows[0][k] for k in range(len(parameters))])
     jacobian = np.stack([(with_prior[k + 1] - with_prior[0]) / steps[k] for k in range(len(parameters))], axis=1)
     return with_prior[0], jacobian
@@ -167,13 +178,15 @@ def fit_all(parameters, evaluate, starts, options, log=None):
         s.trial = s.u
     active = list(range(len(states)))
     while active:
-        rows = {b: perturbed(states[b].trial, steps_in_u(parameters, states[b].trial, options.step_fraction))
-                for b in active}
+        rows = {
+            b: perturbed(states[b].trial, steps_in_u(parameters, states[b].trial, options.step_fraction))
+            for b in active
+        }
         requests = [(b, to_values(parameters, u)) for b in active for u in rows[b]]
         misfits = evaluate(requests)
         at = 0
         for b in active:
-            block = misfits[at:at + len(rows[b])]
+            block = misfits[at : at + len(rows[b])]
             at += len(rows[b])
             residual, jacobian = full_misfit(parameters, block, rows[b], block[0].size)
             tolerance = steps_in_u(parameters, states[b].u, options.relative_tolerance)  # of each value
@@ -193,6 +206,7 @@ def fit_all(parameters, evaluate, starts, options, log=None):
 class ParameterEstimate:
     """A fitted parameter: its value, standard error, 95 % interval, whether the profiles identify it (where not,
     the error and interval are NaN), and the bound it ended at ('lower', 'upper' or '')."""
+
     key: str
     value: float
     standard_error: float
@@ -245,24 +259,36 @@ def estimates(parameters, state: FitState, n_points):
         if tangled:
             others = np.where(np.arange(len(parameters)) == k, 0.0, np.nan_to_num(np.abs(correlation[k])))
             partner = int(np.argmax(others))
-            note = (f"the profiles depend on it only together with {keys[partner]} (correlation "
-                    f"{correlation[k, partner]:+.2f}; R = {math.sqrt(max(1 - 1 / inflation[k], 0.0)):.4f} "
-                    f"> {IDENTIFIED_CORRELATION:g}): they fix a combination, not each; fix one in the config")
+            note = (
+                f"the profiles depend on it only together with {keys[partner]} (correlation "
+                f"{correlation[k, partner]:+.2f}; R = {math.sqrt(max(1 - 1 / inflation[k], 0.0)):.4f} "
+                f"> {IDENTIFIED_CORRELATION:g}): they fix a combination, not each; fix one in the config"
+            )
         elif flat[k]:
             note = "the measured profiles do not depend on it"
         elif wide:
             note = "its 95 % interval is wider than its bounds: the profiles do not identify it"
         elif at_bound:
-            note = (f"at its {at_bound} bound {p.lower if at_bound == 'lower' else p.upper:g}: the value is the bound, "
-                    f"not a fitted value (the profiles want it beyond: widen the bounds or check the measurements)")
+            note = (
+                f"at its {at_bound} bound {p.lower if at_bound == 'lower' else p.upper:g}: the value is the bound, "
+                f"not a fitted value (the profiles want it beyond: widen the bounds or check the measurements)"
+            )
         elif prior[k] > data_fisher[k, k]:
             note = "its interval is mostly its prior's: the profiles add little"
         else:
             note = ""
         identified = not (flat[k] or tangled or wide)
         error = se[k] if identified else math.nan
-        out.append(ParameterEstimate(p.key, float(values[k]), float(error), float(values[k] - Z_95 * error),
-                                     float(values[k] + Z_95 * error), identified, note, at_bound))
+        out.append(
+            ParameterEstimate(
+                p.key,
+                float(values[k]),
+                float(error),
+                float(values[k] - Z_95 * error),
+                float(values[k] + Z_95 * error),
+                identified,
+                note,
+                at_bound,
+            )
+        )
     return out, correlation
-
-

@@ -87,11 +87,15 @@ def measured_welds(paths) -> list:
         if match:
             measured.setdefault(match["weld"], []).append((float(match["mgt"]), f))
         elif PROFILE_MARK in f.stem:
-            raise ParameterError("MEASUREMENTS", f"{f.name}: a measured profile is named NAME_mgt_<T>.csv, T the MGT "
-                                 f"after which it was measured (a number > 0: weld_A_mgt_12.5.csv); "
-                                 f"'{f.stem.rsplit(PROFILE_MARK, 1)[1]}' is none", str(f))
+            raise ParameterError(
+                "MEASUREMENTS",
+                f"{f.name}: a measured profile is named NAME_mgt_<T>.csv, T the MGT "
+                f"after which it was measured (a number > 0: weld_A_mgt_12.5.csv); "
+                f"'{f.stem.rsplit(PROFILE_MARK, 1)[1]}' is none",
+                str(f),
+            )
         elif f.stem.endswith(GEOMETRY_SUFFIX):
-            geometry[f.stem[:-len(GEOMETRY_SUFFIX)]] = f
+            geometry[f.stem[: -len(GEOMETRY_SUFFIX)]] = f
         else:
             hardness[f.stem] = f
     if not measured:
@@ -99,18 +103,29 @@ def measured_welds(paths) -> list:
     welds = []
     for name in sorted(measured):
         if name not in hardness:
-            raise ParameterError("MEASUREMENTS", f"weld {name}: its hardness traverse {name}.csv is missing",
-                                 str(measured[name][0][1].parent))
+            raise ParameterError(
+                "MEASUREMENTS",
+                f"weld {name}: its hardness traverse {name}.csv is missing",
+                str(measured[name][0][1].parent),
+            )
         taken = sorted(measured[name])
         mgts = [t for t, _ in taken]
         if len(mgts) < 2:
-            raise ParameterError("MEASUREMENTS", f"weld {name}: needs profiles at two or more MGT, has "
-                                 f"{len(mgts)} ({taken[0][1].name})", str(taken[0][1]))
+            raise ParameterError(
+                "MEASUREMENTS",
+                f"weld {name}: needs profiles at two or more MGT, has {len(mgts)} ({taken[0][1].name})",
+                str(taken[0][1]),
+            )
         if len(set(mgts)) != len(mgts) or mgts[0] <= 0:
-            raise ParameterError("MEASUREMENTS", f"weld {name}: the MGT of its profiles must increase from above "
-                                 f"0, each once; got {', '.join(f'{t:g}' for t in mgts)}", str(taken[0][1]))
-        welds.append(MeasuredWeld(name, hardness[name], geometry.get(name),
-                                  tuple(read_profile(f, t) for t, f in taken)))
+            raise ParameterError(
+                "MEASUREMENTS",
+                f"weld {name}: the MGT of its profiles must increase from above "
+                f"0, each once; got {', '.join(f'{t:g}' for t in mgts)}",
+                str(taken[0][1]),
+            )
+        welds.append(
+            MeasuredWeld(name, hardness[name], geometry.get(name), tuple(read_profile(f, t) for t, f in taken))
+        )
     return welds
 
 
@@ -127,19 +142,30 @@ def check_measurements(welds, config):
             x, where = p.x_from_weld_m, str(p.path)
             inside = (x >= start - tolerance) & (x <= end + tolerance)
             if np.count_nonzero(inside) < MIN_FITTED_POINTS:
-                raise ParameterError("MEASUREMENTS", f"spans {1e3 * x[0]:g} to {1e3 * x[-1]:g} mm from the weld, "
-                                     f"{np.count_nonzero(inside)} point(s) within the wear section ({1e3 * start:g} "
-                                     f"to {1e3 * end:g} mm): a fit needs {MIN_FITTED_POINTS}", where)
+                raise ParameterError(
+                    "MEASUREMENTS",
+                    f"spans {1e3 * x[0]:g} to {1e3 * x[-1]:g} mm from the weld, "
+                    f"{np.count_nonzero(inside)} point(s) within the wear section ({1e3 * start:g} "
+                    f"to {1e3 * end:g} mm): a fit needs {MIN_FITTED_POINTS}",
+                    where,
+                )
             x, height = x[inside], p.height_m[inside]
             if x[-1] < traverse[0] or x[0] > traverse[-1]:
-                raise ParameterError("MEASUREMENTS", f"its span in the wear section ({1e3 * x[0]:g} to "
-                                     f"{1e3 * x[-1]:g} mm) misses the hardness traverse {weld.hardness_csv.name} "
-                                     f"({1e3 * traverse[0]:g} to {1e3 * traverse[-1]:g} mm): it shows no wear of "
-                                     f"the weld zone", where)
+                raise ParameterError(
+                    "MEASUREMENTS",
+                    f"its span in the wear section ({1e3 * x[0]:g} to "
+                    f"{1e3 * x[-1]:g} mm) misses the hardness traverse {weld.hardness_csv.name} "
+                    f"({1e3 * traverse[0]:g} to {1e3 * traverse[-1]:g} mm): it shows no wear of "
+                    f"the weld zone",
+                    where,
+                )
             rms = float(np.sqrt(np.mean(detrended(x, height) ** 2)))
             low, high = HEIGHT_RMS_PLAUSIBLE_M
             if not low <= rms <= high:
-                raise ParameterError("MEASUREMENTS", f"its heights vary by {1e3 * rms:.3g} mm rms about their line, "
-                                     f"outside {1e3 * low:g}-{1e3 * high:g} mm of a rail: heights in m or um where "
-                                     f"mm were meant? (a header names the unit: height_mm, height_um, height_m)",
-                                     where)
+                raise ParameterError(
+                    "MEASUREMENTS",
+                    f"its heights vary by {1e3 * rms:.3g} mm rms about their line, "
+                    f"outside {1e3 * low:g}-{1e3 * high:g} mm of a rail: heights in m or um where "
+                    f"mm were meant? (a header names the unit: height_mm, height_um, height_m)",
+                    where,
+                )

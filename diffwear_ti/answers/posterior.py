@@ -24,6 +24,7 @@ two parameters correlated +-1, a combination the calibration did not fix, which 
 @dataclass(frozen=True)
 class Posterior:
     """The fitted parameters of a calibration.csv: their keys, estimates, covariance and bounds."""
+
     keys: tuple
     mean: np.ndarray
     covariance: np.ndarray
@@ -36,8 +37,11 @@ class Posterior:
         drawn again), reproducible from ``seed``."""
         rng = np.random.default_rng(seed)
         se = np.sqrt(np.diag(self.covariance))
-        unit = np.where(np.outer(se, se) > 0, self.covariance / np.where(np.outer(se, se) > 0, np.outer(se, se), 1.0),
-                        np.eye(len(self.keys)))
+        unit = np.where(
+            np.outer(se, se) > 0,
+            self.covariance / np.where(np.outer(se, se) > 0, np.outer(se, se), 1.0),
+            np.eye(len(self.keys)),
+        )
         factor = se[:, None] * np.linalg.cholesky(unit)  # the correlations are positive definite (read_posterior)
         out = []
         while len(out) < n:
@@ -46,8 +50,12 @@ class Posterior:
                 if np.all(value >= self.lower) and np.all(value <= self.upper):
                     break
             else:
-                raise ParameterError("--calibration", f"the fitted distribution lies mostly outside the parameters' "
-                                     f"bounds: no draw within them in {MAX_REDRAWS}", self.source)
+                raise ParameterError(
+                    "--calibration",
+                    f"the fitted distribution lies mostly outside the parameters' "
+                    f"bounds: no draw within them in {MAX_REDRAWS}",
+                    self.source,
+                )
             out.append({k: float(v) for k, v in zip(self.keys, value)})
         return out
 
@@ -56,8 +64,9 @@ def number(row, column, path, line):
     try:
         value = float(row[column])
     except (TypeError, ValueError):
-        raise ParameterError("--calibration", f"line {line}: {column} must be a number, got {row[column]!r}",
-                             str(path)) from None
+        raise ParameterError(
+            "--calibration", f"line {line}: {column} must be a number, got {row[column]!r}", str(path)
+        ) from None
     return value
 
 
@@ -76,8 +85,9 @@ def read_posterior(path) -> Posterior:
         return np.array([number(r, name, path, k) for k, r in enumerate(rows, start=2)])
 
     se = column("standard_error")
-    correlation = np.array([[number(r, correlation_column(key), path, k) for key in keys]
-                            for k, r in enumerate(rows, start=2)])
+    correlation = np.array(
+        [[number(r, correlation_column(key), path, k) for key in keys] for k, r in enumerate(rows, start=2)]
+    )
     check_correlation(path, keys, se, correlation)
     covariance = correlation * np.outer(se, se)
     return Posterior(keys, column("estimate"), covariance, column("lower_bound"), column("upper_bound"), str(path))
@@ -92,8 +102,13 @@ def calibration_rows(path: Path) -> list:
     except (OSError, UnicodeDecodeError, csv.Error) as err:
         raise ParameterError("--calibration", f"cannot be read ({err})", str(path)) from None
     if not rows or not set(CALIBRATION_COLUMNS) <= set(rows[0]):
-        raise ParameterError("--calibration", "is not a calibration.csv of 'diffwear calibrate' (its columns: "
-                             + ", ".join(CALIBRATION_COLUMNS[:5]) + ", ...)", str(path))
+        raise ParameterError(
+            "--calibration",
+            "is not a calibration.csv of 'diffwear calibrate' (its columns: "
+            + ", ".join(CALIBRATION_COLUMNS[:5])
+            + ", ...)",
+            str(path),
+        )
     return rows
 
 
@@ -101,31 +116,55 @@ def check_posterior_row(path: Path, keys: tuple, line: int, row: dict):
     """A parameter's row is a fitted key, given once, identified, and not at a bound."""
     check_fitted_key(row["parameter"], f"--calibration: line {line}: {row['parameter']}", str(path))
     if keys.index(row["parameter"]) != line - 2:
-        raise ParameterError("--calibration", f"line {line}: {row['parameter']} is given twice (line "
-                             f"{keys.index(row['parameter']) + 2} too): one row per fitted parameter", str(path))
+        raise ParameterError(
+            "--calibration",
+            f"line {line}: {row['parameter']} is given twice (line "
+            f"{keys.index(row['parameter']) + 2} too): one row per fitted parameter",
+            str(path),
+        )
     if row["identifiable"] != "yes":
-        raise ParameterError("--calibration", f"line {line}: {row['parameter']} was not identified by the "
-                             f"calibration ({row['note']}): fix it in the config, or calibrate it with more "
-                             f"data", str(path))
+        raise ParameterError(
+            "--calibration",
+            f"line {line}: {row['parameter']} was not identified by the "
+            f"calibration ({row['note']}): fix it in the config, or calibrate it with more "
+            f"data",
+            str(path),
+        )
     if row.get("at_bound") in ("lower", "upper"):
-        raise ParameterError("--calibration", f"line {line}: {row['parameter']} ended at its {row['at_bound']} "
-                             f"bound: the value is the bound, not a fitted value; widen its bounds and calibrate "
-                             f"again, or fix it in the config", str(path))
+        raise ParameterError(
+            "--calibration",
+            f"line {line}: {row['parameter']} ended at its {row['at_bound']} "
+            f"bound: the value is the bound, not a fitted value; widen its bounds and calibrate "
+            f"again, or fix it in the config",
+            str(path),
+        )
 
 
 def check_correlation(path: Path, keys: tuple, se: np.ndarray, correlation: np.ndarray):
     """Standard errors finite and >= 0, and correlations a symmetric positive definite matrix within [-1, 1]."""
-    if not (np.all(np.isfinite(se)) and np.all(se >= 0) and np.all(np.isfinite(correlation))
-            and np.allclose(correlation, correlation.T, atol=1e-6) and np.all(np.abs(correlation) <= 1 + 1e-9)):
-        raise ParameterError("--calibration", "its standard errors must be finite and >= 0 and its correlations a "
-                             "symmetric matrix within [-1, 1]", str(path))
+    if not (
+        np.all(np.isfinite(se))
+        and np.all(se >= 0)
+        and np.all(np.isfinite(correlation))
+        and np.allclose(correlation, correlation.T, atol=1e-6)
+        and np.all(np.abs(correlation) <= 1 + 1e-9)
+    ):
+        raise ParameterError(
+            "--calibration",
+            "its standard errors must be finite and >= 0 and its correlations a symmetric matrix within [-1, 1]",
+            str(path),
+        )
     eigenvalues, vectors = np.linalg.eigh(correlation)
     if eigenvalues[0] < SINGULAR_CORRELATION:
         weights = np.abs(vectors[:, 0])
         tied = [keys[k] for k in np.flatnonzero(weights > 0.1 * weights.max())]
-        raise ParameterError("--calibration", f"its correlations are no covariance: {' and '.join(tied)} are tied "
-                             f"(a correlation of +-1, or not positive definite), a combination the calibration did "
-                             f"not fix; calibrate again with one of them fixed in the config", str(path))
+        raise ParameterError(
+            "--calibration",
+            f"its correlations are no covariance: {' and '.join(tied)} are tied "
+            f"(a correlation of +-1, or not positive definite), a combination the calibration did "
+            f"not fix; calibrate again with one of them fixed in the config",
+            str(path),
+        )
 
 
 def with_draws(data: dict, posterior: Posterior, n, seed) -> dict:
@@ -135,5 +174,3 @@ def with_draws(data: dict, posterior: Posterior, n, seed) -> dict:
     out = dict(data)
     out[DRAWS_TABLE] = posterior.draws(n, seed)
     return out
-
-

@@ -47,8 +47,12 @@ def synthetic_measurements(data, welds, truth, mgts, noise_m, seed, folder, spac
             heights = model_heights(result, v, probe) + rng.normal(0.0, noise_m, x.size)
             path = folder / f"{weld.name}_mgt_{mgt:g}.csv"
             truth_text = ", ".join(f"{k} = {val:g}" for k, val in truth.items())
-            write_profile(path, x, heights, f"synthetic: the engine at {truth_text}, {mgt:g} MGT, noise "
-                                            f"{1e6 * noise_m:g} um (seed {seed})")
+            write_profile(
+                path,
+                x,
+                heights,
+                f"synthetic: the engine at {truth_text}, {mgt:g} MGT, noise {1e6 * noise_m:g} um (seed {seed})",
+            )
             measured.append(read_profile(path, mgt))
         out.append(MeasuredWeld(weld.name, weld.hardness_csv, weld.geometry_csv, tuple(measured)))
     return out

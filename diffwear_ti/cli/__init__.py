@@ -44,6 +44,7 @@ THREADS_PER_CORE = 4
 
 def integer_at_least(lowest, what):
     """An argparse type: an integer of at least ``lowest``, refused as "must be ``what``"."""
+
     def parse(text):
         try:
             value = int(text)
@@ -80,68 +81,112 @@ def scheduler_timeout(text):
 def per_core_count(what, beyond=""):
     """An argparse type: a positive count of ``what`` (threads, processes), at most THREADS_PER_CORE a core of this
     machine; ``beyond``: what to do for more."""
+
     def parse(text):
         value = positive_int(text)
         most = THREADS_PER_CORE * (os.cpu_count() or 1)
         if value > most:
-            raise argparse.ArgumentTypeError(f"{value} {what} on a machine of {os.cpu_count()} cores: at most {most} "
-                                             f"({THREADS_PER_CORE} a core){beyond}")
+            raise argparse.ArgumentTypeError(
+                f"{value} {what} on a machine of {os.cpu_count()} cores: at most {most} "
+                f"({THREADS_PER_CORE} a core){beyond}"
+            )
         return value
 
     return parse
 
 
-def add_output_flags(command, default_out, what="run", resume_help="continue (or extend) the run",
-                     too_big="a run that needs"):
+def add_output_flags(
+    command, default_out, what="run", resume_help="continue (or extend) the run", too_big="a run that needs"
+):
     """--out, --resume/--overwrite and --memory-limit-gb: the flags of every command that runs studies."""
     command.add_argument("--out", default=default_out, help=f"output folder (default: ./{default_out})")
     again = command.add_mutually_exclusive_group()
     again.add_argument("--resume", action="store_true", help=f"{resume_help} whose checkpoint is in --out")
     again.add_argument("--overwrite", action="store_true", help=f"replace the {what} already in --out")
-    command.add_argument("--memory-limit-gb", type=positive_float, default=None,
-                         help=f"refuse {too_big} more memory (default: the memory available)")
+    command.add_argument(
+        "--memory-limit-gb",
+        type=positive_float,
+        default=None,
+        help=f"refuse {too_big} more memory (default: the memory available)",
+    )
 
 
-def add_calibration_flag(command, what="every variant runs once per parameter set drawn from its fit "
-                                        "([calibrate] draws, seed), and the MGT to each limit is reported as median "
-                                        "and 5-95 %% (life_intervals.csv)"):
-    command.add_argument("--calibration", default=None, metavar="CALIBRATION.csv",
-                         help=f"a calibration.csv of 'diffwear calibrate': {what}")
+def add_calibration_flag(
+    command,
+    what="every variant runs once per parameter set drawn from its fit "
+    "([calibrate] draws, seed), and the MGT to each limit is reported as median "
+    "and 5-95 %% (life_intervals.csv)",
+):
+    command.add_argument(
+        "--calibration",
+        default=None,
+        metavar="CALIBRATION.csv",
+        help=f"a calibration.csv of 'diffwear calibrate': {what}",
+    )
 
 
 def add_run_flags(command, default_out="diffwear_out"):
     """The flags of a command that runs a study and writes its outputs (run, assess)."""
     add_output_flags(command, default_out)
     add_calibration_flag(command)
-    command.add_argument("--allow-runaway", action="store_true",
-                         help="exit 0 even when a variant ran away and was stopped (default: exit 3; see the summary)")
+    command.add_argument(
+        "--allow-runaway",
+        action="store_true",
+        help="exit 0 even when a variant ran away and was stopped (default: exit 3; see the summary)",
+    )
     command.add_argument("--strict", action="store_true", help=argparse.SUPPRESS)  # the default now; old scripts
     cluster = command.add_mutually_exclusive_group()
-    cluster.add_argument("--workers", type=per_core_count("worker processes", "; a larger cluster is reached with "
-                                                                           "--scheduler"), default=None,
-                         help="run the variants as work units on a local Dask cluster of N worker processes "
-                              "(--threads: threads per worker, default cores / N)")
-    cluster.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                         help="run the variants as work units on the Dask cluster of this scheduler "
-                              "(e.g. tcp://10.0.0.5:8786)")
-    command.add_argument("--scheduler-timeout", type=scheduler_timeout, default=30.0, metavar="S",
-                         help=f"seconds to wait for the scheduler's handshake (default 30, at most "
-                              f"{MAX_SCHEDULER_TIMEOUT_S:g})")
-    command.add_argument("--unit-variants", type=positive_int, default=None,
-                         help="variants per work unit on a cluster (default: enough passages to keep a worker busy)")
-    command.add_argument("--figure-workers", type=count, default=None, metavar="N",
-                         help="processes that start with the run and draw its figures after the study, at once (0: "
-                              "in this process; default: $DIFFWEAR_FIGURE_WORKERS, else 2 where there are 2 cores)")
+    cluster.add_argument(
+        "--workers",
+        type=per_core_count("worker processes", "; a larger cluster is reached with --scheduler"),
+        default=None,
+        help="run the variants as work units on a local Dask cluster of N worker processes "
+        "(--threads: threads per worker, default cores / N)",
+    )
+    cluster.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run the variants as work units on the Dask cluster of this scheduler (e.g. tcp://10.0.0.5:8786)",
+    )
+    command.add_argument(
+        "--scheduler-timeout",
+        type=scheduler_timeout,
+        default=30.0,
+        metavar="S",
+        help=f"seconds to wait for the scheduler's handshake (default 30, at most {MAX_SCHEDULER_TIMEOUT_S:g})",
+    )
+    command.add_argument(
+        "--unit-variants",
+        type=positive_int,
+        default=None,
+        help="variants per work unit on a cluster (default: enough passages to keep a worker busy)",
+    )
+    command.add_argument(
+        "--figure-workers",
+        type=count,
+        default=None,
+        metavar="N",
+        help="processes that start with the run and draw its figures after the study, at once (0: "
+        "in this process; default: $DIFFWEAR_FIGURE_WORKERS, else 2 where there are 2 cores)",
+    )
 
 
 def add_passage_parser(sub):
     """``diffwear passage`` and its flags (but --arch and --threads, which every command that runs has)."""
-    passage = sub.add_parser("passage", help="the dynamics of one passage: each wheel's force, creepage and contact "
-                                             "point from the weld, and the dipped-weld forces P1 and P2")
+    passage = sub.add_parser(
+        "passage",
+        help="the dynamics of one passage: each wheel's force, creepage and contact "
+        "point from the weld, and the dipped-weld forces P1 and P2",
+    )
     passage.add_argument("config", help="config (TOML): the track, the vehicles, the variants")
     passage.add_argument("--vehicle", default=None, metavar="NAME", help="the [[vehicle]] (default: the first)")
-    passage.add_argument("--variant", default=None, metavar="NAME",
-                         help="the [[variant]], or a sweep combination by its name (default: the first)")
+    passage.add_argument(
+        "--variant",
+        default=None,
+        metavar="NAME",
+        help="the [[variant]], or a sweep combination by its name (default: the first)",
+    )
     passage.add_argument("--out", required=True, metavar="DIR", help="output folder")
     passage.add_argument("--overwrite", action="store_true", help="replace the passage already in --out")
     return passage
@@ -159,48 +204,84 @@ def parser():
     plot.add_argument("--overwrite", action="store_true", help="replace another run's outputs in --out")
     assess = sub.add_parser("assess", help="weld life from measured hardness traverses: every weld one variant")
     assess.add_argument("config", help="config (TOML): track, traffic, service life (study.total_mgt), limits")
-    assess.add_argument("welds", nargs="+", metavar="WELDS",
-                        help="hardness CSVs (position mm from the weld centre, HV), or folders of them; a "
-                             "NAME_geometry.csv beside NAME.csv is that weld's measured profile")
-    assess.add_argument("--envelope", default=None, metavar="ENVELOPE.csv",
-                        help="an envelope.csv of 'diffwear envelope': say where each weld's fitted lambda and Delta "
-                             "sit on it")
+    assess.add_argument(
+        "welds",
+        nargs="+",
+        metavar="WELDS",
+        help="hardness CSVs (position mm from the weld centre, HV), or folders of them; a "
+        "NAME_geometry.csv beside NAME.csv is that weld's measured profile",
+    )
+    assess.add_argument(
+        "--envelope",
+        default=None,
+        metavar="ENVELOPE.csv",
+        help="an envelope.csv of 'diffwear envelope': say where each weld's fitted lambda and Delta sit on it",
+    )
     add_run_flags(assess, default_out="diffwear_assess")
-    envelope = sub.add_parser("envelope", help="the acceptance envelope: per Delta, the longest lambda within every "
-                                                "limit through the service life ([envelope] table)")
-    envelope.add_argument("config", nargs="?", help="config (TOML) with one weld-repair [[variant]] and an "
-                                                    "[envelope] table; omitted: the built-in default study")
-    add_output_flags(envelope, "diffwear_envelope", what="envelope", resume_help="continue the envelope",
-                     too_big="a search whose scan needs")
-    add_calibration_flag(envelope, "each candidate's realisations draw their parameters from its fit (one a "
-                                   "realisation; [calibrate] draws of them), and the envelope is found for their mean "
-                                   "and 95th percentile")
+    envelope = sub.add_parser(
+        "envelope",
+        help="the acceptance envelope: per Delta, the longest lambda within every "
+        "limit through the service life ([envelope] table)",
+    )
+    envelope.add_argument(
+        "config",
+        nargs="?",
+        help="config (TOML) with one weld-repair [[variant]] and an "
+        "[envelope] table; omitted: the built-in default study",
+    )
+    add_output_flags(
+        envelope,
+        "diffwear_envelope",
+        what="envelope",
+        resume_help="continue the envelope",
+        too_big="a search whose scan needs",
+    )
+    add_calibration_flag(
+        envelope,
+        "each candidate's realisations draw their parameters from its fit (one a "
+        "realisation; [calibrate] draws of them), and the envelope is found for their mean "
+        "and 95th percentile",
+    )
     export = sub.add_parser("export", help="a saved result as NetCDF (labelled: step, variant, x; units; config)")
     export.add_argument("result", help="result.npz written by 'diffwear run'")
     export.add_argument("--netcdf", required=True, metavar="FILE", help="the NetCDF file to write (a new file)")
     export.add_argument("--overwrite", action="store_true", help="replace FILE if it is a file there already")
-    calibrate = sub.add_parser("calibrate", help="fit the [calibrate] parameters (the wear law's) to profiles "
-                                                 "measured at welds after some MGT")
+    calibrate = sub.add_parser(
+        "calibrate", help="fit the [calibrate] parameters (the wear law's) to profiles measured at welds after some MGT"
+    )
     calibrate.add_argument("config", help="config (TOML): track, traffic, limits, and a [calibrate] table")
-    calibrate.add_argument("measurements", nargs="+", metavar="MEASUREMENTS",
-                           help="per weld NAME: NAME.csv (hardness traverse), NAME_geometry.csv (profile at 0 MGT; "
-                                "optional), two or more NAME_mgt_<T>.csv (profile after T MGT); or folders of them")
-    calibrate.add_argument("--out", default="diffwear_calibration", help="output folder (default: "
-                                                                          "./diffwear_calibration)")
+    calibrate.add_argument(
+        "measurements",
+        nargs="+",
+        metavar="MEASUREMENTS",
+        help="per weld NAME: NAME.csv (hardness traverse), NAME_geometry.csv (profile at 0 MGT; "
+        "optional), two or more NAME_mgt_<T>.csv (profile after T MGT); or folders of them",
+    )
+    calibrate.add_argument(
+        "--out", default="diffwear_calibration", help="output folder (default: ./diffwear_calibration)"
+    )
     calibrate.add_argument("--overwrite", action="store_true", help="replace the calibration already in --out")
     passage = add_passage_parser(sub)
     info = sub.add_parser("info", help="backend, threads, versions, whether a GPU is used")
     init = sub.add_parser("init", help="write a commented config of a case that runs as written (a new file)")
-    init.add_argument("--template", default=TEMPLATE_NAMES[0], choices=TEMPLATE_NAMES,
-                      help="weld: the paper's Figure 14 weld repair (default); envelope: a weld repair and its "
-                           "[envelope] table; assess: the track, traffic and limits for 'diffwear assess'; "
-                           "monte_carlo: traffic drawn per passage, a sweep over traffic.seed")
+    init.add_argument(
+        "--template",
+        default=TEMPLATE_NAMES[0],
+        choices=TEMPLATE_NAMES,
+        help="weld: the paper's Figure 14 weld repair (default); envelope: a weld repair and its "
+        "[envelope] table; assess: the track, traffic and limits for 'diffwear assess'; "
+        "monte_carlo: traffic drawn per passage, a sweep over traffic.seed",
+    )
     init.add_argument("--overwrite", action="store_true", help="replace FILE if it exists")
     init.add_argument("file", metavar="FILE", help="the config to write (TOML); must not exist")
     for p in (run, assess, envelope, calibrate, passage, info):
         p.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "auto"))
-        p.add_argument("--threads", type=per_core_count("threads"), default=None,
-                       help=f"CPU threads (default: the cores; at most {THREADS_PER_CORE} a core)")
+        p.add_argument(
+            "--threads",
+            type=per_core_count("threads"),
+            default=None,
+            help=f"CPU threads (default: the cores; at most {THREADS_PER_CORE} a core)",
+        )
     return top
 
 

@@ -22,5 +22,12 @@ def cmd_assess(config, welds, options: RunOptions | None = None, envelope=None) 
     data = with_calibration(assessment_data(data, weld_csvs, source), source, options.calibration, config)
     envelope_csv = optional_input(envelope, "--envelope")
     envelope_rows = read_envelope_csv(envelope_csv) if envelope_csv else None
-    return run_and_write("assess", config, options, data, source, inputs=[*given, envelope_csv],
-                         after=lambda result, out: write_welds(result, weld_csvs, out, envelope_rows))
+    return run_and_write(
+        "assess",
+        config,
+        options,
+        data,
+        source,
+        inputs=[*given, envelope_csv],
+        after=lambda result, out: write_welds(result, weld_csvs, out, envelope_rows),
+    )

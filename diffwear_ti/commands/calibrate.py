@@ -42,13 +42,15 @@ def read_calibration_inputs(config, measurements):
         if err.key != "study.total_mgt":
             raise
         latest = max((p for w in welds for p in w.profiles), key=lambda p: p.mgt)
-        raise ParameterError("MEASUREMENTS", f"its {latest.mgt:g} MGT, the last measured, is how far a calibration "
-                             f"runs: {err.reason}", str(latest.path)) from None
+        raise ParameterError(
+            "MEASUREMENTS",
+            f"its {latest.mgt:g} MGT, the last measured, is how far a calibration runs: {err.reason}",
+            str(latest.path),
+        ) from None
     return data, options, parameters, welds, base, source, estimate
 
 
-def cmd_calibrate(config, measurements, out="diffwear_calibration", overwrite=False, arch="cpu",
-                  threads=None) -> int:
+def cmd_calibrate(config, measurements, out="diffwear_calibration", overwrite=False, arch="cpu", threads=None) -> int:
     """``diffwear calibrate``: the [calibrate] parameters of ``config`` (a TOML file) fitted to ``measurements``
     (per weld its traverse and profiles, or folders of them), written to ``out``; the exit status. The config and
     the measurement files are checked first (a pipe among them would hang the reader), and refused where ``out``
@@ -61,13 +63,18 @@ def cmd_calibrate(config, measurements, out="diffwear_calibration", overwrite=Fa
 
 def calibrate_and_write(config, measurements, out, overwrite, arch, threads):
     data, options, parameters, welds, _, source, estimate = read_calibration_inputs(config, measurements)
-    inputs = [config] + [path for w in welds for path in (w.hardness_csv, w.geometry_csv) if path] + [
-        p.path for w in welds for p in w.profiles]
+    inputs = (
+        [config]
+        + [path for w in welds for path in (w.hardness_csv, w.geometry_csv) if path]
+        + [p.path for w in welds for p in w.profiles]
+    )
     flow = Workflow("calibrate", Path(out), inputs=inputs, overwrite=overwrite, arch=arch, threads=threads)
     flow.check(estimate)
     backend = flow.start_taichi()
-    say(f"{source}: calibrating {', '.join(p.key for p in parameters)} on {len(welds)} weld(s); "
-        f"{len(welds) * (len(parameters) + 1)} variant(s) a round; backend {backend}")
+    say(
+        f"{source}: calibrating {', '.join(p.key for p in parameters)} on {len(welds)} weld(s); "
+        f"{len(welds) * (len(parameters) + 1)} variant(s) a round; backend {backend}"
+    )
     fit, fitted = calibrate(data, welds, parameters, options, source, log=say)
     fits = profile_fits(fitted, welds)
     implausible = implausible_relief(fits, welds, fit.estimates)
@@ -75,16 +82,20 @@ def calibrate_and_write(config, measurements, out, overwrite, arch, threads):
         raise ParameterError("MEASUREMENTS", implausible[1], str(implausible[0]))
     flow.open(Path(config).read_text(encoding="utf-8"))  # the config as given, its comments kept
     flow.write("result.npz", fitted.save)
-    paths = [flow.write("calibration.csv", lambda path: write_calibration_csv(path, fit, parameters)),
-             flow.write("calibration_profiles.csv", lambda path: write_profiles_csv(path, fits)),
-             flow.write("calibration.toml", lambda path: write_calibration_toml(path, data, welds, parameters, fit))]
+    paths = [
+        flow.write("calibration.csv", lambda path: write_calibration_csv(path, fit, parameters)),
+        flow.write("calibration_profiles.csv", lambda path: write_profiles_csv(path, fits)),
+        flow.write("calibration.toml", lambda path: write_calibration_toml(path, data, welds, parameters, fit)),
+    ]
     paths += flow.record(plot_calibration(flow.out, fitted, welds) + plot_all(fitted, flow.out))
     say("wrote " + ", ".join(p.name for p in paths))
     for line in summary_lines(fit, parameters, fits):
         print(line, file=sys.stderr)
     stopped = [n for n, cause in zip(fitted.variant_names, fitted.diagnostics["runaway_cause"][-1]) if cause > 0]
     if stopped:
-        say(f"at the fitted values {', '.join(stopped)} ran away from the model's validity: the fit is no result "
-            f"(exit 3)")
+        say(
+            f"at the fitted values {', '.join(stopped)} ran away from the model's validity: the fit is no result "
+            f"(exit 3)"
+        )
         return EXIT_RUNAWAY
     return 0

@@ -18,8 +18,16 @@ from .inputs import config_csv_files
 from .run import interrupted
 
 
-def cmd_envelope(config=None, out="diffwear_envelope", resume=False, overwrite=False, memory_limit_gb=None,
-                 calibration=None, arch="cpu", threads=None) -> int:
+def cmd_envelope(
+    config=None,
+    out="diffwear_envelope",
+    resume=False,
+    overwrite=False,
+    memory_limit_gb=None,
+    calibration=None,
+    arch="cpu",
+    threads=None,
+) -> int:
     """``diffwear envelope``: the envelope of ``config`` (a TOML file; None: the built-in default study and the
     default [envelope]) written to ``out``; the flags as ``diffwear envelope``'s; the exit status."""
     data, source = read_study(config)
@@ -29,8 +37,9 @@ def cmd_envelope(config=None, out="diffwear_envelope", resume=False, overwrite=F
     base_config = Config.from_dict(data, source=source)
     _, base, members, _ = scan_configs(base_config, env, draws, source=source)
     limit = memory_limit_bytes(memory_limit_gb)
-    flow = Workflow("envelope", out, config, [calibration, *config_csv_files(members)], resume, overwrite, arch,
-                    threads)
+    flow = Workflow(
+        "envelope", out, config, [calibration, *config_csv_files(members)], resume, overwrite, arch, threads
+    )
     estimate = runner.check(single_group(base, members), source, memory_limit_bytes=limit)
     text = config_text({**data, "envelope": env.to_dict()})
     flow.check(estimate, text)
@@ -38,16 +47,19 @@ def cmd_envelope(config=None, out="diffwear_envelope", resume=False, overwrite=F
         check_resumable_rounds(flow.checkpoint, members)
     backend = flow.start_taichi()
     flow.open(text, planned=["checkpoint"])
-    say(f"{source}: envelope over {len(env.magnitudes_hv)} Delta, lambda {1e3 * env.min_variation_length_m:g}-"
+    say(
+        f"{source}: envelope over {len(env.magnitudes_hv)} Delta, lambda {1e3 * env.min_variation_length_m:g}-"
         f"{1e3 * env.max_variation_length_m:g} mm to {1e3 * env.length_tolerance_m:g} mm, {env.service_life_mgt:g} "
-        f"MGT; scan of {estimate.passages} passages; backend {backend}")
+        f"MGT; scan of {estimate.passages} passages; backend {backend}"
+    )
 
     def run_round(k, round_base, round_members, freeze):
         round_plan = single_group(round_base, round_members)
         if k > 0:  # the scan (round 0) was checked above; a bisection round runs new candidates
             runner.check(round_plan, source, memory_limit_bytes=limit)
-        return runner.run(round_plan, checkpoint_dir=flow.checkpoint / f"round_{k:03d}", resume=resume,
-                          freeze=freeze, progress=True)
+        return runner.run(
+            round_plan, checkpoint_dir=flow.checkpoint / f"round_{k:03d}", resume=resume, freeze=freeze, progress=True
+        )
 
     try:
         lines, scan_result, _, stats = search(base_config, env, run_round, log=say, draws=draws)

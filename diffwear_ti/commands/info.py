@@ -19,6 +19,8 @@ def cmd_info(arch="cpu", threads=None) -> int:
     print(f"diffwear_ti {VERSION}")
     print(f"python {platform.python_version()}, numpy {numpy.__version__}, taichi {ti.__version__}")
     print(f"backend in use: {backend} (asked for {arch}), cpu threads: {threads or os.cpu_count()}")
-    print(f"gpu: NVIDIA driver {'found' if driver else 'not found'}; Taichi starts on CUDA: "
-          f"{'yes' if cuda else 'no'}; in use: {'yes' if backend == 'cuda' else 'no'}")
+    print(
+        f"gpu: NVIDIA driver {'found' if driver else 'not found'}; Taichi starts on CUDA: "
+        f"{'yes' if cuda else 'no'}; in use: {'yes' if backend == 'cuda' else 'no'}"
+    )
     return 0

@@ -9,9 +9,12 @@ from ..core.atomic import atomic_write_text
 from ..core.errors import ParameterError
 from ..runs.outputs import check_output_file
 
-NEXT_STEP = {"weld": "diffwear run {file}", "envelope": "diffwear envelope {file}",
-             "monte_carlo": "diffwear run {file}",
-             "assess": "diffwear assess {file} WELDS... (hardness CSVs, or folders of them)"}
+NEXT_STEP = {
+    "weld": "diffwear run {file}",
+    "envelope": "diffwear envelope {file}",
+    "monte_carlo": "diffwear run {file}",
+    "assess": "diffwear assess {file} WELDS... (hardness CSVs, or folders of them)",
+}
 
 
 def cmd_init(file, template=TEMPLATE_NAMES[0], overwrite=False) -> int:
@@ -22,6 +25,8 @@ def cmd_init(file, template=TEMPLATE_NAMES[0], overwrite=False) -> int:
     if path.exists() and not overwrite:
         raise ParameterError("FILE", "already exists (--overwrite replaces it)", str(path))
     atomic_write_text(path, template_text(template, path))
-    print(f"diffwear: wrote {path} (template {template}); run it with: "
-          f"{NEXT_STEP[template].format(file=path)}", file=sys.stderr)
+    print(
+        f"diffwear: wrote {path} (template {template}); run it with: {NEXT_STEP[template].format(file=path)}",
+        file=sys.stderr,
+    )
     return 0

@@ -32,4 +32,3 @@ class RunOptions:
     arch: str = "cpu"
     threads: int | None = None
     figure_pool: FigureWorkers | None = None
-

@@ -39,19 +39,25 @@ def cmd_passage(config, out, vehicle=None, variant=None, overwrite=False, arch="
     figure and dipped-weld forces written to ``out``; the exit status."""
     passage, source = passage_of(config, vehicle, variant)
     check_passage(passage, source)
-    flow = Workflow("passage", out, config, config_csv_files([passage]), overwrite=overwrite, arch=arch,
-                    threads=threads)
+    flow = Workflow(
+        "passage", out, config, config_csv_files([passage]), overwrite=overwrite, arch=arch, threads=threads
+    )
     flow.check_folder()
     backend = flow.start_taichi()
     vehicle_config, variant_config = passage.vehicles[0], passage.variants[0]
-    print(f"diffwear: {source}: one passage of {vehicle_config.name} over {variant_config.name}; backend {backend}",
-          file=sys.stderr)
+    print(
+        f"diffwear: {source}: one passage of {vehicle_config.name} over {variant_config.name}; backend {backend}",
+        file=sys.stderr,
+    )
     wheels = run_passage(passage)
     flow.open(planned=OUTPUTS)
     out = flow.out
     title = f"{vehicle_config.name} over {variant_config.name}, {vehicle_config.speed_km_h:g} km/h"
-    paths = [write_passage_csv(wheels, out / "passage.csv"), write_passage_summary_csv(wheels, out / OUTPUTS[1]),
-             *plot_passage(wheels, out, title)]
+    paths = [
+        write_passage_csv(wheels, out / "passage.csv"),
+        write_passage_summary_csv(wheels, out / OUTPUTS[1]),
+        *plot_passage(wheels, out, title),
+    ]
     print("diffwear: wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
     for line in summary_lines(wheels):
         print(line, file=sys.stderr)

@@ -24,8 +24,11 @@ def cmd_plot(result, out=None, overwrite=False) -> int:
         try:
             check_writable_folder(own)
         except ParameterError as err:
-            raise ParameterError("--out", f"{err.reason}, and the figures are drawn beside the result unless --out "
-                                 f"names another folder", result) from None
+            raise ParameterError(
+                "--out",
+                f"{err.reason}, and the figures are drawn beside the result unless --out names another folder",
+                result,
+            ) from None
     paths = flow.record(plot_all(saved, folder))
     say("wrote " + ", ".join(str(p) for p in paths))
     return 0

@@ -25,8 +25,11 @@ def cmd_run(config=None, options: RunOptions | None = None) -> int:
     options = options or RunOptions()
     data, source = read_study(config)
     if "envelope" in data:
-        raise ParameterError("[envelope]", f"is the table of 'diffwear envelope': run this config with 'diffwear "
-                             f"envelope {config}'", source)
+        raise ParameterError(
+            "[envelope]",
+            f"is the table of 'diffwear envelope': run this config with 'diffwear envelope {config}'",
+            source,
+        )
     data = with_calibration(data, source, options.calibration, config)
     return run_and_write("run", config, options, data, source)
 
@@ -36,8 +39,16 @@ def run_and_write(command, config, options: RunOptions, data, source, after=None
     a command's own outputs and returns their paths and its lines for the summary. ``inputs``: the command's input
     files besides the config and the variants' CSVs, which the outputs never replace."""
     run_plan = plan(data, source)
-    flow = Workflow(command, options.out, config, [*inputs, options.calibration, *config_csv_files(run_plan.configs)],
-                    options.resume, options.overwrite, options.arch, options.threads)
+    flow = Workflow(
+        command,
+        options.out,
+        config,
+        [*inputs, options.calibration, *config_csv_files(run_plan.configs)],
+        options.resume,
+        options.overwrite,
+        options.arch,
+        options.threads,
+    )
     on_cluster = check_cluster_flags(options)
     estimate = runner.check(run_plan, source, memory_limit_bytes=memory_limit_bytes(options.memory_limit_gb))
     text = config_text(data)
@@ -52,8 +63,10 @@ def run_and_write(command, config, options: RunOptions, data, source, after=None
     except OSError as err:
         raise flow.write_error(err) from None
     t = result.timings
-    say(f"done in {t.get('wall_s', 0):.1f} s (kernels {t.get('kernel_s', 0):.1f} s); wrote "
-        f"{flow.out / 'result.npz'}, " + ", ".join(p.name for p in paths))
+    say(
+        f"done in {t.get('wall_s', 0):.1f} s (kernels {t.get('kernel_s', 0):.1f} s); wrote "
+        f"{flow.out / 'result.npz'}, " + ", ".join(p.name for p in paths)
+    )
     for line in summary_lines(result) + own_lines:
         print(line, file=sys.stderr)
     if runaway(result) and not options.allow_runaway:
@@ -83,13 +96,23 @@ def run_study_of(options: RunOptions, flow, run_plan, estimate, text, source, on
         else:
             where = f"{len(client.nthreads())} worker(s) on {options.arch}, dashboard {client.dashboard_link}"
         flow.open(text, planned=["checkpoint"])
-        say(f"{source}: {run_plan.n_variants} variant(s) in {len(run_plan.groups)} group(s), "
+        say(
+            f"{source}: {run_plan.n_variants} variant(s) in {len(run_plan.groups)} group(s), "
             f"{run_plan.configs[0].study.total_mgt:g} MGT, {estimate.passages} passages, about "
             f"{estimate.memory_bytes / 1e9:.2g} GB of memory and up to {estimate.disk_bytes / 1e9:.2g} GB of disk; "
-            f"{where}")
+            f"{where}"
+        )
         try:
-            return runner.run(run_plan, checkpoint_dir=flow.checkpoint, resume=options.resume, progress=True,
-                              client=client, unit_variants=options.unit_variants, arch=options.arch, log=say)
+            return runner.run(
+                run_plan,
+                checkpoint_dir=flow.checkpoint,
+                resume=options.resume,
+                progress=True,
+                client=client,
+                unit_variants=options.unit_variants,
+                arch=options.arch,
+                log=say,
+            )
         except KeyboardInterrupt:
             return None
     finally:
@@ -102,8 +125,10 @@ def interrupted(checkpoint):
     Taichi argument packs sit in reference cycles with its frames: collected now, while Taichi runs, not at exit
     after Taichi's own teardown, where each one's __del__ prints a traceback."""
     gc.collect()
-    print(f"\ndiffwear: interrupted; the completed wear steps are in {checkpoint}: run again with --resume to "
-          f"continue", file=sys.stderr)
+    print(
+        f"\ndiffwear: interrupted; the completed wear steps are in {checkpoint}: run again with --resume to continue",
+        file=sys.stderr,
+    )
     return EXIT_INTERRUPTED
 
 
@@ -112,12 +137,14 @@ def check_cluster_flags(options: RunOptions) -> bool:
     and a cluster without the optional extra installed. Dask is imported only for a cluster run."""
     if options.workers is None and options.scheduler is None:
         if options.unit_variants is not None:
-            raise ParameterError("--unit-variants", "splits a run into units for a cluster: give --workers or "
-                                 "--scheduler with it")
+            raise ParameterError(
+                "--unit-variants", "splits a run into units for a cluster: give --workers or --scheduler with it"
+            )
         return False
     if options.scheduler is not None and options.threads is not None:
-        raise ParameterError("--threads", "a scheduler's workers have the threads they were started with "
-                             "(dask worker --nthreads)")
+        raise ParameterError(
+            "--threads", "a scheduler's workers have the threads they were started with (dask worker --nthreads)"
+        )
     require_dask("--workers" if options.workers is not None else "--scheduler")
     return True
 

@@ -22,8 +22,14 @@ def start_up() -> dict:
     import in the middle of the first compile. The one place the package defers an import of its own: the command
     line's start-up."""
     with held_interrupts():
-
         from . import assess, calibrate, envelope, export, info, passage, plot, run
-    return {"run": run.cmd_run, "assess": assess.cmd_assess, "envelope": envelope.cmd_envelope,
-            "calibrate": calibrate.cmd_calibrate, "plot": plot.cmd_plot, "export": export.cmd_export,
-            "info": info.cmd_info, "passage": passage.cmd_passage}
+    return {
+        "run": run.cmd_run,
+        "assess": assess.cmd_assess,
+        "envelope": envelope.cmd_envelope,
+        "calibrate": calibrate.cmd_calibrate,
+        "plot": plot.cmd_plot,
+        "export": export.cmd_export,
+        "info": info.cmd_info,
+        "passage": passage.cmd_passage,
+    }

@@ -85,7 +85,6 @@ def longest_axle_spacing_m(axles, path_start_m, path_end_m, track_length_m, slee
     return room / (axles - 1)
 
 
-
 def track_holds(leading_start_m, leading_end_m, axles, axle_spacing_m, track_length_m, sleeper_spacing_m):
     """Where a passage whose leading wheel runs from ``leading_start_m`` to ``leading_end_m`` (any shape), its
     last wheel ``(axles - 1) axle_spacing_m`` behind, stays TRACK_END_CLEARANCE_BAYS sleeper spacings clear of the
@@ -96,9 +95,15 @@ def track_holds(leading_start_m, leading_end_m, axles, axle_spacing_m, track_len
     return (last_start >= margin) & (np.asarray(leading_end_m) <= track_length_m - margin)
 
 
-
-def passage_out_of_bounds(static_load_n, speed_m_s, friction_coefficient, sleeper_spacing_m, cutoff_hz,
-                          max_load_n=MAX_WHEEL_LOAD_N, mu_max=FRICTION_COEFFICIENT_MAX):
+def passage_out_of_bounds(
+    static_load_n,
+    speed_m_s,
+    friction_coefficient,
+    sleeper_spacing_m,
+    cutoff_hz,
+    max_load_n=MAX_WHEEL_LOAD_N,
+    mu_max=FRICTION_COEFFICIENT_MAX,
+):
     """The first bound of the model's validity that a passage's values (any shape each) break, as (quantity,
     reason): quantity "friction_coefficient", "static_wheel_load" or "speed", reason the phrase that says which
     range and why; None where every value lies inside. The checks before a run and the engine's both word their
@@ -106,9 +111,12 @@ def passage_out_of_bounds(static_load_n, speed_m_s, friction_coefficient, sleepe
     if np.any(beyond_friction_tables(friction_coefficient, mu_max)):
         return "friction_coefficient", f"lies outside (0, {mu_max:g}], the range of the plasticity limit tables"
     if np.any(beyond_wheel_load(static_load_n, max_load_n)):
-        return "static_wheel_load", (f"lies outside (0, {max_load_n / 1e3:.0f}] kN, the loads the linear track model "
-                                     f"is for")
+        return "static_wheel_load", (
+            f"lies outside (0, {max_load_n / 1e3:.0f}] kN, the loads the linear track model is for"
+        )
     if np.any(beyond_modal_cutoff(speed_m_s, sleeper_spacing_m, cutoff_hz)):
-        return "speed", (f"puts the sleeper-passing frequency above 1/{SLEEPER_PASSING_CUTOFF_FACTOR:g} of the "
-                         f"{cutoff_hz:g} Hz modal cut-off (numerics.modal_cutoff_hz) the track is built for")
+        return "speed", (
+            f"puts the sleeper-passing frequency above 1/{SLEEPER_PASSING_CUTOFF_FACTOR:g} of the "
+            f"{cutoff_hz:g} Hz modal cut-off (numerics.modal_cutoff_hz) the track is built for"
+        )
     return None

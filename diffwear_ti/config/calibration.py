@@ -31,6 +31,7 @@ PARAMETER_KEY = re.compile(r"^(?P<group>[a-z_]+)(\[(?P<index>\d+)\])?\.(?P<key>[
 class FittedParameter:
     """One parameter a calibration fits: its config key, its bounds, and its log-normal prior (median, standard
     deviation of the logarithm) or none."""
+
     key: str
     lower: float
     upper: float
@@ -48,22 +49,42 @@ class Calibration(ParameterGroup):
 
     SECTION = "calibrate"
     max_iterations: int = param("Levenberg-Marquardt iterations at most", "range", default=30, lo=1, hi=1000)
-    relative_tolerance: float = param("the fit stops when no parameter moves by more than this fraction of its "
-                                       "value (as step_fraction) in an iteration, -", "positive", default=1e-8)
-    step_fraction: float = param("the finite-difference step of the Jacobian, as a fraction of each parameter's "
-                                  "value (near 0: of 1e-3 of its bounds' smaller nonzero size), -", "range",
-                                  default=1e-4, lo=1e-9, hi=0.1)
-    draws: int = param("with a posterior: parameter sets drawn from it per variant (each its own variant)",
-                       "range", default=20, lo=2, hi=10000)
+    relative_tolerance: float = param(
+        "the fit stops when no parameter moves by more than this fraction of its "
+        "value (as step_fraction) in an iteration, -",
+        "positive",
+        default=1e-8,
+    )
+    step_fraction: float = param(
+        "the finite-difference step of the Jacobian, as a fraction of each parameter's "
+        "value (near 0: of 1e-3 of its bounds' smaller nonzero size), -",
+        "range",
+        default=1e-4,
+        lo=1e-9,
+        hi=0.1,
+    )
+    draws: int = param(
+        "with a posterior: parameter sets drawn from it per variant (each its own variant)",
+        "range",
+        default=20,
+        lo=2,
+        hi=10000,
+    )
     seed: int = param("with a posterior: the seed of the draws", "nonnegative", default=0)
-    posterior: str = param("a calibration.csv whose fitted parameters are drawn in a run ('': none; the command "
-                           "line's --calibration gives it too)", "text", default="")
+    posterior: str = param(
+        "a calibration.csv whose fitted parameters are drawn in a run ('': none; the command "
+        "line's --calibration gives it too)",
+        "text",
+        default="",
+    )
 
 
-PARAMETERS_DOC = ("`parameters`: config key = [lower, upper] bounds, or { bounds = [lower, upper], prior = "
-                  "'lognormal', median = m, sigma_log = s }, within the values the key may take; any real-valued "
-                  "key of the model (`wear.coefficient_scale`, `wear.hardness_exponent`, `variant.weld_wear_factor`, "
-                  "...), not the grid's or the run's (`numerics`, `study`, `section`) nor an integer or a text")
+PARAMETERS_DOC = (
+    "`parameters`: config key = [lower, upper] bounds, or { bounds = [lower, upper], prior = "
+    "'lognormal', median = m, sigma_log = s }, within the values the key may take; any real-valued "
+    "key of the model (`wear.coefficient_scale`, `wear.hardness_exponent`, `variant.weld_wear_factor`, "
+    "...), not the grid's or the run's (`numerics`, `study`, `section`) nor an integer or a text"
+)
 
 
 RUN_GROUPS = ("numerics", "study", "section")
@@ -80,11 +101,19 @@ def check_fitted_key(key, where, source=None):
     groups = GROUP_CLASSES
     group, name = match["group"], match["key"]
     if group not in groups or (match["index"] is not None and group != "vehicle"):
-        raise ParameterError(where, f"{group}{'[' + match['index'] + ']' if match['index'] else ''} is no config "
-                             f"group (known: {', '.join(groups)}; vehicle[i] picks one vehicle)", source)
+        raise ParameterError(
+            where,
+            f"{group}{'[' + match['index'] + ']' if match['index'] else ''} is no config "
+            f"group (known: {', '.join(groups)}; vehicle[i] picks one vehicle)",
+            source,
+        )
     if group in RUN_GROUPS:
-        raise ParameterError(where, f"a {group} key sets the grid or the run (how far and in what steps), not the "
-                             f"model: fix it in the config and fit the model's keys", source)
+        raise ParameterError(
+            where,
+            f"a {group} key sets the grid or the run (how far and in what steps), not the "
+            f"model: fix it in the config and fit the model's keys",
+            source,
+        )
     fields = {f.name: f for f in dataclasses.fields(groups[group])}
     if name not in fields:
         raise ParameterError(where, f"unknown key of [{group}] (known: {', '.join(fields)})", source)
@@ -110,8 +139,11 @@ def fitted_parameter(key, spec, source=None) -> FittedParameter:
         bounds = spec.get("bounds")
     else:
         bounds = spec
-    if (not isinstance(bounds, list) or len(bounds) != 2
-            or not all(isinstance(b, (int, float)) and not isinstance(b, bool) and math.isfinite(b) for b in bounds)):
+    if (
+        not isinstance(bounds, list)
+        or len(bounds) != 2
+        or not all(isinstance(b, (int, float)) and not isinstance(b, bool) and math.isfinite(b) for b in bounds)
+    ):
         raise ParameterError(where, f"needs bounds [lower, upper] of two finite numbers, got {bounds!r}", source)
     lower, upper = float(bounds[0]), float(bounds[1])
     if not lower < upper:
@@ -126,8 +158,9 @@ def fitted_parameter(key, spec, source=None) -> FittedParameter:
     median, sigma = prior["median"], prior["sigma_log"]
     for name, value in (("median", median), ("sigma_log", sigma)):
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-            raise ParameterError(f"{where}.{name}", f"a log-normal prior needs a positive {name}, got {value!r}",
-                                 source)
+            raise ParameterError(
+                f"{where}.{name}", f"a log-normal prior needs a positive {name}, got {value!r}", source
+            )
     if lower <= 0:
         raise ParameterError(where, "a log-normal prior needs positive bounds", source)
     return FittedParameter(str(key), lower, upper, float(median), float(sigma))
@@ -139,11 +172,19 @@ def read_calibration(data: dict, source=None, required=True):
     data = dict(data)
     for table in ("sweep", "case") if required else ():
         if data.get(table):
-            raise ParameterError(table, "a calibration runs the measured welds as its variants, so a sweep or cases "
-                                 "would be ignored: remove it (a run of its calibration.toml can sweep)", source)
+            raise ParameterError(
+                table,
+                "a calibration runs the measured welds as its variants, so a sweep or cases "
+                "would be ignored: remove it (a run of its calibration.toml can sweep)",
+                source,
+            )
     if required and "calibrate" not in data:
-        raise ParameterError("calibrate", "missing: a calibration needs a [calibrate] table naming the parameters "
-                             "it fits (parameters = { \"wear.coefficient_scale\" = [0.1, 10.0] })", source)
+        raise ParameterError(
+            "calibrate",
+            "missing: a calibration needs a [calibrate] table naming the parameters "
+            'it fits (parameters = { "wear.coefficient_scale" = [0.1, 10.0] })',
+            source,
+        )
     table = data.pop("calibrate", {})
     if not isinstance(table, dict):
         raise ParameterError("calibrate", f"must be a table, got {type(table).__name__}", source)
@@ -156,8 +197,11 @@ def read_calibration(data: dict, source=None, required=True):
     for p in fitted:
         index = PARAMETER_KEY.match(p.key)["index"]
         if index is not None and int(index) >= len(vehicles):
-            raise ParameterError(f"calibrate.parameters.{p.key}", f"there is no vehicle[{index}] (the config has "
-                                 f"{len(vehicles)})", source)
+            raise ParameterError(
+                f"calibrate.parameters.{p.key}",
+                f"there is no vehicle[{index}] (the config has {len(vehicles)})",
+                source,
+            )
     if required and not fitted:
         raise ParameterError("calibrate.parameters", "names no parameter to fit", source)
     return data, calibration, fitted

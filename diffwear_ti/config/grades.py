@@ -46,6 +46,7 @@ GRADE_NAMES = tuple(RAIL_GRADES)
 def grade_hardness_hv(grade) -> float:
     """The hardness ``rail.grade`` stands for, HV; an unknown grade is refused, naming the grades there are."""
     if not isinstance(grade, str) or grade not in RAIL_GRADES:
-        raise ParameterError("rail.grade", f"unknown grade {grade!r}; the grades of EN 13674-1: "
-                             f"{', '.join(GRADE_NAMES)}")
+        raise ParameterError(
+            "rail.grade", f"unknown grade {grade!r}; the grades of EN 13674-1: {', '.join(GRADE_NAMES)}"
+        )
     return RAIL_GRADES[grade].hardness_hv

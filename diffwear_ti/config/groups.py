@@ -22,6 +22,7 @@ from .spec import ParameterGroup, param
 
 # ---------------------------------------------------------------- the groups
 
+
 @dataclass(frozen=True)
 class Rail(ParameterGroup):
     """Rail section and material."""
@@ -31,19 +32,34 @@ class Rail(ParameterGroup):
     youngs_modulus_pa: float = param("Young's modulus E, Pa", "positive")
     poisson_ratio: float = param("Poisson's ratio nu (also used for the wheel)", "range", lo=0.0, hi=0.5, hi_open=True)
     area_m2: float = param("cross-section area A, m^2 (omitted: rail.section's)", "positive")
-    second_moment_m4: float = param("second moment of area I about the horizontal axis, m^4 (omitted: rail.section's)",
-                                     "positive")
+    second_moment_m4: float = param(
+        "second moment of area I about the horizontal axis, m^4 (omitted: rail.section's)", "positive"
+    )
     hardness_hv: float = param("parent rail Vickers hardness, HV (omitted: the hardness of rail.grade)", "positive")
     crown_radius_m: float = param("transverse radius of the rail head crown, m", "positive")
-    shear_coefficient: float = param("Timoshenko shear coefficient kappa of the rail section, - (track.rail_beam "
-                                      "'timoshenko')", "range", default=0.4, lo=0.0, hi=1.0, lo_open=True)
-    grade: str = param("rail steel grade of EN 13674-1 ('': none); without hardness_hv, the hardness is the middle "
-                       "of the grade's Brinell range as HV, HBW / 0.95 (parameter_sets/rail_grades_en13674_1.toml)",
-                       "choice", default="", choices=("",) + GRADE_NAMES)
-    section: str = param("rail section of EN 13674-1:2011 ('': none); it sets area_m2 and second_moment_m4, which may "
-                         "be given too only where they agree with it to 0.1 % "
-                         "(parameter_sets/rail_sections_en13674_1.toml)",
-                         "choice", default="", choices=("",) + SECTION_NAMES)
+    shear_coefficient: float = param(
+        "Timoshenko shear coefficient kappa of the rail section, - (track.rail_beam 'timoshenko')",
+        "range",
+        default=0.4,
+        lo=0.0,
+        hi=1.0,
+        lo_open=True,
+    )
+    grade: str = param(
+        "rail steel grade of EN 13674-1 ('': none); without hardness_hv, the hardness is the middle "
+        "of the grade's Brinell range as HV, HBW / 0.95 (parameter_sets/rail_grades_en13674_1.toml)",
+        "choice",
+        default="",
+        choices=("",) + GRADE_NAMES,
+    )
+    section: str = param(
+        "rail section of EN 13674-1:2011 ('': none); it sets area_m2 and second_moment_m4, which may "
+        "be given too only where they agree with it to 0.1 % "
+        "(parameter_sets/rail_sections_en13674_1.toml)",
+        "choice",
+        default="",
+        choices=("",) + SECTION_NAMES,
+    )
 
     @classmethod
     def from_dict(cls, data: dict, section: str | None = None, source: str | None = None):
@@ -103,13 +119,20 @@ class Track(ParameterGroup):
     SECTION = "track"
     sleeper_spacing_m: float = param("sleeper spacing (bay length), m", "positive")
     pad_stiffness_n_m: float = param("rail pad stiffness per rail seat, N/m", "positive")
-    pad_damping_ratio: float = param("rail pad damping ratio zeta, c = 2 zeta sqrt(k m), m the rail-seat sleeper mass", "nonnegative")
+    pad_damping_ratio: float = param(
+        "rail pad damping ratio zeta, c = 2 zeta sqrt(k m), m the rail-seat sleeper mass", "nonnegative"
+    )
     sleeper_mass_kg: float = param("mass of one whole sleeper, kg", "positive")
     ballast_stiffness_n_m: float = param("ballast stiffness per rail seat, N/m", "positive")
     ballast_damping_ratio: float = param("ballast damping ratio zeta, c = 2 zeta sqrt(k m)", "nonnegative")
     rail_seat_sleeper_fraction: float = param(
         "fraction of the sleeper mass carried by one rail seat (2D model: one rail, half the sleeper)",
-        "range", default=0.5, lo=0.0, hi=1.0, lo_open=True)
+        "range",
+        default=0.5,
+        lo=0.0,
+        hi=1.0,
+        lo_open=True,
+    )
     rail_beam: str = option_field("track.rail_beam")
 
     @property
@@ -137,13 +160,19 @@ class Section(ParameterGroup):
 
     SECTION = "section"
     length_m: float = param("length of the wear section, m", "positive", default=1.0)
-    weld_position_m: float = param("weld (repair centre) position from the section start, m", "nonnegative", default=0.5)
+    weld_position_m: float = param(
+        "weld (repair centre) position from the section start, m", "nonnegative", default=0.5
+    )
     weld_offset_from_sleeper_m: float = param(
-        "distance of the weld from the sleeper before it, m (half the spacing: mid-span)", "nonnegative", default=0.325)
+        "distance of the weld from the sleeper before it, m (half the spacing: mid-span)", "nonnegative", default=0.325
+    )
 
     def _check_consistency(self):
         if self.weld_position_m > self.length_m:
-            raise ParameterError("section.weld_position_m", f"must lie inside the section (<= {self.length_m} m), got {self.weld_position_m}")
+            raise ParameterError(
+                "section.weld_position_m",
+                f"must lie inside the section (<= {self.length_m} m), got {self.weld_position_m}",
+            )
 
 
 @dataclass(frozen=True)
@@ -158,11 +187,17 @@ class Contact(ParameterGroup):
 
     def _check_consistency(self):
         if self.pressure == "resolved" and self.model != "non_hertzian":
-            raise ParameterError("contact.pressure", "'resolved' needs contact.model = 'non_hertzian' (that model "
-                                 f"reads the profile under the patch at every step), got contact.model = '{self.model}'")
+            raise ParameterError(
+                "contact.pressure",
+                "'resolved' needs contact.model = 'non_hertzian' (that model "
+                f"reads the profile under the patch at every step), got contact.model = '{self.model}'",
+            )
         if self.friction_coefficient > FRICTION_COEFFICIENT_MAX:
-            raise ParameterError("contact.friction_coefficient", f"must be <= {FRICTION_COEFFICIENT_MAX} (dry steel "
-                                 f"contact; the range of the plasticity limit tables), got {self.friction_coefficient}")
+            raise ParameterError(
+                "contact.friction_coefficient",
+                f"must be <= {FRICTION_COEFFICIENT_MAX} (dry steel "
+                f"contact; the range of the plasticity limit tables), got {self.friction_coefficient}",
+            )
 
 
 @dataclass(frozen=True)
@@ -174,33 +209,60 @@ class WearLaw(ParameterGroup):
     k_mild: float = param("Archard coefficient K1, slip velocity below the mild limit, -", "positive", default=1.0e-4)
     k_severe: float = param("Archard coefficient K2, slip velocity between the limits, -", "positive", default=30.0e-4)
     k_fast: float = param("Archard coefficient K3, slip velocity above the severe limit, -", "positive", default=1.0e-4)
-    k_catastrophic: float = param("Archard coefficient K4, pressure above the pressure limit, -", "positive", default=300.0e-4)
+    k_catastrophic: float = param(
+        "Archard coefficient K4, pressure above the pressure limit, -", "positive", default=300.0e-4
+    )
     slip_velocity_mild_limit_m_s: float = param("slip velocity where K1 gives way to K2, m/s", "positive", default=0.2)
-    slip_velocity_severe_limit_m_s: float = param("slip velocity where K2 gives way to K3, m/s", "positive", default=0.7)
-    pressure_hardness_limit: float = param("pressure / hardness ratio from which K4 applies, -", "positive", default=0.8)
+    slip_velocity_severe_limit_m_s: float = param(
+        "slip velocity where K2 gives way to K3, m/s", "positive", default=0.7
+    )
+    pressure_hardness_limit: float = param(
+        "pressure / hardness ratio from which K4 applies, -", "positive", default=0.8
+    )
     frictional_work_rate_m2_n: float = param(
         "frictional-work law: worn depth per frictional energy per area, m^3/J (= m^2/N); "
-        "default K1 / (0.3 * 274 HV), the Archard mild rate at mu = 0.3 on R260", "positive", default=1.24e-13)
+        "default K1 / (0.3 * 274 HV), the Archard mild rate at mu = 0.3 on R260",
+        "positive",
+        default=1.24e-13,
+    )
     hardness_exponent: float = param(
         "n of the hardness-dependent wear coefficient k(H) = k (H / H0)^-n, H0 the parent rail's hardness, on top of "
-        "Archard's 1/H (0: k independent of H, the paper's law)", "range", default=0.0, lo=0.0, hi=10.0)
+        "Archard's 1/H (0: k independent of H, the paper's law)",
+        "range",
+        default=0.0,
+        lo=0.0,
+        hi=10.0,
+    )
     coefficient_scale: float = param(
         "factor on every wear coefficient together (K1-K4, or the frictional-work rate): what a calibration from "
-        "measured profiles fits (1: the law as given), -", "positive", default=1.0)
+        "measured profiles fits (1: the law as given), -",
+        "positive",
+        default=1.0,
+    )
     placement: str = option_field("wear.placement")
     geometric_shift: bool = option_field("wear.geometric_shift")
     contact_filter: bool = option_field("wear.contact_filter")
-    filter_cutoff_m: float = param("wavelength below which the contact filter removes everything, m, for every "
-                                    "vehicle type (0: each type's own nominal contact length 2 a0)",
-                                    "nonnegative", default=0.0)
-    filter_cutoff_scale: float = param("where filter_cutoff_m is 0, the cut-off as a multiple of each type's 2 a0, "
-                                        "-", "range", default=1.0, lo=0.1, hi=10.0)
+    filter_cutoff_m: float = param(
+        "wavelength below which the contact filter removes everything, m, for every "
+        "vehicle type (0: each type's own nominal contact length 2 a0)",
+        "nonnegative",
+        default=0.0,
+    )
+    filter_cutoff_scale: float = param(
+        "where filter_cutoff_m is 0, the cut-off as a multiple of each type's 2 a0, -",
+        "range",
+        default=1.0,
+        lo=0.1,
+        hi=10.0,
+    )
 
     def _check_consistency(self):
         if not self.slip_velocity_mild_limit_m_s < self.slip_velocity_severe_limit_m_s:
-            raise ParameterError("wear.slip_velocity_severe_limit_m_s",
-                                 f"must exceed slip_velocity_mild_limit_m_s ({self.slip_velocity_mild_limit_m_s}), "
-                                 f"got {self.slip_velocity_severe_limit_m_s}")
+            raise ParameterError(
+                "wear.slip_velocity_severe_limit_m_s",
+                f"must exceed slip_velocity_mild_limit_m_s ({self.slip_velocity_mild_limit_m_s}), "
+                f"got {self.slip_velocity_severe_limit_m_s}",
+            )
 
 
 @dataclass(frozen=True)
@@ -209,13 +271,18 @@ class Numerics(ParameterGroup):
 
     SECTION = "numerics"
     time_step_s: float = param("time step of the dynamics, s", "positive", default=2.0e-5)
-    grid_spacing_m: float = param("spacing of the rail grid that carries profile, hardness and wear, m", "positive", default=2.0e-4)
+    grid_spacing_m: float = param(
+        "spacing of the rail grid that carries profile, hardness and wear, m", "positive", default=2.0e-4
+    )
     elements_per_bay: int = param("rail beam elements per sleeper bay", "positive", default=8)
     model_bays: int = param("sleeper bays in the track model", "positive", default=40)
     modal_cutoff_hz: float = param("highest track mode kept, Hz", "positive", default=5000.0)
-    run_in_length_m: float = param("run-in distance before the wear section, m (4.5 m: the contact force over "
-                                    "the section within 1e-4 P0 of a 6 m run-in across the Monte Carlo range)",
-                                    "nonnegative", default=4.5)
+    run_in_length_m: float = param(
+        "run-in distance before the wear section, m (4.5 m: the contact force over "
+        "the section within 1e-4 P0 of a 6 m run-in across the Monte Carlo range)",
+        "nonnegative",
+        default=4.5,
+    )
     wear_step_mgt: float = param("traffic per wear step, MGT", "positive", default=1.0)
     track_model: str = option_field("numerics.track_model")
 
@@ -234,26 +301,31 @@ class Variant(ParameterGroup):
 
     SECTION = "variant"
     name: str = param("variant name", "text", default="base")
-    hardness_model: str = param("hardness along the section", "choice", default="homogeneous",
-                                 choices=HARDNESS_MODELS)
-    variation_length_m: float = param("weld repair: variation length lambda of the HAZ hardness, m",
-                                       "positive", default=0.07)
-    magnitude_hv: float = param("weld repair: peak-to-peak hardness variation Delta, HV", "nonnegative",
-                                 default=0.0)
+    hardness_model: str = param("hardness along the section", "choice", default="homogeneous", choices=HARDNESS_MODELS)
+    variation_length_m: float = param(
+        "weld repair: variation length lambda of the HAZ hardness, m", "positive", default=0.07
+    )
+    magnitude_hv: float = param("weld repair: peak-to-peak hardness variation Delta, HV", "nonnegative", default=0.0)
     repair_length_m: float = param("weld repair: length of the repair (weld metal), m", "positive", default=0.03)
-    weld_hardness_hv: float = param("weld repair: hardness of the weld metal, HV (0: the parent rail's)",
-                                     "nonnegative", default=0.0)
-    weld_wear_factor: float = param("weld repair: factor on the wear coefficient in the weld metal, -", "positive",
-                                     default=1.0)
+    weld_hardness_hv: float = param(
+        "weld repair: hardness of the weld metal, HV (0: the parent rail's)", "nonnegative", default=0.0
+    )
+    weld_wear_factor: float = param(
+        "weld repair: factor on the wear coefficient in the weld metal, -", "positive", default=1.0
+    )
     hardness_csv: str = param("hardness_model 'csv': file of (position mm, HV)", "text", default="")
     geometry_model: str = param("initial rail geometry", "choice", default="flat", choices=GEOMETRY_MODELS)
     irregularity_length_m: float = param("geometry 'cosine' or 'dipped_weld': length, m", "positive", default=0.2)
     irregularity_height_m: float = param("geometry 'cosine': height (negative: a dip), m", "finite", default=1e-4)
     dip_angle_rad: float = param("geometry 'dipped_weld': total dip angle, rad", "nonnegative", default=0.0)
     geometry_csv: str = param("geometry_model 'csv': file of (position mm, height mm)", "text", default="")
-    csv_positions: str = param("what the positions of hardness_csv and geometry_csv are measured from: the "
-                                "section start, or the weld centre (section.weld_position_m; negative before it)",
-                                "choice", default="section_start", choices=("section_start", "weld"))
+    csv_positions: str = param(
+        "what the positions of hardness_csv and geometry_csv are measured from: the "
+        "section start, or the weld centre (section.weld_position_m; negative before it)",
+        "choice",
+        default="section_start",
+        choices=("section_start", "weld"),
+    )
 
     def _check_consistency(self):
         if self.hardness_model == "csv" and not self.hardness_csv:
@@ -276,10 +348,10 @@ class Traffic(ParameterGroup):
     samples_per_vehicle: int = param("passages per vehicle type per wear step", "positive", default=1)
     speed_cv: float = param("coefficient of variation of the speed, -", "range", default=0.0, lo=0.0, hi=0.3)
     axle_load_cv: float = param("coefficient of variation of the axle load, -", "range", default=0.0, lo=0.0, hi=0.3)
-    torque_cv: float = param("coefficient of variation of the tractive torque, -", "range", default=0.0,
-                              lo=0.0, hi=0.5)
-    friction_cv: float = param("coefficient of variation of the friction coefficient, -", "range", default=0.0,
-                                lo=0.0, hi=0.3)
+    torque_cv: float = param("coefficient of variation of the tractive torque, -", "range", default=0.0, lo=0.0, hi=0.5)
+    friction_cv: float = param(
+        "coefficient of variation of the friction coefficient, -", "range", default=0.0, lo=0.0, hi=0.3
+    )
     seed: int = param("random seed of the traffic draws", "nonnegative", default=0)
 
 
@@ -289,12 +361,13 @@ class Plasticity(ParameterGroup):
     rail steels; the margins are reported at the mean law and at mean - 1 standard error)."""
 
     SECTION = "plasticity"
-    yield_intercept_mpa: float = param("intercept of the yield law Y(HV), MPa", "finite",
-                                       default=YIELD_INTERCEPT_MPA)
-    yield_slope_mpa_per_hv: float = param("slope of the yield law, MPa per HV", "positive",
-                                          default=YIELD_SLOPE_MPA_PER_HV)
-    yield_standard_error_mpa: float = param("standard error of the yield law, MPa", "nonnegative",
-                                            default=YIELD_STANDARD_ERROR_MPA)
+    yield_intercept_mpa: float = param("intercept of the yield law Y(HV), MPa", "finite", default=YIELD_INTERCEPT_MPA)
+    yield_slope_mpa_per_hv: float = param(
+        "slope of the yield law, MPa per HV", "positive", default=YIELD_SLOPE_MPA_PER_HV
+    )
+    yield_standard_error_mpa: float = param(
+        "standard error of the yield law, MPa", "nonnegative", default=YIELD_STANDARD_ERROR_MPA
+    )
 
 
 @dataclass(frozen=True)
@@ -306,26 +379,45 @@ class Fatigue(ParameterGroup):
 
     SECTION = "fatigue"
     enabled: bool = option_field("fatigue.enabled")
-    tgamma_threshold_n: float = param("wear number T gamma up to which an axle does no RCF damage, N", "nonnegative",
-                                      default=FATIGUE_DEFAULTS["tgamma_threshold_n"])
-    tgamma_peak_n: float = param("T gamma of the largest damage per axle, N", "positive",
-                                 default=FATIGUE_DEFAULTS["tgamma_peak_n"])
-    tgamma_zero_n: float = param("T gamma from which an axle does no RCF damage again (wear removes the cracks as "
-                                 "they start), N", "positive", default=FATIGUE_DEFAULTS["tgamma_zero_n"])
-    peak_damage_per_axle: float = param("damage per axle passage at tgamma_peak_n, - (a crack starts at a summed "
-                                        "damage of 1)", "range", default=FATIGUE_DEFAULTS["peak_damage_per_axle"],
-                                        lo=0.0, hi=1.0, lo_open=True)
-    initiation_depth_m: float = param("depth at which a crack counts as initiated: wear of depth dw takes the damage "
-                                      "index D to D exp(-dw / initiation_depth_m), m", "positive",
-                                      default=FATIGUE_DEFAULTS["initiation_depth_m"])
+    tgamma_threshold_n: float = param(
+        "wear number T gamma up to which an axle does no RCF damage, N",
+        "nonnegative",
+        default=FATIGUE_DEFAULTS["tgamma_threshold_n"],
+    )
+    tgamma_peak_n: float = param(
+        "T gamma of the largest damage per axle, N", "positive", default=FATIGUE_DEFAULTS["tgamma_peak_n"]
+    )
+    tgamma_zero_n: float = param(
+        "T gamma from which an axle does no RCF damage again (wear removes the cracks as they start), N",
+        "positive",
+        default=FATIGUE_DEFAULTS["tgamma_zero_n"],
+    )
+    peak_damage_per_axle: float = param(
+        "damage per axle passage at tgamma_peak_n, - (a crack starts at a summed damage of 1)",
+        "range",
+        default=FATIGUE_DEFAULTS["peak_damage_per_axle"],
+        lo=0.0,
+        hi=1.0,
+        lo_open=True,
+    )
+    initiation_depth_m: float = param(
+        "depth at which a crack counts as initiated: wear of depth dw takes the damage "
+        "index D to D exp(-dw / initiation_depth_m), m",
+        "positive",
+        default=FATIGUE_DEFAULTS["initiation_depth_m"],
+    )
 
     def _check_consistency(self):
         if not self.tgamma_threshold_n < self.tgamma_peak_n:
-            raise ParameterError("fatigue.tgamma_peak_n", f"must exceed tgamma_threshold_n "
-                                 f"({self.tgamma_threshold_n} N), got {self.tgamma_peak_n} N")
+            raise ParameterError(
+                "fatigue.tgamma_peak_n",
+                f"must exceed tgamma_threshold_n ({self.tgamma_threshold_n} N), got {self.tgamma_peak_n} N",
+            )
         if not self.tgamma_peak_n < self.tgamma_zero_n:
-            raise ParameterError("fatigue.tgamma_zero_n", f"must exceed tgamma_peak_n ({self.tgamma_peak_n} N), "
-                                 f"got {self.tgamma_zero_n} N")
+            raise ParameterError(
+                "fatigue.tgamma_zero_n",
+                f"must exceed tgamma_peak_n ({self.tgamma_peak_n} N), got {self.tgamma_zero_n} N",
+            )
 
 
 @dataclass(frozen=True)
@@ -334,18 +426,27 @@ class Study(ParameterGroup):
 
     SECTION = "study"
     total_mgt: float = param("traffic to run, MGT", "positive", default=50.0)
-    flatness_limit_mm: float = param("flatness limit for the first-exceedance report, mm (EN 14730-2: 0.2)",
-                                      "positive", default=0.2)
-    gradient_limit_mrad: float = param("gradient limit for the first-exceedance report, mrad (0: the Dutch "
-                                        "limit at the traffic's highest speed)", "nonnegative", default=0.0)
-    ramp_limit_mrad: float = param("limit on the ramp-angle change over 50 mm for the first-exceedance report, "
-                                    "mrad (0: not applied; ARTC: 7)", "nonnegative", default=0.0)
+    flatness_limit_mm: float = param(
+        "flatness limit for the first-exceedance report, mm (EN 14730-2: 0.2)", "positive", default=0.2
+    )
+    gradient_limit_mrad: float = param(
+        "gradient limit for the first-exceedance report, mrad (0: the Dutch limit at the traffic's highest speed)",
+        "nonnegative",
+        default=0.0,
+    )
+    ramp_limit_mrad: float = param(
+        "limit on the ramp-angle change over 50 mm for the first-exceedance report, mrad (0: not applied; ARTC: 7)",
+        "nonnegative",
+        default=0.0,
+    )
     step_mode: str = option_field("study.step_mode")
-    max_step_depth_m: float = param("step_mode 'max_depth': largest wear depth per step, m", "positive",
-                                     default=1e-4)
+    max_step_depth_m: float = param("step_mode 'max_depth': largest wear depth per step, m", "positive", default=1e-4)
     max_growth_mm_per_mgt: float = param(
         "growth of the vertical deviation beyond which a variant runs away: it is stopped and marked, and the run "
-        "exits 3, mm per MGT (10 times the paper's fastest weld repair)", "positive", default=0.05)
+        "exits 3, mm per MGT (10 times the paper's fastest weld repair)",
+        "positive",
+        default=0.05,
+    )
 
 
 # ---------------------------------------------------------------- the whole config
@@ -355,4 +456,3 @@ class Study(ParameterGroup):
 
 
 # ---------------------------------------------------------------- the key tables of the README
-

@@ -8,14 +8,50 @@ from .groups import Contact, Fatigue, Numerics, Plasticity, Rail, Section, Study
 from .study_config import toml_value
 from .vehicle import Vehicle
 
-KEY_GROUPS = [("rail", Rail), ("track", Track), ("section", Section), ("[vehicle]", Vehicle), ("contact", Contact),
-              ("wear", WearLaw), ("numerics", Numerics), ("study", Study), ("traffic", Traffic),
-              ("plasticity", Plasticity), ("fatigue", Fatigue), ("[variant]", Variant), ("envelope", Envelope),
-              ("calibrate", Calibration)]
+KEY_GROUPS = [
+    ("rail", Rail),
+    ("track", Track),
+    ("section", Section),
+    ("[vehicle]", Vehicle),
+    ("contact", Contact),
+    ("wear", WearLaw),
+    ("numerics", Numerics),
+    ("study", Study),
+    ("traffic", Traffic),
+    ("plasticity", Plasticity),
+    ("fatigue", Fatigue),
+    ("[variant]", Variant),
+    ("envelope", Envelope),
+    ("calibrate", Calibration),
+]
 """The tables of the config, (title in the docs, group), in the docs' order."""
-UNITS = ("kg/m^3", "Pa", "m^2", "m^4", "HV", "m", "N/m", "kg", "km/h", "tonnes", "N m", "kg m^2", "m/s", "s", "Hz",
-         "MGT", "mm", "mrad", "mm per MGT", "MPa", "MPa per HV", "N", "rad", "GB",
-         "N s/m")
+UNITS = (
+    "kg/m^3",
+    "Pa",
+    "m^2",
+    "m^4",
+    "HV",
+    "m",
+    "N/m",
+    "kg",
+    "km/h",
+    "tonnes",
+    "N m",
+    "kg m^2",
+    "m/s",
+    "s",
+    "Hz",
+    "MGT",
+    "mm",
+    "mrad",
+    "mm per MGT",
+    "MPa",
+    "MPa per HV",
+    "N",
+    "rad",
+    "GB",
+    "N s/m",
+)
 """The units a key's meaning declares (its last words after a comma, before any parenthesis)."""
 
 

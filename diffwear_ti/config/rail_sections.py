@@ -50,8 +50,9 @@ SECTION_NAMES = tuple(RAIL_SECTIONS)
 def rail_section(name) -> RailSection:
     """The section ``rail.section`` names; an unknown one is refused, naming the sections there are."""
     if not isinstance(name, str) or name not in RAIL_SECTIONS:
-        raise ParameterError("rail.section", f"unknown section {name!r}; the sections of EN 13674-1: "
-                             f"{', '.join(SECTION_NAMES)}")
+        raise ParameterError(
+            "rail.section", f"unknown section {name!r}; the sections of EN 13674-1: {', '.join(SECTION_NAMES)}"
+        )
     return RAIL_SECTIONS[name]
 
 
@@ -65,8 +66,11 @@ def with_section(rail: dict) -> dict:
     section = rail_section(rail["section"])
     for key, value in section.rail_keys().items():
         if key in rail and not agrees(rail[key], value):
-            raise ParameterError(f"rail.{key}", f"{rail[key]!r} disagrees with rail.section = {section.name!r}, "
-                                 f"whose {key} is {value:.6g} (EN 13674-1): give one of them")
+            raise ParameterError(
+                f"rail.{key}",
+                f"{rail[key]!r} disagrees with rail.section = {section.name!r}, "
+                f"whose {key} is {value:.6g} (EN 13674-1): give one of them",
+            )
     return {**section.rail_keys(), **rail}
 
 

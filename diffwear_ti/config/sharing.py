@@ -10,8 +10,12 @@ from .study_config import Config
 def engine_keys(config: Config):
     """{(group, key): value} of everything the variants of one kernel launch must share."""
     d = config.to_dict()
-    out = {(g, k): v for g in SHARED_GROUPS for k, v in getattr(config, g).to_dict().items()
-           if not (g == "wear" and k in WEAR_KEYS_PER_VARIANT)}
+    out = {
+        (g, k): v
+        for g in SHARED_GROUPS
+        for k, v in getattr(config, g).to_dict().items()
+        if not (g == "wear" and k in WEAR_KEYS_PER_VARIANT)
+    }
     out.update({("rail", k): v for k, v in d["rail"].items() if k not in RAIL_KEYS_PER_VARIANT})
     out.update(engine_options(config))
     # the wheels of a member are a compile-time count of the kernel: one launch runs one axle count
@@ -27,5 +31,7 @@ def check_same_engine(config: Config, other: Config):
     a, b = engine_keys(config), engine_keys(other)
     for (group, key), value in a.items():
         if b[(group, key)] != value:
-            raise ValueError(f"{group}.{key}: differs between variants run together "
-                             f"({value!r} and {b[(group, key)]!r}); these keys are shared by one run")
+            raise ValueError(
+                f"{group}.{key}: differs between variants run together "
+                f"({value!r} and {b[(group, key)]!r}); these keys are shared by one run"
+            )

@@ -33,8 +33,9 @@ def check_value(key: str, value, ftype: type, meta: dict):
     check = meta["check"]
     if ftype is tuple:
         if not isinstance(value, (list, tuple)) or not (value or meta.get("empty_ok")):
-            raise ParameterError(key, f"must be a {'' if meta.get('empty_ok') else 'non-empty '}list of numbers, "
-                                 f"got {value!r}")
+            raise ParameterError(
+                key, f"must be a {'' if meta.get('empty_ok') else 'non-empty '}list of numbers, got {value!r}"
+            )
         element = int if meta.get("integers") else float
         return tuple(check_value(f"{key}[{i}]", v, element, meta) for i, v in enumerate(value))
     if ftype is bool:
@@ -85,7 +86,9 @@ class ParameterGroup:
     def __post_init__(self):
         for f in dataclasses.fields(self):
             key = f"{self.SECTION}.{f.name}"
-            ftype = {"float": float, "int": int, "str": str, "bool": bool, "tuple": tuple}[f.type if isinstance(f.type, str) else f.type.__name__]
+            ftype = {"float": float, "int": int, "str": str, "bool": bool, "tuple": tuple}[
+                f.type if isinstance(f.type, str) else f.type.__name__
+            ]
             object.__setattr__(self, f.name, check_value(key, getattr(self, f.name), ftype, f.metadata))
         self._check_consistency()
 
@@ -112,8 +115,9 @@ class ParameterGroup:
         return obj
 
     def to_dict(self) -> dict:
-        return {f.name: list(v) if isinstance(v := getattr(self, f.name), tuple) else v
-                for f in dataclasses.fields(self)}
+        return {
+            f.name: list(v) if isinstance(v := getattr(self, f.name), tuple) else v for f in dataclasses.fields(self)
+        }
 
     @classmethod
     def describe(cls) -> list[tuple[str, str, object]]:

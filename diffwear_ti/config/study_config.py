@@ -23,8 +23,18 @@ from .groups import Contact, Fatigue, Numerics, Plasticity, Rail, Section, Study
 from .rail_sections import SECTIONS_FILE
 from .vehicle import Vehicle
 
-_GROUPS = {"rail": Rail, "track": Track, "section": Section, "contact": Contact, "wear": WearLaw, "numerics": Numerics,
-           "study": Study, "traffic": Traffic, "plasticity": Plasticity, "fatigue": Fatigue}
+_GROUPS = {
+    "rail": Rail,
+    "track": Track,
+    "section": Section,
+    "contact": Contact,
+    "wear": WearLaw,
+    "numerics": Numerics,
+    "study": Study,
+    "traffic": Traffic,
+    "plasticity": Plasticity,
+    "fatigue": Fatigue,
+}
 
 
 _OPTIONAL_GROUPS = ("section", "wear", "numerics", "study", "traffic", "plasticity", "fatigue")
@@ -73,7 +83,8 @@ class Config:
                     f"vehicle[{i}].wheel_transverse_radius_m",
                     f"a hollow tread must be flatter across than the rail crown (|R| > rail.crown_radius_m = "
                     f"{self.rail.crown_radius_m} m), else the relative transverse curvature is not positive and "
-                    f"there is no single Hertz contact; got {radius} m")
+                    f"there is no single Hertz contact; got {radius} m",
+                )
         total = sum(v.tonnage_share for v in vehicles)
         if abs(total - 1.0) > 1e-9:
             raise ParameterError("vehicle.tonnage_share", f"shares must sum to 1, got {total!r}")
@@ -117,12 +128,14 @@ class Config:
         if not isinstance(raw_vehicles, list):
             raise ParameterError("vehicle", "must be an array of tables ([[vehicle]])", source)
         vehicles = tuple(
-            Vehicle.from_dict(v, section=f"vehicle[{i}]", source=source) for i, v in enumerate(raw_vehicles))
+            Vehicle.from_dict(v, section=f"vehicle[{i}]", source=source) for i, v in enumerate(raw_vehicles)
+        )
         raw_variants = data.get("variant", [{}])
         if not isinstance(raw_variants, list):
             raise ParameterError("variant", "must be an array of tables ([[variant]])", source)
         variants = tuple(
-            Variant.from_dict(v, section=f"variant[{i}]", source=source) for i, v in enumerate(raw_variants))
+            Variant.from_dict(v, section=f"variant[{i}]", source=source) for i, v in enumerate(raw_variants)
+        )
         try:
             return cls(vehicles=vehicles, variants=variants, **groups)
         except ParameterError as err:
@@ -156,8 +169,9 @@ def read_toml(path) -> dict:
     naming it (and the line, for a TOML error)."""
     path = Path(path)
     if path.exists() and not path.is_dir() and not path.is_file():
-        raise ParameterError("<file>", "is not a regular file (a pipe or a device?): a config is a TOML text file",
-                             str(path))
+        raise ParameterError(
+            "<file>", "is not a regular file (a pipe or a device?): a config is a TOML text file", str(path)
+        )
     try:
         raw = path.read_bytes()
     except FileNotFoundError:
@@ -169,9 +183,10 @@ def read_toml(path) -> dict:
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as err:
-        line = raw[:err.start].count(b"\n") + 1
-        raise ParameterError("<file>", f"is not UTF-8 text (line {line}); a config is a TOML text file",
-                             str(path)) from None
+        line = raw[: err.start].count(b"\n") + 1
+        raise ParameterError(
+            "<file>", f"is not UTF-8 text (line {line}); a config is a TOML text file", str(path)
+        ) from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
@@ -187,8 +202,11 @@ def preset(name: str = "sichani_bezin_2019") -> Config:
     """A parameter set shipped with the package (``parameter_sets/<name>.toml``)."""
     ref = resources.files("diffwear_ti.config").joinpath("parameter_sets", f"{name}.toml")
     if not ref.is_file() or ref.name in TABLE_FILES:
-        available = sorted(p.name[:-5] for p in resources.files("diffwear_ti.config").joinpath("parameter_sets").iterdir()
-                           if p.name.endswith(".toml") and p.name not in TABLE_FILES)
+        available = sorted(
+            p.name[:-5]
+            for p in resources.files("diffwear_ti.config").joinpath("parameter_sets").iterdir()
+            if p.name.endswith(".toml") and p.name not in TABLE_FILES
+        )
         raise ParameterError("preset", f"unknown parameter set {name!r} (available: {available})")
     data = tomllib.loads(ref.read_text(encoding="utf-8"))
     return Config.from_dict(data, source=f"parameter set {name}")

@@ -29,44 +29,72 @@ class Vehicle(ParameterGroup):
     wheel_radius_m: float = param("wheel rolling radius R, m", "positive")
     wheel_transverse_radius_m: float = param(
         "transverse radius of the wheel tread, m (inf: flat/conical tread; negative: a hollow, worn tread, concave "
-        "across, which must be flatter than the rail crown)", "radius_or_inf", default=math.inf)
+        "across, which must be flatter than the rail crown)",
+        "radius_or_inf",
+        default=math.inf,
+    )
     traction_mode: str = option_field("vehicle.traction_mode")
     creepage: float = param(
         "longitudinal creepage for constant_creepage and free_wheel modes (positive: driving), -; for "
         "constant_creepage, 0 means the steady creepage of the tractive torque at the static load (the paper's "
-        "'constant equivalent creepage', Figure 11b)", "finite", default=0.0)
-    tonnage_share: float = param("share of the traffic tonnage carried by this vehicle type, -", "range",
-                                  default=1.0, lo=0.0, hi=1.0)
+        "'constant equivalent creepage', Figure 11b)",
+        "finite",
+        default=0.0,
+    )
+    tonnage_share: float = param(
+        "share of the traffic tonnage carried by this vehicle type, -", "range", default=1.0, lo=0.0, hi=1.0
+    )
     profile: str = param("wheel profile name (informative)", "text", default="")
-    axles: int = param("axles of one bogie, each a wheel on this rail, leading first (1: the single wheel of the "
-                       "paper's model)", "range", default=1, lo=1, hi=3)
-    axle_spacing_m: float = param("distance between neighbouring axles of the bogie, m (axles > 1)", "positive",
-                                  default=2.5)
+    axles: int = param(
+        "axles of one bogie, each a wheel on this rail, leading first (1: the single wheel of the paper's model)",
+        "range",
+        default=1,
+        lo=1,
+        hi=3,
+    )
+    axle_spacing_m: float = param(
+        "distance between neighbouring axles of the bogie, m (axles > 1)", "positive", default=2.5
+    )
     suspension: str = option_field("vehicle.suspension")
-    bogie_frame_mass_kg: float = param("half the bogie frame's mass, the part over this rail, kg (suspension "
-                                       "'bogie')", "positive", default=2600.0)
-    bogie_pitch_inertia_kg_m2: float = param("half the bogie frame's pitch inertia about its centre, kg m^2 "
-                                             "(suspension 'bogie')", "positive", default=1400.0)
-    primary_stiffness_n_m: float = param("vertical primary suspension stiffness per wheel, N/m (suspension "
-                                         "'bogie')", "positive", default=1.2e6)
-    primary_damping_n_s_m: float = param("vertical primary suspension damping per wheel, N s/m (suspension "
-                                         "'bogie')", "nonnegative", default=1.0e4)
-    driven_axles: tuple = param("the axles that run in traction_mode, numbered from 1 at the leading axle; the "
-                                "others roll free (empty: every axle)", "range", default=(), lo=1, hi=3,
-                                integers=True, empty_ok=True)
+    bogie_frame_mass_kg: float = param(
+        "half the bogie frame's mass, the part over this rail, kg (suspension 'bogie')", "positive", default=2600.0
+    )
+    bogie_pitch_inertia_kg_m2: float = param(
+        "half the bogie frame's pitch inertia about its centre, kg m^2 (suspension 'bogie')", "positive", default=1400.0
+    )
+    primary_stiffness_n_m: float = param(
+        "vertical primary suspension stiffness per wheel, N/m (suspension 'bogie')", "positive", default=1.2e6
+    )
+    primary_damping_n_s_m: float = param(
+        "vertical primary suspension damping per wheel, N s/m (suspension 'bogie')", "nonnegative", default=1.0e4
+    )
+    driven_axles: tuple = param(
+        "the axles that run in traction_mode, numbered from 1 at the leading axle; the "
+        "others roll free (empty: every axle)",
+        "range",
+        default=(),
+        lo=1,
+        hi=3,
+        integers=True,
+        empty_ok=True,
+    )
 
     def _check_consistency(self):
         beyond = [a for a in self.driven_axles if a > self.axles]
         if beyond:
-            raise ParameterError("vehicle.driven_axles", f"names axle {beyond[0]}, but the vehicle has "
-                                 f"{self.axles} axle{'s' if self.axles > 1 else ''} (its axles)")
+            raise ParameterError(
+                "vehicle.driven_axles",
+                f"names axle {beyond[0]}, but the vehicle has "
+                f"{self.axles} axle{'s' if self.axles > 1 else ''} (its axles)",
+            )
         if len(set(self.driven_axles)) != len(self.driven_axles):
             raise ParameterError("vehicle.driven_axles", f"names an axle twice: {list(self.driven_axles)}")
         if self.unsprung_mass_kg >= self.axle_load_t * TONNE_KG:
             raise ParameterError(
                 "vehicle.unsprung_mass_kg",
                 f"must be less than the axle load ({self.axle_load_t} t = {self.axle_load_t * TONNE_KG} kg), "
-                f"got {self.unsprung_mass_kg} kg")
+                f"got {self.unsprung_mass_kg} kg",
+            )
         if abs(self.creepage) >= 1.0:
             raise ParameterError("vehicle.creepage", f"must satisfy |creepage| < 1, got {self.creepage}")
 
@@ -105,6 +133,13 @@ class Vehicle(ParameterGroup):
         return self.tonnage_share * 1.0e6 / self.axle_load_t
 
 
-BOGIE_KEYS = ("axle_spacing_m", "suspension", "bogie_frame_mass_kg", "bogie_pitch_inertia_kg_m2",
-              "primary_stiffness_n_m", "primary_damping_n_s_m", "driven_axles")
+BOGIE_KEYS = (
+    "axle_spacing_m",
+    "suspension",
+    "bogie_frame_mass_kg",
+    "bogie_pitch_inertia_kg_m2",
+    "primary_stiffness_n_m",
+    "primary_damping_n_s_m",
+    "driven_axles",
+)
 """The keys of a vehicle's bogie besides ``axles``."""

@@ -28,20 +28,15 @@ N_j = C_H,j max(delta_j, 0)^1.5 together (:func:`solve_contact_forces`).
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from ..engine import layouts, section_grid, wheel_contact
-from ..engine.bogie_vehicle import (
-    FramedWheels,
-    IndependentWheels,
-    lever_arms_m,
-    solve_contact_forces,
-)
+from ..engine.bogie_vehicle import FramedWheels, IndependentWheels, lever_arms_m, solve_contact_forces
 from ..engine.layouts import CONTACT_ROW, MEMBER, RECORD
 from ..engine.track import TrackModel
 from ..physics.creep import carter_force
 from .reference import NewmarkTrack
+
 
 class BogieReferencePassage:
     """One passage of K wheels: the track's displacements, the vehicle's state, each wheel's contact force,

@@ -31,8 +31,9 @@ def roughness_response(config, vehicle, wavelengths_m, amplitude_m=1e-8, table=N
     x = np.arange(-GRID_HALF_LENGTH_M, GRID_HALF_LENGTH_M + 0.5 * dx, dx)
 
     def ellipse_force(z):
-        return ee.optimal_patch(table, z, ee.cumulative_integral(z, dx), x[0], dx, delta, 0.0, radius, float(B),
-                                e_star, a, 0.0)
+        return ee.optimal_patch(
+            table, z, ee.cumulative_integral(z, dx), x[0], dx, delta, 0.0, radius, float(B), e_star, a, 0.0
+        )
 
     base = ellipse_force(np.zeros_like(x))
     section = section_grid.SectionGeometry.from_config(config, 30.0)

@@ -65,8 +65,9 @@ PRESSURES = ("ellipse", "resolved")
 """The centre-line pressure: the patch's ellipse, or resolved on the profile (physics.resolved_pressure)."""
 
 
-def contact_patch(config, vehicle, x_m, height_m, x_wheel_m, *, normal_load_n=None, approach_m=None, model=None,
-                  pressure="ellipse"):
+def contact_patch(
+    config, vehicle, x_m, height_m, x_wheel_m, *, normal_load_n=None, approach_m=None, model=None, pressure="ellipse"
+):
     """The contact of ``vehicle``'s wheel (a :class:`Vehicle`, or the name of one of ``config``'s) with its centre
     above x_wheel_m (m) on the rail of ``config`` whose height is height_m (m, up positive) on the uniform grid
     x_m (m), at exactly one of normal_load_n (N, > 0) and approach_m (m), by ``model`` (default
@@ -80,10 +81,17 @@ def contact_patch(config, vehicle, x_m, height_m, x_wheel_m, *, normal_load_n=No
     if pressure == "ellipse" or patch.normal_force_n <= 0.0:
         return patch
     rail = config.rail
-    resolved, _ = resolved_pressure(patch.x_m, np.asarray(height_m, dtype=np.float64), patch.a_m, patch.b_m,
-                                    patch.centre_m, patch.peak_pressure_pa,
-                                    contact_modulus_pa(rail.youngs_modulus_pa, rail.poisson_ratio), float(x_wheel_m),
-                                    vehicle.wheel_radius_m)
+    resolved, _ = resolved_pressure(
+        patch.x_m,
+        np.asarray(height_m, dtype=np.float64),
+        patch.a_m,
+        patch.b_m,
+        patch.centre_m,
+        patch.peak_pressure_pa,
+        contact_modulus_pa(rail.youngs_modulus_pa, rail.poisson_ratio),
+        float(x_wheel_m),
+        vehicle.wheel_radius_m,
+    )
     return dataclasses.replace(patch, pressure_pa=resolved, peak_pressure_pa=float(resolved.max()))
 
 
@@ -110,6 +118,7 @@ def _contact_patch(config, vehicle, x_m, height_m, x_wheel_m, normal_load_n, app
 
 # ---------------------------------------------------------------- the checks
 
+
 def _checked_setup(config, vehicle, model):
     if not isinstance(config, Config):
         raise ParameterError("config", f"must be a diffwear_ti.Config, got {type(config).__name__}")
@@ -119,8 +128,9 @@ def _checked_setup(config, vehicle, model):
             raise ParameterError("vehicle", f"no vehicle named {vehicle!r} in the config; it has {names}")
         vehicle = config.vehicle(vehicle)
     elif not isinstance(vehicle, Vehicle):
-        raise ParameterError("vehicle", f"must be a diffwear_ti.Vehicle or a vehicle's name, got "
-                                        f"{type(vehicle).__name__}")
+        raise ParameterError(
+            "vehicle", f"must be a diffwear_ti.Vehicle or a vehicle's name, got {type(vehicle).__name__}"
+        )
     model = config.contact.model if model is None else model
     choices = BY_KEY["contact.model"].choices
     if model not in choices:
@@ -165,6 +175,7 @@ def _checked_profile(x_m, height_m):
 
 # ---------------------------------------------------------------- the models
 
+
 @dataclass(frozen=True)
 class _Spring:
     """The Hertz spring of the contact row at the wheel: the envelope z_c (m), the contact point (m), C_H
@@ -185,23 +196,47 @@ def _hertz_spring(config, vehicle, x, z, x_wheel_m):
     _, curvature = geometry.lsq_slope_curvature(z, dx, static_patch(config, vehicle)["a_m"])
     envelope = float(geometry.interpolate_on_grid(z_c, x0, dx, x_wheel_m))
     contact_point = x_wheel_m + float(geometry.interpolate_on_grid(shift, x0, dx, x_wheel_m))
-    k_contact = min(float(geometry.interpolate_on_grid(curvature, x0, dx, contact_point)),
-                    MAX_CONCAVITY_OF_WHEEL / radius)
+    k_contact = min(
+        float(geometry.interpolate_on_grid(curvature, x0, dx, contact_point)), MAX_CONCAVITY_OF_WHEEL / radius
+    )
     A, B = hertz.wheel_rail_curvatures(radius, k_contact, rail.crown_radius_m, vehicle.wheel_transverse_radius_m)
     unit = hertz.hertz_ellipse_tabulated(1.0, A, B, rail.youngs_modulus_pa, rail.poisson_ratio)
-    return _Spring(envelope_m=envelope, contact_point_m=contact_point,
-                   hertz_constant=float(unit["hertz_constant_n_m15"]), a_unit_m=float(unit["a_m"]),
-                   b_unit_m=float(unit["b_m"]), curvature_b_1_m=float(B))
+    return _Spring(
+        envelope_m=envelope,
+        contact_point_m=contact_point,
+        hertz_constant=float(unit["hertz_constant_n_m15"]),
+        a_unit_m=float(unit["a_m"]),
+        b_unit_m=float(unit["b_m"]),
+        curvature_b_1_m=float(B),
+    )
 
 
 def _elliptical(model, x, force, approach, a, b, centre):
     if force <= 0.0 or a <= 0.0 or b <= 0.0:
-        return ContactPatch(model=model, normal_force_n=0.0, approach_m=approach, x_m=x, pressure_pa=np.zeros_like(x),
-                            peak_pressure_pa=0.0, a_m=0.0, b_m=0.0, centre_m=centre)
+        return ContactPatch(
+            model=model,
+            normal_force_n=0.0,
+            approach_m=approach,
+            x_m=x,
+            pressure_pa=np.zeros_like(x),
+            peak_pressure_pa=0.0,
+            a_m=0.0,
+            b_m=0.0,
+            centre_m=centre,
+        )
     p0 = 1.5 * force / (np.pi * a * b)
     pressure = p0 * np.sqrt(np.maximum(1.0 - ((x - centre) / a) ** 2, 0.0))
-    return ContactPatch(model=model, normal_force_n=force, approach_m=approach, x_m=x, pressure_pa=pressure,
-                        peak_pressure_pa=p0, a_m=a, b_m=b, centre_m=centre)
+    return ContactPatch(
+        model=model,
+        normal_force_n=force,
+        approach_m=approach,
+        x_m=x,
+        pressure_pa=pressure,
+        peak_pressure_pa=p0,
+        a_m=a,
+        b_m=b,
+        centre_m=centre,
+    )
 
 
 def _hertz_patch(spring, x, normal_load_n, approach_m):
@@ -212,8 +247,9 @@ def _hertz_patch(spring, x, normal_load_n, approach_m):
         compression = approach_m + spring.envelope_m
         force = spring.hertz_constant * compression**1.5 if compression > 0.0 else 0.0
     cube = np.cbrt(force)
-    return _elliptical("hertz", x, force, approach_m, spring.a_unit_m * cube, spring.b_unit_m * cube,
-                       spring.contact_point_m)
+    return _elliptical(
+        "hertz", x, force, approach_m, spring.a_unit_m * cube, spring.b_unit_m * cube, spring.contact_point_m
+    )
 
 
 @functools.lru_cache(maxsize=1)
@@ -227,8 +263,10 @@ def _ellipse_at(head, tail, approach_m, a_guess_m, centre_guess_m):
     patch = {"a": a_guess_m, "xc": centre_guess_m}
     for _ in range(MAX_ITERATIONS):
         new = ee.optimal_patch(_table(), *head, approach_m, *tail, patch["a"], patch["xc"])
-        settled = (abs(new["a"] - patch["a"]) <= RELATIVE_TOLERANCE * new["a"]
-                   and abs(new["xc"] - patch["xc"]) <= RELATIVE_TOLERANCE * new["a"])
+        settled = (
+            abs(new["a"] - patch["a"]) <= RELATIVE_TOLERANCE * new["a"]
+            and abs(new["xc"] - patch["xc"]) <= RELATIVE_TOLERANCE * new["a"]
+        )
         patch = new
         if settled or new["force"] <= 0.0:
             break
@@ -239,8 +277,12 @@ def _ellipse_patch(config, vehicle, x, z, x_wheel_m, spring, normal_load_n, appr
     rail = config.rail
     dx = float(x[1] - x[0])
     head = (z, ee.cumulative_integral(z, dx), float(x[0]), dx)
-    tail = (x_wheel_m, vehicle.wheel_radius_m, spring.curvature_b_1_m,
-            contact_modulus_pa(rail.youngs_modulus_pa, rail.poisson_ratio))
+    tail = (
+        x_wheel_m,
+        vehicle.wheel_radius_m,
+        spring.curvature_b_1_m,
+        contact_modulus_pa(rail.youngs_modulus_pa, rail.poisson_ratio),
+    )
     hertz_guess = _hertz_patch(spring, x, normal_load_n, approach_m)
     a_guess = hertz_guess.a_m if hertz_guess.a_m > 0.0 else static_patch(config, vehicle)["a_m"]
     if approach_m is not None:

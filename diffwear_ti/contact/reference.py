@@ -68,8 +68,7 @@ class ReferencePassage:
     """One passage's state: the track's displacements, the wheel (height, velocity, acceleration, rotation),
     the contact force and creepage, and the records so far."""
 
-    def __init__(self, track, member, row, row_x0_m, row_dx_m, dt_s, record_every, contact_model,
-                 contact_modulus_pa):
+    def __init__(self, track, member, row, row_x0_m, row_dx_m, dt_s, record_every, contact_model, contact_modulus_pa):
         self.track, self.member, self.row, self.x0, self.dx = track, member, row, row_x0_m, row_dx_m
         self.newmark = NewmarkTrack(track, dt_s)
         self.record_every = record_every
@@ -92,8 +91,9 @@ class ReferencePassage:
         self.w_rail = track.load_vector(self.x_c) @ self.u
         approach = (p0 / vals[CONTACT_ROW.hertz_constant]) ** (2.0 / 3.0) - vals[CONTACT_ROW.zc_m]
         if self.ellipse is not None:
-            approach = self.ellipse.static_approach(approach, p0, x_start, self.x_c,
-                                                    vals[CONTACT_ROW.a_unit_m] * np.cbrt(p0))
+            approach = self.ellipse.static_approach(
+                approach, p0, x_start, self.x_c, vals[CONTACT_ROW.a_unit_m] * np.cbrt(p0)
+            )
         self.z = self.w_rail + approach
         self.vz, self.az = 0.0, 0.0
         self.force = p0
@@ -108,20 +108,41 @@ class ReferencePassage:
         a, b = vals[CONTACT_ROW.a_unit_m] * cube, vals[CONTACT_ROW.b_unit_m] * cube
         if self.patch is not None:
             a, b = self.patch["a"], self.patch["b"]
-        self.rec[:, k] = (x_wheel, self.x_c, force, self.xi, float(carter_force(self.xi, force, self.saturation, mu)),
-                          a, b, 1.5 * force / (np.pi * a * b) if force > 0 else 0.0, self.w_rail, self.z, self.omega,
-                          flags)
+        self.rec[:, k] = (
+            x_wheel,
+            self.x_c,
+            force,
+            self.xi,
+            float(carter_force(self.xi, force, self.saturation, mu)),
+            a,
+            b,
+            1.5 * force / (np.pi * a * b) if force > 0 else 0.0,
+            self.w_rail,
+            self.z,
+            self.omega,
+            flags,
+        )
 
     def step(self, n):
         """Time step n: the explicit rotation with the creep force at its start (the paper's scheme), then the
         implicit wheel-rail step; recorded every ``record_every`` steps."""
         member, h = self.member, self.newmark.h
-        mu, radius, speed = (member[MEMBER.friction_coefficient], member[MEMBER.wheel_radius_m],
-                             member[MEMBER.speed_m_s])
+        mu, radius, speed = (
+            member[MEMBER.friction_coefficient],
+            member[MEMBER.wheel_radius_m],
+            member[MEMBER.speed_m_s],
+        )
         mode = int(member[MEMBER.traction_mode])
-        self.omega = wheel_contact.rotate_wheel(self.omega, member[MEMBER.tractive_torque_n_m], member[MEMBER.power_w], mode,
-                                     float(carter_force(self.xi, self.force, self.saturation, mu)), radius,
-                                     member[MEMBER.wheel_inertia_kg_m2], h)
+        self.omega = wheel_contact.rotate_wheel(
+            self.omega,
+            member[MEMBER.tractive_torque_n_m],
+            member[MEMBER.power_w],
+            mode,
+            float(carter_force(self.xi, self.force, self.saturation, mu)),
+            radius,
+            member[MEMBER.wheel_inertia_kg_m2],
+            h,
+        )
         x_wheel = member[MEMBER.start_x_m] + (n + 1) * h * speed
         vals = section_grid.row_values(self.row, self.x0, self.dx, x_wheel)
         self.x_c = x_wheel + vals[CONTACT_ROW.shift_m]
@@ -129,7 +150,8 @@ class ReferencePassage:
         if wheel_contact.is_driven(mode):
             self.xi = (radius * self.omega - speed) / speed
         flags = (layouts.FLAG_LOSS_OF_CONTACT if self.force <= 0.0 else 0) + (
-            layouts.FLAG_TWO_POINT if vals[CONTACT_ROW.two_point] > 0.5 else 0)
+            layouts.FLAG_TWO_POINT if vals[CONTACT_ROW.two_point] > 0.5 else 0
+        )
         if (n + 1) % self.record_every == 0:
             self.record((n + 1) // self.record_every, x_wheel, flags, vals)
 
@@ -142,8 +164,9 @@ class ReferencePassage:
         z_pred = self.z + h * self.vz + 0.25 * h * h * (self.az + p0 / m_w)
         compliance = 0.25 * h * h / m_w + g
         if self.ellipse is None:
-            self.force = wheel_contact.solve_contact_force(z_pred - w_free + vals[CONTACT_ROW.zc_m], compliance,
-                                                vals[CONTACT_ROW.hertz_constant], self.force)
+            self.force = wheel_contact.solve_contact_force(
+                z_pred - w_free + vals[CONTACT_ROW.zc_m], compliance, vals[CONTACT_ROW.hertz_constant], self.force
+            )
         else:
             a_guess = vals[CONTACT_ROW.a_unit_m] * np.cbrt(max(self.force, 1e-3 * p0))
             self.patch = self.ellipse.force(z_pred - w_free, compliance, x_wheel, a_guess, self.x_c, self.force)
@@ -159,21 +182,34 @@ class ReferencePassage:
         self.saturation = mu * vals[CONTACT_ROW.saturation_unit] * np.cbrt(force)
         if self.patch is not None:
             rail = self.track.rail
-            self.saturation = float(creep.saturation_creepage(force, self.patch["a"], self.patch["b"], mu,
-                                                              rail.shear_modulus_pa, rail.poisson_ratio))
+            self.saturation = float(
+                creep.saturation_creepage(
+                    force, self.patch["a"], self.patch["b"], mu, rail.shear_modulus_pa, rail.poisson_ratio
+                )
+            )
             self.x_c = self.patch["xc"] if force > 0 else self.x_c
 
 
-def run_reference_passage(track: TrackModel, member, row, row_x0_m, row_dx_m, dt_s, record_every=1,
-                          contact_model="hertz", contact_modulus_pa=None):
+def run_reference_passage(
+    track: TrackModel,
+    member,
+    row,
+    row_x0_m,
+    row_dx_m,
+    dt_s,
+    record_every=1,
+    contact_model="hertz",
+    contact_modulus_pa=None,
+):
     """Integrate one passage; ``member`` is a row of :func:`member_rows.member_parameters`.
 
     contact_model: "hertz" (the Hertz spring of the row) or "non_hertzian" (the equivalent ellipse on the
     row's profile, :mod:`physics.equivalent_ellipse`, with ``contact_modulus_pa`` E*). Returns a dict of
     arrays, one per record channel (``layouts.RECORD``), sampled every ``record_every`` steps from step 0.
     """
-    passage = ReferencePassage(track, member, row, row_x0_m, row_dx_m, dt_s, record_every, contact_model,
-                               contact_modulus_pa)
+    passage = ReferencePassage(
+        track, member, row, row_x0_m, row_dx_m, dt_s, record_every, contact_model, contact_modulus_pa
+    )
     for n in range(int(member[MEMBER.n_steps])):
         passage.step(n)
     return RECORD.unpack(passage.rec.T)
@@ -191,13 +227,39 @@ class _Ellipse:
     def static_approach(self, approach, load_n, x_wheel, x_contact, a_guess):
         """The approach at which the ellipse carries ``load_n`` (Newton from the Hertz approach)."""
         for _ in range(4):
-            p = ee.optimal_patch(self.table, self.height, self.integral, self.x0, self.dx, approach, x_wheel,
-                                 self.radius, self.curvature_b, self.modulus, a_guess, x_contact)
+            p = ee.optimal_patch(
+                self.table,
+                self.height,
+                self.integral,
+                self.x0,
+                self.dx,
+                approach,
+                x_wheel,
+                self.radius,
+                self.curvature_b,
+                self.modulus,
+                a_guess,
+                x_contact,
+            )
             if p["stiffness"] > 0:
                 approach += (load_n - p["force"]) / p["stiffness"]
             a_guess = p["a"]
         return approach
 
     def force(self, free_approach, compliance, x_wheel, a_guess, x_contact, force):
-        return ee.contact_force(self.table, self.height, self.integral, self.x0, self.dx, free_approach, compliance,
-                                x_wheel, self.radius, self.curvature_b, self.modulus, a_guess, x_contact, force)
+        return ee.contact_force(
+            self.table,
+            self.height,
+            self.integral,
+            self.x0,
+            self.dx,
+            free_approach,
+            compliance,
+            x_wheel,
+            self.radius,
+            self.curvature_b,
+            self.modulus,
+            a_guess,
+            x_contact,
+            force,
+        )

@@ -37,8 +37,19 @@ def engine_deposit(x, place_x_m, p0_pa, a_m, creepage, k_slip, wear_law, pressur
     """The wear of one step of the engine's own slip zone (physics.wear.step_wear_volumes: its 16 sub-intervals,
     at a slip velocity in the mild regime and a uniform hardness, so the volume is the sub-interval's p s), each
     laid on the grid x over one grid spacing (physics.wear.deposit), per unit of the wear coefficient."""
-    positions, volumes = wear.step_wear_volumes(place_x_m, p0_pa, a_m, creepage, k_slip, 1.0, 1.0, 0.3,
-                                                lambda _x: 274.0, wear_law, pressure_modes=pressure_modes)
+    positions, volumes = wear.step_wear_volumes(
+        place_x_m,
+        p0_pa,
+        a_m,
+        creepage,
+        k_slip,
+        1.0,
+        1.0,
+        0.3,
+        lambda _x: 274.0,
+        wear_law,
+        pressure_modes=pressure_modes,
+    )
     row = np.zeros(x.size)
     wear.deposit(row, x[0], x[1] - x[0], positions, volumes, x[1] - x[0])
     return row
@@ -57,10 +68,13 @@ def deposits(config, vehicle, x, z, x_wheel, creepage, constants):
     ellipse = contact_patch(config, vehicle, x, z, x_wheel, normal_load_n=load, model="non_hertzian")
     a, b, centre, p0 = ellipse.a_m, ellipse.b_m, ellipse.centre_m, ellipse.peak_pressure_pa
     _, slip, k_slip = carter(p0, a, centre)
-    modes = rp.tabulated_modes(rp.wear_operator_table(), z, x[0], x[1] - x[0], a, b, centre, e_star, x_wheel,
-                               vehicle.wheel_radius_m)
-    out = {"ellipse": engine_deposit(x, centre, p0, a, creepage, k_slip, config.wear),
-           "resolved": engine_deposit(x, centre, p0, a, creepage, k_slip, config.wear, pressure_modes=modes)}
+    modes = rp.tabulated_modes(
+        rp.wear_operator_table(), z, x[0], x[1] - x[0], a, b, centre, e_star, x_wheel, vehicle.wheel_radius_m
+    )
+    out = {
+        "ellipse": engine_deposit(x, centre, p0, a, creepage, k_slip, config.wear),
+        "resolved": engine_deposit(x, centre, p0, a, creepage, k_slip, config.wear, pressure_modes=modes),
+    }
     bem = halfspace_bem.wheel_on_rail(config, vehicle, x, z, x_wheel, normal_load_n=load, cells=BEM_CELLS)
     bem_pressure = np.interp(x, bem.x_m, bem.centre_line_pressure_pa, left=0.0, right=0.0)
     out["BEM, ellipse's slip"] = bem_pressure * slip
@@ -76,13 +90,16 @@ def wear_transfer(config, vehicle, wavelength_m, amplitude_m, positions, constan
     period = {model: np.zeros(bins) for model in MODELS}
     where = np.round((x % wavelength_m) / GRID_SPACING_M).astype(int) % bins
     for j in range(positions):
-        for model, deposit in deposits(config, vehicle, x, z, j * wavelength_m / positions, creepage,
-                                       constants).items():
+        for model, deposit in deposits(
+            config, vehicle, x, z, j * wavelength_m / positions, creepage, constants
+        ).items():
             np.add.at(period[model], where, deposit)
     phase = 2 * np.pi * np.arange(bins) / bins
     per_um = 1e-6 / amplitude_m
-    return {model: (2 * np.mean(w * np.cos(phase)) / w.mean() * per_um,
-                    2 * np.mean(w * np.sin(phase)) / w.mean() * per_um) for model, w in period.items()}
+    return {
+        model: (2 * np.mean(w * np.cos(phase)) / w.mean() * per_um, 2 * np.mean(w * np.sin(phase)) / w.mean() * per_um)
+        for model, w in period.items()
+    }
 
 
 def driven_setup(config, vehicle):
@@ -93,7 +110,8 @@ def driven_setup(config, vehicle):
     shear_modulus = rail.youngs_modulus_pa / (2.0 * (1.0 + rail.poisson_ratio))
     mu = config.contact.friction_coefficient
     x = np.arange(-GRID_HALF_LENGTH_M, GRID_HALF_LENGTH_M + 0.5 * GRID_SPACING_M, GRID_SPACING_M)
-    flat = contact_patch(config, vehicle, x, 0.0 * x, 0.0, normal_load_n=vehicle.static_wheel_load_n,
-                         model="non_hertzian")
+    flat = contact_patch(
+        config, vehicle, x, 0.0 * x, 0.0, normal_load_n=vehicle.static_wheel_load_n, model="non_hertzian"
+    )
     k_slip = float(sl.slip_gradient(flat.peak_pressure_pa, flat.a_m, mu, shear_modulus, rail.poisson_ratio, 1.0))
     return (e_star, shear_modulus, rail.poisson_ratio, mu), SLIP_FRACTION * flat.a_m * k_slip

@@ -57,7 +57,7 @@ def init_taichi(arch: str = "cpu", threads: int | None = None, debug: bool = Fal
     blas_limit = threadpool_limits(limits=1, user_api="blas")
     remember_source_positions()
 
-    kwargs = dict(default_fp=ti.f64, default_ip=ti.i32, fast_math=False, debug=debug, log_level=ti.WARN)
+    kwargs = {"default_fp": ti.f64, "default_ip": ti.i32, "fast_math": False, "debug": debug, "log_level": ti.WARN}
     if threads is not None:
         kwargs["cpu_max_num_threads"] = threads
     if arch == "cpu":
@@ -88,9 +88,18 @@ def remember_source_positions():
 
     def get_pos_info(ctx, node):
         body = getattr(node, "body", None)
-        key = (ctx.file, ctx.func.func.__name__, ctx.lineno_offset, ctx.indent, type(node).__name__, node.lineno,
-               node.end_lineno, node.col_offset, node.end_col_offset,
-               body[0].lineno if isinstance(body, list) and body else None)
+        key = (
+            ctx.file,
+            ctx.func.func.__name__,
+            ctx.lineno_offset,
+            ctx.indent,
+            type(node).__name__,
+            node.lineno,
+            node.end_lineno,
+            node.col_offset,
+            node.end_col_offset,
+            body[0].lineno if isinstance(body, list) and body else None,
+        )
         text = positions.get(key)
         if text is None:
             text = positions[key] = worded(ctx, node)

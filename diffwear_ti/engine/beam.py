@@ -33,22 +33,33 @@ def deflection_shape(s, element_length_m, phi=0.0):
     s = np.asarray(s, dtype=np.float64)
     s2, s3 = s * s, s * s * s
     L, d = element_length_m, 1.0 + phi
-    return np.array([(2 * s3 - 3 * s2 - phi * s + 1 + phi) / d,
-                     L * (s3 - (2 + phi / 2) * s2 + (1 + phi / 2) * s) / d,
-                     -(2 * s3 - 3 * s2 - phi * s) / d,
-                     L * (s3 - (1 - phi / 2) * s2 - (phi / 2) * s) / d])
+    return np.array(
+        [
+            (2 * s3 - 3 * s2 - phi * s + 1 + phi) / d,
+            L * (s3 - (2 + phi / 2) * s2 + (1 + phi / 2) * s) / d,
+            -(2 * s3 - 3 * s2 - phi * s) / d,
+            L * (s3 - (1 - phi / 2) * s2 - (phi / 2) * s) / d,
+        ]
+    )
 
 
 def rotation_shape(s, element_length_m, phi=0.0):
     """The four shape functions of the section rotation theta at local s."""
     s = np.asarray(s, dtype=np.float64)
     L, d = element_length_m, 1.0 + phi
-    return np.array([6 * (s * s - s) / (d * L), (3 * s * s - (4 + phi) * s + 1 + phi) / d, -6 * (s * s - s) / (d * L),
-                     (3 * s * s - (2 - phi) * s) / d])
+    return np.array(
+        [
+            6 * (s * s - s) / (d * L),
+            (3 * s * s - (4 + phi) * s + 1 + phi) / d,
+            -6 * (s * s - s) / (d * L),
+            (3 * s * s - (2 - phi) * s) / d,
+        ]
+    )
 
 
-def element_matrices(bending_stiffness_n_m2, mass_per_length_kg_m, element_length_m, shear_stiffness_n=math.inf,
-                     rotary_inertia_kg_m=0.0):
+def element_matrices(
+    bending_stiffness_n_m2, mass_per_length_kg_m, element_length_m, shear_stiffness_n=math.inf, rotary_inertia_kg_m=0.0
+):
     """(K_e, M_e), 4 x 4, over (w_i, theta_i, w_j, theta_j): Euler-Bernoulli for an infinite shear stiffness
     kappa G A and no rotary inertia rho I, Timoshenko otherwise."""
     L = element_length_m
@@ -64,22 +75,35 @@ def element_matrices(bending_stiffness_n_m2, mass_per_length_kg_m, element_lengt
         gamma = dn - r
         k += shear_stiffness_n * np.einsum("iq,jq,q->ij", gamma, gamma, w)
     m = mass_per_length_kg_m * np.einsum("iq,jq,q->ij", n, n, w) + rotary_inertia_kg_m * np.einsum(
-        "iq,jq,q->ij", r, r, w)
+        "iq,jq,q->ij", r, r, w
+    )
     return k, m
 
 
 def _deflection_slope(s, L, phi):
     """d/dx of :func:`deflection_shape`."""
     d = 1.0 + phi
-    return np.array([(6 * s * s - 6 * s - phi) / (d * L), (3 * s * s - (4 + phi) * s + 1 + phi / 2) / d,
-                     -(6 * s * s - 6 * s - phi) / (d * L), (3 * s * s - (2 - phi) * s - phi / 2) / d])
+    return np.array(
+        [
+            (6 * s * s - 6 * s - phi) / (d * L),
+            (3 * s * s - (4 + phi) * s + 1 + phi / 2) / d,
+            -(6 * s * s - 6 * s - phi) / (d * L),
+            (3 * s * s - (2 - phi) * s - phi / 2) / d,
+        ]
+    )
 
 
 def _rotation_slope(s, L, phi):
     """d/dx of :func:`rotation_shape`."""
     d = 1.0 + phi
-    return np.array([6 * (2 * s - 1) / (d * L * L), (6 * s - (4 + phi)) / (d * L), -6 * (2 * s - 1) / (d * L * L),
-                     (6 * s - (2 - phi)) / (d * L)])
+    return np.array(
+        [
+            6 * (2 * s - 1) / (d * L * L),
+            (6 * s - (4 + phi)) / (d * L),
+            -6 * (2 * s - 1) / (d * L * L),
+            (6 * s - (2 - phi)) / (d * L),
+        ]
+    )
 
 
 @ti.func
@@ -90,13 +114,18 @@ def deflection_shape_ti(x: ti.f64, element_length: ti.f64, n_elements: ti.i32, p
     s2 = s * s
     s3 = s2 * s
     L, d = element_length, 1.0 + phi
-    return e, ti.Vector([(2 * s3 - 3 * s2 - phi * s + 1 + phi) / d,
-                         L * (s3 - (2 + phi / 2) * s2 + (1 + phi / 2) * s) / d,
-                         -(2 * s3 - 3 * s2 - phi * s) / d,
-                         L * (s3 - (1 - phi / 2) * s2 - (phi / 2) * s) / d])
+    return e, ti.Vector(
+        [
+            (2 * s3 - 3 * s2 - phi * s + 1 + phi) / d,
+            L * (s3 - (2 + phi / 2) * s2 + (1 + phi / 2) * s) / d,
+            -(2 * s3 - 3 * s2 - phi * s) / d,
+            L * (s3 - (1 - phi / 2) * s2 - (phi / 2) * s) / d,
+        ]
+    )
 
 
 # ---------------------------------------------------------------- closed forms of a simply supported span
+
 
 def simply_supported_static_deflection_m(load_n, span_m, bending_stiffness_n_m2, shear_stiffness_n=math.inf):
     """Mid-span deflection under a central point load: P L^3 / (48 EI) + P L / (4 kappa G A)."""
@@ -104,8 +133,9 @@ def simply_supported_static_deflection_m(load_n, span_m, bending_stiffness_n_m2,
     return load_n * span_m**3 / (48.0 * bending_stiffness_n_m2) + shear
 
 
-def simply_supported_frequencies_hz(span_m, bending_stiffness_n_m2, mass_per_length_kg_m,
-                                    shear_stiffness_n=math.inf, rotary_inertia_kg_m=0.0, modes=3):
+def simply_supported_frequencies_hz(
+    span_m, bending_stiffness_n_m2, mass_per_length_kg_m, shear_stiffness_n=math.inf, rotary_inertia_kg_m=0.0, modes=3
+):
     """The bending frequencies of a simply supported span, Hz.
 
     Timoshenko: with k = n pi / L, omega^2 solves

@@ -18,13 +18,16 @@ from .state import Member
 def vehicle_matrices(member, axles, dt_s):
     """One member's row of the framed vehicle's Newmark matrices: K_eff^-1 (n x n, n = axles + 2), the mass
     diagonal (n) and the damping matrix (n x n), flat (FramedWheels' own)."""
-    frame = BogieFrame(frame_mass_kg=member[MEMBER.frame_mass_kg],
-                       pitch_inertia_kg_m2=member[MEMBER.frame_pitch_inertia_kg_m2],
-                       primary_stiffness_n_m=member[MEMBER.primary_stiffness_n_m],
-                       primary_damping_n_s_m=member[MEMBER.primary_damping_n_s_m])
+    frame = BogieFrame(
+        frame_mass_kg=member[MEMBER.frame_mass_kg],
+        pitch_inertia_kg_m2=member[MEMBER.frame_pitch_inertia_kg_m2],
+        primary_stiffness_n_m=member[MEMBER.primary_stiffness_n_m],
+        primary_damping_n_s_m=member[MEMBER.primary_damping_n_s_m],
+    )
     offsets = member[MEMBER.axle_spacing_m] * np.arange(axles)
-    wheels = FramedWheels(np.zeros(axles), member[MEMBER.wheel_mass_kg], member[MEMBER.static_load_n], frame,
-                          lever_arms_m(offsets), dt_s)
+    wheels = FramedWheels(
+        np.zeros(axles), member[MEMBER.wheel_mass_kg], member[MEMBER.static_load_n], frame, lever_arms_m(offsets), dt_s
+    )
     return np.concatenate([wheels.k_eff_inv.ravel(), np.diag(wheels.M), wheels.C.ravel()])
 
 
@@ -75,8 +78,15 @@ def store_frame(table: ti.template(), m: ti.i32, frame: ti.template(), k_wheels:
 
 
 @ti.func
-def vehicle_free(wheels: ti.template(), frame: ti.template(), p: Member, m: ti.i32, members: ti.template(),
-                 dt: ti.f64, switch: ti.template()):
+def vehicle_free(
+    wheels: ti.template(),
+    frame: ti.template(),
+    p: Member,
+    m: ti.i32,
+    members: ti.template(),
+    dt: ti.f64,
+    switch: ti.template(),
+):
     """The wheels' displacements at the step's end without contact forces, their K x K compliance, and (framed)
     the vehicle's free Newmark displacements (FramedWheels.free; IndependentWheels' twin is solve_contact's
     exact step for a force linear over the step)."""
@@ -113,8 +123,18 @@ def vehicle_free(wheels: ti.template(), frame: ti.template(), p: Member, m: ti.i
 
 
 @ti.func
-def vehicle_advance(before: ti.template(), after: ti.template(), frame: ti.template(), z_free, q_free, p: Member,
-                    m: ti.i32, members: ti.template(), dt: ti.f64, switch: ti.template()):
+def vehicle_advance(
+    before: ti.template(),
+    after: ti.template(),
+    frame: ti.template(),
+    z_free,
+    q_free,
+    p: Member,
+    m: ti.i32,
+    members: ti.template(),
+    dt: ti.f64,
+    switch: ti.template(),
+):
     """The wheels' displacements and velocities after the step under its contact forces (``after.force``), and
     the frame's state (FramedWheels.advance; independent: solve_contact's)."""
     k_wheels = ti.static(switch.axles)

@@ -37,8 +37,18 @@ from .track import MODE_COEF, mode_shape_ti, quadratic_form_ti
 from .wheel_contact import CONTACT_NEWTON_ITERATIONS, CONTACT_TOLERANCE, solve_contact_force_ti
 
 WHEEL_FIELDS = ("z", "vz", "force", "omega", "creepage", "rail")
-CONTACT_FIELDS = ("a", "b", "cx", "saturation", "p_peak", "x_contact", "two_point", "p_ellipse", "creep_force",
-                  "x_deposit")
+CONTACT_FIELDS = (
+    "a",
+    "b",
+    "cx",
+    "saturation",
+    "p_peak",
+    "x_contact",
+    "two_point",
+    "p_ellipse",
+    "creep_force",
+    "x_deposit",
+)
 GAUSS_SEIDEL_SWEEPS = 200
 """Sweeps of the fallback of the K x K Newton (bogie_vehicle._gauss_seidel_forces's count)."""
 
@@ -62,8 +72,14 @@ CONTACTS = {k: contacts_type(k) for k in (2, 3)}
 
 @ti.func
 def wheel_of(wheels: ti.template(), k: ti.template()) -> Wheel:
-    return Wheel(z=wheels.z[k], vz=wheels.vz[k], force=wheels.force[k], omega=wheels.omega[k],
-                 creepage=wheels.creepage[k], rail=wheels.rail[k])
+    return Wheel(
+        z=wheels.z[k],
+        vz=wheels.vz[k],
+        force=wheels.force[k],
+        omega=wheels.omega[k],
+        creepage=wheels.creepage[k],
+        rail=wheels.rail[k],
+    )
 
 
 @ti.func
@@ -74,17 +90,28 @@ def put_wheel(wheels: ti.template(), k: ti.template(), wheel: Wheel):
 
 @ti.func
 def contact_of(contacts: ti.template(), k: ti.template()) -> StepContact:
-    return StepContact(a=contacts.a[k], b=contacts.b[k], cx=contacts.cx[k], saturation=contacts.saturation[k],
-                       p_peak=contacts.p_peak[k], x_contact=contacts.x_contact[k], two_point=contacts.two_point[k],
-                       p_ellipse=contacts.p_ellipse[k], creep_force=contacts.creep_force[k],
-                       x_deposit=contacts.x_deposit[k])
+    return StepContact(
+        a=contacts.a[k],
+        b=contacts.b[k],
+        cx=contacts.cx[k],
+        saturation=contacts.saturation[k],
+        p_peak=contacts.p_peak[k],
+        x_contact=contacts.x_contact[k],
+        two_point=contacts.two_point[k],
+        p_ellipse=contacts.p_ellipse[k],
+        creep_force=contacts.creep_force[k],
+        x_deposit=contacts.x_deposit[k],
+    )
 
 
 @ti.func
 def put_contact(contacts: ti.template(), k: ti.template(), contact: StepContact):
     contacts.a[k], contacts.b[k], contacts.cx[k] = contact.a, contact.b, contact.cx
-    contacts.saturation[k], contacts.p_peak[k], contacts.x_contact[k] = (contact.saturation, contact.p_peak,
-                                                                         contact.x_contact)
+    contacts.saturation[k], contacts.p_peak[k], contacts.x_contact[k] = (
+        contact.saturation,
+        contact.p_peak,
+        contact.x_contact,
+    )
     contacts.two_point[k], contacts.p_ellipse[k] = contact.two_point, contact.p_ellipse
     contacts.creep_force[k], contacts.x_deposit[k] = contact.creep_force, contact.x_deposit
 
@@ -96,17 +123,27 @@ def wheel_driven(p: Member, k: ti.template()) -> ti.i32:
 
 
 @ti.func
-def wheel_places(rows: ti.template(), p: Member, engine: ti.template(), x_lead: ti.f64, n_elements: ti.i32,
-                 k_wheels: ti.template()):
+def wheel_places(
+    rows: ti.template(), p: Member, engine: ti.template(), x_lead: ti.f64, n_elements: ti.i32, k_wheels: ti.template()
+):
     """Each wheel's contact_at (its row, contact point, element and shape functions), leading first: a list the
     compiler unrolls, wheel k ``k`` axle spacings behind the leading wheel at ``x_lead``."""
-    return [contact_at(rows, p.row, engine, x_lead - k * p.axle_spacing, n_elements)
-            for k in ti.static(range(k_wheels))]
+    return [
+        contact_at(rows, p.row, engine, x_lead - k * p.axle_spacing, n_elements) for k in ti.static(range(k_wheels))
+    ]
 
 
 @ti.func
-def bogie_static_start(p: Member, m: ti.i32, places: ti.template(), members: ti.template(), track: ti.template(),
-                       modal: ti.template(), strides: ModalStrides, k_wheels: ti.template()):
+def bogie_static_start(
+    p: Member,
+    m: ti.i32,
+    places: ti.template(),
+    members: ti.template(),
+    track: ti.template(),
+    modal: ti.template(),
+    strides: ModalStrides,
+    k_wheels: ti.template(),
+):
     """The modes' static equilibrium under P0 at every wheel's contact point (twin: the superposition of
     ModalBasis.start_state), written into ``modal``; returns each wheel's rail deflection (m), modes' plus
     its own point's residual."""
@@ -160,9 +197,18 @@ def residual_cross_ti(members: ti.template(), e_a: ti.i32, shape_a, e_b: ti.i32,
 
 
 @ti.func
-def bogie_start(p: Member, m: ti.i32, rows: ti.template(), members: ti.template(), track: ti.template(),
-                out: ti.template(), tables: ti.template(), strides: ModalStrides, from_state: ti.i32,
-                k_wheels: ti.template()):
+def bogie_start(
+    p: Member,
+    m: ti.i32,
+    rows: ti.template(),
+    members: ti.template(),
+    track: ti.template(),
+    out: ti.template(),
+    tables: ti.template(),
+    strides: ModalStrides,
+    from_state: ti.i32,
+    k_wheels: ti.template(),
+):
     """The K wheels at the first step: the whole bogie's static equilibrium under P0 per wheel, each wheel
     Hertz's approach above the rail under it, a driven wheel at the starting creepage and an undriven one rolling
     free (bogie_reference.BogieReferencePassage.start); or the state carried in ``out`` (a shared run-in)."""
@@ -170,11 +216,18 @@ def bogie_start(p: Member, m: ti.i32, rows: ti.template(), members: ti.template(
     wheels = WHEELS[k_wheels]()
     for k in ti.static(range(k_wheels)):
         r = m * k_wheels + k
-        put_wheel(wheels, k, Wheel(z=state[r, WHEEL_STATE.wheel_displacement_m],
-                                   vz=state[r, WHEEL_STATE.wheel_velocity_m_s],
-                                   force=state[r, WHEEL_STATE.normal_force_n], omega=state[r, WHEEL_STATE.omega_rad_s],
-                                   creepage=state[r, WHEEL_STATE.creepage],
-                                   rail=state[r, WHEEL_STATE.rail_deflection_m]))
+        put_wheel(
+            wheels,
+            k,
+            Wheel(
+                z=state[r, WHEEL_STATE.wheel_displacement_m],
+                vz=state[r, WHEEL_STATE.wheel_velocity_m_s],
+                force=state[r, WHEEL_STATE.normal_force_n],
+                omega=state[r, WHEEL_STATE.omega_rad_s],
+                creepage=state[r, WHEEL_STATE.creepage],
+                rail=state[r, WHEEL_STATE.rail_deflection_m],
+            ),
+        )
     if from_state == 0:
         places = wheel_places(rows, p, engine, p.x_start, track.residual_blocks.shape[0], k_wheels)
         w_rail = bogie_static_start(p, m, places, members, track, out.modal_state, strides, k_wheels)
@@ -184,14 +237,26 @@ def bogie_start(p: Member, m: ti.i32, rows: ti.template(), members: ti.template(
             omega, creepage = p.speed / p.wheel_radius, 0.0
             if (p.driven_axle_mask >> k) & 1:
                 omega, creepage = p.omega0, p.creepage0
-            put_wheel(wheels, k, Wheel(z=w_rail[k] + approach, vz=0.0, force=p.static_load, omega=omega,
-                                       creepage=creepage, rail=w_rail[k]))
+            put_wheel(
+                wheels,
+                k,
+                Wheel(
+                    z=w_rail[k] + approach, vz=0.0, force=p.static_load, omega=omega, creepage=creepage, rail=w_rail[k]
+                ),
+            )
     return wheels
 
 
 @ti.func
-def bogie_free_response(modal: ti.template(), strides: ModalStrides, m: ti.i32, members: ti.template(),
-                        track: ti.template(), places: ti.template(), k_wheels: ti.template()):
+def bogie_free_response(
+    modal: ti.template(),
+    strides: ModalStrides,
+    m: ti.i32,
+    members: ti.template(),
+    track: ti.template(),
+    places: ti.template(),
+    k_wheels: ti.template(),
+):
     """Each wheel's rail deflection without the step's forces (ModalBasis.free_deflection at each point) and the
     track's K x K step compliance: the modes' Re sum weight c1 phi(x_j) phi(x_k) and the residual's cross term
     between the points, each point's own from the compliance blocks (its modes' and its residual)."""
@@ -230,8 +295,15 @@ def bogie_free_response(modal: ti.template(), strides: ModalStrides, m: ti.i32, 
 
 
 @ti.func
-def bogie_advance_modes(modal: ti.template(), strides: ModalStrides, m: ti.i32, track: ti.template(),
-                        places: ti.template(), forces, k_wheels: ti.template()):
+def bogie_advance_modes(
+    modal: ti.template(),
+    strides: ModalStrides,
+    m: ti.i32,
+    track: ti.template(),
+    places: ti.template(),
+    forces,
+    k_wheels: ti.template(),
+):
     """zeta_j <- e_j zeta_j + c2_j sum_k phi_j(x_k) F_k (ModalBasis.advance of every wheel's force), the leading
     wheel's phi_j from bogie_free_response."""
     phi, coef = ti.static(track.mode_shapes, track.step_coefficients)
@@ -297,8 +369,17 @@ def solve_contact_forces_ti(delta_free, compliance, hertz, guess, k_wheels: ti.t
 
 
 @ti.func
-def bogie_contact_step(wheels: ti.template(), p: Member, x_lead: ti.f64, places: ti.template(), w_free,
-                       track_compliance, z_free, wheel_compliance, switch: ti.template()):
+def bogie_contact_step(
+    wheels: ti.template(),
+    p: Member,
+    x_lead: ti.f64,
+    places: ti.template(),
+    w_free,
+    track_compliance,
+    z_free,
+    wheel_compliance,
+    switch: ti.template(),
+):
     """The implicit step of the K wheels on the rail (bogie_reference.BogieReferencePassage.wheel_rail): the K
     forces solved together against the track's step compliance and the wheels' own (bogie_frame.vehicle_free),
     and each wheel's rail deflection, patch, creepage and traction (its displacement: bogie_frame.vehicle_advance)."""
@@ -324,9 +405,18 @@ def bogie_contact_step(wheels: ti.template(), p: Member, x_lead: ti.f64, places:
 
 
 @ti.func
-def bogie_passage(m: ti.i32, members: ti.template(), rows: ti.template(), track: ti.template(), out: ti.template(),
-                  tables: ti.template(), section: ti.template(), counts: ti.template(), strides: ModalStrides,
-                  switch: ti.template()):
+def bogie_passage(
+    m: ti.i32,
+    members: ti.template(),
+    rows: ti.template(),
+    track: ti.template(),
+    out: ti.template(),
+    tables: ti.template(),
+    section: ti.template(),
+    counts: ti.template(),
+    strides: ModalStrides,
+    switch: ti.template(),
+):
     """Member m's passage of ``switch.axles`` wheels: each step every driven wheel's rotation; every wheel's
     contact row and track element, the modes' free response at every contact point, the wheels' implicit step
     together, the modes advanced under all the forces; then each wheel's section extremes, wear, fatigue and
@@ -350,8 +440,9 @@ def bogie_passage(m: ti.i32, members: ti.template(), rows: ti.template(), track:
         put_contact(contacts, k, contact)
         if ti.static(switch.recording):
             if p.first_step % record_every == 0:
-                write_record(records, m * k_wheels + k, p.first_step // record_every, x_wheel, wheel_of(wheels, k),
-                             contact, 0.0)
+                write_record(
+                    records, m * k_wheels + k, p.first_step // record_every, x_wheel, wheel_of(wheels, k), contact, 0.0
+                )
     ext = no_extremes()
     for n in range(p.first_step, p.n_steps):
         for k in ti.static(range(k_wheels)):
@@ -361,8 +452,9 @@ def bogie_passage(m: ti.i32, members: ti.template(), rows: ti.template(), track:
         places = wheel_places(rows, p, engine, x_lead, track.residual_blocks.shape[0], k_wheels)
         w_free, compliance = bogie_free_response(out.modal_state, strides, m, members, track, places, k_wheels)
         z_free, wheel_compliance, q_free = vehicle_free(wheels, frame, p, m, members, dt, switch)
-        stepped, contacts = bogie_contact_step(wheels, p, x_lead, places, w_free, compliance, z_free,
-                                               wheel_compliance, switch)
+        stepped, contacts = bogie_contact_step(
+            wheels, p, x_lead, places, w_free, compliance, z_free, wheel_compliance, switch
+        )
         wheels, frame = vehicle_advance(wheels, stepped, frame, z_free, q_free, p, m, members, dt, switch)
         bogie_advance_modes(out.modal_state, strides, m, track, places, wheels.force, k_wheels)
         for k in ti.static(range(k_wheels)):
@@ -376,8 +468,15 @@ def bogie_passage(m: ti.i32, members: ti.template(), rows: ti.template(), track:
                 fatigue_stage(out, m, wheel, contact, p, x_wheel, tables, section)
             if ti.static(switch.recording):
                 if (n + 1) % record_every == 0:
-                    write_record(records, m * k_wheels + k, (n + 1) // record_every, x_wheel, wheel, contact,
-                                 step_flags(wheel, contact))
+                    write_record(
+                        records,
+                        m * k_wheels + k,
+                        (n + 1) // record_every,
+                        x_wheel,
+                        wheel,
+                        contact,
+                        step_flags(wheel, contact),
+                    )
     for k in ti.static(range(k_wheels)):
         store(out.wheel_state, m * k_wheels + k, wheel_of(wheels, k))
     if ti.static(switch.framed):

@@ -79,9 +79,14 @@ class CoRunningTrack:
         rail, track = beam.rail, beam.track
         beta = winkler_beta_1_m(rail.bending_stiffness_n_m2, beam.foundation_modulus_n_m2())
         supports = 1.0 / (beta * self.spacing_m)  # supports sharing the load (Winkler: 2/beta of rail)
-        initial = (rail.mass_per_length_kg_m / beta, track.pad_stiffness_n_m * supports,
-                   track.pad_damping_n_s_m * supports, track.rail_seat_mass_kg * supports,
-                   track.ballast_stiffness_n_m * supports, track.ballast_damping_n_s_m * supports)
+        initial = (
+            rail.mass_per_length_kg_m / beta,
+            track.pad_stiffness_n_m * supports,
+            track.pad_damping_n_s_m * supports,
+            track.rail_seat_mass_kg * supports,
+            track.ballast_stiffness_n_m * supports,
+            track.ballast_damping_n_s_m * supports,
+        )
         self.parameters, _ = fit_two_dof(freq, target, initial)
         fitted = two_dof_receptance(self.parameters, freq)
         self.fit_error_db = float(np.sqrt(np.mean((20 * np.log10(np.abs(fitted) / np.abs(target))) ** 2)))
@@ -89,15 +94,21 @@ class CoRunningTrack:
         self._basis = None
 
     def describe(self):
-        names = ("rail_mass_kg", "pad_stiffness_n_m", "pad_damping_n_s_m", "sleeper_mass_kg",
-                 "ballast_stiffness_n_m", "ballast_damping_n_s_m")
+        names = (
+            "rail_mass_kg",
+            "pad_stiffness_n_m",
+            "pad_damping_n_s_m",
+            "sleeper_mass_kg",
+            "ballast_stiffness_n_m",
+            "ballast_damping_n_s_m",
+        )
         return dict(zip(names, (float(v) for v in self.parameters)), fit_error_db=self.fit_error_db)
 
     def receptance(self, x_m, frequency_hz):
         return two_dof_receptance(self.parameters, frequency_hz)
 
     def static_compliance_m_n(self):
-        mr, kp, cp, ms, kb, cb = self.parameters
+        _mr, kp, _cp, _ms, kb, _cb = self.parameters
         return 1.0 / kp + 1.0 / kb
 
     @property
@@ -136,9 +147,15 @@ class CoRunningTrack:
             norm = np.einsum("ij,ij->j", u, 2 * lam[None, :] * (M @ u) + C @ u)
             weight = np.where(is_real[chosen], 1.0, 2.0)
             rail_row = np.repeat(u[0:1, :], self.n_nodes, axis=0)
-            self._basis = ModalBasis(lam=lam, phi_w=rail_row, phi_theta=np.zeros_like(rail_row), norm=norm,
-                                     weight=weight, element_length_m=self.element_length_m,
-                                     cutoff_hz=float(cutoff_hz or self.beam.numerics.modal_cutoff_hz))
+            self._basis = ModalBasis(
+                lam=lam,
+                phi_w=rail_row,
+                phi_theta=np.zeros_like(rail_row),
+                norm=norm,
+                weight=weight,
+                element_length_m=self.element_length_m,
+                cutoff_hz=float(cutoff_hz or self.beam.numerics.modal_cutoff_hz),
+            )
         return self._basis
 
     def residual_compliance_blocks(self, basis):

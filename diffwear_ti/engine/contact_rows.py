@@ -25,14 +25,17 @@ from . import section_grid
 from .backend import KernelArrays, LaunchClock
 from .layouts import CONTACT_ROW
 
-PAIR = Layout("contact-row pair", [
-    ("profile", "-", "index of the profile (variant) in the profile table"),
-    ("wheel_radius_m", "m", "rolling radius R"),
-    ("curvature_b_1_m", "1/m", "B = (1/R_rail,t + 1/R_wheel,t) / 2"),
-    ("lsq_half_points", "-", "grid points each side of the least-squares curvature window"),
-    ("envelope_half_points", "-", "grid offsets each side searched for the envelope"),
-    ("cx_kalker", "-", "1: c_x matched to Kalker's C11; 0: c_x = 1 (Carter)"),
-])
+PAIR = Layout(
+    "contact-row pair",
+    [
+        ("profile", "-", "index of the profile (variant) in the profile table"),
+        ("wheel_radius_m", "m", "rolling radius R"),
+        ("curvature_b_1_m", "1/m", "B = (1/R_rail,t + 1/R_wheel,t) / 2"),
+        ("lsq_half_points", "-", "grid points each side of the least-squares curvature window"),
+        ("envelope_half_points", "-", "grid offsets each side searched for the envelope"),
+        ("cx_kalker", "-", "1: c_x matched to Kalker's C11; 0: c_x = 1 (Carter)"),
+    ],
+)
 
 
 @dataclass
@@ -59,8 +62,9 @@ def _at(padded: ti.template(), v: ti.i32, k: ti.i32) -> ti.f64:
 
 
 @ti.func
-def envelope_at(padded: ti.template(), v: ti.i32, i: ti.i32, half: ti.i32, circle: ti.template(), p: ti.i32,
-                dx: ti.f64):
+def envelope_at(
+    padded: ti.template(), v: ti.i32, i: ti.i32, half: ti.i32, circle: ti.template(), p: ti.i32, dx: ti.f64
+):
     """(z_c, S, best offset) for the wheel centre above padded point i (twin of geometry.wheel_envelope)."""
     best = 0
     best_value = -1.0e300
@@ -88,8 +92,9 @@ def envelope_at(padded: ti.template(), v: ti.i32, i: ti.i32, half: ti.i32, circl
 
 
 @ti.func
-def lsq_curvature_at(padded: ti.template(), v: ti.i32, i: ti.i32, half_points: ti.i32, weights: ti.template(),
-                     p: ti.i32, dx: ti.f64) -> ti.f64:
+def lsq_curvature_at(
+    padded: ti.template(), v: ti.i32, i: ti.i32, half_points: ti.i32, weights: ti.template(), p: ti.i32, dx: ti.f64
+) -> ti.f64:
     """Curvature of the least-squares parabola through padded points i +- half_points (twin of
     geometry.lsq_slope_curvature), heights relative to the window's centre; the weights are symmetric, so
     the points at +-j share theirs."""
@@ -105,23 +110,33 @@ def lsq_curvature_at(padded: ti.template(), v: ti.i32, i: ti.i32, half_points: t
 
 
 @ti.kernel
-def _contact_rows(padded: ti.types.ndarray(dtype=ti.f64, ndim=2), pairs: ti.types.ndarray(dtype=ti.f64, ndim=2),
-                  circle: ti.types.ndarray(dtype=ti.f64, ndim=2), weights: ti.types.ndarray(dtype=ti.f64, ndim=2),
-                  hertz_table: ti.types.ndarray(dtype=ti.f64, ndim=2),
-                  kalker_short: ti.types.ndarray(dtype=ti.f64, ndim=2),
-                  kalker_long: ti.types.ndarray(dtype=ti.f64, ndim=2), curvature: ti.types.ndarray(dtype=ti.f64, ndim=2),
-                  offset: ti.types.ndarray(dtype=ti.i32, ndim=2), rows: ti.types.ndarray(dtype=ti.f64, ndim=3),
-                  dx: ti.f64, contact_modulus: ti.f64, shear_modulus: ti.f64, nu: ti.f64, max_concavity: ti.f64):
+def _contact_rows(
+    padded: ti.types.ndarray(dtype=ti.f64, ndim=2),
+    pairs: ti.types.ndarray(dtype=ti.f64, ndim=2),
+    circle: ti.types.ndarray(dtype=ti.f64, ndim=2),
+    weights: ti.types.ndarray(dtype=ti.f64, ndim=2),
+    hertz_table: ti.types.ndarray(dtype=ti.f64, ndim=2),
+    kalker_short: ti.types.ndarray(dtype=ti.f64, ndim=2),
+    kalker_long: ti.types.ndarray(dtype=ti.f64, ndim=2),
+    curvature: ti.types.ndarray(dtype=ti.f64, ndim=2),
+    offset: ti.types.ndarray(dtype=ti.i32, ndim=2),
+    rows: ti.types.ndarray(dtype=ti.f64, ndim=3),
+    dx: ti.f64,
+    contact_modulus: ti.f64,
+    shear_modulus: ti.f64,
+    nu: ti.f64,
+    max_concavity: ti.f64,
+):
     n_pad = rows.shape[2]
     for p, i in ti.ndrange(rows.shape[0], n_pad):
         v = ti.cast(pairs[p, PAIR.profile], ti.i32)
-        zc, shift, best = envelope_at(padded, v, i, ti.cast(pairs[p, PAIR.envelope_half_points], ti.i32), circle,
-                                      p, dx)
+        zc, shift, best = envelope_at(padded, v, i, ti.cast(pairs[p, PAIR.envelope_half_points], ti.i32), circle, p, dx)
         rows[p, CONTACT_ROW.zc_m, i] = zc
         rows[p, CONTACT_ROW.shift_m, i] = shift
         offset[p, i] = best
-        curvature[p, i] = lsq_curvature_at(padded, v, i, ti.cast(pairs[p, PAIR.lsq_half_points], ti.i32), weights,
-                                           p, dx)
+        curvature[p, i] = lsq_curvature_at(
+            padded, v, i, ti.cast(pairs[p, PAIR.lsq_half_points], ti.i32), weights, p, dx
+        )
     for p, i in ti.ndrange(rows.shape[0], n_pad):
         radius = pairs[p, PAIR.wheel_radius_m]
         # two-point: the contact point sits on, or jumps over, rail points concave beyond the wheel
@@ -140,8 +155,9 @@ def _contact_rows(padded: ti.types.ndarray(dtype=ti.f64, ndim=2), pairs: ti.type
         j = ti.min(ti.cast(ti.floor(t), ti.i32), n_pad - 2)
         w = t - j
         k_contact = ti.min(curvature[p, j] * (1.0 - w) + curvature[p, j + 1] * w, max_concavity / radius)
-        a1, b1, ch = unit_hertz_ti(0.5 * (1.0 / radius - k_contact), pairs[p, PAIR.curvature_b_1_m], hertz_table,
-                                   contact_modulus)
+        a1, b1, ch = unit_hertz_ti(
+            0.5 * (1.0 / radius - k_contact), pairs[p, PAIR.curvature_b_1_m], hertz_table, contact_modulus
+        )
         c11 = kalker_c11_ti(a1 / b1, kalker_short, kalker_long)
         rows[p, CONTACT_ROW.hertz_constant, i] = ch
         rows[p, CONTACT_ROW.a_unit_m, i] = a1
@@ -187,11 +203,17 @@ class ContactRowBuilder:
     def pair_row(self, config, vehicle, profile_index: int):
         """The PAIR row of one profile and one (nominal) wheel under one variant's config."""
         patch = static_contact.static_patch(config, vehicle)
-        _, curvature_b = hertz.wheel_rail_curvatures(vehicle.wheel_radius_m, 0.0, config.rail.crown_radius_m,
-                                                     vehicle.wheel_transverse_radius_m)
-        return PAIR.pack(profile=profile_index, wheel_radius_m=vehicle.wheel_radius_m, curvature_b_1_m=curvature_b,
-                         lsq_half_points=geometry.lsq_half_points(patch["a_m"], self.section.grid_spacing_m),
-                         envelope_half_points=0, cx_kalker=float(config.contact.cx_mode == "kalker"))
+        _, curvature_b = hertz.wheel_rail_curvatures(
+            vehicle.wheel_radius_m, 0.0, config.rail.crown_radius_m, vehicle.wheel_transverse_radius_m
+        )
+        return PAIR.pack(
+            profile=profile_index,
+            wheel_radius_m=vehicle.wheel_radius_m,
+            curvature_b_1_m=curvature_b,
+            lsq_half_points=geometry.lsq_half_points(patch["a_m"], self.section.grid_spacing_m),
+            envelope_half_points=0,
+            cx_kalker=float(config.contact.cx_mode == "kalker"),
+        )
 
     def build(self, profiles_m, pairs) -> ContactRows:
         """Rows for every pair (``PAIR`` rows; ``profile`` indexes ``profiles_m``, n_profiles x section points)."""
@@ -207,26 +229,38 @@ class ContactRowBuilder:
         v = pairs[:, PAIR.profile].astype(int)
         pairs[:, PAIR.envelope_half_points] = [
             geometry.envelope_half_points(steepest[vi], radius, dx, section_grid.SEARCH_HALF_WIDTH_M)
-            for vi, radius in zip(v, pairs[:, PAIR.wheel_radius_m])]
+            for vi, radius in zip(v, pairs[:, PAIR.wheel_radius_m])
+        ]
         halves = pairs[:, PAIR.envelope_half_points].astype(int)
         circle = np.zeros((pairs.shape[0], 2 * halves.max() + 1))
         for p, (half, radius) in enumerate(zip(halves, pairs[:, PAIR.wheel_radius_m])):
-            circle[p, :2 * half + 1] = geometry.circle_drop(dx * np.arange(-half, half + 1, dtype=np.float64), radius)
+            circle[p, : 2 * half + 1] = geometry.circle_drop(dx * np.arange(-half, half + 1, dtype=np.float64), radius)
         lsq = pairs[:, PAIR.lsq_half_points].astype(int)
         weights = np.zeros((pairs.shape[0], 2 * lsq.max() + 1))
         for p, hp in enumerate(lsq):
-            weights[p, :2 * hp + 1] = geometry.lsq_parabola_weights(hp)[1]
+            weights[p, : 2 * hp + 1] = geometry.lsq_parabola_weights(hp)[1]
         n_pad = sec.row_points
         arrays = self._arrays
         rows = arrays.buffer("rows", (pairs.shape[0], CONTACT_ROW.count, n_pad))
         padded = np.pad(profiles, ((0, 0), (sec.row_margin_points, sec.row_margin_points)), mode="edge")
         with self.clock.launch("rows"):
-            _contact_rows(arrays.upload("padded", padded), arrays.upload("pairs", pairs),
-                          arrays.upload("circle", circle), arrays.upload("weights", weights), self._hertz,
-                          self._kalker_short, self._kalker_long, arrays.buffer("curvature", (pairs.shape[0], n_pad)),
-                          arrays.buffer("offset", (pairs.shape[0], n_pad), np.int32), rows, dx,
-                          self.contact_modulus_pa, self.shear_modulus_pa, self.poisson_ratio,
-                          static_contact.MAX_CONCAVITY_OF_WHEEL)
+            _contact_rows(
+                arrays.upload("padded", padded),
+                arrays.upload("pairs", pairs),
+                arrays.upload("circle", circle),
+                arrays.upload("weights", weights),
+                self._hertz,
+                self._kalker_short,
+                self._kalker_long,
+                arrays.buffer("curvature", (pairs.shape[0], n_pad)),
+                arrays.buffer("offset", (pairs.shape[0], n_pad), np.int32),
+                rows,
+                dx,
+                self.contact_modulus_pa,
+                self.shear_modulus_pa,
+                self.poisson_ratio,
+                static_contact.MAX_CONCAVITY_OF_WHEEL,
+            )
             if arrays.on_cpu:  # the rows are a NumPy array: read in place, no kernel to compile and load
                 first_points = np.array(rows[:, :, 0])
             else:

@@ -35,8 +35,16 @@ def clear_section_rows(out: ti.template(), m: ti.i32, n_sec: ti.i32, switch: ti.
 
 
 @ti.func
-def raise_over_stretch_ti(rows: ti.template(), row_start: ti.i32, n: ti.i32, x0: ti.f64, dx: ti.f64,
-                          position: ti.f64, travel: ti.f64, value: ti.f64):
+def raise_over_stretch_ti(
+    rows: ti.template(),
+    row_start: ti.i32,
+    n: ti.i32,
+    x0: ti.f64,
+    dx: ti.f64,
+    position: ti.f64,
+    travel: ti.f64,
+    value: ti.f64,
+):
     """Each point deposit_ti spreads a volume swept over [position - travel, position] on raised to ``value``
     (the largest value of a passage at every point it crossed)."""
     t_lo, t_hi = (position - travel - x0) / dx, (position - x0) / dx
@@ -47,10 +55,19 @@ def raise_over_stretch_ti(rows: ti.template(), row_start: ti.i32, n: ti.i32, x0:
 
 
 @ti.func
-def fatigue_stage(out: ti.template(), m: ti.i32, wheel: Wheel, contact: StepContact, p: Member, x_wheel: ti.f64,
-                  tables: ti.template(), section: ti.template()):
+def fatigue_stage(
+    out: ti.template(),
+    m: ti.i32,
+    wheel: Wheel,
+    contact: StepContact,
+    p: Member,
+    x_wheel: ti.f64,
+    tables: ti.template(),
+    section: ti.template(),
+):
     """One step's damage and fatigue index into ``out``'s rows (the kernel's state), where the step's wear lands
-    (contact.x_deposit), at the hardness of the launch's ``section`` rows. The damage d(T gamma) of the step's creep force T and creepage gamma is deposited as a
+    (contact.x_deposit), at the hardness of the launch's ``section`` rows. The damage d(T gamma) of the step's
+    creep force T and creepage gamma is deposited as a
     uniform quantity over the stretch the centre swept, volume d V dt: a rail point gets the damage of one
     passage over it (deposit_ti's hats sum to 1 over a passage)."""
     damage_rows, fi_rows = ti.static(out.damage_table, out.fi_surface_table)
@@ -62,15 +79,28 @@ def fatigue_stage(out: ti.template(), m: ti.i32, wheel: Wheel, contact: StepCont
         travel = p.speed * engine[ENGINE.dt_s]
         row = m * n_sec
         traction = contact.creep_force
-        damage = tgamma_damage_per_axle_ti(ti.abs(traction * wheel.creepage), engine[ENGINE.tgamma_threshold_n],
-                                           engine[ENGINE.tgamma_peak_n], engine[ENGINE.tgamma_zero_n],
-                                           engine[ENGINE.peak_damage_per_axle])
+        damage = tgamma_damage_per_axle_ti(
+            ti.abs(traction * wheel.creepage),
+            engine[ENGINE.tgamma_threshold_n],
+            engine[ENGINE.tgamma_peak_n],
+            engine[ENGINE.tgamma_zero_n],
+            engine[ENGINE.peak_damage_per_axle],
+        )
         if damage > 0.0:
             deposit_ti(damage_rows, row, n_sec, x0, dx, x_place, damage * travel, travel)
         h_here = grid_value_ti(hardness, p.variant * n_sec, n_sec, x0, dx, contact.x_contact)
         intercept = engine[ENGINE.yield_intercept_pa]
         for law in ti.static(range(FI_ROWS)):  # the mean law, then the one a standard error lower
-            k = shear_yield_ti(h_here, intercept - law * engine[ENGINE.yield_standard_error_pa],
-                               engine[ENGINE.yield_slope_pa_per_hv])
-            raise_over_stretch_ti(fi_rows, (m * FI_ROWS + law) * n_sec, n_sec, x0, dx, x_place, travel,
-                                  fi_surface_ti(traction, wheel.force, contact.a, contact.b, k))
+            k = shear_yield_ti(
+                h_here, intercept - law * engine[ENGINE.yield_standard_error_pa], engine[ENGINE.yield_slope_pa_per_hv]
+            )
+            raise_over_stretch_ti(
+                fi_rows,
+                (m * FI_ROWS + law) * n_sec,
+                n_sec,
+                x0,
+                dx,
+                x_place,
+                travel,
+                fi_surface_ti(traction, wheel.force, contact.a, contact.b, k),
+            )

@@ -91,10 +91,16 @@ class DynamicsEngine:
         self.basis = self.track.modes(cutoff_hz)
         self.launcher = KernelLauncher(config, self.track, self.basis, self.section, self.dt_s, KernelArrays())
         self.limits = LaunchLimits(
-            row_points=self.section.row_points, section_points=self.section.n_points, dt_s=self.dt_s,
-            track_length_m=self.track.length_m, sleeper_spacing_m=self.track.spacing_m,
-            max_wheel_load_n=self.track.max_wheel_load_n, cutoff_hz=self.basis.cutoff_hz,
-            n_modes=self.basis.n_modes, mu_max=self.launcher.limit_mu_max)
+            row_points=self.section.row_points,
+            section_points=self.section.n_points,
+            dt_s=self.dt_s,
+            track_length_m=self.track.length_m,
+            sleeper_spacing_m=self.track.spacing_m,
+            max_wheel_load_n=self.track.max_wheel_load_n,
+            cutoff_hz=self.basis.cutoff_hz,
+            n_modes=self.basis.n_modes,
+            mu_max=self.launcher.limit_mu_max,
+        )
         self.clock = LaunchClock()
         self.run_ins = RunInCache(self.launcher, self.clock)
 
@@ -107,8 +113,16 @@ class DynamicsEngine:
             member_rows.check_stable_step(self.config, v, v.name)
 
     # ---- the run
-    def run(self, members, rows, record_every: int = 1, record: bool = True, hardness_hv=None,
-            share_run_in=None, wear_scale=None) -> EnsembleResult:
+    def run(
+        self,
+        members,
+        rows,
+        record_every: int = 1,
+        record: bool = True,
+        hardness_hv=None,
+        share_run_in=None,
+        wear_scale=None,
+    ) -> EnsembleResult:
         """Integrate every member; returns histories (if ``record``) and per-member summaries.
 
         Members of several wheels on one rail (``MEMBER.axles`` > 1, one count a launch) record each wheel
@@ -135,8 +149,11 @@ class DynamicsEngine:
         stops = np.array([member_rows.run_in_store_step(mem, self.section.row_x0_m, self.dt_s) for mem in members])
         share = share and bool(np.all(stops > 0))  # every member starts before the rows' first point
         arrays = self.launcher.arrays
-        variants = (arrays.upload_unchanged("hardness", hardness_hv.ravel()),
-                    arrays.upload_unchanged("wear_scale", wear_scale.ravel()), n_sec)
+        variants = (
+            arrays.upload_unchanged("hardness", hardness_hv.ravel()),
+            arrays.upload_unchanged("wear_scale", wear_scale.ravel()),
+            n_sec,
+        )
         framed = bool(members[0, MEMBER.framed])
         switch = self.launcher.switches(record, wear_on, scaled, axles, framed)
         state, zeta = np.zeros((members.shape[0] * axles, WHEEL_STATE.count)), None
@@ -155,17 +172,26 @@ class DynamicsEngine:
             modal = arrays.buffer("modal", (n * self.basis.n_modes * MODAL_STATE.count,))
         else:
             modal = arrays.upload("modal", self.launcher.modal_from_zeta(zeta))
-        out = {"modal_state": modal, "wheel_state": arrays.upload("state", state), "record_table": records,
-               "summary_table": summary, "wear_table": wear, "damage_table": damage, "fi_surface_table": fi_surface,
-               "frame_state": arrays.upload("frame_state", frame)}
+        out = {
+            "modal_state": modal,
+            "wheel_state": arrays.upload("state", state),
+            "record_table": records,
+            "summary_table": summary,
+            "wear_table": wear,
+            "damage_table": damage,
+            "fi_surface_table": fi_surface,
+            "frame_state": arrays.upload("frame_state", frame),
+        }
         with self.clock.launch("dynamics"):
             self.launcher.launch(members, rows, out, variants, record_every, share, switch)
             ti.sync()
-        return EnsembleResult(records=per_wheel(RECORD.unpack(arrays.to_host(records)), n, axles) if record else {},
-                              summary=SUMMARY.unpack(arrays.to_host(summary)),
-                              wear_buffer=wear if wear_on else None,
-                              damage_buffer=damage if switch.fatigue else None,
-                              fi_surface_buffer=fi_surface if switch.fatigue else None)
+        return EnsembleResult(
+            records=per_wheel(RECORD.unpack(arrays.to_host(records)), n, axles) if record else {},
+            summary=SUMMARY.unpack(arrays.to_host(summary)),
+            wear_buffer=wear if wear_on else None,
+            damage_buffer=damage if switch.fatigue else None,
+            fi_surface_buffer=fi_surface if switch.fatigue else None,
+        )
 
     def sum_wear(self, result: "EnsembleResult", member_index, weight, rows=None):
         """Per group, the weighted sum of its members' wear rows (fixed order, bit-reproducible).
@@ -180,9 +206,12 @@ class DynamicsEngine:
         arrays = self.launcher.arrays
         total = arrays.buffer("sum_total", (member_index.shape[0], self.section.n_points))
         with self.clock.launch("sum_wear"):
-            sum_wear_rows(result.wear_buffer if rows is None else rows,
-                          arrays.upload("sum_index", member_index, np.int32), arrays.upload("sum_weight", weight),
-                          total)
+            sum_wear_rows(
+                result.wear_buffer if rows is None else rows,
+                arrays.upload("sum_index", member_index, np.int32),
+                arrays.upload("sum_weight", weight),
+                total,
+            )
             return arrays.to_host(total)
 
     # ---- convenience: members and rows from vehicles and profiles

@@ -98,9 +98,18 @@ from .track import MODE_COEF
 
 
 @ti.func
-def member_passage(m: ti.i32, members: ti.template(), rows: ti.template(), track: ti.template(), out: ti.template(),
-                   tables: ti.template(), section: ti.template(), counts: ti.template(), strides: ModalStrides,
-                   switch: ti.template()):
+def member_passage(
+    m: ti.i32,
+    members: ti.template(),
+    rows: ti.template(),
+    track: ti.template(),
+    out: ti.template(),
+    tables: ti.template(),
+    section: ti.template(),
+    counts: ti.template(),
+    strides: ModalStrides,
+    switch: ti.template(),
+):
     """Member m's whole passage, its time loop stage by stage (the stages' list is the module's docstring)."""
     engine, records = ti.static(tables.engine_scalars, out.record_table)
     dt, record_every = engine[ENGINE.dt_s], counts.record_interval
@@ -133,16 +142,24 @@ def member_passage(m: ti.i32, members: ti.template(), rows: ti.template(), track
 
 
 @ti.kernel
-def integrate(members: MemberTables, rows: ti.types.ndarray(dtype=ti.f64, ndim=3), track: TrackTables,
-              out: KernelState, tables: ModelTables, section: SectionRows, counts: LaunchCounts,
-              switch: ti.template()):
+def integrate(
+    members: MemberTables,
+    rows: ti.types.ndarray(dtype=ti.f64, ndim=3),
+    track: TrackTables,
+    out: KernelState,
+    tables: ModelTables,
+    section: SectionRows,
+    counts: LaunchCounts,
+    switch: ti.template(),
+):
     """Every member's passage, scheduled: the parallel loop's slots, a bin of members per slot block, each
     member's passage in turn (the bundles are declared in :mod:`diffwear_ti.engine.state`; ``switch`` is a
     :class:`~diffwear_ti.engine.state.KernelSwitches`, one compiled kernel per value)."""
     order, bins = ti.static(members.thread_order, members.thread_bins)
     stride = counts.member_stride
-    strides = modal_strides_ti(out.modal_state, track.step_coefficients.shape[0] // MODE_COEF.count,
-                               switch.member_fastest)
+    strides = modal_strides_ti(
+        out.modal_state, track.step_coefficients.shape[0] // MODE_COEF.count, switch.member_fastest
+    )
     for slot in range((bins.shape[0] - 1) * stride):
         if slot % stride == 0:
             thread_bin = slot // stride
@@ -154,8 +171,12 @@ def integrate(members: MemberTables, rows: ti.types.ndarray(dtype=ti.f64, ndim=3
 
 
 @ti.kernel
-def sum_wear_rows(wear: ti.types.ndarray(dtype=ti.f64, ndim=1), member_index: ti.types.ndarray(dtype=ti.i32, ndim=2),
-              weight: ti.types.ndarray(dtype=ti.f64, ndim=2), total: ti.types.ndarray(dtype=ti.f64, ndim=2)):
+def sum_wear_rows(
+    wear: ti.types.ndarray(dtype=ti.f64, ndim=1),
+    member_index: ti.types.ndarray(dtype=ti.i32, ndim=2),
+    weight: ti.types.ndarray(dtype=ti.f64, ndim=2),
+    total: ti.types.ndarray(dtype=ti.f64, ndim=2),
+):
     """total[g, i] = sum over k of weight[g, k] wear[member_index[g, k], i], k in order (owner computes:
     no atomics, so the sum is bit-identical on any thread count); ``wear`` is the flat members x points table."""
     n = total.shape[1]

@@ -37,16 +37,25 @@ def engine_scalars(config, track, basis, section, dt_s, limit_mu_max):
     """The kernel's ``ENGINE`` row of one engine."""
     rail, plasticity, fatigue = config.rail, config.plasticity, config.fatigue
     return ENGINE.pack(
-        dt_s=dt_s, row_x0_m=section.row_x0_m, row_dx_m=section.grid_spacing_m,
-        element_length_m=track.element_length_m, shear_parameter=basis.shear_parameter,
-        section_start_m=section.start_m, wear_start_m=section.start_m - section_grid.RUN_OUT_M,
-        poisson_ratio=rail.poisson_ratio, shear_modulus_pa=rail.shear_modulus_pa, limit_mu_max=limit_mu_max,
+        dt_s=dt_s,
+        row_x0_m=section.row_x0_m,
+        row_dx_m=section.grid_spacing_m,
+        element_length_m=track.element_length_m,
+        shear_parameter=basis.shear_parameter,
+        section_start_m=section.start_m,
+        wear_start_m=section.start_m - section_grid.RUN_OUT_M,
+        poisson_ratio=rail.poisson_ratio,
+        shear_modulus_pa=rail.shear_modulus_pa,
+        limit_mu_max=limit_mu_max,
         yield_intercept_pa=1e6 * plasticity.yield_intercept_mpa,
         yield_slope_pa_per_hv=1e6 * plasticity.yield_slope_mpa_per_hv,
         yield_standard_error_pa=1e6 * plasticity.yield_standard_error_mpa,
         contact_modulus_pa=contact_modulus_pa(rail.youngs_modulus_pa, rail.poisson_ratio),
-        tgamma_threshold_n=fatigue.tgamma_threshold_n, tgamma_peak_n=fatigue.tgamma_peak_n,
-        tgamma_zero_n=fatigue.tgamma_zero_n, peak_damage_per_axle=fatigue.peak_damage_per_axle)
+        tgamma_threshold_n=fatigue.tgamma_threshold_n,
+        tgamma_peak_n=fatigue.tgamma_peak_n,
+        tgamma_zero_n=fatigue.tgamma_zero_n,
+        peak_damage_per_axle=fatigue.peak_damage_per_axle,
+    )
 
 
 class KernelLauncher:
@@ -75,7 +84,8 @@ class KernelLauncher:
                 mode_shapes=arrays.constant(nodal_shape_table(basis)),
                 step_coefficients=arrays.constant(basis.kernel_coefficients(dt_s).ravel()),
                 residual_blocks=arrays.constant(residual.reshape(track.n_elements, 16)),
-                compliance_blocks=self.compliance)
+                compliance_blocks=self.compliance,
+            )
             self.model_tables = self._model_tables(config, track, dt_s)
         cpu = arrays.on_cpu
         self.member_stride = layouts.CPU_MEMBER_STRIDE if cpu else 1
@@ -92,14 +102,22 @@ class KernelLauncher:
         transverse = transverse_table() if switch["non_hertzian"] else np.zeros((1, 2))
         pressure, wear_pressure = (
             constant(np.ascontiguousarray(table()) if switch["resolved_pressure"] else np.zeros((1, rows, cells)))
-            for table, rows, cells in ((operator_table, MODES, SAMPLES), (wear_operator_table, WEAR_ROWS,
-                                                                           RELIEF_CELLS)))
+            for table, rows, cells in ((operator_table, MODES, SAMPLES), (wear_operator_table, WEAR_ROWS, RELIEF_CELLS))
+        )
         scalars = engine_scalars(config, track, self.basis, self.section, dt_s, self.limit_mu_max)
         return ModelTables(
-            engine_scalars=constant(scalars), wear_law=constant(wear_law_row(config.wear)), first_yield=first_yield,
-            surface_yield=surface_yield, shakedown=shakedown, aspect=aspect, transverse_heights=constant(transverse),
-            kalker_short_table=constant(short), kalker_long_table=constant(long_), pressure_operator=pressure,
-            wear_operator=wear_pressure)
+            engine_scalars=constant(scalars),
+            wear_law=constant(wear_law_row(config.wear)),
+            first_yield=first_yield,
+            surface_yield=surface_yield,
+            shakedown=shakedown,
+            aspect=aspect,
+            transverse_heights=constant(transverse),
+            kalker_short_table=constant(short),
+            kalker_long_table=constant(long_),
+            pressure_operator=pressure,
+            wear_operator=wear_pressure,
+        )
 
     def switches(self, recording, wear_on, scaled, axles=1, framed=False) -> KernelSwitches:
         """The kernel's compile-time switches of a launch: the config's (config.options.kernel_switches, by the
@@ -107,15 +125,23 @@ class KernelLauncher:
         study's run-ins and steps share one compiled kernel: a run-in ends before the section, where wear and
         plasticity begin, and its wear rows stay empty."""
         config = dict(self.config_switches, fatigue=wear_on and self.config_switches["fatigue"])
-        return KernelSwitches(member_fastest=self.member_fastest, recording=recording, wear_on=wear_on,
-                              scaled=scaled, axles=axles, framed=framed, **config)
+        return KernelSwitches(
+            member_fastest=self.member_fastest,
+            recording=recording,
+            wear_on=wear_on,
+            scaled=scaled,
+            axles=axles,
+            framed=framed,
+            **config,
+        )
 
     def section_buffers(self, size, wear_on, fatigue_on, prefix=""):
         """The wear, damage and fatigue index tables of a launch (``size`` points where on, the fatigue index's
         ``size`` a yield law; two where off; ``prefix`` names the buffers)."""
-        return tuple(self.arrays.buffer(prefix + name, (rows * size,) if on else (2,))
-                     for name, on, rows in (("wear", wear_on, 1), ("damage", fatigue_on, 1),
-                                            ("fi_surface", fatigue_on, FI_ROWS)))
+        return tuple(
+            self.arrays.buffer(prefix + name, (rows * size,) if on else (2,))
+            for name, on, rows in (("wear", wear_on, 1), ("damage", fatigue_on, 1), ("fi_surface", fatigue_on, FI_ROWS))
+        )
 
     def modal_from_zeta(self, zeta):
         """The flat ``MODAL_STATE`` table of members x modes from their zeta (members x modes x (re, im))."""
@@ -141,13 +167,19 @@ class KernelLauncher:
         # traceback: the per-launch packs are made with the interrupt held back to the end of the block
         with held_interrupts():
             cross, first_offset = self._residual_cross(members, switch.axles, prefix)
-            launch_members = MemberTables(table=self.arrays.upload(prefix + "members", members), thread_order=order,
-                                          thread_bins=bins, residual_cross=cross, cross_first_offset=first_offset,
-                                          vehicle_matrices=self._vehicle_matrices(members, switch, prefix))
+            launch_members = MemberTables(
+                table=self.arrays.upload(prefix + "members", members),
+                thread_order=order,
+                thread_bins=bins,
+                residual_cross=cross,
+                cross_first_offset=first_offset,
+                vehicle_matrices=self._vehicle_matrices(members, switch, prefix),
+            )
             state = KernelState(**out)
             section = SectionRows(hardness_rows=hardness, wear_scale_rows=wear_scale, section_points=n_sec)
-            counts = LaunchCounts(member_stride=self.member_stride, record_interval=record_every,
-                                  start_from_state=int(from_state))
+            counts = LaunchCounts(
+                member_stride=self.member_stride, record_interval=record_every, start_from_state=int(from_state)
+            )
         integrate(launch_members, device_rows, self.track_tables, state, self.model_tables, section, counts, switch)
 
     def _vehicle_matrices(self, members, switch, prefix):
@@ -173,5 +205,7 @@ class KernelLauncher:
         """The kernel's (order, bins) on the device (member_rows.thread_bins): one bin of equal work per CPU
         thread, one member per bin on a GPU."""
         order, bins = member_rows.thread_bins(work, self.cpu_threads or max(len(work), 1))
-        return (self.arrays.upload(prefix + "order", order, np.int32),
-                self.arrays.upload(prefix + "bins", bins, np.int32))
+        return (
+            self.arrays.upload(prefix + "order", order, np.int32),
+            self.arrays.upload(prefix + "bins", bins, np.int32),
+        )

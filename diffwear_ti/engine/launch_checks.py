@@ -12,6 +12,7 @@ from .contact_rows import ContactRows
 from .layouts import CONTACT_ROW, MEMBER, RECORD
 from .state import MODAL_STATE
 
+
 @dataclass(frozen=True)
 class LaunchLimits:
     """What one engine's launches are checked against: the contact rows' length (points, the section grid plus
@@ -32,9 +33,11 @@ class LaunchLimits:
 def track_holds_reason(track_length_m, sleeper_spacing_m):
     """Why a bogie's passage is refused where track_holds is false."""
     margin = bounds.TRACK_END_CLEARANCE_BAYS * sleeper_spacing_m
-    return (f"the {track_length_m:.2f} m track model cannot hold the bogie: from its last wheel's start to its "
-            f"leading wheel's end the passage must stay {margin:.2f} m clear of the model's ends (a shorter "
-            f"spacing, a shorter numerics.run_in_length_m or a longer model: numerics.model_bays)")
+    return (
+        f"the {track_length_m:.2f} m track model cannot hold the bogie: from its last wheel's start to its "
+        f"leading wheel's end the passage must stay {margin:.2f} m clear of the model's ends (a shorter "
+        f"spacing, a shorter numerics.run_in_length_m or a longer model: numerics.model_bays)"
+    )
 
 
 def check_tables(members, rows, limits: LaunchLimits):
@@ -47,8 +50,10 @@ def check_tables(members, rows, limits: LaunchLimits):
         raise ValueError(f"members: needs shape (n, {MEMBER.count}), got {members.shape}")
     shape = tuple(rows.shape)
     if len(shape) != 3 or shape[1] != CONTACT_ROW.count or shape[2] != limits.row_points:
-        raise ValueError(f"rows: needs shape (n_rows, {CONTACT_ROW.count}, {limits.row_points}) "
-                         f"(the section grid plus its margins), got {shape}")
+        raise ValueError(
+            f"rows: needs shape (n_rows, {CONTACT_ROW.count}, {limits.row_points}) "
+            f"(the section grid plus its margins), got {shape}"
+        )
     if not np.all(np.isfinite(members)):
         raise ValueError("members: every parameter must be finite")
     if isinstance(rows, np.ndarray):
@@ -69,13 +74,22 @@ def check_members(members, rows, limits: LaunchLimits):
         raise ValueError(f"members: row index must be an integer in [0, {rows.shape[0]})")
     if np.any(col["speed_m_s"] <= 0):
         raise ValueError("members: speed_m_s must be > 0")
-    broken = bounds.passage_out_of_bounds(col["static_load_n"], col["speed_m_s"], col["friction_coefficient"],
-                                          limits.sleeper_spacing_m, limits.cutoff_hz, limits.max_wheel_load_n,
-                                          limits.mu_max)
+    broken = bounds.passage_out_of_bounds(
+        col["static_load_n"],
+        col["speed_m_s"],
+        col["friction_coefficient"],
+        limits.sleeper_spacing_m,
+        limits.cutoff_hz,
+        limits.max_wheel_load_n,
+        limits.mu_max,
+    )
     if broken is not None:
         quantity, reason = broken
-        what = {"friction_coefficient": "friction_coefficient", "static_wheel_load": "static wheel load",
-                "speed": f"speed_m_s up to {col['speed_m_s'].max():.1f} m/s"}[quantity]
+        what = {
+            "friction_coefficient": "friction_coefficient",
+            "static_wheel_load": "static wheel load",
+            "speed": f"speed_m_s up to {col['speed_m_s'].max():.1f} m/s",
+        }[quantity]
         raise ValueError(f"members: {what} {reason}")
     start = col["start_x_m"]
     end = start + col["n_steps"] * col["speed_m_s"] * limits.dt_s
@@ -86,16 +100,20 @@ def check_members(members, rows, limits: LaunchLimits):
         raise ValueError(f"axle_spacing_m: {track_holds_reason(limits.track_length_m, limits.sleeper_spacing_m)}")
     if not np.all(holds):
         margin = bounds.TRACK_END_CLEARANCE_BAYS * limits.sleeper_spacing_m
-        raise ValueError(f"members: every passage must stay {margin:.2f} m clear of the "
-                         f"{limits.track_length_m:.2f} m track model's ends")
+        raise ValueError(
+            f"members: every passage must stay {margin:.2f} m clear of the "
+            f"{limits.track_length_m:.2f} m track model's ends"
+        )
     first = col["first_step"]
     if np.any(first < 0) or np.any(first >= col["n_steps"]) or np.any(first != np.round(first)):
         raise ValueError("members: first_step must be an integer in [0, n_steps)")
     per_member = max(limits.section_points, limits.n_modes * MODAL_STATE.count)
     if members.shape[0] * per_member > bounds.INT32_MAX:
-        raise ValueError(f"members: {members.shape[0]} in one launch is more than the "
-                         f"{bounds.INT32_MAX // per_member} whose wear rows and modal states the kernel indexes "
-                         f"in 32 bits")
+        raise ValueError(
+            f"members: {members.shape[0]} in one launch is more than the "
+            f"{bounds.INT32_MAX // per_member} whose wear rows and modal states the kernel indexes "
+            f"in 32 bits"
+        )
     return members, rows
 
 
@@ -107,8 +125,10 @@ def check_record_every(record_every):
 def check_record_count(n_members, n_record):
     """n_members x n_record records inside the kernel's 32-bit indices."""
     if n_members * n_record * RECORD.count > bounds.INT32_MAX:
-        raise ValueError(f"record_every: {n_members} members x {n_record} records each is more than the kernel "
-                         f"indexes in 32 bits (record less often, or fewer members a launch)")
+        raise ValueError(
+            f"record_every: {n_members} members x {n_record} records each is more than the kernel "
+            f"indexes in 32 bits (record less often, or fewer members a launch)"
+        )
 
 
 def check_hardness(hardness_hv, members, section_points):
@@ -116,8 +136,9 @@ def check_hardness(hardness_hv, members, section_points):
     a member names."""
     hardness_hv = np.asarray(hardness_hv, dtype=np.float64)
     if hardness_hv.ndim != 2 or hardness_hv.shape[1] != section_points:
-        raise ValueError(f"hardness_hv: needs shape (n_variants, {section_points}) on the section grid, "
-                         f"got {hardness_hv.shape}")
+        raise ValueError(
+            f"hardness_hv: needs shape (n_variants, {section_points}) on the section grid, got {hardness_hv.shape}"
+        )
     if not np.all(np.isfinite(hardness_hv)) or np.any(hardness_hv <= 0):
         raise ValueError("hardness_hv: must be finite and > 0 everywhere")
     variant = members[:, MEMBER.variant]

@@ -1,7 +1,6 @@
 """A passage as a row of the member table: its static patch and steady creepage, its steps, its start, the explicit
 rotation's stable step, and the members dealt to threads in bins of equal work."""
 
-
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,20 +74,27 @@ def axle_layout(vehicle) -> AxleLayout:
     suspension = str(getattr(vehicle, "suspension", "bogie"))
     frame = None
     if suspension == "bogie" and axles > 1:
-        frame = BogieFrame(frame_mass_kg=float(getattr(vehicle, "bogie_frame_mass_kg", 2600.0)),
-                           pitch_inertia_kg_m2=float(getattr(vehicle, "bogie_pitch_inertia_kg_m2", 1400.0)),
-                           primary_stiffness_n_m=float(getattr(vehicle, "primary_stiffness_n_m", 1.2e6)),
-                           primary_damping_n_s_m=float(getattr(vehicle, "primary_damping_n_s_m", 1.0e4)))
-    return AxleLayout(axles=axles, axle_spacing_m=float(getattr(vehicle, "axle_spacing_m", 2.5)),
-                      suspension=suspension, frame=frame,
-                      driven_axles=tuple(int(a) for a in driven))
+        frame = BogieFrame(
+            frame_mass_kg=float(getattr(vehicle, "bogie_frame_mass_kg", 2600.0)),
+            pitch_inertia_kg_m2=float(getattr(vehicle, "bogie_pitch_inertia_kg_m2", 1400.0)),
+            primary_stiffness_n_m=float(getattr(vehicle, "primary_stiffness_n_m", 1.2e6)),
+            primary_damping_n_s_m=float(getattr(vehicle, "primary_damping_n_s_m", 1.0e4)),
+        )
+    return AxleLayout(
+        axles=axles,
+        axle_spacing_m=float(getattr(vehicle, "axle_spacing_m", 2.5)),
+        suspension=suspension,
+        frame=frame,
+        driven_axles=tuple(int(a) for a in driven),
+    )
 
 
 def check_suspension(layout: AxleLayout, where: str, key="vehicle.suspension", source=None):
     """Refuses a suspension the engine does not know."""
     if layout.axles > 1 and layout.suspension not in SUSPENSIONS:
-        raise ParameterError(key, f"{layout.suspension!r} for {where}: the suspensions are "
-                             f"{', '.join(map(repr, SUSPENSIONS))}", source)
+        raise ParameterError(
+            key, f"{layout.suspension!r} for {where}: the suspensions are {', '.join(map(repr, SUSPENSIONS))}", source
+        )
 
 
 def passage_steps(section: SectionGeometry, speed_m_s: float, dt_s: float, run_in_m: float) -> int:
@@ -96,8 +102,16 @@ def passage_steps(section: SectionGeometry, speed_m_s: float, dt_s: float, run_i
     return int(np.ceil((section.path_end_m - (section.start_m - run_in_m)) / (speed_m_s * dt_s)))
 
 
-def member_parameters(config: Config, vehicle: Vehicle, section: SectionGeometry, dt_s: float, row_index: int,
-                      friction_coefficient=None, variant_index: int = 0, run_in_m=None):
+def member_parameters(
+    config: Config,
+    vehicle: Vehicle,
+    section: SectionGeometry,
+    dt_s: float,
+    row_index: int,
+    friction_coefficient=None,
+    variant_index: int = 0,
+    run_in_m=None,
+):
     """One row of the member table (``MEMBER``), starting ``run_in_m`` (default the section's run-in)
     before the wear section in static equilibrium at the vehicle's steady creepage."""
     mu = config.contact.friction_coefficient if friction_coefficient is None else friction_coefficient
@@ -114,14 +128,31 @@ def member_parameters(config: Config, vehicle: Vehicle, section: SectionGeometry
     layout = axle_layout(vehicle)
     check_suspension(layout, vehicle.name)
     row = MEMBER.pack(
-        speed_m_s=v, wheel_mass_kg=vehicle.wheel_mass_kg, static_load_n=vehicle.static_wheel_load_n,
-        wheel_radius_m=vehicle.wheel_radius_m, wheel_inertia_kg_m2=vehicle.wheel_inertia_kg_m2,
-        tractive_torque_n_m=vehicle.tractive_torque_n_m, traction_mode=TRACTION_CODES[vehicle.traction_mode],
-        creepage=xi_fixed, friction_coefficient=mu, start_x_m=section.start_m - run_in_m,
-        n_steps=passage_steps(section, v, dt_s, run_in_m), row=row_index, omega0_rad_s=omega0,
-        power_w=vehicle.tractive_torque_n_m * omega0, variant=variant_index, first_step=0, axles=1,
-        axle_spacing_m=0.0, driven_axle_mask=1, framed=0.0, frame_mass_kg=0.0, frame_pitch_inertia_kg_m2=0.0,
-        primary_stiffness_n_m=0.0, primary_damping_n_s_m=0.0)
+        speed_m_s=v,
+        wheel_mass_kg=vehicle.wheel_mass_kg,
+        static_load_n=vehicle.static_wheel_load_n,
+        wheel_radius_m=vehicle.wheel_radius_m,
+        wheel_inertia_kg_m2=vehicle.wheel_inertia_kg_m2,
+        tractive_torque_n_m=vehicle.tractive_torque_n_m,
+        traction_mode=TRACTION_CODES[vehicle.traction_mode],
+        creepage=xi_fixed,
+        friction_coefficient=mu,
+        start_x_m=section.start_m - run_in_m,
+        n_steps=passage_steps(section, v, dt_s, run_in_m),
+        row=row_index,
+        omega0_rad_s=omega0,
+        power_w=vehicle.tractive_torque_n_m * omega0,
+        variant=variant_index,
+        first_step=0,
+        axles=1,
+        axle_spacing_m=0.0,
+        driven_axle_mask=1,
+        framed=0.0,
+        frame_mass_kg=0.0,
+        frame_pitch_inertia_kg_m2=0.0,
+        primary_stiffness_n_m=0.0,
+        primary_damping_n_s_m=0.0,
+    )
     return with_axles(row, layout, dt_s) if layout.axles > 1 else row
 
 
@@ -164,8 +195,11 @@ def check_stable_step(config: Config, vehicle: Vehicle, where: str, source=None)
         bound = rotation_stable_step_s(config, vehicle)
         step = config.numerics.time_step_s
         if step > bound:
-            raise ParameterError("numerics.time_step_s", f"{step:g} s exceeds the stable bound {bound:.3g} s of the "
-                                 f"explicit rotational equation for {where}", source)
+            raise ParameterError(
+                "numerics.time_step_s",
+                f"{step:g} s exceeds the stable bound {bound:.3g} s of the explicit rotational equation for {where}",
+                source,
+            )
 
 
 def run_in_store_step(member, row_x0_m: float, dt_s: float) -> int:

@@ -23,8 +23,15 @@ def no_modes():
 
 
 @ti.func
-def resolve_pressure(contact: StepContact, p: Member, x_wheel: ti.f64, rows: ti.template(), engine: ti.template(),
-                     operator: ti.template(), wear_operator: ti.template()):
+def resolve_pressure(
+    contact: StepContact,
+    p: Member,
+    x_wheel: ti.f64,
+    rows: ti.template(),
+    engine: ti.template(),
+    operator: ti.template(),
+    wear_operator: ti.template(),
+):
     """(the contact with its resolved peak, the pressure change's modes as the wear sees them) of the step's
     patch on member p's profile under its wheel at x_wheel: the peak from MODES modes, the wear's fit of
     WEAR_ROWS (physics.resolved_pressure: its bounded modes and its ends' stretch and shift); without contact,
@@ -32,21 +39,32 @@ def resolve_pressure(contact: StepContact, p: Member, x_wheel: ti.f64, rows: ti.
     out = contact
     wear_modes = no_modes()
     if contact.p_ellipse > 0.0:
-        modes, wear_modes = relief_modes_ti(operator, wear_operator, rows, profile_row(p.row, engine), contact.a,
-                                            contact.b, contact.x_contact, engine[ENGINE.contact_modulus_pa], x_wheel,
-                                            p.wheel_radius)
+        modes, wear_modes = relief_modes_ti(
+            operator,
+            wear_operator,
+            rows,
+            profile_row(p.row, engine),
+            contact.a,
+            contact.b,
+            contact.x_contact,
+            engine[ENGINE.contact_modulus_pa],
+            x_wheel,
+            p.wheel_radius,
+        )
         out.p_peak = resolved_peak_ti(modes, contact.p_ellipse)
     return out, wear_modes
 
 
 @ti.func
-def pressure_step(contact: StepContact, p: Member, x_wheel: ti.f64, rows: ti.template(), tables: ti.template(),
-                  switch: ti.template()):
+def pressure_step(
+    contact: StepContact, p: Member, x_wheel: ti.f64, rows: ti.template(), tables: ti.template(), switch: ti.template()
+):
     """The step's contact and pressure change: resolve_pressure with ``switch.resolved_pressure`` (the launch's
     KernelSwitches; ``tables``: the model's, with the peak's and the wear's operator tables), else the contact as
     it is and no change (compiled out)."""
     out, modes = contact, no_modes()
     if ti.static(switch.resolved_pressure):
-        out, modes = resolve_pressure(contact, p, x_wheel, rows, tables.engine_scalars, tables.pressure_operator,
-                                      tables.wear_operator)
+        out, modes = resolve_pressure(
+            contact, p, x_wheel, rows, tables.engine_scalars, tables.pressure_operator, tables.wear_operator
+        )
     return out, modes

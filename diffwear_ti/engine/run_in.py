@@ -85,13 +85,27 @@ class RunInCache:
         # the rows beyond the section hold two points, and so do the (empty) wear rows
         wear, damage, fi_surface = launcher.section_buffers(2 * n, True, True, prefix="run_in_")
         records = buffer("run_in_records", (1, 1, RECORD.count))
-        out = {"modal_state": modal, "wheel_state": state, "record_table": records,
-               "summary_table": buffer("run_in_summary", (n, SUMMARY.count)), "wear_table": wear,
-               "damage_table": damage, "fi_surface_table": fi_surface,
-               "frame_state": buffer("run_in_frame_state", (n, FRAME_STATE_COLUMNS) if switch.framed else (1, 1))}
+        out = {
+            "modal_state": modal,
+            "wheel_state": state,
+            "record_table": records,
+            "summary_table": buffer("run_in_summary", (n, SUMMARY.count)),
+            "wear_table": wear,
+            "damage_table": damage,
+            "fi_surface_table": fi_surface,
+            "frame_state": buffer("run_in_frame_state", (n, FRAME_STATE_COLUMNS) if switch.framed else (1, 1)),
+        }
         hardness, wear_scale, _ = variants
-        launcher.launch(approaches, flat_rows, out, (hardness, wear_scale, 2), record_every=1, from_state=False,
-                        switch=dataclasses.replace(switch, recording=False), prefix="run_in_")
+        launcher.launch(
+            approaches,
+            flat_rows,
+            out,
+            (hardness, wear_scale, 2),
+            record_every=1,
+            from_state=False,
+            switch=dataclasses.replace(switch, recording=False),
+            prefix="run_in_",
+        )
         states = launcher.arrays.to_host(state).reshape(n, axles, WHEEL_STATE.count)
         zetas = launcher.zeta_from_modal(launcher.arrays.to_host(modal), n)
         frames = launcher.arrays.to_host(out["frame_state"])

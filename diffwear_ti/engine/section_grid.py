@@ -9,7 +9,6 @@ section 4). Beyond the row the values of its end points hold (the rail continues
 ends, so the dynamics never sees a step). :func:`contact_row` is the NumPy reference of the contact-row kernel
 (:mod:`diffwear_ti.engine.contact_rows`)."""
 
-
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,21 +37,27 @@ class SectionGeometry:
     @classmethod
     def from_config(cls, config: Config, track_length_m: float):
         sec, num = config.section, config.numerics
-        bays = int(round(track_length_m / config.track.sleeper_spacing_m))
+        bays = round(track_length_m / config.track.sleeper_spacing_m)
         weld = (bays // 2) * config.track.sleeper_spacing_m + sec.weld_offset_from_sleeper_m
         start = weld - sec.weld_position_m
-        geometry_ = cls(start_m=start, length_m=sec.length_m, weld_m=weld, run_in_m=num.run_in_length_m,
-                        grid_spacing_m=num.grid_spacing_m)
+        geometry_ = cls(
+            start_m=start,
+            length_m=sec.length_m,
+            weld_m=weld,
+            run_in_m=num.run_in_length_m,
+            grid_spacing_m=num.grid_spacing_m,
+        )
         margin = 3.0 * config.track.sleeper_spacing_m
         if start - num.run_in_length_m < margin or start + sec.length_m + RUN_OUT_M > track_length_m - margin:
             raise ValueError(
                 f"numerics.model_bays: the {track_length_m:.2f} m track model is too short for a "
-                f"{num.run_in_length_m} m run-in and a {sec.length_m} m section with {margin:.2f} m clear at both ends")
+                f"{num.run_in_length_m} m run-in and a {sec.length_m} m section with {margin:.2f} m clear at both ends"
+            )
         return geometry_
 
     @property
     def n_points(self) -> int:
-        return int(round(self.length_m / self.grid_spacing_m)) + 1
+        return round(self.length_m / self.grid_spacing_m) + 1
 
     def section_x(self):
         """Model X of the section's grid points, m."""
@@ -119,8 +124,9 @@ def contact_row(profile_m, config: Config, vehicle: Vehicle, section: SectionGeo
     row[CONTACT_ROW.b_unit_m] = unit["b_m"]
     row[CONTACT_ROW.saturation_unit] = 2.0 / (rail.shear_modulus_pa * unit["a_m"] * unit["b_m"] * c11)
     row[CONTACT_ROW.two_point] = two_point.astype(np.float64)
-    row[CONTACT_ROW.cx] = hertz.strip_slip_coefficient(unit["a_m"] / unit["b_m"], rail.poisson_ratio,
-                                                       config.contact.cx_mode)
+    row[CONTACT_ROW.cx] = hertz.strip_slip_coefficient(
+        unit["a_m"] / unit["b_m"], rail.poisson_ratio, config.contact.cx_mode
+    )
     row[CONTACT_ROW.height_m] = padded
     row[CONTACT_ROW.height_integral_m2] = equivalent_ellipse.cumulative_integral(padded, dx)
     row[CONTACT_ROW.curvature_b_1_m] = B

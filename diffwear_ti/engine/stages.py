@@ -41,9 +41,11 @@ from .track import MODE_COEF, mode_shape_ti, quadratic_form_ti
 
 # ---------------------------------------------------------------- stages
 
+
 @ti.func
-def static_start(p: Member, m: ti.i32, e: ti.i32, shape, track: ti.template(), modal: ti.template(),
-                 strides: ModalStrides) -> ti.f64:
+def static_start(
+    p: Member, m: ti.i32, e: ti.i32, shape, track: ti.template(), modal: ti.template(), strides: ModalStrides
+) -> ti.f64:
     """The truncated modes' static equilibrium under P0 at the contact point, written into ``modal`` (twin:
     ModalBasis.start_state); returns the rail deflection (m) under P0, the modes' plus the residual's."""
     phi, coef, residual = ti.static(track.mode_shapes, track.step_coefficients, track.residual_blocks)
@@ -65,8 +67,9 @@ def static_start(p: Member, m: ti.i32, e: ti.i32, shape, track: ti.template(), m
 
 
 @ti.func
-def static_approach(p: Member, row, x_contact: ti.f64, rows: ti.template(), tables: ti.template(),
-                    switch: ti.template()) -> ti.f64:
+def static_approach(
+    p: Member, row, x_contact: ti.f64, rows: ti.template(), tables: ti.template(), switch: ti.template()
+) -> ti.f64:
     """The approach (m) at which the contact carries P0: Hertz's (P0 / C_H)^(2/3) less the envelope height;
     non-Hertzian, the equivalent ellipse's, by Newton from Hertz's (reference: _Ellipse.static_approach)."""
     engine, transverse = ti.static(tables.engine_scalars, tables.transverse_heights)
@@ -75,9 +78,18 @@ def static_approach(p: Member, row, x_contact: ti.f64, rows: ti.template(), tabl
         profile = profile_row(p.row, engine)
         a_guess = row[CONTACT_ROW.a_unit_m] * p.static_load ** (1.0 / 3.0)
         for iteration in range(4):
-            patch = optimal_patch_ti(transverse, rows, profile, approach, p.x_start, p.wheel_radius,
-                                     rows[profile.r, CONTACT_ROW.curvature_b_1_m, 0],
-                                     engine[ENGINE.contact_modulus_pa], a_guess, x_contact)
+            patch = optimal_patch_ti(
+                transverse,
+                rows,
+                profile,
+                approach,
+                p.x_start,
+                p.wheel_radius,
+                rows[profile.r, CONTACT_ROW.curvature_b_1_m, 0],
+                engine[ENGINE.contact_modulus_pa],
+                a_guess,
+                x_contact,
+            )
             if patch.stiffness > 0.0:
                 approach += (p.static_load - patch.force) / patch.stiffness
             a_guess = patch.a
@@ -85,20 +97,35 @@ def static_approach(p: Member, row, x_contact: ti.f64, rows: ti.template(), tabl
 
 
 @ti.func
-def start(p: Member, m: ti.i32, rows: ti.template(), track: ti.template(), out: ti.template(), tables: ti.template(),
-          strides: ModalStrides, from_state: ti.i32, switch: ti.template()) -> Wheel:
+def start(
+    p: Member,
+    m: ti.i32,
+    rows: ti.template(),
+    track: ti.template(),
+    out: ti.template(),
+    tables: ti.template(),
+    strides: ModalStrides,
+    from_state: ti.i32,
+    switch: ti.template(),
+) -> Wheel:
     """The member's state at its first step: the static start under P0 at the contact point, at the starting
     creepage, or the state carried in ``out``'s wheel and modal state (a shared run-in)."""
     state, modal, engine = ti.static(out.wheel_state, out.modal_state, tables.engine_scalars)
-    wheel = Wheel(z=state[m, WHEEL_STATE.wheel_displacement_m], vz=state[m, WHEEL_STATE.wheel_velocity_m_s],
-                  force=state[m, WHEEL_STATE.normal_force_n], omega=state[m, WHEEL_STATE.omega_rad_s],
-                  creepage=state[m, WHEEL_STATE.creepage], rail=state[m, WHEEL_STATE.rail_deflection_m])
+    wheel = Wheel(
+        z=state[m, WHEEL_STATE.wheel_displacement_m],
+        vz=state[m, WHEEL_STATE.wheel_velocity_m_s],
+        force=state[m, WHEEL_STATE.normal_force_n],
+        omega=state[m, WHEEL_STATE.omega_rad_s],
+        creepage=state[m, WHEEL_STATE.creepage],
+        rail=state[m, WHEEL_STATE.rail_deflection_m],
+    )
     if from_state == 0:
         row, x_contact, e, shape = contact_at(rows, p.row, engine, p.x_start, track.residual_blocks.shape[0])
         w_rail = static_start(p, m, e, shape, track, modal, strides)
         approach = static_approach(p, row, x_contact, rows, tables, switch)
-        wheel = Wheel(z=w_rail + approach, vz=0.0, force=p.static_load, omega=p.omega0, creepage=p.creepage0,
-                      rail=w_rail)
+        wheel = Wheel(
+            z=w_rail + approach, vz=0.0, force=p.static_load, omega=p.omega0, creepage=p.creepage0, rail=w_rail
+        )
     return wheel
 
 
@@ -106,8 +133,16 @@ def start(p: Member, m: ti.i32, rows: ti.template(), track: ti.template(), out: 
 def rotate(wheel: Wheel, p: Member, contact: StepContact, dt: ti.f64) -> ti.f64:
     """The wheel's angular velocity after the explicit rotational step (wheel_contact.rotate_wheel), under the
     creep force at the step's start (the last step's contact)."""
-    return wheel_contact.rotate_wheel_ti(wheel.omega, p.tractive_torque, p.power, p.traction_mode,
-                                         contact.creep_force, p.wheel_radius, p.wheel_inertia, dt)
+    return wheel_contact.rotate_wheel_ti(
+        wheel.omega,
+        p.tractive_torque,
+        p.power,
+        p.traction_mode,
+        contact.creep_force,
+        p.wheel_radius,
+        p.wheel_inertia,
+        dt,
+    )
 
 
 @ti.func
@@ -116,14 +151,16 @@ def contact_at(rows: ti.template(), row_index: ti.i32, engine: ti.template(), x_
     track element under it with its shape functions (beam.deflection_shape)."""
     row = section_grid.row_values_ti(rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m], x_wheel)
     x_contact = x_wheel + row[CONTACT_ROW.shift_m]
-    e, shape = deflection_shape_ti(x_contact, engine[ENGINE.element_length_m], n_elements,
-                                   engine[ENGINE.shear_parameter])
+    e, shape = deflection_shape_ti(
+        x_contact, engine[ENGINE.element_length_m], n_elements, engine[ENGINE.shear_parameter]
+    )
     return row, x_contact, e, shape
 
 
 @ti.func
-def free_response(modal: ti.template(), strides: ModalStrides, m: ti.i32, phi: ti.template(), coef: ti.template(),
-                  e: ti.i32, shape) -> ti.f64:
+def free_response(
+    modal: ti.template(), strides: ModalStrides, m: ti.i32, phi: ti.template(), coef: ti.template(), e: ti.i32, shape
+) -> ti.f64:
     """sum_j weight_j Re(phi_j(x) zeta_j) (ModalBasis.free_deflection); keeps phi_j(x) for advance_modes."""
     n_modes = coef.shape[0] // MODE_COEF.count
     col = strides.column
@@ -134,13 +171,22 @@ def free_response(modal: ti.template(), strides: ModalStrides, m: ti.i32, phi: t
         modal[z + MODAL_STATE.shape_re * col] = pr
         modal[z + MODAL_STATE.shape_im * col] = pi_
         w_free += coef[j * MODE_COEF.count + MODE_COEF.weight] * (
-            pr * modal[z + MODAL_STATE.zeta_re * col] - pi_ * modal[z + MODAL_STATE.zeta_im * col])
+            pr * modal[z + MODAL_STATE.zeta_re * col] - pi_ * modal[z + MODAL_STATE.zeta_im * col]
+        )
     return w_free
 
 
 @ti.func
-def solve_contact(wheel: Wheel, p0: ti.f64, m_w: ti.f64, w_free: ti.f64, compliance: ti.f64, zc: ti.f64,
-                  hertz_constant: ti.f64, dt: ti.f64) -> Wheel:
+def solve_contact(
+    wheel: Wheel,
+    p0: ti.f64,
+    m_w: ti.f64,
+    w_free: ti.f64,
+    compliance: ti.f64,
+    zc: ti.f64,
+    hertz_constant: ti.f64,
+    dt: ti.f64,
+) -> Wheel:
     """The implicit wheel-rail step (wheel_contact.wheel_rail_step): the wheel advanced exactly for a force linear
     over the step, the rail affine in the step's end force, and that force from the Hertz spring."""
     out = wheel
@@ -155,8 +201,17 @@ def solve_contact(wheel: Wheel, p0: ti.f64, m_w: ti.f64, w_free: ti.f64, complia
 
 
 @ti.func
-def solve_contact_ellipse(wheel: Wheel, p: Member, w_free: ti.f64, compliance: ti.f64, x_wheel: ti.f64,
-                          a_guess: ti.f64, xc_guess: ti.f64, rows: ti.template(), tables: ti.template()):
+def solve_contact_ellipse(
+    wheel: Wheel,
+    p: Member,
+    w_free: ti.f64,
+    compliance: ti.f64,
+    x_wheel: ti.f64,
+    a_guess: ti.f64,
+    xc_guess: ti.f64,
+    rows: ti.template(),
+    tables: ti.template(),
+):
     """solve_contact with the equivalent ellipse's force (physics.equivalent_ellipse.contact_force): the same
     wheel and rail updates; returns the wheel and the patch."""
     engine = ti.static(tables.engine_scalars)
@@ -165,9 +220,20 @@ def solve_contact_ellipse(wheel: Wheel, p: Member, w_free: ti.f64, compliance: t
     a_w = (p0 - wheel.force) / m_w
     z_free = wheel.z + dt * wheel.vz + (dt * dt / 3.0) * a_w + (dt * dt / 6.0) * p0 / m_w
     total = dt * dt / (6.0 * m_w) + compliance
-    patch = contact_force_ti(tables.transverse_heights, rows, profile_row(p.row, engine), z_free - w_free, total,
-                             x_wheel, p.wheel_radius, rows[p.row, CONTACT_ROW.curvature_b_1_m, 0],
-                             engine[ENGINE.contact_modulus_pa], a_guess, xc_guess, wheel.force)
+    patch = contact_force_ti(
+        tables.transverse_heights,
+        rows,
+        profile_row(p.row, engine),
+        z_free - w_free,
+        total,
+        x_wheel,
+        p.wheel_radius,
+        rows[p.row, CONTACT_ROW.curvature_b_1_m, 0],
+        engine[ENGINE.contact_modulus_pa],
+        a_guess,
+        xc_guess,
+        wheel.force,
+    )
     out.force = patch.force
     out.z = z_free - dt * dt * out.force / (6.0 * m_w)
     out.vz = wheel.vz + 0.5 * dt * (a_w + (p0 - out.force) / m_w)
@@ -178,13 +244,24 @@ def solve_contact_ellipse(wheel: Wheel, p: Member, w_free: ti.f64, compliance: t
 @ti.func
 def profile_row(row_index: ti.i32, engine: ti.template()) -> ProfileRow:
     """Where a member's rail profile is in the contact rows (its contact row's height channels)."""
-    return ProfileRow(r=row_index, height=CONTACT_ROW.height_m,
-                      integral=CONTACT_ROW.height_integral_m2, x0=engine[ENGINE.row_x0_m], dx=engine[ENGINE.row_dx_m])
+    return ProfileRow(
+        r=row_index,
+        height=CONTACT_ROW.height_m,
+        integral=CONTACT_ROW.height_integral_m2,
+        x0=engine[ENGINE.row_x0_m],
+        dx=engine[ENGINE.row_dx_m],
+    )
 
 
 @ti.func
-def ellipse_slip_data(patch: Patch, shear_modulus: ti.f64, nu: ti.f64, cx_kalker: ti.f64, kalker_short: ti.template(),
-                      kalker_long: ti.template()):
+def ellipse_slip_data(
+    patch: Patch,
+    shear_modulus: ti.f64,
+    nu: ti.f64,
+    cx_kalker: ti.f64,
+    kalker_short: ti.template(),
+    kalker_long: ti.template(),
+):
     """(saturation creepage per mu, c_x) of the equivalent ellipse (creep.saturation_creepage and
     hertz.strip_slip_coefficient of its a/b); zeros without contact."""
     saturation, cx = 0.0, 1.0
@@ -215,8 +292,9 @@ def advance_modes(modal: ti.template(), strides: ModalStrides, m: ti.i32, coef: 
 @ti.func
 def no_extremes() -> Extremes:
     """The section's extremes before its first step: every largest value below any, every smallest above."""
-    return Extremes(max_normal_force_n=-1.0e300, min_normal_force_n=1.0e300, max_creepage=-1.0e300,
-                    min_creepage=1.0e300)
+    return Extremes(
+        max_normal_force_n=-1.0e300, min_normal_force_n=1.0e300, max_creepage=-1.0e300, min_creepage=1.0e300
+    )
 
 
 @ti.func
@@ -244,15 +322,17 @@ def summarise(ext: Extremes, wheel: Wheel, p_peak: ti.f64, two_point: ti.f64, ma
 
 
 @ti.func
-def plasticity(p_peak: ti.f64, q_over_n: ti.f64, a_over_b: ti.f64, hardness_hv: ti.f64, mu: ti.f64,
-               tables: ti.template()):
+def plasticity(
+    p_peak: ti.f64, q_over_n: ti.f64, a_over_b: ti.f64, hardness_hv: ti.f64, mu: ti.f64, tables: ti.template()
+):
     """p0 over the surface, first-yield and shakedown limits at the mean law and at mean - 1 standard error
     (twin: physics.plasticity.plastic_margins), in PLASTIC_MARGINS order. The tables that share an abscissa
     share its search."""
     first_table, surface_table, engine = ti.static(tables.first_yield, tables.surface_yield, tables.engine_scalars)
     shakedown_table, aspect_table = ti.static(tables.shakedown, tables.aspect)
-    i, j, wi, wj = rolling_cell_ti(first_table.shape[0], first_table.shape[1], mu, q_over_n,
-                                   engine[ENGINE.limit_mu_max])
+    i, j, wi, wj = rolling_cell_ti(
+        first_table.shape[0], first_table.shape[1], mu, q_over_n, engine[ENGINE.limit_mu_max]
+    )
     n_aspect = aspect_table.shape[1]
     k = search_ti(aspect_table, 0, n_aspect, a_over_b)
     surface = bilinear_ti(surface_table, i, j, wi, wj) * interp_at_ti(aspect_table, 0, 3, n_aspect, a_over_b, k)
@@ -260,18 +340,36 @@ def plasticity(p_peak: ti.f64, q_over_n: ti.f64, a_over_b: ti.f64, hardness_hv: 
     traction = ti.abs(q_over_n)
     n_traction = shakedown_table.shape[1]
     t = search_ti(shakedown_table, 0, n_traction, traction)
-    shakedown = ti.min(interp_at_ti(shakedown_table, 0, 1, n_traction, traction, t),
-                       interp_at_ti(shakedown_table, 0, 2, n_traction, traction, t))
+    shakedown = ti.min(
+        interp_at_ti(shakedown_table, 0, 1, n_traction, traction, t),
+        interp_at_ti(shakedown_table, 0, 2, n_traction, traction, t),
+    )
     shakedown = shakedown * interp_at_ti(aspect_table, 0, 2, n_aspect, a_over_b, k)
     y = engine[ENGINE.yield_intercept_pa] + engine[ENGINE.yield_slope_pa_per_hv] * hardness_hv
     mean, low = y / SQRT3, (y - engine[ENGINE.yield_standard_error_pa]) / SQRT3
-    return ti.Vector([p_peak / (surface * mean), p_peak / (surface * low), p_peak / (first * mean),
-                      p_peak / (first * low), p_peak / (shakedown * mean), p_peak / (shakedown * low)])
+    return ti.Vector(
+        [
+            p_peak / (surface * mean),
+            p_peak / (surface * low),
+            p_peak / (first * mean),
+            p_peak / (first * low),
+            p_peak / (shakedown * mean),
+            p_peak / (shakedown * low),
+        ]
+    )
 
 
 @ti.func
-def wear(wear_rows: ti.template(), m: ti.i32, patch: SlipPatch, p: Member, tables: ti.template(),
-         section: ti.template(), modes: ti.template(), switch: ti.template()):
+def wear(
+    wear_rows: ti.template(),
+    m: ti.i32,
+    patch: SlipPatch,
+    p: Member,
+    tables: ti.template(),
+    section: ti.template(),
+    modes: ti.template(),
+    switch: ti.template(),
+):
     """The slip zone's worn volume, sub-interval by sub-interval (wear.step_wear_volumes), each deposited over
     the stretch it swept (wear.deposit), into member m's row of the flat wear table (``section``: the launch's
     SectionRows); with
@@ -298,9 +396,25 @@ def wear(wear_rows: ti.template(), m: ti.i32, patch: SlipPatch, p: Member, table
         if ti.static(resolved):
             ratio = resolved_ratio_ti(modes, modes_p0, mid + offset, modes_a)
             mass *= ratio
-        position, volume = subinterval_wear_ti(patch, mass, mid, ratio, speed, dt, mu, hardness, scale,
-                                               variant * n_sec, n_sec, x0, dx, law, switch.frictional_work,
-                                               switch.at_contact_point, switch.scaled)
+        position, volume = subinterval_wear_ti(
+            patch,
+            mass,
+            mid,
+            ratio,
+            speed,
+            dt,
+            mu,
+            hardness,
+            scale,
+            variant * n_sec,
+            n_sec,
+            x0,
+            dx,
+            law,
+            switch.frictional_work,
+            switch.at_contact_point,
+            switch.scaled,
+        )
         deposit_ti(wear_rows, m * n_sec, n_sec, x0, dx, position, volume, speed * dt)
         x_lo = x_hi
 
@@ -317,8 +431,9 @@ def step_flags(wheel: Wheel, contact: StepContact) -> ti.f64:
 
 
 @ti.func
-def write_record(records: ti.template(), m: ti.i32, k: ti.i32, x_wheel: ti.f64, wheel: Wheel,
-                 contact: StepContact, flags: ti.f64):
+def write_record(
+    records: ti.template(), m: ti.i32, k: ti.i32, x_wheel: ti.f64, wheel: Wheel, contact: StepContact, flags: ti.f64
+):
     if k < records.shape[1]:
         records[m, k, RECORD.x_wheel_m] = x_wheel
         records[m, k, RECORD.x_contact_m] = contact.x_contact
@@ -378,24 +493,46 @@ def hertz_patch(row, force: ti.f64, mu: ti.f64, x_contact: ti.f64) -> StepContac
     cube = force ** (1.0 / 3.0)
     a, b = row[CONTACT_ROW.a_unit_m] * cube, row[CONTACT_ROW.b_unit_m] * cube
     p0 = peak_pressure(force, a, b)
-    return StepContact(a=a, b=b, cx=row[CONTACT_ROW.cx], saturation=mu * row[CONTACT_ROW.saturation_unit] * cube,
-                       p_peak=p0, x_contact=x_contact, two_point=row[CONTACT_ROW.two_point], p_ellipse=p0)
+    return StepContact(
+        a=a,
+        b=b,
+        cx=row[CONTACT_ROW.cx],
+        saturation=mu * row[CONTACT_ROW.saturation_unit] * cube,
+        p_peak=p0,
+        x_contact=x_contact,
+        two_point=row[CONTACT_ROW.two_point],
+        p_ellipse=p0,
+    )
 
 
 @ti.func
-def ellipse_patch(patch: Patch, row, p: Member, x_contact: ti.f64, rows: ti.template(),
-                  tables: ti.template()) -> StepContact:
+def ellipse_patch(
+    patch: Patch, row, p: Member, x_contact: ti.f64, rows: ti.template(), tables: ti.template()
+) -> StepContact:
     """The equivalent ellipse's patch (contact.model 'non_hertzian'), its slip data at its own a/b."""
     engine = ti.static(tables.engine_scalars)
-    unit_saturation, cx = ellipse_slip_data(patch, engine[ENGINE.shear_modulus_pa], engine[ENGINE.poisson_ratio],
-                                            rows[p.row, CONTACT_ROW.cx_kalker, 0], tables.kalker_short_table,
-                                            tables.kalker_long_table)
+    unit_saturation, cx = ellipse_slip_data(
+        patch,
+        engine[ENGINE.shear_modulus_pa],
+        engine[ENGINE.poisson_ratio],
+        rows[p.row, CONTACT_ROW.cx_kalker, 0],
+        tables.kalker_short_table,
+        tables.kalker_long_table,
+    )
     x_load = x_contact
     if patch.force > 0.0:  # the track took the load at the envelope's point, a fraction of a mm away
         x_load = patch.xc
     p0 = peak_pressure(patch.force, patch.a, patch.b)
-    return StepContact(a=patch.a, b=patch.b, cx=cx, saturation=p.friction_coefficient * unit_saturation,
-                       p_peak=p0, x_contact=x_load, two_point=row[CONTACT_ROW.two_point], p_ellipse=p0)
+    return StepContact(
+        a=patch.a,
+        b=patch.b,
+        cx=cx,
+        saturation=p.friction_coefficient * unit_saturation,
+        p_peak=p0,
+        x_contact=x_load,
+        two_point=row[CONTACT_ROW.two_point],
+        p_ellipse=p0,
+    )
 
 
 @ti.func
@@ -412,8 +549,9 @@ def with_traction(contact: StepContact, wheel: Wheel, p: Member, x_wheel: ti.f64
 
 
 @ti.func
-def start_contact(p: Member, wheel: Wheel, rows: ti.template(), engine: ti.template(), x_wheel: ti.f64,
-                  switch: ti.template()) -> StepContact:
+def start_contact(
+    p: Member, wheel: Wheel, rows: ti.template(), engine: ti.template(), x_wheel: ti.f64, switch: ti.template()
+) -> StepContact:
     """The contact the first step starts from: the Hertz patch of the row at the wheel position under the
     starting force (its creep force drives the first rotational step)."""
     row = section_grid.row_values_ti(rows, p.row, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m], x_wheel)
@@ -422,8 +560,18 @@ def start_contact(p: Member, wheel: Wheel, rows: ti.template(), engine: ti.templ
 
 
 @ti.func
-def wheel_rail_step(wheel: Wheel, p: Member, m: ti.i32, x_wheel: ti.f64, rows: ti.template(), track: ti.template(),
-                    modal: ti.template(), strides: ModalStrides, tables: ti.template(), switch: ti.template()):
+def wheel_rail_step(
+    wheel: Wheel,
+    p: Member,
+    m: ti.i32,
+    x_wheel: ti.f64,
+    rows: ti.template(),
+    track: ti.template(),
+    modal: ti.template(),
+    strides: ModalStrides,
+    tables: ti.template(),
+    switch: ti.template(),
+):
     """One time step of the wheel on the track: the contact row and track element at the wheel position,
     the modes' free response, the implicit contact solve, the modes advanced under its force, and the patch
     that carries it; then a driven wheel's creepage from its rotation, and the step's traction."""
@@ -439,8 +587,9 @@ def wheel_rail_step(wheel: Wheel, p: Member, m: ti.i32, x_wheel: ti.f64, rows: t
         out, patch = solve_contact_ellipse(wheel, p, w_free, g, x_wheel, a_guess, x_contact, rows, tables)
         contact = ellipse_patch(patch, row, p, x_contact, rows, tables)
     else:
-        out = solve_contact(wheel, p.static_load, p.wheel_mass, w_free, g, row[CONTACT_ROW.zc_m],
-                            row[CONTACT_ROW.hertz_constant], dt)
+        out = solve_contact(
+            wheel, p.static_load, p.wheel_mass, w_free, g, row[CONTACT_ROW.zc_m], row[CONTACT_ROW.hertz_constant], dt
+        )
         contact = hertz_patch(row, out.force, p.friction_coefficient, x_contact)
     advance_modes(modal, strides, m, track.step_coefficients, out.force)
     if p.driven:
@@ -449,8 +598,15 @@ def wheel_rail_step(wheel: Wheel, p: Member, m: ti.i32, x_wheel: ti.f64, rows: t
 
 
 @ti.func
-def section_stage(ext: Extremes, wheel: Wheel, contact: StepContact, p: Member, tables: ti.template(),
-                  section: ti.template(), switch: ti.template()) -> Extremes:
+def section_stage(
+    ext: Extremes,
+    wheel: Wheel,
+    contact: StepContact,
+    p: Member,
+    tables: ti.template(),
+    section: ti.template(),
+    switch: ti.template(),
+) -> Extremes:
     """A step over the wear section: the plasticity margins at the local hardness (with the wear on), then
     the section's extremes."""
     margins = ti.Vector([0.0] * N_MARGINS)
@@ -458,25 +614,53 @@ def section_stage(ext: Extremes, wheel: Wheel, contact: StepContact, p: Member, 
         if wheel.force > 0.0:
             engine = ti.static(tables.engine_scalars)
             n_sec = section.section_points
-            h_here = grid_value_ti(section.hardness_rows, p.variant * n_sec, n_sec, engine[ENGINE.section_start_m],
-                                   engine[ENGINE.row_dx_m], contact.x_contact)
-            margins = plasticity(contact.p_peak, contact.creep_force / wheel.force, contact.a / contact.b, h_here,
-                                 p.friction_coefficient, tables)
+            h_here = grid_value_ti(
+                section.hardness_rows,
+                p.variant * n_sec,
+                n_sec,
+                engine[ENGINE.section_start_m],
+                engine[ENGINE.row_dx_m],
+                contact.x_contact,
+            )
+            margins = plasticity(
+                contact.p_peak,
+                contact.creep_force / wheel.force,
+                contact.a / contact.b,
+                h_here,
+                p.friction_coefficient,
+                tables,
+            )
     return summarise(ext, wheel, contact.p_peak, contact.two_point, margins, contact.x_contact)
 
 
 @ti.func
-def wear_stage(wear_rows: ti.template(), m: ti.i32, wheel: Wheel, contact: StepContact, p: Member,
-               x_wheel: ti.f64, tables: ti.template(), section: ti.template(), modes: ti.template(),
-               switch: ti.template()):
+def wear_stage(
+    wear_rows: ti.template(),
+    m: ti.i32,
+    wheel: Wheel,
+    contact: StepContact,
+    p: Member,
+    x_wheel: ti.f64,
+    tables: ti.template(),
+    section: ti.template(),
+    modes: ti.template(),
+    switch: ti.template(),
+):
     """Wear from the wear start on, where the patch slips, at the step's deposit point; with
     ``switch.resolved_pressure``, under the pressure resolved on the profile and on the patch whose ends the wear
     fit's ``modes`` move (wear)."""
     engine = ti.static(tables.engine_scalars)
     xi = ti.abs(wheel.creepage)
     if x_wheel >= engine[ENGINE.wear_start_m] and wheel.force > 0.0 and xi > 0.0:
-        k_slip = slip_gradient_ti(contact.p_ellipse, contact.a, p.friction_coefficient,
-                                  engine[ENGINE.shear_modulus_pa], engine[ENGINE.poisson_ratio], contact.cx)
-        patch = SlipPatch(place_x_m=contact.x_deposit, p0_pa=contact.p_ellipse, a_m=contact.a, creepage=xi,
-                          slip_gradient_1_m=k_slip)
+        k_slip = slip_gradient_ti(
+            contact.p_ellipse,
+            contact.a,
+            p.friction_coefficient,
+            engine[ENGINE.shear_modulus_pa],
+            engine[ENGINE.poisson_ratio],
+            contact.cx,
+        )
+        patch = SlipPatch(
+            place_x_m=contact.x_deposit, p0_pa=contact.p_ellipse, a_m=contact.a, creepage=xi, slip_gradient_1_m=k_slip
+        )
         wear(wear_rows, m, patch, p, tables, section, modes, switch)

@@ -12,19 +12,28 @@ from ..physics.plasticity import PLASTIC_MARGINS
 from . import wheel_contact
 from .layouts import MEMBER
 
-SUMMARY = Layout("member summary over the wear section", [
-    ("max_normal_force_n", "N", "largest contact force"),
-    ("min_normal_force_n", "N", "smallest contact force"),
-    ("loss_of_contact_steps", "-", "steps without contact"),
-    ("two_point_steps", "-", "steps flagged two-point"),
-    ("max_creepage", "-", "largest creepage"),
-    ("min_creepage", "-", "smallest creepage"),
-    ("max_p0_pa", "Pa", "largest peak pressure"),
-    ("steps", "-", "steps over the section"),
-] + [column for margin in PLASTIC_MARGINS for column in (
-    (f"{margin}_max_ratio", "-", f"largest p0 over the {margin} limit for the local hardness"),
-    (f"{margin}_x_m", "m", "where it was (model coordinates)"),
-    (f"{margin}_steps", "-", f"steps with p0 over the {margin} limit"))])
+SUMMARY = Layout(
+    "member summary over the wear section",
+    [
+        ("max_normal_force_n", "N", "largest contact force"),
+        ("min_normal_force_n", "N", "smallest contact force"),
+        ("loss_of_contact_steps", "-", "steps without contact"),
+        ("two_point_steps", "-", "steps flagged two-point"),
+        ("max_creepage", "-", "largest creepage"),
+        ("min_creepage", "-", "smallest creepage"),
+        ("max_p0_pa", "Pa", "largest peak pressure"),
+        ("steps", "-", "steps over the section"),
+    ]
+    + [
+        column
+        for margin in PLASTIC_MARGINS
+        for column in (
+            (f"{margin}_max_ratio", "-", f"largest p0 over the {margin} limit for the local hardness"),
+            (f"{margin}_x_m", "m", "where it was (model coordinates)"),
+            (f"{margin}_steps", "-", f"steps with p0 over the {margin} limit"),
+        )
+    ],
+)
 
 
 N_MARGINS = len(PLASTIC_MARGINS)
@@ -33,11 +42,15 @@ N_MARGINS = len(PLASTIC_MARGINS)
 MARGINS_START = SUMMARY.count - 3 * N_MARGINS
 
 
-MODAL_STATE = Layout("modal state of a member, per mode", [
-    ("zeta_re", "m s", "Re of the mode's state zeta"), ("zeta_im", "m s", "Im"),
-    ("shape_re", "-", "Re of the mode's deflection at this step's contact point (kept for advance_modes)"),
-    ("shape_im", "-", "Im"),
-])
+MODAL_STATE = Layout(
+    "modal state of a member, per mode",
+    [
+        ("zeta_re", "m s", "Re of the mode's state zeta"),
+        ("zeta_im", "m s", "Im"),
+        ("shape_re", "-", "Re of the mode's deflection at this step's contact point (kept for advance_modes)"),
+        ("shape_im", "-", "Im"),
+    ],
+)
 
 
 def modal_strides(n_members: int, n_modes: int, member_fastest: bool):
@@ -54,30 +67,36 @@ def modal_strides(n_members: int, n_modes: int, member_fastest: bool):
 def modal_index(n_members: int, n_modes: int, member_fastest: bool):
     """The flat index of every (member, mode, column) of the ``MODAL_STATE`` table."""
     member, mode, column = modal_strides(n_members, n_modes, member_fastest)
-    return (np.arange(n_members)[:, None, None] * member + np.arange(n_modes)[None, :, None] * mode
-            + np.arange(MODAL_STATE.count)[None, None, :] * column)
+    return (
+        np.arange(n_members)[:, None, None] * member
+        + np.arange(n_modes)[None, :, None] * mode
+        + np.arange(MODAL_STATE.count)[None, None, :] * column
+    )
 
 
-ENGINE = Layout("engine scalars", [
-    ("dt_s", "s", "time step"),
-    ("row_x0_m", "m", "model position of the contact rows' first point"),
-    ("row_dx_m", "m", "spacing of the contact rows and of the section grid"),
-    ("element_length_m", "m", "rail element length"),
-    ("shear_parameter", "-", "the rail elements' Phi = 12 EI / (kappa G A L^2), 0 for Euler-Bernoulli"),
-    ("section_start_m", "m", "model position of the wear section's first point"),
-    ("wear_start_m", "m", "wheel position from which the wear is deposited"),
-    ("poisson_ratio", "-", "nu"),
-    ("shear_modulus_pa", "Pa", "G"),
-    ("limit_mu_max", "-", "friction coefficient at the last row of the elastic-limit table"),
-    ("yield_intercept_pa", "Pa", "yield law Y = intercept + slope HV"),
-    ("yield_slope_pa_per_hv", "Pa/HV", "yield law slope"),
-    ("yield_standard_error_pa", "Pa", "the yield law's standard error"),
-    ("contact_modulus_pa", "Pa", "E* = E / (2 (1 - nu^2)) of the wheel-rail pair"),
-    ("tgamma_threshold_n", "N", "T gamma up to which an axle does no RCF damage (fatigue.tgamma_threshold_n)"),
-    ("tgamma_peak_n", "N", "T gamma of the largest damage per axle"),
-    ("tgamma_zero_n", "N", "T gamma from which an axle does no RCF damage again"),
-    ("peak_damage_per_axle", "-", "damage per axle passage at tgamma_peak_n"),
-])
+ENGINE = Layout(
+    "engine scalars",
+    [
+        ("dt_s", "s", "time step"),
+        ("row_x0_m", "m", "model position of the contact rows' first point"),
+        ("row_dx_m", "m", "spacing of the contact rows and of the section grid"),
+        ("element_length_m", "m", "rail element length"),
+        ("shear_parameter", "-", "the rail elements' Phi = 12 EI / (kappa G A L^2), 0 for Euler-Bernoulli"),
+        ("section_start_m", "m", "model position of the wear section's first point"),
+        ("wear_start_m", "m", "wheel position from which the wear is deposited"),
+        ("poisson_ratio", "-", "nu"),
+        ("shear_modulus_pa", "Pa", "G"),
+        ("limit_mu_max", "-", "friction coefficient at the last row of the elastic-limit table"),
+        ("yield_intercept_pa", "Pa", "yield law Y = intercept + slope HV"),
+        ("yield_slope_pa_per_hv", "Pa/HV", "yield law slope"),
+        ("yield_standard_error_pa", "Pa", "the yield law's standard error"),
+        ("contact_modulus_pa", "Pa", "E* = E / (2 (1 - nu^2)) of the wheel-rail pair"),
+        ("tgamma_threshold_n", "N", "T gamma up to which an axle does no RCF damage (fatigue.tgamma_threshold_n)"),
+        ("tgamma_peak_n", "N", "T gamma of the largest damage per axle"),
+        ("tgamma_zero_n", "N", "T gamma from which an axle does no RCF damage again"),
+        ("peak_damage_per_axle", "-", "damage per axle passage at tgamma_peak_n"),
+    ],
+)
 
 
 @ti.dataclass
@@ -181,50 +200,80 @@ def modal_strides_ti(modal: ti.template(), n_modes: ti.i32, member_fastest: ti.t
 @ti.func
 def member_of(members: ti.template(), m: ti.i32) -> Member:
     """Member m's row of the ``MEMBER`` table, read once."""
-    return Member(speed=members[m, MEMBER.speed_m_s], static_load=members[m, MEMBER.static_load_n],
-                  wheel_mass=members[m, MEMBER.wheel_mass_kg],
-                  friction_coefficient=members[m, MEMBER.friction_coefficient],
-                  wheel_radius=members[m, MEMBER.wheel_radius_m], wheel_inertia=members[m, MEMBER.wheel_inertia_kg_m2],
-                  tractive_torque=members[m, MEMBER.tractive_torque_n_m], power=members[m, MEMBER.power_w],
-                  x_start=members[m, MEMBER.start_x_m],
-                  omega0=members[m, MEMBER.omega0_rad_s], creepage0=members[m, MEMBER.creepage],
-                  row=ti.cast(members[m, MEMBER.row], ti.i32), variant=ti.cast(members[m, MEMBER.variant], ti.i32),
-                  traction_mode=ti.cast(members[m, MEMBER.traction_mode], ti.i32),
-                  driven=wheel_contact.is_driven_ti(ti.cast(members[m, MEMBER.traction_mode], ti.i32)),
-                  first_step=ti.cast(members[m, MEMBER.first_step], ti.i32),
-                  n_steps=ti.cast(members[m, MEMBER.n_steps], ti.i32),
-                  axle_spacing=members[m, MEMBER.axle_spacing_m],
-                  driven_axle_mask=ti.cast(members[m, MEMBER.driven_axle_mask], ti.i32))
+    return Member(
+        speed=members[m, MEMBER.speed_m_s],
+        static_load=members[m, MEMBER.static_load_n],
+        wheel_mass=members[m, MEMBER.wheel_mass_kg],
+        friction_coefficient=members[m, MEMBER.friction_coefficient],
+        wheel_radius=members[m, MEMBER.wheel_radius_m],
+        wheel_inertia=members[m, MEMBER.wheel_inertia_kg_m2],
+        tractive_torque=members[m, MEMBER.tractive_torque_n_m],
+        power=members[m, MEMBER.power_w],
+        x_start=members[m, MEMBER.start_x_m],
+        omega0=members[m, MEMBER.omega0_rad_s],
+        creepage0=members[m, MEMBER.creepage],
+        row=ti.cast(members[m, MEMBER.row], ti.i32),
+        variant=ti.cast(members[m, MEMBER.variant], ti.i32),
+        traction_mode=ti.cast(members[m, MEMBER.traction_mode], ti.i32),
+        driven=wheel_contact.is_driven_ti(ti.cast(members[m, MEMBER.traction_mode], ti.i32)),
+        first_step=ti.cast(members[m, MEMBER.first_step], ti.i32),
+        n_steps=ti.cast(members[m, MEMBER.n_steps], ti.i32),
+        axle_spacing=members[m, MEMBER.axle_spacing_m],
+        driven_axle_mask=ti.cast(members[m, MEMBER.driven_axle_mask], ti.i32),
+    )
 
 
 # ---------------------------------------------------------------- the kernel's argument bundles
+
 
 def ndarray(ndim, dtype=ti.f64):
     return ti.types.ndarray(dtype=dtype, ndim=ndim)
 
 
-MemberTables = ti.types.argpack(table=ndarray(2), thread_order=ndarray(1, ti.i32),
-                                thread_bins=ndarray(1, ti.i32), residual_cross=ndarray(2), cross_first_offset=ti.i32,
-                                vehicle_matrices=ndarray(2))
+MemberTables = ti.types.argpack(
+    table=ndarray(2),
+    thread_order=ndarray(1, ti.i32),
+    thread_bins=ndarray(1, ti.i32),
+    residual_cross=ndarray(2),
+    cross_first_offset=ti.i32,
+    vehicle_matrices=ndarray(2),
+)
 """The members of a launch: the ``MEMBER`` table, and their order and bins over the threads
 (member_rows.thread_bins); of several wheels on one rail, the track's residual cross term between their contact
 points (TrackModel.residual_cross_blocks from element offset ``cross_first_offset`` on; one zero row else), and
 of a framed bogie each member's Newmark matrices (bogie_frame.vehicle_matrices; one zero row else)."""
-TrackTables = ti.types.argpack(mode_shapes=ndarray(1), step_coefficients=ndarray(1), residual_blocks=ndarray(2),
-                               compliance_blocks=ndarray(2))
+TrackTables = ti.types.argpack(
+    mode_shapes=ndarray(1), step_coefficients=ndarray(1), residual_blocks=ndarray(2), compliance_blocks=ndarray(2)
+)
 """The track's modes: nodal shapes (track.NODAL_SHAPE), per-step coefficients (track.MODE_COEF), and per
 element the residual and the step's compliance blocks."""
-KernelState = ti.types.argpack(modal_state=ndarray(1), wheel_state=ndarray(2), record_table=ndarray(3),
-                               summary_table=ndarray(2), wear_table=ndarray(1), damage_table=ndarray(1),
-                               fi_surface_table=ndarray(1), frame_state=ndarray(2))
+KernelState = ti.types.argpack(
+    modal_state=ndarray(1),
+    wheel_state=ndarray(2),
+    record_table=ndarray(3),
+    summary_table=ndarray(2),
+    wear_table=ndarray(1),
+    damage_table=ndarray(1),
+    fi_surface_table=ndarray(1),
+    frame_state=ndarray(2),
+)
 """What the kernel reads and writes per member: the modal state (MODAL_STATE), the wheel's carried state
 (layouts.WHEEL_STATE), the records (layouts.RECORD), the summary (SUMMARY), the wear rows (m per passage) and,
 with the fatigue on, the rows of T-gamma damage (- per passage) and of the largest surface fatigue index (-);
 of a framed bogie, its vehicle's carried Newmark state (bogie_frame.FRAME_STATE; one zero row else)."""
-ModelTables = ti.types.argpack(engine_scalars=ndarray(1), wear_law=ndarray(1), first_yield=ndarray(2),
-                               surface_yield=ndarray(2), shakedown=ndarray(2), aspect=ndarray(2),
-                               transverse_heights=ndarray(2), kalker_short_table=ndarray(2),
-                               kalker_long_table=ndarray(2), pressure_operator=ndarray(3), wear_operator=ndarray(3))
+ModelTables = ti.types.argpack(
+    engine_scalars=ndarray(1),
+    wear_law=ndarray(1),
+    first_yield=ndarray(2),
+    surface_yield=ndarray(2),
+    shakedown=ndarray(2),
+    aspect=ndarray(2),
+    transverse_heights=ndarray(2),
+    kalker_short_table=ndarray(2),
+    kalker_long_table=ndarray(2),
+    pressure_operator=ndarray(3),
+    wear_operator=ndarray(3),
+)
 """The model's constant data, built once per engine: the engine scalars (ENGINE), the wear law row, the plasticity
 limit tables, the equivalent ellipse's transverse table, Kalker's tables and the resolved pressure's operator
 tables (physics.resolved_pressure: the peak's operator_table of MODES, and the wear's wear_operator_table of

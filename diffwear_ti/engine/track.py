@@ -26,6 +26,7 @@ from . import beam
 
 # ---------------------------------------------------------------- analytic references
 
+
 def winkler_beta_1_m(bending_stiffness_n_m2, foundation_modulus_n_m2):
     """beta = (k / (4 EI))^(1/4), 1/m, k the foundation modulus (N/m per m)."""
     return (foundation_modulus_n_m2 / (4.0 * bending_stiffness_n_m2)) ** 0.25
@@ -37,12 +38,16 @@ def winkler_deflection_m(load_n, bending_stiffness_n_m2, foundation_modulus_n_m2
     return load_n * beta / (2.0 * foundation_modulus_n_m2)
 
 
-def pinned_pinned_frequency_hz(bending_stiffness_n_m2, mass_per_length_kg_m, span_m, shear_stiffness_n=math.inf,
-                               rotary_inertia_kg_m=0.0):
+def pinned_pinned_frequency_hz(
+    bending_stiffness_n_m2, mass_per_length_kg_m, span_m, shear_stiffness_n=math.inf, rotary_inertia_kg_m=0.0
+):
     """First bending frequency of a simply supported span (the rail's pinned-pinned mode), Hz: Euler-Bernoulli,
     or Timoshenko with a finite shear stiffness kappa G A and rotary inertia rho I."""
-    return float(beam.simply_supported_frequencies_hz(span_m, bending_stiffness_n_m2, mass_per_length_kg_m,
-                                                      shear_stiffness_n, rotary_inertia_kg_m, modes=1)[0])
+    return float(
+        beam.simply_supported_frequencies_hz(
+            span_m, bending_stiffness_n_m2, mass_per_length_kg_m, shear_stiffness_n, rotary_inertia_kg_m, modes=1
+        )[0]
+    )
 
 
 @ti.func
@@ -56,28 +61,39 @@ def quadratic_form_ti(blocks: ti.template(), e: ti.i32, shape) -> ti.f64:
 
 
 # per-mode coefficients of the exact step for a force linear over the step
-MODE_COEF = Layout("mode coefficients", [
-    ("e_re", "-", "Re exp(lam h)"), ("e_im", "-", "Im exp(lam h)"),
-    ("c2_re", "m/N", "Re c2: the step's force into the modal state"), ("c2_im", "m/N", "Im c2"),
-    ("static_re", "s/kg", "Re -1/(a lam): static modal response per unit force"), ("static_im", "s/kg", "Im"),
-    ("start_re", "s/kg", "Re (c2 - e c1): completes the static start state"), ("start_im", "s/kg", "Im"),
-    ("weight", "-", "2 for one of a conjugate pair, 1 for a real mode"),
-    ("c1_re", "m/N", "Re c1: the step's end force into the deflection (the wheels' cross compliance)"),
-    ("c1_im", "m/N", "Im c1"),
-])
+MODE_COEF = Layout(
+    "mode coefficients",
+    [
+        ("e_re", "-", "Re exp(lam h)"),
+        ("e_im", "-", "Im exp(lam h)"),
+        ("c2_re", "m/N", "Re c2: the step's force into the modal state"),
+        ("c2_im", "m/N", "Im c2"),
+        ("static_re", "s/kg", "Re -1/(a lam): static modal response per unit force"),
+        ("static_im", "s/kg", "Im"),
+        ("start_re", "s/kg", "Re (c2 - e c1): completes the static start state"),
+        ("start_im", "s/kg", "Im"),
+        ("weight", "-", "2 for one of a conjugate pair, 1 for a real mode"),
+        ("c1_re", "m/N", "Re c1: the step's end force into the deflection (the wheels' cross compliance)"),
+        ("c1_im", "m/N", "Im c1"),
+    ],
+)
 
 
 # per node and mode: the complex deflection and rotation of the mode (kernel data, flat: node, mode, column)
-NODAL_SHAPE = Layout("nodal mode shape", [
-    ("w_re", "m/m", "Re of the mode's deflection at the node"), ("w_im", "m/m", "Im"),
-    ("theta_re", "rad/m", "Re of the mode's rotation at the node"), ("theta_im", "rad/m", "Im"),
-])
+NODAL_SHAPE = Layout(
+    "nodal mode shape",
+    [
+        ("w_re", "m/m", "Re of the mode's deflection at the node"),
+        ("w_im", "m/m", "Im"),
+        ("theta_re", "rad/m", "Re of the mode's rotation at the node"),
+        ("theta_im", "rad/m", "Im"),
+    ],
+)
 
 
 def nodal_shape_table(basis):
     """The flat (node, mode, ``NODAL_SHAPE``) table of a :class:`ModalBasis`."""
-    return np.stack([basis.phi_w.real, basis.phi_w.imag, basis.phi_theta.real, basis.phi_theta.imag],
-                    axis=2).ravel()
+    return np.stack([basis.phi_w.real, basis.phi_w.imag, basis.phi_theta.real, basis.phi_theta.imag], axis=2).ravel()
 
 
 @ti.func
@@ -86,14 +102,23 @@ def mode_shape_ti(phi: ti.template(), node: ti.i32, n_modes: ti.i32, j: ti.i32, 
     ``NODAL_SHAPE`` table: the twin of :meth:`ModalBasis.shape_at`."""
     a = (node * n_modes + j) * NODAL_SHAPE.count
     b = a + n_modes * NODAL_SHAPE.count
-    re = (shape[0] * phi[a + NODAL_SHAPE.w_re] + shape[1] * phi[a + NODAL_SHAPE.theta_re]
-          + shape[2] * phi[b + NODAL_SHAPE.w_re] + shape[3] * phi[b + NODAL_SHAPE.theta_re])
-    im = (shape[0] * phi[a + NODAL_SHAPE.w_im] + shape[1] * phi[a + NODAL_SHAPE.theta_im]
-          + shape[2] * phi[b + NODAL_SHAPE.w_im] + shape[3] * phi[b + NODAL_SHAPE.theta_im])
+    re = (
+        shape[0] * phi[a + NODAL_SHAPE.w_re]
+        + shape[1] * phi[a + NODAL_SHAPE.theta_re]
+        + shape[2] * phi[b + NODAL_SHAPE.w_re]
+        + shape[3] * phi[b + NODAL_SHAPE.theta_re]
+    )
+    im = (
+        shape[0] * phi[a + NODAL_SHAPE.w_im]
+        + shape[1] * phi[a + NODAL_SHAPE.theta_im]
+        + shape[2] * phi[b + NODAL_SHAPE.w_im]
+        + shape[3] * phi[b + NODAL_SHAPE.theta_im]
+    )
     return re, im
 
 
 # ---------------------------------------------------------------- the finite-element track
+
 
 @dataclass
 class ModalBasis:
@@ -125,8 +150,7 @@ class ModalBasis:
         e = min(max(int(x_m // self.element_length_m), 0), n_el - 1)
         s = x_m / self.element_length_m - e
         n = beam.deflection_shape(s, self.element_length_m, self.shear_parameter)
-        return (n[0] * self.phi_w[e] + n[1] * self.phi_theta[e] + n[2] * self.phi_w[e + 1]
-                + n[3] * self.phi_theta[e + 1])
+        return n[0] * self.phi_w[e] + n[1] * self.phi_theta[e] + n[2] * self.phi_w[e + 1] + n[3] * self.phi_theta[e + 1]
 
     def step_coefficients(self, dt_s):
         """Exact per-step coefficients for a force linear over the step (first-order hold).
@@ -141,8 +165,7 @@ class ModalBasis:
         z = lam * h
         small = np.abs(z) < 1e-4
         gamma0 = np.where(small, h * (1 + z / 2 + z * z / 6), (e - 1.0) / np.where(small, 1.0, lam))
-        gamma1 = np.where(small, h * (0.5 + z / 6 + z * z / 24),
-                          (e - 1.0 - z) / np.where(small, 1.0, lam * lam * h))
+        gamma1 = np.where(small, h * (0.5 + z / 6 + z * z / 24), (e - 1.0 - z) / np.where(small, 1.0, lam * lam * h))
         c1 = gamma1 / self.norm
         c2 = (e * gamma1 + gamma0 - gamma1) / self.norm
         return e, c1, c2
@@ -161,8 +184,22 @@ class ModalBasis:
         e, c1, c2 = self.step_coefficients(dt_s)
         static = -1.0 / (self.norm * self.lam)
         start = c2 - e * c1
-        return np.stack([e.real, e.imag, c2.real, c2.imag, static.real, static.imag, start.real, start.imag,
-                         self.weight, c1.real, c1.imag], axis=1)
+        return np.stack(
+            [
+                e.real,
+                e.imag,
+                c2.real,
+                c2.imag,
+                static.real,
+                static.imag,
+                start.real,
+                start.imag,
+                self.weight,
+                c1.real,
+                c1.imag,
+            ],
+            axis=1,
+        )
 
     def step_compliance_blocks(self, dt_s):
         """Per element, the 4x4 block G_e = Re sum_j weight_j c1_j Phi_j Phi_j^T over its nodal (w, theta)
@@ -226,8 +263,9 @@ class TrackModel:
         self.timoshenko = track.rail_beam == "timoshenko"
         self.shear_stiffness_n = rail.shear_stiffness_n if self.timoshenko else math.inf
         self.rotary_inertia_kg_m = rail.rotary_inertia_kg_m if self.timoshenko else 0.0
-        self.shear_parameter = beam.shear_parameter(rail.bending_stiffness_n_m2, self.shear_stiffness_n,
-                                                    self.element_length_m)
+        self.shear_parameter = beam.shear_parameter(
+            rail.bending_stiffness_n_m2, self.shear_stiffness_n, self.element_length_m
+        )
         self.max_wheel_load_n = max_wheel_load_n
         self._number_dofs()
         self._assemble()
@@ -253,8 +291,13 @@ class TrackModel:
 
     def _assemble(self):
         n = self.n_dofs
-        ke, me = beam.element_matrices(self.rail.bending_stiffness_n_m2, self.rail.mass_per_length_kg_m,
-                                       self.element_length_m, self.shear_stiffness_n, self.rotary_inertia_kg_m)
+        ke, me = beam.element_matrices(
+            self.rail.bending_stiffness_n_m2,
+            self.rail.mass_per_length_kg_m,
+            self.element_length_m,
+            self.shear_stiffness_n,
+            self.rotary_inertia_kg_m,
+        )
         K = np.zeros((n, n))
         M = np.zeros((n, n))
         C = np.zeros((n, n))
@@ -317,6 +360,7 @@ class TrackModel:
 
             def solve(a, b):
                 return spsolve(csc_matrix(a), b)
+
         out = []
         for freq in np.atleast_1d(frequency_hz):
             w = 2 * np.pi * freq
@@ -360,7 +404,7 @@ class TrackModel:
         n_el = self.n_elements
         dofs = np.stack([self.dof_w[:n_el], self.dof_theta[:n_el], self.dof_w[1:], self.dof_theta[1:]], axis=1)
         pw, pt = basis.phi_w, basis.phi_theta
-        nodal = np.stack([pw[:n_el], pt[:n_el], pw[1:n_el + 1], pt[1:n_el + 1]], axis=1)  # (el, 4, modes)
+        nodal = np.stack([pw[:n_el], pt[:n_el], pw[1 : n_el + 1], pt[1 : n_el + 1]], axis=1)  # (el, 4, modes)
         coeff = basis.weight / (-basis.norm * basis.lam)
         out = np.zeros((last_offset - first_offset + 1, n_el, 4, 4))
         for i, offset in enumerate(range(first_offset, last_offset + 1)):
@@ -375,7 +419,7 @@ class TrackModel:
         full = self.static_compliance_blocks()
         n_el = self.n_elements
         pw, pt = basis.phi_w, basis.phi_theta
-        nodal = np.stack([pw[:n_el], pt[:n_el], pw[1:n_el + 1], pt[1:n_el + 1]], axis=1)  # (el, 4, modes)
+        nodal = np.stack([pw[:n_el], pt[:n_el], pw[1 : n_el + 1], pt[1 : n_el + 1]], axis=1)  # (el, 4, modes)
         coeff = basis.weight / (-basis.norm * basis.lam)
         modal = np.real(np.einsum("eim,ejm,m->eij", nodal, nodal, coeff))
         return full - modal
@@ -409,13 +453,18 @@ class TrackModel:
         norm = np.einsum("ij,ij->j", u, (2 * lam[None, :] * (self.M @ u) + self.C @ u))
         weight = np.where(is_real[chosen], 1.0, 2.0)
         order = np.argsort(np.abs(lam))
-        basis = ModalBasis(lam=lam[order], phi_w=u[self.dof_w][:, order], phi_theta=u[self.dof_theta][:, order],
-                           norm=norm[order], weight=weight[order], element_length_m=self.element_length_m,
-                           cutoff_hz=cutoff_hz, shear_parameter=self.shear_parameter)
+        basis = ModalBasis(
+            lam=lam[order],
+            phi_w=u[self.dof_w][:, order],
+            phi_theta=u[self.dof_theta][:, order],
+            norm=norm[order],
+            weight=weight[order],
+            element_length_m=self.element_length_m,
+            cutoff_hz=cutoff_hz,
+            shear_parameter=self.shear_parameter,
+        )
         self._modes[cutoff_hz] = basis
         return basis
 
 
 # ---------------------------------------------------------------- the simplified, co-running track
-
-

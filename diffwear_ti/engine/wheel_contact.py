@@ -77,8 +77,9 @@ def solve_contact_force_ti(delta_free: ti.f64, compliance: ti.f64, hertz_constan
     return result
 
 
-def wheel_rail_step(wheel, static_load_n, wheel_mass_kg, free_deflection_m, step_compliance_m_n, zc_m,
-                    hertz_constant, dt_s):
+def wheel_rail_step(
+    wheel, static_load_n, wheel_mass_kg, free_deflection_m, step_compliance_m_n, zc_m, hertz_constant, dt_s
+):
     """One implicit wheel-rail step (the twin of the kernel's solve_contact stage).
 
     wheel: dict of ``WHEEL_STATE`` names at the step's start. The wheel is advanced exactly for a force
@@ -88,8 +89,9 @@ def wheel_rail_step(wheel, static_load_n, wheel_mass_kg, free_deflection_m, step
     """
     p0, m_w, h = static_load_n, wheel_mass_kg, dt_s
     a_w = (p0 - wheel["normal_force_n"]) / m_w
-    z_free = (wheel["wheel_displacement_m"] + h * wheel["wheel_velocity_m_s"] + (h * h / 3.0) * a_w
-              + (h * h / 6.0) * p0 / m_w)
+    z_free = (
+        wheel["wheel_displacement_m"] + h * wheel["wheel_velocity_m_s"] + (h * h / 3.0) * a_w + (h * h / 6.0) * p0 / m_w
+    )
     total = h * h / (6.0 * m_w) + step_compliance_m_n
     force = solve_contact_force(z_free - free_deflection_m + zc_m, total, hertz_constant, wheel["normal_force_n"])
     out = dict(wheel)
@@ -106,10 +108,16 @@ def summarise_records(records, section_start_m):
     inside = records["x_wheel_m"] >= section_start_m
     force, creepage, p0 = records["normal_force_n"][inside], records["creepage"][inside], records["p0_pa"][inside]
     flags = records["flags"][inside].astype(int)
-    return dict(max_normal_force_n=force.max(), min_normal_force_n=force.min(),
-                loss_of_contact_steps=float(np.count_nonzero(force <= 0.0)),
-                two_point_steps=float(np.count_nonzero(flags & FLAG_TWO_POINT)), max_creepage=creepage.max(),
-                min_creepage=creepage.min(), max_p0_pa=p0.max(), steps=float(inside.sum()))
+    return {
+        "max_normal_force_n": force.max(),
+        "min_normal_force_n": force.min(),
+        "loss_of_contact_steps": float(np.count_nonzero(force <= 0.0)),
+        "two_point_steps": float(np.count_nonzero(flags & FLAG_TWO_POINT)),
+        "max_creepage": creepage.max(),
+        "min_creepage": creepage.min(),
+        "max_p0_pa": p0.max(),
+        "steps": float(inside.sum()),
+    }
 
 
 def rotate_wheel(omega_rad_s, torque_n_m, power_w, traction_mode, creep_force_n, radius_m, inertia_kg_m2, dt_s):
@@ -121,8 +129,16 @@ def rotate_wheel(omega_rad_s, torque_n_m, power_w, traction_mode, creep_force_n,
 
 
 @ti.func
-def rotate_wheel_ti(omega: ti.f64, torque: ti.f64, power: ti.f64, traction_mode: ti.i32, creep_force: ti.f64,
-                    radius: ti.f64, inertia: ti.f64, dt: ti.f64) -> ti.f64:
+def rotate_wheel_ti(
+    omega: ti.f64,
+    torque: ti.f64,
+    power: ti.f64,
+    traction_mode: ti.i32,
+    creep_force: ti.f64,
+    radius: ti.f64,
+    inertia: ti.f64,
+    dt: ti.f64,
+) -> ti.f64:
     """Twin of :func:`rotate_wheel`."""
     result = omega
     if is_driven_ti(traction_mode):

@@ -6,7 +6,6 @@ In 3D, xi_s is chosen so that the slope at xi = 0 equals Kalker's linear theory,
 xi_s = K a0 = 2 (1 - nu) mu p0 / G, K the slip gradient of :mod:`.slip` with c_x = 1.
 """
 
-
 import numpy as np
 import taichi as ti
 
@@ -39,7 +38,9 @@ def carter_force_ratio(creepage, saturation):
 
 def carter_force(creepage, normal_force_n, saturation, friction_coefficient):
     """Creep force F_x, N (same sign as the creepage)."""
-    return friction_coefficient * np.asarray(normal_force_n, dtype=np.float64) * carter_force_ratio(creepage, saturation)
+    return (
+        friction_coefficient * np.asarray(normal_force_n, dtype=np.float64) * carter_force_ratio(creepage, saturation)
+    )
 
 
 @ti.func
@@ -68,8 +69,10 @@ def carter_creepage(force_n, normal_force_n, saturation, friction_coefficient, o
     saturated = (use >= 1.0) | (limit <= 0)
     if np.any(saturated & (f != 0)):
         if on_saturation == "raise":
-            raise ValueError(f"force_n: {np.max(np.abs(f))!r} N reaches the adhesion limit mu N "
-                             f"({np.min(limit)!r} N): the wheel would spin or slide, no steady creepage exists")
+            raise ValueError(
+                f"force_n: {np.max(np.abs(f))!r} N reaches the adhesion limit mu N "
+                f"({np.min(limit)!r} N): the wheel would spin or slide, no steady creepage exists"
+            )
         if on_saturation != "nan":
             raise ValueError(f"on_saturation: must be 'raise' or 'nan', got {on_saturation!r}")
     u = 1.0 - np.sqrt(np.clip(1.0 - use, 0.0, None))

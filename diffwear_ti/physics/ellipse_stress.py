@@ -32,8 +32,11 @@ def boussinesq_stresses(x, y, z, force, poisson_ratio):
     safe_r2 = np.where(r2 > 0, r2, 1.0)
     # (1 - z/rho)/r^2 = 1/(rho (rho + z)), finite on the axis
     k = 1.0 / (rho * (rho + z))
-    xx, yy, xy = np.where(r2 > 0, x * x / safe_r2, 0.5), np.where(r2 > 0, y * y / safe_r2, 0.5), np.where(
-        r2 > 0, x * y / safe_r2, 0.0)
+    xx, yy, xy = (
+        np.where(r2 > 0, x * x / safe_r2, 0.5),
+        np.where(r2 > 0, y * y / safe_r2, 0.5),
+        np.where(r2 > 0, x * y / safe_r2, 0.0),
+    )
     sx = c * ((1 - 2 * nu) * (k * (xx - yy) + z * yy / rho3) - 3 * z * x * x / rho5)
     sy = c * ((1 - 2 * nu) * (k * (yy - xx) + z * xx / rho3) - 3 * z * y * y / rho5)
     sz = -3 * c * z**3 / rho5
@@ -46,9 +49,9 @@ def boussinesq_stresses(x, y, z, force, poisson_ratio):
 def ellipse_stresses(x, y, z, a, b, poisson_ratio, p0=1.0, points=48):
     """Stresses at field points (arrays of one shape) under the Hertz pressure on an a x b ellipse."""
     t, w = np.polynomial.legendre.leggauss(points)
-    phi = 0.25 * np.pi * (t + 1.0)           # radius sin(phi) in (0, 1)
+    phi = 0.25 * np.pi * (t + 1.0)  # radius sin(phi) in (0, 1)
     w_phi = 0.25 * np.pi * w
-    theta = np.pi * (t + 1.0)                # (0, 2 pi)
+    theta = np.pi * (t + 1.0)  # (0, 2 pi)
     w_theta = np.pi * w
     P, T = np.meshgrid(phi, theta, indexing="ij")
     # p dA = p0 cos(phi) * a b sin(phi) cos(phi) dphi dtheta

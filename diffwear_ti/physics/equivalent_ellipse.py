@@ -101,6 +101,7 @@ def table_at(table, s):
 
 # ---------------------------------------------------------------- the profile along the row
 
+
 def height_at(height, x0_m, dx_m, x_m):
     """The rail height Z at x (linear between grid points, end values held)."""
     n = height.shape[0]
@@ -143,6 +144,7 @@ def cumulative_integral(height, dx_m):
 
 # ---------------------------------------------------------------- the patch and the force
 
+
 def _centre_step(height, x0, dx, x_wheel, radius, a, xc, chord_slope):
     """One Newton step on xc - X - R (Z(xc + a) - Z(xc - a)) / (2 a) = 0 (dG/dxc = 0)."""
     curvature = (slope_at(height, x0, dx, xc + a) - slope_at(height, x0, dx, xc - a)) / (2.0 * a)
@@ -179,8 +181,9 @@ def optimal_patch(table, height, integral, x0, dx, delta, x_wheel, radius, curva
         g, m = _load_slope(table, height, integral, x0, dx, delta, x_wheel, radius, curvature_b, a, xc)
         if m <= 0.0:
             break
-        g_step, _ = _load_slope(table, height, integral, x0, dx, delta, x_wheel, radius, curvature_b,
-                                a * (1.0 + NEWTON_STEP), xc)
+        g_step, _ = _load_slope(
+            table, height, integral, x0, dx, delta, x_wheel, radius, curvature_b, a * (1.0 + NEWTON_STEP), xc
+        )
         slope = (g_step - g) / (a * NEWTON_STEP)
         step = -g / slope if slope < 0.0 else np.copysign(0.5 * a, g)  # at a maximum the slope falls through zero
         step = min(max(step, -0.5 * a), 0.5 * a)
@@ -198,16 +201,42 @@ def optimal_patch(table, height, integral, x0, dx, delta, x_wheel, radius, curva
     return {"a": a, "b": b, "xc": xc, "stiffness": stiffness, "gap": gap, "force": contact_modulus * a * m * t_value}
 
 
-def contact_force(table, height, integral, x0, dx, free_approach, compliance, x_wheel, radius, curvature_b,
-                  contact_modulus, a, xc, force):
+def contact_force(
+    table,
+    height,
+    integral,
+    x0,
+    dx,
+    free_approach,
+    compliance,
+    x_wheel,
+    radius,
+    curvature_b,
+    contact_modulus,
+    a,
+    xc,
+    force,
+):
     """The step's end force F = P(free_approach - compliance F) by Newton on the convex P (each tangent is the
     line stiffness (delta - gap) of the current patch), from the guess (a, xc, force). Returns the patch dict
     at the solution."""
     patch = {"a": a, "b": 0.0, "xc": xc, "stiffness": 0.0, "gap": free_approach, "force": 0.0}
     for _ in range(OUTER_ITERATIONS):
         delta = free_approach - compliance * force
-        patch = optimal_patch(table, height, integral, x0, dx, delta, x_wheel, radius, curvature_b, contact_modulus,
-                              patch["a"], patch["xc"])
+        patch = optimal_patch(
+            table,
+            height,
+            integral,
+            x0,
+            dx,
+            delta,
+            x_wheel,
+            radius,
+            curvature_b,
+            contact_modulus,
+            patch["a"],
+            patch["xc"],
+        )
         k = patch["stiffness"]
         new = max(k * (free_approach - patch["gap"]) / (1.0 + compliance * k), 0.0) if k > 0.0 else 0.0
         done = abs(new - force) <= RELATIVE_TOLERANCE * max(new, 1.0)
@@ -219,6 +248,7 @@ def contact_force(table, height, integral, x0, dx, free_approach, compliance, x_
 
 
 # ---------------------------------------------------------------- the Taichi twins
+
 
 @ti.func
 def table_at_ti(table: ti.template(), s: ti.f64):
@@ -251,8 +281,9 @@ def slope_at_ti(rows: ti.template(), r: ti.i32, channel: ti.i32, x0: ti.f64, dx:
 
 
 @ti.func
-def integral_at_ti(rows: ti.template(), r: ti.i32, height: ti.i32, integral: ti.i32, x0: ti.f64, dx: ti.f64,
-                   x: ti.f64) -> ti.f64:
+def integral_at_ti(
+    rows: ti.template(), r: ti.i32, height: ti.i32, integral: ti.i32, x0: ti.f64, dx: ti.f64, x: ti.f64
+) -> ti.f64:
     n = rows.shape[2]
     t = (x - x0) / dx
     out = 0.0
@@ -263,8 +294,11 @@ def integral_at_ti(rows: ti.template(), r: ti.i32, height: ti.i32, integral: ti.
     else:
         i = ti.min(ti.cast(ti.floor(t), ti.i32), n - 2)
         u = (t - i) * dx
-        out = rows[r, integral, i] + rows[r, height, i] * u + (rows[r, height, i + 1] - rows[r, height, i]) * u * u / (
-            2.0 * dx)
+        out = (
+            rows[r, integral, i]
+            + rows[r, height, i] * u
+            + (rows[r, height, i + 1] - rows[r, height, i]) * u * u / (2.0 * dx)
+        )
     return out
 
 
@@ -293,10 +327,12 @@ class ProfileRow:
 
 
 @ti.func
-def _centre_step_ti(rows: ti.template(), p: ProfileRow, x_wheel: ti.f64, radius: ti.f64, a: ti.f64, xc: ti.f64,
-                    chord_slope: ti.f64) -> ti.f64:
-    curvature = (slope_at_ti(rows, p.r, p.height, p.x0, p.dx, xc + a)
-                 - slope_at_ti(rows, p.r, p.height, p.x0, p.dx, xc - a)) / (2.0 * a)
+def _centre_step_ti(
+    rows: ti.template(), p: ProfileRow, x_wheel: ti.f64, radius: ti.f64, a: ti.f64, xc: ti.f64, chord_slope: ti.f64
+) -> ti.f64:
+    curvature = (
+        slope_at_ti(rows, p.r, p.height, p.x0, p.dx, xc + a) - slope_at_ti(rows, p.r, p.height, p.x0, p.dx, xc - a)
+    ) / (2.0 * a)
     denominator = 1.0 - radius * curvature
     out = x_wheel + radius * chord_slope
     if denominator > 0.05:
@@ -305,20 +341,32 @@ def _centre_step_ti(rows: ti.template(), p: ProfileRow, x_wheel: ti.f64, radius:
 
 
 @ti.func
-def _gap_terms_ti(rows: ti.template(), p: ProfileRow, delta: ti.f64, x_wheel: ti.f64, radius: ti.f64, a: ti.f64,
-                  xc: ti.f64):
+def _gap_terms_ti(
+    rows: ti.template(), p: ProfileRow, delta: ti.f64, x_wheel: ti.f64, radius: ti.f64, a: ti.f64, xc: ti.f64
+):
     z_hi = height_at_ti(rows, p.r, p.height, p.x0, p.dx, xc + a)
     z_lo = height_at_ti(rows, p.r, p.height, p.x0, p.dx, xc - a)
-    mean_z = (integral_at_ti(rows, p.r, p.height, p.integral, p.x0, p.dx, xc + a)
-              - integral_at_ti(rows, p.r, p.height, p.integral, p.x0, p.dx, xc - a)) / (2 * a)
+    mean_z = (
+        integral_at_ti(rows, p.r, p.height, p.integral, p.x0, p.dx, xc + a)
+        - integral_at_ti(rows, p.r, p.height, p.integral, p.x0, p.dx, xc - a)
+    ) / (2 * a)
     m = delta - ((xc - x_wheel) ** 2 + a * a / 3.0) / (2.0 * radius) + mean_z
     dm_da = -a / (3.0 * radius) + 0.5 * (z_hi + z_lo) / a - mean_z / a
     return m, dm_da, 0.5 * (z_hi - z_lo) / a
 
 
 @ti.func
-def _load_slope_ti(table: ti.template(), rows: ti.template(), p: ProfileRow, delta: ti.f64, x_wheel: ti.f64,
-                   radius: ti.f64, curvature_b: ti.f64, a: ti.f64, xc: ti.f64):
+def _load_slope_ti(
+    table: ti.template(),
+    rows: ti.template(),
+    p: ProfileRow,
+    delta: ti.f64,
+    x_wheel: ti.f64,
+    radius: ti.f64,
+    curvature_b: ti.f64,
+    a: ti.f64,
+    xc: ti.f64,
+):
     m, dm_da, _chord = _gap_terms_ti(rows, p, delta, x_wheel, radius, a, xc)
     g = 0.0
     if m > 0.0:
@@ -329,9 +377,18 @@ def _load_slope_ti(table: ti.template(), rows: ti.template(), p: ProfileRow, del
 
 
 @ti.func
-def optimal_patch_ti(table: ti.template(), rows: ti.template(), p: ProfileRow, delta: ti.f64, x_wheel: ti.f64,
-                     radius: ti.f64, curvature_b: ti.f64, contact_modulus: ti.f64, a_guess: ti.f64,
-                     xc_guess: ti.f64) -> Patch:
+def optimal_patch_ti(
+    table: ti.template(),
+    rows: ti.template(),
+    p: ProfileRow,
+    delta: ti.f64,
+    x_wheel: ti.f64,
+    radius: ti.f64,
+    curvature_b: ti.f64,
+    contact_modulus: ti.f64,
+    a_guess: ti.f64,
+    xc_guess: ti.f64,
+) -> Patch:
     """Twin of :func:`optimal_patch`."""
     a, xc = a_guess, xc_guess
     for iteration in range(PATCH_ITERATIONS):
@@ -340,8 +397,9 @@ def optimal_patch_ti(table: ti.template(), rows: ti.template(), p: ProfileRow, d
         g, m = _load_slope_ti(table, rows, p, delta, x_wheel, radius, curvature_b, a, xc)
         if m <= 0.0:
             break
-        g_step, _m_step = _load_slope_ti(table, rows, p, delta, x_wheel, radius, curvature_b, a * (1.0 + NEWTON_STEP),
-                                        xc)
+        g_step, _m_step = _load_slope_ti(
+            table, rows, p, delta, x_wheel, radius, curvature_b, a * (1.0 + NEWTON_STEP), xc
+        )
         slope = (g_step - g) / (a * NEWTON_STEP)
         step = 0.5 * a
         if g < 0.0:
@@ -358,22 +416,40 @@ def optimal_patch_ti(table: ti.template(), rows: ti.template(), p: ProfileRow, d
         s = ti.sqrt(3.0 * m / curvature_b) / a
         v = table_at_ti(table, s)
         b = v[2] * a
-        out = Patch(a=a, b=b, xc=xc, stiffness=contact_modulus * a * v[3],
-                    gap=delta - m + curvature_b * b * b / 3.0, force=contact_modulus * a * m * v[0])
+        out = Patch(
+            a=a,
+            b=b,
+            xc=xc,
+            stiffness=contact_modulus * a * v[3],
+            gap=delta - m + curvature_b * b * b / 3.0,
+            force=contact_modulus * a * m * v[0],
+        )
     return out
 
 
 @ti.func
-def contact_force_ti(table: ti.template(), rows: ti.template(), p: ProfileRow, free_approach: ti.f64,
-                     compliance: ti.f64, x_wheel: ti.f64, radius: ti.f64, curvature_b: ti.f64,
-                     contact_modulus: ti.f64, a_guess: ti.f64, xc_guess: ti.f64, force_guess: ti.f64) -> Patch:
+def contact_force_ti(
+    table: ti.template(),
+    rows: ti.template(),
+    p: ProfileRow,
+    free_approach: ti.f64,
+    compliance: ti.f64,
+    x_wheel: ti.f64,
+    radius: ti.f64,
+    curvature_b: ti.f64,
+    contact_modulus: ti.f64,
+    a_guess: ti.f64,
+    xc_guess: ti.f64,
+    force_guess: ti.f64,
+) -> Patch:
     """Twin of :func:`contact_force`."""
     force = force_guess
     patch = Patch(a=a_guess, b=0.0, xc=xc_guess, stiffness=0.0, gap=free_approach, force=0.0)
     for iteration in range(OUTER_ITERATIONS):
         delta = free_approach - compliance * force
-        patch = optimal_patch_ti(table, rows, p, delta, x_wheel, radius, curvature_b, contact_modulus, patch.a,
-                                 patch.xc)
+        patch = optimal_patch_ti(
+            table, rows, p, delta, x_wheel, radius, curvature_b, contact_modulus, patch.a, patch.xc
+        )
         k = patch.stiffness
         new = 0.0
         if k > 0.0:

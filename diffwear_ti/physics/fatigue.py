@@ -27,6 +27,7 @@ digits there; the series' first term left out, r^4/120, is below 1e-18)."""
 
 # ---------------------------------------------------------------- 1. the surface fatigue index
 
+
 def traction_coefficient_used(traction_n, normal_n):
     """mu_used = |T| / N, the traction coefficient the contact uses (tangential force over normal force), -."""
     normal = np.asarray(normal_n, dtype=np.float64)
@@ -54,9 +55,16 @@ def fi_surface_ti(traction_n: ti.f64, normal_n: ti.f64, a_m: ti.f64, b_m: ti.f64
     return ti.abs(traction_n) / normal_n - 2.0 * np.pi * a_m * b_m * shear_yield_pa / (3.0 * normal_n)
 
 
-def fi_surface_at_yield_laws(traction_n, normal_n, a_m, b_m, hardness_hv,
-                             intercept_pa=plasticity.YIELD_INTERCEPT_PA,
-                             slope_pa_per_hv=plasticity.YIELD_SLOPE_PA_PER_HV, standard_error_pa=0.0):
+def fi_surface_at_yield_laws(
+    traction_n,
+    normal_n,
+    a_m,
+    b_m,
+    hardness_hv,
+    intercept_pa=plasticity.YIELD_INTERCEPT_PA,
+    slope_pa_per_hv=plasticity.YIELD_SLOPE_PA_PER_HV,
+    standard_error_pa=0.0,
+):
     """FI_surf at each of ``plasticity.YIELD_LAWS``: k = Y(H) / sqrt(3) of the mean yield law, then of the law one
     standard error below it (the plasticity margins' two laws; ``[plasticity]`` in MPa, here Pa)."""
     mean = plasticity.shear_yield_pa(hardness_hv, intercept_pa, slope_pa_per_hv)
@@ -66,6 +74,7 @@ def fi_surface_at_yield_laws(traction_n, normal_n, a_m, b_m, hardness_hv,
 
 
 # ---------------------------------------------------------------- 2. the T-gamma damage function
+
 
 def wear_number_n(traction_n, creepage):
     """T gamma = |T_x gamma_x|, N (= J/m): the longitudinal creep force times the longitudinal creepage (the lateral
@@ -87,8 +96,9 @@ def tgamma_damage_per_axle(tgamma_n, threshold_n, peak_n, zero_n, peak_damage):
 
 
 @ti.func
-def tgamma_damage_per_axle_ti(tgamma_n: ti.f64, threshold_n: ti.f64, peak_n: ti.f64, zero_n: ti.f64,
-                              peak_damage: ti.f64) -> ti.f64:
+def tgamma_damage_per_axle_ti(
+    tgamma_n: ti.f64, threshold_n: ti.f64, peak_n: ti.f64, zero_n: ti.f64, peak_damage: ti.f64
+) -> ti.f64:
     """Twin of :func:`tgamma_damage_per_axle`."""
     rising = (tgamma_n - threshold_n) / (peak_n - threshold_n)
     falling = (zero_n - tgamma_n) / (zero_n - peak_n)
@@ -98,11 +108,13 @@ def tgamma_damage_per_axle_ti(tgamma_n: ti.f64, threshold_n: ti.f64, peak_n: ti.
 def tgamma_damage(tgamma_n, params):
     """:func:`tgamma_damage_per_axle` with the breakpoints and peak of ``params``, a ``[fatigue]`` group
     (:class:`diffwear_ti.config.groups.Fatigue`)."""
-    return tgamma_damage_per_axle(tgamma_n, params.tgamma_threshold_n, params.tgamma_peak_n, params.tgamma_zero_n,
-                                  params.peak_damage_per_axle)
+    return tgamma_damage_per_axle(
+        tgamma_n, params.tgamma_threshold_n, params.tgamma_peak_n, params.tgamma_zero_n, params.peak_damage_per_axle
+    )
 
 
 # ---------------------------------------------------------------- 3. wear removes damage
+
 
 def accrued_fraction(wear_ratio):
     """(1 - exp(-r)) / r of r = dw / d_init >= 0: the share of a step's damage that its own wear leaves (1 at r = 0;

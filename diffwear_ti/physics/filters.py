@@ -41,8 +41,9 @@ def contact_filter(increment_m, dx_m, cutoff_wavelength_m):
     extended = np.concatenate([w, w[..., -2:0:-1]], axis=-1)
     period = 2 * n - 2
     spectrum = np.fft.rfft(extended, axis=-1)
-    filtered = np.fft.irfft(spectrum * _period_response(period, float(dx_m), float(cutoff_wavelength_m)), n=period,
-                            axis=-1)
+    filtered = np.fft.irfft(
+        spectrum * _period_response(period, float(dx_m), float(cutoff_wavelength_m)), n=period, axis=-1
+    )
     return filtered[..., :n]
 
 

@@ -46,7 +46,7 @@ def lsq_slope_curvature(profile_m, dx_m, half_window_m):
     z = _padded(profile_m, half_points)
     windows = np.lib.stride_tricks.sliding_window_view(z, 2 * half_points + 1)
     # heights relative to the window's centre: a level window gives exactly zero slope and curvature
-    windows = windows - windows[:, half_points:half_points + 1]
+    windows = windows - windows[:, half_points : half_points + 1]
     return windows @ slope_w / dx_m, windows @ curv_w / dx_m**2
 
 
@@ -76,7 +76,7 @@ def wheel_envelope(profile_m, dx_m, wheel_radius_m, search_half_width_m=0.05):
     best = np.empty(n, dtype=np.int64)
     chunk = max(1, 2_000_000 // (2 * half + 1))
     for start in range(0, n, chunk):
-        best[start:start + chunk] = np.argmax(windows[start:start + chunk] + circle, axis=1)
+        best[start : start + chunk] = np.argmax(windows[start : start + chunk] + circle, axis=1)
     best = np.clip(best, 1, 2 * half - 1)
     rows = np.arange(n)
     f_minus = windows[rows, best - 1] + circle[best - 1]
@@ -134,8 +134,14 @@ def contact_geometry(profile_m, dx_m, wheel_radius_m, contact_half_length_m, sea
     z_c, shift, offset = wheel_envelope(profile_m, dx_m, wheel_radius_m, search_half_width_m)
     slope, curvature = lsq_slope_curvature(profile_m, dx_m, contact_half_length_m)
     too_concave = concave_beyond_wheel(curvature, wheel_radius_m)
-    return {"z_c_m": z_c, "shift_m": shift, "slope": slope, "curvature_1_m": curvature,
-                "too_concave": too_concave, "two_point": two_point_contact(offset, too_concave)}
+    return {
+        "z_c_m": z_c,
+        "shift_m": shift,
+        "slope": slope,
+        "curvature_1_m": curvature,
+        "too_concave": too_concave,
+        "two_point": two_point_contact(offset, too_concave),
+    }
 
 
 def interpolate_on_grid(values, x0_m, dx_m, x_m):

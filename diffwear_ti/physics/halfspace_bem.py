@@ -40,14 +40,19 @@ MAX_ITERATIONS = 2000
 def love_rectangle(u_m, v_m, half_x_m, half_y_m):
     """The integral of 1/r over the rectangle |x'| <= half_x, |y'| <= half_y seen from (u, v), m (Love 1929;
     the displacement is this times p / (pi E*))."""
+
     def antiderivative(s, t):
         with np.errstate(divide="ignore", invalid="ignore"):
             first = np.where(s == 0.0, 0.0, s * np.arcsinh(t / np.where(s == 0.0, 1.0, np.abs(s))))
             second = np.where(t == 0.0, 0.0, t * np.arcsinh(s / np.where(t == 0.0, 1.0, np.abs(t))))
         return first + second
 
-    return (antiderivative(u_m + half_x_m, v_m + half_y_m) - antiderivative(u_m - half_x_m, v_m + half_y_m)
-            - antiderivative(u_m + half_x_m, v_m - half_y_m) + antiderivative(u_m - half_x_m, v_m - half_y_m))
+    return (
+        antiderivative(u_m + half_x_m, v_m + half_y_m)
+        - antiderivative(u_m - half_x_m, v_m + half_y_m)
+        - antiderivative(u_m + half_x_m, v_m - half_y_m)
+        + antiderivative(u_m - half_x_m, v_m - half_y_m)
+    )
 
 
 class HalfSpace:
@@ -135,11 +140,19 @@ def _finish(space, pressure_pa, gap_m, approach_m, iterations):
     x_lo, x_hi = _extent(space.x_m, pressure_pa[:, row], gap_m[:, row], peak)
     column = int(np.clip(np.rint((0.5 * (x_lo + x_hi) - space.x_m[0]) / space.dx_m), 0, space.x_m.size - 1))
     y_lo, y_hi = _extent(space.y_m, pressure_pa[column], gap_m[column], row)
-    return HalfSpaceContact(x_m=space.x_m, y_m=space.y_m, pressure_pa=pressure_pa, gap_m=gap_m,
-                            normal_force_n=float(pressure_pa.sum() * space.cell_area_m2), approach_m=float(approach_m),
-                            contact_area_m2=float(np.count_nonzero(pressure_pa > 0.0) * space.cell_area_m2),
-                            a_m=0.5 * (x_hi - x_lo), b_m=0.5 * (y_hi - y_lo), centre_m=0.5 * (x_hi + x_lo),
-                            iterations=iterations)
+    return HalfSpaceContact(
+        x_m=space.x_m,
+        y_m=space.y_m,
+        pressure_pa=pressure_pa,
+        gap_m=gap_m,
+        normal_force_n=float(pressure_pa.sum() * space.cell_area_m2),
+        approach_m=float(approach_m),
+        contact_area_m2=float(np.count_nonzero(pressure_pa > 0.0) * space.cell_area_m2),
+        a_m=0.5 * (x_hi - x_lo),
+        b_m=0.5 * (y_hi - y_lo),
+        centre_m=0.5 * (x_hi + x_lo),
+        iterations=iterations,
+    )
 
 
 def _constrained_cg(space, separation_m, pressure_pa, approach_m, normal_load_n, tolerance):
@@ -174,8 +187,10 @@ def _constrained_cg(space, separation_m, pressure_pa, approach_m, normal_load_n,
         if change < tolerance or not np.any(p > 0.0):
             break
     else:
-        raise RuntimeError(f"the constrained conjugate gradient did not reach {tolerance:g} in {MAX_ITERATIONS} "
-                           f"iterations (last change {change:.3g})")
+        raise RuntimeError(
+            f"the constrained conjugate gradient did not reach {tolerance:g} in {MAX_ITERATIONS} "
+            f"iterations (last change {change:.3g})"
+        )
     gap = space.displacement(p) + separation_m
     if at_load:
         approach_m = gap[p > 0.0].mean()
@@ -210,8 +225,18 @@ def wheel_rail_separation(x_cells_m, y_cells_m, x_rail_m, height_m, x_wheel_m, w
     return (along - z)[:, None] + curvature_b_1_m * np.asarray(y_cells_m, dtype=np.float64)[None, :] ** 2
 
 
-def wheel_on_rail(config, vehicle, x_rail_m, height_m, x_wheel_m, normal_load_n=None, approach_m=None,
-                  cells=(129, 97), extent=(1.6, 1.25), tolerance=TOLERANCE):
+def wheel_on_rail(
+    config,
+    vehicle,
+    x_rail_m,
+    height_m,
+    x_wheel_m,
+    normal_load_n=None,
+    approach_m=None,
+    cells=(129, 97),
+    extent=(1.6, 1.25),
+    tolerance=TOLERANCE,
+):
     """The BEM contact of ``vehicle``'s wheel over the rail (x_rail_m, height_m) of ``config``, at a load or at
     an approach: the grid of ``cells`` (along, across; odd, so that a cell is centred on the wheel) spans
     +- ``extent`` times the Hertz semi-axes of the static load on a flat rail about the wheel."""

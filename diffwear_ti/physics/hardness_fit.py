@@ -33,6 +33,7 @@ COARSE_READINGS = 400
 @dataclass(frozen=True)
 class SideFit:
     """One side's fitted weld repair: lengths in m, hardness in HV, the rms residual in HV."""
+
     variation_length_m: float
     magnitude_hv: float
     half_repair_length_m: float
@@ -104,14 +105,16 @@ def fit_side(distance_m, hardness_hv) -> SideFit:
     lam, half, _, _ = best_pair(distance_m[::every], hardness_hv[::every], lengths, halves)
     fine = np.arange(-COARSE_STEP_M, COARSE_STEP_M + 1e-12, FINE_STEP_M)
     lam, half, (parent, half_delta, weld), _ = best_pair(
-        distance_m, hardness_hv, np.clip(lam + fine, MIN_VARIATION_LENGTH_M, None), np.clip(half + fine, 0.0, None))
+        distance_m, hardness_hv, np.clip(lam + fine, MIN_VARIATION_LENGTH_M, None), np.clip(half + fine, 0.0, None)
+    )
     u = distance_m - half
     model = np.where(u < 0, weld, parent + half_delta * np.where(u <= lam, np.sin(2.0 * np.pi * u / lam), 0.0))
     rms = float(np.sqrt(np.mean((model - hardness_hv) ** 2)))  # direct: the sums' residual cancels to 1e-7 HV
     if not np.any(distance_m < half):  # no reading inside the repair: its hardness is not measured
         weld = np.nan
-    return SideFit(float(lam), float(2.0 * half_delta), float(half), mean_hv + float(parent), mean_hv + float(weld),
-                   rms)
+    return SideFit(
+        float(lam), float(2.0 * half_delta), float(half), mean_hv + float(parent), mean_hv + float(weld), rms
+    )
 
 
 def fit_weld_repair(positions_m, hardness_hv) -> WeldRepairFit:
@@ -120,8 +123,9 @@ def fit_weld_repair(positions_m, hardness_hv) -> WeldRepairFit:
     sides = []
     for keep in (x <= 0, x >= 0):
         if np.count_nonzero(keep) < 5:
-            raise ValueError("the traverse needs at least 5 readings on each side of the weld centre to fit "
-                             "lambda and Delta")
+            raise ValueError(
+                "the traverse needs at least 5 readings on each side of the weld centre to fit lambda and Delta"
+            )
         sides.append(fit_side(np.abs(x[keep]), h[keep]))
     before, after = sides
     n_before, n_after = np.count_nonzero(x <= 0), np.count_nonzero(x >= 0)

@@ -88,8 +88,10 @@ def hertz_ellipse(normal_force_n, curvature_a_1_m, curvature_b_1_m, youngs_modul
     A = np.asarray(curvature_a_1_m, dtype=np.float64)
     B = np.asarray(curvature_b_1_m, dtype=np.float64)
     if np.any(~np.isfinite(A)) or np.any(A <= 0):
-        raise ValueError("curvature_a_1_m: must be finite and > 0 (a concave rail at least as curved as the wheel "
-                         "gives no single Hertz contact)")
+        raise ValueError(
+            "curvature_a_1_m: must be finite and > 0 (a concave rail at least as curved as the wheel "
+            "gives no single Hertz contact)"
+        )
     if np.any(~np.isfinite(B)) or np.any(B <= 0):
         raise ValueError("curvature_b_1_m: must be finite and > 0")
     if np.any(n < 0) or np.any(~np.isfinite(n)):
@@ -137,17 +139,21 @@ def wheel_rail_curvatures(wheel_radius_m, rail_curvature_1_m, rail_crown_radius_
 # One block by g = a/b <= 1 (g = 0 is the exact limit pi^2/(4(1 - nu))), one by g = b/a <= 1.
 _KALKER_NU = np.array([0.0, 0.25, 0.5])
 _KALKER_A_OVER_B = np.array([0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0])
-_KALKER_C11_A_OVER_B = np.array([
-    [np.pi**2 / 4, 2.51, 2.59, 2.68, 2.78, 2.88, 2.98, 3.09, 3.19, 3.29, 3.40],
-    [np.pi**2 / 3, 3.31, 3.37, 3.44, 3.53, 3.62, 3.72, 3.81, 3.91, 4.01, 4.12],
-    [np.pi**2 / 2, 4.85, 4.81, 4.80, 4.82, 4.83, 4.91, 4.97, 5.05, 5.12, 5.20],
-])
+_KALKER_C11_A_OVER_B = np.array(
+    [
+        [np.pi**2 / 4, 2.51, 2.59, 2.68, 2.78, 2.88, 2.98, 3.09, 3.19, 3.29, 3.40],
+        [np.pi**2 / 3, 3.31, 3.37, 3.44, 3.53, 3.62, 3.72, 3.81, 3.91, 4.01, 4.12],
+        [np.pi**2 / 2, 4.85, 4.81, 4.80, 4.82, 4.83, 4.91, 4.97, 5.05, 5.12, 5.20],
+    ]
+)
 _KALKER_B_OVER_A = np.array([1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1])
-_KALKER_C11_B_OVER_A = np.array([
-    [3.40, 3.51, 3.65, 3.82, 4.06, 4.37, 4.84, 5.57, 6.96, 10.7],
-    [4.12, 4.22, 4.36, 4.54, 4.78, 5.10, 5.57, 6.34, 7.78, 11.7],
-    [5.20, 5.30, 5.42, 5.58, 5.82, 6.12, 6.57, 7.34, 8.82, 12.9],
-])
+_KALKER_C11_B_OVER_A = np.array(
+    [
+        [3.40, 3.51, 3.65, 3.82, 4.06, 4.37, 4.84, 5.57, 6.96, 10.7],
+        [4.12, 4.22, 4.36, 4.54, 4.78, 5.10, 5.57, 6.34, 7.78, 11.7],
+        [5.20, 5.30, 5.42, 5.58, 5.82, 6.12, 6.57, 7.34, 8.82, 12.9],
+    ]
+)
 
 
 def kalker_tables(poisson_ratio):
@@ -243,11 +249,17 @@ def hertz_ellipse_tabulated(normal_force_n, curvature_a_1_m, curvature_b_1_m, yo
     p0 = np.where(positive, 3.0 * n / (2.0 * np.pi * np.where(positive, a * b, 1.0)), 0.0)
     unit_approach = 3.0 * fk / (2.0 * np.pi * unit_long * e_star)
     approach = unit_approach * np.cbrt(n) ** 2
-    return {"a_m": a, "b_m": b, "p0_pa": p0, "approach_m": approach,
-                "hertz_constant_n_m15": 1.0 / (unit_approach * np.sqrt(unit_approach))}
+    return {
+        "a_m": a,
+        "b_m": b,
+        "p0_pa": p0,
+        "approach_m": approach,
+        "hertz_constant_n_m15": 1.0 / (unit_approach * np.sqrt(unit_approach)),
+    }
 
 
 # ---------------------------------------------------------------- Taichi twins (the contact-row kernel)
+
 
 @ti.func
 def interp_at_ti(table: ti.template(), x_row: ti.i32, y_row: ti.i32, n: ti.i32, x: ti.f64, lo: ti.i32) -> ti.f64:

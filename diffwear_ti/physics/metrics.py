@@ -61,7 +61,7 @@ def versine_mm(profile_m, dx_m, base_m=1.0):
     half = round(0.5 * base_m / dx_m)
     if 2 * half >= n:
         raise ValueError(f"base_m: a {base_m} m straightedge does not fit on the {dx_m * (n - 1)} m profile")
-    offset = z[..., half:n - half] - 0.5 * (z[..., :n - 2 * half] + z[..., 2 * half:])
+    offset = z[..., half : n - half] - 0.5 * (z[..., : n - 2 * half] + z[..., 2 * half :])
     return _scalar_or_array(1.0e3 * np.max(np.abs(offset), axis=-1))
 
 
@@ -90,7 +90,9 @@ def dutch_gradient_along_mrad(profile_m, dx_m):
     m = z5.shape[-1]
     if m < DUTCH_AVERAGE_POINTS + 1:
         raise ValueError("profile_m: too short for the Dutch gradient (needs 30 mm)")
-    smooth = sum(z5[..., k:m - DUTCH_AVERAGE_POINTS + 1 + k] for k in range(DUTCH_AVERAGE_POINTS)) / DUTCH_AVERAGE_POINTS
+    smooth = (
+        sum(z5[..., k : m - DUTCH_AVERAGE_POINTS + 1 + k] for k in range(DUTCH_AVERAGE_POINTS)) / DUTCH_AVERAGE_POINTS
+    )
     x = DUTCH_SAMPLE_M * (0.5 * DUTCH_AVERAGE_POINTS + np.arange(smooth.shape[-1] - 1))
     return x, 1.0e3 * np.diff(smooth, axis=-1) / DUTCH_SAMPLE_M
 
@@ -121,8 +123,8 @@ def ramp_angle_change_along_mrad(profile_m, dx_m, base_m=0.05):
     steps = round(base_m / dx_m)
     if 2 * steps >= n:
         raise ValueError(f"base_m: two {base_m} m chords do not fit on the profile")
-    behind = (z[..., steps:n - steps] - z[..., :n - 2 * steps]) / (steps * dx_m)
-    ahead = (z[..., 2 * steps:] - z[..., steps:n - steps]) / (steps * dx_m)
+    behind = (z[..., steps : n - steps] - z[..., : n - 2 * steps]) / (steps * dx_m)
+    ahead = (z[..., 2 * steps :] - z[..., steps : n - steps]) / (steps * dx_m)
     return dx_m * np.arange(steps, n - steps), 1.0e3 * (ahead - behind)
 
 
@@ -130,18 +132,23 @@ def worst_position_m(metric, profile_m, dx_m):
     """Where along one profile (m from its first point) a metric is set: the point farthest from the least-
     squares line (``vertical_deviation_mm``), the steepest gradient (``max_gradient_mrad``), the sharpest
     ramp change (``ramp_angle_change_mrad``)."""
-    along = {"vertical_deviation_mm": detrended_residual_m, "max_gradient_mrad": dutch_gradient_along_mrad,
-             "ramp_angle_change_mrad": ramp_angle_change_along_mrad}[metric]
+    along = {
+        "vertical_deviation_mm": detrended_residual_m,
+        "max_gradient_mrad": dutch_gradient_along_mrad,
+        "ramp_angle_change_mrad": ramp_angle_change_along_mrad,
+    }[metric]
     x, values = along(np.asarray(profile_m, dtype=np.float64), dx_m)
     return float(x[int(np.argmax(np.abs(values)))])
 
 
 def surface_quality(profile_m, dx_m, speed_km_h=None):
     """All metrics of one profile as a dict (mm, mrad; QI when a line speed is given)."""
-    out = {"vertical_deviation_mm": vertical_deviation_mm(profile_m, dx_m),
-               "versine_mm": versine_mm(profile_m, dx_m),
-               "max_gradient_mrad": dutch_gradient_mrad(profile_m, dx_m),
-               "ramp_angle_change_mrad": ramp_angle_change_mrad(profile_m, dx_m)}
+    out = {
+        "vertical_deviation_mm": vertical_deviation_mm(profile_m, dx_m),
+        "versine_mm": versine_mm(profile_m, dx_m),
+        "max_gradient_mrad": dutch_gradient_mrad(profile_m, dx_m),
+        "ramp_angle_change_mrad": ramp_angle_change_mrad(profile_m, dx_m),
+    }
     if speed_km_h is not None:
         out["quality_index"] = out["max_gradient_mrad"] / float(dutch_gradient_limit_mrad(speed_km_h))
     return out

@@ -115,9 +115,11 @@ def max_von_mises(friction_coefficient, traction_ratio=1.0, poisson_ratio=0.3, d
 
     Coarse grid over |x| <= 2a, 0 <= z <= 2a, then four zooms of 8x each (cell a/1e4 at the end).
     """
+
     def fn(x, z):
-        return von_mises_shear(*carter_traction_stresses(x, z, friction_coefficient, traction_ratio, poisson_ratio,
-                                                         driving))
+        return von_mises_shear(
+            *carter_traction_stresses(x, z, friction_coefficient, traction_ratio, poisson_ratio, driving)
+        )
 
     x = np.linspace(-2.0, 2.0, 161)
     z = np.linspace(0.0, 2.0, 81)
@@ -133,9 +135,11 @@ def max_von_mises(friction_coefficient, traction_ratio=1.0, poisson_ratio=0.3, d
 
 def max_surface_von_mises(friction_coefficient, traction_ratio=1.0, poisson_ratio=0.3, driving=True):
     """Largest sqrt(J2)/p0 on the surface (z = 0) under Carter's traction, and where: (value, x/a)."""
+
     def at(x):
-        return von_mises_shear(*carter_traction_stresses(x, np.zeros_like(x), friction_coefficient, traction_ratio,
-                                                         poisson_ratio, driving))
+        return von_mises_shear(
+            *carter_traction_stresses(x, np.zeros_like(x), friction_coefficient, traction_ratio, poisson_ratio, driving)
+        )
 
     x = np.linspace(-1.5, 1.5, 3001)
     k = int(np.argmax(at(x)))
@@ -145,6 +149,7 @@ def max_surface_von_mises(friction_coefficient, traction_ratio=1.0, poisson_rati
 
 
 # ---------------------------------------------------------------- shakedown of 2D rolling (Johnson's map)
+
 
 def plane_strain_shear(sx, sz, txz):
     """The plane-strain yield function's two parts, ((sx - sz)/2, txz): yield at (.)^2 + (.)^2 = k^2."""
@@ -284,8 +289,16 @@ def _line_contact_tables(nu):
             first[i, j], depth[i, j] = 1.0 / value, z
             surface[i, j] = 1.0 / max_surface_von_mises(m, abs(r), nu, driving=r >= 0)[0]
     limits = np.array([shakedown_line_contact(t, nu) for t in SHAKEDOWN_TRACTION])
-    return {"mu": mu, "ratio": ratio, "first_yield": first, "first_yield_depth": depth, "surface": surface,
-                "traction": SHAKEDOWN_TRACTION, "perfectly_plastic": limits[:, 0], "kinematic": limits[:, 1]}
+    return {
+        "mu": mu,
+        "ratio": ratio,
+        "first_yield": first,
+        "first_yield_depth": depth,
+        "surface": surface,
+        "traction": SHAKEDOWN_TRACTION,
+        "perfectly_plastic": limits[:, 0],
+        "kinematic": limits[:, 1],
+    }
 
 
 def _ellipse_corrections(nu, line_first_yield):
@@ -321,8 +334,12 @@ def _bilinear(table, mu_axis, ratio_axis, mu, frac):
     fj = np.clip((stick_variable(frac) + 1.0) * 0.5 * (ratio_axis.size - 1), 0, ratio_axis.size - 1 - 1e-12)
     i, j = fi.astype(int), fj.astype(int)
     wi, wj = fi - i, fj - j
-    return ((1 - wi) * (1 - wj) * table[i, j] + wi * (1 - wj) * table[i + 1, j]
-            + (1 - wi) * wj * table[i, j + 1] + wi * wj * table[i + 1, j + 1])
+    return (
+        (1 - wi) * (1 - wj) * table[i, j]
+        + wi * (1 - wj) * table[i + 1, j]
+        + (1 - wi) * wj * table[i, j + 1]
+        + wi * wj * table[i + 1, j + 1]
+    )
 
 
 def _check_traction(mu, q_over_n, mu_max):
@@ -362,8 +379,12 @@ def rolling_cell_ti(n_mu: ti.i32, n_ratio: ti.i32, mu: ti.f64, q_over_n: ti.f64,
 
 @ti.func
 def bilinear_ti(table: ti.template(), i: ti.i32, j: ti.i32, wi: ti.f64, wj: ti.f64) -> ti.f64:
-    return ((1 - wi) * (1 - wj) * table[i, j] + wi * (1 - wj) * table[i + 1, j]
-            + (1 - wi) * wj * table[i, j + 1] + wi * wj * table[i + 1, j + 1])
+    return (
+        (1 - wi) * (1 - wj) * table[i, j]
+        + wi * (1 - wj) * table[i + 1, j]
+        + (1 - wi) * wj * table[i, j + 1]
+        + wi * wj * table[i + 1, j + 1]
+    )
 
 
 @ti.func
@@ -387,8 +408,17 @@ def ellipse_factor(a_over_b, poisson_ratio=0.3, limit="first_yield"):
     return np.interp(a_over_b, t.aspect, getattr(t, f"{limit}_3d"))
 
 
-def plastic_margins(p0_pa, q_over_n, a_over_b, hardness_hv, friction_coefficient, poisson_ratio=0.3,
-                    intercept_pa=YIELD_INTERCEPT_PA, slope_pa_per_hv=YIELD_SLOPE_PA_PER_HV, standard_error_pa=0.0):
+def plastic_margins(
+    p0_pa,
+    q_over_n,
+    a_over_b,
+    hardness_hv,
+    friction_coefficient,
+    poisson_ratio=0.3,
+    intercept_pa=YIELD_INTERCEPT_PA,
+    slope_pa_per_hv=YIELD_SLOPE_PA_PER_HV,
+    standard_error_pa=0.0,
+):
     """p0 over each limit (``PLASTIC_MARGINS`` order: surface, subsurface first yield, shakedown, each at the
     mean law and at mean - 1 standard error), for one contact: Q/N signed (braking negative), the patch's a/b.
 
@@ -397,12 +427,13 @@ def plastic_margins(p0_pa, q_over_n, a_over_b, hardness_hv, friction_coefficient
     """
     t = limit_tables(float(poisson_ratio))
     surface = elastic_limit(friction_coefficient, q_over_n, poisson_ratio, surface=True) * np.interp(
-        a_over_b, t.aspect, t.surface_3d)
-    first = elastic_limit(friction_coefficient, q_over_n, poisson_ratio) * np.interp(a_over_b, t.aspect,
-                                                                                       t.first_yield_3d)
+        a_over_b, t.aspect, t.surface_3d
+    )
+    first = elastic_limit(friction_coefficient, q_over_n, poisson_ratio) * np.interp(
+        a_over_b, t.aspect, t.first_yield_3d
+    )
     traction = abs(q_over_n)
-    shakedown = min(np.interp(traction, t.traction, t.perfectly_plastic), np.interp(traction, t.traction,
-                                                                                    t.kinematic))
+    shakedown = min(np.interp(traction, t.traction, t.perfectly_plastic), np.interp(traction, t.traction, t.kinematic))
     shakedown = shakedown * np.interp(a_over_b, t.aspect, t.shakedown_3d)
     y = intercept_pa + slope_pa_per_hv * hardness_hv
     kappas = (y / SQRT3, (y - standard_error_pa) / SQRT3)
@@ -413,8 +444,12 @@ def limit_table_arrays(poisson_ratio=0.3):
     """The tables as the kernel takes them: (first yield, surface, shakedown rows (traction, perfectly plastic,
     kinematic), aspect rows (a/b, first-yield factor, shakedown factor, surface factor))."""
     t = limit_tables(float(poisson_ratio))
-    return (t.first_yield, t.surface, np.vstack([t.traction, t.perfectly_plastic, t.kinematic]),
-            np.vstack([t.aspect, t.first_yield_3d, t.shakedown_3d, t.surface_3d]))
+    return (
+        t.first_yield,
+        t.surface,
+        np.vstack([t.traction, t.perfectly_plastic, t.kinematic]),
+        np.vstack([t.aspect, t.first_yield_3d, t.shakedown_3d, t.surface_3d]),
+    )
 
 
 def plastic_onset(p0_pa, hardness_hv, friction_coefficient, traction_ratio, poisson_ratio=0.3):

@@ -26,13 +26,47 @@ VALUE_UNITS = {"hardness_hv": HARDNESS_SCALES, "height_mm": {"mm": 1.0, "µm": 1
 DEFAULT_UNITS = {"position": "mm", "hardness_hv": "hv", "height_mm": "mm"}
 """The unit of a column whose header names none (and of a file without a header)."""
 POSITION_WORDS = ("position", "distance", "pos", "x", "abstand", "distanz", "posición", "posizione")
-VALUE_WORDS = {"hardness_hv": ("hard", "hv", "hb", "hbw", "hbs", "vickers", "brinell", "hrc", "hrb", "hk", "härte",
-                               "haerte", "dureté", "durete", "dureza", "durezza", "hardheid"),
-               "height_mm": ("height", "profile", "deviation", "z", "höhe", "hoehe", "hauteur", "altura")}
+VALUE_WORDS = {
+    "hardness_hv": (
+        "hard",
+        "hv",
+        "hb",
+        "hbw",
+        "hbs",
+        "vickers",
+        "brinell",
+        "hrc",
+        "hrb",
+        "hk",
+        "härte",
+        "haerte",
+        "dureté",
+        "durete",
+        "dureza",
+        "durezza",
+        "hardheid",
+    ),
+    "height_mm": ("height", "profile", "deviation", "z", "höhe", "hoehe", "hauteur", "altura"),
+}
 """Words that name a column (a word of its header, or its header's first letters for the longer ones), in
 English and in the languages of European spreadsheets."""
-FOREIGN_UNITS = ("in", "inch", "inches", "ft", "foot", "feet", "yd", "yard", "yards", "mil", "mils", "thou", "km",
-                 "dm", "nm")
+FOREIGN_UNITS = (
+    "in",
+    "inch",
+    "inches",
+    "ft",
+    "foot",
+    "feet",
+    "yd",
+    "yard",
+    "yards",
+    "mil",
+    "mils",
+    "thou",
+    "km",
+    "dm",
+    "nm",
+)
 """Units the reader does not convert, read as units (and refused) where a header names them alone, or as a longer
 trailing word (trailing words of up to 3 letters all are read as units but the few of NOT_UNITS)."""
 NOT_UNITS = ("the", "of", "at", "to", "on", "by", "re", "end", "top", "no", "nr", "id", "avg", "max", "min")
@@ -98,8 +132,12 @@ def unit_word(text, names_column, unit_cell=False):
     if len(parts) < 2:  # a name of one word is a unit only where it is one (a column headed 'cm')
         return text if text in POSITION_UNITS or text in VALUE_UNITS["height_mm"] or text in FOREIGN_UNITS else None
     last = parts[-1].strip()
-    if not last or last in names_column or last in NOT_UNITS or (
-            len(words(last)) == 1 and len(last) > 3 and last not in FOREIGN_UNITS):
+    if (
+        not last
+        or last in names_column
+        or last in NOT_UNITS
+        or (len(words(last)) == 1 and len(last) > 3 and last not in FOREIGN_UNITS)
+    ):
         return None
     return last
 
@@ -134,6 +172,8 @@ def hardness_scale(where, text):
     if len({HARDNESS_SCALES.get(s) for s in scales}) > 1 or len(other) > 1:
         raise ProfileFileError(f"{where} names {len(scales)} hardness scales: {', '.join(sorted(scales))}")
     if other:
-        raise ProfileFileError(f"{where} is in {other[0].upper()}, a hardness scale that is not converted: give HV "
-                               f"(Vickers) or HB/HBW (Brinell, converted by HV = HB/{HB_PER_HV:g})")
+        raise ProfileFileError(
+            f"{where} is in {other[0].upper()}, a hardness scale that is not converted: give HV "
+            f"(Vickers) or HB/HBW (Brinell, converted by HV = HB/{HB_PER_HV:g})"
+        )
     return min(scales, key=lambda s: (len(s), s)) if scales else None

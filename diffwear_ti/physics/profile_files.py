@@ -120,15 +120,18 @@ def file_bytes(path):
     try:
         size = os.stat(path).st_size
         if size > MAX_PROFILE_FILE_BYTES:
-            raise ProfileFileError(f"{path}: {size / 1e6:.0f} MB is no measured profile (at most "
-                                   f"{MAX_PROFILE_FILE_BYTES / 1e6:.0f} MB)")
+            raise ProfileFileError(
+                f"{path}: {size / 1e6:.0f} MB is no measured profile (at most {MAX_PROFILE_FILE_BYTES / 1e6:.0f} MB)"
+            )
         raw = path.read_bytes()
     except OSError as err:
         raise ProfileFileError(f"{path}: cannot be read: {os_reason(err)}") from None
     lines = max(raw.count(b"\n"), raw.count(b"\r"))
     if lines > MAX_PROFILE_LINES:
-        raise ProfileFileError(f"{path}: {lines} lines is no measured profile (at most {MAX_PROFILE_LINES}, 20 m read "
-                               f"every 0.1 mm): thin it out or cut it to the section")
+        raise ProfileFileError(
+            f"{path}: {lines} lines is no measured profile (at most {MAX_PROFILE_LINES}, 20 m read "
+            f"every 0.1 mm): thin it out or cut it to the section"
+        )
     return raw
 
 
@@ -141,19 +144,23 @@ def decoded_lines(path, raw, notes):
             raise ProfileFileError(f"{path}: begins as UTF-16 text but is not") from None
         notes.append("read as UTF-16 text (Excel's 'Unicode text')")
     elif b"\0" in raw:
-        line = raw[:raw.index(b"\0")].count(b"\n") + 1
+        line = raw[: raw.index(b"\0")].count(b"\n") + 1
         raise ProfileFileError(f"{path}:{line}: holds NUL bytes: not a text file")
     else:
         try:
             text = raw.decode("utf-8-sig")
         except UnicodeDecodeError as err:
-            line = raw[:err.start].count(b"\n") + 1
+            line = raw[: err.start].count(b"\n") + 1
             encoding = "cp1252" if is_cp1252(raw) else "latin-1"
             text = raw.decode(encoding)
-            notes.append(f"not UTF-8 (line {line}): read as {encoding} text (a spreadsheet's Western European "
-                         f"encoding)")
-    return [(n, line) for n, line in enumerate(text.splitlines(), start=1)
-            if line.strip() and not line.lstrip().startswith("#")]
+            notes.append(
+                f"not UTF-8 (line {line}): read as {encoding} text (a spreadsheet's Western European encoding)"
+            )
+    return [
+        (n, line)
+        for n, line in enumerate(text.splitlines(), start=1)
+        if line.strip() and not line.lstrip().startswith("#")
+    ]
 
 
 def is_cp1252(raw):
@@ -171,9 +178,8 @@ def parse_profile(path, lines, value_name, notes):
     if first is None:
         raise ProfileFileError(f"{path}: needs at least two data rows")
     delimiter = find_delimiter(lines[first][1])
-    position, value = choose_columns(path, lines[:first], lines[first:first + 10], delimiter, value_name, notes)
-    for read, units, what in ((position, POSITION_UNITS, "position"),
-                              (value, VALUE_UNITS.get(value_name), value_name)):
+    position, value = choose_columns(path, lines[:first], lines[first : first + 10], delimiter, value_name, notes)
+    for read, units, what in ((position, POSITION_UNITS, "position"), (value, VALUE_UNITS.get(value_name), value_name)):
         if units and read.factor != units[DEFAULT_UNITS[what]]:
             notes.append(conversion_note(what, read.unit))
     return ordered_points(path, read_rows(path, lines[first:], delimiter, position, value, value_name, notes), notes)
@@ -184,8 +190,9 @@ def is_data_row(text):
     thousands separator counts: it is refused as a data row's cell)."""
     fields = split_fields(text, find_delimiter(text))
     numbers = sum(number(f, None) is not None for f in fields)
-    return numbers >= 2 or (numbers == 1 and len(fields) >= 2 and sum(f.lower() in MISSING_CELLS for f in fields)
-                            == len(fields) - 1)
+    return numbers >= 2 or (
+        numbers == 1 and len(fields) >= 2 and sum(f.lower() in MISSING_CELLS for f in fields) == len(fields) - 1
+    )
 
 
 def find_delimiter(text):
@@ -237,45 +244,67 @@ def choose_columns(path, above, data, delimiter, value_name, notes):
     width = max(data_width(split_fields(text, delimiter)) for _, text in data)
     if not above:
         if width != 2:
-            raise ProfileFileError(f"{path}:{first_row[0]}: {width} columns and no header line: name the columns in a "
-                                   f"header (e.g. 'position_mm,{value_name}') so that the right two are read")
-        return (Column(0, "column 1", "mm", POSITION_UNITS["mm"]),
-                Column(1, "column 2", DEFAULT_UNITS.get(value_name, ""), 1.0))
+            raise ProfileFileError(
+                f"{path}:{first_row[0]}: {width} columns and no header line: name the columns in a "
+                f"header (e.g. 'position_mm,{value_name}') so that the right two are read"
+            )
+        return (
+            Column(0, "column 1", "mm", POSITION_UNITS["mm"]),
+            Column(1, "column 2", DEFAULT_UNITS.get(value_name, ""), 1.0),
+        )
     h = header_line(path, above, delimiter, width, value_name, notes)
     lineno, text = above[h]
     names = header_names(text, delimiter, width)
     if width > len(names):
-        raise ProfileFileError(f"{path}:{first_row[0]}: {width} columns, but the header on line {lineno} names "
-                               f"{len(names)}: which are the position and {value_name}?")
+        raise ProfileFileError(
+            f"{path}:{first_row[0]}: {width} columns, but the header on line {lineno} names "
+            f"{len(names)}: which are the position and {value_name}?"
+        )
     units = split_fields(above[h + 1][1], delimiter) if h + 1 < len(above) else []
     if any(number(u, delimiter) is not None for u in units):
-        raise ProfileFileError(f"{path}:{above[h + 1][0]}: neither data nor the row of units below the header on line "
-                               f"{lineno}: {above[h + 1][1].strip()!r}")
+        raise ProfileFileError(
+            f"{path}:{above[h + 1][0]}: neither data nor the row of units below the header on line "
+            f"{lineno}: {above[h + 1][1].strip()!r}"
+        )
     position, value = named_columns(with_units(names, units), value_name)
     if position is None or value is None:
         if len(names) != 2:
-            raise ProfileFileError(f"{path}:{lineno}: cannot tell the position and {value_name} columns from the "
-                                   f"header {text.strip()!r} (name them, e.g. 'position_mm,{value_name}')")
+            raise ProfileFileError(
+                f"{path}:{lineno}: cannot tell the position and {value_name} columns from the "
+                f"header {text.strip()!r} (name them, e.g. 'position_mm,{value_name}')"
+            )
         position, value = 0, 1
-    cell = (lambda i: units[i] if i < len(units) else "")
-    return (column(path, lineno, names[position], position, cell(position), "position"),
-            column(path, lineno, names[value], value, cell(value), value_name))
+    cell = lambda i: units[i] if i < len(units) else ""
+    return (
+        column(path, lineno, names[position], position, cell(position), "position"),
+        column(path, lineno, names[value], value, cell(value), value_name),
+    )
 
 
 def header_line(path, above, delimiter, width, value_name, notes) -> int:
     """The index among the lines ``above`` the data of the header: the last that names the position and value
     columns (with the unit row below it, if any), or the only line; the lines above it are skipped with a note."""
     units_below = [split_fields(text, delimiter) for _, text in above[1:]] + [[]]
-    headers = [i for i, (_, text) in enumerate(above) if None not in named_columns(with_units(
-        header_names(text, delimiter, width), units_below[i] if i == len(above) - 2 else []), value_name)]
+    headers = [
+        i
+        for i, (_, text) in enumerate(above)
+        if None
+        not in named_columns(
+            with_units(header_names(text, delimiter, width), units_below[i] if i == len(above) - 2 else []), value_name
+        )
+    ]
     if not headers and len(above) > 1:
-        raise ProfileFileError(f"{path}:{above[0][0]}: cannot tell the header among lines {above[0][0]}-{above[-1][0]} "
-                               f"above the data: none names the position and {value_name} columns (name them, e.g. "
-                               f"'position_mm,{value_name}', or mark the other lines with '#')")
+        raise ProfileFileError(
+            f"{path}:{above[0][0]}: cannot tell the header among lines {above[0][0]}-{above[-1][0]} "
+            f"above the data: none names the position and {value_name} columns (name them, e.g. "
+            f"'position_mm,{value_name}', or mark the other lines with '#')"
+        )
     h = headers[-1] if headers else 0
     if h < len(above) - 2:
-        raise ProfileFileError(f"{path}:{above[h + 2][0]}: neither data nor the row of units below the header on line "
-                               f"{above[h][0]} (mark it with '#')")
+        raise ProfileFileError(
+            f"{path}:{above[h + 2][0]}: neither data nor the row of units below the header on line "
+            f"{above[h][0]} (mark it with '#')"
+        )
     if h:
         notes.append(f"skipped line(s) {above[0][0]}-{above[h - 1][0]} above the header on line {above[h][0]}")
     return h
@@ -316,8 +345,10 @@ def read_rows(path, lines, delimiter, position, value, value_name, notes):
             continue
         p = None if p_cell.lower() in MISSING_CELLS else cell_number(path, lineno, p_cell, position, delimiter)
         if p is None or math.isnan(p):
-            raise ProfileFileError(f"{path}:{lineno}: the position column {position.label} holds {p_cell!r} beside the "
-                                   f"{value_name} {v_cell!r}: every reading needs its position")
+            raise ProfileFileError(
+                f"{path}:{lineno}: the position column {position.label} holds {p_cell!r} beside the "
+                f"{value_name} {v_cell!r}: every reading needs its position"
+            )
         numbers.append(lineno)
         positions.append(p * position.factor)
         values.append(v * value.factor)
@@ -332,11 +363,14 @@ def cell_number(path, lineno, cell, column_of_cell, delimiter):
     value = number(cell, delimiter)
     if value is None:
         hint = " (a thousands separator? write the number without one)" if THOUSANDS.match(cell) else ""
-        raise ProfileFileError(f"{path}:{lineno}: expected numbers in the position and value columns, got {cell!r} in "
-                               f"the column {column_of_cell.label}{hint}")
+        raise ProfileFileError(
+            f"{path}:{lineno}: expected numbers in the position and value columns, got {cell!r} in "
+            f"the column {column_of_cell.label}{hint}"
+        )
     if not abs(value) <= MAX_CELL and not math.isnan(value):
-        raise ProfileFileError(f"{path}:{lineno}: the column {column_of_cell.label} must be finite (within "
-                               f"{MAX_CELL:.0e}), got {cell!r}")
+        raise ProfileFileError(
+            f"{path}:{lineno}: the column {column_of_cell.label} must be finite (within {MAX_CELL:.0e}), got {cell!r}"
+        )
     return value
 
 
@@ -350,13 +384,16 @@ def ordered_points(path, rows, notes):
     same = np.flatnonzero(steps == 0)
     if same.size:
         k = same[0]
-        raise ProfileFileError(f"{path}:{numbers[k + 1]}: the position of line {numbers[k]} again: a reading given "
-                               f"twice (or a position rounded in the export)")
+        raise ProfileFileError(
+            f"{path}:{numbers[k + 1]}: the position of line {numbers[k]} again: a reading given "
+            f"twice (or a position rounded in the export)"
+        )
     if np.all(steps < 0):
         notes.append("positions descend: read in increasing order")
         return positions[::-1].copy(), values[::-1].copy()
     back = np.flatnonzero(steps < 0)
     if back.size:
-        raise ProfileFileError(f"{path}:{numbers[back[0] + 1]}: positions must increase strictly (or descend "
-                               f"throughout)")
+        raise ProfileFileError(
+            f"{path}:{numbers[back[0] + 1]}: positions must increase strictly (or descend throughout)"
+        )
     return positions, values

@@ -10,8 +10,9 @@ import numpy as np
 from .profile_files import read_profile_points
 
 
-def weld_repair_hardness(x_m, parent_hv, variation_length_m, magnitude_hv, repair_centre_m, repair_length_m,
-                         weld_hv=None):
+def weld_repair_hardness(
+    x_m, parent_hv, variation_length_m, magnitude_hv, repair_centre_m, repair_length_m, weld_hv=None
+):
     """The lambda/Delta hardness of a weld repair (the paper's Figure 12 representation).
 
     Over u in [0, lambda] from each fusion line into the parent rail,
@@ -19,8 +20,11 @@ def weld_repair_hardness(x_m, parent_hv, variation_length_m, magnitude_hv, repai
     trough further out, H0 again at u = lambda; mirrored on both sides. Inside the
     repair (|X - centre| < L_r/2) the weld material has ``weld_hv`` (default H0).
     """
-    for name, value in (("parent_hv", parent_hv), ("variation_length_m", variation_length_m),
-                        ("repair_length_m", repair_length_m)):
+    for name, value in (
+        ("parent_hv", parent_hv),
+        ("variation_length_m", variation_length_m),
+        ("repair_length_m", repair_length_m),
+    ):
         if not np.isfinite(value) or value <= 0:
             raise ValueError(f"{name}: must be finite and > 0, got {value!r}")
     if not np.isfinite(magnitude_hv) or magnitude_hv < 0 or magnitude_hv / 2 >= parent_hv:

@@ -146,8 +146,10 @@ def edge_basis(xi_low, xi_high):
     singularity at the ends is averaged exactly over each cell."""
     low, high = np.asarray(xi_low, dtype=np.float64), np.asarray(xi_high, dtype=np.float64)
     width = high - low
-    return np.stack([(np.arcsin(high) - np.arcsin(low)) / width,
-                     (np.sqrt(1.0 - low * low) - np.sqrt(1.0 - high * high)) / width], axis=1)
+    return np.stack(
+        [(np.arcsin(high) - np.arcsin(low)) / width, (np.sqrt(1.0 - low * low) - np.sqrt(1.0 - high * high)) / width],
+        axis=1,
+    )
 
 
 def constrained_fit(response, relief, load):
@@ -213,7 +215,7 @@ def wear_smoothing():
     weights = np.array([math.comb(2 * RELIEF_PAD, i) for i in range(2 * RELIEF_PAD + 1)]) / 4.0**RELIEF_PAD
     smoothing = np.zeros((SAMPLES, RELIEF_CELLS))
     for j in range(SAMPLES):
-        smoothing[j, j:j + 2 * RELIEF_PAD + 1] = weights
+        smoothing[j, j : j + 2 * RELIEF_PAD + 1] = weights
     return smoothing
 
 
@@ -238,8 +240,10 @@ def edge_shifts(modes, p0_pa):
     trailing one by stretch - shift: near an end p0 sqrt(1 - xi^2) with the end moved out by e is, to first order,
     that plus p0 e / sqrt(2 (1 - |xi|)), which is what the edge modes' coefficients carry there."""
     limit = EDGE_SHIFT_LIMIT
-    return (min(max(float(modes[WEAR_MODES]) / p0_pa, -limit), limit),
-            min(max(float(modes[WEAR_MODES + 1]) / p0_pa, -limit), limit))
+    return (
+        min(max(float(modes[WEAR_MODES]) / p0_pa, -limit), limit),
+        min(max(float(modes[WEAR_MODES + 1]) / p0_pa, -limit), limit),
+    )
 
 
 def beta_position(beta):
@@ -320,9 +324,18 @@ def beta_position_ti(beta: ti.f64):
 
 
 @ti.func
-def relief_modes_ti(table: ti.template(), wear_table: ti.template(), rows: ti.template(), profile: ProfileRow,
-                    a: ti.f64, b: ti.f64, centre: ti.f64, contact_modulus: ti.f64, x_wheel: ti.f64,
-                    wheel_radius: ti.f64):
+def relief_modes_ti(
+    table: ti.template(),
+    wear_table: ti.template(),
+    rows: ti.template(),
+    profile: ProfileRow,
+    a: ti.f64,
+    b: ti.f64,
+    centre: ti.f64,
+    contact_modulus: ti.f64,
+    x_wheel: ti.f64,
+    wheel_radius: ti.f64,
+):
     """Twin of :func:`tabulated_modes` on a member's profile in the contact rows, by both tables at once (one
     sampling of the relief): (MODES modes of ``table``, WEAR_ROWS of ``wear_table``)."""
     k, w = beta_position_ti(b / a)
@@ -330,11 +343,25 @@ def relief_modes_ti(table: ti.template(), wear_table: ti.template(), rows: ti.te
     width = 2.0 * a / SAMPLES
     modes = ti.Vector([0.0] * MODES)
     wear_modes = ti.Vector([0.0] * WEAR_ROWS)
-    lower = integral_at_ti(rows, profile.r, profile.height, profile.integral, profile.x0, profile.dx,
-                           centre + a * (-1.0 - RELIEF_PAD * 2.0 / SAMPLES))
+    lower = integral_at_ti(
+        rows,
+        profile.r,
+        profile.height,
+        profile.integral,
+        profile.x0,
+        profile.dx,
+        centre + a * (-1.0 - RELIEF_PAD * 2.0 / SAMPLES),
+    )
     for j in range(RELIEF_CELLS):
-        upper = integral_at_ti(rows, profile.r, profile.height, profile.integral, profile.x0, profile.dx,
-                               centre + a * (-1.0 + (j + 1 - RELIEF_PAD) * 2.0 / SAMPLES))
+        upper = integral_at_ti(
+            rows,
+            profile.r,
+            profile.height,
+            profile.integral,
+            profile.x0,
+            profile.dx,
+            centre + a * (-1.0 + (j + 1 - RELIEF_PAD) * 2.0 / SAMPLES),
+        )
         x = centre + a * (-1.0 + (j + 0.5 - RELIEF_PAD) * 2.0 / SAMPLES) - x_wheel
         relief = (upper - lower) / width - level - x * x / (2.0 * wheel_radius)
         lower = upper
@@ -360,5 +387,7 @@ def resolved_peak_ti(modes: ti.template(), p0: ti.f64) -> ti.f64:
 def edge_shifts_ti(modes: ti.template(), p0: ti.f64):
     """Twin of :func:`edge_shifts`."""
     limit = EDGE_SHIFT_LIMIT
-    return (ti.min(ti.max(modes[WEAR_MODES] / p0, -limit), limit),
-            ti.min(ti.max(modes[WEAR_MODES + 1] / p0, -limit), limit))
+    return (
+        ti.min(ti.max(modes[WEAR_MODES] / p0, -limit), limit),
+        ti.min(ti.max(modes[WEAR_MODES + 1] / p0, -limit), limit),
+    )

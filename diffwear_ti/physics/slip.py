@@ -8,15 +8,19 @@ s is the slip velocity over V, dimensionless and >= 0 (its direction is sign(xi)
 With c_x = 1 this is Carter's exact 2D solution.
 """
 
-
 import numpy as np
 import taichi as ti
 
 
 def slip_gradient(p0_pa, a0_m, friction_coefficient, shear_modulus_pa, poisson_ratio, cx):
     """K = 2 (1 - nu) mu p0 / (c_x G a0), 1/m."""
-    return 2.0 * (1.0 - poisson_ratio) * friction_coefficient * np.asarray(p0_pa, dtype=np.float64) / (
-        np.asarray(cx, dtype=np.float64) * shear_modulus_pa * np.asarray(a0_m, dtype=np.float64))
+    return (
+        2.0
+        * (1.0 - poisson_ratio)
+        * friction_coefficient
+        * np.asarray(p0_pa, dtype=np.float64)
+        / (np.asarray(cx, dtype=np.float64) * shear_modulus_pa * np.asarray(a0_m, dtype=np.float64))
+    )
 
 
 def slip_half_length(creepage, slip_gradient_1_m):
@@ -119,8 +123,9 @@ def slip_zone_masses(p0_pa, a0_m, d0_m, creepage, slip_gradient_1_m, d_arc, d_cu
 
 
 @ti.func
-def slip_zone_mass_ti(p0: ti.f64, a0: ti.f64, d0: ti.f64, xi: ti.f64, k: ti.f64, d_arc: ti.f64,
-                      d_cube: ti.f64) -> ti.f64:
+def slip_zone_mass_ti(
+    p0: ti.f64, a0: ti.f64, d0: ti.f64, xi: ti.f64, k: ti.f64, d_arc: ti.f64, d_cube: ti.f64
+) -> ti.f64:
     """Twin of one entry of :func:`slip_zone_masses` (xi >= 0)."""
     result = 0.0
     if d0 < a0:

@@ -26,8 +26,9 @@ def static_patch(config: Config, vehicle: Vehicle):
 
 @functools.lru_cache(maxsize=4096)
 def _static_patch(rail, vehicle: Vehicle):
-    A, B = hertz.wheel_rail_curvatures(vehicle.wheel_radius_m, 0.0, rail.crown_radius_m,
-                                       vehicle.wheel_transverse_radius_m)
+    A, B = hertz.wheel_rail_curvatures(
+        vehicle.wheel_radius_m, 0.0, rail.crown_radius_m, vehicle.wheel_transverse_radius_m
+    )
     out = hertz.hertz_ellipse(vehicle.static_wheel_load_n, A, B, rail.youngs_modulus_pa, rail.poisson_ratio)
     return {k: float(v) for k, v in out.items()}
 
@@ -42,13 +43,16 @@ def steady_creepage(config: Config, vehicle: Vehicle, friction_coefficient=None)
 @functools.lru_cache(maxsize=4096)
 def _steady_creepage(rail, mu: float, vehicle: Vehicle) -> float:
     patch = _static_patch(rail, vehicle)
-    xs = creep.saturation_creepage(vehicle.static_wheel_load_n, patch["a_m"], patch["b_m"], mu,
-                                   rail.shear_modulus_pa, rail.poisson_ratio)
+    xs = creep.saturation_creepage(
+        vehicle.static_wheel_load_n, patch["a_m"], patch["b_m"], mu, rail.shear_modulus_pa, rail.poisson_ratio
+    )
     try:
         return float(creep.carter_creepage(vehicle.tractive_force_n, vehicle.static_wheel_load_n, xs, mu))
     except ValueError:
-        raise ValueError(f"vehicle.tractive_torque_n_m: {vehicle.name}'s torque {vehicle.tractive_torque_n_m} N m "
-                         f"exceeds the adhesion mu N R at the static load") from None
+        raise ValueError(
+            f"vehicle.tractive_torque_n_m: {vehicle.name}'s torque {vehicle.tractive_torque_n_m} N m "
+            f"exceeds the adhesion mu N R at the static load"
+        ) from None
 
 
 def steady_wear(config: Config, vehicle: Vehicle, hardness_hv=None) -> dict:
@@ -62,16 +66,22 @@ def steady_wear(config: Config, vehicle: Vehicle, hardness_hv=None) -> dict:
     a, p0 = patch["a_m"], patch["p0_pa"]
     xi = steady_creepage(config, vehicle)
     cx = float(hertz.strip_slip_coefficient(a / patch["b_m"], rail.poisson_ratio, config.contact.cx_mode))
-    k_slip = float(slip.slip_gradient(p0, a, config.contact.friction_coefficient, rail.shear_modulus_pa,
-                                      rail.poisson_ratio, cx))
+    k_slip = float(
+        slip.slip_gradient(p0, a, config.contact.friction_coefficient, rail.shear_modulus_pa, rail.poisson_ratio, cx)
+    )
     x = np.linspace(-a, a, PATCH_POINTS)
     s = slip.slip(x, xi, a, k_slip)
     p = slip.pressure(x, p0, a)
     k = archard_coefficient(s * vehicle.speed_m_s, p, hardness, config.wear)
     scale = config.wear.coefficient_scale * (hardness / rail.hardness_hv) ** (-config.wear.hardness_exponent)
     per_passage = float(scale * np.trapezoid(k * p * s, x) / (hardness * HV_TO_PA))
-    return {"creepage": xi, "cx": cx, "slip_zone_m": 2 * xi / k_slip, "wear_per_passage_m": per_passage,
-                "wear_per_mgt_m": per_passage * vehicle.axles_per_mgt()}
+    return {
+        "creepage": xi,
+        "cx": cx,
+        "slip_zone_m": 2 * xi / k_slip,
+        "wear_per_passage_m": per_passage,
+        "wear_per_mgt_m": per_passage * vehicle.axles_per_mgt(),
+    }
 
 
 def flat_rail_wear_per_mgt_m(config: Config, hardness_hv=None) -> float:

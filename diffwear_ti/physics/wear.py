@@ -10,7 +10,6 @@ velocity. Jendel's map gives k by regime:
 Frictional work (T-gamma), the alternative: dw = k_fw q(x) s(x) V dt, q the traction.
 """
 
-
 import numpy as np
 import taichi as ti
 
@@ -21,26 +20,33 @@ from .geometry import grid_value_ti
 from .resolved_pressure import WEAR_MODES, edge_shifts, edge_shifts_ti, mode_sum, mode_sum_ti
 from .slip import pressure_ti, slip_ti, slip_zone_angle_steps, slip_zone_mass_ti, slip_zone_masses
 
-WEAR_LAW = Layout("wear law", [
-    ("k_mild", "-", "K1, slip velocity below the mild limit"),
-    ("k_severe", "-", "K2, slip velocity between the limits"),
-    ("k_fast", "-", "K3, slip velocity above the severe limit"),
-    ("k_catastrophic", "-", "K4, pressure above the pressure limit"),
-    ("mild_limit_m_s", "m/s", "slip velocity where K1 gives way to K2"),
-    ("severe_limit_m_s", "m/s", "slip velocity where K2 gives way to K3"),
-    ("pressure_hardness_limit", "-", "p / H from which K4 applies"),
-    ("frictional_work_rate_m2_n", "m^2/N", "frictional-work law: depth per frictional energy per area"),
-])
+WEAR_LAW = Layout(
+    "wear law",
+    [
+        ("k_mild", "-", "K1, slip velocity below the mild limit"),
+        ("k_severe", "-", "K2, slip velocity between the limits"),
+        ("k_fast", "-", "K3, slip velocity above the severe limit"),
+        ("k_catastrophic", "-", "K4, pressure above the pressure limit"),
+        ("mild_limit_m_s", "m/s", "slip velocity where K1 gives way to K2"),
+        ("severe_limit_m_s", "m/s", "slip velocity where K2 gives way to K3"),
+        ("pressure_hardness_limit", "-", "p / H from which K4 applies"),
+        ("frictional_work_rate_m2_n", "m^2/N", "frictional-work law: depth per frictional energy per area"),
+    ],
+)
 
 
 def wear_law_row(wear_law):
     """The ``WEAR_LAW`` row of a :class:`~diffwear_ti.config.groups.WearLaw`."""
     return WEAR_LAW.pack(
-        k_mild=wear_law.k_mild, k_severe=wear_law.k_severe, k_fast=wear_law.k_fast,
-        k_catastrophic=wear_law.k_catastrophic, mild_limit_m_s=wear_law.slip_velocity_mild_limit_m_s,
+        k_mild=wear_law.k_mild,
+        k_severe=wear_law.k_severe,
+        k_fast=wear_law.k_fast,
+        k_catastrophic=wear_law.k_catastrophic,
+        mild_limit_m_s=wear_law.slip_velocity_mild_limit_m_s,
         severe_limit_m_s=wear_law.slip_velocity_severe_limit_m_s,
         pressure_hardness_limit=wear_law.pressure_hardness_limit,
-        frictional_work_rate_m2_n=wear_law.frictional_work_rate_m2_n)
+        frictional_work_rate_m2_n=wear_law.frictional_work_rate_m2_n,
+    )
 
 
 def archard_coefficient(slip_velocity_m_s, pressure_pa, hardness_hv, wear_law):
@@ -48,14 +54,16 @@ def archard_coefficient(slip_velocity_m_s, pressure_pa, hardness_hv, wear_law):
     v = np.abs(np.asarray(slip_velocity_m_s, dtype=np.float64))
     p = np.asarray(pressure_pa, dtype=np.float64)
     h_pa = np.asarray(hardness_hv, dtype=np.float64) * HV_TO_PA
-    k = np.where(v < wear_law.slip_velocity_mild_limit_m_s, wear_law.k_mild,
-                 np.where(v <= wear_law.slip_velocity_severe_limit_m_s, wear_law.k_severe, wear_law.k_fast))
+    k = np.where(
+        v < wear_law.slip_velocity_mild_limit_m_s,
+        wear_law.k_mild,
+        np.where(v <= wear_law.slip_velocity_severe_limit_m_s, wear_law.k_severe, wear_law.k_fast),
+    )
     return np.where(p >= wear_law.pressure_hardness_limit * h_pa, wear_law.k_catastrophic, k)
 
 
 @ti.func
-def archard_coefficient_ti(slip_velocity: ti.f64, pressure: ti.f64, hardness_hv: ti.f64,
-                           law: ti.template()) -> ti.f64:
+def archard_coefficient_ti(slip_velocity: ti.f64, pressure: ti.f64, hardness_hv: ti.f64, law: ti.template()) -> ti.f64:
     """Twin of :func:`archard_coefficient` for one point; ``law`` a ``WEAR_LAW`` row."""
     v = ti.abs(slip_velocity)
     k = law[WEAR_LAW.k_fast]
@@ -78,8 +86,11 @@ def archard_depth_rate(pressure_pa, slip, speed_m_s, hardness_hv, wear_law):
 
 def frictional_work_depth_rate(traction_pa, slip, speed_m_s, wear_law):
     """Frictional-work wear depth rate dw/dt = k_fw |q| s V, m/s."""
-    return wear_law.frictional_work_rate_m2_n * np.abs(np.asarray(traction_pa, dtype=np.float64)) * (
-        np.asarray(slip, dtype=np.float64) * speed_m_s)
+    return (
+        wear_law.frictional_work_rate_m2_n
+        * np.abs(np.asarray(traction_pa, dtype=np.float64))
+        * (np.asarray(slip, dtype=np.float64) * speed_m_s)
+    )
 
 
 def wear_depth_rate(pressure_pa, traction_pa, slip, speed_m_s, hardness_hv, wear_law):
@@ -99,8 +110,21 @@ SLIP_ARC_STEPS, SLIP_CUBE_STEPS = slip_zone_angle_steps(WEAR_SUBINTERVALS)
 _ARC_STEPS, _CUBE_STEPS = SLIP_ARC_STEPS.tolist(), SLIP_CUBE_STEPS.tolist()  # the kernel's constants
 
 
-def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed_m_s, dt_s, mu,
-                      hardness_at, wear_law, at_contact_point=False, scale_at=None, pressure_modes=None):
+def step_wear_volumes(
+    place_x_m,
+    p0_pa,
+    a0_m,
+    creepage,
+    slip_gradient_1_m,
+    speed_m_s,
+    dt_s,
+    mu,
+    hardness_at,
+    wear_law,
+    at_contact_point=False,
+    scale_at=None,
+    pressure_modes=None,
+):
     """Worn volume per unit width (m^2) of one time step's slip zone, per sub-interval, and where it lands.
 
     hardness_at: a function of the global position (m) returning HV; scale_at (optional): the factor on the
@@ -119,7 +143,8 @@ def step_wear_volumes(place_x_m, p0_pa, a0_m, creepage, slip_gradient_1_m, speed
     modes_p0, modes_a, offset = p0_pa, a0_m, 0.0
     if pressure_modes is not None:
         place_x_m, p0_pa, a0_m, slip_gradient_1_m, offset = edge_corrected_patch(
-            place_x_m, p0_pa, a0_m, slip_gradient_1_m, pressure_modes)
+            place_x_m, p0_pa, a0_m, slip_gradient_1_m, pressure_modes
+        )
     d0 = xi / slip_gradient_1_m
     lo, hi = sl.slip_zone(a0_m, d0)
     edges = lo + (hi - lo) * np.arange(q + 1) / q
@@ -223,10 +248,25 @@ def subinterval_mass_ti(patch: SlipPatch, d_arc: ti.f64, d_cube: ti.f64) -> ti.f
 
 
 @ti.func
-def subinterval_wear_ti(patch: SlipPatch, mass: ti.f64, mid: ti.f64, ratio: ti.f64, speed: ti.f64,
-                        dt: ti.f64, mu: ti.f64, hardness: ti.template(), scale: ti.template(), hardness_start: ti.i32,
-                        n_grid: ti.i32, grid_x0: ti.f64, grid_dx: ti.f64, law: ti.template(),
-                        frictional_work: ti.template(), at_contact_point: ti.template(), scaled: ti.template()):
+def subinterval_wear_ti(
+    patch: SlipPatch,
+    mass: ti.f64,
+    mid: ti.f64,
+    ratio: ti.f64,
+    speed: ti.f64,
+    dt: ti.f64,
+    mu: ti.f64,
+    hardness: ti.template(),
+    scale: ti.template(),
+    hardness_start: ti.i32,
+    n_grid: ti.i32,
+    grid_x0: ti.f64,
+    grid_dx: ti.f64,
+    law: ti.template(),
+    frictional_work: ti.template(),
+    at_contact_point: ti.template(),
+    scaled: ti.template(),
+):
     """(position, volume) of the sub-interval centred at local x = mid that carries ``mass`` = its integral
     of p s, the pressure there the ellipse's times ``ratio`` (the resolved pressure's :func:`resolved_ratio_ti`,
     else 1): the twin of one entry of :func:`step_wear_volumes`."""
@@ -290,8 +330,16 @@ def deposit(wear_row_m, x0_m, dx_m, positions_m, volumes_m2, travel_m):
 
 
 @ti.func
-def deposit_ti(wear: ti.template(), row_start: ti.i32, n: ti.i32, x0: ti.f64, dx: ti.f64, position: ti.f64,
-               volume: ti.f64, travel: ti.f64):
+def deposit_ti(
+    wear: ti.template(),
+    row_start: ti.i32,
+    n: ti.i32,
+    x0: ti.f64,
+    dx: ti.f64,
+    position: ti.f64,
+    volume: ti.f64,
+    travel: ti.f64,
+):
     """Twin of :func:`deposit` for one volume, into the n points of ``wear`` from ``row_start`` (a flat table
     of rows)."""
     t_lo, t_hi = (position - travel - x0) / dx, (position - x0) / dx

@@ -20,21 +20,43 @@ from ..results.schema import PLASTIC_DIAGNOSTICS
 from ..results.status import first_mgt_cell, runaways, statuses
 from .figures import plot_weld
 
-FIT_COLUMNS = ("fitted_lambda_mm", "fitted_delta_hv", "fitted_lambda_before_mm", "fitted_lambda_after_mm",
-               "fitted_delta_before_hv", "fitted_delta_after_hv", "fitted_repair_length_mm", "fitted_parent_hv",
-               "fitted_weld_hv", "fit_rms_hv")
+FIT_COLUMNS = (
+    "fitted_lambda_mm",
+    "fitted_delta_hv",
+    "fitted_lambda_before_mm",
+    "fitted_lambda_after_mm",
+    "fitted_delta_before_hv",
+    "fitted_delta_after_hv",
+    "fitted_repair_length_mm",
+    "fitted_parent_hv",
+    "fitted_weld_hv",
+    "fit_rms_hv",
+)
 """The traverse read as the paper's lambda/Delta weld repair (physics.hardness_fit): lambda and Delta the larger
 of the two sides', each side's own, the repair's length, the parent's and the weld metal's hardness, and the rms
 of the readings about the fit (about the measurement scatter where the shape fits)."""
 
 ASSESSMENT_COLUMNS = (
-    "weld", "hardness_csv", "geometry_csv", "traverse_from_mm", "traverse_to_mm", "min_hardness_hv",
-    "max_hardness_hv") + FIT_COLUMNS + (
-    "service_mgt", "status", "first_mgt_over_flatness_limit", "first_mgt_over_gradient_limit",
-    "first_mgt_over_ramp_limit", "limiting_metric", "limiting_x_mm", "final_max_vertical_deviation_mm",
-    "final_max_abs_gradient_mrad", "final_ramp_angle_change_mrad", "flatness_limit_mm", "gradient_limit_mrad",
-    "ramp_limit_mrad") + tuple(name for _, name in PLASTIC_DIAGNOSTICS) + tuple(
-    f"{name}_x_mm" for _, name in PLASTIC_DIAGNOSTICS)
+    ("weld", "hardness_csv", "geometry_csv", "traverse_from_mm", "traverse_to_mm", "min_hardness_hv", "max_hardness_hv")
+    + FIT_COLUMNS
+    + (
+        "service_mgt",
+        "status",
+        "first_mgt_over_flatness_limit",
+        "first_mgt_over_gradient_limit",
+        "first_mgt_over_ramp_limit",
+        "limiting_metric",
+        "limiting_x_mm",
+        "final_max_vertical_deviation_mm",
+        "final_max_abs_gradient_mrad",
+        "final_ramp_angle_change_mrad",
+        "flatness_limit_mm",
+        "gradient_limit_mrad",
+        "ramp_limit_mrad",
+    )
+    + tuple(name for _, name in PLASTIC_DIAGNOSTICS)
+    + tuple(f"{name}_x_mm" for _, name in PLASTIC_DIAGNOSTICS)
+)
 
 
 def envelope_columns(statistics):
@@ -45,20 +67,31 @@ def envelope_columns(statistics):
 def traverse_columns(weld):
     """The traverse's span, its extremes and its fitted weld repair."""
     points, hardness, fit = fitted_repair(weld)
-    row = {"traverse_from_mm": f"{1e3 * points[0]:g}", "traverse_to_mm": f"{1e3 * points[-1]:g}",
-               "min_hardness_hv": f"{hardness.min():g}", "max_hardness_hv": f"{hardness.max():g}"}
+    row = {
+        "traverse_from_mm": f"{1e3 * points[0]:g}",
+        "traverse_to_mm": f"{1e3 * points[-1]:g}",
+        "min_hardness_hv": f"{hardness.min():g}",
+        "max_hardness_hv": f"{hardness.max():g}",
+    }
     if fit is None:
         return row | {c: "" for c in FIT_COLUMNS}, None
-    weld_hv = np.nanmean([fit.before.weld_hv, fit.after.weld_hv]) if np.isfinite(
-        [fit.before.weld_hv, fit.after.weld_hv]).any() else np.nan
-    row.update(fitted_lambda_mm=f"{1e3 * fit.variation_length_m:.1f}", fitted_delta_hv=f"{fit.magnitude_hv:.0f}",
-               fitted_lambda_before_mm=f"{1e3 * fit.before.variation_length_m:.1f}",
-               fitted_lambda_after_mm=f"{1e3 * fit.after.variation_length_m:.1f}",
-               fitted_delta_before_hv=f"{fit.before.magnitude_hv:.0f}",
-               fitted_delta_after_hv=f"{fit.after.magnitude_hv:.0f}",
-               fitted_repair_length_mm=f"{1e3 * fit.repair_length_m:.1f}",
-               fitted_parent_hv=f"{0.5 * (fit.before.parent_hv + fit.after.parent_hv):.0f}",
-               fitted_weld_hv="" if np.isnan(weld_hv) else f"{weld_hv:.0f}", fit_rms_hv=f"{fit.rms_hv:.2g}")
+    weld_hv = (
+        np.nanmean([fit.before.weld_hv, fit.after.weld_hv])
+        if np.isfinite([fit.before.weld_hv, fit.after.weld_hv]).any()
+        else np.nan
+    )
+    row.update(
+        fitted_lambda_mm=f"{1e3 * fit.variation_length_m:.1f}",
+        fitted_delta_hv=f"{fit.magnitude_hv:.0f}",
+        fitted_lambda_before_mm=f"{1e3 * fit.before.variation_length_m:.1f}",
+        fitted_lambda_after_mm=f"{1e3 * fit.after.variation_length_m:.1f}",
+        fitted_delta_before_hv=f"{fit.before.magnitude_hv:.0f}",
+        fitted_delta_after_hv=f"{fit.after.magnitude_hv:.0f}",
+        fitted_repair_length_mm=f"{1e3 * fit.repair_length_m:.1f}",
+        fitted_parent_hv=f"{0.5 * (fit.before.parent_hv + fit.after.parent_hv):.0f}",
+        fitted_weld_hv="" if np.isnan(weld_hv) else f"{weld_hv:.0f}",
+        fit_rms_hv=f"{fit.rms_hv:.2g}",
+    )
     return row, fit
 
 
@@ -75,18 +108,22 @@ def limit_columns(result, v, over, limits, broken, stopped=None):
     for name in LIMIT_METRICS:
         applied = name in over and not (name == "ramp" and limits[v].ramp_change_mrad <= 0)
         first = over[name][v] if applied else np.inf
-        row[f"first_mgt_over_{name}_limit"] = "not applied" if not applied else first_mgt_cell(
-            first, stopped, lambda mgt: beyond_text(mgt, life))
+        row[f"first_mgt_over_{name}_limit"] = (
+            "not applied" if not applied else first_mgt_cell(first, stopped, lambda mgt: beyond_text(mgt, life))
+        )
     broken = [e for e in broken if stopped is None or e.mgt < stopped[1]]
     if broken:
         row.update(limiting_metric=broken[0].limit, limiting_x_mm=f"{1e3 * broken[0].x_from_weld_m:.1f}")
     else:
         row.update(limiting_metric="none" if stopped is None else NO_VERDICT, limiting_x_mm="")
-    row.update(final_max_vertical_deviation_mm=f"{result.metrics['vertical_deviation_mm'][-1, v]:.6g}",
-               final_max_abs_gradient_mrad=f"{result.metrics['max_gradient_mrad'][-1, v]:.6g}",
-               final_ramp_angle_change_mrad=f"{result.metrics['ramp_angle_change_mrad'][-1, v]:.6g}",
-               flatness_limit_mm=f"{limits[v].flatness_mm:g}", gradient_limit_mrad=f"{limits[v].gradient_mrad:.6g}",
-               ramp_limit_mrad=f"{limits[v].ramp_change_mrad:g}")
+    row.update(
+        final_max_vertical_deviation_mm=f"{result.metrics['vertical_deviation_mm'][-1, v]:.6g}",
+        final_max_abs_gradient_mrad=f"{result.metrics['max_gradient_mrad'][-1, v]:.6g}",
+        final_ramp_angle_change_mrad=f"{result.metrics['ramp_angle_change_mrad'][-1, v]:.6g}",
+        flatness_limit_mm=f"{limits[v].flatness_mm:g}",
+        gradient_limit_mrad=f"{limits[v].gradient_mrad:.6g}",
+        ramp_limit_mrad=f"{limits[v].ramp_change_mrad:g}",
+    )
     return row
 
 
@@ -116,11 +153,15 @@ def assessment_rows(result, welds, envelope=None):
         row.update(limit_columns(result, v, over, limits, broken[v], stopped[v]))
         row.update(plastic_columns(result, v))
         if CRACK_LIMIT in over:
-            row["first_mgt_crack_initiated"] = first_mgt_cell(over[CRACK_LIMIT][v], stopped[v],
-                                                              lambda mgt: beyond_text(mgt, result.mgt[-1]))
+            row["first_mgt_crack_initiated"] = first_mgt_cell(
+                over[CRACK_LIMIT][v], stopped[v], lambda mgt: beyond_text(mgt, result.mgt[-1])
+            )
         for stat, envelope_rows in (envelope or {}).items():
-            judged, verdict = (None, "no fit of lambda and Delta") if fit is None else envelope_verdict(
-                envelope_rows, fit.variation_length_m, fit.magnitude_hv)
+            judged, verdict = (
+                (None, "no fit of lambda and Delta")
+                if fit is None
+                else envelope_verdict(envelope_rows, fit.variation_length_m, fit.magnitude_hv)
+            )
             row[f"envelope_{stat}_delta_hv"] = "" if judged is None else f"{judged.magnitude_hv:g}"
             row[f"envelope_{stat}_verdict"] = verdict
         rows.append(row)
@@ -160,8 +201,10 @@ def write_welds(result, welds, out, envelope=None):
     first = [True] * len(welds)
     if has_draws(result):
         by_name = {w.name: w for w in welds}
-        welds = [dataclasses.replace(by_name[case], name=name)
-                 for case, name in zip(result.swept["case"], result.variant_names)]
+        welds = [
+            dataclasses.replace(by_name[case], name=name)
+            for case, name in zip(result.swept["case"], result.variant_names)
+        ]
         first = [draw == 0 for draw in result.swept[DRAW_KEY]]
     rows, fits = assessment_rows(result, welds, envelope)
     paths = [write_assessment(rows, out, envelope)]
@@ -170,9 +213,14 @@ def write_welds(result, welds, out, envelope=None):
         if not first[v]:
             continue
         paths += plot_weld(result, v, row, out)
-        text = "lambda and Delta not fitted (a side of the weld centre is not measured)" if fit is None else (
-            f"fitted lambda {row['fitted_lambda_mm']} mm, Delta {row['fitted_delta_hv']} HV, repair "
-            f"{row['fitted_repair_length_mm']} mm (the readings within {row['fit_rms_hv']} HV rms of the fit)")
+        text = (
+            "lambda and Delta not fitted (a side of the weld centre is not measured)"
+            if fit is None
+            else (
+                f"fitted lambda {row['fitted_lambda_mm']} mm, Delta {row['fitted_delta_hv']} HV, repair "
+                f"{row['fitted_repair_length_mm']} mm (the readings within {row['fit_rms_hv']} HV rms of the fit)"
+            )
+        )
         lines.append(f"  {row['weld']}: {text}")
         lines += [f"    envelope ({stat}): {row[f'envelope_{stat}_verdict']}" for stat in envelope or {}]
     return paths, lines

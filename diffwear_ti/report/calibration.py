@@ -30,13 +30,31 @@ def write_calibration_csv(path, fit, parameters):
         w.writerow(list(CALIBRATION_COLUMNS) + [correlation_column(k) for k in keys])
         for k, (p, e) in enumerate(zip(parameters, fit.estimates)):
             prior = f"lognormal(median {p.prior_median:g}, sigma_log {p.prior_sigma_log:g})" if p.has_prior else "none"
-            spread = [number(e.standard_error), number(e.lower_95, 9), number(e.upper_95, 9)] if e.identifiable else [
-                "", "", ""]
-            w.writerow([p.key, number(e.value, 9), *spread, f"{p.lower:g}", f"{p.upper:g}", prior,
-                        "yes" if e.identifiable else "no", e.at_bound or "no", e.note,
-                        f"{1e6 * fit.residual_rms_m:.4g}", fit.points,
-                        fit.welds, fit.profiles, fit.iterations, "yes" if fit.converged else "no"]
-                       + [number(fit.correlation[k, j], 6) for j in range(len(keys))])
+            spread = (
+                [number(e.standard_error), number(e.lower_95, 9), number(e.upper_95, 9)]
+                if e.identifiable
+                else ["", "", ""]
+            )
+            w.writerow(
+                [
+                    p.key,
+                    number(e.value, 9),
+                    *spread,
+                    f"{p.lower:g}",
+                    f"{p.upper:g}",
+                    prior,
+                    "yes" if e.identifiable else "no",
+                    e.at_bound or "no",
+                    e.note,
+                    f"{1e6 * fit.residual_rms_m:.4g}",
+                    fit.points,
+                    fit.welds,
+                    fit.profiles,
+                    fit.iterations,
+                    "yes" if fit.converged else "no",
+                ]
+                + [number(fit.correlation[k, j], 6) for j in range(len(keys))]
+            )
     return Path(path)
 
 
@@ -46,9 +64,21 @@ def write_profiles_csv(path, fits):
     with csv_writer(path) as w:
         w.writerow(PROFILE_COLUMNS)
         for f in fits:
-            w.writerow([f.weld, f"{f.mgt:g}", Path(f.path).name, f"{1e3 * f.from_m:.6g}", f"{1e3 * f.to_m:.6g}",
-                        f.points, f"{f.coverage:.4g}", f"{1e6 * f.measured_rms_m:.4g}", f"{1e6 * f.model_rms_m:.4g}",
-                        f"{1e6 * f.residual_rms_m:.4g}", f"{1e6 * f.scatter_m:.4g}"])
+            w.writerow(
+                [
+                    f.weld,
+                    f"{f.mgt:g}",
+                    Path(f.path).name,
+                    f"{1e3 * f.from_m:.6g}",
+                    f"{1e3 * f.to_m:.6g}",
+                    f.points,
+                    f"{f.coverage:.4g}",
+                    f"{1e6 * f.measured_rms_m:.4g}",
+                    f"{1e6 * f.model_rms_m:.4g}",
+                    f"{1e6 * f.residual_rms_m:.4g}",
+                    f"{1e6 * f.scatter_m:.4g}",
+                ]
+            )
     return Path(path)
 
 
@@ -69,8 +99,9 @@ def write_calibration_toml(path, data, welds, parameters, fit):
         if not e.identifiable:
             head.append(f"# {e.key} = {e.value:g} is not identified by the profiles ({e.note}): no fitted value")
     if len(head) > 1:
-        head.append("# so the values above are not a calibration of those keys: widen the bounds, fix the keys, or "
-                    "measure more")
+        head.append(
+            "# so the values above are not a calibration of those keys: widen the bounds, fix the keys, or measure more"
+        )
     atomic_write_text(path, "\n".join(head) + "\n" + text)
     return Path(path)
 
@@ -90,8 +121,16 @@ def plot_calibration(out_dir, result, welds):
             x = profile.x_from_weld_m[keep]
             measured = detrended(x, profile.height_m[keep])
             misfit = profile_misfit(result, v, profile)
-            top.plot(1e3 * x, 1e3 * measured, ".", ms=2, color=colour, alpha=0.6, zorder=1,
-                     label=f"measured, {profile.mgt:g} MGT")
+            top.plot(
+                1e3 * x,
+                1e3 * measured,
+                ".",
+                ms=2,
+                color=colour,
+                alpha=0.6,
+                zorder=1,
+                label=f"measured, {profile.mgt:g} MGT",
+            )
             top.plot(1e3 * x, 1e3 * (measured - misfit), "-", lw=1.2, color="black", zorder=3)
             top.plot(1e3 * x, 1e3 * (measured - misfit), "-", lw=0.6, color=colour, zorder=4)
             bottom.plot(1e3 * x, 1e6 * misfit, ".", ms=2, color=colour)
@@ -112,33 +151,48 @@ SCATTER_WARNING = 3.0
 def summary_lines(fit, parameters, profile_fits=()):
     """The terminal's lines of a calibration: the fit, each estimate (or why it is none, or the bound it ended
     at), the pairs correlated beyond 0.9, and the residual against the profiles' own scatter."""
-    lines = [f"  calibrate: {fit.welds} weld(s), {fit.profiles} profile(s), {fit.points} points; residual "
-             f"{1e6 * fit.residual_rms_m:.3g} µm rms; {fit.iterations} iteration(s)"
-             + ("" if fit.converged else " (not converged: see calibrate.max_iterations)")]
+    lines = [
+        f"  calibrate: {fit.welds} weld(s), {fit.profiles} profile(s), {fit.points} points; residual "
+        f"{1e6 * fit.residual_rms_m:.3g} µm rms; {fit.iterations} iteration(s)"
+        + ("" if fit.converged else " (not converged: see calibrate.max_iterations)")
+    ]
     scatter = [f.scatter_m for f in profile_fits if math.isfinite(f.scatter_m)]
     if scatter:
         own = math.sqrt(sum(v * v for v in scatter) / len(scatter))
-        lines.append(f"  the profiles' own point-to-point scatter: {1e6 * own:.3g} µm rms"
-                     + (f"; the residual is {fit.residual_rms_m / max(own, 1e-300):.3g}x it: the model misses what the "
-                        f"profiles show (calibration.png, calibration_profiles.csv)"
-                        if fit.residual_rms_m > SCATTER_WARNING * own > 0 else ""))
+        lines.append(
+            f"  the profiles' own point-to-point scatter: {1e6 * own:.3g} µm rms"
+            + (
+                f"; the residual is {fit.residual_rms_m / max(own, 1e-300):.3g}x it: the model misses what the "
+                f"profiles show (calibration.png, calibration_profiles.csv)"
+                if fit.residual_rms_m > SCATTER_WARNING * own > 0
+                else ""
+            )
+        )
     short = [f for f in profile_fits if f.coverage < 0.999]
     if short:
-        lines.append(f"  {len(short)} profile(s) shorter than the wear section, fitted over the span they cover "
-                     f"(coverage {min(f.coverage for f in short):.0%} at least; calibration_profiles.csv)")
+        lines.append(
+            f"  {len(short)} profile(s) shorter than the wear section, fitted over the span they cover "
+            f"(coverage {min(f.coverage for f in short):.0%} at least; calibration_profiles.csv)"
+        )
     for p, e in zip(parameters, fit.estimates):
         if e.identifiable:
-            lines.append(f"  {p.key} = {e.value:.5g} +- {e.standard_error:.2g} (95 %: {e.lower_95:.5g} to "
-                         f"{e.upper_95:.5g})" + (f"; {e.note}" if e.note else ""))
+            lines.append(
+                f"  {p.key} = {e.value:.5g} +- {e.standard_error:.2g} (95 %: {e.lower_95:.5g} to "
+                f"{e.upper_95:.5g})" + (f"; {e.note}" if e.note else "")
+            )
         else:
             lines.append(f"  {p.key}: NOT IDENTIFIED ({e.note}); the fit's value {e.value:.5g} is no estimate")
         if e.at_bound:
-            lines.append(f"  {p.key} ENDED AT ITS {e.at_bound.upper()} BOUND ({e.value:.5g}): the value is the bound, "
-                         f"not a fitted value")
+            lines.append(
+                f"  {p.key} ENDED AT ITS {e.at_bound.upper()} BOUND ({e.value:.5g}): the value is the bound, "
+                f"not a fitted value"
+            )
     keys = [p.key for p in parameters]
     for i in range(len(keys)):
         for j in range(i + 1, len(keys)):
             if abs(fit.correlation[i, j]) > 0.9:
-                lines.append(f"  {keys[i]} and {keys[j]} are correlated ({fit.correlation[i, j]:+.2f}): the "
-                             f"profiles fix a combination of them better than either")
+                lines.append(
+                    f"  {keys[i]} and {keys[j]} are correlated ({fit.correlation[i, j]:+.2f}): the "
+                    f"profiles fix a combination of them better than either"
+                )
     return lines

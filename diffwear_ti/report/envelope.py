@@ -12,9 +12,20 @@ from ..config.envelope import Envelope
 from ..core.atomic import csv_writer
 from .figure_base import save_figure, subplots
 
-ENVELOPE_COLUMNS = ("magnitude_hv", "max_variation_length_mm", "limiting_metric", "mgt_at_limit_just_beyond",
-                    "statistic", "monotone", "passing_intervals_mm", "service_life_mgt", "length_tolerance_mm",
-                    "flatness_limit_mm", "gradient_limit_mrad", "ramp_limit_mrad")
+ENVELOPE_COLUMNS = (
+    "magnitude_hv",
+    "max_variation_length_mm",
+    "limiting_metric",
+    "mgt_at_limit_just_beyond",
+    "statistic",
+    "monotone",
+    "passing_intervals_mm",
+    "service_life_mgt",
+    "length_tolerance_mm",
+    "flatness_limit_mm",
+    "gradient_limit_mrad",
+    "ramp_limit_mrad",
+)
 
 
 def tolerance_decimals(env: Envelope) -> int:
@@ -31,17 +42,26 @@ def envelope_rows(lines, env: Envelope, limits):
         beyond = line.just_beyond
         longest = line.max_length_m
         intervals = line.passing_intervals_m(env)
-        rows.append({
-            "magnitude_hv": f"{magnitude:g}",
-            "max_variation_length_mm": "" if math.isnan(longest) else mm(longest),
-            "limiting_metric": (beyond.limiting if beyond else ("none in the range" if line.monotone and all(
-                line.scan_passes) else "")),
-            "mgt_at_limit_just_beyond": f"{beyond.first_mgt:.6g}" if beyond else "",
-            "statistic": stat, "monotone": "yes" if line.monotone else "no",
-            "passing_intervals_mm": "; ".join(f"{mm(a)}-{mm(b)}" for a, b in intervals) or "none",
-            "service_life_mgt": f"{env.service_life_mgt:g}", "length_tolerance_mm": f"{1e3 * env.length_tolerance_m:g}",
-            "flatness_limit_mm": f"{limits.flatness_mm:g}", "gradient_limit_mrad": f"{limits.gradient_mrad:.4g}",
-            "ramp_limit_mrad": f"{limits.ramp_change_mrad:g}" if limits.ramp_change_mrad > 0 else "not applied"})
+        rows.append(
+            {
+                "magnitude_hv": f"{magnitude:g}",
+                "max_variation_length_mm": "" if math.isnan(longest) else mm(longest),
+                "limiting_metric": (
+                    beyond.limiting
+                    if beyond
+                    else ("none in the range" if line.monotone and all(line.scan_passes) else "")
+                ),
+                "mgt_at_limit_just_beyond": f"{beyond.first_mgt:.6g}" if beyond else "",
+                "statistic": stat,
+                "monotone": "yes" if line.monotone else "no",
+                "passing_intervals_mm": "; ".join(f"{mm(a)}-{mm(b)}" for a, b in intervals) or "none",
+                "service_life_mgt": f"{env.service_life_mgt:g}",
+                "length_tolerance_mm": f"{1e3 * env.length_tolerance_m:g}",
+                "flatness_limit_mm": f"{limits.flatness_mm:g}",
+                "gradient_limit_mrad": f"{limits.gradient_mrad:.4g}",
+                "ramp_limit_mrad": f"{limits.ramp_change_mrad:g}" if limits.ramp_change_mrad > 0 else "not applied",
+            }
+        )
     return rows
 
 
@@ -63,8 +83,9 @@ def summary_lines(lines, env, limits):
             else:
                 what += " (the whole range passes)"
         elif row["monotone"] == "yes":
-            what = (f"no lambda in the range passes ({row['limiting_metric']} after "
-                    f"{row['mgt_at_limit_just_beyond']} MGT)")
+            what = (
+                f"no lambda in the range passes ({row['limiting_metric']} after {row['mgt_at_limit_just_beyond']} MGT)"
+            )
         else:
             what = f"not monotone in lambda: passing intervals {row['passing_intervals_mm']} mm"
         out.append(f"  Delta = {row['magnitude_hv']} HV, {row['statistic']}: {what}")

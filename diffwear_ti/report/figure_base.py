@@ -8,8 +8,10 @@ from pathlib import Path
 from ..core.atomic import atomic_path
 from .grids import lay_out_once
 
-QI_CAPTION = ("QI, the quality index: the max absolute gradient (Dutch method) over the gradient limit at the line "
-              "speed (3.2 mrad at 40 km/h to 1.0 mrad at 300 km/h, ProRail); QI <= 1 is within it.")
+QI_CAPTION = (
+    "QI, the quality index: the max absolute gradient (Dutch method) over the gradient limit at the line "
+    "speed (3.2 mrad at 40 km/h to 1.0 mrad at 300 km/h, ProRail); QI <= 1 is within it."
+)
 """The one line that says what QI is, under a figure that names it."""
 QI_CAPTION_GID = "QI caption"
 LIMIT_LABEL = "limit label"
@@ -56,5 +58,3 @@ def save_figure(fig, out_dir, name):
 def x_from_weld_mm(result):
     """The result's grid positions in mm from the weld centre (``section.weld_position_m``; negative before it)."""
     return 1e3 * (result.x_m - result.config.section.weld_position_m)
-
-

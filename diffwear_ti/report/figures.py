@@ -57,6 +57,8 @@ FIRST_OVER = "first over the limit"
 """The legend entry, and the gid, of the markers at a variant's first MGT over a limit."""
 FIRST_OVER_MGT = "first over the limit, its MGT"
 """The gid of the texts that write the MGT beside those markers."""
+
+
 def profile_heights_mm(result, v):
     """Variant v's profile after every step (mm), the wear it has had on average over the section removed."""
     average_wear = result.profiles_m[:, v].mean(axis=1, keepdims=True) - result.initial_profile_m[v].mean()
@@ -103,8 +105,14 @@ def shown_steps(n_steps, count=PROFILE_STEPS):
 def weld_zone_mm(result, variants):
     """(from, to) of the weld zone, mm from the weld centre: repair/2 + ZONE_LAMBDAS lambda either side (the widest
     of the variants'), within the section."""
-    half_mm = max(1e3 * (0.5 * result.config.variants[v].repair_length_m
-                         + ZONE_LAMBDAS * result.config.variants[v].variation_length_m) for v in variants)
+    half_mm = max(
+        1e3
+        * (
+            0.5 * result.config.variants[v].repair_length_m
+            + ZONE_LAMBDAS * result.config.variants[v].variation_length_m
+        )
+        for v in variants
+    )
     x = x_from_weld_mm(result)
     return max(-half_mm, float(x[0])), min(half_mm, float(x[-1]))
 
@@ -121,14 +129,19 @@ def profile_pages(result, rows_per_page=PROFILE_ROWS_PER_PAGE):
     """(rows, file name) of each page of the profiles: ``rows_per_page`` rows of :func:`profile_rows` a page
     (profiles.png, then profiles_p2.png, ...)."""
     rows = profile_rows(result)
-    return [(rows[first:first + rows_per_page], "profiles" if page == 0 else f"profiles_p{page + 1}")
-            for page, first in enumerate(range(0, len(rows), rows_per_page))]
+    return [
+        (rows[first : first + rows_per_page], "profiles" if page == 0 else f"profiles_p{page + 1}")
+        for page, first in enumerate(range(0, len(rows), rows_per_page))
+    ]
 
 
 def plot_profiles(result, out_dir, rows_per_page=PROFILE_ROWS_PER_PAGE):
     """The profiles of every variant (or point) at a few labelled MGT, on the pages of :func:`profile_pages`."""
-    return [path for rows, name in profile_pages(result, rows_per_page)
-            for path in _profiles_page(result, out_dir, rows, name)]
+    return [
+        path
+        for rows, name in profile_pages(result, rows_per_page)
+        for path in _profiles_page(result, out_dir, rows, name)
+    ]
 
 
 def draw_spread(ax, x, values, colour, label=None, band_labels=False, gid=PROFILE_LINE):
@@ -137,9 +150,16 @@ def draw_spread(ax, x, values, colour, label=None, band_labels=False, gid=PROFIL
     (line,) = ax.plot(x, np.median(values, axis=0), color=colour, lw=1.0, label=label, gid=gid)
     if len(values) > 1:
         for low, high, alpha in BANDS:  # under the line (a patch's zorder is below a line's)
-            ax.fill_between(x, np.percentile(values, low, axis=0), np.percentile(values, high, axis=0), color=colour,
-                            alpha=alpha, lw=0, gid=BAND, label=f"{low:g}-{high:g} % of the realisations"
-                            if band_labels else None)
+            ax.fill_between(
+                x,
+                np.percentile(values, low, axis=0),
+                np.percentile(values, high, axis=0),
+                color=colour,
+                alpha=alpha,
+                lw=0,
+                gid=BAND,
+                label=f"{low:g}-{high:g} % of the realisations" if band_labels else None,
+            )
     return line
 
 
@@ -183,12 +203,14 @@ def _profiles_page(result, out_dir, rows, name):
         hardness_ax.grid(alpha=0.3)
         what = f" (the median of {len(members)} realisations)" if realisations else ""
         zone_ax.set_title(f"{title}{what}", fontsize=8, loc="left")
-        hardness_ax.set_title(f"hardness, the weld zone: repair/2 + {ZONE_LAMBDAS:g} lambda either side", fontsize=8,
-                              loc="left")
+        hardness_ax.set_title(
+            f"hardness, the weld zone: repair/2 + {ZONE_LAMBDAS:g} lambda either side", fontsize=8, loc="left"
+        )
         full_ax.set_title("the whole section, the weld zone shaded", fontsize=8, loc="left")
     handles, labels = axes[0][2].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 9), fontsize=LABEL_FONT_PT,
-               frameon=False)
+    fig.legend(
+        handles, labels, loc="outside lower center", ncols=min(len(labels), 9), fontsize=LABEL_FONT_PT, frameon=False
+    )
     return save_figure(fig, out_dir, name)
 
 
@@ -206,9 +228,17 @@ def label_limits(ax, items):
     placed = []
     for y, text in sorted(items):
         shift_pt = max([right + width + 6.0 for py, right, width in placed if abs(y - py) < gap], default=0.0)
-        label = ax.text(0.99, y, text, ha="right", va="bottom", fontsize=LABEL_FONT_PT, gid=LIMIT_LABEL,
-                        transform=offset_copy(ax.get_yaxis_transform(), fig=fig, x=-shift_pt, y=1.5, units="points"),
-                        bbox={"facecolor": "white", "alpha": 0.7, "edgecolor": "none", "pad": 0.5})
+        label = ax.text(
+            0.99,
+            y,
+            text,
+            ha="right",
+            va="bottom",
+            fontsize=LABEL_FONT_PT,
+            gid=LIMIT_LABEL,
+            transform=offset_copy(ax.get_yaxis_transform(), fig=fig, x=-shift_pt, y=1.5, units="points"),
+            bbox={"facecolor": "white", "alpha": 0.7, "edgecolor": "none", "pad": 0.5},
+        )
         placed.append((y, shift_pt, label.get_window_extent(renderer).width * 72.0 / fig.dpi))
     if items:
         ax.set_ylim(lo, max(hi, max(y for y, _ in items) + 1.2 * gap))
@@ -226,12 +256,30 @@ def mark_first_over(ax, mgt, values, first_mgt, colour, write_mgt=True):
     that MGT written beside it (``write_mgt``)."""
     if np.isfinite(first_mgt):
         step = int(np.searchsorted(mgt, first_mgt))
-        ax.plot([mgt[step]], [values[step]], ls="none", marker="o", ms=7, mfc="none", mec=colour, mew=1.4,
-                zorder=4, gid=FIRST_OVER)
+        ax.plot(
+            [mgt[step]],
+            [values[step]],
+            ls="none",
+            marker="o",
+            ms=7,
+            mfc="none",
+            mec=colour,
+            mew=1.4,
+            zorder=4,
+            gid=FIRST_OVER,
+        )
         if write_mgt:
-            ax.annotate(f"{mgt[step]:g} MGT", (mgt[step], values[step]), xytext=(5.0, -9.0), textcoords="offset points",
-                        fontsize=LABEL_FONT_PT, color=colour, gid=FIRST_OVER_MGT, zorder=4,
-                        bbox={"facecolor": "white", "alpha": 0.7, "edgecolor": "none", "pad": 0.5})
+            ax.annotate(
+                f"{mgt[step]:g} MGT",
+                (mgt[step], values[step]),
+                xytext=(5.0, -9.0),
+                textcoords="offset points",
+                fontsize=LABEL_FONT_PT,
+                color=colour,
+                gid=FIRST_OVER_MGT,
+                zorder=4,
+                bbox={"facecolor": "white", "alpha": 0.7, "edgecolor": "none", "pad": 0.5},
+            )
 
 
 LEGEND_CHARACTERS_PER_AXES = 100
@@ -265,12 +313,27 @@ def plot_metrics(result, out_dir):
     realisations = has_realisations(result)
     curves = []
     for g, (name, members) in enumerate(groups):
-        for ax, metric, limit_name in ((a1, "vertical_deviation_mm", "flatness"), (a2, "max_gradient_mrad",
-                                                                                   "gradient")):
-            line = draw_spread(ax, result.mgt, result.metrics[metric][:, members].T, f"C{g % 10}", label=name,
-                               band_labels=g == 0, gid=METRIC_LINE)
-            mark_first_over(ax, result.mgt, line.get_ydata(), quantile(over[limit_name][members], 0.5),
-                            line.get_color(), write_mgt=len(groups) <= WRITTEN_CROSSINGS)
+        for ax, metric, limit_name in (
+            (a1, "vertical_deviation_mm", "flatness"),
+            (a2, "max_gradient_mrad", "gradient"),
+        ):
+            line = draw_spread(
+                ax,
+                result.mgt,
+                result.metrics[metric][:, members].T,
+                f"C{g % 10}",
+                label=name,
+                band_labels=g == 0,
+                gid=METRIC_LINE,
+            )
+            mark_first_over(
+                ax,
+                result.mgt,
+                line.get_ydata(),
+                quantile(over[limit_name][members], 0.5),
+                line.get_color(),
+                write_mgt=len(groups) <= WRITTEN_CROSSINGS,
+            )
         curves.append(line)
     study_flatness = {lim.flatness_mm for lim in limits}
     flatness = sorted(set(EN14730_FLATNESS_LIMITS_MM) | study_flatness)
@@ -282,16 +345,24 @@ def plot_metrics(result, out_dir):
         a2.axhline(limit, color="k", ls="--", lw=1.0)
     a1.set(xlabel="traffic (MGT)", ylabel="max vertical deviation (mm)")
     a2.set(xlabel="traffic (MGT)", ylabel="max absolute gradient (mrad)")
-    label_limits(a1, [(lim, f"{'study limit' if lim in study_flatness else 'EN 14730-2'} {lim:g} mm")
-                      for lim in flatness])
+    label_limits(
+        a1, [(lim, f"{'study limit' if lim in study_flatness else 'EN 14730-2'} {lim:g} mm") for lim in flatness]
+    )
     label_limits(a2, gradients)
     shown = curves if len(curves) <= 10 else []
     bands = [h for h in a1.get_legend_handles_labels()[0] if h.get_gid() == BAND]
     over_handle = first_over_handle(" (the median over the realisations)" if realisations else "")
     for ax, handles in ((a1, shown + bands + [over_handle]), (a2, [over_handle])):
         ax.grid(alpha=0.3)
-        ax.legend(handles=handles, loc="lower left", bbox_to_anchor=(0.0, 1.01), ncols=legend_columns(handles),
-                  fontsize=LABEL_FONT_PT, frameon=False, borderaxespad=0.0)
+        ax.legend(
+            handles=handles,
+            loc="lower left",
+            bbox_to_anchor=(0.0, 1.01),
+            ncols=legend_columns(handles),
+            fontsize=LABEL_FONT_PT,
+            frameon=False,
+            borderaxespad=0.0,
+        )
     if any(lim.gradient_from_speed for lim in limits):
         fig.supxlabel(QI_CAPTION, fontsize=LABEL_FONT_PT + 1, gid=QI_CAPTION_GID)
     return save_figure(fig, out_dir, "metrics")
@@ -300,8 +371,10 @@ def plot_metrics(result, out_dir):
 def write_tables(result, out_dir):
     """The CSV tables that apply to this result (metrics, exceedance, and with a Monte Carlo or a calibration's
     draws their own); returns the paths written."""
-    paths = [write_metrics_csv(result, out_dir / "metrics.csv"),
-             write_exceedance_csv(result, out_dir / "exceedance.csv")]
+    paths = [
+        write_metrics_csv(result, out_dir / "metrics.csv"),
+        write_exceedance_csv(result, out_dir / "exceedance.csv"),
+    ]
     return paths + write_realisation_tables(result, out_dir)
 
 
@@ -312,16 +385,18 @@ def figure_tasks(result, out_dir):
     (:mod:`.figure_workers`)."""
     out_dir = Path(out_dir)
     pages = [(_profiles_page, (result, out_dir, variants, name)) for variants, name in profile_pages(result)]
-    return pages + [(draw, (result, out_dir)) for draw in (plot_metrics, plot_contours, plot_life, plot_rcf,
-                                                           plot_rcf_damage)]
+    return pages + [
+        (draw, (result, out_dir)) for draw in (plot_metrics, plot_contours, plot_life, plot_rcf, plot_rcf_damage)
+    ]
 
 
 def plot_all(result, out_dir):
     """Every figure that applies to this result, and its CSV tables; returns the paths written."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    return write_tables(result, out_dir) + [path for draw, args in figure_tasks(result, out_dir)
-                                            for path in draw(*args)]
+    return write_tables(result, out_dir) + [
+        path for draw, args in figure_tasks(result, out_dir) for path in draw(*args)
+    ]
 
 
 def plot_rcf_damage(result, out_dir):
@@ -360,17 +435,23 @@ def plot_weld(result, v, row, out_dir):
     norm = colors.Normalize(vmin=0.0, vmax=max(result.mgt[-1], 1e-9))
     draw_profiles(ap, result, v, norm, cm.viridis, max_lines=40)
     fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cm.viridis), ax=ap, label="traffic (MGT)")
-    ap.set(xlabel=X_FROM_WELD_LABEL, ylabel=HEIGHT_LABEL,
-           title=f"profile; limiting: {row['limiting_metric']}" + (f" at {row['limiting_x_mm']} mm"
-                                                                    if row["limiting_x_mm"] else ""))
+    ap.set(
+        xlabel=X_FROM_WELD_LABEL,
+        ylabel=HEIGHT_LABEL,
+        title=f"profile; limiting: {row['limiting_metric']}"
+        + (f" at {row['limiting_x_mm']} mm" if row["limiting_x_mm"] else ""),
+    )
     over = exceedance_mgt(result)
     curves = []
-    for (label, metric, limit), colour in zip(result_limits(result)[v].checked(), ("tab:blue", "tab:red",
-                                                                                  "tab:green")):
+    for (label, metric, limit), colour in zip(result_limits(result)[v].checked(), ("tab:blue", "tab:red", "tab:green")):
         first = row[f"first_mgt_over_{label}_limit"]
         share = result.metrics[metric][:, v] / limit
-        curves += am.plot(result.mgt, share, color=colour,
-                          label=f"{label}: {metric.replace('_', ' ')} / {limit:.3g} (first over: {first})")
+        curves += am.plot(
+            result.mgt,
+            share,
+            color=colour,
+            label=f"{label}: {metric.replace('_', ' ')} / {limit:.3g} (first over: {first})",
+        )
         mark_first_over(am, result.mgt, share, over[label][v], colour)
     am.axhline(1.0, color="k", ls="--", lw=1)
     am.set(xlabel="traffic (MGT)", ylabel="metric / its limit", title="against the limits")

@@ -34,14 +34,23 @@ def point_groups(result):
     groups = {}
     for v in range(len(result.variant_names)):
         groups.setdefault(tuple(result.swept[k][v] for k in keys), []).append(v)
-    return [("__".join(f"{k.split('.')[-1]}={x}" for k, x in zip(keys, point))
-             or result.variant_names[members[0]].split("__")[0], members) for point, members in groups.items()]
+    return [
+        (
+            "__".join(f"{k.split('.')[-1]}={x}" for k, x in zip(keys, point))
+            or result.variant_names[members[0]].split("__")[0],
+            members,
+        )
+        for point, members in groups.items()
+    ]
 
 
 def numeric_sweep_axes(result):
     """The two numeric swept keys other than the draw keys (DRAW_KEYS), or None."""
-    keys = [k for k, vals in result.swept.items()
-            if k not in DRAW_KEYS and all(isinstance(x, (int, float)) for x in vals) and len(set(vals)) > 1]
+    keys = [
+        k
+        for k, vals in result.swept.items()
+        if k not in DRAW_KEYS and all(isinstance(x, (int, float)) for x in vals) and len(set(vals)) > 1
+    ]
     return keys[:2] if len(keys) >= 2 else None
 
 
@@ -59,16 +68,36 @@ def grid_of(result, values, xkey, ykey, reduce=np.mean):
     return np.array(xs), np.array(ys), grid
 
 
-KEY_UNITS = (("_mpa_per_hv", "MPa per HV", 1.0), ("_mm_per_mgt", "mm per MGT", 1.0), ("_kg_m3", "kg/m^3", 1.0),
-             ("_n_m", "N m", 1.0), ("_km_h", "km/h", 1.0), ("_m_s", "m/s", 1.0), ("_kg_m2", "kg m^2", 1.0),
-             ("_m2", "m^2", 1.0), ("_m4", "m^4", 1.0), ("_mm", "mm", 1.0), ("_m", "mm", 1e3), ("_hv", "HV", 1.0),
-             ("_mrad", "mrad", 1.0), ("_rad", "rad", 1.0), ("_mpa", "MPa", 1.0), ("_pa", "Pa", 1.0),
-             ("_hz", "Hz", 1.0), ("_kg", "kg", 1.0), ("_mgt", "MGT", 1.0), ("_t", "t", 1.0), ("_s", "s", 1.0),
-             ("_n", "N", 1.0))
+KEY_UNITS = (
+    ("_mpa_per_hv", "MPa per HV", 1.0),
+    ("_mm_per_mgt", "mm per MGT", 1.0),
+    ("_kg_m3", "kg/m^3", 1.0),
+    ("_n_m", "N m", 1.0),
+    ("_km_h", "km/h", 1.0),
+    ("_m_s", "m/s", 1.0),
+    ("_kg_m2", "kg m^2", 1.0),
+    ("_m2", "m^2", 1.0),
+    ("_m4", "m^4", 1.0),
+    ("_mm", "mm", 1.0),
+    ("_m", "mm", 1e3),
+    ("_hv", "HV", 1.0),
+    ("_mrad", "mrad", 1.0),
+    ("_rad", "rad", 1.0),
+    ("_mpa", "MPa", 1.0),
+    ("_pa", "Pa", 1.0),
+    ("_hz", "Hz", 1.0),
+    ("_kg", "kg", 1.0),
+    ("_mgt", "MGT", 1.0),
+    ("_t", "t", 1.0),
+    ("_s", "s", 1.0),
+    ("_n", "N", 1.0),
+)
 """The unit endings of key names (a longer ending before one it ends with): the end taken off a name for its
 label, and for a key the config's tables do not declare, its axis unit and the factor to it (lengths in mm)."""
-KEY_NAMES = {"variant.variation_length_m": "variation length lambda",
-             "variant.magnitude_hv": "hardness variation Delta"}
+KEY_NAMES = {
+    "variant.variation_length_m": "variation length lambda",
+    "variant.magnitude_hv": "hardness variation Delta",
+}
 
 
 AXIS_UNITS = {"m": ("mm", 1e3), "tonnes": ("t", 1.0)}
@@ -81,7 +110,7 @@ def key_axis(key):
     without its unit's ending; a key the tables do not declare takes its unit from that ending."""
     name = key.split(".")[-1]
     ending = next((e for e in KEY_UNITS if name.endswith(e[0])), None)
-    text = KEY_NAMES.get(key, (name[:-len(ending[0])] if ending else name).replace("_", " "))
+    text = KEY_NAMES.get(key, (name[: -len(ending[0])] if ending else name).replace("_", " "))
     unit = declared_unit(key)
     if unit is not None:
         shown, factor = AXIS_UNITS.get(unit, (unit, 1.0))
@@ -100,8 +129,9 @@ def label_inside(ax, contours, fmt, fontsize):
     for path in contours.get_paths():
         if len(path.vertices):
             px = to_pixels(path.vertices)
-            room = np.minimum(np.minimum(px[:, 0] - box.x0, box.x1 - px[:, 0]),
-                              np.minimum(px[:, 1] - box.y0, box.y1 - px[:, 1]))
+            room = np.minimum(
+                np.minimum(px[:, 0] - box.x0, box.x1 - px[:, 0]), np.minimum(px[:, 1] - box.y0, box.y1 - px[:, 1])
+            )
             places.append(tuple(path.vertices[int(np.argmax(room))]))
     labels = ax.clabel(contours, manual=places, fmt=fmt, fontsize=fontsize) if places else []
     for label in labels:

@@ -17,12 +17,25 @@ from ..core.atomic import csv_writer
 from ..runs.passage_run import P1_WINDOW_S, P2_WINDOW_S, weld_forces
 from .figure_base import save_figure, subplots
 
-PASSAGE_COLUMNS = ("wheel", "x_from_weld_mm", "normal_force_kn", "creepage", "contact_x_from_weld_mm",
-                   "loss_of_contact")
+PASSAGE_COLUMNS = (
+    "wheel",
+    "x_from_weld_mm",
+    "normal_force_kn",
+    "creepage",
+    "contact_x_from_weld_mm",
+    "loss_of_contact",
+)
 """passage.csv's columns: the wheel (its axle, 1 the leading), the wheel-centre and the contact-point positions
 from the weld centre (mm), the contact force (kN), the creepage (-), 1 where the wheel is off the rail."""
-SUMMARY_COLUMNS = ("wheel", "static_load_kn", "p1_kn", "p1_x_from_weld_mm", "p2_kn", "p2_x_from_weld_mm",
-                   "p2_searched_to_ms")
+SUMMARY_COLUMNS = (
+    "wheel",
+    "static_load_kn",
+    "p1_kn",
+    "p1_x_from_weld_mm",
+    "p2_kn",
+    "p2_x_from_weld_mm",
+    "p2_searched_to_ms",
+)
 """passage_summary.csv's columns (an empty P1 where the force has no peak of its own in P1's window)."""
 
 
@@ -35,10 +48,16 @@ def write_passage_csv(wheels, path) -> Path:
     with csv_writer(path) as w:
         w.writerow(PASSAGE_COLUMNS)
         for wheel in wheels:
-            for x, force, creepage, contact, off in zip(wheel.x_from_weld_m, wheel.normal_force_n, wheel.creepage,
-                                                        wheel.contact_x_from_weld_m, wheel.loss_of_contact):
-                w.writerow([wheel.axle, number(x, 1e3), number(force, 1e-3), number(creepage),
-                            number(contact, 1e3), int(off)])
+            for x, force, creepage, contact, off in zip(
+                wheel.x_from_weld_m,
+                wheel.normal_force_n,
+                wheel.creepage,
+                wheel.contact_x_from_weld_m,
+                wheel.loss_of_contact,
+            ):
+                w.writerow(
+                    [wheel.axle, number(x, 1e3), number(force, 1e-3), number(creepage), number(contact, 1e3), int(off)]
+                )
     return Path(path)
 
 
@@ -47,9 +66,17 @@ def summary_rows(wheels) -> list:
     rows = []
     for wheel in wheels:
         forces = weld_forces(wheel)
-        rows.append([str(wheel.axle), number(wheel.static_load_n, 1e-3), number(forces.p1_n, 1e-3),
-                     number(forces.p1_x_from_weld_m, 1e3), number(forces.p2_n, 1e-3),
-                     number(forces.p2_x_from_weld_m, 1e3), number(forces.p2_searched_to_s, 1e3)])
+        rows.append(
+            [
+                str(wheel.axle),
+                number(wheel.static_load_n, 1e-3),
+                number(forces.p1_n, 1e-3),
+                number(forces.p1_x_from_weld_m, 1e3),
+                number(forces.p2_n, 1e-3),
+                number(forces.p2_x_from_weld_m, 1e3),
+                number(forces.p2_searched_to_s, 1e3),
+            ]
+        )
     return rows
 
 
@@ -62,14 +89,24 @@ def write_passage_summary_csv(wheels, path) -> Path:
 
 def summary_lines(wheels) -> list:
     """The summary as lines for the terminal: per wheel P1 and P2 and where."""
-    lines = [(f"P1: the first peak within {1e3 * P1_WINDOW_S[1]:g} ms after the weld; P2: the largest force "
-              f"{1e3 * P2_WINDOW_S[0]:g}-{1e3 * P2_WINDOW_S[1]:g} ms after it")]
+    lines = [
+        (
+            f"P1: the first peak within {1e3 * P1_WINDOW_S[1]:g} ms after the weld; P2: the largest force "
+            f"{1e3 * P2_WINDOW_S[0]:g}-{1e3 * P2_WINDOW_S[1]:g} ms after it"
+        )
+    ]
     for wheel in wheels:
         f = weld_forces(wheel)
-        p1 = "none of its own" if not np.isfinite(f.p1_n) else (
-            f"{f.p1_n / 1e3:.1f} kN at {1e3 * f.p1_x_from_weld_m:.0f} mm")
-        p2 = "not reached" if not np.isfinite(f.p2_n) else (
-            f"{f.p2_n / 1e3:.1f} kN at {1e3 * f.p2_x_from_weld_m:.0f} mm")
+        p1 = (
+            "none of its own"
+            if not np.isfinite(f.p1_n)
+            else (f"{f.p1_n / 1e3:.1f} kN at {1e3 * f.p1_x_from_weld_m:.0f} mm")
+        )
+        p2 = (
+            "not reached"
+            if not np.isfinite(f.p2_n)
+            else (f"{f.p2_n / 1e3:.1f} kN at {1e3 * f.p2_x_from_weld_m:.0f} mm")
+        )
         lines.append(f"  wheel {wheel.axle}: static {wheel.static_load_n / 1e3:.1f} kN, P1 {p1}, P2 {p2}")
     return lines
 
@@ -81,10 +118,13 @@ def plot_passage(wheels, out_dir, title="") -> list:
     for wheel in wheels:
         forces = weld_forces(wheel)
         for ax in axes:
-            line, = ax.plot(1e3 * wheel.x_from_weld_m, 1e-3 * wheel.normal_force_n, lw=0.8,
-                            label=f"wheel {wheel.axle}")
-        for value, x, mark, name in ((forces.p1_n, forces.p1_x_from_weld_m, "v", "P1"),
-                                     (forces.p2_n, forces.p2_x_from_weld_m, "^", "P2")):
+            (line,) = ax.plot(
+                1e3 * wheel.x_from_weld_m, 1e-3 * wheel.normal_force_n, lw=0.8, label=f"wheel {wheel.axle}"
+            )
+        for value, x, mark, name in (
+            (forces.p1_n, forces.p1_x_from_weld_m, "v", "P1"),
+            (forces.p2_n, forces.p2_x_from_weld_m, "^", "P2"),
+        ):
             if np.isfinite(value):
                 axes[1].plot(1e3 * x, 1e-3 * value, mark, color=line.get_color(), ms=5)
                 axes[1].annotate(name, (1e3 * x, 1e-3 * value), textcoords="offset points", xytext=(4, 4), fontsize=7)

@@ -11,8 +11,12 @@ from ..results.limits import life_mgt
 from ..results.rcf import CRACK_INITIATED, first_mgt_initiated
 from .grids import grid_of, key_axis
 
-OUTCOMES = (("crack initiation first", "^", "tab:red"), ("wear limit first", "o", "tab:blue"),
-            ("both in the same step", "s", "tab:purple"), ("neither within the study", "x", "0.35"))
+OUTCOMES = (
+    ("crack initiation first", "^", "tab:red"),
+    ("wear limit first", "o", "tab:blue"),
+    ("both in the same step", "s", "tab:purple"),
+    ("neither within the study", "x", "0.35"),
+)
 """Per outcome: its legend label, marker and colour, in the order of first_to_come's codes."""
 
 
@@ -71,11 +75,16 @@ def draw_damage_along(axes, result):
         fi_ax.plot(x_mm, result.rcf_fi_surface_max[-1, v], color=colour, lw=1)
     damage_ax.axhline(CRACK_INITIATED, color="k", ls="--", lw=1, label="crack initiated")
     fi_ax.axhline(0.0, color="k", ls="--", lw=1, label="surface shakedown limit")
-    damage_ax.set(ylabel="crack-initiation index (-)",
-                  title=f"after {result.mgt[-1]:g} MGT" + (f" (the first {DAMAGE_LINES} variants)"
-                                                          if len(result.variant_names) > DAMAGE_LINES else ""))
-    fi_ax.set(xlabel="position from the weld centre (mm)", ylabel="surface fatigue index FI_surf (-)",
-              title="its largest in the last wear step")
+    damage_ax.set(
+        ylabel="crack-initiation index (-)",
+        title=f"after {result.mgt[-1]:g} MGT"
+        + (f" (the first {DAMAGE_LINES} variants)" if len(result.variant_names) > DAMAGE_LINES else ""),
+    )
+    fi_ax.set(
+        xlabel="position from the weld centre (mm)",
+        ylabel="surface fatigue index FI_surf (-)",
+        title="its largest in the last wear step",
+    )
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="best")

@@ -32,10 +32,12 @@ def findings(result):
     out = [[] for _ in result.variant_names]
     if result.wear_m.shape[0] == 0:
         return out
-    checks = (("loss_of_contact", "loss of contact", None, True),
-              ("two_point_contact", "two-point contact", None, True),
-              ("surface_plastic_flow", "surface plastic flow", "surface_plastic_flow", False),
-              ("above_shakedown", "above the shakedown limit", "above_shakedown", False))
+    checks = (
+        ("loss_of_contact", "loss of contact", None, True),
+        ("two_point_contact", "two-point contact", None, True),
+        ("surface_plastic_flow", "surface plastic flow", "surface_plastic_flow", False),
+        ("above_shakedown", "above the shakedown limit", "above_shakedown", False),
+    )
     for key, text, where, runaway in checks:
         for v, first in enumerate(_first(result, d[key])):
             if first is None:
@@ -44,16 +46,25 @@ def findings(result):
             if where:
                 k = int(np.argmax(d[f"{where}_ratio"][:, v]))
                 x_mm = 1e3 * result.from_weld_m(d[f"{where}_x_m"][k, v])
-                detail = (f", p0 up to {d[f'{where}_ratio'][k, v]:.2f} x the limit at x = {round(x_mm):+d} mm from "
-                          f"the weld")
+                detail = (
+                    f", p0 up to {d[f'{where}_ratio'][k, v]:.2f} x the limit at x = {round(x_mm):+d} mm from the weld"
+                )
             out[v].append((key, f"{text} from {first:g} MGT{detail}", runaway))
     growth = np.diff(m["vertical_deviation_mm"], axis=0) / np.maximum(np.diff(result.mgt)[:, None], 1e-12)
     for v, cfg in enumerate(result.variant_configs):
         bound = cfg.study.max_growth_mm_per_mgt
         fast = np.flatnonzero(growth[:, v] > bound)
         if fast.size:
-            out[v].append(("growth", (f"the deviation grows faster than {bound:g} mm/MGT from "
-                                      f"{result.mgt[fast[0] + 1]:g} MGT ({growth[fast[0], v]:.3g} mm/MGT)"), True))
+            out[v].append(
+                (
+                    "growth",
+                    (
+                        f"the deviation grows faster than {bound:g} mm/MGT from "
+                        f"{result.mgt[fast[0] + 1]:g} MGT ({growth[fast[0], v]:.3g} mm/MGT)"
+                    ),
+                    True,
+                )
+            )
     return out
 
 
@@ -64,11 +75,16 @@ def verdict_lines(result, v, stopped, broken, limit, crack_index):
     only after a limit keeps its FAIL, with a note. crack_index: the largest crack-initiation index per step and
     variant, or None without fatigue."""
     broken = [e for e in broken if stopped is None or e.mgt < stopped[1]]
-    lines = [f"FAIL {e.limit}: {e.label} first exceeded at {e.mgt:g} MGT, x = {round(1e3 * e.x_from_weld_m):+d} mm "
-             f"from the weld" for e in broken]
+    lines = [
+        f"FAIL {e.limit}: {e.label} first exceeded at {e.mgt:g} MGT, x = {round(1e3 * e.x_from_weld_m):+d} mm "
+        f"from the weld"
+        for e in broken
+    ]
     if stopped is not None and broken:
-        lines.append(f"note: ran away ({stopped[0]}) at {stopped[1]:g} MGT, after its life: the FAIL stands; the "
-                     f"limits not broken before then, and its numbers from then on, are no result")
+        lines.append(
+            f"note: ran away ({stopped[0]}) at {stopped[1]:g} MGT, after its life: the FAIL stands; the "
+            f"limits not broken before then, and its numbers from then on, are no result"
+        )
     elif stopped is not None:
         lines.append(f"NO VERDICT from {stopped[1]:g} MGT: ran away ({stopped[0]}), outside the model's validity")
     elif not broken:
@@ -86,8 +102,10 @@ def interval_lines(result):
     for item in life_intervals(result):
         name = ", ".join(f"{k.split('.')[-1]} = {v}" for k, v in zip(point_keys(result), item.point)) or "the study"
         q = {k: beyond_text(v, end) for k, v in item.quantiles.items()}
-        lines.append(f"  {name}: MGT to the {item.limit} limit over {item.draws} parameter draws: median {q['median']}"
-                     f" (5-95 %: {q['p05']} to {q['p95']}); {item.share_over:.0%} of the draws break it")
+        lines.append(
+            f"  {name}: MGT to the {item.limit} limit over {item.draws} parameter draws: median {q['median']}"
+            f" (5-95 %: {q['p05']} to {q['p95']}); {item.share_over:.0%} of the draws break it"
+        )
     return lines
 
 
@@ -98,11 +116,18 @@ def runaway_lines(result, stopped, answered):
         if not count:
             return []
         after = sum(answered)
-        return [(f"  RUNAWAY: {count} of {len(stopped)} variants ran away and were stopped ({count - after} before "
-                 f"their answer, {after} only after a limit); listed in {RUNAWAY_FILE}")]
-    return [f"  RUNAWAY{' AFTER ITS LIFE' if after else ''} {name}: {r[0]} at {r[1]:g} MGT; stopped there: outside "
-            f"the model's validity, its numbers from then on are not a result"
-            for name, r, after in zip(result.variant_names, stopped, answered) if r is not None]
+        return [
+            (
+                f"  RUNAWAY: {count} of {len(stopped)} variants ran away and were stopped ({count - after} before "
+                f"their answer, {after} only after a limit); listed in {RUNAWAY_FILE}"
+            )
+        ]
+    return [
+        f"  RUNAWAY{' AFTER ITS LIFE' if after else ''} {name}: {r[0]} at {r[1]:g} MGT; stopped there: outside "
+        f"the model's validity, its numbers from then on are not a result"
+        for name, r, after in zip(result.variant_names, stopped, answered)
+        if r is not None
+    ]
 
 
 def worst_variant(result, stopped, answered):
@@ -127,14 +152,17 @@ def pass_count_line(result, stopped, answered):
 
 def traffic_notes(result):
     """Where the variants' axle loads or torques differ: what is held fixed (the tonnage; the torque per wheel)."""
+
     def differs(key):
         values = {tuple(getattr(vehicle, key) for vehicle in c.vehicles) for c in result.variant_configs}
         return len(values) > 1
 
     notes = []
     if differs("axle_load_t"):
-        notes.append("  note: the axle load differs between the variants at a fixed tonnage: a heavier axle load "
-                     "means fewer axles per MGT (and a heavier axle's wear per MGT need not be larger)")
+        notes.append(
+            "  note: the axle load differs between the variants at a fixed tonnage: a heavier axle load "
+            "means fewer axles per MGT (and a heavier axle's wear per MGT need not be larger)"
+        )
     if differs("tractive_torque_n_m"):
         notes.append("  note: the tractive torque differs between the variants; it is the torque per wheel (N m)")
     return notes

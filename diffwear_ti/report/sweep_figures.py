@@ -19,8 +19,11 @@ LIFE_BANDS = 10
 METRIC_LABELS = {"vertical_deviation_mm": "max vertical deviation (mm)", "max_gradient_mrad": "max gradient (mrad)"}
 
 
-STATISTIC_TITLES = {"mean": "mean over the realisations after", "p95": "95th percentile over the realisations after",
-                    "p05": "5th percentile over the realisations after"}
+STATISTIC_TITLES = {
+    "mean": "mean over the realisations after",
+    "p95": "95th percentile over the realisations after",
+    "p05": "5th percentile over the realisations after",
+}
 """A statistic's title over Monte Carlo realisations (a deterministic run shows its values plainly)."""
 
 
@@ -36,8 +39,9 @@ def plot_contours(result, out_dir, name="contours"):
     qi = result.metrics["max_gradient_mrad"][-1] / np.array([lim.gradient_mrad for lim in limits])
     flatness = sorted(set(EN14730_FLATNESS_LIMITS_MM) | {lim.flatness_mm for lim in limits})
     monte_carlo = has_realisations(result)
-    stats = [("mean", np.mean)] + ([("p95", lambda a: np.percentile(a, 95)),
-                                    ("p05", lambda a: np.percentile(a, 5))] if monte_carlo else [])
+    stats = [("mean", np.mean)] + (
+        [("p95", lambda a: np.percentile(a, 95)), ("p05", lambda a: np.percentile(a, 5))] if monte_carlo else []
+    )
     fig, axes = subplots(len(stats), 2, figsize=(12.5, 4.4 * len(stats)), squeeze=False)
     qi_shown, pending = False, []
     for r, (stat, fn) in enumerate(stats):
@@ -54,14 +58,16 @@ def plot_contours(result, out_dir, name="contours"):
                 if c == 0:
                     inside = [lim for lim in flatness if np.nanmin(grid) < lim < np.nanmax(grid)]
                     if inside:
-                        lim_lines = ax.contour(X, Y, grid, levels=inside, colors="tab:blue", linewidths=1.5,
-                                               linestyles="--")
+                        lim_lines = ax.contour(
+                            X, Y, grid, levels=inside, colors="tab:blue", linewidths=1.5, linestyles="--"
+                        )
                         pending.append((ax, lim_lines, "%.3g mm", 7))
                 else:
                     _, _, qi_grid = grid_of(result, qi, xkey, ykey, fn)
                     if np.nanmin(qi_grid) < 1.0 < np.nanmax(qi_grid):
-                        qi_line = ax.contour(X, Y, qi_grid, levels=[1.0], colors="tab:blue", linewidths=1.5,
-                                             linestyles="--")
+                        qi_line = ax.contour(
+                            X, Y, qi_grid, levels=[1.0], colors="tab:blue", linewidths=1.5, linestyles="--"
+                        )
                         pending.append((ax, qi_line, {1.0: "QI = 1"}, 7))
                         qi_shown = True
             ax.scatter(X, Y, s=6, color="k")
@@ -74,8 +80,10 @@ def plot_contours(result, out_dir, name="contours"):
     return save_figure(fig, out_dir, name)
 
 
-LIFE_STATISTICS = (("median", 0.5, "median over the realisations of the"),
-                   ("p05", 0.05, "5th percentile over the realisations of the"))
+LIFE_STATISTICS = (
+    ("median", 0.5, "median over the realisations of the"),
+    ("p05", 0.05, "5th percentile over the realisations of the"),
+)
 """life.png's statistics over Monte Carlo realisations: name, quantile, title (a deterministic run: the first)."""
 
 
@@ -137,14 +145,26 @@ def plot_life(result, out_dir):
             pending += draw_life(fig, ax, X, Y, life, lasts, end)
         ax.scatter(X[~lasts], Y[~lasts], s=6, color="k", clip_on=False)
         if lasts.any():
-            ax.scatter(X[lasts], Y[lasts], s=28, marker="o", facecolor=BEYOND_COLOUR, edgecolor="k", linewidths=0.8,
-                       clip_on=False, label=f"within every limit for the whole {end:g} MGT")
+            ax.scatter(
+                X[lasts],
+                Y[lasts],
+                s=28,
+                marker="o",
+                facecolor=BEYOND_COLOUR,
+                edgecolor="k",
+                linewidths=0.8,
+                clip_on=False,
+                label=f"within every limit for the whole {end:g} MGT",
+            )
             # under the x label: 36 pt clears its tick labels and the label at the default sizes
-            ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0.0), fontsize=LABEL_FONT_PT, frameon=False,
-                      bbox_transform=offset_copy(ax.transAxes, fig=fig, y=-36.0, units="points"))
+            ax.legend(
+                loc="upper center",
+                bbox_to_anchor=(0.5, 0.0),
+                fontsize=LABEL_FONT_PT,
+                frameon=False,
+                bbox_transform=offset_copy(ax.transAxes, fig=fig, y=-36.0, units="points"),
+            )
         ax.set(xlabel=xlabel, ylabel=ylabel)
         ax.set_title(f"life: {what + ' ' if monte_carlo else ''}MGT to the first limit broken", fontsize=9)
     label_all_inside(fig, pending)
     return save_figure(fig, out_dir, "life")
-
-

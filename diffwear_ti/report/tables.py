@@ -34,8 +34,16 @@ def many_realisations(result) -> bool:
     return "traffic.seed" in result.swept or DRAW_KEY in result.swept
 
 
-CSV_COLUMNS = ("mgt", "status", "max_vertical_deviation_mm", "versine_1m_mm", "max_abs_gradient_mrad",
-               "ramp_angle_change_50mm_mrad", "peak_p0_mpa", "loss_of_contact")
+CSV_COLUMNS = (
+    "mgt",
+    "status",
+    "max_vertical_deviation_mm",
+    "versine_1m_mm",
+    "max_abs_gradient_mrad",
+    "ramp_angle_change_50mm_mrad",
+    "peak_p0_mpa",
+    "loss_of_contact",
+)
 
 
 def plastic_columns():
@@ -55,8 +63,11 @@ def step_diagnostics(result, s, v):
 
     row = [f"{diag('peak_p0_mpa'):.6g}", "yes" if diag("loss_of_contact") > 0 else "no"]
     for _, verdict in PLASTIC_DIAGNOSTICS:
-        row += ["yes" if diag(verdict) > 0 else "no", f"{diag(verdict + '_ratio'):.6g}",
-                f"{1e3 * result.from_weld_m(diag(verdict + '_x_m')):.6g}"]
+        row += [
+            "yes" if diag(verdict) > 0 else "no",
+            f"{diag(verdict + '_ratio'):.6g}",
+            f"{1e3 * result.from_weld_m(diag(verdict + '_x_m')):.6g}",
+        ]
     return row
 
 
@@ -80,18 +91,30 @@ def write_metrics_csv(result, path):
     if rcf.has_fatigue(result):
         fatigue = (rcf.fi_surface_max(result), rcf.fi_surface_max(result, "low"), *rcf.damage_index_max(result))
     with csv_writer(path) as w:
-        w.writerow(["variant_id", "variant"] + swept + list(CSV_COLUMNS) + plastic_columns()
-                   + (list(RCF_COLUMNS) if fatigue else []))
+        w.writerow(
+            ["variant_id", "variant"]
+            + swept
+            + list(CSV_COLUMNS)
+            + plastic_columns()
+            + (list(RCF_COLUMNS) if fatigue else [])
+        )
         status = statuses(result)
         for v, name in enumerate(result.variant_names):
             for s in range(result.mgt.size):
-                w.writerow([v, name] + [result.swept[k][v] for k in swept] + [
-                    f"{result.mgt[s]:.6g}", status[s][v],
-                    f"{result.metrics['vertical_deviation_mm'][s, v]:.6g}",
-                    f"{result.metrics['versine_mm'][s, v]:.6g}",
-                    f"{result.metrics['max_gradient_mrad'][s, v]:.6g}",
-                    f"{result.metrics['ramp_angle_change_mrad'][s, v]:.6g}"] + step_diagnostics(result, s, v)
-                    + rcf_cells(fatigue, s, v))
+                w.writerow(
+                    [v, name]
+                    + [result.swept[k][v] for k in swept]
+                    + [
+                        f"{result.mgt[s]:.6g}",
+                        status[s][v],
+                        f"{result.metrics['vertical_deviation_mm'][s, v]:.6g}",
+                        f"{result.metrics['versine_mm'][s, v]:.6g}",
+                        f"{result.metrics['max_gradient_mrad'][s, v]:.6g}",
+                        f"{result.metrics['ramp_angle_change_mrad'][s, v]:.6g}",
+                    ]
+                    + step_diagnostics(result, s, v)
+                    + rcf_cells(fatigue, s, v)
+                )
     return Path(path)
 
 
@@ -106,22 +129,48 @@ def write_exceedance_csv(result, path):
     ramp, crack = "ramp" in cells, "crack" in cells
     swept = list(result.swept)
     with csv_writer(path) as w:
-        w.writerow(["variant_id", "variant"] + swept + [
-            "status", "final_mgt", "final_max_vertical_deviation_mm", "final_max_abs_gradient_mrad",
-            "flatness_limit_mm",
-            "gradient_limit_mrad", "first_mgt_over_flatness_limit", "first_mgt_over_gradient_limit"]
+        w.writerow(
+            ["variant_id", "variant"]
+            + swept
+            + [
+                "status",
+                "final_mgt",
+                "final_max_vertical_deviation_mm",
+                "final_max_abs_gradient_mrad",
+                "flatness_limit_mm",
+                "gradient_limit_mrad",
+                "first_mgt_over_flatness_limit",
+                "first_mgt_over_gradient_limit",
+            ]
             + (["final_ramp_angle_change_mrad", "ramp_limit_mrad", "first_mgt_over_ramp_limit"] if ramp else [])
-            + (["first_mgt_damage_index_1"] if crack else []))
+            + (["first_mgt_damage_index_1"] if crack else [])
+        )
         final = statuses(result)[-1]
         for v, name in enumerate(result.variant_names):
-            w.writerow([v, name] + [result.swept[k][v] for k in swept] + [
-                final[v], f"{result.mgt[-1]:.6g}", f"{result.metrics['vertical_deviation_mm'][-1, v]:.6g}",
-                f"{result.metrics['max_gradient_mrad'][-1, v]:.6g}", f"{limits[v].flatness_mm:g}",
-                f"{limits[v].gradient_mrad:.6g}",
-                cells["flatness"][v], cells["gradient"][v]]
-                + ([f"{result.metrics['ramp_angle_change_mrad'][-1, v]:.6g}", f"{limits[v].ramp_change_mrad:g}",
-                    cells["ramp"][v]] if ramp else [])
-                + ([cells["crack"][v]] if crack else []))
+            w.writerow(
+                [v, name]
+                + [result.swept[k][v] for k in swept]
+                + [
+                    final[v],
+                    f"{result.mgt[-1]:.6g}",
+                    f"{result.metrics['vertical_deviation_mm'][-1, v]:.6g}",
+                    f"{result.metrics['max_gradient_mrad'][-1, v]:.6g}",
+                    f"{limits[v].flatness_mm:g}",
+                    f"{limits[v].gradient_mrad:.6g}",
+                    cells["flatness"][v],
+                    cells["gradient"][v],
+                ]
+                + (
+                    [
+                        f"{result.metrics['ramp_angle_change_mrad'][-1, v]:.6g}",
+                        f"{limits[v].ramp_change_mrad:g}",
+                        cells["ramp"][v],
+                    ]
+                    if ramp
+                    else []
+                )
+                + ([cells["crack"][v]] if crack else [])
+            )
     return Path(path)
 
 
@@ -131,11 +180,16 @@ def first_over_cells(result) -> dict:
     over = exceedance_mgt(result)
     initiated = rcf.first_mgt_initiated(result) if rcf.has_fatigue(result) else None
     stopped = runaways(result)
-    firsts = dict(flatness=over["flatness"], gradient=over["gradient"],
-                  **({"ramp": over["ramp"]} if "ramp" in over else {}),
-                  **({"crack": initiated} if initiated is not None else {}))
-    return {name: [first_mgt_cell(mgt, stopped[v], _mgt_text) for v, mgt in enumerate(values)]
-            for name, values in firsts.items()}
+    firsts = dict(
+        flatness=over["flatness"],
+        gradient=over["gradient"],
+        **({"ramp": over["ramp"]} if "ramp" in over else {}),
+        **({"crack": initiated} if initiated is not None else {}),
+    )
+    return {
+        name: [first_mgt_cell(mgt, stopped[v], _mgt_text) for v, mgt in enumerate(values)]
+        for name, values in firsts.items()
+    }
 
 
 def write_monte_carlo_csv(result, path):
@@ -143,19 +197,30 @@ def write_monte_carlo_csv(result, path):
     (the swept ``traffic.seed``): mean, 5th and 95th percentile of the final metrics, and the share of
     realisations over each one's flatness and gradient limits with the median MGT at which they go over."""
     keys = [k for k in result.swept if k != "traffic.seed"]
-    points = sorted({tuple(result.swept[k][v] for k in keys) for v in range(len(result.variant_names))},
-                    key=lambda t: tuple(map(str, t)))
+    points = sorted(
+        {tuple(result.swept[k][v] for k in keys) for v in range(len(result.variant_names))},
+        key=lambda t: tuple(map(str, t)),
+    )
     over = exceedance_mgt(result)
     first_flat, first_grad = over["flatness"], over["gradient"]
     with csv_writer(path) as w:
-        w.writerow(keys + ["realisations"] + [f"{m}_{s}" for m in ("max_vertical_deviation_mm",
-                                                                  "max_abs_gradient_mrad")
-                                               for s in ("mean", "p05", "p95")]
-                   + ["share_over_flatness_limit", "median_first_mgt_over_flatness_limit",
-                      "share_over_gradient_limit", "median_first_mgt_over_gradient_limit"])
+        w.writerow(
+            keys
+            + ["realisations"]
+            + [
+                f"{m}_{s}"
+                for m in ("max_vertical_deviation_mm", "max_abs_gradient_mrad")
+                for s in ("mean", "p05", "p95")
+            ]
+            + [
+                "share_over_flatness_limit",
+                "median_first_mgt_over_flatness_limit",
+                "share_over_gradient_limit",
+                "median_first_mgt_over_gradient_limit",
+            ]
+        )
         for point in points:
-            sel = [v for v in range(len(result.variant_names))
-                   if tuple(result.swept[k][v] for k in keys) == point]
+            sel = [v for v in range(len(result.variant_names)) if tuple(result.swept[k][v] for k in keys) == point]
             row = list(point) + [len(sel)]
             for metric in ("vertical_deviation_mm", "max_gradient_mrad"):
                 vals = result.metrics[metric][-1, sel]
@@ -175,12 +240,24 @@ def write_life_intervals_csv(result, path):
     keys = point_keys(result)
     end = float(result.mgt[-1])
     with csv_writer(path) as w:
-        w.writerow(keys + ["limit", "draws", "median_mgt_to_limit", "p05_mgt_to_limit", "p95_mgt_to_limit",
-                           "share_of_draws_over_limit"])
+        w.writerow(
+            keys
+            + [
+                "limit",
+                "draws",
+                "median_mgt_to_limit",
+                "p05_mgt_to_limit",
+                "p95_mgt_to_limit",
+                "share_of_draws_over_limit",
+            ]
+        )
         for item in life_intervals(result):
-            w.writerow(list(item.point) + [item.limit, item.draws] + [beyond_text(item.quantiles[q], end)
-                                                                       for q in ("median", "p05", "p95")]
-                       + [f"{item.share_over:.3g}"])
+            w.writerow(
+                list(item.point)
+                + [item.limit, item.draws]
+                + [beyond_text(item.quantiles[q], end) for q in ("median", "p05", "p95")]
+                + [f"{item.share_over:.3g}"]
+            )
     return Path(path)
 
 

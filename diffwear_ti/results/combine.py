@@ -21,13 +21,24 @@ def on_common_mgt(results):
     for r in results:
         idx = np.searchsorted(np.round(r.mgt, 9), common)
         profiles = r.profiles_m[idx]
-        diagnostics = {k: np.array([v[a:b].max(axis=0) if b > a else v[a] for a, b in itertools.pairwise(idx)])
-                       for k, v in r.diagnostics.items()}
+        diagnostics = {
+            k: np.array([v[a:b].max(axis=0) if b > a else v[a] for a, b in itertools.pairwise(idx)])
+            for k, v in r.diagnostics.items()
+        }
         for k in ("min_creepage",):
             diagnostics[k] = np.array([r.diagnostics[k][a:b].min(axis=0) for a, b in itertools.pairwise(idx)])
-        out.append(dataclasses.replace(r, mgt=common, profiles_m=profiles, wear_m=profiles[:-1] - profiles[1:],
-                                       metrics={k: v[idx] for k, v in r.metrics.items()}, diagnostics=diagnostics,
-                                       swept={}, **fatigue_on_common_mgt(r, idx)))
+        out.append(
+            dataclasses.replace(
+                r,
+                mgt=common,
+                profiles_m=profiles,
+                wear_m=profiles[:-1] - profiles[1:],
+                metrics={k: v[idx] for k, v in r.metrics.items()},
+                diagnostics=diagnostics,
+                swept={},
+                **fatigue_on_common_mgt(r, idx),
+            )
+        )
     return out
 
 

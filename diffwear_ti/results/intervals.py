@@ -20,6 +20,7 @@ QUANTILES = (("median", 0.5), ("p05", 0.05), ("p95", 0.95))
 @dataclass(frozen=True)
 class LifeInterval:
     """One point (its swept values but the draw) and one limit: the quantiles of the MGT to it over the draws."""
+
     point: tuple
     limit: str
     draws: int
@@ -50,8 +51,15 @@ def life_intervals(result):
         for point in points:
             sel = [v for v in range(len(result.variant_names)) if tuple(result.swept[k][v] for k in keys) == point]
             values = first[sel]
-            out.append(LifeInterval(point, name, len(sel), {q: quantile(values, p) for q, p in QUANTILES},
-                                    float(np.mean(np.isfinite(values)))))
+            out.append(
+                LifeInterval(
+                    point,
+                    name,
+                    len(sel),
+                    {q: quantile(values, p) for q, p in QUANTILES},
+                    float(np.mean(np.isfinite(values))),
+                )
+            )
     return out
 
 

@@ -28,8 +28,7 @@ CRACK_LIMIT = "crack"
 CRACK_LABEL = "crack-initiation index 1 (T-gamma damage, truncated by wear)"
 """With fatigue on, crack initiation is a limit too: the index of results.rcf reaching 1."""
 
-LIMIT_METRICS = {"flatness": "vertical_deviation_mm", "gradient": "max_gradient_mrad",
-                 "ramp": "ramp_angle_change_mrad"}
+LIMIT_METRICS = {"flatness": "vertical_deviation_mm", "gradient": "max_gradient_mrad", "ramp": "ramp_angle_change_mrad"}
 """Each limit and the metric it bounds (the ramp limit applies only where it is set)."""
 
 
@@ -46,8 +45,11 @@ class AcceptanceLimits:
     def checked(self):
         """(limit name, metric, limit value) of every limit that applies."""
         values = {"flatness": self.flatness_mm, "gradient": self.gradient_mrad, "ramp": self.ramp_change_mrad}
-        return [(name, metric, values[name]) for name, metric in LIMIT_METRICS.items()
-                if name != "ramp" or self.ramp_change_mrad > 0]
+        return [
+            (name, metric, values[name])
+            for name, metric in LIMIT_METRICS.items()
+            if name != "ramp" or self.ramp_change_mrad > 0
+        ]
 
     def label(self, name) -> str:
         """A limit as a verdict names it: ``flatness 0.2 mm``, ``QI = 1 (2.08 mrad at 120 km/h)``."""
@@ -71,9 +73,13 @@ def acceptance_limits(config) -> AcceptanceLimits:
     speed = config.line_speed_km_h
     given = config.study.gradient_limit_mrad
     gradient = given if given > 0 else float(dutch_gradient_limit_mrad(speed))
-    return AcceptanceLimits(flatness_mm=config.study.flatness_limit_mm, gradient_mrad=gradient,
-                            line_speed_km_h=speed, gradient_from_speed=given <= 0,
-                            ramp_change_mrad=config.study.ramp_limit_mrad)
+    return AcceptanceLimits(
+        flatness_mm=config.study.flatness_limit_mm,
+        gradient_mrad=gradient,
+        line_speed_km_h=speed,
+        gradient_from_speed=given <= 0,
+        ramp_change_mrad=config.study.ramp_limit_mrad,
+    )
 
 
 def result_limits(result):
@@ -124,6 +130,7 @@ def life_mgt(result, crack=True):
 class Exceedance:
     """A limit broken: which, its label, the MGT of the first step beyond it, and where the metric is set on the
     profile of that step (m from the weld centre)."""
+
     limit: str
     label: str
     mgt: float

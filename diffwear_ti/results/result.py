@@ -28,12 +28,29 @@ variant, x] (NaN where no contact centre passed) at the mean yield law and at th
 LATER_FATIGUE_ARRAYS = ("rcf_fi_surface_low_max",)
 """Fatigue arrays a result written with ``fatigue.enabled`` may lack only where it was written before they were
 kept (its meta lists no arrays); every other fatigue array such a result must hold."""
-ARRAY_VARIANT_AXIS = {"x_m": None, "hardness_hv": 0, "initial_profile_m": 0, "mgt": None, "profiles_m": 1,
-                      "wear_m": 1, **{name: 1 for name in FATIGUE_ARRAYS}}
+ARRAY_VARIANT_AXIS = {
+    "x_m": None,
+    "hardness_hv": 0,
+    "initial_profile_m": 0,
+    "mgt": None,
+    "profiles_m": 1,
+    "wear_m": 1,
+    **{name: 1 for name in FATIGUE_ARRAYS},
+}
 """The result's arrays, by name, and the axis of each that runs over the variants (None: one for all of them);
 every metric and diagnostic is [step, variant]."""
-UNREADABLE = (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, NotImplementedError, RuntimeError,
-              SyntaxError, tokenize.TokenError, MemoryError)
+UNREADABLE = (
+    OSError,
+    ValueError,
+    KeyError,
+    EOFError,
+    zipfile.BadZipFile,
+    NotImplementedError,
+    RuntimeError,
+    SyntaxError,
+    tokenize.TokenError,
+    MemoryError,
+)
 """What reading a damaged zip or .npy member raises besides the usual: an unknown compression method
 (NotImplementedError), a member flagged as encrypted (RuntimeError), a broken .npy header (SyntaxError,
 tokenize.TokenError), a header that claims a huge array (MemoryError)."""
@@ -97,47 +114,61 @@ class StudyResult:
     def select(self, index) -> StudyResult:
         """The variants ``index`` (in that order), the swept values kept."""
         index = np.asarray(index)
-        take = lambda array, axis: (array if axis is None or array is None
-                                    else np.take(array, index, axis=axis))
+        take = lambda array, axis: array if axis is None or array is None else np.take(array, index, axis=axis)
         return dataclasses.replace(
-            self, config=self.config.replace(variants=tuple(self.config.variants[i] for i in index)),
+            self,
+            config=self.config.replace(variants=tuple(self.config.variants[i] for i in index)),
             **{name: take(getattr(self, name), axis) for name, axis in ARRAY_VARIANT_AXIS.items()},
             metrics={k: v[:, index] for k, v in self.metrics.items()},
             diagnostics={k: v[:, index] for k, v in self.diagnostics.items()},
-            variant_configs=[self.variant_configs[i] for i in index])
+            variant_configs=[self.variant_configs[i] for i in index],
+        )
 
     @classmethod
     def side_by_side(cls, results) -> StudyResult:
         """The variants of results on the same MGT steps, one after another; their timings added up."""
         results = with_fatigue_arrays_alike(results)
         first = results[0]
-        join = lambda name, axis: (getattr(first, name) if axis is None or getattr(first, name) is None
-                                   else np.concatenate([getattr(r, name) for r in results], axis=axis))
+        join = lambda name, axis: (
+            getattr(first, name)
+            if axis is None or getattr(first, name) is None
+            else np.concatenate([getattr(r, name) for r in results], axis=axis)
+        )
         timings = {}
         for r in results:
             for k, v in r.timings.items():
                 timings[k] = timings.get(k, 0.0) + v
-        return cls(config=first.config.replace(variants=tuple(v for r in results for v in r.config.variants)),
-                   **{name: join(name, axis) for name, axis in ARRAY_VARIANT_AXIS.items()},
-                   metrics={k: np.concatenate([r.metrics[k] for r in results], axis=1) for k in first.metrics},
-                   diagnostics={k: np.concatenate([r.diagnostics[k] for r in results], axis=1)
-                                for k in first.diagnostics},
-                   timings=timings, variant_configs=[c for r in results for c in r.variant_configs])
+        return cls(
+            config=first.config.replace(variants=tuple(v for r in results for v in r.config.variants)),
+            **{name: join(name, axis) for name, axis in ARRAY_VARIANT_AXIS.items()},
+            metrics={k: np.concatenate([r.metrics[k] for r in results], axis=1) for k in first.metrics},
+            diagnostics={k: np.concatenate([r.diagnostics[k] for r in results], axis=1) for k in first.diagnostics},
+            timings=timings,
+            variant_configs=[c for r in results for c in r.variant_configs],
+        )
 
     def array_names(self):
         """The names of the arrays the result holds, as result.npz stores them (metrics ``metric__NAME``,
         diagnostics ``diagnostic__NAME``); saved in its meta, so that a file that lost one is refused."""
-        return ([name for name in ARRAY_VARIANT_AXIS if getattr(self, name) is not None]
-                + [f"metric__{k}" for k in self.metrics] + [f"diagnostic__{k}" for k in self.diagnostics])
+        return (
+            [name for name in ARRAY_VARIANT_AXIS if getattr(self, name) is not None]
+            + [f"metric__{k}" for k in self.metrics]
+            + [f"diagnostic__{k}" for k in self.diagnostics]
+        )
 
     def save(self, path):
         """One .npz file with the config embedded as JSON, a format version and the names of its arrays."""
         arrays = {name: getattr(self, name) for name in ARRAY_VARIANT_AXIS if getattr(self, name) is not None}
         arrays.update({f"metric__{k}": v for k, v in self.metrics.items()})
         arrays.update({f"diagnostic__{k}": v for k, v in self.diagnostics.items()})
-        meta = {"format_version": FORMAT_VERSION, "config": self.config.to_dict(), "timings": self.timings,
-                    "variant_configs": [c.to_dict() for c in self.variant_configs], "swept": self.swept,
-                    "arrays": self.array_names()}
+        meta = {
+            "format_version": FORMAT_VERSION,
+            "config": self.config.to_dict(),
+            "timings": self.timings,
+            "variant_configs": [c.to_dict() for c in self.variant_configs],
+            "swept": self.swept,
+            "arrays": self.array_names(),
+        }
         # inf (a flat tread) is written as Infinity, which json reads back as inf
         with atomic_path(path) as partial, open(partial, "wb") as fh:
             np.savez(fh, meta_json=np.array(json.dumps(meta)), **arrays)
@@ -156,23 +187,31 @@ class StudyResult:
         except UNREADABLE as err:
             raise ParameterError("<file>", f"is not a readable diffwear result ({err})", str(path)) from None
         if not isinstance(meta, dict):
-            raise ParameterError("<file>", "is not a readable diffwear result (its meta_json is not a JSON object)",
-                                 str(path))
+            raise ParameterError(
+                "<file>", "is not a readable diffwear result (its meta_json is not a JSON object)", str(path)
+            )
         version = meta.get("format_version")
         if not isinstance(version, int) or version > FORMAT_VERSION:
-            raise ParameterError("<file>", f"result format version {version!r} is not readable by this release "
-                                 f"(reads up to {FORMAT_VERSION})", str(path))
+            raise ParameterError(
+                "<file>",
+                f"result format version {version!r} is not readable by this release (reads up to {FORMAT_VERSION})",
+                str(path),
+            )
         problem = missing_arrays(meta.get("arrays"), get)
         if problem:
             raise ParameterError("<file>", f"is an incomplete diffwear result ({problem})", str(path))
         try:
             config = Config.from_dict(meta["config"], source=str(path))
             variant_configs = [Config.from_dict(c, source=str(path)) for c in meta.get("variant_configs", [])] or None
-            result = cls(config=config, **{name: get[name] for name in ARRAY_VARIANT_AXIS
-                                           if name in get or name not in FATIGUE_ARRAYS},
-                         metrics={k[8:]: v for k, v in get.items() if k.startswith("metric__")},
-                         diagnostics={k[12:]: v for k, v in get.items() if k.startswith("diagnostic__")},
-                         timings=meta.get("timings", {}), variant_configs=variant_configs, swept=meta.get("swept", {}))
+            result = cls(
+                config=config,
+                **{name: get[name] for name in ARRAY_VARIANT_AXIS if name in get or name not in FATIGUE_ARRAYS},
+                metrics={k[8:]: v for k, v in get.items() if k.startswith("metric__")},
+                diagnostics={k[12:]: v for k, v in get.items() if k.startswith("diagnostic__")},
+                timings=meta.get("timings", {}),
+                variant_configs=variant_configs,
+                swept=meta.get("swept", {}),
+            )
         except KeyError as err:
             raise ParameterError("<file>", f"is an incomplete diffwear result (no {err})", str(path)) from None
         if "runaway_cause" not in result.diagnostics and result.wear_m.shape[:1] == (result.mgt.size - 1,):
@@ -188,14 +227,24 @@ class StudyResult:
         diagnostic real numbers on its steps, variants and grid, a runaway cause one of RUNAWAY_CAUSES (or 0), the
         swept values and the variant configs one per variant."""
         steps, variants, points = self.mgt.size, len(self.config.variants), self.x_m.size
-        expected = {"x_m": (points,), "mgt": (steps,), "hardness_hv": (variants, points),
-                        "initial_profile_m": (variants, points), "profiles_m": (steps, variants, points),
-                        "wear_m": (steps - 1, variants, points)}
+        expected = {
+            "x_m": (points,),
+            "mgt": (steps,),
+            "hardness_hv": (variants, points),
+            "initial_profile_m": (variants, points),
+            "profiles_m": (steps, variants, points),
+            "wear_m": (steps - 1, variants, points),
+        }
         fatigue_shapes = {name: (steps - 1, variants, points) for name in FATIGUE_ARRAYS}
         fatigue_shapes["rcf_damage_index"] = (steps, variants, points)  # after every step, 0 at step 0
         fatigue_on = self.config.fatigue.enabled or any(c.fatigue.enabled for c in self.variant_configs)
-        expected.update({k: shape for k, shape in fatigue_shapes.items() if getattr(self, k) is not None
-                         or (fatigue_on and k not in LATER_FATIGUE_ARRAYS)})
+        expected.update(
+            {
+                k: shape
+                for k, shape in fatigue_shapes.items()
+                if getattr(self, k) is not None or (fatigue_on and k not in LATER_FATIGUE_ARRAYS)
+            }
+        )
         expected.update({f"metric {k}": (steps, variants) for k in METRIC_NAMES})
         expected.update({f"diagnostic {k}": (steps - 1, variants) for k in DIAGNOSTIC_NAMES})
         for name, shape in expected.items():
@@ -209,8 +258,9 @@ class StudyResult:
                 return f"{name} holds {np.asarray(array).dtype} values, not real numbers"
         if not np.all(np.isin(self.diagnostics["runaway_cause"], np.arange(len(RUNAWAY_CAUSES) + 1))):
             return f"diagnostic runaway_cause holds values other than 0 to {len(RUNAWAY_CAUSES)}"
-        if not isinstance(self.swept, dict) or any(not isinstance(v, list) or len(v) != variants
-                                                   for v in self.swept.values()):
+        if not isinstance(self.swept, dict) or any(
+            not isinstance(v, list) or len(v) != variants for v in self.swept.values()
+        ):
             return f"swept values that are not one list of {variants} per swept key"
         if len(self.variant_configs) != variants:
             return f"{len(self.variant_configs)} variant configs for {variants} variants"

@@ -58,15 +58,20 @@ def statuses(result):
     over_limit where a metric is beyond its limit (or, with fatigue on, a crack is initiated), else ok."""
     stopped, limits = runaways(result), result_limits(result)
     answered = after_the_answer(result, stopped)
-    cracked = (np.max(result.rcf_damage_index, axis=2) >= CRACK_INITIATED if has_fatigue(result)
-               else np.zeros((result.mgt.size, len(limits)), dtype=bool))
+    cracked = (
+        np.max(result.rcf_damage_index, axis=2) >= CRACK_INITIATED
+        if has_fatigue(result)
+        else np.zeros((result.mgt.size, len(limits)), dtype=bool)
+    )
     out = []
     for step in range(result.mgt.size):
         row = []
         for v, (runaway, limit) in enumerate(zip(stopped, limits)):
             if runaway is not None and result.mgt[step] >= runaway[1]:
                 row.append(runaway_text(runaway, answered[v]))
-            elif cracked[step, v] or any(result.metrics[metric][step, v] > value for _, metric, value in limit.checked()):
+            elif cracked[step, v] or any(
+                result.metrics[metric][step, v] > value for _, metric, value in limit.checked()
+            ):
                 row.append("over_limit")
             else:
                 row.append("ok")

@@ -118,11 +118,18 @@ def split_units(run_plan, sizes):
     for g, group in enumerate(run_plan.groups):
         configs = group.variant_configs
         for positions in unit_groups(configs, sizes[g]):
-            names = tuple(configs[j].variants[0] if len(configs[j].variants) == 1 else configs[j].variants[j]
-                          for j in positions)
-            units.append(Unit(name=f"unit_{len(units):04d}", group=g, base=group.base.replace(variants=names),
-                              variant_configs=[configs[j] for j in positions],
-                              indices=[group.indices[j] for j in positions]))
+            names = tuple(
+                configs[j].variants[0] if len(configs[j].variants) == 1 else configs[j].variants[j] for j in positions
+            )
+            units.append(
+                Unit(
+                    name=f"unit_{len(units):04d}",
+                    group=g,
+                    base=group.base.replace(variants=names),
+                    variant_configs=[configs[j] for j in positions],
+                    indices=[group.indices[j] for j in positions],
+                )
+            )
     return units
 
 
@@ -157,11 +164,17 @@ def taichi_worker(arch="cpu", threads=None):
 def run_unit(unit: Unit, checkpoint_dir):
     """Run one unit on a worker; returns its StudyResult. With a ``checkpoint_dir`` its steps are checkpointed
     there and it resumes from what the folder holds (the same bits as a run from the start)."""
-    return run_study(unit.base, variant_configs=unit.variant_configs, checkpoint_dir=checkpoint_dir,
-                     resume=checkpoint_dir is not None, log=lambda message: None)
+    return run_study(
+        unit.base,
+        variant_configs=unit.variant_configs,
+        checkpoint_dir=checkpoint_dir,
+        resume=checkpoint_dir is not None,
+        log=lambda message: None,
+    )
 
 
 # ---------------------------------------------------------------- on the driver
+
 
 def local_cluster(workers: int, threads_per_worker=None):
     """A client of a new local cluster of ``workers`` processes, each of ``threads_per_worker`` threads
@@ -174,8 +187,13 @@ def local_cluster(workers: int, threads_per_worker=None):
     # and the rest is the noise of a shutdown (heartbeats to a scheduler already closed, a nanny killing a busy
     # worker).
     with children_ignore_interrupts():
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=threads, processes=True, dashboard_address=":0",
-                               silence_logs=logging.CRITICAL)
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=threads,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.CRITICAL,
+        )
     return Client(cluster)
 
 
@@ -192,8 +210,11 @@ def refuse_closed_port(address: str, timeout_s: float):
         host, port = parse_host_port(location)
         socket.create_connection((host, port), timeout=timeout_s).close()
     except ConnectionRefusedError:
-        raise ParameterError("--scheduler", f"nothing listens at {address} (the connection was refused): is the "
-                             f"Dask scheduler started, and is the port its own?") from None
+        raise ParameterError(
+            "--scheduler",
+            f"nothing listens at {address} (the connection was refused): is the "
+            f"Dask scheduler started, and is the port its own?",
+        ) from None
     except (OSError, ValueError, TypeError):
         return
 
@@ -224,8 +245,9 @@ def scheduler_client(address: str, timeout_s: float = 30.0):
     try:
         identity = scheduler_identity(address, timeout_s)
     except (asyncio.TimeoutError, TimeoutError):
-        raise ParameterError("--scheduler", f"no Dask scheduler answered at {address} within {timeout_s:g} s "
-                             f"(--scheduler-timeout)") from None
+        raise ParameterError(
+            "--scheduler", f"no Dask scheduler answered at {address} within {timeout_s:g} s (--scheduler-timeout)"
+        ) from None
     except Exception as err:  # noqa: BLE001  # the comm layer's own errors: refused, closed, a bad address, not Dask's protocol
         raise ParameterError("--scheduler", f"cannot reach a Dask scheduler at {address} ({err})") from None
     if not isinstance(identity, dict) or identity.get("type") != "Scheduler":
@@ -269,8 +291,9 @@ def finished_result(checkpoint_dir, unit: Unit):
         result = StudyResult.load(path)
     except ParameterError:
         return None
-    refused, extended = config_differences([c.to_dict() for c in result.variant_configs],
-                                           [c.to_dict() for c in unit.variant_configs])
+    refused, extended = config_differences(
+        [c.to_dict() for c in result.variant_configs], [c.to_dict() for c in unit.variant_configs]
+    )
     return None if refused or extended else result
 
 
@@ -282,8 +305,9 @@ def recorded_unit_sizes(checkpoint_dir):
     try:
         return [int(n) for n in json.loads(record.read_text(encoding="utf-8"))["unit_variants"]]
     except (OSError, ValueError, KeyError, TypeError) as err:
-        raise ParameterError("--resume", f"the checkpoint's {SPLIT_RECORD} cannot be read ({err})",
-                             str(record)) from None
+        raise ParameterError(
+            "--resume", f"the checkpoint's {SPLIT_RECORD} cannot be read ({err})", str(record)
+        ) from None
 
 
 def unit_sizes(run_plan, unit_variants=None, threads_per_worker=1, workers=1):
@@ -304,12 +328,18 @@ def check_resumable_on_cluster(run_plan, checkpoint_dir):
     sizes = recorded_unit_sizes(checkpoint_dir)
     if sizes is None:
         if any(Path(checkpoint_dir).glob("**/step_*.npz")):
-            raise ParameterError("--resume", "the checkpoint was written by a run in one process: resume it "
-                                 "without --workers/--scheduler", str(checkpoint_dir))
+            raise ParameterError(
+                "--resume",
+                "the checkpoint was written by a run in one process: resume it without --workers/--scheduler",
+                str(checkpoint_dir),
+            )
         return
     if len(sizes) != len(run_plan.groups):
-        raise ParameterError("--resume", f"the checkpoint holds {len(sizes)} group(s) of units, the config "
-                             f"makes {len(run_plan.groups)}", str(checkpoint_dir))
+        raise ParameterError(
+            "--resume",
+            f"the checkpoint holds {len(sizes)} group(s) of units, the config makes {len(run_plan.groups)}",
+            str(checkpoint_dir),
+        )
     for unit in split_units(run_plan, sizes):
         Checkpoint(unit_folder(checkpoint_dir, unit), [c.to_dict() for c in unit.variant_configs]).check_configs()
 
@@ -333,8 +363,9 @@ def _prepare_checkpoint(checkpoint_dir, resume, run_plan, unit_variants, threads
     return sizes
 
 
-def run_on_cluster(run_plan, client, checkpoint_dir=None, resume=False, unit_variants=None, progress=None,
-                   log=None, arch="cpu"):
+def run_on_cluster(
+    run_plan, client, checkpoint_dir=None, resume=False, unit_variants=None, progress=None, log=None, arch="cpu"
+):
     """Run every unit of a plan on a Dask cluster and merge them into one result (the study's order).
 
     checkpoint_dir: every unit checkpoints its steps in ``units/<unit>/`` there; a unit always resumes from
@@ -348,10 +379,14 @@ def run_on_cluster(run_plan, client, checkpoint_dir=None, resume=False, unit_var
     sizes = _prepare_checkpoint(checkpoint_dir, resume, run_plan, unit_variants, threads, len(client.nthreads()))
     units = split_units(run_plan, sizes)
     client.register_plugin(taichi_worker(arch=arch))
-    results = {u.name: r for u in units if resume and checkpoint_dir
-               and (r := finished_result(checkpoint_dir, u)) is not None}
-    log(f"{len(units)} unit(s) on {len(client.nthreads())} worker(s) of {threads} thread(s)"
-        + (f", {len(results)} finished before" if results else "") + f"; dashboard {client.dashboard_link}")
+    results = {
+        u.name: r for u in units if resume and checkpoint_dir and (r := finished_result(checkpoint_dir, u)) is not None
+    }
+    log(
+        f"{len(units)} unit(s) on {len(client.nthreads())} worker(s) of {threads} thread(s)"
+        + (f", {len(results)} finished before" if results else "")
+        + f"; dashboard {client.dashboard_link}"
+    )
     to_run = [u for u in units if u.name not in results]
     results.update(collected_units(client, units, to_run, checkpoint_dir, progress, done=list(results)))
     per_group, order = [], []
@@ -361,9 +396,12 @@ def run_on_cluster(run_plan, client, checkpoint_dir=None, resume=False, unit_var
         order += [i for u in group_units for i in u.indices]
     merged = in_study_order(per_group, order, run_plan.swept)
     # the units' own times are summed over the workers; the run's wall time is the driver's
-    merged.timings = {**{f"units_{k}": v for k, v in merged.timings.items()},
-                      "wall_s": time.perf_counter() - start, "units": float(len(units)),
-                      "kernel_s": merged.timings.get("kernel_s", 0.0)}
+    merged.timings = {
+        **{f"units_{k}": v for k, v in merged.timings.items()},
+        "wall_s": time.perf_counter() - start,
+        "units": float(len(units)),
+        "kernel_s": merged.timings.get("kernel_s", 0.0),
+    }
     return merged
 
 
@@ -378,8 +416,14 @@ def collected_units(client, units, to_run, checkpoint_dir, progress, done) -> di
     for unit in to_run:
         folder = str(unit_folder(checkpoint_dir, unit)) if checkpoint_dir else None
         with dask.annotate(executor=EXECUTOR):
-            future = client.submit(run_unit, unit, folder, key=f"diffwear-{unit.name}-{uuid.uuid4().hex[:8]}",
-                                   pure=False, retries=UNIT_RETRIES)
+            future = client.submit(
+                run_unit,
+                unit,
+                folder,
+                key=f"diffwear-{unit.name}-{uuid.uuid4().hex[:8]}",
+                pure=False,
+                retries=UNIT_RETRIES,
+            )
         futures[future.key] = (future, unit)
     mgt_of = {u.name: u.variant_configs[0].study.total_mgt for u in units}
     bar = ProgressBar(float(sum(mgt_of.values())), desc="units") if progress else None

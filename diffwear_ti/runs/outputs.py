@@ -23,10 +23,14 @@ MANIFEST = "written_files.txt"
 TABLES = ("metrics.csv", "exceedance.csv", "monte_carlo.csv", "life_intervals.csv", "runaways.csv")
 """The tables of every result (report.figures.write_tables), written beside its figures."""
 RUN_FILES = ("result.npz", "config.toml", "checkpoint", *TABLES)
-COMMAND_FILES = {"run": RUN_FILES, "assess": (*RUN_FILES, "assessment.csv"),
-                 "envelope": ("envelope.csv", "scan_result.npz", "config.toml", "checkpoint"), "plot": TABLES,
-                 "calibrate": (*RUN_FILES, "calibration.csv", "calibration_profiles.csv", "calibration.toml"),
-                 "passage": ("passage.csv", "passage_summary.csv", "passage.png", "passage.pdf")}
+COMMAND_FILES = {
+    "run": RUN_FILES,
+    "assess": (*RUN_FILES, "assessment.csv"),
+    "envelope": ("envelope.csv", "scan_result.npz", "config.toml", "checkpoint"),
+    "plot": TABLES,
+    "calibrate": (*RUN_FILES, "calibration.csv", "calibration_profiles.csv", "calibration.toml"),
+    "passage": ("passage.csv", "passage_summary.csv", "passage.png", "passage.pdf"),
+}
 """The names each command writes whatever its result (its figures' names depend on the result: recorded as drawn)."""
 RESUMABLE = ("run", "assess", "envelope")
 """The commands with --resume."""
@@ -129,13 +133,21 @@ def check_out_folder(out, resume=False, overwrite=False, command=None, inputs=()
     check_writable_folder(out)
     recorded = recorded_command(out)
     if resume and command and recorded and recorded != command:
-        raise ParameterError("--resume", f"holds the outputs of 'diffwear {recorded}', not of 'diffwear {command}': "
-                             f"resume it with that command, or choose another folder", str(out))
+        raise ParameterError(
+            "--resume",
+            f"holds the outputs of 'diffwear {recorded}', not of 'diffwear {command}': "
+            f"resume it with that command, or choose another folder",
+            str(out),
+        )
     written = {*recorded_outputs(out), *COMMAND_FILES.get(command, ())} - ({"config.toml"} if same_run else set())
     replaced = [n for n in inputs_in(out, inputs) if n in written]
     if replaced:
-        raise ParameterError("--out", f"holds {', '.join(replaced)}, an input of this command, which its outputs "
-                             f"of that name would replace: choose another folder for --out", str(out))
+        raise ParameterError(
+            "--out",
+            f"holds {', '.join(replaced)}, an input of this command, which its outputs "
+            f"of that name would replace: choose another folder for --out",
+            str(out),
+        )
     found = run_outputs(out, command, inputs)
     if found and not (resume or overwrite):
         raise ParameterError("--out", holds_message(found, command, recorded, same_run), str(out))
@@ -150,10 +162,13 @@ def holds_message(found, command, recorded, same_run) -> str:
     if same_run and recorded == command:
         return f"holds the outputs of this same command, 'diffwear {command}' of this config ({names}): give {again}"
     if recorded:
-        return (f"holds another run's outputs, of 'diffwear {recorded}' ({names}): give {again}, or choose another "
-                f"folder")
-    return (f"holds files of the names this command writes ({names}), not written by it: give --overwrite to replace "
-            f"them, or choose another folder")
+        return (
+            f"holds another run's outputs, of 'diffwear {recorded}' ({names}): give {again}, or choose another folder"
+        )
+    return (
+        f"holds files of the names this command writes ({names}), not written by it: give --overwrite to replace "
+        f"them, or choose another folder"
+    )
 
 
 def can_create_in(folder: Path) -> bool:
@@ -173,8 +188,11 @@ def check_output_file(path, flag: str, overwrite=True, inputs=()):
     folder = path.parent if str(path.parent) else Path(".")
     try:
         if path.is_symlink():
-            raise ParameterError(flag, "is a symbolic link: the file it points to is not replaced; give the file "
-                                 "itself, or a new name", str(path))
+            raise ParameterError(
+                flag,
+                "is a symbolic link: the file it points to is not replaced; give the file itself, or a new name",
+                str(path),
+            )
         if path.is_dir():
             raise ParameterError(flag, "is a folder, not a file to write", str(path))
         if path.exists() and not path.is_file():

@@ -80,8 +80,12 @@ def weld_forces(wheel: WheelPassage) -> WeldForces:
     force = wheel.normal_force_n
     p1 = p1_x = np.nan
     inner = np.arange(1, t.size - 1)
-    peaks = inner[(force[inner] > force[inner - 1]) & (force[inner] >= force[inner + 1])
-                  & (t[inner] > P1_WINDOW_S[0]) & (t[inner] <= P1_WINDOW_S[1])]
+    peaks = inner[
+        (force[inner] > force[inner - 1])
+        & (force[inner] >= force[inner + 1])
+        & (t[inner] > P1_WINDOW_S[0])
+        & (t[inner] <= P1_WINDOW_S[1])
+    ]
     if peaks.size:
         p1, p1_x = float(force[peaks[0]]), float(wheel.x_from_weld_m[peaks[0]])
     window = np.flatnonzero((t > P2_WINDOW_S[0]) & (t <= P2_WINDOW_S[1]))
@@ -100,8 +104,9 @@ def chosen(items, choice, kind: str):
     for item in items:
         if item.name == choice:
             return item
-    raise ParameterError(f"--{kind}", f"no {kind} named {choice!r} (the config's: "
-                         f"{', '.join(item.name for item in items)})")
+    raise ParameterError(
+        f"--{kind}", f"no {kind} named {choice!r} (the config's: {', '.join(item.name for item in items)})"
+    )
 
 
 def passage_config(config: Config, vehicle=None, variant=None) -> Config:
@@ -109,8 +114,10 @@ def passage_config(config: Config, vehicle=None, variant=None) -> Config:
     vehicle = chosen(config.vehicles, vehicle, "vehicle")
     variant = chosen(config.variants, variant, "variant")
     if not isinstance(vehicle, Vehicle) or not isinstance(variant, Variant):
-        raise ParameterError("vehicle" if not isinstance(vehicle, Vehicle) else "variant",
-                             "must be a name, an object of its kind (Vehicle, Variant) or None")
+        raise ParameterError(
+            "vehicle" if not isinstance(vehicle, Vehicle) else "variant",
+            "must be a name, an object of its kind (Vehicle, Variant) or None",
+        )
     return config.replace(vehicles=(dataclasses.replace(vehicle, tonnage_share=1.0),), variants=(variant,))
 
 
@@ -127,11 +134,18 @@ def wheel_passages(records, vehicle: Vehicle, weld_m: float) -> list:
     for axle, record in enumerate(records, start=1):
         kept = np.isfinite(record["x_wheel_m"])
         flags = record["flags"][kept].astype(np.int64)
-        wheels.append(WheelPassage(axle=axle, speed_m_s=vehicle.speed_m_s, static_load_n=vehicle.static_wheel_load_n,
-                                   x_from_weld_m=record["x_wheel_m"][kept] - weld_m,
-                                   normal_force_n=record["normal_force_n"][kept], creepage=record["creepage"][kept],
-                                   contact_x_from_weld_m=record["x_contact_m"][kept] - weld_m,
-                                   loss_of_contact=(flags & FLAG_LOSS_OF_CONTACT) != 0))
+        wheels.append(
+            WheelPassage(
+                axle=axle,
+                speed_m_s=vehicle.speed_m_s,
+                static_load_n=vehicle.static_wheel_load_n,
+                x_from_weld_m=record["x_wheel_m"][kept] - weld_m,
+                normal_force_n=record["normal_force_n"][kept],
+                creepage=record["creepage"][kept],
+                contact_x_from_weld_m=record["x_contact_m"][kept] - weld_m,
+                loss_of_contact=(flags & FLAG_LOSS_OF_CONTACT) != 0,
+            )
+        )
     return wheels
 
 

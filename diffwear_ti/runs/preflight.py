@@ -105,13 +105,22 @@ def check_passage_bounds(config: Config, vehicle, mu, key, where, source, max_wh
     """A vehicle at friction mu within the model's bounds (config.bounds.passage_out_of_bounds, the engine's
     too), else refused naming the key (``key``: the vehicle's, ``where``: the vehicle in words)."""
     load = vehicle.static_wheel_load_n
-    broken = bounds.passage_out_of_bounds(load, vehicle.speed_m_s, mu, config.track.sleeper_spacing_m,
-                                          config.numerics.modal_cutoff_hz, max_wheel_load_n, mu_max)
+    broken = bounds.passage_out_of_bounds(
+        load,
+        vehicle.speed_m_s,
+        mu,
+        config.track.sleeper_spacing_m,
+        config.numerics.modal_cutoff_hz,
+        max_wheel_load_n,
+        mu_max,
+    )
     if broken is not None:
         quantity, reason = broken
-        name, value = {"friction_coefficient": ("contact.friction_coefficient", f"{mu:.3g}"),
-                       "static_wheel_load": (f"{key}.axle_load_t", f"a wheel load of {load / 1e3:.0f} kN"),
-                       "speed": (f"{key}.speed_km_h", f"{vehicle.speed_km_h:.0f} km/h")}[quantity]
+        name, value = {
+            "friction_coefficient": ("contact.friction_coefficient", f"{mu:.3g}"),
+            "static_wheel_load": (f"{key}.axle_load_t", f"a wheel load of {load / 1e3:.0f} kN"),
+            "speed": (f"{key}.speed_km_h", f"{vehicle.speed_km_h:.0f} km/h"),
+        }[quantity]
         raise ParameterError(name, f"{value} for {where} {reason}", source)
 
 
@@ -120,9 +129,13 @@ def check_one_axle_count(config: Config, source):
     whose wheels per member are a compile-time count (launch_checks.launch_axles)."""
     counts = sorted({member_rows.axle_layout(v).axles for v in config.vehicles if v.tonnage_share != 0.0})
     if len(counts) > 1:
-        raise ParameterError("vehicle.axles", f"the vehicles of a study run in one launch, which runs one axle "
-                             f"count: got {counts} (give every vehicle the same axles, or run them as studies "
-                             f"of their own)", source)
+        raise ParameterError(
+            "vehicle.axles",
+            f"the vehicles of a study run in one launch, which runs one axle "
+            f"count: got {counts} (give every vehicle the same axles, or run them as studies "
+            f"of their own)",
+            source,
+        )
 
 
 def check_axles(vehicle, key, where, source):
@@ -133,8 +146,14 @@ def check_axles(vehicle, key, where, source):
         member_rows.check_suspension(layout, where, f"{key}.suspension", source)
 
 
-def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel_load_n=MAX_WHEEL_LOAD_N,
-                   mu_max=FRICTION_COEFFICIENT_MAX):
+def check_vehicles(
+    config: Config,
+    index: int,
+    source,
+    track_length_m,
+    max_wheel_load_n=MAX_WHEEL_LOAD_N,
+    mu_max=FRICTION_COEFFICIENT_MAX,
+):
     numerics = config.numerics
     section = section_grid.SectionGeometry.from_config(config, track_length_m)
     for f, nominal in enumerate(config.vehicles):
@@ -145,29 +164,42 @@ def check_vehicles(config: Config, index: int, source, track_length_m, max_wheel
         cutoff = filter_cutoff_m(config, nominal)
         if config.wear.contact_filter and cutoff >= FILTER_CUTOFF_MAX_SECTION_FRACTION * config.section.length_m:
             what = "wear.filter_cutoff_m" if config.wear.filter_cutoff_m > 0 else "section.length_m"
-            raise ParameterError(what, f"the contact filter's cut-off {cutoff:g} m is not shorter than half the "
-                                 f"{config.section.length_m:g} m section: it would remove every differential wear "
-                                 f"the section can show", source)
+            raise ParameterError(
+                what,
+                f"the contact filter's cut-off {cutoff:g} m is not shorter than half the "
+                f"{config.section.length_m:g} m section: it would remove every differential wear "
+                f"the section can show",
+                source,
+            )
         for vehicle, mu in range_corners(config, nominal):
             sampled = vehicle is not nominal
             where = f"{key} ({nominal.name}{', at the corner of its Monte Carlo range' if sampled else ''})"
             load = vehicle.static_wheel_load_n
             check_passage_bounds(config, vehicle, mu, key, where, source, max_wheel_load_n, mu_max)
             try:
-                static_contact.steady_creepage(config.replace(contact=dataclasses.replace(config.contact, friction_coefficient=mu)),
-                                   vehicle)
+                static_contact.steady_creepage(
+                    config.replace(contact=dataclasses.replace(config.contact, friction_coefficient=mu)), vehicle
+                )
             except ValueError:
-                raise ParameterError(f"{key}.tractive_torque_n_m", f"{vehicle.tractive_torque_n_m:g} N m for {where} "
-                                     f"exceeds the adhesion mu N R ({mu:.3g} x {load / 1e3:.1f} kN x "
-                                     f"{vehicle.wheel_radius_m} m): the wheel would spin", source) from None
+                raise ParameterError(
+                    f"{key}.tractive_torque_n_m",
+                    f"{vehicle.tractive_torque_n_m:g} N m for {where} "
+                    f"exceeds the adhesion mu N R ({mu:.3g} x {load / 1e3:.1f} kN x "
+                    f"{vehicle.wheel_radius_m} m): the wheel would spin",
+                    source,
+                ) from None
             member_rows.check_stable_step(config, vehicle, where, source)
             check_axles(vehicle, key, where, source)
             steps = (section.path_end_m - (section.start_m - numerics.run_in_length_m)) / (
-                vehicle.speed_m_s * numerics.time_step_s)
+                vehicle.speed_m_s * numerics.time_step_s
+            )
             if steps > INT32_MAX:
-                raise ParameterError("numerics.time_step_s", f"{numerics.time_step_s:g} s gives {steps:.3g} time "
-                                     f"steps per passage for {where}, beyond what the kernels count in 32 bits",
-                                     source)
+                raise ParameterError(
+                    "numerics.time_step_s",
+                    f"{numerics.time_step_s:g} s gives {steps:.3g} time "
+                    f"steps per passage for {where}, beyond what the kernels count in 32 bits",
+                    source,
+                )
     check_one_axle_count(config, source)
 
 
@@ -181,18 +213,26 @@ def check_bogie(config: Config, vehicle, key, section, track_length_m, source):
     contact_length = 2.0 * static_contact.static_patch(config, vehicle)["a_m"]
     shortest = bounds.MIN_AXLE_SPACING_CONTACT_LENGTHS * contact_length
     if spacing < shortest:
-        raise ParameterError(f"{key}.axle_spacing_m", f"{spacing:g} m is shorter than "
-                             f"{bounds.MIN_AXLE_SPACING_CONTACT_LENGTHS:g} static contact lengths of "
-                             f"{vehicle.name} ({1e3 * contact_length:.3g} mm each): the wheels' patches would overlap",
-                             source)
-    longest = bounds.longest_axle_spacing_m(vehicle.axles, section.path_start_m, section.path_end_m, track_length_m,
-                                            config.track.sleeper_spacing_m)
+        raise ParameterError(
+            f"{key}.axle_spacing_m",
+            f"{spacing:g} m is shorter than "
+            f"{bounds.MIN_AXLE_SPACING_CONTACT_LENGTHS:g} static contact lengths of "
+            f"{vehicle.name} ({1e3 * contact_length:.3g} mm each): the wheels' patches would overlap",
+            source,
+        )
+    longest = bounds.longest_axle_spacing_m(
+        vehicle.axles, section.path_start_m, section.path_end_m, track_length_m, config.track.sleeper_spacing_m
+    )
     if spacing > longest:
-        raise ParameterError(f"{key}.axle_spacing_m", f"{spacing:g} m between {vehicle.axles} axles of "
-                             f"{vehicle.name} is more than the {track_length_m:.2f} m track model holds with the "
-                             f"{config.numerics.run_in_length_m:g} m run-in, the section and "
-                             f"{bounds.TRACK_END_CLEARANCE_BAYS:g} bays clear at both ends: at most {longest:.3g} m "
-                             f"(more numerics.model_bays make the model longer)", source)
+        raise ParameterError(
+            f"{key}.axle_spacing_m",
+            f"{spacing:g} m between {vehicle.axles} axles of "
+            f"{vehicle.name} is more than the {track_length_m:.2f} m track model holds with the "
+            f"{config.numerics.run_in_length_m:g} m run-in, the section and "
+            f"{bounds.TRACK_END_CLEARANCE_BAYS:g} bays clear at both ends: at most {longest:.3g} m "
+            f"(more numerics.model_bays make the model longer)",
+            source,
+        )
 
 
 def section_points_m(config: Config):
@@ -211,10 +251,12 @@ def repair_misfit(config: Config, variation_length_m: float, repair_length_m: fl
     side, room = min(ends, key=lambda end: end[1])
     if reach <= room * (1.0 + 1e-12):
         return None
-    return (f"the repair's heat-affected zone reaches repair_length_m / 2 + lambda = {1e3 * 0.5 * repair_length_m:g}"
-            f" + {1e3 * variation_length_m:g} = {1e3 * reach:g} mm from the repair centre, beyond the section's "
-            f"{side}, {1e3 * room:g} mm from it (section.weld_position_m = {centre:g} m, section.length_m = "
-            f"{config.section.length_m:g} m): such a repair's hardness does not fit on the section")
+    return (
+        f"the repair's heat-affected zone reaches repair_length_m / 2 + lambda = {1e3 * 0.5 * repair_length_m:g}"
+        f" + {1e3 * variation_length_m:g} = {1e3 * reach:g} mm from the repair centre, beyond the section's "
+        f"{side}, {1e3 * room:g} mm from it (section.weld_position_m = {centre:g} m, section.length_m = "
+        f"{config.section.length_m:g} m): such a repair's hardness does not fit on the section"
+    )
 
 
 def check_variant(config: Config, index: int, source):
@@ -235,14 +277,18 @@ def check_variant(config: Config, index: int, source):
         field = "hardness_csv" if variant.hardness_model == "csv" else "magnitude_hv"
         raise ParameterError(f"{key}.{field}", f"{variant.name}: {err}", source) from None
     if not np.all(np.isfinite(hardness)) or np.any(hardness <= 0):
-        raise ParameterError(f"{key}.hardness_model", f"{variant.name}: the hardness must be finite and > 0 along "
-                             f"the section", source)
+        raise ParameterError(
+            f"{key}.hardness_model", f"{variant.name}: the hardness must be finite and > 0 along the section", source
+        )
     law = config.plasticity
     low = law.yield_intercept_mpa + law.yield_slope_mpa_per_hv * hardness.min() - law.yield_standard_error_mpa
     if low <= 0:
-        raise ParameterError("plasticity.yield_standard_error_mpa", f"the yield law less one standard error is "
-                             f"{low:.0f} MPa at {hardness.min():.0f} HV ({variant.name}): it must stay positive",
-                             source)
+        raise ParameterError(
+            "plasticity.yield_standard_error_mpa",
+            f"the yield law less one standard error is "
+            f"{low:.0f} MPa at {hardness.min():.0f} HV ({variant.name}): it must stay positive",
+            source,
+        )
     try:
         geometry = variant_geometry(variant, config, x)
     except (OSError, ValueError, UnicodeDecodeError) as err:
@@ -254,12 +300,17 @@ def check_variant(config: Config, index: int, source):
     radius = max(v.wheel_radius_m for v in config.vehicles)
     reach = radius * steepest / math.sqrt(1.0 + steepest**2)
     if reach >= section_grid.SEARCH_HALF_WIDTH_M:
-        field = {"cosine": "irregularity_height_m", "dipped_weld": "dip_angle_rad"}.get(variant.geometry_model,
-                                                                                     "geometry_csv")
-        raise ParameterError(f"{key}.{field}", f"{variant.name}: slopes up to {1e3 * steepest:.0f} mrad put the "
-                             f"contact point up to {1e3 * reach:.0f} mm from the wheel centre, beyond the "
-                             f"{1e3 * section_grid.SEARCH_HALF_WIDTH_M:.0f} mm the contact search covers: not a rail "
-                             f"irregularity a wheel can follow", source)
+        field = {"cosine": "irregularity_height_m", "dipped_weld": "dip_angle_rad"}.get(
+            variant.geometry_model, "geometry_csv"
+        )
+        raise ParameterError(
+            f"{key}.{field}",
+            f"{variant.name}: slopes up to {1e3 * steepest:.0f} mrad put the "
+            f"contact point up to {1e3 * reach:.0f} mm from the wheel centre, beyond the "
+            f"{1e3 * section_grid.SEARCH_HALF_WIDTH_M:.0f} mm the contact search covers: not a rail "
+            f"irregularity a wheel can follow",
+            source,
+        )
 
 
 def check_traverse(variant, config: Config, key="variant", source=None) -> list:
@@ -274,29 +325,50 @@ def check_traverse(variant, config: Config, key="variant", source=None) -> list:
         raise ParameterError(f"{key}.hardness_csv", f"{variant.name}: {err}", source) from None
     span, cell = positions[-1] - positions[0], config.numerics.grid_spacing_m
     if span < TRAVERSE_MIN_CELLS * cell:
-        raise ParameterError("hardness traverse", f"spans {1e3 * span:.3g} mm, less than {TRAVERSE_MIN_CELLS} grid "
-                             f"cells ({1e3 * TRAVERSE_MIN_CELLS * cell:g} mm): positions in m where mm were meant? "
-                             f"(a header names the unit: position_mm or position_m)", str(path))
+        raise ParameterError(
+            "hardness traverse",
+            f"spans {1e3 * span:.3g} mm, less than {TRAVERSE_MIN_CELLS} grid "
+            f"cells ({1e3 * TRAVERSE_MIN_CELLS * cell:g} mm): positions in m where mm were meant? "
+            f"(a header names the unit: position_mm or position_m)",
+            str(path),
+        )
     if span > config.section.length_m:
-        raise ParameterError("hardness traverse", f"spans {1e3 * span:.0f} mm, longer than the "
-                             f"{1e3 * config.section.length_m:.0f} mm wear section (section.length_m)", str(path))
+        raise ParameterError(
+            "hardness traverse",
+            f"spans {1e3 * span:.0f} mm, longer than the "
+            f"{1e3 * config.section.length_m:.0f} mm wear section (section.length_m)",
+            str(path),
+        )
     lo, hi = HARDNESS_RANGE_HV
     outside = np.flatnonzero((hardness < lo) | (hardness > hi))
     if outside.size:
         k = outside[0]
-        raise ParameterError("hardness traverse", f"reads {hardness[k]:g} HV at {1e3 * positions[k]:g} mm, outside "
-                             f"{lo:g}-{hi:g} HV of rail steels: another unit, or a scaled column?", str(path))
+        raise ParameterError(
+            "hardness traverse",
+            f"reads {hardness[k]:g} HV at {1e3 * positions[k]:g} mm, outside "
+            f"{lo:g}-{hi:g} HV of rail steels: another unit, or a scaled column?",
+            str(path),
+        )
     parent = config.rail.hardness_hv
     weld = 0.0 if variant.csv_positions == "weld" else config.section.weld_position_m
     from_weld_mm = 1e3 * (positions[[0, -1]] - weld)
     held = hardness[0] if from_weld_mm[0] >= 0 else hardness[-1]
-    one_side = [] if from_weld_mm[0] < 0 < from_weld_mm[1] else [
-        (f"{path}: reads {from_weld_mm[0]:g} to {from_weld_mm[1]:g} mm from the weld centre, one side of it only: "
-         f"the other side is held at the end value, {held:g} HV, and assess fits no lambda and Delta")]
+    one_side = (
+        []
+        if from_weld_mm[0] < 0 < from_weld_mm[1]
+        else [
+            (
+                f"{path}: reads {from_weld_mm[0]:g} to {from_weld_mm[1]:g} mm from the weld centre, one side of it "
+                f"only: the other side is held at the end value, {held:g} HV, and assess fits no lambda and Delta"
+            )
+        ]
+    )
     return one_side + [
         f"{path}: its {end} end, {value:g} HV, is held along the section, {abs(value / parent - 1):.0%} away from "
-        f"rail.hardness_hv = {parent:g} HV" for end, value in (("first", hardness[0]), ("last", hardness[-1]))
-        if abs(value - parent) > TRAVERSE_END_TOLERANCE * parent]
+        f"rail.hardness_hv = {parent:g} HV"
+        for end, value in (("first", hardness[0]), ("last", hardness[-1]))
+        if abs(value - parent) > TRAVERSE_END_TOLERANCE * parent
+    ]
 
 
 def check_traverses(groups, source) -> list:
@@ -316,8 +388,16 @@ def fastest_flat_wear_m_per_mgt(config: Config, x) -> float:
     metal's weld_wear_factor; the hardness law and coefficient_scale are in the flat rail's wear already)."""
     variant = config.variants[0]
     hardness = variant_hardness(variant, config, x)
-    weld_factor = float(np.max(variant_wear_scale(variant, config.replace(wear=dataclasses.replace(
-        config.wear, hardness_exponent=0.0, coefficient_scale=1.0)), x, hardness)))
+    weld_factor = float(
+        np.max(
+            variant_wear_scale(
+                variant,
+                config.replace(wear=dataclasses.replace(config.wear, hardness_exponent=0.0, coefficient_scale=1.0)),
+                x,
+                hardness,
+            )
+        )
+    )
     return weld_factor * static_contact.flat_rail_wear_per_mgt_m(config, float(np.min(hardness)))
 
 
@@ -349,12 +429,18 @@ def written_bytes(cfgs, steps: int, n_points: int) -> float:
     step_data = step_fields * field + BYTES_PER_FLOAT * (variants * step_values + 2) + 4 * 64
     step_file = step_data + NPZ_MEMBER_BYTES * step_members + NPZ_FILE_BYTES
     config_chars = sum(len(json.dumps(c.to_dict())) for c in cfgs)
-    result = ((steps + 1) * step_data + 3 * field + 4 * 2 * config_chars + NPZ_MEMBER_BYTES * (step_members + 4)
-              + NPZ_FILE_BYTES)
+    result = (
+        (steps + 1) * step_data
+        + 3 * field
+        + 4 * 2 * config_chars
+        + NPZ_MEMBER_BYTES * (step_members + 4)
+        + NPZ_FILE_BYTES
+    )
     checkpoint = steps * step_file + 2 * config_chars  # and its config.json
     cells = 8 + 3 * len(PLASTIC_DIAGNOSTICS) + 4 + 10  # metrics.csv's columns, 10 for the swept keys
-    rows = (steps + 1) * (variants * CSV_CELL_BYTES * cells + sum(len(json.dumps(c.variants[0].to_dict()))
-                                                                   for c in cfgs))
+    rows = (steps + 1) * (
+        variants * CSV_CELL_BYTES * cells + sum(len(json.dumps(c.variants[0].to_dict())) for c in cfgs)
+    )
     tables = 2 * rows + 4 * variants * CSV_CELL_BYTES * 64 + 64 * 1024  # exceedance, assessment, ...: a row each
     pages = math.ceil(variants / VARIANTS_A_PAGE)
     welds = sum(c.variants[0].hardness_model == "csv" for c in cfgs)  # assess draws a figure per weld
@@ -378,22 +464,36 @@ def estimate(groups, track_length_m) -> RunEstimate:
         members = sum(len(c.traffic_vehicles) * c.traffic.samples_per_vehicle for c in cfgs)
         pairs = sum(len(c.traffic_vehicles) for c in cfgs)
         n_modes = min(n_dofs, 2000)
-        launch = max(launch, BYTES_PER_FLOAT * (members * (n_sec + 4 * n_modes) + pairs * 10 * (n_sec + 2 * margin)
-                                                + 4 * len(cfgs) * n_sec))
+        launch = max(
+            launch,
+            BYTES_PER_FLOAT
+            * (members * (n_sec + 4 * n_modes) + pairs * 10 * (n_sec + 2 * margin) + 4 * len(cfgs) * n_sec),
+        )
         result += BYTES_PER_FLOAT * (group_steps + 1) * len(cfgs) * n_sec * 2
         disk += written_bytes(cfgs, group_steps, n_sec)
         passages += group_steps * members
     fine_grid = n_sec > 1_000_000
     steps_key = "study.max_step_depth_m" if base.study.step_mode == "max_depth" else "study.total_mgt"
-    terms = {("numerics.model_bays", "the track model (numerics.model_bays x numerics.elements_per_bay)"): track,
-             ("numerics.grid_spacing_m" if fine_grid else "traffic.samples_per_vehicle",
-              "one wear step's passages (variants x vehicles x traffic.samples_per_vehicle, on the section grid)"):
-                 launch,
-             ("numerics.grid_spacing_m" if fine_grid else steps_key,
-              f"the result ({steps} wear steps x variants x the section grid)"): result}
+    terms = {
+        ("numerics.model_bays", "the track model (numerics.model_bays x numerics.elements_per_bay)"): track,
+        (
+            "numerics.grid_spacing_m" if fine_grid else "traffic.samples_per_vehicle",
+            "one wear step's passages (variants x vehicles x traffic.samples_per_vehicle, on the section grid)",
+        ): launch,
+        (
+            "numerics.grid_spacing_m" if fine_grid else steps_key,
+            f"the result ({steps} wear steps x variants x the section grid)",
+        ): result,
+    }
     dominant = max(terms, key=terms.get)
-    return RunEstimate(memory_bytes=sum(terms.values()), dominant=dominant, wear_steps=steps, passages=passages,
-                       disk_bytes=disk, steps_key=steps_key)
+    return RunEstimate(
+        memory_bytes=sum(terms.values()),
+        dominant=dominant,
+        wear_steps=steps,
+        passages=passages,
+        disk_bytes=disk,
+        steps_key=steps_key,
+    )
 
 
 def free_disk_bytes(folder) -> float:
@@ -408,10 +508,13 @@ def check_free_disk(est: RunEstimate, folder, flag="--out"):
     """Refuse a run whose result and checkpoint would not fit on the disk of its output folder."""
     free = free_disk_bytes(folder)
     if est.disk_bytes > free:
-        raise ParameterError(flag, f"the run writes up to {est.disk_bytes / 1e9:.3g} GB (result.npz, its "
-                             f"checkpoint, tables and figures: up to {est.wear_steps} wear steps), more than the "
-                             f"{free / 1e9:.3g} GB free there; fewer steps ({est.steps_key}) or another folder",
-                             str(folder))
+        raise ParameterError(
+            flag,
+            f"the run writes up to {est.disk_bytes / 1e9:.3g} GB (result.npz, its "
+            f"checkpoint, tables and figures: up to {est.wear_steps} wear steps), more than the "
+            f"{free / 1e9:.3g} GB free there; fewer steps ({est.steps_key}) or another folder",
+            str(folder),
+        )
 
 
 def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_WEAR_STEPS) -> RunEstimate:
@@ -437,23 +540,35 @@ def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_W
         members = sum(len(c.traffic_vehicles) * c.traffic.samples_per_vehicle for c in cfgs)
         most = INT32_MAX // section.n_points  # every passage's wear row is a stretch of one flat table
         if members > most:
-            raise ParameterError("traffic.samples_per_vehicle", f"{members} passages per wear step is more than "
-                                 f"the {most} whose wear rows of {section.n_points} section points the kernels "
-                                 f"index in 32 bits", source)
+            raise ParameterError(
+                "traffic.samples_per_vehicle",
+                f"{members} passages per wear step is more than "
+                f"the {most} whose wear rows of {section.n_points} section points the kernels "
+                f"index in 32 bits",
+                source,
+            )
         steps = cfgs[0].study.total_mgt / cfgs[0].numerics.wear_step_mgt
         if steps > max_wear_steps:
-            raise ParameterError("study.total_mgt", f"{cfgs[0].study.total_mgt:g} MGT in steps of "
-                                 f"{cfgs[0].numerics.wear_step_mgt:g} MGT is {steps:.3g} wear steps, more than "
-                                 f"{max_wear_steps} (raise numerics.wear_step_mgt)", source)
+            raise ParameterError(
+                "study.total_mgt",
+                f"{cfgs[0].study.total_mgt:g} MGT in steps of "
+                f"{cfgs[0].numerics.wear_step_mgt:g} MGT is {steps:.3g} wear steps, more than "
+                f"{max_wear_steps} (raise numerics.wear_step_mgt)",
+                source,
+            )
     warnings = check_traverses(groups, source)
     est = estimate(groups, groups[0].base.numerics.model_bays * groups[0].base.track.sleeper_spacing_m)
     est.warnings = warnings
     limit = available_memory_bytes() if memory_limit_bytes is None else memory_limit_bytes
     if est.memory_bytes > limit:
         key, what = est.dominant
-        raise ParameterError(key, f"the run needs about {est.memory_bytes / 1e9:.3g} GB, more than the "
-                             f"{limit / 1e9:.3g} GB limit (--memory-limit-gb; default the memory available); most "
-                             f"of it is {what}", source)
+        raise ParameterError(
+            key,
+            f"the run needs about {est.memory_bytes / 1e9:.3g} GB, more than the "
+            f"{limit / 1e9:.3g} GB limit (--memory-limit-gb; default the memory available); most "
+            f"of it is {what}",
+            source,
+        )
     for group in groups:
         track_length = group.base.numerics.model_bays * group.base.track.sleeper_spacing_m
         for i, cfg in enumerate(group.variant_configs):
@@ -462,5 +577,3 @@ def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_W
     for note in profile_files.take_notes():
         say(f"note: {note}")
     return est
-
-

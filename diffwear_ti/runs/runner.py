@@ -33,25 +33,54 @@ def group_folder(checkpoint_dir, run_plan: Plan, group: int):
     return Path(checkpoint_dir) / f"group_{group:03d}" if len(run_plan.groups) > 1 else Path(checkpoint_dir)
 
 
-def run(run_plan: Plan, checkpoint_dir=None, resume=False, progress=None, client=None, unit_variants=None,
-        arch="cpu", threads=None, log=say, stop_after_steps=None, freeze=None) -> StudyResult:
+def run(
+    run_plan: Plan,
+    checkpoint_dir=None,
+    resume=False,
+    progress=None,
+    client=None,
+    unit_variants=None,
+    arch="cpu",
+    threads=None,
+    log=say,
+    stop_after_steps=None,
+    freeze=None,
+) -> StudyResult:
     """Run a checked plan: every group in turn in this process, or as work units on the cluster of ``client``
     (:mod:`diffwear_ti.runs.distributed`; ``unit_variants`` variants a unit), with the same result.
 
     progress: True for one progress bar over all groups, or a callable(step, mgt, total_mgt, elapsed_s) per
     group. stop_after_steps and freeze: as :func:`diffwear_ti.study.run.run_study` (in this process only)."""
     if client is not None:
-        return run_on_cluster(run_plan, client, checkpoint_dir=checkpoint_dir, resume=resume,
-                              unit_variants=unit_variants, progress=progress is True, log=log, arch=arch)
+        return run_on_cluster(
+            run_plan,
+            client,
+            checkpoint_dir=checkpoint_dir,
+            resume=resume,
+            unit_variants=unit_variants,
+            progress=progress is True,
+            log=log,
+            arch=arch,
+        )
     bar = ProgressBar(run_plan.total_mgt) if progress is True else None
     parts, order, offset = [], [], 0.0
     try:
         for g, group in enumerate(run_plan.groups):
             folder = group_folder(checkpoint_dir, run_plan, g)
-            parts.append(run_study(group.base, variant_configs=group.variant_configs, checkpoint_dir=folder,
-                                   resume=resume, progress=bar.part(offset) if bar is not None else progress,
-                                   arch=arch, threads=threads, log=log, stop_after_steps=stop_after_steps,
-                                   freeze=freeze))
+            parts.append(
+                run_study(
+                    group.base,
+                    variant_configs=group.variant_configs,
+                    checkpoint_dir=folder,
+                    resume=resume,
+                    progress=bar.part(offset) if bar is not None else progress,
+                    arch=arch,
+                    threads=threads,
+                    log=log,
+                    stop_after_steps=stop_after_steps,
+                    freeze=freeze,
+                )
+            )
             offset += group.total_mgt
             order += group.indices
     finally:

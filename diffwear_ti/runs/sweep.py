@@ -46,8 +46,12 @@ def expand(data: dict, source=None):
             raise ParameterError(f"sweep.{key}", "must be a non-empty list of values", source)
     rail = data.get("rail") if isinstance(data.get("rail"), dict) else {}
     if "rail.grade" in sweep and "hardness_hv" in rail and "rail.hardness_hv" not in sweep:
-        raise ParameterError("sweep.rail.grade", "rail.hardness_hv is given, and an explicit hardness wins over the "
-                             "grade: the sweep would change nothing (remove rail.hardness_hv)", source)
+        raise ParameterError(
+            "sweep.rail.grade",
+            "rail.hardness_hv is given, and an explicit hardness wins over the "
+            "grade: the sweep would change nothing (remove rail.hardness_hv)",
+            source,
+        )
     for i, case in enumerate(cases):
         if not isinstance(case.get("name"), str):
             raise ParameterError(f"case[{i}].name", "every [[case]] needs a name", source)
@@ -86,7 +90,7 @@ def combination(data, keys, combo, cases, draws, source):
                 assign_key(d, key, value, source)
         values = combo[1:]
     for key, value in zip(keys[1:] if cases else keys, values):
-        for k, v in (draws[value].items() if key == DRAW_KEY else [(key, value)]):
+        for k, v in draws[value].items() if key == DRAW_KEY else [(key, value)]:
             assign_key(d, k, v, source)
     cfg = Config.from_dict(d, source=source)
     if keys and len(cfg.variants) != 1:
@@ -98,8 +102,11 @@ def variants_as_cases(data, cases, source):
     """(config data, cases): the several [[variant]] tables become cases (each variant's every key, named by
     it), so that each runs once per parameter draw."""
     if cases:
-        raise ParameterError("case", "parameter draws (--calibration) over several [[variant]] tables take no "
-                             "[[case]] list as well", source)
+        raise ParameterError(
+            "case",
+            "parameter draws (--calibration) over several [[variant]] tables take no [[case]] list as well",
+            source,
+        )
     tables = [Variant.from_dict(v, "variant", source).to_dict() for v in data["variant"]]
     cases = [{"name": t["name"], **{f"variant.{k}": v for k, v in t.items()}} for t in tables]
     return {**data, "variant": [tables[0]]}, cases

@@ -74,8 +74,11 @@ def check_resumable(run_plan, checkpoint, on_cluster=False):
     if on_cluster:
         return check_resumable_on_cluster(run_plan, checkpoint)
     if recorded_unit_sizes(checkpoint) is not None:
-        raise ParameterError("--resume", "the checkpoint was written by a run on a cluster: resume it with "
-                             "--workers or --scheduler", str(checkpoint))
+        raise ParameterError(
+            "--resume",
+            "the checkpoint was written by a run on a cluster: resume it with --workers or --scheduler",
+            str(checkpoint),
+        )
     for g, group in enumerate(run_plan.groups):
         configs = [c.to_dict() for c in group.variant_configs]
         Checkpoint(runner.group_folder(checkpoint, run_plan, g), configs).check_configs()
@@ -125,9 +128,15 @@ class Workflow:
     def check_folder(self, text=None):
         """Refuse the output folder (outputs.check_out_folder) before anything is written; ``text``: the
         config.toml the command writes (a folder whose config.toml is that text holds this same run)."""
-        check_out_folder(self.out, resume=self.resume, overwrite=self.overwrite, command=self.command,
-                         inputs=self.inputs, config=self.config,
-                         same_run=text is not None and folder_text(self.out / "config.toml") == text)
+        check_out_folder(
+            self.out,
+            resume=self.resume,
+            overwrite=self.overwrite,
+            command=self.command,
+            inputs=self.inputs,
+            config=self.config,
+            same_run=text is not None and folder_text(self.out / "config.toml") == text,
+        )
 
     def check(self, estimate, text=None):
         """Step 2: the estimate's warnings said, the folder checked (:meth:`check_folder`) and the free disk
@@ -146,8 +155,13 @@ class Workflow:
         outputs written during the run, such as its checkpoint) recorded, and config.toml recorded and written
         (``text``; none where None, or where the command's config is that file, kept as it is)."""
         own = text is not None and writes_config(self.out, self.config)
-        open_out_folder(self.out, self.command, clear=self.overwrite and not self.resume,
-                        inputs=[self.config, *self.inputs], planned=["config.toml", *planned] if own else planned)
+        open_out_folder(
+            self.out,
+            self.command,
+            clear=self.overwrite and not self.resume,
+            inputs=[self.config, *self.inputs],
+            planned=["config.toml", *planned] if own else planned,
+        )
         if own:
             atomic_write_text(self.out / "config.toml", text)
 
@@ -169,6 +183,10 @@ class Workflow:
         says what is kept; the error itself where it is no such failure."""
         if err.errno not in DISK_ERRORS:
             return err
-        return ParameterError("--out", f"{os_reason(err)}: {err.filename or 'a file of the run'} could not be "
-                              f"written; the completed wear steps are kept in {self.checkpoint}: make room (or raise "
-                              f"the limit) and run again with --resume", str(self.out))
+        return ParameterError(
+            "--out",
+            f"{os_reason(err)}: {err.filename or 'a file of the run'} could not be "
+            f"written; the completed wear steps are kept in {self.checkpoint}: make room (or raise "
+            f"the limit) and run again with --resume",
+            str(self.out),
+        )

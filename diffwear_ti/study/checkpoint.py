@@ -65,13 +65,18 @@ class Checkpoint:
         try:
             saved = json.loads(cfg.read_text(encoding="utf-8"))
         except (OSError, ValueError, UnicodeDecodeError) as err:
-            raise ParameterError("--resume", f"the checkpoint's config.json cannot be read ({err})",
-                                 str(self.folder)) from None
+            raise ParameterError(
+                "--resume", f"the checkpoint's config.json cannot be read ({err})", str(self.folder)
+            ) from None
         refused, extended = config_differences(saved, self.configs)
         if refused:
-            raise ParameterError("--resume", "the checkpoint was made with another config; these keys differ: "
-                                 + "; ".join(refused[:12]) + (" ..." if len(refused) > 12 else ""),
-                                 str(self.folder))
+            raise ParameterError(
+                "--resume",
+                "the checkpoint was made with another config; these keys differ: "
+                + "; ".join(refused[:12])
+                + (" ..." if len(refused) > 12 else ""),
+                str(self.folder),
+            )
         if extended and not self.messages:
             self.messages.append("resume: study.total_mgt is larger than the checkpoint's: the run is extended")
         return True
@@ -114,7 +119,7 @@ class Checkpoint:
         """Steps after the last good one (after a gap or a damaged file) are renamed out of the pattern."""
         for path in sorted(self.folder.glob(f"{STEP_PREFIX}*.npz")):
             try:
-                index = int(path.stem[len(STEP_PREFIX):])
+                index = int(path.stem[len(STEP_PREFIX) :])
             except ValueError:
                 continue
             if index > good:
@@ -139,5 +144,3 @@ class Checkpoint:
             fh.flush()
             if os.environ.get(FAULT_KILL_ENV) == str(index):
                 os.kill(os.getpid(), signal.SIGKILL)
-
-

@@ -48,8 +48,12 @@ class History:
         """A wear step's fatigue (WearStudy.fatigue_per_mgt) after its MGT: the damage index updated with its
         damage (per MGT times the step's MGT) and its wear depth ``increment_m`` (physics.fatigue
         damage_index_after_step)."""
-        index = damage_index_after_step(self.fatigue["rcf_damage_index"][-1],
-                                        step_fatigue["damage_per_mgt"] * step_mgt, increment_m, initiation_depth_m)
+        index = damage_index_after_step(
+            self.fatigue["rcf_damage_index"][-1],
+            step_fatigue["damage_per_mgt"] * step_mgt,
+            increment_m,
+            initiation_depth_m,
+        )
         self.fatigue["rcf_damage_index"].append(index)
         self.fatigue["rcf_damage_per_mgt"].append(step_fatigue["damage_per_mgt"])
         for name, fi in zip(FI_SURFACE_ARRAYS, step_fatigue["fi_surface_max"]):
@@ -67,15 +71,28 @@ class History:
 
     def step_arrays(self, k):
         """Step k's arrays, as a checkpoint stores them (k from 1)."""
-        fatigue = {} if self.fatigue is None else {n: rows[k if n == "rcf_damage_index" else k - 1]
-                                                    for n, rows in self.fatigue.items()}
-        return dict(mgt=np.array(self.mgt[k]), profile_m=self.profiles[k], wear_m=self.wear[k - 1],
-                    **{f"metric__{n}": v for n, v in self.metric_rows[k].items()},
-                    **{f"diagnostic__{n}": v for n, v in self.diag_rows[k - 1].items()}, **fatigue)
+        fatigue = (
+            {}
+            if self.fatigue is None
+            else {n: rows[k if n == "rcf_damage_index" else k - 1] for n, rows in self.fatigue.items()}
+        )
+        return dict(
+            mgt=np.array(self.mgt[k]),
+            profile_m=self.profiles[k],
+            wear_m=self.wear[k - 1],
+            **{f"metric__{n}": v for n, v in self.metric_rows[k].items()},
+            **{f"diagnostic__{n}": v for n, v in self.diag_rows[k - 1].items()},
+            **fatigue,
+        )
 
     def append_arrays(self, d):
-        self.append(float(d["mgt"]), d["profile_m"].copy(), d["wear_m"].copy(),
-                    {n: d[f"metric__{n}"] for n in METRIC_NAMES}, {n: d[f"diagnostic__{n}"] for n in DIAGNOSTIC_NAMES})
+        self.append(
+            float(d["mgt"]),
+            d["profile_m"].copy(),
+            d["wear_m"].copy(),
+            {n: d[f"metric__{n}"] for n in METRIC_NAMES},
+            {n: d[f"diagnostic__{n}"] for n in DIAGNOSTIC_NAMES},
+        )
         if self.fatigue is not None:
             for name in FATIGUE_ARRAYS:
                 # a step checkpointed before the lower yield law's index was kept: not known (NaN)
@@ -89,10 +106,19 @@ class History:
     def result(self, study, config) -> StudyResult:
         nv, n = len(config.variants), study.section.n_points
         return StudyResult(
-            config=config, x_m=study.x_section_m, hardness_hv=study.hardness_hv,
-            initial_profile_m=study.initial_profile_m, mgt=np.array(self.mgt), profiles_m=np.array(self.profiles),
+            config=config,
+            x_m=study.x_section_m,
+            hardness_hv=study.hardness_hv,
+            initial_profile_m=study.initial_profile_m,
+            mgt=np.array(self.mgt),
+            profiles_m=np.array(self.profiles),
             wear_m=np.array(self.wear) if self.wear else np.zeros((0, nv, n)),
             metrics=self.metric_arrays(),
-            diagnostics={k: np.array([row[k] for row in self.diag_rows]) if self.diag_rows else np.zeros((0, nv))
-                         for k in DIAGNOSTIC_NAMES},
-            timings=dict(study.timings), variant_configs=study.variant_configs, **self.fatigue_arrays(nv, n))
+            diagnostics={
+                k: np.array([row[k] for row in self.diag_rows]) if self.diag_rows else np.zeros((0, nv))
+                for k in DIAGNOSTIC_NAMES
+            },
+            timings=dict(study.timings),
+            variant_configs=study.variant_configs,
+            **self.fatigue_arrays(nv, n),
+        )

@@ -13,12 +13,19 @@ class ProgressBar:
 
     def __init__(self, total_mgt, desc="diffwear"):
 
-        self.bar = tqdm(total=total_mgt, unit="MGT", desc=desc, file=sys.stderr, dynamic_ncols=True,
-                        bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:g} MGT [{elapsed}<{remaining}]")
+        self.bar = tqdm(
+            total=total_mgt,
+            unit="MGT",
+            desc=desc,
+            file=sys.stderr,
+            dynamic_ncols=True,
+            bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:g} MGT [{elapsed}<{remaining}]",
+        )
 
     def part(self, offset=0.0):
         def update(step, mgt, total, elapsed_s):
             self.bar.update(offset + mgt - self.bar.n)
+
         return update
 
     def __call__(self, step, mgt, total, elapsed_s):

@@ -25,8 +25,18 @@ from .progress import ProgressBar
 from .wear_study import WearStudy
 
 
-def run_study(config: Config, variant_configs=None, checkpoint_dir=None, resume=False, progress=None, arch="cpu",
-              threads=None, stop_after_steps=None, log=say, freeze=None) -> StudyResult:
+def run_study(
+    config: Config,
+    variant_configs=None,
+    checkpoint_dir=None,
+    resume=False,
+    progress=None,
+    arch="cpu",
+    threads=None,
+    stop_after_steps=None,
+    log=say,
+    freeze=None,
+) -> StudyResult:
     """Run the wear loop of one group of variants that share kernel launches; returns a :class:`StudyResult`.
 
     variant_configs: one config per variant (default: ``config`` for each). checkpoint_dir: every completed step
@@ -40,8 +50,10 @@ def run_study(config: Config, variant_configs=None, checkpoint_dir=None, resume=
     do not change); the run ends early when every variant is stopped. Only with ``study.step_mode`` 'fixed_mgt'.
     """
     if freeze is not None and config.study.step_mode != "fixed_mgt":
-        raise ParameterError("study.step_mode", "stopping variants early needs 'fixed_mgt' steps (a 'max_depth' "
-                             "step is taken from all variants together)")
+        raise ParameterError(
+            "study.step_mode",
+            "stopping variants early needs 'fixed_mgt' steps (a 'max_depth' step is taken from all variants together)",
+        )
     if taichi_settings() is None:
         init_taichi(arch, threads=threads)
     start = time.perf_counter()
@@ -77,8 +89,11 @@ def open_checkpoint(study, history, checkpoint_dir, resume, log):
         log(message)
     if history.steps:
         study_table = study.config.study
-        planned = (f" of {math.ceil(study_table.total_mgt / study.config.numerics.wear_step_mgt - 1e-9)}"
-                   if study_table.step_mode == "fixed_mgt" else "")
+        planned = (
+            f" of {math.ceil(study_table.total_mgt / study.config.numerics.wear_step_mgt - 1e-9)}"
+            if study_table.step_mode == "fixed_mgt"
+            else ""
+        )
         log(f"resuming from step {history.steps}{planned} ({history.mgt[-1]:g} of {study_table.total_mgt:g} MGT)")
     checkpoint.start(resume)
     return checkpoint
@@ -119,8 +134,11 @@ def runaway_causes(stopped, diagnostics, growth_mm_per_mgt, variant_configs):
     stopped before keeps its cause; one that lost contact, touched at two points or grew faster than its
     ``study.max_growth_mm_per_mgt`` in the step stops now, with the first of these causes."""
     bound = np.array([c.study.max_growth_mm_per_mgt for c in variant_configs])
-    found = {"loss_of_contact": diagnostics["loss_of_contact"] > 0,
-             "two_point_contact": diagnostics["two_point_contact"] > 0, "growth": growth_mm_per_mgt > bound}
+    found = {
+        "loss_of_contact": diagnostics["loss_of_contact"] > 0,
+        "two_point_contact": diagnostics["two_point_contact"] > 0,
+        "growth": growth_mm_per_mgt > bound,
+    }
     causes = np.zeros(len(variant_configs))
     for code, cause in reversed(list(enumerate(RUNAWAY_CAUSES, start=1))):
         causes = np.where(found[cause], code, causes)

@@ -11,8 +11,8 @@ import numpy as np
 
 from ..config.bounds import MONTE_CARLO_SIGMAS
 from ..config.study_config import Config
-from ..physics import static_contact
 from ..engine.member_rows import axle_layout
+from ..physics import static_contact
 
 
 def filter_cutoff_m(config: Config, vehicle) -> float:
@@ -26,8 +26,13 @@ def filter_cutoff_m(config: Config, vehicle) -> float:
 
 def sampled_traffic(traffic) -> bool:
     """Whether a ``[traffic]`` table draws its passages (Monte Carlo) rather than running the nominal vehicles."""
-    return bool(traffic.samples_per_vehicle > 1 or traffic.speed_cv or traffic.axle_load_cv or traffic.torque_cv
-                or traffic.friction_cv)
+    return bool(
+        traffic.samples_per_vehicle > 1
+        or traffic.speed_cv
+        or traffic.axle_load_cv
+        or traffic.torque_cv
+        or traffic.friction_cv
+    )
 
 
 @dataclass(frozen=True)
@@ -56,8 +61,11 @@ def step_passages(step: int, config) -> list:
             continue
         for _ in range(n):
             draw = np.clip(rng.standard_normal(4), -MONTE_CARLO_SIGMAS, MONTE_CARLO_SIGMAS)
-            sample, mu = drawn(vehicle, config.contact.friction_coefficient, traffic, draw) if sampled else (
-                vehicle, config.contact.friction_coefficient)
+            sample, mu = (
+                drawn(vehicle, config.contact.friction_coefficient, traffic, draw)
+                if sampled
+                else (vehicle, config.contact.friction_coefficient)
+            )
             # a member runs all its axles: it stands for axles_per_mgt / axles of its passages per MGT
             out.append(Passage(sample, mu, sample.axles_per_mgt() / (n * axle_layout(sample).axles), f))
     return out
@@ -67,9 +75,11 @@ def drawn(vehicle, friction_coefficient, traffic, draw):
     """(vehicle, friction coefficient) of one draw: ``draw`` holds the standard normal deviates of the speed,
     the axle load, the torque and the friction, each scaled by its coefficient of variation."""
     sample = dataclasses.replace(
-        vehicle, speed_km_h=vehicle.speed_km_h * (1 + traffic.speed_cv * draw[0]),
+        vehicle,
+        speed_km_h=vehicle.speed_km_h * (1 + traffic.speed_cv * draw[0]),
         axle_load_t=vehicle.axle_load_t * (1 + traffic.axle_load_cv * draw[1]),
-        tractive_torque_n_m=vehicle.tractive_torque_n_m * (1 + traffic.torque_cv * draw[2]))
+        tractive_torque_n_m=vehicle.tractive_torque_n_m * (1 + traffic.torque_cv * draw[2]),
+    )
     return sample, friction_coefficient * (1 + traffic.friction_cv * draw[3])
 
 

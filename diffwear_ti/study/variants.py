@@ -15,9 +15,15 @@ def variant_hardness(variant: Variant, config: Config, x_section_m):
     if variant.hardness_model == "homogeneous":
         return np.full(x_section_m.shape, h0)
     if variant.hardness_model == "weld_repair":
-        return profiles.weld_repair_hardness(x_section_m, h0, variant.variation_length_m, variant.magnitude_hv,
-                                             config.section.weld_position_m, variant.repair_length_m,
-                                             weld_hv=variant.weld_hardness_hv or None)
+        return profiles.weld_repair_hardness(
+            x_section_m,
+            h0,
+            variant.variation_length_m,
+            variant.magnitude_hv,
+            config.section.weld_position_m,
+            variant.repair_length_m,
+            weld_hv=variant.weld_hardness_hv or None,
+        )
     return profiles.read_hardness_csv(variant.hardness_csv, csv_positions_m(variant, config, x_section_m))
 
 
@@ -48,8 +54,9 @@ def variant_geometry(variant: Variant, config: Config, x_section_m):
     if variant.geometry_model == "flat":
         return np.zeros(x_section_m.shape)
     if variant.geometry_model == "cosine":
-        return profiles.cosine_irregularity(x_section_m, weld, variant.irregularity_length_m,
-                                            variant.irregularity_height_m)
+        return profiles.cosine_irregularity(
+            x_section_m, weld, variant.irregularity_length_m, variant.irregularity_height_m
+        )
     if variant.geometry_model == "dipped_weld":
         return profiles.dipped_weld(x_section_m, weld, variant.dip_angle_rad, variant.irregularity_length_m)
     return profiles.read_geometry_csv(variant.geometry_csv, csv_positions_m(variant, config, x_section_m))

@@ -38,6 +38,7 @@ from .variants import variant_geometry, variant_hardness, variant_wear_scale
 
 # ---------------------------------------------------------------- the loop
 
+
 @dataclass
 class WearGroup:
     """The passages of one variant's vehicle type in a wear step: they share its nominal wheel's contact row and
@@ -71,8 +72,9 @@ class WearStudy:
         self.hardness_hv = np.array([variant_hardness(v, cfg, self.x_section_m) for v, cfg in pairs])
         if np.any(self.hardness_hv <= 0) or not np.all(np.isfinite(self.hardness_hv)):
             raise ValueError("variant: hardness must be finite and > 0 everywhere on the section")
-        self.wear_scale = np.array([variant_wear_scale(v, cfg, self.x_section_m, h)
-                                    for (v, cfg), h in zip(pairs, self.hardness_hv)])
+        self.wear_scale = np.array(
+            [variant_wear_scale(v, cfg, self.x_section_m, h) for (v, cfg), h in zip(pairs, self.hardness_hv)]
+        )
         self.initial_profile_m = np.array([variant_geometry(v, cfg, self.x_section_m) for v, cfg in pairs])
         for cfg in self.variant_configs:
             for vehicle in cfg.vehicles:
@@ -88,9 +90,12 @@ class WearStudy:
         compile): compile_s, kernel_s (all later launches) and the kernel time of the contact rows
         (rows_kernel_s) and of the shared run-ins (run_in_s)."""
         engine, rows = self.engine.clock, self.rows.clock
-        return {"compile_s": engine.compile_s + rows.compile_s,
-                    "kernel_s": engine.total_kernel_s + rows.total_kernel_s,
-                    "rows_kernel_s": rows.kernel_s.get("rows", 0.0), "run_in_s": engine.kernel_s.get("run_in", 0.0)}
+        return {
+            "compile_s": engine.compile_s + rows.compile_s,
+            "kernel_s": engine.total_kernel_s + rows.total_kernel_s,
+            "rows_kernel_s": rows.kernel_s.get("rows", 0.0),
+            "run_in_s": engine.kernel_s.get("run_in", 0.0),
+        }
 
     def record_timings(self, wall_s):
         """The run's wall time, its launches' times, and the rest (python_s: members, filter, metrics,
@@ -127,8 +132,17 @@ class WearStudy:
                 g = group_of[f]
                 groups[g].members.append(len(members))
                 groups[g].passages_per_mgt.append(passage.passages_per_mgt)
-                members.append(member_rows.member_parameters(config, passage.vehicle, self.section, self.engine.dt_s, g,
-                                                    passage.friction_coefficient, variant_index=v))
+                members.append(
+                    member_rows.member_parameters(
+                        config,
+                        passage.vehicle,
+                        self.section,
+                        self.engine.dt_s,
+                        g,
+                        passage.friction_coefficient,
+                        variant_index=v,
+                    )
+                )
             if len(traffic) > len(group_of):
                 drawn.update(dict.fromkeys(p.vehicle for p in traffic))
         # the engine's check of the rotational step depends on the vehicle alone, and the variants of one
@@ -153,8 +167,8 @@ class WearStudy:
         index = np.full((len(groups), width), -1, dtype=np.int32)
         weight = np.zeros((len(groups), width))
         for g, group in enumerate(groups):
-            index[g, :len(group.members)] = group.members
-            weight[g, :len(group.members)] = group.passages_per_mgt
+            index[g, : len(group.members)] = group.members
+            weight[g, : len(group.members)] = group.passages_per_mgt
         totals = self.engine.sum_wear(result, index, weight)
         self.timings["rows_s"] += t1 - t0
         if self.config.wear.contact_filter:
@@ -165,8 +179,9 @@ class WearStudy:
         per_mgt = np.zeros((len(self.variant_configs), self.section.n_points))
         for g, group in enumerate(groups):
             per_mgt[group.variant] += totals[g]
-        members_of = [[m for g in groups if g.variant == v for m in g.members]
-                      for v in range(len(self.variant_configs))]
+        members_of = [
+            [m for g in groups if g.variant == v for m in g.members] for v in range(len(self.variant_configs))
+        ]
         fatigue = None
         if result.damage_buffer is not None:
             fatigue = self.fatigue_per_mgt(result, index, weight, groups, members_of)
@@ -197,7 +212,7 @@ class WearStudy:
         index = np.zeros((len(members_of), width), dtype=int)
         runs = np.zeros((len(members_of), width), dtype=bool)
         for v, idx in enumerate(members_of):
-            index[v, :len(idx)], runs[v, :len(idx)] = idx, True
+            index[v, : len(idx)], runs[v, : len(idx)] = idx, True
         has = runs.any(axis=1)
 
         def table(column, padding):
@@ -226,10 +241,14 @@ class WearStudy:
         z = np.atleast_2d(profile_m)
         gradient = metrics.dutch_gradient_mrad(z, self.dx_m)
         gradient_limit = self.gradient_limits_mrad
-        return {"vertical_deviation_mm": metrics.vertical_deviation_mm(z, self.dx_m),
-                    "versine_mm": metrics.versine_mm(z, self.dx_m, base_m=min(1.0, self.section.length_m)),
-                    "max_gradient_mrad": gradient, "ramp_angle_change_mrad": metrics.ramp_angle_change_mrad(z, self.dx_m),
-                    "quality_index": gradient / gradient_limit, "mean_wear_mm": 1e3 * np.mean(initial_m - z, axis=1)}
+        return {
+            "vertical_deviation_mm": metrics.vertical_deviation_mm(z, self.dx_m),
+            "versine_mm": metrics.versine_mm(z, self.dx_m, base_m=min(1.0, self.section.length_m)),
+            "max_gradient_mrad": gradient,
+            "ramp_angle_change_mrad": metrics.ramp_angle_change_mrad(z, self.dx_m),
+            "quality_index": gradient / gradient_limit,
+            "mean_wear_mm": 1e3 * np.mean(initial_m - z, axis=1),
+        }
 
     def next_step_mgt(self, per_mgt, done_mgt):
         total, step = self.config.study.total_mgt, self.config.numerics.wear_step_mgt
@@ -239,5 +258,3 @@ class WearStudy:
             if peak > 0:
                 step = min(step, self.config.study.max_step_depth_m / peak)
         return min(step, remaining)
-
-

@@ -27,8 +27,10 @@ WELDS = {"weld_A": (0.03, 60.0, 0.025), "weld_B": (0.05, 80.0, 0.03), "weld_C": 
 def write_traverse(folder, name, lam_m, delta_hv, repair_m, rng):
     x_mm = np.arange(-100.0, 100.0 + 1e-9, 2.0)
     hardness = weld_repair_hardness(1e-3 * x_mm, 274.0, lam_m, delta_hv, 0.0, repair_m) + rng.normal(0, 4.0, x_mm.size)
-    lines = [f"# synthetic traverse: lambda {1e3 * lam_m:g} mm, Delta {delta_hv:g} HV, repair {1e3 * repair_m:g} mm",
-             "position_mm,hardness_hv"] + [f"{x:g},{h:.1f}" for x, h in zip(x_mm, hardness)]
+    lines = [
+        f"# synthetic traverse: lambda {1e3 * lam_m:g} mm, Delta {delta_hv:g} HV, repair {1e3 * repair_m:g} mm",
+        "position_mm,hardness_hv",
+    ] + [f"{x:g},{h:.1f}" for x, h in zip(x_mm, hardness)]
     (folder / f"{name}.csv").write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 

@@ -27,14 +27,23 @@ def write(name, hardness_hv, header):
 
 def main():
     x = 1e-3 * POSITIONS_MM
-    write("weld_A", weld_repair_hardness(x, PARENT_HV, 0.015, 60.0, 0.0, 0.02),
-          "synthetic flash-butt weld: lambda 15 mm, Delta 60 HV, HV10 every 2 mm, scatter 4 HV")
-    write("weld_B", weld_repair_hardness(x, PARENT_HV, 0.045, 120.0, 0.0, 0.03, weld_hv=240.0),
-          "synthetic aluminothermic repair: lambda 45 mm, Delta 120 HV, weld metal 240 HV over 30 mm")
+    write(
+        "weld_A",
+        weld_repair_hardness(x, PARENT_HV, 0.015, 60.0, 0.0, 0.02),
+        "synthetic flash-butt weld: lambda 15 mm, Delta 60 HV, HV10 every 2 mm, scatter 4 HV",
+    )
+    write(
+        "weld_B",
+        weld_repair_hardness(x, PARENT_HV, 0.045, 120.0, 0.0, 0.03, weld_hv=240.0),
+        "synthetic aluminothermic repair: lambda 45 mm, Delta 120 HV, weld metal 240 HV over 30 mm",
+    )
     left = weld_repair_hardness(x, PARENT_HV, 0.030, 120.0, 0.0, 0.03, weld_hv=240.0)
     right = weld_repair_hardness(x, PARENT_HV, 0.060, 120.0, 0.0, 0.03, weld_hv=240.0)
-    write("weld_C", np.where(x < 0, left, right),
-          "synthetic asymmetric repair: HAZ lambda 30 mm before the weld, 60 mm after; Delta 120 HV")
+    write(
+        "weld_C",
+        np.where(x < 0, left, right),
+        "synthetic asymmetric repair: HAZ lambda 30 mm before the weld, 60 mm after; Delta 120 HV",
+    )
     dip = -0.025 * (1 + np.cos(np.pi * np.clip(POSITIONS_MM / 100.0, -1, 1)))
     lines = ["# measured vertical profile of weld_C: a 0.05 mm dip over 200 mm", "position_mm,height_mm"]
     lines += [f"{p:g},{z:.4f}" for p, z in zip(POSITIONS_MM, dip)]
