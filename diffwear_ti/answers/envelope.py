@@ -33,7 +33,7 @@ from ..config.study_config import Config
 from ..core.errors import ParameterError
 from ..results.limits import CRACK_LIMIT, acceptance_limits, first_mgt_over
 from ..results.rcf import CRACK_INITIATED, damage_index_max
-from ..runs.preflight import repair_misfit
+from ..runs.variant_checks import repair_misfit
 from ..study.traffic import sampled_traffic
 
 STATISTICS_DETERMINISTIC = ("value",)

@@ -228,6 +228,18 @@ def scaled_inverse(fisher):
     return inverse / np.outer(scale, scale), np.diag(inverse)
 
 
+def tangled_note(parameters, k, correlation, inflation) -> str:
+    """Why parameter k is not identified where the profiles fix it only together with another: its most correlated
+    partner, the correlation and the multiple correlation R of its variance inflation."""
+    others = np.where(np.arange(len(parameters)) == k, 0.0, np.nan_to_num(np.abs(correlation[k])))
+    partner = int(np.argmax(others))
+    return (
+        f"the profiles depend on it only together with {parameters[partner].key} (correlation "
+        f"{correlation[k, partner]:+.2f}; R = {math.sqrt(max(1 - 1 / inflation, 0.0)):.4f} "
+        f"> {IDENTIFIED_CORRELATION:g}): they fix a combination, not each; fix one in the config"
+    )
+
+
 def estimates(parameters, state: FitState, n_points):
     """The estimates (:class:`ParameterEstimate`) and their correlation matrix from a finished fit (the linearised
     uncertainty)."""
@@ -250,20 +262,13 @@ def estimates(parameters, state: FitState, n_points):
     se = np.sqrt(np.abs(np.diag(covariance)))
     with np.errstate(invalid="ignore", divide="ignore"):
         correlation = covariance / np.outer(se, se)
-    keys = [p.key for p in parameters]
     out = []
     for k, p in enumerate(parameters):
         tangled = not flat[k] and inflation[k] > VIF_LIMIT
         wide = not flat[k] and 2 * Z_95 * se[k] > NOT_IDENTIFIABLE_WIDTH * widths[k]
         at_bound = "lower" if state.u[k] <= 1e-9 else "upper" if state.u[k] >= 1 - 1e-9 else ""
         if tangled:
-            others = np.where(np.arange(len(parameters)) == k, 0.0, np.nan_to_num(np.abs(correlation[k])))
-            partner = int(np.argmax(others))
-            note = (
-                f"the profiles depend on it only together with {keys[partner]} (correlation "
-                f"{correlation[k, partner]:+.2f}; R = {math.sqrt(max(1 - 1 / inflation[k], 0.0)):.4f} "
-                f"> {IDENTIFIED_CORRELATION:g}): they fix a combination, not each; fix one in the config"
-            )
+            note = tangled_note(parameters, k, correlation, inflation[k])
         elif flat[k]:
             note = "the measured profiles do not depend on it"
         elif wide:
@@ -279,16 +284,10 @@ def estimates(parameters, state: FitState, n_points):
             note = ""
         identified = not (flat[k] or tangled or wide)
         error = se[k] if identified else math.nan
+        value = float(values[k])
         out.append(
             ParameterEstimate(
-                p.key,
-                float(values[k]),
-                float(error),
-                float(values[k] - Z_95 * error),
-                float(values[k] + Z_95 * error),
-                identified,
-                note,
-                at_bound,
+                p.key, value, float(error), value - Z_95 * error, value + Z_95 * error, identified, note, at_bound
             )
         )
     return out, correlation

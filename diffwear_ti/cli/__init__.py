@@ -192,16 +192,25 @@ def add_passage_parser(sub):
     return passage
 
 
-def parser():
-    top = argparse.ArgumentParser(prog="diffwear", description="Differential rail wear along the running surface.")
-    sub = top.add_subparsers(dest="command", required=True)
+def add_run_parser(sub):
+    """diffwear run: a study's config (or the built-in study) and the run flags."""
     run = sub.add_parser("run", help="run a study (default: the built-in Figure 14 case) and write its outputs")
     run.add_argument("config", nargs="?", help="study config (TOML); omitted: the built-in default study")
     add_run_flags(run)
+    return run
+
+
+def add_plot_parser(sub):
+    """diffwear plot: a saved result's figures and tables again."""
     plot = sub.add_parser("plot", help="the figures and tables again from a saved result")
     plot.add_argument("result", help="result.npz written by 'diffwear run'")
     plot.add_argument("--out", default=None, help="output folder (default: the result's folder, redrawn in place)")
     plot.add_argument("--overwrite", action="store_true", help="replace another run's outputs in --out")
+    return plot
+
+
+def add_assess_parser(sub):
+    """diffwear assess: a config and measured welds, the run flags."""
     assess = sub.add_parser("assess", help="weld life from measured hardness traverses: every weld one variant")
     assess.add_argument("config", help="config (TOML): track, traffic, service life (study.total_mgt), limits")
     assess.add_argument(
@@ -218,6 +227,11 @@ def parser():
         help="an envelope.csv of 'diffwear envelope': say where each weld's fitted lambda and Delta sit on it",
     )
     add_run_flags(assess, default_out="diffwear_assess")
+    return assess
+
+
+def add_envelope_parser(sub):
+    """diffwear envelope: a config with an [envelope] table, its output flags."""
     envelope = sub.add_parser(
         "envelope",
         help="the acceptance envelope: per Delta, the longest lambda within every "
@@ -242,10 +256,20 @@ def parser():
         "realisation; [calibrate] draws of them), and the envelope is found for their mean "
         "and 95th percentile",
     )
+    return envelope
+
+
+def add_export_parser(sub):
+    """diffwear export: a saved result as NetCDF."""
     export = sub.add_parser("export", help="a saved result as NetCDF (labelled: step, variant, x; units; config)")
     export.add_argument("result", help="result.npz written by 'diffwear run'")
     export.add_argument("--netcdf", required=True, metavar="FILE", help="the NetCDF file to write (a new file)")
     export.add_argument("--overwrite", action="store_true", help="replace FILE if it is a file there already")
+    return export
+
+
+def add_calibrate_parser(sub):
+    """diffwear calibrate: a config with a [calibrate] table and the measurements."""
     calibrate = sub.add_parser(
         "calibrate", help="fit the [calibrate] parameters (the wear law's) to profiles measured at welds after some MGT"
     )
@@ -261,8 +285,11 @@ def parser():
         "--out", default="diffwear_calibration", help="output folder (default: ./diffwear_calibration)"
     )
     calibrate.add_argument("--overwrite", action="store_true", help="replace the calibration already in --out")
-    passage = add_passage_parser(sub)
-    info = sub.add_parser("info", help="backend, threads, versions, whether a GPU is used")
+    return calibrate
+
+
+def add_init_parser(sub):
+    """diffwear init: a commented config of a case."""
     init = sub.add_parser("init", help="write a commented config of a case that runs as written (a new file)")
     init.add_argument(
         "--template",
@@ -274,6 +301,17 @@ def parser():
     )
     init.add_argument("--overwrite", action="store_true", help="replace FILE if it exists")
     init.add_argument("file", metavar="FILE", help="the config to write (TOML); must not exist")
+    return init
+
+
+def parser():
+    top = argparse.ArgumentParser(prog="diffwear", description="Differential rail wear along the running surface.")
+    sub = top.add_subparsers(dest="command", required=True)
+    run, _, assess = add_run_parser(sub), add_plot_parser(sub), add_assess_parser(sub)
+    envelope, _, calibrate = add_envelope_parser(sub), add_export_parser(sub), add_calibrate_parser(sub)
+    passage = add_passage_parser(sub)
+    info = sub.add_parser("info", help="backend, threads, versions, whether a GPU is used")
+    add_init_parser(sub)
     for p in (run, assess, envelope, calibrate, passage, info):
         p.add_argument("--arch", default="cpu", choices=("cpu", "cuda", "auto"))
         p.add_argument(

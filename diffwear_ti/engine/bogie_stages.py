@@ -1,5 +1,6 @@
 """The stages of several wheels on one rail (docs/model.md section 2a), as ``ti.func`` each beside its NumPy twin
-in :mod:`diffwear_ti.engine.bogie_reference`, and the member's passage they compose.
+(in :mod:`diffwear_ti.engine.bogie_vehicle` and :mod:`diffwear_ti.contact.bogie_reference`), and the member's
+passage they compose.
 
 A member of ``switch.axles`` = K > 1 wheels (a compile-time count: K = 1 compiles the single wheel's passage of
 :mod:`diffwear_ti.engine.kernel`, untouched) runs its K wheels on one rail model: they share the member's modal
@@ -10,17 +11,15 @@ the load); the stages each wheel runs on its own (the section's extremes, the we
 are the single wheel's, fed the wheel's own state and contact.
 """
 
-import functools
-
 import taichi as ti
 
 from .bogie_frame import FRAMES, load_frame, store_frame, vehicle_advance, vehicle_free
+from .bogie_state import CONTACTS, WHEELS, contact_of, put_contact, put_wheel, wheel_driven, wheel_of
+from .contact_stage import contact_at, hertz_patch, with_traction
 from .fatigue_stage import clear_section_rows, fatigue_stage
 from .layouts import CONTACT_ROW, WHEEL_STATE
 from .pressure_stage import no_modes
 from .stages import (
-    contact_at,
-    hertz_patch,
     no_extremes,
     rotate,
     section_stage,
@@ -29,97 +28,14 @@ from .stages import (
     store,
     store_summary,
     wear_stage,
-    with_traction,
     write_record,
 )
-from .state import ENGINE, MODAL_STATE, Member, ModalStrides, StepContact, Wheel, member_of
+from .state import ENGINE, MODAL_STATE, Extremes, Member, ModalStrides, Wheel, member_of
 from .track import MODE_COEF, mode_shape_ti, quadratic_form_ti
 from .wheel_contact import CONTACT_NEWTON_ITERATIONS, CONTACT_TOLERANCE, solve_contact_force_ti
 
-WHEEL_FIELDS = ("z", "vz", "force", "omega", "creepage", "rail")
-CONTACT_FIELDS = (
-    "a",
-    "b",
-    "cx",
-    "saturation",
-    "p_peak",
-    "x_contact",
-    "two_point",
-    "p_ellipse",
-    "creep_force",
-    "x_deposit",
-)
 GAUSS_SEIDEL_SWEEPS = 200
 """Sweeps of the fallback of the K x K Newton (bogie_vehicle._gauss_seidel_forces's count)."""
-
-
-@functools.cache
-def wheels_type(k: int):
-    """The K wheels' states (each ``Wheel`` field a K-vector, leading wheel first)."""
-    return ti.types.struct(**{name: ti.types.vector(k, ti.f64) for name in WHEEL_FIELDS})
-
-
-@functools.cache
-def contacts_type(k: int):
-    """The K wheels' step contacts (each ``StepContact`` field a K-vector)."""
-    return ti.types.struct(**{name: ti.types.vector(k, ti.f64) for name in CONTACT_FIELDS})
-
-
-WHEELS = {k: wheels_type(k) for k in (2, 3)}
-CONTACTS = {k: contacts_type(k) for k in (2, 3)}
-"""The struct types of 2 and 3 wheels (the kernel's compile-time counts beyond the single wheel)."""
-
-
-@ti.func
-def wheel_of(wheels: ti.template(), k: ti.template()) -> Wheel:
-    return Wheel(
-        z=wheels.z[k],
-        vz=wheels.vz[k],
-        force=wheels.force[k],
-        omega=wheels.omega[k],
-        creepage=wheels.creepage[k],
-        rail=wheels.rail[k],
-    )
-
-
-@ti.func
-def put_wheel(wheels: ti.template(), k: ti.template(), wheel: Wheel):
-    wheels.z[k], wheels.vz[k], wheels.force[k] = wheel.z, wheel.vz, wheel.force
-    wheels.omega[k], wheels.creepage[k], wheels.rail[k] = wheel.omega, wheel.creepage, wheel.rail
-
-
-@ti.func
-def contact_of(contacts: ti.template(), k: ti.template()) -> StepContact:
-    return StepContact(
-        a=contacts.a[k],
-        b=contacts.b[k],
-        cx=contacts.cx[k],
-        saturation=contacts.saturation[k],
-        p_peak=contacts.p_peak[k],
-        x_contact=contacts.x_contact[k],
-        two_point=contacts.two_point[k],
-        p_ellipse=contacts.p_ellipse[k],
-        creep_force=contacts.creep_force[k],
-        x_deposit=contacts.x_deposit[k],
-    )
-
-
-@ti.func
-def put_contact(contacts: ti.template(), k: ti.template(), contact: StepContact):
-    contacts.a[k], contacts.b[k], contacts.cx[k] = contact.a, contact.b, contact.cx
-    contacts.saturation[k], contacts.p_peak[k], contacts.x_contact[k] = (
-        contact.saturation,
-        contact.p_peak,
-        contact.x_contact,
-    )
-    contacts.two_point[k], contacts.p_ellipse[k] = contact.two_point, contact.p_ellipse
-    contacts.creep_force[k], contacts.x_deposit[k] = contact.creep_force, contact.x_deposit
-
-
-@ti.func
-def wheel_driven(p: Member, k: ti.template()) -> ti.i32:
-    """Whether wheel k turns by the traction mode's torque or power (a driven axle of a driven vehicle)."""
-    return p.driven and (p.driven_axle_mask >> k) & 1
 
 
 @ti.func
@@ -405,6 +321,58 @@ def bogie_contact_step(
 
 
 @ti.func
+def wheels_on_the_section(
+    ext: Extremes,
+    wheels: ti.template(),
+    contacts: ti.template(),
+    p: Member,
+    m: ti.i32,
+    x_lead: ti.f64,
+    out: ti.template(),
+    tables: ti.template(),
+    section: ti.template(),
+    switch: ti.template(),
+) -> Extremes:
+    """After a step, each wheel at its own place (``x_lead`` less its offset): the section's extremes, its wear and
+    its fatigue; the member's extremes so far."""
+    engine = ti.static(tables.engine_scalars)
+    for k in ti.static(range(switch.axles)):
+        wheel, contact = wheel_of(wheels, k), contact_of(contacts, k)
+        x_wheel = x_lead - k * p.axle_spacing
+        if x_wheel >= engine[ENGINE.section_start_m]:
+            ext = section_stage(ext, wheel, contact, p, tables, section, switch)
+        if ti.static(switch.wear_on):
+            wear_stage(out.wear_table, m, wheel, contact, p, x_wheel, tables, section, no_modes(), switch)
+        if ti.static(switch.fatigue):
+            fatigue_stage(out, m, wheel, contact, p, x_wheel, tables, section)
+    return ext
+
+
+@ti.func
+def record_wheels(
+    wheels: ti.template(),
+    contacts: ti.template(),
+    p: Member,
+    m: ti.i32,
+    n: ti.i32,
+    x_lead: ti.f64,
+    out: ti.template(),
+    counts: ti.template(),
+    switch: ti.template(),
+):
+    """After step n, each wheel's record (row m K + k) where the step is a recorded one."""
+    if ti.static(switch.recording):
+        if (n + 1) % counts.record_interval == 0:
+            for k in ti.static(range(switch.axles)):
+                wheel, contact = wheel_of(wheels, k), contact_of(contacts, k)
+                x_wheel = x_lead - k * p.axle_spacing
+                row = (n + 1) // counts.record_interval
+                write_record(
+                    out.record_table, m * switch.axles + k, row, x_wheel, wheel, contact, step_flags(wheel, contact)
+                )
+
+
+@ti.func
 def bogie_passage(
     m: ti.i32,
     members: ti.template(),
@@ -457,26 +425,8 @@ def bogie_passage(
         )
         wheels, frame = vehicle_advance(wheels, stepped, frame, z_free, q_free, p, m, members, dt, switch)
         bogie_advance_modes(out.modal_state, strides, m, track, places, wheels.force, k_wheels)
-        for k in ti.static(range(k_wheels)):
-            wheel, contact = wheel_of(wheels, k), contact_of(contacts, k)
-            x_wheel = x_lead - k * p.axle_spacing
-            if x_wheel >= engine[ENGINE.section_start_m]:
-                ext = section_stage(ext, wheel, contact, p, tables, section, switch)
-            if ti.static(switch.wear_on):
-                wear_stage(out.wear_table, m, wheel, contact, p, x_wheel, tables, section, no_modes(), switch)
-            if ti.static(switch.fatigue):
-                fatigue_stage(out, m, wheel, contact, p, x_wheel, tables, section)
-            if ti.static(switch.recording):
-                if (n + 1) % record_every == 0:
-                    write_record(
-                        records,
-                        m * k_wheels + k,
-                        (n + 1) // record_every,
-                        x_wheel,
-                        wheel,
-                        contact,
-                        step_flags(wheel, contact),
-                    )
+        ext = wheels_on_the_section(ext, wheels, contacts, p, m, x_lead, out, tables, section, switch)
+        record_wheels(wheels, contacts, p, m, n, x_lead, out, counts, switch)
     for k in ti.static(range(k_wheels)):
         store(out.wheel_state, m * k_wheels + k, wheel_of(wheels, k))
     if ti.static(switch.framed):

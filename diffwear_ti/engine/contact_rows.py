@@ -109,6 +109,33 @@ def lsq_curvature_at(
     return acc / (dx * dx)
 
 
+@ti.func
+def two_point_at(
+    offset: ti.template(), curvature: ti.template(), p: ti.i32, i: ti.i32, n_pad: ti.i32, radius: ti.f64
+) -> ti.f64:
+    """1 where the contact point of grid point i sits on, or jumps over to point i + 1's, rail points concave
+    beyond the wheel (a two-point contact), else 0."""
+    here = ti.min(ti.max(i + offset[p, i], 0), n_pad - 1)
+    nxt = here
+    if i + 1 < n_pad:
+        nxt = ti.min(ti.max(i + 1 + offset[p, i + 1], 0), n_pad - 1)
+    two_point = 0.0
+    for k in range(ti.min(here, nxt), ti.max(here, nxt) + 1):
+        if curvature[p, k] > 1.0 / radius:
+            two_point = 1.0
+    return two_point
+
+
+@ti.func
+def height_integral(padded: ti.template(), v: ti.i32, rows: ti.template(), p: ti.i32, dx: ti.f64):
+    """Row p's running integral of profile v's height Z, in order (equivalent_ellipse.cumulative_integral)."""
+    acc = 0.0
+    rows[p, CONTACT_ROW.height_integral_m2, 0] = 0.0
+    for i in range(1, rows.shape[2]):
+        acc += 0.5 * dx * (padded[v, i] + padded[v, i - 1])
+        rows[p, CONTACT_ROW.height_integral_m2, i] = acc
+
+
 @ti.kernel
 def _contact_rows(
     padded: ti.types.ndarray(dtype=ti.f64, ndim=2),
@@ -139,16 +166,7 @@ def _contact_rows(
         )
     for p, i in ti.ndrange(rows.shape[0], n_pad):
         radius = pairs[p, PAIR.wheel_radius_m]
-        # two-point: the contact point sits on, or jumps over, rail points concave beyond the wheel
-        here = ti.min(ti.max(i + offset[p, i], 0), n_pad - 1)
-        nxt = here
-        if i + 1 < n_pad:
-            nxt = ti.min(ti.max(i + 1 + offset[p, i + 1], 0), n_pad - 1)
-        two_point = 0.0
-        for k in range(ti.min(here, nxt), ti.max(here, nxt) + 1):
-            if curvature[p, k] > 1.0 / radius:
-                two_point = 1.0
-        rows[p, CONTACT_ROW.two_point, i] = two_point
+        rows[p, CONTACT_ROW.two_point, i] = two_point_at(offset, curvature, p, i, n_pad, radius)
         # the Hertz data at the contact point's curvature (geometry.interpolate_on_grid)
         x = dx * i + rows[p, CONTACT_ROW.shift_m, i]
         t = ti.min(ti.max(x / dx, 0.0), n_pad - 1.0)
@@ -170,13 +188,8 @@ def _contact_rows(
         rows[p, CONTACT_ROW.height_m, i] = padded[ti.cast(pairs[p, PAIR.profile], ti.i32), i]
         rows[p, CONTACT_ROW.curvature_b_1_m, i] = pairs[p, PAIR.curvature_b_1_m]
         rows[p, CONTACT_ROW.cx_kalker, i] = pairs[p, PAIR.cx_kalker]
-    for p in range(rows.shape[0]):  # the running integral of Z (in order: equivalent_ellipse.cumulative_integral)
-        v = ti.cast(pairs[p, PAIR.profile], ti.i32)
-        acc = 0.0
-        rows[p, CONTACT_ROW.height_integral_m2, 0] = 0.0
-        for i in range(1, n_pad):
-            acc += 0.5 * dx * (padded[v, i] + padded[v, i - 1])
-            rows[p, CONTACT_ROW.height_integral_m2, i] = acc
+    for p in range(rows.shape[0]):
+        height_integral(padded, ti.cast(pairs[p, PAIR.profile], ti.i32), rows, p, dx)
 
 
 @ti.kernel

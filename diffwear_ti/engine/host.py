@@ -149,11 +149,9 @@ class DynamicsEngine:
         stops = np.array([member_rows.run_in_store_step(mem, self.section.row_x0_m, self.dt_s) for mem in members])
         share = share and bool(np.all(stops > 0))  # every member starts before the rows' first point
         arrays = self.launcher.arrays
-        variants = (
-            arrays.upload_unchanged("hardness", hardness_hv.ravel()),
-            arrays.upload_unchanged("wear_scale", wear_scale.ravel()),
-            n_sec,
-        )
+        hardness_row, wear_row = hardness_hv.ravel(), wear_scale.ravel()
+        variants = (arrays.upload_unchanged("hardness", hardness_row), arrays.upload_unchanged("wear_scale", wear_row))
+        variants += (n_sec,)
         framed = bool(members[0, MEMBER.framed])
         switch = self.launcher.switches(record, wear_on, scaled, axles, framed)
         state, zeta = np.zeros((members.shape[0] * axles, WHEEL_STATE.count)), None
@@ -163,35 +161,41 @@ class DynamicsEngine:
         n = members.shape[0]
         n_record = int(members[:, MEMBER.n_steps].max()) // record_every + 1 if record else 0
         launch_checks.check_record_count(n * axles, n_record)
+        out = self._output_tables(n, axles, n_record, wear_on, switch, zeta, state, frame)
+        with self.clock.launch("dynamics"):
+            self.launcher.launch(members, rows, out, variants, record_every, share, switch)
+            ti.sync()
+        return EnsembleResult(
+            records=per_wheel(RECORD.unpack(arrays.to_host(out["record_table"])), n, axles) if record else {},
+            summary=SUMMARY.unpack(arrays.to_host(out["summary_table"])),
+            wear_buffer=out["wear_table"] if wear_on else None,
+            damage_buffer=out["damage_table"] if switch.fatigue else None,
+            fi_surface_buffer=out["fi_surface_table"] if switch.fatigue else None,
+        )
+
+    def _output_tables(self, n, axles, n_record, wear_on, switch, zeta, state, frame) -> dict:
+        """The launch's state and output tables by the kernel's names: the modal state (zero, or the run-ins'
+        ``zeta``), the wheels' and the frame's state, the records (NaN until written; ``n_record`` a wheel, none
+        where 0), the summaries and the section rows of wear and fatigue."""
+        arrays = self.launcher.arrays
         records = arrays.buffer("records", (n * axles, max(n_record, 1), RECORD.count))
-        if record:
+        if n_record:
             records.fill(np.nan)
-        summary = arrays.buffer("summary", (n, SUMMARY.count))
-        wear, damage, fi_surface = self.launcher.section_buffers(n * n_sec, wear_on, switch.fatigue)
+        wear, damage, fi_surface = self.launcher.section_buffers(n * self.section.n_points, wear_on, switch.fatigue)
         if zeta is None:
             modal = arrays.buffer("modal", (n * self.basis.n_modes * MODAL_STATE.count,))
         else:
             modal = arrays.upload("modal", self.launcher.modal_from_zeta(zeta))
-        out = {
+        return {
             "modal_state": modal,
             "wheel_state": arrays.upload("state", state),
             "record_table": records,
-            "summary_table": summary,
+            "summary_table": arrays.buffer("summary", (n, SUMMARY.count)),
             "wear_table": wear,
             "damage_table": damage,
             "fi_surface_table": fi_surface,
             "frame_state": arrays.upload("frame_state", frame),
         }
-        with self.clock.launch("dynamics"):
-            self.launcher.launch(members, rows, out, variants, record_every, share, switch)
-            ti.sync()
-        return EnsembleResult(
-            records=per_wheel(RECORD.unpack(arrays.to_host(records)), n, axles) if record else {},
-            summary=SUMMARY.unpack(arrays.to_host(summary)),
-            wear_buffer=wear if wear_on else None,
-            damage_buffer=damage if switch.fatigue else None,
-            fi_surface_buffer=fi_surface if switch.fatigue else None,
-        )
 
     def sum_wear(self, result: "EnsembleResult", member_index, weight, rows=None):
         """Per group, the weighted sum of its members' wear rows (fixed order, bit-reproducible).

@@ -12,7 +12,7 @@ coarser modes the wear sees (physics.wear.resolved_ratio_ti), on the patch whose
 import taichi as ti
 
 from ..physics.resolved_pressure import WEAR_ROWS, relief_modes_ti, resolved_peak_ti
-from .stages import profile_row
+from .contact_stage import profile_row
 from .state import ENGINE, Member, StepContact
 
 

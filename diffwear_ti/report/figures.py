@@ -335,20 +335,7 @@ def plot_metrics(result, out_dir):
                 write_mgt=len(groups) <= WRITTEN_CROSSINGS,
             )
         curves.append(line)
-    study_flatness = {lim.flatness_mm for lim in limits}
-    flatness = sorted(set(EN14730_FLATNESS_LIMITS_MM) | study_flatness)
-    for limit in flatness:
-        study = limit in study_flatness
-        a1.axhline(limit, color="k", ls="--" if study else ":", lw=1.0 if study else 0.8)
-    gradients = sorted({(lim.gradient_mrad, lim.gradient_label) for lim in limits})
-    for limit, _ in gradients:
-        a2.axhline(limit, color="k", ls="--", lw=1.0)
-    a1.set(xlabel="traffic (MGT)", ylabel="max vertical deviation (mm)")
-    a2.set(xlabel="traffic (MGT)", ylabel="max absolute gradient (mrad)")
-    label_limits(
-        a1, [(lim, f"{'study limit' if lim in study_flatness else 'EN 14730-2'} {lim:g} mm") for lim in flatness]
-    )
-    label_limits(a2, gradients)
+    draw_metric_limits(a1, a2, limits)
     shown = curves if len(curves) <= 10 else []
     bands = [h for h in a1.get_legend_handles_labels()[0] if h.get_gid() == BAND]
     over_handle = first_over_handle(" (the median over the realisations)" if realisations else "")
@@ -366,6 +353,25 @@ def plot_metrics(result, out_dir):
     if any(lim.gradient_from_speed for lim in limits):
         fig.supxlabel(QI_CAPTION, fontsize=LABEL_FONT_PT + 1, gid=QI_CAPTION_GID)
     return save_figure(fig, out_dir, "metrics")
+
+
+def draw_metric_limits(a1, a2, limits):
+    """The flatness limits (EN 14730-2's classes, and the study's, dashed) on the deviation's axes ``a1`` and the
+    gradient limits on ``a2``, each labelled inside its axes."""
+    study_flatness = {lim.flatness_mm for lim in limits}
+    flatness = sorted(set(EN14730_FLATNESS_LIMITS_MM) | study_flatness)
+    for limit in flatness:
+        study = limit in study_flatness
+        a1.axhline(limit, color="k", ls="--" if study else ":", lw=1.0 if study else 0.8)
+    gradients = sorted({(lim.gradient_mrad, lim.gradient_label) for lim in limits})
+    for limit, _ in gradients:
+        a2.axhline(limit, color="k", ls="--", lw=1.0)
+    a1.set(xlabel="traffic (MGT)", ylabel="max vertical deviation (mm)")
+    a2.set(xlabel="traffic (MGT)", ylabel="max absolute gradient (mrad)")
+    label_limits(
+        a1, [(lim, f"{'study limit' if lim in study_flatness else 'EN 14730-2'} {lim:g} mm") for lim in flatness]
+    )
+    label_limits(a2, gradients)
 
 
 def write_tables(result, out_dir):
