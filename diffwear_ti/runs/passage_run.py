@@ -151,14 +151,23 @@ def wheel_passages(records, vehicle: Vehicle, weld_m: float) -> list:
 
 def run_passage(config: Config, record_every: int = 1) -> list:
     """The passage of a checked :func:`passage_config`, on the Taichi engine (initialised): one
-    :class:`WheelPassage` per wheel, leading first (one wheel: the engine's)."""
+    :class:`WheelPassage` per wheel, leading first."""
     engine = DynamicsEngine(config)
     vehicle, variant = config.vehicles[0], config.variants[0]
     section = engine.section
     profile = variant_geometry(variant, config, section.section_x() - section.start_m)
     members, rows = engine.build([(vehicle, profile, None)])
     records = engine.run(members, rows, record_every=record_every, record=True, share_run_in=False).records
-    return wheel_passages([{name: values[0] for name, values in records.items()}], vehicle, section.weld_m)
+    return wheel_passages(member_records(records), vehicle, section.weld_m)
+
+
+def member_records(records, member: int = 0) -> list:
+    """One dict of ``layouts.RECORD`` channels per wheel of the engine's ``member``, leading first: the engine's
+    records are members x records for one wheel, members x wheels x records for several (engine.host.per_wheel)."""
+    own = {name: values[member] for name, values in records.items()}
+    if next(iter(own.values())).ndim == 1:
+        return [own]
+    return [{name: values[k] for name, values in own.items()} for k in range(next(iter(own.values())).shape[0])]
 
 
 def passage(config, vehicle=None, variant=None, *, record_every=1, arch="cpu", threads=None) -> list:
