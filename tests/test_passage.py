@@ -69,13 +69,12 @@ def written(tmp_path_factory, run_cli):
     return out
 
 
-def test_passage_csv_reads_back_against_the_passage(written, taichi_cpu):
-    import diffwear_ti
-
-    wheels = diffwear_ti.passage(load_config(DIPPED_WELD), "passenger_loco", "dipped_weld_10mrad")
-    table = rows(written / "passage.csv")
+def assert_written_as(out, wheels):
+    """passage.csv and passage_summary.csv in ``out`` hold ``wheels`` (leading first, then by step) to the 9
+    figures they are written to; the figure is there."""
+    table = rows(out / "passage.csv")
     assert tuple(table[0]) == PASSAGE_COLUMNS
-    assert len(wheels) == 1 and len(table) == sum(w.x_from_weld_m.size for w in wheels)
+    assert len(table) == sum(w.x_from_weld_m.size for w in wheels)
     start = 0
     for wheel in wheels:
         own = table[start : start + wheel.x_from_weld_m.size]
@@ -90,7 +89,7 @@ def test_passage_csv_reads_back_against_the_passage(written, taichi_cpu):
             read = np.array([float(r[column]) for r in own])
             assert np.allclose(read, scale * values, rtol=WRITTEN, atol=0), column
         assert [int(r["loss_of_contact"]) for r in own] == wheel.loss_of_contact.astype(int).tolist()
-    summary = rows(written / "passage_summary.csv")
+    summary = rows(out / "passage_summary.csv")
     assert tuple(summary[0]) == SUMMARY_COLUMNS and len(summary) == len(wheels)
     for row, wheel in zip(summary, wheels):
         forces = weld_forces(wheel)
@@ -104,7 +103,15 @@ def test_passage_csv_reads_back_against_the_passage(written, taichi_cpu):
             ("p2_searched_to_ms", forces.p2_searched_to_s, 1e3),
         ):
             assert float(row[column]) == pytest.approx(scale * value, rel=WRITTEN), column
-    assert (written / "passage.png").stat().st_size > 0 and (written / "passage.pdf").stat().st_size > 0
+    assert (out / "passage.png").stat().st_size > 0 and (out / "passage.pdf").stat().st_size > 0
+
+
+def test_passage_csv_reads_back_against_the_passage(written, taichi_cpu):
+    import diffwear_ti
+
+    wheels = diffwear_ti.passage(load_config(DIPPED_WELD), "passenger_loco", "dipped_weld_10mrad")
+    assert len(wheels) == 1
+    assert_written_as(written, wheels)
 
 
 def test_passage_runs_the_whole_path_over_the_dip(written, taichi_cpu):
@@ -196,3 +203,111 @@ def test_wheel_passages_of_several_wheels(paper):
         assert np.allclose(wheel.contact_x_from_weld_m - wheel.x_from_weld_m, 1e-3, rtol=0, atol=1e-12)
         assert wheel.loss_of_contact.tolist() == [False, True, True, False, False]
         assert wheel.normal_force_n[0] == 90e3 + k and wheel.speed_m_s == paper.vehicles[0].speed_m_s
+
+
+def bogie_config(spacing_m=1.2, suspension="bogie", **numerics):
+    """studies/dipped_weld.toml's passenger loco alone as a 2-axle bogie ``spacing_m`` apart, on a run-in of 0.3 m
+    (every wheel starts in the bogie's static equilibrium; the short run-in keeps the passage short)."""
+    config = load_config(DIPPED_WELD)
+    vehicle = dataclasses.replace(
+        config.vehicle("passenger_loco"),
+        axles=2,
+        axle_spacing_m=spacing_m,
+        suspension=suspension,
+        tonnage_share=1.0,
+    )
+    numerics = dataclasses.replace(config.numerics, run_in_length_m=0.3, **numerics)
+    return config.replace(vehicles=(vehicle,), numerics=numerics)
+
+
+@pytest.fixture(scope="module")
+def bogie(taichi_cpu):
+    """(config, diffwear_ti.passage of it): a 2-axle bogie on half a frame, 1.2 m apart, over the 10 mrad dip."""
+    import diffwear_ti
+
+    config = bogie_config()
+    return config, diffwear_ti.passage(config)
+
+
+def test_a_bogies_passage_csv_reads_back_wheel_by_wheel(bogie, tmp_path, run_cli, capsys):
+    """diffwear passage of a 2-axle bogie: one row per recorded step and wheel, leading first, read back against
+    diffwear_ti.passage's arrays, and P1 and P2 of each wheel; each wheel's positions are its own from the weld
+    (the trailing wheel 1.2 m behind the leading at every step), and each passes the whole dip and P2's window."""
+    config, wheels = bogie
+    path = tmp_path / "bogie.toml"
+    save_config(config, path)
+    assert run_cli("passage", path, "--out", tmp_path / "out") == 0
+    err = capsys.readouterr().err
+    assert [wheel.axle for wheel in wheels] == [1, 2]
+    assert_written_as(tmp_path / "out", wheels)
+    lead, trail = wheels
+    assert lead.x_from_weld_m.size == trail.x_from_weld_m.size
+    assert np.allclose(lead.x_from_weld_m - trail.x_from_weld_m, 1.2, rtol=0, atol=1e-9)
+    speed_m_s = config.vehicles[0].speed_m_s
+    for wheel in wheels:
+        assert wheel.x_from_weld_m[0] < -0.25 and wheel.x_from_weld_m[-1] > speed_m_s * P2_WINDOW_S[1]
+        assert np.isfinite(weld_forces(wheel).p2_n) and f"wheel {wheel.axle}: static" in err
+
+
+def rms_difference(a, b, base):
+    """RMS of a - b over the RMS of b's dynamic part (b - base): 1 % means 1 % of the force variation."""
+    return np.sqrt(np.mean((a - b) ** 2)) / np.sqrt(np.mean((b - base) ** 2))
+
+
+def test_a_bogies_wheels_are_the_bogie_references(bogie):
+    """Each wheel of the passage against the float64 Newmark bogie (contact.bogie_reference, the same half frame
+    on primary springs, from the same member): the same positions, and force and creepage within 1 % of their
+    dynamic part, the kernel's tolerance against it (tests/test_bogie_engine.py)."""
+    from diffwear_ti.contact.bogie_reference import run_reference_bogie
+    from diffwear_ti.engine.bogie_vehicle import axle_offsets_m
+    from diffwear_ti.engine.layouts import MEMBER
+    from diffwear_ti.engine.member_rows import axle_layout
+    from diffwear_ti.runs.passage_run import passage_config, passage_member, wheel_passages
+
+    config, wheels = bogie
+    engine, members, rows = passage_member(passage_config(config))
+    vehicle, section = config.vehicles[0], engine.section
+    layout = axle_layout(vehicle)
+    reference = run_reference_bogie(
+        engine.track,
+        members[0],
+        rows[0],
+        section.row_x0_m,
+        section.grid_spacing_m,
+        engine.dt_s,
+        axle_offsets_m(layout.axles, layout.axle_spacing_m),
+        layout.frame,
+        n_steps=int(members[0, MEMBER.n_steps]),
+    )
+    p0 = vehicle.static_wheel_load_n
+    for wheel, own in zip(wheels, wheel_passages(reference, vehicle, section.weld_m), strict=True):
+        assert np.array_equal(wheel.x_from_weld_m, own.x_from_weld_m)
+        assert rms_difference(wheel.normal_force_n, own.normal_force_n, p0) < 0.01, wheel.axle
+        assert rms_difference(wheel.creepage, own.creepage, own.creepage[0]) < 0.01, wheel.axle
+
+
+def test_wheels_far_apart_each_give_the_single_wheels_p1_and_p2(taichi_cpu):
+    """Two independent wheels 12 m apart on a 50-bay track model (32.5 m, its modes to 2 kHz as in
+    tests/test_bogie_engine.py's far-apart test): each wheel's P1 and P2 are the single wheel's on a run-in as long
+    as its own (the trailing wheel's 12 m longer), at the same positions from the weld, to 2e-3 of their rise above
+    the static load. What is left is the other wheel's wave through the rail: 8e-4 of P2's rise at the leading
+    wheel, 2e-4 at the trailing (1e-5 30 m apart on 114 bays); the bogie's own effect at 1.2 m is 10 % (the
+    trailing wheel's P2 above)."""
+    import diffwear_ti
+
+    config = bogie_config(12.0, "independent", model_bays=50, modal_cutoff_hz=2000.0)
+    single = dataclasses.replace(config.vehicles[0], axles=1)
+    p0 = single.static_wheel_load_n
+    wheels = diffwear_ti.passage(config)
+    assert [wheel.axle for wheel in wheels] == [1, 2]
+    for wheel in wheels:
+        run_in_m = config.numerics.run_in_length_m + 12.0 * (wheel.axle - 1)
+        alone = config.replace(
+            vehicles=(single,), numerics=dataclasses.replace(config.numerics, run_in_length_m=run_in_m)
+        )
+        (own,) = diffwear_ti.passage(alone)
+        forces, single_forces = weld_forces(wheel), weld_forces(own)
+        for force, single_force in ((forces.p1_n, single_forces.p1_n), (forces.p2_n, single_forces.p2_n)):
+            assert abs(force - single_force) < 2e-3 * (single_force - p0), wheel.axle
+        assert forces.p1_x_from_weld_m == single_forces.p1_x_from_weld_m
+        assert forces.p2_x_from_weld_m == single_forces.p2_x_from_weld_m

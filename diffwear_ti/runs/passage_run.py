@@ -149,16 +149,22 @@ def wheel_passages(records, vehicle: Vehicle, weld_m: float) -> list:
     return wheels
 
 
+def passage_member(config: Config):
+    """(engine, members, rows): the :class:`DynamicsEngine` of a checked :func:`passage_config` and its one
+    member (all the vehicle's wheels) on the variant's initial rail (Taichi initialised)."""
+    engine = DynamicsEngine(config)
+    section = engine.section
+    profile = variant_geometry(config.variants[0], config, section.section_x() - section.start_m)
+    members, rows = engine.build([(config.vehicles[0], profile, None)])
+    return engine, members, rows
+
+
 def run_passage(config: Config, record_every: int = 1) -> list:
     """The passage of a checked :func:`passage_config`, on the Taichi engine (initialised): one
     :class:`WheelPassage` per wheel, leading first."""
-    engine = DynamicsEngine(config)
-    vehicle, variant = config.vehicles[0], config.variants[0]
-    section = engine.section
-    profile = variant_geometry(variant, config, section.section_x() - section.start_m)
-    members, rows = engine.build([(vehicle, profile, None)])
+    engine, members, rows = passage_member(config)
     records = engine.run(members, rows, record_every=record_every, record=True, share_run_in=False).records
-    return wheel_passages(member_records(records), vehicle, section.weld_m)
+    return wheel_passages(member_records(records), config.vehicles[0], engine.section.weld_m)
 
 
 def member_records(records, member: int = 0) -> list:
