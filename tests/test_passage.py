@@ -311,3 +311,28 @@ def test_wheels_far_apart_each_give_the_single_wheels_p1_and_p2(taichi_cpu):
             assert abs(force - single_force) < 2e-3 * (single_force - p0), wheel.axle
         assert forces.p1_x_from_weld_m == single_forces.p1_x_from_weld_m
         assert forces.p2_x_from_weld_m == single_forces.p2_x_from_weld_m
+
+
+def test_a_bogie_on_a_one_wheel_model_is_refused_before_it_runs(tmp_path, run_cli, capsys):
+    """The contact and track models that run one wheel only ('non_hertzian', 'co_running') with a bogie: exit 2,
+    one line naming the key, before Taichi runs and nothing written (the engine refused them only in its launch,
+    with a traceback); from Python a ParameterError."""
+    from diffwear_ti.runs.passage_run import passage
+
+    config = bogie_config()
+    out = tmp_path / "out"
+    for changed, key in (
+        (config.replace(contact=dataclasses.replace(config.contact, model="non_hertzian")), "contact.model"),
+        (
+            config.replace(numerics=dataclasses.replace(config.numerics, track_model="co_running")),
+            "numerics.track_model",
+        ),
+    ):
+        path = tmp_path / "bogie.toml"
+        save_config(changed, path)
+        assert run_cli("passage", path, "--out", out) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and f"{key}: " in err[0] and "2 axles" in err[0], err
+        assert not out.exists()
+        with pytest.raises(ParameterError, match=key):
+            passage(changed)

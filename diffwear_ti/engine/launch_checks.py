@@ -10,6 +10,7 @@ from ..config import bounds
 from .bogie_frame import MAX_AXLES
 from .contact_rows import ContactRows
 from .layouts import CONTACT_ROW, MEMBER, RECORD
+from .member_rows import one_wheel_model
 from .state import MODAL_STATE
 
 
@@ -166,8 +167,7 @@ def launch_axles(members, config_switches, track_model):
     count = int(axles[0])
     if np.any(members[:, MEMBER.framed] != members[0, MEMBER.framed]):
         raise ValueError("members: one launch runs one suspension (framed or independent)")
-    if count > 1 and config_switches["non_hertzian"]:
-        raise ValueError("contact.model: 'non_hertzian' runs one wheel on the rail; several axles need 'hertz'")
-    if count > 1 and track_model != "beam":
-        raise ValueError(f"numerics.track_model: '{track_model}' moves with one wheel; several axles need 'beam'")
+    refusal = one_wheel_model(config_switches["non_hertzian"], track_model)
+    if count > 1 and refusal is not None:
+        raise ValueError(": ".join(refusal))
     return count

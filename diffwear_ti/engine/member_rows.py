@@ -97,6 +97,16 @@ def check_suspension(layout: AxleLayout, where: str, key="vehicle.suspension", s
         )
 
 
+def one_wheel_model(non_hertzian: bool, track_model: str):
+    """(key, reason) of a model that runs one wheel on the rail only, which several axles cannot use; None where
+    both the contact model and the track model run several."""
+    if non_hertzian:
+        return "contact.model", "'non_hertzian' runs one wheel on the rail; several axles need 'hertz'"
+    if track_model != "beam":
+        return "numerics.track_model", f"'{track_model}' moves with one wheel; several axles need 'beam'"
+    return None
+
+
 def passage_steps(section: SectionGeometry, speed_m_s: float, dt_s: float, run_in_m: float) -> int:
     """Time steps from ``run_in_m`` before the section to the end of its run-out."""
     return int(np.ceil((section.path_end_m - (section.start_m - run_in_m)) / (speed_m_s * dt_s)))

@@ -138,6 +138,15 @@ def check_one_axle_count(config: Config, source):
         )
 
 
+def check_several_wheels(config: Config, source):
+    """Vehicles of several axles need the contact and track models that run several wheels on the rail
+    (member_rows.one_wheel_model), refused naming the model's key before the engine's launch would."""
+    axles = max((member_rows.axle_layout(v).axles for v in config.vehicles if v.tonnage_share != 0.0), default=1)
+    refusal = member_rows.one_wheel_model(config.contact.model == "non_hertzian", config.numerics.track_model)
+    if axles > 1 and refusal is not None:
+        raise ParameterError(refusal[0], f"{refusal[1]} (the vehicles have {axles} axles)", source)
+
+
 def check_axles(vehicle, key, where, source):
     """A vehicle of several axles runs in the engine with a suspension it knows (member_rows.check_suspension),
     else refused naming the key; its spacing is :func:`check_bogie`'s."""
@@ -201,6 +210,7 @@ def check_vehicles(
                     source,
                 )
     check_one_axle_count(config, source)
+    check_several_wheels(config, source)
 
 
 def check_bogie(config: Config, vehicle, key, section, track_length_m, source):
