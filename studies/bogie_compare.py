@@ -71,14 +71,19 @@ def relative(single, bogie):
     return float("nan") if single == 0 or np.isnan(single) else 100.0 * (bogie - single) / single
 
 
-def behind_weld_ptp_m(result, profile_m, window_mm):
-    """Peak to peak of a profile over ``window_mm`` (from, to; mm from the weld): the waves the weld leaves."""
+def window_ptp_m(result, profile_m, window_mm):
+    """Peak to peak of a profile over ``window_mm`` (from, to; mm from the weld centre): its waves there."""
     x_mm = 1e3 * result.from_weld_m(result.x_m)
     inside = (x_mm >= window_mm[0]) & (x_mm <= window_mm[1])
     return float(np.ptp(profile_m[inside]))
 
 
-def study_table(out_dir, window_mm):
+def print_row(cells):
+    """One row of a Markdown table."""
+    print("| " + " | ".join(cells) + " |")
+
+
+def study_table(out_dir, windows_mm):
     result = StudyResult.load(Path(out_dir) / "result.npz")
     limits = limits_from_exceedance(Path(out_dir) / "exceedance.csv")
     print(f"{out_dir}: final values after {result.mgt[-1]:g} MGT and the MGT each limit is first crossed at")
@@ -87,10 +92,12 @@ def study_table(out_dir, window_mm):
     for name in METRICS:
         header += [f"{name} single", f"{name} bogie", "diff %"]
     header += ["largest profile difference, um", "% of single's deviation", "at x from weld, mm"]
-    header += [f"peak to peak {window_mm[0]:g}-{window_mm[1]:g} mm after the weld single, um", "bogie, um", "diff %"]
+    for a, b in windows_mm:
+        header += [f"peak to peak at {a:g} to {b:g} mm single, um", "bogie, um", "diff %"]
     for name in METRICS:
         header += [f"MGT over {name} single", "bogie"]
-    print(" | ".join(header))
+    print_row(header)
+    print_row(["---"] * len(header))
     for point, s, b in pairs(result):
         row = [label(point)]
         for metric in METRICS.values():
@@ -101,13 +108,14 @@ def study_table(out_dir, window_mm):
         difference_m = abs(bogie[at] - single[at])
         x_mm = 1e3 * result.from_weld_m(result.x_m[at])
         row += [f"{1e6 * difference_m:.2f}", f"{100.0 * difference_m / np.max(np.abs(single)):.1f}", f"{x_mm:.0f}"]
-        waves = [behind_weld_ptp_m(result, profile, window_mm) for profile in (single, bogie)]
-        row += [f"{1e6 * waves[0]:.2f}", f"{1e6 * waves[1]:.2f}", f"{relative(*waves):+.0f}"]
+        for window_mm in windows_mm:
+            waves = [window_ptp_m(result, profile, window_mm) for profile in (single, bogie)]
+            row += [f"{1e6 * waves[0]:.2f}", f"{1e6 * waves[1]:.2f}", f"{relative(*waves):+.0f}"]
         for name, metric in METRICS.items():
             for v in (s, b):
                 t = crossing_mgt(result.mgt, result.metrics[metric][:, v], limits[v][name])
                 row.append("-" if np.isnan(t) else f"{t:.2f}")
-        print(" | ".join(row))
+        print_row(row)
 
 
 def envelope_table(out_dirs):
@@ -131,15 +139,16 @@ def main(argv=None):
     parser.add_argument("study_out", help="output folder of diffwear run studies/bogie.toml")
     parser.add_argument("--envelopes", nargs="*", default=[], help="output folders of diffwear envelope")
     parser.add_argument(
-        "--behind-mm",
+        "--window-mm",
         nargs=2,
         type=float,
-        default=(120.0, 300.0),
+        action="append",
         metavar=("FROM", "TO"),
-        help="the stretch after the weld (mm from its centre, beyond the repair) whose waves are compared",
+        help="a stretch (mm from the weld centre) whose waves are compared; repeatable (default: -500 to -200, "
+        "away from the weld, and 120 to 300, after it beyond the repair)",
     )
     args = parser.parse_args(argv)
-    study_table(args.study_out, args.behind_mm)
+    study_table(args.study_out, args.window_mm or [(-500.0, -200.0), (120.0, 300.0)])
     if args.envelopes:
         envelope_table(args.envelopes)
 
