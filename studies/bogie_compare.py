@@ -83,10 +83,11 @@ def print_row(cells):
     print("| " + " | ".join(cells) + " |")
 
 
-def study_table(out_dir, windows_mm):
-    result = StudyResult.load(Path(out_dir) / "result.npz")
+def study_table(result, out_dir, windows_mm, at_mgt=None):
+    """The table after the whole traffic, or at the recorded step nearest ``at_mgt``."""
+    step = -1 if at_mgt is None else int(np.argmin(np.abs(result.mgt - at_mgt)))
     limits = limits_from_exceedance(Path(out_dir) / "exceedance.csv")
-    print(f"{out_dir}: final values after {result.mgt[-1]:g} MGT and the MGT each limit is first crossed at")
+    print(f"{out_dir}: values after {result.mgt[step]:g} MGT and the MGT each limit is first crossed at")
     print("(interpolated between steps; - never), single wheel | bogie | bogie against single (%)")
     header = ["point"]
     for name in METRICS:
@@ -101,9 +102,9 @@ def study_table(out_dir, windows_mm):
     for point, s, b in pairs(result):
         row = [label(point)]
         for metric in METRICS.values():
-            a, c = result.metrics[metric][-1, s], result.metrics[metric][-1, b]
+            a, c = result.metrics[metric][step, s], result.metrics[metric][step, b]
             row += [f"{a:.4f}", f"{c:.4f}", f"{relative(a, c):+.2f}"]
-        single, bogie = (result.profiles_m[-1, v] - np.mean(result.profiles_m[-1, v]) for v in (s, b))
+        single, bogie = (result.profiles_m[step, v] - np.mean(result.profiles_m[step, v]) for v in (s, b))
         at = int(np.argmax(np.abs(bogie - single)))
         difference_m = abs(bogie[at] - single[at])
         x_mm = 1e3 * result.from_weld_m(result.x_m[at])
@@ -147,8 +148,16 @@ def main(argv=None):
         help="a stretch (mm from the weld centre) whose waves are compared; repeatable (default: -500 to -200, "
         "away from the weld, and 120 to 300, after it beyond the repair)",
     )
+    parser.add_argument(
+        "--at-mgt", nargs="*", type=float, default=[], help="also the tables at these MGT (the nearest recorded step)"
+    )
     args = parser.parse_args(argv)
-    study_table(args.study_out, args.window_mm or [(-500.0, -200.0), (120.0, 300.0)])
+    result = StudyResult.load(Path(args.study_out) / "result.npz")
+    windows_mm = args.window_mm or [(-500.0, -200.0), (120.0, 300.0)]
+    for at_mgt in args.at_mgt:
+        study_table(result, args.study_out, windows_mm, at_mgt)
+        print()
+    study_table(result, args.study_out, windows_mm)
     if args.envelopes:
         envelope_table(args.envelopes)
 
