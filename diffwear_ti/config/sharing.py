@@ -18,8 +18,6 @@ def engine_keys(config: Config):
     }
     out.update({("rail", k): v for k, v in d["rail"].items() if k not in RAIL_KEYS_PER_VARIANT})
     out.update(engine_options(config))
-    # the wheels of a member are a compile-time count of the kernel: one launch runs one axle count
-    out[("vehicle", "axles")] = tuple(sorted({v.axles for v in config.vehicles}))
     return out
 
 

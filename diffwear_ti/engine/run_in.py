@@ -22,6 +22,11 @@ def run_in_key(member, first_point):
     return approach.tobytes(), level.tobytes()
 
 
+def launch_kind(member):
+    """What a member's launch runs (its axle count and suspension): a wear step runs one launch of each."""
+    return float(member[MEMBER.axles]), float(member[MEMBER.framed])
+
+
 class RunInCache:
     """The run-ins integrated so far, {key: (wheel state, zeta)}, and the launch that integrates the missing."""
 
@@ -51,9 +56,11 @@ class RunInCache:
         if missing:
             with self.clock.launch("run_in"):
                 self._integrate(missing, variants, switch)
-        used = set(keys)
-        for k in list(self.states):  # keep what this call used (a deterministic study reuses all)
-            if k not in used:
+        used, launch = set(keys), launch_kind(members[0])
+        for k in list(self.states):  # keep what this call used (a deterministic study reuses all), and the others'
+            if (
+                k not in used and launch_kind(np.frombuffer(k[0], dtype=np.float64)) == launch
+            ):  # launches of a step (axle counts)
                 del self.states[k]
         axles = switch.axles
         state = np.empty((members.shape[0], axles, WHEEL_STATE.count))

@@ -124,20 +124,6 @@ def check_passage_bounds(config: Config, vehicle, mu, key, where, source, max_wh
         raise ParameterError(name, f"{value} for {where} {reason}", source)
 
 
-def check_one_axle_count(config: Config, source):
-    """The vehicles that carry traffic share one axle count: a wear step runs them in one launch of the kernel,
-    whose wheels per member are a compile-time count (launch_checks.launch_axles)."""
-    counts = sorted({member_rows.axle_layout(v).axles for v in config.vehicles if v.tonnage_share != 0.0})
-    if len(counts) > 1:
-        raise ParameterError(
-            "vehicle.axles",
-            f"the vehicles of a study run in one launch, which runs one axle "
-            f"count: got {counts} (give every vehicle the same axles, or run them as studies "
-            f"of their own)",
-            source,
-        )
-
-
 def check_axles(vehicle, key, where, source):
     """A vehicle of several axles runs in the engine with a suspension it knows (member_rows.check_suspension),
     else refused naming the key; its spacing is :func:`check_bogie`'s."""
@@ -200,7 +186,6 @@ def check_vehicles(
                     f"steps per passage for {where}, beyond what the kernels count in 32 bits",
                     source,
                 )
-    check_one_axle_count(config, source)
 
 
 def check_bogie(config: Config, vehicle, key, section, track_length_m, source):

@@ -1,7 +1,7 @@
 """The wear loop (docs/model.md sections 6-8): many rail variants advanced together, one wear step at a time.
 
 Per step, for every variant and every vehicle of the traffic, one passage runs
-in a single kernel launch (dynamics and wear together); each passage's wear is
+in a single kernel launch per axle count (dynamics and wear together); each passage's wear is
 weighted by its vehicle's axles per MGT times the step's MGT, summed per
 variant in a fixed order, passed through the contact filter and taken off the
 profile. Python touches only whole arrays between steps. After every step its
@@ -20,6 +20,7 @@ import numpy as np
 from ..config.sharing import check_same_engine
 from ..config.study_config import Config
 from ..engine import member_rows
+from ..engine.axle_launches import run_wear_step
 from ..engine.contact_rows import ContactRowBuilder
 from ..engine.fatigue_stage import NOT_REACHED
 from ..engine.host import DynamicsEngine
@@ -162,14 +163,16 @@ class WearStudy:
         t0 = time.perf_counter()
         members, rows, groups = self.step_members(profile_m, step, active)
         t1 = time.perf_counter()
-        result = self.engine.run(members, rows, record=False, hardness_hv=self.hardness_hv, wear_scale=self.wear_scale)
         width = max(len(g.members) for g in groups)
         index = np.full((len(groups), width), -1, dtype=np.int32)
         weight = np.zeros((len(groups), width))
         for g, group in enumerate(groups):
             index[g, : len(group.members)] = group.members
             weight[g, : len(group.members)] = group.passages_per_mgt
-        totals = self.engine.sum_wear(result, index, weight)
+        result = run_wear_step(
+            self.engine, members, rows, index, weight, hardness_hv=self.hardness_hv, wear_scale=self.wear_scale
+        )
+        totals = result.wear
         self.timings["rows_s"] += t1 - t0
         if self.config.wear.contact_filter:
             cutoffs = np.array([g.cutoff_m for g in groups])
@@ -183,17 +186,17 @@ class WearStudy:
             [m for g in groups if g.variant == v for m in g.members] for v in range(len(self.variant_configs))
         ]
         fatigue = None
-        if result.damage_buffer is not None:
-            fatigue = self.fatigue_per_mgt(result, index, weight, groups, members_of)
+        if result.damage is not None:
+            fatigue = self.fatigue_per_mgt(result, groups, members_of)
         return per_mgt, self.diagnostics(result.summary, members_of), fatigue
 
-    def fatigue_per_mgt(self, result, index, weight, groups, members_of):
+    def fatigue_per_mgt(self, result, groups, members_of):
         """With the fatigue on, per variant and section point (variants x points): ``damage_per_mgt``, the T-gamma
         damage per MGT (the members' damage of one passage times their axle passages per MGT, summed as the wear
         is, not filtered), and ``fi_surface_max``, per yield law (laws x variants x points; YIELD_LAWS order), the
         largest surface fatigue index of its passages (NaN where no contact centre passed, and for a variant that
         does not run)."""
-        totals = self.engine.sum_wear(result, index, weight, rows=result.damage_buffer)
+        totals = result.damage
         damage = np.zeros((len(self.variant_configs), self.section.n_points))
         for g, group in enumerate(groups):
             damage[group.variant] += totals[g]
