@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from diffwear_ti import Study, preset
+from diffwear_ti.engine.layouts import MEMBER
 
 
 @pytest.fixture(scope="module")
@@ -15,9 +16,11 @@ def bogies():
     return preset("sichani_bezin_2019_bogies").replace(study=Study(total_mgt=1.0))
 
 
-def alone(config, name):
-    """The config with its one vehicle ``name``, all the tonnage."""
-    return config.replace(vehicles=(dataclasses.replace(config.vehicle(name), tonnage_share=1.0),))
+def with_shares(config, **shares):
+    """The config with only the vehicles named, each with its tonnage share."""
+    return config.replace(
+        vehicles=tuple(dataclasses.replace(config.vehicle(name), tonnage_share=s) for name, s in shares.items())
+    )
 
 
 def test_mixed_axle_counts_pass_the_checks(bogies):
@@ -30,15 +33,38 @@ def test_mixed_axle_counts_pass_the_checks(bogies):
 
 def test_mixed_bogie_study_is_the_tonnage_weighted_sum_of_its_vehicles(taichi_cpu, bogies):
     """The Bo-Bo + Co-Co study's wear per MGT equals the tonnage-weighted sum of each loco's own study (tonnage
-    share 1), to 1e-12 of the largest wear. Not to the bit: the mixed study weights each passage's wear row by its
-    share's axle passages before the contact filter, the sum of the studies alone multiplies the filtered wear by
-    the share after it, and the two round differently in the last bits."""
+    share 1). At shares of 0.5 to the bit: a passage's weight is its share times its study-alone weight, and
+    halving commutes with every rounding of the sums and the (linear) contact filter, so each vehicle's part is
+    exactly half its own study's. At 0.25 and 0.75 to 1e-12 of the largest wear: scaling by 0.75 rounds, in the
+    mixed study before the filter and in the sum of the studies after it."""
     from diffwear_ti.study.run import run_study
 
-    mixed = run_study(bogies, log=lambda m: None)
-    shares = {v.name: v.tonnage_share for v in bogies.vehicles}
-    expected = sum(share * run_study(alone(bogies, name), log=lambda m: None).wear_m for name, share in shares.items())
-    assert mixed.wear_m.shape == expected.shape and np.all(np.isfinite(mixed.wear_m))
-    peak = np.max(np.abs(expected))
-    assert peak > 0
-    np.testing.assert_allclose(mixed.wear_m, expected, rtol=0, atol=1e-12 * peak)
+    def wear_m(**shares):
+        return run_study(with_shares(bogies, **shares), log=lambda m: None).wear_m
+
+    passenger, freight = wear_m(passenger_loco=1.0), wear_m(freight_loco=1.0)
+    assert np.max(np.abs(passenger)) > 0 and np.max(np.abs(freight)) > 0
+    assert not np.allclose(passenger, freight)  # the two vehicles wear the rail differently: the sum sees both
+    halves = wear_m(passenger_loco=0.5, freight_loco=0.5)
+    np.testing.assert_array_equal(halves, 0.5 * passenger + 0.5 * freight)
+    quarters = wear_m(passenger_loco=0.25, freight_loco=0.75)
+    expected = 0.25 * passenger + 0.75 * freight
+    np.testing.assert_allclose(quarters, expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
+
+
+def test_launches_are_one_per_axle_count_in_member_order():
+    """The members of each (axle count, suspension) form one launch, in ascending order, each in member order;
+    a group's member indices become the launch's own, -1 for the others'."""
+    from diffwear_ti.engine.axle_launches import add_in_order, launch_members, local_index
+
+    members = np.zeros((5, MEMBER.count))
+    members[:, MEMBER.axles] = [3, 2, 3, 1, 2]
+    members[:, MEMBER.framed] = [1, 1, 1, 0, 1]
+    launches = launch_members(members)
+    assert [list(launch) for launch in launches] == [[3], [1, 4], [0, 2]]
+    groups = np.array([[0, 2, -1], [1, 4, 3]])
+    assert local_index(groups, launches[1], 5).tolist() == [[-1, -1, -1], [0, 1, -1]]
+    assert local_index(groups, launches[2], 5).tolist() == [[0, 1, -1], [-1, -1, -1]]
+    total = add_in_order(None, np.array([[1.0], [2.0]]), np.array([True, False]), np.array([False, False]))
+    total = add_in_order(total, np.array([[9.0], [3.0]]), np.array([False, True]), np.array([True, False]))
+    assert total.tolist() == [[10.0], [3.0]]  # the first group added over two launches, the second set by its one
