@@ -68,3 +68,17 @@ def test_launches_are_one_per_axle_count_in_member_order():
     total = add_in_order(None, np.array([[1.0], [2.0]]), np.array([True, False]), np.array([False, False]))
     total = add_in_order(total, np.array([[9.0], [3.0]]), np.array([False, True]), np.array([True, False]))
     assert total.tolist() == [[10.0], [3.0]]  # the first group added over two launches, the second set by its one
+
+
+def test_a_step_keeps_the_run_ins_of_every_axle_count(taichi_cpu, bogies):
+    """Each launch of a wear step keeps the shared run-ins of the step's other launches: the second step of a
+    Bo-Bo + Co-Co traffic integrates no run-in, and gives the first step's wear on the same profile."""
+    from diffwear_ti.study.wear_study import WearStudy
+
+    study = WearStudy(bogies)
+    first = study.wear_per_mgt(study.initial_profile_m)[0]
+    assert len(study.engine.run_ins) == 2  # one run-in per vehicle, the Bo-Bo's kept through the Co-Co's launch
+    run_in_s = study.launch_timings()["run_in_s"]
+    again = study.wear_per_mgt(study.initial_profile_m, step=1)[0]
+    assert study.launch_timings()["run_in_s"] == run_in_s
+    np.testing.assert_array_equal(again, first)

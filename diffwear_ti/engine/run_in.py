@@ -57,10 +57,9 @@ class RunInCache:
             with self.clock.launch("run_in"):
                 self._integrate(missing, variants, switch)
         used, launch = set(keys), launch_kind(members[0])
-        for k in list(self.states):  # keep what this call used (a deterministic study reuses all), and the others'
-            if (
-                k not in used and launch_kind(np.frombuffer(k[0], dtype=np.float64)) == launch
-            ):  # launches of a step (axle counts)
+        for k in list(self.states):  # keep what this call used (a deterministic study reuses all), and the
+            stored_launch = launch_kind(np.frombuffer(k[0], dtype=np.float64))  # run-ins of a step's other launches
+            if k not in used and stored_launch == launch:
                 del self.states[k]
         axles = switch.axles
         state = np.empty((members.shape[0], axles, WHEEL_STATE.count))
