@@ -82,3 +82,22 @@ def test_a_step_keeps_the_run_ins_of_every_axle_count(taichi_cpu, bogies):
     again = study.wear_per_mgt(study.initial_profile_m, step=1)[0]
     assert study.launch_timings()["run_in_s"] == run_in_s
     np.testing.assert_array_equal(again, first)
+
+
+def test_the_memory_estimate_counts_every_wheel(bogies):
+    """The run's memory estimate holds each wheel's state and record row: the Bo-Bo + Co-Co traffic needs the
+    rows of 2 + 3 wheels a sample where the same traffic on single wheels needs 2."""
+    from types import SimpleNamespace
+
+    from diffwear_ti.engine.layouts import RECORD, WHEEL_STATE
+    from diffwear_ti.runs.preflight import BYTES_PER_FLOAT, estimate
+
+    single = bogies.replace(vehicles=tuple(dataclasses.replace(v, axles=1) for v in bogies.vehicles))
+    length_m = bogies.numerics.model_bays * bogies.track.sleeper_spacing_m
+
+    def memory_bytes(config):
+        return estimate([SimpleNamespace(base=config, variant_configs=[config])], length_m).memory_bytes
+
+    extra_wheels = (2 + 3 - 2) * bogies.traffic.samples_per_vehicle
+    per_wheel = BYTES_PER_FLOAT * (WHEEL_STATE.count + RECORD.count)
+    assert memory_bytes(bogies) - memory_bytes(single) == pytest.approx(extra_wheels * per_wheel, rel=1e-9)

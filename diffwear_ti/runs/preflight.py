@@ -43,6 +43,7 @@ from ..config.study_config import Config
 from ..core.errors import ParameterError
 from ..core.log import say
 from ..engine import member_rows, section_grid
+from ..engine.layouts import RECORD, WHEEL_STATE
 from ..physics import profile_files, profiles, static_contact
 from ..results.result import FATIGUE_ARRAYS
 from ..results.schema import DIAGNOSTIC_NAMES, METRIC_NAMES, PLASTIC_DIAGNOSTICS
@@ -447,12 +448,18 @@ def estimate(groups, track_length_m) -> RunEstimate:
         group_steps = wear_steps(cfgs)
         steps = max(steps, group_steps)
         members = sum(len(c.traffic_vehicles) * c.traffic.samples_per_vehicle for c in cfgs)
+        wheels = sum(sum(v.axles for v in c.traffic_vehicles) * c.traffic.samples_per_vehicle for c in cfgs)
         pairs = sum(len(c.traffic_vehicles) for c in cfgs)
         n_modes = min(n_dofs, 2000)
         launch = max(
             launch,
             BYTES_PER_FLOAT
-            * (members * (n_sec + 4 * n_modes) + pairs * 10 * (n_sec + 2 * margin) + 4 * len(cfgs) * n_sec),
+            * (
+                members * (n_sec + 4 * n_modes)
+                + wheels * (WHEEL_STATE.count + RECORD.count)  # each wheel's state and (unrecorded) record row
+                + pairs * 10 * (n_sec + 2 * margin)
+                + 4 * len(cfgs) * n_sec
+            ),
         )
         result += BYTES_PER_FLOAT * (group_steps + 1) * len(cfgs) * n_sec * 2
         disk += written_bytes(cfgs, group_steps, n_sec)
