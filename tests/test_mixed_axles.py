@@ -1,5 +1,5 @@
 """A traffic of vehicles of different axle counts (the paper's locos as a Bo-Bo and a Co-Co): one launch of the
-kernel per axle count in each wear step (engine.axle_launches), the wear of all passages summed in a fixed order."""
+kernel per axle count in each wear step (study.axle_launches), the wear of all passages summed in a fixed order."""
 
 import dataclasses
 
@@ -55,7 +55,7 @@ def test_mixed_bogie_study_is_the_tonnage_weighted_sum_of_its_vehicles(taichi_cp
 def test_launches_are_one_per_axle_count_in_member_order():
     """The members of each (axle count, suspension) form one launch, in ascending order, each in member order;
     a group's member indices become the launch's own, -1 for the others'."""
-    from diffwear_ti.engine.axle_launches import add_in_order, launch_members, local_index
+    from diffwear_ti.study.axle_launches import add_in_order, launch_members, local_index
 
     members = np.zeros((5, MEMBER.count))
     members[:, MEMBER.axles] = [3, 2, 3, 1, 2]

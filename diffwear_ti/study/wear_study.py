@@ -20,7 +20,6 @@ import numpy as np
 from ..config.sharing import check_same_engine
 from ..config.study_config import Config
 from ..engine import member_rows
-from ..engine.axle_launches import run_wear_step
 from ..engine.contact_rows import ContactRowBuilder
 from ..engine.fatigue_stage import NOT_REACHED
 from ..engine.host import DynamicsEngine
@@ -28,6 +27,7 @@ from ..physics import metrics, static_contact
 from ..physics.filters import contact_filter
 from ..results.limits import acceptance_limits
 from ..results.schema import DIAGNOSTIC_NAMES, PLASTIC_DIAGNOSTICS
+from .axle_launches import run_wear_step
 from .traffic import filter_cutoff_m, sampled_traffic, step_passages
 from .variants import variant_geometry, variant_hardness, variant_wear_scale
 

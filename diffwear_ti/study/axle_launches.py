@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .layouts import MEMBER
+from ..engine.layouts import MEMBER
 
 
 @dataclass
