@@ -101,3 +101,23 @@ def test_the_memory_estimate_counts_every_wheel(bogies):
     extra_wheels = (2 + 3 - 2) * bogies.traffic.samples_per_vehicle
     per_wheel = BYTES_PER_FLOAT * (WHEEL_STATE.count + RECORD.count)
     assert memory_bytes(bogies) - memory_bytes(single) == pytest.approx(extra_wheels * per_wheel, rel=1e-9)
+
+
+def test_a_sweep_over_the_axles_runs_as_one_group_with_each_variant_s_own_bits(taichi_cpu, bogies):
+    """The axle count is no key a launch shares: a sweep of the Bo-Bo over 1 and 2 axles is one run group (each
+    wear step one launch per count), and each of its variants wears to the bit as its config run alone."""
+    from diffwear_ti.runs.runner import run_configs
+    from diffwear_ti.runs.sweep import plan
+    from diffwear_ti.study.run import run_study
+
+    data = with_shares(bogies, passenger_loco=1.0).to_dict()
+    data["variant"] = [
+        {"name": "weld", "hardness_model": "weld_repair", "variation_length_m": 0.03, "magnitude_hv": 140.0}
+    ]
+    data["sweep"] = {"vehicle.axles": [1, 2]}
+    run_plan = plan(data)
+    assert len(run_plan.groups) == 1 and [c.vehicles[0].axles for c in run_plan.configs] == [1, 2]
+    result = run_configs(data)
+    for v, config in enumerate(run_plan.configs):
+        assert result.swept["vehicle.axles"][v] == config.vehicles[0].axles
+        np.testing.assert_array_equal(result.wear_m[:, v], run_study(config, log=lambda m: None).wear_m[:, 0])
