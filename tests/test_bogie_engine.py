@@ -190,12 +190,12 @@ def test_wheels_far_apart_wear_per_mgt_as_the_single_wheel(taichi_cpu, paper):
 
 
 def test_checks_before_a_run_refuse_a_bogie_the_engine_cannot_run_by_its_key(paper):
-    """Before anything runs: a suspension the engine does not know, and vehicles of different axle counts, each
-    refused naming the key; a bogie the engine runs passes (its spacing: tests/test_bogie_config.py)."""
+    """Before anything runs: a suspension the engine does not know, refused naming the key; a bogie the engine
+    runs passes (its spacing: tests/test_bogie_config.py; mixed axle counts run: tests/test_mixed_axles.py)."""
     from types import SimpleNamespace
 
     from diffwear_ti.core.errors import ParameterError
-    from diffwear_ti.runs.preflight import check_axles, check_one_axle_count
+    from diffwear_ti.runs.preflight import check_axles
 
     def check(**keys):
         check_axles(SimpleNamespace(**keys), "vehicle[0]", "the loco", "study.toml")
@@ -205,14 +205,6 @@ def test_checks_before_a_run_refuse_a_bogie_the_engine_cannot_run_by_its_key(pap
     check(axles=2, axle_spacing_m=2.5, suspension="bogie")
     with pytest.raises(ParameterError, match=r"vehicle\[0\]\.suspension: 'sprung'"):
         check(axles=2, axle_spacing_m=2.5, suspension="sprung")
-    mixed = SimpleNamespace(vehicles=[SimpleNamespace(axles=count, tonnage_share=0.5) for count in (1, 2)])
-    with pytest.raises(ParameterError, match=r"vehicle\.axles: .* got \[1, 2\]"):
-        check_one_axle_count(mixed, None)
-    unused = SimpleNamespace(
-        vehicles=[SimpleNamespace(axles=2, tonnage_share=1.0), SimpleNamespace(axles=1, tonnage_share=0.0)]
-    )
-    check_one_axle_count(unused, None)  # a vehicle of no tonnage runs nothing
-    check_one_axle_count(paper, None)
 
 
 def test_framed_bogies_share_run_ins(engine, paper):

@@ -40,6 +40,7 @@ from ..config.study_config import Config
 from ..core.errors import ParameterError
 from ..core.log import say
 from ..engine import member_rows, section_grid
+from ..engine.layouts import RECORD, WHEEL_STATE
 from ..physics import profile_files, static_contact
 from ..results.result import FATIGUE_ARRAYS
 from ..results.schema import DIAGNOSTIC_NAMES, METRIC_NAMES, PLASTIC_DIAGNOSTICS
@@ -122,20 +123,6 @@ def check_passage_bounds(config: Config, vehicle, mu, key, where, source, max_wh
         raise ParameterError(name, f"{value} for {where} {reason}", source)
 
 
-def check_one_axle_count(config: Config, source):
-    """The vehicles that carry traffic share one axle count: a wear step runs them in one launch of the kernel,
-    whose wheels per member are a compile-time count (launch_checks.launch_axles)."""
-    counts = sorted({member_rows.axle_layout(v).axles for v in config.vehicles if v.tonnage_share != 0.0})
-    if len(counts) > 1:
-        raise ParameterError(
-            "vehicle.axles",
-            f"the vehicles of a study run in one launch, which runs one axle "
-            f"count: got {counts} (give every vehicle the same axles, or run them as studies "
-            f"of their own)",
-            source,
-        )
-
-
 def check_several_wheels(config: Config, source):
     """Vehicles of several axles need the contact and track models that run several wheels on the rail
     (member_rows.one_wheel_model), refused naming the model's key before the engine's launch would."""
@@ -207,7 +194,6 @@ def check_vehicles(
                     f"steps per passage for {where}, beyond what the kernels count in 32 bits",
                     source,
                 )
-    check_one_axle_count(config, source)
     check_several_wheels(config, source)
 
 
@@ -322,12 +308,18 @@ def estimate(groups, track_length_m) -> RunEstimate:
         group_steps = wear_steps(cfgs)
         steps = max(steps, group_steps)
         members = sum(len(c.traffic_vehicles) * c.traffic.samples_per_vehicle for c in cfgs)
+        wheels = sum(sum(v.axles for v in c.traffic_vehicles) * c.traffic.samples_per_vehicle for c in cfgs)
         pairs = sum(len(c.traffic_vehicles) for c in cfgs)
         n_modes = min(n_dofs, 2000)
         launch = max(
             launch,
             BYTES_PER_FLOAT
-            * (members * (n_sec + 4 * n_modes) + pairs * 10 * (n_sec + 2 * margin) + 4 * len(cfgs) * n_sec),
+            * (
+                members * (n_sec + 4 * n_modes)
+                + wheels * (WHEEL_STATE.count + RECORD.count)  # each wheel's state and (unrecorded) record row
+                + pairs * 10 * (n_sec + 2 * margin)
+                + 4 * len(cfgs) * n_sec
+            ),
         )
         result += BYTES_PER_FLOAT * (group_steps + 1) * len(cfgs) * n_sec * 2
         disk += written_bytes(cfgs, group_steps, n_sec)
