@@ -121,3 +121,23 @@ def test_a_sweep_over_the_axles_runs_as_one_group_with_each_variant_s_own_bits(t
     for v, config in enumerate(run_plan.configs):
         assert result.swept["vehicle.axles"][v] == config.vehicles[0].axles
         np.testing.assert_array_equal(result.wear_m[:, v], run_study(config, log=lambda m: None).wear_m[:, 0])
+
+
+def test_a_framed_and_an_independent_bogie_in_one_study_each_wear_as_alone(taichi_cpu, bogies):
+    """A traffic of a framed Bo-Bo and an independent one (the same axle count, two suspensions: a launch each)
+    runs, and its wear at shares of 0.5 is half the sum of each run alone, to the bit (the sum of the launches is
+    in a fixed order, the halving exact)."""
+    from diffwear_ti.study.run import run_study
+
+    passenger = dataclasses.replace(bogies.vehicle("passenger_loco"), tonnage_share=1.0)
+    independent = dataclasses.replace(passenger, name="independent_loco", suspension="independent")
+
+    def wear_m(*vehicles):
+        return run_study(bogies.replace(vehicles=vehicles), log=lambda m: None).wear_m
+
+    framed_alone, independent_alone = wear_m(passenger), wear_m(independent)
+    assert not np.array_equal(framed_alone, independent_alone)  # the frame changes the wear: two launches
+    both = wear_m(
+        dataclasses.replace(passenger, tonnage_share=0.5), dataclasses.replace(independent, tonnage_share=0.5)
+    )
+    np.testing.assert_array_equal(both, 0.5 * framed_alone + 0.5 * independent_alone)
