@@ -3,6 +3,7 @@
 
 import copy
 import csv
+import math
 from collections import Counter
 from pathlib import Path
 
@@ -37,11 +38,20 @@ def fewer_cases(cases, keep):
     return out
 
 
+KEEP_ONE_VALUE = {
+    "bogie": ("variant.variation_length_m", "variant.magnitude_hv"),
+}
+"""Swept keys a study runs at one value here, not two, and why: bogie.toml's question is the second wheel (its
+cases) on two pads; its lambda x Delta corners are fig13.toml's sweep, whose two values each this test runs."""
+
+
 def reduced(path, tmp_path, mgt=2.0, keep=2):
-    """The study with a few MGT, at most ``keep`` values per swept key and ``keep`` cases per set of case keys."""
+    """The study with a few MGT, at most ``keep`` values per swept key (one for the keys KEEP_ONE_VALUE names)
+    and ``keep`` cases per set of case keys: the written file, the sweep it runs and its cases."""
     data = tomllib.loads(path.read_text())
     data.setdefault("study", {})["total_mgt"] = mgt
-    sweep = data.pop("sweep", {})
+    one_value = KEEP_ONE_VALUE.get(path.stem, ())
+    sweep = {k: v[: 1 if k in one_value else keep] for k, v in data.pop("sweep", {}).items()}
     cases = fewer_cases(data.pop("case", []), keep)
     from diffwear_ti import Config
 
@@ -55,7 +65,7 @@ def reduced(path, tmp_path, mgt=2.0, keep=2):
     if sweep:
         text += (
             "\n[sweep]\n"
-            + "\n".join(f'"{k}" = [{", ".join(toml_value(x) for x in v[:keep])}]' for k, v in sweep.items())
+            + "\n".join(f'"{k}" = [{", ".join(toml_value(x) for x in v)}]' for k, v in sweep.items())
             + "\n"
         )
     out = tmp_path / path.name
@@ -112,9 +122,7 @@ def test_study_runs_reduced(run_cli, study, tmp_path):
         "metrics.pdf",
     ):
         assert (out / name).is_file(), name
-    n_variants = max(1, len(cases)) * (
-        1 if not sweep else __import__("math").prod(min(2, len(v)) for v in sweep.values())
-    )
+    n_variants = max(1, len(cases)) * math.prod(len(v) for v in sweep.values())
     table = rows(out / "metrics.csv")
     steps = {r["mgt"] for r in table}
     assert len(table) == n_variants * len(steps)
