@@ -160,14 +160,17 @@ def test_wheels_far_apart_wear_per_mgt_as_the_single_wheel(taichi_cpu, paper):
     """Two independent wheels 30 m apart on a 114-bay track: a passage of the bogie is two axle passages, so its
     passages per MGT halve (study.traffic), and its wear per MGT is the single wheel's: to 1e-6 relative over the
     section, to 1e-5 of the largest at every point (each wheel runs as the single wheel does, its run-in the
-    longer by its place in the bogie; what is left are the waves between the wheels and the rounding)."""
+    longer by its place in the bogie; what is left are the waves between the wheels and the rounding). The rail
+    has four beam elements a bay, not eight: both sides run on the same track, whose eigenproblem is then an
+    eighth of the work (the differences: 4e-7 and 2.2e-6 with four, 1.3e-7 and 2.3e-6 with eight; 15 m apart
+    the largest would be 5e-5)."""
     import dataclasses
 
     from diffwear_ti.engine.host import DynamicsEngine
     from diffwear_ti.engine.member_rows import member_parameters
     from diffwear_ti.study.traffic import step_passages
 
-    numerics = dataclasses.replace(paper.numerics, model_bays=114, modal_cutoff_hz=2000.0)
+    numerics = dataclasses.replace(paper.numerics, model_bays=114, elements_per_bay=4, modal_cutoff_hz=2000.0)
     single = dataclasses.replace(paper.vehicle("passenger_loco"), tonnage_share=1.0)
     bogie = dataclasses.replace(single, axles=2, axle_spacing_m=30.0, suspension="independent")
     config = dataclasses.replace(paper, numerics=numerics, vehicles=[single])
