@@ -7,7 +7,7 @@ import pytest
 from diffwear_ti.contact import bogie_reference
 from diffwear_ti.engine import bogie_vehicle, layouts
 from diffwear_ti.engine.layouts import MEMBER
-from diffwear_ti.engine.member_rows import AxleLayout, with_axles
+from diffwear_ti.engine.member_rows import AxleLayout, member_parameters, with_axles
 from diffwear_ti.physics import profiles
 
 
@@ -49,9 +49,13 @@ def test_bogies_match_the_bogie_reference(engine, paper, axles, spacing, driven_
     """Two wheels 2.5 m apart (and three 1.8 m apart) over a 10 mrad dipped weld, each on its constant P0 or on
     half a bogie frame: the kernel's forces and creepages of each wheel are the float64 Newmark bogie's within 1 %
     of their dynamic part (the single wheel's tolerance against its reference; the frame changes the force by
-    7-8 % of it); an undriven wheel rolls free at zero creepage."""
+    7-8 % of it); an undriven wheel rolls free at zero creepage. The passages start 1.5 m before the section, not
+    the config's 4.5 m: both sides start in the same equilibrium, so the comparison needs no run-in to converge
+    (the differences, 6e-5 to 1.5e-3, are those of the 4.5 m run-in to three digits) and the float64 reference
+    steps 40 % fewer times."""
     veh = paper.vehicle("passenger_loco")
-    single, rows = engine.build([(veh, dip(engine, 0.01), None)])
+    _, rows = engine.build([(veh, dip(engine, 0.01), None)])
+    single = member_parameters(paper, veh, engine.section, engine.dt_s, 0, run_in_m=1.5)[np.newaxis]
     assert engine.dt_s == 2e-5
     members = bogie_members(single, axles, spacing, driven_mask, frame=frame)
     result = engine.run(members, rows)
@@ -167,7 +171,6 @@ def test_wheels_far_apart_wear_per_mgt_as_the_single_wheel(taichi_cpu, paper):
     import dataclasses
 
     from diffwear_ti.engine.host import DynamicsEngine
-    from diffwear_ti.engine.member_rows import member_parameters
     from diffwear_ti.study.traffic import step_passages
 
     numerics = dataclasses.replace(paper.numerics, model_bays=114, elements_per_bay=4, modal_cutoff_hz=2000.0)
