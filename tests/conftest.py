@@ -27,21 +27,27 @@ from diffwear_ti import preset
 SLOWEST_FIRST = (
     "test_studies.py",
     "test_distributed.py",
-    "test_study_commands.py",
     "test_contact_models.py",
-    "test_checkpoint.py",
-    "test_readback.py",
-    "test_inputs.py",
-    "test_dynamics.py",
     "test_calibrate.py",
-    "test_envelope.py",
+    "test_dynamics.py",
+    "test_inputs.py",
+    "test_contact_patch.py",
+    "test_bogie_engine.py",
+    "test_study_commands.py",
+    "test_checkpoint.py",
     "test_fuzz_commands.py",
-    "test_stages.py",
     "test_wear_engine.py",
+    "test_resolved_pressure.py",
+    "test_readback.py",
+    "test_cli_safety.py",
+    "test_envelope.py",
+    "test_figure_workers.py",
+    "test_stages.py",
 )
 """The modules that take longest, slowest first (their tests' ``--durations`` summed), started first so that the
 two processes end together: with ``--dist loadfile`` a module runs whole in one process, and a slow one started
-last keeps the other waiting."""
+last keeps the other waiting. Every module of 25 s or more in a run of the whole suite, in its order there;
+test_bogie_config.py (under 1 s) and test_passage.py (7 s) are among the short ones that fill the ends."""
 TABLES_MAKER = "from diffwear_ti.physics.plasticity import limit_tables; limit_tables(0.3)"
 """The paper's elastic-limit tables (Poisson's ratio 0.3), which most modules need: tens of seconds of CPU."""
 
