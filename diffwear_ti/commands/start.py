@@ -22,6 +22,9 @@ def start_up() -> dict:
     import in the middle of the first compile. The one place the package defers an import of its own: the command
     line's start-up."""
     with held_interrupts():
+        import taichi  # its extension's initialisation, held back
+        import taichi.lang.matrix_ops  # noqa: F401  # else imported in the middle of the first compile
+
         from . import assess, calibrate, envelope, export, info, passage, plot, run
     return {
         "run": run.cmd_run,

@@ -10,8 +10,9 @@ each into its own files, the same files :func:`~.figures.plot_all` writes in one
 They are forked, not spawned: a fork inherits the command's imports and needs no ``__main__`` to import again.
 So they are forked only from a process without Taichi running (its threads, a GPU context): where it runs
 already (a second command in one process), or where the system cannot fork safely (not Linux), the figures
-are drawn in the process. They ignore SIGINT (``children_ignore_interrupts``), which a terminal's Ctrl-C sends
-to the whole process group: the command answers it, and leaving the context ends them.
+are drawn in the process. They ignore SIGINT (set as each starts), which a terminal's Ctrl-C sends to the whole
+process group: the command answers it (one that comes while they fork is held back until they are up, not
+lost), and leaving the context ends them.
 """
 
 from __future__ import annotations
@@ -19,11 +20,12 @@ from __future__ import annotations
 import io
 import multiprocessing
 import os
+import signal
 import sys
 from pathlib import Path
 
 from ..core.errors import ParameterError
-from ..engine.backend import children_ignore_interrupts, taichi_settings
+from ..engine.backend import held_interrupts, taichi_settings
 from . import figure_base, figures
 
 WORKERS_ENV = "DIFFWEAR_FIGURE_WORKERS"
@@ -82,6 +84,7 @@ def warm_up():
 
 
 def _start_worker():
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the command answers a terminal's Ctrl-C, not its workers
     os.nice(WORKER_NICENESS)
     warm_up()
 
@@ -98,8 +101,12 @@ class FigureWorkers:
     def __init__(self, workers: int):
         self.pool = None
         if workers > 0 and can_fork():
-            with children_ignore_interrupts():
-                self.pool = multiprocessing.get_context("fork").Pool(workers, initializer=_start_worker)
+            try:  # a Ctrl-C while the workers fork is held back, not lost, then ends them as it comes
+                with held_interrupts():
+                    self.pool = multiprocessing.get_context("fork").Pool(workers, initializer=_start_worker)
+            except KeyboardInterrupt:
+                self.close()
+                raise
 
     def plot_all(self, result, out_dir):
         """What :func:`figures.plot_all` writes, the tables in this process while the workers draw the figures;
