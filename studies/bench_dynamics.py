@@ -14,9 +14,9 @@ Compile time is shown apart (the first launch of the kernel). The last line read
 """
 
 import argparse
+import dataclasses
 import os
 import time
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -75,8 +75,10 @@ def main():
     compile_s = time.perf_counter() - t0
     rate = rates(engine, members, rows, args.members)
     if args.axles > 1:
-        keys = SimpleNamespace(axles=args.axles, axle_spacing_m=args.axle_spacing_m, suspension=args.suspension)
-        layout = member_rows.axle_layout(keys)  # the frame at the vehicle keys' defaults
+        bogie = dataclasses.replace(
+            veh, axles=args.axles, axle_spacing_m=args.axle_spacing_m, suspension=args.suspension
+        )
+        layout = member_rows.axle_layout(bogie)  # the frame at the vehicle keys' defaults
         bogies = np.array([member_rows.with_axles(members[0], layout, engine.dt_s)])
         t0 = time.perf_counter()
         engine.run(bogies, rows, record=False)  # the bogie's kernel compiles

@@ -196,20 +196,22 @@ def test_wheels_far_apart_wear_per_mgt_as_the_single_wheel(taichi_cpu, paper):
 
 
 def test_checks_before_a_run_refuse_a_bogie_the_engine_cannot_run_by_its_key(paper):
-    """Before anything runs: a suspension the engine does not know, refused naming the key; a bogie the engine
-    runs passes (its spacing: tests/test_bogie_config.py; mixed axle counts run: tests/test_mixed_axles.py)."""
-    from types import SimpleNamespace
-
+    """Before anything runs: a suspension the engine does not know, refused naming the key as the config is read
+    (the option's choices are the engine's); a bogie the engine runs passes (its spacing:
+    tests/test_bogie_config.py; mixed axle counts run: tests/test_mixed_axles.py)."""
+    from diffwear_ti.config.study_config import Config
     from diffwear_ti.core.errors import ParameterError
-    from diffwear_ti.runs.preflight import check_axles
+    from diffwear_ti.runs.preflight import check_vehicles
 
     def check(**keys):
-        check_axles(SimpleNamespace(**keys), "vehicle[0]", "the loco", "study.toml")
+        vehicles = [{**paper.vehicles[0].to_dict(), **keys}, *(v.to_dict() for v in paper.vehicles[1:])]
+        config = Config.from_dict({**paper.to_dict(), "vehicle": vehicles}, source="study.toml")
+        check_vehicles(config, 0, "study.toml", config.numerics.model_bays * config.track.sleeper_spacing_m)
 
     check(axles=2, axle_spacing_m=2.5, suspension="independent")
     check(axles=1)
     check(axles=2, axle_spacing_m=2.5, suspension="bogie")
-    with pytest.raises(ParameterError, match=r"vehicle\[0\]\.suspension: 'sprung'"):
+    with pytest.raises(ParameterError, match=r"vehicle\[0\]\.suspension: .*'sprung'"):
         check(axles=2, axle_spacing_m=2.5, suspension="sprung")
 
 

@@ -12,8 +12,6 @@ import numpy as np
 
 from . import wheel_contact
 
-SUSPENSIONS = ("independent", "bogie")
-
 
 @dataclass(frozen=True)
 class BogieFrame:

@@ -11,7 +11,7 @@ from ..config.vehicle import Vehicle
 from ..core.errors import ParameterError
 from ..physics import hertz
 from ..physics.static_contact import static_patch, steady_creepage
-from .bogie_vehicle import SUSPENSIONS, BogieFrame
+from .bogie_vehicle import BogieFrame
 from .layouts import MEMBER, TRACTION_CODES
 from .section_grid import SectionGeometry
 
@@ -66,35 +66,24 @@ class AxleLayout:
         return self.axle_spacing_m * np.arange(self.axles, dtype=np.float64)
 
 
-def axle_layout(vehicle) -> AxleLayout:
-    """The vehicle's :class:`AxleLayout` from its keys ``axles``, ``axle_spacing_m``, ``suspension`` and
-    ``driven_axles``, each at its default where the vehicle has none (a vehicle of one wheel: today's)."""
-    axles = int(getattr(vehicle, "axles", 1))
-    driven = getattr(vehicle, "driven_axles", ()) or range(1, axles + 1)  # none named: every axle (the key's doc)
-    suspension = str(getattr(vehicle, "suspension", "bogie"))
+def axle_layout(vehicle: Vehicle) -> AxleLayout:
+    """The vehicle's :class:`AxleLayout` from its bogie keys (``axles``, ``axle_spacing_m``, ``suspension``, the
+    frame's and ``driven_axles``; their defaults and checks are the config's, config.vehicle.Vehicle)."""
     frame = None
-    if suspension == "bogie" and axles > 1:
+    if vehicle.suspension == "bogie" and vehicle.axles > 1:
         frame = BogieFrame(
-            frame_mass_kg=float(getattr(vehicle, "bogie_frame_mass_kg", 2600.0)),
-            pitch_inertia_kg_m2=float(getattr(vehicle, "bogie_pitch_inertia_kg_m2", 1400.0)),
-            primary_stiffness_n_m=float(getattr(vehicle, "primary_stiffness_n_m", 1.2e6)),
-            primary_damping_n_s_m=float(getattr(vehicle, "primary_damping_n_s_m", 1.0e4)),
+            frame_mass_kg=vehicle.bogie_frame_mass_kg,
+            pitch_inertia_kg_m2=vehicle.bogie_pitch_inertia_kg_m2,
+            primary_stiffness_n_m=vehicle.primary_stiffness_n_m,
+            primary_damping_n_s_m=vehicle.primary_damping_n_s_m,
         )
     return AxleLayout(
-        axles=axles,
-        axle_spacing_m=float(getattr(vehicle, "axle_spacing_m", 2.5)),
-        suspension=suspension,
+        axles=vehicle.axles,
+        axle_spacing_m=vehicle.axle_spacing_m,
+        suspension=vehicle.suspension,
         frame=frame,
-        driven_axles=tuple(int(a) for a in driven),
+        driven_axles=vehicle.driven_axle_numbers,
     )
-
-
-def check_suspension(layout: AxleLayout, where: str, key="vehicle.suspension", source=None):
-    """Refuses a suspension the engine does not know."""
-    if layout.axles > 1 and layout.suspension not in SUSPENSIONS:
-        raise ParameterError(
-            key, f"{layout.suspension!r} for {where}: the suspensions are {', '.join(map(repr, SUSPENSIONS))}", source
-        )
 
 
 def one_wheel_model(non_hertzian: bool, track_model: str):
@@ -136,7 +125,6 @@ def member_parameters(
         xi_fixed = xi0
     omega0 = v * (1.0 + xi_fixed) / vehicle.wheel_radius_m
     layout = axle_layout(vehicle)
-    check_suspension(layout, vehicle.name)
     row = MEMBER.pack(
         speed_m_s=v,
         wheel_mass_kg=vehicle.wheel_mass_kg,

@@ -132,14 +132,6 @@ def check_several_wheels(config: Config, source):
         raise ParameterError(refusal[0], f"{refusal[1]} (the vehicles have {axles} axles)", source)
 
 
-def check_axles(vehicle, key, where, source):
-    """A vehicle of several axles runs in the engine with a suspension it knows (member_rows.check_suspension),
-    else refused naming the key; its spacing is :func:`check_bogie`'s."""
-    layout = member_rows.axle_layout(vehicle)
-    if layout.axles > 1:
-        member_rows.check_suspension(layout, where, f"{key}.suspension", source)
-
-
 def check_vehicles(
     config: Config,
     index: int,
@@ -183,7 +175,6 @@ def check_vehicles(
                     source,
                 ) from None
             member_rows.check_stable_step(config, vehicle, where, source)
-            check_axles(vehicle, key, where, source)
             steps = (section.path_end_m - (section.start_m - numerics.run_in_length_m)) / (
                 vehicle.speed_m_s * numerics.time_step_s
             )
