@@ -1,14 +1,14 @@
 import os
 import shutil
-import subprocess
-import sys
 import tempfile
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
-# the elastic-limit table is computed by this test run (and shared with its worker processes: pytest-xdist's and
-# the commands' it starts), never read from a cache an earlier version left behind. The run's first process (the
-# only one, or xdist's controller) makes the folder; xdist's workers inherit it, and the first to need the table
-# computes it while the others wait (plasticity's cache takes turns).
+# a table the engine caches (the elastic limits of a Poisson's ratio the package does not ship) is computed by this
+# test run (and shared with its worker processes: pytest-xdist's and the commands' it starts), never read from a
+# cache an earlier version left behind. The run's first process (the only one, or xdist's controller) makes the
+# folder; xdist's workers inherit it, and the first to need a table computes it while the others wait
+# (plasticity's cache takes turns). The paper's rail's tables (nu = 0.3) are the package's own
+# (plasticity.PACKAGED_TABLES, pinned by tests/test_plasticity.py).
 SESSION_CACHE_ENV = "DIFFWEAR_TEST_CACHE_DIR"
 if not (os.environ.get("PYTEST_XDIST_WORKER") and os.environ.get(SESSION_CACHE_ENV)):
     os.environ[SESSION_CACHE_ENV] = tempfile.mkdtemp(prefix="diffwear_test_cache_")
@@ -48,21 +48,11 @@ SLOWEST_FIRST = (
 two processes end together: with ``--dist loadfile`` a module runs whole in one process, and a slow one started
 last keeps the other waiting. Every module of 25 s or more in a run of the whole suite, in its order there;
 test_bogie_config.py (under 1 s) and test_passage.py (7 s) are among the short ones that fill the ends."""
-TABLES_MAKER = "from diffwear_ti.physics.plasticity import limit_tables; limit_tables(0.3)"
-"""The paper's elastic-limit tables (Poisson's ratio 0.3), which most modules need: tens of seconds of CPU."""
 
 
 def pytest_configure(config):
-    """Under xdist, the run's first process computes the elastic-limit tables in a process of its own while the
-    workers collect and run what needs no tables (a worker that needs them waits for that file instead of
-    computing them while the other waits), and the modules go out in SLOWEST_FIRST's order, not by their count."""
+    """Under xdist the modules go out in SLOWEST_FIRST's order, not by their count."""
     if MADE_CACHE and getattr(config.option, "numprocesses", None):
-        config.tables_maker = subprocess.Popen(
-            [sys.executable, "-c", TABLES_MAKER],
-            cwd=config.rootpath,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-        )
         config.option.loadscopereorder = False
 
 
@@ -72,10 +62,6 @@ def pytest_collection_modifyitems(config, items):
 
 
 def pytest_unconfigure(config):
-    maker = getattr(config, "tables_maker", None)
-    if maker is not None:
-        maker.kill()
-        maker.wait()
     if MADE_CACHE:
         shutil.rmtree(os.environ[SESSION_CACHE_ENV], ignore_errors=True)
 

@@ -101,16 +101,49 @@ def test_shakedown_map_of_line_contact():
     """Johnson's shakedown map, computed: 4k at zero traction for both idealisations (Johnson & Jefferis);
     perfectly plastic 2.90k at Q/P = 0.3; beyond the subsurface regime the surface governs, p0 = k/mu exactly
     (the residual stress cannot reduce the surface's orthogonal shear mu p)."""
-    pp0, kh0 = pl.shakedown_line_contact(0.0)
-    assert pp0 == pytest.approx(4.0, rel=5e-3) and kh0 == pytest.approx(4.0, rel=5e-3)
-    assert pl.shakedown_line_contact(0.3)[0] == pytest.approx(2.90, rel=0.01)
-    for mu in (0.4, 0.5):
-        pp, kh = pl.shakedown_line_contact(mu)
-        assert pp == pytest.approx(1 / mu, rel=1e-3) and kh == pytest.approx(1 / mu, rel=1e-3)
     t = pl.limit_tables(0.3)
+    computed = {mu: pl.shakedown_line_contact(mu) for mu in (0.0, 0.3, 0.4, 0.5)}
+    pp0, kh0 = computed[0.0]
+    assert pp0 == pytest.approx(4.0, rel=5e-3) and kh0 == pytest.approx(4.0, rel=5e-3)
+    assert computed[0.3][0] == pytest.approx(2.90, rel=0.01)
+    for mu in (0.4, 0.5):
+        pp, kh = computed[mu]
+        assert pp == pytest.approx(1 / mu, rel=1e-3) and kh == pytest.approx(1 / mu, rel=1e-3)
+    for mu, limits in computed.items():  # the shipped table's rows at these tractions: the same arithmetic
+        k = int(np.flatnonzero(np.isclose(t.traction, mu, rtol=0.0, atol=1e-12))[0])
+        assert (t.perfectly_plastic[k], t.kinematic[k]) == pytest.approx(limits, rel=1e-12, abs=0.0)
     assert np.all(np.diff(t.perfectly_plastic) <= 1e-9) and np.all(np.diff(t.kinematic) <= 1e-9)
     assert np.all(t.kinematic >= t.perfectly_plastic - 1e-9)  # a back stress may translate txz, a residual may not
     assert pl.shakedown_limit(0.1, kinematic=False) < pl.shakedown_limit(0.1)
+
+
+def test_the_shipped_tables_are_what_this_module_computes():
+    """The package's tables of Poisson's ratio 0.3 (plasticity.PACKAGED_TABLES, read instead of computed): their
+    axes, and entries of each table recomputed here, corners and inside, driving and braking, each to 1e-12 (the
+    same arithmetic); the shakedown rows are recomputed in test_shakedown_map_of_line_contact."""
+    from diffwear_ti.physics import ellipse_stress as es
+
+    line, ellipse = pl._packaged("rolling_limits", 0.3), pl._packaged("ellipse_corrections", 0.3)
+    assert line is not None and ellipse is not None
+    t = pl.limit_tables(0.3)
+    assert np.array_equal(t.mu, np.linspace(0.0, pl.TABLE_MU_MAX, pl.TABLE_MU_POINTS))
+    u = np.linspace(-1.0, 1.0, pl.TABLE_RATIO_POINTS)
+    assert np.array_equal(t.ratio, np.sign(u) * (1.0 - (1.0 - np.abs(u)) ** 2))
+    assert np.array_equal(t.traction, pl.SHAKEDOWN_TRACTION) and np.array_equal(t.aspect, pl.ASPECT_POINTS)
+    exact = {"rel": 1e-12, "abs": 0.0}
+    for i, j in ((0, 0), (0, 40), (12, 20), (24, 3), (24, 37), (7, 29), (18, 11)):
+        mu, r = t.mu[i], t.ratio[j]
+        value, _, depth = pl.max_von_mises(mu, abs(r), 0.3, driving=r >= 0)
+        assert (t.first_yield[i, j], t.first_yield_depth[i, j]) == pytest.approx((1.0 / value, depth), **exact)
+        surface = 1.0 / pl.max_surface_von_mises(mu, abs(r), 0.3, driving=r >= 0)[0]
+        assert t.surface[i, j] == pytest.approx(surface, **exact)
+    line_kinematic = pl._line_kinematic_von_mises(0.3)
+    for k in (0, 4):
+        g = pl.ASPECT_POINTS[k]
+        assert t.first_yield_3d[k] == pytest.approx(es.first_yield_on_axis(g, 0.3)[0] / t.first_yield[0, 0], **exact)
+        assert t.shakedown_3d[k] == pytest.approx(es.kinematic_shakedown(g, 0.3) / line_kinematic, **exact)
+        assert t.surface_3d[k] == pytest.approx(es.surface_yield(g, 0.3) * (1.0 - 0.6) / np.sqrt(3.0), **exact)
+    assert pl._packaged("rolling_limits", 0.29) is None  # another ratio is computed (and cached)
 
 
 def test_ellipse_stresses_against_the_circular_closed_form():

@@ -226,6 +226,15 @@ SHAKEDOWN_TRACTION = np.linspace(0.0, FRICTION_COEFFICIENT_MAX, 13)
 ASPECT_POINTS = np.array([0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 3.0])
 
 
+PACKAGED_TABLES = Path(__file__).parent / "limit_tables"
+"""The tables of the paper's rail (Poisson's ratio ``PACKAGED_POISSON_RATIO``) as this module computes them
+(``_line_contact_tables``, ``_ellipse_corrections``; the files a cache folder would hold), shipped with the package
+so that a fresh install does not spend its first run's 20 s of CPU on them. tests/test_plasticity.py recomputes
+their axes and a sample of their entries to the bit; a change of the computation changes ``TABLE_FORMAT`` (the
+files' names), and another ratio is computed and cached."""
+PACKAGED_POISSON_RATIO = 0.3
+
+
 def _cache_file(name, poisson_ratio):
     root = Path(os.environ.get("DIFFWEAR_CACHE_DIR", Path.home() / ".cache" / "diffwear_ti"))
     return root / f"{name}_v{TABLE_FORMAT}_nu{poisson_ratio:.6f}.npz"
@@ -239,11 +248,21 @@ def _read_cached(path):
         return None
 
 
+def _packaged(name, poisson_ratio):
+    """The shipped table ``name`` of ``PACKAGED_POISSON_RATIO`` (PACKAGED_TABLES), or None."""
+    path = PACKAGED_TABLES / _cache_file(name, poisson_ratio).name
+    if float(poisson_ratio) != PACKAGED_POISSON_RATIO or not path.is_file():
+        return None
+    return _read_cached(path)
+
+
 def _cached(name, poisson_ratio, compute):
     """A dict of arrays computed once and cached on disk (a cache that cannot be written is skipped). Processes
     sharing the cache folder compute it one at a time: one that waited reads the file the first wrote."""
     path = _cache_file(name, poisson_ratio)
-    table = _read_cached(path)
+    table = _packaged(name, poisson_ratio)
+    if table is None:
+        table = _read_cached(path)
     if table is not None:
         return table
     with exclusive(path):
@@ -262,8 +281,8 @@ def _cached(name, poisson_ratio, compute):
 
 @functools.lru_cache(maxsize=4)
 def limit_tables(poisson_ratio=0.3) -> LimitTables:
-    """Every limit table for one Poisson's ratio, computed once (seconds) and cached on disk
-    (``$DIFFWEAR_CACHE_DIR`` or ~/.cache/diffwear_ti)."""
+    """Every limit table for one Poisson's ratio: the package's own for the paper's 0.3 (PACKAGED_TABLES), else
+    computed once (tens of seconds) and cached on disk (``$DIFFWEAR_CACHE_DIR`` or ~/.cache/diffwear_ti)."""
     nu = float(poisson_ratio)
     two_d = _cached("rolling_limits", nu, lambda: _line_contact_tables(nu))
     three_d = _cached("ellipse_corrections", nu, lambda: _ellipse_corrections(nu, float(two_d["first_yield"][0, 0])))
