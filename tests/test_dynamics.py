@@ -245,18 +245,21 @@ def test_thread_bins_deal_every_member_once_to_equal_work(steps, n_bins):
 
 
 @settings(max_examples=60, deadline=None)
-@given(n_members=st.integers(1, 50), n_modes=st.integers(1, 40), member_fastest=st.booleans())
-def test_modal_layouts_are_permutations(n_members, n_modes, member_fastest):
+@given(n_members=st.integers(1, 50), n_modes=st.integers(1, 40), member_fastest=st.booleans(), axles=st.integers(1, 3))
+def test_modal_layouts_are_permutations(n_members, n_modes, member_fastest, axles):
     """Either layout of the modal table gives every (member, mode, column) its own slot, and the GPU's puts
-    neighbouring members side by side."""
-    from diffwear_ti.engine.state import MODAL_STATE, modal_index
+    neighbouring members side by side; of several wheels on one rail, each wheel's shape has two columns of its
+    own after the single wheel's table (which is MODAL_STATE as it is)."""
+    from diffwear_ti.engine.state import MODAL_STATE, modal_columns, modal_index, shape_column
 
-    index = modal_index(n_members, n_modes, member_fastest)
-    assert np.array_equal(np.sort(index.ravel()), np.arange(n_members * n_modes * MODAL_STATE.count))
+    columns = modal_columns(axles)
+    assert columns == MODAL_STATE.count + 2 * (axles - 1) and shape_column(axles - 1) + 2 == columns
+    index = modal_index(n_members, n_modes, member_fastest, axles)
+    assert np.array_equal(np.sort(index.ravel()), np.arange(n_members * n_modes * columns))
     if member_fastest:
         assert np.all(np.diff(index, axis=0) == 1)
     else:
-        assert np.array_equal(index[0].ravel(), np.arange(n_modes * MODAL_STATE.count))
+        assert np.array_equal(index[0].ravel(), np.arange(n_modes * columns))
 
 
 def test_thread_bins_one_member_a_bin_longest_first():

@@ -326,7 +326,9 @@ def stage_kernels(taichi_cpu):
         residual, modal, engine = ti.static(
             track_tables.residual_blocks, kernel_state.modal_state, tables.engine_scalars
         )
-        strides = engine_state.modal_strides_ti(modal, coef.shape[0] // track.MODE_COEF.count, switch.member_fastest)
+        strides = engine_state.modal_strides_ti(
+            modal, coef.shape[0] // track.MODE_COEF.count, switch.member_fastest, switch.axles
+        )
         for m in range(members.shape[0]):
             wheel = engine_stages.start(
                 engine_state.member_of(members, m), m, rows, track_tables, kernel_state, tables, strides, 0, switch

@@ -30,7 +30,7 @@ from .stages import (
     wear_stage,
     write_record,
 )
-from .state import ENGINE, MODAL_STATE, Extremes, Member, ModalStrides, Wheel, member_of
+from .state import ENGINE, MODAL_STATE, Extremes, Member, ModalStrides, Wheel, member_of, shape_column
 from .track import MODE_COEF, mode_shape_ti, quadratic_form_ti
 from .wheel_contact import CONTACT_NEWTON_ITERATIONS, CONTACT_TOLERANCE, solve_contact_force_ti
 
@@ -192,8 +192,9 @@ def bogie_free_response(
             _, _, e, shape = places[k]
             pr[k], pi_[k] = mode_shape_ti(phi, e, n_modes, j, shape)
             w_free[k] += weight * (pr[k] * zr - pi_[k] * zi)
-        modal[z + MODAL_STATE.shape_re * col] = pr[0]  # the leading wheel's, kept for bogie_advance_modes
-        modal[z + MODAL_STATE.shape_im * col] = pi_[0]
+        for k in ti.static(range(k_wheels)):  # kept for bogie_advance_modes
+            modal[z + ti.static(shape_column(k)) * col] = pr[k]
+            modal[z + ti.static(shape_column(k) + 1) * col] = pi_[k]
         for a in ti.static(range(k_wheels)):
             for b in ti.static(range(a + 1, k_wheels)):
                 product_r = pr[a] * pr[b] - pi_[a] * pi_[b]
@@ -216,13 +217,12 @@ def bogie_advance_modes(
     strides: ModalStrides,
     m: ti.i32,
     track: ti.template(),
-    places: ti.template(),
     forces,
     k_wheels: ti.template(),
 ):
-    """zeta_j <- e_j zeta_j + c2_j sum_k phi_j(x_k) F_k (ModalBasis.advance of every wheel's force), the leading
-    wheel's phi_j from bogie_free_response."""
-    phi, coef = ti.static(track.mode_shapes, track.step_coefficients)
+    """zeta_j <- e_j zeta_j + c2_j sum_k phi_j(x_k) F_k (ModalBasis.advance of every wheel's force), each wheel's
+    phi_j as bogie_free_response kept it."""
+    coef = ti.static(track.step_coefficients)
     n_modes = coef.shape[0] // MODE_COEF.count
     col = strides.column
     for j in range(n_modes):
@@ -231,10 +231,8 @@ def bogie_advance_modes(
         load_r = modal[z + MODAL_STATE.shape_re * col] * forces[0]
         load_i = modal[z + MODAL_STATE.shape_im * col] * forces[0]
         for k in ti.static(range(1, k_wheels)):
-            _, _, e, shape = places[k]
-            pr, pi_ = mode_shape_ti(phi, e, n_modes, j, shape)
-            load_r += pr * forces[k]
-            load_i += pi_ * forces[k]
+            load_r += modal[z + ti.static(shape_column(k)) * col] * forces[k]
+            load_i += modal[z + ti.static(shape_column(k) + 1) * col] * forces[k]
         zr, zi = modal[z + MODAL_STATE.zeta_re * col], modal[z + MODAL_STATE.zeta_im * col]
         er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
         cr, ci = coef[c + MODE_COEF.c2_re], coef[c + MODE_COEF.c2_im]
@@ -424,7 +422,7 @@ def bogie_passage(
             wheels, p, x_lead, places, w_free, compliance, z_free, wheel_compliance, switch
         )
         wheels, frame = vehicle_advance(wheels, stepped, frame, z_free, q_free, p, m, members, dt, switch)
-        bogie_advance_modes(out.modal_state, strides, m, track, places, wheels.force, k_wheels)
+        bogie_advance_modes(out.modal_state, strides, m, track, wheels.force, k_wheels)
         ext = wheels_on_the_section(ext, wheels, contacts, p, m, x_lead, out, tables, section, switch)
         record_wheels(wheels, contacts, p, m, n, x_lead, out, counts, switch)
     for k in ti.static(range(k_wheels)):

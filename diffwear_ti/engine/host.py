@@ -18,7 +18,7 @@ from .launch import KernelLauncher
 from .launch_checks import LaunchLimits
 from .layouts import MEMBER, RECORD, WHEEL_STATE
 from .run_in import RunInCache
-from .state import MODAL_STATE, SUMMARY
+from .state import SUMMARY, modal_columns
 from .track import TrackModel
 
 
@@ -183,9 +183,9 @@ class DynamicsEngine:
             records.fill(np.nan)
         wear, damage, fi_surface = self.launcher.section_buffers(n * self.section.n_points, wear_on, switch.fatigue)
         if zeta is None:
-            modal = arrays.buffer("modal", (n * self.basis.n_modes * MODAL_STATE.count,))
+            modal = arrays.buffer("modal", (n * self.basis.n_modes * modal_columns(axles),))
         else:
-            modal = arrays.upload("modal", self.launcher.modal_from_zeta(zeta))
+            modal = arrays.upload("modal", self.launcher.modal_from_zeta(zeta, axles))
         return {
             "modal_state": modal,
             "wheel_state": arrays.upload("state", state),

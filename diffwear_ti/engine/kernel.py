@@ -158,7 +158,7 @@ def integrate(
     order, bins = ti.static(members.thread_order, members.thread_bins)
     stride = counts.member_stride
     strides = modal_strides_ti(
-        out.modal_state, track.step_coefficients.shape[0] // MODE_COEF.count, switch.member_fastest
+        out.modal_state, track.step_coefficients.shape[0] // MODE_COEF.count, switch.member_fastest, switch.axles
     )
     for slot in range((bins.shape[0] - 1) * stride):
         if slot % stride == 0:

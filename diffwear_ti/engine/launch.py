@@ -28,6 +28,7 @@ from .state import (
     ModelTables,
     SectionRows,
     TrackTables,
+    modal_columns,
     modal_index,
 )
 from .track import nodal_shape_table
@@ -143,17 +144,19 @@ class KernelLauncher:
             for name, on, rows in (("wear", wear_on, 1), ("damage", fatigue_on, 1), ("fi_surface", fatigue_on, FI_ROWS))
         )
 
-    def modal_from_zeta(self, zeta):
-        """The flat ``MODAL_STATE`` table of members x modes from their zeta (members x modes x (re, im))."""
-        modal = np.zeros(zeta.shape[0] * zeta.shape[1] * MODAL_STATE.count)
-        index = modal_index(zeta.shape[0], zeta.shape[1], self.member_fastest)
+    def modal_from_zeta(self, zeta, axles=1):
+        """The flat modal table (``MODAL_STATE``, state.modal_columns) of members x modes of ``axles`` wheels
+        from their zeta (members x modes x (re, im))."""
+        modal = np.zeros(zeta.shape[0] * zeta.shape[1] * modal_columns(axles))
+        index = modal_index(zeta.shape[0], zeta.shape[1], self.member_fastest, axles)
         modal[index[..., MODAL_STATE.zeta_re]] = zeta[..., 0]
         modal[index[..., MODAL_STATE.zeta_im]] = zeta[..., 1]
         return modal
 
-    def zeta_from_modal(self, modal, n):
-        """members x modes x (re, im) of the flat ``MODAL_STATE`` table of n members (modal_from_zeta's inverse)."""
-        table = modal[modal_index(n, self.basis.n_modes, self.member_fastest)]
+    def zeta_from_modal(self, modal, n, axles=1):
+        """members x modes x (re, im) of the flat modal table of n members of ``axles`` wheels (modal_from_zeta's
+        inverse)."""
+        table = modal[modal_index(n, self.basis.n_modes, self.member_fastest, axles)]
         return np.stack([table[..., MODAL_STATE.zeta_re], table[..., MODAL_STATE.zeta_im]], axis=-1)
 
     def launch(self, members, rows, out, variants, record_every, from_state, switch, prefix=""):

@@ -11,7 +11,7 @@ from .bogie_frame import MAX_AXLES
 from .contact_rows import ContactRows
 from .layouts import CONTACT_ROW, MEMBER, RECORD
 from .member_rows import one_wheel_model
-from .state import MODAL_STATE
+from .state import modal_columns
 
 
 @dataclass(frozen=True)
@@ -108,7 +108,7 @@ def check_members(members, rows, limits: LaunchLimits):
     first = col["first_step"]
     if np.any(first < 0) or np.any(first >= col["n_steps"]) or np.any(first != np.round(first)):
         raise ValueError("members: first_step must be an integer in [0, n_steps)")
-    per_member = max(limits.section_points, limits.n_modes * MODAL_STATE.count)
+    per_member = max(limits.section_points, limits.n_modes * modal_columns(int(col["axles"].max())))
     if members.shape[0] * per_member > bounds.INT32_MAX:
         raise ValueError(
             f"members: {members.shape[0]} in one launch is more than the "

@@ -9,7 +9,7 @@ import numpy as np
 from .bogie_frame import FRAME_STATE_COLUMNS, level_frame_state
 from .contact_rows import ContactRows
 from .layouts import CONTACT_ROW, MEMBER, RECORD, WHEEL_STATE
-from .state import MODAL_STATE, SUMMARY
+from .state import SUMMARY, modal_columns
 
 
 def run_in_key(member, first_point):
@@ -87,7 +87,7 @@ class RunInCache:
         buffer = launcher.arrays.buffer
         axles = switch.axles
         state = buffer("run_in_state", (n * axles, WHEEL_STATE.count))
-        modal = buffer("run_in_modal", (n * launcher.basis.n_modes * MODAL_STATE.count,))
+        modal = buffer("run_in_modal", (n * launcher.basis.n_modes * modal_columns(axles),))
         # the rows beyond the section hold two points, and so do the (empty) wear rows
         wear, damage, fi_surface = launcher.section_buffers(2 * n, True, True, prefix="run_in_")
         records = buffer("run_in_records", (1, 1, RECORD.count))
@@ -113,7 +113,7 @@ class RunInCache:
             prefix="run_in_",
         )
         states = launcher.arrays.to_host(state).reshape(n, axles, WHEEL_STATE.count)
-        zetas = launcher.zeta_from_modal(launcher.arrays.to_host(modal), n)
+        zetas = launcher.zeta_from_modal(launcher.arrays.to_host(modal), n, axles)
         frames = launcher.arrays.to_host(out["frame_state"])
         for i, key in enumerate(keys):
             self.states[key] = (states[i], zetas[i], frames[i if switch.framed else 0])

@@ -51,26 +51,41 @@ MODAL_STATE = Layout(
         ("shape_im", "-", "Im"),
     ],
 )
+"""Of several wheels on one rail, each wheel k > 0 has two columns more after these, its shape's (re, im) at
+``shape_column(k)`` (modal_columns)."""
 
 
-def modal_strides(n_members: int, n_modes: int, member_fastest: bool):
-    """(member, mode, column) strides of the flat ``MODAL_STATE`` table of n_members x n_modes.
+def modal_columns(axles: int = 1) -> int:
+    """Columns a mode of the modal table holds for ``axles`` wheels on one rail: ``MODAL_STATE``'s, and the
+    shape (re, im) of each wheel after the first (the single wheel's table is ``MODAL_STATE`` as it is)."""
+    return MODAL_STATE.count + 2 * (axles - 1)
+
+
+def shape_column(k):
+    """The column of wheel k's shape (re; im the next) in the modal table (modal_columns)."""
+    return MODAL_STATE.shape_re + 2 * k
+
+
+def modal_strides(n_members: int, n_modes: int, member_fastest: bool, axles: int = 1):
+    """(member, mode, column) strides of the flat modal table (``MODAL_STATE``, modal_columns) of n_members x
+    n_modes.
 
     Members outermost on a CPU: a member's state is contiguous, in its thread's cache. Members innermost
     on a GPU (``member_fastest``): the threads of a warp run neighbouring members, so their loads of a
     mode's column fall side by side (coalesced). The kernel's twin is :func:`modal_strides_ti`."""
+    columns = modal_columns(axles)
     if member_fastest:
-        return 1, MODAL_STATE.count * n_members, n_members
-    return n_modes * MODAL_STATE.count, MODAL_STATE.count, 1
+        return 1, columns * n_members, n_members
+    return n_modes * columns, columns, 1
 
 
-def modal_index(n_members: int, n_modes: int, member_fastest: bool):
-    """The flat index of every (member, mode, column) of the ``MODAL_STATE`` table."""
-    member, mode, column = modal_strides(n_members, n_modes, member_fastest)
+def modal_index(n_members: int, n_modes: int, member_fastest: bool, axles: int = 1):
+    """The flat index of every (member, mode, column) of the modal table (modal_columns)."""
+    member, mode, column = modal_strides(n_members, n_modes, member_fastest, axles)
     return (
         np.arange(n_members)[:, None, None] * member
         + np.arange(n_modes)[None, :, None] * mode
-        + np.arange(MODAL_STATE.count)[None, None, :] * column
+        + np.arange(modal_columns(axles))[None, None, :] * column
     )
 
 
@@ -187,13 +202,16 @@ class StepContact:
 
 
 @ti.func
-def modal_strides_ti(modal: ti.template(), n_modes: ti.i32, member_fastest: ti.template()) -> ModalStrides:
+def modal_strides_ti(
+    modal: ti.template(), n_modes: ti.i32, member_fastest: ti.template(), axles: ti.template()
+) -> ModalStrides:
     """Twin of :func:`modal_strides` for the members the table ``modal`` holds. The layout is a compile-time
     choice: the CPU's strides are then constants in the mode loops."""
-    n_members = modal.shape[0] // (n_modes * MODAL_STATE.count)
-    out = ModalStrides(member=n_modes * MODAL_STATE.count, mode=MODAL_STATE.count, column=1)
+    columns = ti.static(modal_columns(axles))
+    n_members = modal.shape[0] // (n_modes * columns)
+    out = ModalStrides(member=n_modes * columns, mode=columns, column=1)
     if ti.static(member_fastest):
-        out = ModalStrides(member=1, mode=MODAL_STATE.count * n_members, column=n_members)
+        out = ModalStrides(member=1, mode=columns * n_members, column=n_members)
     return out
 
 
