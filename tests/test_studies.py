@@ -40,9 +40,11 @@ def fewer_cases(cases, keep):
 
 KEEP_ONE_VALUE = {
     "bogie": ("variant.variation_length_m", "variant.magnitude_hv"),
+    "contact_models": ("variant.variation_length_m", "variant.magnitude_hv"),
 }
 """Swept keys a study runs at one value here, not two, and why: bogie.toml's question is the second wheel (its
-cases) on two pads; its lambda x Delta corners are fig13.toml's sweep, whose two values each this test runs."""
+cases) on two pads, and contact_models.toml's the contact model and the filter (its cases); their lambda x Delta
+grids are fig13.toml's sweep, whose two values each this test runs (and the contours they draw)."""
 
 
 def reduced(path, tmp_path, mgt=2.0, keep=2):
