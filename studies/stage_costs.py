@@ -29,8 +29,8 @@ sys.path.insert(0, str(HERE))
 # variant -> the stage it runs twice
 VARIANTS = {
     "whole": "nothing twice",
-    "free_response": "free_response: the modes' deflection at the contact point (half the modal step; "
-    "advance_modes, the other half, is as long)",
+    "free_response": "free_response: each mode's deflection at the contact point (its half of the step's one pass "
+    "over the modes; advance_modes's half is as long)",
     "wear": "wear_stage: the slip zone's wear and its deposit",
     "section": "section_stage: plasticity margins and the section's extremes",
     "traction": "with_traction: Carter's creep force and the deposit point",
@@ -42,8 +42,8 @@ def patch_stages(variant):
     """Put the variant's twice-run stage into the kernel's modules (before the first compile)."""
     import taichi as ti
 
-    from diffwear_ti.engine import kernel, stages
-    from diffwear_ti.engine.state import Member, ModalStrides, StepContact, Wheel
+    from diffwear_ti.engine import contact_stage, kernel, stages
+    from diffwear_ti.engine.state import Member, StepContact, Wheel
 
     wear_stage, section_stage = kernel.wear_stage, kernel.section_stage
 
@@ -56,23 +56,24 @@ def patch_stages(variant):
         out.saturation = contact.saturation + 0.0
         return out
 
-    free_response, with_traction, contact_at = stages.free_response, stages.with_traction, stages.contact_at
+    free_mode, with_traction, contact_at = contact_stage.free_mode, stages.with_traction, stages.contact_at
     if variant == "free_response":
 
         @ti.func
-        def free_response_twice(
+        def free_mode_twice(
             modal: ti.template(),
-            strides: ModalStrides,
-            m: ti.i32,
+            z: ti.i32,
+            col: ti.i32,
+            j: ti.i32,
             phi: ti.template(),
             coef: ti.template(),
             e: ti.i32,
             shape,
         ) -> ti.f64:
-            first = free_response(modal, strides, m, phi, coef, e, shape)
-            return 0.5 * (first + free_response(modal, strides, m, phi, coef, e, shape))
+            first = free_mode(modal, z, col, j, phi, coef, e, shape)
+            return 0.5 * (first + free_mode(modal, z, col, j, phi, coef, e, shape))
 
-        stages.free_response = free_response_twice
+        contact_stage.free_mode = free_mode_twice
     elif variant == "wear":
 
         @ti.func

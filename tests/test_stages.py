@@ -307,7 +307,7 @@ def test_wear_law_row_declared_once(paper):
 
 @pytest.fixture(scope="module")
 def stage_kernels(taichi_cpu):
-    from diffwear_ti.engine import beam, track
+    from diffwear_ti.engine import beam, contact_stage, track
     from diffwear_ti.engine import stages as engine_stages
     from diffwear_ti.engine import state as engine_state
 
@@ -341,8 +341,20 @@ def stage_kernels(taichi_cpu):
                 residual.shape[0],
                 engine[engine_state.ENGINE.shear_parameter],
             )
-            out[m, 2] = engine_stages.free_response(modal, strides, m, phi, coef, e, shape)
-            engine_stages.advance_modes(modal, strides, m, coef, probe[m, 1])
+            out[m, 2] = contact_stage.free_response(modal, strides, m, phi, coef, e, shape)
+            contact_stage.advance_modes(modal, strides, m, coef, probe[m, 1])
+            # then the fused pass: a second step's advance under probe 3's force, at probe 0's point, and the free
+            # response at probe 2's point
+            e_next, shape_next = beam.deflection_shape_ti(
+                probe[m, 2],
+                engine[engine_state.ENGINE.element_length_m],
+                residual.shape[0],
+                engine[engine_state.ENGINE.shear_parameter],
+            )
+            _ = contact_stage.free_response(modal, strides, m, phi, coef, e, shape)
+            out[m, 3] = contact_stage.advance_then_free_response(
+                modal, strides, m, track_tables, probe[m, 3], e_next, shape_next
+            )
 
     @ti.kernel
     def contact_step(
@@ -378,7 +390,8 @@ def stage_kernels(taichi_cpu):
 def test_modal_stages_twins(engine, paper, stage_kernels, member_fastest):
     """start (static equilibrium and approach), free_response and advance_modes against ModalBasis's NumPy twins
     and Hertz, with the modal table in either layout (dynamics.modal_strides: a member's modes together, or
-    members side by side)."""
+    members side by side); then advance_then_free_response, the kernel's one pass over the modes a step, against
+    ModalBasis.advance followed by ModalBasis.free_deflection at the next point."""
     from diffwear_ti.engine.state import MODAL_STATE, KernelState, modal_index
 
     n = 6
@@ -389,10 +402,15 @@ def test_modal_stages_twins(engine, paper, stage_kernels, member_fastest):
     members[:, layouts.MEMBER.start_x_m] = RNG.uniform(2.0, engine.track.length_m - 2.0, n)
     members[:, layouts.MEMBER.static_load_n] = RNG.uniform(5e4, 1.5e5, n)
     rows = np.array([section_grid.contact_row(np.zeros(sec.n_points), paper, paper.vehicles[0], sec)])
-    probe = np.column_stack([RNG.uniform(2.0, engine.track.length_m - 2.0, n), RNG.uniform(5e4, 1.5e5, n)])
+    probe = np.column_stack(  # (point, force) of a step, twice
+        [
+            RNG.uniform(2.0, engine.track.length_m - 2.0, n) if k % 2 == 0 else RNG.uniform(5e4, 1.5e5, n)
+            for k in range(4)
+        ]
+    )
     n_modes = engine.basis.n_modes
     modal = np.zeros(n * n_modes * MODAL_STATE.count)
-    out = np.zeros((n, 3))
+    out = np.zeros((n, 4))
     empty = np.zeros(1)
     kernel_state = KernelState(
         modal_state=modal,
@@ -429,8 +447,10 @@ def test_modal_stages_twins(engine, paper, stage_kernels, member_fastest):
         assert out[m, 0] == pytest.approx(track.rail_deflection(track.static_deflection(x0, p0), x0), rel=1e-9)
         assert close(out[m, 2], basis.free_deflection(zeta0, probe[m, 0]), rel=1e-10)
         zeta1 = basis.advance(zeta0, probe[m, 0], probe[m, 1], dt)
-        assert close(after[m, :, MODAL_STATE.zeta_re], zeta1.real, rel=1e-10)
-        assert close(after[m, :, MODAL_STATE.zeta_im], zeta1.imag, rel=1e-10)
+        zeta2 = basis.advance(zeta1, probe[m, 0], probe[m, 3], dt)
+        assert close(after[m, :, MODAL_STATE.zeta_re], zeta2.real, rel=1e-10)
+        assert close(after[m, :, MODAL_STATE.zeta_im], zeta2.imag, rel=1e-10)
+        assert close(out[m, 3], basis.free_deflection(zeta2, probe[m, 2]), rel=1e-10)
 
 
 def test_step_compliance_form_equals_the_modal_sum(engine, stage_kernels):

@@ -164,6 +164,60 @@ def bogie_start(
 
 
 @ti.func
+def free_mode(
+    modal: ti.template(),
+    z: ti.i32,
+    col: ti.i32,
+    j: ti.i32,
+    track: ti.template(),
+    places: ti.template(),
+    w_free,
+    compliance,
+    k_wheels: ti.template(),
+):
+    """Mode j's part of bogie_free_response (its state at ``z``): each wheel's shape phi_j (kept in the modal table
+    for its advance), its deflection added to each wheel's ``w_free`` and its c1 term to the off-diagonal
+    ``compliance``."""
+    phi, coef = ti.static(track.mode_shapes, track.step_coefficients)
+    n_modes = coef.shape[0] // MODE_COEF.count
+    c = j * MODE_COEF.count
+    zr, zi = modal[z + MODAL_STATE.zeta_re * col], modal[z + MODAL_STATE.zeta_im * col]
+    weight = coef[c + MODE_COEF.weight]
+    c1r, c1i = coef[c + MODE_COEF.c1_re], coef[c + MODE_COEF.c1_im]
+    pr, pi_ = ti.Vector.zero(ti.f64, k_wheels), ti.Vector.zero(ti.f64, k_wheels)
+    for k in ti.static(range(k_wheels)):
+        _, _, e, shape = places[k]
+        pr[k], pi_[k] = mode_shape_ti(phi, e, n_modes, j, shape)
+        w_free[k] += weight * (pr[k] * zr - pi_[k] * zi)
+    for k in ti.static(range(k_wheels)):
+        modal[z + ti.static(shape_column(k)) * col] = pr[k]
+        modal[z + ti.static(shape_column(k) + 1) * col] = pi_[k]
+    for a in ti.static(range(k_wheels)):
+        for b in ti.static(range(a + 1, k_wheels)):
+            product_r = pr[a] * pr[b] - pi_[a] * pi_[b]
+            product_i = pr[a] * pi_[b] + pi_[a] * pr[b]
+            compliance[a, b] += weight * (c1r * product_r - c1i * product_i)
+    return w_free, compliance
+
+
+@ti.func
+def point_compliance(
+    members: ti.template(), track: ti.template(), places: ti.template(), compliance, k_wheels: ti.template()
+):
+    """The step compliance completed: each point's own from the compliance blocks (its modes' and its residual),
+    the residual's cross term between the points added, and the lower triangle mirrored."""
+    n_elements = track.residual_blocks.shape[0]
+    for a in ti.static(range(k_wheels)):
+        _, _, e, shape = places[a]
+        compliance[a, a] = quadratic_form_ti(track.compliance_blocks, e, shape)
+        for b in ti.static(range(a + 1, k_wheels)):
+            compliance[a, b] += residual_cross_ti(members, e, shape, places[b][2], places[b][3], n_elements)
+        for b in ti.static(range(a)):
+            compliance[a, b] = compliance[b, a]
+    return compliance
+
+
+@ti.func
 def bogie_free_response(
     modal: ti.template(),
     strides: ModalStrides,
@@ -175,40 +229,34 @@ def bogie_free_response(
 ):
     """Each wheel's rail deflection without the step's forces (ModalBasis.free_deflection at each point) and the
     track's K x K step compliance: the modes' Re sum weight c1 phi(x_j) phi(x_k) and the residual's cross term
-    between the points, each point's own from the compliance blocks (its modes' and its residual)."""
-    phi, coef = ti.static(track.mode_shapes, track.step_coefficients)
-    n_modes = coef.shape[0] // MODE_COEF.count
-    col = strides.column
+    between the points, each point's own from the compliance blocks (its modes' and its residual). Each wheel's
+    phi_j is kept in the modal table for bogie_advance_modes."""
+    n_modes = track.step_coefficients.shape[0] // MODE_COEF.count
     w_free = ti.Vector.zero(ti.f64, k_wheels)
     compliance = ti.Matrix.zero(ti.f64, k_wheels, k_wheels)
     for j in range(n_modes):
         z = m * strides.member + j * strides.mode
-        c = j * MODE_COEF.count
-        zr, zi = modal[z + MODAL_STATE.zeta_re * col], modal[z + MODAL_STATE.zeta_im * col]
-        weight = coef[c + MODE_COEF.weight]
-        c1r, c1i = coef[c + MODE_COEF.c1_re], coef[c + MODE_COEF.c1_im]
-        pr, pi_ = ti.Vector.zero(ti.f64, k_wheels), ti.Vector.zero(ti.f64, k_wheels)
-        for k in ti.static(range(k_wheels)):
-            _, _, e, shape = places[k]
-            pr[k], pi_[k] = mode_shape_ti(phi, e, n_modes, j, shape)
-            w_free[k] += weight * (pr[k] * zr - pi_[k] * zi)
-        for k in ti.static(range(k_wheels)):  # kept for bogie_advance_modes
-            modal[z + ti.static(shape_column(k)) * col] = pr[k]
-            modal[z + ti.static(shape_column(k) + 1) * col] = pi_[k]
-        for a in ti.static(range(k_wheels)):
-            for b in ti.static(range(a + 1, k_wheels)):
-                product_r = pr[a] * pr[b] - pi_[a] * pi_[b]
-                product_i = pr[a] * pi_[b] + pi_[a] * pr[b]
-                compliance[a, b] += weight * (c1r * product_r - c1i * product_i)
-    n_elements = track.residual_blocks.shape[0]
-    for a in ti.static(range(k_wheels)):
-        _, _, e, shape = places[a]
-        compliance[a, a] = quadratic_form_ti(track.compliance_blocks, e, shape)
-        for b in ti.static(range(a + 1, k_wheels)):
-            compliance[a, b] += residual_cross_ti(members, e, shape, places[b][2], places[b][3], n_elements)
-        for b in ti.static(range(a)):
-            compliance[a, b] = compliance[b, a]
-    return w_free, compliance
+        w_free, compliance = free_mode(modal, z, strides.column, j, track, places, w_free, compliance, k_wheels)
+    return w_free, point_compliance(members, track, places, compliance, k_wheels)
+
+
+@ti.func
+def advance_mode(
+    modal: ti.template(), z: ti.i32, col: ti.i32, j: ti.i32, track: ti.template(), forces, k_wheels: ti.template()
+):
+    """Mode j's state (at ``z``) advanced under every wheel's force, each wheel's phi_j as free_mode kept it."""
+    coef = ti.static(track.step_coefficients)
+    c = j * MODE_COEF.count
+    load_r = modal[z + MODAL_STATE.shape_re * col] * forces[0]
+    load_i = modal[z + MODAL_STATE.shape_im * col] * forces[0]
+    for k in ti.static(range(1, k_wheels)):
+        load_r += modal[z + ti.static(shape_column(k)) * col] * forces[k]
+        load_i += modal[z + ti.static(shape_column(k) + 1) * col] * forces[k]
+    zr, zi = modal[z + MODAL_STATE.zeta_re * col], modal[z + MODAL_STATE.zeta_im * col]
+    er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
+    cr, ci = coef[c + MODE_COEF.c2_re], coef[c + MODE_COEF.c2_im]
+    modal[z + MODAL_STATE.zeta_re * col] = er * zr - ei * zi + cr * load_r - ci * load_i
+    modal[z + MODAL_STATE.zeta_im * col] = er * zi + ei * zr + cr * load_i + ci * load_r
 
 
 @ti.func
@@ -216,28 +264,23 @@ def bogie_advance_modes(
     modal: ti.template(),
     strides: ModalStrides,
     m: ti.i32,
+    members: ti.template(),
     track: ti.template(),
     forces,
+    next_places: ti.template(),
     k_wheels: ti.template(),
 ):
-    """zeta_j <- e_j zeta_j + c2_j sum_k phi_j(x_k) F_k (ModalBasis.advance of every wheel's force), each wheel's
-    phi_j as bogie_free_response kept it."""
-    coef = ti.static(track.step_coefficients)
-    n_modes = coef.shape[0] // MODE_COEF.count
-    col = strides.column
+    """zeta_j <- e_j zeta_j + c2_j sum_k phi_j(x_k) F_k (ModalBasis.advance of every wheel's force), and in the same
+    pass over the modes the next step's bogie_free_response at ``next_places``, which it returns: one pass where
+    two would read every mode's state and coefficients twice (the same arithmetic, in the same order)."""
+    n_modes = track.step_coefficients.shape[0] // MODE_COEF.count
+    w_free = ti.Vector.zero(ti.f64, k_wheels)
+    compliance = ti.Matrix.zero(ti.f64, k_wheels, k_wheels)
     for j in range(n_modes):
         z = m * strides.member + j * strides.mode
-        c = j * MODE_COEF.count
-        load_r = modal[z + MODAL_STATE.shape_re * col] * forces[0]
-        load_i = modal[z + MODAL_STATE.shape_im * col] * forces[0]
-        for k in ti.static(range(1, k_wheels)):
-            load_r += modal[z + ti.static(shape_column(k)) * col] * forces[k]
-            load_i += modal[z + ti.static(shape_column(k) + 1) * col] * forces[k]
-        zr, zi = modal[z + MODAL_STATE.zeta_re * col], modal[z + MODAL_STATE.zeta_im * col]
-        er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
-        cr, ci = coef[c + MODE_COEF.c2_re], coef[c + MODE_COEF.c2_im]
-        modal[z + MODAL_STATE.zeta_re * col] = er * zr - ei * zi + cr * load_r - ci * load_i
-        modal[z + MODAL_STATE.zeta_im * col] = er * zi + ei * zr + cr * load_i + ci * load_r
+        advance_mode(modal, z, strides.column, j, track, forces, k_wheels)
+        w_free, compliance = free_mode(modal, z, strides.column, j, track, next_places, w_free, compliance, k_wheels)
+    return w_free, point_compliance(members, track, next_places, compliance, k_wheels)
 
 
 @ti.func
@@ -385,8 +428,9 @@ def bogie_passage(
 ):
     """Member m's passage of ``switch.axles`` wheels: each step every driven wheel's rotation; every wheel's
     contact row and track element, the modes' free response at every contact point, the wheels' implicit step
-    together, the modes advanced under all the forces; then each wheel's section extremes, wear, fatigue and
-    record at its own position (records and carried states in rows m K + k)."""
+    together, the modes advanced under all the forces (in one pass with the next step's free response); then each
+    wheel's section extremes, wear, fatigue and record at its own position (records and carried states in rows
+    m K + k)."""
     k_wheels = ti.static(switch.axles)
     engine, records = ti.static(tables.engine_scalars, out.record_table)
     dt, record_every = engine[ENGINE.dt_s], counts.record_interval
@@ -410,19 +454,24 @@ def bogie_passage(
                     records, m * k_wheels + k, p.first_step // record_every, x_wheel, wheel_of(wheels, k), contact, 0.0
                 )
     ext = no_extremes()
+    n_elements = track.residual_blocks.shape[0]
+    first_places = wheel_places(rows, p, engine, p.x_start + (p.first_step + 1) * dt * p.speed, n_elements, k_wheels)
+    w_free, compliance = bogie_free_response(out.modal_state, strides, m, members, track, first_places, k_wheels)
     for n in range(p.first_step, p.n_steps):
         for k in ti.static(range(k_wheels)):
             if wheel_driven(p, k):
                 wheels.omega[k] = rotate(wheel_of(wheels, k), p, contact_of(contacts, k), dt)
         x_lead = p.x_start + (n + 1) * dt * p.speed
-        places = wheel_places(rows, p, engine, x_lead, track.residual_blocks.shape[0], k_wheels)
-        w_free, compliance = bogie_free_response(out.modal_state, strides, m, members, track, places, k_wheels)
+        places = wheel_places(rows, p, engine, x_lead, n_elements, k_wheels)
         z_free, wheel_compliance, q_free = vehicle_free(wheels, frame, p, m, members, dt, switch)
         stepped, contacts = bogie_contact_step(
             wheels, p, x_lead, places, w_free, compliance, z_free, wheel_compliance, switch
         )
         wheels, frame = vehicle_advance(wheels, stepped, frame, z_free, q_free, p, m, members, dt, switch)
-        bogie_advance_modes(out.modal_state, strides, m, track, wheels.force, k_wheels)
+        next_places = wheel_places(rows, p, engine, p.x_start + (n + 2) * dt * p.speed, n_elements, k_wheels)
+        w_free, compliance = bogie_advance_modes(
+            out.modal_state, strides, m, members, track, wheels.force, next_places, k_wheels
+        )
         ext = wheels_on_the_section(ext, wheels, contacts, p, m, x_lead, out, tables, section, switch)
         record_wheels(wheels, contacts, p, m, n, x_lead, out, counts, switch)
     for k in ti.static(range(k_wheels)):

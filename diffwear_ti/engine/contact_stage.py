@@ -31,21 +31,67 @@ def contact_at(rows: ti.template(), row_index: ti.i32, engine: ti.template(), x_
 
 
 @ti.func
+def free_mode(
+    modal: ti.template(), z: ti.i32, col: ti.i32, j: ti.i32, phi: ti.template(), coef: ti.template(), e: ti.i32, shape
+) -> ti.f64:
+    """Mode j's term of free_response (its state at ``z``): weight_j Re(phi_j(x) zeta_j); keeps phi_j(x) for
+    the mode's advance."""
+    n_modes = coef.shape[0] // MODE_COEF.count
+    pr, pi_ = mode_shape_ti(phi, e, n_modes, j, shape)
+    modal[z + MODAL_STATE.shape_re * col] = pr
+    modal[z + MODAL_STATE.shape_im * col] = pi_
+    return coef[j * MODE_COEF.count + MODE_COEF.weight] * (
+        pr * modal[z + MODAL_STATE.zeta_re * col] - pi_ * modal[z + MODAL_STATE.zeta_im * col]
+    )
+
+
+@ti.func
 def free_response(
     modal: ti.template(), strides: ModalStrides, m: ti.i32, phi: ti.template(), coef: ti.template(), e: ti.i32, shape
 ) -> ti.f64:
     """sum_j weight_j Re(phi_j(x) zeta_j) (ModalBasis.free_deflection); keeps phi_j(x) for advance_modes."""
     n_modes = coef.shape[0] // MODE_COEF.count
-    col = strides.column
     w_free = 0.0
     for j in range(n_modes):
-        pr, pi_ = mode_shape_ti(phi, e, n_modes, j, shape)
+        w_free += free_mode(modal, m * strides.member + j * strides.mode, strides.column, j, phi, coef, e, shape)
+    return w_free
+
+
+@ti.func
+def advance_mode(modal: ti.template(), z: ti.i32, col: ti.i32, j: ti.i32, coef: ti.template(), force: ti.f64):
+    """Mode j's state (at ``z``) after the step: zeta_j <- e_j zeta_j + c2_j phi_j(x) F, phi_j(x) as free_mode
+    kept it."""
+    c = j * MODE_COEF.count
+    pr, pi_ = modal[z + MODAL_STATE.shape_re * col], modal[z + MODAL_STATE.shape_im * col]
+    zr, zi = modal[z + MODAL_STATE.zeta_re * col], modal[z + MODAL_STATE.zeta_im * col]
+    er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
+    cr, ci = coef[c + MODE_COEF.c2_re], coef[c + MODE_COEF.c2_im]
+    modal[z + MODAL_STATE.zeta_re * col] = er * zr - ei * zi + (cr * pr - ci * pi_) * force
+    modal[z + MODAL_STATE.zeta_im * col] = er * zi + ei * zr + (cr * pi_ + ci * pr) * force
+
+
+@ti.func
+def advance_modes(modal: ti.template(), strides: ModalStrides, m: ti.i32, coef: ti.template(), force: ti.f64):
+    """zeta_j <- e_j zeta_j + c2_j phi_j(x) F (ModalBasis.advance), phi_j(x) from free_response."""
+    n_modes = coef.shape[0] // MODE_COEF.count
+    for j in range(n_modes):
+        advance_mode(modal, m * strides.member + j * strides.mode, strides.column, j, coef, force)
+
+
+@ti.func
+def advance_then_free_response(
+    modal: ti.template(), strides: ModalStrides, m: ti.i32, track: ti.template(), force: ti.f64, e: ti.i32, shape
+) -> ti.f64:
+    """advance_modes under the step's force and, in the same pass over the modes, free_response at the next step's
+    point (element ``e``, its shape functions), which it returns: the same arithmetic in the same order as the two
+    passes, which read every mode's state and coefficients twice."""
+    phi, coef = ti.static(track.mode_shapes, track.step_coefficients)
+    n_modes = coef.shape[0] // MODE_COEF.count
+    w_free = 0.0
+    for j in range(n_modes):
         z = m * strides.member + j * strides.mode
-        modal[z + MODAL_STATE.shape_re * col] = pr
-        modal[z + MODAL_STATE.shape_im * col] = pi_
-        w_free += coef[j * MODE_COEF.count + MODE_COEF.weight] * (
-            pr * modal[z + MODAL_STATE.zeta_re * col] - pi_ * modal[z + MODAL_STATE.zeta_im * col]
-        )
+        advance_mode(modal, z, strides.column, j, coef, force)
+        w_free += free_mode(modal, z, strides.column, j, phi, coef, e, shape)
     return w_free
 
 

@@ -8,14 +8,16 @@ twin, in the order they run:
 
     start           static equilibrium, or the state carried from a shared run-in, and the contact the first
                     step starts from
+    free_response   the rail deflection the modes give at the first step's contact point without its force
+                    (ModalBasis.free_deflection; at every later step advance_modes gives it)
     rotate          the explicit rotational step of a driven wheel (wheel_contact.rotate_wheel)
     contact_at      the contact row at the wheel position (section_grid.row_values)
-    free_response   the rail deflection the modes give without the step's force (ModalBasis.free_deflection)
     solve_contact   the implicit wheel-rail step (wheel_contact.wheel_rail_step); with contact.model
                     'non_hertzian', solve_contact_ellipse (physics.equivalent_ellipse.contact_force)
-    advance_modes   the modal state after the step (ModalBasis.advance)
     with_traction   the step's creep force (creep.carter_force) and deposit point, computed once for the
                     stages after it and the next step's rotation
+    advance_modes   the modal state after the step (ModalBasis.advance) and, in the same pass over the modes,
+                    the next step's free_response (contact_stage.advance_then_free_response)
     resolve         with contact.pressure 'resolved', the pressure change the relief under the patch gives and
                     its peak (pressure_stage; physics.resolved_pressure), which plasticity and wear then use
     plasticity      p0 over the surface, first-yield and shakedown limits (physics.plasticity.plastic_margins)
@@ -28,8 +30,8 @@ twin, in the order they run:
 
 ``integrate`` is the scheduling (the parallel loop's slots and the members' bins); ``member_passage`` is one
 member's passage of one wheel (several wheels on one rail, ``switch.axles`` > 1, run
-bogie_stages.bogie_passage), whose time loop reads as three steps that compose the stages: wheel_rail_step
-(contact_at, free_response, solve_contact, advance_modes, the patch the force gives and with_traction), section_stage
+bogie_stages.bogie_passage), whose time loop reads as the steps that compose the stages: wheel_rail_step
+(contact_at, solve_contact, the patch the force gives and with_traction), advance_modes, section_stage
 (plasticity, summarise) and wear_stage (wear, deposit). The stages take the launch's bundles
 (:mod:`diffwear_ti.engine.state`: the track's modes, the model's constant tables and the section's rows, built
 once per engine or per launch) and the whole switch set. The NumPy reference of a whole passage's dynamics is
@@ -67,6 +69,7 @@ do not depend on the thread count or on the other members.
 import taichi as ti
 
 from .bogie_stages import bogie_passage
+from .contact_stage import advance_then_free_response, contact_at, free_response
 from .fatigue_stage import clear_section_rows, fatigue_stage
 from .pressure_stage import pressure_step
 from .stages import (
@@ -122,11 +125,16 @@ def member_passage(
         if p.first_step % record_every == 0:
             write_record(records, m, p.first_step // record_every, x_first, wheel, contact, 0.0)
     ext = no_extremes()
+    n_elements = track.residual_blocks.shape[0]
+    _, _, e, shape = contact_at(rows, p.row, engine, p.x_start + (p.first_step + 1) * dt * p.speed, n_elements)
+    w_free = free_response(out.modal_state, strides, m, track.mode_shapes, track.step_coefficients, e, shape)
     for n in range(p.first_step, p.n_steps):
         if p.driven:
             wheel.omega = rotate(wheel, p, contact, dt)
         x_wheel = p.x_start + (n + 1) * dt * p.speed
-        wheel, contact = wheel_rail_step(wheel, p, m, x_wheel, rows, track, out.modal_state, strides, tables, switch)
+        wheel, contact = wheel_rail_step(wheel, w_free, p, x_wheel, rows, track, tables, switch)
+        _, _, e_next, shape_next = contact_at(rows, p.row, engine, p.x_start + (n + 2) * dt * p.speed, n_elements)
+        w_free = advance_then_free_response(out.modal_state, strides, m, track, wheel.force, e_next, shape_next)
         contact, modes = pressure_step(contact, p, x_wheel, rows, tables, switch)
         if x_wheel >= engine[ENGINE.section_start_m]:
             ext = section_stage(ext, wheel, contact, p, tables, section, switch)

@@ -24,7 +24,6 @@ from . import layouts, section_grid, wheel_contact
 from .contact_stage import (
     contact_at,
     ellipse_patch,
-    free_response,
     hertz_patch,
     profile_row,
     solve_contact,
@@ -150,22 +149,6 @@ def rotate(wheel: Wheel, p: Member, contact: StepContact, dt: ti.f64) -> ti.f64:
         p.wheel_inertia,
         dt,
     )
-
-
-@ti.func
-def advance_modes(modal: ti.template(), strides: ModalStrides, m: ti.i32, coef: ti.template(), force: ti.f64):
-    """zeta_j <- e_j zeta_j + c2_j phi_j(x) F (ModalBasis.advance), phi_j(x) from free_response."""
-    n_modes = coef.shape[0] // MODE_COEF.count
-    col = strides.column
-    for j in range(n_modes):
-        z = m * strides.member + j * strides.mode
-        c = j * MODE_COEF.count
-        pr, pi_ = modal[z + MODAL_STATE.shape_re * col], modal[z + MODAL_STATE.shape_im * col]
-        zr, zi = modal[z + MODAL_STATE.zeta_re * col], modal[z + MODAL_STATE.zeta_im * col]
-        er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
-        cr, ci = coef[c + MODE_COEF.c2_re], coef[c + MODE_COEF.c2_im]
-        modal[z + MODAL_STATE.zeta_re * col] = er * zr - ei * zi + (cr * pr - ci * pi_) * force
-        modal[z + MODAL_STATE.zeta_im * col] = er * zi + ei * zr + (cr * pi_ + ci * pr) * force
 
 
 @ti.func
@@ -371,23 +354,20 @@ def start_contact(
 @ti.func
 def wheel_rail_step(
     wheel: Wheel,
+    w_free: ti.f64,
     p: Member,
-    m: ti.i32,
     x_wheel: ti.f64,
     rows: ti.template(),
     track: ti.template(),
-    modal: ti.template(),
-    strides: ModalStrides,
     tables: ti.template(),
     switch: ti.template(),
 ):
-    """One time step of the wheel on the track: the contact row and track element at the wheel position,
-    the modes' free response, the implicit contact solve, the modes advanced under its force, and the patch
-    that carries it; then a driven wheel's creepage from its rotation, and the step's traction."""
+    """One time step of the wheel on the track: the contact row and track element at the wheel position, the
+    implicit contact solve against the modes' free response there (``w_free``, m), and the patch that carries its
+    force; then a driven wheel's creepage from its rotation, and the step's traction."""
     engine = ti.static(tables.engine_scalars)
     dt = engine[ENGINE.dt_s]
     row, x_contact, e, shape = contact_at(rows, p.row, engine, x_wheel, track.residual_blocks.shape[0])
-    w_free = free_response(modal, strides, m, track.mode_shapes, track.step_coefficients, e, shape)
     g = quadratic_form_ti(track.compliance_blocks, e, shape)
     out = wheel
     contact = StepContact()
@@ -400,7 +380,6 @@ def wheel_rail_step(
             wheel, p.static_load, p.wheel_mass, w_free, g, row[CONTACT_ROW.zc_m], row[CONTACT_ROW.hertz_constant], dt
         )
         contact = hertz_patch(row, out.force, p.friction_coefficient, x_contact)
-    advance_modes(modal, strides, m, track.step_coefficients, out.force)
     if p.driven:
         out.creepage = (p.wheel_radius * out.omega - p.speed) / p.speed
     return out, with_traction(contact, out, p, x_wheel, switch)
