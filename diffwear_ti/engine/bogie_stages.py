@@ -15,7 +15,7 @@ import taichi as ti
 
 from .bogie_frame import FRAMES, load_frame, store_frame, vehicle_advance, vehicle_free
 from .bogie_state import CONTACTS, WHEELS, contact_of, put_contact, put_wheel, wheel_driven, wheel_of
-from .contact_stage import contact_at, hertz_patch, with_traction
+from .contact_stage import contact_at, contact_point_at, hertz_patch, with_traction
 from .fatigue_stage import clear_section_rows, fatigue_stage
 from .layouts import CONTACT_ROW, WHEEL_STATE
 from .pressure_stage import no_modes
@@ -46,6 +46,17 @@ def wheel_places(
     compiler unrolls, wheel k ``k`` axle spacings behind the leading wheel at ``x_lead``."""
     return [
         contact_at(rows, p.row, engine, x_lead - k * p.axle_spacing, n_elements) for k in ti.static(range(k_wheels))
+    ]
+
+
+@ti.func
+def wheel_points(
+    rows: ti.template(), p: Member, engine: ti.template(), x_lead: ti.f64, n_elements: ti.i32, k_wheels: ti.template()
+):
+    """Each wheel's track element and shape functions alone (contact_point_at), as wheel_places places them."""
+    return [
+        contact_point_at(rows, p.row, engine, x_lead - k * p.axle_spacing, n_elements)
+        for k in ti.static(range(k_wheels))
     ]
 
 
@@ -170,7 +181,7 @@ def free_mode(
     col: ti.i32,
     j: ti.i32,
     track: ti.template(),
-    places: ti.template(),
+    points: ti.template(),
     w_free,
     compliance,
     k_wheels: ti.template(),
@@ -186,7 +197,7 @@ def free_mode(
     c1r, c1i = coef[c + MODE_COEF.c1_re], coef[c + MODE_COEF.c1_im]
     pr, pi_ = ti.Vector.zero(ti.f64, k_wheels), ti.Vector.zero(ti.f64, k_wheels)
     for k in ti.static(range(k_wheels)):
-        _, _, e, shape = places[k]
+        e, shape = points[k]
         pr[k], pi_[k] = mode_shape_ti(phi, e, n_modes, j, shape)
         w_free[k] += weight * (pr[k] * zr - pi_[k] * zi)
     for k in ti.static(range(k_wheels)):
@@ -202,16 +213,16 @@ def free_mode(
 
 @ti.func
 def point_compliance(
-    members: ti.template(), track: ti.template(), places: ti.template(), compliance, k_wheels: ti.template()
+    members: ti.template(), track: ti.template(), points: ti.template(), compliance, k_wheels: ti.template()
 ):
     """The step compliance completed: each point's own from the compliance blocks (its modes' and its residual),
     the residual's cross term between the points added, and the lower triangle mirrored."""
     n_elements = track.residual_blocks.shape[0]
     for a in ti.static(range(k_wheels)):
-        _, _, e, shape = places[a]
+        e, shape = points[a]
         compliance[a, a] = quadratic_form_ti(track.compliance_blocks, e, shape)
         for b in ti.static(range(a + 1, k_wheels)):
-            compliance[a, b] += residual_cross_ti(members, e, shape, places[b][2], places[b][3], n_elements)
+            compliance[a, b] += residual_cross_ti(members, e, shape, points[b][0], points[b][1], n_elements)
         for b in ti.static(range(a)):
             compliance[a, b] = compliance[b, a]
     return compliance
@@ -224,20 +235,20 @@ def bogie_free_response(
     m: ti.i32,
     members: ti.template(),
     track: ti.template(),
-    places: ti.template(),
+    points: ti.template(),
     k_wheels: ti.template(),
 ):
     """Each wheel's rail deflection without the step's forces (ModalBasis.free_deflection at each point) and the
     track's K x K step compliance: the modes' Re sum weight c1 phi(x_j) phi(x_k) and the residual's cross term
-    between the points, each point's own from the compliance blocks (its modes' and its residual). Each wheel's
-    phi_j is kept in the modal table for bogie_advance_modes."""
+    between the points (``points``: wheel_points), each point's own from the compliance blocks (its modes' and
+    its residual). Each wheel's phi_j is kept in the modal table for bogie_advance_modes."""
     n_modes = track.step_coefficients.shape[0] // MODE_COEF.count
     w_free = ti.Vector.zero(ti.f64, k_wheels)
     compliance = ti.Matrix.zero(ti.f64, k_wheels, k_wheels)
     for j in range(n_modes):
         z = m * strides.member + j * strides.mode
-        w_free, compliance = free_mode(modal, z, strides.column, j, track, places, w_free, compliance, k_wheels)
-    return w_free, point_compliance(members, track, places, compliance, k_wheels)
+        w_free, compliance = free_mode(modal, z, strides.column, j, track, points, w_free, compliance, k_wheels)
+    return w_free, point_compliance(members, track, points, compliance, k_wheels)
 
 
 @ti.func
@@ -267,20 +278,21 @@ def bogie_advance_modes(
     members: ti.template(),
     track: ti.template(),
     forces,
-    next_places: ti.template(),
+    next_points: ti.template(),
     k_wheels: ti.template(),
 ):
     """zeta_j <- e_j zeta_j + c2_j sum_k phi_j(x_k) F_k (ModalBasis.advance of every wheel's force), and in the same
-    pass over the modes the next step's bogie_free_response at ``next_places``, which it returns: one pass where
-    two would read every mode's state and coefficients twice (the same arithmetic, in the same order)."""
+    pass over the modes the next step's bogie_free_response at ``next_points`` (wheel_points), which it returns:
+    one pass where two would read every mode's state and coefficients twice (the same arithmetic, in the same
+    order)."""
     n_modes = track.step_coefficients.shape[0] // MODE_COEF.count
     w_free = ti.Vector.zero(ti.f64, k_wheels)
     compliance = ti.Matrix.zero(ti.f64, k_wheels, k_wheels)
     for j in range(n_modes):
         z = m * strides.member + j * strides.mode
         advance_mode(modal, z, strides.column, j, track, forces, k_wheels)
-        w_free, compliance = free_mode(modal, z, strides.column, j, track, next_places, w_free, compliance, k_wheels)
-    return w_free, point_compliance(members, track, next_places, compliance, k_wheels)
+        w_free, compliance = free_mode(modal, z, strides.column, j, track, next_points, w_free, compliance, k_wheels)
+    return w_free, point_compliance(members, track, next_points, compliance, k_wheels)
 
 
 @ti.func
@@ -455,8 +467,8 @@ def bogie_passage(
                 )
     ext = no_extremes()
     n_elements = track.residual_blocks.shape[0]
-    first_places = wheel_places(rows, p, engine, p.x_start + (p.first_step + 1) * dt * p.speed, n_elements, k_wheels)
-    w_free, compliance = bogie_free_response(out.modal_state, strides, m, members, track, first_places, k_wheels)
+    first_points = wheel_points(rows, p, engine, p.x_start + (p.first_step + 1) * dt * p.speed, n_elements, k_wheels)
+    w_free, compliance = bogie_free_response(out.modal_state, strides, m, members, track, first_points, k_wheels)
     for n in range(p.first_step, p.n_steps):
         for k in ti.static(range(k_wheels)):
             if wheel_driven(p, k):
@@ -468,9 +480,9 @@ def bogie_passage(
             wheels, p, x_lead, places, w_free, compliance, z_free, wheel_compliance, switch
         )
         wheels, frame = vehicle_advance(wheels, stepped, frame, z_free, q_free, p, m, members, dt, switch)
-        next_places = wheel_places(rows, p, engine, p.x_start + (n + 2) * dt * p.speed, n_elements, k_wheels)
+        next_points = wheel_points(rows, p, engine, p.x_start + (n + 2) * dt * p.speed, n_elements, k_wheels)
         w_free, compliance = bogie_advance_modes(
-            out.modal_state, strides, m, members, track, wheels.force, next_places, k_wheels
+            out.modal_state, strides, m, members, track, wheels.force, next_points, k_wheels
         )
         ext = wheels_on_the_section(ext, wheels, contacts, p, m, x_lead, out, tables, section, switch)
         record_wheels(wheels, contacts, p, m, n, x_lead, out, counts, switch)

@@ -31,6 +31,20 @@ def contact_at(rows: ti.template(), row_index: ti.i32, engine: ti.template(), x_
 
 
 @ti.func
+def contact_point_at(
+    rows: ti.template(), row_index: ti.i32, engine: ti.template(), x_wheel: ti.f64, n_elements: ti.i32
+):
+    """contact_at's track element and shape functions alone (under the contact point x_wheel + S), where a stage
+    needs no more of the row: the next step's free response."""
+    shift = section_grid.row_channel_ti(
+        rows, row_index, engine[ENGINE.row_x0_m], engine[ENGINE.row_dx_m], x_wheel, CONTACT_ROW.shift_m
+    )
+    return deflection_shape_ti(
+        x_wheel + shift, engine[ENGINE.element_length_m], n_elements, engine[ENGINE.shear_parameter]
+    )
+
+
+@ti.func
 def free_mode(
     modal: ti.template(), z: ti.i32, col: ti.i32, j: ti.i32, phi: ti.template(), coef: ti.template(), e: ti.i32, shape
 ) -> ti.f64:

@@ -69,7 +69,7 @@ do not depend on the thread count or on the other members.
 import taichi as ti
 
 from .bogie_stages import bogie_passage
-from .contact_stage import advance_then_free_response, contact_at, free_response
+from .contact_stage import advance_then_free_response, contact_point_at, free_response
 from .fatigue_stage import clear_section_rows, fatigue_stage
 from .pressure_stage import pressure_step
 from .stages import (
@@ -126,14 +126,14 @@ def member_passage(
             write_record(records, m, p.first_step // record_every, x_first, wheel, contact, 0.0)
     ext = no_extremes()
     n_elements = track.residual_blocks.shape[0]
-    _, _, e, shape = contact_at(rows, p.row, engine, p.x_start + (p.first_step + 1) * dt * p.speed, n_elements)
+    e, shape = contact_point_at(rows, p.row, engine, p.x_start + (p.first_step + 1) * dt * p.speed, n_elements)
     w_free = free_response(out.modal_state, strides, m, track.mode_shapes, track.step_coefficients, e, shape)
     for n in range(p.first_step, p.n_steps):
         if p.driven:
             wheel.omega = rotate(wheel, p, contact, dt)
         x_wheel = p.x_start + (n + 1) * dt * p.speed
         wheel, contact = wheel_rail_step(wheel, w_free, p, x_wheel, rows, track, tables, switch)
-        _, _, e_next, shape_next = contact_at(rows, p.row, engine, p.x_start + (n + 2) * dt * p.speed, n_elements)
+        e_next, shape_next = contact_point_at(rows, p.row, engine, p.x_start + (n + 2) * dt * p.speed, n_elements)
         w_free = advance_then_free_response(out.modal_state, strides, m, track, wheel.force, e_next, shape_next)
         contact, modes = pressure_step(contact, p, x_wheel, rows, tables, switch)
         if x_wheel >= engine[ENGINE.section_start_m]:

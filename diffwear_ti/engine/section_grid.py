@@ -159,12 +159,24 @@ def row_values(row, x0_m, dx_m, x_m):
 
 
 @ti.func
-def row_values_ti(rows: ti.template(), r: ti.i32, x0: ti.f64, dx: ti.f64, x: ti.f64):
-    """Twin of :func:`row_values`: the stepped channels of row r at wheel position x, as a vector."""
-    n = rows.shape[2]
+def row_position_ti(x0: ti.f64, dx: ti.f64, n: ti.i32, x: ti.f64):
+    """Twin of :func:`row_position`."""
     t = ti.min(ti.max((x - x0) / dx, 0.0), n - 1.0)
     i = ti.min(ti.cast(ti.floor(t), ti.i32), n - 2)
-    w = t - i
+    return i, t - i
+
+
+@ti.func
+def row_channel_ti(rows: ti.template(), r: ti.i32, x0: ti.f64, dx: ti.f64, x: ti.f64, channel: ti.template()):
+    """One stepped channel of row r at wheel position x, as :func:`row_values_ti` gives it."""
+    i, w = row_position_ti(x0, dx, rows.shape[2], x)
+    return rows[r, channel, i] * (1.0 - w) + rows[r, channel, i + 1] * w
+
+
+@ti.func
+def row_values_ti(rows: ti.template(), r: ti.i32, x0: ti.f64, dx: ti.f64, x: ti.f64):
+    """Twin of :func:`row_values`: the stepped channels of row r at wheel position x, as a vector."""
+    i, w = row_position_ti(x0, dx, rows.shape[2], x)
     out = ti.Vector([0.0] * STEPPED_CHANNELS)
     for c in ti.static(range(STEPPED_CHANNELS)):
         out[c] = rows[r, c, i] * (1.0 - w) + rows[r, c, i + 1] * w
