@@ -15,7 +15,17 @@ import taichi as ti
 
 from .bogie_frame import FRAMES, load_frame, store_frame, vehicle_advance, vehicle_free
 from .bogie_modes import bogie_advance_modes, bogie_free_response, residual_cross_ti, wheel_places, wheel_points
-from .bogie_state import CONTACTS, WHEELS, contact_of, put_contact, put_wheel, wheel_driven, wheel_of
+from .bogie_state import (
+    CONTACTS,
+    WHEELS,
+    contact_of,
+    put_contact,
+    put_wheel,
+    select_contact,
+    select_wheel,
+    wheel_driven,
+    wheel_of,
+)
 from .contact_stage import hertz_patch, with_traction
 from .fatigue_stage import clear_section_rows, fatigue_stage
 from .layouts import CONTACT_ROW, WHEEL_STATE
@@ -231,8 +241,8 @@ def wheels_on_the_section(
     """After a step, each wheel at its own place (``x_lead`` less its offset): the section's extremes, its wear and
     its fatigue; the member's extremes so far."""
     engine = ti.static(tables.engine_scalars)
-    for k in ti.static(range(switch.axles)):
-        wheel, contact = wheel_of(wheels, k), contact_of(contacts, k)
+    for k in range(switch.axles):
+        wheel, contact = select_wheel(wheels, k, switch.axles), select_contact(contacts, k, switch.axles)
         x_wheel = x_lead - k * p.axle_spacing
         if x_wheel >= engine[ENGINE.section_start_m]:
             ext = section_stage(ext, wheel, contact, p, tables, section, switch)
@@ -258,8 +268,8 @@ def record_wheels(
     """After step n, each wheel's record (row m K + k) where the step is a recorded one."""
     if ti.static(switch.recording):
         if (n + 1) % counts.record_interval == 0:
-            for k in ti.static(range(switch.axles)):
-                wheel, contact = wheel_of(wheels, k), contact_of(contacts, k)
+            for k in range(switch.axles):
+                wheel, contact = select_wheel(wheels, k, switch.axles), select_contact(contacts, k, switch.axles)
                 x_wheel = x_lead - k * p.axle_spacing
                 row = (n + 1) // counts.record_interval
                 write_record(

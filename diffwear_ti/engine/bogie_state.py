@@ -90,3 +90,24 @@ def put_contact(contacts: ti.template(), k: ti.template(), contact: StepContact)
 def wheel_driven(p: Member, k: ti.template()) -> ti.i32:
     """Whether wheel k turns by the traction mode's torque or power (a driven axle of a driven vehicle)."""
     return p.driven and (p.driven_axle_mask >> k) & 1
+
+
+@ti.func
+def select_wheel(wheels: ti.template(), k: ti.i32, k_wheels: ti.template()) -> Wheel:
+    """Wheel k's state for a runtime k (a loop over the wheels that the compiler keeps a loop, so that the stages
+    it calls compile once, not K times): the K wheels' values copied where k names them."""
+    wheel = wheel_of(wheels, 0)
+    for j in ti.static(range(1, k_wheels)):
+        if k == j:
+            wheel = wheel_of(wheels, j)
+    return wheel
+
+
+@ti.func
+def select_contact(contacts: ti.template(), k: ti.i32, k_wheels: ti.template()) -> StepContact:
+    """Wheel k's step contact for a runtime k, as select_wheel."""
+    contact = contact_of(contacts, 0)
+    for j in ti.static(range(1, k_wheels)):
+        if k == j:
+            contact = contact_of(contacts, j)
+    return contact
