@@ -58,6 +58,10 @@ def init_taichi(arch: str = "cpu", threads: int | None = None, debug: bool = Fal
     remember_source_positions()
 
     kwargs = {"default_fp": ti.f64, "default_ip": ti.i32, "fast_math": False, "debug": debug, "log_level": ti.WARN}
+    # Taichi's own control-flow-graph passes (store-to-load forwarding, dead stores) scale worse than linearly with
+    # a kernel's size: they were 2/3 of a 3-axle bogie kernel's 25 s compile. LLVM's optimiser does the same work on
+    # the lowered code in a fraction of the time; the kernels run as fast, and bit-identically (studies/same_bits.py).
+    kwargs["cfg_optimization"] = False
     if threads is not None:
         kwargs["cpu_max_num_threads"] = threads
     if arch == "cpu":
