@@ -2,6 +2,7 @@
 (run-in plus the 1 m wear section) at 1, 10, 100 and 1000 members, against the float64 reference.
 
     python studies/bench_dynamics.py [--arch cpu|cuda|auto] [--threads N] [--reference-passages K] [--axles K]
+        [--repeats R]
 
 With ``--axles`` 2 or 3 each member is a bogie of that many wheels ``--axle-spacing-m`` apart on one rail, on half
 a frame (``--suspension bogie``, the frame at its defaults) or independent; its passage runs until the last wheel
@@ -9,7 +10,8 @@ has gone as far as the leading one. The single wheel's rate is measured beside i
 ``axles=K wall_per_passage_vs_single=<r> whole_passages=<w>`` is the bogie member's cost per passage over the
 single wheel's, from the shared run-in (where the bogie still runs its spacing past the section) and whole.
 
-Compile time is shown apart (the first launch of the kernel). The last line reads
+Each rate is the fastest of ``--repeats`` launches (3). Compile time is shown apart (the first launch of the
+kernel). The last line reads
 ``members=1000 passages_per_s=<x> reference_passages_per_s=<y> compile_s=<z>``.
 """
 
@@ -23,19 +25,23 @@ import numpy as np
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 
 
-def rates(engine, members, rows, counts, share_run_in=None):
-    """{n: passages per second} of n copies of the first member, each timed after a launch that warms its buffers
-    (``share_run_in``: the engine's default, from the shared run-in; False: the whole passage)."""
+def rates(engine, members, rows, counts, share_run_in=None, repeats=3):
+    """{n: passages per second} of n copies of the first member: the fastest of ``repeats`` launches, each timed
+    after a launch that warms its buffers (on a shared machine one launch moves by a factor of two with the load;
+    the fastest is the kernel's cost). ``share_run_in``: the engine's default, from the shared run-in; False: the
+    whole passage."""
     rate = {}
     for n in counts:
         many = np.repeat(members, n, axis=0)
         engine.run(many, rows, record=False, share_run_in=share_run_in)  # warm the buffers of this size
-        t0 = time.perf_counter()
-        engine.run(many, rows, record=False, share_run_in=share_run_in)
-        wall = time.perf_counter() - t0
-        rate[n] = n / wall
+        walls = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            engine.run(many, rows, record=False, share_run_in=share_run_in)
+            walls.append(time.perf_counter() - t0)
+        rate[n] = n / min(walls)
         print(
-            f"members={n:5d} wall_s={wall:.3f} passages_per_s={rate[n]:.1f}"
+            f"members={n:5d} wall_s={min(walls):.3f} passages_per_s={rate[n]:.1f}"
             + (" (whole passages)" if share_run_in is False else "")
         )
     return rate
@@ -50,6 +56,7 @@ def main():
     parser.add_argument("--axles", type=int, default=1, choices=(1, 2, 3))
     parser.add_argument("--axle-spacing-m", type=float, default=2.5)
     parser.add_argument("--suspension", default="bogie", choices=("bogie", "independent"))
+    parser.add_argument("--repeats", type=int, default=3, help="launches timed per figure, the fastest kept")
     args = parser.parse_args()
 
     from diffwear_ti.engine.backend import init_taichi
@@ -73,7 +80,7 @@ def main():
     t0 = time.perf_counter()
     engine.run(members, rows, record=False)  # first launch: compiles
     compile_s = time.perf_counter() - t0
-    rate = rates(engine, members, rows, args.members)
+    rate = rates(engine, members, rows, args.members, repeats=args.repeats)
     if args.axles > 1:
         bogie = dataclasses.replace(
             veh, axles=args.axles, axle_spacing_m=args.axle_spacing_m, suspension=args.suspension
@@ -86,9 +93,11 @@ def main():
             f"axles={args.axles} compile_s={time.perf_counter() - t0:.2f} "
             f"steps_per_passage={int(bogies[0, layouts.MEMBER.n_steps])}"
         )
-        bogie_rate = rates(engine, bogies, rows, args.members)
+        bogie_rate = rates(engine, bogies, rows, args.members, repeats=args.repeats)
         # the whole passages too: from the shared run-in the bogie runs its spacing further past the section
-        whole, whole_bogie = (rates(engine, m, rows, args.members, share_run_in=False) for m in (members, bogies))
+        whole, whole_bogie = (
+            rates(engine, m, rows, args.members, share_run_in=False, repeats=args.repeats) for m in (members, bogies)
+        )
         for n in args.members:
             print(
                 f"members={n:5d} axles={args.axles} wall_per_passage_vs_single={rate[n] / bogie_rate[n]:.2f} "
