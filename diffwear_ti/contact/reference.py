@@ -38,18 +38,23 @@ class NewmarkTrack:
     factored once (banded Cholesky), each step one solve for the free response and one for the unit load."""
 
     def __init__(self, track: TrackModel, dt_s):
-        from scipy.linalg import cholesky_banded
+        from scipy.linalg import cholesky_banded, get_lapack_funcs
         from scipy.sparse import csr_matrix
 
         self.h = h = dt_s
         k_eff = track.K + (2.0 / h) * track.C + (4.0 / h**2) * track.M
         self.factor = cholesky_banded(_banded_upper(k_eff, _bandwidth(k_eff)), lower=False)
+        (self.banded_solve,) = get_lapack_funcs(("pbtrs",), (self.factor,))
         self.M, self.C = csr_matrix(track.M), csr_matrix(track.C)
 
     def solve(self, b):
-        from scipy.linalg import cho_solve_banded
-
-        return cho_solve_banded((self.factor, False), b)
+        """K_eff^-1 b by the factor: LAPACK's pbtrs, the call scipy.linalg.cho_solve_banded makes (the same bits),
+        without its checks of the inputs at every one of a passage's tens of thousands of solves (the factor is
+        this object's own, b a float64 vector of the track's)."""
+        x, info = self.banded_solve(self.factor, np.asarray(b, dtype=np.float64), lower=0)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"banded solve failed (LAPACK pbtrs info={info})")
+        return x
 
     def free_and_unit(self, u, vel, acc, f_unit):
         """The displacements after the step without the contact force, and under a unit contact force."""
