@@ -342,17 +342,17 @@ def stage_kernels(taichi_cpu):
                 engine[engine_state.ENGINE.shear_parameter],
             )
             out[m, 2] = contact_stage.free_response(modal, strides, m, phi, coef, e, shape)
-            contact_stage.advance_modes(modal, strides, m, coef, probe[m, 1])
-            # then the fused pass: a second step's advance under probe 3's force, at probe 0's point, and the free
-            # response at probe 2's point
+            # the kernel's one pass over the modes a step, twice: the advance under probe 1's force at probe 0's
+            # point with the free response at the same point, then under probe 3's force with the free response
+            # at probe 2's point
+            out[m, 3] = contact_stage.advance_then_free_response(modal, strides, m, track_tables, probe[m, 1], e, shape)
             e_next, shape_next = beam.deflection_shape_ti(
                 probe[m, 2],
                 engine[engine_state.ENGINE.element_length_m],
                 residual.shape[0],
                 engine[engine_state.ENGINE.shear_parameter],
             )
-            _ = contact_stage.free_response(modal, strides, m, phi, coef, e, shape)
-            out[m, 3] = contact_stage.advance_then_free_response(
+            out[m, 4] = contact_stage.advance_then_free_response(
                 modal, strides, m, track_tables, probe[m, 3], e_next, shape_next
             )
 
@@ -388,10 +388,10 @@ def stage_kernels(taichi_cpu):
 
 @pytest.mark.parametrize("member_fastest", [False, True], ids=["cpu_layout", "gpu_layout"])
 def test_modal_stages_twins(engine, paper, stage_kernels, member_fastest):
-    """start (static equilibrium and approach), free_response and advance_modes against ModalBasis's NumPy twins
-    and Hertz, with the modal table in either layout (dynamics.modal_strides: a member's modes together, or
-    members side by side); then advance_then_free_response, the kernel's one pass over the modes a step, against
-    ModalBasis.advance followed by ModalBasis.free_deflection at the next point."""
+    """start (static equilibrium and approach) and free_response against ModalBasis's NumPy twins and Hertz, with
+    the modal table in either layout (dynamics.modal_strides: a member's modes together, or members side by side);
+    then advance_then_free_response, the kernel's one pass over the modes a step, twice, against ModalBasis.advance
+    followed by ModalBasis.free_deflection at the next point."""
     from diffwear_ti.engine.state import MODAL_STATE, KernelState, modal_index
 
     n = 6
@@ -410,7 +410,7 @@ def test_modal_stages_twins(engine, paper, stage_kernels, member_fastest):
     )
     n_modes = engine.basis.n_modes
     modal = np.zeros(n * n_modes * MODAL_STATE.count)
-    out = np.zeros((n, 4))
+    out = np.zeros((n, 5))
     empty = np.zeros(1)
     kernel_state = KernelState(
         modal_state=modal,
@@ -447,10 +447,11 @@ def test_modal_stages_twins(engine, paper, stage_kernels, member_fastest):
         assert out[m, 0] == pytest.approx(track.rail_deflection(track.static_deflection(x0, p0), x0), rel=1e-9)
         assert close(out[m, 2], basis.free_deflection(zeta0, probe[m, 0]), rel=1e-10)
         zeta1 = basis.advance(zeta0, probe[m, 0], probe[m, 1], dt)
+        assert close(out[m, 3], basis.free_deflection(zeta1, probe[m, 0]), rel=1e-10)
         zeta2 = basis.advance(zeta1, probe[m, 0], probe[m, 3], dt)
         assert close(after[m, :, MODAL_STATE.zeta_re], zeta2.real, rel=1e-10)
         assert close(after[m, :, MODAL_STATE.zeta_im], zeta2.imag, rel=1e-10)
-        assert close(out[m, 3], basis.free_deflection(zeta2, probe[m, 2]), rel=1e-10)
+        assert close(out[m, 4], basis.free_deflection(zeta2, probe[m, 2]), rel=1e-10)
 
 
 def test_step_compliance_form_equals_the_modal_sum(engine, stage_kernels):

@@ -63,7 +63,8 @@ def free_mode(
 def free_response(
     modal: ti.template(), strides: ModalStrides, m: ti.i32, phi: ti.template(), coef: ti.template(), e: ti.i32, shape
 ) -> ti.f64:
-    """sum_j weight_j Re(phi_j(x) zeta_j) (ModalBasis.free_deflection); keeps phi_j(x) for advance_modes."""
+    """sum_j weight_j Re(phi_j(x) zeta_j) (ModalBasis.free_deflection); keeps phi_j(x) for the modes' advance
+    (advance_then_free_response)."""
     n_modes = coef.shape[0] // MODE_COEF.count
     w_free = 0.0
     for j in range(n_modes):
@@ -85,20 +86,13 @@ def advance_mode(modal: ti.template(), z: ti.i32, col: ti.i32, j: ti.i32, coef: 
 
 
 @ti.func
-def advance_modes(modal: ti.template(), strides: ModalStrides, m: ti.i32, coef: ti.template(), force: ti.f64):
-    """zeta_j <- e_j zeta_j + c2_j phi_j(x) F (ModalBasis.advance), phi_j(x) from free_response."""
-    n_modes = coef.shape[0] // MODE_COEF.count
-    for j in range(n_modes):
-        advance_mode(modal, m * strides.member + j * strides.mode, strides.column, j, coef, force)
-
-
-@ti.func
 def advance_then_free_response(
     modal: ti.template(), strides: ModalStrides, m: ti.i32, track: ti.template(), force: ti.f64, e: ti.i32, shape
 ) -> ti.f64:
-    """advance_modes under the step's force and, in the same pass over the modes, free_response at the next step's
-    point (element ``e``, its shape functions), which it returns: the same arithmetic in the same order as the two
-    passes, which read every mode's state and coefficients twice."""
+    """zeta_j <- e_j zeta_j + c2_j phi_j(x) F under the step's force (ModalBasis.advance, phi_j(x) as free_mode
+    kept it) and, in the same pass over the modes, free_response at the next step's point (element ``e``, its shape
+    functions), which it returns: the arithmetic of an advance pass then a free_response pass, in the same order,
+    without reading every mode's state and coefficients twice."""
     phi, coef = ti.static(track.mode_shapes, track.step_coefficients)
     n_modes = coef.shape[0] // MODE_COEF.count
     w_free = 0.0

@@ -47,7 +47,7 @@ MODAL_STATE = Layout(
     [
         ("zeta_re", "m s", "Re of the mode's state zeta"),
         ("zeta_im", "m s", "Im"),
-        ("shape_re", "-", "Re of the mode's deflection at this step's contact point (kept for advance_modes)"),
+        ("shape_re", "-", "Re of the mode's deflection at this step's contact point (kept for the modes' advance)"),
         ("shape_im", "-", "Im"),
     ],
 )
