@@ -341,10 +341,13 @@ def deposit_ti(
     travel: ti.f64,
 ):
     """Twin of :func:`deposit` for one volume, into the n points of ``wear`` from ``row_start`` (a flat table
-    of rows)."""
+    of rows). The row is its member's alone, so each point is read and written back, not added to atomically:
+    Taichi compiles ``+=`` on a table to an atomic add (a compare-and-swap loop on the CPU), which gives the same
+    sum here at several times the cost."""
     t_lo, t_hi = (position - travel - x0) / dx, (position - x0) / dx
     depth = volume / travel
     j_lo = ti.max(ti.cast(ti.floor(t_lo), ti.i32), 0)
     j_hi = ti.min(ti.cast(ti.floor(t_hi), ti.i32) + 1, n - 1)
     for j in range(j_lo, j_hi + 1):
-        wear[row_start + j] += depth * (hat_antiderivative_ti(t_hi - j) - hat_antiderivative_ti(t_lo - j))
+        share = depth * (hat_antiderivative_ti(t_hi - j) - hat_antiderivative_ti(t_lo - j))
+        wear[row_start + j] = wear[row_start + j] + share
