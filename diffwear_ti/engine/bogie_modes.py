@@ -8,8 +8,8 @@ the same pass as the next step's free response (bogie_advance_modes: ModalBasis.
 import taichi as ti
 
 from .contact_stage import contact_at, contact_point_at
-from .state import MODAL_STATE, Member, ModalStrides, shape_column
-from .track import MODE_COEF, mode_shape_ti, quadratic_form_ti
+from .state import MODAL_STATE, Member, ModalStrides, modal_slot, shape_column
+from .track import MODE_COEF, coefficient_slot, mode_shape_ti, quadratic_form_ti
 
 
 @ti.func
@@ -53,7 +53,7 @@ def residual_cross_ti(members: ti.template(), e_a: ti.i32, shape_a, e_b: ti.i32,
 @ti.func
 def free_mode(
     modal: ti.template(),
-    z: ti.i32,
+    z: ti.i64,
     col: ti.i32,
     j: ti.i32,
     track: ti.template(),
@@ -67,7 +67,7 @@ def free_mode(
     ``compliance``."""
     phi, coef = ti.static(track.mode_shapes, track.step_coefficients)
     n_modes = coef.shape[0] // MODE_COEF.count
-    c = j * MODE_COEF.count
+    c = coefficient_slot(j)
     zr, zi = modal[z + MODAL_STATE.zeta_re * col], modal[z + MODAL_STATE.zeta_im * col]
     weight = coef[c + MODE_COEF.weight]
     c1r, c1i = coef[c + MODE_COEF.c1_re], coef[c + MODE_COEF.c1_im]
@@ -122,18 +122,18 @@ def bogie_free_response(
     w_free = ti.Vector.zero(ti.f64, k_wheels)
     compliance = ti.Matrix.zero(ti.f64, k_wheels, k_wheels)
     for j in range(n_modes):
-        z = m * strides.member + j * strides.mode
+        z = modal_slot(strides, m, j)
         w_free, compliance = free_mode(modal, z, strides.column, j, track, points, w_free, compliance, k_wheels)
     return w_free, point_compliance(members, track, points, compliance, k_wheels)
 
 
 @ti.func
 def advance_mode(
-    modal: ti.template(), z: ti.i32, col: ti.i32, j: ti.i32, track: ti.template(), forces, k_wheels: ti.template()
+    modal: ti.template(), z: ti.i64, col: ti.i32, j: ti.i32, track: ti.template(), forces, k_wheels: ti.template()
 ):
     """Mode j's state (at ``z``) advanced under every wheel's force, each wheel's phi_j as free_mode kept it."""
     coef = ti.static(track.step_coefficients)
-    c = j * MODE_COEF.count
+    c = coefficient_slot(j)
     load_r = modal[z + MODAL_STATE.shape_re * col] * forces[0]
     load_i = modal[z + MODAL_STATE.shape_im * col] * forces[0]
     for k in ti.static(range(1, k_wheels)):
@@ -165,7 +165,7 @@ def bogie_advance_modes(
     w_free = ti.Vector.zero(ti.f64, k_wheels)
     compliance = ti.Matrix.zero(ti.f64, k_wheels, k_wheels)
     for j in range(n_modes):
-        z = m * strides.member + j * strides.mode
+        z = modal_slot(strides, m, j)
         advance_mode(modal, z, strides.column, j, track, forces, k_wheels)
         w_free, compliance = free_mode(modal, z, strides.column, j, track, next_points, w_free, compliance, k_wheels)
     return w_free, point_compliance(members, track, next_points, compliance, k_wheels)

@@ -41,8 +41,8 @@ from .stages import (
     wear_stage,
     write_record,
 )
-from .state import ENGINE, MODAL_STATE, Extremes, Member, ModalStrides, Wheel, member_of
-from .track import MODE_COEF, mode_shape_ti, quadratic_form_ti
+from .state import ENGINE, MODAL_STATE, Extremes, Member, ModalStrides, Wheel, member_of, modal_slot
+from .track import MODE_COEF, coefficient_slot, mode_shape_ti, quadratic_form_ti
 from .wheel_contact import CONTACT_NEWTON_ITERATIONS, CONTACT_TOLERANCE, solve_contact_force_ti
 
 GAUSS_SEIDEL_SWEEPS = 200
@@ -69,8 +69,8 @@ def bogie_static_start(
     n_elements = residual.shape[0]
     w_rail = ti.Vector.zero(ti.f64, k_wheels)
     for j in range(n_modes):
-        c = j * MODE_COEF.count
-        z = m * strides.member + j * strides.mode
+        c = coefficient_slot(j)
+        z = modal_slot(strides, m, j)
         pr, pi_ = ti.Vector.zero(ti.f64, k_wheels), ti.Vector.zero(ti.f64, k_wheels)
         eta_r, eta_i, start_r, start_i = 0.0, 0.0, 0.0, 0.0
         dr, di = coef[c + MODE_COEF.start_re], coef[c + MODE_COEF.start_im]

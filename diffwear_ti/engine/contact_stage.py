@@ -12,8 +12,8 @@ from ..physics.hertz import kalker_c11_ti
 from . import section_grid, wheel_contact
 from .beam import deflection_shape_ti
 from .layouts import CONTACT_ROW
-from .state import ENGINE, MODAL_STATE, Member, ModalStrides, StepContact, Wheel
-from .track import MODE_COEF, mode_shape_ti
+from .state import ENGINE, MODAL_STATE, Member, ModalStrides, StepContact, Wheel, modal_slot
+from .track import MODE_COEF, coefficient_slot, mode_shape_ti
 
 # ---------------------------------------------------------------- stages
 
@@ -46,7 +46,7 @@ def contact_point_at(
 
 @ti.func
 def free_mode(
-    modal: ti.template(), z: ti.i32, col: ti.i32, j: ti.i32, phi: ti.template(), coef: ti.template(), e: ti.i32, shape
+    modal: ti.template(), z: ti.i64, col: ti.i32, j: ti.i32, phi: ti.template(), coef: ti.template(), e: ti.i32, shape
 ) -> ti.f64:
     """Mode j's term of free_response (its state at ``z``): weight_j Re(phi_j(x) zeta_j); keeps phi_j(x) for
     the mode's advance."""
@@ -54,7 +54,7 @@ def free_mode(
     pr, pi_ = mode_shape_ti(phi, e, n_modes, j, shape)
     modal[z + MODAL_STATE.shape_re * col] = pr
     modal[z + MODAL_STATE.shape_im * col] = pi_
-    return coef[j * MODE_COEF.count + MODE_COEF.weight] * (
+    return coef[coefficient_slot(j) + MODE_COEF.weight] * (
         pr * modal[z + MODAL_STATE.zeta_re * col] - pi_ * modal[z + MODAL_STATE.zeta_im * col]
     )
 
@@ -68,15 +68,15 @@ def free_response(
     n_modes = coef.shape[0] // MODE_COEF.count
     w_free = 0.0
     for j in range(n_modes):
-        w_free += free_mode(modal, m * strides.member + j * strides.mode, strides.column, j, phi, coef, e, shape)
+        w_free += free_mode(modal, modal_slot(strides, m, j), strides.column, j, phi, coef, e, shape)
     return w_free
 
 
 @ti.func
-def advance_mode(modal: ti.template(), z: ti.i32, col: ti.i32, j: ti.i32, coef: ti.template(), force: ti.f64):
+def advance_mode(modal: ti.template(), z: ti.i64, col: ti.i32, j: ti.i32, coef: ti.template(), force: ti.f64):
     """Mode j's state (at ``z``) after the step: zeta_j <- e_j zeta_j + c2_j phi_j(x) F, phi_j(x) as free_mode
     kept it."""
-    c = j * MODE_COEF.count
+    c = coefficient_slot(j)
     pr, pi_ = modal[z + MODAL_STATE.shape_re * col], modal[z + MODAL_STATE.shape_im * col]
     zr, zi = modal[z + MODAL_STATE.zeta_re * col], modal[z + MODAL_STATE.zeta_im * col]
     er, ei = coef[c + MODE_COEF.e_re], coef[c + MODE_COEF.e_im]
@@ -97,7 +97,7 @@ def advance_then_free_response(
     n_modes = coef.shape[0] // MODE_COEF.count
     w_free = 0.0
     for j in range(n_modes):
-        z = m * strides.member + j * strides.mode
+        z = modal_slot(strides, m, j)
         advance_mode(modal, z, strides.column, j, coef, force)
         w_free += free_mode(modal, z, strides.column, j, phi, coef, e, shape)
     return w_free

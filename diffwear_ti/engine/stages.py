@@ -42,8 +42,9 @@ from .state import (
     ModalStrides,
     StepContact,
     Wheel,
+    modal_slot,
 )
-from .track import MODE_COEF, mode_shape_ti, quadratic_form_ti
+from .track import MODE_COEF, coefficient_slot, mode_shape_ti, quadratic_form_ti
 
 # ---------------------------------------------------------------- stages
 
@@ -60,8 +61,8 @@ def static_start(
     w_rail = 0.0
     for j in range(n_modes):
         pr, pi_ = mode_shape_ti(phi, e, n_modes, j, shape)
-        c = j * MODE_COEF.count
-        z = m * strides.member + j * strides.mode
+        c = coefficient_slot(j)
+        z = modal_slot(strides, m, j)
         eta_r = (pr * coef[c + MODE_COEF.static_re] - pi_ * coef[c + MODE_COEF.static_im]) * p0
         eta_i = (pr * coef[c + MODE_COEF.static_im] + pi_ * coef[c + MODE_COEF.static_re]) * p0
         w_rail += coef[c + MODE_COEF.weight] * (pr * eta_r - pi_ * eta_i)

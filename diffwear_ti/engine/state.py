@@ -216,6 +216,14 @@ def modal_strides_ti(
 
 
 @ti.func
+def modal_slot(strides: ModalStrides, m: ti.i32, j: ti.i32) -> ti.i64:
+    """Where member m's mode j starts in the flat modal table (its columns are ``strides.column`` apart). In 64-bit
+    arithmetic: the compiler then folds each column's offset into the load's address, where 32-bit indices are
+    sign-extended one by one."""
+    return ti.cast(m, ti.i64) * strides.member + ti.cast(j, ti.i64) * strides.mode
+
+
+@ti.func
 def member_of(members: ti.template(), m: ti.i32) -> Member:
     """Member m's row of the ``MEMBER`` table, read once."""
     return Member(

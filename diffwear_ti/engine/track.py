@@ -79,6 +79,12 @@ MODE_COEF = Layout(
 )
 
 
+@ti.func
+def coefficient_slot(j: ti.i32) -> ti.i64:
+    """Where mode j's ``MODE_COEF`` row starts in the flat coefficient table (64-bit, as modal_slot)."""
+    return ti.cast(j, ti.i64) * MODE_COEF.count
+
+
 # per node and mode: the complex deflection and rotation of the mode (kernel data, flat: node, mode, column)
 NODAL_SHAPE = Layout(
     "nodal mode shape",
@@ -100,7 +106,7 @@ def nodal_shape_table(basis):
 def mode_shape_ti(phi: ti.template(), node: ti.i32, n_modes: ti.i32, j: ti.i32, shape):
     """Mode j's complex deflection (re, im) in the element starting at ``node``, from the flat
     ``NODAL_SHAPE`` table: the twin of :meth:`ModalBasis.shape_at`."""
-    a = (node * n_modes + j) * NODAL_SHAPE.count
+    a = (ti.cast(node, ti.i64) * n_modes + j) * NODAL_SHAPE.count  # 64-bit, as state.modal_slot
     b = a + n_modes * NODAL_SHAPE.count
     re = (
         shape[0] * phi[a + NODAL_SHAPE.w_re]
