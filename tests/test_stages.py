@@ -422,7 +422,7 @@ def test_modal_stages_twins(engine, paper, stage_kernels, member_fastest):
         fi_surface_table=empty,
         frame_state=np.zeros((1, 1)),
     )
-    switch = dataclasses.replace(engine.launcher.switches(False, False, False), member_fastest=member_fastest)
+    switch = dataclasses.replace(engine.launcher.switches(scaled=False), member_fastest=member_fastest)
     stage_kernels["modal_stages"](
         members, rows, engine.launcher.track_tables, kernel_state, engine.launcher.model_tables, probe, out, switch
     )

@@ -246,10 +246,10 @@ def wheels_on_the_section(
         x_wheel = x_lead - k * p.axle_spacing
         if x_wheel >= engine[ENGINE.section_start_m]:
             ext = section_stage(ext, wheel, contact, p, tables, section, switch)
-        if ti.static(switch.wear_on):
+        if section.wear_on != 0:
             wear_stage(out.wear_table, m, wheel, contact, p, x_wheel, tables, section, no_modes(), switch)
-        if ti.static(switch.fatigue):
-            fatigue_stage(out, m, wheel, contact, p, x_wheel, tables, section)
+            if ti.static(switch.fatigue):
+                fatigue_stage(out, m, wheel, contact, p, x_wheel, tables, section)
     return ext
 
 
@@ -266,7 +266,7 @@ def record_wheels(
     switch: ti.template(),
 ):
     """After step n, each wheel's record (row m K + k) where the step is a recorded one."""
-    if ti.static(switch.recording):
+    if counts.recording != 0:
         if (n + 1) % counts.record_interval == 0:
             for k in range(switch.axles):
                 wheel, contact = select_wheel(wheels, k, switch.axles), select_contact(contacts, k, switch.axles)
@@ -297,7 +297,7 @@ def bogie_first_step(
     engine, records = ti.static(tables.engine_scalars, out.record_table)
     dt, record_every = engine[ENGINE.dt_s], counts.record_interval
     p = member_of(members.table, m)
-    clear_section_rows(out, m, section.section_points, switch)
+    clear_section_rows(out, m, section, switch)
     wheels = bogie_start(p, m, rows, members, track, out, tables, strides, counts.start_from_state, k_wheels)
     frame = FRAMES[k_wheels]()
     frame.z0 = wheels.z  # the static equilibrium: the springs at their preloads
@@ -310,7 +310,7 @@ def bogie_first_step(
         x_wheel = x_first - k * p.axle_spacing
         contact = start_contact(p, wheel_of(wheels, k), rows, engine, x_wheel, switch)
         put_contact(contacts, k, contact)
-        if ti.static(switch.recording):
+        if counts.recording != 0:
             if p.first_step % record_every == 0:
                 write_record(
                     records, m * k_wheels + k, p.first_step // record_every, x_wheel, wheel_of(wheels, k), contact, 0.0

@@ -19,19 +19,20 @@ FI_ROWS = len(YIELD_LAWS)
 
 
 @ti.func
-def clear_section_rows(out: ti.template(), m: ti.i32, n_sec: ti.i32, switch: ti.template()):
-    """Member m's rows of the section grid in ``out`` (the kernel's state) before its passage: no wear, no damage,
-    no fatigue index reached (the fatigue rows exist only with the fatigue on, which the host turns on only with
-    the wear)."""
+def clear_section_rows(out: ti.template(), m: ti.i32, section: ti.template(), switch: ti.template()):
+    """Member m's rows of the section grid in ``out`` (the kernel's state) before its passage, where the launch
+    wears the section (``section``: the launch's SectionRows): no wear, no damage, no fatigue index reached (the
+    rows exist only where the launch wears, the fatigue's only with the fatigue on too)."""
     wear_rows, damage_rows, fi_rows = ti.static(out.wear_table, out.damage_table, out.fi_surface_table)
-    if ti.static(switch.wear_on):
+    n_sec = section.section_points
+    if section.wear_on != 0:
         for j in range(n_sec):
             wear_rows[m * n_sec + j] = 0.0
-    if ti.static(switch.fatigue):
-        for j in range(n_sec):
-            damage_rows[m * n_sec + j] = 0.0
-        for j in range(FI_ROWS * n_sec):
-            fi_rows[m * FI_ROWS * n_sec + j] = NOT_REACHED
+        if ti.static(switch.fatigue):
+            for j in range(n_sec):
+                damage_rows[m * n_sec + j] = 0.0
+            for j in range(FI_ROWS * n_sec):
+                fi_rows[m * FI_ROWS * n_sec + j] = NOT_REACHED
 
 
 @ti.func

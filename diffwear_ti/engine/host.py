@@ -151,9 +151,10 @@ class DynamicsEngine:
         arrays = self.launcher.arrays
         hardness_row, wear_row = hardness_hv.ravel(), wear_scale.ravel()
         variants = (arrays.upload_unchanged("hardness", hardness_row), arrays.upload_unchanged("wear_scale", wear_row))
-        variants += (n_sec,)
+        variants += (n_sec, wear_on)
         framed = bool(members[0, MEMBER.framed])
-        switch = self.launcher.switches(record, wear_on, scaled, axles, framed)
+        switch = self.launcher.switches(scaled, axles, framed)
+        fatigue_on = wear_on and switch.fatigue
         state, zeta = np.zeros((members.shape[0] * axles, WHEEL_STATE.count)), None
         frame = np.zeros((members.shape[0], FRAME_STATE_COLUMNS) if framed else (1, 1))
         if share:
@@ -161,19 +162,19 @@ class DynamicsEngine:
         n = members.shape[0]
         n_record = int(members[:, MEMBER.n_steps].max()) // record_every + 1 if record else 0
         launch_checks.check_record_count(n * axles, n_record)
-        out = self._output_tables(n, axles, n_record, wear_on, switch, zeta, state, frame)
+        out = self._output_tables(n, axles, n_record, wear_on, fatigue_on, zeta, state, frame)
         with self.clock.launch("dynamics"):
-            self.launcher.launch(members, rows, out, variants, record_every, share, switch)
+            self.launcher.launch(members, rows, out, variants, record_every, share, switch, recording=record)
             ti.sync()
         return EnsembleResult(
             records=per_wheel(RECORD.unpack(arrays.to_host(out["record_table"])), n, axles) if record else {},
             summary=SUMMARY.unpack(arrays.to_host(out["summary_table"])),
             wear_buffer=out["wear_table"] if wear_on else None,
-            damage_buffer=out["damage_table"] if switch.fatigue else None,
-            fi_surface_buffer=out["fi_surface_table"] if switch.fatigue else None,
+            damage_buffer=out["damage_table"] if fatigue_on else None,
+            fi_surface_buffer=out["fi_surface_table"] if fatigue_on else None,
         )
 
-    def _output_tables(self, n, axles, n_record, wear_on, switch, zeta, state, frame) -> dict:
+    def _output_tables(self, n, axles, n_record, wear_on, fatigue_on, zeta, state, frame) -> dict:
         """The launch's state and output tables by the kernel's names: the modal state (zero, or the run-ins'
         ``zeta``), the wheels' and the frame's state, the records (NaN until written; ``n_record`` a wheel, none
         where 0), the summaries and the section rows of wear and fatigue."""
@@ -181,7 +182,7 @@ class DynamicsEngine:
         records = arrays.buffer("records", (n * axles, max(n_record, 1), RECORD.count))
         if n_record:
             records.fill(np.nan)
-        wear, damage, fi_surface = self.launcher.section_buffers(n * self.section.n_points, wear_on, switch.fatigue)
+        wear, damage, fi_surface = self.launcher.section_buffers(n * self.section.n_points, wear_on, fatigue_on)
         if zeta is None:
             modal = arrays.buffer("modal", (n * self.basis.n_modes * modal_columns(axles),))
         else:

@@ -117,11 +117,11 @@ def member_passage(
     engine, records = ti.static(tables.engine_scalars, out.record_table)
     dt, record_every = engine[ENGINE.dt_s], counts.record_interval
     p = member_of(members.table, m)
-    clear_section_rows(out, m, section.section_points, switch)
+    clear_section_rows(out, m, section, switch)
     wheel = start(p, m, rows, track, out, tables, strides, counts.start_from_state, switch)
     x_first = p.x_start + p.first_step * dt * p.speed
     contact = start_contact(p, wheel, rows, engine, x_first, switch)
-    if ti.static(switch.recording):
+    if counts.recording != 0:
         if p.first_step % record_every == 0:
             write_record(records, m, p.first_step // record_every, x_first, wheel, contact, 0.0)
     ext = no_extremes()
@@ -138,11 +138,11 @@ def member_passage(
         contact, modes = pressure_step(contact, p, x_wheel, rows, tables, switch)
         if x_wheel >= engine[ENGINE.section_start_m]:
             ext = section_stage(ext, wheel, contact, p, tables, section, switch)
-        if ti.static(switch.wear_on):
+        if section.wear_on != 0:
             wear_stage(out.wear_table, m, wheel, contact, p, x_wheel, tables, section, modes, switch)
-        if ti.static(switch.fatigue):
-            fatigue_stage(out, m, wheel, contact, p, x_wheel, tables, section)
-        if ti.static(switch.recording):
+            if ti.static(switch.fatigue):
+                fatigue_stage(out, m, wheel, contact, p, x_wheel, tables, section)
+        if counts.recording != 0:
             if (n + 1) % record_every == 0:
                 write_record(records, m, (n + 1) // record_every, x_wheel, wheel, contact, step_flags(wheel, contact))
     store(out.wheel_state, m, wheel)

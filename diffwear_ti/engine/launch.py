@@ -120,20 +120,13 @@ class KernelLauncher:
             wear_operator=wear_pressure,
         )
 
-    def switches(self, recording, wear_on, scaled, axles=1, framed=False) -> KernelSwitches:
+    def switches(self, scaled, axles=1, framed=False) -> KernelSwitches:
         """The kernel's compile-time switches of a launch: the config's (config.options.kernel_switches, by the
-        same names) and the launch's own. A run-in takes its members' launch's, less recording, so that a
-        study's run-ins and steps share one compiled kernel: a run-in ends before the section, where wear and
-        plasticity begin, and its wear rows stay empty."""
-        config = dict(self.config_switches, fatigue=wear_on and self.config_switches["fatigue"])
+        same names) and the launch's own. Whether it wears and records is a launch value (:meth:`launch`), so a
+        study's run-ins and steps and a recorded passage of the same model share one compiled kernel: a run-in
+        ends before the section, where wear and plasticity begin, and its wear rows stay empty."""
         return KernelSwitches(
-            member_fastest=self.member_fastest,
-            recording=recording,
-            wear_on=wear_on,
-            scaled=scaled,
-            axles=axles,
-            framed=framed,
-            **config,
+            member_fastest=self.member_fastest, scaled=scaled, axles=axles, framed=framed, **self.config_switches
         )
 
     def section_buffers(self, size, wear_on, fatigue_on, prefix=""):
@@ -159,13 +152,13 @@ class KernelLauncher:
         table = modal[modal_index(n, self.basis.n_modes, self.member_fastest, axles)]
         return np.stack([table[..., MODAL_STATE.zeta_re], table[..., MODAL_STATE.zeta_im]], axis=-1)
 
-    def launch(self, members, rows, out, variants, record_every, from_state, switch, prefix=""):
+    def launch(self, members, rows, out, variants, record_every, from_state, switch, recording, prefix=""):
         """The one launch of the kernel. ``out``: the :class:`KernelState`'s tables as a dict; ``variants``:
-        (hardness, wear_scale, section points); ``prefix`` names the host-side buffers (the run-ins keep their
-        own)."""
+        (hardness, wear_scale, section points, wear_on), the :class:`SectionRows`; ``recording``: whether the steps
+        are recorded; ``prefix`` names the host-side buffers (the run-ins keep their own)."""
         device_rows = rows.device if isinstance(rows, ContactRows) else self.arrays.upload(prefix + "rows", rows)
         order, bins = self._schedule(members[:, MEMBER.n_steps] - members[:, MEMBER.first_step], prefix)
-        hardness, wear_scale, n_sec = variants
+        hardness, wear_scale, n_sec, wear_on = variants
         # Ctrl-C inside an argument pack's construction would leave it half made, and its __del__ would print a
         # traceback: the per-launch packs are made with the interrupt held back to the end of the block
         with held_interrupts():
@@ -179,9 +172,14 @@ class KernelLauncher:
                 vehicle_matrices=self._vehicle_matrices(members, switch, prefix),
             )
             state = KernelState(**out)
-            section = SectionRows(hardness_rows=hardness, wear_scale_rows=wear_scale, section_points=n_sec)
+            section = SectionRows(
+                hardness_rows=hardness, wear_scale_rows=wear_scale, section_points=n_sec, wear_on=int(wear_on)
+            )
             counts = LaunchCounts(
-                member_stride=self.member_stride, record_interval=record_every, start_from_state=int(from_state)
+                member_stride=self.member_stride,
+                record_interval=record_every,
+                start_from_state=int(from_state),
+                recording=int(recording),
             )
         integrate(launch_members, device_rows, self.track_tables, state, self.model_tables, section, counts, switch)
 

@@ -2,8 +2,6 @@
 constant height, until the contact row's first point. That stretch is integrated once per distinct parameter set
 and kept for later calls; each member then starts from the stored state (equal to the full run to rounding)."""
 
-import dataclasses
-
 import numpy as np
 
 from .bogie_frame import FRAME_STATE_COLUMNS, level_frame_state
@@ -101,15 +99,16 @@ class RunInCache:
             "fi_surface_table": fi_surface,
             "frame_state": buffer("run_in_frame_state", (n, FRAME_STATE_COLUMNS) if switch.framed else (1, 1)),
         }
-        hardness, wear_scale, _ = variants
+        hardness, wear_scale, _, wear_on = variants
         launcher.launch(
             approaches,
             flat_rows,
             out,
-            (hardness, wear_scale, 2),
+            (hardness, wear_scale, 2, wear_on),
             record_every=1,
             from_state=False,
-            switch=dataclasses.replace(switch, recording=False),
+            switch=switch,
+            recording=False,
             prefix="run_in_",
         )
         states = launcher.arrays.to_host(state).reshape(n, axles, WHEEL_STATE.count)

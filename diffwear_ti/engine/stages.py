@@ -399,7 +399,7 @@ def section_stage(
     """A step over the wear section: the plasticity margins at the local hardness (with the wear on), then
     the section's extremes."""
     margins = ti.Vector([0.0] * N_MARGINS)
-    if ti.static(switch.wear_on):
+    if section.wear_on != 0:
         if wheel.force > 0.0:
             engine = ti.static(tables.engine_scalars)
             n_sec = section.section_points

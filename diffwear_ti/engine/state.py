@@ -304,24 +304,26 @@ ModelTables = ti.types.argpack(
 limit tables, the equivalent ellipse's transverse table, Kalker's tables and the resolved pressure's operator
 tables (physics.resolved_pressure: the peak's operator_table of MODES, and the wear's wear_operator_table of
 WEAR_ROWS)."""
-SectionRows = ti.types.argpack(hardness_rows=ndarray(1), wear_scale_rows=ndarray(1), section_points=ti.i32)
-"""The launch's variants on the section grid: each variant's hardness (HV) and wear-factor rows, and the rows'
-length (section grid points)."""
-LaunchCounts = ti.types.argpack(member_stride=ti.i32, record_interval=ti.i32, start_from_state=ti.i32)
-"""The launch's counts: parallel iterations per bin, steps per record, and 1 where the members start from a
-carried state."""
+SectionRows = ti.types.argpack(
+    hardness_rows=ndarray(1), wear_scale_rows=ndarray(1), section_points=ti.i32, wear_on=ti.i32
+)
+"""The launch's variants on the section grid: each variant's hardness (HV) and wear-factor rows, the rows' length
+(section grid points), and 1 where the launch wears the section (and, with the fatigue on, damages it)."""
+LaunchCounts = ti.types.argpack(member_stride=ti.i32, record_interval=ti.i32, start_from_state=ti.i32, recording=ti.i32)
+"""The launch's counts: parallel iterations per bin, steps per record, 1 where the members start from a carried
+state, and 1 where the launch records its steps. The wear and the recording are launch values, not compiled
+switches: a study's launches, its run-ins and a recorded passage of the same model run one compiled kernel."""
 
 
 @dataclass(frozen=True)
 class KernelSwitches:
     """The kernel's compile-time switches (one compiled kernel per value; the model options' switches come from
-    config.options.kernel_switches, by the same names): the modal table's layout, recording, wear, the
-    frictional-work law, wear at the contact point, the geometric shift, a wear factor, the non-Hertzian contact,
-    rolling contact fatigue (with the wear), the pressure resolved on the profile."""
+    config.options.kernel_switches, by the same names): the modal table's layout, the frictional-work law, wear at
+    the contact point, the geometric shift, a wear factor, the non-Hertzian contact, rolling contact fatigue (run
+    where the launch wears the section), the pressure resolved on the profile, the axles and the frame. Whether a
+    launch wears and records is a launch value (SectionRows.wear_on, LaunchCounts.recording)."""
 
     member_fastest: bool
-    recording: bool
-    wear_on: bool
     frictional_work: bool
     at_contact_point: bool
     geometric_shift: bool
