@@ -104,6 +104,32 @@ def test_kernel_wear_equals_numpy_twin(steady, paper):
     assert np.max(np.abs(result.wear[0] - twin)) < 1e-9 * np.max(twin)
 
 
+def test_wear_and_recording_are_values_of_one_compiled_kernel(steady, paper, monkeypatch):
+    """Whether a launch wears and records is a launch value: a passage recorded without wear, worn without
+    records, and both, launch one compiled kernel (no compile when only what a launch keeps changes), and each
+    keeps the same bits as the others where they keep the same thing."""
+    from diffwear_ti.engine import kernel
+
+    primal = kernel.integrate._primal  # Taichi's compiled-kernel holder: each switch set is a key of its own
+    materialize, keys = type(primal).materialize, []
+
+    def materialize_and_note(self, key=None, args=None, arg_features=None):
+        if self is primal:
+            keys.append(key)
+        return materialize(self, key=key, args=args, arg_features=arg_features)
+
+    monkeypatch.setattr(type(primal), "materialize", materialize_and_note)
+    members, rows = steady.build([(steady_vehicle(paper), None, None, 0)])
+    hardness = np.full((1, steady.section.n_points), 274.0)
+    recorded = steady.run(members, rows, record=True)
+    worn = steady.run(members, rows, record=False, hardness_hv=hardness, share_run_in=False)
+    both = steady.run(members, rows, record=True, hardness_hv=hardness)
+    assert len(keys) == 3 and len(set(keys)) == 1
+    assert recorded.wear_buffer is None and worn.records == {}
+    assert np.array_equal(both.wear, worn.wear)
+    assert all(np.array_equal(both.records[k], recorded.records[k], equal_nan=True) for k in recorded.records)
+
+
 def test_doubled_hardness_halves_wear(steady, paper):
     veh = steady_vehicle(paper)
     members, rows = steady.build([(veh, None, None, 0)])
