@@ -3,6 +3,7 @@ import pytest
 from scipy.special import ellipe, ellipk
 
 from diffwear_ti.core.constants import contact_modulus_pa
+from diffwear_ti.physics import hertz
 from diffwear_ti.physics.hertz import (
     elliptic_ke,
     hertz_ellipse,
@@ -138,3 +139,17 @@ def test_a_hollow_tread_sharper_than_the_rail_is_refused(paper):
     data["vehicle"][0]["wheel_transverse_radius_m"] = 0.0
     with pytest.raises(ParameterError, match="wheel_transverse_radius_m"):
         type(paper).from_dict(data)
+
+
+def test_a_single_ratios_eccentricity_is_kept_with_the_bits_of_its_solve():
+    """hertz.eccentricity keeps each single ratio's solve (a Monte Carlo's drawn loads of one wheel share it): the
+    kept value is the array solve's, bit for bit, and so is every patch built on it."""
+    ratios = np.array([1.0, 1.0 + 1e-9, 1.7, 3.7, 40.0, 1e4])
+    solved = hertz.eccentricity(ratios)
+    for ratio, m in zip(ratios, solved):
+        assert hertz.eccentricity(float(ratio)) == m and hertz.eccentricity(np.float64(ratio)) == m
+    loads = np.array([4e4, 8e4, 1.6e5])
+    together = hertz.hertz_ellipse(loads, 2.0, 7.4, 2.1e11, 0.3)
+    for i, load in enumerate(loads):
+        alone = hertz.hertz_ellipse(load, 2.0, 7.4, 2.1e11, 0.3)
+        assert all(float(alone[k]) == together[k][i] for k in together)

@@ -74,6 +74,21 @@ def _solve_eccentricity(ratio):
     return -np.expm1(0.5 * (lo + hi))
 
 
+def eccentricity(ratio):
+    """:func:`_solve_eccentricity`, kept for each single ratio it has solved: the ellipse's shape depends on the
+    curvatures alone, so a Monte Carlo's passages of one wheel, each at its own drawn load, share one solve (56
+    bisection steps of the elliptic integrals, some 2 ms), with the same bits."""
+    ratio = np.asarray(ratio, dtype=np.float64)
+    if ratio.ndim == 0:
+        return np.float64(_eccentricity_of(float(ratio)))
+    return _solve_eccentricity(ratio)
+
+
+@functools.lru_cache(maxsize=4096)
+def _eccentricity_of(ratio: float) -> float:
+    return float(_solve_eccentricity(ratio))
+
+
 def hertz_ellipse(normal_force_n, curvature_a_1_m, curvature_b_1_m, youngs_modulus_pa, poisson_ratio):
     """Hertz solution for an elliptical contact.
 
@@ -101,7 +116,7 @@ def hertz_ellipse(normal_force_n, curvature_a_1_m, curvature_b_1_m, youngs_modul
     along_is_long = A <= B  # the smaller curvature gives the longer semi-axis
     small_c = np.where(along_is_long, A, B)
     large_c = np.where(along_is_long, B, A)
-    m = _solve_eccentricity(large_c / small_c)
+    m = eccentricity(large_c / small_c)
     k, e = elliptic_ke(m)
     k_minus_e_over_m = _k_minus_e_over_m(m, k, e)
     long_axis = np.cbrt(3.0 * n * k_minus_e_over_m / (2.0 * np.pi * small_c * e_star))
