@@ -532,3 +532,23 @@ def test_commands_print_no_taichi_banner(tmp_path):
     assert info.returncode == 0 and "diffwear_ti " in info.stdout and "Taichi starts on CUDA" in info.stdout
     if not Path("/proc/driver/nvidia").exists():
         assert "libcuda" not in info.stdout + info.stderr
+
+
+def test_configs_share_a_vehicle_check_only_where_their_vehicles_are_checked_alike(paper):
+    """A sweep's configs that differ in their variants or their traffic's seed alone have their vehicles checked
+    once (every corner of a Monte Carlo's range, each a static Hertz patch and a creepage); any other difference
+    checks them again."""
+    from diffwear_ti.runs.preflight import vehicles_key
+
+    key = vehicles_key(paper)
+    other_variant = dataclasses.replace(paper.variants[0], name="other", magnitude_hv=40.0)
+    assert vehicles_key(paper.replace(variants=(other_variant,))) == key
+    assert vehicles_key(paper.replace(traffic=dataclasses.replace(paper.traffic, seed=9))) == key
+    heavier = dataclasses.replace(paper.vehicles[0], axle_load_t=paper.vehicles[0].axle_load_t + 1.0)
+    for changed in (
+        paper.replace(traffic=dataclasses.replace(paper.traffic, torque_cv=0.2)),
+        paper.replace(vehicles=(heavier, *paper.vehicles[1:])),
+        paper.replace(contact=dataclasses.replace(paper.contact, friction_coefficient=0.25)),
+        paper.replace(numerics=dataclasses.replace(paper.numerics, time_step_s=1e-5)),
+    ):
+        assert vehicles_key(changed) != key

@@ -132,6 +132,27 @@ def check_several_wheels(config: Config, source):
         raise ParameterError(refusal[0], f"{refusal[1]} (the vehicles have {axles} axles)", source)
 
 
+def check_configs(groups, source):
+    """Every variant config of every engine group, and its vehicles once per :func:`vehicles_key`."""
+    for group in groups:
+        track_length = group.base.numerics.model_bays * group.base.track.sleeper_spacing_m
+        checked = set()
+        for i, cfg in enumerate(group.variant_configs):
+            check_variant(cfg, i, source)
+            if vehicles_key(cfg) not in checked:
+                check_vehicles(cfg, i, source, track_length)
+                checked.add(vehicles_key(cfg))
+
+
+def vehicles_key(config: Config) -> tuple:
+    """What :func:`check_vehicles` reads of a config: all its groups but the variants, and its traffic but the
+    seed (the Monte Carlo's range corners do not depend on the draws). The configs of a sweep over variants or
+    seeds share one key, and their vehicles are checked once (at every corner of their range: a Monte Carlo's
+    16)."""
+    groups = tuple(getattr(config, f.name) for f in dataclasses.fields(config) if f.name not in ("variants", "traffic"))
+    return groups + (dataclasses.replace(config.traffic, seed=0),)
+
+
 def check_vehicles(
     config: Config,
     index: int,
@@ -412,11 +433,7 @@ def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_W
             f"of it is {what}",
             source,
         )
-    for group in groups:
-        track_length = group.base.numerics.model_bays * group.base.track.sleeper_spacing_m
-        for i, cfg in enumerate(group.variant_configs):
-            check_variant(cfg, i, source)
-            check_vehicles(cfg, i, source, track_length)
+    check_configs(groups, source)
     for note in profile_files.take_notes():
         say(f"note: {note}")
     return est

@@ -23,6 +23,7 @@ from ..engine import member_rows
 from ..engine.contact_rows import ContactRowBuilder
 from ..engine.fatigue_stage import NOT_REACHED
 from ..engine.host import DynamicsEngine
+from ..engine.layouts import MEMBER
 from ..physics import metrics, static_contact
 from ..physics.filters import contact_filter
 from ..results.limits import acceptance_limits
@@ -118,10 +119,14 @@ class WearStudy:
             members, pairs, groups = self._fixed_traffic[active]
             return members, self.rows.build(profile_m, pairs), groups
         members, pairs, groups, drawn = [], [], [], {}
+        passages_of, parameters_of = {}, {}  # the variants of a realisation draw the same passages
         for v, config in enumerate(self.variant_configs):
             if not active[v]:
                 continue
-            traffic = step_passages(step, config)
+            traffic_key = (config.traffic, config.vehicles, config.contact.friction_coefficient)
+            if traffic_key not in passages_of:
+                passages_of[traffic_key] = step_passages(step, config)
+            traffic = passages_of[traffic_key]
             group_of = {}
             for passage in traffic:
                 f = passage.vehicle_type
@@ -133,17 +138,7 @@ class WearStudy:
                 g = group_of[f]
                 groups[g].members.append(len(members))
                 groups[g].passages_per_mgt.append(passage.passages_per_mgt)
-                members.append(
-                    member_rows.member_parameters(
-                        config,
-                        passage.vehicle,
-                        self.section,
-                        self.engine.dt_s,
-                        g,
-                        passage.friction_coefficient,
-                        variant_index=v,
-                    )
-                )
+                members.append(self.member_row(parameters_of, config, passage, g, v))
             if len(traffic) > len(group_of):
                 drawn.update(dict.fromkeys(p.vehicle for p in traffic))
         # the engine's check of the rotational step depends on the vehicle alone, and the variants of one
@@ -153,6 +148,19 @@ class WearStudy:
         if not any(sampled_traffic(cfg.traffic) for cfg in self.variant_configs):
             self._fixed_traffic[active] = (members, pairs, groups)
         return members, self.rows.build(profile_m, pairs), groups
+
+    def member_row(self, parameters_of, config, passage, group, variant):
+        """The ``MEMBER`` row of a passage in wear group ``group`` of variant ``variant``: the same numbers for every
+        variant that runs the passage on the same rail (member_rows.member_parameters reads the config's rail
+        alone), so computed once a step (``parameters_of``) and given each variant's indices."""
+        key = (config.rail, passage.vehicle, passage.friction_coefficient)
+        if key not in parameters_of:
+            parameters_of[key] = member_rows.member_parameters(
+                config, passage.vehicle, self.section, self.engine.dt_s, 0, passage.friction_coefficient
+            )
+        row = parameters_of[key].copy()
+        row[MEMBER.row], row[MEMBER.variant] = group, variant
+        return row
 
     def wear_per_mgt(self, profile_m, step=0, active=None):
         """Filtered wear (m per MGT) of every variant on its current profile, the diagnostics, and with the
