@@ -1,7 +1,7 @@
 """Where the compiled kernels spend their time, instruction by instruction: a sampling profile of the weld study's
 kernels (studies/bench_weld_study.py, Hertz contact, one thread) with their machine code beside it.
 
-    python studies/profile_machine_code.py [--seconds 5] [--loops 8] [--keep DIR]
+    python studies/profile_machine_code.py [--seconds 5] [--warmup 8] [--loops 8] [--keep DIR]
 
 Needs Linux ``perf`` (software clock sampling is enough: no hardware counters), ``gdb`` (to read the compiled code
 out of the running process; ptrace allowed) and ``objdump``. Taichi compiles its kernels into anonymous executable
@@ -99,8 +99,9 @@ def apart_or_inside(first, last, other_first, other_last):
 
 
 def hottest_loops(rows, counts, how_many):
-    """The loops (a backward jump to an earlier address) with the most samples, innermost first among those that
-    overlap: [(samples, first address, last address, instructions)]."""
+    """The loops (a backward jump to an earlier address) with the most samples, most first; of loops that share
+    code, one is kept only where it lies well inside the other (an inner loop, listed after its outer one):
+    [(samples, first address, last address, instructions)]."""
     address_index = {a: i for i, (a, _) in enumerate(rows)}
     cumulative = [0]
     for a, _ in rows:
@@ -128,9 +129,37 @@ def describe(instructions):
     return mix, marks, index_work
 
 
+def sample_study(work, seconds, warmup):
+    """Start the weld study, sample it for ``seconds`` after ``warmup`` (its imports, the track's modes and the
+    kernels' compile or load), read its compiled code out: (perf data path, {start: code dump}). Refuses where the
+    study ended first, or perf or gdb could not reach it (ptrace not allowed, perf_event_paranoid)."""
+    env = dict(os.environ, TI_SKIP_VERSION_CHECK="ON", PYTHONPATH=os.pathsep.join([str(HERE.parent), str(HERE)]))
+    study = [sys.executable, str(HERE / "bench_weld_study.py"), "--no-contact-models", "--mgt", "400", "--threads", "1"]
+    child = subprocess.Popen(study, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        time.sleep(warmup)
+        if child.poll() is not None:
+            raise SystemExit(f"the study ended (exit {child.returncode}) before the sampling began")
+        data = work / "perf.data"
+        record = ["perf", "record", "-e", "cpu-clock", "-F", "4000", "-p", str(child.pid), "-o", str(data)]
+        done = subprocess.run([*record, "--", "sleep", str(seconds)], capture_output=True, text=True)
+        if done.returncode != 0 or not data.exists():
+            raise SystemExit(f"perf record could not sample the study: {done.stderr.strip()[-300:]}")
+        codes = dump_code(child.pid, anonymous_executable_maps(child.pid), work)
+        if not codes:
+            raise SystemExit("gdb could not read the study's compiled code (is ptrace allowed?)")
+    finally:
+        child.kill()
+        child.wait()
+    return data, codes
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=5.0, help="how long to sample the running kernels")
+    parser.add_argument(
+        "--warmup", type=float, default=8.0, help="seconds before the sampling (longer with a cold kernel cache)"
+    )
     parser.add_argument("--loops", type=int, default=8, help="hottest loops to print per kernel")
     parser.add_argument("--keep", default=None, help="folder to keep the annotated disassembly in")
     args = parser.parse_args()
@@ -138,18 +167,14 @@ def main():
         if shutil.which(tool) is None:
             raise SystemExit(f"{tool}: not found (this profile needs perf, gdb and objdump)")
     work = Path(tempfile.mkdtemp(prefix="machine_code_"))
-    env = dict(os.environ, TI_SKIP_VERSION_CHECK="ON", PYTHONPATH=os.pathsep.join([str(HERE.parent), str(HERE)]))
-    study = [sys.executable, str(HERE / "bench_weld_study.py"), "--no-contact-models", "--mgt", "400", "--threads", "1"]
-    child = subprocess.Popen(study, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        time.sleep(8.0)  # imports, the track's modes and the kernels' compile or load: then the wear steps run
-        data = work / "perf.data"
-        record = ["perf", "record", "-e", "cpu-clock", "-F", "4000", "-p", str(child.pid), "-o", str(data)]
-        subprocess.run([*record, "--", "sleep", str(args.seconds)], capture_output=True, text=True)
-        codes = dump_code(child.pid, anonymous_executable_maps(child.pid), work)
+        report(work, args)
     finally:
-        child.kill()
-        child.wait()
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def report(work, args):
+    data, codes = sample_study(work, args.seconds, args.warmup)
     counts, total = samples_by_address(data)
     compiled = sum(counts.values())
     kernels = []
@@ -160,7 +185,7 @@ def main():
             kernels.append((samples, start, rows))
     for samples, start, rows in sorted(kernels, reverse=True):
         share = 100 * samples / compiled
-        print(f"compiled code at {start:#x}: {samples} samples, {share:.1f} % of the compiled code's")
+        print(f"compiled code at {start:#x} (a kernel, or several): {samples} samples, {share:.1f} % of all compiled")
         for loop_samples, first, last, instructions in hottest_loops(rows, counts, args.loops):
             mix, marks, index_work = describe(instructions)
             marked = ", ".join(f"{n} {name}" for name, n in marks.items() if n)
@@ -175,7 +200,6 @@ def main():
             keep.mkdir(parents=True, exist_ok=True)
             lines = [f"{a:x} {counts.get(a, 0):6d}  {t}" for a, t in rows]
             (keep / f"code_{start:x}.txt").write_text("\n".join(lines) + "\n")
-    shutil.rmtree(work, ignore_errors=True)
     print(f"kernels={len(kernels)} samples={total} compiled_share={compiled / max(total, 1):.3f}")
 
 
