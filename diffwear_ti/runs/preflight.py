@@ -139,9 +139,10 @@ def check_configs(groups, source):
         checked = set()
         for i, cfg in enumerate(group.variant_configs):
             check_variant(cfg, i, source)
-            if vehicles_key(cfg) not in checked:
+            key = vehicles_key(cfg)
+            if key not in checked:
                 check_vehicles(cfg, i, source, track_length)
-                checked.add(vehicles_key(cfg))
+                checked.add(key)
 
 
 def vehicles_key(config: Config) -> tuple:
