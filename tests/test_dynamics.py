@@ -494,7 +494,7 @@ def test_timoshenko_rail_matches_the_reference(taichi_cpu, paper):
 def test_kernel_arrays_keep_values_by_name(taichi_cpu, host):
     """NumPy arrays in place (the CPU's) or Taichi ndarrays (a GPU's): an upload holds its values, a name keeps
     its array while the shape and type hold, an unchanged upload is not copied again, and what comes back to
-    the host is a copy."""
+    the host is a copy; a constant table can hold one vector a row (the track's nodal mode shapes)."""
     from diffwear_ti.engine.backend import KernelArrays
 
     arrays = KernelArrays(host=host)
@@ -512,3 +512,7 @@ def test_kernel_arrays_keep_values_by_name(taichi_cpu, host):
     back = KernelArrays.to_host(changed)
     back[:] = 0.0
     assert np.array_equal(KernelArrays.to_host(changed), values + 1.0)
+    vectors = arrays.constant(values, vectors=True)  # a table a kernel reads a row of as one vector
+    assert np.array_equal(KernelArrays.to_host(vectors), values)
+    if not host:
+        assert tuple(vectors.shape) == (2,) and vectors.n == 3

@@ -236,11 +236,18 @@ class KernelArrays:
         self._arrays: dict = {}
         self._held: dict = {}
 
-    def constant(self, array, dtype=np.float64):
-        """A table the kernels only read (not kept by name)."""
+    def constant(self, array, dtype=np.float64, vectors=False):
+        """A table the kernels only read (not kept by name); ``vectors``: each row along the last axis is one
+        element of a vector ndarray."""
         array = np.ascontiguousarray(array, dtype=dtype)
         if self.on_cpu:
             return array.copy()
+        if vectors:
+            import taichi as ti
+
+            out = ti.Vector.ndarray(array.shape[-1], self._dtype(dtype), array.shape[:-1])
+            out.from_numpy(array)
+            return out
         out = self._make(array.shape, dtype)
         out.from_numpy(array)
         return out

@@ -82,7 +82,7 @@ class KernelLauncher:
         self.compliance = arrays.constant(compliance.reshape(track.n_elements, 16))
         with held_interrupts():  # a pack half made by Ctrl-C prints a traceback as it is collected (launch)
             self.track_tables = TrackTables(
-                mode_shapes=arrays.constant(nodal_shape_table(basis)),
+                mode_shapes=arrays.constant(nodal_shape_table(basis), vectors=True),
                 step_coefficients=arrays.constant(basis.kernel_coefficients(dt_s).ravel()),
                 residual_blocks=arrays.constant(residual.reshape(track.n_elements, 16)),
                 compliance_blocks=self.compliance,

@@ -11,6 +11,7 @@ from ..core.layout import Layout
 from ..physics.plasticity import PLASTIC_MARGINS
 from . import wheel_contact
 from .layouts import MEMBER
+from .track import NODAL_SHAPE
 
 SUMMARY = Layout(
     "member summary over the wear section",
@@ -269,10 +270,14 @@ MemberTables = ti.types.argpack(
 points (TrackModel.residual_cross_blocks from element offset ``cross_first_offset`` on; one zero row else), and
 of a framed bogie each member's Newmark matrices (bogie_frame.vehicle_matrices; one zero row else)."""
 TrackTables = ti.types.argpack(
-    mode_shapes=ndarray(1), step_coefficients=ndarray(1), residual_blocks=ndarray(2), compliance_blocks=ndarray(2)
+    mode_shapes=ti.types.ndarray(dtype=ti.types.vector(NODAL_SHAPE.count, ti.f64), ndim=1),
+    step_coefficients=ndarray(1),
+    residual_blocks=ndarray(2),
+    compliance_blocks=ndarray(2),
 )
-"""The track's modes: nodal shapes (track.NODAL_SHAPE), per-step coefficients (track.MODE_COEF), and per
-element the residual and the step's compliance blocks."""
+"""The track's modes: nodal shapes (a track.NODAL_SHAPE vector per node and mode: one index a load of four
+values), per-step coefficients (track.MODE_COEF, flat), and per element the residual and the step's compliance
+blocks."""
 KernelState = ti.types.argpack(
     modal_state=ndarray(1),
     wheel_state=ndarray(2),

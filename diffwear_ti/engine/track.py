@@ -98,27 +98,30 @@ NODAL_SHAPE = Layout(
 
 
 def nodal_shape_table(basis):
-    """The flat (node, mode, ``NODAL_SHAPE``) table of a :class:`ModalBasis`."""
-    return np.stack([basis.phi_w.real, basis.phi_w.imag, basis.phi_theta.real, basis.phi_theta.imag], axis=2).ravel()
+    """The (node x mode, ``NODAL_SHAPE``) table of a :class:`ModalBasis`: node i's mode j in row i n_modes + j, which
+    the kernel reads as one vector."""
+    shapes = np.stack([basis.phi_w.real, basis.phi_w.imag, basis.phi_theta.real, basis.phi_theta.imag], axis=2)
+    return shapes.reshape(-1, NODAL_SHAPE.count)
 
 
 @ti.func
 def mode_shape_ti(phi: ti.template(), node: ti.i32, n_modes: ti.i32, j: ti.i32, shape):
-    """Mode j's complex deflection (re, im) in the element starting at ``node``, from the flat
-    ``NODAL_SHAPE`` table: the twin of :meth:`ModalBasis.shape_at`."""
-    a = (ti.cast(node, ti.i64) * n_modes + j) * NODAL_SHAPE.count  # 64-bit, as state.modal_slot
-    b = a + n_modes * NODAL_SHAPE.count
+    """Mode j's complex deflection (re, im) in the element starting at ``node``, from the ``NODAL_SHAPE`` vectors of
+    its two nodes: the twin of :meth:`ModalBasis.shape_at`."""
+    a = node * n_modes + j
+    b = a + n_modes
+    here, there = phi[a], phi[b]
     re = (
-        shape[0] * phi[a + NODAL_SHAPE.w_re]
-        + shape[1] * phi[a + NODAL_SHAPE.theta_re]
-        + shape[2] * phi[b + NODAL_SHAPE.w_re]
-        + shape[3] * phi[b + NODAL_SHAPE.theta_re]
+        shape[0] * here[NODAL_SHAPE.w_re]
+        + shape[1] * here[NODAL_SHAPE.theta_re]
+        + shape[2] * there[NODAL_SHAPE.w_re]
+        + shape[3] * there[NODAL_SHAPE.theta_re]
     )
     im = (
-        shape[0] * phi[a + NODAL_SHAPE.w_im]
-        + shape[1] * phi[a + NODAL_SHAPE.theta_im]
-        + shape[2] * phi[b + NODAL_SHAPE.w_im]
-        + shape[3] * phi[b + NODAL_SHAPE.theta_im]
+        shape[0] * here[NODAL_SHAPE.w_im]
+        + shape[1] * here[NODAL_SHAPE.theta_im]
+        + shape[2] * there[NODAL_SHAPE.w_im]
+        + shape[3] * there[NODAL_SHAPE.theta_im]
     )
     return re, im
 
@@ -393,29 +396,34 @@ class TrackModel:
     def static_compliance_blocks(self):
         """Per element, the 4x4 block of K^-1 over the element's (w, theta, w, theta): the static
         point compliance at x in element e is N(x)^T B_e N(x)."""
-        kinv = np.linalg.inv(self.K)
-        blocks = np.empty((self.n_elements, 4, 4))
-        for e in range(self.n_elements):
-            idx = [self.dof_w[e], self.dof_theta[e], self.dof_w[e + 1], self.dof_theta[e + 1]]
-            blocks[e] = kinv[np.ix_(idx, idx)]
-        return blocks
+        dofs = self.element_dofs()
+        return self.static_inverse()[dofs[:, :, None], dofs[:, None, :]]
+
+    def static_inverse(self):
+        """K^-1, computed once."""
+        if self._static_inverse is None:
+            self._static_inverse = np.linalg.inv(self.K)
+        return self._static_inverse
+
+    def element_dofs(self):
+        """Per element, its (w, theta, w, theta) degrees of freedom (n_elements x 4)."""
+        n_el = self.n_elements
+        return np.stack([self.dof_w[:n_el], self.dof_theta[:n_el], self.dof_w[1:], self.dof_theta[1:]], axis=1)
 
     def residual_cross_blocks(self, basis: "ModalBasis", first_offset: int, last_offset: int):
         """The residual's cross term between two points D elements apart, D from first_offset to last_offset: per
         D and element e, the 4x4 block of (K^-1 minus the modes' static part) between element e's (w, theta, w,
         theta) and element e - D's (zeros where e < D). The point compliance's residual (D = 0) is
         residual_compliance_blocks. Flat: ((D - first_offset) n_elements + e, 16)."""
-        if self._static_inverse is None:
-            self._static_inverse = np.linalg.inv(self.K)
         n_el = self.n_elements
-        dofs = np.stack([self.dof_w[:n_el], self.dof_theta[:n_el], self.dof_w[1:], self.dof_theta[1:]], axis=1)
+        dofs = self.element_dofs()
         pw, pt = basis.phi_w, basis.phi_theta
         nodal = np.stack([pw[:n_el], pt[:n_el], pw[1 : n_el + 1], pt[1 : n_el + 1]], axis=1)  # (el, 4, modes)
         coeff = basis.weight / (-basis.norm * basis.lam)
         out = np.zeros((last_offset - first_offset + 1, n_el, 4, 4))
         for i, offset in enumerate(range(first_offset, last_offset + 1)):
             e = np.arange(offset, n_el)
-            full = self._static_inverse[dofs[e][:, :, None], dofs[e - offset][:, None, :]]
+            full = self.static_inverse()[dofs[e][:, :, None], dofs[e - offset][:, None, :]]
             out[i, e] = full - np.real(np.einsum("eim,ejm,m->eij", nodal[e], nodal[e - offset], coeff))
         return out.reshape(-1, 16)
 
