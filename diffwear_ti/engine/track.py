@@ -22,7 +22,7 @@ import taichi as ti
 from ..config.bounds import MAX_WHEEL_LOAD_N
 from ..config.groups import Numerics, Rail, Track
 from ..core.layout import Layout
-from . import beam
+from . import beam, track_modes
 
 # ---------------------------------------------------------------- analytic references
 
@@ -440,45 +440,18 @@ class TrackModel:
 
     # ---- modes
     def modes(self, cutoff_hz=None) -> ModalBasis:
-        """Complex modes below ``cutoff_hz`` (default ``numerics.modal_cutoff_hz``), cached.
-
-        Undamped real modes up to three times the cut-off form a reduced basis in which
-        the damped (non-proportional) system is solved exactly as a first-order eigenproblem.
-        """
+        """Complex modes below ``cutoff_hz`` (default ``numerics.modal_cutoff_hz``; track_modes.solve_modes), kept by
+        this track and, between processes, in the cache folder (track_modes.kept_modes)."""
         cutoff_hz = float(cutoff_hz or self.numerics.modal_cutoff_hz)
-        if cutoff_hz in self._modes:
-            return self._modes[cutoff_hz]
-        L = np.linalg.cholesky(self.M)
-        Linv = np.linalg.inv(L)
-        omega2, vec = np.linalg.eigh(Linv @ self.K @ Linv.T)
-        keep = np.sqrt(np.clip(omega2, 0, None)) / (2 * np.pi) < 3.0 * cutoff_hz
-        phi = Linv.T @ vec[:, keep]  # mass-normalised real modes
-        om2 = omega2[keep]
-        cr = phi.T @ self.C @ phi
-        nr = om2.size
-        A = np.block([[np.zeros((nr, nr)), np.eye(nr)], [-np.diag(om2), -cr]])
-        lam, vecs = np.linalg.eig(A)
-        # keep one of each conjugate pair (Im > 0) and the real modes, below the cut-off
-        is_real = np.abs(lam.imag) <= 1e-9 * np.abs(lam)
-        chosen = ((lam.imag > 0) | is_real) & (np.abs(lam) / (2 * np.pi) < cutoff_hz)
-        lam = lam[chosen]
-        q = vecs[:nr, chosen]  # displacement part in the reduced coordinates
-        u = phi @ q
-        norm = np.einsum("ij,ij->j", u, (2 * lam[None, :] * (self.M @ u) + self.C @ u))
-        weight = np.where(is_real[chosen], 1.0, 2.0)
-        order = np.argsort(np.abs(lam))
-        basis = ModalBasis(
-            lam=lam[order],
-            phi_w=u[self.dof_w][:, order],
-            phi_theta=u[self.dof_theta][:, order],
-            norm=norm[order],
-            weight=weight[order],
-            element_length_m=self.element_length_m,
-            cutoff_hz=cutoff_hz,
-            shear_parameter=self.shear_parameter,
-        )
-        self._modes[cutoff_hz] = basis
-        return basis
+        if cutoff_hz not in self._modes:
+            modes = track_modes.kept_modes(self.M, self.K, self.C, self.dof_w, self.dof_theta, cutoff_hz)
+            self._modes[cutoff_hz] = ModalBasis(
+                **modes,
+                element_length_m=self.element_length_m,
+                cutoff_hz=cutoff_hz,
+                shear_parameter=self.shear_parameter,
+            )
+        return self._modes[cutoff_hz]
 
 
 # ---------------------------------------------------------------- the simplified, co-running track

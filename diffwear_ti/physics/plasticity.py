@@ -12,7 +12,6 @@ maximising sqrt(J2) over the half plane, once, and cached as a table in
 """
 
 import functools
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,7 +19,7 @@ import numpy as np
 import taichi as ti
 
 from ..config.bounds import FRICTION_COEFFICIENT_MAX
-from ..core.atomic import atomic_path, exclusive
+from ..core.array_cache import cache_folder, cached_arrays, read_arrays
 from ..core.constants import YIELD_INTERCEPT_MPA, YIELD_SLOPE_MPA_PER_HV
 from ..core.layout import PLASTIC_MARGINS, PLASTIC_VERDICTS, YIELD_LAWS  # noqa: F401  # re-exported: names of this module too
 from . import ellipse_stress as es
@@ -236,16 +235,7 @@ PACKAGED_POISSON_RATIO = 0.3
 
 
 def _cache_file(name, poisson_ratio):
-    root = Path(os.environ.get("DIFFWEAR_CACHE_DIR", Path.home() / ".cache" / "diffwear_ti"))
-    return root / f"{name}_v{TABLE_FORMAT}_nu{poisson_ratio:.6f}.npz"
-
-
-def _read_cached(path):
-    try:
-        with np.load(path) as data:
-            return {k: data[k] for k in data.files}
-    except (OSError, KeyError, ValueError):
-        return None
+    return cache_folder() / f"{name}_v{TABLE_FORMAT}_nu{poisson_ratio:.6f}.npz"
 
 
 def _packaged(name, poisson_ratio):
@@ -253,30 +243,14 @@ def _packaged(name, poisson_ratio):
     path = PACKAGED_TABLES / _cache_file(name, poisson_ratio).name
     if float(poisson_ratio) != PACKAGED_POISSON_RATIO or not path.is_file():
         return None
-    return _read_cached(path)
+    return read_arrays(path)
 
 
 def _cached(name, poisson_ratio, compute):
-    """A dict of arrays computed once and cached on disk (a cache that cannot be written is skipped). Processes
-    sharing the cache folder compute it one at a time: one that waited reads the file the first wrote."""
-    path = _cache_file(name, poisson_ratio)
+    """A dict of arrays: the package's own (PACKAGED_TABLES), else computed once and cached on disk
+    (core.array_cache)."""
     table = _packaged(name, poisson_ratio)
-    if table is None:
-        table = _read_cached(path)
-    if table is not None:
-        return table
-    with exclusive(path):
-        table = _read_cached(path)
-        if table is not None:
-            return table
-        table = compute()
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            with atomic_path(path) as partial, open(partial, "wb") as fh:
-                np.savez(fh, **table)
-        except OSError:
-            pass
-    return table
+    return table if table is not None else cached_arrays(_cache_file(name, poisson_ratio), compute)
 
 
 @functools.lru_cache(maxsize=4)
