@@ -83,18 +83,32 @@ def test_other_tracks_and_cut_offs_are_kept_apart(cache_dir):
     assert len(list(cache_dir.glob("track_modes_*.npz"))) == 2
 
 
-def test_a_file_that_cannot_be_read_is_computed_again(cache_dir):
+@pytest.mark.parametrize("damage", ["not an npz", "truncated", "a byte flipped", "a name missing"])
+def test_a_file_that_cannot_be_read_is_computed_again(cache_dir, damage):
     path = cache_dir / "table.npz"
-    path.write_bytes(b"not an npz file")
+    np.savez(path, value=np.arange(1000.0), other=np.ones(3))
+    data = path.read_bytes()
+    if damage == "not an npz":
+        path.write_bytes(b"not an npz file")
+    elif damage == "truncated":
+        path.write_bytes(data[: len(data) // 2])
+    elif damage == "a byte flipped":
+        flip = len(data) // 4  # inside the first array's values: its checksum no longer holds
+        path.write_bytes(data[:flip] + bytes([data[flip] ^ 0xFF]) + data[flip + 1 :])
+    else:
+        np.savez(path, value=np.arange(1000.0))
     computed = []
 
     def compute():
         computed.append(1)
-        return {"value": np.arange(4.0)}
+        return {"value": np.arange(4.0), "other": np.ones(3)}
 
-    assert np.array_equal(cached_arrays(path, compute)["value"], np.arange(4.0))
-    assert computed == [1] and np.array_equal(read_arrays(path)["value"], np.arange(4.0))
-    assert np.array_equal(cached_arrays(path, compute)["value"], np.arange(4.0)) and computed == [1]
+    table = cached_arrays(path, compute, names=("value", "other"))
+    assert computed == [1] and np.array_equal(table["other"], np.ones(3))
+    kept = read_arrays(path, names=("value", "other"))
+    assert np.array_equal(kept["value"], np.arange(4.0)) and np.array_equal(kept["other"], np.ones(3))
+    cached_arrays(path, compute, names=("value", "other"))
+    assert computed == [1]
 
 
 def test_a_cache_that_cannot_be_written_is_skipped(tmp_path, monkeypatch):
@@ -106,20 +120,26 @@ def test_a_cache_that_cannot_be_written_is_skipped(tmp_path, monkeypatch):
 
 
 def test_the_hertz_table_read_back_is_the_solved_bits(cache_dir):
-    solved = hertz._solve_unit_table()
-    hertz._unit_table.cache_clear()
-    try:
-        first = hertz._unit_table()
-        (path,) = cache_dir.glob("hertz_unit_table_*.npz")
-        kept = read_arrays(path)
-        for name, row in zip(hertz.UNIT_TABLE_ROWS, first):
-            assert np.array_equal(kept[name], solved[name]) and np.array_equal(row, solved[name])
-        assert np.array_equal(hertz.unit_hertz_table(), np.stack([solved[n] for n in hertz.UNIT_TABLE_ROWS]))
-    finally:
-        hertz._unit_table.cache_clear()
+    solved = hertz.solve_unit_table()
+    first = hertz.kept_unit_table()
+    (path,) = cache_dir.glob("hertz_unit_table_*.npz")
+    kept = read_arrays(path)
+    assert sorted(kept) == sorted(hertz.UNIT_TABLE_ROWS)
+    for name, row, again in zip(hertz.UNIT_TABLE_ROWS, first, hertz.kept_unit_table()):
+        assert np.array_equal(kept[name], solved[name]) and np.array_equal(row, solved[name])
+        assert np.array_equal(again, solved[name])
+    assert np.array_equal(hertz.unit_hertz_table(), np.stack([solved[n] for n in hertz.UNIT_TABLE_ROWS]))
 
 
-def test_the_linear_algebra_key_names_numpy_and_its_blas():
-    version, blas = linear_algebra_key()
-    assert version == np.__version__
-    assert all(len(entry) == 4 for entry in blas)
+def test_the_linear_algebra_key_names_numpy_its_code_paths_and_its_blas():
+    from threadpoolctl import threadpool_limits
+
+    version, machine, code_paths, blas = linear_algebra_key()
+    assert version == np.__version__ and machine and "current" in code_paths
+    assert blas and all(len(entry) == 5 for entry in blas)
+    with threadpool_limits(limits=1, user_api="blas"):
+        one_thread = linear_algebra_key()
+    with threadpool_limits(limits=2, user_api="blas"):
+        two_threads = linear_algebra_key()
+    assert one_thread != two_threads  # a multithreaded eigensolution differs in its last bits
+    assert linear_algebra_key() == linear_algebra_key()

@@ -275,10 +275,12 @@ def test_gpu_layout_gives_the_same_bits(engine):
     """The GPU's layout (each member its own bin, longest first; the modal table with members side by side;
     Taichi ndarrays, uploaded and read back), run here on the CPU, shared run-ins included, against the CPU's
     (one bin a thread, a member's modes together, NumPy arrays in place): records, wear and summaries are the
-    same bits, so the layout is free to choose per device."""
+    same bits, so the layout is free to choose per device. The track's and the model's constant tables are the
+    device's too (the nodal mode shapes a Taichi ndarray of vectors)."""
     from ensemble_case import ensemble_hardness, make_ensemble
 
     from diffwear_ti.engine.backend import KernelArrays
+    from diffwear_ti.engine.launch import KernelLauncher
 
     members, rows = make_ensemble(engine)
     hardness = ensemble_hardness(engine)
@@ -287,15 +289,23 @@ def test_gpu_layout_gives_the_same_bits(engine):
     worn = engine.run(members, rows, record=False, hardness_hv=hardness)
     wear, summary = worn.wear.copy(), worn.summary
     launcher = engine.launcher
-    threads, host_arrays = launcher.cpu_threads, launcher.arrays
-    launcher.cpu_threads, launcher.member_fastest, launcher.arrays = None, True, KernelArrays(host=False)
+    device = KernelLauncher(engine.config, engine.track, engine.basis, engine.section, engine.dt_s, KernelArrays(False))
+    assert not isinstance(device.track_tables.mode_shapes, np.ndarray)
+    host = launcher.cpu_threads, launcher.arrays, launcher.track_tables, launcher.model_tables
+    launcher.cpu_threads, launcher.member_fastest = None, True
+    launcher.arrays, launcher.track_tables, launcher.model_tables = (
+        device.arrays,
+        device.track_tables,
+        device.model_tables,
+    )
     engine.run_ins.clear()  # the run-ins too integrate in the GPU's layout
     try:
         one_a_bin = engine.run(members, rows, record_every=25)
         worn_alone = engine.run(members, rows, record=False, hardness_hv=hardness)
         assert not isinstance(worn_alone.wear_buffer, np.ndarray)
     finally:
-        launcher.cpu_threads, launcher.member_fastest, launcher.arrays = threads, False, host_arrays
+        launcher.cpu_threads, launcher.arrays, launcher.track_tables, launcher.model_tables = host
+        launcher.member_fastest = False
         engine.run_ins.clear()
     for name, value in bins_per_thread.records.items():
         assert np.array_equal(value, one_a_bin.records[name], equal_nan=True), name

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.array_cache import cache_folder, cached_arrays, content_key, linear_algebra_key
+from ..core.array_cache import cache_folder, cached_arrays, code_key, content_key, linear_algebra_key
 
 MODE_ARRAYS = ("lam", "phi_w", "phi_theta", "norm", "weight")
 """The arrays of a ``ModalBasis`` (engine.track) that the eigensolution gives."""
@@ -48,12 +48,12 @@ def solve_modes(M, K, C, dof_w, dof_theta, cutoff_hz: float) -> dict:
 def modes_cache_file(M, K, C, dof_w, dof_theta, cutoff_hz: float) -> Path:
     """Where the modes are kept: named by the matrices, the degrees of freedom read, the cut-off, this module's
     code and the linear algebra that solves them (core.array_cache.linear_algebra_key)."""
-    key = content_key(M, K, C, dof_w, dof_theta, float(cutoff_hz), Path(__file__).read_bytes(), linear_algebra_key())
+    key = content_key(M, K, C, dof_w, dof_theta, float(cutoff_hz), code_key(__file__), linear_algebra_key())
     return cache_folder() / f"track_modes_{key}.npz"
 
 
 def kept_modes(M, K, C, dof_w, dof_theta, cutoff_hz: float) -> dict:
     """:func:`solve_modes`'s arrays, read from the cache folder where an earlier process kept them."""
     path = modes_cache_file(M, K, C, dof_w, dof_theta, cutoff_hz)
-    modes = cached_arrays(path, lambda: solve_modes(M, K, C, dof_w, dof_theta, cutoff_hz))
+    modes = cached_arrays(path, lambda: solve_modes(M, K, C, dof_w, dof_theta, cutoff_hz), MODE_ARRAYS)
     return {name: modes[name] for name in MODE_ARRAYS}

@@ -17,12 +17,11 @@ so N = C_H delta^(3/2) with C_H = N / delta^(3/2), independent of N.
 """
 
 import functools
-from pathlib import Path
 
 import numpy as np
 import taichi as ti
 
-from ..core.array_cache import cache_folder, cached_arrays, content_key, linear_algebra_key
+from ..core.array_cache import cache_folder, cached_arrays, code_key, content_key, linear_algebra_key
 from ..core.constants import PI, contact_modulus_pa
 
 _AGM_ITERATIONS = 8  # quadratic convergence: 8 steps reach float64 for m up to 1 - 1e-12
@@ -233,14 +232,20 @@ UNIT_TABLE_ROWS = ("log_ratio", "long_factor", "short_factor", "k")
 
 @functools.lru_cache(maxsize=1)
 def _unit_table():
-    """Exact Hertz shape factors on a fine grid of log(curvature ratio): ((K - E)/m)^(1/3), sqrt(1 - m), K; solved
-    once and kept between processes (core.array_cache: named by this module's code and NumPy's)."""
-    key = content_key(Path(__file__).read_bytes(), linear_algebra_key())
-    table = cached_arrays(cache_folder() / f"hertz_unit_table_{key}.npz", _solve_unit_table)
+    return kept_unit_table()
+
+
+def kept_unit_table():
+    """The Hertz shape factors of :func:`solve_unit_table` as a tuple of its ``UNIT_TABLE_ROWS``, solved once and
+    kept between processes (core.array_cache: the file named by this module's code and NumPy's on this CPU)."""
+    key = content_key(code_key(__file__), linear_algebra_key())
+    table = cached_arrays(cache_folder() / f"hertz_unit_table_{key}.npz", solve_unit_table, UNIT_TABLE_ROWS)
     return tuple(table[name] for name in UNIT_TABLE_ROWS)
 
 
-def _solve_unit_table():
+def solve_unit_table():
+    """Exact Hertz shape factors on a fine grid of log(curvature ratio): ((K - E)/m)^(1/3), sqrt(1 - m), K, by the
+    names ``UNIT_TABLE_ROWS``."""
     log_ratio = np.linspace(0.0, _TABLE_LOG_RATIO_MAX, _TABLE_POINTS)
     m = _solve_eccentricity(np.exp(log_ratio))
     k, e = elliptic_ke(m)
