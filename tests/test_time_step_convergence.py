@@ -1,0 +1,33 @@
+"""studies/time_step_convergence.py's own arithmetic: Richardson's observed order from three steps (the study itself
+runs the weld study three times, so it is a study, not a test)."""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+SCRIPT = Path(__file__).resolve().parent.parent / "studies" / "time_step_convergence.py"
+
+
+def load_script():
+    spec = importlib.util.spec_from_file_location("time_step_convergence", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("order", [1.0, 1.5, 2.0])
+def test_the_observed_order_of_a_power_law_is_its_exponent(order):
+    """g(h) = g0 + c h^p at 2h, h and h/2: the order read is p (to rounding)."""
+    study = load_script()
+    h, g0 = 2e-5, 2.5
+    c = 0.05 * g0 / h**order  # 5 % at h: well above rounding
+    values = [g0 + c * (step**order) for step in (2 * h, h, 0.5 * h)]
+    assert study.observed_order(*values) == pytest.approx(order, abs=1e-6)
+
+
+def test_no_order_is_read_from_rounding_or_from_differences_that_change_sign():
+    study = load_script()
+    assert study.observed_order(1.0 + 1e-9, 1.0 + 1e-10, 1.0) is None  # below READABLE_DIFFERENCE
+    assert study.observed_order(1.02, 0.99, 1.0) is None  # g(2h) - g(h) and g(h) - g(h/2) of opposite signs
+    assert study.relative_pct(1.02, 1.0) == pytest.approx(2.0)
