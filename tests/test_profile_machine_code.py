@@ -1,17 +1,11 @@
 """studies/profile_machine_code.py's own arithmetic: which loops of a disassembly are the hottest and what marks
 them (the profile itself needs perf and gdb on a running process, so it is a study, not a test)."""
 
-import importlib.util
-from pathlib import Path
-
-SCRIPT = Path(__file__).resolve().parent.parent / "studies" / "profile_machine_code.py"
+from study_script import load_study_script
 
 
 def load_script():
-    spec = importlib.util.spec_from_file_location("profile_machine_code", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_study_script("profile_machine_code")
 
 
 LISTING = [

@@ -1,19 +1,12 @@
 """studies/time_step_convergence.py's own arithmetic: Richardson's observed order from three steps (the study itself
 runs the weld study three times, so it is a study, not a test)."""
 
-import importlib.util
-from pathlib import Path
-
 import pytest
-
-SCRIPT = Path(__file__).resolve().parent.parent / "studies" / "time_step_convergence.py"
+from study_script import load_study_script
 
 
 def load_script():
-    spec = importlib.util.spec_from_file_location("time_step_convergence", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_study_script("time_step_convergence")
 
 
 @pytest.mark.parametrize("order", [1.0, 1.5, 2.0])
