@@ -242,13 +242,7 @@ class KernelArrays:
         array = np.ascontiguousarray(array, dtype=dtype)
         if self.on_cpu:
             return array.copy()
-        if vectors:
-            import taichi as ti
-
-            out = ti.Vector.ndarray(array.shape[-1], self._dtype(dtype), array.shape[:-1])
-            out.from_numpy(array)
-            return out
-        out = self._make(array.shape, dtype)
+        out = self._make_vectors(array.shape, dtype) if vectors else self._make(array.shape, dtype)
         out.from_numpy(array)
         return out
 
@@ -291,6 +285,12 @@ class KernelArrays:
         import taichi as ti
 
         return ti.ndarray(dtype=self._dtype(dtype), shape=shape)
+
+    def _make_vectors(self, shape, dtype):
+        """A device ndarray of shape[:-1] vectors of shape[-1] values."""
+        import taichi as ti
+
+        return ti.Vector.ndarray(shape[-1], self._dtype(dtype), shape[:-1])
 
     def _dtype(self, dtype):
         """The element type of this kind's arrays for a NumPy dtype (float64 or int32)."""
