@@ -55,35 +55,30 @@ class ContactRows:
         return KernelArrays.to_host(self.device)
 
 
-@ti.func
-def _at(padded: ti.template(), v: ti.i32, k: ti.i32) -> ti.f64:
-    """The padded profile (the section continued at its end levels) at index k, held beyond its ends."""
-    return padded[v, ti.min(ti.max(k, 0), padded.shape[1] - 1)]
+def extended_profiles(padded_m, reach_points: int):
+    """The padded profiles continued ``reach_points`` more at their end levels each side: where a window reaches
+    past a row's ends it reads the end level, as the NumPy reference's clamped index does, and the kernel's loops
+    read without clamping (one loop a window: half the machine code to load at each start, and as fast)."""
+    return np.pad(padded_m, ((0, 0), (reach_points, reach_points)), mode="edge")
 
 
 @ti.func
 def envelope_at(
-    padded: ti.template(), v: ti.i32, i: ti.i32, half: ti.i32, circle: ti.template(), p: ti.i32, dx: ti.f64
+    extended: ti.template(), v: ti.i32, c: ti.i32, half: ti.i32, circle: ti.template(), p: ti.i32, dx: ti.f64
 ):
-    """(z_c, S, best offset) for the wheel centre above padded point i (twin of geometry.wheel_envelope)."""
+    """(z_c, S, best offset) for the wheel centre above point c of the extended profile v (twin of
+    geometry.wheel_envelope)."""
     best = 0
     best_value = -1.0e300
-    if i - half >= 0 and i + half < padded.shape[1]:  # inside: no clamping, the same values
-        for o in range(2 * half + 1):
-            value = padded[v, i + o - half] + circle[p, o]
-            if value > best_value:
-                best_value = value
-                best = o
-    else:
-        for o in range(2 * half + 1):
-            value = _at(padded, v, i + o - half) + circle[p, o]
-            if value > best_value:
-                best_value = value
-                best = o
+    for o in range(2 * half + 1):
+        value = extended[v, c + o - half] + circle[p, o]
+        if value > best_value:
+            best_value = value
+            best = o
     best = ti.min(ti.max(best, 1), 2 * half - 1)
-    f_minus = _at(padded, v, i + best - 1 - half) + circle[p, best - 1]
-    f_zero = _at(padded, v, i + best - half) + circle[p, best]
-    f_plus = _at(padded, v, i + best + 1 - half) + circle[p, best + 1]
+    f_minus = extended[v, c + best - 1 - half] + circle[p, best - 1]
+    f_zero = extended[v, c + best - half] + circle[p, best]
+    f_plus = extended[v, c + best + 1 - half] + circle[p, best + 1]
     denom = f_minus - 2.0 * f_zero + f_plus
     delta = 0.0
     if denom < 0:
@@ -93,19 +88,15 @@ def envelope_at(
 
 @ti.func
 def lsq_curvature_at(
-    padded: ti.template(), v: ti.i32, i: ti.i32, half_points: ti.i32, weights: ti.template(), p: ti.i32, dx: ti.f64
+    extended: ti.template(), v: ti.i32, c: ti.i32, half_points: ti.i32, weights: ti.template(), p: ti.i32, dx: ti.f64
 ) -> ti.f64:
-    """Curvature of the least-squares parabola through padded points i +- half_points (twin of
+    """Curvature of the least-squares parabola through points c +- half_points of the extended profile v (twin of
     geometry.lsq_slope_curvature), heights relative to the window's centre; the weights are symmetric, so
     the points at +-j share theirs."""
-    centre = _at(padded, v, i)
+    centre = extended[v, c]
     acc = 0.0
-    if i - half_points >= 0 and i + half_points < padded.shape[1]:  # inside: no clamping, the same sums
-        for j in range(1, half_points + 1):
-            acc += (padded[v, i + j] + padded[v, i - j] - 2.0 * centre) * weights[p, half_points + j]
-    else:
-        for j in range(1, half_points + 1):
-            acc += (_at(padded, v, i + j) + _at(padded, v, i - j) - 2.0 * centre) * weights[p, half_points + j]
+    for j in range(1, half_points + 1):
+        acc += (extended[v, c + j] + extended[v, c - j] - 2.0 * centre) * weights[p, half_points + j]
     return acc / (dx * dx)
 
 
@@ -127,18 +118,19 @@ def two_point_at(
 
 
 @ti.func
-def height_integral(padded: ti.template(), v: ti.i32, rows: ti.template(), p: ti.i32, dx: ti.f64):
+def height_integral(extended: ti.template(), v: ti.i32, reach: ti.i32, rows: ti.template(), p: ti.i32, dx: ti.f64):
     """Row p's running integral of profile v's height Z, in order (equivalent_ellipse.cumulative_integral)."""
     acc = 0.0
     rows[p, CONTACT_ROW.height_integral_m2, 0] = 0.0
     for i in range(1, rows.shape[2]):
-        acc += 0.5 * dx * (padded[v, i] + padded[v, i - 1])
+        acc += 0.5 * dx * (extended[v, reach + i] + extended[v, reach + i - 1])
         rows[p, CONTACT_ROW.height_integral_m2, i] = acc
 
 
 @ti.kernel
 def _contact_rows(
-    padded: ti.types.ndarray(dtype=ti.f64, ndim=2),
+    extended: ti.types.ndarray(dtype=ti.f64, ndim=2),
+    reach: ti.i32,
     pairs: ti.types.ndarray(dtype=ti.f64, ndim=2),
     circle: ti.types.ndarray(dtype=ti.f64, ndim=2),
     weights: ti.types.ndarray(dtype=ti.f64, ndim=2),
@@ -157,12 +149,15 @@ def _contact_rows(
     n_pad = rows.shape[2]
     for p, i in ti.ndrange(rows.shape[0], n_pad):
         v = ti.cast(pairs[p, PAIR.profile], ti.i32)
-        zc, shift, best = envelope_at(padded, v, i, ti.cast(pairs[p, PAIR.envelope_half_points], ti.i32), circle, p, dx)
+        c = reach + i
+        zc, shift, best = envelope_at(
+            extended, v, c, ti.cast(pairs[p, PAIR.envelope_half_points], ti.i32), circle, p, dx
+        )
         rows[p, CONTACT_ROW.zc_m, i] = zc
         rows[p, CONTACT_ROW.shift_m, i] = shift
         offset[p, i] = best
         curvature[p, i] = lsq_curvature_at(
-            padded, v, i, ti.cast(pairs[p, PAIR.lsq_half_points], ti.i32), weights, p, dx
+            extended, v, c, ti.cast(pairs[p, PAIR.lsq_half_points], ti.i32), weights, p, dx
         )
     for p, i in ti.ndrange(rows.shape[0], n_pad):
         radius = pairs[p, PAIR.wheel_radius_m]
@@ -185,11 +180,11 @@ def _contact_rows(
         if pairs[p, PAIR.cx_kalker] > 0.5:
             cx = c11 * 4.0 * (1.0 - nu) / (PI * PI)
         rows[p, CONTACT_ROW.cx, i] = cx
-        rows[p, CONTACT_ROW.height_m, i] = padded[ti.cast(pairs[p, PAIR.profile], ti.i32), i]
+        rows[p, CONTACT_ROW.height_m, i] = extended[ti.cast(pairs[p, PAIR.profile], ti.i32), reach + i]
         rows[p, CONTACT_ROW.curvature_b_1_m, i] = pairs[p, PAIR.curvature_b_1_m]
         rows[p, CONTACT_ROW.cx_kalker, i] = pairs[p, PAIR.cx_kalker]
     for p in range(rows.shape[0]):
-        height_integral(padded, ti.cast(pairs[p, PAIR.profile], ti.i32), rows, p, dx)
+        height_integral(extended, ti.cast(pairs[p, PAIR.profile], ti.i32), reach, rows, p, dx)
 
 
 @ti.kernel
@@ -256,9 +251,11 @@ class ContactRowBuilder:
         arrays = self._arrays
         rows = arrays.buffer("rows", (pairs.shape[0], CONTACT_ROW.count, n_pad))
         padded = np.pad(profiles, ((0, 0), (sec.row_margin_points, sec.row_margin_points)), mode="edge")
+        reach = int(max(halves.max(), lsq.max()))
         with self.clock.launch("rows"):
             _contact_rows(
-                arrays.upload("padded", padded),
+                arrays.upload("extended", extended_profiles(padded, reach)),
+                reach,
                 arrays.upload("pairs", pairs),
                 arrays.upload("circle", circle),
                 arrays.upload("weights", weights),
