@@ -12,20 +12,9 @@ package starts no Taichi (the command line imports the engine itself, under held
 
 import importlib
 
-from .config.groups import (
-    Contact,
-    Fatigue,
-    Numerics,
-    Plasticity,
-    Rail,
-    Section,
-    Study,
-    Track,
-    Traffic,
-    Variant,
-    WearLaw,
-)
+from .config.groups import Contact, Fatigue, Numerics, Plasticity, Rail, Section, Study, Track, Traffic, WearLaw
 from .config.study_config import Config, config_to_toml, load_config, preset, save_config
+from .config.variant import Variant
 from .config.vehicle import Vehicle
 from .core.errors import ParameterError
 from .core.version import VERSION as __version__

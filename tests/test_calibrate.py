@@ -25,6 +25,7 @@ from diffwear_ti.cli import main
 from diffwear_ti.commands.configs import default_study_data
 from diffwear_ti.config.calibration import read_calibration
 from diffwear_ti.config.study_config import toml_text
+from diffwear_ti.core.errors import ParameterError
 from diffwear_ti.physics import profile_files
 from diffwear_ti.physics.profiles import weld_repair_hardness
 
@@ -118,13 +119,13 @@ def test_the_95_percent_interval_covers_the_truth_16_to_20_times_in_20(fits):
 
 
 def test_a_parameter_the_profiles_do_not_depend_on_is_not_identified(survey):
-    """The weld metal's wear factor acts only inside a weld_repair hardness model's repair: with measured
-    traverses there is none, the profiles do not change with it (its Jacobian column is exactly zero), and it
-    is reported as not identified, not as a number."""
+    """Archard's catastrophic coefficient K4 acts only where the pressure exceeds 0.8 H (wear.pressure_hardness_limit):
+    under these wheels it nowhere does, the profiles do not change with it (its Jacobian column is exactly zero), and
+    it is reported as not identified, not as a number."""
     data, options, _, welds, _ = survey
     data = {
         **data,
-        "calibrate": {"parameters": {"wear.coefficient_scale": [0.1, 10.0], "variant.weld_wear_factor": [0.5, 2.0]}},
+        "calibrate": {"parameters": {"wear.coefficient_scale": [0.1, 10.0], "wear.k_catastrophic": [0.01, 0.05]}},
     }
     data, options, parameters = read_calibration(data)
     base = cal.calibration_base(data, welds)
@@ -138,6 +139,20 @@ def test_a_parameter_the_profiles_do_not_depend_on_is_not_identified(survey):
     found, _ = least_squares.estimates(parameters, state, misfits[0].size)
     assert found[0].identifiable and not found[1].identifiable
     assert np.isnan(found[1].standard_error) and "do not depend" in found[1].note
+
+
+def test_a_parameter_the_welds_model_does_not_read_is_refused_before_the_fit(survey):
+    """The weld metal's wear factor acts only inside a weld_repair hardness model's repair, and measured traverses
+    have none: the fit is refused before its first round, naming the parameter (it ran, and reported it as not
+    identified after a round)."""
+    data, _, _, welds, _ = survey
+    data = {**data, "calibrate": {"parameters": {"variant.weld_wear_factor": [0.5, 2.0]}}}
+    data, _, parameters = read_calibration(data)
+    base = cal.calibration_base(data, welds)
+    with pytest.raises(ParameterError, match="do not depend on it") as refusal:
+        cal.check_parameters_read(base, welds, parameters)
+    assert refusal.value.key == "calibrate.parameters.variant.weld_wear_factor"
+    assert "variant.hardness_model = 'csv'" in refusal.value.reason
 
 
 def test_the_command_writes_what_it_found(run_cli, survey, tmp_path, capsys):

@@ -20,7 +20,7 @@ from diffwear_ti.answers.assess import assessment_data, weld_files
 from diffwear_ti.answers.envelope import scan_configs
 from diffwear_ti.cli import main
 from diffwear_ti.commands.configs import default_study_data, read_study
-from diffwear_ti.config import groups, vehicle
+from diffwear_ti.config import groups, variant, vehicle
 from diffwear_ti.config.envelope import Envelope, read_envelope
 from diffwear_ti.config.study_config import Config, load_config, toml_text
 from diffwear_ti.results.result import StudyResult
@@ -39,7 +39,7 @@ DECLARED = (
     groups.Study,
     groups.Traffic,
     groups.Plasticity,
-    groups.Variant,
+    variant.Variant,
     Envelope,
 )
 

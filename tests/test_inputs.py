@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from diffwear_ti.cli import main
-from diffwear_ti.config import groups, vehicle
+from diffwear_ti.config import groups, variant, vehicle
 from diffwear_ti.config.study_config import toml_text
 from diffwear_ti.core import errors
 from diffwear_ti.results.result import StudyResult
@@ -62,7 +62,7 @@ GROUPS = {
     "plasticity": groups.Plasticity,
     "fatigue": groups.Fatigue,
     "vehicle": vehicle.Vehicle,
-    "variant": groups.Variant,
+    "variant": variant.Variant,
 }
 
 
@@ -541,7 +541,9 @@ def test_configs_share_a_vehicle_check_only_where_their_vehicles_are_checked_ali
     from diffwear_ti.runs.preflight import vehicles_key
 
     key = vehicles_key(paper)
-    other_variant = dataclasses.replace(paper.variants[0], name="other", magnitude_hv=40.0)
+    other_variant = dataclasses.replace(
+        paper.variants[0], name="other", hardness_model="weld_repair", magnitude_hv=40.0
+    )
     assert vehicles_key(paper.replace(variants=(other_variant,))) == key
     assert vehicles_key(paper.replace(traffic=dataclasses.replace(paper.traffic, seed=9))) == key
     heavier = dataclasses.replace(paper.vehicles[0], axle_load_t=paper.vehicles[0].axle_load_t + 1.0)

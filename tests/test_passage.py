@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from diffwear_ti import ParameterError, Variant, load_config, save_config
+from diffwear_ti import ParameterError, Variant, Vehicle, load_config, save_config
 from diffwear_ti.report.passage import PASSAGE_COLUMNS, SUMMARY_COLUMNS
 from diffwear_ti.runs.passage_run import P1_WINDOW_S, P2_WINDOW_S, WheelPassage, weld_forces
 
@@ -296,7 +296,7 @@ def test_wheels_far_apart_each_give_the_single_wheels_p1_and_p2(taichi_cpu):
     import diffwear_ti
 
     config = bogie_config(12.0, "independent", model_bays=50, modal_cutoff_hz=2000.0)
-    single = dataclasses.replace(config.vehicles[0], axles=1)
+    single = dataclasses.replace(config.vehicles[0], axles=1, axle_spacing_m=Vehicle.axle_spacing_m)
     p0 = single.static_wheel_load_n
     wheels = diffwear_ti.passage(config)
     assert [wheel.axle for wheel in wheels] == [1, 2]

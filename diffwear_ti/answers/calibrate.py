@@ -23,8 +23,10 @@ import numpy as np
 
 from ..config.data import flat_keys
 from ..config.study_config import Config
+from ..core.errors import ParameterError
 from ..physics.profile_files import read_once
 from ..runs import runner
+from ..runs.preflight import check_settings_read
 from ..runs.sweep import plan
 from .assess import weld_variant
 from .least_squares import FitState, estimates, fit_all, start_point, to_values
@@ -286,6 +288,19 @@ def start_of(base_data, parameters, source=None):
     return start_point(parameters, config_values(Config.from_dict(base_data, source=source), parameters))
 
 
+def check_parameters_read(base_data, welds, parameters, source=None):
+    """Refuses a fitted key the measured welds' model does not read (``variant.weld_wear_factor`` on traverses,
+    which have no weld_repair model): at either bound it would change nothing, and the fit would report it only
+    after its first round. Checked with each parameter at its bounds, before anything runs."""
+    for p in parameters:
+        ends = [{p.key: p.lower}, {p.key: p.upper}]
+        try:
+            check_settings_read(run_plan_of(base_data, welds, ends, source).groups, source)
+        except ParameterError as err:
+            reason = f"the measured welds' profiles do not depend on it: {err.key} {err.reason}"
+            raise ParameterError(f"calibrate.parameters.{p.key}", reason, source) from None
+
+
 def start_values(base_data, parameters, source=None):
     """The start of a fit as one request: [{key: value}]."""
     return [{p.key: v for p, v in zip(parameters, to_values(parameters, start_of(base_data, parameters, source)))}]
@@ -296,6 +311,7 @@ def calibrate(data, welds, parameters, options, source=None, log=None):
     :class:`CalibrationFit` and the run of the welds at the fitted values (its run at the bounds where the fit
     ended at one)."""
     base = calibration_base(data, welds)
+    check_parameters_read(base, welds, parameters, source)
     start = start_of(base, parameters, source)
     with read_once():  # every evaluation checks and runs the same traverses: each file read once
         state = fit_all(parameters, simulator(base, [welds], parameters, source, log), [start], options, log)[0]

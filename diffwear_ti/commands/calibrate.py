@@ -4,7 +4,15 @@ measured profiles at welds (answers.calibrate), and what it writes (report.calib
 import sys
 from pathlib import Path
 
-from ..answers.calibrate import calibrate, calibration_base, implausible_relief, profile_fits, run_plan_of, start_values
+from ..answers.calibrate import (
+    calibrate,
+    calibration_base,
+    check_parameters_read,
+    implausible_relief,
+    profile_fits,
+    run_plan_of,
+    start_values,
+)
 from ..answers.measurements import check_measurements, measured_welds
 from ..config.calibration import read_calibration
 from ..config.data import resolve_paths
@@ -35,6 +43,7 @@ def read_calibration_inputs(config, measurements):
     welds = measured_welds(measurements)
     base = calibration_base(data, welds)
     check_measurements(welds, Config.from_dict(base, source=source))
+    check_parameters_read(base, welds, parameters, source)
     first_round = run_plan_of(base, welds, start_values(base, parameters, source), source)
     try:
         estimate = runner.check(first_round, source)

@@ -20,6 +20,10 @@ from .options import option_field
 from .rail_sections import SECTION_NAMES, is_the_sections, with_section
 from .spec import ParameterGroup, param
 
+# the options under which a key is read (a key's ``used_with``): set under others it is refused
+ARCHARD = {"law": ("archard",)}
+CONTACT_FILTER = {"contact_filter": (True,)}
+
 # ---------------------------------------------------------------- the groups
 
 
@@ -206,24 +210,33 @@ class WearLaw(ParameterGroup):
 
     SECTION = "wear"
     law: str = option_field("wear.law")
-    k_mild: float = param("Archard coefficient K1, slip velocity below the mild limit, -", "positive", default=1.0e-4)
-    k_severe: float = param("Archard coefficient K2, slip velocity between the limits, -", "positive", default=30.0e-4)
-    k_fast: float = param("Archard coefficient K3, slip velocity above the severe limit, -", "positive", default=1.0e-4)
-    k_catastrophic: float = param(
-        "Archard coefficient K4, pressure above the pressure limit, -", "positive", default=300.0e-4
+    k_mild: float = param(
+        "Archard coefficient K1, slip velocity below the mild limit, -", "positive", default=1.0e-4, used_with=ARCHARD
     )
-    slip_velocity_mild_limit_m_s: float = param("slip velocity where K1 gives way to K2, m/s", "positive", default=0.2)
+    k_severe: float = param(
+        "Archard coefficient K2, slip velocity between the limits, -", "positive", default=30.0e-4, used_with=ARCHARD
+    )
+    k_fast: float = param(
+        "Archard coefficient K3, slip velocity above the severe limit, -", "positive", default=1.0e-4, used_with=ARCHARD
+    )
+    k_catastrophic: float = param(
+        "Archard coefficient K4, pressure above the pressure limit, -", "positive", default=300.0e-4, used_with=ARCHARD
+    )
+    slip_velocity_mild_limit_m_s: float = param(
+        "slip velocity where K1 gives way to K2, m/s", "positive", default=0.2, used_with=ARCHARD
+    )
     slip_velocity_severe_limit_m_s: float = param(
-        "slip velocity where K2 gives way to K3, m/s", "positive", default=0.7
+        "slip velocity where K2 gives way to K3, m/s", "positive", default=0.7, used_with=ARCHARD
     )
     pressure_hardness_limit: float = param(
-        "pressure / hardness ratio from which K4 applies, -", "positive", default=0.8
+        "pressure / hardness ratio from which K4 applies, -", "positive", default=0.8, used_with=ARCHARD
     )
     frictional_work_rate_m2_n: float = param(
         "frictional-work law: worn depth per frictional energy per area, m^3/J (= m^2/N); "
         "default K1 / (0.3 * 274 HV), the Archard mild rate at mu = 0.3 on R260",
         "positive",
         default=1.24e-13,
+        used_with={"law": ("frictional_work",)},
     )
     hardness_exponent: float = param(
         "n of the hardness-dependent wear coefficient k(H) = k (H / H0)^-n, H0 the parent rail's hardness, on top of "
@@ -247,11 +260,13 @@ class WearLaw(ParameterGroup):
         "vehicle type (0: each type's own nominal contact length 2 a0)",
         "nonnegative",
         default=0.0,
+        used_with=CONTACT_FILTER,
     )
     filter_cutoff_scale: float = param(
         "where filter_cutoff_m is 0, the cut-off as a multiple of each type's 2 a0, -",
         "range",
         default=1.0,
+        used_with=CONTACT_FILTER,
         lo=0.1,
         hi=10.0,
     )
@@ -285,55 +300,6 @@ class Numerics(ParameterGroup):
     )
     wear_step_mgt: float = param("traffic per wear step, MGT", "positive", default=1.0)
     track_model: str = option_field("numerics.track_model")
-
-
-HARDNESS_MODELS = ("homogeneous", "weld_repair", "csv")
-GEOMETRY_MODELS = ("flat", "cosine", "dipped_weld", "csv")
-
-
-@dataclass(frozen=True)
-class Variant(ParameterGroup):
-    """One rail case of a study: its hardness and initial geometry over the wear section.
-
-    Positions are measured in the section (weld at ``section.weld_position_m``); CSV files hold
-    (position mm from the section start, or from the weld with ``csv_positions = 'weld'``, value).
-    """
-
-    SECTION = "variant"
-    name: str = param("variant name", "text", default="base")
-    hardness_model: str = param("hardness along the section", "choice", default="homogeneous", choices=HARDNESS_MODELS)
-    variation_length_m: float = param(
-        "weld repair: variation length lambda of the HAZ hardness, m", "positive", default=0.07
-    )
-    magnitude_hv: float = param("weld repair: peak-to-peak hardness variation Delta, HV", "nonnegative", default=0.0)
-    repair_length_m: float = param("weld repair: length of the repair (weld metal), m", "positive", default=0.03)
-    weld_hardness_hv: float = param(
-        "weld repair: hardness of the weld metal, HV (0: the parent rail's)", "nonnegative", default=0.0
-    )
-    weld_wear_factor: float = param(
-        "weld repair: factor on the wear coefficient in the weld metal, -", "positive", default=1.0
-    )
-    hardness_csv: str = param("hardness_model 'csv': file of (position mm, HV)", "text", default="")
-    geometry_model: str = param("initial rail geometry", "choice", default="flat", choices=GEOMETRY_MODELS)
-    irregularity_length_m: float = param("geometry 'cosine' or 'dipped_weld': length, m", "positive", default=0.2)
-    irregularity_height_m: float = param("geometry 'cosine': height (negative: a dip), m", "finite", default=1e-4)
-    dip_angle_rad: float = param("geometry 'dipped_weld': total dip angle, rad", "nonnegative", default=0.0)
-    geometry_csv: str = param("geometry_model 'csv': file of (position mm, height mm)", "text", default="")
-    csv_positions: str = param(
-        "what the positions of hardness_csv and geometry_csv are measured from: the "
-        "section start, or the weld centre (section.weld_position_m; negative before it)",
-        "choice",
-        default="section_start",
-        choices=("section_start", "weld"),
-    )
-
-    def _check_consistency(self):
-        if self.hardness_model == "csv" and not self.hardness_csv:
-            raise ParameterError("variant.hardness_csv", "needs a file for hardness_model 'csv'")
-        if self.geometry_model == "csv" and not self.geometry_csv:
-            raise ParameterError("variant.geometry_csv", "needs a file for geometry_model 'csv'")
-        if self.geometry_model == "dipped_weld" and self.dip_angle_rad <= 0:
-            raise ParameterError("variant.dip_angle_rad", "must be > 0 for geometry_model 'dipped_weld'")
 
 
 @dataclass(frozen=True)
@@ -440,7 +406,12 @@ class Study(ParameterGroup):
         default=0.0,
     )
     step_mode: str = option_field("study.step_mode")
-    max_step_depth_m: float = param("step_mode 'max_depth': largest wear depth per step, m", "positive", default=1e-4)
+    max_step_depth_m: float = param(
+        "step_mode 'max_depth': largest wear depth per step, m",
+        "positive",
+        default=1e-4,
+        used_with={"step_mode": ("max_depth",)},
+    )
     max_growth_mm_per_mgt: float = param(
         "growth of the vertical deviation beyond which a variant runs away: it is stopped and marked, and the run "
         "exits 3, mm per MGT (10 times the paper's fastest weld repair)",

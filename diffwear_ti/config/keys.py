@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from .calibration import PARAMETERS_DOC, Calibration
 from .envelope import Envelope
-from .groups import Contact, Fatigue, Numerics, Plasticity, Rail, Section, Study, Track, Traffic, Variant, WearLaw
+from .groups import Contact, Fatigue, Numerics, Plasticity, Rail, Section, Study, Track, Traffic, WearLaw
 from .study_config import toml_value
+from .variant import Variant
 from .vehicle import Vehicle
 
 KEY_GROUPS = [

@@ -19,6 +19,11 @@ def param(doc: str, check: str = "finite", default=dataclasses.MISSING, **limits
     numbers, each under the check (``integers``: whole numbers; ``empty_ok``: the empty list too). A choice's
     documentation ends with the values it allows (but a yes/no's, and
     the empty text that stands for none).
+
+    ``used_with`` ({option: allowed values}): the key has an effect only where every named option of its group has
+    one of its values; set to anything but its default under another value, it is one of the group's
+    :meth:`ParameterGroup.unused_settings`, which a run refuses where no config of its sweep reads it (a weld's
+    Delta on a homogeneous rail is never run as if it were read).
     """
     choices = [c for c in limits.get("choices", ()) if c != "" and not isinstance(c, bool)]
     if check == "choice" and choices:
@@ -27,6 +32,22 @@ def param(doc: str, check: str = "finite", default=dataclasses.MISSING, **limits
     if default is dataclasses.MISSING:
         return field(metadata=meta)
     return field(default=default, metadata=meta)
+
+
+def toml_value(value) -> str:
+    """A value as a config's TOML writes it (true/false, quoted text, numbers as Python prints them)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(value)
+
+
+def unused_reason(option_key: str, value, values) -> str:
+    """Why a key set under option ``option_key`` = ``value`` is refused: it is read only under ``values``."""
+    allowed = " or ".join(toml_value(v) for v in values)
+    return (
+        f"has no effect with {option_key} = {toml_value(value)} (it is read with {option_key} {allowed}): set "
+        f"{option_key}, or leave the key out"
+    )
 
 
 def check_value(key: str, value, ftype: type, meta: dict):
@@ -91,6 +112,22 @@ class ParameterGroup:
             ]
             object.__setattr__(self, f.name, check_value(key, getattr(self, f.name), ftype, f.metadata))
         self._check_consistency()
+
+    def unused_settings(self, prefix: str | None = None) -> list:
+        """(key, reason) of every key set away from its default where the options it is used with (``used_with``)
+        have other values: settings this group's model does not read. ``prefix`` names the table (default the
+        group's section)."""
+        out = []
+        for f in dataclasses.fields(self):
+            used_with = f.metadata.get("used_with")
+            if not used_with or getattr(self, f.name) == f.default:
+                continue
+            for option, values in used_with.items():
+                if getattr(self, option) not in values:
+                    reason = unused_reason(f"{self.SECTION}.{option}", getattr(self, option), values)
+                    out.append((f"{prefix or self.SECTION}.{f.name}", reason))
+                    break
+        return out
 
     def _check_consistency(self):
         """Checks that involve more than one field (overridden where needed)."""

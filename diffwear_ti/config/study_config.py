@@ -19,8 +19,10 @@ from ..core.errors import ParameterError
 from .data import assign_key
 from .fatigue_defaults import FATIGUE_FILE
 from .grades import GRADES_FILE
-from .groups import Contact, Fatigue, Numerics, Plasticity, Rail, Section, Study, Track, Traffic, Variant, WearLaw
+from .groups import Contact, Fatigue, Numerics, Plasticity, Rail, Section, Study, Track, Traffic, WearLaw
 from .rail_sections import SECTIONS_FILE
+from .spec import unused_reason
+from .variant import Variant
 from .vehicle import Vehicle
 
 _GROUPS = {
@@ -88,6 +90,23 @@ class Config:
         total = sum(v.tonnage_share for v in vehicles)
         if abs(total - 1.0) > 1e-9:
             raise ParameterError("vehicle.tonnage_share", f"shares must sum to 1, got {total!r}")
+
+    def unused_settings(self) -> dict:
+        """{key: reason} of every setting away from its default that this config's options do not read (the groups'
+        :meth:`~diffwear_ti.config.spec.ParameterGroup.unused_settings`; ``vehicle[i].key``, ``variant[j].key``),
+        and the rail's shear coefficient, which only a Timoshenko rail reads."""
+        out = []
+        for name in _GROUPS:
+            out += getattr(self, name).unused_settings()
+        for kind, items in (("vehicle", self.vehicles), ("variant", self.variants)):
+            for i, item in enumerate(items):
+                out += item.unused_settings(f"{kind}[{i}]")
+        shear = Rail.__dataclass_fields__["shear_coefficient"].default
+        if self.track.rail_beam != "timoshenko" and self.rail.shear_coefficient != shear:
+            out.append(
+                ("rail.shear_coefficient", unused_reason("track.rail_beam", self.track.rail_beam, ("timoshenko",)))
+            )
+        return dict(out)
 
     @property
     def traffic_vehicles(self) -> tuple:

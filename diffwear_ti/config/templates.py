@@ -14,8 +14,9 @@ from pathlib import Path
 
 from ..core.errors import ParameterError
 from .envelope import Envelope
-from .groups import Contact, Numerics, Plasticity, Rail, Section, Study, Track, Traffic, Variant, WearLaw
+from .groups import Contact, Numerics, Plasticity, Rail, Section, Study, Track, Traffic, WearLaw
 from .study_config import preset, toml_value
+from .variant import Variant
 from .vehicle import Vehicle
 
 TEMPLATE_NAMES = ("weld", "envelope", "assess", "monte_carlo")

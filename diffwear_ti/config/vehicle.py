@@ -14,6 +14,10 @@ from ..core.errors import ParameterError
 from .options import option_field
 from .spec import ParameterGroup, param
 
+BOGIE_AXLES = (2, 3)
+BOGIE = {"axles": BOGIE_AXLES}
+FRAMED_BOGIE = {"axles": BOGIE_AXLES, "suspension": ("bogie",)}
+
 
 @dataclass(frozen=True)
 class Vehicle(ParameterGroup):
@@ -40,6 +44,7 @@ class Vehicle(ParameterGroup):
         "'constant equivalent creepage', Figure 11b)",
         "finite",
         default=0.0,
+        used_with={"traction_mode": ("constant_creepage", "free_wheel")},
     )
     tonnage_share: float = param(
         "share of the traffic tonnage carried by this vehicle type, -", "range", default=1.0, lo=0.0, hi=1.0
@@ -50,23 +55,35 @@ class Vehicle(ParameterGroup):
         "range",
         default=1,
         lo=1,
-        hi=3,
+        hi=max(BOGIE_AXLES),
     )
     axle_spacing_m: float = param(
-        "distance between neighbouring axles of the bogie, m (axles > 1)", "positive", default=2.5
+        "distance between neighbouring axles of the bogie, m (axles > 1)", "positive", default=2.5, used_with=BOGIE
     )
     suspension: str = option_field("vehicle.suspension")
     bogie_frame_mass_kg: float = param(
-        "half the bogie frame's mass, the part over this rail, kg (suspension 'bogie')", "positive", default=2600.0
+        "half the bogie frame's mass, the part over this rail, kg (suspension 'bogie')",
+        "positive",
+        default=2600.0,
+        used_with=FRAMED_BOGIE,
     )
     bogie_pitch_inertia_kg_m2: float = param(
-        "half the bogie frame's pitch inertia about its centre, kg m^2 (suspension 'bogie')", "positive", default=1400.0
+        "half the bogie frame's pitch inertia about its centre, kg m^2 (suspension 'bogie')",
+        "positive",
+        default=1400.0,
+        used_with=FRAMED_BOGIE,
     )
     primary_stiffness_n_m: float = param(
-        "vertical primary suspension stiffness per wheel, N/m (suspension 'bogie')", "positive", default=1.2e6
+        "vertical primary suspension stiffness per wheel, N/m (suspension 'bogie')",
+        "positive",
+        default=1.2e6,
+        used_with=FRAMED_BOGIE,
     )
     primary_damping_n_s_m: float = param(
-        "vertical primary suspension damping per wheel, N s/m (suspension 'bogie')", "nonnegative", default=1.0e4
+        "vertical primary suspension damping per wheel, N s/m (suspension 'bogie')",
+        "nonnegative",
+        default=1.0e4,
+        used_with=FRAMED_BOGIE,
     )
     driven_axles: tuple = param(
         "the axles that run in traction_mode, numbered from 1 at the leading axle; the "

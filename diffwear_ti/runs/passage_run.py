@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..config.groups import Variant
 from ..config.study_config import Config, load_config
+from ..config.variant import Variant
 from ..config.vehicle import Vehicle
 from ..core.errors import ParameterError
 from ..engine.backend import init_taichi, taichi_settings

@@ -132,6 +132,17 @@ def check_several_wheels(config: Config, source):
         raise ParameterError(refusal[0], f"{refusal[1]} (the vehicles have {axles} axles)", source)
 
 
+def check_settings_read(groups, source):
+    """Refuses a setting no config of the run reads: set away from its default under options that do not use it
+    (:meth:`~diffwear_ti.config.study_config.Config.unused_settings`), in every combination of the sweep. A key
+    that some combination reads (a sweep over ``variant.hardness_model`` with ``magnitude_hv`` given) is kept."""
+    configs = list({id(c): c for group in groups for c in group.variant_configs}.values())
+    unused = [c.unused_settings() for c in configs]
+    for key, reason in unused[0].items():
+        if all(key in u for u in unused[1:]):
+            raise ParameterError(key, reason, source)
+
+
 def check_configs(groups, source):
     """Every variant config of every engine group, and its vehicles once per :func:`vehicles_key`."""
     for group in groups:
@@ -388,7 +399,7 @@ def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_W
     The counts, the measured traverses (read, not yet on the grid) and the memory come first, so that nothing is
     allocated on a grid the run could not hold and nothing reads a traverse's hardness before its own checks.
     """
-
+    check_settings_read(groups, source)
     for group in groups:
         base, cfgs = group.base, group.variant_configs
         track_length = base.numerics.model_bays * base.track.sleeper_spacing_m

@@ -19,9 +19,9 @@ from dataclasses import dataclass
 
 from ..config.calibration import DRAW_KEY, DRAWS_TABLE
 from ..config.data import assign_key
-from ..config.groups import Variant
 from ..config.sharing import engine_keys
 from ..config.study_config import Config
+from ..config.variant import Variant
 from ..core.errors import ParameterError
 
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..config.groups import Variant
 from ..config.study_config import Config
+from ..config.variant import Variant
 from ..physics import profiles
 
 
