@@ -52,8 +52,8 @@ def test_flat_tread_written_as_inf(paper):
 @pytest.mark.parametrize(
     "section,key,value,reason",
     [
-        ("track", "pad_stiffness_n_m", -1.0, "> 0"),
-        ("track", "ballast_stiffness_n_m", 0.0, "> 0"),
+        ("track", "pad_stiffness_n_m", -1.0, "must lie in [1e+06, 1e+11]"),
+        ("track", "ballast_stiffness_n_m", 0.0, "must lie in [1e+06, 1e+11]"),
         ("contact", "friction_coefficient", 0.0, "> 0"),
         ("contact", "friction_coefficient", -0.3, "> 0"),
         ("rail", "youngs_modulus_pa", float("nan"), "NaN"),
@@ -79,7 +79,7 @@ def test_bad_group_value_names_key(section, key, value, reason):
     "key,value,reason",
     [
         ("speed_km_h", 0.0, "> 0"),
-        ("unsprung_mass_kg", 25000.0, "less than the axle load"),
+        ("unsprung_mass_kg", 25000.0, "must lie in [50, 10000] (a wheelset: 1800 kg, not t)"),
         ("wheel_radius_m", float("nan"), "NaN"),
         ("axle_load_t", float("-inf"), "finite"),
         ("traction_mode", "turbo", "one of"),
@@ -93,6 +93,13 @@ def test_bad_vehicle_value_names_key(key, value, reason):
         Config.from_dict(data)
     assert f"vehicle[1].{key}" in str(err.value) or f"vehicle.{key}" in str(err.value)
     assert reason in str(err.value)
+
+
+def test_an_unsprung_mass_heavier_than_the_axle_load_is_refused():
+    data = paper_dict()
+    data["vehicle"][1]["axle_load_t"] = 2.0  # its 2500 kg wheelset would be heavier than the 2 t axle
+    with pytest.raises(ParameterError, match=r"vehicle\[1\]\.unsprung_mass_kg: must be less than the axle load"):
+        Config.from_dict(data)
 
 
 def test_missing_key_named():

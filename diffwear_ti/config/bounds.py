@@ -29,6 +29,11 @@ TRAVERSE_MIN_CELLS = 5
 """A measured hardness traverse spans at least this many cells of the rail grid (a shorter one is most likely in
 metres where mm were meant)."""
 
+CONTACT_HALF_LENGTH_MIN_CELLS = 5
+"""Each vehicle's nominal contact half-length a0 spans at least this many cells of the rail grid: the contact row's
+least-squares curvature over the patch and the wear's spread over its slip zone need the patch resolved (a
+coarser grid is most likely in mm where m were meant: 0.2 for the default 2e-4)."""
+
 HARDNESS_RANGE_HV = (150.0, 600.0)
 """Hardness a rail traverse may read, HV: from soft weld metal to bainitic and head-hardened grades (outside it,
 a reading in another unit or a scaled column)."""

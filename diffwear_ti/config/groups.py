@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from ..core.constants import YIELD_INTERCEPT_MPA, YIELD_SLOPE_MPA_PER_HV, YIELD_STANDARD_ERROR_MPA, shear_modulus_pa
 from ..core.errors import ParameterError
-from .bounds import FRICTION_COEFFICIENT_MAX
+from .bounds import FRICTION_COEFFICIENT_MAX, HARDNESS_RANGE_HV
 from .fatigue_defaults import FATIGUE_DEFAULTS
 from .grades import GRADE_NAMES, grade_hardness_hv
 from .options import option_field
@@ -32,15 +32,37 @@ class Rail(ParameterGroup):
     """Rail section and material."""
 
     SECTION = "rail"
-    density_kg_m3: float = param("rail steel density, kg/m^3", "positive")
-    youngs_modulus_pa: float = param("Young's modulus E, Pa", "positive")
-    poisson_ratio: float = param("Poisson's ratio nu (also used for the wheel)", "range", lo=0.0, hi=0.5, hi_open=True)
-    area_m2: float = param("cross-section area A, m^2 (omitted: rail.section's)", "positive")
-    second_moment_m4: float = param(
-        "second moment of area I about the horizontal axis, m^4 (omitted: rail.section's)", "positive"
+    density_kg_m3: float = param(
+        "rail steel density, kg/m^3", "range", lo=1.0e3, hi=3.0e4, hint="rail steel: 7850 kg/m^3"
     )
-    hardness_hv: float = param("parent rail Vickers hardness, HV (omitted: the hardness of rail.grade)", "positive")
-    crown_radius_m: float = param("transverse radius of the rail head crown, m", "positive")
+    youngs_modulus_pa: float = param(
+        "Young's modulus E, Pa", "range", lo=1.0e9, hi=1.0e13, hint="rail steel: 210e9 Pa, not GPa"
+    )
+    poisson_ratio: float = param("Poisson's ratio nu (also used for the wheel)", "range", lo=0.0, hi=0.5, hi_open=True)
+    area_m2: float = param(
+        "cross-section area A, m^2 (omitted: rail.section's)",
+        "range",
+        lo=1.0e-4,
+        hi=0.1,
+        hint="60E1: 76.7e-4 m^2; cm^2 are 1e-4 m^2",
+    )
+    second_moment_m4: float = param(
+        "second moment of area I about the horizontal axis, m^4 (omitted: rail.section's)",
+        "range",
+        lo=1.0e-7,
+        hi=1.0e-3,
+        hint="60E1: 3.038e-5 m^4; cm^4 are 1e-8 m^4",
+    )
+    hardness_hv: float = param(
+        "parent rail Vickers hardness, HV (omitted: the hardness of rail.grade)",
+        "range",
+        lo=HARDNESS_RANGE_HV[0],
+        hi=HARDNESS_RANGE_HV[1],
+        hint="Vickers, as a traverse reads: R260 274 HV",
+    )
+    crown_radius_m: float = param(
+        "transverse radius of the rail head crown, m", "range", lo=0.02, hi=10.0, hint="60E1: 0.3 m, not mm"
+    )
     shear_coefficient: float = param(
         "Timoshenko shear coefficient kappa of the rail section, - (track.rail_beam 'timoshenko')",
         "range",
@@ -121,14 +143,32 @@ class Track(ParameterGroup):
     """Discrete supports: pad, sleeper, ballast. Damping is given as a ratio of the support mass."""
 
     SECTION = "track"
-    sleeper_spacing_m: float = param("sleeper spacing (bay length), m", "positive")
-    pad_stiffness_n_m: float = param("rail pad stiffness per rail seat, N/m", "positive")
-    pad_damping_ratio: float = param(
-        "rail pad damping ratio zeta, c = 2 zeta sqrt(k m), m the rail-seat sleeper mass", "nonnegative"
+    sleeper_spacing_m: float = param(
+        "sleeper spacing (bay length), m", "range", lo=0.3, hi=2.0, hint="0.6 to 0.65 m, not mm"
     )
-    sleeper_mass_kg: float = param("mass of one whole sleeper, kg", "positive")
-    ballast_stiffness_n_m: float = param("ballast stiffness per rail seat, N/m", "positive")
-    ballast_damping_ratio: float = param("ballast damping ratio zeta, c = 2 zeta sqrt(k m)", "nonnegative")
+    pad_stiffness_n_m: float = param(
+        "rail pad stiffness per rail seat, N/m", "range", lo=1.0e6, hi=1.0e11, hint="a stiff pad: 195e6 N/m, not MN/m"
+    )
+    pad_damping_ratio: float = param(
+        "rail pad damping ratio zeta, c = 2 zeta sqrt(k m), m the rail-seat sleeper mass",
+        "range",
+        lo=0.0,
+        hi=2.0,
+        hint="a ratio of critical damping: 10 % is 0.1",
+    )
+    sleeper_mass_kg: float = param(
+        "mass of one whole sleeper, kg", "range", lo=10.0, hi=2000.0, hint="a concrete monoblock: 325 kg, not t"
+    )
+    ballast_stiffness_n_m: float = param(
+        "ballast stiffness per rail seat, N/m", "range", lo=1.0e6, hi=1.0e11, hint="65e6 N/m, not MN/m"
+    )
+    ballast_damping_ratio: float = param(
+        "ballast damping ratio zeta, c = 2 zeta sqrt(k m)",
+        "range",
+        lo=0.0,
+        hi=2.0,
+        hint="a ratio of critical damping: 50 % is 0.5",
+    )
     rail_seat_sleeper_fraction: float = param(
         "fraction of the sleeper mass carried by one rail seat (2D model: one rail, half the sleeper)",
         "range",

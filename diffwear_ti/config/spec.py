@@ -14,7 +14,9 @@ def param(doc: str, check: str = "finite", default=dataclasses.MISSING, **limits
     """A dataclass field carrying its documentation and its check.
 
     check: ``positive`` (> 0), ``nonnegative`` (>= 0), ``finite``, ``range``
-    (``lo``/``hi``, inclusive unless ``lo_open``/``hi_open``), ``choice``
+    (``lo``/``hi``, inclusive unless ``lo_open``/``hi_open``; ``hint``, what a value looks like, said with a
+    refusal: a plausible range whose ends lie a factor of ten or more beyond any rail's or vehicle's, so that a
+    value in another unit (cm^2 for m^2, mm for m, a percentage for a ratio) is refused, not run), ``choice``
     (``choices``), ``positive_or_inf`` (> 0, inf allowed), ``text``; a ``tuple`` field is a non-empty list of
     numbers, each under the check (``integers``: whole numbers; ``empty_ok``: the empty list too). A choice's
     documentation ends with the values it allows (but a yes/no's, and
@@ -95,7 +97,8 @@ def check_value(key: str, value, ftype: type, meta: dict):
         if not (lo_ok and hi_ok):
             left = "(" if meta.get("lo_open") else "["
             right = ")" if meta.get("hi_open") else "]"
-            raise ParameterError(key, f"must lie in {left}{lo}, {hi}{right}, got {value!r}")
+            hint = f" ({meta['hint']})" if "hint" in meta else ""
+            raise ParameterError(key, f"must lie in {left}{lo:g}, {hi:g}{right}{hint}, got {value!r}")
     return value
 
 

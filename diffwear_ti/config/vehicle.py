@@ -27,10 +27,16 @@ class Vehicle(ParameterGroup):
     name: str = param("vehicle name", "text")
     speed_km_h: float = param("running speed, km/h", "positive")
     axle_load_t: float = param("static axle load, tonnes", "positive")
-    unsprung_mass_kg: float = param("unsprung mass per axle, kg (one wheel gets half)", "positive")
+    unsprung_mass_kg: float = param(
+        "unsprung mass per axle, kg (one wheel gets half)",
+        "range",
+        lo=50.0,
+        hi=1.0e4,
+        hint="a wheelset: 1800 kg, not t",
+    )
     tractive_torque_n_m: float = param("tractive torque per wheel, N m (negative: braking)", "finite")
     wheel_inertia_kg_m2: float = param("rotational inertia per wheel, kg m^2", "positive")
-    wheel_radius_m: float = param("wheel rolling radius R, m", "positive")
+    wheel_radius_m: float = param("wheel rolling radius R, m", "range", lo=0.2, hi=1.5, hint="0.46 m, not mm")
     wheel_transverse_radius_m: float = param(
         "transverse radius of the wheel tread, m (inf: flat/conical tread; negative: a hollow, worn tread, concave "
         "across, which must be flatter than the rail crown)",

@@ -29,6 +29,7 @@ import numpy as np
 
 from ..config import bounds
 from ..config.bounds import (
+    CONTACT_HALF_LENGTH_MIN_CELLS,
     FILTER_CUTOFF_MAX_SECTION_FRACTION,
     FRICTION_COEFFICIENT_MAX,
     INT32_MAX,
@@ -165,6 +166,21 @@ def vehicles_key(config: Config) -> tuple:
     return groups + (dataclasses.replace(config.traffic, seed=0),)
 
 
+def check_contact_resolved(config: Config, vehicle, key, source):
+    """Refuses a rail grid on which the vehicle's nominal contact half-length spans fewer than
+    CONTACT_HALF_LENGTH_MIN_CELLS cells."""
+    dx = config.numerics.grid_spacing_m
+    a0 = static_contact.static_patch(config, vehicle)["a_m"]
+    if a0 < CONTACT_HALF_LENGTH_MIN_CELLS * dx:
+        raise ParameterError(
+            "numerics.grid_spacing_m",
+            f"{dx:g} m is too coarse: {key} ({vehicle.name})'s nominal contact half-length a0 = {1e3 * a0:.3g} mm "
+            f"would span {a0 / dx:.2g} grid cells, fewer than {CONTACT_HALF_LENGTH_MIN_CELLS}, and its curvature and "
+            f"wear would not be resolved (the default grid is 2e-4 m, 0.2 mm)",
+            source,
+        )
+
+
 def check_vehicles(
     config: Config,
     index: int,
@@ -190,6 +206,7 @@ def check_vehicles(
                 f"the section can show",
                 source,
             )
+        check_contact_resolved(config, nominal, key, source)
         for vehicle, mu in range_corners(config, nominal):
             sampled = vehicle is not nominal
             where = f"{key} ({nominal.name}{', at the corner of its Monte Carlo range' if sampled else ''})"
