@@ -24,12 +24,13 @@ def short_life_data():
 
 
 ENVELOPE_CSV = """magnitude_hv,max_variation_length_mm,limiting_metric,mgt_at_limit_just_beyond,statistic,\
-monotone,passing_intervals_mm
-100,90,gradient,4,mean,yes,10-90
-160,60,gradient,4,mean,yes,10-60
-100,80,gradient,4,p95,yes,10-80
-160,40,gradient,4,p95,yes,10-40
+monotone,passing_intervals_mm,service_life_mgt,flatness_limit_mm,gradient_limit_mrad,ramp_limit_mrad
+100,90,gradient,4,mean,yes,10-90,5,0.2,0.3,not applied
+160,60,gradient,4,mean,yes,10-60,5,0.2,0.3,not applied
+100,80,gradient,4,p95,yes,10-80,5,0.2,0.3,not applied
+160,40,gradient,4,p95,yes,10-40,5,0.2,0.3,not applied
 """
+"""An envelope.csv found for short_life_data's terms: 5 MGT, the 0.2 mm flatness, 0.3 mrad, no ramp limit."""
 
 
 def test_traverse_equal_to_a_variant_gives_its_exceedance(run_cli, tmp_path, capsys):

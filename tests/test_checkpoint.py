@@ -272,3 +272,43 @@ def test_a_checkpoint_from_before_a_key_existed_resumes():
     changed = {**now, "wear": {**now["wear"], "coefficient_scale": 2.0}}
     refused, _ = config_differences([old], [changed])
     assert refused == ["wear.coefficient_scale (1.0 in the checkpoint, 2.0 now; variant weld_repair_lambda70_delta140)"]
+
+
+def test_a_resume_after_an_input_file_was_edited_is_refused(run_cli, tmp_path, capsys):
+    """The audit's case: a traverse's header changed between the runs (hardness_hv to hardness_hbw) and the resumed
+    result mixed steps from two hardness profiles, exit 0. inputs.json holds each file's SHA-256 (read back here):
+    an edited file is refused naming it, and the run resumes once the file is restored."""
+    import hashlib
+    import json
+    import shutil
+    from pathlib import Path
+
+    traverse = tmp_path / "weld_A.csv"
+    shutil.copy(Path(__file__).resolve().parents[1] / "studies" / "welds" / "weld_A.csv", traverse)
+    data = study_data(2.0)
+    data["variant"] = [
+        {"name": "weld_A", "hardness_model": "csv", "hardness_csv": "weld_A.csv", "csv_positions": "weld"}
+    ]
+    config = tmp_path / "cfg.toml"
+    config.write_text(toml_text(data))
+    out = tmp_path / "out"
+    assert run_cli("run", config, "--out", out) == 0
+    recorded = json.loads((out / "checkpoint" / "inputs.json").read_text())
+    assert recorded == {str(traverse.resolve()): hashlib.sha256(traverse.read_bytes()).hexdigest()}
+    original = traverse.read_text()
+    traverse.write_text(original.replace("hardness_hv", "hardness_hbw"))
+    capsys.readouterr()
+    assert run_cli("run", config, "--out", out, "--resume") == 2
+    err = capsys.readouterr().err
+    assert "weld_A.csv has changed since the checkpoint's steps were computed from it" in err
+    traverse.write_text(original)
+    assert run_cli("run", config, "--out", out, "--resume") == 0
+
+
+def test_a_checkpoint_without_inputs_json_resumes(tmp_path):
+    """A checkpoint written before the input files were recorded is resumed as before: nothing to compare."""
+    configs = [Config.from_dict(study_data(1.0)).to_dict()]
+    checkpoint = Checkpoint(tmp_path, configs)
+    checkpoint.start(resume=False)
+    (tmp_path / "inputs.json").unlink()
+    assert Checkpoint(tmp_path, configs).check_configs()

@@ -5,7 +5,7 @@ import sys
 
 from ..answers.envelope import scan_configs, search
 from ..config.calibration import DRAWS_TABLE
-from ..config.envelope import read_envelope
+from ..config.envelope import read_envelope, unread_service_life
 from ..config.study_config import Config
 from ..core.log import say
 from ..report.envelope import plot_envelope, summary_lines, write_envelope_csv
@@ -35,6 +35,7 @@ def cmd_envelope(
     data = with_calibration(data, source, calibration, config)
     draws = data.pop(DRAWS_TABLE, ())
     base_config = Config.from_dict(data, source=source)
+    unread = unread_service_life(data, env)
     _, base, members, _ = scan_configs(base_config, env, draws, source=source)
     limit = memory_limit_bytes(memory_limit_gb)
     flow = Workflow(
@@ -52,6 +53,8 @@ def cmd_envelope(
         f"{1e3 * env.max_variation_length_m:g} mm to {1e3 * env.length_tolerance_m:g} mm, {env.service_life_mgt:g} "
         f"MGT; scan of {estimate.passages} passages; backend {backend}"
     )
+    if unread:
+        say(f"{source}: {unread}")
 
     def run_round(k, round_base, round_members, freeze):
         round_plan = single_group(round_base, round_members)

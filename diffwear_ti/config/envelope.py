@@ -70,6 +70,30 @@ class Envelope(ParameterGroup):
         return np.linspace(self.min_variation_length_m, self.max_variation_length_m, self.scan_points)
 
 
+STUDY_LIMITS = {
+    "flatness_limit_mm": "flatness_limit_mm",
+    "gradient_limit_mrad": "gradient_limit_mrad",
+    "ramp_limit_mrad": "ramp_limit_mrad",
+}
+"""The [study] limits whose part [envelope]'s play in an envelope: given in [study] too, they must agree."""
+
+
+def is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def unread_service_life(data: dict, env: Envelope):
+    """The line that says [study]'s total_mgt is not the envelope's service life, where it differs (None else): a
+    study's config with an [envelope] added keeps its [study] table, and the envelope runs its own life."""
+    study = data.get("study") if isinstance(data.get("study"), dict) else {}
+    if is_number(study.get("total_mgt")) and study["total_mgt"] != env.service_life_mgt:
+        return (
+            f"study.total_mgt = {study['total_mgt']:g} MGT is not read by diffwear envelope: the service life is "
+            f"envelope.service_life_mgt = {env.service_life_mgt:g} MGT"
+        )
+    return None
+
+
 def read_envelope(data: dict, source=None, required=True):
     """(config data without the ``[envelope]`` table, its Envelope); refuses a config without the table (unless
     not ``required``: the built-in default study takes the table's defaults), a sweep (the envelope builds its own
@@ -87,6 +111,16 @@ def read_envelope(data: dict, source=None, required=True):
         if data.get(table):
             raise ParameterError(
                 table, "the envelope builds its own (lambda, Delta) variants: no sweep or case", source
+            )
+    study = data.get("study") if isinstance(data.get("study"), dict) else {}
+    for key, envelope_key in STUDY_LIMITS.items():  # a value that is no number is [study]'s own check's to refuse
+        if is_number(study.get(key)) and study[key] != getattr(env, envelope_key):
+            raise ParameterError(
+                f"study.{key}",
+                f"is {study[key]!r}, but the envelope is judged by envelope.{envelope_key} = "
+                f"{getattr(env, envelope_key)!r} (diffwear envelope reads the limits of [envelope], not of "
+                f"[study]): set them in [envelope], or leave them out of [study]",
+                source,
             )
     variants = data.get("variant", [{}])
     if len(variants) != 1 or variants[0].get("hardness_model") != "weld_repair":

@@ -4,12 +4,14 @@ lines of it, and envelope.png (the search is answers.envelope)."""
 
 from __future__ import annotations
 
+import csv
 import math
 
 import numpy as np
 
 from ..config.envelope import Envelope
 from ..core.atomic import csv_writer
+from ..core.errors import ParameterError
 from .figure_base import save_figure, subplots
 
 ENVELOPE_COLUMNS = (
@@ -31,6 +33,34 @@ ENVELOPE_COLUMNS = (
 def tolerance_decimals(env: Envelope) -> int:
     """Decimals of a length in mm that the search's tolerance resolves (1 mm: none, 0.5 mm: one)."""
     return max(0, math.ceil(-math.log10(1e3 * env.length_tolerance_m) - 1e-9))
+
+
+TERMS_COLUMNS = ("service_life_mgt", "flatness_limit_mm", "gradient_limit_mrad", "ramp_limit_mrad")
+"""The columns of envelope.csv that say what it was found for: an assessment placed on it must run the same."""
+
+
+def terms_cells(service_life_mgt, limits) -> dict:
+    """envelope.csv's TERMS_COLUMNS cells of a service life (MGT) and the limits (an AcceptanceLimits)."""
+    return {
+        "service_life_mgt": f"{service_life_mgt:g}",
+        "flatness_limit_mm": f"{limits.flatness_mm:g}",
+        "gradient_limit_mrad": f"{limits.gradient_mrad:.4g}",
+        "ramp_limit_mrad": f"{limits.ramp_change_mrad:g}" if limits.ramp_change_mrad > 0 else "not applied",
+    }
+
+
+def read_envelope_terms(path) -> dict:
+    """What an envelope.csv was found for: the cells of its TERMS_COLUMNS (every row holds the same); refused naming
+    the file where a column is missing or the rows differ."""
+    with open(path, newline="", encoding="utf-8") as fh:
+        table = list(csv.DictReader(fh))
+    if not table or not set(TERMS_COLUMNS) <= set(table[0]):
+        reason = f"needs the columns {', '.join(TERMS_COLUMNS)} (what it was found for)"
+        raise ParameterError("--envelope", reason, str(path))
+    terms = [{c: row[c] for c in TERMS_COLUMNS} for row in table]
+    if any(t != terms[0] for t in terms):
+        raise ParameterError("--envelope", "its rows differ in the service life or the limits", str(path))
+    return terms[0]
 
 
 def envelope_rows(lines, env: Envelope, limits):
@@ -55,11 +85,8 @@ def envelope_rows(lines, env: Envelope, limits):
                 "statistic": stat,
                 "monotone": "yes" if line.monotone else "no",
                 "passing_intervals_mm": "; ".join(f"{mm(a)}-{mm(b)}" for a, b in intervals) or "none",
-                "service_life_mgt": f"{env.service_life_mgt:g}",
                 "length_tolerance_mm": f"{1e3 * env.length_tolerance_m:g}",
-                "flatness_limit_mm": f"{limits.flatness_mm:g}",
-                "gradient_limit_mrad": f"{limits.gradient_mrad:.4g}",
-                "ramp_limit_mrad": f"{limits.ramp_change_mrad:g}" if limits.ramp_change_mrad > 0 else "not applied",
+                **terms_cells(env.service_life_mgt, limits),
             }
         )
     return rows

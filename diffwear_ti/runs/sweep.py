@@ -52,9 +52,7 @@ def expand(data: dict, source=None):
             "grade: the sweep would change nothing (remove rail.hardness_hv)",
             source,
         )
-    for i, case in enumerate(cases):
-        if not isinstance(case.get("name"), str):
-            raise ParameterError(f"case[{i}].name", "every [[case]] needs a name", source)
+    check_cases(cases, sweep, source)
     named_by_case = False
     if draws:
         sweep = {**sweep, DRAW_KEY: list(range(len(draws)))}
@@ -78,6 +76,21 @@ def expand(data: dict, source=None):
         labels.append(label)
     swept = {k: [c[i] for c in combos] for i, k in enumerate(keys)}
     return configs, labels, swept
+
+
+def check_cases(cases, sweep, source):
+    """Every [[case]] named, and none setting a key the sweep sets too (the sweep would overwrite it)."""
+    for i, case in enumerate(cases):
+        if not isinstance(case.get("name"), str):
+            raise ParameterError(f"case[{i}].name", "every [[case]] needs a name", source)
+        both = [key for key in case if key in sweep]
+        if both:
+            raise ParameterError(
+                f"case[{i}].{both[0]}",
+                f"is swept too: [sweep] sets it in every combination, over the case's {case[both[0]]!r}; set it in "
+                f"the cases or sweep it, not both",
+                source,
+            )
 
 
 def combination(data, keys, combo, cases, draws, source):

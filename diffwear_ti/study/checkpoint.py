@@ -3,6 +3,8 @@
 Layout of a checkpoint folder:
 
 - ``config.json``: the run's configs (one per variant), written when the run starts;
+- ``inputs.json``: the SHA-256 of every file the configs read (the variants' hardness and geometry CSVs), so that a
+  resume refuses a file edited in place since the steps were computed;
 - ``step_00001.npz`` ...: one file per completed wear step, each holding its step number and a SHA-256 of its
   arrays. A step is written under a temporary name that never matches ``step_*.npz`` (``.step_00001.partial``),
   then renamed, so a kill while writing leaves no file that looks like a step.
@@ -26,6 +28,8 @@ from ..core.atomic import atomic_path, atomic_write_text
 from ..core.errors import ParameterError
 
 STEP_PREFIX = "step_"
+INPUT_FILE_KEYS = ("hardness_csv", "geometry_csv")
+"""The variant keys that name a file a run reads."""
 FAULT_KILL_ENV = "DIFFWEAR_FAULT_KILL_DURING_CHECKPOINT"
 """Fault injection for the tests: the process kills itself (SIGKILL) while writing this step number."""
 
@@ -44,6 +48,25 @@ def checksum(arrays: dict) -> str:
         h.update(str(a.shape).encode())
         h.update(a.tobytes())
     return h.hexdigest()
+
+
+def input_digests(configs) -> dict:
+    """{path: SHA-256 of its bytes} of every file the configs' variants name (a file that cannot be read: none; the
+    checks before a run refuse it)."""
+    paths = {
+        variant[key]
+        for config in configs
+        for variant in (config.get("variant") or [])
+        for key in INPUT_FILE_KEYS
+        if isinstance(variant, dict) and variant.get(key)
+    }
+    digests = {}
+    for path in sorted(paths):
+        try:
+            digests[path] = hashlib.sha256(Path(path).read_bytes()).hexdigest()
+        except OSError:
+            continue
+    return digests
 
 
 class Checkpoint:
@@ -77,9 +100,33 @@ class Checkpoint:
                 + (" ..." if len(refused) > 12 else ""),
                 str(self.folder),
             )
+        self._check_inputs()
         if extended and not self.messages:
             self.messages.append("resume: study.total_mgt is larger than the checkpoint's: the run is extended")
         return True
+
+    def _check_inputs(self):
+        """Refuses a resume where a file the checkpoint's steps were computed from has changed since (a checkpoint
+        without inputs.json, written before the files were recorded, is not checked)."""
+        recorded = self.folder / "inputs.json"
+        if not recorded.is_file():
+            return
+        try:
+            saved = json.loads(recorded.read_text(encoding="utf-8"))
+        except (OSError, ValueError, UnicodeDecodeError) as err:
+            raise ParameterError(
+                "--resume", f"the checkpoint's inputs.json cannot be read ({err})", str(self.folder)
+            ) from None
+        current = input_digests(self.configs)
+        changed = [path for path, digest in saved.items() if current.get(path) != digest]
+        if changed:
+            raise ParameterError(
+                "--resume",
+                f"{changed[0]} has changed since the checkpoint's steps were computed from it (its SHA-256 differs"
+                f"{f'; and {len(changed) - 1} more file(s)' if len(changed) > 1 else ''}): restore it, or run "
+                f"again without --resume",
+                str(self.folder),
+            )
 
     def load(self):
         """The verified chain of completed steps (a list of dicts of arrays, step 1 first); [] if none (see
@@ -133,6 +180,7 @@ class Checkpoint:
             for old in self.folder.glob(f"{STEP_PREFIX}*.npz"):
                 old.unlink()
         atomic_write_text(self.folder / "config.json", json.dumps(self.configs, sort_keys=True))
+        atomic_write_text(self.folder / "inputs.json", json.dumps(input_digests(self.configs), sort_keys=True))
 
     def write_step(self, index: int, arrays: dict):
         data = dict(arrays)
