@@ -147,3 +147,18 @@ def test_a_bad_envelope_is_refused_before_the_run(tmp_path, capsys, text, named)
     assert main(["assess", str(cfg), str(weld), "--out", str(out), "--envelope", str(envelope)]) == 2
     err = capsys.readouterr().err
     assert "--envelope" in err and named in err and "Traceback" not in err and not out.exists()
+
+
+def test_a_measured_profile_without_its_traverse_is_refused(tmp_path):
+    """The audit's case: weldC_geometry.csv beside weld_C.csv was skipped, and weld_C ran flat with exit 0."""
+    welds = Path(__file__).resolve().parents[1] / "studies" / "welds"
+    folder = tmp_path / "welds"
+    folder.mkdir()
+    for name in ("weld_A.csv", "weld_C.csv"):
+        (folder / name).write_bytes((welds / name).read_bytes())
+    (folder / "weldC_geometry.csv").write_bytes((welds / "weld_C_geometry.csv").read_bytes())
+    with pytest.raises(ParameterError, match="weldC_geometry.csv is a weld's measured profile, but no traverse"):
+        weld_files([folder])
+    (folder / "weldC_geometry.csv").rename(folder / "weld_C_geometry.csv")
+    found = {w.name: w.geometry_csv for w in weld_files([folder])}
+    assert found == {"weld_A": None, "weld_C": (folder / "weld_C_geometry.csv").resolve()}

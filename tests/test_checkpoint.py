@@ -1,9 +1,13 @@
 """Checkpoints that a kill, a damaged file or a gap cannot turn into a wrong result; resume and extension."""
 
+import hashlib
+import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -278,14 +282,9 @@ def test_a_resume_after_an_input_file_was_edited_is_refused(run_cli, tmp_path, c
     """The audit's case: a traverse's header changed between the runs (hardness_hv to hardness_hbw) and the resumed
     result mixed steps from two hardness profiles, exit 0. inputs.json holds each file's SHA-256 (read back here):
     an edited file is refused naming it, and the run resumes once the file is restored."""
-    import hashlib
-    import json
-    import shutil
-    from pathlib import Path
-
     traverse = tmp_path / "weld_A.csv"
     shutil.copy(Path(__file__).resolve().parents[1] / "studies" / "welds" / "weld_A.csv", traverse)
-    data = study_data(2.0)
+    data = study_data(1.0)
     data["variant"] = [
         {"name": "weld_A", "hardness_model": "csv", "hardness_csv": "weld_A.csv", "csv_positions": "weld"}
     ]

@@ -27,6 +27,20 @@ class Weld:
     geometry_csv: Path | None
 
 
+def check_geometries_have_traverses(folder: Path):
+    """Refuses a NAME_geometry.csv without its NAME.csv beside it: that weld would run flat, its measured profile
+    never read (a file named for another weld, weldC_geometry.csv beside weld_C.csv)."""
+    for geometry in sorted(folder.glob(f"*{GEOMETRY_SUFFIX}.csv")):
+        traverse = geometry.with_name(geometry.stem[: -len(GEOMETRY_SUFFIX)] + ".csv")
+        if not traverse.is_file():
+            raise ParameterError(
+                "WELDS",
+                f"{geometry.name} is a weld's measured profile, but no traverse {traverse.name} is beside it: name it "
+                f"after its weld's traverse (NAME.csv and NAME{GEOMETRY_SUFFIX}.csv), or move it out of the folder",
+                str(folder),
+            )
+
+
 def weld_files(paths) -> list:
     """The welds named on the command line: hardness CSVs, or folders of them (every ``*.csv`` but the
     ``*_geometry.csv`` beside them, by name)."""
@@ -37,6 +51,7 @@ def weld_files(paths) -> list:
             found = sorted(p for p in path.glob("*.csv") if not p.stem.endswith(GEOMETRY_SUFFIX))
             if not found:
                 raise ParameterError("WELDS", "holds no hardness CSV (*.csv)", str(path))
+            check_geometries_have_traverses(path)
         elif path.is_file():
             found = [path]
         else:
