@@ -152,7 +152,17 @@ def test_a_parameter_the_welds_model_does_not_read_is_refused_before_the_fit(sur
     with pytest.raises(ParameterError, match="do not depend on it") as refusal:
         cal.check_parameters_read(base, welds, parameters)
     assert refusal.value.key == "calibrate.parameters.variant.weld_wear_factor"
-    assert "variant.hardness_model = 'csv'" in refusal.value.reason
+    assert "variant[0].hardness_model = 'csv'" in refusal.value.reason
+    at_default, _, parameters = read_calibration(
+        {**data, "calibrate": {"parameters": {"variant.weld_wear_factor": [1.0, 2.0]}}}
+    )
+    with pytest.raises(ParameterError, match="do not depend on it"):  # a bound at the default is checked inside
+        cal.check_parameters_read(cal.calibration_base(at_default, welds), welds, parameters)
+    base["vehicle"][0]["creepage"] = 0.002  # the base's own slip is named as such, not blamed on the parameter
+    parameters = read_calibration({**data, "calibrate": {"parameters": {"wear.coefficient_scale": [0.1, 10.0]}}})[2]
+    with pytest.raises(ParameterError) as refusal:
+        cal.check_parameters_read(base, welds, parameters)
+    assert refusal.value.key == "vehicle[0].creepage"
 
 
 def test_the_command_writes_what_it_found(run_cli, survey, tmp_path, capsys):

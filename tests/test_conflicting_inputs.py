@@ -33,6 +33,21 @@ def test_a_key_both_a_case_and_the_sweep_set_is_refused():
     assert [c.contact.friction_coefficient for c in configs] == [0.3, 0.4, 0.3, 0.4]
 
 
+def test_a_case_key_the_sweep_sets_is_refused_however_spelt():
+    """vehicle[0].speed_km_h in a case and vehicle.speed_km_h (every vehicle's) in the sweep set one value; a case of
+    the second vehicle's beside a sweep of the first's does not."""
+    data = default_study_data()
+    data["sweep"] = {"vehicle.speed_km_h": [80.0, 100.0]}
+    data["case"] = [{"name": "slow", "vehicle[0].speed_km_h": 40.0}]
+    with pytest.raises(ParameterError, match="is swept too") as refusal:
+        expand(data, "cfg.toml")
+    assert refusal.value.key == "case[0].vehicle[0].speed_km_h"
+    data["sweep"] = {"vehicle[0].speed_km_h": [80.0, 100.0]}
+    data["case"] = [{"name": "slow", "vehicle[1].speed_km_h": 40.0}]
+    configs, _, _ = expand(data, "cfg.toml")
+    assert [(c.vehicles[0].speed_km_h, c.vehicles[1].speed_km_h) for c in configs] == [(80.0, 40.0), (100.0, 40.0)]
+
+
 @pytest.mark.parametrize(
     "study,named",
     [
@@ -140,3 +155,20 @@ def test_the_shipped_envelope_studies_read():
         data = read_toml(WELDS.parent / name)
         _, env = read_envelope(data, name)
         assert env.service_life_mgt == 100.0
+
+
+def test_the_documented_envelope_and_assessment_share_their_terms():
+    """docs/traverse.md places studies/welds on studies/envelope.toml's envelope with envelope_terms.toml: the terms
+    the envelope writes (its [envelope] life and limits, at its traffic's line speed) are the assessment's."""
+    data, env = read_envelope(read_toml(WELDS.parent / "envelope.toml"), "envelope.toml")
+    found_for = Config.from_dict(data).study.__class__(
+        total_mgt=env.service_life_mgt,
+        flatness_limit_mm=env.flatness_limit_mm,
+        gradient_limit_mrad=env.gradient_limit_mrad,
+        ramp_limit_mrad=env.ramp_limit_mrad,
+    )
+    envelope_config = Config.from_dict(data).replace(study=found_for)
+    written = terms_cells(env.service_life_mgt, acceptance_limits(envelope_config))
+    assessment = Config.from_dict(read_toml(WELDS / "envelope_terms.toml"))
+    assert terms_cells(assessment.study.total_mgt, acceptance_limits(assessment)) == written
+    assert written["service_life_mgt"] == "100" and written["flatness_limit_mm"] == "0.1"

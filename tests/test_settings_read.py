@@ -35,18 +35,18 @@ def check(data):
 
 
 UNREAD = [
-    ("variant[0].magnitude_hv", {"variant": {**HOMOGENEOUS, "magnitude_hv": 140.0}}, "variant.hardness_model"),
+    ("variant[0].magnitude_hv", {"variant": {**HOMOGENEOUS, "magnitude_hv": 140.0}}, "variant[0].hardness_model"),
     ("variant[0].weld_hardness_hv", {"variant": {**HOMOGENEOUS, "weld_hardness_hv": 320.0}}, "'weld_repair'"),
     ("variant[0].hardness_csv", {"variant": {**HOMOGENEOUS, "hardness_csv": "traverse.csv"}}, "'csv'"),
-    ("variant[0].geometry_csv", {"variant": {"geometry_csv": "dip.csv"}}, "variant.geometry_model = 'flat'"),
+    ("variant[0].geometry_csv", {"variant": {"geometry_csv": "dip.csv"}}, "variant[0].geometry_model = 'flat'"),
     ("variant[0].dip_angle_rad", {"variant": {"dip_angle_rad": 0.004}}, "'dipped_weld'"),
     (
         "variant[0].irregularity_height_m",
         {"variant": {"geometry_model": "dipped_weld", "dip_angle_rad": 0.004, "irregularity_height_m": -2e-4}},
         "'cosine'",
     ),
-    ("vehicle[0].creepage", {"vehicle": {"creepage": 0.002}}, "vehicle.traction_mode = 'constant_torque'"),
-    ("vehicle[0].axle_spacing_m", {"vehicle": {"axle_spacing_m": 2.6}}, "vehicle.axles = 1"),
+    ("vehicle[0].creepage", {"vehicle": {"creepage": 0.002}}, "vehicle[0].traction_mode = 'constant_torque'"),
+    ("vehicle[0].axle_spacing_m", {"vehicle": {"axle_spacing_m": 2.6}}, "vehicle[0].axles = 1"),
     (
         "vehicle[0].primary_stiffness_n_m",
         {"vehicle": {"axles": 2, "suspension": "independent", "primary_stiffness_n_m": 1.5e6}},
@@ -78,7 +78,7 @@ def test_the_command_refuses_it_before_an_output_is_made(short_study, tmp_path, 
     path.write_text(toml_text(data))
     assert main(["run", str(path), "--out", str(out), "--threads", "2"]) == 2
     err = capsys.readouterr().err
-    assert "variant[0].magnitude_hv: has no effect with variant.hardness_model = 'homogeneous'" in err
+    assert "variant[0].magnitude_hv: has no effect with variant[0].hardness_model = 'homogeneous'" in err
     assert "Traceback" not in err and not out.exists()
 
 
@@ -130,3 +130,27 @@ def test_each_used_with_names_an_option_of_its_group_and_values_it_takes(group):
             meta = fields[option].metadata
             allowed = meta["choices"] if meta["check"] == "choice" else range(meta["lo"], meta["hi"] + 1)
             assert values and set(values) <= set(allowed), f"{group.__name__}.{f.name}: {values}"
+
+
+def test_a_sweep_whose_only_reading_point_is_the_default_is_refused(short_study):
+    """A sweep of Delta over [0, 140] on a homogeneous rail: the 0 is the default, not a setting, and no point reads
+    the 140."""
+    data = with_tables(short_study(), variant=dict(HOMOGENEOUS))
+    data["sweep"] = {"variant.magnitude_hv": [0.0, 140.0]}
+    with pytest.raises(ParameterError, match="has no effect"):
+        check(data)
+
+
+def test_with_parameter_draws_each_variant_answers_for_its_own_keys(short_study):
+    """Parameter draws make each of several [[variant]] tables a case of its own: a homogeneous variant given a
+    lambda is refused, named, though the weld-repair variant beside it reads its own."""
+    from diffwear_ti.config.calibration import DRAWS_TABLE
+
+    data = short_study()
+    data["variant"].append({"name": "forgot", "variation_length_m": 0.05})
+    data[DRAWS_TABLE] = [{"wear.coefficient_scale": 1.0}, {"wear.coefficient_scale": 1.1}]
+    with pytest.raises(ParameterError, match="variation_length_m: has no effect") as refusal:
+        check(data)
+    assert "(variant 'forgot')" in str(refusal.value)
+    data["variant"][1]["hardness_model"] = "weld_repair"
+    check(data)

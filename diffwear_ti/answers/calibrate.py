@@ -27,7 +27,7 @@ from ..core.errors import ParameterError
 from ..physics.profile_files import read_once
 from ..runs import runner
 from ..runs.preflight import check_settings_read
-from ..runs.sweep import plan
+from ..runs.sweep import plan, split_key
 from .assess import weld_variant
 from .least_squares import FitState, estimates, fit_all, start_point, to_values
 from .measurements import detrended
@@ -293,10 +293,12 @@ def check_parameters_read(base_data, welds, parameters, source=None):
     which have no weld_repair model): at either bound it would change nothing, and the fit would report it only
     after its first round. Checked with each parameter at its bounds, before anything runs."""
     for p in parameters:
-        ends = [{p.key: p.lower}, {p.key: p.upper}]
+        values = [{p.key: v} for v in (p.lower, 0.5 * (p.lower + p.upper), p.upper)]
         try:
-            check_settings_read(run_plan_of(base_data, welds, ends, source).groups, source)
+            check_settings_read(run_plan_of(base_data, welds, values, source).groups, source)
         except ParameterError as err:
+            if split_key(err.key)[0::2] != split_key(p.key)[0::2]:
+                raise
             reason = f"the measured welds' profiles do not depend on it: {err.key} {err.reason}"
             raise ParameterError(f"calibrate.parameters.{p.key}", reason, source) from None
 

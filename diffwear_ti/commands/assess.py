@@ -3,6 +3,7 @@ config's track, traffic and limits; each weld's answer written beside the study'
 
 from ..answers.assess import assessment_data, weld_files
 from ..answers.envelope import read_envelope_csv
+from ..config.calibration import DRAWS_TABLE
 from ..config.study_config import Config
 from ..core.errors import ParameterError
 from ..core.files import csv_files_of
@@ -42,7 +43,8 @@ def cmd_assess(config, welds, options: RunOptions | None = None, envelope=None) 
     envelope_csv = optional_input(envelope, "--envelope")
     envelope_rows = read_envelope_csv(envelope_csv) if envelope_csv else None
     if envelope_csv:
-        check_envelope_terms(envelope_csv, Config.from_dict(data, source=source))
+        config_data = {k: v for k, v in data.items() if k != DRAWS_TABLE}  # the draws vary the model, not the terms
+        check_envelope_terms(envelope_csv, Config.from_dict(config_data, source=source))
     return run_and_write(
         "assess",
         config,

@@ -116,21 +116,22 @@ class ParameterGroup:
             object.__setattr__(self, f.name, check_value(key, getattr(self, f.name), ftype, f.metadata))
         self._check_consistency()
 
-    def unused_settings(self, prefix: str | None = None) -> list:
-        """(key, reason) of every key set away from its default where the options it is used with (``used_with``)
-        have other values: settings this group's model does not read. ``prefix`` names the table (default the
-        group's section)."""
+    def unread_keys(self, prefix: str | None = None) -> list:
+        """(key, set, reason) of every key whose options (``used_with``) have values that do not read it, and
+        whether it is set away from its default there: ``prefix`` names the table (default the group's section)."""
+        prefix = prefix or self.SECTION
         out = []
         for f in dataclasses.fields(self):
-            used_with = f.metadata.get("used_with")
-            if not used_with or getattr(self, f.name) == f.default:
-                continue
-            for option, values in used_with.items():
+            for option, values in f.metadata.get("used_with", {}).items():
                 if getattr(self, option) not in values:
-                    reason = unused_reason(f"{self.SECTION}.{option}", getattr(self, option), values)
-                    out.append((f"{prefix or self.SECTION}.{f.name}", reason))
+                    reason = unused_reason(f"{prefix}.{option}", getattr(self, option), values)
+                    out.append((f"{prefix}.{f.name}", getattr(self, f.name) != f.default, reason))
                     break
         return out
+
+    def unused_settings(self, prefix: str | None = None) -> list:
+        """(key, reason) of every key set away from its default where its options do not read it."""
+        return [(key, reason) for key, is_set, reason in self.unread_keys(prefix) if is_set]
 
     def _check_consistency(self):
         """Checks that involve more than one field (overridden where needed)."""

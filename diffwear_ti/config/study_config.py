@@ -91,22 +91,25 @@ class Config:
         if abs(total - 1.0) > 1e-9:
             raise ParameterError("vehicle.tonnage_share", f"shares must sum to 1, got {total!r}")
 
-    def unused_settings(self) -> dict:
-        """{key: reason} of every setting away from its default that this config's options do not read (the groups'
-        :meth:`~diffwear_ti.config.spec.ParameterGroup.unused_settings`; ``vehicle[i].key``, ``variant[j].key``),
-        and the rail's shear coefficient, which only a Timoshenko rail reads."""
+    def unread_keys(self) -> dict:
+        """{key: (set, reason)} of every key this config's options do not read (the groups'
+        :meth:`~diffwear_ti.config.spec.ParameterGroup.unread_keys`; ``vehicle[i].key``, ``variant[j].key``), and
+        whether it is set away from its default; the rail's shear coefficient is read by a Timoshenko rail only."""
         out = []
         for name in _GROUPS:
-            out += getattr(self, name).unused_settings()
+            out += getattr(self, name).unread_keys()
         for kind, items in (("vehicle", self.vehicles), ("variant", self.variants)):
             for i, item in enumerate(items):
-                out += item.unused_settings(f"{kind}[{i}]")
-        shear = Rail.__dataclass_fields__["shear_coefficient"].default
-        if self.track.rail_beam != "timoshenko" and self.rail.shear_coefficient != shear:
-            out.append(
-                ("rail.shear_coefficient", unused_reason("track.rail_beam", self.track.rail_beam, ("timoshenko",)))
-            )
-        return dict(out)
+                out += item.unread_keys(f"{kind}[{i}]")
+        if self.track.rail_beam != "timoshenko":
+            shear_set = self.rail.shear_coefficient != Rail.__dataclass_fields__["shear_coefficient"].default
+            reason = unused_reason("track.rail_beam", self.track.rail_beam, ("timoshenko",))
+            out.append(("rail.shear_coefficient", shear_set, reason))
+        return {key: (is_set, reason) for key, is_set, reason in out}
+
+    def unused_settings(self) -> dict:
+        """{key: reason} of every setting away from its default that this config's options do not read."""
+        return {key: reason for key, (is_set, reason) in self.unread_keys().items() if is_set}
 
     @property
     def traffic_vehicles(self) -> tuple:

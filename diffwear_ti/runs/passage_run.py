@@ -122,8 +122,10 @@ def passage_config(config: Config, vehicle=None, variant=None) -> Config:
 
 
 def check_passage(config: Config, source=None):
-    """A passage's config checked as a run's is, before Taichi runs (:func:`passage_config`'s)."""
-    preflight(single_group(config).groups, source)
+    """A passage's config checked as a run's is, before Taichi runs (:func:`passage_config`'s), but for the settings
+    no combination of its study reads: one combination of a sweep may not read a key another does, and a passage
+    reads no wear law."""
+    preflight(single_group(config).groups, source, settings_read=False)
 
 
 def wheel_passages(records, vehicle: Vehicle, weld_m: float) -> list:

@@ -134,14 +134,33 @@ def check_several_wheels(config: Config, source):
 
 
 def check_settings_read(groups, source):
-    """Refuses a setting no config of the run reads: set away from its default under options that do not use it
-    (:meth:`~diffwear_ti.config.study_config.Config.unused_settings`), in every combination of the sweep. A key
-    that some combination reads (a sweep over ``variant.hardness_model`` with ``magnitude_hv`` given) is kept."""
+    """Refuses a setting no config of the run reads: set away from its default in some combination of the sweep,
+    and under options that do not read it in every combination that has its table
+    (:meth:`~diffwear_ti.config.study_config.Config.unread_keys`). A key that some combination reads (a sweep over
+    ``variant.hardness_model`` with ``magnitude_hv`` given) is kept."""
     configs = list({id(c): c for group in groups for c in group.variant_configs}.values())
-    unused = [c.unused_settings() for c in configs]
-    for key, reason in unused[0].items():
-        if all(key in u for u in unused[1:]):
-            raise ParameterError(key, reason, source)
+    tables = [settings_by_table(c) for c in configs]
+    for held, unread in tables:
+        for identity, (key, is_set, reason) in unread.items():
+            having = [u for h, u in tables if identity[0] in h]
+            if is_set and all(identity in u for u in having):
+                raise ParameterError(key, reason, source)
+
+
+def settings_by_table(config: Config):
+    """(the config's tables, {(table, key): (key as named, set, reason)} of its unread keys, Config.unread_keys). A
+    variant's table is named by its variant's name, the part before a sweep's ``__`` label: a config of a sweep holds
+    one variant, and with parameter draws each of several [[variant]] tables is a case of its own."""
+    variants = {f"variant[{j}]": v.name.split("__")[0] for j, v in enumerate(config.variants)}
+    held = {"rail", "track", "section", "contact", "wear", "numerics", "study", "traffic", "plasticity", "fatigue"}
+    held |= {f"vehicle[{i}]" for i in range(len(config.vehicles))} | {f"variant {n}" for n in variants.values()}
+    unread = {}
+    for key, (is_set, reason) in config.unread_keys().items():
+        table, name = key.split(".", 1)
+        if table in variants:
+            table, reason = f"variant {variants[table]}", f"{reason} (variant {variants[table]!r})"
+        unread[(table, name)] = (key, is_set, reason)
+    return held, unread
 
 
 def check_configs(groups, source):
@@ -410,13 +429,16 @@ def check_free_disk(est: RunEstimate, folder, flag="--out"):
         )
 
 
-def preflight(groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_WEAR_STEPS) -> RunEstimate:
+def preflight(
+    groups, source=None, memory_limit_bytes=None, max_wear_steps=MAX_WEAR_STEPS, settings_read=True
+) -> RunEstimate:
     """Check every group (:class:`~diffwear_ti.runs.sweep.RunGroup`) of a run; returns its :class:`RunEstimate`.
 
     The counts, the measured traverses (read, not yet on the grid) and the memory come first, so that nothing is
     allocated on a grid the run could not hold and nothing reads a traverse's hardness before its own checks.
     """
-    check_settings_read(groups, source)
+    if settings_read:
+        check_settings_read(groups, source)
     for group in groups:
         base, cfgs = group.base, group.variant_configs
         track_length = base.numerics.model_bays * base.track.sleeper_spacing_m

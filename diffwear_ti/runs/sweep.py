@@ -83,7 +83,7 @@ def check_cases(cases, sweep, source):
     for i, case in enumerate(cases):
         if not isinstance(case.get("name"), str):
             raise ParameterError(f"case[{i}].name", "every [[case]] needs a name", source)
-        both = [key for key in case if key in sweep]
+        both = [key for key in case if any(same_setting(key, swept) for swept in sweep)]
         if both:
             raise ParameterError(
                 f"case[{i}].{both[0]}",
@@ -91,6 +91,20 @@ def check_cases(cases, sweep, source):
                 f"the cases or sweep it, not both",
                 source,
             )
+
+
+def same_setting(key, other) -> bool:
+    """Whether two dotted keys set one value: the same group and key, at the same table index or where either has
+    none (``vehicle.speed_km_h`` sets every vehicle's, ``vehicle[0].speed_km_h`` the first's)."""
+    (group, index, name), (group2, index2, name2) = split_key(key), split_key(other)
+    return (group, name) == (group2, name2) and (index is None or index2 is None or index == index2)
+
+
+def split_key(key):
+    """(group, table index or None, key) of a dotted key."""
+    head, _, name = str(key).partition(".")
+    group, _, index = head.partition("[")
+    return group, (index.rstrip("]") if index else None), name
 
 
 def combination(data, keys, combo, cases, draws, source):

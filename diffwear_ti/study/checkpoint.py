@@ -117,6 +117,8 @@ class Checkpoint:
             raise ParameterError(
                 "--resume", f"the checkpoint's inputs.json cannot be read ({err})", str(self.folder)
             ) from None
+        if not isinstance(saved, dict):
+            raise ParameterError("--resume", "the checkpoint's inputs.json is not a table of files", str(self.folder))
         current = input_digests(self.configs)
         changed = [path for path, digest in saved.items() if current.get(path) != digest]
         if changed:
