@@ -82,15 +82,9 @@ class Checkpoint:
     def check_configs(self):
         """Refuse (ParameterError naming the keys) a checkpoint made with other configs; a larger total_mgt is
         accepted as an extension. Returns whether there is a checkpoint to resume. Changes nothing."""
-        cfg = self.folder / "config.json"
-        if not cfg.is_file():
+        if not (self.folder / "config.json").is_file():
             return False
-        try:
-            saved = json.loads(cfg.read_text(encoding="utf-8"))
-        except (OSError, ValueError, UnicodeDecodeError) as err:
-            raise ParameterError(
-                "--resume", f"the checkpoint's config.json cannot be read ({err})", str(self.folder)
-            ) from None
+        saved = self._read_json("config.json")
         refused, extended = config_differences(saved, self.configs)
         if refused:
             raise ParameterError(
@@ -105,18 +99,21 @@ class Checkpoint:
             self.messages.append("resume: study.total_mgt is larger than the checkpoint's: the run is extended")
         return True
 
+    def _read_json(self, name):
+        """One of the checkpoint's JSON files, refused naming it where it cannot be read."""
+        try:
+            return json.loads((self.folder / name).read_text(encoding="utf-8"))
+        except (OSError, ValueError, UnicodeDecodeError) as err:
+            raise ParameterError(
+                "--resume", f"the checkpoint's {name} cannot be read ({err})", str(self.folder)
+            ) from None
+
     def _check_inputs(self):
         """Refuses a resume where a file the checkpoint's steps were computed from has changed since (a checkpoint
         without inputs.json, written before the files were recorded, is not checked)."""
-        recorded = self.folder / "inputs.json"
-        if not recorded.is_file():
+        if not (self.folder / "inputs.json").is_file():
             return
-        try:
-            saved = json.loads(recorded.read_text(encoding="utf-8"))
-        except (OSError, ValueError, UnicodeDecodeError) as err:
-            raise ParameterError(
-                "--resume", f"the checkpoint's inputs.json cannot be read ({err})", str(self.folder)
-            ) from None
+        saved = self._read_json("inputs.json")
         if not isinstance(saved, dict):
             raise ParameterError("--resume", "the checkpoint's inputs.json is not a table of files", str(self.folder))
         current = input_digests(self.configs)
