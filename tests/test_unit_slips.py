@@ -71,3 +71,29 @@ def test_every_shipped_rail_section_and_grade_is_plausible(paper, section):
     for grade in GRADE_NAMES:
         built = Rail.from_dict({**rail, "section": section, "grade": grade})
         assert built.section == section and 150.0 <= built.hardness_hv <= 600.0
+
+
+@pytest.mark.parametrize(
+    "header,scale,refused", [("height_mm", 1.0, False), ("height", 1e-3, True), ("height_m", 1e-3, False)]
+)
+def test_a_measured_profile_in_m_under_a_header_without_a_unit_is_refused(
+    short_study, tmp_path, header, scale, refused
+):
+    """A 0.05 mm dip (a cosine over 200 mm about the weld) written in m under a header that names no unit is read as
+    mm, 1000 times too shallow (it ran with exit 0); with its unit named, or in mm, it is the dip it is."""
+    import numpy as np
+
+    x_mm = np.arange(-100.0, 101.0, 2.0)
+    dip_mm = -0.025 * (1.0 + np.cos(np.pi * x_mm / 100.0))
+    rows = "\n".join(f"{x:g},{z * scale:.10f}" for x, z in zip(x_mm, dip_mm))
+    (tmp_path / "dip.csv").write_text(f"position_mm,{header}\n{rows}\n")
+    data = short_study()
+    data["variant"] = [
+        {"name": "dip", "geometry_model": "csv", "geometry_csv": str(tmp_path / "dip.csv"), "csv_positions": "weld"}
+    ]
+    if refused:
+        with pytest.raises(ParameterError, match="heights in m or um where mm were meant") as refusal:
+            check(data)
+        assert refusal.value.key == "variant[0].geometry_csv"
+    else:
+        check(data)

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..config.bounds import HEIGHT_RMS_PLAUSIBLE_M
 from ..core.errors import ParameterError
 from ..physics import profiles
 from .assess import GEOMETRY_SUFFIX
@@ -25,8 +26,6 @@ PROFILE_MARK = "_mgt_"
 weld's traverse."""
 MIN_FITTED_POINTS = 5
 """A profile's points within the wear section the fit needs at least (its line takes two)."""
-HEIGHT_RMS_PLAUSIBLE_M = (1e-7, 5e-3)
-"""A measured profile's rms about its line between 0.1 um and 5 mm: outside, its heights are in another unit."""
 
 
 @dataclass(frozen=True)

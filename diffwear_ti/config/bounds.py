@@ -34,6 +34,10 @@ CONTACT_HALF_LENGTH_MIN_CELLS = 5
 least-squares curvature over the patch and the wear's spread over its slip zone need the patch resolved (a
 coarser grid is most likely in mm where m were meant: 0.2 for the default 2e-4)."""
 
+HEIGHT_RMS_PLAUSIBLE_M = (1e-7, 5e-3)
+"""A measured rail profile's rms about its least-squares line lies between 0.1 um and 5 mm: outside, its heights are
+in another unit (m or um where mm were meant)."""
+
 HARDNESS_RANGE_HV = (150.0, 600.0)
 """Hardness a rail traverse may read, HV: from soft weld metal to bainitic and head-hardened grades (outside it,
 a reading in another unit or a scaled column)."""

@@ -8,11 +8,11 @@ import math
 
 import numpy as np
 
-from ..config.bounds import HARDNESS_RANGE_HV, TRAVERSE_END_TOLERANCE, TRAVERSE_MIN_CELLS
+from ..config.bounds import HARDNESS_RANGE_HV, HEIGHT_RMS_PLAUSIBLE_M, TRAVERSE_END_TOLERANCE, TRAVERSE_MIN_CELLS
 from ..config.study_config import Config
 from ..core.errors import ParameterError
 from ..engine import section_grid
-from ..physics import profiles
+from ..physics import metrics, profiles
 from ..study.variants import variant_geometry, variant_hardness
 
 
@@ -77,6 +77,8 @@ def check_variant(config: Config, index: int, source):
         raise ParameterError(f"{key}.{field}", f"{variant.name}: {err}", source) from None
     if not np.all(np.isfinite(geometry)):
         raise ParameterError(f"{key}.geometry_model", f"{variant.name}: the geometry must be finite", source)
+    if variant.geometry_model == "csv":
+        check_measured_heights(geometry, config, f"{key}.geometry_csv", variant.name, source)
     steepest = float(np.max(np.abs(np.diff(geometry)))) / dx if geometry.size > 1 else 0.0
     radius = max(v.wheel_radius_m for v in config.vehicles)
     reach = radius * steepest / math.sqrt(1.0 + steepest**2)
@@ -90,6 +92,24 @@ def check_variant(config: Config, index: int, source):
             f"contact point up to {1e3 * reach:.0f} mm from the wheel centre, beyond the "
             f"{1e3 * section_grid.SEARCH_HALF_WIDTH_M:.0f} mm the contact search covers: not a rail "
             f"irregularity a wheel can follow",
+            source,
+        )
+
+
+def check_measured_heights(geometry_m, config: Config, key, name, source):
+    """Refuses a measured profile whose heights vary about their line by less than 0.1 um or more than 5 mm rms
+    (HEIGHT_RMS_PLAUSIBLE_M) over the section: heights in m or um read as mm."""
+    _, residual = metrics.detrended_residual_m(
+        geometry_m, config.numerics.grid_spacing_m, 0.0, 0.0, config.section.length_m
+    )
+    rms = float(np.sqrt(np.mean(residual**2)))
+    low, high = HEIGHT_RMS_PLAUSIBLE_M
+    if not low <= rms <= high:
+        raise ParameterError(
+            key,
+            f"{name}: its heights vary by {1e3 * rms:.3g} mm rms about their line over the section, outside "
+            f"{1e3 * low:g}-{1e3 * high:g} mm of a rail: heights in m or um where mm were meant? (a header names the "
+            f"unit: height_mm, height_um, height_m)",
             source,
         )
 
