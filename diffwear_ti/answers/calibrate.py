@@ -21,13 +21,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..config.data import flat_keys
+from ..config.data import flat_keys, same_setting
 from ..config.study_config import Config
 from ..core.errors import ParameterError
 from ..physics.profile_files import read_once
 from ..runs import runner
 from ..runs.preflight import check_settings_read
-from ..runs.sweep import plan, split_key
+from ..runs.sweep import plan
 from .assess import weld_variant
 from .least_squares import FitState, estimates, fit_all, start_point, to_values
 from .measurements import detrended
@@ -297,7 +297,7 @@ def check_parameters_read(base_data, welds, parameters, source=None):
         try:
             check_settings_read(run_plan_of(base_data, welds, values, source).groups, source)
         except ParameterError as err:
-            if split_key(err.key)[0::2] != split_key(p.key)[0::2]:
+            if not same_setting(err.key, p.key):  # the base's own setting: named as it is
                 raise
             reason = f"the measured welds' profiles do not depend on it: {err.key} {err.reason}"
             raise ParameterError(f"calibrate.parameters.{p.key}", reason, source) from None

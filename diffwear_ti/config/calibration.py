@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import re
 from dataclasses import dataclass
 
 from ..core.errors import ParameterError
+from .data import DOTTED_KEY
 from .spec import ParameterGroup, check_value, param
 from .study_config import GROUP_CLASSES
 
@@ -23,8 +23,6 @@ DRAWS_TABLE = "calibration_draws"
 """Config data may carry parameter sets drawn from a calibration (answers.posterior): each variant then runs
 once per set (runs.sweep), the swept key DRAW_KEY numbering them."""
 DRAW_KEY = "calibration.draw"
-
-PARAMETER_KEY = re.compile(r"^(?P<group>[a-z_]+)(\[(?P<index>\d+)\])?\.(?P<key>[a-z0-9_]+)$")
 
 
 @dataclass(frozen=True)
@@ -95,7 +93,7 @@ compares profiles on that grid at the measured MGT, so they are the run's, not t
 def check_fitted_key(key, where, source=None):
     """The declaration (dataclass field) of a key a calibration can fit; refused: not a config key, one of
     RUN_GROUPS', or not real-valued (an integer count or seed, a text or a choice: the fit moves it by fractions)."""
-    match = PARAMETER_KEY.match(str(key))
+    match = DOTTED_KEY.match(str(key))
     if not match:
         raise ParameterError(where, "keys look like 'group.key' or 'vehicle[i].key'", source)
     groups = GROUP_CLASSES
@@ -195,7 +193,7 @@ def read_calibration(data: dict, source=None, required=True):
     fitted = [fitted_parameter(key, spec, source) for key, spec in parameters.items()]
     vehicles = data.get("vehicle") if isinstance(data.get("vehicle"), list) else []
     for p in fitted:
-        index = PARAMETER_KEY.match(p.key)["index"]
+        index = DOTTED_KEY.match(p.key)["index"]
         if index is not None and int(index) >= len(vehicles):
             raise ParameterError(
                 f"calibrate.parameters.{p.key}",

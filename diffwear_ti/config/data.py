@@ -1,6 +1,7 @@
 """Config data, the dict form of a config (a TOML file's tables), edited in one place: a dotted key set
-(``assign_key``, what a [sweep], a [[case]], a draw and :meth:`Config.with_keys` set), the variants' CSV paths made
-absolute (``resolve_paths``), and the flat {dotted key: value} view (``flat_keys``)."""
+(``assign_key``, what a [sweep], a [[case]], a draw and :meth:`Config.with_keys` set; ``DOTTED_KEY`` what such a key
+looks like, ``same_setting`` whether two of them set one value), the variants' CSV paths made absolute
+(``resolve_paths``), and the flat {dotted key: value} view (``flat_keys``)."""
 
 from __future__ import annotations
 
@@ -9,13 +10,24 @@ from pathlib import Path
 
 from ..core.errors import ParameterError
 
-_KEY = re.compile(r"^(?P<group>[a-z_]+)(\[(?P<index>\d+)\])?\.(?P<key>[a-z0-9_]+)$")
+DOTTED_KEY = re.compile(r"^(?P<group>[a-z_]+)(\[(?P<index>\d+)\])?\.(?P<key>[a-z0-9_]+)$")
+"""A dotted key: ``group.key``, ``vehicle.key`` (every vehicle's) or ``vehicle[i].key`` (one table's)."""
+
+
+def same_setting(key, other) -> bool:
+    """Whether two dotted keys set one value: the same group and key, at the same table index or where either has
+    none (``vehicle.speed_km_h`` sets every vehicle's, ``vehicle[0].speed_km_h`` the first's); a text that is no
+    dotted key sets nothing here (assign_key refuses it)."""
+    a, b = DOTTED_KEY.match(str(key)), DOTTED_KEY.match(str(other))
+    if a is None or b is None or (a["group"], a["key"]) != (b["group"], b["key"]):
+        return False
+    return a["index"] is None or b["index"] is None or a["index"] == b["index"]
 
 
 def assign_key(data, dotted, value, source=None, table="sweep"):
     """Set a dotted key (group.key, vehicle.key for every vehicle, vehicle[i].key, variant.key) in config data;
     a fault names the key as ``table.dotted`` (the table that gave it: a [sweep], a [[case]], a draw)."""
-    m = _KEY.match(dotted)
+    m = DOTTED_KEY.match(dotted)
     if not m:
         raise ParameterError(f"{table}.{dotted}", "keys look like 'group.key' or 'vehicle[i].key'", source)
     group, index, key = m["group"], m["index"], m["key"]

@@ -18,7 +18,7 @@ import itertools
 from dataclasses import dataclass
 
 from ..config.calibration import DRAW_KEY, DRAWS_TABLE
-from ..config.data import assign_key
+from ..config.data import assign_key, same_setting
 from ..config.sharing import engine_keys
 from ..config.study_config import Config
 from ..config.variant import Variant
@@ -91,20 +91,6 @@ def check_cases(cases, sweep, source):
                 f"the cases or sweep it, not both",
                 source,
             )
-
-
-def same_setting(key, other) -> bool:
-    """Whether two dotted keys set one value: the same group and key, at the same table index or where either has
-    none (``vehicle.speed_km_h`` sets every vehicle's, ``vehicle[0].speed_km_h`` the first's)."""
-    (group, index, name), (group2, index2, name2) = split_key(key), split_key(other)
-    return (group, name) == (group2, name2) and (index is None or index2 is None or index == index2)
-
-
-def split_key(key):
-    """(group, table index or None, key) of a dotted key."""
-    head, _, name = str(key).partition(".")
-    group, _, index = head.partition("[")
-    return group, (index.rstrip("]") if index else None), name
 
 
 def combination(data, keys, combo, cases, draws, source):
