@@ -24,8 +24,8 @@ def param(doc: str, check: str = "finite", default=dataclasses.MISSING, **limits
 
     ``used_with`` ({option: allowed values}): the key has an effect only where every named option of its group has
     one of its values; set to anything but its default under another value, it is one of the group's
-    :meth:`ParameterGroup.unused_settings`, which a run refuses where no config of its sweep reads it (a weld's
-    Delta on a homogeneous rail is never run as if it were read).
+    :meth:`ParameterGroup.unread_keys` that is set, which a run refuses where no config of its sweep reads it (a
+    weld's Delta on a homogeneous rail is never run as if it were read).
     """
     choices = [c for c in limits.get("choices", ()) if c != "" and not isinstance(c, bool)]
     if check == "choice" and choices:
@@ -36,8 +36,9 @@ def param(doc: str, check: str = "finite", default=dataclasses.MISSING, **limits
     return field(default=default, metadata=meta)
 
 
-def toml_value(value) -> str:
-    """A value as a config's TOML writes it (true/false, quoted text, numbers as Python prints them)."""
+def shown_value(value) -> str:
+    """An option's value as a refusal shows it: true/false as TOML writes them, text quoted and numbers as Python
+    prints them (study_config.toml_value is a value as a config file holds it)."""
     if isinstance(value, bool):
         return "true" if value else "false"
     return repr(value)
@@ -45,9 +46,9 @@ def toml_value(value) -> str:
 
 def unused_reason(option_key: str, value, values) -> str:
     """Why a key set under option ``option_key`` = ``value`` is refused: it is read only under ``values``."""
-    allowed = " or ".join(toml_value(v) for v in values)
+    allowed = " or ".join(shown_value(v) for v in values)
     return (
-        f"has no effect with {option_key} = {toml_value(value)} (it is read with {option_key} {allowed}): set "
+        f"has no effect with {option_key} = {shown_value(value)} (it is read with {option_key} {allowed}): set "
         f"{option_key}, or leave the key out"
     )
 
@@ -128,10 +129,6 @@ class ParameterGroup:
                     out.append((f"{prefix}.{f.name}", getattr(self, f.name) != f.default, reason))
                     break
         return out
-
-    def unused_settings(self, prefix: str | None = None) -> list:
-        """(key, reason) of every key set away from its default where its options do not read it."""
-        return [(key, reason) for key, is_set, reason in self.unread_keys(prefix) if is_set]
 
     def _check_consistency(self):
         """Checks that involve more than one field (overridden where needed)."""

@@ -140,7 +140,7 @@ def check_settings_read(groups, source):
     ``variant.hardness_model`` with ``magnitude_hv`` given) is kept."""
     configs = list({id(c): c for group in groups for c in group.variant_configs}.values())
     tables = [settings_by_table(c) for c in configs]
-    for held, unread in tables:
+    for _, unread in tables:
         for identity, (key, is_set, reason) in unread.items():
             having = [u for h, u in tables if identity[0] in h]
             if is_set and all(identity in u for u in having):
@@ -152,7 +152,7 @@ def settings_by_table(config: Config):
     variant's table is named by its variant's name, the part before a sweep's ``__`` label: a config of a sweep holds
     one variant, and with parameter draws each of several [[variant]] tables is a case of its own."""
     variants = {f"variant[{j}]": v.name.split("__")[0] for j, v in enumerate(config.variants)}
-    held = {"rail", "track", "section", "contact", "wear", "numerics", "study", "traffic", "plasticity", "fatigue"}
+    held = {f.name for f in dataclasses.fields(config) if f.name not in ("vehicles", "variants")}
     held |= {f"vehicle[{i}]" for i in range(len(config.vehicles))} | {f"variant {n}" for n in variants.values()}
     unread = {}
     for key, (is_set, reason) in config.unread_keys().items():
