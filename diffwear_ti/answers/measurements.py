@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config.bounds import HEIGHT_RMS_PLAUSIBLE_M
 from ..core.errors import ParameterError
 from ..physics import profiles
+from ..runs.variant_checks import height_rms_refusal
 from .assess import GEOMETRY_SUFFIX
 
 PROFILE_NAME = re.compile(r"^(?P<weld>.+)_mgt_(?P<mgt>[0-9]+(\.[0-9]+)?)$")
@@ -158,13 +158,6 @@ def check_measurements(welds, config):
                     f"the weld zone",
                     where,
                 )
-            rms = float(np.sqrt(np.mean(detrended(x, height) ** 2)))
-            low, high = HEIGHT_RMS_PLAUSIBLE_M
-            if not low <= rms <= high:
-                raise ParameterError(
-                    "MEASUREMENTS",
-                    f"its heights vary by {1e3 * rms:.3g} mm rms about their line, "
-                    f"outside {1e3 * low:g}-{1e3 * high:g} mm of a rail: heights in m or um where "
-                    f"mm were meant? (a header names the unit: height_mm, height_um, height_m)",
-                    where,
-                )
+            refusal = height_rms_refusal(float(np.sqrt(np.mean(detrended(x, height) ** 2))))
+            if refusal:
+                raise ParameterError("MEASUREMENTS", refusal, where)

@@ -96,22 +96,28 @@ def check_variant(config: Config, index: int, source):
         )
 
 
+def height_rms_refusal(rms_m, over=""):
+    """Why a measured profile whose heights vary about their line by ``rms_m`` (m, ``over`` where) is refused: outside
+    HEIGHT_RMS_PLAUSIBLE_M its heights are in m or um read as mm; None inside (a run's geometry and a calibration's
+    profiles are held to this one bound)."""
+    low, high = HEIGHT_RMS_PLAUSIBLE_M
+    if low <= rms_m <= high:
+        return None
+    return (
+        f"its heights vary by {1e3 * rms_m:.3g} mm rms about their line{over}, outside {1e3 * low:g}-{1e3 * high:g} "
+        f"mm of a rail: heights in m or um where mm were meant? (a header names the unit: height_mm, height_um, "
+        f"height_m)"
+    )
+
+
 def check_measured_heights(geometry_m, config: Config, key, name, source):
-    """Refuses a measured profile whose heights vary about their line by less than 0.1 um or more than 5 mm rms
-    (HEIGHT_RMS_PLAUSIBLE_M) over the section: heights in m or um read as mm."""
+    """Refuses a measured profile whose heights over the section are not a rail's (height_rms_refusal)."""
     _, residual = metrics.detrended_residual_m(
         geometry_m, config.numerics.grid_spacing_m, 0.0, 0.0, config.section.length_m
     )
-    rms = float(np.sqrt(np.mean(residual**2)))
-    low, high = HEIGHT_RMS_PLAUSIBLE_M
-    if not low <= rms <= high:
-        raise ParameterError(
-            key,
-            f"{name}: its heights vary by {1e3 * rms:.3g} mm rms about their line over the section, outside "
-            f"{1e3 * low:g}-{1e3 * high:g} mm of a rail: heights in m or um where mm were meant? (a header names the "
-            f"unit: height_mm, height_um, height_m)",
-            source,
-        )
+    refusal = height_rms_refusal(float(np.sqrt(np.mean(residual**2))), " over the section")
+    if refusal:
+        raise ParameterError(key, f"{name}: {refusal}", source)
 
 
 def check_traverse(variant, config: Config, key="variant", source=None) -> list:
